@@ -1,0 +1,33 @@
+#ifndef UAVSEC_APPS_CLI_H_
+#define UAVSEC_APPS_CLI_H_
+
+#include <boost/program_options.hpp>
+#include <string>
+#include <vector>
+
+#include "uavsec/model/scenario.h"
+
+namespace uavsec::cli {
+
+namespace po = boost::program_options;
+
+// Adds one `--KEY VALUE` option per scenario key (units in the name), so every key of a scenario
+// file can be overridden on the command line.
+void AddScenarioOptions(po::options_description& options);
+
+// The resolved scenario: the built-in defaults, then `file` (if not empty), then overrides.
+Scenario ResolveScenario(const std::string& file, const po::variables_map& vm);
+
+// Parses `args` against `options` and `positional`; throws InputError with PO's message on error.
+po::variables_map Parse(const std::vector<std::string>& args,
+                        const po::options_description& options,
+                        const po::positional_options_description& positional = {});
+
+// Sub-commands. Each returns the process exit code.
+int ScenarioCommand(const std::vector<std::string>& args);
+int PlanCommand(const std::vector<std::string>& args);
+int InfoCommand(const std::vector<std::string>& args);
+
+}  // namespace uavsec::cli
+
+#endif  // UAVSEC_APPS_CLI_H_

@@ -1,0 +1,56 @@
+// uavsec: plan, evaluate and compare energy-efficient full-duplex UAV secrecy links.
+#include <exception>
+#include <iostream>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "cli.h"
+#include "uavsec/error.h"
+#include "uavsec/version.h"
+
+namespace {
+
+constexpr const char* kUsage = R"(usage: uavsec [--help] [--version] COMMAND [ARGS]
+
+commands:
+  scenario show [FILE] [--KEY VALUE ...]   print the resolved scenario and derived values
+
+'uavsec COMMAND --help' describes a command's options.
+exit codes: 0 ok, 1 internal error, 2 invalid input, 3 file error, 4 some campaign jobs failed
+)";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace uavsec;
+  const std::vector<std::string> all(argv + 1, argv + argc);
+  if (all.empty() || all[0] == "--help" || all[0] == "-h" || all[0] == "help") {
+    std::cout << kUsage;
+    return all.empty() ? kExitInvalidInput : kExitOk;
+  }
+  if (all[0] == "--version") {
+    std::cout << "uavsec " << kVersion << " (" << kGitCommit << ")\n";
+    return kExitOk;
+  }
+  const std::map<std::string, int (*)(const std::vector<std::string>&)> commands = {
+      {"scenario", cli::ScenarioCommand},
+  };
+  const auto command = commands.find(all[0]);
+  if (command == commands.end()) {
+    std::cerr << "uavsec: error: unknown command '" << all[0] << "' (see uavsec --help)\n";
+    return kExitInvalidInput;
+  }
+  try {
+    return command->second(std::vector<std::string>(all.begin() + 1, all.end()));
+  } catch (const InputError& e) {
+    std::cerr << "uavsec: error: " << e.what() << "\n";
+    return kExitInvalidInput;
+  } catch (const FileError& e) {
+    std::cerr << "uavsec: error: " << e.what() << "\n";
+    return kExitFile;
+  } catch (const std::exception& e) {
+    std::cerr << "uavsec: internal error: " << e.what() << "\n";
+    return kExitInternal;
+  }
+}

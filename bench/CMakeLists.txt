@@ -1,0 +1,1 @@
+# Benchmarks: built by default, never run as tests (timings flake on shared machines).

@@ -1,0 +1,18 @@
+add_library(uavsec
+  uavsec/model/scenario.cc
+  uavsec/model/expint.cc
+  uavsec/model/rates.cc
+  uavsec/model/energy.cc
+  uavsec/model/design.cc
+  uavsec/io/ini.cc
+  uavsec/io/hdf5_interface.cc
+)
+target_include_directories(uavsec PUBLIC
+  ${CMAKE_CURRENT_SOURCE_DIR}
+  ${PROJECT_BINARY_DIR}/generated)
+target_link_libraries(uavsec
+  PUBLIC Eigen3::Eigen Ceres::ceres OpenMP::OpenMP_CXX
+  # The library reads INI files in Boost.Program_options' config format (scenario and campaign
+  # files), so it links program_options privately; only io/ini.cc includes it.
+  PRIVATE Boost::program_options hdf5::hdf5 uavsec_warnings uavsec_sanitizers)
+target_link_options(uavsec PUBLIC $<$<BOOL:${UAVSEC_ENABLE_SANITIZERS}>:-fsanitize=address,undefined>)

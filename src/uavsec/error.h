@@ -1,0 +1,31 @@
+#ifndef UAVSEC_ERROR_H_
+#define UAVSEC_ERROR_H_
+
+#include <stdexcept>
+#include <string>
+
+namespace uavsec {
+
+// Bad user input: a key, a value or a file that cannot be accepted. The message is one line that
+// names the parameter and the allowed range. Front ends map it to kExitInvalidInput.
+class InputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// A file that is missing, unreadable, truncated or not of the expected uavsec format.
+class FileError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Exit codes of the command-line programs (documented in README.md).
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitInternal = 1;
+inline constexpr int kExitInvalidInput = 2;
+inline constexpr int kExitFile = 3;
+inline constexpr int kExitJobsFailed = 4;
+
+}  // namespace uavsec
+
+#endif  // UAVSEC_ERROR_H_

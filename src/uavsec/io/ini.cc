@@ -1,0 +1,52 @@
+#include "uavsec/io/ini.h"
+
+#include <boost/program_options/errors.hpp>
+#include <boost/program_options/options_description.hpp>
+#include <boost/program_options/parsers.hpp>
+#include <fstream>
+#include <set>
+
+#include "uavsec/error.h"
+
+namespace uavsec {
+
+std::vector<IniEntry> ReadIniFile(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw FileError("cannot read file '" + path + "'");
+  namespace po = boost::program_options;
+  po::parsed_options parsed(nullptr);
+  try {
+    const po::options_description none;
+    parsed = po::parse_config_file(in, none, /*allow_unregistered=*/true);
+  } catch (const po::error& e) {
+    throw InputError("cannot parse '" + path + "': " + e.what());
+  }
+  if (in.bad()) throw FileError("error while reading '" + path + "'");
+  std::vector<IniEntry> entries;
+  std::set<std::string> seen;
+  for (const po::option& option : parsed.options) {
+    if (!seen.insert(option.string_key).second) {
+      throw InputError("key '" + option.string_key + "' is set twice in '" + path + "'");
+    }
+    entries.push_back({option.string_key, option.value.empty() ? "" : option.value.front()});
+  }
+  return entries;
+}
+
+ScenarioValues ParseScenarioEntries(const std::vector<IniEntry>& entries,
+                                    const std::string& where) {
+  ScenarioValues values;
+  for (const IniEntry& e : entries) {
+    if (!IsScenarioKey(e.key)) {
+      throw InputError("unknown scenario key '" + e.key + "' in " + where);
+    }
+    values[e.key] = ParseScenarioNumber(e.key, e.value);
+  }
+  return values;
+}
+
+ScenarioValues ReadScenarioFile(const std::string& path) {
+  return ParseScenarioEntries(ReadIniFile(path), "'" + path + "'");
+}
+
+}  // namespace uavsec

@@ -1,0 +1,80 @@
+#include "uavsec/model/design.h"
+
+#include <algorithm>
+#include <sstream>
+
+#include "uavsec/model/energy.h"
+#include "uavsec/model/rates.h"
+
+namespace uavsec {
+
+Eigen::VectorXd SlotSpeeds(const Scenario& s, const Eigen::Matrix<double, Eigen::Dynamic, 2>& q_m) {
+  const Eigen::Index n = q_m.rows() - 1;
+  Eigen::VectorXd speed(n);
+  for (Eigen::Index i = 0; i < n; ++i) speed[i] = (q_m.row(i + 1) - q_m.row(i)).norm() / s.slot_s;
+  return speed;
+}
+
+DesignMetrics ComputeMetrics(const Scenario& s, const Design& d) {
+  const int n = d.NumSlots();
+  DesignMetrics m;
+  m.speed_mps = SlotSpeeds(s, d.q_m);
+  m.energy_j.resize(n);
+  m.secrecy_bound.resize(n);
+  m.secrecy_exact.resize(n);
+  double rate_bound_sum = 0.0, rate_exact_sum = 0.0;
+  for (int i = 0; i < n; ++i) {
+    m.energy_j[i] = s.slot_s * PropulsionPowerW(s.uav, m.speed_mps[i]);
+    const SlotLink link = MakeSlotLink(s, d.q_m.row(i + 1).transpose(), d.p_s_w[i], d.p_u_w[i]);
+    m.secrecy_bound[i] = std::max(0.0, SecrecyRateBound(link));
+    m.secrecy_exact[i] = std::max(0.0, RateUavExact(link) - RateEveExact(link));
+    rate_bound_sum += m.secrecy_bound[i];
+    rate_exact_sum += m.secrecy_exact[i];
+  }
+  m.energy_j_total = m.energy_j.sum();
+  m.secrecy_bits_bound = s.bandwidth_hz * s.slot_s * rate_bound_sum;
+  m.secrecy_bits_exact = s.bandwidth_hz * s.slot_s * rate_exact_sum;
+  m.ee_bound_bits_per_j = m.secrecy_bits_bound / m.energy_j_total;
+  m.ee_exact_bits_per_j = m.secrecy_bits_exact / m.energy_j_total;
+  return m;
+}
+
+std::string FeasibilityViolation(const Scenario& s, const Design& d, double rel_tol) {
+  std::ostringstream why;
+  const int n = s.num_slots;
+  if (d.q_m.rows() != n + 1 || d.p_s_w.size() != n || d.p_u_w.size() != n) {
+    why << "shape: expected q " << n + 1 << "x2 and " << n << " powers";
+    return why.str();
+  }
+  if (d.q_m.row(0).transpose() != s.q0_m) why << "q[0] != q0; ";
+  if (d.q_m.row(n).transpose() != s.qf_m) why << "q[N] != qF; ";
+  const Eigen::VectorXd speed = SlotSpeeds(s, d.q_m);
+  for (int i = 0; i < n; ++i) {
+    if (speed[i] > s.max_speed_mps * (1.0 + rel_tol)) {
+      why << "slot " << i + 1 << " speed " << speed[i] << " m/s > Vmax; ";
+      break;
+    }
+  }
+  auto check_power = [&](const Eigen::VectorXd& p, double avg, double peak, const char* name) {
+    if ((p.array() < 0.0).any()) why << name << " negative; ";
+    if (p.maxCoeff() > peak * (1.0 + rel_tol)) why << name << " above peak; ";
+    if (p.mean() > avg * (1.0 + rel_tol)) why << name << " mean above limit; ";
+  };
+  check_power(d.p_s_w, s.source_power_avg_w, s.source_power_max_w, "p_s");
+  check_power(d.p_u_w, s.jam_power_avg_w, s.jam_power_max_w, "p_u");
+  return why.str();
+}
+
+Eigen::Matrix<double, Eigen::Dynamic, 2> StraightLine(const Scenario& s) {
+  const int n = s.num_slots;
+  Eigen::Matrix<double, Eigen::Dynamic, 2> q(n + 1, 2);
+  for (int i = 0; i <= n; ++i) {
+    const double t = static_cast<double>(i) / n;
+    q.row(i) = ((1.0 - t) * s.q0_m + t * s.qf_m).transpose();
+  }
+  q.row(0) = s.q0_m.transpose();
+  q.row(n) = s.qf_m.transpose();
+  return q;
+}
+
+}  // namespace uavsec

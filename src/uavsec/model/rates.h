@@ -1,0 +1,45 @@
+#ifndef UAVSEC_MODEL_RATES_H_
+#define UAVSEC_MODEL_RATES_H_
+
+#include <Eigen/Core>
+
+#include "uavsec/model/scenario.h"
+
+namespace uavsec {
+
+// LoS gain from ground point `ground_m` to the UAV at horizontal position `q_m`, altitude H:
+// rho0 / (H^2 + |q - w|^2).
+double LosGain(const Scenario& s, const Eigen::Vector2d& q_m, const Eigen::Vector2d& ground_m);
+
+// The received powers of one slot, from which every rate of the paper follows.
+struct SlotLink {
+  double signal_u_w;  // p_S h_SU: source power received at the UAV
+  double rsi_u_w;     // p_U sigma_RSI^2: mean residual self-interference at the UAV
+  double signal_e_w;  // p_S rho0 |wE|^-kappa: mean source power received at E (Rayleigh)
+  double jam_e_w;     // p_U h_UE: jamming power received at E
+  double noise_w;
+};
+
+SlotLink MakeSlotLink(const Scenario& s, const Eigen::Vector2d& q_m, double p_s_w, double p_u_w);
+
+// Eq. (5): Jensen lower bound of the UAV's ergodic rate, log2(1 + pS hSU / (pU sigma^2 + noise)).
+double RateUavBound(const SlotLink& l);
+// Eq. (6): Jensen upper bound of E's ergodic rate, log2(1 + pS rho0|wE|^-k / (pU hUE + noise)).
+double RateEveBound(const SlotLink& l);
+// Eq. (7) without [.]^+: the slot's bound on the secrecy rate.
+inline double SecrecyRateBound(const SlotLink& l) { return RateUavBound(l) - RateEveBound(l); }
+
+// Exact ergodic rates (bps/Hz), through e^x E1(x). With X ~ Exp(1) the RSI gain and Z ~ Exp(1) the
+// S-E fading:
+//   E[log2(1 + a/(bX + c))] = [ln((a+c)/c) + g((a+c)/b) - g(c/b)] / ln 2,  g(x) = e^x E1(x);
+//   E[log2(1 + tZ)]        = g(1/t) / ln 2.
+double RateUavExact(const SlotLink& l);
+double RateEveExact(const SlotLink& l);
+
+// The same closed forms on bare arguments (used by the sampler's tests and by the planners).
+double ErgodicRateRsi(double signal_w, double rsi_w, double noise_w);
+double ErgodicRateRayleigh(double snr);
+
+}  // namespace uavsec
+
+#endif  // UAVSEC_MODEL_RATES_H_

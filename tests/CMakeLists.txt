@@ -1,0 +1,30 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Unit and integration tests, one executable per src/ folder (tests/ mirrors src/).
+function(uavsec_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE uavsec GTest::gtest_main uavsec_warnings uavsec_sanitizers)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE
+    UAVSEC_CLI="$<TARGET_FILE:uavsec_cli>"
+    UAVSEC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(${name} uavsec_cli)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+endfunction()
+
+uavsec_test(model_test
+  model/expint_test.cc
+  model/rates_test.cc
+  model/energy_test.cc
+  model/scenario_test.cc)
+
+uavsec_test(cli_test
+  cli/scenario_cli_test.cc)
+
+# CLI smoke tests.
+add_test(NAME cli_help COMMAND uavsec_cli --help)
+add_test(NAME cli_version COMMAND uavsec_cli --version)
+set_tests_properties(cli_version PROPERTIES PASS_REGULAR_EXPRESSION "uavsec ${PROJECT_VERSION}")
+add_test(NAME cli_scenario_show COMMAND uavsec_cli scenario show ${PROJECT_SOURCE_DIR}/data/scenarios/paper.ini)
+set_tests_properties(cli_scenario_show PROPERTIES PASS_REGULAR_EXPRESSION "n_slots += 200")
