@@ -4,6 +4,9 @@ add_library(uavsec
   uavsec/model/rates.cc
   uavsec/model/energy.cc
   uavsec/model/design.cc
+  uavsec/plan/power.cc
+  uavsec/plan/trajectory.cc
+  uavsec/plan/planner.cc
   uavsec/io/ini.cc
   uavsec/io/hdf5_interface.cc
 )

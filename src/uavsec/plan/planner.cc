@@ -1,0 +1,253 @@
+#include "uavsec/plan/planner.h"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "uavsec/error.h"
+#include "uavsec/model/energy.h"
+#include "uavsec/plan/power.h"
+
+namespace uavsec {
+namespace {
+
+// A path through waypoints flown at the given speeds, sampled at t = n dt; the last leg absorbs
+// the time that remains (its speed is what is left over, never more than requested).
+struct Leg {
+  Eigen::Vector2d to;
+  double speed_mps;  // <= 0: hover at the current point for `hover_s`
+  double hover_s = 0.0;
+};
+
+Trajectory SamplePath(const Scenario& s, const std::vector<Leg>& legs) {
+  const int n = s.num_slots;
+  std::vector<double> t_end;
+  std::vector<Eigen::Vector2d> from;
+  Eigen::Vector2d here = s.q0_m;
+  double t = 0.0;
+  for (const Leg& leg : legs) {
+    from.push_back(here);
+    t += leg.speed_mps > 0.0 ? (leg.to - here).norm() / leg.speed_mps : leg.hover_s;
+    t_end.push_back(t);
+    here = leg.to;
+  }
+  Trajectory q(n + 1, 2);
+  for (int i = 0; i <= n; ++i) {
+    const double ti = std::min(i * s.slot_s, t);
+    size_t k = 0;
+    while (k + 1 < legs.size() && ti > t_end[k]) ++k;
+    const double t0 = k == 0 ? 0.0 : t_end[k - 1];
+    const double span = t_end[k] - t0;
+    const double frac = span > 0.0 ? std::clamp((ti - t0) / span, 0.0, 1.0) : 1.0;
+    q.row(i) = ((1.0 - frac) * from[k] + frac * legs[k].to).transpose();
+  }
+  q.row(0) = s.q0_m.transpose();
+  q.row(n) = s.qf_m.transpose();
+  return q;
+}
+
+double EnergyEfficiency(const Scenario& s, const Trajectory& q, const Eigen::VectorXd& p_s,
+                        const Eigen::VectorXd& p_u) {
+  return BoundEnergyEfficiency(s, Design{q, p_s, p_u});
+}
+
+struct StartResult {
+  Design design;
+  PlanSummary summary;
+  double ee = 0.0;
+};
+
+// The powers a start begins with: the mean powers, or none for jamming where it is not used.
+Design StartFromTrajectory(const Scenario& s, Algorithm algorithm, const Trajectory& q) {
+  const int n = s.num_slots;
+  const bool jams = algorithm != Algorithm::kNoJamming;
+  return Design{q, Eigen::VectorXd::Constant(n, s.source_power_avg_w),
+                Eigen::VectorXd::Constant(n, jams ? s.jam_power_avg_w : 0.0)};
+}
+
+StartResult RunBcd(const Scenario& s, Algorithm algorithm, const Design& start,
+                   const std::string& start_name, const PlannerOptions& options,
+                   std::chrono::steady_clock::time_point t0) {
+  const bool optimize_powers = algorithm != Algorithm::kNoPowerControl;
+  const bool optimize_jamming =
+      algorithm == Algorithm::kPowerAndTrajectory || algorithm == Algorithm::kPowerBestEffort;
+  const bool optimize_trajectory = algorithm != Algorithm::kPowerBestEffort;
+
+  StartResult r;
+  Trajectory q = start.q_m;
+  Eigen::VectorXd p_s = start.p_s_w;
+  Eigen::VectorXd p_u = start.p_u_w;
+  r.summary.start = start_name;
+  double ee = EnergyEfficiency(s, q, p_s, p_u);
+  r.summary.ee_history_bits_per_j.push_back(ee);
+  for (int k = 1; k <= options.max_iterations; ++k) {
+    if (optimize_powers) {
+      SlotGains gains = ComputeSlotGains(s, q);
+      p_s = OptimizeSourcePower(s, gains, p_u);
+      if (optimize_jamming) {
+        JammingSummary js;
+        p_u = OptimizeJammingPower(s, gains, p_s, p_u, &js);
+        r.summary.jamming_sca_iterations += js.sca_iterations;
+      }
+    }
+    if (optimize_trajectory) {
+      TrajectorySummary ts;
+      Trajectory next = OptimizeTrajectory(s, q, p_s, p_u, options.trajectory, &ts);
+      r.summary.dinkelbach_iterations += ts.dinkelbach_iterations;
+      r.summary.penalty_stages += ts.penalty_stages;
+      r.summary.ceres_iterations += ts.ceres_iterations;
+      // Theory guarantees ascent; a solve that falls short of it by rounding is not taken.
+      if (EnergyEfficiency(s, next, p_s, p_u) >= EnergyEfficiency(s, q, p_s, p_u)) q = next;
+    }
+    const double next_ee = EnergyEfficiency(s, q, p_s, p_u);
+    r.summary.ee_history_bits_per_j.push_back(next_ee);
+    r.summary.iterations = k;
+    if (options.progress) {
+      options.progress(
+          {start_name, k, next_ee,
+           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()});
+    }
+    const double increase = (next_ee - ee) / std::max(std::abs(ee), 1e-300);
+    ee = next_ee;
+    if (increase < s.epsilon) {
+      r.summary.converged = true;
+      break;
+    }
+  }
+  r.design = Design{q, p_s, p_u};
+  r.ee = ee;
+  return r;
+}
+
+}  // namespace
+
+std::string AlgorithmName(Algorithm a) {
+  switch (a) {
+    case Algorithm::kPowerAndTrajectory:
+      return "P&T";
+    case Algorithm::kNoJamming:
+      return "NJ/T";
+    case Algorithm::kNoPowerControl:
+      return "NP/T";
+    case Algorithm::kPowerBestEffort:
+      return "P/BET";
+  }
+  return "?";
+}
+
+Algorithm ParseAlgorithm(const std::string& name) {
+  for (Algorithm a : AllAlgorithms()) {
+    if (AlgorithmName(a) == name) return a;
+  }
+  throw InputError("algorithm '" + name + "' is not one of P&T, NJ/T, NP/T, P/BET");
+}
+
+std::vector<Algorithm> AllAlgorithms() {
+  return {Algorithm::kPowerAndTrajectory, Algorithm::kNoJamming, Algorithm::kNoPowerControl,
+          Algorithm::kPowerBestEffort};
+}
+
+std::string InitialTrajectoryName(InitialTrajectory t) {
+  return t == InitialTrajectory::kStraightLine ? "straight-line" : "loiter-at-source";
+}
+
+Trajectory MakeInitialTrajectory(const Scenario& s, InitialTrajectory t) {
+  if (t == InitialTrajectory::kStraightLine || IsMinimumTime(s)) return StraightLine(s);
+  // Transit at the max-range speed (or faster if time is short), shuttle through S along the
+  // S->E direction at the minimum-power speed, never hovering: from a hover start the SCA
+  // linearization of v^2 is flat and the trajectory block cannot leave it.
+  const double transit_m = s.q0_m.norm() + s.qf_m.norm();
+  const double v_transit = std::min(s.max_speed_mps, MaxRangeSpeedMps(s.uav));
+  const double loiter_s = s.duration_s - transit_m / v_transit;
+  if (loiter_s <= 4.0 * s.slot_s) return StraightLine(s);
+  const double v_loiter = std::min(MinPowerSpeedMps(s.uav), s.max_speed_mps);
+  const Eigen::Vector2d axis = s.eve_m.normalized();
+  // Out and back along the axis: 4 * amplitude per cycle, as many cycles as fit at ~100 m.
+  const double path_m = v_loiter * loiter_s;
+  const int cycles = std::max(1, static_cast<int>(std::round(path_m / 400.0)));
+  const double amplitude = path_m / (4.0 * cycles);
+  std::vector<Leg> legs{{Eigen::Vector2d::Zero(), v_transit}};
+  for (int c = 0; c < cycles; ++c) {
+    legs.push_back({amplitude * axis, v_loiter});
+    legs.push_back({-amplitude * axis, v_loiter});
+    legs.push_back({Eigen::Vector2d::Zero(), v_loiter});
+  }
+  legs.push_back({s.qf_m, v_transit});
+  return SamplePath(s, legs);
+}
+
+Trajectory BestEffortTrajectory(const Scenario& s) {
+  const double path_m = s.q0_m.norm() + s.qf_m.norm();
+  if (path_m > s.max_speed_mps * s.duration_s) return StraightLine(s);
+  const double hover_s = s.duration_s - path_m / s.max_speed_mps;
+  return SamplePath(s, {{Eigen::Vector2d::Zero(), s.max_speed_mps},
+                        {Eigen::Vector2d::Zero(), 0.0, hover_s},
+                        {s.qf_m, s.max_speed_mps}});
+}
+
+bool PlannerOptions::IsValid(std::string* error) const {
+  if (max_iterations < 1) {
+    *error = "max_iterations must be >= 1";
+    return false;
+  }
+  if (threads < 1) {
+    *error = "threads must be >= 1";
+    return false;
+  }
+  if (starts.empty()) {
+    *error = "at least one initial trajectory is needed";
+    return false;
+  }
+  return true;
+}
+
+double BoundEnergyEfficiency(const Scenario& s, const Design& d) {
+  return ComputeMetrics(s, d).ee_bound_bits_per_j;
+}
+
+PlanResult Plan(const Scenario& s, Algorithm algorithm, const PlannerOptions& options) {
+  std::string error;
+  if (!options.IsValid(&error)) throw InputError("planner options: " + error);
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<std::pair<Design, std::string>> starts;
+  auto add_trajectory = [&](const Trajectory& q, const std::string& name) {
+    starts.emplace_back(StartFromTrajectory(s, algorithm, q), name);
+  };
+  if (algorithm == Algorithm::kPowerBestEffort) {
+    add_trajectory(BestEffortTrajectory(s), "best-effort");
+  } else if (IsMinimumTime(s)) {
+    add_trajectory(StraightLine(s), InitialTrajectoryName(InitialTrajectory::kStraightLine));
+  } else {
+    for (InitialTrajectory t : options.starts) {
+      add_trajectory(MakeInitialTrajectory(s, t), InitialTrajectoryName(t));
+    }
+  }
+  if (algorithm == Algorithm::kPowerAndTrajectory && options.start_from_benchmarks) {
+    // Every benchmark design is feasible for P&T and BCD never decreases the objective, so
+    // starting from them makes P&T at least as good as each benchmark.
+    PlannerOptions benchmark_options = options;
+    benchmark_options.progress = nullptr;
+    for (Algorithm b :
+         {Algorithm::kNoJamming, Algorithm::kNoPowerControl, Algorithm::kPowerBestEffort}) {
+      starts.emplace_back(Plan(s, b, benchmark_options).design, "from-" + AlgorithmName(b));
+    }
+  }
+  std::vector<StartResult> results(starts.size());
+  // Each start is deterministic and independent, so the result does not depend on the threads.
+#pragma omp parallel for schedule(static, 1) num_threads(options.threads)
+  for (size_t i = 0; i < starts.size(); ++i) {
+    results[i] = RunBcd(s, algorithm, starts[i].first, starts[i].second, options, t0);
+  }
+  size_t best = 0;
+  for (size_t i = 1; i < results.size(); ++i) {
+    if (results[i].ee > results[best].ee) best = i;
+  }
+  PlanResult out{results[best].design, results[best].summary};
+  out.summary.solve_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
+}  // namespace uavsec

@@ -1,0 +1,367 @@
+#include "uavsec/plan/trajectory.h"
+
+#include <ceres/ceres.h>
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <numbers>
+
+#include "uavsec/model/energy.h"
+#include "uavsec/model/rates.h"
+
+namespace uavsec {
+namespace {
+
+using std::numbers::ln2;
+
+// Weights the Ceres costs read; the planner changes them between solves of one Problem.
+struct SubproblemWeights {
+  double lambda = 0.0;   // Dinkelbach parameter, (bps/Hz) per W
+  double penalty = 1.0;  // augmented-Lagrangian penalty mu
+};
+
+// -Numerator of (20) for one slot, up to a constant: the tangents (16)-(17) are linear in
+// g = H^2 + |q|^2 and m = H^2 + |q - wE|^2, so this is w_g |q|^2 + w_m |q - wE|^2 with
+// non-negative weights: four residuals, exactly quadratic.
+struct SlotRateSurrogateCost {
+  SlotRateSurrogateCost(double w_g, double w_m, Eigen::Vector2d eve)
+      : sqrt_2w_g(std::sqrt(2.0 * w_g)), sqrt_2w_m(std::sqrt(2.0 * w_m)), eve_m(eve) {}
+  template <typename T>
+  bool operator()(const T* q, T* r) const {
+    r[0] = sqrt_2w_g * q[0];
+    r[1] = sqrt_2w_g * q[1];
+    r[2] = sqrt_2w_m * (q[0] - eve_m.x());
+    r[3] = sqrt_2w_m * (q[1] - eve_m.y());
+    return true;
+  }
+  static ceres::CostFunction* Create(double w_g, double w_m, const Eigen::Vector2d& eve) {
+    return new ceres::AutoDiffCostFunction<SlotRateSurrogateCost, 4, 2>(
+        new SlotRateSurrogateCost(w_g, w_m, eve));
+  }
+  const double sqrt_2w_g, sqrt_2w_m;
+  const Eigen::Vector2d eve_m;
+};
+
+// The segment velocity v_vec = (q[n] - q[n-1]) / dt as an affine residual; every term of the
+// segment that depends on |v|^2 alone is applied to it through SegmentSpeedLoss, so Ceres'
+// second-order loss correction makes their Gauss-Newton model exact.
+struct SegmentVelocityResidual {
+  explicit SegmentVelocityResidual(double slot_s) : inv_dt(1.0 / slot_s) {}
+  template <typename T>
+  bool operator()(const T* q_prev, const T* q, T* r) const {
+    r[0] = (q[0] - q_prev[0]) * inv_dt;
+    r[1] = (q[1] - q_prev[1]) * inv_dt;
+    return true;
+  }
+  static ceres::CostFunction* Create(double slot_s) {
+    return new ceres::AutoDiffCostFunction<SegmentVelocityResidual, 2, 2, 2>(
+        new SegmentVelocityResidual(slot_s));
+  }
+  const double inv_dt;
+};
+
+// rho(v^2) = 2 lambda (3 P0 v^2 / Utip^2 + c3 v^3) + mu max(0, v^2/Vmax^2 - 1 + y/mu)^2:
+// lambda times the blade-profile and parasite power of (20), plus the augmented-Lagrangian term
+// of the mobility constraint (1) scaled to c = v^2/Vmax^2 - 1 <= 0. Ceres minimizes rho/2.
+class SegmentSpeedLoss : public ceres::LossFunction {
+ public:
+  SegmentSpeedLoss(const Scenario& s, const SubproblemWeights* w, const double* multiplier)
+      : weights_(w),
+        y_(multiplier),
+        blade_coeff_(3.0 * s.uav.blade_profile_power_w /
+                     (s.uav.tip_speed_mps * s.uav.tip_speed_mps)),
+        parasite_coeff_(0.5 * s.uav.fuselage_drag_ratio * s.uav.air_density_kgpm3 *
+                        s.uav.rotor_solidity * s.uav.rotor_disc_area_m2),
+        inv_vmax2_(1.0 / (s.max_speed_mps * s.max_speed_mps)) {}
+  void Evaluate(double v2, double rho[3]) const override {
+    const double two_lambda = 2.0 * weights_->lambda, mu = weights_->penalty;
+    const double v = std::sqrt(v2);
+    rho[0] = two_lambda * (blade_coeff_ * v2 + parasite_coeff_ * v2 * v);
+    rho[1] = two_lambda * (blade_coeff_ + 1.5 * parasite_coeff_ * v);
+    rho[2] = v > 0.0 ? two_lambda * 0.75 * parasite_coeff_ / v : 0.0;
+    const double shifted = v2 * inv_vmax2_ - 1.0 + *y_ / mu;
+    if (shifted > 0.0) {
+      rho[0] += mu * shifted * shifted;
+      rho[1] += 2.0 * mu * shifted * inv_vmax2_;
+      rho[2] += 2.0 * mu * inv_vmax2_ * inv_vmax2_;
+    }
+  }
+
+ private:
+  const SubproblemWeights* weights_;
+  const double* y_;
+  const double blade_coeff_, parasite_coeff_, inv_vmax2_;
+};
+
+// lambda times the induced power Pi s*(l) of one segment, l the linearized v^2/v0^2 of (19).
+// l is affine in the positions, so it enters as the affine residual r = l_hi - l with the loss
+// rho(r^2) = 2 lambda Pi s*(l_hi - r): Ceres' loss correction then models its curvature exactly.
+// l_hi bounds l for every step up to 4 Vmax dt, so r > 0 wherever the solver can go; beyond it
+// the loss mirrors to a larger value, which only makes such steps less attractive.
+struct SegmentLinearizedSpeedResidual {
+  SegmentLinearizedSpeedResidual(const Scenario& s, const SegmentSurrogate& seg)
+      : psi(seg.psi_k),
+        inv_v0dt2(1.0 / std::pow(s.uav.hover_induced_velocity_mps * s.slot_s, 2)),
+        l_hi((8.0 * seg.psi_k.norm() * s.MaxStepM() - seg.psi_k.squaredNorm()) * inv_v0dt2 + 1.0) {}
+  template <typename T>
+  bool operator()(const T* q_prev, const T* q, T* r) const {
+    const T dx = q[0] - q_prev[0], dy = q[1] - q_prev[1];
+    r[0] = l_hi - (2.0 * (psi.x() * dx + psi.y() * dy) - psi.squaredNorm()) * inv_v0dt2;
+    return true;
+  }
+  static ceres::CostFunction* Create(const Scenario& s, const SegmentSurrogate& seg) {
+    return new ceres::AutoDiffCostFunction<SegmentLinearizedSpeedResidual, 1, 2, 2>(
+        new SegmentLinearizedSpeedResidual(s, seg));
+  }
+  const Eigen::Vector2d psi;
+  const double inv_v0dt2, l_hi;
+};
+
+class SegmentInducedLoss : public ceres::LossFunction {
+ public:
+  SegmentInducedLoss(const Scenario& s, const SegmentSurrogate& seg, double l_hi,
+                     const SubproblemWeights* w)
+      : weights_(w), induced_w_(s.uav.induced_power_w), s_k_(seg.s_k), l_hi_(l_hi) {}
+  void Evaluate(double r2, double rho[3]) const override {
+    const double r = std::sqrt(r2);
+    const double slack = InducedSlack(s_k_, l_hi_ - r);
+    // Implicit derivatives of 1/s^2 = 2 s_k s - s_k^2 + l: s' = -1/(2/s^3 + 2 s_k) < 0,
+    // s'' = -6 s'^3 / s^4 > 0.
+    const double d1 = -1.0 / (2.0 / (slack * slack * slack) + 2.0 * s_k_);
+    const double d2 = -6.0 * d1 * d1 * d1 / (slack * slack * slack * slack);
+    const double scale = weights_->lambda * induced_w_;
+    rho[0] = 2.0 * scale * slack;
+    rho[1] = -scale * d1 / r;
+    rho[2] = scale * (d2 * r + d1) / (2.0 * r * r * r);
+  }
+
+ private:
+  const SubproblemWeights* weights_;
+  const double induced_w_, s_k_, l_hi_;
+};
+
+double MobilityViolation(const Scenario& s, const Trajectory& q, int segment) {
+  return (q.row(segment + 1) - q.row(segment)).squaredNorm() / (s.MaxStepM() * s.MaxStepM()) - 1.0;
+}
+
+}  // namespace
+
+double SlotSurrogate::RateLower(double g) const {
+  return std::log1p(f / g_k) / ln2 - RateLowerSlope() * (g - g_k);
+}
+
+double SlotSurrogate::RateLowerSlope() const { return f / (ln2 * (g_k + f) * g_k); }
+
+double SlotSurrogate::EveUpper(double m) const {
+  return EveUpperSlope() * (m - m_k) + std::log1p(d * m_k / (gamma0_pu + m_k)) / ln2;
+}
+
+double SlotSurrogate::EveUpperSlope() const {
+  return d * gamma0_pu / (ln2 * (gamma0_pu + (d + 1.0) * m_k) * (gamma0_pu + m_k));
+}
+
+double InducedSlack(double s_k, double l) {
+  // h(s) = 1/s^2 - 2 s_k s + s_k^2 - l falls from +inf to -inf on s > 0 and is convex.
+  auto h = [&](double s) { return 1.0 / (s * s) - 2.0 * s_k * s + s_k * s_k - l; };
+  double s = s_k > 0.0 ? s_k : 1.0;
+  for (int i = 0; i < 2000 && h(s) < 0.0; ++i) s *= 0.5;  // start left of the root
+  for (int i = 0; i < 200; ++i) {
+    const double step = h(s) / (2.0 / (s * s * s) + 2.0 * s_k);  // -h/h', h' < 0
+    const double next = s + step;
+    if (!(next > s)) break;  // from the left Newton only climbs; a stall means converged
+    s = next;
+  }
+  return s;
+}
+
+double TrajectorySurrogate::LinearizedSpeedSquare(int segment, const Eigen::Vector2d& dq) const {
+  const Scenario& s = *scenario;
+  const Eigen::Vector2d& psi = segments[segment].psi_k;
+  const double v0dt = s.uav.hover_induced_velocity_mps * s.slot_s;
+  return (2.0 * psi.dot(dq) - psi.squaredNorm()) / (v0dt * v0dt);
+}
+
+double TrajectorySurrogate::Numerator(const Trajectory& q) const {
+  const Scenario& s = *scenario;
+  const double h2 = s.altitude_m * s.altitude_m;
+  double sum = 0.0;
+  for (size_t i = 0; i < slots.size(); ++i) {
+    if (!slots[i].active) continue;
+    const Eigen::Vector2d qn = q.row(i + 1).transpose();
+    sum += slots[i].RateLower(h2 + qn.squaredNorm()) -
+           slots[i].EveUpper(h2 + (qn - s.eve_m).squaredNorm());
+  }
+  return sum;
+}
+
+double TrajectorySurrogate::Denominator(const Trajectory& q) const {
+  const Scenario& s = *scenario;
+  const Rotorcraft& u = s.uav;
+  double sum = 0.0;
+  for (size_t i = 0; i < segments.size(); ++i) {
+    const Eigen::Vector2d dq = (q.row(i + 1) - q.row(i)).transpose();
+    const double v = dq.norm() / s.slot_s;
+    const double slack =
+        InducedSlack(segments[i].s_k, LinearizedSpeedSquare(static_cast<int>(i), dq));
+    sum += u.blade_profile_power_w * (1.0 + 3.0 * v * v / (u.tip_speed_mps * u.tip_speed_mps)) +
+           u.induced_power_w * slack +
+           0.5 * u.fuselage_drag_ratio * u.air_density_kgpm3 * u.rotor_solidity *
+               u.rotor_disc_area_m2 * v * v * v;
+  }
+  return sum;
+}
+
+TrajectorySurrogate MakeTrajectorySurrogate(const Scenario& s, const Trajectory& q_k,
+                                            const Eigen::VectorXd& p_s_w,
+                                            const Eigen::VectorXd& p_u_w) {
+  const int n = static_cast<int>(p_s_w.size());
+  TrajectorySurrogate sur{&s, {}, {}};
+  sur.slots.reserve(n);
+  sur.segments.reserve(n);
+  const double gamma0 = s.rho0 / s.noise_w;
+  const double beta0 = s.rsi_gain_w / s.noise_w;
+  const double h2 = s.altitude_m * s.altitude_m;
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector2d qn = q_k.row(i + 1).transpose();
+    const SlotLink link = MakeSlotLink(s, qn, p_s_w[i], p_u_w[i]);
+    sur.slots.push_back(SlotSurrogate{
+        .active = SecrecyRateBound(link) > 0.0,
+        .f = gamma0 * p_s_w[i] / (beta0 * p_u_w[i] + 1.0),
+        .g_k = h2 + qn.squaredNorm(),
+        .d = p_s_w[i] * gamma0 * std::pow(s.eve_m.norm(), -s.kappa),
+        .gamma0_pu = gamma0 * p_u_w[i],
+        .m_k = h2 + (qn - s.eve_m).squaredNorm(),
+    });
+    const Eigen::Vector2d psi = (q_k.row(i + 1) - q_k.row(i)).transpose();
+    sur.segments.push_back(SegmentSurrogate{InducedFactor(s.uav, psi.norm() / s.slot_s), psi});
+  }
+  return sur;
+}
+
+bool IsMinimumTime(const Scenario& s) { return s.duration_s <= s.MinDurationS() * (1.0 + 1e-12); }
+
+double RestoreMobility(const Scenario& s, Trajectory* q) {
+  const Trajectory line = StraightLine(s);
+  const double omega = s.MaxStepM();
+  double blend = 0.0;
+  for (Eigen::Index i = 0; i + 1 < q->rows(); ++i) {
+    const double v = (q->row(i + 1) - q->row(i)).norm();
+    const double v_line = (line.row(i + 1) - line.row(i)).norm();
+    if (v > omega) {
+      // |(1-t) dq + t dq_line| <= (1-t) v + t v_line <= omega for t >= (v - omega)/(v - v_line).
+      blend = std::max(blend, v - v_line > 0.0 ? (v - omega) / (v - v_line) : 1.0);
+    }
+  }
+  if (blend <= 0.0) return 0.0;
+  blend = std::min(1.0, blend * (1.0 + 1e-9) + 1e-15);
+  if (blend >= 1.0 || IsMinimumTime(s)) {
+    *q = line;
+    return 1.0;
+  }
+  *q = (1.0 - blend) * (*q) + blend * line;
+  q->row(0) = s.q0_m.transpose();
+  q->row(q->rows() - 1) = s.qf_m.transpose();
+  return blend;
+}
+
+Trajectory SolveDinkelbachSubproblem(const TrajectorySurrogate& sur, double lambda,
+                                     const Trajectory& q_start, const TrajectoryOptions& options,
+                                     TrajectorySummary* summary) {
+  const Scenario& s = *sur.scenario;
+  const int n = static_cast<int>(sur.slots.size());
+  // Positions as one row-major array of N+1 two-vectors; the end points are constant blocks.
+  std::vector<double> x(2 * (n + 1));
+  for (int i = 0; i <= n; ++i) x[2 * i] = q_start(i, 0), x[2 * i + 1] = q_start(i, 1);
+  std::vector<double> multipliers(n, 0.0);
+  SubproblemWeights weights{lambda, 10.0};
+
+  ceres::Problem::Options problem_options;
+  ceres::Problem problem(problem_options);
+  for (int i = 0; i <= n; ++i) problem.AddParameterBlock(&x[2 * i], 2);
+  problem.SetParameterBlockConstant(&x[0]);
+  problem.SetParameterBlockConstant(&x[2 * n]);
+  for (int i = 0; i < n; ++i) {
+    const SlotSurrogate& slot = sur.slots[i];
+    if (slot.active && i + 1 < n) {
+      problem.AddResidualBlock(
+          SlotRateSurrogateCost::Create(slot.RateLowerSlope(), slot.EveUpperSlope(), s.eve_m),
+          nullptr, &x[2 * (i + 1)]);
+    }
+    problem.AddResidualBlock(SegmentVelocityResidual::Create(s.slot_s),
+                             new SegmentSpeedLoss(s, &weights, &multipliers[i]), &x[2 * i],
+                             &x[2 * (i + 1)]);
+    const SegmentLinearizedSpeedResidual linearized(s, sur.segments[i]);
+    problem.AddResidualBlock(SegmentLinearizedSpeedResidual::Create(s, sur.segments[i]),
+                             new SegmentInducedLoss(s, sur.segments[i], linearized.l_hi, &weights),
+                             &x[2 * i], &x[2 * (i + 1)]);
+  }
+
+  ceres::Solver::Options solver;
+  solver.minimizer_type = ceres::TRUST_REGION;
+  solver.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+  solver.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  solver.max_num_iterations = options.max_ceres_iterations;
+  solver.function_tolerance = 1e-14;
+  solver.gradient_tolerance = 1e-14;
+  solver.parameter_tolerance = 1e-13;
+  solver.num_threads = 1;  // Ceres' threaded evaluation sums in scheduling order: not reproducible
+  solver.logging_type = ceres::SILENT;
+
+  auto to_trajectory = [&] {
+    Trajectory q(n + 1, 2);
+    for (int i = 0; i <= n; ++i) q(i, 0) = x[2 * i], q(i, 1) = x[2 * i + 1];
+    return q;
+  };
+  double previous_violation = std::numeric_limits<double>::infinity();
+  int stage = 0;
+  for (; stage < options.max_penalty_stages; ++stage) {
+    ceres::Solver::Summary ceres_summary;
+    ceres::Solve(solver, &problem, &ceres_summary);
+    if (summary) summary->ceres_iterations += static_cast<int>(ceres_summary.iterations.size());
+    const Trajectory q = to_trajectory();
+    double violation = 0.0;
+    for (int i = 0; i < n; ++i) {
+      const double c = MobilityViolation(s, q, i);
+      violation = std::max(violation, c);
+      multipliers[i] = std::max(0.0, multipliers[i] + weights.penalty * c);
+    }
+    if (violation <= options.feasibility_tolerance) {
+      ++stage;
+      break;
+    }
+    if (violation > 0.25 * previous_violation) weights.penalty *= 10.0;
+    previous_violation = violation;
+  }
+  Trajectory q = to_trajectory();
+  const double blend = RestoreMobility(s, &q);
+  if (summary) {
+    summary->penalty_stages += stage;
+    summary->restoration_blend = std::max(summary->restoration_blend, blend);
+  }
+  return q;
+}
+
+Trajectory OptimizeTrajectory(const Scenario& s, const Trajectory& q_k,
+                              const Eigen::VectorXd& p_s_w, const Eigen::VectorXd& p_u_w,
+                              const TrajectoryOptions& options, TrajectorySummary* summary) {
+  if (IsMinimumTime(s)) return StraightLine(s);
+  const TrajectorySurrogate sur = MakeTrajectorySurrogate(s, q_k, p_s_w, p_u_w);
+  Trajectory q = q_k;
+  double lambda = sur.Numerator(q) / sur.Denominator(q);
+  if (!(lambda > 0.0)) return q_k;  // no slot has a positive secrecy rate: nothing to trade
+  for (int it = 0; it < options.max_dinkelbach_iterations; ++it) {
+    if (summary) ++summary->dinkelbach_iterations;
+    const Trajectory candidate = SolveDinkelbachSubproblem(sur, lambda, q, options, summary);
+    const double num = sur.Numerator(candidate), den = sur.Denominator(candidate);
+    const double gap = num - lambda * den;  // F(lambda) of Dinkelbach's method, >= 0 at optimum
+    const double next_lambda = num / den;
+    if (!(next_lambda > lambda)) break;  // no ascent left within solver precision
+    q = candidate;
+    lambda = next_lambda;
+    if (gap <= options.dinkelbach_tolerance * lambda * den) break;
+  }
+  return q;
+}
+
+}  // namespace uavsec

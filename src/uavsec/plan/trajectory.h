@@ -1,0 +1,98 @@
+#ifndef UAVSEC_PLAN_TRAJECTORY_H_
+#define UAVSEC_PLAN_TRAJECTORY_H_
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "uavsec/model/design.h"
+#include "uavsec/model/scenario.h"
+
+namespace uavsec {
+
+using Trajectory = Eigen::Matrix<double, Eigen::Dynamic, 2>;
+
+// The SCA surrogate of one slot's secrecy rate, (15)-(17), at the expansion point q^k, in the
+// paper's notation. The slacks g >= H^2 + |q|^2 and m >= H^2 + |q - wE|^2 are tight at the
+// optimum (the surrogate falls in both), so they are evaluated at equality.
+struct SlotSurrogate {
+  bool active;       // R_sec^k[n] > 0: only these slots count (a lower bound of sum [.]^+)
+  double f;          // f_n = gamma0 pS / (beta0 pU + 1), m^2
+  double g_k;        // H^2 + |q^k[n]|^2, m^2
+  double d;          // d_n = pS gamma0 |wE|^-kappa
+  double gamma0_pu;  // gamma0 pU[n], m^2
+  double m_k;        // H^2 + |q^k[n] - wE|^2, m^2
+  // (16): the convex log2(1 + f/g) replaced by its tangent in g at g_k (a lower bound).
+  double RateLower(double g) const;
+  // (17): the concave log2(1 + d m/(gamma0 pU + m)) replaced by its tangent at m_k (upper bound).
+  double EveUpper(double m) const;
+  double RateLowerSlope() const;  // -dRateLower/dg >= 0
+  double EveUpperSlope() const;   // dEveUpper/dm = C^k[n] >= 0
+};
+
+// The SCA data of one segment q[n-1] -> q[n], (18)-(19): the slack s >= sqrt(induced factor)
+// with 1/s^2 <= F^k = (s^k)^2 + 2 s^k (s - s^k) - |psi|^2/(v0 dt)^2 + 2 psi.(dq)/(v0 dt)^2.
+struct SegmentSurrogate {
+  double s_k;             // the induced factor at the expansion point (tight slack)
+  Eigen::Vector2d psi_k;  // q^k[n] - q^k[n-1]
+};
+
+// The smallest s > 0 with 1/s^2 <= 2 s_k s - s_k^2 + l: the root of a decreasing convex function,
+// found by monotone Newton. It is convex and decreasing in l, and equals s_k at the expansion
+// point.
+double InducedSlack(double s_k, double l);
+
+// The surrogate problem (20) at one expansion point: numerator (bps/Hz, summed over slots) and
+// denominator (propulsion power summed over slots, W; dt cancels in the ratio).
+struct TrajectorySurrogate {
+  const Scenario* scenario;
+  std::vector<SlotSurrogate> slots;        // N
+  std::vector<SegmentSurrogate> segments;  // N
+  double Numerator(const Trajectory& q) const;
+  double Denominator(const Trajectory& q) const;
+  // l of segment n in (19): the linearized v^2/v0^2 at q.
+  double LinearizedSpeedSquare(int segment, const Eigen::Vector2d& dq) const;
+};
+
+TrajectorySurrogate MakeTrajectorySurrogate(const Scenario& s, const Trajectory& q_k,
+                                            const Eigen::VectorXd& p_s_w,
+                                            const Eigen::VectorXd& p_u_w);
+
+struct TrajectoryOptions {
+  int max_dinkelbach_iterations = 30;    // each costs one constrained Ceres solve
+  double dinkelbach_tolerance = 1e-10;   // stop when F(lambda) <= this * lambda * denominator
+  int max_ceres_iterations = 200;        // per augmented-Lagrangian stage
+  int max_penalty_stages = 40;           // augmented-Lagrangian outer iterations
+  double feasibility_tolerance = 1e-10;  // relative violation of |dq| <= Vmax dt before restoration
+};
+
+struct TrajectorySummary {
+  int dinkelbach_iterations = 0;
+  int penalty_stages = 0;
+  int ceres_iterations = 0;
+  double restoration_blend = 0.0;  // weight of the straight line mixed in to restore feasibility
+};
+
+// Minimizes lambda * Denominator(q) - Numerator(q) subject to mobility (1) and end points (2),
+// starting from `q_start`, on Ceres with an augmented Lagrangian for the mobility constraints.
+// The result satisfies every constraint exactly (a final convex blend towards the straight line).
+Trajectory SolveDinkelbachSubproblem(const TrajectorySurrogate& surrogate, double lambda,
+                                     const Trajectory& q_start, const TrajectoryOptions& options,
+                                     TrajectorySummary* summary = nullptr);
+
+// One SCA step of the trajectory block: maximizes the surrogate ratio (20) by Dinkelbach's method
+// from q^k. Never returns a trajectory with a smaller surrogate ratio than q^k's.
+Trajectory OptimizeTrajectory(const Scenario& s, const Trajectory& q_k,
+                              const Eigen::VectorXd& p_s_w, const Eigen::VectorXd& p_u_w,
+                              const TrajectoryOptions& options,
+                              TrajectorySummary* summary = nullptr);
+
+// Mixes in the straight line q0 -> qF just enough for every segment to satisfy |dq| <= Vmax dt.
+// Returns the weight used (0 when `q` was already feasible).
+double RestoreMobility(const Scenario& s, Trajectory* q);
+
+// True when T is the minimum flight time: the straight line at Vmax is the only feasible path.
+bool IsMinimumTime(const Scenario& s);
+
+}  // namespace uavsec
+
+#endif  // UAVSEC_PLAN_TRAJECTORY_H_
