@@ -15,6 +15,9 @@ constexpr const char* kUsage = R"(usage: uavsec [--help] [--version] COMMAND [AR
 
 commands:
   scenario show [FILE] [--KEY VALUE ...]   print the resolved scenario and derived values
+  plan [--scenario FILE] [--KEY VALUE ...] --algorithm A --out design.h5
+                                           plan a design: P&T, NJ/T, NP/T or P/BET
+  info FILE                                summarize any uavsec HDF5 file
 
 'uavsec COMMAND --help' describes a command's options.
 exit codes: 0 ok, 1 internal error, 2 invalid input, 3 file error, 4 some campaign jobs failed
@@ -35,6 +38,8 @@ int main(int argc, char** argv) {
   }
   const std::map<std::string, int (*)(const std::vector<std::string>&)> commands = {
       {"scenario", cli::ScenarioCommand},
+      {"plan", cli::PlanCommand},
+      {"info", cli::InfoCommand},
   };
   const auto command = commands.find(all[0]);
   if (command == commands.end()) {

@@ -9,6 +9,7 @@ add_library(uavsec
   uavsec/plan/planner.cc
   uavsec/io/ini.cc
   uavsec/io/hdf5_interface.cc
+  uavsec/io/design_file.cc
 )
 target_include_directories(uavsec PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}

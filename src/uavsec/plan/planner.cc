@@ -219,7 +219,8 @@ PlanResult Plan(const Scenario& s, Algorithm algorithm, const PlannerOptions& op
     add_trajectory(BestEffortTrajectory(s), "best-effort");
   } else if (IsMinimumTime(s)) {
     add_trajectory(StraightLine(s), InitialTrajectoryName(InitialTrajectory::kStraightLine));
-  } else {
+  } else if (algorithm != Algorithm::kPowerAndTrajectory || options.pt_own_starts ||
+             !options.start_from_benchmarks) {
     for (InitialTrajectory t : options.starts) {
       add_trajectory(MakeInitialTrajectory(s, t), InitialTrajectoryName(t));
     }

@@ -48,9 +48,12 @@ struct PlannerOptions {
   // costs a full BCD run; they run in parallel over `threads`.
   std::vector<InitialTrajectory> starts = {InitialTrajectory::kStraightLine,
                                            InitialTrajectory::kLoiterAtSource};
-  // P&T also starts from the NJ/T, NP/T and P/BET designs (about 2x the planning time), which
-  // guarantees P&T >= every benchmark; without it P&T can stop at a worse local optimum.
+  // P&T starts from the NJ/T, NP/T and P/BET designs, which guarantees P&T >= every benchmark.
+  // Its own starts from `starts` with mean powers are tried only with `pt_own_starts`: over the
+  // paper grid they never won, and at LIL -70 dBm they stall at a 30x worse local optimum (the
+  // source step silences the slots that mean jamming spoils, and BCD cannot leave).
   bool start_from_benchmarks = true;
+  bool pt_own_starts = false;
   int threads = 1;  // results do not depend on it
   TrajectoryOptions trajectory;
   std::function<void(const PlannerProgress&)> progress;  // called after every BCD iteration

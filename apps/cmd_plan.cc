@@ -1,0 +1,66 @@
+#include <cstdio>
+#include <iostream>
+
+#include "cli.h"
+#include "uavsec/error.h"
+#include "uavsec/io/design_file.h"
+#include "uavsec/plan/planner.h"
+
+namespace uavsec::cli {
+
+int PlanCommand(const std::vector<std::string>& args) {
+  po::options_description options(
+      "uavsec plan [--scenario FILE] [--KEY VALUE ...] --algorithm A --out design.h5");
+  options.add_options()("help,h", "print this help")(
+      "scenario", po::value<std::string>()->default_value(""),
+      "scenario file (INI); default: built-in paper scenario")(
+      "algorithm", po::value<std::string>(), "P&T, NJ/T, NP/T or P/BET")(
+      "out", po::value<std::string>(), "design file to write (HDF5)")(
+      "threads", po::value<int>()->default_value(1), "threads (results do not depend on it)")(
+      "max-iterations", po::value<int>()->default_value(100), "cap on BCD iterations per start")(
+      "no-benchmark-starts", "P&T: do not also start from the benchmark designs")(
+      "quiet,q", "no progress on stderr");
+  AddScenarioOptions(options);
+  const po::variables_map vm = Parse(args, options);
+  if (vm.count("help")) {
+    std::cout << options << "\n";
+    return kExitOk;
+  }
+  if (!vm.count("algorithm")) throw InputError("missing --algorithm (P&T, NJ/T, NP/T or P/BET)");
+  if (!vm.count("out")) throw InputError("missing --out FILE");
+  const Algorithm algorithm = ParseAlgorithm(vm["algorithm"].as<std::string>());
+  const Scenario s = ResolveScenario(vm["scenario"].as<std::string>(), vm);
+
+  PlannerOptions planner;
+  planner.threads = vm["threads"].as<int>();
+  planner.max_iterations = vm["max-iterations"].as<int>();
+  planner.start_from_benchmarks = !vm.count("no-benchmark-starts");
+  if (planner.threads < 1 || planner.threads > 1024) {
+    throw InputError("--threads = " + std::to_string(planner.threads) + " must be in [1, 1024]");
+  }
+  if (planner.max_iterations < 1 || planner.max_iterations > 100000) {
+    throw InputError("--max-iterations = " + std::to_string(planner.max_iterations) +
+                     " must be in [1, 100000]");
+  }
+  const bool quiet = vm.count("quiet") > 0;
+  if (!quiet) {
+    planner.progress = [](const PlannerProgress& p) {
+#pragma omp critical(uavsec_progress)
+      std::fprintf(stderr, "plan: start %-18s iteration %3d  EE %10.2f bit/J  %6.2f s\n",
+                   p.start.c_str(), p.iteration, p.ee_bits_per_j, p.elapsed_s);
+    };
+  }
+  const PlanResult result = Plan(s, algorithm, planner);
+  WriteDesignFile(vm["out"].as<std::string>(), s, AlgorithmName(algorithm), result);
+  if (!quiet) {
+    const double ee = result.summary.ee_history_bits_per_j.back();
+    std::fprintf(stderr,
+                 "plan: %s T=%g s: EE %.2f bit/J after %d iterations (%s) in %.2f s -> %s\n",
+                 AlgorithmName(algorithm).c_str(), s.duration_s, ee, result.summary.iterations,
+                 result.summary.converged ? "converged" : "iteration cap reached",
+                 result.summary.solve_time_s, vm["out"].as<std::string>().c_str());
+  }
+  return kExitOk;
+}
+
+}  // namespace uavsec::cli

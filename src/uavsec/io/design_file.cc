@@ -1,0 +1,170 @@
+#include "uavsec/io/design_file.h"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <ctime>
+
+#include "uavsec/error.h"
+#include "uavsec/version.h"
+
+namespace uavsec {
+namespace {
+
+std::vector<double> ToRowMajor(const Trajectory& q) {
+  std::vector<double> out(q.size());
+  for (Eigen::Index i = 0; i < q.rows(); ++i) {
+    out[2 * i] = q(i, 0);
+    out[2 * i + 1] = q(i, 1);
+  }
+  return out;
+}
+
+std::vector<double> ToVector(const Eigen::VectorXd& v) { return {v.data(), v.data() + v.size()}; }
+
+std::string UtcNow() {
+  const std::time_t now = std::time(nullptr);
+  char buffer[32];
+  std::strftime(buffer, sizeof buffer, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
+  return buffer;
+}
+
+std::string HostName() {
+  char buffer[256] = {};
+  if (::gethostname(buffer, sizeof buffer - 1) != 0) return "unknown";
+  return buffer;
+}
+
+Eigen::VectorXd ReadVector(const h5::Object& root, const std::string& name,
+                           const std::string& path) {
+  const h5::DoubleArray a = h5::ReadDoubleDataset(root, name);
+  if (a.dims.size() != 1) {
+    throw InputError("'" + path + "': dataset '" + name + "' must be one-dimensional");
+  }
+  return Eigen::Map<const Eigen::VectorXd>(a.data.data(), static_cast<Eigen::Index>(a.data.size()));
+}
+
+}  // namespace
+
+void WriteProvenance(const h5::Object& root, const std::string& format, std::int64_t version) {
+  h5::WriteAttribute(root, "format", format);
+  h5::WriteAttribute(root, "format_version", version);
+  h5::WriteAttribute(root, "uavsec_version", std::string(kVersion));
+  h5::WriteAttribute(root, "git_commit", std::string(kGitCommit));
+  h5::WriteAttribute(root, "created_utc", UtcNow());
+  h5::WriteAttribute(root, "host", HostName());
+}
+
+void WriteScenarioAttributes(const h5::Object& obj, const Scenario& s) {
+  for (const ScenarioKey& key : kScenarioKeys) {
+    h5::WriteAttribute(obj, std::string(key.name), s.values.at(std::string(key.name)));
+  }
+  h5::WriteAttribute(obj, "n_slots", static_cast<std::int64_t>(s.num_slots));
+}
+
+Scenario ReadScenarioAttributes(const h5::Object& obj, std::vector<std::string>* defaulted) {
+  ScenarioValues values;
+  for (const ScenarioKey& key : kScenarioKeys) {
+    const std::string name(key.name);
+    if (h5::HasAttribute(obj, name)) {
+      values[name] = h5::ReadDoubleAttribute(obj, name);
+    } else if (defaulted) {
+      defaulted->push_back(name);
+    }
+  }
+  try {
+    return MakeScenario(values);
+  } catch (const InputError& e) {
+    throw InputError("'" + obj.path() + "': " + e.what());
+  }
+}
+
+void WriteDesignFile(const std::string& path, const Scenario& s, const std::string& algorithm,
+                     const PlanResult& plan) {
+  const DesignMetrics m = ComputeMetrics(s, plan.design);
+  const PlanSummary& summary = plan.summary;
+  const auto n = static_cast<std::uint64_t>(s.num_slots);
+  h5::AtomicFile file(path);
+  const h5::Object& root = file.root();
+  WriteProvenance(root, kDesignFormat, kDesignFormatVersion);
+  WriteScenarioAttributes(root, s);
+  h5::WriteAttribute(root, "algorithm", algorithm);
+  h5::WriteAttribute(root, "initial_trajectory", summary.start);
+  h5::WriteDataset(root, "q_m", ToRowMajor(plan.design.q_m), {n + 1, 2}, "m");
+  h5::WriteDataset(root, "p_s_w", ToVector(plan.design.p_s_w), {n}, "W");
+  h5::WriteDataset(root, "p_u_w", ToVector(plan.design.p_u_w), {n}, "W");
+  h5::WriteDataset(root, "speed_mps", ToVector(m.speed_mps), {n}, "m/s");
+  h5::WriteDataset(root, "energy_j", ToVector(m.energy_j), {n}, "J");
+  h5::WriteDataset(root, "secrecy_rate_bound_bps_hz", ToVector(m.secrecy_bound), {n}, "bit/s/Hz");
+  h5::WriteDataset(root, "secrecy_rate_exact_bps_hz", ToVector(m.secrecy_exact), {n}, "bit/s/Hz");
+  h5::WriteDataset(root, "ee_history_bits_per_j", summary.ee_history_bits_per_j,
+                   {summary.ee_history_bits_per_j.size()}, "bit/J");
+  h5::WriteAttribute(root, "ee_bound_bits_per_j", m.ee_bound_bits_per_j);
+  h5::WriteAttribute(root, "ee_exact_bits_per_j", m.ee_exact_bits_per_j);
+  h5::WriteAttribute(root, "energy_j_total", m.energy_j_total);
+  h5::WriteAttribute(root, "secrecy_bits_bound", m.secrecy_bits_bound);
+  h5::WriteAttribute(root, "secrecy_bits_exact", m.secrecy_bits_exact);
+  h5::WriteAttribute(root, "iterations", static_cast<std::int64_t>(summary.iterations));
+  h5::WriteAttribute(root, "converged", static_cast<std::int64_t>(summary.converged ? 1 : 0));
+  h5::WriteAttribute(root, "solve_time_s", summary.solve_time_s);
+  h5::WriteAttribute(root, "jamming_sca_iterations",
+                     static_cast<std::int64_t>(summary.jamming_sca_iterations));
+  h5::WriteAttribute(root, "dinkelbach_iterations",
+                     static_cast<std::int64_t>(summary.dinkelbach_iterations));
+  h5::WriteAttribute(root, "ceres_iterations", static_cast<std::int64_t>(summary.ceres_iterations));
+  file.Commit();
+}
+
+DesignFile ReadDesignFile(const std::string& path) {
+  const h5::Object root = h5::OpenFile(path, /*writable=*/false);
+  if (h5::HasAttribute(root, "format")) {
+    const std::string format = h5::ReadStringAttribute(root, "format");
+    if (format != kDesignFormat) {
+      throw FileError("'" + path + "' is a '" + format + "' file, not a uavsec design");
+    }
+    if (h5::HasAttribute(root, "format_version") &&
+        h5::ReadIntAttribute(root, "format_version") > kDesignFormatVersion) {
+      throw FileError("'" + path + "' has design format version " +
+                      std::to_string(h5::ReadIntAttribute(root, "format_version")) +
+                      "; this uavsec reads up to " + std::to_string(kDesignFormatVersion));
+    }
+  }
+  for (const char* name : {"q_m", "p_s_w", "p_u_w"}) {
+    if (!h5::Exists(root, name)) {
+      throw FileError("'" + path + "' is not a uavsec design: no dataset '" + name + "'");
+    }
+  }
+  DesignFile out;
+  out.scenario = ReadScenarioAttributes(root, &out.defaulted);
+  if (h5::HasAttribute(root, "algorithm"))
+    out.algorithm = h5::ReadStringAttribute(root, "algorithm");
+  const int n = out.scenario.num_slots;
+  const h5::DoubleArray q = h5::ReadDoubleDataset(root, "q_m");
+  if (q.dims.size() != 2 || q.dims[0] != static_cast<std::uint64_t>(n + 1) || q.dims[1] != 2) {
+    throw InputError("'" + path + "': dataset 'q_m' must be " + std::to_string(n + 1) +
+                     " x 2 (N + 1 rows for N = t_s / dt_s = " + std::to_string(n) + ")");
+  }
+  out.design.q_m.resize(n + 1, 2);
+  for (int i = 0; i <= n; ++i)
+    out.design.q_m(i, 0) = q.data[2 * i], out.design.q_m(i, 1) = q.data[2 * i + 1];
+  out.design.p_s_w = ReadVector(root, "p_s_w", path);
+  out.design.p_u_w = ReadVector(root, "p_u_w", path);
+  for (const auto& [name, v] :
+       {std::pair<const char*, const Eigen::VectorXd*>{"p_s_w", &out.design.p_s_w},
+        {"p_u_w", &out.design.p_u_w}}) {
+    if (v->size() != n) {
+      throw InputError("'" + path + "': dataset '" + name + "' must have N = " + std::to_string(n) +
+                       " entries, has " + std::to_string(v->size()));
+    }
+    if (!v->allFinite()) throw InputError("'" + path + "': dataset '" + name + "' has NaN or inf");
+    if ((v->array() < 0.0).any()) {
+      throw InputError("'" + path + "': dataset '" + name +
+                       "' has negative powers (must be >= 0 W)");
+    }
+  }
+  if (!out.design.q_m.allFinite()) throw InputError("'" + path + "': dataset 'q_m' has NaN or inf");
+  return out;
+}
+
+}  // namespace uavsec

@@ -1,0 +1,49 @@
+#ifndef UAVSEC_IO_DESIGN_FILE_H_
+#define UAVSEC_IO_DESIGN_FILE_H_
+
+#include <string>
+#include <vector>
+
+#include "uavsec/io/hdf5_interface.h"
+#include "uavsec/model/design.h"
+#include "uavsec/model/scenario.h"
+#include "uavsec/plan/planner.h"
+
+namespace uavsec {
+
+inline constexpr const char* kDesignFormat = "uavsec-design";
+// Bumped on any change a reader of an older version would misread.
+inline constexpr std::int64_t kDesignFormatVersion = 1;
+
+// Provenance every uavsec file starts with: file type, format version, program version and git
+// commit, creation time (UTC, ISO 8601) and host.
+void WriteProvenance(const h5::Object& root, const std::string& format, std::int64_t version);
+
+// The resolved scenario as root attributes, one per key, named with their units (file units:
+// dB, dBm, ...), plus the derived n_slots.
+void WriteScenarioAttributes(const h5::Object& obj, const Scenario& s);
+// Reads every scenario key present as an attribute; absent keys take their defaults and are
+// listed in `defaulted` (if given). Throws InputError for out-of-range values.
+Scenario ReadScenarioAttributes(const h5::Object& obj,
+                                std::vector<std::string>* defaulted = nullptr);
+
+// Writes the design file of `uavsec plan` atomically: a failed or killed run leaves no file at
+// `path`. The schema is documented in README.md ("Design files").
+void WriteDesignFile(const std::string& path, const Scenario& s, const std::string& algorithm,
+                     const PlanResult& plan);
+
+// A design read back: any HDF5 file with q_m, p_s_w, p_u_w and scenario attributes.
+struct DesignFile {
+  Scenario scenario;
+  Design design;
+  std::string algorithm;               // empty for hand-made files
+  std::vector<std::string> defaulted;  // scenario keys the file did not set
+};
+
+// Validates shapes (q_m N+1 x 2, powers N, N = t_s/dt_s), finiteness, non-negative powers and
+// the end points; throws FileError (not HDF5 / missing dataset) or InputError (bad contents).
+DesignFile ReadDesignFile(const std::string& path);
+
+}  // namespace uavsec
+
+#endif  // UAVSEC_IO_DESIGN_FILE_H_
