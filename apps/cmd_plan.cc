@@ -4,6 +4,7 @@
 #include "cli.h"
 #include "uavsec/error.h"
 #include "uavsec/io/design_file.h"
+#include "uavsec/io/hdf5_interface.h"
 #include "uavsec/plan/planner.h"
 
 namespace uavsec::cli {
@@ -30,6 +31,7 @@ int PlanCommand(const std::vector<std::string>& args) {
   if (!vm.count("out")) throw InputError("missing --out FILE");
   const Algorithm algorithm = ParseAlgorithm(vm["algorithm"].as<std::string>());
   const Scenario s = ResolveScenario(vm["scenario"].as<std::string>(), vm);
+  h5::CheckWritableDestination(vm["out"].as<std::string>());
 
   PlannerOptions planner;
   planner.threads = vm["threads"].as<int>();

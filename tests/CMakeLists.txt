@@ -20,7 +20,8 @@ uavsec_test(model_test
   model/scenario_test.cc)
 
 uavsec_test(cli_test
-  cli/scenario_cli_test.cc)
+  cli/scenario_cli_test.cc
+  cli/plan_cli_test.cc)
 
 # CLI smoke tests.
 add_test(NAME cli_help COMMAND uavsec_cli --help)
@@ -28,3 +29,12 @@ add_test(NAME cli_version COMMAND uavsec_cli --version)
 set_tests_properties(cli_version PROPERTIES PASS_REGULAR_EXPRESSION "uavsec ${PROJECT_VERSION}")
 add_test(NAME cli_scenario_show COMMAND uavsec_cli scenario show ${PROJECT_SOURCE_DIR}/data/scenarios/paper.ini)
 set_tests_properties(cli_scenario_show PROPERTIES PASS_REGULAR_EXPRESSION "n_slots += 200")
+
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+uavsec_test(plan_test
+  plan/power_test.cc
+  plan/trajectory_test.cc
+  plan/planner_test.cc
+  plan/ipopt_reference.cc)
+target_link_libraries(plan_test PRIVATE PkgConfig::IPOPT)

@@ -349,7 +349,24 @@ void SyncDirectoryOf(const std::string& path) {
   SyncPath(dir.string());
 }
 
+void CheckWritableDestination(const std::string& path) {
+  std::filesystem::path dir = std::filesystem::path(path).parent_path();
+  if (dir.empty()) dir = ".";
+  std::error_code ec;
+  if (!std::filesystem::is_directory(dir, ec)) {
+    throw FileError("cannot write '" + path + "': directory '" + dir.string() + "' does not exist");
+  }
+  if (::access(dir.c_str(), W_OK) != 0) {
+    throw FileError("cannot write '" + path + "': directory '" + dir.string() +
+                    "' is not writable");
+  }
+  if (std::filesystem::is_directory(path, ec)) {
+    throw FileError("cannot write '" + path + "': it is a directory");
+  }
+}
+
 AtomicFile::AtomicFile(std::string final_path) : final_path_(std::move(final_path)) {
+  CheckWritableDestination(final_path_);
   std::random_device device;
   temp_path_ = final_path_ + "." + std::to_string(::getpid()) + "-" +
                std::to_string(device() % 1000000) + kTempSuffix;

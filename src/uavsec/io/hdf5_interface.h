@@ -91,6 +91,10 @@ class AtomicFile {
 // The suffix every temporary file carries; a campaign discards these on resume.
 inline constexpr const char* kTempSuffix = ".partial";
 
+// Throws FileError unless `path`'s directory exists and is writable: checked before any work,
+// so a run that could not publish its result fails at once.
+void CheckWritableDestination(const std::string& path);
+
 // fsync of a file and of a directory (used by AtomicFile and by the campaign's publishing).
 void SyncPath(const std::string& path);
 void SyncDirectoryOf(const std::string& path);

@@ -216,7 +216,11 @@ PlanResult Plan(const Scenario& s, Algorithm algorithm, const PlannerOptions& op
     starts.emplace_back(StartFromTrajectory(s, algorithm, q), name);
   };
   if (algorithm == Algorithm::kPowerBestEffort) {
+    // From mean jamming the source step can silence every slot when the RSI is strong (LIL
+    // -70 dBm), and BCD cannot leave that state; from zero jamming it can. Both are kept.
     add_trajectory(BestEffortTrajectory(s), "best-effort");
+    starts.emplace_back(starts.back().first, "best-effort-no-jamming-start");
+    starts.back().first.p_u_w.setZero();
   } else if (IsMinimumTime(s)) {
     add_trajectory(StraightLine(s), InitialTrajectoryName(InitialTrajectory::kStraightLine));
   } else if (algorithm != Algorithm::kPowerAndTrajectory || options.pt_own_starts ||

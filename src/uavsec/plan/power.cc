@@ -153,6 +153,7 @@ struct JammingRun {
   double objective;
   int iterations;
   bool converged;
+  std::vector<double> history;
 };
 
 JammingRun RunJammingSca(const Scenario& s, const std::vector<JammingSlot>& slots,
@@ -164,8 +165,8 @@ JammingRun RunJammingSca(const Scenario& s, const std::vector<JammingSlot>& slot
     return sum;
   };
   double current = objective(p);
-  JammingRun run{p, current, 0, false};
-  for (int k = 0; k < 200; ++k) {
+  JammingRun run{p, current, 0, false, {current}};
+  for (int k = 0; k < kMaxJammingScaIterations; ++k) {
     const Eigen::VectorXd pk = p;
     double lambda_max = 0.0;
     for (Eigen::Index i = 0; i < n; ++i) {
@@ -192,6 +193,7 @@ JammingRun RunJammingSca(const Scenario& s, const std::vector<JammingSlot>& slot
     const bool small = value - current <= 1e-10 * std::max(1.0, std::abs(current));
     p = next;
     current = value;
+    run.history.push_back(value);
     if (small) {
       run.converged = true;
       break;
@@ -221,6 +223,7 @@ Eigen::VectorXd OptimizeJammingPower(const Scenario& s, const SlotGains& g,
     summary->sca_iterations = from_start.iterations + from_zero.iterations;
     summary->converged = best.converged;
     summary->started_from_zero = zero_wins;
+    summary->objective_history = best.history;
   }
   return best.p;
 }

@@ -2,6 +2,7 @@
 #define UAVSEC_PLAN_POWER_H_
 
 #include <Eigen/Core>
+#include <vector>
 
 #include "uavsec/model/design.h"
 #include "uavsec/model/scenario.h"
@@ -41,10 +42,16 @@ struct JammingSlot {
 JammingSlot MakeJammingSlot(const Scenario& s, double h_su, double h_ue, double p_s_w);
 
 struct JammingSummary {
-  int sca_iterations = 0;
-  bool converged = false;
-  bool started_from_zero = false;  // which of the two starts was kept
+  int sca_iterations = 0;                 // both starts
+  bool converged = false;                 // the kept run stopped on its tolerance, not on the cap
+  bool started_from_zero = false;         // which of the two starts was kept
+  std::vector<double> objective_history;  // sum_n R_n of the kept run, start then every iteration
 };
+
+// SCA on (14) converges slowly (it is majorization-minimization with strongly curved kept
+// terms), so a BCD iteration runs at most `kMaxJammingScaIterations` SCA steps and the next BCD
+// iteration resumes from where it stopped; the BCD tolerance decides when to stop.
+inline constexpr int kMaxJammingScaIterations = 200;
 
 // Problem (14): SCA on the jamming powers for fixed source powers and trajectory. Each convex
 // subproblem is solved exactly: a bisection on the multiplier of the mean-power constraint, with

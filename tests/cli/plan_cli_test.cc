@@ -1,0 +1,129 @@
+// Drives `uavsec plan` and `uavsec info`: the design file contract and its atomic publication.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include "support/run_cli.h"
+#include "uavsec/io/design_file.h"
+#include "uavsec/io/hdf5_interface.h"
+
+namespace uavsec {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::RunCli;
+
+fs::path TempDir(const std::string& name) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("uavsec_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+TEST(PlanCli, WritesTheDesignFileContract) {
+  const fs::path dir = TempDir("plan");
+  const std::string out = (dir / "design.h5").string();
+  const auto r = RunCli("plan --algorithm NJ/T --t_s 60 --quiet --out " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(r.err.empty()) << "--quiet prints nothing: " << r.err;
+  const h5::Object root = h5::OpenFile(out, false);
+  EXPECT_EQ(h5::ReadStringAttribute(root, "format"), "uavsec-design");
+  EXPECT_EQ(h5::ReadIntAttribute(root, "format_version"), kDesignFormatVersion);
+  EXPECT_EQ(h5::ReadStringAttribute(root, "algorithm"), "NJ/T");
+  EXPECT_EQ(h5::ReadDoubleAttribute(root, "t_s"), 60.0);
+  EXPECT_EQ(h5::ReadIntAttribute(root, "n_slots"), 120);
+  for (const auto& [name, rows] : std::vector<std::pair<std::string, std::uint64_t>>{
+           {"q_m", 121}, {"p_s_w", 120}, {"p_u_w", 120}, {"speed_mps", 120}, {"energy_j", 120}}) {
+    EXPECT_EQ(h5::ReadDoubleDataset(root, name).dims.front(), rows) << name;
+  }
+  EXPECT_EQ(h5::ReadDoubleDataset(root, "q_m").dims.back(), 2u);
+  for (const char* a :
+       {"ee_bound_bits_per_j", "energy_j_total", "secrecy_bits_bound", "solve_time_s"}) {
+    EXPECT_GT(h5::ReadDoubleAttribute(root, a), 0.0) << a;
+  }
+  EXPECT_EQ(h5::ReadIntAttribute(root, "converged"), 1);
+  // Consistency of the contract: EE = secrecy bits / energy, and the energy is the dataset's sum.
+  EXPECT_NEAR(h5::ReadDoubleAttribute(root, "ee_bound_bits_per_j"),
+              h5::ReadDoubleAttribute(root, "secrecy_bits_bound") /
+                  h5::ReadDoubleAttribute(root, "energy_j_total"),
+              1e-9);
+  double energy = 0.0;
+  for (double e : h5::ReadDoubleDataset(root, "energy_j").data) energy += e;
+  EXPECT_NEAR(energy, h5::ReadDoubleAttribute(root, "energy_j_total"), 1e-6);
+  // Reading it back gives a feasible design of the same scenario.
+  const DesignFile read = ReadDesignFile(out);
+  EXPECT_EQ(read.algorithm, "NJ/T");
+  EXPECT_TRUE(read.defaulted.empty());
+  EXPECT_EQ(FeasibilityViolation(read.scenario, read.design), "");
+
+  const auto info = RunCli("info " + out);
+  EXPECT_EQ(info.exit_code, 0) << info.err;
+  EXPECT_NE(info.out.find("uavsec-design"), std::string::npos);
+  EXPECT_NE(info.out.find("q_m"), std::string::npos);
+  fs::remove_all(dir);
+}
+
+TEST(PlanCli, ProgressGoesToStderr) {
+  const fs::path dir = TempDir("plan_progress");
+  const auto r = RunCli("plan --algorithm NP/T --t_s 60 --out " + (dir / "d.h5").string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("iteration"), std::string::npos);
+  EXPECT_TRUE(r.out.empty());
+  fs::remove_all(dir);
+}
+
+TEST(PlanCli, BadInputLeavesNoFile) {
+  const fs::path dir = TempDir("plan_bad");
+  const std::string out = (dir / "design.h5").string();
+  for (const std::string& args :
+       {std::string("--algorithm PT --out ") + out, "--algorithm P\\&T --t_s 30 --out " + out,
+        "--algorithm NJ/T --out " + out + " --threads 0", std::string("--algorithm NJ/T"),
+        std::string("--algorithm NJ/T --out /nonexistent_dir/d.h5")}) {
+    const auto r = RunCli("plan " + args);
+    EXPECT_NE(r.exit_code, 0) << args;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_FALSE(fs::exists(out)) << args;
+  }
+  EXPECT_TRUE(fs::is_empty(dir));
+  fs::remove_all(dir);
+}
+
+TEST(PlanCli, AKilledRunLeavesNoDesignFile) {
+  const fs::path dir = TempDir("plan_kill");
+  const std::string out = (dir / "design.h5").string();
+  const pid_t child = ::fork();
+  if (child == 0) {
+    ::execl(UAVSEC_CLI, UAVSEC_CLI, "plan", "--algorithm", "P&T", "--t_s", "160", "--quiet",
+            "--out", out.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  ::kill(child, SIGKILL);
+  int status = 0;
+  ::waitpid(child, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status)) << "the plan finished before it was killed";
+  EXPECT_FALSE(fs::exists(out));
+  fs::remove_all(dir);
+}
+
+TEST(InfoCli, RejectsFilesThatAreNotUavsecFiles) {
+  const fs::path dir = TempDir("info");
+  const std::string text = (dir / "x.h5").string();
+  std::ofstream(text) << "not hdf5";
+  auto r = RunCli("info " + text);
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_NE(r.err.find("not an HDF5 file"), std::string::npos) << r.err;
+  r = RunCli("info " + (dir / "missing.h5").string());
+  EXPECT_EQ(r.exit_code, 3);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace uavsec
