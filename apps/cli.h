@@ -27,6 +27,7 @@ po::variables_map Parse(const std::vector<std::string>& args,
 int ScenarioCommand(const std::vector<std::string>& args);
 int PlanCommand(const std::vector<std::string>& args);
 int InfoCommand(const std::vector<std::string>& args);
+int EvaluateCommand(const std::vector<std::string>& args);
 
 }  // namespace uavsec::cli
 

@@ -17,6 +17,8 @@ commands:
   scenario show [FILE] [--KEY VALUE ...]   print the resolved scenario and derived values
   plan [--scenario FILE] [--KEY VALUE ...] --algorithm A --out design.h5
                                            plan a design: P&T, NJ/T, NP/T or P/BET
+  evaluate design.h5 [--samples-per-slot N | --rel-stderr R] [--seed S] [--threads K]
+                                           Monte Carlo truth of a design, added to its file
   info FILE                                summarize any uavsec HDF5 file
 
 'uavsec COMMAND --help' describes a command's options.
@@ -39,6 +41,7 @@ int main(int argc, char** argv) {
   const std::map<std::string, int (*)(const std::vector<std::string>&)> commands = {
       {"scenario", cli::ScenarioCommand},
       {"plan", cli::PlanCommand},
+      {"evaluate", cli::EvaluateCommand},
       {"info", cli::InfoCommand},
   };
   const auto command = commands.find(all[0]);

@@ -1,3 +1,5 @@
 # Benchmarks: built by default, never run as tests (timings flake on shared machines).
 add_executable(plan_bench plan_bench.cc)
 target_link_libraries(plan_bench PRIVATE uavsec uavsec_warnings)
+add_executable(sample_bench sample_bench.cc)
+target_link_libraries(sample_bench PRIVATE uavsec uavsec_warnings)

@@ -7,9 +7,13 @@ add_library(uavsec
   uavsec/plan/power.cc
   uavsec/plan/trajectory.cc
   uavsec/plan/planner.cc
+  uavsec/sample/random.cc
+  uavsec/sample/kernel.cc
+  uavsec/sample/evaluate.cc
   uavsec/io/ini.cc
   uavsec/io/hdf5_interface.cc
   uavsec/io/design_file.cc
+  uavsec/io/evaluation_file.cc
 )
 target_include_directories(uavsec PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}
@@ -20,3 +24,8 @@ target_link_libraries(uavsec
   # files), so it links program_options privately; only io/ini.cc includes it.
   PRIVATE Boost::program_options hdf5::hdf5 uavsec_warnings uavsec_sanitizers)
 target_link_options(uavsec PUBLIC $<$<BOOL:${UAVSEC_ENABLE_SANITIZERS}>:-fsanitize=address,undefined>)
+
+# The Monte Carlo kernel alone uses -ffast-math, so GCC vectorizes its logarithms through libmvec.
+set_source_files_properties(uavsec/sample/kernel.cc PROPERTIES COMPILE_OPTIONS "-ffast-math;-O3")
+set_source_files_properties(uavsec/sample/random.cc PROPERTIES COMPILE_OPTIONS "-O3")
+target_link_libraries(uavsec PUBLIC m mvec)

@@ -21,7 +21,8 @@ uavsec_test(model_test
 
 uavsec_test(cli_test
   cli/scenario_cli_test.cc
-  cli/plan_cli_test.cc)
+  cli/plan_cli_test.cc
+  cli/evaluate_cli_test.cc)
 
 # CLI smoke tests.
 add_test(NAME cli_help COMMAND uavsec_cli --help)
@@ -38,3 +39,7 @@ uavsec_test(plan_test
   plan/planner_test.cc
   plan/ipopt_reference.cc)
 target_link_libraries(plan_test PRIVATE PkgConfig::IPOPT)
+
+uavsec_test(sample_test
+  sample/random_test.cc
+  sample/evaluate_test.cc)

@@ -78,6 +78,14 @@ class AtomicFile {
   AtomicFile(const AtomicFile&) = delete;
   AtomicFile& operator=(const AtomicFile&) = delete;
   const Object& root() const { return file_; }
+  // Replaces the fresh temporary by what `fill(temp_path)` writes there (e.g. a copy of an
+  // existing file) and opens it for writing: the way to modify a file atomically.
+  template <typename Fill>
+  void Reopen(Fill fill) {
+    file_.Close();
+    fill(temp_path_);
+    file_ = OpenFile(temp_path_, /*writable=*/true);
+  }
   const std::string& temp_path() const { return temp_path_; }
   void Commit();
 

@@ -1,0 +1,101 @@
+#include <cstdio>
+#include <iostream>
+
+#include "cli.h"
+#include "uavsec/error.h"
+#include "uavsec/io/design_file.h"
+#include "uavsec/io/evaluation_file.h"
+#include "uavsec/sample/evaluate.h"
+
+namespace uavsec::cli {
+
+int EvaluateCommand(const std::vector<std::string>& args) {
+  po::options_description options(
+      "uavsec evaluate design.h5 [--samples-per-slot N | --rel-stderr R] [--seed S] [--threads K]");
+  options.add_options()("help,h", "print this help")("design", po::value<std::string>(),
+                                                     "design file")(
+      "samples-per-slot", po::value<std::int64_t>()->default_value(1'000'000),
+      "Monte Carlo samples per slot (>= 2)")(
+      "rel-stderr", po::value<double>(),
+      "instead: sample each slot until stderr <= R x mean for R_U and R_E (0 < R < 1)")(
+      "max-samples-per-slot", po::value<std::int64_t>()->default_value(100'000'000),
+      "cap for --rel-stderr")("seed", po::value<std::uint64_t>()->default_value(1), "random seed")(
+      "stream", po::value<std::uint32_t>()->default_value(0),
+      "fading realization id (same seed + stream = same draws: common random numbers)")(
+      "flights", po::value<std::int64_t>()->default_value(10'000),
+      "flights simulated for the distribution of secrecy bits per flight")(
+      "precision", po::value<std::string>()->default_value("double"), "double or float")(
+      "threads", po::value<int>()->default_value(1), "threads (results do not depend on it)")(
+      "quiet,q", "no progress on stderr");
+  po::positional_options_description positional;
+  positional.add("design", 1);
+  const po::variables_map vm = Parse(args, options, positional);
+  if (vm.count("help")) {
+    std::cout << options << "\n";
+    return kExitOk;
+  }
+  if (!vm.count("design")) throw InputError("usage: uavsec evaluate design.h5 [options]");
+  EvaluationOptions o;
+  o.samples_per_slot = vm["samples-per-slot"].as<std::int64_t>();
+  if (vm.count("rel-stderr")) {
+    o.rel_stderr = vm["rel-stderr"].as<double>();
+    if (!(o.rel_stderr > 0.0 && o.rel_stderr < 1.0)) {
+      throw InputError("--rel-stderr = " + std::to_string(o.rel_stderr) + " must be in (0, 1)");
+    }
+  }
+  o.max_samples_per_slot = vm["max-samples-per-slot"].as<std::int64_t>();
+  o.seed = vm["seed"].as<std::uint64_t>();
+  o.stream = vm["stream"].as<std::uint32_t>();
+  o.flights = vm["flights"].as<std::int64_t>();
+  o.threads = vm["threads"].as<int>();
+  const std::string precision = vm["precision"].as<std::string>();
+  if (precision != "double" && precision != "float") {
+    throw InputError("--precision = '" + precision + "' must be double or float");
+  }
+  o.precision = precision == "float" ? Precision::kFloat : Precision::kDouble;
+  if (o.samples_per_slot < 2 || o.samples_per_slot > 1'000'000'000'000) {
+    throw InputError("--samples-per-slot = " + std::to_string(o.samples_per_slot) +
+                     " must be in [2, 1e12]");
+  }
+  if (o.max_samples_per_slot < 2) {
+    throw InputError("--max-samples-per-slot must be >= 2");
+  }
+  if (o.threads < 1 || o.threads > 1024) {
+    throw InputError("--threads = " + std::to_string(o.threads) + " must be in [1, 1024]");
+  }
+  if (o.flights < 0 || o.flights > 100'000'000) {
+    throw InputError("--flights = " + std::to_string(o.flights) + " must be in [0, 1e8]");
+  }
+  const std::string path = vm["design"].as<std::string>();
+  const DesignFile file = ReadDesignFile(path);
+  const bool quiet = vm.count("quiet") > 0;
+  if (!quiet && !file.defaulted.empty()) {
+    std::fprintf(stderr, "evaluate: %zu scenario keys absent from the file take their defaults\n",
+                 file.defaulted.size());
+  }
+  if (!quiet) {
+    o.progress = [](int done, int total) {
+      if (done > 0) std::fprintf(stderr, "evaluate: %d / %d slots at target\n", done, total);
+    };
+  }
+  const Evaluation ev = Evaluate(file.scenario, file.design, o);
+  AddEvaluationToDesignFile(path, ev, o);
+  if (!quiet) {
+    std::fprintf(
+        stderr,
+        "evaluate: true ergodic EE %.2f +- %.2f bit/J (95%% CI), bound EE %.2f, exact %.2f; "
+        "bounds %s (min z_u %.2f, min z_e %.2f); %.2f s\n",
+        ev.ee_ergodic_bits_per_j, 1.96 * ev.ee_ergodic_stderr, ev.ee_bound_bits_per_j,
+        ev.ee_exact_bits_per_j, ev.bound_holds ? "hold" : "VIOLATED", ev.min_z_u, ev.min_z_e,
+        ev.wall_time_s);
+  }
+  if (!ev.bound_holds) {
+    std::fprintf(stderr,
+                 "evaluate: WARNING: a Jensen bound is violated by more than 5 standard "
+                 "errors in %d slots: this indicates a bug; please report it\n",
+                 ev.slots_violating);
+  }
+  return kExitOk;
+}
+
+}  // namespace uavsec::cli

@@ -1,0 +1,92 @@
+#include "uavsec/io/evaluation_file.h"
+
+#include <filesystem>
+
+#include "uavsec/error.h"
+
+namespace uavsec {
+namespace {
+
+void WriteVector(const h5::Object& g, const std::string& name, const Eigen::VectorXd& v,
+                 const std::string& units) {
+  h5::WriteDataset(g, name, std::vector<double>(v.data(), v.data() + v.size()),
+                   {static_cast<std::uint64_t>(v.size())}, units);
+}
+
+}  // namespace
+
+void WriteEvaluationGroup(const h5::Object& parent, const Evaluation& ev,
+                          const EvaluationOptions& options) {
+  if (h5::Exists(parent, "evaluation")) h5::DeleteLink(parent, "evaluation");
+  const h5::Object g = h5::CreateGroup(parent, "evaluation");
+  h5::WriteAttribute(g, "format_version", kEvaluationFormatVersion);
+  const std::string rate = "bit/s/Hz";
+  WriteVector(g, "rate_u_mc", ev.rate_u_mc, rate);
+  WriteVector(g, "rate_u_stderr", ev.rate_u_stderr, rate);
+  WriteVector(g, "rate_u_bound", ev.rate_u_bound, rate);
+  WriteVector(g, "rate_u_exact", ev.rate_u_exact, rate);
+  WriteVector(g, "rate_e_mc", ev.rate_e_mc, rate);
+  WriteVector(g, "rate_e_stderr", ev.rate_e_stderr, rate);
+  WriteVector(g, "rate_e_bound", ev.rate_e_bound, rate);
+  WriteVector(g, "rate_e_exact", ev.rate_e_exact, rate);
+  WriteVector(g, "secrecy_ergodic_mc", ev.secrecy_ergodic_mc, rate);
+  WriteVector(g, "secrecy_ergodic_stderr", ev.secrecy_ergodic_stderr, rate);
+  WriteVector(g, "secrecy_instant_mc", ev.secrecy_instant_mc, rate);
+  WriteVector(g, "secrecy_instant_stderr", ev.secrecy_instant_stderr, rate);
+  WriteVector(g, "z_u", ev.z_u, "1");
+  WriteVector(g, "z_e", ev.z_e, "1");
+  WriteVector(g, "gap_u", ev.gap_u, rate);
+  WriteVector(g, "gap_e", ev.gap_e, rate);
+  WriteVector(g, "samples", ev.samples, "1");
+  WriteVector(g, "flight_bits", ev.flight_bits, "bit");
+  h5::WriteAttribute(g, "ee_ergodic_bits_per_j", ev.ee_ergodic_bits_per_j);
+  h5::WriteAttribute(g, "ee_ergodic_stderr", ev.ee_ergodic_stderr);
+  h5::WriteAttribute(g, "ee_ergodic_ci95_low",
+                     ev.ee_ergodic_bits_per_j - 1.96 * ev.ee_ergodic_stderr);
+  h5::WriteAttribute(g, "ee_ergodic_ci95_high",
+                     ev.ee_ergodic_bits_per_j + 1.96 * ev.ee_ergodic_stderr);
+  h5::WriteAttribute(g, "ee_instant_bits_per_j", ev.ee_instant_bits_per_j);
+  h5::WriteAttribute(g, "ee_instant_stderr", ev.ee_instant_stderr);
+  h5::WriteAttribute(g, "ee_exact_bits_per_j", ev.ee_exact_bits_per_j);
+  h5::WriteAttribute(g, "ee_bound_bits_per_j", ev.ee_bound_bits_per_j);
+  h5::WriteAttribute(g, "ee_bound_gap_rel",
+                     (ev.ee_ergodic_bits_per_j - ev.ee_bound_bits_per_j) /
+                         std::max(ev.ee_bound_bits_per_j, 1e-300));
+  h5::WriteAttribute(g, "bound_holds", static_cast<std::int64_t>(ev.bound_holds ? 1 : 0));
+  h5::WriteAttribute(g, "slots_violating", static_cast<std::int64_t>(ev.slots_violating));
+  h5::WriteAttribute(g, "min_z_u", ev.min_z_u);
+  h5::WriteAttribute(g, "min_z_e", ev.min_z_e);
+  h5::WriteAttribute(g, "violation_z", kViolationZ);
+  h5::WriteAttribute(g, "flight_bits_mean", ev.flight_bits_mean);
+  h5::WriteAttribute(g, "flight_bits_sd", ev.flight_bits_sd);
+  h5::WriteAttribute(g, "flight_bits_q01", ev.flight_bits_q01);
+  h5::WriteAttribute(g, "flight_bits_q05", ev.flight_bits_q05);
+  h5::WriteAttribute(g, "flight_bits_q50", ev.flight_bits_q50);
+  h5::WriteAttribute(g, "samples_per_slot", static_cast<std::int64_t>(options.samples_per_slot));
+  h5::WriteAttribute(g, "rel_stderr_target", options.rel_stderr);
+  h5::WriteAttribute(g, "max_samples_per_slot",
+                     static_cast<std::int64_t>(options.max_samples_per_slot));
+  h5::WriteAttribute(g, "seed", static_cast<std::int64_t>(options.seed));
+  h5::WriteAttribute(g, "stream", static_cast<std::int64_t>(options.stream));
+  h5::WriteAttribute(g, "rng",
+                     std::string("Philox4x32-10; key = seed; counter = {sample pair (64 bit), "
+                                 "slot, stream}; uniforms (w + 1) 2^-32"));
+  h5::WriteAttribute(g, "precision",
+                     std::string(options.precision == Precision::kFloat ? "float" : "double"));
+  h5::WriteAttribute(g, "threads", static_cast<std::int64_t>(options.threads));
+  h5::WriteAttribute(g, "wall_time_s", ev.wall_time_s);
+}
+
+void AddEvaluationToDesignFile(const std::string& path, const Evaluation& ev,
+                               const EvaluationOptions& options) {
+  h5::AtomicFile copy(path);
+  copy.Reopen([&](const std::string& temp) {
+    std::error_code ec;
+    std::filesystem::copy_file(path, temp, std::filesystem::copy_options::overwrite_existing, ec);
+    if (ec) throw FileError("cannot copy '" + path + "': " + ec.message());
+  });
+  WriteEvaluationGroup(copy.root(), ev, options);
+  copy.Commit();
+}
+
+}  // namespace uavsec

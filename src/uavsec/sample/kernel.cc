@@ -1,0 +1,106 @@
+// The Monte Carlo kernel. This file alone is compiled with -ffast-math so that GCC vectorizes the
+// logarithms through glibc's vector math library (libmvec); target clones pick SSE2, AVX2 or
+// AVX-512 at run time. Results are deterministic for a given binary and CPU family; the random
+// numbers are identical on every path.
+#include "uavsec/sample/kernel.h"
+
+#include <cmath>
+#include <numbers>
+
+namespace uavsec {
+namespace {
+
+constexpr double kInvLn2 = 1.0 / std::numbers::ln2;
+constexpr double kTwoPowMinus32 = 0x1p-32;
+
+// Rates of the 2 * kBatchPairs samples of one batch. Uniforms on (0, 1] as (w + 1) 2^-32, so the
+// exponential variates -log(u) never take log(0).
+template <typename Real>
+__attribute__((always_inline)) inline void BatchRates(const SlotSampler& p,
+                                                      const std::uint32_t w[4][kBatchPairs],
+                                                      Real* __restrict ru, Real* __restrict re) {
+  const Real a = static_cast<Real>(p.a), b = static_cast<Real>(p.b), c = static_cast<Real>(p.c);
+  const Real t = static_cast<Real>(p.t);
+  const Real scale = static_cast<Real>(kTwoPowMinus32), inv_ln2 = static_cast<Real>(kInvLn2);
+  for (int half = 0; half < 2; ++half) {
+    const std::uint32_t* __restrict wx = w[2 * half];
+    const std::uint32_t* __restrict wz = w[2 * half + 1];
+    Real* __restrict u_out = ru + half * kBatchPairs;
+    Real* __restrict e_out = re + half * kBatchPairs;
+    for (int k = 0; k < kBatchPairs; ++k) {
+      const Real x = -std::log((static_cast<Real>(wx[k]) + Real(1)) * scale);
+      const Real z = -std::log((static_cast<Real>(wz[k]) + Real(1)) * scale);
+      u_out[k] = std::log1p(a / (b * x + c)) * inv_ln2;
+      e_out[k] = std::log1p(t * z) * inv_ln2;
+    }
+  }
+}
+
+template <typename Real>
+__attribute__((target_clones("default", "avx2", "arch=skylake-avx512"))) RateMoments SampleSlotImpl(
+    const SlotSampler& p, const SampleStream& where, std::uint64_t first, std::uint64_t count) {
+  alignas(64) std::uint32_t words[4][kBatchPairs];
+  alignas(64) Real ru[kBatchSamples];
+  alignas(64) Real re[kBatchSamples];
+  const PhiloxKey key = KeyFromSeed(where.seed);
+  RateMoments m;
+  for (std::uint64_t done = 0; done < count; done += kBatchSamples) {
+    const std::uint64_t batch = (first + done) / kBatchSamples;
+    PhiloxBatch(batch * kBatchPairs, where.slot, where.stream, key, words);
+    BatchRates<Real>(p, words, ru, re);
+    const int n = static_cast<int>(std::min<std::uint64_t>(kBatchSamples, count - done));
+    double su = 0, ssu = 0, se = 0, sse = 0, ss = 0, sss = 0;
+    for (int i = 0; i < n; ++i) {
+      const double r_u = ru[i], r_e = re[i];
+      const double u = r_u - p.ref_u, e = r_e - p.ref_e;
+      const double s = (r_u > r_e ? r_u - r_e : 0.0) - p.ref_s;
+      su += u, ssu += u * u, se += e, sse += e * e, ss += s, sss += s * s;
+    }
+    m.sum_u += su, m.sumsq_u += ssu, m.sum_e += se, m.sumsq_e += sse, m.sum_s += ss,
+        m.sumsq_s += sss;
+    m.count += n;
+  }
+  return m;
+}
+
+}  // namespace
+
+SlotSampler MakeSlotSampler(const SlotLink& l) {
+  const double ref_u = RateUavExact(l), ref_e = RateEveExact(l);
+  return SlotSampler{l.signal_u_w,
+                     l.rsi_u_w,
+                     l.noise_w,
+                     l.signal_e_w / (l.jam_e_w + l.noise_w),
+                     ref_u,
+                     ref_e,
+                     ref_u > ref_e ? ref_u - ref_e : 0.0};
+}
+
+void RateMoments::Add(const RateMoments& o) {
+  count += o.count;
+  sum_u += o.sum_u, sumsq_u += o.sumsq_u;
+  sum_e += o.sum_e, sumsq_e += o.sumsq_e;
+  sum_s += o.sum_s, sumsq_s += o.sumsq_s;
+}
+
+RateMoments SampleSlot(const SlotSampler& slot, const SampleStream& where, std::uint64_t first,
+                       std::uint64_t count, Precision precision) {
+  return precision == Precision::kFloat ? SampleSlotImpl<float>(slot, where, first, count)
+                                        : SampleSlotImpl<double>(slot, where, first, count);
+}
+
+__attribute__((target_clones("default", "avx2", "arch=skylake-avx512"))) void SampleInstantSecrecy(
+    const SlotSampler& p, const SampleStream& where, std::uint64_t count, double* out) {
+  alignas(64) std::uint32_t words[4][kBatchPairs];
+  alignas(64) double ru[kBatchSamples];
+  alignas(64) double re[kBatchSamples];
+  const PhiloxKey key = KeyFromSeed(where.seed);
+  for (std::uint64_t done = 0; done < count; done += kBatchSamples) {
+    PhiloxBatch((done / kBatchSamples) * kBatchPairs, where.slot, where.stream, key, words);
+    BatchRates<double>(p, words, ru, re);
+    const int n = static_cast<int>(std::min<std::uint64_t>(kBatchSamples, count - done));
+    for (int i = 0; i < n; ++i) out[done + i] = ru[i] > re[i] ? ru[i] - re[i] : 0.0;
+  }
+}
+
+}  // namespace uavsec

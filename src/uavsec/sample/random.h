@@ -1,0 +1,41 @@
+#ifndef UAVSEC_SAMPLE_RANDOM_H_
+#define UAVSEC_SAMPLE_RANDOM_H_
+
+#include <array>
+#include <cstdint>
+
+namespace uavsec {
+
+// uavsec's random numbers are Philox4x32-10 (Salmon et al., SC'11), a counter-based generator:
+// the four 32-bit words drawn for a counter are a pure function of (counter, key). A slot's
+// samples are identified by
+//   key     = {seed bits 0-31, seed bits 32-63}
+//   counter = {pair index bits 0-31, pair index bits 32-63, slot, stream}
+// where `stream` names the design (the same for every algorithm of one scenario point, so their
+// evaluations see the same fading: common random numbers). Within a batch of kBatchPairs pairs,
+// sample s < kBatchPairs uses words 0 and 1 of pair s (X for the RSI, Z for the S-E fading) and
+// sample kBatchPairs + s uses words 2 and 3. No sample depends on which thread drew it.
+inline constexpr int kBatchPairs = 256;
+inline constexpr int kBatchSamples = 2 * kBatchPairs;
+
+struct PhiloxKey {
+  std::uint32_t k0, k1;
+};
+using PhiloxCounter = std::array<std::uint32_t, 4>;
+
+inline PhiloxKey KeyFromSeed(std::uint64_t seed) {
+  return {static_cast<std::uint32_t>(seed), static_cast<std::uint32_t>(seed >> 32)};
+}
+
+// Random123's own Philox4x32-10 (the reference the batched generator is checked against).
+PhiloxCounter PhiloxReference(const PhiloxCounter& counter, PhiloxKey key);
+
+// Philox4x32-10 for the kBatchPairs counters {first_pair + k (64-bit, split over words 0-1),
+// slot, stream}, k = 0..kBatchPairs-1, written word-major: out[w][k]. Bit-identical to
+// PhiloxReference; structured so the compiler vectorizes it (target clones for AVX2/AVX-512).
+void PhiloxBatch(std::uint64_t first_pair, std::uint32_t slot, std::uint32_t stream, PhiloxKey key,
+                 std::uint32_t out[4][kBatchPairs]);
+
+}  // namespace uavsec
+
+#endif  // UAVSEC_SAMPLE_RANDOM_H_

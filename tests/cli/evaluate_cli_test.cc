@@ -1,0 +1,178 @@
+// Drives `uavsec evaluate`: atomic update of the design file, thread invariance of the whole
+// file, and rejection of bad inputs with the file untouched.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <thread>
+
+#include "support/run_cli.h"
+#include "uavsec/io/hdf5_interface.h"
+
+namespace uavsec {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::ReadWhole;
+using testing::RunCli;
+
+class EvaluateCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("uavsec_eval_" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    design_ = (dir_ / "design.h5").string();
+    const auto r = RunCli("plan --algorithm NP/T --t_s 60 --quiet --out " + design_);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string Copy(const std::string& name) {
+    const std::string path = (dir_ / name).string();
+    fs::copy_file(design_, path);
+    return path;
+  }
+  fs::path dir_;
+  std::string design_;
+};
+
+TEST_F(EvaluateCli, AddsTheEvaluationGroup) {
+  const auto r = RunCli("evaluate " + design_ + " --samples-per-slot 20000 --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const h5::Object root = h5::OpenFile(design_, false);
+  const h5::Object g = h5::OpenGroup(root, "evaluation");
+  for (const char* name :
+       {"rate_u_mc", "rate_u_stderr", "rate_u_bound", "rate_u_exact", "rate_e_mc", "rate_e_stderr",
+        "rate_e_bound", "rate_e_exact", "secrecy_ergodic_mc", "secrecy_instant_mc",
+        "secrecy_instant_stderr", "z_u", "z_e"}) {
+    EXPECT_EQ(h5::ReadDoubleDataset(g, name).dims, std::vector<std::uint64_t>{120}) << name;
+  }
+  EXPECT_EQ(h5::ReadIntAttribute(g, "bound_holds"), 1);
+  EXPECT_EQ(h5::ReadIntAttribute(g, "samples_per_slot"), 20000);
+  EXPECT_EQ(h5::ReadIntAttribute(g, "seed"), 1);
+  for (const char* a : {"ee_ergodic_bits_per_j", "ee_ergodic_stderr", "ee_exact_bits_per_j",
+                        "ee_bound_bits_per_j", "min_z_u", "min_z_e", "wall_time_s"}) {
+    EXPECT_TRUE(h5::HasAttribute(g, a)) << a;
+  }
+  EXPECT_NE(h5::ReadStringAttribute(g, "rng").find("Philox4x32-10"), std::string::npos);
+  // The design itself is still there, unchanged in shape.
+  EXPECT_EQ(h5::ReadDoubleDataset(root, "q_m").dims, (std::vector<std::uint64_t>{121, 2}));
+  // Re-evaluating replaces the group.
+  ASSERT_EQ(RunCli("evaluate " + design_ + " --samples-per-slot 4096 --seed 9 --quiet").exit_code,
+            0);
+  const h5::Object again = h5::OpenFile(design_, false);
+  EXPECT_EQ(h5::ReadIntAttribute(h5::OpenGroup(again, "evaluation"), "seed"), 9);
+}
+
+// Every dataset of the evaluation group, bit for bit, for 1 and 2 threads.
+TEST_F(EvaluateCli, OneAndTwoThreadsGiveBitIdenticalFiles) {
+  const std::string a = Copy("a.h5"), b = Copy("b.h5");
+  ASSERT_EQ(RunCli("evaluate " + a + " --samples-per-slot 50000 --threads 1 --quiet").exit_code, 0);
+  ASSERT_EQ(RunCli("evaluate " + b + " --samples-per-slot 50000 --threads 2 --quiet").exit_code, 0);
+  const h5::Object fa = h5::OpenFile(a, false), fb = h5::OpenFile(b, false);
+  const h5::Object ga = h5::OpenGroup(fa, "evaluation"), gb = h5::OpenGroup(fb, "evaluation");
+  const auto names = h5::ListChildren(ga);
+  EXPECT_EQ(names, h5::ListChildren(gb));
+  EXPECT_GE(names.size(), 18u);
+  for (const std::string& name : names) {
+    EXPECT_EQ(h5::ReadDoubleDataset(ga, name).data, h5::ReadDoubleDataset(gb, name).data) << name;
+  }
+  for (const std::string& attr : h5::ListAttributes(ga)) {
+    if (attr == "wall_time_s" || attr == "threads") continue;
+    try {
+      EXPECT_EQ(h5::ReadDoubleAttribute(ga, attr), h5::ReadDoubleAttribute(gb, attr)) << attr;
+    } catch (const std::exception&) {
+      EXPECT_EQ(h5::ReadStringAttribute(ga, attr), h5::ReadStringAttribute(gb, attr)) << attr;
+    }
+  }
+}
+
+TEST_F(EvaluateCli, AKilledEvaluationLeavesTheDesignFileUnchanged) {
+  const std::string before = ReadWhole(design_);
+  const pid_t child = ::fork();
+  if (child == 0) {
+    ::execl(UAVSEC_CLI, UAVSEC_CLI, "evaluate", design_.c_str(), "--samples-per-slot", "100000000",
+            "--quiet", static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(400));
+  ::kill(child, SIGKILL);
+  int status = 0;
+  ::waitpid(child, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status));
+  EXPECT_EQ(ReadWhole(design_), before) << "the design file changed";
+  const h5::Object root = h5::OpenFile(design_, false);
+  EXPECT_FALSE(h5::Exists(root, "evaluation"));
+}
+
+// Writes a modified copy of the design with `edit` applied through the raw HDF5 API.
+std::string Corrupt(const std::string& from, const std::string& to,
+                    const std::function<void(const h5::Object&)>& edit) {
+  fs::copy_file(from, to);
+  const h5::Object f = h5::OpenFile(to, true);
+  edit(f);
+  return to;
+}
+
+TEST_F(EvaluateCli, BadInputIsRejectedAndTheFileLeftUntouched) {
+  std::vector<std::pair<std::string, std::string>> cases;  // path, expected message fragment
+  const std::string text = (dir_ / "text.h5").string();
+  std::ofstream(text) << "plain text";
+  cases.emplace_back(text, "not an HDF5 file");
+  cases.emplace_back(Corrupt(design_, (dir_ / "no_pu.h5").string(),
+                             [](const h5::Object& f) { h5::DeleteLink(f, "p_u_w"); }),
+                     "p_u_w");
+  cases.emplace_back(Corrupt(design_, (dir_ / "shape.h5").string(),
+                             [](const h5::Object& f) {
+                               h5::WriteDataset(f, "p_s_w", std::vector<double>(7, 0.1), {7}, "W");
+                             }),
+                     "p_s_w");
+  cases.emplace_back(Corrupt(design_, (dir_ / "nan.h5").string(),
+                             [](const h5::Object& f) {
+                               std::vector<double> p(120, 0.1);
+                               p[3] = std::nan("");
+                               h5::WriteDataset(f, "p_u_w", p, {120}, "W");
+                             }),
+                     "NaN");
+  cases.emplace_back(Corrupt(design_, (dir_ / "negative.h5").string(),
+                             [](const h5::Object& f) {
+                               std::vector<double> p(120, 0.1);
+                               p[0] = -1.0;
+                               h5::WriteDataset(f, "p_s_w", p, {120}, "W");
+                             }),
+                     "negative");
+  cases.emplace_back(Corrupt(design_, (dir_ / "other.h5").string(),
+                             [](const h5::Object& f) {
+                               h5::WriteAttribute(f, "format", std::string("uavsec-campaign"));
+                             }),
+                     "not a uavsec design");
+  cases.emplace_back(Corrupt(design_, (dir_ / "badt.h5").string(),
+                             [](const h5::Object& f) { h5::WriteAttribute(f, "t_s", 61.3); }),
+                     "'t_s'");
+  for (const auto& [path, fragment] : cases) {
+    const std::string before = ReadWhole(path);
+    const auto r = RunCli("evaluate " + path + " --samples-per-slot 1000 --quiet");
+    EXPECT_TRUE(r.exit_code == 2 || r.exit_code == 3) << path << ": " << r.exit_code;
+    EXPECT_NE(r.err.find(fragment), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_EQ(ReadWhole(path), before) << path;
+  }
+  const std::string before = ReadWhole(design_);
+  for (const std::string& bad :
+       {std::string("--samples-per-slot 0"), std::string("--samples-per-slot -5"),
+        std::string("--rel-stderr 0"), std::string("--rel-stderr 2"), std::string("--threads 0"),
+        std::string("--precision half")}) {
+    const auto r = RunCli("evaluate " + design_ + " " + bad + " --quiet");
+    EXPECT_EQ(r.exit_code, 2) << bad << ": " << r.err;
+    EXPECT_EQ(ReadWhole(design_), before) << bad;
+  }
+}
+
+}  // namespace
+}  // namespace uavsec
