@@ -28,6 +28,7 @@ int ScenarioCommand(const std::vector<std::string>& args);
 int PlanCommand(const std::vector<std::string>& args);
 int InfoCommand(const std::vector<std::string>& args);
 int EvaluateCommand(const std::vector<std::string>& args);
+int CampaignCommand(const std::vector<std::string>& args);
 
 }  // namespace uavsec::cli
 

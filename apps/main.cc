@@ -19,6 +19,9 @@ commands:
                                            plan a design: P&T, NJ/T, NP/T or P/BET
   evaluate design.h5 [--samples-per-slot N | --rel-stderr R] [--seed S] [--threads K]
                                            Monte Carlo truth of a design, added to its file
+  campaign run FILE --out DIR [--resume] [--dry-run] [--shard K/M] [--threads K]
+  campaign merge DIR... --out results.h5
+  campaign compare results.h5 [--csv FILE]  sweeps: plan + evaluate every job, merge, compare
   info FILE                                summarize any uavsec HDF5 file
 
 'uavsec COMMAND --help' describes a command's options.
@@ -39,10 +42,9 @@ int main(int argc, char** argv) {
     return kExitOk;
   }
   const std::map<std::string, int (*)(const std::vector<std::string>&)> commands = {
-      {"scenario", cli::ScenarioCommand},
-      {"plan", cli::PlanCommand},
-      {"evaluate", cli::EvaluateCommand},
-      {"info", cli::InfoCommand},
+      {"scenario", cli::ScenarioCommand}, {"plan", cli::PlanCommand},
+      {"evaluate", cli::EvaluateCommand}, {"info", cli::InfoCommand},
+      {"campaign", cli::CampaignCommand},
   };
   const auto command = commands.find(all[0]);
   if (command == commands.end()) {

@@ -10,6 +10,9 @@ add_library(uavsec
   uavsec/sample/random.cc
   uavsec/sample/kernel.cc
   uavsec/sample/evaluate.cc
+  uavsec/campaign/campaign.cc
+  uavsec/campaign/runner.cc
+  uavsec/campaign/results.cc
   uavsec/io/ini.cc
   uavsec/io/hdf5_interface.cc
   uavsec/io/design_file.cc

@@ -22,7 +22,8 @@ uavsec_test(model_test
 uavsec_test(cli_test
   cli/scenario_cli_test.cc
   cli/plan_cli_test.cc
-  cli/evaluate_cli_test.cc)
+  cli/evaluate_cli_test.cc
+  cli/campaign_cli_test.cc)
 
 # CLI smoke tests.
 add_test(NAME cli_help COMMAND uavsec_cli --help)
@@ -43,3 +44,6 @@ target_link_libraries(plan_test PRIVATE PkgConfig::IPOPT)
 uavsec_test(sample_test
   sample/random_test.cc
   sample/evaluate_test.cc)
+
+uavsec_test(campaign_test
+  campaign/campaign_test.cc)

@@ -82,12 +82,17 @@ Scenario ReadScenarioAttributes(const h5::Object& obj, std::vector<std::string>*
 
 void WriteDesignFile(const std::string& path, const Scenario& s, const std::string& algorithm,
                      const PlanResult& plan) {
+  h5::AtomicFile file(path);
+  WriteProvenance(file.root(), kDesignFormat, kDesignFormatVersion);
+  WriteDesignContents(file.root(), s, algorithm, plan);
+  file.Commit();
+}
+
+void WriteDesignContents(const h5::Object& root, const Scenario& s, const std::string& algorithm,
+                         const PlanResult& plan) {
   const DesignMetrics m = ComputeMetrics(s, plan.design);
   const PlanSummary& summary = plan.summary;
   const auto n = static_cast<std::uint64_t>(s.num_slots);
-  h5::AtomicFile file(path);
-  const h5::Object& root = file.root();
-  WriteProvenance(root, kDesignFormat, kDesignFormatVersion);
   WriteScenarioAttributes(root, s);
   h5::WriteAttribute(root, "algorithm", algorithm);
   h5::WriteAttribute(root, "initial_trajectory", summary.start);
@@ -113,14 +118,13 @@ void WriteDesignFile(const std::string& path, const Scenario& s, const std::stri
   h5::WriteAttribute(root, "dinkelbach_iterations",
                      static_cast<std::int64_t>(summary.dinkelbach_iterations));
   h5::WriteAttribute(root, "ceres_iterations", static_cast<std::int64_t>(summary.ceres_iterations));
-  file.Commit();
 }
 
 DesignFile ReadDesignFile(const std::string& path) {
   const h5::Object root = h5::OpenFile(path, /*writable=*/false);
   if (h5::HasAttribute(root, "format")) {
     const std::string format = h5::ReadStringAttribute(root, "format");
-    if (format != kDesignFormat) {
+    if (format != kDesignFormat && format != kJobFormat) {
       throw FileError("'" + path + "' is a '" + format + "' file, not a uavsec design");
     }
     if (h5::HasAttribute(root, "format_version") &&

@@ -14,6 +14,8 @@ namespace uavsec {
 inline constexpr const char* kDesignFormat = "uavsec-design";
 // Bumped on any change a reader of an older version would misread.
 inline constexpr std::int64_t kDesignFormatVersion = 1;
+// A campaign job file: a design file plus its evaluation and a job record (see campaign/).
+inline constexpr const char* kJobFormat = "uavsec-job";
 
 // Provenance every uavsec file starts with: file type, format version, program version and git
 // commit, creation time (UTC, ISO 8601) and host.
@@ -26,6 +28,10 @@ void WriteScenarioAttributes(const h5::Object& obj, const Scenario& s);
 // listed in `defaulted` (if given). Throws InputError for out-of-range values.
 Scenario ReadScenarioAttributes(const h5::Object& obj,
                                 std::vector<std::string>* defaulted = nullptr);
+
+// Writes the design's datasets and attributes (everything but provenance) under `root`.
+void WriteDesignContents(const h5::Object& root, const Scenario& s, const std::string& algorithm,
+                         const PlanResult& plan);
 
 // Writes the design file of `uavsec plan` atomically: a failed or killed run leaves no file at
 // `path`. The schema is documented in README.md ("Design files").

@@ -39,6 +39,8 @@ void WriteEvaluationGroup(const h5::Object& parent, const Evaluation& ev,
   WriteVector(g, "gap_e", ev.gap_e, rate);
   WriteVector(g, "samples", ev.samples, "1");
   WriteVector(g, "flight_bits", ev.flight_bits, "bit");
+  WriteVector(g, "ee_chunk_bits_per_j", ev.ee_chunk_bits_per_j, "bit/J");
+  h5::WriteAttribute(g, "chunk_samples", static_cast<std::int64_t>(kEvaluationChunkSamples));
   h5::WriteAttribute(g, "ee_ergodic_bits_per_j", ev.ee_ergodic_bits_per_j);
   h5::WriteAttribute(g, "ee_ergodic_stderr", ev.ee_ergodic_stderr);
   h5::WriteAttribute(g, "ee_ergodic_ci95_low",

@@ -4,7 +4,10 @@
 #include <hdf5.h>
 #include <unistd.h>
 
+#include <atomic>
+#include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <memory>
 #include <random>
@@ -195,6 +198,13 @@ std::vector<std::string> ListChildren(const Object& parent) {
   return names;
 }
 
+void CopyObject(const Object& source, const std::string& name, const Object& destination,
+                const std::string& new_name) {
+  Check(H5Ocopy(source.id(), name.c_str(), destination.id(), new_name.c_str(), H5P_DEFAULT,
+                H5P_DEFAULT),
+        "cannot copy '" + name + "' of " + source.path() + " to " + destination.path());
+}
+
 void WriteAttribute(const Object& obj, const std::string& name, double value) {
   WriteAttributeRaw(obj, name, H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, &value);
 }
@@ -380,10 +390,26 @@ AtomicFile::~AtomicFile() {
   std::filesystem::remove(temp_path_, ignored);
 }
 
+// Fault injection for the durability tests: UAVSEC_FAULT_KILL_AT=<point>:<k> kills the process
+// with SIGKILL at <point> ("before-flush": datasets written but not flushed; "before-rename":
+// the temporary complete and synced, not yet published) of the k-th commit of this process.
+void MaybeInjectFault(const char* point) {
+  static std::atomic<int> commits{0};
+  static const char* spec = std::getenv("UAVSEC_FAULT_KILL_AT");
+  if (!spec) return;
+  if (std::string(point) == "before-flush") ++commits;  // every commit passes here first
+  const std::string s(spec);
+  const auto colon = s.find(':');
+  if (colon == std::string::npos || s.substr(0, colon) != point) return;
+  if (commits.load() == std::atoi(s.c_str() + colon + 1)) ::raise(SIGKILL);
+}
+
 void AtomicFile::Commit() {
+  MaybeInjectFault("before-flush");
   FlushFile(file_);
   file_.Close();
   SyncPath(temp_path_);
+  MaybeInjectFault("before-rename");
   std::error_code ec;
   std::filesystem::rename(temp_path_, final_path_, ec);
   if (ec)

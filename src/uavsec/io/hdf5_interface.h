@@ -39,6 +39,11 @@ bool Exists(const Object& parent, const std::string& name);  // a link (group or
 void DeleteLink(const Object& parent, const std::string& name);
 std::vector<std::string> ListChildren(const Object& parent);
 
+// Copies object `name` of `source` (a group with everything below it; "." for the root) to
+// `destination`/`new_name`.
+void CopyObject(const Object& source, const std::string& name, const Object& destination,
+                const std::string& new_name);
+
 // Attributes: scalars and strings on a file or group.
 void WriteAttribute(const Object& obj, const std::string& name, double value);
 void WriteAttribute(const Object& obj, const std::string& name, std::int64_t value);

@@ -13,8 +13,7 @@
 namespace uavsec {
 namespace {
 
-// Samples per chunk: the unit of work and of the precision check. A multiple of the batch.
-constexpr std::int64_t kChunkSamples = 64 * kBatchSamples;
+constexpr std::int64_t kChunkSamples = kEvaluationChunkSamples;
 
 struct MeanError {
   double mean, stderr_;
@@ -29,7 +28,8 @@ MeanError FromSums(double ref, double sum, double sumsq, std::int64_t n) {
 }
 
 double ZScore(double difference, double stderr_, double scale) {
-  const double floor = 1e-12 * std::max(std::abs(scale), 1e-300);
+  if (difference == 0.0) return 0.0;  // deterministic slots (no power, no RSI) agree exactly
+  const double floor = 1e-12 * std::max(std::abs(scale), 1e-150);
   return difference / std::sqrt(stderr_ * stderr_ + floor * floor);
 }
 
@@ -83,6 +83,9 @@ Evaluation Evaluate(const Scenario& s, const Design& d, const EvaluationOptions&
   // Rounds of one chunk per unfinished slot, in parallel over slots; every slot's chunks are
   // summed in chunk order, so the result does not depend on the number of threads.
   std::vector<RateMoments> moments(n);
+  // Per full chunk and slot: sum of (R_U - R_E) - (ref_u - ref_e), for the batch means.
+  const std::int64_t full_chunks = adaptive ? 0 : target / kChunkSamples;
+  std::vector<double> chunk_diff(static_cast<size_t>(full_chunks) * n, 0.0);
   std::vector<char> done(n, 0);
   int finished = 0;
   for (std::int64_t first = 0; first < target && finished < n; first += kChunkSamples) {
@@ -91,8 +94,11 @@ Evaluation Evaluate(const Scenario& s, const Design& d, const EvaluationOptions&
     for (int i = 0; i < n; ++i) {
       if (done[i]) continue;
       const SampleStream where{options.seed, options.stream, static_cast<std::uint32_t>(i)};
-      moments[i].Add(SampleSlot(samplers[i], where, static_cast<std::uint64_t>(first),
-                                static_cast<std::uint64_t>(count), options.precision));
+      const RateMoments chunk = SampleSlot(samplers[i], where, static_cast<std::uint64_t>(first),
+                                           static_cast<std::uint64_t>(count), options.precision);
+      const std::int64_t k = first / kChunkSamples;
+      if (k < full_chunks) chunk_diff[static_cast<size_t>(k) * n + i] = chunk.sum_u - chunk.sum_e;
+      moments[i].Add(chunk);
     }
     finished = 0;
     for (int i = 0; i < n; ++i) {
@@ -153,6 +159,16 @@ Evaluation Evaluate(const Scenario& s, const Design& d, const EvaluationOptions&
     sum_exact += std::max(0.0, p.ref_u - p.ref_e);
   }
   ev.bound_holds = ev.slots_violating == 0;
+  ev.ee_chunk_bits_per_j.resize(full_chunks);
+  for (std::int64_t k = 0; k < full_chunks; ++k) {
+    double sum = 0.0;
+    for (int i = 0; i < n; ++i) {
+      if (ev.secrecy_ergodic_mc[i] <= 0.0) continue;
+      const SlotSampler& p = samplers[i];
+      sum += p.ref_u - p.ref_e + chunk_diff[static_cast<size_t>(k) * n + i] / kChunkSamples;
+    }
+    ev.ee_chunk_bits_per_j[k] = s.bandwidth_hz * s.slot_s * sum / metrics.energy_j_total;
+  }
   const double bits_per_rate = s.bandwidth_hz * s.slot_s;
   const double energy = metrics.energy_j_total;
   ev.ee_ergodic_bits_per_j = bits_per_rate * sum_ergodic / energy;

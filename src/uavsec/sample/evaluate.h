@@ -46,6 +46,12 @@ struct Evaluation {
   Eigen::VectorXd gap_u, gap_e;  // tightness: exact - bound (>= 0) and bound - exact (>= 0)
   Eigen::VectorXd samples;       // samples drawn per slot
   Eigen::VectorXd flight_bits;   // secrecy bits of each simulated flight
+  // Batch means for paired comparisons: entry k is the ergodic EE estimated from sample chunk k
+  // alone (full chunks of kEvaluationChunkSamples, linearized over the slots whose ergodic
+  // secrecy rate is positive). Chunk k of slot n holds the same draws in every design evaluated
+  // with the same seed and stream, so differences of these entries between two designs estimate
+  // the variance of their paired EE difference. Empty with a precision target.
+  Eigen::VectorXd ee_chunk_bits_per_j;
 
   double ee_ergodic_bits_per_j = 0, ee_ergodic_stderr = 0;  // B dt sum [R_U - R_E]^+ / E, MC
   double ee_instant_bits_per_j = 0, ee_instant_stderr = 0;  // B dt sum E[.]^+ / E, MC
@@ -58,6 +64,9 @@ struct Evaluation {
   double flight_bits_q01 = 0, flight_bits_q05 = 0, flight_bits_q50 = 0;
   double wall_time_s = 0;
 };
+
+// Samples per chunk: the unit of work, of the precision check and of the batch means.
+inline constexpr std::int64_t kEvaluationChunkSamples = 64 * kBatchSamples;
 
 // A z below this (in standard errors) is a bound violation.
 inline constexpr double kViolationZ = -5.0;

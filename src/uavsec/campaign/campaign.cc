@@ -1,0 +1,205 @@
+#include "uavsec/campaign/campaign.h"
+
+#include <cinttypes>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include "uavsec/error.h"
+#include "uavsec/io/ini.h"
+
+namespace uavsec {
+namespace {
+
+std::vector<std::string> SplitWords(const std::string& text) {
+  std::istringstream in(text);
+  std::vector<std::string> words;
+  for (std::string w; in >> w;) words.push_back(w);
+  return words;
+}
+
+[[noreturn]] void Bad(const std::string& path, const std::string& key, const std::string& why) {
+  throw InputError("campaign '" + path + "': key '" + key + "' " + why);
+}
+
+std::int64_t ParseInteger(const std::string& path, const std::string& key, const std::string& value,
+                          std::int64_t lo, std::int64_t hi) {
+  const double v = ParseScenarioNumber(key, value);
+  if (v != std::floor(v) || v < static_cast<double>(lo) || v > static_cast<double>(hi)) {
+    Bad(path, key,
+        "= " + value + " must be a whole number in [" + std::to_string(lo) + ", " +
+            std::to_string(hi) + "]");
+  }
+  return static_cast<std::int64_t>(v);
+}
+
+std::string Number(double x) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.17g", x);
+  return buffer;
+}
+
+}  // namespace
+
+std::uint64_t ReplicationSeed(std::uint64_t campaign_seed, int replication) {
+  std::uint64_t z =
+      campaign_seed + 0x9E3779B97F4A7C15ull * static_cast<std::uint64_t>(replication + 1);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+Campaign ReadCampaignFile(const std::string& path) {
+  const std::vector<IniEntry> entries = ReadIniFile(path);
+  Campaign c;
+  c.source_path = path;
+  c.name = std::filesystem::path(path).stem().string();
+  c.evaluation.flights = 10'000;
+  std::string scenario_file;
+  std::vector<IniEntry> overrides;
+  bool have_algorithms = false;
+  for (const IniEntry& e : entries) {
+    const auto dot = e.key.find('.');
+    const std::string section = dot == std::string::npos ? "" : e.key.substr(0, dot);
+    const std::string key = dot == std::string::npos ? e.key : e.key.substr(dot + 1);
+    if (section == "campaign") {
+      if (key == "name") {
+        c.name = e.value;
+      } else if (key == "scenario") {
+        scenario_file = e.value;
+      } else if (key == "algorithms") {
+        c.algorithms.clear();
+        for (const std::string& a : SplitWords(e.value)) c.algorithms.push_back(ParseAlgorithm(a));
+        if (c.algorithms.empty()) Bad(path, e.key, "lists no algorithm");
+        have_algorithms = true;
+      } else if (key == "replications") {
+        c.replications = static_cast<int>(ParseInteger(path, e.key, e.value, 1, 100000));
+      } else if (key == "seed") {
+        c.seed = static_cast<std::uint64_t>(ParseInteger(path, e.key, e.value, 0, 1ll << 53));
+      } else if (key == "samples_per_slot") {
+        c.evaluation.samples_per_slot = ParseInteger(path, e.key, e.value, 2, 1'000'000'000'000);
+      } else if (key == "rel_stderr") {
+        c.evaluation.rel_stderr = ParseScenarioNumber(e.key, e.value);
+        if (!(c.evaluation.rel_stderr > 0 && c.evaluation.rel_stderr < 1)) {
+          Bad(path, e.key, "= " + e.value + " must be in (0, 1)");
+        }
+      } else if (key == "max_samples_per_slot") {
+        c.evaluation.max_samples_per_slot =
+            ParseInteger(path, e.key, e.value, 2, 1'000'000'000'000);
+      } else if (key == "flights") {
+        c.evaluation.flights = ParseInteger(path, e.key, e.value, 0, 100'000'000);
+      } else if (key == "max_iterations") {
+        c.max_iterations = static_cast<int>(ParseInteger(path, e.key, e.value, 1, 100000));
+      } else {
+        Bad(path, e.key,
+            "is unknown (campaign keys: name, scenario, algorithms, replications, "
+            "seed, samples_per_slot, rel_stderr, max_samples_per_slot, flights, "
+            "max_iterations)");
+      }
+    } else if (section == "scenario") {
+      overrides.push_back({key, e.value});
+    } else if (section == "sweep") {
+      if (!IsScenarioKey(key)) Bad(path, e.key, "is not a scenario key");
+      Sweep sweep{key, {}};
+      for (const std::string& w : SplitWords(e.value))
+        sweep.values.push_back(ParseScenarioNumber(key, w));
+      if (sweep.values.empty()) Bad(path, e.key, "lists no value");
+      for (const Sweep& other : c.sweeps) {
+        if (other.key == key) Bad(path, e.key, "is swept twice");
+      }
+      c.sweeps.push_back(sweep);
+    } else {
+      Bad(path, e.key, "is outside the sections [campaign], [scenario] and [sweep]");
+    }
+  }
+  if (!have_algorithms) c.algorithms = AllAlgorithms();
+  if (!scenario_file.empty()) {
+    std::filesystem::path p(scenario_file);
+    if (p.is_relative()) p = std::filesystem::path(path).parent_path() / p;
+    c.base = ReadScenarioFile(p.lexically_normal().string());
+  }
+  for (const auto& [key, value] :
+       ParseScenarioEntries(overrides, "campaign '" + path + "' [scenario]")) {
+    c.base[key] = value;
+  }
+  // Validate every point before any work.
+  for (const Job& job : MakeJobs(c)) {
+    if (job.replication != 0 || job.algorithm != c.algorithms.front()) continue;
+    try {
+      MakeScenario(job.values);
+    } catch (const InputError& e) {
+      std::string where;
+      for (size_t k = 0; k < c.sweeps.size(); ++k) {
+        where += (k ? ", " : "") + c.sweeps[k].key + " = " + Number(job.sweep[k]);
+      }
+      throw InputError("campaign '" + path + "' point " + std::to_string(job.point) + " (" + where +
+                       "): " + e.what());
+    }
+  }
+  return c;
+}
+
+int Campaign::NumPoints() const {
+  int points = 1;
+  for (const Sweep& s : sweeps) points *= static_cast<int>(s.values.size());
+  return points;
+}
+
+std::vector<Job> MakeJobs(const Campaign& c) {
+  std::vector<Job> jobs;
+  const int points = c.NumPoints();
+  jobs.reserve(static_cast<size_t>(c.NumJobs()));
+  for (int point = 0; point < points; ++point) {
+    ScenarioValues values = c.base;
+    std::vector<double> sweep(c.sweeps.size());
+    int rest = point;
+    for (int k = static_cast<int>(c.sweeps.size()) - 1; k >= 0; --k) {
+      const int size = static_cast<int>(c.sweeps[k].values.size());
+      sweep[k] = c.sweeps[k].values[rest % size];
+      values[c.sweeps[k].key] = sweep[k];
+      rest /= size;
+    }
+    for (int r = 0; r < c.replications; ++r) {
+      for (Algorithm a : c.algorithms) {
+        jobs.push_back(Job{static_cast<int>(jobs.size()), point, r, a, values, sweep,
+                           ReplicationSeed(c.seed, r)});
+      }
+    }
+  }
+  return jobs;
+}
+
+std::string Campaign::CanonicalText() const {
+  std::ostringstream out;
+  out << "uavsec-campaign 1\nname " << name << "\nbase";
+  const Scenario resolved = MakeScenario(base);
+  for (const ScenarioKey& key : kScenarioKeys) {
+    out << " " << key.name << "=" << Number(resolved.values.at(std::string(key.name)));
+  }
+  out << "\n";
+  for (const Sweep& s : sweeps) {
+    out << "sweep " << s.key;
+    for (double v : s.values) out << " " << Number(v);
+    out << "\n";
+  }
+  out << "algorithms";
+  for (Algorithm a : algorithms) out << " " << AlgorithmName(a);
+  out << "\nreplications " << replications << "\nseed " << seed << "\nsamples_per_slot "
+      << evaluation.samples_per_slot << "\nrel_stderr " << Number(evaluation.rel_stderr)
+      << "\nmax_samples_per_slot " << evaluation.max_samples_per_slot << "\nflights "
+      << evaluation.flights << "\nmax_iterations " << max_iterations << "\n";
+  return out.str();
+}
+
+std::string Campaign::Hash() const {
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  for (unsigned char ch : CanonicalText()) {
+    h ^= ch;
+    h *= 0x100000001b3ull;
+  }
+  char buffer[17];
+  std::snprintf(buffer, sizeof buffer, "%016" PRIx64, h);
+  return buffer;
+}
+
+}  // namespace uavsec

@@ -1,0 +1,66 @@
+#ifndef UAVSEC_CAMPAIGN_CAMPAIGN_H_
+#define UAVSEC_CAMPAIGN_CAMPAIGN_H_
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "uavsec/model/scenario.h"
+#include "uavsec/plan/planner.h"
+#include "uavsec/sample/evaluate.h"
+
+namespace uavsec {
+
+// One swept scenario key and its values, in file order.
+struct Sweep {
+  std::string key;
+  std::vector<double> values;
+};
+
+// A campaign file, resolved: the base scenario (file + overrides), the sweeps, the algorithms,
+// the Monte Carlo settings and the replications. See data/campaigns/ and README.md.
+struct Campaign {
+  std::string name;
+  std::string source_path;  // the campaign file
+  ScenarioValues base;      // base scenario file values with [scenario] overrides applied
+  std::vector<Sweep> sweeps;
+  std::vector<Algorithm> algorithms;
+  int replications = 1;
+  std::uint64_t seed = 1;
+  EvaluationOptions evaluation;  // seed and stream are set per job
+  int max_iterations = 100;
+
+  // Canonical text of everything that determines the results (not threads, not paths), and its
+  // FNV-1a 64-bit hash: two campaign files with the same hash produce the same job files.
+  std::string CanonicalText() const;
+  std::string Hash() const;
+  int NumPoints() const;
+  int NumJobs() const { return NumPoints() * replications * static_cast<int>(algorithms.size()); }
+};
+
+// Reads and validates a campaign file (INI, Boost.Program_options format). The base scenario
+// path is relative to the campaign file. Every point of the sweep is validated as a scenario
+// before this returns: a bad point is an InputError naming the key and the point.
+Campaign ReadCampaignFile(const std::string& path);
+
+// One job: one scenario point x replication x algorithm; plan, then evaluate.
+struct Job {
+  int id;           // position in the job list
+  int point;        // index of the scenario point (also the common-random-number stream)
+  int replication;  // 0-based
+  Algorithm algorithm;
+  ScenarioValues values;      // the point's scenario
+  std::vector<double> sweep;  // the point's value of each sweep key
+  std::uint64_t seed;         // Monte Carlo seed of the replication
+};
+
+// The job list in its documented order: points in lexicographic order of the sweep values
+// (first sweep key slowest, last fastest), then replications, then algorithms in file order.
+std::vector<Job> MakeJobs(const Campaign& c);
+
+// The Monte Carlo seed of replication r, derived from the campaign seed (SplitMix64).
+std::uint64_t ReplicationSeed(std::uint64_t campaign_seed, int replication);
+
+}  // namespace uavsec
+
+#endif  // UAVSEC_CAMPAIGN_CAMPAIGN_H_

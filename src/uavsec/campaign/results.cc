@@ -1,0 +1,474 @@
+#include "uavsec/campaign/results.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "uavsec/campaign/runner.h"
+#include "uavsec/error.h"
+#include "uavsec/io/design_file.h"
+
+namespace uavsec {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Two-sided 95% Student t quantiles for 1..30 degrees of freedom.
+double StudentT95(int df) {
+  static const double table[] = {12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306,
+                                 2.262,  2.228, 2.201, 2.179, 2.160, 2.145, 2.131, 2.120,
+                                 2.110,  2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064,
+                                 2.060,  2.056, 2.052, 2.048, 2.045, 2.042};
+  if (df < 1) return std::numeric_limits<double>::infinity();
+  return df <= 30 ? table[df - 1] : 1.96 + 2.4 / df;
+}
+
+double Mean(const std::vector<double>& v) {
+  double s = 0;
+  for (double x : v) s += x;
+  return v.empty() ? 0.0 : s / static_cast<double>(v.size());
+}
+
+double SampleSd(const std::vector<double>& v) {
+  if (v.size() < 2) return 0.0;
+  const double m = Mean(v);
+  double s = 0;
+  for (double x : v) s += (x - m) * (x - m);
+  return std::sqrt(s / static_cast<double>(v.size() - 1));
+}
+
+std::vector<double> Column(const std::vector<JobRecord>& jobs, double JobRecord::*field) {
+  std::vector<double> out;
+  for (const JobRecord& j : jobs) out.push_back(j.*field);
+  return out;
+}
+
+std::vector<std::string> SweepKeysOf(const std::map<std::string, std::string>&,
+                                     const std::string& dir) {
+  // The identity file carries the canonical text as comment lines: "# sweep KEY v1 v2 ...".
+  std::ifstream in(fs::path(dir) / "campaign.txt");
+  std::vector<std::string> keys;
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("# sweep ", 0) == 0) {
+      std::istringstream words(line.substr(8));
+      std::string key;
+      words >> key;
+      keys.push_back(key);
+    }
+  }
+  return keys;
+}
+
+bool SameResults(const h5::Object& a, const h5::Object& b) {
+  for (const char* name : {"q_m", "p_s_w", "p_u_w"}) {
+    if (h5::Exists(a, name) != h5::Exists(b, name)) return false;
+    if (h5::Exists(a, name) &&
+        h5::ReadDoubleDataset(a, name).data != h5::ReadDoubleDataset(b, name).data) {
+      return false;
+    }
+  }
+  if (h5::Exists(a, "evaluation") != h5::Exists(b, "evaluation")) return false;
+  if (h5::Exists(a, "evaluation")) {
+    const h5::Object ga = h5::OpenGroup(a, "evaluation"), gb = h5::OpenGroup(b, "evaluation");
+    for (const std::string& name : h5::ListChildren(ga)) {
+      if (!h5::Exists(gb, name) ||
+          h5::ReadDoubleDataset(ga, name).data != h5::ReadDoubleDataset(gb, name).data) {
+        return false;
+      }
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
+JobRecord ReadJobRecord(const h5::Object& obj, const std::vector<std::string>& sweep_keys) {
+  JobRecord r;
+  r.id = static_cast<int>(h5::ReadIntAttribute(obj, "job_id"));
+  r.point = static_cast<int>(h5::ReadIntAttribute(obj, "point"));
+  r.replication = static_cast<int>(h5::ReadIntAttribute(obj, "replication"));
+  r.algorithm = h5::ReadStringAttribute(obj, "algorithm");
+  r.status = h5::ReadStringAttribute(obj, "status");
+  r.failure_reason = h5::ReadStringAttribute(obj, "failure_reason");
+  r.campaign_hash = h5::ReadStringAttribute(obj, "campaign_hash");
+  for (const std::string& key : sweep_keys) {
+    r.sweep.push_back(h5::HasAttribute(obj, key) ? h5::ReadDoubleAttribute(obj, key)
+                                                 : std::nan(""));
+  }
+  if (!h5::Exists(obj, "evaluation")) return r;
+  r.evaluated = true;
+  const h5::Object g = h5::OpenGroup(obj, "evaluation");
+  r.ee_bound = h5::ReadDoubleAttribute(obj, "ee_bound_bits_per_j");
+  r.ee_exact = h5::ReadDoubleAttribute(obj, "ee_exact_bits_per_j");
+  r.energy_j = h5::ReadDoubleAttribute(obj, "energy_j_total");
+  r.converged = static_cast<int>(h5::ReadIntAttribute(obj, "converged"));
+  r.solve_time_s = h5::ReadDoubleAttribute(obj, "solve_time_s");
+  r.ee_ergodic = h5::ReadDoubleAttribute(g, "ee_ergodic_bits_per_j");
+  r.ee_ergodic_stderr = h5::ReadDoubleAttribute(g, "ee_ergodic_stderr");
+  r.min_z_u = h5::ReadDoubleAttribute(g, "min_z_u");
+  r.min_z_e = h5::ReadDoubleAttribute(g, "min_z_e");
+  r.slots_violating = static_cast<int>(h5::ReadIntAttribute(g, "slots_violating"));
+  const auto gap_u = h5::ReadDoubleDataset(g, "gap_u").data,
+             gap_e = h5::ReadDoubleDataset(g, "gap_e").data;
+  r.slots = static_cast<int>(gap_u.size());
+  r.max_gap_u = gap_u.empty() ? 0.0 : *std::max_element(gap_u.begin(), gap_u.end());
+  r.max_gap_e = gap_e.empty() ? 0.0 : *std::max_element(gap_e.begin(), gap_e.end());
+  const auto chunks = h5::ReadDoubleDataset(g, "ee_chunk_bits_per_j").data;
+  r.ee_chunks =
+      Eigen::Map<const Eigen::VectorXd>(chunks.data(), static_cast<Eigen::Index>(chunks.size()));
+  return r;
+}
+
+MergeReport MergeCampaign(const std::vector<std::string>& dirs, const std::string& out) {
+  if (dirs.empty()) throw InputError("campaign merge needs at least one directory");
+  h5::CheckWritableDestination(out);
+  MergeReport report;
+  std::string hash, name;
+  std::vector<std::string> sweep_keys;
+  for (const std::string& dir : dirs) {
+    const auto identity = ReadCampaignIdentity(dir);
+    if (hash.empty()) {
+      hash = identity.at("hash");
+      name = identity.count("name") ? identity.at("name") : "";
+      report.expected = std::stoi(identity.at("n_jobs"));
+      sweep_keys = SweepKeysOf(identity, dir);
+    } else if (identity.at("hash") != hash) {
+      throw InputError("'" + dir + "' holds a different campaign (hash " + identity.at("hash") +
+                       ") than '" + dirs.front() + "' (hash " + hash + ")");
+    }
+  }
+  // Job id -> file, refusing broken files and differing duplicates.
+  std::map<int, std::string> files;
+  for (const std::string& dir : dirs) {
+    std::vector<fs::path> paths;
+    for (const auto& entry : fs::directory_iterator(fs::path(dir) / "jobs")) {
+      const std::string file = entry.path().filename().string();
+      if (file.rfind("job-", 0) == 0 && entry.path().extension() == ".h5")
+        paths.push_back(entry.path());
+    }
+    std::sort(paths.begin(), paths.end());
+    for (const fs::path& path : paths) {
+      h5::Object f;
+      int id = -1;
+      try {
+        f = h5::OpenFile(path.string(), false);
+        id = static_cast<int>(h5::ReadIntAttribute(f, "job_id"));
+        if (h5::ReadStringAttribute(f, "campaign_hash") != hash) {
+          throw InputError("'" + path.string() + "' belongs to another campaign");
+        }
+      } catch (const FileError& e) {
+        throw FileError("job file '" + path.string() + "' is truncated or corrupted: " + e.what());
+      }
+      if (id < 0 || id >= report.expected) {
+        throw InputError("'" + path.string() + "' has job id " + std::to_string(id) +
+                         " outside [0, " + std::to_string(report.expected) + ")");
+      }
+      const auto [it, inserted] = files.emplace(id, path.string());
+      if (!inserted) {
+        const h5::Object first = h5::OpenFile(it->second, false);
+        if (!SameResults(first, f)) {
+          throw InputError("job " + std::to_string(id) + " appears in '" + it->second + "' and '" +
+                           path.string() + "' with different results");
+        }
+        ++report.duplicates;
+        report.notes.push_back("job " + std::to_string(id) + " is in both '" + it->second +
+                               "' and '" + path.string() + "' (identical; kept once)");
+      }
+    }
+  }
+  for (int id = 0; id < report.expected; ++id) {
+    if (!files.count(id)) report.missing.push_back(id);
+  }
+
+  h5::AtomicFile file(out);
+  const h5::Object& root = file.root();
+  WriteProvenance(root, kCampaignFormat, kCampaignFormatVersion);
+  h5::WriteAttribute(root, "campaign_name", name);
+  h5::WriteAttribute(root, "campaign_hash", hash);
+  {
+    std::ifstream in(fs::path(dirs.front()) / "campaign.txt");
+    std::stringstream text;
+    text << in.rdbuf();
+    h5::WriteAttribute(root, "campaign_identity", text.str());
+  }
+  h5::WriteAttribute(root, "n_jobs", static_cast<std::int64_t>(report.expected));
+  h5::WriteStringDataset(root, "sweep_keys", sweep_keys);
+  std::vector<JobRecord> records;
+  {
+    const h5::Object jobs = h5::CreateGroup(root, "jobs");
+    for (const auto& [id, path] : files) {
+      const h5::Object f = h5::OpenFile(path, false);
+      h5::CopyObject(f, ".", jobs, fs::path(JobFileName(id)).stem().string());
+      records.push_back(ReadJobRecord(f, sweep_keys));
+      if (records.back().status != "ok") {
+        ++report.failed;
+        report.notes.push_back("job " + std::to_string(id) +
+                               " failed: " + records.back().failure_reason);
+      }
+    }
+  }
+  report.merged = static_cast<int>(records.size());
+  std::vector<std::int64_t> missing(report.missing.begin(), report.missing.end());
+  h5::WriteDataset(root, "missing_jobs", missing, {missing.size()}, "");
+  h5::WriteAttribute(root, "n_merged", static_cast<std::int64_t>(report.merged));
+  h5::WriteAttribute(root, "n_missing", static_cast<std::int64_t>(missing.size()));
+  h5::WriteAttribute(root, "n_failed", static_cast<std::int64_t>(report.failed));
+  {
+    // Columns over the merged jobs in job-id order, for h5py / pandas.
+    const h5::Object summary = h5::CreateGroup(root, "summary");
+    const std::uint64_t n = records.size();
+    auto ints = [&](int JobRecord::*field) {
+      std::vector<std::int64_t> v;
+      for (const JobRecord& j : records) v.push_back(j.*field);
+      return v;
+    };
+    h5::WriteDataset(summary, "job_id", ints(&JobRecord::id), {n}, "");
+    h5::WriteDataset(summary, "point", ints(&JobRecord::point), {n}, "");
+    h5::WriteDataset(summary, "replication", ints(&JobRecord::replication), {n}, "");
+    std::vector<std::string> algorithms, status;
+    for (const JobRecord& j : records)
+      algorithms.push_back(j.algorithm), status.push_back(j.status);
+    h5::WriteStringDataset(summary, "algorithm", algorithms);
+    h5::WriteStringDataset(summary, "status", status);
+    for (size_t k = 0; k < sweep_keys.size(); ++k) {
+      std::vector<double> v;
+      for (const JobRecord& j : records) v.push_back(j.sweep[k]);
+      h5::WriteDataset(summary, sweep_keys[k], v, {n}, "");
+    }
+    h5::WriteDataset(summary, "ee_bound_bits_per_j", Column(records, &JobRecord::ee_bound), {n},
+                     "bit/J");
+    h5::WriteDataset(summary, "ee_exact_bits_per_j", Column(records, &JobRecord::ee_exact), {n},
+                     "bit/J");
+    h5::WriteDataset(summary, "ee_ergodic_bits_per_j", Column(records, &JobRecord::ee_ergodic), {n},
+                     "bit/J");
+    h5::WriteDataset(summary, "ee_ergodic_stderr", Column(records, &JobRecord::ee_ergodic_stderr),
+                     {n}, "bit/J");
+    h5::WriteDataset(summary, "energy_j_total", Column(records, &JobRecord::energy_j), {n}, "J");
+    h5::WriteDataset(summary, "min_z_u", Column(records, &JobRecord::min_z_u), {n}, "1");
+    h5::WriteDataset(summary, "min_z_e", Column(records, &JobRecord::min_z_e), {n}, "1");
+    h5::WriteDataset(summary, "converged", ints(&JobRecord::converged), {n}, "");
+    h5::WriteDataset(summary, "slots_violating", ints(&JobRecord::slots_violating), {n}, "");
+  }
+  WriteComparison(root, CompareJobs(records, sweep_keys));
+  file.Commit();
+  return report;
+}
+
+Comparison CompareJobs(const std::vector<JobRecord>& jobs,
+                       const std::vector<std::string>& sweep_keys) {
+  Comparison c;
+  c.sweep_keys = sweep_keys;
+  std::map<std::tuple<int, int, std::string>, const JobRecord*> by_key;
+  std::set<int> points;
+  std::vector<std::string> algorithms;
+  for (const JobRecord& j : jobs) {
+    if (j.status != "ok" || !j.evaluated) continue;
+    by_key[{j.point, j.replication, j.algorithm}] = &j;
+    points.insert(j.point);
+    if (std::find(algorithms.begin(), algorithms.end(), j.algorithm) == algorithms.end()) {
+      algorithms.push_back(j.algorithm);
+    }
+  }
+  for (const JobRecord& j : jobs) {
+    if (!j.evaluated) continue;
+    AuditSummary& a = c.audit;
+    if (a.designs == 0) {
+      a.min_z_u = a.min_z_e = std::numeric_limits<double>::infinity();
+      a.min_truth_over_bound = std::numeric_limits<double>::infinity();
+    }
+    ++a.designs;
+    a.designs_bound_below_truth += j.ee_bound <= j.ee_ergodic + 5.0 * j.ee_ergodic_stderr;
+    a.slots += j.slots;
+    a.slots_violating += j.slots_violating;
+    a.min_z_u = std::min(a.min_z_u, j.min_z_u);
+    a.min_z_e = std::min(a.min_z_e, j.min_z_e);
+    a.max_gap_u = std::max(a.max_gap_u, j.max_gap_u);
+    a.max_gap_e = std::max(a.max_gap_e, j.max_gap_e);
+    if (j.ee_bound > 0)
+      a.min_truth_over_bound = std::min(a.min_truth_over_bound, j.ee_ergodic / j.ee_bound);
+  }
+  for (const std::string& reference : {std::string("P&T"), std::string("P&T-exact")}) {
+    if (std::find(algorithms.begin(), algorithms.end(), reference) == algorithms.end()) continue;
+    for (int point : points) {
+      for (const std::string& benchmark : algorithms) {
+        if (benchmark == reference || (reference == "P&T-exact" && benchmark != "P&T")) continue;
+        std::vector<double> ee_ref, ee_b, diffs, diff_se, se_ref, se_b;
+        const JobRecord* any = nullptr;
+        for (int r = 0; r < 100000; ++r) {
+          const auto a = by_key.find({point, r, reference});
+          const auto b = by_key.find({point, r, benchmark});
+          if (a == by_key.end() && b == by_key.end() && r > 0) break;
+          if (a == by_key.end() || b == by_key.end()) continue;
+          any = a->second;
+          const JobRecord &x = *a->second, &y = *b->second;
+          ee_ref.push_back(x.ee_ergodic), ee_b.push_back(y.ee_ergodic);
+          se_ref.push_back(x.ee_ergodic_stderr), se_b.push_back(y.ee_ergodic_stderr);
+          diffs.push_back(x.ee_ergodic - y.ee_ergodic);
+          // Paired: the chunks of both designs hold the same draws (common random numbers).
+          if (x.ee_chunks.size() >= 2 && x.ee_chunks.size() == y.ee_chunks.size()) {
+            const Eigen::VectorXd d = x.ee_chunks - y.ee_chunks;
+            const double m = d.mean();
+            const double sd =
+                std::sqrt((d.array() - m).square().sum() / static_cast<double>(d.size() - 1));
+            diff_se.push_back(sd / std::sqrt(static_cast<double>(d.size())));
+          } else {
+            diff_se.push_back(std::hypot(x.ee_ergodic_stderr, y.ee_ergodic_stderr));
+          }
+        }
+        if (!any) continue;
+        ComparisonRow row;
+        row.point = point;
+        row.sweep = any->sweep;
+        row.reference = reference;
+        row.benchmark = benchmark;
+        row.replications = static_cast<int>(diffs.size());
+        row.ee_reference = Mean(ee_ref);
+        row.ee_benchmark = Mean(ee_b);
+        row.diff = Mean(diffs);
+        row.ee_reference_sd_seeds = SampleSd(ee_ref);
+        row.ee_benchmark_sd_seeds = SampleSd(ee_b);
+        if (diffs.size() == 1) {
+          row.ee_reference_ci = 1.96 * se_ref[0];
+          row.ee_benchmark_ci = 1.96 * se_b[0];
+          row.diff_ci = 1.96 * diff_se[0];
+        } else {
+          const double t = StudentT95(static_cast<int>(diffs.size()) - 1);
+          const double root_n = std::sqrt(static_cast<double>(diffs.size()));
+          row.ee_reference_ci = t * SampleSd(ee_ref) / root_n;
+          row.ee_benchmark_ci = t * SampleSd(ee_b) / root_n;
+          row.diff_ci = t * SampleSd(diffs) / root_n;
+        }
+        row.gain_rel = row.ee_benchmark > 0 ? row.diff / row.ee_benchmark : 0.0;
+        row.gain_rel_ci = row.ee_benchmark > 0 ? row.diff_ci / row.ee_benchmark : 0.0;
+        row.significant = std::abs(row.diff) > row.diff_ci;
+        c.rows.push_back(row);
+      }
+    }
+  }
+  return c;
+}
+
+std::string Comparison::Table() const {
+  std::ostringstream out;
+  char line[512];
+  std::string head;
+  for (const std::string& k : sweep_keys) {
+    std::snprintf(line, sizeof line, "%15s ", k.c_str());
+    head += line;
+  }
+  std::snprintf(line, sizeof line, "%-10s %-6s %4s %22s %22s %20s %17s %4s\n", "reference", "vs",
+                "reps", "EE ref (bit/J, 95%)", "EE bench (bit/J, 95%)", "diff (bit/J, 95%)",
+                "gain % (95%)", "sig");
+  out << head << line;
+  for (const ComparisonRow& r : rows) {
+    for (double v : r.sweep) {
+      std::snprintf(line, sizeof line, "%15.6g ", v);
+      out << line;
+    }
+    std::snprintf(
+        line, sizeof line,
+        "%-10s %-6s %4d %12.2f +- %7.2f %12.2f +- %7.2f %10.2f +- %7.2f %8.2f +- %6.2f %4s\n",
+        r.reference.c_str(), r.benchmark.c_str(), r.replications, r.ee_reference, r.ee_reference_ci,
+        r.ee_benchmark, r.ee_benchmark_ci, r.diff, r.diff_ci, 100 * r.gain_rel, 100 * r.gain_rel_ci,
+        r.significant ? "yes" : "no");
+    out << line;
+  }
+  const AuditSummary& a = audit;
+  std::snprintf(
+      line, sizeof line,
+      "\nbound audit: %d designs, %d with the bound EE below the true ergodic EE; %d slots "
+      "checked, %d violating (z < -5); min z_u %.2f, min z_e %.2f; max gap UAV %.4g, E %.4g "
+      "bps/Hz; true/bound EE >= %.4f\n",
+      a.designs, a.designs_bound_below_truth, a.slots, a.slots_violating, a.min_z_u, a.min_z_e,
+      a.max_gap_u, a.max_gap_e, a.min_truth_over_bound);
+  out << line;
+  return out.str();
+}
+
+std::string Comparison::Csv() const {
+  std::ostringstream out;
+  out << "point";
+  for (const std::string& k : sweep_keys) out << "," << k;
+  out << ",reference,benchmark,replications,ee_reference_bits_per_j,ee_reference_ci95,"
+         "ee_benchmark_bits_per_j,ee_benchmark_ci95,diff_bits_per_j,diff_ci95,gain_rel,gain_rel_"
+         "ci95,"
+         "significant\n";
+  out.precision(10);
+  for (const ComparisonRow& r : rows) {
+    out << r.point;
+    for (double v : r.sweep) out << "," << v;
+    out << "," << r.reference << "," << r.benchmark << "," << r.replications << ","
+        << r.ee_reference << "," << r.ee_reference_ci << "," << r.ee_benchmark << ","
+        << r.ee_benchmark_ci << "," << r.diff << "," << r.diff_ci << "," << r.gain_rel << ","
+        << r.gain_rel_ci << "," << (r.significant ? 1 : 0) << "\n";
+  }
+  return out.str();
+}
+
+void WriteComparison(const h5::Object& parent, const Comparison& c) {
+  if (h5::Exists(parent, "comparison")) h5::DeleteLink(parent, "comparison");
+  const h5::Object g = h5::CreateGroup(parent, "comparison");
+  const std::uint64_t n = c.rows.size();
+  auto col = [&](const char* name, auto field, const char* units) {
+    std::vector<double> v;
+    for (const ComparisonRow& r : c.rows) v.push_back(static_cast<double>(r.*field));
+    h5::WriteDataset(g, name, v, {n}, units);
+  };
+  std::vector<std::int64_t> points;
+  std::vector<std::string> refs, benches;
+  for (const ComparisonRow& r : c.rows)
+    points.push_back(r.point), refs.push_back(r.reference), benches.push_back(r.benchmark);
+  h5::WriteDataset(g, "point", points, {n}, "");
+  h5::WriteStringDataset(g, "reference", refs);
+  h5::WriteStringDataset(g, "benchmark", benches);
+  for (size_t k = 0; k < c.sweep_keys.size(); ++k) {
+    std::vector<double> v;
+    for (const ComparisonRow& r : c.rows) v.push_back(r.sweep[k]);
+    h5::WriteDataset(g, c.sweep_keys[k], v, {n}, "");
+  }
+  col("replications", &ComparisonRow::replications, "");
+  col("ee_reference_bits_per_j", &ComparisonRow::ee_reference, "bit/J");
+  col("ee_reference_ci95", &ComparisonRow::ee_reference_ci, "bit/J");
+  col("ee_benchmark_bits_per_j", &ComparisonRow::ee_benchmark, "bit/J");
+  col("ee_benchmark_ci95", &ComparisonRow::ee_benchmark_ci, "bit/J");
+  col("diff_bits_per_j", &ComparisonRow::diff, "bit/J");
+  col("diff_ci95", &ComparisonRow::diff_ci, "bit/J");
+  col("gain_rel", &ComparisonRow::gain_rel, "1");
+  col("gain_rel_ci95", &ComparisonRow::gain_rel_ci, "1");
+  col("significant", &ComparisonRow::significant, "");
+  const AuditSummary& a = c.audit;
+  h5::WriteAttribute(g, "audit_designs", static_cast<std::int64_t>(a.designs));
+  h5::WriteAttribute(g, "audit_designs_bound_below_truth",
+                     static_cast<std::int64_t>(a.designs_bound_below_truth));
+  h5::WriteAttribute(g, "audit_slots", static_cast<std::int64_t>(a.slots));
+  h5::WriteAttribute(g, "audit_slots_violating", static_cast<std::int64_t>(a.slots_violating));
+  h5::WriteAttribute(g, "audit_min_z_u", a.min_z_u);
+  h5::WriteAttribute(g, "audit_min_z_e", a.min_z_e);
+  h5::WriteAttribute(g, "audit_max_gap_u", a.max_gap_u);
+  h5::WriteAttribute(g, "audit_max_gap_e", a.max_gap_e);
+  h5::WriteAttribute(g, "audit_min_truth_over_bound", a.min_truth_over_bound);
+  h5::WriteAttribute(g, "table", c.Table());
+  h5::WriteAttribute(g, "csv", c.Csv());
+}
+
+Comparison CompareMergedFile(const std::string& path) {
+  const h5::Object root = h5::OpenFile(path, false);
+  if (!h5::HasAttribute(root, "format") ||
+      h5::ReadStringAttribute(root, "format") != kCampaignFormat) {
+    throw FileError("'" + path + "' is not a merged uavsec campaign file (uavsec campaign merge)");
+  }
+  const std::vector<std::string> keys = h5::ReadStringDataset(root, "sweep_keys");
+  const h5::Object jobs = h5::OpenGroup(root, "jobs");
+  std::vector<JobRecord> records;
+  for (const std::string& name : h5::ListChildren(jobs)) {
+    records.push_back(ReadJobRecord(h5::OpenGroup(jobs, name), keys));
+  }
+  return CompareJobs(records, keys);
+}
+
+}  // namespace uavsec

@@ -1,0 +1,127 @@
+#include "uavsec/campaign/campaign.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "support/run_cli.h"
+#include "uavsec/campaign/runner.h"
+#include "uavsec/error.h"
+
+namespace uavsec {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string WriteCampaign(const std::string& name, const std::string& text) {
+  const fs::path path = fs::temp_directory_path() /
+                        ("uavsec_campaign_" + std::to_string(::getpid()) + "_" + name + ".ini");
+  std::ofstream(path) << text;
+  return path.string();
+}
+
+TEST(Campaign, SmokeFileResolvesToItsDocumentedJobList) {
+  const Campaign c = ReadCampaignFile(testing::SourcePath("data/campaigns/smoke.ini"));
+  EXPECT_EQ(c.name, "smoke");
+  EXPECT_EQ(c.NumPoints(), 2);
+  EXPECT_EQ(c.NumJobs(), 16);
+  const std::vector<Job> jobs = MakeJobs(c);
+  ASSERT_EQ(jobs.size(), 16u);
+  // Order: points (t_s = 12, 20), then replications, then algorithms in file order.
+  EXPECT_EQ(jobs[0].sweep[0], 12.0);
+  EXPECT_EQ(jobs[0].algorithm, Algorithm::kPowerAndTrajectory);
+  EXPECT_EQ(jobs[3].algorithm, Algorithm::kPowerBestEffort);
+  EXPECT_EQ(jobs[4].replication, 1);
+  EXPECT_EQ(jobs[8].sweep[0], 20.0);
+  EXPECT_EQ(jobs[8].point, 1);
+  for (const Job& j : jobs) {
+    EXPECT_EQ(j.values.at("q0_y_m"), -200.0);  // [scenario] override
+    EXPECT_EQ(j.seed, ReplicationSeed(7, j.replication));
+  }
+  EXPECT_NE(jobs[0].seed, jobs[4].seed);
+}
+
+TEST(Campaign, LastSweepKeyVariesFastest) {
+  const Campaign c = ReadCampaignFile(testing::SourcePath("data/campaigns/paper.ini"));
+  EXPECT_EQ(c.NumJobs(), 56);
+  const std::vector<Job> jobs = MakeJobs(c);
+  EXPECT_EQ(jobs[0].values.at("sigma_rsi2_dbm"), -80.0);
+  EXPECT_EQ(jobs[0].values.at("t_s"), 40.0);
+  EXPECT_EQ(jobs[4].values.at("t_s"), 60.0);
+  EXPECT_EQ(jobs[28].values.at("sigma_rsi2_dbm"), -70.0);
+}
+
+TEST(Campaign, HashNamesTheResultsNotThePaths) {
+  const Campaign a = ReadCampaignFile(testing::SourcePath("data/campaigns/smoke.ini"));
+  const std::string text = testing::ReadWhole(testing::SourcePath("data/campaigns/smoke.ini"));
+  // The same campaign with an absolute scenario path and different comments: same hash.
+  std::string moved = text;
+  moved.replace(moved.find("../scenarios/paper.ini"), 22,
+                testing::SourcePath("data/scenarios/paper.ini"));
+  EXPECT_EQ(ReadCampaignFile(WriteCampaign("moved", "# moved\n" + moved)).Hash(), a.Hash());
+  std::string other = moved;
+  other.replace(other.find("seed = 7"), 8, "seed = 8");
+  EXPECT_NE(ReadCampaignFile(WriteCampaign("other", other)).Hash(), a.Hash());
+}
+
+struct BadCampaign {
+  std::string text, must_mention;
+};
+
+class CampaignRejects : public ::testing::TestWithParam<BadCampaign> {};
+
+TEST_P(CampaignRejects, BeforeAnyWork) {
+  const std::string path = WriteCampaign("bad" + std::to_string(std::rand()), GetParam().text);
+  try {
+    ReadCampaignFile(path);
+    FAIL() << "accepted: " << GetParam().text;
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(GetParam().must_mention), std::string::npos) << e.what();
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Files, CampaignRejects,
+    ::testing::Values(
+        BadCampaign{"[sweep]\nt_s = 60 30\n", "t_s"},  // 30 s is below the minimum flight time
+        BadCampaign{"[sweep]\nwarp = 1 2\n", "warp"},
+        BadCampaign{"[sweep]\nkappa = 2 1.5\n", "kappa"},
+        BadCampaign{"[campaign]\nalgorithms = P&T XY\n", "XY"},
+        BadCampaign{"[campaign]\nreplications = 0\n", "replications"},
+        BadCampaign{"[campaign]\nsamples_per_slot = 1\n", "samples_per_slot"},
+        BadCampaign{"[campaign]\ncolour = red\n", "colour"},
+        BadCampaign{"[scenario]\nh_m = -1\n", "h_m"}, BadCampaign{"t_s = 60\n", "t_s"},
+        BadCampaign{"[sweep]\nt_s = 60 abc\n", "t_s"}, BadCampaign{"[sweep]\nt_s =\n", "t_s"}),
+    [](const ::testing::TestParamInfo<BadCampaign>& p) {
+      return "case" + std::to_string(p.index);
+    });
+
+TEST(Shard, ParsesAndReadsSlurmEnvironment) {
+  EXPECT_EQ(ParseShard("2/3").index, 2);
+  EXPECT_EQ(ParseShard("2/3").count, 3);
+  for (const char* bad : {"0/3", "4/3", "3", "a/b", "1/0", "-1/2"})
+    EXPECT_THROW(ParseShard(bad), InputError) << bad;
+  ::setenv("SLURM_ARRAY_TASK_ID", "0", 1);
+  ::setenv("SLURM_ARRAY_TASK_MIN", "0", 1);
+  ::setenv("SLURM_ARRAY_TASK_COUNT", "3", 1);
+  EXPECT_EQ(ShardFromEnvironment().index, 1);
+  ::setenv("SLURM_ARRAY_TASK_ID", "3", 1);
+  ::setenv("SLURM_ARRAY_TASK_MIN", "1", 1);
+  EXPECT_EQ(ShardFromEnvironment().index, 3);
+  ::setenv("SLURM_ARRAY_TASK_ID", "9", 1);
+  EXPECT_THROW(ShardFromEnvironment(), InputError);
+  ::unsetenv("SLURM_ARRAY_TASK_ID");
+  ::unsetenv("SLURM_ARRAY_TASK_MIN");
+  ::unsetenv("SLURM_ARRAY_TASK_COUNT");
+  EXPECT_EQ(ShardFromEnvironment().count, 1);
+  // Shards partition the job list.
+  for (int j = 0; j < 50; ++j) {
+    int owners = 0;
+    for (int k = 1; k <= 3; ++k) owners += Shard{k, 3}.Owns(j);
+    EXPECT_EQ(owners, 1);
+  }
+}
+
+}  // namespace
+}  // namespace uavsec

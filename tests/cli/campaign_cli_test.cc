@@ -1,0 +1,221 @@
+// Drives `uavsec campaign`: kill -9 at many moments (including mid-write), resume, shards,
+// merge and compare, against an uninterrupted reference run.
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include "support/h5_compare.h"
+#include "support/run_cli.h"
+#include "uavsec/io/hdf5_interface.h"
+
+namespace uavsec {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::RunCli;
+using testing::SourcePath;
+
+class CampaignCli : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    root_ = new fs::path(fs::temp_directory_path() /
+                         ("uavsec_campaign_cli_" + std::to_string(::getpid())));
+    fs::remove_all(*root_);
+    fs::create_directories(*root_);
+    const auto r =
+        RunCli("campaign run " + Smoke() + " --out " + Dir("reference") + " --threads 2 --quiet");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto m =
+        RunCli("campaign merge " + Dir("reference") + " --out " + Dir("reference.h5") + " --quiet");
+    ASSERT_EQ(m.exit_code, 0) << m.err;
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(*root_);
+    delete root_;
+  }
+  static std::string Smoke() { return SourcePath("data/campaigns/smoke.ini"); }
+  static std::string Dir(const std::string& name) { return (*root_ / name).string(); }
+
+  // Every published job file must open; temporaries are the only other files.
+  static void ExpectOnlyWholeFiles(const std::string& dir) {
+    if (!fs::exists(fs::path(dir) / "jobs")) return;
+    for (const auto& e : fs::directory_iterator(fs::path(dir) / "jobs")) {
+      const std::string name = e.path().filename().string();
+      if (name.find(".partial") != std::string::npos) continue;
+      ASSERT_EQ(e.path().extension(), ".h5") << name;
+      EXPECT_NO_THROW(h5::OpenFile(e.path().string(), false))
+          << name << " is under a final name but broken";
+    }
+  }
+
+  static void ExpectSameAsReference(const std::string& merged) {
+    const h5::Object a = h5::OpenFile(Dir("reference.h5"), false), b = h5::OpenFile(merged, false);
+    EXPECT_GT(testing::ExpectSameDatasets(a, b), 16 * 20);
+  }
+
+  static pid_t Start(const std::vector<std::string>& args, const char* fault = nullptr) {
+    const pid_t child = ::fork();
+    if (child == 0) {
+      if (fault) ::setenv("UAVSEC_FAULT_KILL_AT", fault, 1);
+      std::vector<char*> argv{const_cast<char*>(UAVSEC_CLI)};
+      for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+      argv.push_back(nullptr);
+      const int null = ::open("/dev/null", O_WRONLY);
+      ::dup2(null, 2);
+      ::execv(UAVSEC_CLI, argv.data());
+      ::_exit(127);
+    }
+    return child;
+  }
+  static fs::path* root_;
+};
+fs::path* CampaignCli::root_ = nullptr;
+
+TEST_F(CampaignCli, KilledAtInjectedPointsResumesToIdenticalResults) {
+  int n = 0;
+  for (const char* fault : {"before-flush:1", "before-rename:1", "before-flush:5",
+                            "before-rename:9", "before-rename:16"}) {
+    const std::string dir = Dir("fault" + std::to_string(n++));
+    int status = 0;
+    ::waitpid(Start({"campaign", "run", Smoke(), "--out", dir, "--quiet"}, fault), &status, 0);
+    ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL) << fault;
+    ExpectOnlyWholeFiles(dir);
+    const auto r = RunCli("campaign run " + Smoke() + " --out " + dir + " --resume --quiet");
+    ASSERT_EQ(r.exit_code, 0) << fault << ": " << r.err;
+    ExpectOnlyWholeFiles(dir);
+    for (const auto& e : fs::directory_iterator(fs::path(dir) / "jobs")) {
+      EXPECT_EQ(e.path().filename().string().find(".partial"), std::string::npos)
+          << "temporary left";
+    }
+    ASSERT_EQ(RunCli("campaign merge " + dir + " --out " + dir + ".h5 --quiet").exit_code, 0);
+    ExpectSameAsReference(dir + ".h5");
+  }
+}
+
+TEST_F(CampaignCli, KilledAtTimedMomentsResumesToIdenticalResults) {
+  for (int delay_ms : {30, 90, 160, 260}) {
+    const std::string dir = Dir("timed" + std::to_string(delay_ms));
+    const pid_t child = Start({"campaign", "run", Smoke(), "--out", dir, "--quiet"});
+    std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
+    ::kill(child, SIGKILL);
+    int status = 0;
+    ::waitpid(child, &status, 0);
+    ExpectOnlyWholeFiles(dir);
+    // Re-running the same command resumes, like --resume.
+    ASSERT_EQ(RunCli("campaign run " + Smoke() + " --out " + dir + " --quiet").exit_code, 0);
+    ASSERT_EQ(RunCli("campaign merge " + dir + " --out " + dir + ".h5 --quiet").exit_code, 0);
+    ExpectSameAsReference(dir + ".h5");
+  }
+}
+
+TEST_F(CampaignCli, ThreeShardsMergeToTheSingleRunInAnyOrder) {
+  for (int k = 1; k <= 3; ++k) {
+    const auto r = RunCli("campaign run " + Smoke() + " --out " + Dir("shard" + std::to_string(k)) +
+                          " --shard " + std::to_string(k) + "/3 --quiet");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+  }
+  const auto a = RunCli("campaign merge " + Dir("shard1") + " " + Dir("shard2") + " " +
+                        Dir("shard3") + " --out " + Dir("shards.h5") + " --quiet");
+  ASSERT_EQ(a.exit_code, 0) << a.err;
+  ExpectSameAsReference(Dir("shards.h5"));
+  const auto b = RunCli("campaign merge " + Dir("shard3") + " " + Dir("shard1") + " " +
+                        Dir("shard2") + " --out " + Dir("shards_reversed.h5") + " --quiet");
+  ASSERT_EQ(b.exit_code, 0) << b.err;
+  ExpectSameAsReference(Dir("shards_reversed.h5"));
+  // Missing shards are reported, with exit code 4 and the merged file still written.
+  const auto partial = RunCli("campaign merge " + Dir("shard1") + " --out " + Dir("partial.h5"));
+  EXPECT_EQ(partial.exit_code, 4);
+  EXPECT_NE(partial.err.find("missing jobs: 1 2 4 5"), std::string::npos) << partial.err;
+  // A job in two directories is a duplicate: identical, so kept once and reported.
+  const auto dup = RunCli("campaign merge " + Dir("shard1") + " " + Dir("reference") + " --out " +
+                          Dir("dup.h5"));
+  EXPECT_EQ(dup.exit_code, 0) << dup.err;
+  EXPECT_NE(dup.err.find("6 duplicates"), std::string::npos) << dup.err;
+  ExpectSameAsReference(Dir("dup.h5"));
+}
+
+TEST_F(CampaignCli, RefusesAnotherCampaignsDirectoryAndBrokenShards) {
+  const std::string other = Dir("other.ini");
+  std::ofstream(other) << testing::ReadWhole(Smoke()) << "\n[campaign]\nmax_iterations = 50\n";
+  // [campaign] twice is fine for the parser only if keys differ; write a proper variant instead.
+  std::string text = testing::ReadWhole(Smoke());
+  text.replace(text.find("seed = 7"), 8, "seed = 8");
+  text.replace(text.find("../scenarios/paper.ini"), 22, SourcePath("data/scenarios/paper.ini"));
+  std::ofstream(other, std::ios::trunc) << text;
+  auto r = RunCli("campaign run " + other + " --out " + Dir("reference") + " --quiet");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("different campaign"), std::string::npos) << r.err;
+  ASSERT_EQ(
+      RunCli("campaign run " + other + " --out " + Dir("other") + " --shard 1/8 --quiet").exit_code,
+      0);
+  r = RunCli("campaign merge " + Dir("reference") + " " + Dir("other") + " --out " +
+             Dir("mixed.h5"));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("different campaign"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(Dir("mixed.h5")));
+  // A truncated job file is rejected with a clear message.
+  fs::copy(Dir("reference"), Dir("truncated"), fs::copy_options::recursive);
+  const fs::path job = fs::path(Dir("truncated")) / "jobs" / "job-000003.h5";
+  fs::resize_file(job, fs::file_size(job) / 2);
+  r = RunCli("campaign merge " + Dir("truncated") + " --out " + Dir("truncated.h5"));
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_NE(r.err.find("job-000003.h5"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("truncated or corrupted"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(Dir("truncated.h5")));
+}
+
+TEST_F(CampaignCli, DryRunValidatesEverythingAndDoesNoWork) {
+  auto r = RunCli("campaign run " + SourcePath("data/campaigns/paper.ini") + " --dry-run --out " +
+                  Dir("dry"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("= 56 jobs"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(Dir("dry")));
+  const std::string bad = Dir("bad.ini");
+  std::ofstream(bad) << "[scenario]\nh_m = 100\n[sweep]\nt_s = 60 35 80\n";
+  r = RunCli("campaign run " + bad + " --dry-run");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("t_s = 35"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("'t_s'"), std::string::npos) << r.err;
+}
+
+TEST_F(CampaignCli, FailedJobsAreRecordedAndTheCampaignGoesOn) {
+  std::string text = testing::ReadWhole(Smoke());
+  text.replace(text.find("../scenarios/paper.ini"), 22, SourcePath("data/scenarios/paper.ini"));
+  text.replace(text.find("flights = 1000"), 14, "flights = 1000\nmax_iterations = 1");
+  const std::string path = Dir("capped.ini");
+  std::ofstream(path) << text;
+  const auto r = RunCli("campaign run " + path + " --out " + Dir("capped") + " --quiet");
+  EXPECT_EQ(r.exit_code, 4) << r.err;
+  EXPECT_NE(r.err.find("did not converge"), std::string::npos) << r.err;
+  int files = 0;
+  for (const auto& e : fs::directory_iterator(fs::path(Dir("capped")) / "jobs"))
+    files += e.path().extension() == ".h5";
+  EXPECT_EQ(files, 16);  // every job published, failed or not
+}
+
+TEST_F(CampaignCli, CompareReportsPairedGainsAndTheAudit) {
+  const std::string csv = Dir("compare.csv");
+  const auto r = RunCli("campaign compare " + Dir("reference.h5") + " --csv " + csv);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("P&T"), std::string::npos);
+  EXPECT_NE(r.out.find("bound audit: 16 designs, 16 with the bound EE below the true ergodic EE"),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("0 violating"), std::string::npos);
+  const std::string table = testing::ReadWhole(csv);
+  EXPECT_EQ(std::count(table.begin(), table.end(), '\n'), 1 + 2 * 3)
+      << table;  // header + 2 points x 3
+  // The comparison is stored in the merged file too.
+  const h5::Object f = h5::OpenFile(Dir("reference.h5"), false);
+  EXPECT_EQ(h5::ReadStringDataset(h5::OpenGroup(f, "comparison"), "benchmark").size(), 6u);
+}
+
+}  // namespace
+}  // namespace uavsec
