@@ -47,3 +47,12 @@ uavsec_test(sample_test
 
 uavsec_test(campaign_test
   campaign/campaign_test.cc)
+
+# A real one-node Slurm cluster runs the smoke campaign as a job array (Release build only: it
+# tests the integration, and the sanitizer build would only slow it down).
+if(NOT UAVSEC_ENABLE_SANITIZERS)
+  add_test(NAME slurm_job_array
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_array_test.sh $<TARGET_FILE:uavsec_cli>
+                   ${PROJECT_SOURCE_DIR})
+  set_tests_properties(slurm_job_array PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
+endif()
