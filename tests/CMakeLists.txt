@@ -56,3 +56,10 @@ if(NOT UAVSEC_ENABLE_SANITIZERS)
                    ${PROJECT_SOURCE_DIR})
   set_tests_properties(slurm_job_array PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
 endif()
+
+# The Python analysis on a smoke campaign written by this build (Release build only).
+if(NOT UAVSEC_ENABLE_SANITIZERS)
+  add_test(NAME analysis_figures COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/analysis/test_analysis.py)
+  set_tests_properties(analysis_figures PROPERTIES ENVIRONMENT "UAVSEC_CLI=$<TARGET_FILE:uavsec_cli>;MPLBACKEND=Agg"
+                                                   TIMEOUT 300)
+endif()

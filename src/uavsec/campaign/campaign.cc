@@ -7,6 +7,7 @@
 
 #include "uavsec/error.h"
 #include "uavsec/io/ini.h"
+#include "uavsec/version.h"
 
 namespace uavsec {
 namespace {
@@ -171,7 +172,8 @@ std::vector<Job> MakeJobs(const Campaign& c) {
 
 std::string Campaign::CanonicalText() const {
   std::ostringstream out;
-  out << "uavsec-campaign 1\nname " << name << "\nbase";
+  // The program version is part of the identity: a newer uavsec never resumes an older one's run.
+  out << "uavsec-campaign 1\nuavsec " << kVersion << "\nname " << name << "\nbase";
   const Scenario resolved = MakeScenario(base);
   for (const ScenarioKey& key : kScenarioKeys) {
     out << " " << key.name << "=" << Number(resolved.values.at(std::string(key.name)));

@@ -7,6 +7,7 @@
 #include <ctime>
 
 #include "uavsec/error.h"
+#include "uavsec/model/energy.h"
 #include "uavsec/version.h"
 
 namespace uavsec {
@@ -105,6 +106,10 @@ void WriteDesignContents(const h5::Object& root, const Scenario& s, const std::s
   h5::WriteDataset(root, "secrecy_rate_exact_bps_hz", ToVector(m.secrecy_exact), {n}, "bit/s/Hz");
   h5::WriteDataset(root, "ee_history_bits_per_j", summary.ee_history_bits_per_j,
                    {summary.ee_history_bits_per_j.size()}, "bit/J");
+  // Reference speeds of the propulsion model, for plots (Fig. 3(b)).
+  h5::WriteAttribute(root, "hover_power_w", HoverPowerW(s.uav));
+  h5::WriteAttribute(root, "min_power_speed_mps", MinPowerSpeedMps(s.uav));
+  h5::WriteAttribute(root, "max_range_speed_mps", MaxRangeSpeedMps(s.uav));
   h5::WriteAttribute(root, "ee_bound_bits_per_j", m.ee_bound_bits_per_j);
   h5::WriteAttribute(root, "ee_exact_bits_per_j", m.ee_exact_bits_per_j);
   h5::WriteAttribute(root, "energy_j_total", m.energy_j_total);
