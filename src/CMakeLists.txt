@@ -7,6 +7,7 @@ add_library(uavsec
   uavsec/plan/power.cc
   uavsec/plan/trajectory.cc
   uavsec/plan/planner.cc
+  uavsec/plan/exact.cc
   uavsec/sample/random.cc
   uavsec/sample/kernel.cc
   uavsec/sample/evaluate.cc

@@ -38,6 +38,7 @@ uavsec_test(plan_test
   plan/power_test.cc
   plan/trajectory_test.cc
   plan/planner_test.cc
+  plan/exact_test.cc
   plan/ipopt_reference.cc)
 target_link_libraries(plan_test PRIVATE PkgConfig::IPOPT)
 

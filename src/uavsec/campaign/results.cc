@@ -346,7 +346,8 @@ Comparison CompareJobs(const std::vector<JobRecord>& jobs,
         row.gain_rel = row.ee_benchmark > 0 ? row.diff / row.ee_benchmark : 0.0;
         row.gain_rel_ci = row.ee_benchmark > 0 ? row.diff_ci / row.ee_benchmark : 0.0;
         // A difference below 1e-9 of the EE is rounding between (nearly) identical designs.
-        row.significant = std::abs(row.diff) > std::max(row.diff_ci, 1e-9 * std::abs(row.ee_benchmark));
+        row.significant =
+            std::abs(row.diff) > std::max(row.diff_ci, 1e-9 * std::abs(row.ee_benchmark));
         c.rows.push_back(row);
       }
     }

@@ -52,6 +52,13 @@ double ScaledExpint1(double x) {
   return 1.0 / (x + 1.0 - ContinuedFractionTail(x));
 }
 
+double OneMinusXScaledExpint1(double x) {
+  if (x <= 1.0) return 1.0 - x * ScaledExpint1(x);
+  if (std::isinf(x)) return 0.0;
+  const double tail = ContinuedFractionTail(x);
+  return (1.0 - tail) / (x + 1.0 - tail);
+}
+
 double ScaledExpint1Derivative(double x) {
   if (x <= 1.0) return ScaledExpint1(x) - 1.0 / x;
   // g - 1/x cancels for large x; with g = 1/(x + 1 - C_1), 1 - x g = (1 - C_1) g exactly.

@@ -9,8 +9,11 @@ namespace uavsec {
 // Returns +inf at x = 0 and the limit 0 at x = +inf.
 double ScaledExpint1(double x);
 
-// d/dx [e^x E1(x)] = e^x E1(x) - 1/x.
+// d/dx [e^x E1(x)] = e^x E1(x) - 1/x, without the cancellation of that difference at large x.
 double ScaledExpint1Derivative(double x);
+
+// 1 - x e^x E1(x) (= -x d/dx[e^x E1(x)]), accurate for every x > 0 (about 1/x for large x).
+double OneMinusXScaledExpint1(double x);
 
 }  // namespace uavsec
 

@@ -36,6 +36,18 @@ inline double SecrecyRateBound(const SlotLink& l) { return RateUavBound(l) - Rat
 double RateUavExact(const SlotLink& l);
 double RateEveExact(const SlotLink& l);
 
+// Derivatives of the exact ergodic rates (bps/Hz per W), in closed form:
+//   d/dp_S E R_U = h_SU g(x) / (b ln 2),            x = (p_S h_SU + c)/b, b = p_U sigma_RSI^2
+//   d/dp_S E R_E = r(y) / (p_S ln 2),               y = 1/t, r(y) = 1 - y g(y)
+//   d/dp_U E R_U = sigma_RSI^2 [r(x1) - r(x0)] / (b ln 2), x1 = (a + c)/b, x0 = c/b
+//   d/dp_U E R_E = -r(y) h_UE / ((p_U h_UE + c) ln 2)
+// with the limits at b = 0 and p_S = 0 taken exactly.
+struct ExactRateSlopes {
+  double du_dps, de_dps, du_dpu, de_dpu;
+};
+ExactRateSlopes ExactRateDerivatives(const Scenario& s, const Eigen::Vector2d& q_m, double p_s_w,
+                                     double p_u_w);
+
 // The same closed forms on bare arguments (used by the sampler's tests and by the planners).
 double ErgodicRateRsi(double signal_w, double rsi_w, double noise_w);
 double ErgodicRateRayleigh(double snr);

@@ -8,6 +8,7 @@
 
 #include "uavsec/error.h"
 #include "uavsec/model/energy.h"
+#include "uavsec/plan/exact.h"
 #include "uavsec/plan/power.h"
 
 namespace uavsec {
@@ -133,6 +134,8 @@ std::string AlgorithmName(Algorithm a) {
       return "NP/T";
     case Algorithm::kPowerBestEffort:
       return "P/BET";
+    case Algorithm::kPowerAndTrajectoryExact:
+      return "P&T-exact";
   }
   return "?";
 }
@@ -141,7 +144,9 @@ Algorithm ParseAlgorithm(const std::string& name) {
   for (Algorithm a : AllAlgorithms()) {
     if (AlgorithmName(a) == name) return a;
   }
-  throw InputError("algorithm '" + name + "' is not one of P&T, NJ/T, NP/T, P/BET");
+  if (name == AlgorithmName(Algorithm::kPowerAndTrajectoryExact))
+    return Algorithm::kPowerAndTrajectoryExact;
+  throw InputError("algorithm '" + name + "' is not one of P&T, NJ/T, NP/T, P/BET, P&T-exact");
 }
 
 std::vector<Algorithm> AllAlgorithms() {
@@ -211,6 +216,18 @@ PlanResult Plan(const Scenario& s, Algorithm algorithm, const PlannerOptions& op
   std::string error;
   if (!options.IsValid(&error)) throw InputError("planner options: " + error);
   const auto t0 = std::chrono::steady_clock::now();
+  if (algorithm == Algorithm::kPowerAndTrajectoryExact) {
+    PlannerOptions pt = options;
+    pt.progress = nullptr;
+    const PlanResult start = Plan(s, Algorithm::kPowerAndTrajectory, pt);
+    PlanResult out = RefineExact(s, start.design, options);
+    out.summary.jamming_sca_iterations += start.summary.jamming_sca_iterations;
+    out.summary.dinkelbach_iterations += start.summary.dinkelbach_iterations;
+    out.summary.ceres_iterations += start.summary.ceres_iterations;
+    out.summary.solve_time_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return out;
+  }
   std::vector<std::pair<Design, std::string>> starts;
   auto add_trajectory = [&](const Trajectory& q, const std::string& name) {
     starts.emplace_back(StartFromTrajectory(s, algorithm, q), name);

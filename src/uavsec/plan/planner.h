@@ -12,15 +12,17 @@
 namespace uavsec {
 
 enum class Algorithm {
-  kPowerAndTrajectory,  // "P&T": BCD over source power, jamming power and trajectory
-  kNoJamming,           // "NJ/T": P&T with p_U = 0
-  kNoPowerControl,      // "NP/T": mean powers, trajectory only
-  kPowerBestEffort,     // "P/BET": best-effort trajectory, then powers by (10) and (14)
+  kPowerAndTrajectory,       // "P&T": BCD over source power, jamming power and trajectory
+  kNoJamming,                // "NJ/T": P&T with p_U = 0
+  kNoPowerControl,           // "NP/T": mean powers, trajectory only
+  kPowerBestEffort,          // "P/BET": best-effort trajectory, then powers by (10) and (14)
+  kPowerAndTrajectoryExact,  // "P&T-exact": from the P&T design, BCD on the exact ergodic EE
 };
 
-// "P&T", "NJ/T", "NP/T", "P/BET"; ParseAlgorithm throws InputError for anything else.
+// "P&T", "NJ/T", "NP/T", "P/BET", "P&T-exact"; ParseAlgorithm throws InputError otherwise.
 std::string AlgorithmName(Algorithm a);
 Algorithm ParseAlgorithm(const std::string& name);
+// The paper's four algorithms (the default of campaigns).
 std::vector<Algorithm> AllAlgorithms();
 
 // Initial trajectories for the trajectory-optimizing algorithms (the paper gives none).

@@ -5,44 +5,12 @@
 #include <numbers>
 
 #include "uavsec/model/rates.h"
+#include "uavsec/plan/multiplier.h"
 
 namespace uavsec {
 namespace {
 
 using std::numbers::ln2;
-
-// Finds the multiplier lambda >= 0 at which the allocation power(lambda) (continuous and
-// non-increasing in lambda) fills `budget`, and returns the allocation at the feasible end of the
-// bracket, so the mean-power constraint always holds. The bracket shrinks by the Illinois variant
-// of regula falsi, which keeps bisection's guarantee and converges superlinearly.
-template <typename Allocate>
-Eigen::VectorXd BisectMultiplier(Allocate allocate, double lambda_max, double budget) {
-  Eigen::VectorXd p = allocate(0.0);
-  if (p.sum() <= budget) return p;
-  double lo = 0.0, hi = lambda_max;
-  double f_lo = p.sum() - budget;  // > 0: over budget
-  Eigen::VectorXd p_hi = allocate(hi);
-  double f_hi = p_hi.sum() - budget;  // <= 0
-  int side = 0;
-  for (int i = 0; i < 400; ++i) {
-    if (hi - lo <= 1e-15 * hi || -f_hi <= 1e-13 * budget) break;
-    double mid = (lo * f_hi - hi * f_lo) / (f_hi - f_lo);
-    if (!(mid > lo && mid < hi)) mid = 0.5 * (lo + hi);
-    if (mid <= lo || mid >= hi) break;
-    Eigen::VectorXd p_mid = allocate(mid);
-    const double f_mid = p_mid.sum() - budget;
-    if (f_mid <= 0.0) {
-      hi = mid, f_hi = f_mid, p_hi = std::move(p_mid);
-      if (side == -1) f_lo *= 0.5;
-      side = -1;
-    } else {
-      lo = mid, f_lo = f_mid;
-      if (side == 1) f_hi *= 0.5;
-      side = 1;
-    }
-  }
-  return p_hi;
-}
 
 // Maximizes Surrogate(p; pk) - lambda p / ln2 over [0, p_max]: the surrogate's derivative,
 // (b0/(b0 p + 1 + c) + e/(e p + 1) - k) / ln 2, is convex and decreasing in p, so Newton's method

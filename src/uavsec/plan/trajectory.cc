@@ -9,6 +9,7 @@
 
 #include "uavsec/model/energy.h"
 #include "uavsec/model/rates.h"
+#include "uavsec/plan/exact_rates.h"
 
 namespace uavsec {
 namespace {
@@ -41,6 +42,24 @@ struct SlotRateSurrogateCost {
   }
   const double sqrt_2w_g, sqrt_2w_m;
   const Eigen::Vector2d eve_m;
+};
+
+// -(E R_U - E R_E) of one slot for P&T-exact, as the residual sqrt(2 (K - rate)) with K above
+// every value the rate takes: exact derivatives through e^x E1(x) in Jets, Gauss-Newton model.
+struct SlotExactRateCost {
+  SlotExactRateCost(const Scenario& s, double p_s, double p_u, double bound)
+      : scenario(&s), p_s_w(p_s), p_u_w(p_u), k(bound) {}
+  template <typename T>
+  bool operator()(const T* q, T* r) const {
+    r[0] = sqrt(2.0 * (T(k) - ExactSecrecyRateAt(*scenario, p_s_w, p_u_w, q)));
+    return true;
+  }
+  static ceres::CostFunction* Create(const Scenario& s, double p_s, double p_u, double bound) {
+    return new ceres::AutoDiffCostFunction<SlotExactRateCost, 1, 2>(
+        new SlotExactRateCost(s, p_s, p_u, bound));
+  }
+  const Scenario* scenario;
+  const double p_s_w, p_u_w, k;
 };
 
 // The segment velocity v_vec = (q[n] - q[n-1]) / dt as an affine residual; every term of the
@@ -189,6 +208,10 @@ double TrajectorySurrogate::Numerator(const Trajectory& q) const {
   for (size_t i = 0; i < slots.size(); ++i) {
     if (!slots[i].active) continue;
     const Eigen::Vector2d qn = q.row(i + 1).transpose();
+    if (exact) {
+      sum += ExactSecrecyRateAt(s, p_s_w[i], p_u_w[i], qn.data());
+      continue;
+    }
     sum += slots[i].RateLower(h2 + qn.squaredNorm()) -
            slots[i].EveUpper(h2 + (qn - s.eve_m).squaredNorm());
   }
@@ -214,9 +237,9 @@ double TrajectorySurrogate::Denominator(const Trajectory& q) const {
 
 TrajectorySurrogate MakeTrajectorySurrogate(const Scenario& s, const Trajectory& q_k,
                                             const Eigen::VectorXd& p_s_w,
-                                            const Eigen::VectorXd& p_u_w) {
+                                            const Eigen::VectorXd& p_u_w, bool exact_numerator) {
   const int n = static_cast<int>(p_s_w.size());
-  TrajectorySurrogate sur{&s, {}, {}};
+  TrajectorySurrogate sur{&s, {}, {}, exact_numerator, p_s_w, p_u_w, Eigen::VectorXd::Zero(n)};
   sur.slots.reserve(n);
   sur.segments.reserve(n);
   const double gamma0 = s.rho0 / s.noise_w;
@@ -233,6 +256,12 @@ TrajectorySurrogate MakeTrajectorySurrogate(const Scenario& s, const Trajectory&
         .gamma0_pu = gamma0 * p_u_w[i],
         .m_k = h2 + (qn - s.eve_m).squaredNorm(),
     });
+    if (exact_numerator) {
+      sur.slots.back().active = RateUavExact(link) - RateEveExact(link) > 0.0;
+      // E R_U is largest right above S and E R_E >= 0: a constant above the slot's exact rate.
+      const Eigen::Vector2d above_s = Eigen::Vector2d::Zero();
+      sur.exact_bound[i] = RateUavExact(MakeSlotLink(s, above_s, p_s_w[i], p_u_w[i])) + 1.0;
+    }
     const Eigen::Vector2d psi = (q_k.row(i + 1) - q_k.row(i)).transpose();
     sur.segments.push_back(SegmentSurrogate{InducedFactor(s.uav, psi.norm() / s.slot_s), psi});
   }
@@ -283,7 +312,11 @@ Trajectory SolveDinkelbachSubproblem(const TrajectorySurrogate& sur, double lamb
   problem.SetParameterBlockConstant(&x[2 * n]);
   for (int i = 0; i < n; ++i) {
     const SlotSurrogate& slot = sur.slots[i];
-    if (slot.active && i + 1 < n) {
+    if (slot.active && i + 1 < n && sur.exact) {
+      problem.AddResidualBlock(
+          SlotExactRateCost::Create(s, sur.p_s_w[i], sur.p_u_w[i], sur.exact_bound[i]), nullptr,
+          &x[2 * (i + 1)]);
+    } else if (slot.active && i + 1 < n) {
       problem.AddResidualBlock(
           SlotRateSurrogateCost::Create(slot.RateLowerSlope(), slot.EveUpperSlope(), s.eve_m),
           nullptr, &x[2 * (i + 1)]);
@@ -344,9 +377,10 @@ Trajectory SolveDinkelbachSubproblem(const TrajectorySurrogate& sur, double lamb
 
 Trajectory OptimizeTrajectory(const Scenario& s, const Trajectory& q_k,
                               const Eigen::VectorXd& p_s_w, const Eigen::VectorXd& p_u_w,
-                              const TrajectoryOptions& options, TrajectorySummary* summary) {
+                              const TrajectoryOptions& options, TrajectorySummary* summary,
+                              bool exact_numerator) {
   if (IsMinimumTime(s)) return StraightLine(s);
-  const TrajectorySurrogate sur = MakeTrajectorySurrogate(s, q_k, p_s_w, p_u_w);
+  const TrajectorySurrogate sur = MakeTrajectorySurrogate(s, q_k, p_s_w, p_u_w, exact_numerator);
   Trajectory q = q_k;
   double lambda = sur.Numerator(q) / sur.Denominator(q);
   if (!(lambda > 0.0)) return q_k;  // no slot has a positive secrecy rate: nothing to trade

@@ -47,6 +47,11 @@ struct TrajectorySurrogate {
   const Scenario* scenario;
   std::vector<SlotSurrogate> slots;        // N
   std::vector<SegmentSurrogate> segments;  // N
+  // P&T-exact: the numerator is the exact sum of E R_U - E R_E over the active slots (those with
+  // a positive exact secrecy rate at q^k), not its tangent bound; the denominator keeps the
+  // majorizer s*. `exact_bound` holds a constant above each slot's exact rate, for residuals.
+  bool exact = false;
+  Eigen::VectorXd p_s_w, p_u_w, exact_bound;
   double Numerator(const Trajectory& q) const;
   double Denominator(const Trajectory& q) const;
   // l of segment n in (19): the linearized v^2/v0^2 at q.
@@ -55,7 +60,8 @@ struct TrajectorySurrogate {
 
 TrajectorySurrogate MakeTrajectorySurrogate(const Scenario& s, const Trajectory& q_k,
                                             const Eigen::VectorXd& p_s_w,
-                                            const Eigen::VectorXd& p_u_w);
+                                            const Eigen::VectorXd& p_u_w,
+                                            bool exact_numerator = false);
 
 struct TrajectoryOptions {
   int max_dinkelbach_iterations = 30;    // each costs one constrained Ceres solve
@@ -84,7 +90,7 @@ Trajectory SolveDinkelbachSubproblem(const TrajectorySurrogate& surrogate, doubl
 Trajectory OptimizeTrajectory(const Scenario& s, const Trajectory& q_k,
                               const Eigen::VectorXd& p_s_w, const Eigen::VectorXd& p_u_w,
                               const TrajectoryOptions& options,
-                              TrajectorySummary* summary = nullptr);
+                              TrajectorySummary* summary = nullptr, bool exact_numerator = false);
 
 // Mixes in the straight line q0 -> qF just enough for every segment to satisfy |dq| <= Vmax dt.
 // Returns the weight used (0 when `q` was already feasible).

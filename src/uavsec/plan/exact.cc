@@ -1,0 +1,110 @@
+#include "uavsec/plan/exact.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "uavsec/model/rates.h"
+#include "uavsec/plan/multiplier.h"
+#include "uavsec/plan/trajectory.h"
+
+namespace uavsec {
+namespace {
+
+// The exact slot rates as functions of one power with everything else fixed.
+struct ExactSlot {
+  const Scenario* s;
+  Eigen::Vector2d q;
+  double p_s, p_u;
+  double Rate(double ps, double pu) const {
+    const SlotLink l = MakeSlotLink(*s, q, ps, pu);
+    return RateUavExact(l) - RateEveExact(l);
+  }
+};
+
+}  // namespace
+
+double ExactSecrecySum(const Scenario& s, const Trajectory& q, const Eigen::VectorXd& p_s_w,
+                       const Eigen::VectorXd& p_u_w) {
+  double sum = 0.0;
+  for (Eigen::Index i = 0; i < p_s_w.size(); ++i) {
+    const SlotLink l = MakeSlotLink(s, q.row(i + 1).transpose(), p_s_w[i], p_u_w[i]);
+    sum += RateUavExact(l) - RateEveExact(l);
+  }
+  return sum;
+}
+
+Eigen::VectorXd OptimizeSourcePowerExact(const Scenario& s, const Trajectory& q,
+                                         const Eigen::VectorXd& p_s_w,
+                                         const Eigen::VectorXd& p_u_w) {
+  const int n = static_cast<int>(p_s_w.size());
+  std::vector<ExactSlot> slots;
+  for (int i = 0; i < n; ++i) slots.push_back({&s, q.row(i + 1).transpose(), p_s_w[i], p_u_w[i]});
+  return MaximizeSeparable(
+      n, s.source_power_max_w, n * s.source_power_avg_w, p_s_w,
+      [&](int i, double p) { return slots[i].Rate(p, slots[i].p_u); },
+      [&](int i, double p) {
+        const ExactRateSlopes d = ExactRateDerivatives(s, slots[i].q, p, slots[i].p_u);
+        return d.du_dps - d.de_dps;
+      });
+}
+
+Eigen::VectorXd OptimizeJammingPowerExact(const Scenario& s, const Trajectory& q,
+                                          const Eigen::VectorXd& p_s_w,
+                                          const Eigen::VectorXd& p_u_w) {
+  const int n = static_cast<int>(p_s_w.size());
+  std::vector<ExactSlot> slots;
+  for (int i = 0; i < n; ++i) slots.push_back({&s, q.row(i + 1).transpose(), p_s_w[i], p_u_w[i]});
+  return MaximizeSeparable(
+      n, s.jam_power_max_w, n * s.jam_power_avg_w, p_u_w,
+      [&](int i, double p) { return slots[i].Rate(slots[i].p_s, p); },
+      [&](int i, double p) {
+        const ExactRateSlopes d = ExactRateDerivatives(s, slots[i].q, slots[i].p_s, p);
+        return d.du_dpu - d.de_dpu;
+      });
+}
+
+PlanResult RefineExact(const Scenario& s, const Design& start, const PlannerOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  auto exact_ee = [&](const Design& d) { return ComputeMetrics(s, d).ee_exact_bits_per_j; };
+  PlanResult r{start, {}};
+  r.summary.start = "from-P&T";
+  Design& d = r.design;
+  double ee = exact_ee(d);
+  r.summary.ee_history_bits_per_j.push_back(ee);
+  for (int k = 1; k <= options.max_iterations; ++k) {
+    // Each block only takes a step that does not lower the exact EE.
+    Design trial = d;
+    trial.p_s_w = OptimizeSourcePowerExact(s, d.q_m, d.p_s_w, d.p_u_w);
+    if (exact_ee(trial) >= exact_ee(d)) d = trial;
+    trial = d;
+    trial.p_u_w = OptimizeJammingPowerExact(s, d.q_m, d.p_s_w, d.p_u_w);
+    if (exact_ee(trial) >= exact_ee(d)) d = trial;
+    if (!IsMinimumTime(s)) {
+      TrajectorySummary ts;
+      trial = d;
+      trial.q_m = OptimizeTrajectory(s, d.q_m, d.p_s_w, d.p_u_w, options.trajectory, &ts,
+                                     /*exact_numerator=*/true);
+      r.summary.dinkelbach_iterations += ts.dinkelbach_iterations;
+      r.summary.ceres_iterations += ts.ceres_iterations;
+      if (exact_ee(trial) >= exact_ee(d)) d = trial;
+    }
+    const double next = exact_ee(d);
+    r.summary.ee_history_bits_per_j.push_back(next);
+    r.summary.iterations = k;
+    if (options.progress) {
+      options.progress(
+          {"from-P&T (exact)", k, next,
+           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()});
+    }
+    const double increase = (next - ee) / std::max(std::abs(ee), 1e-300);
+    ee = next;
+    if (increase < s.epsilon) {
+      r.summary.converged = true;
+      break;
+    }
+  }
+  return r;
+}
+
+}  // namespace uavsec
