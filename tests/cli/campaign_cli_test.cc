@@ -217,5 +217,39 @@ TEST_F(CampaignCli, CompareReportsPairedGainsAndTheAudit) {
   EXPECT_EQ(h5::ReadStringDataset(h5::OpenGroup(f, "comparison"), "benchmark").size(), 6u);
 }
 
+// P&T-exact as a fifth algorithm: same design-file contract, and compare reports it against P&T
+// with a paired gain that is not negative.
+TEST_F(CampaignCli, ExactAlgorithmRunsInCampaignsAndIsComparedWithPowerAndTrajectory) {
+  std::string text = testing::ReadWhole(Smoke());
+  text.replace(text.find("../scenarios/paper.ini"), 22, SourcePath("data/scenarios/paper.ini"));
+  text.replace(text.find("algorithms = P&T NJ/T NP/T P/BET"), 32, "algorithms = P&T P&T-exact");
+  text.replace(text.find("replications = 2"), 16, "replications = 1");
+  const std::string path = Dir("exact.ini");
+  std::ofstream(path) << text;
+  ASSERT_EQ(RunCli("campaign run " + path + " --out " + Dir("exact") + " --quiet").exit_code, 0);
+  ASSERT_EQ(
+      RunCli("campaign merge " + Dir("exact") + " --out " + Dir("exact.h5") + " --quiet").exit_code,
+      0);
+  const h5::Object f = h5::OpenFile(Dir("exact.h5"), false);
+  const h5::Object c = h5::OpenGroup(f, "comparison");
+  const auto refs = h5::ReadStringDataset(c, "reference"),
+             benches = h5::ReadStringDataset(c, "benchmark");
+  const auto diff = h5::ReadDoubleDataset(c, "diff_bits_per_j").data,
+             ci = h5::ReadDoubleDataset(c, "diff_ci95").data;
+  int rows = 0;
+  for (size_t i = 0; i < refs.size(); ++i) {
+    EXPECT_EQ(refs[i], "P&T-exact") << "P&T is compared with benchmarks only";
+    EXPECT_EQ(benches[i], "P&T");
+    EXPECT_GE(diff[i] + ci[i], 0.0) << "row " << i;
+    ++rows;
+  }
+  EXPECT_EQ(rows, 2);
+  const h5::Object job = h5::OpenGroup(h5::OpenGroup(f, "jobs"), "job-000001");
+  EXPECT_EQ(h5::ReadStringAttribute(job, "algorithm"), "P&T-exact");
+  EXPECT_GE(h5::ReadDoubleAttribute(job, "ee_exact_bits_per_j"),
+            h5::ReadDoubleAttribute(h5::OpenGroup(h5::OpenGroup(f, "jobs"), "job-000000"),
+                                    "ee_exact_bits_per_j"));
+}
+
 }  // namespace
 }  // namespace uavsec

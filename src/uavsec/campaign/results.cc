@@ -296,7 +296,11 @@ Comparison CompareJobs(const std::vector<JobRecord>& jobs,
     if (std::find(algorithms.begin(), algorithms.end(), reference) == algorithms.end()) continue;
     for (int point : points) {
       for (const std::string& benchmark : algorithms) {
-        if (benchmark == reference || (reference == "P&T-exact" && benchmark != "P&T")) continue;
+        // P&T against the benchmarks; P&T-exact against P&T only (not its mirror image).
+        if (benchmark == reference || benchmark == "P&T-exact" ||
+            (reference == "P&T-exact" && benchmark != "P&T")) {
+          continue;
+        }
         std::vector<double> ee_ref, ee_b, diffs, diff_se, se_ref, se_b;
         const JobRecord* any = nullptr;
         for (int r = 0; r < 100000; ++r) {
