@@ -92,7 +92,8 @@ int main() {
   const Scenario s = MakeScenario({{"t_s", 160.0}});
   PlannerOptions plan_options;
   plan_options.threads = 2;
-  const Design d = Plan(s, Algorithm::kNoJamming, plan_options).design;
+  // NP/T jams in every slot, so every slot samples both links (the expensive case).
+  const Design d = Plan(s, Algorithm::kNoPowerControl, plan_options).design;
   for (int threads : {1, 2}) {
     EvaluationOptions o;
     o.samples_per_slot = 1'000'000;

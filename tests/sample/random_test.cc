@@ -19,9 +19,15 @@ TEST(Philox, RandomThreeTwoThreeKnownAnswers) {
             (PhiloxCounter{0xd16cfe09u, 0x94fdccebu, 0x5001e420u, 0x24126ea1u}));
 }
 
-// The batched generator (whichever CPU path runs) equals Random123's bit for bit, including
-// across the 2^32 boundary of the pair index.
-TEST(Philox, BatchIsBitIdenticalToRandom123) {
+// The batched generator equals Random123's bit for bit on both paths (AVX-512 where the CPU has
+// it, and the portable one), including across the 2^32 boundary of the pair index.
+class PhiloxPaths : public ::testing::TestWithParam<bool> {
+ protected:
+  void SetUp() override { PhiloxForcePortable() = GetParam(); }
+  void TearDown() override { PhiloxForcePortable() = false; }
+};
+
+TEST_P(PhiloxPaths, BatchIsBitIdenticalToRandom123) {
   alignas(64) std::uint32_t out[4][kBatchPairs];
   std::mt19937_64 rng(99);
   std::vector<std::uint64_t> firsts = {0, 1, 0xffffffffull - 7, 0xffffffffull + 1,
@@ -41,6 +47,11 @@ TEST(Philox, BatchIsBitIdenticalToRandom123) {
     }
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(Paths, PhiloxPaths, ::testing::Values(false, true),
+                         [](const ::testing::TestParamInfo<bool>& p) {
+                           return p.param ? std::string("portable") : std::string("native");
+                         });
 
 }  // namespace
 }  // namespace uavsec

@@ -27,11 +27,21 @@ __attribute__((always_inline)) inline void BatchRates(const SlotSampler& p,
     const std::uint32_t* __restrict wz = w[2 * half + 1];
     Real* __restrict u_out = ru + half * kBatchPairs;
     Real* __restrict e_out = re + half * kBatchPairs;
-    for (int k = 0; k < kBatchPairs; ++k) {
-      const Real x = -std::log((static_cast<Real>(wx[k]) + Real(1)) * scale);
-      const Real z = -std::log((static_cast<Real>(wz[k]) + Real(1)) * scale);
-      u_out[k] = std::log1p(a / (b * x + c)) * inv_ln2;
-      e_out[k] = std::log1p(t * z) * inv_ln2;
+    if (b > Real(0)) {
+      for (int k = 0; k < kBatchPairs; ++k) {
+        const Real x = -std::log((static_cast<Real>(wx[k]) + Real(1)) * scale);
+        const Real z = -std::log((static_cast<Real>(wz[k]) + Real(1)) * scale);
+        u_out[k] = std::log1p(a / (b * x + c)) * inv_ln2;
+        e_out[k] = std::log1p(t * z) * inv_ln2;
+      }
+    } else {
+      // No RSI: R_U is deterministic and must equal the bound exactly.
+      const Real fixed = static_cast<Real>(std::log1p(p.a / p.c) * kInvLn2);
+      for (int k = 0; k < kBatchPairs; ++k) {
+        const Real z = -std::log((static_cast<Real>(wz[k]) + Real(1)) * scale);
+        u_out[k] = fixed;
+        e_out[k] = std::log1p(t * z) * inv_ln2;
+      }
     }
   }
 }

@@ -1,6 +1,7 @@
 #include "uavsec/sample/random.h"
 
 #include <Random123/philox.h>
+#include <immintrin.h>
 
 namespace uavsec {
 
@@ -12,8 +13,67 @@ PhiloxCounter PhiloxReference(const PhiloxCounter& counter, PhiloxKey key) {
   return {r[0], r[1], r[2], r[3]};
 }
 
+namespace {
+
+// AVX-512: 16 counters per vector. _mm512_mul_epu32 multiplies the even 32-bit lanes into 64-bit
+// products, so the odd lanes go through a second multiply after swapping the halves of each
+// 64-bit lane; hi/lo halves are then blended back into 16 lanes. Bit-identical to the portable
+// rounds below (tested).
+// GCC 12's AVX-512 intrinsics pass _mm512_undefined_* operands that -Wuninitialized flags once
+// inlined (GCC bug 105593, fixed in GCC 13); the suppression covers this function only.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"
+__attribute__((target("avx512f"))) void PhiloxBatchAvx512(std::uint64_t first_pair,
+                                                          std::uint32_t slot, std::uint32_t stream,
+                                                          PhiloxKey key,
+                                                          std::uint32_t out[4][kBatchPairs]) {
+  const __m512i m0 = _mm512_set1_epi64(0xD2511F53), m1 = _mm512_set1_epi64(0xCD9E8D57);
+  const __m512i lane = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+  constexpr __mmask16 kOdd = 0xAAAA;
+  for (int k = 0; k < kBatchPairs; k += 16) {
+    // Counter words 0-1: the 64-bit pair index, split; the carry into word 1 is per lane.
+    const std::uint64_t base = first_pair + static_cast<std::uint64_t>(k);
+    const __m512i lo_base = _mm512_set1_epi32(static_cast<int>(static_cast<std::uint32_t>(base)));
+    __m512i c0 = _mm512_add_epi32(lo_base, lane);
+    const __mmask16 carry = _mm512_cmplt_epu32_mask(c0, lo_base);
+    __m512i c1 = _mm512_mask_add_epi32(
+        _mm512_set1_epi32(static_cast<int>(static_cast<std::uint32_t>(base >> 32))), carry,
+        _mm512_set1_epi32(static_cast<int>(static_cast<std::uint32_t>(base >> 32))),
+        _mm512_set1_epi32(1));
+    __m512i c2 = _mm512_set1_epi32(static_cast<int>(slot));
+    __m512i c3 = _mm512_set1_epi32(static_cast<int>(stream));
+    std::uint32_t k0 = key.k0, k1 = key.k1;
+    for (int round = 0; round < 10; ++round) {
+      const __m512i p0_even = _mm512_mul_epu32(c0, m0);
+      const __m512i p0_odd = _mm512_mul_epu32(_mm512_shuffle_epi32(c0, _MM_PERM_CDAB), m0);
+      const __m512i p1_even = _mm512_mul_epu32(c2, m1);
+      const __m512i p1_odd = _mm512_mul_epu32(_mm512_shuffle_epi32(c2, _MM_PERM_CDAB), m1);
+      const __m512i lo0 =
+          _mm512_mask_blend_epi32(kOdd, p0_even, _mm512_shuffle_epi32(p0_odd, _MM_PERM_CDAB));
+      const __m512i hi0 =
+          _mm512_mask_blend_epi32(kOdd, _mm512_shuffle_epi32(p0_even, _MM_PERM_CDAB), p0_odd);
+      const __m512i lo1 =
+          _mm512_mask_blend_epi32(kOdd, p1_even, _mm512_shuffle_epi32(p1_odd, _MM_PERM_CDAB));
+      const __m512i hi1 =
+          _mm512_mask_blend_epi32(kOdd, _mm512_shuffle_epi32(p1_even, _MM_PERM_CDAB), p1_odd);
+      const __m512i n0 =
+          _mm512_xor_si512(_mm512_xor_si512(hi1, c1), _mm512_set1_epi32(static_cast<int>(k0)));
+      const __m512i n2 =
+          _mm512_xor_si512(_mm512_xor_si512(hi0, c3), _mm512_set1_epi32(static_cast<int>(k1)));
+      c0 = n0, c1 = lo1, c2 = n2, c3 = lo0;
+      k0 += 0x9E3779B9u;
+      k1 += 0xBB67AE85u;
+    }
+    _mm512_storeu_si512(out[0] + k, c0);
+    _mm512_storeu_si512(out[1] + k, c1);
+    _mm512_storeu_si512(out[2] + k, c2);
+    _mm512_storeu_si512(out[3] + k, c3);
+  }
+}
+#pragma GCC diagnostic pop
+
 // Rounds of Philox4x32 (Random123's philox4x32round / bumpkey) on structure-of-arrays data.
-__attribute__((target_clones("default", "avx2", "arch=skylake-avx512"))) void PhiloxBatch(
+__attribute__((target_clones("default", "avx2"))) void PhiloxBatchPortable(
     std::uint64_t first_pair, std::uint32_t slot, std::uint32_t stream, PhiloxKey key,
     std::uint32_t out[4][kBatchPairs]) {
   constexpr std::uint32_t kM0 = 0xD2511F53u, kM1 = 0xCD9E8D57u;
@@ -44,6 +104,24 @@ __attribute__((target_clones("default", "avx2", "arch=skylake-avx512"))) void Ph
     k0 += kW0;
     k1 += kW1;
   }
+}
+
+const bool kHasAvx512 = __builtin_cpu_supports("avx512f");
+
+}  // namespace
+
+void PhiloxBatch(std::uint64_t first_pair, std::uint32_t slot, std::uint32_t stream, PhiloxKey key,
+                 std::uint32_t out[4][kBatchPairs]) {
+  if (kHasAvx512 && !PhiloxForcePortable()) {
+    PhiloxBatchAvx512(first_pair, slot, stream, key, out);
+  } else {
+    PhiloxBatchPortable(first_pair, slot, stream, key, out);
+  }
+}
+
+bool& PhiloxForcePortable() {
+  static bool force = false;
+  return force;
 }
 
 }  // namespace uavsec

@@ -33,8 +33,11 @@ PhiloxCounter PhiloxReference(const PhiloxCounter& counter, PhiloxKey key);
 // Philox4x32-10 for the kBatchPairs counters {first_pair + k (64-bit, split over words 0-1),
 // slot, stream}, k = 0..kBatchPairs-1, written word-major: out[w][k]. Bit-identical to
 // PhiloxReference; structured so the compiler vectorizes it (target clones for AVX2/AVX-512).
+// On AVX-512 machines a hand-vectorized path runs; elsewhere a portable one. Both are checked
+// against Random123 in the tests (set PhiloxForcePortable() = true to run the portable one).
 void PhiloxBatch(std::uint64_t first_pair, std::uint32_t slot, std::uint32_t stream, PhiloxKey key,
                  std::uint32_t out[4][kBatchPairs]);
+bool& PhiloxForcePortable();
 
 }  // namespace uavsec
 
