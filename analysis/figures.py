@@ -146,40 +146,33 @@ def plot_speed(campaign, out_dir):
     return _save(fig, out_dir, "fig3b_speed", campaign)
 
 
-def plot_powers(campaign, out_dir):
-    ps, t_s, lil = per_slot_data(campaign, "p_s_w")
-    pu, _, _ = per_slot_data(campaign, "p_u_w")
+def _plot_two_per_slot(campaign, out_dir, fields, ylabels, title, name, scale=1.0):
+    """Two stacked per-slot panels (one field each) for every algorithm at one T."""
+    panels = [per_slot_data(campaign, field) for field in fields]
+    t_s, lil = panels[0][1], panels[0][2]
     fig, axes = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
-    for a in ps:
-        axes[0].plot(ps[a][0], 1e3 * ps[a][1], color=STYLE[a][0], label=a, lw=1.1)
-        axes[1].plot(pu[a][0], 1e3 * pu[a][1], color=STYLE[a][0], label=a, lw=1.1)
-    axes[0].set_ylabel("source power p_S (mW)")
-    axes[1].set_ylabel("jamming power p_U (mW)")
-    axes[1].set_xlabel("time t (s)")
-    axes[0].set_title(f"Source and jamming power, T = {t_s:g} s, LIL {lil:g} dBm")
-    for ax in axes:
+    for ax, (data, _, _), ylabel in zip(axes, panels, ylabels):
+        for a, (t, values) in data.items():
+            ax.plot(t, scale * values, color=STYLE[a][0], label=a, lw=1.1)
+        ax.set_ylabel(ylabel)
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
+    axes[1].set_xlabel("time t (s)")
+    axes[0].set_title(f"{title}, T = {t_s:g} s, LIL {lil:g} dBm")
     fig.tight_layout()
-    return _save(fig, out_dir, "powers", campaign)
+    return _save(fig, out_dir, name, campaign)
+
+
+def plot_powers(campaign, out_dir):
+    return _plot_two_per_slot(campaign, out_dir, ["p_s_w", "p_u_w"],
+                              ["source power p_S (mW)", "jamming power p_U (mW)"],
+                              "Source and jamming power", "powers", scale=1e3)
 
 
 def plot_tightness(campaign, out_dir):
-    gu, t_s, lil = per_slot_data(campaign, "gap_u")
-    ge, _, _ = per_slot_data(campaign, "gap_e")
-    fig, axes = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
-    for a in gu:
-        axes[0].plot(gu[a][0], gu[a][1], color=STYLE[a][0], label=a, lw=1.1)
-        axes[1].plot(ge[a][0], ge[a][1], color=STYLE[a][0], label=a, lw=1.1)
-    axes[0].set_ylabel("UAV: exact - bound (5) (bps/Hz)")
-    axes[1].set_ylabel("E: bound (6) - exact (bps/Hz)")
-    axes[1].set_xlabel("time t (s)")
-    axes[0].set_title(f"Jensen tightness per slot, T = {t_s:g} s, LIL {lil:g} dBm")
-    for ax in axes:
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
-    fig.tight_layout()
-    return _save(fig, out_dir, "jensen_tightness", campaign)
+    return _plot_two_per_slot(campaign, out_dir, ["gap_u", "gap_e"],
+                              ["UAV: exact - bound (5) (bps/Hz)", "E: bound (6) - exact (bps/Hz)"],
+                              "Jensen tightness per slot", "jensen_tightness")
 
 
 # ---- Fig. 3(c) and gains: EE versus T ------------------------------------------------------

@@ -40,4 +40,14 @@ po::variables_map Parse(const std::vector<std::string>& args,
   return vm;
 }
 
+bool ParseCommand(const std::vector<std::string>& args, const po::options_description& options,
+                  const po::positional_options_description& positional, po::variables_map* vm) {
+  *vm = Parse(args, options, positional);
+  if (vm->count("help")) {
+    std::cout << options << "\n";
+    return false;
+  }
+  return true;
+}
+
 }  // namespace uavsec::cli

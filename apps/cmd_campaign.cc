@@ -38,11 +38,8 @@ int Run(const std::vector<std::string>& args) {
       "jobs run in parallel (results do not depend on it)")("quiet,q", "no progress on stderr");
   po::positional_options_description positional;
   positional.add("file", 1);
-  const po::variables_map vm = Parse(args, options, positional);
-  if (vm.count("help")) {
-    std::cout << options << "\n";
-    return kExitOk;
-  }
+  po::variables_map vm;
+  if (!ParseCommand(args, options, positional, &vm)) return kExitOk;
   if (!vm.count("file")) throw InputError("usage: uavsec campaign run FILE --out DIR");
   const Campaign c = ReadCampaignFile(vm["file"].as<std::string>());
   RunOptions o;
@@ -101,11 +98,8 @@ int Merge(const std::vector<std::string>& args) {
       "out", po::value<std::string>(), "merged file (HDF5)")("quiet,q", "no report on stderr");
   po::positional_options_description positional;
   positional.add("dirs", -1);
-  const po::variables_map vm = Parse(args, options, positional);
-  if (vm.count("help")) {
-    std::cout << options << "\n";
-    return kExitOk;
-  }
+  po::variables_map vm;
+  if (!ParseCommand(args, options, positional, &vm)) return kExitOk;
   if (!vm.count("dirs") || !vm.count("out"))
     throw InputError("usage: uavsec campaign merge DIR... --out FILE");
   const MergeReport r =
@@ -136,11 +130,8 @@ int Compare(const std::vector<std::string>& args) {
                                                                 "also write the table as CSV");
   po::positional_options_description positional;
   positional.add("file", 1);
-  const po::variables_map vm = Parse(args, options, positional);
-  if (vm.count("help")) {
-    std::cout << options << "\n";
-    return kExitOk;
-  }
+  po::variables_map vm;
+  if (!ParseCommand(args, options, positional, &vm)) return kExitOk;
   if (!vm.count("file")) throw InputError("usage: uavsec campaign compare results.h5");
   const Comparison c = CompareMergedFile(vm["file"].as<std::string>());
   std::cout << c.Table();

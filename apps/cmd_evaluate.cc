@@ -29,11 +29,8 @@ int EvaluateCommand(const std::vector<std::string>& args) {
       "quiet,q", "no progress on stderr");
   po::positional_options_description positional;
   positional.add("design", 1);
-  const po::variables_map vm = Parse(args, options, positional);
-  if (vm.count("help")) {
-    std::cout << options << "\n";
-    return kExitOk;
-  }
+  po::variables_map vm;
+  if (!ParseCommand(args, options, positional, &vm)) return kExitOk;
   if (!vm.count("design")) throw InputError("usage: uavsec evaluate design.h5 [options]");
   EvaluationOptions o;
   o.samples_per_slot = vm["samples-per-slot"].as<std::int64_t>();

@@ -52,11 +52,8 @@ int InfoCommand(const std::vector<std::string>& args) {
   options.add_options()("help,h", "print this help")("file", po::value<std::string>(), "HDF5 file");
   po::positional_options_description positional;
   positional.add("file", 1);
-  const po::variables_map vm = Parse(args, options, positional);
-  if (vm.count("help")) {
-    std::cout << options << "\n";
-    return kExitOk;
-  }
+  po::variables_map vm;
+  if (!ParseCommand(args, options, positional, &vm)) return kExitOk;
   if (!vm.count("file")) throw InputError("usage: uavsec info FILE");
   const std::string path = vm["file"].as<std::string>();
   const h5::Object root = h5::OpenFile(path, /*writable=*/false);

@@ -22,11 +22,8 @@ int PlanCommand(const std::vector<std::string>& args) {
       "no-benchmark-starts", "P&T: do not also start from the benchmark designs")(
       "quiet,q", "no progress on stderr");
   AddScenarioOptions(options);
-  const po::variables_map vm = Parse(args, options);
-  if (vm.count("help")) {
-    std::cout << options << "\n";
-    return kExitOk;
-  }
+  po::variables_map vm;
+  if (!ParseCommand(args, options, {}, &vm)) return kExitOk;
   if (!vm.count("algorithm")) throw InputError("missing --algorithm (P&T, NJ/T, NP/T or P/BET)");
   if (!vm.count("out")) throw InputError("missing --out FILE");
   const Algorithm algorithm = ParseAlgorithm(vm["algorithm"].as<std::string>());

@@ -14,11 +14,8 @@ int ScenarioCommand(const std::vector<std::string>& args) {
   AddScenarioOptions(options);
   po::positional_options_description positional;
   positional.add("action", 1).add("file", 1);
-  const po::variables_map vm = Parse(args, options, positional);
-  if (vm.count("help")) {
-    std::cout << options << "\n";
-    return kExitOk;
-  }
+  po::variables_map vm;
+  if (!ParseCommand(args, options, positional, &vm)) return kExitOk;
   if (!vm.count("action") || vm["action"].as<std::string>() != "show") {
     throw InputError("usage: uavsec scenario show [FILE] [--KEY VALUE ...]");
   }

@@ -34,9 +34,9 @@ inline int ExpectSameDatasets(const h5::Object& a, const h5::Object& b,
     }
     try {
       const auto x = h5::ReadDoubleDataset(a, name).data, y = h5::ReadDoubleDataset(b, name).data;
-      // Bit patterns, so that a NaN equals itself.
+      // Bit patterns, so that a NaN equals itself (and no memcmp on an empty vector's null data).
       EXPECT_TRUE(x.size() == y.size() &&
-                  std::memcmp(x.data(), y.data(), x.size() * sizeof(double)) == 0)
+                  (x.empty() || std::memcmp(x.data(), y.data(), x.size() * sizeof(double)) == 0))
           << where << "/" << name;
     } catch (const std::exception&) {
       EXPECT_EQ(h5::ReadStringDataset(a, name), h5::ReadStringDataset(b, name))

@@ -34,34 +34,41 @@ double ExactSecrecySum(const Scenario& s, const Trajectory& q, const Eigen::Vect
   return sum;
 }
 
-Eigen::VectorXd OptimizeSourcePowerExact(const Scenario& s, const Trajectory& q,
-                                         const Eigen::VectorXd& p_s_w,
-                                         const Eigen::VectorXd& p_u_w) {
+namespace {
+
+// One exact power block: `source` selects which of the two powers varies; the other stays fixed.
+Eigen::VectorXd OptimizeExactPowerBlock(const Scenario& s, const Trajectory& q,
+                                        const Eigen::VectorXd& p_s_w, const Eigen::VectorXd& p_u_w,
+                                        bool source) {
   const int n = static_cast<int>(p_s_w.size());
   std::vector<ExactSlot> slots;
   for (int i = 0; i < n; ++i) slots.push_back({&s, q.row(i + 1).transpose(), p_s_w[i], p_u_w[i]});
+  const double peak = source ? s.source_power_max_w : s.jam_power_max_w;
+  const double mean = source ? s.source_power_avg_w : s.jam_power_avg_w;
   return MaximizeSeparable(
-      n, s.source_power_max_w, n * s.source_power_avg_w, p_s_w,
-      [&](int i, double p) { return slots[i].Rate(p, slots[i].p_u); },
+      n, peak, n * mean, source ? p_s_w : p_u_w,
       [&](int i, double p) {
-        const ExactRateSlopes d = ExactRateDerivatives(s, slots[i].q, p, slots[i].p_u);
-        return d.du_dps - d.de_dps;
+        return source ? slots[i].Rate(p, slots[i].p_u) : slots[i].Rate(slots[i].p_s, p);
+      },
+      [&](int i, double p) {
+        const ExactRateSlopes d = source ? ExactRateDerivatives(s, slots[i].q, p, slots[i].p_u)
+                                         : ExactRateDerivatives(s, slots[i].q, slots[i].p_s, p);
+        return source ? d.du_dps - d.de_dps : d.du_dpu - d.de_dpu;
       });
+}
+
+}  // namespace
+
+Eigen::VectorXd OptimizeSourcePowerExact(const Scenario& s, const Trajectory& q,
+                                         const Eigen::VectorXd& p_s_w,
+                                         const Eigen::VectorXd& p_u_w) {
+  return OptimizeExactPowerBlock(s, q, p_s_w, p_u_w, /*source=*/true);
 }
 
 Eigen::VectorXd OptimizeJammingPowerExact(const Scenario& s, const Trajectory& q,
                                           const Eigen::VectorXd& p_s_w,
                                           const Eigen::VectorXd& p_u_w) {
-  const int n = static_cast<int>(p_s_w.size());
-  std::vector<ExactSlot> slots;
-  for (int i = 0; i < n; ++i) slots.push_back({&s, q.row(i + 1).transpose(), p_s_w[i], p_u_w[i]});
-  return MaximizeSeparable(
-      n, s.jam_power_max_w, n * s.jam_power_avg_w, p_u_w,
-      [&](int i, double p) { return slots[i].Rate(slots[i].p_s, p); },
-      [&](int i, double p) {
-        const ExactRateSlopes d = ExactRateDerivatives(s, slots[i].q, slots[i].p_s, p);
-        return d.du_dpu - d.de_dpu;
-      });
+  return OptimizeExactPowerBlock(s, q, p_s_w, p_u_w, /*source=*/false);
 }
 
 PlanResult RefineExact(const Scenario& s, const Design& start, const PlannerOptions& options) {
