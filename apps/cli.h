@@ -23,6 +23,10 @@ po::variables_map Parse(const std::vector<std::string>& args,
                         const po::options_description& options,
                         const po::positional_options_description& positional = {});
 
+// Parse() for a command with a --help option: prints the options and returns false on --help.
+bool ParseCommand(const std::vector<std::string>& args, const po::options_description& options,
+                  const po::positional_options_description& positional, po::variables_map* vm);
+
 // Sub-commands. Each returns the process exit code.
 int ScenarioCommand(const std::vector<std::string>& args);
 int PlanCommand(const std::vector<std::string>& args);
