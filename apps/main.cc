@@ -16,7 +16,7 @@ constexpr const char* kUsage = R"(usage: uavsec [--help] [--version] COMMAND [AR
 commands:
   scenario show [FILE] [--KEY VALUE ...]   print the resolved scenario and derived values
   plan [--scenario FILE] [--KEY VALUE ...] --algorithm A --out design.h5
-                                           plan a design: P&T, NJ/T, NP/T or P/BET
+                                           plan a design: P&T, NJ/T, NP/T, P/BET or P&T-exact
   evaluate design.h5 [--samples-per-slot N | --rel-stderr R] [--seed S] [--threads K]
                                            Monte Carlo truth of a design, added to its file
   campaign run FILE --out DIR [--resume] [--dry-run] [--shard K/M] [--threads K]
