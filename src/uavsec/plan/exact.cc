@@ -96,18 +96,8 @@ PlanResult RefineExact(const Scenario& s, const Design& start, const PlannerOpti
       r.summary.ceres_iterations += ts.ceres_iterations;
       if (exact_ee(trial) >= exact_ee(d)) d = trial;
     }
-    const double next = exact_ee(d);
-    r.summary.ee_history_bits_per_j.push_back(next);
-    r.summary.iterations = k;
-    if (options.progress) {
-      options.progress(
-          {"from-P&T (exact)", k, next,
-           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()});
-    }
-    const double increase = (next - ee) / std::max(std::abs(ee), 1e-300);
-    ee = next;
-    if (increase < s.epsilon) {
-      r.summary.converged = true;
+    if (FinishBcdIteration(k, exact_ee(d), s.epsilon, "from-P&T (exact)", options, t0, &ee,
+                           &r.summary)) {
       break;
     }
   }

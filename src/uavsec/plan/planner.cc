@@ -102,18 +102,8 @@ StartResult RunBcd(const Scenario& s, Algorithm algorithm, const Design& start,
       // Theory guarantees ascent; a solve that falls short of it by rounding is not taken.
       if (EnergyEfficiency(s, next, p_s, p_u) >= EnergyEfficiency(s, q, p_s, p_u)) q = next;
     }
-    const double next_ee = EnergyEfficiency(s, q, p_s, p_u);
-    r.summary.ee_history_bits_per_j.push_back(next_ee);
-    r.summary.iterations = k;
-    if (options.progress) {
-      options.progress(
-          {start_name, k, next_ee,
-           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()});
-    }
-    const double increase = (next_ee - ee) / std::max(std::abs(ee), 1e-300);
-    ee = next_ee;
-    if (increase < s.epsilon) {
-      r.summary.converged = true;
+    if (FinishBcdIteration(k, EnergyEfficiency(s, q, p_s, p_u), s.epsilon, start_name, options, t0,
+                           &ee, &r.summary)) {
       break;
     }
   }
@@ -190,6 +180,22 @@ Trajectory BestEffortTrajectory(const Scenario& s) {
   return SamplePath(s, {{Eigen::Vector2d::Zero(), s.max_speed_mps},
                         {Eigen::Vector2d::Zero(), 0.0, hover_s},
                         {s.qf_m, s.max_speed_mps}});
+}
+
+bool FinishBcdIteration(int k, double next_ee, double epsilon, const std::string& start,
+                        const PlannerOptions& options, std::chrono::steady_clock::time_point t0,
+                        double* ee, PlanSummary* summary) {
+  summary->ee_history_bits_per_j.push_back(next_ee);
+  summary->iterations = k;
+  if (options.progress) {
+    options.progress(
+        {start, k, next_ee,
+         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()});
+  }
+  const double increase = (next_ee - *ee) / std::max(std::abs(*ee), 1e-300);
+  *ee = next_ee;
+  summary->converged = increase < epsilon;
+  return summary->converged;
 }
 
 bool PlannerOptions::IsValid(std::string* error) const {

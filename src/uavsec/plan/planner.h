@@ -1,6 +1,7 @@
 #ifndef UAVSEC_PLAN_PLANNER_H_
 #define UAVSEC_PLAN_PLANNER_H_
 
+#include <chrono>
 #include <functional>
 #include <string>
 #include <vector>
@@ -81,6 +82,13 @@ struct PlanResult {
 };
 
 PlanResult Plan(const Scenario& s, Algorithm algorithm, const PlannerOptions& options = {});
+
+// The bookkeeping of BCD iteration k of any start: records `next_ee` in the history, reports
+// progress, and returns true (marking the summary converged) when the fractional increase over
+// *ee falls below epsilon; *ee becomes next_ee.
+bool FinishBcdIteration(int k, double next_ee, double epsilon, const std::string& start,
+                        const PlannerOptions& options, std::chrono::steady_clock::time_point t0,
+                        double* ee, PlanSummary* summary);
 
 // Objective (9) in physical bits per joule for a design.
 double BoundEnergyEfficiency(const Scenario& s, const Design& d);
