@@ -48,8 +48,7 @@ std::vector<double> Column(const std::vector<JobRecord>& jobs, double JobRecord:
   return out;
 }
 
-std::vector<std::string> SweepKeysOf(const std::map<std::string, std::string>&,
-                                     const std::string& dir) {
+std::vector<std::string> SweepKeysOf(const std::string& dir) {
   // The identity file carries the canonical text as comment lines: "# sweep KEY v1 v2 ...".
   std::ifstream in(fs::path(dir) / "campaign.txt");
   std::vector<std::string> keys;
@@ -107,7 +106,6 @@ JobRecord ReadJobRecord(const h5::Object& obj, const std::vector<std::string>& s
   r.ee_exact = h5::ReadDoubleAttribute(obj, "ee_exact_bits_per_j");
   r.energy_j = h5::ReadDoubleAttribute(obj, "energy_j_total");
   r.converged = static_cast<int>(h5::ReadIntAttribute(obj, "converged"));
-  r.solve_time_s = h5::ReadDoubleAttribute(obj, "solve_time_s");
   r.ee_ergodic = h5::ReadDoubleAttribute(g, "ee_ergodic_bits_per_j");
   r.ee_ergodic_stderr = h5::ReadDoubleAttribute(g, "ee_ergodic_stderr");
   r.min_z_u = h5::ReadDoubleAttribute(g, "min_z_u");
@@ -136,7 +134,7 @@ MergeReport MergeCampaign(const std::vector<std::string>& dirs, const std::strin
       hash = identity.at("hash");
       name = identity.count("name") ? identity.at("name") : "";
       report.expected = std::stoi(identity.at("n_jobs"));
-      sweep_keys = SweepKeysOf(identity, dir);
+      sweep_keys = SweepKeysOf(dir);
     } else if (identity.at("hash") != hash) {
       throw InputError("'" + dir + "' holds a different campaign (hash " + identity.at("hash") +
                        ") than '" + dirs.front() + "' (hash " + hash + ")");

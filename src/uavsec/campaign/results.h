@@ -19,7 +19,7 @@ struct JobRecord {
   std::vector<double> sweep;  // values of the campaign's sweep keys at the point
   bool evaluated = false;
   double ee_bound = 0, ee_exact = 0, ee_ergodic = 0, ee_ergodic_stderr = 0, energy_j = 0;
-  double min_z_u = 0, min_z_e = 0, max_gap_u = 0, max_gap_e = 0, solve_time_s = 0;
+  double min_z_u = 0, min_z_e = 0, max_gap_u = 0, max_gap_e = 0;
   int slots = 0, slots_violating = 0, converged = 0;
   Eigen::VectorXd ee_chunks;  // batch means for paired comparisons
 };

@@ -68,13 +68,6 @@ void PrepareDirectory(const Campaign& c, const std::string& dir) {
   h5::SyncDirectoryOf(identity.string());
 }
 
-std::string UtcNow() {
-  const std::time_t now = std::time(nullptr);
-  char buffer[32];
-  std::strftime(buffer, sizeof buffer, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
-  return buffer;
-}
-
 std::string Describe(const Campaign& c, const Job& job) {
   std::ostringstream out;
   out << "job " << job.id << " " << AlgorithmName(job.algorithm);
@@ -85,7 +78,7 @@ std::string Describe(const Campaign& c, const Job& job) {
 
 // Plans and evaluates one job and publishes its file. Returns the failure reason ("" if ok).
 std::string RunJob(const Campaign& c, const Job& job, const std::string& path) {
-  const std::string started = UtcNow();
+  const std::string started = UtcTimestamp();
   std::string reason;
   h5::AtomicFile file(path);
   const h5::Object& root = file.root();
@@ -119,7 +112,7 @@ std::string RunJob(const Campaign& c, const Job& job, const std::string& path) {
   h5::WriteAttribute(root, "status", std::string(reason.empty() ? "ok" : "failed"));
   h5::WriteAttribute(root, "failure_reason", reason);
   h5::WriteAttribute(root, "started_utc", started);
-  h5::WriteAttribute(root, "finished_utc", UtcNow());
+  h5::WriteAttribute(root, "finished_utc", UtcTimestamp());
   file.Commit();
   return reason;
 }

@@ -24,12 +24,16 @@ std::vector<double> ToRowMajor(const Trajectory& q) {
 
 std::vector<double> ToVector(const Eigen::VectorXd& v) { return {v.data(), v.data() + v.size()}; }
 
-std::string UtcNow() {
+}  // namespace
+
+std::string UtcTimestamp() {
   const std::time_t now = std::time(nullptr);
   char buffer[32];
   std::strftime(buffer, sizeof buffer, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
   return buffer;
 }
+
+namespace {
 
 std::string HostName() {
   char buffer[256] = {};
@@ -53,7 +57,7 @@ void WriteProvenance(const h5::Object& root, const std::string& format, std::int
   h5::WriteAttribute(root, "format_version", version);
   h5::WriteAttribute(root, "uavsec_version", std::string(kVersion));
   h5::WriteAttribute(root, "git_commit", std::string(kGitCommit));
-  h5::WriteAttribute(root, "created_utc", UtcNow());
+  h5::WriteAttribute(root, "created_utc", UtcTimestamp());
   h5::WriteAttribute(root, "host", HostName());
 }
 

@@ -17,6 +17,9 @@ inline constexpr std::int64_t kDesignFormatVersion = 1;
 // A campaign job file: a design file plus its evaluation and a job record (see campaign/).
 inline constexpr const char* kJobFormat = "uavsec-job";
 
+// The current time, UTC, ISO 8601 (for provenance attributes).
+std::string UtcTimestamp();
+
 // Provenance every uavsec file starts with: file type, format version, program version and git
 // commit, creation time (UTC, ISO 8601) and host.
 void WriteProvenance(const h5::Object& root, const std::string& format, std::int64_t version);

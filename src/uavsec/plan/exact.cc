@@ -24,16 +24,6 @@ struct ExactSlot {
 
 }  // namespace
 
-double ExactSecrecySum(const Scenario& s, const Trajectory& q, const Eigen::VectorXd& p_s_w,
-                       const Eigen::VectorXd& p_u_w) {
-  double sum = 0.0;
-  for (Eigen::Index i = 0; i < p_s_w.size(); ++i) {
-    const SlotLink l = MakeSlotLink(s, q.row(i + 1).transpose(), p_s_w[i], p_u_w[i]);
-    sum += RateUavExact(l) - RateEveExact(l);
-  }
-  return sum;
-}
-
 namespace {
 
 // One exact power block: `source` selects which of the two powers varies; the other stays fixed.
@@ -79,14 +69,19 @@ PlanResult RefineExact(const Scenario& s, const Design& start, const PlannerOpti
   Design& d = r.design;
   double ee = exact_ee(d);
   r.summary.ee_history_bits_per_j.push_back(ee);
+  double current = ee;  // the exact EE of d
+  // Each block only takes a step that does not lower the exact EE.
+  auto take_if_not_worse = [&](const Design& trial) {
+    const double value = exact_ee(trial);
+    if (value >= current) d = trial, current = value;
+  };
   for (int k = 1; k <= options.max_iterations; ++k) {
-    // Each block only takes a step that does not lower the exact EE.
     Design trial = d;
     trial.p_s_w = OptimizeSourcePowerExact(s, d.q_m, d.p_s_w, d.p_u_w);
-    if (exact_ee(trial) >= exact_ee(d)) d = trial;
+    take_if_not_worse(trial);
     trial = d;
     trial.p_u_w = OptimizeJammingPowerExact(s, d.q_m, d.p_s_w, d.p_u_w);
-    if (exact_ee(trial) >= exact_ee(d)) d = trial;
+    take_if_not_worse(trial);
     if (!IsMinimumTime(s)) {
       TrajectorySummary ts;
       trial = d;
@@ -94,9 +89,9 @@ PlanResult RefineExact(const Scenario& s, const Design& start, const PlannerOpti
                                      /*exact_numerator=*/true);
       r.summary.dinkelbach_iterations += ts.dinkelbach_iterations;
       r.summary.ceres_iterations += ts.ceres_iterations;
-      if (exact_ee(trial) >= exact_ee(d)) d = trial;
+      take_if_not_worse(trial);
     }
-    if (FinishBcdIteration(k, exact_ee(d), s.epsilon, "from-P&T (exact)", options, t0, &ee,
+    if (FinishBcdIteration(k, current, s.epsilon, "from-P&T (exact)", options, t0, &ee,
                            &r.summary)) {
       break;
     }

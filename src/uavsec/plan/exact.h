@@ -36,10 +36,6 @@ Eigen::VectorXd OptimizeJammingPowerExact(const Scenario& s, const Trajectory& q
                                           const Eigen::VectorXd& p_s_w,
                                           const Eigen::VectorXd& p_u_w);
 
-// Sum over slots of E R_U - E R_E (signed), the block objective of both power blocks.
-double ExactSecrecySum(const Scenario& s, const Trajectory& q, const Eigen::VectorXd& p_s_w,
-                       const Eigen::VectorXd& p_u_w);
-
 // Runs the exact BCD from `start` (the P&T design), accepting only steps that do not decrease the
 // exact EE; the summary's history is the exact EE. Called by Plan() for
 // Algorithm::kPowerAndTrajectoryExact.
