@@ -25,6 +25,9 @@ int EvaluateCommand(const std::vector<std::string>& args) {
       "flights", po::value<std::int64_t>()->default_value(10'000),
       "flights simulated for the distribution of secrecy bits per flight")(
       "precision", po::value<std::string>()->default_value("double"), "double or float")(
+      "isa", po::value<std::string>()->default_value("auto"),
+      "kernel instruction set: auto (the best this CPU has), baseline, avx2 or avx512; pin one "
+      "to get bit-identical results on machines that differ")(
       "threads", po::value<int>()->default_value(1), "threads (results do not depend on it)")(
       "quiet,q", "no progress on stderr");
   po::positional_options_description positional;
@@ -50,6 +53,7 @@ int EvaluateCommand(const std::vector<std::string>& args) {
     throw InputError("--precision = '" + precision + "' must be double or float");
   }
   o.precision = precision == "float" ? Precision::kFloat : Precision::kDouble;
+  o.isa = ResolveIsa("--isa", vm["isa"].as<std::string>());
   if (o.samples_per_slot < 2 || o.samples_per_slot > 1'000'000'000'000) {
     throw InputError("--samples-per-slot = " + std::to_string(o.samples_per_slot) +
                      " must be in [2, 1e12]");

@@ -1,6 +1,7 @@
 // Monte Carlo sampler benchmark (not a test). In one run, side by side:
 //  - the naive baseline: std::mt19937_64 + std::exponential_distribution + std::log2 per sample;
-//  - the production kernel (batched Philox4x32-10 + vectorized logs), double and float;
+//  - the production kernel (batched Philox4x32-10 + vectorized logs), double and float, compiled
+//    for each instruction set this CPU has (the best one is what `evaluate` runs by default);
 // on 1 and 2 threads, in samples per second (one sample = one X and one Z draw and both rates),
 // and a whole evaluation of an N = 320 design at 1e6 samples per slot.
 //   build/bench/sample_bench
@@ -10,6 +11,7 @@
 #include <cmath>
 #include <cstdio>
 #include <random>
+#include <string>
 
 #include "uavsec/plan/planner.h"
 #include "uavsec/sample/evaluate.h"
@@ -51,15 +53,15 @@ double NaiveRate(const SlotSampler& p, std::int64_t samples, int threads, double
 }
 
 double KernelRate(const SlotSampler& p, std::int64_t samples, int threads, Precision precision,
-                  double* checksum) {
+                  Isa isa, double* checksum) {
   constexpr std::int64_t kChunk = 1 << 16;
   const std::int64_t chunks = samples / kChunk;
   double total = 0.0;
   const auto t0 = Clock::now();
 #pragma omp parallel for num_threads(threads) reduction(+ : total) schedule(static)
   for (std::int64_t c = 0; c < chunks; ++c) {
-    const RateMoments m = SampleSlot(p, SampleStream{1, 0, 0},
-                                     static_cast<std::uint64_t>(c * kChunk), kChunk, precision);
+    const RateMoments m = SampleSlot(
+        p, SampleStream{1, 0, 0}, static_cast<std::uint64_t>(c * kChunk), kChunk, precision, isa);
     total += m.sum_u + m.sum_e;
   }
   *checksum = total;
@@ -72,21 +74,29 @@ int main() {
   const SlotSampler p = TypicalSlot();
   const std::int64_t samples = 1 << 27;  // 1.3e8 per measurement
   double checksum = 0.0;
-  std::printf("%-34s %8s %14s %10s\n", "sampler", "threads", "samples/s", "vs naive");
+  std::printf("%-38s %8s %14s %10s\n", "sampler", "threads", "samples/s", "vs naive");
   double naive1 = 0.0, kernel1 = 0.0, kernel2 = 0.0;
   for (int threads : {1, 2}) {
     const double naive = NaiveRate(p, samples / 4, threads, &checksum);
-    const double dbl = KernelRate(p, samples, threads, Precision::kDouble, &checksum);
-    const double flt = KernelRate(p, samples, threads, Precision::kFloat, &checksum);
-    if (threads == 1) naive1 = naive, kernel1 = dbl;
-    if (threads == 2) kernel2 = dbl;
-    std::printf("%-34s %8d %14.3e %9.2fx\n", "naive (mt19937_64 + exp + log2)", threads, naive,
+    if (threads == 1) naive1 = naive;
+    std::printf("%-38s %8d %14.3e %9.2fx\n", "naive (mt19937_64 + exp + log2)", threads, naive,
                 naive / naive1);
-    std::printf("%-34s %8d %14.3e %9.2fx\n", "kernel, double", threads, dbl, dbl / naive1);
-    std::printf("%-34s %8d %14.3e %9.2fx\n", "kernel, float (double sums)", threads, flt,
-                flt / naive1);
+    // Every instruction set on one thread; the best one (the default) on two.
+    for (Isa isa : SupportedIsas()) {
+      if (threads == 2 && isa != BestIsa()) continue;
+      for (Precision precision : {Precision::kDouble, Precision::kFloat}) {
+        const double rate = KernelRate(p, samples, threads, precision, isa, &checksum);
+        if (isa == BestIsa() && precision == Precision::kDouble) {
+          (threads == 1 ? kernel1 : kernel2) = rate;
+        }
+        const std::string label = std::string("kernel ") + IsaName(isa) +
+                                  (precision == Precision::kDouble ? ", double" : ", float");
+        std::printf("%-38s %8d %14.3e %9.2fx\n", label.c_str(), threads, rate, rate / naive1);
+      }
+    }
   }
-  std::printf("\nkernel speed-up over naive, one thread: %.2fx (target >= 5x)\n", kernel1 / naive1);
+  std::printf("\nkernel (%s, double) over naive, one thread: %.2fx (target >= 5x)\n",
+              IsaName(BestIsa()), kernel1 / naive1);
   std::printf("kernel scaling 1 -> 2 threads: %.2fx (target >= 1.85x)\n", kernel2 / kernel1);
 
   const Scenario s = MakeScenario({{"t_s", 160.0}});

@@ -8,6 +8,7 @@ add_library(uavsec
   uavsec/plan/trajectory.cc
   uavsec/plan/planner.cc
   uavsec/plan/exact.cc
+  uavsec/sample/isa.cc
   uavsec/sample/random.cc
   uavsec/sample/kernel.cc
   uavsec/sample/evaluate.cc

@@ -44,6 +44,7 @@ target_link_libraries(plan_test PRIVATE PkgConfig::IPOPT)
 
 uavsec_test(sample_test
   sample/random_test.cc
+  sample/kernel_test.cc
   sample/evaluate_test.cc)
 
 uavsec_test(campaign_test

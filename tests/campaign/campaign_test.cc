@@ -63,6 +63,18 @@ TEST(Campaign, HashNamesTheResultsNotThePaths) {
   std::string other = moved;
   other.replace(other.find("seed = 7"), 8, "seed = 8");
   EXPECT_NE(ReadCampaignFile(WriteCampaign("other", other)).Hash(), a.Hash());
+  // kernel_isa = auto may run differently on each machine of a split campaign: not in the hash;
+  // a pinned instruction set is.
+  std::string isa_auto = moved, isa_baseline = moved;
+  isa_auto.replace(isa_auto.find("[campaign]\n"), 11, "[campaign]\nkernel_isa = auto\n");
+  isa_baseline.replace(isa_baseline.find("[campaign]\n"), 11,
+                       "[campaign]\nkernel_isa = baseline\n");
+  const Campaign with_auto = ReadCampaignFile(WriteCampaign("isa_auto", isa_auto));
+  const Campaign pinned = ReadCampaignFile(WriteCampaign("isa_baseline", isa_baseline));
+  EXPECT_EQ(with_auto.Hash(), a.Hash());
+  EXPECT_EQ(with_auto.evaluation.isa, BestIsa());
+  EXPECT_NE(pinned.Hash(), a.Hash());
+  EXPECT_EQ(pinned.evaluation.isa, Isa::kBaseline);
 }
 
 struct BadCampaign {
@@ -91,6 +103,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadCampaign{"[campaign]\nreplications = 0\n", "replications"},
         BadCampaign{"[campaign]\nsamples_per_slot = 1\n", "samples_per_slot"},
         BadCampaign{"[campaign]\ncolour = red\n", "colour"},
+        BadCampaign{"[campaign]\nkernel_isa = sse9\n", "kernel_isa"},
         BadCampaign{"[scenario]\nh_m = -1\n", "h_m"}, BadCampaign{"t_s = 60\n", "t_s"},
         BadCampaign{"[sweep]\nt_s = 60 abc\n", "t_s"}, BadCampaign{"[sweep]\nt_s =\n", "t_s"}),
     [](const ::testing::TestParamInfo<BadCampaign>& p) {

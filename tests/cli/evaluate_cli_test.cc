@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -14,6 +15,7 @@
 
 #include "support/run_cli.h"
 #include "uavsec/io/hdf5_interface.h"
+#include "uavsec/sample/isa.h"
 
 namespace uavsec {
 namespace {
@@ -93,6 +95,35 @@ TEST_F(EvaluateCli, OneAndTwoThreadsGiveBitIdenticalFiles) {
   }
 }
 
+// Each kernel build (--isa) draws the same fading: per-slot estimates agree to rounding, and the
+// file records which one ran ("auto" runs the best this CPU has).
+TEST_F(EvaluateCli, EveryInstructionSetGivesTheSameEstimatesAndIsRecorded) {
+  const std::string reference = Copy("auto.h5");
+  ASSERT_EQ(RunCli("evaluate " + reference + " --samples-per-slot 20000 --quiet").exit_code, 0);
+  const h5::Object fr = h5::OpenFile(reference, false);
+  const h5::Object gr = h5::OpenGroup(fr, "evaluation");
+  EXPECT_EQ(h5::ReadStringAttribute(gr, "kernel_isa"), IsaName(BestIsa()));
+  for (Isa isa : SupportedIsas()) {
+    const std::string path = Copy(std::string(IsaName(isa)) + ".h5");
+    const auto r = RunCli("evaluate " + path + " --samples-per-slot 20000 --quiet --isa " +
+                          std::string(IsaName(isa)));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const h5::Object f = h5::OpenFile(path, false);
+    const h5::Object g = h5::OpenGroup(f, "evaluation");
+    EXPECT_EQ(h5::ReadStringAttribute(g, "kernel_isa"), IsaName(isa));
+    for (const char* name : {"rate_u_mc", "rate_e_mc", "secrecy_instant_mc", "rate_u_stderr"}) {
+      const auto a = h5::ReadDoubleDataset(g, name).data, b = h5::ReadDoubleDataset(gr, name).data;
+      ASSERT_EQ(a.size(), b.size());
+      for (size_t i = 0; i < a.size(); ++i) {
+        EXPECT_NEAR(a[i], b[i], 1e-12 * std::max(1.0, std::abs(b[i]))) << name << " " << i;
+      }
+    }
+    EXPECT_NEAR(h5::ReadDoubleAttribute(g, "ee_ergodic_bits_per_j"),
+                h5::ReadDoubleAttribute(gr, "ee_ergodic_bits_per_j"),
+                1e-10 * h5::ReadDoubleAttribute(gr, "ee_ergodic_bits_per_j"));
+  }
+}
+
 TEST_F(EvaluateCli, AKilledEvaluationLeavesTheDesignFileUnchanged) {
   const std::string before = ReadWhole(design_);
   const pid_t child = ::fork();
@@ -167,7 +198,7 @@ TEST_F(EvaluateCli, BadInputIsRejectedAndTheFileLeftUntouched) {
   for (const std::string& bad :
        {std::string("--samples-per-slot 0"), std::string("--samples-per-slot -5"),
         std::string("--rel-stderr 0"), std::string("--rel-stderr 2"), std::string("--threads 0"),
-        std::string("--precision half")}) {
+        std::string("--precision half"), std::string("--isa sse9")}) {
     const auto r = RunCli("evaluate " + design_ + " " + bad + " --quiet");
     EXPECT_EQ(r.exit_code, 2) << bad << ": " << r.err;
     EXPECT_EQ(ReadWhole(design_), before) << bad;

@@ -19,15 +19,13 @@ TEST(Philox, RandomThreeTwoThreeKnownAnswers) {
             (PhiloxCounter{0xd16cfe09u, 0x94fdccebu, 0x5001e420u, 0x24126ea1u}));
 }
 
-// The batched generator equals Random123's bit for bit on both paths (AVX-512 where the CPU has
-// it, and the portable one), including across the 2^32 boundary of the pair index.
-class PhiloxPaths : public ::testing::TestWithParam<bool> {
- protected:
-  void SetUp() override { PhiloxForcePortable() = GetParam(); }
-  void TearDown() override { PhiloxForcePortable() = false; }
-};
+// The batched generator equals Random123's bit for bit on every instruction set this CPU has
+// (the hand-vectorized AVX-512 path and the auto-vectorized AVX2 and baseline ones), including
+// across the 2^32 boundary of the pair index.
+class PhiloxPaths : public ::testing::TestWithParam<Isa> {};
 
 TEST_P(PhiloxPaths, BatchIsBitIdenticalToRandom123) {
+  if (!IsaSupported(GetParam())) GTEST_SKIP() << IsaName(GetParam()) << " not on this CPU";
   alignas(64) std::uint32_t out[4][kBatchPairs];
   std::mt19937_64 rng(99);
   std::vector<std::uint64_t> firsts = {0, 1, 0xffffffffull - 7, 0xffffffffull + 1,
@@ -37,7 +35,7 @@ TEST_P(PhiloxPaths, BatchIsBitIdenticalToRandom123) {
     const PhiloxKey key{static_cast<std::uint32_t>(rng()), static_cast<std::uint32_t>(rng())};
     const std::uint32_t slot = static_cast<std::uint32_t>(rng()),
                         stream = static_cast<std::uint32_t>(rng());
-    PhiloxBatch(first, slot, stream, key, out);
+    PhiloxBatch(first, slot, stream, key, out, GetParam());
     for (int k = 0; k < kBatchPairs; ++k) {
       const std::uint64_t pair = first + static_cast<std::uint64_t>(k);
       const PhiloxCounter ref = PhiloxReference(
@@ -48,9 +46,10 @@ TEST_P(PhiloxPaths, BatchIsBitIdenticalToRandom123) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Paths, PhiloxPaths, ::testing::Values(false, true),
-                         [](const ::testing::TestParamInfo<bool>& p) {
-                           return p.param ? std::string("portable") : std::string("native");
+INSTANTIATE_TEST_SUITE_P(Isas, PhiloxPaths,
+                         ::testing::Values(Isa::kBaseline, Isa::kAvx2, Isa::kAvx512),
+                         [](const ::testing::TestParamInfo<Isa>& p) {
+                           return std::string(IsaName(p.param));
                          });
 
 }  // namespace

@@ -89,13 +89,16 @@ Campaign ReadCampaignFile(const std::string& path) {
             ParseInteger(path, e.key, e.value, 2, 1'000'000'000'000);
       } else if (key == "flights") {
         c.evaluation.flights = ParseInteger(path, e.key, e.value, 0, 100'000'000);
+      } else if (key == "kernel_isa") {
+        c.kernel_isa = e.value;
+        c.evaluation.isa = ResolveIsa("campaign '" + path + "': key '" + e.key + "'", e.value);
       } else if (key == "max_iterations") {
         c.max_iterations = static_cast<int>(ParseInteger(path, e.key, e.value, 1, 100000));
       } else {
         Bad(path, e.key,
             "is unknown (campaign keys: name, scenario, algorithms, replications, "
             "seed, samples_per_slot, rel_stderr, max_samples_per_slot, flights, "
-            "max_iterations)");
+            "kernel_isa, max_iterations)");
       }
     } else if (section == "scenario") {
       overrides.push_back({key, e.value});
@@ -190,6 +193,8 @@ std::string Campaign::CanonicalText() const {
       << evaluation.samples_per_slot << "\nrel_stderr " << Number(evaluation.rel_stderr)
       << "\nmax_samples_per_slot " << evaluation.max_samples_per_slot << "\nflights "
       << evaluation.flights << "\nmax_iterations " << max_iterations << "\n";
+  // "auto" does not enter the hash, so shards on different CPUs form one campaign.
+  if (kernel_isa != "auto") out << "kernel_isa " << kernel_isa << "\n";
   return out.str();
 }
 

@@ -28,6 +28,9 @@ struct Campaign {
   int replications = 1;
   std::uint64_t seed = 1;
   EvaluationOptions evaluation;  // seed and stream are set per job
+  // Kernel instruction set as written ("auto" or a pinned one, resolved into evaluation.isa on
+  // the machine reading the file); a pinned one is part of the identity hash.
+  std::string kernel_isa = "auto";
   int max_iterations = 100;
 
   // Canonical text of everything that determines the results (not threads, not paths), and its

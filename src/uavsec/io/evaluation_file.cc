@@ -75,6 +75,7 @@ void WriteEvaluationGroup(const h5::Object& parent, const Evaluation& ev,
                                  "slot, stream}; uniforms (w + 1) 2^-32"));
   h5::WriteAttribute(g, "precision",
                      std::string(options.precision == Precision::kFloat ? "float" : "double"));
+  h5::WriteAttribute(g, "kernel_isa", std::string(IsaName(options.isa)));
   h5::WriteAttribute(g, "threads", static_cast<std::int64_t>(options.threads));
   h5::WriteAttribute(g, "wall_time_s", ev.wall_time_s);
 }

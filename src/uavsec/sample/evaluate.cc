@@ -63,6 +63,11 @@ bool EvaluationOptions::IsValid(std::string* error) const {
     *error = "flights must be in [0, 1e8]";
     return false;
   }
+  if (!IsaSupported(isa)) {
+    *error = std::string("instruction set ") + IsaName(isa) +
+             " is not supported by this CPU (best: " + IsaName(BestIsa()) + ")";
+    return false;
+  }
   return true;
 }
 
@@ -94,8 +99,9 @@ Evaluation Evaluate(const Scenario& s, const Design& d, const EvaluationOptions&
     for (int i = 0; i < n; ++i) {
       if (done[i]) continue;
       const SampleStream where{options.seed, options.stream, static_cast<std::uint32_t>(i)};
-      const RateMoments chunk = SampleSlot(samplers[i], where, static_cast<std::uint64_t>(first),
-                                           static_cast<std::uint64_t>(count), options.precision);
+      const RateMoments chunk =
+          SampleSlot(samplers[i], where, static_cast<std::uint64_t>(first),
+                     static_cast<std::uint64_t>(count), options.precision, options.isa);
       const std::int64_t k = first / kChunkSamples;
       if (k < full_chunks) chunk_diff[static_cast<size_t>(k) * n + i] = chunk.sum_u - chunk.sum_e;
       moments[i].Add(chunk);
@@ -188,7 +194,8 @@ Evaluation Evaluate(const Scenario& s, const Design& d, const EvaluationOptions&
     for (int i = 0; i < n; ++i) {
       SampleInstantSecrecy(
           samplers[i], SampleStream{options.seed, options.stream, static_cast<std::uint32_t>(i)},
-          static_cast<std::uint64_t>(flights), &per_slot[static_cast<size_t>(i) * flights]);
+          static_cast<std::uint64_t>(flights), &per_slot[static_cast<size_t>(i) * flights],
+          options.isa);
     }
     for (int i = 0; i < n; ++i) {
       for (std::int64_t k = 0; k < flights; ++k) {

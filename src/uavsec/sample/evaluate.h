@@ -28,6 +28,8 @@ struct EvaluationOptions {
   // independently; flight k uses sample k of every slot).
   std::int64_t flights = 10'000;
   Precision precision = Precision::kDouble;
+  // Compiled variant of the kernel (isa.h); must be supported by this CPU.
+  Isa isa = BestIsa();
   std::function<void(int slots_done, int slots_total)> progress;
 
   bool IsValid(std::string* error) const;

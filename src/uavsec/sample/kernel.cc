@@ -1,7 +1,8 @@
 // The Monte Carlo kernel. This file alone is compiled with -ffast-math so that GCC vectorizes the
-// logarithms through glibc's vector math library (libmvec); target clones pick SSE2, AVX2 or
-// AVX-512 at run time. Results are deterministic for a given binary and CPU family; the random
-// numbers are identical on every path.
+// logarithms through glibc's vector math library (libmvec). The kernel body is inlined into one
+// wrapper per instruction set (isa.h), each compiled for its own; the caller picks one. Dispatch
+// is by CPU feature, not CPU model: GCC's target_clones("arch=skylake-avx512") tests the model,
+// and so ran the AVX2 clone on AVX-512 AMD processors at half the speed.
 #include "uavsec/sample/kernel.h"
 
 #include <cmath>
@@ -47,8 +48,10 @@ __attribute__((always_inline)) inline void BatchRates(const SlotSampler& p,
 }
 
 template <typename Real>
-__attribute__((target_clones("default", "avx2", "arch=skylake-avx512"))) RateMoments SampleSlotImpl(
-    const SlotSampler& p, const SampleStream& where, std::uint64_t first, std::uint64_t count) {
+__attribute__((always_inline)) inline RateMoments SampleSlotBody(const SlotSampler& p,
+                                                                 const SampleStream& where,
+                                                                 std::uint64_t first,
+                                                                 std::uint64_t count, Isa isa) {
   alignas(64) std::uint32_t words[4][kBatchPairs];
   alignas(64) Real ru[kBatchSamples];
   alignas(64) Real re[kBatchSamples];
@@ -56,7 +59,7 @@ __attribute__((target_clones("default", "avx2", "arch=skylake-avx512"))) RateMom
   RateMoments m;
   for (std::uint64_t done = 0; done < count; done += kBatchSamples) {
     const std::uint64_t batch = (first + done) / kBatchSamples;
-    PhiloxBatch(batch * kBatchPairs, where.slot, where.stream, key, words);
+    PhiloxBatch(batch * kBatchPairs, where.slot, where.stream, key, words, isa);
     BatchRates<Real>(p, words, ru, re);
     const int n = static_cast<int>(std::min<std::uint64_t>(kBatchSamples, count - done));
     double su = 0, ssu = 0, se = 0, sse = 0, ss = 0, sss = 0;
@@ -71,6 +74,72 @@ __attribute__((target_clones("default", "avx2", "arch=skylake-avx512"))) RateMom
     m.count += n;
   }
   return m;
+}
+
+__attribute__((always_inline)) inline void InstantSecrecyBody(const SlotSampler& p,
+                                                              const SampleStream& where,
+                                                              std::uint64_t count, double* out,
+                                                              Isa isa) {
+  alignas(64) std::uint32_t words[4][kBatchPairs];
+  alignas(64) double ru[kBatchSamples];
+  alignas(64) double re[kBatchSamples];
+  const PhiloxKey key = KeyFromSeed(where.seed);
+  for (std::uint64_t done = 0; done < count; done += kBatchSamples) {
+    PhiloxBatch((done / kBatchSamples) * kBatchPairs, where.slot, where.stream, key, words, isa);
+    BatchRates<double>(p, words, ru, re);
+    const int n = static_cast<int>(std::min<std::uint64_t>(kBatchSamples, count - done));
+    for (int i = 0; i < n; ++i) out[done + i] = ru[i] > re[i] ? ru[i] - re[i] : 0.0;
+  }
+}
+
+// One wrapper per instruction set; the bodies above are inlined and vectorized for each.
+template <typename Real>
+RateMoments SampleSlotBaseline(const SlotSampler& p, const SampleStream& where, std::uint64_t first,
+                               std::uint64_t count) {
+  return SampleSlotBody<Real>(p, where, first, count, Isa::kBaseline);
+}
+template <typename Real>
+__attribute__((target("avx2,fma"))) RateMoments SampleSlotAvx2(const SlotSampler& p,
+                                                               const SampleStream& where,
+                                                               std::uint64_t first,
+                                                               std::uint64_t count) {
+  return SampleSlotBody<Real>(p, where, first, count, Isa::kAvx2);
+}
+template <typename Real>
+__attribute__((target("avx512f"))) RateMoments SampleSlotAvx512(const SlotSampler& p,
+                                                                const SampleStream& where,
+                                                                std::uint64_t first,
+                                                                std::uint64_t count) {
+  return SampleSlotBody<Real>(p, where, first, count, Isa::kAvx512);
+}
+
+template <typename Real>
+RateMoments SampleSlotOn(Isa isa, const SlotSampler& p, const SampleStream& where,
+                         std::uint64_t first, std::uint64_t count) {
+  switch (isa) {
+    case Isa::kAvx512:
+      return SampleSlotAvx512<Real>(p, where, first, count);
+    case Isa::kAvx2:
+      return SampleSlotAvx2<Real>(p, where, first, count);
+    case Isa::kBaseline:
+      break;
+  }
+  return SampleSlotBaseline<Real>(p, where, first, count);
+}
+
+void InstantSecrecyBaseline(const SlotSampler& p, const SampleStream& where, std::uint64_t count,
+                            double* out) {
+  InstantSecrecyBody(p, where, count, out, Isa::kBaseline);
+}
+__attribute__((target("avx2,fma"))) void InstantSecrecyAvx2(const SlotSampler& p,
+                                                            const SampleStream& where,
+                                                            std::uint64_t count, double* out) {
+  InstantSecrecyBody(p, where, count, out, Isa::kAvx2);
+}
+__attribute__((target("avx512f"))) void InstantSecrecyAvx512(const SlotSampler& p,
+                                                             const SampleStream& where,
+                                                             std::uint64_t count, double* out) {
+  InstantSecrecyBody(p, where, count, out, Isa::kAvx512);
 }
 
 }  // namespace
@@ -94,22 +163,20 @@ void RateMoments::Add(const RateMoments& o) {
 }
 
 RateMoments SampleSlot(const SlotSampler& slot, const SampleStream& where, std::uint64_t first,
-                       std::uint64_t count, Precision precision) {
-  return precision == Precision::kFloat ? SampleSlotImpl<float>(slot, where, first, count)
-                                        : SampleSlotImpl<double>(slot, where, first, count);
+                       std::uint64_t count, Precision precision, Isa isa) {
+  return precision == Precision::kFloat ? SampleSlotOn<float>(isa, slot, where, first, count)
+                                        : SampleSlotOn<double>(isa, slot, where, first, count);
 }
 
-__attribute__((target_clones("default", "avx2", "arch=skylake-avx512"))) void SampleInstantSecrecy(
-    const SlotSampler& p, const SampleStream& where, std::uint64_t count, double* out) {
-  alignas(64) std::uint32_t words[4][kBatchPairs];
-  alignas(64) double ru[kBatchSamples];
-  alignas(64) double re[kBatchSamples];
-  const PhiloxKey key = KeyFromSeed(where.seed);
-  for (std::uint64_t done = 0; done < count; done += kBatchSamples) {
-    PhiloxBatch((done / kBatchSamples) * kBatchPairs, where.slot, where.stream, key, words);
-    BatchRates<double>(p, words, ru, re);
-    const int n = static_cast<int>(std::min<std::uint64_t>(kBatchSamples, count - done));
-    for (int i = 0; i < n; ++i) out[done + i] = ru[i] > re[i] ? ru[i] - re[i] : 0.0;
+void SampleInstantSecrecy(const SlotSampler& slot, const SampleStream& where, std::uint64_t count,
+                          double* out, Isa isa) {
+  switch (isa) {
+    case Isa::kAvx512:
+      return InstantSecrecyAvx512(slot, where, count, out);
+    case Isa::kAvx2:
+      return InstantSecrecyAvx2(slot, where, count, out);
+    case Isa::kBaseline:
+      return InstantSecrecyBaseline(slot, where, count, out);
   }
 }
 

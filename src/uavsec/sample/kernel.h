@@ -41,13 +41,15 @@ struct SampleStream {
 
 // Sums of the rates over samples [first, first + count) of `where`; `first` must be a multiple of
 // kBatchSamples. Float precision computes the variates and rates in float and sums in double.
+// `isa` (supported by the CPU) picks the compiled variant; the draws are the same on all.
 RateMoments SampleSlot(const SlotSampler& slot, const SampleStream& where, std::uint64_t first,
-                       std::uint64_t count, Precision precision = Precision::kDouble);
+                       std::uint64_t count, Precision precision = Precision::kDouble,
+                       Isa isa = BestIsa());
 
 // The instantaneous secrecy rates [R_U - R_E]^+ of samples [0, count) of `where`, in sample
 // order (the same draws SampleSlot sums).
 void SampleInstantSecrecy(const SlotSampler& slot, const SampleStream& where, std::uint64_t count,
-                          double* out);
+                          double* out, Isa isa = BestIsa());
 
 }  // namespace uavsec
 

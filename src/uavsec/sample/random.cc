@@ -72,10 +72,12 @@ __attribute__((target("avx512f"))) void PhiloxBatchAvx512(std::uint64_t first_pa
 }
 #pragma GCC diagnostic pop
 
-// Rounds of Philox4x32 (Random123's philox4x32round / bumpkey) on structure-of-arrays data.
-__attribute__((target_clones("default", "avx2"))) void PhiloxBatchPortable(
-    std::uint64_t first_pair, std::uint32_t slot, std::uint32_t stream, PhiloxKey key,
-    std::uint32_t out[4][kBatchPairs]) {
+// Rounds of Philox4x32 (Random123's philox4x32round / bumpkey) on structure-of-arrays data,
+// inlined into one wrapper per instruction set so that each is vectorized for its own.
+__attribute__((always_inline)) inline void PhiloxRounds(std::uint64_t first_pair,
+                                                        std::uint32_t slot, std::uint32_t stream,
+                                                        PhiloxKey key,
+                                                        std::uint32_t out[4][kBatchPairs]) {
   constexpr std::uint32_t kM0 = 0xD2511F53u, kM1 = 0xCD9E8D57u;
   constexpr std::uint32_t kW0 = 0x9E3779B9u, kW1 = 0xBB67AE85u;
   std::uint32_t* __restrict c0 = out[0];
@@ -106,22 +108,30 @@ __attribute__((target_clones("default", "avx2"))) void PhiloxBatchPortable(
   }
 }
 
-const bool kHasAvx512 = __builtin_cpu_supports("avx512f");
+void PhiloxBatchBaseline(std::uint64_t first_pair, std::uint32_t slot, std::uint32_t stream,
+                         PhiloxKey key, std::uint32_t out[4][kBatchPairs]) {
+  PhiloxRounds(first_pair, slot, stream, key, out);
+}
+
+__attribute__((target("avx2,fma"))) void PhiloxBatchAvx2(std::uint64_t first_pair,
+                                                         std::uint32_t slot, std::uint32_t stream,
+                                                         PhiloxKey key,
+                                                         std::uint32_t out[4][kBatchPairs]) {
+  PhiloxRounds(first_pair, slot, stream, key, out);
+}
 
 }  // namespace
 
 void PhiloxBatch(std::uint64_t first_pair, std::uint32_t slot, std::uint32_t stream, PhiloxKey key,
-                 std::uint32_t out[4][kBatchPairs]) {
-  if (kHasAvx512 && !PhiloxForcePortable()) {
-    PhiloxBatchAvx512(first_pair, slot, stream, key, out);
-  } else {
-    PhiloxBatchPortable(first_pair, slot, stream, key, out);
+                 std::uint32_t out[4][kBatchPairs], Isa isa) {
+  switch (isa) {
+    case Isa::kAvx512:
+      return PhiloxBatchAvx512(first_pair, slot, stream, key, out);
+    case Isa::kAvx2:
+      return PhiloxBatchAvx2(first_pair, slot, stream, key, out);
+    case Isa::kBaseline:
+      return PhiloxBatchBaseline(first_pair, slot, stream, key, out);
   }
-}
-
-bool& PhiloxForcePortable() {
-  static bool force = false;
-  return force;
 }
 
 }  // namespace uavsec

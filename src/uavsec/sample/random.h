@@ -4,6 +4,8 @@
 #include <array>
 #include <cstdint>
 
+#include "uavsec/sample/isa.h"
+
 namespace uavsec {
 
 // uavsec's random numbers are Philox4x32-10 (Salmon et al., SC'11), a counter-based generator:
@@ -32,12 +34,10 @@ PhiloxCounter PhiloxReference(const PhiloxCounter& counter, PhiloxKey key);
 
 // Philox4x32-10 for the kBatchPairs counters {first_pair + k (64-bit, split over words 0-1),
 // slot, stream}, k = 0..kBatchPairs-1, written word-major: out[w][k]. Bit-identical to
-// PhiloxReference; structured so the compiler vectorizes it (target clones for AVX2/AVX-512).
-// On AVX-512 machines a hand-vectorized path runs; elsewhere a portable one. Both are checked
-// against Random123 in the tests (set PhiloxForcePortable() = true to run the portable one).
+// PhiloxReference on every instruction set (tested): kAvx512 runs a hand-vectorized path, the
+// others the same rounds written for the auto-vectorizer. `isa` must be supported by the CPU.
 void PhiloxBatch(std::uint64_t first_pair, std::uint32_t slot, std::uint32_t stream, PhiloxKey key,
-                 std::uint32_t out[4][kBatchPairs]);
-bool& PhiloxForcePortable();
+                 std::uint32_t out[4][kBatchPairs], Isa isa = BestIsa());
 
 }  // namespace uavsec
 
