@@ -47,6 +47,13 @@ uavsec_test(sample_test
   sample/kernel_test.cc
   sample/evaluate_test.cc)
 
+# The kernel's logarithms are vectorized in every instruction-set build (reads the disassembly;
+# the sanitizer build instruments the kernel and is not the one whose code matters).
+if(NOT UAVSEC_ENABLE_SANITIZERS)
+  add_test(NAME kernel_vectorized
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sample/kernel_vectorized.sh $<TARGET_FILE:uavsec>)
+endif()
+
 uavsec_test(campaign_test
   campaign/campaign_test.cc)
 

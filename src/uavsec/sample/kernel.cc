@@ -37,7 +37,7 @@ __attribute__((always_inline)) inline void BatchRates(const SlotSampler& p,
       }
     } else {
       // No RSI: R_U is deterministic and must equal the bound exactly.
-      const Real fixed = static_cast<Real>(std::log1p(p.a / p.c) * kInvLn2);
+      const Real fixed = static_cast<Real>(p.rate_u_without_rsi);
       for (int k = 0; k < kBatchPairs; ++k) {
         const Real z = -std::log((static_cast<Real>(wz[k]) + Real(1)) * scale);
         u_out[k] = fixed;
@@ -152,7 +152,8 @@ SlotSampler MakeSlotSampler(const SlotLink& l) {
                      l.signal_e_w / (l.jam_e_w + l.noise_w),
                      ref_u,
                      ref_e,
-                     ref_u > ref_e ? ref_u - ref_e : 0.0};
+                     ref_u > ref_e ? ref_u - ref_e : 0.0,
+                     std::log1p(l.signal_u_w / l.noise_w) * kInvLn2};
 }
 
 void RateMoments::Add(const RateMoments& o) {

@@ -16,6 +16,7 @@ namespace uavsec {
 struct SlotSampler {
   double a, b, c, t;
   double ref_u, ref_e, ref_s;  // shifts of the sums: E R_U, E R_E, [E R_U - E R_E]^+
+  double rate_u_without_rsi;   // R_U when b = 0 (no RSI: deterministic), log2(1 + a / c)
 };
 SlotSampler MakeSlotSampler(const SlotLink& link);
 

@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# The kernel's logarithms are vectorized in every instruction-set build: each SampleSlot wrapper
+# calls glibc's vector log/log1p of its own width (libmvec names _ZGV<isa>N<lanes>v_<fn>: b = SSE2,
+# d = AVX2, e = AVX-512) and never the scalar ones. A change that defeats the vectorizer fails
+# here, not as a slower benchmark nobody reads.
+#   kernel_vectorized.sh path/to/libuavsec.a
+set -euo pipefail
+lib=$1
+calls=$(objdump -dr --no-show-raw-insn "$lib" | c++filt | awk '
+  /^[0-9a-f]+ <.*>:$/ { fn = $0; next }
+  /R_X86_64_PLT32/ && fn ~ /SampleSlot(Baseline|Avx2|Avx512)</ {
+    match(fn, /SampleSlot(Baseline|Avx2|Avx512)<(double|float)>/)
+    sym = $NF; sub(/-0x4$/, "", sym)
+    if (sym ~ /^(_ZGV|log)/) print substr(fn, RSTART, RLENGTH), sym
+  }' | sort -u)
+status=0
+expect() {  # wrapper, then every vector function it must call
+  local wrapper=$1
+  shift
+  for sym in "$@"; do
+    if ! grep -qx "$wrapper $sym" <<<"$calls"; then
+      echo "FAIL: $wrapper does not call $sym"
+      status=1
+    fi
+  done
+  if grep -E "^$wrapper (log|log1p|logf|log1pf)$" <<<"$calls"; then
+    echo "FAIL: $wrapper calls a scalar logarithm"
+    status=1
+  fi
+}
+expect "SampleSlotBaseline<double>" _ZGVbN2v_log _ZGVbN2v_log1p
+expect "SampleSlotBaseline<float>" _ZGVbN4v_logf _ZGVbN4v_log1pf
+expect "SampleSlotAvx2<double>" _ZGVdN4v_log _ZGVdN4v_log1p
+expect "SampleSlotAvx2<float>" _ZGVdN8v_logf _ZGVdN8v_log1pf
+expect "SampleSlotAvx512<double>" _ZGVeN8v_log _ZGVeN8v_log1p
+expect "SampleSlotAvx512<float>" _ZGVeN16v_logf _ZGVeN16v_log1pf
+if [[ $status == 0 ]]; then
+  echo "every kernel build calls its own vector logarithms:"
+  echo "$calls"
+fi
+exit $status
