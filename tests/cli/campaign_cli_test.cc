@@ -141,6 +141,57 @@ TEST_F(CampaignCli, ThreeShardsMergeToTheSingleRunInAnyOrder) {
   ExpectSameAsReference(Dir("dup.h5"));
 }
 
+// A job run twice by different kernel builds ("auto" on CPUs that differ) agrees to rounding:
+// the merge keeps one copy, the one whose build name sorts first, whatever the directory order.
+// A copy that differs beyond rounding, or differs at all under the same build, is refused.
+TEST_F(CampaignCli, DuplicatesFromOtherKernelBuildsMergeUpToRounding) {
+  // A copy of the reference with job 3 as another CPU might have computed it.
+  auto other_cpu = [&](const std::string& name, const std::string& isa, double relative_change) {
+    fs::copy(Dir("reference"), Dir(name), fs::copy_options::recursive);
+    const std::string job = (fs::path(Dir(name)) / "jobs" / "job-000003.h5").string();
+    const h5::Object f = h5::OpenFile(job, true);
+    const h5::Object g = h5::OpenGroup(f, "evaluation");
+    h5::WriteAttribute(g, "kernel_isa", isa);
+    std::vector<double> rate = h5::ReadDoubleDataset(g, "rate_u_mc").data;
+    rate[5] *= 1.0 + relative_change;
+    h5::DeleteLink(g, "rate_u_mc");
+    h5::WriteDataset(g, "rate_u_mc", rate, {rate.size()}, "bps/Hz");
+    return rate[5];
+  };
+  const double changed = other_cpu("avx2_cpu", "avx2", 1e-14);
+  const auto a = RunCli("campaign merge " + Dir("reference") + " " + Dir("avx2_cpu") + " --out " +
+                        Dir("isa_a.h5"));
+  ASSERT_EQ(a.exit_code, 0) << a.err;
+  EXPECT_NE(a.err.find("equal to rounding; kept the avx2 copy"), std::string::npos) << a.err;
+  const auto b = RunCli("campaign merge " + Dir("avx2_cpu") + " " + Dir("reference") + " --out " +
+                        Dir("isa_b.h5") + " --quiet");
+  ASSERT_EQ(b.exit_code, 0) << b.err;
+  {
+    const h5::Object fa = h5::OpenFile(Dir("isa_a.h5"), false),
+                     fb = h5::OpenFile(Dir("isa_b.h5"), false);
+    EXPECT_GT(testing::ExpectSameDatasets(fa, fb), 16 * 20);
+    const h5::Object job3 = h5::OpenGroup(h5::OpenGroup(fa, "jobs"), "job-000003");
+    EXPECT_EQ(h5::ReadStringAttribute(h5::OpenGroup(job3, "evaluation"), "kernel_isa"), "avx2");
+    EXPECT_EQ(h5::ReadDoubleDataset(h5::OpenGroup(job3, "evaluation"), "rate_u_mc").data[5],
+              changed);
+  }
+  // Beyond rounding under another build, or any difference under the same build: refused.
+  other_cpu("avx2_wrong", "avx2", 1e-6);
+  other_cpu("same_build",
+            h5::ReadStringAttribute(
+                h5::OpenGroup(h5::OpenFile(Dir("reference") + "/jobs/job-000003.h5", false),
+                              "evaluation"),
+                "kernel_isa"),
+            1e-14);
+  for (const char* copy : {"avx2_wrong", "same_build"}) {
+    const auto r = RunCli("campaign merge " + Dir("reference") + " " + Dir(copy) + " --out " +
+                          Dir(std::string(copy) + ".h5"));
+    EXPECT_EQ(r.exit_code, 2) << copy << ": " << r.err;
+    EXPECT_NE(r.err.find("job 3 appears in"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(Dir(std::string(copy) + ".h5"))) << copy;
+  }
+}
+
 TEST_F(CampaignCli, RefusesAnotherCampaignsDirectoryAndBrokenShards) {
   const std::string other = Dir("other.ini");
   std::ofstream(other) << testing::ReadWhole(Smoke()) << "\n[campaign]\nmax_iterations = 50\n";

@@ -63,25 +63,50 @@ std::vector<std::string> SweepKeysOf(const std::string& dir) {
   return keys;
 }
 
-bool SameResults(const h5::Object& a, const h5::Object& b) {
-  for (const char* name : {"q_m", "p_s_w", "p_u_w"}) {
-    if (h5::Exists(a, name) != h5::Exists(b, name)) return false;
-    if (h5::Exists(a, name) &&
-        h5::ReadDoubleDataset(a, name).data != h5::ReadDoubleDataset(b, name).data) {
-      return false;
-    }
-  }
-  if (h5::Exists(a, "evaluation") != h5::Exists(b, "evaluation")) return false;
-  if (h5::Exists(a, "evaluation")) {
-    const h5::Object ga = h5::OpenGroup(a, "evaluation"), gb = h5::OpenGroup(b, "evaluation");
-    for (const std::string& name : h5::ListChildren(ga)) {
-      if (!h5::Exists(gb, name) ||
-          h5::ReadDoubleDataset(ga, name).data != h5::ReadDoubleDataset(gb, name).data) {
-        return false;
-      }
-    }
+// How two copies of one job compare. The design (planner output) must be bit-identical. The
+// evaluation must be too, unless the copies ran different kernel builds (kernel_isa: "auto" on
+// machines that differ), whose vector logarithms differ in the last bits; then each value must
+// agree to kIsaTolerance relative.
+enum class Sameness { kIdentical, kSameUpToKernelRounding, kDifferent };
+constexpr double kIsaTolerance = 1e-9;
+
+std::string KernelIsaOf(const h5::Object& evaluation) {
+  return h5::HasAttribute(evaluation, "kernel_isa")
+             ? h5::ReadStringAttribute(evaluation, "kernel_isa")
+             : std::string();
+}
+
+bool AgreeWithin(const std::vector<double>& a, const std::vector<double>& b, double rel) {
+  if (a.size() != b.size()) return false;
+  for (size_t i = 0; i < a.size(); ++i) {
+    if (a[i] == b[i]) continue;  // also equal infinities
+    if (!(std::abs(a[i] - b[i]) <= rel * std::max(std::abs(a[i]), std::abs(b[i])))) return false;
   }
   return true;
+}
+
+Sameness CompareCopies(const h5::Object& a, const h5::Object& b) {
+  for (const char* name : {"q_m", "p_s_w", "p_u_w"}) {
+    if (h5::Exists(a, name) != h5::Exists(b, name)) return Sameness::kDifferent;
+    if (h5::Exists(a, name) &&
+        h5::ReadDoubleDataset(a, name).data != h5::ReadDoubleDataset(b, name).data) {
+      return Sameness::kDifferent;
+    }
+  }
+  if (h5::Exists(a, "evaluation") != h5::Exists(b, "evaluation")) return Sameness::kDifferent;
+  if (!h5::Exists(a, "evaluation")) return Sameness::kIdentical;
+  const h5::Object ga = h5::OpenGroup(a, "evaluation"), gb = h5::OpenGroup(b, "evaluation");
+  const bool same_isa = KernelIsaOf(ga) == KernelIsaOf(gb);
+  Sameness result = Sameness::kIdentical;
+  for (const std::string& name : h5::ListChildren(ga)) {
+    if (!h5::Exists(gb, name)) return Sameness::kDifferent;
+    const std::vector<double> da = h5::ReadDoubleDataset(ga, name).data,
+                              db = h5::ReadDoubleDataset(gb, name).data;
+    if (da == db) continue;
+    if (same_isa || !AgreeWithin(da, db, kIsaTolerance)) return Sameness::kDifferent;
+    result = Sameness::kSameUpToKernelRounding;
+  }
+  return result;
 }
 
 }  // namespace
@@ -169,13 +194,26 @@ MergeReport MergeCampaign(const std::vector<std::string>& dirs, const std::strin
       const auto [it, inserted] = files.emplace(id, path.string());
       if (!inserted) {
         const h5::Object first = h5::OpenFile(it->second, false);
-        if (!SameResults(first, f)) {
+        const Sameness same = CompareCopies(first, f);
+        if (same == Sameness::kDifferent) {
           throw InputError("job " + std::to_string(id) + " appears in '" + it->second + "' and '" +
                            path.string() + "' with different results");
         }
         ++report.duplicates;
-        report.notes.push_back("job " + std::to_string(id) + " is in both '" + it->second +
-                               "' and '" + path.string() + "' (identical; kept once)");
+        if (same == Sameness::kIdentical) {
+          report.notes.push_back("job " + std::to_string(id) + " is in both '" + it->second +
+                                 "' and '" + path.string() + "' (identical; kept once)");
+        } else {
+          // Keep the copy whose kernel build sorts first, so the merge stays independent of the
+          // order of the directories.
+          const std::string isa_first = KernelIsaOf(h5::OpenGroup(first, "evaluation")),
+                            isa_this = KernelIsaOf(h5::OpenGroup(f, "evaluation"));
+          report.notes.push_back("job " + std::to_string(id) + " is in both '" + it->second +
+                                 "' (kernel " + isa_first + ") and '" + path.string() +
+                                 "' (kernel " + isa_this + "), equal to rounding; kept the " +
+                                 std::min(isa_first, isa_this) + " copy");
+          if (isa_this < isa_first) it->second = path.string();
+        }
       }
     }
   }
