@@ -9,6 +9,9 @@
 #
 # Environment: UAVSEC (path of the uavsec binary, default build/apps/uavsec), UAVSEC_THREADS
 # (jobs in parallel per task, default SLURM_CPUS_PER_TASK or 1).
+# On a cluster whose nodes have different CPUs, each node runs its widest kernel build (recorded
+# per job as kernel_isa; results agree to rounding). For bit-identical results on every node, pin
+# the build all nodes have in the campaign file: [campaign] kernel_isa = avx2.
 #SBATCH --job-name=uavsec-campaign
 #SBATCH --output=uavsec-%A_%a.log
 #SBATCH --cpus-per-task=1
