@@ -8,6 +8,7 @@
 // burst of load from a neighbour on a shared machine spreads over all of them instead of landing
 // on one; the ratios at the end are of medians (and of the best repetitions).
 //   build/bench/sample_bench [--benchmark_repetitions=N] [other Google Benchmark flags]
+// (a summary line of a case filtered out with --benchmark_filter shows nan)
 #include <benchmark/benchmark.h>
 #include <omp.h>
 #include <unistd.h>

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# The kernel's logarithms are vectorized in every instruction-set build: each SampleSlot wrapper
-# calls glibc's vector log/log1p of its own width (libmvec names _ZGV<isa>N<lanes>v_<fn>: b = SSE2,
+# The kernel's logarithms are vectorized in every instruction-set build: each wrapper (OnBaseline,
+# OnAvx2, OnAvx512 in kernel.cc, instantiated for the double and the float kernel) calls glibc's
+# vector log/log1p of its own width (libmvec names _ZGV<isa>N<lanes>v_<fn>: b = SSE2,
 # d = AVX2, e = AVX-512) and never the scalar ones. A change that defeats the vectorizer fails
 # here, not as a slower benchmark nobody reads.
 #   kernel_vectorized.sh path/to/libuavsec.a
@@ -8,10 +9,10 @@ set -euo pipefail
 lib=$1
 calls=$(objdump -dr --no-show-raw-insn "$lib" | c++filt | awk '
   /^[0-9a-f]+ <.*>:$/ { fn = $0; next }
-  /R_X86_64_PLT32/ && fn ~ /SampleSlot(Baseline|Avx2|Avx512)</ {
-    match(fn, /SampleSlot(Baseline|Avx2|Avx512)<(double|float)>/)
+  /R_X86_64_PLT32/ && fn ~ /::On(Baseline|Avx2|Avx512)</ {
+    match(fn, /::On(Baseline|Avx2|Avx512)</)
     sym = $NF; sub(/-0x4$/, "", sym)
-    if (sym ~ /^(_ZGV|log)/) print substr(fn, RSTART, RLENGTH), sym
+    if (sym ~ /^(_ZGV|log)/) print substr(fn, RSTART + 2, RLENGTH - 3), sym
   }' | sort -u)
 status=0
 expect() {  # wrapper, then every vector function it must call
@@ -28,12 +29,9 @@ expect() {  # wrapper, then every vector function it must call
     status=1
   fi
 }
-expect "SampleSlotBaseline<double>" _ZGVbN2v_log _ZGVbN2v_log1p
-expect "SampleSlotBaseline<float>" _ZGVbN4v_logf _ZGVbN4v_log1pf
-expect "SampleSlotAvx2<double>" _ZGVdN4v_log _ZGVdN4v_log1p
-expect "SampleSlotAvx2<float>" _ZGVdN8v_logf _ZGVdN8v_log1pf
-expect "SampleSlotAvx512<double>" _ZGVeN8v_log _ZGVeN8v_log1p
-expect "SampleSlotAvx512<float>" _ZGVeN16v_logf _ZGVeN16v_log1pf
+expect OnBaseline _ZGVbN2v_log _ZGVbN2v_log1p _ZGVbN4v_logf _ZGVbN4v_log1pf
+expect OnAvx2 _ZGVdN4v_log _ZGVdN4v_log1p _ZGVdN8v_logf _ZGVdN8v_log1pf
+expect OnAvx512 _ZGVeN8v_log _ZGVeN8v_log1p _ZGVeN16v_logf _ZGVeN16v_log1pf
 if [[ $status == 0 ]]; then
   echo "every kernel build calls its own vector logarithms:"
   echo "$calls"

@@ -92,54 +92,31 @@ __attribute__((always_inline)) inline void InstantSecrecyBody(const SlotSampler&
   }
 }
 
-// One wrapper per instruction set; the bodies above are inlined and vectorized for each.
-template <typename Real>
-RateMoments SampleSlotBaseline(const SlotSampler& p, const SampleStream& where, std::uint64_t first,
-                               std::uint64_t count) {
-  return SampleSlotBody<Real>(p, where, first, count, Isa::kBaseline);
+// body(isa), compiled for `isa`: the body (always_inline, like the kernels it calls) is inlined
+// into one wrapper per instruction set, and each wrapper is vectorized for its own.
+template <typename Body>
+decltype(auto) OnBaseline(const Body& body) {
+  return body(Isa::kBaseline);
 }
-template <typename Real>
-__attribute__((target("avx2,fma"))) RateMoments SampleSlotAvx2(const SlotSampler& p,
-                                                               const SampleStream& where,
-                                                               std::uint64_t first,
-                                                               std::uint64_t count) {
-  return SampleSlotBody<Real>(p, where, first, count, Isa::kAvx2);
+template <typename Body>
+__attribute__((target("avx2,fma"))) decltype(auto) OnAvx2(const Body& body) {
+  return body(Isa::kAvx2);
 }
-template <typename Real>
-__attribute__((target("avx512f"))) RateMoments SampleSlotAvx512(const SlotSampler& p,
-                                                                const SampleStream& where,
-                                                                std::uint64_t first,
-                                                                std::uint64_t count) {
-  return SampleSlotBody<Real>(p, where, first, count, Isa::kAvx512);
+template <typename Body>
+__attribute__((target("avx512f"))) decltype(auto) OnAvx512(const Body& body) {
+  return body(Isa::kAvx512);
 }
-
-template <typename Real>
-RateMoments SampleSlotOn(Isa isa, const SlotSampler& p, const SampleStream& where,
-                         std::uint64_t first, std::uint64_t count) {
+template <typename Body>
+decltype(auto) OnIsa(Isa isa, const Body& body) {
   switch (isa) {
     case Isa::kAvx512:
-      return SampleSlotAvx512<Real>(p, where, first, count);
+      return OnAvx512(body);
     case Isa::kAvx2:
-      return SampleSlotAvx2<Real>(p, where, first, count);
+      return OnAvx2(body);
     case Isa::kBaseline:
       break;
   }
-  return SampleSlotBaseline<Real>(p, where, first, count);
-}
-
-void InstantSecrecyBaseline(const SlotSampler& p, const SampleStream& where, std::uint64_t count,
-                            double* out) {
-  InstantSecrecyBody(p, where, count, out, Isa::kBaseline);
-}
-__attribute__((target("avx2,fma"))) void InstantSecrecyAvx2(const SlotSampler& p,
-                                                            const SampleStream& where,
-                                                            std::uint64_t count, double* out) {
-  InstantSecrecyBody(p, where, count, out, Isa::kAvx2);
-}
-__attribute__((target("avx512f"))) void InstantSecrecyAvx512(const SlotSampler& p,
-                                                             const SampleStream& where,
-                                                             std::uint64_t count, double* out) {
-  InstantSecrecyBody(p, where, count, out, Isa::kAvx512);
+  return OnBaseline(body);
 }
 
 }  // namespace
@@ -165,20 +142,23 @@ void RateMoments::Add(const RateMoments& o) {
 
 RateMoments SampleSlot(const SlotSampler& slot, const SampleStream& where, std::uint64_t first,
                        std::uint64_t count, Precision precision, Isa isa) {
-  return precision == Precision::kFloat ? SampleSlotOn<float>(isa, slot, where, first, count)
-                                        : SampleSlotOn<double>(isa, slot, where, first, count);
+  if (precision == Precision::kFloat) {
+    return OnIsa(
+        isa, [&](Isa on) __attribute__((always_inline)) {
+          return SampleSlotBody<float>(slot, where, first, count, on);
+        });
+  }
+  return OnIsa(
+      isa, [&](Isa on) __attribute__((always_inline)) {
+        return SampleSlotBody<double>(slot, where, first, count, on);
+      });
 }
 
 void SampleInstantSecrecy(const SlotSampler& slot, const SampleStream& where, std::uint64_t count,
                           double* out, Isa isa) {
-  switch (isa) {
-    case Isa::kAvx512:
-      return InstantSecrecyAvx512(slot, where, count, out);
-    case Isa::kAvx2:
-      return InstantSecrecyAvx2(slot, where, count, out);
-    case Isa::kBaseline:
-      return InstantSecrecyBaseline(slot, where, count, out);
-  }
+  OnIsa(
+      isa, [&](Isa on)
+               __attribute__((always_inline)) { InstantSecrecyBody(slot, where, count, out, on); });
 }
 
 }  // namespace uavsec
