@@ -150,28 +150,21 @@ int main(int argc, char** argv) {
   benchmark::Initialize(&n, args.data());
   if (benchmark::ReportUnrecognizedArguments(n, args.data())) return 2;
 
-  benchmark::RegisterBenchmark("naive", Naive)
-      ->ArgName("threads")
-      ->Arg(1)
-      ->Arg(2)
-      ->Iterations(1)
-      ->UseRealTime()
-      ->Unit(benchmark::kMillisecond);
+  // One timed call per repetition, wall time (the work is OpenMP-parallel), on 1 [and 2] threads.
+  auto configure = [](benchmark::internal::Benchmark* b, bool two_threads) {
+    b->ArgName("threads")->Arg(1)->Iterations(1)->UseRealTime()->Unit(benchmark::kMillisecond);
+    if (two_threads) b->Arg(2);
+  };
+  configure(benchmark::RegisterBenchmark("naive", Naive), true);
   for (Isa isa : SupportedIsas()) {
     for (Precision precision : {Precision::kDouble, Precision::kFloat}) {
-      auto* b =
-          benchmark::RegisterBenchmark(KernelName(isa, precision).c_str(), Kernel, isa, precision);
-      b->ArgName("threads")->Arg(1)->Iterations(1)->UseRealTime()->Unit(benchmark::kMillisecond);
-      if (isa == BestIsa()) b->Arg(2);  // the default build on two threads
+      // The default build also on two threads.
+      configure(
+          benchmark::RegisterBenchmark(KernelName(isa, precision).c_str(), Kernel, isa, precision),
+          isa == BestIsa());
     }
   }
-  benchmark::RegisterBenchmark("evaluate_n320_1e6", EvaluateDesign)
-      ->ArgName("threads")
-      ->Arg(1)
-      ->Arg(2)
-      ->Iterations(1)
-      ->UseRealTime()
-      ->Unit(benchmark::kMillisecond);
+  configure(benchmark::RegisterBenchmark("evaluate_n320_1e6", EvaluateDesign), true);
 
   Collector collector;
   benchmark::RunSpecifiedBenchmarks(&collector);
