@@ -1,46 +1,176 @@
-// Planning benchmark (not a test): plans every algorithm for T in {40, 60, ..., 160} s at LIL -80
-// and -70 dBm (56 designs) and reports wall time, iteration counts, time per slot and time per
-// BCD iteration (to check that planning time per iteration grows no faster than linearly in N).
-//   build/bench/plan_bench [--threads K]
-#include <chrono>
+// Planning benchmark (Google Benchmark; not a test). In one run, side by side:
+//  - grid: every algorithm for T in {40, 60, ..., 160} s at LIL -80 and -70 dBm (56 designs);
+//  - pt_t160: P&T at T = 160 s, LIL -80 dBm (N = 320 slots);
+//  - trajectory_block, jamming_block: one trajectory / jamming block for N = 120 ... 320 slots,
+//    with the time per slot per inner iteration, to check that planning time per iteration grows
+//    no faster than linearly in N;
+// on 1 and 2 planner threads, repetitions interleaved in random order, medians at the end.
+//   build/bench/plan_bench [--designs] [Google Benchmark flags]
+// --designs first prints one line per design of the grid (EE, iteration counts, wall time).
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <string>
+#include <vector>
 
+#include "bench_support.h"
 #include "uavsec/plan/planner.h"
+#include "uavsec/plan/power.h"
+#include "uavsec/plan/trajectory.h"
 
-int main(int argc, char** argv) {
-  using namespace uavsec;
-  int threads = 1;
-  for (int i = 1; i + 1 < argc; ++i) {
-    if (std::strcmp(argv[i], "--threads") == 0) threads = std::atoi(argv[i + 1]);
-  }
-  std::printf("%-6s %5s %6s %4s %11s %5s %6s %6s %6s %8s %10s %12s\n", "alg", "LIL", "T_s", "N",
-              "EE_bit/J", "bcd", "jamSCA", "dinkel", "ceres", "wall_s", "ms/slot", "ms/slot/it");
-  double total_s = 0.0, pt160_s = 0.0;
-  const auto start = std::chrono::steady_clock::now();
+namespace {
+
+using namespace uavsec;
+
+std::vector<Scenario> GridScenarios() {
+  std::vector<Scenario> out;
   for (double lil : {-80.0, -70.0}) {
     for (double t = 40; t <= 160; t += 20) {
-      const Scenario s = MakeScenario({{"t_s", t}, {"sigma_rsi2_dbm", lil}});
+      out.push_back(MakeScenario({{"t_s", t}, {"sigma_rsi2_dbm", lil}}));
+    }
+  }
+  return out;
+}
+
+PlanResult PlanWith(const Scenario& s, Algorithm a, int threads) {
+  PlannerOptions options;
+  options.threads = threads;
+  return Plan(s, a, options);
+}
+
+void Grid(benchmark::State& state) {
+  static const std::vector<Scenario> grid = GridScenarios();
+  const int threads = static_cast<int>(state.range(0));
+  for (auto _ : state) {
+    for (const Scenario& s : grid) {
       for (Algorithm a : AllAlgorithms()) {
-        PlannerOptions options;
-        options.threads = threads;
-        const PlanResult r = Plan(s, a, options);
-        const PlanSummary& m = r.summary;
-        const double per_slot_ms = 1e3 * m.solve_time_s / s.num_slots;
-        std::printf("%-6s %5.0f %6.0f %4d %11.2f %5d %6d %6d %6d %8.3f %10.4f %12.5f\n",
-                    AlgorithmName(a).c_str(), lil, t, s.num_slots, m.ee_history_bits_per_j.back(),
-                    m.iterations, m.jamming_sca_iterations, m.dinkelbach_iterations,
-                    m.ceres_iterations, m.solve_time_s, per_slot_ms,
-                    per_slot_ms / std::max(1, m.iterations));
-        if (a == Algorithm::kPowerAndTrajectory && t == 160 && lil == -80) pt160_s = m.solve_time_s;
+        benchmark::DoNotOptimize(PlanWith(s, a, threads).summary.iterations);
       }
     }
   }
-  total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::printf(
-      "\nthreads %d: all 56 designs in %.2f s (target < 60 s); P&T at T = 160 s, LIL -80 dBm: "
-      "%.2f s (target < 2 s)\n",
-      threads, total_s, pt160_s);
+}
+
+void PowerAndTrajectoryT160(benchmark::State& state) {
+  static const Scenario s = MakeScenario({{"t_s", 160.0}});
+  const int threads = static_cast<int>(state.range(0));
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(
+        PlanWith(s, Algorithm::kPowerAndTrajectory, threads).summary.iterations);
+  }
+}
+
+// The two iterative blocks of a BCD iteration, timed alone for N slots of the default 0.5 s
+// (T = N / 2 s) from the straight line with mean powers. Each inner iteration (a Ceres iteration
+// of the trajectory block, an SCA step of the jamming block) is a pass over all slots, so the
+// time per slot per inner iteration is flat in N when planning is linear in N. (Whole plans are
+// not used for this: the number of iterations, and P&T's starts from every benchmark, vary.)
+struct BlockInput {
+  Scenario s;
+  Trajectory q;
+  Eigen::VectorXd p_s_w, p_u_w;
+};
+BlockInput MakeBlockInput(int n) {
+  BlockInput in{MakeScenario({{"t_s", 0.5 * n}}), {}, {}, {}};
+  in.q = StraightLine(in.s);
+  in.p_s_w = Eigen::VectorXd::Constant(n, in.s.source_power_avg_w);
+  in.p_u_w = Eigen::VectorXd::Constant(n, in.s.jam_power_avg_w);
+  return in;
+}
+
+// Seconds per slot per inner iteration, as a Google Benchmark counter: the time of the timed
+// loop divided by (loop iterations x slots x inner iterations per call).
+benchmark::Counter PerSlotIteration(int slots, int inner_iterations) {
+  return benchmark::Counter(
+      static_cast<double>(slots) * std::max(1, inner_iterations),
+      benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+
+void TrajectoryBlock(benchmark::State& state) {
+  const BlockInput in = MakeBlockInput(static_cast<int>(state.range(0)));
+  TrajectorySummary summary;
+  for (auto _ : state) {
+    summary = {};
+    benchmark::DoNotOptimize(
+        OptimizeTrajectory(in.s, in.q, in.p_s_w, in.p_u_w, TrajectoryOptions{}, &summary));
+  }
+  state.counters["ceres_iterations"] = summary.ceres_iterations;
+  state.counters["s_per_slot_iteration"] =
+      PerSlotIteration(in.s.num_slots, summary.ceres_iterations);
+}
+
+void JammingBlock(benchmark::State& state) {
+  const BlockInput in = MakeBlockInput(static_cast<int>(state.range(0)));
+  const SlotGains gains = ComputeSlotGains(in.s, in.q);
+  JammingSummary summary;
+  for (auto _ : state) {
+    summary = {};
+    benchmark::DoNotOptimize(OptimizeJammingPower(in.s, gains, in.p_s_w, in.p_u_w, &summary));
+  }
+  state.counters["sca_steps"] = summary.sca_iterations;
+  state.counters["s_per_slot_iteration"] = PerSlotIteration(in.s.num_slots, summary.sca_iterations);
+}
+
+void PrintDesigns(int threads) {
+  std::printf("%-6s %5s %6s %4s %11s %5s %6s %6s %6s %8s\n", "alg", "LIL", "T_s", "N", "EE_bit/J",
+              "bcd", "jamSCA", "dinkel", "ceres", "wall_s");
+  for (const Scenario& s : GridScenarios()) {
+    for (Algorithm a : AllAlgorithms()) {
+      const PlanSummary m = PlanWith(s, a, threads).summary;
+      std::printf("%-6s %5.0f %6.0f %4d %11.2f %5d %6d %6d %6d %8.3f\n", AlgorithmName(a).c_str(),
+                  s.values.at("sigma_rsi2_dbm"), s.duration_s, s.num_slots,
+                  m.ee_history_bits_per_j.back(), m.iterations, m.jamming_sca_iterations,
+                  m.dinkelbach_iterations, m.ceres_iterations, m.solve_time_s);
+    }
+  }
+  std::printf("\n");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<char*> args;
+  bool designs = false;
+  for (int i = 0; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--designs") == 0) {
+      designs = true;
+    } else {
+      args.push_back(argv[i]);
+    }
+  }
+  if (!bench::InitializeBenchmarks(static_cast<int>(args.size()), args.data(), 3)) return 2;
+  if (designs) PrintDesigns(2);
+
+  bench::OneCallPerRepetition(benchmark::RegisterBenchmark("grid", Grid), "threads", {1, 2});
+  bench::OneCallPerRepetition(benchmark::RegisterBenchmark("pt_t160", PowerAndTrajectoryT160),
+                              "threads", {1, 2});
+  const std::vector<int> slots = {120, 160, 200, 240, 280, 320};
+  for (auto* b : {benchmark::RegisterBenchmark("trajectory_block", TrajectoryBlock),
+                  benchmark::RegisterBenchmark("jamming_block", JammingBlock)}) {
+    b->ArgName("N")->UseRealTime()->Unit(benchmark::kMicrosecond);
+    for (int n : slots) b->Arg(n);
+  }
+
+  bench::Collector collector;
+  benchmark::RunSpecifiedBenchmarks(&collector);
+
+  std::printf("\nmedians of repetitions\n");
+  std::printf("all 56 designs of the grid: %.2f s on 1 thread, %.2f s on 2 (target < 60 s)\n",
+              collector.Median("grid/threads:1", "seconds"),
+              collector.Median("grid/threads:2", "seconds"));
+  std::printf("P&T at T = 160 s, LIL -80 dBm: %.2f s on 1 thread, %.2f s on 2 (target < 2 s)\n",
+              collector.Median("pt_t160/threads:1", "seconds"),
+              collector.Median("pt_t160/threads:2", "seconds"));
+  for (const char* block : {"trajectory_block", "jamming_block"}) {
+    std::printf("%s, time per slot per inner iteration:", block);
+    double lo = 1e300, hi = 0;
+    for (int n : slots) {
+      const double per = 1e6 * collector.Median(std::string(block) + "/N:" + std::to_string(n),
+                                                "s_per_slot_iteration");
+      lo = std::min(lo, per), hi = std::max(hi, per);
+      std::printf(" N = %d: %.3f us;", n, per);
+    }
+    std::printf(" max / min %.2f (1 = linear in N)\n", hi / lo);
+  }
+  benchmark::Shutdown();
   return 0;
 }

@@ -9,18 +9,15 @@
 // on one; the ratios at the end are of medians (and of the best repetitions).
 //   build/bench/sample_bench [--benchmark_repetitions=N] [other Google Benchmark flags]
 // (a summary line of a case filtered out with --benchmark_filter shows nan)
-#include <benchmark/benchmark.h>
 #include <omp.h>
-#include <unistd.h>
 
-#include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <map>
 #include <random>
 #include <string>
 #include <vector>
 
+#include "bench_support.h"
 #include "uavsec/plan/planner.h"
 #include "uavsec/sample/evaluate.h"
 
@@ -96,41 +93,6 @@ void EvaluateDesign(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * d.NumSlots() * o.samples_per_slot);
 }
 
-// Prints as the console reporter does and keeps every repetition's rate, by case.
-class Collector : public benchmark::ConsoleReporter {
- public:
-  Collector() : ConsoleReporter(::isatty(STDOUT_FILENO) ? OO_ColorTabular : OO_Tabular) {}
-  void ReportRuns(const std::vector<Run>& runs) override {
-    for (const Run& run : runs) {
-      if (run.run_type != Run::RT_Iteration || run.error_occurred) continue;
-      const std::string name = run.run_name.function_name + "/" + run.run_name.args;
-      rates_[name].push_back(run.counters.at("items_per_second").value);
-      seconds_[name].push_back(run.real_accumulated_time / static_cast<double>(run.iterations));
-    }
-    ConsoleReporter::ReportRuns(runs);
-  }
-  static double Median(std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    return v.empty()      ? NAN
-           : v.size() % 2 ? v[v.size() / 2]
-                          : (v[v.size() / 2 - 1] + v[v.size() / 2]) / 2;
-  }
-  double MedianRate(const std::string& name) const { return Median(Get(rates_, name)); }
-  double BestRate(const std::string& name) const {
-    const auto v = Get(rates_, name);
-    return v.empty() ? NAN : *std::max_element(v.begin(), v.end());
-  }
-  double MedianSeconds(const std::string& name) const { return Median(Get(seconds_, name)); }
-
- private:
-  static std::vector<double> Get(const std::map<std::string, std::vector<double>>& m,
-                                 const std::string& name) {
-    const auto it = m.find(name);
-    return it == m.end() ? std::vector<double>{} : it->second;
-  }
-  std::map<std::string, std::vector<double>> rates_, seconds_;
-};
-
 std::string KernelName(Isa isa, Precision precision) {
   return std::string("kernel/") + IsaName(isa) +
          (precision == Precision::kDouble ? "/double" : "/float");
@@ -139,38 +101,25 @@ std::string KernelName(Isa isa, Precision precision) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  // Defaults first, so that flags given on the command line override them.
-  std::vector<char*> args = {argv[0]};
-  std::string interleave = "--benchmark_enable_random_interleaving=true",
-              repetitions = "--benchmark_repetitions=5";
-  args.push_back(interleave.data());
-  args.push_back(repetitions.data());
-  for (int i = 1; i < argc; ++i) args.push_back(argv[i]);
-  int n = static_cast<int>(args.size());
-  benchmark::Initialize(&n, args.data());
-  if (benchmark::ReportUnrecognizedArguments(n, args.data())) return 2;
-
-  // One timed call per repetition, wall time (the work is OpenMP-parallel), on 1 [and 2] threads.
-  auto configure = [](benchmark::internal::Benchmark* b, bool two_threads) {
-    b->ArgName("threads")->Arg(1)->Iterations(1)->UseRealTime()->Unit(benchmark::kMillisecond);
-    if (two_threads) b->Arg(2);
-  };
-  configure(benchmark::RegisterBenchmark("naive", Naive), true);
+  if (!bench::InitializeBenchmarks(argc, argv, 5)) return 2;
+  bench::OneCallPerRepetition(benchmark::RegisterBenchmark("naive", Naive), "threads", {1, 2});
   for (Isa isa : SupportedIsas()) {
     for (Precision precision : {Precision::kDouble, Precision::kFloat}) {
       // The default build also on two threads.
-      configure(
+      bench::OneCallPerRepetition(
           benchmark::RegisterBenchmark(KernelName(isa, precision).c_str(), Kernel, isa, precision),
-          isa == BestIsa());
+          "threads", isa == BestIsa() ? std::vector<int>{1, 2} : std::vector<int>{1});
     }
   }
-  configure(benchmark::RegisterBenchmark("evaluate_n320_1e6", EvaluateDesign), true);
+  bench::OneCallPerRepetition(benchmark::RegisterBenchmark("evaluate_n320_1e6", EvaluateDesign),
+                              "threads", {1, 2});
 
-  Collector collector;
+  bench::Collector collector;
   benchmark::RunSpecifiedBenchmarks(&collector);
+  auto rate = [&](const std::string& name) { return collector.Median(name, "items_per_second"); };
 
   const std::string best = KernelName(BestIsa(), Precision::kDouble);
-  const double naive1 = collector.MedianRate("naive/threads:1");
+  const double naive1 = rate("naive/threads:1");
   std::printf("\nsamples/s, median of repetitions (one sample = X and Z drawn, both rates)\n");
   std::printf("%-26s %8s %12s %10s\n", "sampler", "threads", "samples/s", "vs naive");
   std::printf("%-26s %8d %12.3e %9.2fx\n", "naive", 1, naive1, 1.0);
@@ -178,25 +127,24 @@ int main(int argc, char** argv) {
     for (Precision precision : {Precision::kDouble, Precision::kFloat}) {
       const std::string name = KernelName(isa, precision);
       for (int threads : {1, 2}) {
-        const double rate = collector.MedianRate(name + "/threads:" + std::to_string(threads));
-        if (std::isnan(rate)) continue;
-        std::printf("%-26s %8d %12.3e %9.2fx\n", name.c_str(), threads, rate, rate / naive1);
+        const double r = rate(name + "/threads:" + std::to_string(threads));
+        if (std::isnan(r)) continue;
+        std::printf("%-26s %8d %12.3e %9.2fx\n", name.c_str(), threads, r, r / naive1);
       }
     }
   }
   std::printf("\n%s over naive, one thread: %.2fx (target >= 5x)\n", best.c_str(),
-              collector.MedianRate(best + "/threads:1") / naive1);
+              rate(best + "/threads:1") / naive1);
   std::printf("%s scaling 1 -> 2 threads: %.2fx median, %.2fx best (target >= 1.85x)\n",
-              best.c_str(),
-              collector.MedianRate(best + "/threads:2") / collector.MedianRate(best + "/threads:1"),
-              collector.BestRate(best + "/threads:2") / collector.BestRate(best + "/threads:1"));
-  std::printf("naive scaling 1 -> 2 threads: %.2fx median\n",
-              collector.MedianRate("naive/threads:2") / naive1);
+              best.c_str(), rate(best + "/threads:2") / rate(best + "/threads:1"),
+              collector.Max(best + "/threads:2", "items_per_second") /
+                  collector.Max(best + "/threads:1", "items_per_second"));
+  std::printf("naive scaling 1 -> 2 threads: %.2fx median\n", rate("naive/threads:2") / naive1);
   std::printf(
       "evaluation N = 320 x 1e6 samples/slot: %.3f s on 1 thread, %.3f s on 2 "
       "(target < 1.5 s on 2)\n",
-      collector.MedianSeconds("evaluate_n320_1e6/threads:1"),
-      collector.MedianSeconds("evaluate_n320_1e6/threads:2"));
+      collector.Median("evaluate_n320_1e6/threads:1", "seconds"),
+      collector.Median("evaluate_n320_1e6/threads:2", "seconds"));
   benchmark::Shutdown();
   return 0;
 }
