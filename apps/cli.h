@@ -27,6 +27,9 @@ po::variables_map Parse(const std::vector<std::string>& args,
 bool ParseCommand(const std::vector<std::string>& args, const po::options_description& options,
                   const po::positional_options_description& positional, po::variables_map* vm);
 
+// The value of --threads, checked to be in [1, 1024] (InputError naming the option otherwise).
+int ThreadsOption(const po::variables_map& vm);
+
 // Sub-commands. Each returns the process exit code.
 int ScenarioCommand(const std::vector<std::string>& args);
 int PlanCommand(const std::vector<std::string>& args);

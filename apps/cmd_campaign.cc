@@ -44,11 +44,8 @@ int Run(const std::vector<std::string>& args) {
   const Campaign c = ReadCampaignFile(vm["file"].as<std::string>());
   RunOptions o;
   o.shard = vm.count("shard") ? ParseShard(vm["shard"].as<std::string>()) : ShardFromEnvironment();
-  o.threads = vm["threads"].as<int>();
+  o.threads = ThreadsOption(vm);
   o.dry_run = vm.count("dry-run") > 0;
-  if (o.threads < 1 || o.threads > 1024) {
-    throw InputError("--threads = " + std::to_string(o.threads) + " must be in [1, 1024]");
-  }
   if (!o.dry_run && !vm.count("out")) throw InputError("missing --out DIR");
   const bool quiet = vm.count("quiet") > 0;
   const bool terminal = ::isatty(2) != 0;

@@ -47,7 +47,7 @@ int EvaluateCommand(const std::vector<std::string>& args) {
   o.seed = vm["seed"].as<std::uint64_t>();
   o.stream = vm["stream"].as<std::uint32_t>();
   o.flights = vm["flights"].as<std::int64_t>();
-  o.threads = vm["threads"].as<int>();
+  o.threads = ThreadsOption(vm);
   const std::string precision = vm["precision"].as<std::string>();
   if (precision != "double" && precision != "float") {
     throw InputError("--precision = '" + precision + "' must be double or float");
@@ -60,9 +60,6 @@ int EvaluateCommand(const std::vector<std::string>& args) {
   }
   if (o.max_samples_per_slot < 2) {
     throw InputError("--max-samples-per-slot must be >= 2");
-  }
-  if (o.threads < 1 || o.threads > 1024) {
-    throw InputError("--threads = " + std::to_string(o.threads) + " must be in [1, 1024]");
   }
   if (o.flights < 0 || o.flights > 100'000'000) {
     throw InputError("--flights = " + std::to_string(o.flights) + " must be in [0, 1e8]");

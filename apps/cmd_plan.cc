@@ -32,12 +32,9 @@ int PlanCommand(const std::vector<std::string>& args) {
   h5::CheckWritableDestination(vm["out"].as<std::string>());
 
   PlannerOptions planner;
-  planner.threads = vm["threads"].as<int>();
+  planner.threads = ThreadsOption(vm);
   planner.max_iterations = vm["max-iterations"].as<int>();
   planner.start_from_benchmarks = !vm.count("no-benchmark-starts");
-  if (planner.threads < 1 || planner.threads > 1024) {
-    throw InputError("--threads = " + std::to_string(planner.threads) + " must be in [1, 1024]");
-  }
   if (planner.max_iterations < 1 || planner.max_iterations > 100000) {
     throw InputError("--max-iterations = " + std::to_string(planner.max_iterations) +
                      " must be in [1, 100000]");
