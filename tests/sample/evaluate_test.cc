@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <utility>
+
 #include "uavsec/model/rates.h"
 #include "uavsec/plan/planner.h"
 
@@ -107,9 +109,18 @@ TEST(Evaluate, DeterministicSlotsAreExactAndDoNotFlagTheBound) {
   }
 }
 
+// A planned design (P/BET, T = 60 s) shared by the tests that only need some real design; planned
+// once.
+const std::pair<Scenario, Design>& PlannedAt60s() {
+  static const std::pair<Scenario, Design> planned = [] {
+    const Scenario s = MakeScenario({{"t_s", 60.0}});
+    return std::pair<Scenario, Design>{s, Plan(s, Algorithm::kPowerBestEffort).design};
+  }();
+  return planned;
+}
+
 TEST(Evaluate, ThreadCountDoesNotChangeAnyNumber) {
-  const Scenario s = MakeScenario({{"t_s", 60.0}});
-  const Design d = Plan(s, Algorithm::kPowerBestEffort).design;
+  const auto& [s, d] = PlannedAt60s();
   EvaluationOptions one, two;
   one.samples_per_slot = two.samples_per_slot = 100'000;
   one.threads = 1;
@@ -123,8 +134,7 @@ TEST(Evaluate, ThreadCountDoesNotChangeAnyNumber) {
 }
 
 TEST(Evaluate, SeedsGiveDifferentButConsistentResults) {
-  const Scenario s = MakeScenario({{"t_s", 60.0}});
-  const Design d = Plan(s, Algorithm::kPowerBestEffort).design;
+  const auto& [s, d] = PlannedAt60s();
   EvaluationOptions o;
   o.samples_per_slot = 50'000;
   o.flights = 1000;
@@ -183,8 +193,7 @@ TEST(Evaluate, PrecisionTargetIsReachedDeterministically) {
 }
 
 TEST(Evaluate, FloatKernelAgreesWithDoubleWithinErrors) {
-  const Scenario s = MakeScenario({{"t_s", 60.0}});
-  const Design d = Plan(s, Algorithm::kPowerBestEffort).design;
+  const auto& [s, d] = PlannedAt60s();
   EvaluationOptions o;
   o.samples_per_slot = 200'000;
   o.flights = 0;
