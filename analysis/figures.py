@@ -19,6 +19,15 @@ STYLE = {"P&T": ("C0", "o"), "NJ/T": ("C1", "s"), "NP/T": ("C2", "^"), "P/BET": 
          "P&T-exact": ("C4", "D")}
 
 
+def _label_axes(ax, xlabel, ylabel, title, **legend):
+    """Axis labels, title, the common light grid and a legend (keyword arguments go to legend())."""
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.grid(alpha=0.3)
+    ax.legend(**legend)
+
+
 def _rows(campaign, **equal):
     """Indices of summary rows whose columns equal the given values (status ok only)."""
     s = campaign["summary"]
@@ -84,11 +93,7 @@ def plot_trajectories(campaign, out_dir):
         ax.plot(0, 0, "k^", ms=9, label="S")
         ax.plot(any_design["eve_x_m"], any_design["eve_y_m"], "rx", ms=10, mew=2, label="E")
         ax.set_aspect("equal", adjustable="datalim")
-        ax.set_xlabel("x (m)")
-        ax.set_ylabel("y (m)")
-        ax.set_title(f"{a} trajectories")
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=7, loc="best")
+        _label_axes(ax, "x (m)", "y (m)", f"{a} trajectories", fontsize=7, loc="best")
     fig.suptitle("Fig. 2: optimized trajectories; " + scenario_title(any_design), fontsize=9)
     fig.tight_layout()
     return _save(fig, out_dir, "fig2_trajectories")
@@ -115,11 +120,8 @@ def plot_energy(campaign, out_dir):
     fig, ax = plt.subplots(figsize=(7, 4.2))
     for a, (t, e) in data.items():
         ax.plot(t, e, color=STYLE[a][0], label=a, lw=1.2)
-    ax.set_xlabel("time t (s)")
-    ax.set_ylabel("propulsion energy per slot (J)")
-    ax.set_title(f"Fig. 3(a): energy per slot, T = {t_s:g} s, LIL {lil:g} dBm")
-    ax.grid(alpha=0.3)
-    ax.legend()
+    _label_axes(ax, "time t (s)", "propulsion energy per slot (J)",
+                f"Fig. 3(a): energy per slot, T = {t_s:g} s, LIL {lil:g} dBm")
     fig.tight_layout()
     return _save(fig, out_dir, "fig3a_energy", campaign)
 
@@ -137,11 +139,8 @@ def plot_speed(campaign, out_dir):
         ax.plot(t, v, color=STYLE[a][0], label=a, lw=1.2)
     for (name, v), style in zip(reference_speeds(campaign).items(), [":", "--", "-."]):
         ax.axhline(v, color="gray", ls=style, lw=1, label=f"{name} speed ({v:.1f} m/s)")
-    ax.set_xlabel("time t (s)")
-    ax.set_ylabel("speed (m/s)")
-    ax.set_title(f"Fig. 3(b): speed, T = {t_s:g} s, LIL {lil:g} dBm")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
+    _label_axes(ax, "time t (s)", "speed (m/s)",
+                f"Fig. 3(b): speed, T = {t_s:g} s, LIL {lil:g} dBm", fontsize=8)
     fig.tight_layout()
     return _save(fig, out_dir, "fig3b_speed", campaign)
 
@@ -211,11 +210,8 @@ def plot_ee_versus_t(campaign, out_dir):
             ax.errorbar(d["t_s"], d["ee_ergodic"], yerr=d["ci95"], color=color, marker=marker, ms=4,
                         capsize=2, label=f"{a}: true ergodic EE (MC, 95% CI)")
             ax.plot(d["t_s"], d["ee_bound"], color=color, ls="--", lw=1, label=f"{a}: bound EE (9)")
-        ax.set_xlabel("flight time T (s)")
-        ax.set_ylabel("energy efficiency (bit/J)")
-        ax.set_title(f"Fig. 3(c): EE versus T, LIL {lil:g} dBm")
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=6.5)
+        _label_axes(ax, "flight time T (s)", "energy efficiency (bit/J)",
+                    f"Fig. 3(c): EE versus T, LIL {lil:g} dBm", fontsize=6.5)
     fig.tight_layout()
     return _save(fig, out_dir, "fig3c_ee_versus_t", campaign)
 
@@ -255,11 +251,8 @@ def plot_gains(campaign, out_dir, reference="P&T", name="gain_versus_t"):
                 ax.errorbar(d["t_s"], 100 * d["gain"], yerr=100 * d["ci95"], color=STYLE[b][0],
                             marker=STYLE[b][1], ms=4, capsize=2, label=f"over {b}")
         ax.axhline(0, color="k", lw=0.8)
-        ax.set_xlabel("flight time T (s)")
-        ax.set_ylabel(f"{reference} gain in true ergodic EE (%)")
-        ax.set_title(f"{reference} gain with paired 95% CI, LIL {lil:g} dBm")
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
+        _label_axes(ax, "flight time T (s)", f"{reference} gain in true ergodic EE (%)",
+                    f"{reference} gain with paired 95% CI, LIL {lil:g} dBm", fontsize=8)
     fig.tight_layout()
     return _save(fig, out_dir, name, campaign)
 
