@@ -75,4 +75,8 @@ if(NOT UAVSEC_ENABLE_SANITIZERS)
   add_test(NAME analysis_figures COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/analysis/test_analysis.py)
   set_tests_properties(analysis_figures PROPERTIES ENVIRONMENT "UAVSEC_CLI=$<TARGET_FILE:uavsec_cli>;MPLBACKEND=Agg"
                                                    TIMEOUT 300)
+  # The README's result tables from campaign files (analysis/tables.py).
+  add_test(NAME analysis_tables COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/analysis/test_tables.py)
+  set_tests_properties(analysis_tables PROPERTIES ENVIRONMENT "UAVSEC_CLI=$<TARGET_FILE:uavsec_cli>"
+                                                  TIMEOUT 300)
 endif()
