@@ -2,15 +2,32 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # Unit and integration tests, one executable per src/ folder (tests/ mirrors src/).
+# CTest runs every test in its own process, which rebuilds a suite's SetUpTestSuite fixture each
+# time; a suite named in SHARED_FIXTURE_SUITES (an expensive fixture, e.g. a planned grid) runs as
+# one CTest test instead, in one process, so its fixture is computed once per run. It passes only if
+# gtest reports at least one passed test and no failure.
 function(uavsec_test name)
-  add_executable(${name} ${ARGN})
+  cmake_parse_arguments(ARG "" "" "SHARED_FIXTURE_SUITES" ${ARGN})
+  add_executable(${name} ${ARG_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE uavsec GTest::gtest_main uavsec_warnings uavsec_sanitizers)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE
     UAVSEC_CLI="$<TARGET_FILE:uavsec_cli>"
     UAVSEC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(${name} uavsec_cli)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+  set(shared "")
+  foreach(suite IN LISTS ARG_SHARED_FIXTURE_SUITES)
+    add_test(NAME ${suite} COMMAND ${name} --gtest_filter=${suite}.*)
+    set_tests_properties(${suite} PROPERTIES TIMEOUT 1800
+      PASS_REGULAR_EXPRESSION "\\[  PASSED  \\] [1-9]" FAIL_REGULAR_EXPRESSION "\\[  FAILED  \\]")
+    list(APPEND shared "${suite}.*")
+  endforeach()
+  if(shared)
+    list(JOIN shared ":" excluded)
+    gtest_discover_tests(${name} TEST_FILTER "-${excluded}" DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+  endif()
 endfunction()
 
 uavsec_test(model_test
@@ -43,7 +60,8 @@ uavsec_test(plan_test
   plan/trajectory_test.cc
   plan/planner_test.cc
   plan/exact_test.cc
-  plan/ipopt_reference.cc)
+  plan/ipopt_reference.cc
+  SHARED_FIXTURE_SUITES PaperGrid)
 target_link_libraries(plan_test PRIVATE PkgConfig::IPOPT)
 
 uavsec_test(sample_test
