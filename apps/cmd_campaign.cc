@@ -68,6 +68,8 @@ int Run(const std::vector<std::string>& args) {
   }
   const std::string dir = vm.count("out") ? vm["out"].as<std::string>() : "";
   const RunReport r = RunCampaign(c, dir, o);
+  for (const std::string& w : r.warnings)
+    std::fprintf(stderr, "campaign: warning: %s\n", w.c_str());
   if (o.dry_run) {
     std::printf(
         "campaign '%s' (hash %s): %d points x %d replications x %zu algorithms = %d jobs; "
@@ -130,6 +132,9 @@ int Compare(const std::vector<std::string>& args) {
   po::variables_map vm;
   if (!ParseCommand(args, options, positional, &vm)) return kExitOk;
   if (!vm.count("file")) throw InputError("usage: uavsec campaign compare results.h5");
+  if (vm.count("csv")) {
+    CheckOutputOutsideInputs("--csv", vm["csv"].as<std::string>(), {vm["file"].as<std::string>()});
+  }
   const Comparison c = CompareMergedFile(vm["file"].as<std::string>());
   std::cout << c.Table();
   if (vm.count("csv")) {

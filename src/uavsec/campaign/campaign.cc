@@ -1,5 +1,6 @@
 #include "uavsec/campaign/campaign.h"
 
+#include <algorithm>
 #include <cinttypes>
 #include <cstdio>
 #include <filesystem>
@@ -117,6 +118,21 @@ Campaign ReadCampaignFile(const std::string& path) {
     }
   }
   if (!have_algorithms) c.algorithms = AllAlgorithms();
+  // Counted with a cap, so a sweep product beyond int (or memory) is refused before anything
+  // sizes a job list by it.
+  std::int64_t jobs = c.replications * static_cast<std::int64_t>(c.algorithms.size());
+  std::string product;
+  for (const Sweep& sweep : c.sweeps) {
+    jobs = std::min<std::int64_t>(jobs * static_cast<std::int64_t>(sweep.values.size()),
+                                  kMaxJobs + 1ll);
+    product += std::to_string(sweep.values.size()) + " " + sweep.key + " values x ";
+  }
+  if (jobs > kMaxJobs) {
+    throw InputError("campaign '" + path + "': " + product + std::to_string(c.replications) +
+                     " replications x " + std::to_string(c.algorithms.size()) +
+                     " algorithms is more than " + std::to_string(kMaxJobs) +
+                     " jobs, the most a campaign may have; split it into several campaigns");
+  }
   if (!scenario_file.empty()) {
     std::filesystem::path p(scenario_file);
     if (p.is_relative()) p = std::filesystem::path(path).parent_path() / p;
@@ -198,9 +214,11 @@ std::string Campaign::CanonicalText() const {
   return out.str();
 }
 
-std::string Campaign::Hash() const {
+std::string Campaign::Hash() const { return HashText(CanonicalText()); }
+
+std::string HashText(const std::string& text) {
   std::uint64_t h = 0xcbf29ce484222325ull;
-  for (unsigned char ch : CanonicalText()) {
+  for (unsigned char ch : text) {
     h ^= ch;
     h *= 0x100000001b3ull;
   }

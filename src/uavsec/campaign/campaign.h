@@ -41,9 +41,17 @@ struct Campaign {
   int NumJobs() const { return NumPoints() * replications * static_cast<int>(algorithms.size()); }
 };
 
+// The most jobs a campaign may have (job files are named job-NNNNNN.h5, and the job list is held
+// in memory).
+inline constexpr int kMaxJobs = 1'000'000;
+
+// FNV-1a 64-bit hash of `text` as 16 hex digits: the campaign hash of a canonical text.
+std::string HashText(const std::string& text);
+
 // Reads and validates a campaign file (INI, Boost.Program_options format). The base scenario
 // path is relative to the campaign file. Every point of the sweep is validated as a scenario
-// before this returns: a bad point is an InputError naming the key and the point.
+// before this returns: a bad point is an InputError naming the key and the point, and a campaign of
+// more than kMaxJobs jobs is an InputError.
 Campaign ReadCampaignFile(const std::string& path);
 
 // One job: one scenario point x replication x algorithm; plan, then evaluate.

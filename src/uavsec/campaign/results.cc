@@ -4,8 +4,8 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <map>
+#include <regex>
 #include <set>
 #include <sstream>
 
@@ -48,19 +48,17 @@ std::vector<double> Column(const std::vector<JobRecord>& jobs, double JobRecord:
   return out;
 }
 
-std::vector<std::string> SweepKeysOf(const std::string& dir) {
-  // The identity file carries the canonical text as comment lines: "# sweep KEY v1 v2 ...".
-  std::ifstream in(fs::path(dir) / "campaign.txt");
-  std::vector<std::string> keys;
-  for (std::string line; std::getline(in, line);) {
-    if (line.rfind("# sweep ", 0) == 0) {
-      std::istringstream words(line.substr(8));
-      std::string key;
-      words >> key;
-      keys.push_back(key);
-    }
-  }
-  return keys;
+// The absolute path with symlinks and "..", "." resolved as far as it exists.
+fs::path Resolved(const std::string& path) {
+  std::error_code ec;
+  fs::path p = fs::weakly_canonical(fs::absolute(path, ec), ec);
+  if (ec) p = fs::absolute(path, ec).lexically_normal();
+  if (p.filename().empty()) p = p.parent_path();  // a trailing separator
+  return p;
+}
+
+bool IsWithin(const fs::path& inner, const fs::path& outer) {
+  return std::mismatch(outer.begin(), outer.end(), inner.begin(), inner.end()).first == outer.end();
 }
 
 // How two copies of one job compare. The design (planner output) must be bit-identical. The
@@ -147,49 +145,70 @@ JobRecord ReadJobRecord(const h5::Object& obj, const std::vector<std::string>& s
   return r;
 }
 
-MergeReport MergeCampaign(const std::vector<std::string>& dirs, const std::string& out) {
-  if (dirs.empty()) throw InputError("campaign merge needs at least one directory");
-  h5::CheckWritableDestination(out);
-  MergeReport report;
-  std::string hash, name;
-  std::vector<std::string> sweep_keys;
-  for (const std::string& dir : dirs) {
-    const auto identity = ReadCampaignIdentity(dir);
-    if (hash.empty()) {
-      hash = identity.at("hash");
-      name = identity.count("name") ? identity.at("name") : "";
-      report.expected = std::stoi(identity.at("n_jobs"));
-      sweep_keys = SweepKeysOf(dir);
-    } else if (identity.at("hash") != hash) {
-      throw InputError("'" + dir + "' holds a different campaign (hash " + identity.at("hash") +
-                       ") than '" + dirs.front() + "' (hash " + hash + ")");
+void CheckOutputOutsideInputs(const std::string& option, const std::string& out,
+                              const std::vector<std::string>& inputs) {
+  const fs::path target = Resolved(out);
+  for (const std::string& input : inputs) {
+    const fs::path source = Resolved(input);
+    if (IsWithin(target, source)) {
+      throw InputError(option + " '" + out + "' " + (target == source ? "is" : "lies inside") +
+                       " the input '" + input + "' and would overwrite it: write elsewhere");
     }
   }
+}
+
+MergeReport MergeCampaign(const std::vector<std::string>& dirs, const std::string& out) {
+  if (dirs.empty()) throw InputError("campaign merge needs at least one directory");
+  CheckOutputOutsideInputs("--out", out, dirs);
+  h5::CheckWritableDestination(out);
+  MergeReport report;
+  CampaignIdentity identity;
+  for (const std::string& dir : dirs) {
+    CampaignIdentity other = ReadCampaignIdentity(dir);
+    if (identity.hash.empty()) {
+      identity = std::move(other);
+      report.expected = identity.n_jobs;
+    } else if (other.hash != identity.hash) {
+      throw InputError("'" + dir + "' holds a different campaign (hash " + other.hash + ") than '" +
+                       dirs.front() + "' (hash " + identity.hash + ")");
+    }
+  }
+  const std::string& hash = identity.hash;
+  const std::vector<std::string>& sweep_keys = identity.sweep_keys;
   // Job id -> file, refusing broken files and differing duplicates.
+  static const std::regex kJobName(R"(job-(\d{6,7})\.h5)");
   std::map<int, std::string> files;
   for (const std::string& dir : dirs) {
+    const fs::path jobs_dir = fs::path(dir) / "jobs";
     std::vector<fs::path> paths;
-    for (const auto& entry : fs::directory_iterator(fs::path(dir) / "jobs")) {
-      const std::string file = entry.path().filename().string();
-      if (file.rfind("job-", 0) == 0 && entry.path().extension() == ".h5")
-        paths.push_back(entry.path());
+    std::error_code ec;
+    if (!fs::is_directory(jobs_dir, ec)) {
+      throw FileError("campaign directory '" + dir + "' has no jobs/ directory (damaged)");
     }
+    for (fs::directory_iterator it(jobs_dir, ec), end; !ec && it != end; it.increment(ec)) {
+      if (std::regex_match(it->path().filename().string(), kJobName)) paths.push_back(it->path());
+    }
+    if (ec) throw FileError("cannot list '" + jobs_dir.string() + "': " + ec.message());
     std::sort(paths.begin(), paths.end());
     for (const fs::path& path : paths) {
       h5::Object f;
-      int id = -1;
+      std::int64_t id = -1;
+      std::string job_hash;
       try {
         f = h5::OpenFile(path.string(), false);
-        id = static_cast<int>(h5::ReadIntAttribute(f, "job_id"));
-        if (h5::ReadStringAttribute(f, "campaign_hash") != hash) {
-          throw InputError("'" + path.string() + "' belongs to another campaign");
-        }
+        id = h5::ReadIntAttribute(f, "job_id");
+        job_hash = h5::ReadStringAttribute(f, "campaign_hash");
       } catch (const FileError& e) {
         throw FileError("job file '" + path.string() + "' is truncated or corrupted: " + e.what());
       }
-      if (id < 0 || id >= report.expected) {
-        throw InputError("'" + path.string() + "' has job id " + std::to_string(id) +
-                         " outside [0, " + std::to_string(report.expected) + ")");
+      if (job_hash != hash) {
+        throw FileError("job file '" + path.string() + "' belongs to another campaign (hash " +
+                        job_hash + ", '" + dir + "' is campaign " + hash + ")");
+      }
+      if (path.filename().string() != JobFileName(static_cast<int>(id)) || id < 0 ||
+          id >= report.expected) {
+        throw FileError("job file '" + path.string() + "' is damaged: it holds job id " +
+                        std::to_string(id) + " of [0, " + std::to_string(report.expected) + ")");
       }
       const auto [it, inserted] = files.emplace(id, path.string());
       if (!inserted) {
@@ -224,14 +243,9 @@ MergeReport MergeCampaign(const std::vector<std::string>& dirs, const std::strin
   h5::AtomicFile file(out);
   const h5::Object& root = file.root();
   WriteProvenance(root, kCampaignFormat, kCampaignFormatVersion);
-  h5::WriteAttribute(root, "campaign_name", name);
+  h5::WriteAttribute(root, "campaign_name", identity.name);
   h5::WriteAttribute(root, "campaign_hash", hash);
-  {
-    std::ifstream in(fs::path(dirs.front()) / "campaign.txt");
-    std::stringstream text;
-    text << in.rdbuf();
-    h5::WriteAttribute(root, "campaign_identity", text.str());
-  }
+  h5::WriteAttribute(root, "campaign_identity", identity.text);
   h5::WriteAttribute(root, "n_jobs", static_cast<std::int64_t>(report.expected));
   h5::WriteStringDataset(root, "sweep_keys", sweep_keys);
   std::vector<JobRecord> records;

@@ -31,10 +31,18 @@ struct MergeReport {
   std::vector<std::string> notes;  // one line each: duplicates and failures
 };
 
+// Throws InputError naming `option` when the output path `out` is one of `inputs` (files or
+// directories) or lies inside one, symlinks and relative paths resolved: an output never
+// overwrites an input.
+void CheckOutputOutsideInputs(const std::string& option, const std::string& out,
+                              const std::vector<std::string>& inputs);
+
 // Combines the job files of one or more campaign directories (shards) into `out`, in job-id
 // order: per-job groups jobs/job-NNNNNN (copies of the job files), summary/ columns and the
-// comparison/ tables. Refuses directories of different campaigns, job files that do not open
-// (truncated, corrupted) and duplicates that differ; reports missing jobs. The result does not
+// comparison/ tables. Refuses (InputError) an `out` inside a directory, directories of different
+// campaigns and duplicates that differ; refuses (FileError) a damaged identity file, a missing
+// jobs/ directory and job files that do not open (truncated, corrupted), belong to another
+// campaign or hold another job; reports missing jobs. The result does not
 // depend on the order of `dirs` or on how the jobs were sharded.
 MergeReport MergeCampaign(const std::vector<std::string>& dirs, const std::string& out);
 

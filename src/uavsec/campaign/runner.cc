@@ -1,20 +1,28 @@
 #include "uavsec/campaign/runner.h"
 
-#include <omp.h>
+#include <fcntl.h>
+#include <sys/file.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <mutex>
+#include <regex>
 #include <sstream>
+#include <thread>
 
 #include "uavsec/error.h"
 #include "uavsec/io/design_file.h"
 #include "uavsec/io/evaluation_file.h"
 #include "uavsec/io/hdf5_interface.h"
+#include "uavsec/parallel.h"
 
 namespace uavsec {
 namespace {
@@ -46,26 +54,208 @@ void PrepareDirectory(const Campaign& c, const std::string& dir) {
   fs::create_directories(fs::path(dir) / "jobs", ec);
   if (ec) throw FileError("cannot create campaign directory '" + dir + "': " + ec.message());
   const fs::path identity = fs::path(dir) / kIdentityFile;
-  if (fs::exists(identity)) {
-    const auto existing = ReadCampaignIdentity(dir);
-    const auto it = existing.find("hash");
-    if (it == existing.end() || it->second != c.Hash()) {
-      throw InputError("'" + dir + "' holds results of a different campaign (hash " +
-                       (it == existing.end() ? "none" : it->second) + ", this campaign " +
-                       c.Hash() + "): use another --out directory");
+  const bool exists = fs::exists(identity, ec);
+  if (ec) throw FileError("cannot read '" + identity.string() + "': " + ec.message());
+  if (!exists) {
+    const std::string temp = identity.string() + "." + std::to_string(::getpid()) + h5::kTempSuffix;
+    {
+      std::ofstream out(temp);
+      out << IdentityText(c);
+      if (!out) throw FileError("cannot write '" + temp + "'");
     }
-    return;
+    h5::SyncPath(temp);
+    // A hard link publishes only if no identity exists yet: of two first runs into one new
+    // directory, one identity wins and the other run checks against it. Renaming is the fallback
+    // on file systems without hard links.
+    fs::create_hard_link(temp, identity, ec);
+    if (ec && ec != std::errc::file_exists) {
+      ec.clear();
+      fs::rename(temp, identity, ec);
+      if (ec) throw FileError("cannot publish '" + identity.string() + "': " + ec.message());
+    }
+    std::error_code ignored;
+    fs::remove(temp, ignored);
+    if (!ec) {
+      h5::SyncDirectoryOf(identity.string());
+      return;
+    }
   }
-  const std::string temp = identity.string() + "." + std::to_string(::getpid()) + h5::kTempSuffix;
-  {
-    std::ofstream out(temp);
-    out << IdentityText(c);
-    if (!out) throw FileError("cannot write '" + temp + "'");
+  const CampaignIdentity existing = ReadCampaignIdentity(dir);
+  if (existing.hash != c.Hash()) {
+    throw InputError("'" + dir + "' holds results of a different campaign (hash " + existing.hash +
+                     ", this campaign " + c.Hash() + "): use another --out directory");
   }
-  h5::SyncPath(temp);
-  fs::rename(temp, identity, ec);
-  if (ec) throw FileError("cannot publish '" + identity.string() + "': " + ec.message());
-  h5::SyncDirectoryOf(identity.string());
+}
+
+// Whether some job id in [0, n_jobs) belongs to both shards.
+bool Overlap(const Shard& a, const Shard& b, int n_jobs) {
+  for (int j = a.index - 1; j < n_jobs; j += a.count) {
+    if (b.Owns(j)) return true;
+  }
+  return false;
+}
+
+std::string ErrnoText() { return std::strerror(errno); }
+
+// flock() with a few retries: another run's overlap check holds a shared lock for an instant.
+bool TryLock(int fd, int operation) {
+  for (int attempt = 0; attempt < 10; ++attempt) {
+    if (::flock(fd, operation | LOCK_NB) == 0) return true;
+    if (errno != EWOULDBLOCK) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  errno = EWOULDBLOCK;
+  return false;
+}
+
+// "process PID on HOST", as the lock's holder wrote it into the lock file.
+std::string HolderOf(int fd) {
+  for (int attempt = 0; attempt < 20; ++attempt) {
+    char buffer[256] = {};
+    const ssize_t n = ::pread(fd, buffer, sizeof buffer - 1, 0);
+    std::string text(buffer, n > 0 ? static_cast<size_t>(n) : 0);
+    while (!text.empty() && (text.back() == '\n' || text.back() == ' ')) text.pop_back();
+    if (!text.empty()) return text;
+    // The holder writes its name just after taking the lock.
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return "another process";
+}
+
+// Holds an exclusive flock on DIR/shard-K-of-M.lock while a shard runs, after checking that no
+// live run holds a shard sharing jobs with it. The kernel releases the lock when the process
+// ends, however it ends, so a killed run never blocks the next one; the lock files stay.
+class ShardLock {
+ public:
+  ShardLock(const std::string& dir, const Shard& shard, int n_jobs,
+            std::vector<std::string>* warnings) {
+    const std::string name =
+        "shard-" + std::to_string(shard.index) + "-of-" + std::to_string(shard.count) + ".lock";
+    const fs::path path = fs::path(dir) / name;
+    fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ < 0) throw FileError("cannot create lock file '" + path.string() + "': " + ErrnoText());
+    if (!TryLock(fd_, LOCK_EX)) {
+      if (errno != EWOULDBLOCK) {
+        // NFS without a lock daemon, some FUSE file systems: run, but say nothing guards it.
+        warnings->push_back("cannot lock '" + path.string() + "' (" + ErrnoText() +
+                            "): nothing stops a second run of this shard into '" + dir + "'");
+        Release();
+        return;
+      }
+      const std::string holder = HolderOf(fd_);
+      Release();
+      throw FileError("shard " + ShardText(shard) + " of '" + dir + "' is in use by " + holder +
+                      ": wait for it to finish or stop it, then re-run");
+    }
+    char host[256] = {};
+    if (::gethostname(host, sizeof host - 1) != 0) std::snprintf(host, sizeof host, "unknown");
+    const std::string me = "process " + std::to_string(::getpid()) + " on " + host + "\n";
+    if (::ftruncate(fd_, 0) != 0 ||
+        ::pwrite(fd_, me.data(), me.size(), 0) != static_cast<ssize_t>(me.size())) {
+      const std::string why = ErrnoText();
+      Release();
+      throw FileError("cannot write lock file '" + path.string() + "': " + why);
+    }
+    // Another sharding of the same directory (K'/M') may share jobs with this one.
+    static const std::regex kLockName(R"(shard-(\d{1,7})-of-(\d{1,7})\.lock)");
+    std::error_code ec;
+    for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+      const std::string other_name = it->path().filename().string();
+      std::smatch m;
+      if (other_name == name || !std::regex_match(other_name, m, kLockName)) continue;
+      const Shard other{std::stoi(m[1]), std::stoi(m[2])};
+      if (other.count < 1 || other.index < 1 || other.index > other.count ||
+          !Overlap(shard, other, n_jobs)) {
+        continue;
+      }
+      const int other_fd = ::open(it->path().c_str(), O_RDONLY | O_CLOEXEC);
+      if (other_fd < 0) continue;
+      const bool free = ::flock(other_fd, LOCK_SH | LOCK_NB) == 0;
+      const std::string holder = free ? "" : HolderOf(other_fd);
+      ::close(other_fd);  // also releases the shared lock
+      if (!free) {
+        Release();
+        throw FileError("shard " + ShardText(shard) + " shares jobs with shard " +
+                        ShardText(other) + " of '" + dir + "', in use by " + holder +
+                        ": wait for it to finish or stop it, then re-run");
+      }
+    }
+    if (ec) {
+      Release();
+      throw FileError("cannot list '" + dir + "': " + ec.message());
+    }
+  }
+  ~ShardLock() { Release(); }
+  ShardLock(const ShardLock&) = delete;
+  ShardLock& operator=(const ShardLock&) = delete;
+
+ private:
+  static std::string ShardText(const Shard& s) {
+    return std::to_string(s.index) + "/" + std::to_string(s.count);
+  }
+  void Release() {
+    if (fd_ >= 0) ::close(fd_);
+    fd_ = -1;
+  }
+  int fd_ = -1;
+};
+
+// A process that may still be writing: alive here, or not ours to signal (EPERM).
+bool ProcessAlive(long pid) {
+  if (pid <= 0 || pid > 4'194'304) return false;  // above Linux's pid_max limit: not a pid
+  return ::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM;
+}
+
+// Removes this shard's job temporaries (job-NNNNNN.h5.<pid>-<n>.partial, see AtomicFile) whose
+// writer is dead: a killed run's unfinished jobs. A live writer's temporary is left alone (it
+// renames or removes it itself). Returns how many were removed.
+int DiscardTemporaries(const fs::path& jobs_dir, const Shard& shard) {
+  static const std::regex kTempName(R"(job-(\d{6,7})\.h5\.(\d{1,10})-\d+\.partial)");
+  int discarded = 0;
+  std::error_code ec;
+  for (fs::directory_iterator it(jobs_dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    std::smatch m;
+    if (!std::regex_match(name, m, kTempName)) continue;
+    if (!shard.Owns(std::stoi(m[1])) || ProcessAlive(std::stol(m[2]))) continue;
+    std::error_code removed;
+    fs::remove(it->path(), removed);
+    if (removed) {
+      throw FileError("cannot remove temporary '" + it->path().string() +
+                      "': " + removed.message());
+    }
+    ++discarded;
+  }
+  if (ec) throw FileError("cannot list '" + jobs_dir.string() + "': " + ec.message());
+  return discarded;
+}
+
+// Checks a published job file before the run counts it as done; returns its status.
+std::string CheckPublishedJob(const Campaign& c, const Job& job, const fs::path& path,
+                              std::string* failure_reason) {
+  const std::string where = "job file '" + path.string() + "' ";
+  h5::Object f;
+  std::string hash, status;
+  std::int64_t id = -1;
+  try {
+    f = h5::OpenFile(path.string(), false);
+    hash = h5::ReadStringAttribute(f, "campaign_hash");
+    id = h5::ReadIntAttribute(f, "job_id");
+    status = h5::ReadStringAttribute(f, "status");
+    *failure_reason = h5::ReadStringAttribute(f, "failure_reason");
+  } catch (const FileError& e) {
+    throw FileError(where + "is truncated or corrupted (" + e.what() +
+                    "): remove it to run the job again");
+  }
+  if (hash != c.Hash()) {
+    throw FileError(where + "belongs to another campaign (hash " + hash + ", this campaign " +
+                    c.Hash() + "): remove it or use another --out directory");
+  }
+  if (id != job.id || (status != "ok" && status != "failed")) {
+    throw FileError(where + "is damaged (job_id " + std::to_string(id) + ", status '" + status +
+                    "'): remove it to run the job again");
+  }
+  return status;
 }
 
 std::string Describe(const Campaign& c, const Job& job) {
@@ -144,18 +334,38 @@ Shard ParseShard(const std::string& text) {
 
 Shard ShardFromEnvironment() {
   const char* id = std::getenv("SLURM_ARRAY_TASK_ID");
-  const char* count = std::getenv("SLURM_ARRAY_TASK_COUNT");
-  if (!id || !count) return {};
-  const char* min = std::getenv("SLURM_ARRAY_TASK_MIN");
-  const int first = min ? ParseCount(min, "SLURM_ARRAY_TASK_MIN") : 0;
-  const int k = ParseCount(id, "SLURM_ARRAY_TASK_ID") - first + 1;
-  const int m = ParseCount(count, "SLURM_ARRAY_TASK_COUNT");
-  if (m < 1 || k < 1 || k > m) {
-    throw InputError("SLURM_ARRAY_TASK_ID = " + std::string(id) + " is outside the array of " +
-                     std::string(count) + " tasks (SLURM_ARRAY_TASK_MIN = " +
-                     std::to_string(first) + "); use a contiguous --array range");
+  if (!id) return {};
+  const auto variable = [&](const char* name) -> std::int64_t {
+    const char* value = std::getenv(name);
+    if (!value) {
+      throw InputError("SLURM_ARRAY_TASK_ID = " + std::string(id) + " is set but " + name +
+                       " is not, so the shard is unknown; pass --shard K/M");
+    }
+    return ParseCount(value, name);
+  };
+  const std::int64_t task = ParseCount(id, "SLURM_ARRAY_TASK_ID");
+  const std::int64_t count = variable("SLURM_ARRAY_TASK_COUNT");
+  const std::int64_t first = variable("SLURM_ARRAY_TASK_MIN");
+  const std::int64_t step =
+      std::getenv("SLURM_ARRAY_TASK_STEP") ? variable("SLURM_ARRAY_TASK_STEP") : 1;
+  const std::int64_t last =
+      std::getenv("SLURM_ARRAY_TASK_MAX") ? variable("SLURM_ARRAY_TASK_MAX") : first;
+  const std::string array = "MIN = " + std::to_string(first) + ", MAX = " + std::to_string(last) +
+                            ", STEP = " + std::to_string(step) +
+                            ", COUNT = " + std::to_string(count);
+  // Only a regular range MIN-MAX:STEP numbers its tasks MIN + (K-1) STEP, K = 1..COUNT.
+  const bool regular = count >= 1 && step >= 1 &&
+                       (!std::getenv("SLURM_ARRAY_TASK_MAX") || last == first + step * (count - 1));
+  if (!regular) {
+    throw InputError("the Slurm job array (SLURM_ARRAY_TASK_" + array +
+                     ") is not a range MIN-MAX:STEP; use --array=MIN-MAX[:STEP] or --shard K/M");
   }
-  return {k, m};
+  if (task < first || (task - first) % step != 0 || (task - first) / step >= count) {
+    throw InputError("SLURM_ARRAY_TASK_ID = " + std::string(id) +
+                     " is not a task of the Slurm job array (SLURM_ARRAY_TASK_" + array +
+                     "); use --array=MIN-MAX[:STEP] or --shard K/M");
+  }
+  return {static_cast<int>((task - first) / step + 1), static_cast<int>(count)};
 }
 
 std::string JobFileName(int id) {
@@ -164,17 +374,74 @@ std::string JobFileName(int id) {
   return buffer;
 }
 
-std::map<std::string, std::string> ReadCampaignIdentity(const std::string& dir) {
+CampaignIdentity ReadCampaignIdentity(const std::string& dir) {
   const fs::path path = fs::path(dir) / kIdentityFile;
   std::ifstream in(path);
   if (!in) throw FileError("'" + dir + "' is not a campaign directory (no " + kIdentityFile + ")");
-  std::map<std::string, std::string> out;
+  const std::string damaged = "'" + path.string() + "' is damaged or edited: ";
+  CampaignIdentity identity;
+  std::map<std::string, std::string> fields;
+  std::string canonical;
   for (std::string line; std::getline(in, line);) {
-    if (line.empty() || line[0] == '#') continue;
+    identity.text += line + "\n";
+    if (line.rfind("# ", 0) == 0) {
+      canonical += line.substr(2) + "\n";
+      continue;
+    }
+    if (line.empty()) continue;
     const auto eq = line.find(" = ");
-    if (eq != std::string::npos) out[line.substr(0, eq)] = line.substr(eq + 3);
+    if (eq == std::string::npos)
+      throw FileError(damaged + "line '" + line + "' is not KEY = VALUE");
+    fields[line.substr(0, eq)] = line.substr(eq + 3);
   }
-  return out;
+  if (in.bad()) throw FileError("cannot read '" + path.string() + "'");
+  for (const char* key : {"hash", "name", "n_jobs"}) {
+    if (!fields.count(key)) throw FileError(damaged + "it has no '" + key + " = ' line");
+  }
+  identity.hash = fields["hash"];
+  identity.name = fields["name"];
+  if (HashText(canonical) != identity.hash) {
+    throw FileError(damaged + "its hash " + identity.hash + " is not that of its text (" +
+                    HashText(canonical) + ")");
+  }
+  // The job count and name follow from the canonical text (see Campaign::CanonicalText).
+  std::int64_t jobs = 1;
+  bool have_algorithms = false, have_replications = false, have_name = false;
+  std::istringstream lines(canonical);
+  for (std::string line; std::getline(lines, line);) {
+    std::istringstream words(line);
+    std::string head;
+    words >> head;
+    std::vector<std::string> rest;
+    for (std::string w; words >> w;) rest.push_back(w);
+    if (head == "name") {
+      have_name = true;
+      const std::string name = line.size() > 5 ? line.substr(5) : "";
+      if (name != identity.name) {
+        throw FileError(damaged + "name = " + identity.name + ", its text says " + name);
+      }
+    } else if (head == "sweep" && !rest.empty()) {
+      identity.sweep_keys.push_back(rest.front());
+      jobs *= static_cast<std::int64_t>(rest.size() - 1);
+    } else if (head == "algorithms") {
+      have_algorithms = true;
+      jobs *= static_cast<std::int64_t>(rest.size());
+    } else if (head == "replications" && rest.size() == 1) {
+      have_replications = true;
+      jobs *= std::max(0l, std::strtol(rest.front().c_str(), nullptr, 10));
+    }
+    jobs = std::min<std::int64_t>(jobs, kMaxJobs + 1ll);
+  }
+  if (!have_name || !have_algorithms || !have_replications || jobs < 1 || jobs > kMaxJobs) {
+    throw FileError(damaged + "its text does not describe a campaign of 1 to " +
+                    std::to_string(kMaxJobs) + " jobs");
+  }
+  if (fields["n_jobs"] != std::to_string(jobs)) {
+    throw FileError(damaged + "n_jobs = " + fields["n_jobs"] + ", its text gives " +
+                    std::to_string(jobs));
+  }
+  identity.n_jobs = static_cast<int>(jobs);
+  return identity;
 }
 
 RunReport RunCampaign(const Campaign& c, const std::string& dir, const RunOptions& options) {
@@ -193,50 +460,46 @@ RunReport RunCampaign(const Campaign& c, const std::string& dir, const RunOption
     return report;
   }
   PrepareDirectory(c, dir);
+  const ShardLock lock(dir, options.shard, report.total_jobs, &report.warnings);
   const fs::path jobs_dir = fs::path(dir) / "jobs";
-  // Discard this shard's temporaries: a killed run's unfinished jobs.
-  for (const auto& entry : fs::directory_iterator(jobs_dir)) {
-    const std::string name = entry.path().filename().string();
-    if (name.size() < 10 || name.rfind("job-", 0) != 0 ||
-        name.find(h5::kTempSuffix) == std::string::npos) {
-      continue;
-    }
-    const int id = std::atoi(name.substr(4, 6).c_str());
-    if (options.shard.Owns(id)) {
-      fs::remove(entry.path());
-      ++report.discarded_temporaries;
-    }
-  }
+  report.discarded_temporaries = DiscardTemporaries(jobs_dir, options.shard);
   std::vector<const Job*> pending;
   for (const Job* job : mine) {
     const fs::path path = jobs_dir / JobFileName(job->id);
-    if (!fs::exists(path)) {
+    std::error_code ec;
+    const bool published = fs::exists(path, ec);
+    if (ec) throw FileError("cannot read '" + path.string() + "': " + ec.message());
+    if (!published) {
       pending.push_back(job);
       continue;
     }
     ++report.skipped;
-    const h5::Object f = h5::OpenFile(path.string(), false);
-    if (h5::ReadStringAttribute(f, "status") != "ok") {
+    std::string reason;
+    if (CheckPublishedJob(c, *job, path, &reason) != "ok") {
       ++report.failed;
-      report.failures.push_back(Describe(c, *job) + ": " +
-                                h5::ReadStringAttribute(f, "failure_reason"));
+      report.failures.push_back(Describe(c, *job) + ": " + reason);
     }
+  }
+  report.threads = std::max(1, options.threads);
+  if (report.threads > 1 && !h5::LibraryIsThreadSafe()) {
+    report.warnings.push_back(
+        "this HDF5 library is not thread-safe: running one job at a time, "
+        "not " +
+        std::to_string(report.threads) + " (results are the same)");
+    report.threads = 1;
   }
   std::mutex mutex;
   int done = report.skipped;
-  std::string io_error;  // a job file that cannot be written stops the campaign
-#pragma omp parallel for schedule(dynamic, 1) num_threads(std::max(1, options.threads))
-  for (size_t i = 0; i < pending.size(); ++i) {
+  // A job file that cannot be written stops the campaign: the first such error is rethrown.
+  ParallelFor(pending.size(), report.threads, [&](size_t i) {
     const Job& job = *pending[i];
     std::string reason;
     try {
       reason = RunJob(c, job, (jobs_dir / JobFileName(job.id)).string());
     } catch (const std::exception& e) {
-      const std::lock_guard<std::mutex> lock(mutex);
-      if (io_error.empty()) io_error = Describe(c, job) + ": " + e.what();
-      continue;
+      throw FileError(Describe(c, job) + ": " + e.what());
     }
-    const std::lock_guard<std::mutex> lock(mutex);
+    const std::lock_guard<std::mutex> guard(mutex);
     ++report.ran;
     ++done;
     if (!reason.empty()) {
@@ -248,8 +511,7 @@ RunReport RunCampaign(const Campaign& c, const std::string& dir, const RunOption
           {done, report.shard_jobs, Describe(c, job),
            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()});
     }
-  }
-  if (!io_error.empty()) throw FileError(io_error);
+  });
   report.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return report;
 }

@@ -2,7 +2,6 @@
 #define UAVSEC_CAMPAIGN_RUNNER_H_
 
 #include <functional>
-#include <map>
 #include <string>
 #include <vector>
 
@@ -18,8 +17,11 @@ struct Shard {
 };
 // "K/M" with 1 <= K <= M; throws InputError otherwise.
 Shard ParseShard(const std::string& text);
-// From SLURM_ARRAY_TASK_ID, SLURM_ARRAY_TASK_MIN and SLURM_ARRAY_TASK_COUNT when set (so arrays
-// numbered from 0 or 1 both work), else 1/1. Throws InputError for inconsistent values.
+// From a Slurm job array when SLURM_ARRAY_TASK_ID is set, else 1/1: task MIN + (K-1) STEP runs
+// shard K of COUNT (SLURM_ARRAY_TASK_MIN, _STEP (default 1), _COUNT, checked against _MAX when
+// set), so arrays numbered from 0 or 1 and stepped arrays (--array=1-5:2) all work. Throws
+// InputError when COUNT or MIN is missing, the array is not a regular range (a list such as
+// --array=1,4,6) or the task is not in it.
 Shard ShardFromEnvironment();
 
 struct RunProgress {
@@ -40,8 +42,10 @@ struct RunReport {
   int shard_jobs = 0;  // in this shard
   int skipped = 0;     // already published
   int ran = 0;
-  int failed = 0;  // of those run or found published: status "failed"
-  int discarded_temporaries = 0;
+  int failed = 0;                     // of those run or found published: status "failed"
+  int discarded_temporaries = 0;      // of dead processes (a live process's are kept)
+  int threads = 1;                    // jobs run at once
+  std::vector<std::string> warnings;  // one line each: a fallback taken (no lock, one thread)
   double estimate_s = 0;              // dry run: predicted wall time of this shard
   std::vector<std::string> failures;  // "job N: reason"
   double wall_s = 0;
@@ -51,14 +55,26 @@ struct RunReport {
 std::string JobFileName(int id);
 
 // Runs (or, with dry_run, validates and estimates) this shard's jobs into `dir`. Creates `dir`
-// with its identity file on first use and refuses a `dir` made by a different campaign. Skips
-// published jobs and discards this shard's temporaries, so re-running resumes. Each job is
-// published atomically; a failing job is published with status "failed" and its reason, and the
-// campaign goes on.
+// with its identity file on first use and refuses (InputError) a `dir` made by a different
+// campaign. One writer per job: the shard is locked (flock on DIR/shard-K-of-M.lock, held until
+// return), and a FileError names the process holding this shard or one that shares jobs with it
+// (another K'/M'). Skips published jobs, refusing (FileError) one that does not open or belongs
+// to another campaign or job, and discards this shard's temporaries of processes no longer
+// alive, so re-running resumes. Each job is published atomically; a failing job is published with
+// status "failed" and its reason, and the campaign goes on. Runs one job at a time, with a
+// warning, when options.threads > 1 and the HDF5 library is not thread-safe.
 RunReport RunCampaign(const Campaign& c, const std::string& dir, const RunOptions& options);
 
-// The identity file DIR/campaign.txt: `key = value` lines.
-std::map<std::string, std::string> ReadCampaignIdentity(const std::string& dir);
+// The identity file DIR/campaign.txt: `hash`, `name` and `n_jobs` lines and the canonical text
+// as `# ` lines. Throws FileError when it is missing, or damaged or edited (a missing line, a hash
+// that is not its text's, a job count or name that its text contradicts).
+struct CampaignIdentity {
+  std::string hash, name;
+  int n_jobs = 0;
+  std::vector<std::string> sweep_keys;  // in file order
+  std::string text;                     // the whole file
+};
+CampaignIdentity ReadCampaignIdentity(const std::string& dir);
 
 }  // namespace uavsec
 

@@ -28,8 +28,10 @@ std::vector<double> ToVector(const Eigen::VectorXd& v) { return {v.data(), v.dat
 
 std::string UtcTimestamp() {
   const std::time_t now = std::time(nullptr);
+  std::tm utc{};
+  ::gmtime_r(&now, &utc);  // reentrant: campaign jobs call this from several threads
   char buffer[32];
-  std::strftime(buffer, sizeof buffer, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
+  std::strftime(buffer, sizeof buffer, "%Y-%m-%dT%H:%M:%SZ", &utc);
   return buffer;
 }
 

@@ -345,6 +345,11 @@ std::vector<std::string> ReadStringDataset(const Object& parent, const std::stri
   return out;
 }
 
+bool LibraryIsThreadSafe() {
+  hbool_t safe = 0;
+  return H5is_library_threadsafe(&safe) >= 0 && safe;
+}
+
 void SyncPath(const std::string& path) {
   const int fd = ::open(path.c_str(), O_RDONLY);
   if (fd < 0) throw FileError("cannot open '" + path + "' to sync it");

@@ -108,6 +108,9 @@ inline constexpr const char* kTempSuffix = ".partial";
 // so a run that could not publish its result fails at once.
 void CheckWritableDestination(const std::string& path);
 
+// Whether this HDF5 build may be called from several threads at once (--enable-threadsafe).
+bool LibraryIsThreadSafe();
+
 // fsync of a file and of a directory (used by AtomicFile and by the campaign's publishing).
 void SyncPath(const std::string& path);
 void SyncDirectoryOf(const std::string& path);

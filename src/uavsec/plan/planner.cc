@@ -8,6 +8,7 @@
 
 #include "uavsec/error.h"
 #include "uavsec/model/energy.h"
+#include "uavsec/parallel.h"
 #include "uavsec/plan/exact.h"
 #include "uavsec/plan/power.h"
 
@@ -264,10 +265,9 @@ PlanResult Plan(const Scenario& s, Algorithm algorithm, const PlannerOptions& op
   }
   std::vector<StartResult> results(starts.size());
   // Each start is deterministic and independent, so the result does not depend on the threads.
-#pragma omp parallel for schedule(static, 1) num_threads(options.threads)
-  for (size_t i = 0; i < starts.size(); ++i) {
+  ParallelFor(starts.size(), options.threads, [&](size_t i) {
     results[i] = RunBcd(s, algorithm, starts[i].first, starts[i].second, options, t0);
-  }
+  });
   size_t best = 0;
   for (size_t i = 1; i < results.size(); ++i) {
     if (results[i].ee > results[best].ee) best = i;

@@ -9,6 +9,7 @@
 
 #include "uavsec/error.h"
 #include "uavsec/model/rates.h"
+#include "uavsec/parallel.h"
 
 namespace uavsec {
 namespace {
@@ -95,9 +96,8 @@ Evaluation Evaluate(const Scenario& s, const Design& d, const EvaluationOptions&
   int finished = 0;
   for (std::int64_t first = 0; first < target && finished < n; first += kChunkSamples) {
     const std::int64_t count = std::min(kChunkSamples, target - first);
-#pragma omp parallel for schedule(dynamic, 1) num_threads(options.threads)
-    for (int i = 0; i < n; ++i) {
-      if (done[i]) continue;
+    ParallelFor(n, options.threads, [&](int i) {
+      if (done[i]) return;
       const SampleStream where{options.seed, options.stream, static_cast<std::uint32_t>(i)};
       const RateMoments chunk =
           SampleSlot(samplers[i], where, static_cast<std::uint64_t>(first),
@@ -105,7 +105,7 @@ Evaluation Evaluate(const Scenario& s, const Design& d, const EvaluationOptions&
       const std::int64_t k = first / kChunkSamples;
       if (k < full_chunks) chunk_diff[static_cast<size_t>(k) * n + i] = chunk.sum_u - chunk.sum_e;
       moments[i].Add(chunk);
-    }
+    });
     finished = 0;
     for (int i = 0; i < n; ++i) {
       if (!done[i] && adaptive) {
@@ -190,13 +190,12 @@ Evaluation Evaluate(const Scenario& s, const Design& d, const EvaluationOptions&
   ev.flight_bits = Eigen::VectorXd::Zero(flights);
   if (flights > 0) {
     std::vector<double> per_slot(static_cast<size_t>(flights) * n);
-#pragma omp parallel for schedule(dynamic, 1) num_threads(options.threads)
-    for (int i = 0; i < n; ++i) {
+    ParallelFor(n, options.threads, [&](int i) {
       SampleInstantSecrecy(
           samplers[i], SampleStream{options.seed, options.stream, static_cast<std::uint32_t>(i)},
           static_cast<std::uint64_t>(flights), &per_slot[static_cast<size_t>(i) * flights],
           options.isa);
-    }
+    });
     for (int i = 0; i < n; ++i) {
       for (std::int64_t k = 0; k < flights; ++k) {
         ev.flight_bits[k] += bits_per_rate * per_slot[static_cast<size_t>(i) * flights + k];
