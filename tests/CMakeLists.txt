@@ -23,7 +23,8 @@ uavsec_test(cli_test
   cli/scenario_cli_test.cc
   cli/plan_cli_test.cc
   cli/evaluate_cli_test.cc
-  cli/campaign_cli_test.cc)
+  cli/campaign_cli_test.cc
+  cli/campaign_integrity_cli_test.cc)
 
 # CLI smoke tests.
 add_test(NAME cli_help COMMAND uavsec_cli --help)
@@ -56,6 +57,9 @@ endif()
 
 uavsec_test(campaign_test
   campaign/campaign_test.cc)
+
+uavsec_test(parallel_test
+  parallel_test.cc)
 
 # A real one-node Slurm cluster runs the smoke campaign as a job array (Release build only: it
 # tests the integration, and the sanitizer build would only slow it down).

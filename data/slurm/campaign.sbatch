@@ -1,7 +1,8 @@
 #!/bin/bash
 # Runs a uavsec campaign as a Slurm job array: every array task runs a fixed shard of the job
-# list (uavsec reads SLURM_ARRAY_TASK_ID / SLURM_ARRAY_TASK_COUNT / SLURM_ARRAY_TASK_MIN), so no
-# coordinator is needed. All tasks write to the same campaign directory; re-submitting resumes.
+# list (uavsec reads SLURM_ARRAY_TASK_ID / _COUNT / _MIN / _MAX / _STEP; any range MIN-MAX[:STEP]
+# works, a list such as --array=1,4,6 is refused), so no coordinator is needed. All tasks write
+# to the same campaign directory; re-submitting resumes.
 #
 #   sbatch --array=1-8 data/slurm/campaign.sbatch data/campaigns/paper.ini results/paper
 #   # when the array has finished:

@@ -105,7 +105,21 @@ INSTANTIATE_TEST_SUITE_P(
         BadCampaign{"[campaign]\ncolour = red\n", "colour"},
         BadCampaign{"[campaign]\nkernel_isa = sse9\n", "kernel_isa"},
         BadCampaign{"[scenario]\nh_m = -1\n", "h_m"}, BadCampaign{"t_s = 60\n", "t_s"},
-        BadCampaign{"[sweep]\nt_s = 60 abc\n", "t_s"}, BadCampaign{"[sweep]\nt_s =\n", "t_s"}),
+        BadCampaign{"[sweep]\nt_s = 60 abc\n", "t_s"}, BadCampaign{"[sweep]\nt_s =\n", "t_s"},
+        // 15^8 = 2.6e9 points (above 2^31) x 4 algorithms, and just above the cap of 1e6 jobs.
+        BadCampaign{"[sweep]\n" +
+                        [] {
+                          std::string text, values;
+                          for (int v = 0; v < 15; ++v)
+                            values.append(" ").append(std::to_string(1000 + v));
+                          for (const char* key : {"t_s", "h_m", "v_max_mps", "bandwidth_hz", "p0_w",
+                                                  "pi_w", "u_tip_mps", "v0_mps"})
+                            text.append(key).append(" =").append(values).append("\n");
+                          return text;
+                        }(),
+                    "more than 1000000 jobs"},
+        BadCampaign{"[campaign]\nreplications = 100000\n[sweep]\nt_s = 40 50 60\n",
+                    "more than 1000000 jobs"}),
     [](const ::testing::TestParamInfo<BadCampaign>& p) {
       return "case" + std::to_string(p.index);
     });
@@ -128,6 +142,68 @@ TEST(Shard, ParsesAndReadsSlurmEnvironment) {
   ::unsetenv("SLURM_ARRAY_TASK_MIN");
   ::unsetenv("SLURM_ARRAY_TASK_COUNT");
   EXPECT_EQ(ShardFromEnvironment().count, 1);
+}
+
+// The message of the InputError that ShardFromEnvironment throws ("" if none).
+std::string ShardError() {
+  try {
+    ShardFromEnvironment();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+void SetArray(const char* id, const char* min, const char* max, const char* step,
+              const char* count) {
+  for (const auto& [name, value] : {std::pair{"SLURM_ARRAY_TASK_ID", id},
+                                    {"SLURM_ARRAY_TASK_MIN", min},
+                                    {"SLURM_ARRAY_TASK_MAX", max},
+                                    {"SLURM_ARRAY_TASK_STEP", step},
+                                    {"SLURM_ARRAY_TASK_COUNT", count}}) {
+    if (value) {
+      ::setenv(name, value, 1);
+    } else {
+      ::unsetenv(name);
+    }
+  }
+}
+
+// sbatch --array=1-5:2 runs tasks 1, 3, 5 (Slurm sets MIN 1, MAX 5, STEP 2, COUNT 3): they must
+// be shards 1/3, 2/3, 3/3, so no shard is skipped.
+TEST(Shard, SteppedSlurmArrayRunsEveryShard) {
+  const char* ids[] = {"1", "3", "5"};
+  for (int k = 1; k <= 3; ++k) {
+    SetArray(ids[k - 1], "1", "5", "2", "3");
+    const Shard s = ShardFromEnvironment();
+    EXPECT_EQ(s.index, k) << "task " << ids[k - 1];
+    EXPECT_EQ(s.count, 3);
+  }
+  // 0-based with a step and without MAX (older Slurm): tasks 0, 4, 8 of --array=0-8:4.
+  SetArray("8", "0", nullptr, "4", "3");
+  EXPECT_EQ(ShardFromEnvironment().index, 3);
+  // A task id between the steps is not in the array.
+  SetArray("2", "1", "5", "2", "3");
+  EXPECT_NE(ShardError().find("is not a task of the Slurm job array"), std::string::npos);
+  SetArray(nullptr, nullptr, nullptr, nullptr, nullptr);
+}
+
+TEST(Shard, RefusesSlurmEnvironmentsThatDoNotNameTheShard) {
+  // Without COUNT the old code ran every job in every task.
+  SetArray("2", "1", "3", "1", nullptr);
+  EXPECT_NE(ShardError().find("SLURM_ARRAY_TASK_COUNT is not"), std::string::npos) << ShardError();
+  EXPECT_NE(ShardError().find("--shard K/M"), std::string::npos);
+  SetArray("2", nullptr, "3", "1", "3");
+  EXPECT_NE(ShardError().find("SLURM_ARRAY_TASK_MIN is not"), std::string::npos) << ShardError();
+  // --array=1,4,6: MIN 1, MAX 6, COUNT 3 is no range with one step.
+  SetArray("4", "1", "6", "1", "3");
+  EXPECT_NE(ShardError().find("is not a range MIN-MAX:STEP"), std::string::npos) << ShardError();
+  SetArray("1", "1", "1", "0", "1");
+  EXPECT_NE(ShardError().find("is not a range"), std::string::npos) << ShardError();
+  SetArray("x", "1", "3", "1", "3");
+  EXPECT_NE(ShardError().find("SLURM_ARRAY_TASK_ID"), std::string::npos) << ShardError();
+  SetArray(nullptr, nullptr, nullptr, nullptr, nullptr);
+  EXPECT_EQ(ShardError(), "");
   // Shards partition the job list.
   for (int j = 0; j < 50; ++j) {
     int owners = 0;

@@ -89,14 +89,18 @@ done
 [[ ${state:-} == idle* ]] || fail "the node did not become idle (state '${state:-none}')"
 echo "slurm test: one-node cluster up (node $host idle)"
 
-# The campaign as a job array with the shipped sbatch script.
+# The campaign as a job array with the shipped sbatch script. A stepped array (tasks 1, 3, 5)
+# must still run shards 1/3, 2/3 and 3/3, all at once into one directory.
 campaign=$source_dir/data/campaigns/smoke.ini
 out=$work/campaign
-UAVSEC=$uavsec sbatch --wait --array=1-3 --chdir="$work" --output="$work/array-%a.log" \
+UAVSEC=$uavsec sbatch --wait --array=1-5:2 --chdir="$work" --output="$work/array-%a.log" \
   --export=ALL,UAVSEC="$uavsec" "$source_dir/data/slurm/campaign.sbatch" "$campaign" "$out" \
   || { cat "$work"/array-*.log >&2 || true; fail "the job array failed"; }
 echo "slurm test: job array finished"
 grep -h "shard" "$work"/array-*.log || true
+for k in 1 2 3; do
+  grep -q "shard $k/3" "$work"/array-*.log || fail "no array task ran shard $k/3"
+done
 
 "$uavsec" campaign merge "$out" --out "$work/slurm.h5" --quiet || fail "merging the array's shards failed"
 "$uavsec" campaign run "$campaign" --out "$work/local" --quiet || fail "the local run failed"

@@ -1,0 +1,368 @@
+// Drives `uavsec campaign` into the cases where a result could be wrong, lost, empty or
+// half-written: outputs over inputs, two writers on one shard, foreign or damaged job files,
+// damaged campaign directories, oversized sweeps and Slurm arrays that do not name the shard.
+// Each either succeeds completely or refuses with its one documented exit code.
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <set>
+#include <thread>
+
+#include "support/h5_compare.h"
+#include "support/run_cli.h"
+#include "uavsec/io/hdf5_interface.h"
+
+namespace uavsec {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::ReadWhole;
+using testing::RunCli;
+using testing::SourcePath;
+
+// A started `uavsec` process, killed and reaped if the test ends before it does.
+struct Child {
+  pid_t pid = -1;
+  ~Child() {
+    if (pid > 0) {
+      ::kill(pid, SIGKILL);
+      ::waitpid(pid, nullptr, 0);
+    }
+  }
+  int Wait() {
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    pid = -1;
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+};
+
+class CampaignIntegrity : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    root_ = new fs::path(fs::temp_directory_path() /
+                         ("uavsec_integrity_cli_" + std::to_string(::getpid())));
+    fs::remove_all(*root_);
+    fs::create_directories(*root_);
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(*root_);
+    delete root_;
+  }
+  static std::string Dir(const std::string& name) { return (*root_ / name).string(); }
+
+  // The smoke campaign with other algorithms, replications, samples, flight times and seed.
+  static std::string Campaign(const std::string& name, const std::string& algorithms,
+                              int replications, const std::string& samples_per_slot,
+                              const std::string& t_s, int seed = 7) {
+    std::string text = ReadWhole(SourcePath("data/campaigns/smoke.ini"));
+    auto replace = [&](const std::string& from, const std::string& to) {
+      ASSERT_NE(text.find(from), std::string::npos) << from;
+      text.replace(text.find(from), from.size(), to);
+    };
+    replace("../scenarios/paper.ini", SourcePath("data/scenarios/paper.ini"));
+    replace("algorithms = P&T NJ/T NP/T P/BET", "algorithms = " + algorithms);
+    replace("replications = 2", "replications = " + std::to_string(replications));
+    replace("samples_per_slot = 65536", "samples_per_slot = " + samples_per_slot);
+    replace("t_s = 12 20", "t_s = " + t_s);
+    replace("seed = 7", "seed = " + std::to_string(seed));
+    const std::string path = Dir(name + ".ini");
+    std::ofstream(path) << text;
+    return path;
+  }
+  // Two jobs of a few milliseconds each.
+  static std::string Tiny(int seed = 7) {
+    return Campaign("tiny" + std::to_string(seed), "NJ/T P/BET", 1, "65536", "12", seed);
+  }
+  // Two jobs of about a sixth of a second each (40 slots x 1e6 samples): long enough to stop a
+  // run while it holds its shard.
+  static std::string Slow(const std::string& algorithms, int replications) {
+    return Campaign("slow", algorithms, replications, "1000000", "20");
+  }
+
+  static pid_t Start(const std::vector<std::string>& args) {
+    const pid_t child = ::fork();
+    if (child == 0) {
+      std::vector<char*> argv{const_cast<char*>(UAVSEC_CLI)};
+      for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+      argv.push_back(nullptr);
+      const int null = ::open("/dev/null", O_WRONLY);
+      ::dup2(null, 2);
+      ::execv(UAVSEC_CLI, argv.data());
+      ::_exit(127);
+    }
+    return child;
+  }
+
+  // Waits (10 s at most) until process `pid` holds the shard's lock, as it writes into the file.
+  static bool WaitForLock(const std::string& dir, const std::string& lock_file, pid_t pid) {
+    const std::string holder = "process " + std::to_string(pid) + " on ";
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+    while (std::chrono::steady_clock::now() < deadline) {
+      if (ReadWhole((fs::path(dir) / lock_file).string()).rfind(holder, 0) == 0) return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    return false;
+  }
+
+  static std::set<std::string> Temporaries(const std::string& dir) {
+    std::set<std::string> out;
+    for (const auto& e : fs::directory_iterator(fs::path(dir) / "jobs")) {
+      if (e.path().extension() == ".partial") out.insert(e.path().filename().string());
+    }
+    return out;
+  }
+
+  static fs::path* root_;
+};
+fs::path* CampaignIntegrity::root_ = nullptr;
+
+TEST_F(CampaignIntegrity, OutputsNeverOverwriteInputs) {
+  const std::string dir = Dir("run");
+  ASSERT_EQ(RunCli("campaign run " + Tiny() + " --out " + dir + " --quiet").exit_code, 0);
+  // A sibling whose name extends the directory's is outside it.
+  ASSERT_EQ(RunCli("campaign merge " + dir + " --out " + dir + ".h5 --quiet").exit_code, 0);
+  const std::string job = dir + "/jobs/job-000001.h5", identity = dir + "/campaign.txt";
+  const std::string job_bytes = ReadWhole(job), identity_bytes = ReadWhole(identity);
+  fs::create_directory_symlink(dir, Dir("link"));
+  const std::string relative =
+      fs::relative(fs::path(dir) / "jobs" / "job-000000.h5", fs::current_path()).string();
+  for (const std::string& out :
+       {job, identity, dir, dir + "/", dir + "/../run/jobs/new.h5", Dir("link") + "/merged.h5",
+        Dir("link") + "/campaign.txt", relative}) {
+    const auto r = RunCli("campaign merge " + dir + " --out " + out);
+    EXPECT_EQ(r.exit_code, 2) << out << ": " << r.err;
+    EXPECT_NE(r.err.find("--out '" + out + "'"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("the input '" + dir + "' and would overwrite it"), std::string::npos)
+        << r.err;
+  }
+  EXPECT_EQ(ReadWhole(job), job_bytes);
+  EXPECT_EQ(ReadWhole(identity), identity_bytes);
+  EXPECT_EQ(Temporaries(dir), std::set<std::string>{});
+
+  // compare: the CSV is never the merged file it reads, by name or through a symlink.
+  const std::string merged = dir + ".h5", merged_bytes = ReadWhole(merged);
+  fs::create_symlink(merged, Dir("merged_link.csv"));
+  for (const std::string& csv : {merged, Dir("merged_link.csv"), Dir("link") + "/../run.h5"}) {
+    const auto r = RunCli("campaign compare " + merged + " --csv " + csv);
+    EXPECT_EQ(r.exit_code, 2) << csv << ": " << r.err;
+    EXPECT_NE(r.err.find("--csv '" + csv + "' is the input '" + merged + "'"), std::string::npos)
+        << r.err;
+    EXPECT_EQ(r.out, "") << "nothing is printed before the refusal";
+  }
+  EXPECT_EQ(ReadWhole(merged), merged_bytes);
+  EXPECT_EQ(RunCli("campaign compare " + merged + " --csv " + Dir("table.csv")).exit_code, 0);
+}
+
+TEST_F(CampaignIntegrity, SecondRunOfABusyShardIsRefusedAndNamesTheHolder) {
+  const std::string campaign = Slow("P/BET", 2), dir = Dir("busy");
+  Child first{Start({"campaign", "run", campaign, "--out", dir, "--quiet"})};
+  ASSERT_TRUE(WaitForLock(dir, "shard-1-of-1.lock", first.pid));
+  // Stopped, the first run still holds its lock (and perhaps a job in flight).
+  ASSERT_EQ(::kill(first.pid, SIGSTOP), 0);
+  ASSERT_EQ(::waitpid(first.pid, nullptr, WNOHANG), 0) << "the first run ended too soon";
+  const std::set<std::string> in_flight = Temporaries(dir);
+  const std::string holder = "process " + std::to_string(first.pid) + " on ";
+  auto r = RunCli("campaign run " + campaign + " --out " + dir + " --quiet");
+  EXPECT_EQ(r.exit_code, 3) << r.err;
+  EXPECT_NE(r.err.find("shard 1/1 of '" + dir + "' is in use by " + holder), std::string::npos)
+      << r.err;
+  // Another sharding of the same jobs is refused too: shard 2/2 shares job 1 with shard 1/1.
+  r = RunCli("campaign run " + campaign + " --out " + dir + " --shard 2/2 --quiet");
+  EXPECT_EQ(r.exit_code, 3) << r.err;
+  EXPECT_NE(
+      r.err.find("shard 2/2 shares jobs with shard 1/1 of '" + dir + "', in use by " + holder),
+      std::string::npos)
+      << r.err;
+  EXPECT_EQ(Temporaries(dir), in_flight) << "a refused run touched the first run's temporaries";
+  // Killed, the first run leaves no lock behind: the next run resumes and completes.
+  ::kill(first.pid, SIGKILL);
+  first.Wait();
+  r = RunCli("campaign run " + campaign + " --out " + dir);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  const auto m = RunCli("campaign merge " + dir + " --out " + dir + ".h5");
+  EXPECT_EQ(m.exit_code, 0) << m.err;
+  EXPECT_NE(m.err.find("2 of 2 jobs merged, 0 missing"), std::string::npos) << m.err;
+}
+
+TEST_F(CampaignIntegrity, DifferentShardsRunAtTheSameTimeAndMergeToTheSingleRun) {
+  const std::string campaign = Slow("NJ/T P/BET", 1), dir = Dir("together");
+  Child first{Start({"campaign", "run", campaign, "--out", dir, "--shard", "1/2", "--quiet"})};
+  ASSERT_TRUE(WaitForLock(dir, "shard-1-of-2.lock", first.pid));
+  ASSERT_EQ(::kill(first.pid, SIGSTOP), 0);
+  ASSERT_EQ(::waitpid(first.pid, nullptr, WNOHANG), 0) << "shard 1/2 ended too soon";
+  // Shard 2/2 runs to completion while shard 1/2 holds its lock in the same directory.
+  const auto second = RunCli("campaign run " + campaign + " --out " + dir + " --shard 2/2 --quiet");
+  EXPECT_EQ(second.exit_code, 0) << second.err;
+  ASSERT_EQ(::kill(first.pid, SIGCONT), 0);
+  EXPECT_EQ(first.Wait(), 0);
+  ASSERT_EQ(RunCli("campaign run " + campaign + " --out " + Dir("alone") + " --quiet").exit_code,
+            0);
+  for (const std::string& d : {dir, Dir("alone")}) {
+    const auto m = RunCli("campaign merge " + d + " --out " + d + ".h5 --quiet");
+    ASSERT_EQ(m.exit_code, 0) << m.err;
+  }
+  const h5::Object a = h5::OpenFile(dir + ".h5", false), b = h5::OpenFile(Dir("alone.h5"), false);
+  EXPECT_GT(testing::ExpectSameDatasets(a, b), 2 * 20);
+}
+
+TEST_F(CampaignIntegrity, ResumeRefusesForeignOrDamagedJobFiles) {
+  const std::string dir = Dir("mine"), other = Dir("theirs");
+  ASSERT_EQ(RunCli("campaign run " + Tiny() + " --out " + dir + " --quiet").exit_code, 0);
+  ASSERT_EQ(RunCli("campaign run " + Tiny(8) + " --out " + other + " --quiet").exit_code, 0);
+  struct Damage {
+    std::string name, run_says, merge_says;
+    std::function<void(const fs::path& jobs)> apply;
+  };
+  const std::vector<Damage> damages = {
+      {"foreign", "belongs to another campaign", "belongs to another campaign",
+       [&](const fs::path& jobs) {
+         fs::copy_file(fs::path(other) / "jobs" / "job-000001.h5", jobs / "job-000001.h5",
+                       fs::copy_options::overwrite_existing);
+       }},
+      {"renamed", "is damaged (job_id 1", "is damaged: it holds job id 1",
+       [](const fs::path& jobs) { fs::rename(jobs / "job-000001.h5", jobs / "job-000000.h5"); }},
+      {"truncated", "is truncated or corrupted", "is truncated or corrupted",
+       [](const fs::path& jobs) {
+         fs::resize_file(jobs / "job-000001.h5", fs::file_size(jobs / "job-000001.h5") / 2);
+       }},
+  };
+  for (const Damage& d : damages) {
+    const std::string copy = Dir("mine_" + d.name);
+    fs::copy(dir, copy, fs::copy_options::recursive);
+    d.apply(fs::path(copy) / "jobs");
+    auto r = RunCli("campaign run " + Tiny() + " --out " + copy + " --quiet");
+    EXPECT_EQ(r.exit_code, 3) << d.name << ": " << r.err;
+    EXPECT_NE(r.err.find(d.run_says), std::string::npos) << d.name << ": " << r.err;
+    EXPECT_NE(r.err.find("job-00000"), std::string::npos) << r.err;
+    r = RunCli("campaign merge " + copy + " --out " + copy + ".h5");
+    EXPECT_EQ(r.exit_code, 3) << d.name << ": " << r.err;
+    EXPECT_NE(r.err.find(d.merge_says), std::string::npos) << d.name << ": " << r.err;
+    EXPECT_FALSE(fs::exists(copy + ".h5")) << d.name;
+  }
+}
+
+TEST_F(CampaignIntegrity, TemporariesOfLiveProcessesAreKept) {
+  const std::string dir = Dir("temps");
+  ASSERT_EQ(RunCli("campaign run " + Tiny() + " --out " + dir + " --shard 2/2 --quiet").exit_code,
+            0);
+  // Job 0's temporaries: one of a live process (this test), one of a dead one.
+  const pid_t dead = ::fork();
+  if (dead == 0) ::_exit(0);
+  ::waitpid(dead, nullptr, 0);
+  const fs::path jobs = fs::path(dir) / "jobs";
+  const fs::path live_temp = jobs / ("job-000000.h5." + std::to_string(::getpid()) + "-1.partial");
+  const fs::path dead_temp = jobs / ("job-000000.h5." + std::to_string(dead) + "-2.partial");
+  std::ofstream(live_temp) << "in flight";
+  std::ofstream(dead_temp) << "abandoned";
+  const auto r = RunCli("campaign run " + Tiny() + " --out " + dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("1 run, 1 already done (1 temporaries discarded)"), std::string::npos)
+      << r.err;
+  EXPECT_TRUE(fs::exists(live_temp));
+  EXPECT_EQ(ReadWhole(live_temp.string()), "in flight");
+  EXPECT_FALSE(fs::exists(dead_temp));
+  EXPECT_NO_THROW(h5::OpenFile((jobs / "job-000000.h5").string(), false));
+}
+
+TEST_F(CampaignIntegrity, DamagedCampaignDirectoriesAreFileErrors) {
+  const std::string dir = Dir("whole");
+  ASSERT_EQ(RunCli("campaign run " + Tiny() + " --out " + dir + " --quiet").exit_code, 0);
+  const std::string text = ReadWhole(dir + "/campaign.txt");
+  auto edited = [&](const std::string& from, const std::string& to) {
+    std::string t = text;
+    EXPECT_NE(t.find(from), std::string::npos) << from;
+    if (t.find(from) != std::string::npos) t.replace(t.find(from), from.size(), to);
+    return t;
+  };
+  struct Damage {
+    std::string name, identity, says;
+    bool run_too;
+  };
+  const std::vector<Damage> damages = {
+      {"empty", "", "campaign.txt' is damaged or edited: it has no 'hash = ' line", true},
+      {"edited", edited("# sweep t_s 12", "# sweep t_s 13"), "is not that of its text", true},
+      {"n_jobs", edited("n_jobs = 2", "n_jobs = 99999999999"),
+       "n_jobs = 99999999999, its text gives 2", true},
+      {"garbage", "\x01\x02 binary\n", "line '\x01\x02 binary' is not KEY = VALUE", true},
+      {"no_jobs", text, "has no jobs/ directory", false},
+  };
+  for (const Damage& d : damages) {
+    const std::string copy = Dir("whole_" + d.name);
+    fs::copy(dir, copy, fs::copy_options::recursive);
+    std::ofstream(copy + "/campaign.txt", std::ios::trunc) << d.identity;
+    if (d.name == "no_jobs") fs::remove_all(copy + "/jobs");
+    auto r = RunCli("campaign merge " + copy + " --out " + copy + ".h5");
+    EXPECT_EQ(r.exit_code, 3) << d.name << ": " << r.err;
+    EXPECT_NE(r.err.find(d.says), std::string::npos) << d.name << ": " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_FALSE(fs::exists(copy + ".h5"));
+    if (!d.run_too) continue;
+    r = RunCli("campaign run " + Tiny() + " --out " + copy + " --quiet");
+    EXPECT_EQ(r.exit_code, 3) << d.name << ": " << r.err;
+    EXPECT_NE(r.err.find(d.says), std::string::npos) << d.name << ": " << r.err;
+  }
+  // No campaign.txt at all.
+  fs::create_directories(Dir("bare/jobs"));
+  const auto r = RunCli("campaign merge " + Dir("bare") + " --out " + Dir("bare.h5"));
+  EXPECT_EQ(r.exit_code, 3) << r.err;
+  EXPECT_NE(r.err.find("is not a campaign directory (no campaign.txt)"), std::string::npos)
+      << r.err;
+}
+
+TEST_F(CampaignIntegrity, SweepsBeyondTheJobLimitAreInputErrors) {
+  // 15^8 = 2.6e9 points, above 2^31: refused before any job list is sized by it.
+  std::string text = "[sweep]\n", values;
+  for (int v = 0; v < 15; ++v) values.append(" ").append(std::to_string(100 + v));
+  for (const char* key :
+       {"t_s", "h_m", "v_max_mps", "bandwidth_hz", "p0_w", "pi_w", "u_tip_mps", "v0_mps"}) {
+    text.append(key).append(" =").append(values).append("\n");
+  }
+  const std::string path = Dir("huge.ini");
+  std::ofstream(path) << text;
+  for (const std::string& mode : {std::string(" --dry-run"), " --out " + Dir("huge")}) {
+    const auto r = RunCli("campaign run " + path + mode);
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_NE(r.err.find("15 t_s values x 15 h_m values"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("is more than 1000000 jobs"), std::string::npos) << r.err;
+  }
+  EXPECT_FALSE(fs::exists(Dir("huge")));
+}
+
+TEST_F(CampaignIntegrity, SlurmArraysMustNameTheShard) {
+  const std::string smoke = SourcePath("data/campaigns/smoke.ini");
+  // --array=1-5:2, task 3: shard 2/3 of the 16 jobs is jobs 1, 4, 7, 10, 13.
+  ::setenv("SLURM_ARRAY_TASK_ID", "3", 1);
+  ::setenv("SLURM_ARRAY_TASK_MIN", "1", 1);
+  ::setenv("SLURM_ARRAY_TASK_MAX", "5", 1);
+  ::setenv("SLURM_ARRAY_TASK_STEP", "2", 1);
+  ::setenv("SLURM_ARRAY_TASK_COUNT", "3", 1);
+  auto r = RunCli("campaign run " + smoke + " --dry-run");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("shard 2/3 runs 5 of them"), std::string::npos) << r.out;
+  // Without COUNT every task would run every job.
+  ::unsetenv("SLURM_ARRAY_TASK_COUNT");
+  r = RunCli("campaign run " + smoke + " --dry-run");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("SLURM_ARRAY_TASK_ID = 3 is set but SLURM_ARRAY_TASK_COUNT is not"),
+            std::string::npos)
+      << r.err;
+  // --shard overrides the environment.
+  r = RunCli("campaign run " + smoke + " --dry-run --shard 1/1");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("shard 1/1 runs 16 of them"), std::string::npos) << r.out;
+  for (const char* name : {"SLURM_ARRAY_TASK_ID", "SLURM_ARRAY_TASK_MIN", "SLURM_ARRAY_TASK_MAX",
+                           "SLURM_ARRAY_TASK_STEP"}) {
+    ::unsetenv(name);
+  }
+}
+
+}  // namespace
+}  // namespace uavsec
