@@ -8,6 +8,7 @@
 #include "support/run_cli.h"
 #include "uavsec/campaign/runner.h"
 #include "uavsec/error.h"
+#include "uavsec/io/hdf5_interface.h"
 
 namespace uavsec {
 namespace {
@@ -210,6 +211,28 @@ TEST(Shard, RefusesSlurmEnvironmentsThatDoNotNameTheShard) {
     for (int k = 1; k <= 3; ++k) owners += Shard{k, 3}.Owns(j);
     EXPECT_EQ(owners, 1);
   }
+}
+
+// Debian's libhdf5 is built thread-safe, so two jobs run at once and nothing is reported; a build
+// that is not gets one job at a time and a warning (RunCampaign).
+TEST(Campaign, RunsJobsInParallelOnAThreadSafeHdf5) {
+  ASSERT_TRUE(h5::LibraryIsThreadSafe());
+  std::string text = testing::ReadWhole(testing::SourcePath("data/campaigns/smoke.ini"));
+  text.replace(text.find("../scenarios/paper.ini"), 22,
+               testing::SourcePath("data/scenarios/paper.ini"));
+  text.replace(text.find("replications = 2"), 16, "replications = 1");
+  text.replace(text.find("t_s = 12 20"), 11, "t_s = 12");
+  const Campaign c = ReadCampaignFile(WriteCampaign("parallel", text));
+  const fs::path dir =
+      fs::temp_directory_path() / ("uavsec_campaign_parallel_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  RunOptions options;
+  options.threads = 2;
+  const RunReport r = RunCampaign(c, dir.string(), options);
+  fs::remove_all(dir);
+  EXPECT_EQ(r.ran, 4);
+  EXPECT_EQ(r.threads, 2);
+  EXPECT_TRUE(r.warnings.empty()) << r.warnings.front();
 }
 
 }  // namespace
