@@ -81,8 +81,8 @@ class CampaignIntegrity : public ::testing::Test {
   static std::string Tiny(int seed = 7) {
     return Campaign("tiny" + std::to_string(seed), "NJ/T P/BET", 1, "65536", "12", seed);
   }
-  // Two jobs of about a sixth of a second each (40 slots x 1e6 samples): long enough to stop a
-  // run while it holds its shard.
+  // Jobs of about a sixth of a second of sampling each (40 slots x 1e6 samples) and two durable
+  // publications: long enough to stop a run while it holds its shard.
   static std::string Slow(const std::string& algorithms, int replications) {
     return Campaign("slow", algorithms, replications, "1000000", "20");
   }
@@ -193,7 +193,8 @@ TEST_F(CampaignIntegrity, SecondRunOfABusyShardIsRefusedAndNamesTheHolder) {
 }
 
 TEST_F(CampaignIntegrity, DifferentShardsRunAtTheSameTimeAndMergeToTheSingleRun) {
-  const std::string campaign = Slow("NJ/T P/BET", 1), dir = Dir("together");
+  // Four jobs: shard 1/2 runs jobs 0 and 2 (NJ/T), shard 2/2 jobs 1 and 3 (P/BET).
+  const std::string campaign = Slow("NJ/T P/BET", 2), dir = Dir("together");
   Child first{Start({"campaign", "run", campaign, "--out", dir, "--shard", "1/2", "--quiet"})};
   ASSERT_TRUE(WaitForLock(dir, "shard-1-of-2.lock", first.pid));
   ASSERT_EQ(::kill(first.pid, SIGSTOP), 0);
@@ -210,7 +211,7 @@ TEST_F(CampaignIntegrity, DifferentShardsRunAtTheSameTimeAndMergeToTheSingleRun)
     ASSERT_EQ(m.exit_code, 0) << m.err;
   }
   const h5::Object a = h5::OpenFile(dir + ".h5", false), b = h5::OpenFile(Dir("alone.h5"), false);
-  EXPECT_GT(testing::ExpectSameDatasets(a, b), 2 * 20);
+  EXPECT_GT(testing::ExpectSameDatasets(a, b), 4 * 20);
 }
 
 TEST_F(CampaignIntegrity, ResumeRefusesForeignOrDamagedJobFiles) {
