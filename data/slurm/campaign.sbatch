@@ -1,8 +1,9 @@
 #!/bin/bash
 # One array task of a uavsec campaign: runs a fixed shard of the job list (uavsec reads
-# SLURM_ARRAY_TASK_ID / _COUNT / _MIN / _STEP), so no coordinator is needed. All tasks write to the
-# same campaign directory; re-submitting resumes. Submit it with data/slurm/submit, which also
-# queues the merge (data/slurm/merge.sbatch) to run after every task, failed or not.
+# SLURM_ARRAY_TASK_ID / _COUNT / _MIN / _MAX / _STEP; any range MIN-MAX[:STEP] works, a list such
+# as --array=1,4,6 is refused), so no coordinator is needed. All tasks write to the same campaign
+# directory; re-submitting resumes. Submit it with data/slurm/submit, which also queues the merge
+# (data/slurm/merge.sbatch) to run after every task, failed or not.
 #
 # The #SBATCH lines are defaults; submit's options (or sbatch's own) override them:
 #   --time     wall-clock limit per task; a task killed by it loses only its jobs in flight

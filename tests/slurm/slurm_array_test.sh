@@ -103,10 +103,25 @@ ls "$out"/logs/array-*_1.log "$out"/logs/array-*_2.log "$out"/logs/array-*_3.log
 grep -q "merged" "$out"/logs/merge-*.log || fail "the merge job's log does not report the merge"
 [[ -s $work/slurm-compare.csv ]] || fail "the merge job did not write the comparison CSV"
 
+# The campaign as a job array with the shipped sbatch script. A stepped array (tasks 1, 3, 5)
+# must still run shards 1/3, 2/3 and 3/3, all at once into one directory.
+out=$work/stepped
+UAVSEC=$uavsec sbatch --wait --array=1-5:2 --chdir="$work" --output="$work/array-%a.log" \
+  --export=ALL,UAVSEC="$uavsec" "$source_dir/data/slurm/campaign.sbatch" "$campaign" "$out" \
+  || { cat "$work"/array-*.log >&2 || true; fail "the job array failed"; }
+echo "slurm test: stepped job array finished"
+grep -h "shard" "$work"/array-*.log || true
+for k in 1 2 3; do
+  grep -q "shard $k/3" "$work"/array-*.log || fail "no array task ran shard $k/3"
+done
+"$uavsec" campaign merge "$out" --out "$work/stepped.h5" --quiet || fail "merging the stepped array's shards failed"
+
 "$uavsec" campaign run "$campaign" --out "$work/local" --quiet || fail "the local run failed"
 "$uavsec" campaign merge "$work/local" --out "$work/local.h5" --quiet || fail "merging the local run failed"
 /usr/bin/python3 "$source_dir/tests/slurm/compare_datasets.py" "$work/slurm.h5" "$work/local.h5" \
   || fail "the Slurm array's merged results differ from a local run"
+/usr/bin/python3 "$source_dir/tests/slurm/compare_datasets.py" "$work/stepped.h5" "$work/local.h5" \
+  || fail "the stepped Slurm array's merged results differ from a local run"
 echo "slurm test: the array's merged results equal a local run"
 
 # A campaign with failing jobs (one BCD iteration cannot meet the stopping test): the array tasks
