@@ -121,16 +121,26 @@ int Merge(const std::vector<std::string>& args) {
 }
 
 int Compare(const std::vector<std::string>& args) {
-  po::options_description options("uavsec campaign compare results.h5 [--csv FILE]");
+  po::options_description options(
+      "uavsec campaign compare results.h5 [--csv FILE] [--equivalence-rel R]");
   options.add_options()("help,h", "print this help")(
       "file", po::value<std::string>(), "merged campaign file")("csv", po::value<std::string>(),
-                                                                "also write the table as CSV");
+                                                                "also write the table as CSV")(
+      "equivalence-rel", po::value<double>()->default_value(kDefaultEquivalenceRel),
+      "practical-equivalence margin relative to the benchmark's EE (>= 0): a difference whose "
+      "95% CI lies within +-R x EE is 'equivalent'; the default 1e-3 is ten times the planner's "
+      "stopping threshold epsilon = 1e-4");
   po::positional_options_description positional;
   positional.add("file", 1);
   po::variables_map vm;
   if (!ParseCommand(args, options, positional, &vm)) return kExitOk;
   if (!vm.count("file")) throw InputError("usage: uavsec campaign compare results.h5");
-  const Comparison c = CompareMergedFile(vm["file"].as<std::string>());
+  const double equivalence_rel = vm["equivalence-rel"].as<double>();
+  if (!(equivalence_rel >= 0.0 && equivalence_rel < 1.0)) {
+    throw InputError("--equivalence-rel = " + std::to_string(equivalence_rel) +
+                     " must be in [0, 1)");
+  }
+  const Comparison c = CompareMergedFile(vm["file"].as<std::string>(), equivalence_rel);
   std::cout << c.Table();
   if (vm.count("csv")) {
     std::ofstream out(vm["csv"].as<std::string>());

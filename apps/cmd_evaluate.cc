@@ -82,15 +82,21 @@ int EvaluateCommand(const std::vector<std::string>& args) {
     std::fprintf(
         stderr,
         "evaluate: true ergodic EE %.2f +- %.2f bit/J (95%% CI), bound EE %.2f, exact %.2f; "
-        "bounds %s (min z_u %.2f, min z_e %.2f); %.2f s\n",
-        ev.ee_ergodic_bits_per_j, 1.96 * ev.ee_ergodic_stderr, ev.ee_bound_bits_per_j,
-        ev.ee_exact_bits_per_j, ev.bound_holds ? "hold" : "VIOLATED", ev.min_z_u, ev.min_z_e,
-        ev.wall_time_s);
+        "bounds %s (over random slots min z_u %.2f, min z_e %.2f; deterministic slots UAV %d, "
+        "E %d); %.2f s\n",
+        ev.ee_ergodic_bits_per_j, ev.ee_ergodic_ci95, ev.ee_bound_bits_per_j,
+        ev.ee_exact_bits_per_j,
+        ev.bound_holds ? (ev.audit_applicable ? "hold" : "untested") : "VIOLATED", ev.min_z_u,
+        ev.min_z_e, ev.deterministic_slots_u, ev.deterministic_slots_e, ev.wall_time_s);
+  }
+  if (!ev.audit_applicable) {
+    std::fprintf(stderr, "evaluate: bound audit not applicable: %s\n", ev.audit_note.c_str());
   }
   if (!ev.bound_holds) {
     std::fprintf(stderr,
-                 "evaluate: WARNING: a Jensen bound is violated by more than 5 standard "
-                 "errors in %d slots: this indicates a bug; please report it\n",
+                 "evaluate: WARNING: a Jensen bound is violated (by more than 5 standard errors, "
+                 "or beyond rounding where the rate is deterministic) in %d slots: this "
+                 "indicates a bug; please report it\n",
                  ev.slots_violating);
   }
   return kExitOk;

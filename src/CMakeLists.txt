@@ -11,6 +11,7 @@ add_library(uavsec
   uavsec/sample/isa.cc
   uavsec/sample/random.cc
   uavsec/sample/kernel.cc
+  uavsec/sample/statistics.cc
   uavsec/sample/evaluate.cc
   uavsec/campaign/campaign.cc
   uavsec/campaign/runner.cc

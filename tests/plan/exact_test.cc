@@ -203,7 +203,7 @@ TEST_P(ExactPlanner, BeatsPowerAndTrajectoryOnTheTrueEnergyEfficiency) {
   eo.threads = 2;
   eo.flights = 0;
   const Evaluation a = Evaluate(s, ex.design, eo), b = Evaluate(s, pt.design, eo);
-  const Eigen::VectorXd d = a.ee_chunk_bits_per_j - b.ee_chunk_bits_per_j;
+  const Eigen::VectorXd d = a.ee_batch_bits_per_j - b.ee_batch_bits_per_j;
   const double k = static_cast<double>(d.size());
   const double se = std::sqrt((d.array() - d.mean()).square().sum() / (k - 1) / k);
   EXPECT_GE(a.ee_ergodic_bits_per_j - b.ee_ergodic_bits_per_j + 1.96 * se, 0.0);

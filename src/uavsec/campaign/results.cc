@@ -5,42 +5,23 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
+#include <optional>
 #include <set>
+#include <span>
 #include <sstream>
 
 #include "uavsec/campaign/runner.h"
 #include "uavsec/error.h"
 #include "uavsec/io/design_file.h"
+#include "uavsec/sample/evaluate.h"
+#include "uavsec/sample/statistics.h"
 
 namespace uavsec {
 namespace {
 
 namespace fs = std::filesystem;
-
-// Two-sided 95% Student t quantiles for 1..30 degrees of freedom.
-double StudentT95(int df) {
-  static const double table[] = {12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306,
-                                 2.262,  2.228, 2.201, 2.179, 2.160, 2.145, 2.131, 2.120,
-                                 2.110,  2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064,
-                                 2.060,  2.056, 2.052, 2.048, 2.045, 2.042};
-  if (df < 1) return std::numeric_limits<double>::infinity();
-  return df <= 30 ? table[df - 1] : 1.96 + 2.4 / df;
-}
-
-double Mean(const std::vector<double>& v) {
-  double s = 0;
-  for (double x : v) s += x;
-  return v.empty() ? 0.0 : s / static_cast<double>(v.size());
-}
-
-double SampleSd(const std::vector<double>& v) {
-  if (v.size() < 2) return 0.0;
-  const double m = Mean(v);
-  double s = 0;
-  for (double x : v) s += (x - m) * (x - m);
-  return std::sqrt(s / static_cast<double>(v.size() - 1));
-}
 
 std::vector<double> Column(const std::vector<JobRecord>& jobs, double JobRecord::*field) {
   std::vector<double> out;
@@ -141,9 +122,27 @@ JobRecord ReadJobRecord(const h5::Object& obj, const std::vector<std::string>& s
   r.slots = static_cast<int>(gap_u.size());
   r.max_gap_u = gap_u.empty() ? 0.0 : *std::max_element(gap_u.begin(), gap_u.end());
   r.max_gap_e = gap_e.empty() ? 0.0 : *std::max_element(gap_e.begin(), gap_e.end());
-  const auto chunks = h5::ReadDoubleDataset(g, "ee_chunk_bits_per_j").data;
-  r.ee_chunks =
-      Eigen::Map<const Eigen::VectorXd>(chunks.data(), static_cast<Eigen::Index>(chunks.size()));
+  auto to_vector = [](const std::vector<double>& v) {
+    return Eigen::VectorXd(
+        Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size())));
+  };
+  if (h5::Exists(g, "ee_batch_bits_per_j")) {
+    r.ee_batches = to_vector(h5::ReadDoubleDataset(g, "ee_batch_bits_per_j").data);
+    r.batch_samples = to_vector(h5::ReadDoubleDataset(g, "batch_samples").data);
+  } else if (h5::Exists(g, "ee_chunk_bits_per_j")) {
+    // Format 1: one entry per full chunk of chunk_samples.
+    r.ee_batches = to_vector(h5::ReadDoubleDataset(g, "ee_chunk_bits_per_j").data);
+    r.batch_samples = Eigen::VectorXd::Constant(
+        r.ee_batches.size(), static_cast<double>(h5::ReadIntAttribute(g, "chunk_samples")));
+  }
+  if (h5::HasAttribute(g, "deterministic_slots_u")) {
+    r.deterministic_slots_u = static_cast<int>(h5::ReadIntAttribute(g, "deterministic_slots_u"));
+    r.deterministic_slots_e = static_cast<int>(h5::ReadIntAttribute(g, "deterministic_slots_e"));
+    r.max_deterministic_residual =
+        std::max(h5::ReadDoubleAttribute(g, "max_deterministic_residual_u"),
+                 h5::ReadDoubleAttribute(g, "max_deterministic_residual_e"));
+    r.audit_applicable = h5::ReadIntAttribute(g, "audit_applicable") != 0;
+  }
   return r;
 }
 
@@ -295,17 +294,39 @@ MergeReport MergeCampaign(const std::vector<std::string>& dirs, const std::strin
   return report;
 }
 
+namespace {
+
+// The paired standard error of x - y from their batch means, when both designs share one batch
+// layout (same seed, stream and sample count); nullopt otherwise.
+std::optional<BatchMeansEstimate> PairedBatchMeans(const JobRecord& x, const JobRecord& y) {
+  if (x.ee_batches.size() < 2 || x.ee_batches.size() != y.ee_batches.size() ||
+      x.batch_samples.size() != x.ee_batches.size() || x.batch_samples != y.batch_samples) {
+    return std::nullopt;
+  }
+  const Eigen::VectorXd d = x.ee_batches - y.ee_batches;
+  return BatchMeans(
+      std::span<const double>(d.data(), static_cast<size_t>(d.size())),
+      std::span<const double>(x.batch_samples.data(), static_cast<size_t>(x.batch_samples.size())));
+}
+
+}  // namespace
+
 Comparison CompareJobs(const std::vector<JobRecord>& jobs,
-                       const std::vector<std::string>& sweep_keys) {
+                       const std::vector<std::string>& sweep_keys, double equivalence_rel) {
+  if (!(equivalence_rel >= 0.0 && std::isfinite(equivalence_rel))) {
+    throw InputError("equivalence margin = " + std::to_string(equivalence_rel) +
+                     " must be a finite value >= 0 (relative to the benchmark's EE)");
+  }
   Comparison c;
   c.sweep_keys = sweep_keys;
+  c.equivalence_rel = equivalence_rel;
   std::map<std::tuple<int, int, std::string>, const JobRecord*> by_key;
-  std::set<int> points;
+  std::map<int, std::set<int>> replications_of;  // point -> replications with an evaluated job
   std::vector<std::string> algorithms;
   for (const JobRecord& j : jobs) {
     if (j.status != "ok" || !j.evaluated) continue;
     by_key[{j.point, j.replication, j.algorithm}] = &j;
-    points.insert(j.point);
+    replications_of[j.point].insert(j.replication);
     if (std::find(algorithms.begin(), algorithms.end(), j.algorithm) == algorithms.end()) {
       algorithms.push_back(j.algorithm);
     }
@@ -318,47 +339,43 @@ Comparison CompareJobs(const std::vector<JobRecord>& jobs,
       a.min_truth_over_bound = std::numeric_limits<double>::infinity();
     }
     ++a.designs;
-    a.designs_bound_below_truth += j.ee_bound <= j.ee_ergodic + 5.0 * j.ee_ergodic_stderr;
+    a.designs_bound_below_truth += j.ee_bound <= j.ee_ergodic - kViolationZ * j.ee_ergodic_stderr;
     a.slots += j.slots;
     a.slots_violating += j.slots_violating;
     a.min_z_u = std::min(a.min_z_u, j.min_z_u);
     a.min_z_e = std::min(a.min_z_e, j.min_z_e);
     a.max_gap_u = std::max(a.max_gap_u, j.max_gap_u);
     a.max_gap_e = std::max(a.max_gap_e, j.max_gap_e);
+    a.deterministic_slots_u += j.deterministic_slots_u;
+    a.deterministic_slots_e += j.deterministic_slots_e;
+    a.max_deterministic_residual =
+        std::max(a.max_deterministic_residual, j.max_deterministic_residual);
+    a.designs_audit_not_applicable += !j.audit_applicable;
     if (j.ee_bound > 0)
       a.min_truth_over_bound = std::min(a.min_truth_over_bound, j.ee_ergodic / j.ee_bound);
   }
   for (const std::string& reference : {std::string("P&T"), std::string("P&T-exact")}) {
     if (std::find(algorithms.begin(), algorithms.end(), reference) == algorithms.end()) continue;
-    for (int point : points) {
+    for (const auto& [point, replications] : replications_of) {
       for (const std::string& benchmark : algorithms) {
         // P&T against the benchmarks; P&T-exact against P&T only (not its mirror image).
         if (benchmark == reference || benchmark == "P&T-exact" ||
             (reference == "P&T-exact" && benchmark != "P&T")) {
           continue;
         }
-        std::vector<double> ee_ref, ee_b, diffs, diff_se, se_ref, se_b;
+        std::vector<double> ee_ref, ee_b, diffs, se_ref, se_b;
+        std::vector<std::optional<BatchMeansEstimate>> paired;
         const JobRecord* any = nullptr;
-        for (int r = 0; r < 100000; ++r) {
+        for (int r : replications) {
           const auto a = by_key.find({point, r, reference});
           const auto b = by_key.find({point, r, benchmark});
-          if (a == by_key.end() && b == by_key.end() && r > 0) break;
           if (a == by_key.end() || b == by_key.end()) continue;
           any = a->second;
           const JobRecord &x = *a->second, &y = *b->second;
           ee_ref.push_back(x.ee_ergodic), ee_b.push_back(y.ee_ergodic);
           se_ref.push_back(x.ee_ergodic_stderr), se_b.push_back(y.ee_ergodic_stderr);
           diffs.push_back(x.ee_ergodic - y.ee_ergodic);
-          // Paired: the chunks of both designs hold the same draws (common random numbers).
-          if (x.ee_chunks.size() >= 2 && x.ee_chunks.size() == y.ee_chunks.size()) {
-            const Eigen::VectorXd d = x.ee_chunks - y.ee_chunks;
-            const double m = d.mean();
-            const double sd =
-                std::sqrt((d.array() - m).square().sum() / static_cast<double>(d.size() - 1));
-            diff_se.push_back(sd / std::sqrt(static_cast<double>(d.size())));
-          } else {
-            diff_se.push_back(std::hypot(x.ee_ergodic_stderr, y.ee_ergodic_stderr));
-          }
+          paired.push_back(PairedBatchMeans(x, y));
         }
         if (!any) continue;
         ComparisonRow row;
@@ -373,21 +390,36 @@ Comparison CompareJobs(const std::vector<JobRecord>& jobs,
         row.ee_reference_sd_seeds = SampleSd(ee_ref);
         row.ee_benchmark_sd_seeds = SampleSd(ee_b);
         if (diffs.size() == 1) {
-          row.ee_reference_ci = 1.96 * se_ref[0];
-          row.ee_benchmark_ci = 1.96 * se_b[0];
-          row.diff_ci = 1.96 * diff_se[0];
+          // One seed: the designs' own CIs (the per-sample stderr has ~samples - 1 degrees of
+          // freedom, so the normal quantile) and the paired batch-means CI of the difference.
+          const double z = StudentT95(std::numeric_limits<double>::infinity());
+          row.ee_reference_ci = z * se_ref[0];
+          row.ee_benchmark_ci = z * se_b[0];
+          if (paired[0]) {
+            row.diff_method = "batch means";
+            row.diff_dof = paired[0]->dof;
+            row.diff_ci = StudentT95(row.diff_dof) * paired[0]->stderr_;
+          } else {
+            row.diff_method = "independent";
+            row.diff_dof = std::numeric_limits<double>::infinity();
+            row.diff_ci = z * std::hypot(se_ref[0], se_b[0]);
+          }
         } else {
-          const double t = StudentT95(static_cast<int>(diffs.size()) - 1);
+          const double t = StudentT95(static_cast<double>(diffs.size() - 1));
           const double root_n = std::sqrt(static_cast<double>(diffs.size()));
           row.ee_reference_ci = t * SampleSd(ee_ref) / root_n;
           row.ee_benchmark_ci = t * SampleSd(ee_b) / root_n;
           row.diff_ci = t * SampleSd(diffs) / root_n;
+          row.diff_method = "replications";
+          row.diff_dof = static_cast<double>(diffs.size() - 1);
         }
         row.gain_rel = row.ee_benchmark > 0 ? row.diff / row.ee_benchmark : 0.0;
         row.gain_rel_ci = row.ee_benchmark > 0 ? row.diff_ci / row.ee_benchmark : 0.0;
         // A difference below 1e-9 of the EE is rounding between (nearly) identical designs.
         row.significant =
             std::abs(row.diff) > std::max(row.diff_ci, 1e-9 * std::abs(row.ee_benchmark));
+        row.margin = equivalence_rel * std::abs(row.ee_benchmark);
+        row.verdict = VerdictName(Classify(row.diff, row.diff_ci, row.margin));
         c.rows.push_back(row);
       }
     }
@@ -403,9 +435,9 @@ std::string Comparison::Table() const {
     std::snprintf(line, sizeof line, "%15s ", k.c_str());
     head += line;
   }
-  std::snprintf(line, sizeof line, "%-10s %-6s %4s %22s %22s %20s %17s %4s\n", "reference", "vs",
-                "reps", "EE ref (bit/J, 95%)", "EE bench (bit/J, 95%)", "diff (bit/J, 95%)",
-                "gain % (95%)", "sig");
+  std::snprintf(line, sizeof line, "%-10s %-6s %4s %22s %22s %20s %17s %4s %-12s\n", "reference",
+                "vs", "reps", "EE ref (bit/J, 95%)", "EE bench (bit/J, 95%)", "diff (bit/J, 95%)",
+                "gain % (95%)", "sig", "verdict");
   out << head << line;
   for (const ComparisonRow& r : rows) {
     for (double v : r.sweep) {
@@ -414,21 +446,36 @@ std::string Comparison::Table() const {
     }
     std::snprintf(
         line, sizeof line,
-        "%-10s %-6s %4d %12.2f +- %7.2f %12.2f +- %7.2f %10.2f +- %7.2f %8.2f +- %6.2f %4s\n",
+        "%-10s %-6s %4d %12.2f +- %7.2f %12.2f +- %7.2f %10.2f +- %7.2f %8.2f +- %6.2f %4s %-12s\n",
         r.reference.c_str(), r.benchmark.c_str(), r.replications, r.ee_reference, r.ee_reference_ci,
         r.ee_benchmark, r.ee_benchmark_ci, r.diff, r.diff_ci, 100 * r.gain_rel, 100 * r.gain_rel_ci,
-        r.significant ? "yes" : "no");
+        r.significant ? "yes" : "no", r.verdict.c_str());
     out << line;
   }
+  std::snprintf(line, sizeof line,
+                "\nverdict: the 95%% CI of the difference lies above +m (better), below -m "
+                "(worse), within [-m, +m] (equivalent), or none of these (inconclusive); "
+                "m = %.3g x EE bench. sig: the CI excludes 0 (Monte Carlo noise only).\n",
+                equivalence_rel);
+  out << line;
   const AuditSummary& a = audit;
   std::snprintf(
       line, sizeof line,
-      "\nbound audit: %d designs, %d with the bound EE below the true ergodic EE; %d slots "
-      "checked, %d violating (z < -5); min z_u %.2f, min z_e %.2f; max gap UAV %.4g, E %.4g "
+      "bound audit: %d designs, %d with the bound EE below the true ergodic EE; %d slots "
+      "checked, %d violating (z < %.0f); over random slots min z_u %.2f, min z_e %.2f; "
+      "deterministic slots UAV %d, E %d, largest rounding residual %.3g; max gap UAV %.4g, E %.4g "
       "bps/Hz; true/bound EE >= %.4f\n",
-      a.designs, a.designs_bound_below_truth, a.slots, a.slots_violating, a.min_z_u, a.min_z_e,
+      a.designs, a.designs_bound_below_truth, a.slots, a.slots_violating, kViolationZ, a.min_z_u,
+      a.min_z_e, a.deterministic_slots_u, a.deterministic_slots_e, a.max_deterministic_residual,
       a.max_gap_u, a.max_gap_e, a.min_truth_over_bound);
   out << line;
+  if (a.designs_audit_not_applicable > 0) {
+    std::snprintf(line, sizeof line,
+                  "bound audit: %d designs had fewer than %lld samples per slot: their random "
+                  "slots were not tested\n",
+                  a.designs_audit_not_applicable, static_cast<long long>(kAuditMinSamples));
+    out << line;
+  }
   return out.str();
 }
 
@@ -439,7 +486,8 @@ std::string Comparison::Csv() const {
   out << ",reference,benchmark,replications,ee_reference_bits_per_j,ee_reference_ci95,"
          "ee_benchmark_bits_per_j,ee_benchmark_ci95,diff_bits_per_j,diff_ci95,gain_rel,gain_rel_"
          "ci95,"
-         "significant\n";
+         "significant,diff_method,diff_dof,equivalence_rel,equivalence_margin_bits_per_j,"
+         "verdict\n";
   out.precision(10);
   for (const ComparisonRow& r : rows) {
     out << r.point;
@@ -447,7 +495,8 @@ std::string Comparison::Csv() const {
     out << "," << r.reference << "," << r.benchmark << "," << r.replications << ","
         << r.ee_reference << "," << r.ee_reference_ci << "," << r.ee_benchmark << ","
         << r.ee_benchmark_ci << "," << r.diff << "," << r.diff_ci << "," << r.gain_rel << ","
-        << r.gain_rel_ci << "," << (r.significant ? 1 : 0) << "\n";
+        << r.gain_rel_ci << "," << (r.significant ? 1 : 0) << "," << r.diff_method << ","
+        << r.diff_dof << "," << equivalence_rel << "," << r.margin << "," << r.verdict << "\n";
   }
   return out.str();
 }
@@ -483,6 +532,16 @@ void WriteComparison(const h5::Object& parent, const Comparison& c) {
   col("gain_rel", &ComparisonRow::gain_rel, "1");
   col("gain_rel_ci95", &ComparisonRow::gain_rel_ci, "1");
   col("significant", &ComparisonRow::significant, "");
+  col("diff_dof", &ComparisonRow::diff_dof, "");
+  col("equivalence_margin_bits_per_j", &ComparisonRow::margin, "bit/J");
+  {
+    std::vector<std::string> methods, verdicts;
+    for (const ComparisonRow& r : c.rows)
+      methods.push_back(r.diff_method), verdicts.push_back(r.verdict);
+    h5::WriteStringDataset(g, "diff_method", methods);
+    h5::WriteStringDataset(g, "verdict", verdicts);
+  }
+  h5::WriteAttribute(g, "equivalence_rel", c.equivalence_rel);
   const AuditSummary& a = c.audit;
   h5::WriteAttribute(g, "audit_designs", static_cast<std::int64_t>(a.designs));
   h5::WriteAttribute(g, "audit_designs_bound_below_truth",
@@ -494,11 +553,18 @@ void WriteComparison(const h5::Object& parent, const Comparison& c) {
   h5::WriteAttribute(g, "audit_max_gap_u", a.max_gap_u);
   h5::WriteAttribute(g, "audit_max_gap_e", a.max_gap_e);
   h5::WriteAttribute(g, "audit_min_truth_over_bound", a.min_truth_over_bound);
+  h5::WriteAttribute(g, "audit_deterministic_slots_u",
+                     static_cast<std::int64_t>(a.deterministic_slots_u));
+  h5::WriteAttribute(g, "audit_deterministic_slots_e",
+                     static_cast<std::int64_t>(a.deterministic_slots_e));
+  h5::WriteAttribute(g, "audit_max_deterministic_residual", a.max_deterministic_residual);
+  h5::WriteAttribute(g, "audit_designs_not_applicable",
+                     static_cast<std::int64_t>(a.designs_audit_not_applicable));
   h5::WriteAttribute(g, "table", c.Table());
   h5::WriteAttribute(g, "csv", c.Csv());
 }
 
-Comparison CompareMergedFile(const std::string& path) {
+Comparison CompareMergedFile(const std::string& path, double equivalence_rel) {
   const h5::Object root = h5::OpenFile(path, false);
   if (!h5::HasAttribute(root, "format") ||
       h5::ReadStringAttribute(root, "format") != kCampaignFormat) {
@@ -510,7 +576,7 @@ Comparison CompareMergedFile(const std::string& path) {
   for (const std::string& name : h5::ListChildren(jobs)) {
     records.push_back(ReadJobRecord(h5::OpenGroup(jobs, name), keys));
   }
-  return CompareJobs(records, keys);
+  return CompareJobs(records, keys, equivalence_rel);
 }
 
 }  // namespace uavsec

@@ -21,7 +21,12 @@ struct JobRecord {
   double ee_bound = 0, ee_exact = 0, ee_ergodic = 0, ee_ergodic_stderr = 0, energy_j = 0;
   double min_z_u = 0, min_z_e = 0, max_gap_u = 0, max_gap_e = 0;
   int slots = 0, slots_violating = 0, converged = 0;
-  Eigen::VectorXd ee_chunks;  // batch means for paired comparisons
+  // Batch means for paired comparisons and the samples per slot of each batch (evaluate.h); an
+  // evaluation of format 1 stores one batch per full chunk.
+  Eigen::VectorXd ee_batches, batch_samples;
+  int deterministic_slots_u = 0, deterministic_slots_e = 0;
+  double max_deterministic_residual = 0;  // over both links
+  bool audit_applicable = true;
 };
 JobRecord ReadJobRecord(const h5::Object& obj, const std::vector<std::string>& sweep_keys);
 
@@ -48,17 +53,39 @@ struct ComparisonRow {
   double ee_benchmark = 0, ee_benchmark_ci = 0;
   double diff = 0, diff_ci = 0;  // paired (common random numbers)
   double gain_rel = 0, gain_rel_ci = 0;
-  bool significant = false;  // the CI of the difference excludes 0
+  // How diff_ci was obtained: "batch means" (one replication, paired through common random
+  // numbers, Student t with diff_dof = batches - 1), "independent" (one replication whose designs
+  // lack a common batch layout: the two EE stderrs combined as if independent, which is
+  // conservative under common random numbers), or "replications" (Student t across seeds,
+  // diff_dof = replications - 1).
+  std::string diff_method;
+  double diff_dof = 0;
+  bool significant = false;  // Monte Carlo only: the CI of the difference excludes 0
+  // Practical equivalence (statistics.h, Classify): margin = equivalence_rel x |ee_benchmark|.
+  double margin = 0;
+  std::string verdict;  // better, worse, equivalent or inconclusive
   double ee_reference_sd_seeds = 0, ee_benchmark_sd_seeds = 0;  // spread over replications
 };
 
+// The bound audit over all evaluated designs. min_z_u, min_z_e are over the slots whose rates are
+// random (+inf if none); the deterministic slots are counted apart with their largest relative
+// rounding residual |MC - bound| / |bound|.
 struct AuditSummary {
   int designs = 0, designs_bound_below_truth = 0, slots = 0, slots_violating = 0;
   double min_z_u = 0, min_z_e = 0, max_gap_u = 0, max_gap_e = 0, min_truth_over_bound = 0;
+  int deterministic_slots_u = 0, deterministic_slots_e = 0;
+  double max_deterministic_residual = 0;
+  int designs_audit_not_applicable = 0;  // too few samples for the z test (evaluate.h)
 };
+
+// Default practical-equivalence margin, relative to the benchmark's EE: ten times the planner's
+// stopping threshold epsilon = 1e-4 on the fractional EE increase, i.e. differences the planner
+// itself does not resolve (different starts move a design's EE by more than this).
+inline constexpr double kDefaultEquivalenceRel = 1e-3;
 
 struct Comparison {
   std::vector<std::string> sweep_keys;
+  double equivalence_rel = kDefaultEquivalenceRel;
   std::vector<ComparisonRow> rows;
   AuditSummary audit;
   std::string Table() const;  // aligned text
@@ -66,10 +93,13 @@ struct Comparison {
 };
 
 // Compares every reference algorithm (P&T, P&T-exact) against the others, point by point, from
-// the jobs of a merged file.
+// the jobs of a merged file: every replication that has both algorithms evaluated counts.
+// `equivalence_rel` >= 0 sets the practical-equivalence margin of the verdicts.
 Comparison CompareJobs(const std::vector<JobRecord>& jobs,
-                       const std::vector<std::string>& sweep_keys);
-Comparison CompareMergedFile(const std::string& path);
+                       const std::vector<std::string>& sweep_keys,
+                       double equivalence_rel = kDefaultEquivalenceRel);
+Comparison CompareMergedFile(const std::string& path,
+                             double equivalence_rel = kDefaultEquivalenceRel);
 void WriteComparison(const h5::Object& parent, const Comparison& c);
 
 }  // namespace uavsec

@@ -39,14 +39,14 @@ void WriteEvaluationGroup(const h5::Object& parent, const Evaluation& ev,
   WriteVector(g, "gap_e", ev.gap_e, rate);
   WriteVector(g, "samples", ev.samples, "1");
   WriteVector(g, "flight_bits", ev.flight_bits, "bit");
-  WriteVector(g, "ee_chunk_bits_per_j", ev.ee_chunk_bits_per_j, "bit/J");
+  WriteVector(g, "ee_batch_bits_per_j", ev.ee_batch_bits_per_j, "bit/J");
+  WriteVector(g, "batch_samples", ev.batch_samples, "1");
   h5::WriteAttribute(g, "chunk_samples", static_cast<std::int64_t>(kEvaluationChunkSamples));
+  h5::WriteAttribute(g, "max_batches", static_cast<std::int64_t>(kMaxBatches));
   h5::WriteAttribute(g, "ee_ergodic_bits_per_j", ev.ee_ergodic_bits_per_j);
   h5::WriteAttribute(g, "ee_ergodic_stderr", ev.ee_ergodic_stderr);
-  h5::WriteAttribute(g, "ee_ergodic_ci95_low",
-                     ev.ee_ergodic_bits_per_j - 1.96 * ev.ee_ergodic_stderr);
-  h5::WriteAttribute(g, "ee_ergodic_ci95_high",
-                     ev.ee_ergodic_bits_per_j + 1.96 * ev.ee_ergodic_stderr);
+  h5::WriteAttribute(g, "ee_ergodic_ci95_low", ev.ee_ergodic_bits_per_j - ev.ee_ergodic_ci95);
+  h5::WriteAttribute(g, "ee_ergodic_ci95_high", ev.ee_ergodic_bits_per_j + ev.ee_ergodic_ci95);
   h5::WriteAttribute(g, "ee_instant_bits_per_j", ev.ee_instant_bits_per_j);
   h5::WriteAttribute(g, "ee_instant_stderr", ev.ee_instant_stderr);
   h5::WriteAttribute(g, "ee_exact_bits_per_j", ev.ee_exact_bits_per_j);
@@ -59,6 +59,16 @@ void WriteEvaluationGroup(const h5::Object& parent, const Evaluation& ev,
   h5::WriteAttribute(g, "min_z_u", ev.min_z_u);
   h5::WriteAttribute(g, "min_z_e", ev.min_z_e);
   h5::WriteAttribute(g, "violation_z", kViolationZ);
+  h5::WriteAttribute(g, "deterministic_slots_u",
+                     static_cast<std::int64_t>(ev.deterministic_slots_u));
+  h5::WriteAttribute(g, "deterministic_slots_e",
+                     static_cast<std::int64_t>(ev.deterministic_slots_e));
+  h5::WriteAttribute(g, "max_deterministic_residual_u", ev.max_deterministic_residual_u);
+  h5::WriteAttribute(g, "max_deterministic_residual_e", ev.max_deterministic_residual_e);
+  h5::WriteAttribute(g, "deterministic_tolerance", DeterministicTolerance(options.precision));
+  h5::WriteAttribute(g, "audit_applicable", static_cast<std::int64_t>(ev.audit_applicable ? 1 : 0));
+  h5::WriteAttribute(g, "audit_note", ev.audit_note);
+  h5::WriteAttribute(g, "audit_min_samples", static_cast<std::int64_t>(kAuditMinSamples));
   h5::WriteAttribute(g, "flight_bits_mean", ev.flight_bits_mean);
   h5::WriteAttribute(g, "flight_bits_sd", ev.flight_bits_sd);
   h5::WriteAttribute(g, "flight_bits_q01", ev.flight_bits_q01);

@@ -8,7 +8,9 @@
 
 namespace uavsec {
 
-inline constexpr std::int64_t kEvaluationFormatVersion = 1;
+// 2: batch means (ee_batch_bits_per_j, batch_samples) replace the per-chunk ee_chunk_bits_per_j;
+// the audit counts deterministic slots apart and records whether it was applicable.
+inline constexpr std::int64_t kEvaluationFormatVersion = 2;
 
 // Writes `ev` as the group "evaluation" under `parent` (replacing one that exists).
 void WriteEvaluationGroup(const h5::Object& parent, const Evaluation& ev,

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "uavsec/error.h"
@@ -15,32 +16,37 @@ namespace {
 
 constexpr std::int64_t kChunkSamples = kEvaluationChunkSamples;
 
-struct MeanError {
-  double mean, stderr_;
-};
-
-// Mean and standard error from shifted sums (d = x - ref).
-MeanError FromSums(double ref, double sum, double sumsq, std::int64_t n) {
-  const double nd = static_cast<double>(n);
-  const double mean_d = sum / nd;
-  const double var = n > 1 ? std::max(0.0, (sumsq - sum * mean_d) / (nd - 1.0)) : 0.0;
-  return {ref + mean_d, std::sqrt(var / nd)};
-}
-
 double ZScore(double difference, double stderr_, double scale) {
   if (difference == 0.0) return 0.0;  // deterministic slots (no power, no RSI) agree exactly
   const double floor = 1e-12 * std::max(std::abs(scale), 1e-150);
   return difference / std::sqrt(stderr_ * stderr_ + floor * floor);
 }
 
-double Quantile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  const size_t k = static_cast<size_t>(std::floor(q * static_cast<double>(v.size() - 1)));
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
-  return v[k];
+// Whether the kernel draws anything for R_U, R_E of this slot (kernel.cc: R_U is the fixed
+// log2(1 + a/c) when b = 0 and log1p(0) = 0 when a = 0; R_E is log1p(0) = 0 when t = 0), in the
+// arithmetic of `precision`.
+template <typename Real>
+bool Positive(double x) {
+  return static_cast<Real>(x) > Real(0);
+}
+bool UavRateVaries(const SlotSampler& p, Precision precision) {
+  return precision == Precision::kFloat ? Positive<float>(p.a) && Positive<float>(p.b)
+                                        : Positive<double>(p.a) && Positive<double>(p.b);
+}
+bool EveRateVaries(const SlotSampler& p, Precision precision) {
+  return precision == Precision::kFloat ? Positive<float>(p.t) : Positive<double>(p.t);
+}
+
+double RelativeResidual(double mc, double bound) {
+  return std::abs(mc - bound) / std::max(std::abs(bound), 1e-300);
 }
 
 }  // namespace
+
+double DeterministicTolerance(Precision precision) {
+  return 64.0 * (precision == Precision::kFloat ? std::numeric_limits<float>::epsilon()
+                                                : std::numeric_limits<double>::epsilon());
+}
 
 bool EvaluationOptions::IsValid(std::string* error) const {
   if (rel_stderr == 0.0 && samples_per_slot < 2) {
@@ -88,9 +94,15 @@ Evaluation Evaluate(const Scenario& s, const Design& d, const EvaluationOptions&
   // Rounds of one chunk per unfinished slot, in parallel over slots; every slot's chunks are
   // summed in chunk order, so the result does not depend on the number of threads.
   std::vector<RateMoments> moments(n);
-  // Per full chunk and slot: sum of (R_U - R_E) - (ref_u - ref_e), for the batch means.
-  const std::int64_t full_chunks = adaptive ? 0 : target / kChunkSamples;
-  std::vector<double> chunk_diff(static_cast<size_t>(full_chunks) * n, 0.0);
+  // Batch means (evaluate.h): per batch and slot, sum of (R_U - R_E) - (ref_u - ref_e).
+  const std::int64_t chunks = adaptive ? 0 : (target + kChunkSamples - 1) / kChunkSamples;
+  const int batches = NumBatches(chunks);
+  std::vector<double> batch_diff(static_cast<size_t>(batches) * n, 0.0);
+  std::vector<double> batch_samples(batches, 0.0);
+  for (std::int64_t k = 0; k < chunks; ++k) {
+    batch_samples[BatchOfChunk(k, chunks)] +=
+        static_cast<double>(std::min(kChunkSamples, target - k * kChunkSamples));
+  }
   std::vector<char> done(n, 0);
   int finished = 0;
   for (std::int64_t first = 0; first < target && finished < n; first += kChunkSamples) {
@@ -102,8 +114,10 @@ Evaluation Evaluate(const Scenario& s, const Design& d, const EvaluationOptions&
       const RateMoments chunk =
           SampleSlot(samplers[i], where, static_cast<std::uint64_t>(first),
                      static_cast<std::uint64_t>(count), options.precision, options.isa);
-      const std::int64_t k = first / kChunkSamples;
-      if (k < full_chunks) chunk_diff[static_cast<size_t>(k) * n + i] = chunk.sum_u - chunk.sum_e;
+      if (batches > 0) {
+        const int b = BatchOfChunk(first / kChunkSamples, chunks);
+        batch_diff[static_cast<size_t>(b) * n + i] += chunk.sum_u - chunk.sum_e;
+      }
       moments[i].Add(chunk);
     }
     finished = 0;
@@ -111,8 +125,8 @@ Evaluation Evaluate(const Scenario& s, const Design& d, const EvaluationOptions&
       if (!done[i] && adaptive) {
         const SlotSampler& p = samplers[i];
         const RateMoments& m = moments[i];
-        const MeanError u = FromSums(p.ref_u, m.sum_u, m.sumsq_u, m.count);
-        const MeanError e = FromSums(p.ref_e, m.sum_e, m.sumsq_e, m.count);
+        const MeanError u = FromShiftedSums(p.ref_u, m.sum_u, m.sumsq_u, m.count);
+        const MeanError e = FromShiftedSums(p.ref_e, m.sum_e, m.sumsq_e, m.count);
         if (u.stderr_ <= options.rel_stderr * std::abs(u.mean) &&
             e.stderr_ <= options.rel_stderr * std::abs(e.mean)) {
           done[i] = 1;
@@ -134,12 +148,21 @@ Evaluation Evaluate(const Scenario& s, const Design& d, const EvaluationOptions&
   const DesignMetrics metrics = ComputeMetrics(s, d);
   double sum_ergodic = 0, var_ergodic = 0, sum_instant = 0, var_instant = 0, sum_exact = 0;
   ev.min_z_u = ev.min_z_e = std::numeric_limits<double>::infinity();
+  std::int64_t min_samples = std::numeric_limits<std::int64_t>::max();
+  for (int i = 0; i < n; ++i) min_samples = std::min(min_samples, moments[i].count);
+  ev.audit_applicable = min_samples >= kAuditMinSamples;
+  if (!ev.audit_applicable) {
+    ev.audit_note = "the z test needs at least " + std::to_string(kAuditMinSamples) +
+                    " samples per slot, this evaluation drew " + std::to_string(min_samples) +
+                    ": random slots were not tested";
+  }
+  const double tolerance = DeterministicTolerance(options.precision);
   for (int i = 0; i < n; ++i) {
     const SlotSampler& p = samplers[i];
     const RateMoments& m = moments[i];
-    const MeanError u = FromSums(p.ref_u, m.sum_u, m.sumsq_u, m.count);
-    const MeanError e = FromSums(p.ref_e, m.sum_e, m.sumsq_e, m.count);
-    const MeanError inst = FromSums(p.ref_s, m.sum_s, m.sumsq_s, m.count);
+    const MeanError u = FromShiftedSums(p.ref_u, m.sum_u, m.sumsq_u, m.count);
+    const MeanError e = FromShiftedSums(p.ref_e, m.sum_e, m.sumsq_e, m.count);
+    const MeanError inst = FromShiftedSums(p.ref_s, m.sum_s, m.sumsq_s, m.count);
     ev.rate_u_mc[i] = u.mean, ev.rate_u_stderr[i] = u.stderr_;
     ev.rate_e_mc[i] = e.mean, ev.rate_e_stderr[i] = e.stderr_;
     ev.rate_u_bound[i] = RateUavBound(links[i]), ev.rate_u_exact[i] = p.ref_u;
@@ -154,9 +177,26 @@ Evaluation Evaluate(const Scenario& s, const Design& d, const EvaluationOptions&
     ev.gap_u[i] = ev.rate_u_exact[i] - ev.rate_u_bound[i];
     ev.gap_e[i] = ev.rate_e_bound[i] - ev.rate_e_exact[i];
     ev.samples[i] = static_cast<double>(m.count);
-    ev.min_z_u = std::min(ev.min_z_u, ev.z_u[i]);
-    ev.min_z_e = std::min(ev.min_z_e, ev.z_e[i]);
-    ev.slots_violating += (ev.z_u[i] < kViolationZ || ev.z_e[i] < kViolationZ);
+    bool violating = false;
+    if (UavRateVaries(p, options.precision)) {
+      ev.min_z_u = std::min(ev.min_z_u, ev.z_u[i]);
+      violating |= ev.audit_applicable && ev.z_u[i] < kViolationZ;
+    } else {
+      ++ev.deterministic_slots_u;
+      const double r = RelativeResidual(u.mean, ev.rate_u_bound[i]);
+      ev.max_deterministic_residual_u = std::max(ev.max_deterministic_residual_u, r);
+      violating |= r > tolerance;
+    }
+    if (EveRateVaries(p, options.precision)) {
+      ev.min_z_e = std::min(ev.min_z_e, ev.z_e[i]);
+      violating |= ev.audit_applicable && ev.z_e[i] < kViolationZ;
+    } else {
+      ++ev.deterministic_slots_e;
+      const double r = RelativeResidual(e.mean, ev.rate_e_bound[i]);
+      ev.max_deterministic_residual_e = std::max(ev.max_deterministic_residual_e, r);
+      violating |= r > tolerance;
+    }
+    ev.slots_violating += violating;
     sum_ergodic += ev.secrecy_ergodic_mc[i];
     // Delta method; a slot clipped at zero contributes its variance only where it is positive.
     var_ergodic += u.mean > e.mean ? diff_stderr * diff_stderr : 0.0;
@@ -165,20 +205,22 @@ Evaluation Evaluate(const Scenario& s, const Design& d, const EvaluationOptions&
     sum_exact += std::max(0.0, p.ref_u - p.ref_e);
   }
   ev.bound_holds = ev.slots_violating == 0;
-  ev.ee_chunk_bits_per_j.resize(full_chunks);
-  for (std::int64_t k = 0; k < full_chunks; ++k) {
+  ev.ee_batch_bits_per_j.resize(batches);
+  ev.batch_samples = Eigen::Map<const Eigen::VectorXd>(batch_samples.data(), batches);
+  for (int b = 0; b < batches; ++b) {
     double sum = 0.0;
     for (int i = 0; i < n; ++i) {
       if (ev.secrecy_ergodic_mc[i] <= 0.0) continue;
       const SlotSampler& p = samplers[i];
-      sum += p.ref_u - p.ref_e + chunk_diff[static_cast<size_t>(k) * n + i] / kChunkSamples;
+      sum += p.ref_u - p.ref_e + batch_diff[static_cast<size_t>(b) * n + i] / batch_samples[b];
     }
-    ev.ee_chunk_bits_per_j[k] = s.bandwidth_hz * s.slot_s * sum / metrics.energy_j_total;
+    ev.ee_batch_bits_per_j[b] = s.bandwidth_hz * s.slot_s * sum / metrics.energy_j_total;
   }
   const double bits_per_rate = s.bandwidth_hz * s.slot_s;
   const double energy = metrics.energy_j_total;
   ev.ee_ergodic_bits_per_j = bits_per_rate * sum_ergodic / energy;
   ev.ee_ergodic_stderr = bits_per_rate * std::sqrt(var_ergodic) / energy;
+  ev.ee_ergodic_ci95 = StudentT95(static_cast<double>(min_samples - 1)) * ev.ee_ergodic_stderr;
   ev.ee_instant_bits_per_j = bits_per_rate * sum_instant / energy;
   ev.ee_instant_stderr = bits_per_rate * std::sqrt(var_instant) / energy;
   ev.ee_exact_bits_per_j = bits_per_rate * sum_exact / energy;

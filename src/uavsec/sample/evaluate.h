@@ -9,6 +9,7 @@
 #include "uavsec/model/design.h"
 #include "uavsec/model/scenario.h"
 #include "uavsec/sample/kernel.h"
+#include "uavsec/sample/statistics.h"
 
 namespace uavsec {
 
@@ -43,24 +44,42 @@ struct Evaluation {
   Eigen::VectorXd secrecy_instant_mc, secrecy_instant_stderr;  // E [R_U - R_E]^+
   // Bound audit, oriented so that a valid bound gives z >= 0 up to noise:
   // z_u = (MC - bound) / stderr for the UAV's lower bound (5), z_e = (bound - MC) / stderr for
-  // E's upper bound (6). The stderr used has a floor of 1e-12 of the rate for deterministic slots.
+  // E's upper bound (6). The stderr used has a floor of 1e-12 of the rate, so a deterministic slot
+  // (see below) has a finite z that only measures rounding; the audit's minima skip those slots.
   Eigen::VectorXd z_u, z_e;
   Eigen::VectorXd gap_u, gap_e;  // tightness: exact - bound (>= 0) and bound - exact (>= 0)
   Eigen::VectorXd samples;       // samples drawn per slot
   Eigen::VectorXd flight_bits;   // secrecy bits of each simulated flight
-  // Batch means for paired comparisons: entry k is the ergodic EE estimated from sample chunk k
-  // alone (full chunks of kEvaluationChunkSamples, linearized over the slots whose ergodic
-  // secrecy rate is positive). Chunk k of slot n holds the same draws in every design evaluated
-  // with the same seed and stream, so differences of these entries between two designs estimate
-  // the variance of their paired EE difference. Empty with a precision target.
-  Eigen::VectorXd ee_chunk_bits_per_j;
+  // Batch means for paired comparisons (statistics.h: BatchOfChunk): the samples of every slot
+  // are cut into NumBatches(chunks) batches of whole chunks of kEvaluationChunkSamples (the last
+  // one possibly partial); entry b is the ergodic EE estimated from batch b alone (linearized
+  // over the slots whose ergodic secrecy rate is positive) and batch_samples[b] the samples per
+  // slot in it. Batch b of slot n holds the same draws in every design evaluated with the same
+  // seed, stream and sample count, so differences of these entries between two designs estimate
+  // the variance of their paired EE difference. Memory is O(kMaxBatches x N) whatever the sample
+  // count. Empty with a precision target (slots then differ in their sample counts).
+  Eigen::VectorXd ee_batch_bits_per_j, batch_samples;
 
   double ee_ergodic_bits_per_j = 0, ee_ergodic_stderr = 0;  // B dt sum [R_U - R_E]^+ / E, MC
+  // Half-width of the 95% CI of ee_ergodic_bits_per_j: StudentT95(min samples per slot - 1) x
+  // the stderr (delta method over the slots' independent per-sample estimates).
+  double ee_ergodic_ci95 = 0;
   double ee_instant_bits_per_j = 0, ee_instant_stderr = 0;  // B dt sum E[.]^+ / E, MC
   double ee_exact_bits_per_j = 0;                           // closed form
   double ee_bound_bits_per_j = 0;                           // objective (9)
+  // Audit of the slots whose rates are random (the z test): the smallest z over them (+inf when
+  // there is none). A rate is deterministic when the kernel draws nothing for it: R_U without
+  // RSI (p_U sigma_RSI^2 = 0) or without signal (p_S = 0), R_E without signal (p_S = 0). Those
+  // slots are counted apart, with their largest |MC - bound| / max(|bound|, 1e-300): rounding
+  // only, a violation beyond kDeterministicTolerance(precision).
   double min_z_u = 0, min_z_e = 0;
-  bool bound_holds = true;  // no slot violates either bound by more than 5 stderr
+  int deterministic_slots_u = 0, deterministic_slots_e = 0;
+  double max_deterministic_residual_u = 0, max_deterministic_residual_e = 0;
+  // Whether the z test means anything: it needs at least kAuditMinSamples samples in every slot.
+  // When not, random slots never count as violating and audit_note says why.
+  bool audit_applicable = true;
+  std::string audit_note;
+  bool bound_holds = true;  // no slot violates either bound (z < kViolationZ, or rounding)
   int slots_violating = 0;
   double flight_bits_mean = 0, flight_bits_sd = 0;
   double flight_bits_q01 = 0, flight_bits_q05 = 0, flight_bits_q50 = 0;
@@ -70,8 +89,16 @@ struct Evaluation {
 // Samples per chunk: the unit of work, of the precision check and of the batch means.
 inline constexpr std::int64_t kEvaluationChunkSamples = 64 * kBatchSamples;
 
-// A z below this (in standard errors) is a bound violation.
-inline constexpr double kViolationZ = -5.0;
+// The z test of the audit needs this many samples per slot: below it the sample variance (and
+// the normal tail of the mean at 5 standard errors, with rates skewed like log2(1 + tZ)) is not
+// trustworthy. 4096 samples: the stderr is known to about 1/sqrt(2 n) = 1.1%, and the skewness of
+// the mean (about 2/sqrt(n) = 0.03) moves its 5-sigma tail by well under one standard error.
+inline constexpr std::int64_t kAuditMinSamples = 4096;
+
+// Largest relative |MC - bound| of a deterministic rate that is rounding: 64 units in the last
+// place of the arithmetic the kernel used (the fixed rate is rounded once to float in float
+// precision, and the sums add a few ulps).
+double DeterministicTolerance(Precision precision);
 
 Evaluation Evaluate(const Scenario& s, const Design& d, const EvaluationOptions& options);
 

@@ -1,0 +1,77 @@
+#ifndef UAVSEC_SAMPLE_STATISTICS_H_
+#define UAVSEC_SAMPLE_STATISTICS_H_
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace uavsec {
+
+// The statistics shared by the sampler, the evaluation file and the campaign comparison: one
+// place for every confidence level, quantile and estimator. No I/O.
+
+// Two-sided confidence level of every interval uavsec reports.
+inline constexpr double kConfidenceLevel = 0.95;
+
+// The bound audit: a z below this (in standard errors) is a bound violation. Five standard
+// errors: about 3e-7 false alarms per slot and bound for a valid bound with normal errors.
+inline constexpr double kViolationZ = -5.0;
+
+// Two-sided 95% quantile of Student's t with `dof` degrees of freedom (Boost.Math),
+// t_{0.975, dof}: 12.706 at 1, 1.96 as dof -> infinity. +infinity for dof < 1 (no spread can be
+// estimated: the interval is unbounded).
+double StudentT95(double dof);
+
+struct MeanError {
+  double mean = 0, stderr_ = 0;  // `stderr` is a macro
+};
+
+// Mean and standard error of n values from shifted raw sums: sum = sum (x - ref),
+// sumsq = sum (x - ref)^2. Shifting by a value near the mean keeps a small variance from
+// cancelling. The standard error is 0 for n < 2.
+MeanError FromShiftedSums(double ref, double sum, double sumsq, std::int64_t n);
+
+double Mean(std::span<const double> v);      // 0 when empty
+double SampleSd(std::span<const double> v);  // with n - 1; 0 for fewer than 2 values
+
+// Lower empirical quantile: the value at index floor(q (n - 1)) of the sorted values; 0 when empty.
+double Quantile(std::vector<double> v, double q);
+
+// Weighted batch means. Batch b holds w_b samples and has mean x_b; the overall mean is
+// x = sum w_b x_b / W (W = sum w_b). With sigma^2 the per-sample variance and independent batches,
+// E[sum w_b (x_b - x)^2] = (B - 1) sigma^2 exactly, so
+//   stderr^2 = sum w_b (x_b - x)^2 / ((B - 1) W)
+// is unbiased for Var(x), with B - 1 degrees of freedom (equal weights: the textbook estimator;
+// uavsec's batches differ by at most one chunk, for which the t quantile is a close
+// approximation). Needs B >= 2 and equal sizes of `means` and `weights`.
+struct BatchMeansEstimate {
+  double mean = 0, stderr_ = 0;
+  int dof = 0;  // B - 1
+};
+BatchMeansEstimate BatchMeans(std::span<const double> means, std::span<const double> weights);
+
+// The batch layout of a fixed-count evaluation: `chunks` sample chunks go into
+// min(chunks, kMaxBatches) batches, chunk k into batch floor(k B / chunks), so batch sizes differ
+// by at most one chunk and memory is O(kMaxBatches) per slot whatever the sample count.
+// Designs evaluated with the same sample count have the same layout (the paired comparison
+// requires it).
+inline constexpr int kMaxBatches = 64;
+int NumBatches(std::int64_t chunks);
+int BatchOfChunk(std::int64_t chunk, std::int64_t chunks);
+
+// Verdict of a comparison of `reference` against a benchmark, from the difference
+// d = reference - benchmark, the half-width h of its 95% CI and a practical-equivalence margin
+// m >= 0 (bit/J):
+//   better       d - h > +m  (the whole CI lies above +m)
+//   worse        d + h < -m  (the whole CI lies below -m)
+//   equivalent   -m <= d - h and d + h <= m  (the whole CI lies within [-m, +m])
+//   inconclusive otherwise, also when h is not finite.
+// With m = 0 "better"/"worse" is plain significance and "equivalent" needs an exact tie.
+enum class Verdict { kBetter, kWorse, kEquivalent, kInconclusive };
+Verdict Classify(double diff, double half_width, double margin);
+const char* VerdictName(Verdict v);
+
+}  // namespace uavsec
+
+#endif  // UAVSEC_SAMPLE_STATISTICS_H_
