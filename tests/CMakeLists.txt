@@ -45,7 +45,9 @@ target_link_libraries(plan_test PRIVATE PkgConfig::IPOPT)
 uavsec_test(sample_test
   sample/random_test.cc
   sample/kernel_test.cc
-  sample/evaluate_test.cc)
+  sample/evaluate_test.cc
+  sample/evaluate_coverage_test.cc
+  sample/statistics_test.cc)
 
 # The kernel's logarithms are vectorized in every instruction-set build (reads the disassembly;
 # the sanitizer build instruments the kernel and is not the one whose code matters).
