@@ -57,7 +57,8 @@ if(NOT UAVSEC_ENABLE_SANITIZERS)
 endif()
 
 uavsec_test(campaign_test
-  campaign/campaign_test.cc)
+  campaign/campaign_test.cc
+  campaign/compare_test.cc)
 
 # A real one-node Slurm cluster runs the smoke campaign as a job array (Release build only: it
 # tests the integration, and the sanitizer build would only slow it down).

@@ -1,0 +1,161 @@
+// The statistical comparison (CompareJobs) on constructed job records: verdicts, the confidence
+// intervals of each method, replications after a gap, and the audit summary. No HDF5.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "uavsec/campaign/results.h"
+#include "uavsec/error.h"
+#include "uavsec/sample/evaluate.h"
+
+namespace uavsec {
+namespace {
+
+// An evaluated job whose batch means are `batches` (equal weights of 32768 samples).
+JobRecord Job(int replication, const std::string& algorithm, double ee, double stderr_,
+              const std::vector<double>& batches) {
+  JobRecord j;
+  j.id = replication * 10 + (algorithm == "P&T" ? 0 : 1);
+  j.point = 0, j.replication = replication;
+  j.algorithm = algorithm, j.status = "ok", j.evaluated = true;
+  j.ee_ergodic = ee, j.ee_ergodic_stderr = stderr_;
+  j.ee_bound = 0.5 * ee;
+  j.ee_batches =
+      Eigen::Map<const Eigen::VectorXd>(batches.data(), static_cast<Eigen::Index>(batches.size()));
+  j.batch_samples = Eigen::VectorXd::Constant(j.ee_batches.size(), 32768.0);
+  j.slots = 80;
+  return j;
+}
+
+// One replication, batch means of the reference = benchmark's + the given per-batch differences.
+ComparisonRow OneRow(double ee_bench, const std::vector<double>& batch_diffs,
+                     double equivalence_rel = kDefaultEquivalenceRel) {
+  std::vector<double> ref, bench;
+  double mean_diff = 0;
+  for (size_t b = 0; b < batch_diffs.size(); ++b) {
+    const double x = ee_bench * (1 + 1e-3 * std::sin(static_cast<double>(b)));  // shared noise
+    bench.push_back(x), ref.push_back(x + batch_diffs[b]);
+    mean_diff += batch_diffs[b] / static_cast<double>(batch_diffs.size());
+  }
+  const Comparison c = CompareJobs(
+      {Job(0, "P&T", ee_bench + mean_diff, 0.5, ref), Job(0, "NJ/T", ee_bench, 0.5, bench)}, {},
+      equivalence_rel);
+  EXPECT_EQ(c.rows.size(), 1u);
+  return c.rows.at(0);
+}
+
+// The first case: P&T vs P/BET at T = 40 s, -80 dBm differ by 1.7e-8 relative with a CI
+// that is tinier still. Monte Carlo calls that significant (it is: common random numbers resolve
+// it), but it means nothing: the verdict is "equivalent".
+TEST(Compare, ARelativeDifferenceOf1p7em8IsEquivalentThoughSignificant) {
+  const double ee = 7000.0, d = -1.7e-8 * ee;
+  const ComparisonRow r = OneRow(ee, {d - 1e-9, d + 1e-9, d - 2e-9, d + 2e-9});
+  EXPECT_EQ(r.diff_method, "batch means");
+  EXPECT_TRUE(r.significant);
+  EXPECT_EQ(r.verdict, "equivalent");
+  EXPECT_NEAR(r.margin, 1e-3 * ee, 1e-12);
+}
+
+// The second case: at -70 dBm P&T was "significantly worse" than NJ/T by 1e-6 to 1.6e-4
+// relative, well inside the planner's own tolerance.
+TEST(Compare, DifferencesInsideThePlannersToleranceAreEquivalent) {
+  for (double rel : {-1e-6, -1.6e-4}) {
+    const double ee = 5000.0, d = rel * ee;
+    const ComparisonRow r = OneRow(ee, {d * 0.99, d * 1.01, d * 0.98, d * 1.02});
+    EXPECT_TRUE(r.significant) << rel;
+    EXPECT_EQ(r.verdict, "equivalent") << rel;
+  }
+}
+
+TEST(Compare, EveryVerdictFromTheWholeIntervalAgainstTheMargin) {
+  const double ee = 1000.0;  // margin 1 bit/J
+  EXPECT_EQ(OneRow(ee, {49.0, 51.0, 50.5, 49.5}).verdict, "better");
+  EXPECT_EQ(OneRow(ee, {-49.0, -51.0, -50.5, -49.5}).verdict, "worse");
+  EXPECT_EQ(OneRow(ee, {0.2, 0.3, 0.25, 0.25}).verdict, "equivalent");
+  // 1.5 +- a CI that straddles the margin.
+  const ComparisonRow straddle = OneRow(ee, {0.5, 2.5, 1.0, 2.0});
+  EXPECT_LT(straddle.diff - straddle.diff_ci, 1.0);
+  EXPECT_GT(straddle.diff + straddle.diff_ci, 1.0);
+  EXPECT_EQ(straddle.verdict, "inconclusive");
+  EXPECT_TRUE(straddle.significant);  // it is not zero, but it may or may not matter
+  // A wider margin turns the 5% gain into "equivalent"; margin 0 is plain significance.
+  EXPECT_EQ(OneRow(ee, {49.0, 51.0, 50.5, 49.5}, 0.1).verdict, "equivalent");
+  EXPECT_EQ(OneRow(ee, {0.2, 0.3, 0.25, 0.25}, 0.0).verdict, "better");
+  EXPECT_THROW(OneRow(ee, {1, 2}, -1e-3), InputError);
+}
+
+// One replication: the paired CI is Student t with (batches - 1) degrees of freedom times the
+// batch-means standard error, by hand: two batches with differences 1 and 3 give a standard
+// error |3 - 1| / 2 = 1 and the t quantile 12.706 (tables).
+TEST(Compare, PairedIntervalUsesStudentTWithBatchesMinusOneDegreesOfFreedom) {
+  const ComparisonRow r = OneRow(1000.0, {1.0, 3.0});
+  EXPECT_EQ(r.diff_method, "batch means");
+  EXPECT_EQ(r.diff_dof, 1.0);
+  EXPECT_NEAR(r.diff_ci, 12.706, 1e-3);
+  EXPECT_EQ(r.verdict, "inconclusive");
+  // The designs' own CIs: normal quantile times their stderr (0.5).
+  EXPECT_NEAR(r.ee_reference_ci, 1.96 * 0.5, 1e-3);
+}
+
+// Designs without a common batch layout (different sample counts, or a precision target) are
+// not paired: the two stderrs are combined as if independent, and the row says so.
+TEST(Compare, DesignsWithDifferentBatchLayoutsFallBackToIndependentErrors) {
+  JobRecord a = Job(0, "P&T", 1010.0, 0.3, {1010.0, 1011.0, 1009.0});
+  JobRecord b = Job(0, "NJ/T", 1000.0, 0.4, {1000.0, 1001.0, 999.0});
+  b.batch_samples[2] = 1000.0;  // a partial last batch: another sample count
+  const Comparison c = CompareJobs({a, b}, {});
+  ASSERT_EQ(c.rows.size(), 1u);
+  EXPECT_EQ(c.rows[0].diff_method, "independent");
+  EXPECT_NEAR(c.rows[0].diff_ci, 1.959964 * 0.5, 1e-6);  // hypot(0.3, 0.4) = 0.5
+  b.ee_batches.resize(0), b.batch_samples.resize(0);     // precision target: no batches
+  EXPECT_EQ(CompareJobs({a, b}, {}).rows.at(0).diff_method, "independent");
+}
+
+// Replication 1 missing for both algorithms does not hide replication 2: both 0 and 2 count, with
+// the Student t interval across them (1 degree of freedom), by hand.
+TEST(Compare, ReplicationsAfterAGapAreCounted) {
+  const std::vector<JobRecord> jobs = {
+      Job(0, "P&T", 1010.0, 0.5, {1010.0, 1010.0}), Job(0, "NJ/T", 1000.0, 0.5, {1000.0, 1000.0}),
+      Job(2, "P&T", 1014.0, 0.5, {1014.0, 1014.0}), Job(2, "NJ/T", 1000.0, 0.5, {1000.0, 1000.0}),
+      Job(3, "P&T", 1020.0, 0.5, {1020.0, 1020.0})};  // no NJ/T partner: not a pair
+  const Comparison c = CompareJobs(jobs, {});
+  ASSERT_EQ(c.rows.size(), 1u);
+  const ComparisonRow& r = c.rows[0];
+  EXPECT_EQ(r.replications, 2);
+  EXPECT_EQ(r.diff_method, "replications");
+  EXPECT_DOUBLE_EQ(r.diff, 12.0);
+  // Differences 10 and 14: sd = 2 sqrt(2), CI = 12.706 x 2 sqrt(2) / sqrt(2) = 25.41.
+  EXPECT_NEAR(r.diff_ci, 12.706 * 2.0, 2e-3);
+  EXPECT_DOUBLE_EQ(r.ee_reference, 1012.0);
+}
+
+TEST(Compare, TableCsvAndAuditCarryTheVerdictsAndTheRealMargins) {
+  std::vector<JobRecord> jobs = {Job(0, "P&T", 1050.0, 0.5, {1049.0, 1051.0, 1050.0}),
+                                 Job(0, "NJ/T", 1000.0, 0.5, {999.0, 1001.0, 1000.0})};
+  jobs[0].min_z_u = 3.5, jobs[0].min_z_e = 12.0;
+  jobs[1].min_z_u = 342.0, jobs[1].min_z_e = 417.0;
+  jobs[1].deterministic_slots_u = 80, jobs[1].deterministic_slots_e = 2;
+  jobs[1].max_deterministic_residual = 3e-16;
+  jobs[1].audit_applicable = false;
+  const Comparison c = CompareJobs(jobs, {}, 2e-3);
+  EXPECT_EQ(c.audit.min_z_u, 3.5);
+  EXPECT_EQ(c.audit.min_z_e, 12.0);
+  EXPECT_EQ(c.audit.deterministic_slots_u, 80);
+  EXPECT_EQ(c.audit.deterministic_slots_e, 2);
+  EXPECT_EQ(c.audit.max_deterministic_residual, 3e-16);
+  EXPECT_EQ(c.audit.designs_audit_not_applicable, 1);
+  const std::string table = c.Table(), csv = c.Csv();
+  EXPECT_NE(table.find("verdict"), std::string::npos);
+  EXPECT_NE(table.find("better"), std::string::npos);
+  EXPECT_NE(table.find("m = 0.002 x EE bench"), std::string::npos) << table;
+  EXPECT_NE(table.find("deterministic slots UAV 80, E 2"), std::string::npos) << table;
+  EXPECT_NE(table.find("1 designs had fewer than 4096 samples per slot"), std::string::npos);
+  EXPECT_NE(csv.find(",significant,diff_method,diff_dof,equivalence_rel,"
+                     "equivalence_margin_bits_per_j,verdict\n"),
+            std::string::npos)
+      << csv;
+  EXPECT_NE(csv.find(",1,batch means,2,0.002,2,better\n"), std::string::npos) << csv;
+}
+
+}  // namespace
+}  // namespace uavsec
