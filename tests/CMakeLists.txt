@@ -48,6 +48,7 @@ uavsec_test(sample_test
   sample/evaluate_test.cc
   sample/evaluate_coverage_test.cc
   sample/evaluate_memory_test.cc
+  sample/evaluate_audit_test.cc
   sample/statistics_test.cc)
 
 # The kernel's logarithms are vectorized in every instruction-set build (reads the disassembly;

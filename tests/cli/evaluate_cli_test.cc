@@ -205,5 +205,28 @@ TEST_F(EvaluateCli, BadInputIsRejectedAndTheFileLeftUntouched) {
   }
 }
 
+// With 2 or 3 samples per slot the z test means nothing: evaluate says so, records it, and does
+// not claim that a bound is violated (a bug).
+TEST_F(EvaluateCli, TooFewSamplesMakeTheAuditNotApplicableInsteadOfAViolation) {
+  for (const char* samples : {"2", "3"}) {
+    const auto r = RunCli("evaluate " + design_ + " --samples-per-slot " + samples);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(r.err.find("indicates a bug"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("bound audit not applicable: the z test needs at least 4096 samples per "
+                         "slot, this evaluation drew " +
+                         std::string(samples)),
+              std::string::npos)
+        << r.err;
+    const h5::Object g = h5::OpenGroup(h5::OpenFile(design_, false), "evaluation");
+    EXPECT_EQ(h5::ReadIntAttribute(g, "audit_applicable"), 0);
+    EXPECT_NE(h5::ReadStringAttribute(g, "audit_note").find("4096"), std::string::npos);
+    EXPECT_EQ(h5::ReadIntAttribute(g, "slots_violating"), 0);
+  }
+  ASSERT_EQ(RunCli("evaluate " + design_ + " --samples-per-slot 4096 --quiet").exit_code, 0);
+  const h5::Object g = h5::OpenGroup(h5::OpenFile(design_, false), "evaluation");
+  EXPECT_EQ(h5::ReadIntAttribute(g, "audit_applicable"), 1);
+  EXPECT_EQ(h5::ReadStringAttribute(g, "audit_note"), "");
+}
+
 }  // namespace
 }  // namespace uavsec
