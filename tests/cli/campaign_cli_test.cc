@@ -302,5 +302,36 @@ TEST_F(CampaignCli, ExactAlgorithmRunsInCampaignsAndIsComparedWithPowerAndTrajec
                                     "ee_exact_bits_per_j"));
 }
 
+// Every row carries a verdict and the margin it was judged with, in the table, the CSV and the
+// merged file; --equivalence-rel sets the margin and is range-checked.
+TEST_F(CampaignCli, CompareGivesVerdictsWithTheEquivalenceMargin) {
+  const std::string csv = Dir("verdicts.csv");
+  const auto r =
+      RunCli("campaign compare " + Dir("reference.h5") + " --equivalence-rel 0.5 --csv " + csv);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("m = 0.5 x EE bench"), std::string::npos) << r.out;
+  const std::string table = testing::ReadWhole(csv);
+  EXPECT_NE(table.find(",equivalence_rel,equivalence_margin_bits_per_j,verdict\n"),
+            std::string::npos);
+  EXPECT_NE(table.find(",0.5,"), std::string::npos);
+  const h5::Object g = h5::OpenGroup(h5::OpenFile(Dir("reference.h5"), false), "comparison");
+  EXPECT_EQ(h5::ReadDoubleAttribute(g, "equivalence_rel"), 1e-3);  // merge uses the default
+  const auto verdicts = h5::ReadStringDataset(g, "verdict");
+  const auto methods = h5::ReadStringDataset(g, "diff_method");
+  ASSERT_EQ(verdicts.size(), 6u);
+  for (size_t i = 0; i < verdicts.size(); ++i) {
+    EXPECT_TRUE(verdicts[i] == "better" || verdicts[i] == "worse" || verdicts[i] == "equivalent" ||
+                verdicts[i] == "inconclusive")
+        << verdicts[i];
+    EXPECT_EQ(methods[i], "replications");  // the smoke campaign has 2 replications
+  }
+  for (const char* bad : {"-0.001", "1", "nan"}) {
+    const auto e = RunCli("campaign compare " + Dir("reference.h5") + " --equivalence-rel " + bad);
+    EXPECT_EQ(e.exit_code, 2) << bad;
+    EXPECT_NE(e.err.find("--equivalence-rel"), std::string::npos) << e.err;
+    EXPECT_NE(e.err.find("must be in [0, 1)"), std::string::npos) << e.err;
+  }
+}
+
 }  // namespace
 }  // namespace uavsec
