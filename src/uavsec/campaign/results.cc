@@ -297,7 +297,8 @@ MergeReport MergeCampaign(const std::vector<std::string>& dirs, const std::strin
 namespace {
 
 // The paired standard error of x - y from their batch means, when both designs share one batch
-// layout (same seed, stream and sample count); nullopt otherwise.
+// layout; nullopt otherwise. Campaign jobs of one point and replication share seed and stream
+// (common random numbers), and the layout follows from the sample count.
 std::optional<BatchMeansEstimate> PairedBatchMeans(const JobRecord& x, const JobRecord& y) {
   if (x.ee_batches.size() < 2 || x.ee_batches.size() != y.ee_batches.size() ||
       x.batch_samples.size() != x.ee_batches.size() || x.batch_samples != y.batch_samples) {
