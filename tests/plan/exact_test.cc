@@ -206,7 +206,7 @@ TEST_P(ExactPlanner, BeatsPowerAndTrajectoryOnTheTrueEnergyEfficiency) {
   const Eigen::VectorXd d = a.ee_batch_bits_per_j - b.ee_batch_bits_per_j;
   const double k = static_cast<double>(d.size());
   const double se = std::sqrt((d.array() - d.mean()).square().sum() / (k - 1) / k);
-  EXPECT_GE(a.ee_ergodic_bits_per_j - b.ee_ergodic_bits_per_j + 1.96 * se, 0.0);
+  EXPECT_GE(a.ee_ergodic_bits_per_j - b.ee_ergodic_bits_per_j + StudentT95(k - 1) * se, 0.0);
 }
 
 INSTANTIATE_TEST_SUITE_P(Grid, ExactPlanner,
