@@ -68,7 +68,11 @@ target_link_libraries(plan_test PRIVATE PkgConfig::IPOPT)
 uavsec_test(sample_test
   sample/random_test.cc
   sample/kernel_test.cc
-  sample/evaluate_test.cc)
+  sample/evaluate_test.cc
+  sample/evaluate_coverage_test.cc
+  sample/evaluate_memory_test.cc
+  sample/evaluate_audit_test.cc
+  sample/statistics_test.cc)
 
 # The kernel's logarithms are vectorized in every instruction-set build (reads the disassembly;
 # the sanitizer build instruments the kernel and is not the one whose code matters).
@@ -78,7 +82,8 @@ if(NOT UAVSEC_ENABLE_SANITIZERS)
 endif()
 
 uavsec_test(campaign_test
-  campaign/campaign_test.cc)
+  campaign/campaign_test.cc
+  campaign/compare_test.cc)
 
 uavsec_test(parallel_test
   parallel_test.cc)
