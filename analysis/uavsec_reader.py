@@ -7,7 +7,7 @@ import h5py
 import numpy as np
 
 # The versions of each format this reader understands (see README.md, "Design files").
-KNOWN_FORMATS = {"uavsec-design": 1, "uavsec-job": 1, "uavsec-campaign": 1}
+KNOWN_FORMATS = {"uavsec-design": 2, "uavsec-job": 2, "uavsec-campaign": 2}
 
 
 class FormatError(ValueError):

@@ -131,12 +131,8 @@ int Compare(const std::vector<std::string>& args) {
   if (!ParseCommand(args, options, positional, &vm)) return kExitOk;
   if (!vm.count("file")) throw InputError("usage: uavsec campaign compare results.h5");
   const Comparison c = CompareMergedFile(vm["file"].as<std::string>());
+  if (vm.count("csv")) h5::WriteTextFileAtomically(vm["csv"].as<std::string>(), c.Csv());
   std::cout << c.Table();
-  if (vm.count("csv")) {
-    std::ofstream out(vm["csv"].as<std::string>());
-    out << c.Csv();
-    if (!out) throw FileError("cannot write '" + vm["csv"].as<std::string>() + "'");
-  }
   return kExitOk;
 }
 

@@ -65,7 +65,8 @@ int EvaluateCommand(const std::vector<std::string>& args) {
     throw InputError("--flights = " + std::to_string(o.flights) + " must be in [0, 1e8]");
   }
   const std::string path = vm["design"].as<std::string>();
-  const DesignFile file = ReadDesignFile(path);
+  DesignEvaluationUpdate update(path);
+  const DesignFile file = ReadDesignFile(update.copy_path(), path);
   const bool quiet = vm.count("quiet") > 0;
   if (!quiet && !file.defaulted.empty()) {
     std::fprintf(stderr, "evaluate: %zu scenario keys absent from the file take their defaults\n",
@@ -77,7 +78,7 @@ int EvaluateCommand(const std::vector<std::string>& args) {
     };
   }
   const Evaluation ev = Evaluate(file.scenario, file.design, o);
-  AddEvaluationToDesignFile(path, ev, o);
+  update.Commit(ev, o);
   if (!quiet) {
     std::fprintf(
         stderr,

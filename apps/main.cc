@@ -1,4 +1,8 @@
 // uavsec: plan, evaluate and compare energy-efficient full-duplex UAV secrecy links.
+#include <cctype>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
 #include <exception>
 #include <iostream>
 #include <map>
@@ -28,9 +32,30 @@ commands:
 exit codes: 0 ok, 1 internal error, 2 invalid input, 3 file error, 4 some campaign jobs failed
 )";
 
+// Output lost on a full disk or a closed pipe is an error, not a success: the buffered standard
+// output is written out and checked before the exit status is decided.
+int CheckStandardOutput(int status) {
+  std::cout.flush();
+  errno = 0;
+  const bool failed = !std::cout || std::fflush(stdout) != 0 || std::ferror(stdout) ||
+                      std::fclose(stdout) != 0;
+  if (!failed) return status;
+  std::string reason = errno != 0 ? std::strerror(errno) : "write error";
+  reason[0] = static_cast<char>(std::tolower(static_cast<unsigned char>(reason[0])));
+  std::cerr << "uavsec: error: cannot write standard output: " << reason << "\n";
+  return status == uavsec::kExitOk || status == uavsec::kExitJobsFailed ? uavsec::kExitFile
+                                                                        : status;
+}
+
+int Run(int argc, char** argv);
+
 }  // namespace
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) { return CheckStandardOutput(Run(argc, argv)); }
+
+namespace {
+
+int Run(int argc, char** argv) {
   using namespace uavsec;
   const std::vector<std::string> all(argv + 1, argv + argc);
   if (all.empty() || all[0] == "--help" || all[0] == "-h" || all[0] == "help") {
@@ -64,3 +89,5 @@ int main(int argc, char** argv) {
     return kExitInternal;
   }
 }
+
+}  // namespace

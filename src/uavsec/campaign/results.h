@@ -10,7 +10,7 @@
 namespace uavsec {
 
 inline constexpr const char* kCampaignFormat = "uavsec-campaign";
-inline constexpr std::int64_t kCampaignFormatVersion = 1;
+inline constexpr std::int64_t kCampaignFormatVersion = 2;
 
 // What the merge and the comparison need of one job, read from a job file or a merged job group.
 struct JobRecord {

@@ -56,16 +56,7 @@ void PrepareDirectory(const Campaign& c, const std::string& dir) {
     }
     return;
   }
-  const std::string temp = identity.string() + "." + std::to_string(::getpid()) + h5::kTempSuffix;
-  {
-    std::ofstream out(temp);
-    out << IdentityText(c);
-    if (!out) throw FileError("cannot write '" + temp + "'");
-  }
-  h5::SyncPath(temp);
-  fs::rename(temp, identity, ec);
-  if (ec) throw FileError("cannot publish '" + identity.string() + "': " + ec.message());
-  h5::SyncDirectoryOf(identity.string());
+  h5::WriteTextFileAtomically(identity.string(), IdentityText(c));
 }
 
 std::string Describe(const Campaign& c, const Job& job) {

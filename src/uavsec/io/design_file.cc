@@ -129,8 +129,9 @@ void WriteDesignContents(const h5::Object& root, const Scenario& s, const std::s
   h5::WriteAttribute(root, "ceres_iterations", static_cast<std::int64_t>(summary.ceres_iterations));
 }
 
-DesignFile ReadDesignFile(const std::string& path) {
-  const h5::Object root = h5::OpenFile(path, /*writable=*/false);
+DesignFile ReadDesignFile(const std::string& file_path, const std::string& shown_as) {
+  const std::string& path = shown_as.empty() ? file_path : shown_as;
+  const h5::Object root = h5::OpenFile(file_path, /*writable=*/false, path);
   if (h5::HasAttribute(root, "format")) {
     const std::string format = h5::ReadStringAttribute(root, "format");
     if (format != kDesignFormat && format != kJobFormat) {

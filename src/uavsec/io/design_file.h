@@ -13,7 +13,7 @@ namespace uavsec {
 
 inline constexpr const char* kDesignFormat = "uavsec-design";
 // Bumped on any change a reader of an older version would misread.
-inline constexpr std::int64_t kDesignFormatVersion = 1;
+inline constexpr std::int64_t kDesignFormatVersion = 2;
 // A campaign job file: a design file plus its evaluation and a job record (see campaign/).
 inline constexpr const char* kJobFormat = "uavsec-job";
 
@@ -51,7 +51,8 @@ struct DesignFile {
 
 // Validates shapes (q_m N+1 x 2, powers N, N = t_s/dt_s), finiteness, non-negative powers and
 // the end points; throws FileError (not HDF5 / missing dataset) or InputError (bad contents).
-DesignFile ReadDesignFile(const std::string& path);
+// `shown_as` names the file in messages (default: `path`).
+DesignFile ReadDesignFile(const std::string& path, const std::string& shown_as = "");
 
 }  // namespace uavsec
 

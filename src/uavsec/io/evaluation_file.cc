@@ -80,16 +80,24 @@ void WriteEvaluationGroup(const h5::Object& parent, const Evaluation& ev,
   h5::WriteAttribute(g, "wall_time_s", ev.wall_time_s);
 }
 
-void AddEvaluationToDesignFile(const std::string& path, const Evaluation& ev,
-                               const EvaluationOptions& options) {
-  h5::AtomicFile copy(path);
-  copy.Reopen([&](const std::string& temp) {
-    std::error_code ec;
-    std::filesystem::copy_file(path, temp, std::filesystem::copy_options::overwrite_existing, ec);
-    if (ec) throw FileError("cannot copy '" + path + "': " + ec.message());
-  });
-  WriteEvaluationGroup(copy.root(), ev, options);
-  copy.Commit();
+DesignEvaluationUpdate::DesignEvaluationUpdate(const std::string& path)
+    : temp_(path), copied_(h5::CopyFileContents(temp_.final_path(), temp_.path())) {}
+
+void DesignEvaluationUpdate::Commit(const Evaluation& ev, const EvaluationOptions& options) {
+  h5::MaybeInjectFault("before-flush");
+  {
+    h5::Object root = h5::OpenFile(temp_.path(), /*writable=*/true, temp_.shown_as());
+    WriteEvaluationGroup(root, ev, options);
+    h5::FlushFile(root);
+    h5::CloseFile(root);
+  }
+  // A script that re-planned under the same name meanwhile: its design must not receive this
+  // evaluation, and must not be replaced by the old one.
+  if (!(h5::IdentityOf(temp_.final_path()) == copied_)) {
+    throw FileError("'" + temp_.shown_as() + "' changed while it was being evaluated; it is left "
+                    "as it is now (evaluate it again)");
+  }
+  temp_.Publish();
 }
 
 }  // namespace uavsec

@@ -8,17 +8,29 @@
 
 namespace uavsec {
 
-inline constexpr std::int64_t kEvaluationFormatVersion = 1;
+inline constexpr std::int64_t kEvaluationFormatVersion = 2;
 
 // Writes `ev` as the group "evaluation" under `parent` (replacing one that exists).
 void WriteEvaluationGroup(const h5::Object& parent, const Evaluation& ev,
                           const EvaluationOptions& options);
 
-// Adds (or replaces) the "evaluation" group of the design file at `path`, atomically: the file is
-// copied to a temporary, the group written there, and the copy renamed over the original. A
-// killed evaluation leaves the design file exactly as it was.
-void AddEvaluationToDesignFile(const std::string& path, const Evaluation& ev,
-                               const EvaluationOptions& options);
+// Adds (or replaces) the "evaluation" group of the design file at `path`, atomically and with
+// exactly the design it was computed from: the file is copied to a temporary first and the
+// design is read from that copy (copy_path()); Commit() writes the group into the copy and
+// renames it over the original only if the original is still the file that was copied (same
+// device, inode, size, modification time and content), else it removes the copy and throws
+// FileError "... changed while it was being evaluated". A killed evaluation leaves the design
+// file exactly as it was.
+class DesignEvaluationUpdate {
+ public:
+  explicit DesignEvaluationUpdate(const std::string& path);
+  const std::string& copy_path() const { return temp_.path(); }
+  void Commit(const Evaluation& ev, const EvaluationOptions& options);
+
+ private:
+  h5::TempPath temp_;
+  h5::FileIdentity copied_;
+};
 
 }  // namespace uavsec
 

@@ -1,13 +1,20 @@
 #include "uavsec/io/hdf5_interface.h"
 
+#include <dirent.h>
 #include <fcntl.h>
 #include <hdf5.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
+#include <cctype>
+#include <cerrno>
+#include <climits>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <memory>
 #include <random>
@@ -17,21 +24,69 @@
 namespace uavsec::h5 {
 namespace {
 
-// HDF5 prints its error stack to stderr by default; uavsec reports errors itself.
+namespace fs = std::filesystem;
+
+// HDF5 prints its error stack to stderr by default; uavsec reports errors itself. The library's
+// own at-exit shutdown is disabled: after a close that failed (a full disk) libhdf5 1.10 keeps a
+// half-closed file in its table and its shutdown dereferences it (SIGSEGV in H5F__close_cb).
+// Every object uavsec opens is closed by its owner; nothing is left for the shutdown to do.
 const bool kSilenced = [] {
+  H5dont_atexit();
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   return true;
 }();
 
+std::string Lowercase(std::string s) {
+  if (!s.empty()) s[0] = static_cast<char>(std::tolower(static_cast<unsigned char>(s[0])));
+  return s;
+}
+
+// The innermost description on HDF5's error stack (where the failure was detected), with the
+// system's reason when HDF5 gives one: "file write failed: no space left on device".
+std::string LibraryReason() {
+  std::string innermost;
+  auto visit = [](unsigned n, const H5E_error2_t* e, void* out) -> herr_t {
+    if (n == 0 && e->desc) *static_cast<std::string*>(out) = e->desc;
+    return 0;
+  };
+  H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, visit, &innermost);
+  H5Eclear2(H5E_DEFAULT);
+  if (innermost.empty()) return "";
+  const auto message = innermost.find("error message = '");
+  std::string reason = innermost;
+  if (message != std::string::npos) {
+    const auto begin = message + 17;
+    const auto close = innermost.find('\'', begin);
+    const std::string system = innermost.substr(begin, close - begin);
+    std::string what = innermost.substr(0, innermost.find_first_of(",:"));
+    reason = what + ": " + Lowercase(system);
+  }
+  if (innermost.find("lock") != std::string::npos) {
+    reason += " (on NFS or Lustre, where file locking may be unsupported, set "
+              "HDF5_USE_FILE_LOCKING=FALSE)";
+  }
+  if (innermost.find("Fletcher32") != std::string::npos ||
+      innermost.find("checksum") != std::string::npos) {
+    reason = "checksum mismatch: the file is corrupted (" + innermost + ")";
+  }
+  return reason;
+}
+
 [[noreturn]] void Fail(const std::string& what) { throw FileError("HDF5: " + what); }
 
+// A failed HDF5 call: the message plus HDF5's own reason.
+[[noreturn]] void FailCall(const std::string& what) {
+  const std::string reason = LibraryReason();
+  Fail(reason.empty() ? what : what + ": " + reason);
+}
+
 hid_t Check(hid_t id, const std::string& what) {
-  if (id < 0) Fail(what);
+  if (id < 0) FailCall(what);
   return id;
 }
 
 void Check(herr_t status, const std::string& what) {
-  if (status < 0) Fail(what);
+  if (status < 0) FailCall(what);
 }
 
 // Closes an HDF5 identifier with its own close function when it goes out of scope.
@@ -49,31 +104,102 @@ hid_t MakeSpace(const std::vector<std::uint64_t>& dims) {
   return H5Screate_simple(static_cast<int>(d.size()), d.data(), nullptr);
 }
 
-ScopedId StringType() {
+// Fixed-length strings: variable-length ones live in the global heap, whose corruption makes
+// libhdf5 1.10 loop forever.
+ScopedId FixedStringType(size_t size) {
+  const hid_t type = H5Tcopy(H5T_C_S1);
+  H5Tset_size(type, std::max<size_t>(size, 1));
+  H5Tset_strpad(type, H5T_STR_NULLPAD);
+  H5Tset_cset(type, H5T_CSET_UTF8);
+  return ScopedId{type, H5Tclose};
+}
+
+ScopedId VariableStringType() {
   const hid_t type = H5Tcopy(H5T_C_S1);
   H5Tset_size(type, H5T_VARIABLE);
   H5Tset_cset(type, H5T_CSET_UTF8);
   return ScopedId{type, H5Tclose};
 }
 
+// The file's size in bytes: no object of an uncompressed file can hold more.
+std::uint64_t FileSizeOf(const Object& obj) {
+  const hid_t file = H5Iget_file_id(obj.id());
+  if (file < 0) FailCall("cannot find the file of " + obj.path());
+  const ScopedId closer{file, H5Fclose};
+  hsize_t size = 0;
+  Check(H5Fget_filesize(file, &size), "cannot get the size of " + obj.path());
+  return size;
+}
+
+// Number of elements of a dataspace, refused when it could not fit in the file.
+std::uint64_t BoundedCount(const Object& obj, hid_t space, size_t element_bytes,
+                           const std::string& what) {
+  const hssize_t n = H5Sget_simple_extent_npoints(space);
+  if (n < 0) FailCall("cannot read the shape of " + what + " of " + obj.path());
+  const auto count = static_cast<std::uint64_t>(n);
+  if (element_bytes == 0 ||
+      count > FileSizeOf(obj) / std::max<size_t>(element_bytes, 1) + 1) {
+    Fail(what + " of " + obj.path() + " claims " + std::to_string(count) + " elements of " +
+         std::to_string(element_bytes) + " bytes, more than the file holds: it is corrupted");
+  }
+  return count;
+}
+
 void WriteAttributeRaw(const Object& obj, const std::string& name, hid_t mem_type, hid_t file_type,
                        const void* value) {
-  if (H5Aexists(obj.id(), name.c_str()) > 0) H5Adelete(obj.id(), name.c_str());
+  if (H5Aexists(obj.id(), name.c_str()) > 0) {
+    Check(H5Adelete(obj.id(), name.c_str()),
+          "cannot replace attribute '" + name + "' of " + obj.path());
+  }
   const ScopedId space{H5Screate(H5S_SCALAR), H5Sclose};
   const ScopedId attr{
       Check(H5Acreate2(obj.id(), name.c_str(), file_type, space.id, H5P_DEFAULT, H5P_DEFAULT),
             "cannot create attribute '" + name + "' on " + obj.path()),
       H5Aclose};
-  Check(H5Awrite(attr.id, mem_type, value), "cannot write attribute '" + name + "'");
+  Check(H5Awrite(attr.id, mem_type, value),
+        "cannot write attribute '" + name + "' of " + obj.path());
 }
 
+// Opens a scalar attribute (one element: reading more would overrun the caller's buffer).
 ScopedId OpenAttribute(const Object& obj, const std::string& name) {
-  if (H5Aexists(obj.id(), name.c_str()) <= 0) {
-    Fail(obj.path() + " has no attribute '" + name + "'");
+  const htri_t exists = H5Aexists(obj.id(), name.c_str());
+  if (exists < 0) FailCall("cannot look up attribute '" + name + "' of " + obj.path());
+  if (exists == 0) Fail(obj.path() + " has no attribute '" + name + "'");
+  ScopedId attr{Check(H5Aopen(obj.id(), name.c_str(), H5P_DEFAULT),
+                      "cannot open attribute '" + name + "' of " + obj.path()),
+                H5Aclose};
+  const ScopedId space{Check(H5Aget_space(attr.id), "cannot read attribute '" + name + "'"),
+                       H5Sclose};
+  if (H5Sget_simple_extent_npoints(space.id) != 1) {
+    Fail("attribute '" + name + "' of " + obj.path() + " is not a single value");
   }
-  return ScopedId{Check(H5Aopen(obj.id(), name.c_str(), H5P_DEFAULT),
-                        "cannot open attribute '" + name + "' of " + obj.path()),
-                  H5Aclose};
+  return attr;
+}
+
+// One chunk holding the whole dataset (rows capped so a chunk stays below 8 MiB), with the
+// Fletcher32 checksum. Empty datasets stay contiguous: a chunk cannot have size 0.
+ScopedId DatasetCreation(const std::vector<std::uint64_t>& dims, size_t element_bytes) {
+  const ScopedId dcpl_owner{H5Pcreate(H5P_DATASET_CREATE), H5Pclose};
+  std::uint64_t count = 1;
+  for (auto d : dims) count *= d;
+  if (!dims.empty() && count > 0) {
+    std::vector<hsize_t> chunk(dims.begin(), dims.end());
+    const std::uint64_t row_bytes = count / dims[0] * element_bytes;
+    chunk[0] = std::max<hsize_t>(1, std::min<hsize_t>(dims[0], (8u << 20) / row_bytes));
+    Check(H5Pset_chunk(dcpl_owner.id, static_cast<int>(chunk.size()), chunk.data()),
+          "cannot set chunking");
+    Check(H5Pset_fletcher32(dcpl_owner.id), "cannot set the Fletcher32 filter");
+  }
+  const hid_t copy = H5Pcopy(dcpl_owner.id);
+  return ScopedId{copy, H5Pclose};
+}
+
+void WriteUnits(const Object& parent, const std::string& name, const std::string& units) {
+  if (units.empty()) return;
+  const Object handle(Check(H5Oopen(parent.id(), name.c_str(), H5P_DEFAULT),
+                            "cannot open dataset '" + name + "' in " + parent.path()),
+                      parent.path() + "/" + name);
+  WriteAttribute(handle, "units", units);
 }
 
 template <typename T>
@@ -85,19 +211,18 @@ void WriteNumericDataset(const Object& parent, const std::string& name, const st
   if (count != data.size()) Fail("dataset '" + name + "': shape does not match data size");
   if (Exists(parent, name)) DeleteLink(parent, name);
   const ScopedId space{MakeSpace(dims), H5Sclose};
-  const ScopedId set{Check(H5Dcreate2(parent.id(), name.c_str(), type, space.id, H5P_DEFAULT,
-                                      H5P_DEFAULT, H5P_DEFAULT),
-                           "cannot create dataset '" + name + "' in " + parent.path()),
-                     H5Dclose};
-  if (count > 0) {
-    Check(H5Dwrite(set.id, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()),
-          "cannot write dataset '" + name + "'");
+  const ScopedId dcpl = DatasetCreation(dims, sizeof(T));
+  {
+    const ScopedId set{Check(H5Dcreate2(parent.id(), name.c_str(), type, space.id, H5P_DEFAULT,
+                                        dcpl.id, H5P_DEFAULT),
+                             "cannot create dataset '" + name + "' in " + parent.path()),
+                       H5Dclose};
+    if (count > 0) {
+      Check(H5Dwrite(set.id, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()),
+            "cannot write dataset '" + name + "' in " + parent.path());
+    }
   }
-  if (!units.empty()) {
-    const Object handle(H5Oopen(parent.id(), name.c_str(), H5P_DEFAULT),
-                        parent.path() + "/" + name);
-    WriteAttribute(handle, "units", units);
-  }
+  WriteUnits(parent, name, units);
 }
 
 ScopedId OpenDataset(const Object& parent, const std::string& name) {
@@ -107,12 +232,31 @@ ScopedId OpenDataset(const Object& parent, const std::string& name) {
                   H5Dclose};
 }
 
-std::vector<std::uint64_t> DatasetDims(hid_t set) {
-  const ScopedId space{H5Dget_space(set), H5Sclose};
+std::vector<std::uint64_t> DatasetDims(hid_t set, const std::string& what) {
+  const ScopedId space{Check(H5Dget_space(set), "cannot read the shape of " + what), H5Sclose};
   const int rank = H5Sget_simple_extent_ndims(space.id);
-  std::vector<hsize_t> d(rank > 0 ? rank : 0);
-  if (rank > 0) H5Sget_simple_extent_dims(space.id, d.data(), nullptr);
+  if (rank < 0 || rank > H5S_MAX_RANK) FailCall("cannot read the shape of " + what);
+  std::vector<hsize_t> d(rank);
+  if (rank > 0 && H5Sget_simple_extent_dims(space.id, d.data(), nullptr) < 0) {
+    FailCall("cannot read the shape of " + what);
+  }
   return {d.begin(), d.end()};
+}
+
+// Element count of a dataset, checked against the file's size before anything is allocated.
+std::uint64_t DatasetCount(const Object& parent, hid_t set, size_t element_bytes,
+                           const std::string& name) {
+  const ScopedId space{
+      Check(H5Dget_space(set), "cannot read the shape of dataset '" + name + "' in " +
+                                   parent.path()),
+      H5Sclose};
+  return BoundedCount(parent, space.id, element_bytes, "dataset '" + name + "'");
+}
+
+// Reads a dataset, naming a checksum mismatch as such.
+void ReadAll(const Object& parent, hid_t set, hid_t mem_type, void* out, const std::string& name) {
+  Check(H5Dread(set, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out),
+        "cannot read dataset '" + name + "' of " + parent.path());
 }
 
 }  // namespace
@@ -143,26 +287,66 @@ void Object::Close() {
   id_ = -1;
 }
 
+namespace {
+
+// The 1.10 format: checksummed metadata, single-chunk and fixed-array chunk indices (no v1
+// B-trees, which have no checksum).
+ScopedId FileAccess() {
+  const hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+  H5Pset_libver_bounds(fapl, H5F_LIBVER_V110, H5F_LIBVER_LATEST);
+  return ScopedId{fapl, H5Pclose};
+}
+
+std::string SystemReason(int error) { return Lowercase(std::strerror(error)); }
+
+}  // namespace
+
 Object CreateFile(const std::string& path) {
   (void)kSilenced;
-  return Object(Check(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT),
+  const ScopedId fapl = FileAccess();
+  return Object(Check(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.id),
                       "cannot create file '" + path + "'"),
                 path);
 }
 
-Object OpenFile(const std::string& path, bool writable) {
+Object OpenFile(const std::string& path, bool writable, const std::string& shown_as) {
   (void)kSilenced;
-  if (!std::filesystem::exists(path)) throw FileError("no such file '" + path + "'");
+  const std::string name = shown_as.empty() ? path : shown_as;
+  {
+    const int fd = ::open(path.c_str(), writable ? O_RDWR : O_RDONLY);
+    if (fd < 0) {
+      const int error = errno;
+      if (error == ENOENT) throw FileError("no such file '" + name + "'");
+      throw FileError("cannot open '" + name + "': " + SystemReason(error));
+    }
+    ::close(fd);
+  }
   if (H5Fis_hdf5(path.c_str()) <= 0) {
-    throw FileError("'" + path + "' is not an HDF5 file (or it is truncated or corrupted)");
+    H5Eclear2(H5E_DEFAULT);
+    throw FileError("'" + name + "' is not an HDF5 file (or it is truncated or corrupted)");
   }
   const hid_t id = H5Fopen(path.c_str(), writable ? H5F_ACC_RDWR : H5F_ACC_RDONLY, H5P_DEFAULT);
-  if (id < 0) throw FileError("cannot open '" + path + "' (truncated or corrupted HDF5 file?)");
-  return Object(id, path);
+  if (id < 0) {
+    const std::string reason = LibraryReason();
+    throw FileError("cannot open '" + name + "' (truncated or corrupted HDF5 file?)" +
+                    (reason.empty() ? "" : ": " + reason));
+  }
+  return Object(id, name);
 }
 
 void FlushFile(const Object& file) {
-  Check(H5Fflush(file.id(), H5F_SCOPE_GLOBAL), "cannot flush " + file.path());
+  Check(H5Fflush(file.id(), H5F_SCOPE_GLOBAL), "cannot write " + file.path());
+}
+
+void CloseFile(Object& file) {
+  if (file.id() < 0) return;
+  const std::string path = file.path();
+  if (H5Fclose(file.Release()) < 0) FailCall("cannot write " + path);
+}
+
+bool LibraryIsThreadSafe() {
+  hbool_t safe = false;
+  return H5is_library_threadsafe(&safe) >= 0 && safe;
 }
 
 Object CreateGroup(const Object& parent, const std::string& name) {
@@ -179,7 +363,9 @@ Object OpenGroup(const Object& parent, const std::string& name) {
 }
 
 bool Exists(const Object& parent, const std::string& name) {
-  return H5Lexists(parent.id(), name.c_str(), H5P_DEFAULT) > 0;
+  const htri_t exists = H5Lexists(parent.id(), name.c_str(), H5P_DEFAULT);
+  if (exists < 0) FailCall("cannot look up '" + name + "' in " + parent.path());
+  return exists > 0;
 }
 
 void DeleteLink(const Object& parent, const std::string& name) {
@@ -214,46 +400,59 @@ void WriteAttribute(const Object& obj, const std::string& name, std::int64_t val
 }
 
 void WriteAttribute(const Object& obj, const std::string& name, const std::string& value) {
-  const ScopedId type = StringType();
-  const char* c = value.c_str();
-  WriteAttributeRaw(obj, name, type.id, type.id, &c);
+  const ScopedId type = FixedStringType(value.size());
+  std::string buffer = value;
+  buffer.resize(std::max<size_t>(value.size(), 1), '\0');
+  WriteAttributeRaw(obj, name, type.id, type.id, buffer.data());
 }
 
 bool HasAttribute(const Object& obj, const std::string& name) {
-  return H5Aexists(obj.id(), name.c_str()) > 0;
+  const htri_t exists = H5Aexists(obj.id(), name.c_str());
+  if (exists < 0) FailCall("cannot look up attribute '" + name + "' of " + obj.path());
+  return exists > 0;
 }
 
 double ReadDoubleAttribute(const Object& obj, const std::string& name) {
   const ScopedId attr = OpenAttribute(obj, name);
   double value = 0.0;
-  Check(H5Aread(attr.id, H5T_NATIVE_DOUBLE, &value), "attribute '" + name + "' is not a number");
+  Check(H5Aread(attr.id, H5T_NATIVE_DOUBLE, &value),
+        "attribute '" + name + "' of " + obj.path() + " is not a number");
   return value;
 }
 
 std::int64_t ReadIntAttribute(const Object& obj, const std::string& name) {
   const ScopedId attr = OpenAttribute(obj, name);
   std::int64_t value = 0;
-  Check(H5Aread(attr.id, H5T_NATIVE_INT64, &value), "attribute '" + name + "' is not an integer");
+  Check(H5Aread(attr.id, H5T_NATIVE_INT64, &value),
+        "attribute '" + name + "' of " + obj.path() + " is not an integer");
   return value;
 }
 
 std::string ReadStringAttribute(const Object& obj, const std::string& name) {
   const ScopedId attr = OpenAttribute(obj, name);
-  const ScopedId file_type{H5Aget_type(attr.id), H5Tclose};
+  const ScopedId file_type{
+      Check(H5Aget_type(attr.id), "cannot read attribute '" + name + "' of " + obj.path()),
+      H5Tclose};
   if (H5Tget_class(file_type.id) != H5T_STRING) {
     Fail("attribute '" + name + "' of " + obj.path() + " is not a string");
   }
-  if (H5Tis_variable_str(file_type.id) > 0) {
-    const ScopedId type = StringType();
+  if (H5Tis_variable_str(file_type.id) > 0) {  // files of format version 1
+    const ScopedId type = VariableStringType();
     char* c = nullptr;
-    Check(H5Aread(attr.id, type.id, &c), "cannot read attribute '" + name + "'");
+    Check(H5Aread(attr.id, type.id, &c), "cannot read attribute '" + name + "' of " + obj.path());
     std::string value = c ? c : "";
     H5free_memory(c);
     return value;
   }
   const size_t size = H5Tget_size(file_type.id);
+  if (size == 0 || size > FileSizeOf(obj)) {
+    Fail("attribute '" + name + "' of " + obj.path() + " claims " + std::to_string(size) +
+         " bytes, more than the file holds: it is corrupted");
+  }
+  const ScopedId type = FixedStringType(size);
   std::string value(size, '\0');
-  Check(H5Aread(attr.id, file_type.id, value.data()), "cannot read attribute '" + name + "'");
+  Check(H5Aread(attr.id, type.id, value.data()),
+        "cannot read attribute '" + name + "' of " + obj.path());
   value.resize(value.find('\0') == std::string::npos ? size : value.find('\0'));
   return value;
 }
@@ -283,112 +482,284 @@ void WriteDataset(const Object& parent, const std::string& name,
 void WriteStringDataset(const Object& parent, const std::string& name,
                         const std::vector<std::string>& data) {
   if (Exists(parent, name)) DeleteLink(parent, name);
-  const ScopedId type = StringType();
+  size_t width = 1;
+  for (const auto& s : data) width = std::max(width, s.size());
+  const ScopedId type = FixedStringType(width);
   const ScopedId space{MakeSpace({data.size()}), H5Sclose};
+  const ScopedId dcpl = DatasetCreation({data.size()}, width);
   const ScopedId set{Check(H5Dcreate2(parent.id(), name.c_str(), type.id, space.id, H5P_DEFAULT,
-                                      H5P_DEFAULT, H5P_DEFAULT),
-                           "cannot create dataset '" + name + "'"),
+                                      dcpl.id, H5P_DEFAULT),
+                           "cannot create dataset '" + name + "' in " + parent.path()),
                      H5Dclose};
-  std::vector<const char*> pointers;
-  for (const auto& s : data) pointers.push_back(s.c_str());
+  std::string packed(width * data.size(), '\0');
+  for (size_t i = 0; i < data.size(); ++i) packed.replace(i * width, data[i].size(), data[i]);
   if (!data.empty()) {
-    Check(H5Dwrite(set.id, type.id, H5S_ALL, H5S_ALL, H5P_DEFAULT, pointers.data()),
-          "cannot write dataset '" + name + "'");
+    Check(H5Dwrite(set.id, type.id, H5S_ALL, H5S_ALL, H5P_DEFAULT, packed.data()),
+          "cannot write dataset '" + name + "' in " + parent.path());
   }
 }
 
 DoubleArray ReadDoubleDataset(const Object& parent, const std::string& name) {
   const ScopedId set = OpenDataset(parent, name);
-  const ScopedId type{H5Dget_type(set.id), H5Tclose};
+  const ScopedId type{Check(H5Dget_type(set.id), "cannot read dataset '" + name + "' of " +
+                                                     parent.path()),
+                      H5Tclose};
   if (H5Tget_class(type.id) != H5T_FLOAT && H5Tget_class(type.id) != H5T_INTEGER) {
     Fail("dataset '" + name + "' in " + parent.path() + " is not numeric");
   }
   DoubleArray out;
-  out.dims = DatasetDims(set.id);
-  std::uint64_t count = 1;
-  for (auto d : out.dims) count *= d;
+  const std::uint64_t count = DatasetCount(parent, set.id, H5Tget_size(type.id), name);
+  out.dims = DatasetDims(set.id, "dataset '" + name + "' of " + parent.path());
   out.data.resize(count);
-  if (count > 0) {
-    Check(H5Dread(set.id, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data.data()),
-          "cannot read dataset '" + name + "' in " + parent.path());
-  }
+  if (count > 0) ReadAll(parent, set.id, H5T_NATIVE_DOUBLE, out.data.data(), name);
   return out;
 }
 
 std::vector<std::int64_t> ReadIntDataset(const Object& parent, const std::string& name) {
   const ScopedId set = OpenDataset(parent, name);
-  std::uint64_t count = 1;
-  for (auto d : DatasetDims(set.id)) count *= d;
-  std::vector<std::int64_t> out(count);
-  if (count > 0) {
-    Check(H5Dread(set.id, H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()),
-          "cannot read dataset '" + name + "' in " + parent.path());
+  const ScopedId type{Check(H5Dget_type(set.id), "cannot read dataset '" + name + "' of " +
+                                                     parent.path()),
+                      H5Tclose};
+  if (H5Tget_class(type.id) != H5T_INTEGER) {
+    Fail("dataset '" + name + "' in " + parent.path() + " is not integer");
   }
+  const std::uint64_t count = DatasetCount(parent, set.id, H5Tget_size(type.id), name);
+  std::vector<std::int64_t> out(count);
+  if (count > 0) ReadAll(parent, set.id, H5T_NATIVE_INT64, out.data(), name);
   return out;
 }
 
 std::vector<std::string> ReadStringDataset(const Object& parent, const std::string& name) {
   const ScopedId set = OpenDataset(parent, name);
-  std::uint64_t count = 1;
-  for (auto d : DatasetDims(set.id)) count *= d;
-  const ScopedId type = StringType();
-  std::vector<char*> pointers(count, nullptr);
-  if (count > 0) {
-    Check(H5Dread(set.id, type.id, H5S_ALL, H5S_ALL, H5P_DEFAULT, pointers.data()),
-          "cannot read dataset '" + name + "'");
+  const ScopedId file_type{Check(H5Dget_type(set.id), "cannot read dataset '" + name + "' of " +
+                                                          parent.path()),
+                           H5Tclose};
+  if (H5Tget_class(file_type.id) != H5T_STRING) {
+    Fail("dataset '" + name + "' in " + parent.path() + " is not a string dataset");
   }
   std::vector<std::string> out;
-  for (char* p : pointers) {
-    out.emplace_back(p ? p : "");
-    H5free_memory(p);
+  if (H5Tis_variable_str(file_type.id) > 0) {  // files of format version 1
+    const std::uint64_t count = DatasetCount(parent, set.id, sizeof(char*), name);
+    const ScopedId type = VariableStringType();
+    std::vector<char*> pointers(count, nullptr);
+    if (count > 0) ReadAll(parent, set.id, type.id, pointers.data(), name);
+    for (char* p : pointers) {
+      out.emplace_back(p ? p : "");
+      H5free_memory(p);
+    }
+    return out;
+  }
+  const size_t width = H5Tget_size(file_type.id);
+  if (width == 0 || width > FileSizeOf(parent)) {
+    Fail("dataset '" + name + "' in " + parent.path() + " claims strings of " +
+         std::to_string(width) + " bytes, more than the file holds: it is corrupted");
+  }
+  const std::uint64_t count = DatasetCount(parent, set.id, width, name);
+  const ScopedId type = FixedStringType(width);
+  std::string packed(count * width, '\0');
+  if (count > 0) ReadAll(parent, set.id, type.id, packed.data(), name);
+  for (std::uint64_t i = 0; i < count; ++i) {
+    std::string s = packed.substr(i * width, width);
+    s.resize(std::min(s.find('\0'), s.size()));
+    out.push_back(std::move(s));
   }
   return out;
 }
 
+// ---------------------------------------------------------------------------------------------
+// Files on disk: temporaries, publishing, signals.
+
 void SyncPath(const std::string& path) {
   const int fd = ::open(path.c_str(), O_RDONLY);
-  if (fd < 0) throw FileError("cannot open '" + path + "' to sync it");
+  if (fd < 0) throw FileError("cannot open '" + path + "' to sync it: " + SystemReason(errno));
   const int rc = ::fsync(fd);
+  const int error = errno;
   ::close(fd);
-  if (rc != 0) throw FileError("fsync failed for '" + path + "'");
+  if (rc != 0) throw FileError("cannot write '" + path + "' (fsync): " + SystemReason(error));
 }
 
 void SyncDirectoryOf(const std::string& path) {
-  std::filesystem::path dir = std::filesystem::path(path).parent_path();
+  fs::path dir = fs::path(path).parent_path();
   if (dir.empty()) dir = ".";
   SyncPath(dir.string());
 }
 
+namespace {
+
+// The file a symbolic link `path` points to (relative targets resolved against its directory);
+// `path` itself when it is not a link. A link to a missing file is refused: writing through it
+// would create a file the user did not name.
+std::string ResolveOutput(const std::string& path) {
+  std::error_code ec;
+  if (!fs::is_symlink(fs::symlink_status(path, ec))) return path;
+  const fs::path target = fs::canonical(path, ec);
+  if (ec) {
+    throw FileError("cannot write '" + path +
+                    "': it is a symbolic link to a missing file (remove the link or create "
+                    "its target)");
+  }
+  return target.string();
+}
+
+std::string HostTag() {
+  char host[256] = {};
+  ::gethostname(host, sizeof host - 1);
+  std::uint32_t h = 2166136261u;  // FNV-1a of the host name
+  for (const char* c = host; *c; ++c) h = (h ^ static_cast<unsigned char>(*c)) * 16777619u;
+  char tag[16];
+  std::snprintf(tag, sizeof tag, "%08x", h);
+  return tag;
+}
+
+// ".<host>-<pid>-<6 digits>.partial": the longest suffix a temporary adds to the output's name.
+constexpr size_t kTempSuffixMaxLength = 1 + 8 + 1 + 10 + 1 + 6 + 8;
+
+// Temporaries registered for removal by the signal handler: fixed buffers, no allocation.
+constexpr int kMaxTemps = 64;
+char g_temp_paths[kMaxTemps][PATH_MAX];
+std::atomic<int> g_temp_used[kMaxTemps];
+
+extern "C" void RemoveTempsAndDie(int sig) {
+  for (int i = 0; i < kMaxTemps; ++i) {
+    if (g_temp_used[i].load() == 1) ::unlink(g_temp_paths[i]);
+  }
+  std::signal(sig, SIG_DFL);  // re-raised with the default action: the status says "killed"
+  ::raise(sig);
+}
+
+void InstallSignalHandlers() {
+  static const bool installed = [] {
+    for (int sig : {SIGINT, SIGTERM, SIGHUP}) {
+      struct sigaction old = {};
+      sigaction(sig, nullptr, &old);
+      if (old.sa_handler == SIG_IGN) continue;  // e.g. nohup: keep ignoring
+      struct sigaction action = {};
+      action.sa_handler = RemoveTempsAndDie;
+      sigemptyset(&action.sa_mask);
+      sigaction(sig, &action, nullptr);
+    }
+    return true;
+  }();
+  (void)installed;
+}
+
+int RegisterTemp(const std::string& path) {
+  InstallSignalHandlers();
+  if (path.size() >= PATH_MAX) return -1;
+  for (int i = 0; i < kMaxTemps; ++i) {
+    int expected = 0;
+    if (g_temp_used[i].compare_exchange_strong(expected, 2)) {  // 2: being written
+      std::memcpy(g_temp_paths[i], path.c_str(), path.size() + 1);
+      g_temp_used[i].store(1);
+      return i;
+    }
+  }
+  return -1;  // table full: this temporary is not removed on a signal (never with uavsec's use)
+}
+
+void UnregisterTemp(int slot) {
+  if (slot >= 0) g_temp_used[slot].store(0);
+}
+
+// Removes `<output>.<this host>-<pid>-<n>.partial` whose process is gone (a killed run).
+void RemoveStaleTemps(const std::string& final_path) {
+  fs::path dir = fs::path(final_path).parent_path();
+  if (dir.empty()) dir = ".";
+  const std::string prefix = fs::path(final_path).filename().string() + "." + HostTag() + "-";
+  std::error_code ec;
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.rfind(prefix, 0) != 0 || name.size() <= prefix.size() + std::strlen(kTempSuffix) ||
+        name.compare(name.size() - std::strlen(kTempSuffix), std::string::npos, kTempSuffix) != 0) {
+      continue;
+    }
+    const std::string middle = name.substr(
+        prefix.size(), name.size() - prefix.size() - std::strlen(kTempSuffix));  // pid-n
+    const auto dash = middle.find('-');
+    if (dash == std::string::npos || dash == 0 ||
+        middle.find_first_not_of("0123456789-") != std::string::npos) {
+      continue;
+    }
+    const long pid = std::strtol(middle.substr(0, dash).c_str(), nullptr, 10);
+    if (pid <= 0 || pid == ::getpid()) continue;
+    if (::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH) {
+      std::error_code ignored;
+      fs::remove(it->path(), ignored);
+    }
+  }
+}
+
+}  // namespace
+
 void CheckWritableDestination(const std::string& path) {
-  std::filesystem::path dir = std::filesystem::path(path).parent_path();
+  const std::string target = ResolveOutput(path);
+  fs::path dir = fs::path(target).parent_path();
   if (dir.empty()) dir = ".";
   std::error_code ec;
-  if (!std::filesystem::is_directory(dir, ec)) {
+  if (!fs::is_directory(dir, ec)) {
     throw FileError("cannot write '" + path + "': directory '" + dir.string() + "' does not exist");
   }
   if (::access(dir.c_str(), W_OK) != 0) {
     throw FileError("cannot write '" + path + "': directory '" + dir.string() +
-                    "' is not writable");
+                    "' is not writable: " + SystemReason(errno));
   }
-  if (std::filesystem::is_directory(path, ec)) {
+  if (fs::is_directory(target, ec)) {
     throw FileError("cannot write '" + path + "': it is a directory");
   }
+  struct stat st = {};
+  if (::stat(target.c_str(), &st) == 0 && (st.st_mode & 0222) == 0) {
+    throw FileError("cannot write '" + path + "': permission denied (the file is read-only)");
+  }
+  const long name_max = ::pathconf(dir.c_str(), _PC_NAME_MAX);
+  const size_t limit = name_max > 0 ? static_cast<size_t>(name_max) : NAME_MAX;
+  const size_t length = fs::path(target).filename().string().size();
+  if (length + kTempSuffixMaxLength > limit) {
+    throw FileError("cannot write '" + path + "': its name has " + std::to_string(length) +
+                    " characters; with the temporary suffix it would exceed the file system's "
+                    "limit of " +
+                    std::to_string(limit) + " (use at most " +
+                    std::to_string(limit - kTempSuffixMaxLength) + ")");
+  }
 }
 
-AtomicFile::AtomicFile(std::string final_path) : final_path_(std::move(final_path)) {
-  CheckWritableDestination(final_path_);
+TempPath::TempPath(const std::string& final_path)
+    : shown_as_(final_path), final_path_(ResolveOutput(final_path)) {
+  CheckWritableDestination(final_path);
+  RemoveStaleTemps(final_path_);
   std::random_device device;
-  temp_path_ = final_path_ + "." + std::to_string(::getpid()) + "-" +
+  temp_path_ = final_path_ + "." + HostTag() + "-" + std::to_string(::getpid()) + "-" +
                std::to_string(device() % 1000000) + kTempSuffix;
-  file_ = CreateFile(temp_path_);
+  slot_ = RegisterTemp(temp_path_);
 }
 
-AtomicFile::~AtomicFile() {
-  if (committed_) return;
-  file_.Close();
-  std::error_code ignored;
-  std::filesystem::remove(temp_path_, ignored);
+TempPath::~TempPath() {
+  UnregisterTemp(slot_);
+  if (published_) return;
+  ::unlink(temp_path_.c_str());
 }
+
+void TempPath::Publish() {
+  SyncPath(temp_path_);
+  MaybeInjectFault("before-rename");
+  if (::rename(temp_path_.c_str(), final_path_.c_str()) != 0) {
+    throw FileError("cannot write '" + shown_as_ + "' (rename of its temporary): " +
+                    SystemReason(errno));
+  }
+  published_ = true;
+  UnregisterTemp(slot_);
+  slot_ = -1;
+  SyncDirectoryOf(final_path_);
+}
+
+AtomicFile::AtomicFile(const std::string& final_path) : temp_(final_path) {
+  (void)kSilenced;
+  const ScopedId fapl = FileAccess();
+  file_ = Object(Check(H5Fcreate(temp_.path().c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.id),
+                       "cannot create '" + temp_.path() + "'"),
+                 final_path);
+}
+
+AtomicFile::~AtomicFile() { file_.Close(); }
 
 // Fault injection for the durability tests: UAVSEC_FAULT_KILL_AT=<point>:<k> kills the process
 // with SIGKILL at <point> ("before-flush": datasets written but not flushed; "before-rename":
@@ -407,15 +778,118 @@ void MaybeInjectFault(const char* point) {
 void AtomicFile::Commit() {
   MaybeInjectFault("before-flush");
   FlushFile(file_);
-  file_.Close();
-  SyncPath(temp_path_);
-  MaybeInjectFault("before-rename");
-  std::error_code ec;
-  std::filesystem::rename(temp_path_, final_path_, ec);
-  if (ec)
-    throw FileError("cannot rename '" + temp_path_ + "' to '" + final_path_ + "': " + ec.message());
-  SyncDirectoryOf(final_path_);
-  committed_ = true;
+  CloseFile(file_);
+  temp_.Publish();
+}
+
+namespace {
+
+void WriteAllTo(int fd, const char* data, size_t size, const std::string& shown_as) {
+  while (size > 0) {
+    const ssize_t n = ::write(fd, data, size);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      const int error = errno;
+      ::close(fd);
+      throw FileError("cannot write '" + shown_as + "': " + SystemReason(error));
+    }
+    data += n, size -= static_cast<size_t>(n);
+  }
+}
+
+void CloseChecked(int fd, const std::string& shown_as) {
+  if (::fsync(fd) != 0) {
+    const int error = errno;
+    ::close(fd);
+    throw FileError("cannot write '" + shown_as + "' (fsync): " + SystemReason(error));
+  }
+  if (::close(fd) != 0) {
+    throw FileError("cannot write '" + shown_as + "' (close): " + SystemReason(errno));
+  }
+}
+
+std::uint64_t Fnv1a(std::uint64_t h, const char* data, size_t size) {
+  for (size_t i = 0; i < size; ++i) {
+    h = (h ^ static_cast<unsigned char>(data[i])) * 1099511628211ull;
+  }
+  return h;
+}
+
+constexpr std::uint64_t kFnvBasis = 14695981039346656037ull;
+
+FileIdentity IdentityOfOpen(int fd) {
+  struct stat st = {};
+  ::fstat(fd, &st);
+  FileIdentity id;
+  id.device = st.st_dev;
+  id.inode = st.st_ino;
+  id.size = static_cast<std::uint64_t>(st.st_size);
+  id.mtime_ns = static_cast<std::uint64_t>(st.st_mtim.tv_sec) * 1'000'000'000ull +
+                static_cast<std::uint64_t>(st.st_mtim.tv_nsec);
+  return id;
+}
+
+}  // namespace
+
+void WriteTextFileAtomically(const std::string& path, const std::string& text) {
+  TempPath temp(path);
+  const int fd = ::open(temp.path().c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+  if (fd < 0) throw FileError("cannot write '" + path + "': " + SystemReason(errno));
+  WriteAllTo(fd, text.data(), text.size(), path);
+  CloseChecked(fd, path);
+  temp.Publish();
+}
+
+FileIdentity CopyFileContents(const std::string& source, const std::string& temp) {
+  const int in = ::open(source.c_str(), O_RDONLY | O_CLOEXEC);
+  if (in < 0) {
+    throw FileError(errno == ENOENT ? "no such file '" + source + "'"
+                                    : "cannot read '" + source + "': " + SystemReason(errno));
+  }
+  FileIdentity id = IdentityOfOpen(in);
+  const int out = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (out < 0) {
+    const int error = errno;
+    ::close(in);
+    throw FileError("cannot write a copy of '" + source + "': " + SystemReason(error));
+  }
+  std::uint64_t hash = kFnvBasis;
+  std::vector<char> buffer(1 << 16);
+  for (;;) {
+    const ssize_t n = ::read(in, buffer.data(), buffer.size());
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      const int error = errno;
+      ::close(in), ::close(out);
+      throw FileError("cannot read '" + source + "': " + SystemReason(error));
+    }
+    if (n == 0) break;
+    hash = Fnv1a(hash, buffer.data(), static_cast<size_t>(n));
+    try {
+      WriteAllTo(out, buffer.data(), static_cast<size_t>(n), source);
+    } catch (...) {
+      ::close(in);
+      throw;
+    }
+  }
+  ::close(in);
+  CloseChecked(out, source);
+  id.content_hash = hash;
+  return id;
+}
+
+FileIdentity IdentityOf(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return {};
+  FileIdentity id = IdentityOfOpen(fd);
+  std::uint64_t hash = kFnvBasis;
+  std::vector<char> buffer(1 << 16);
+  for (ssize_t n; (n = ::read(fd, buffer.data(), buffer.size())) > 0;) {
+    hash = Fnv1a(hash, buffer.data(), static_cast<size_t>(n));
+  }
+  ::close(fd);
+  id.content_hash = hash;
+  return id;
 }
 
 }  // namespace uavsec::h5

@@ -23,15 +23,30 @@ class Object {
   std::int64_t id() const { return id_; }
   const std::string& path() const { return path_; }  // file path + object name, for messages
   void Close();
+  // Gives up ownership: returns the id without closing it.
+  std::int64_t Release() {
+    const std::int64_t id = id_;
+    id_ = -1;
+    return id;
+  }
 
  private:
   std::int64_t id_ = -1;
   std::string path_;
 };
 
+// Files are written in the HDF5 1.10 format, whose metadata (superblock, object headers, heaps,
+// indices) carries checksums; every non-empty dataset is chunked with the Fletcher32 filter, so
+// corrupted data or metadata is an error, never a value. Files of older formats are still read.
 Object CreateFile(const std::string& path);  // truncates
-Object OpenFile(const std::string& path, bool writable);
+// `shown_as` names the file in messages (default: `path`).
+Object OpenFile(const std::string& path, bool writable, const std::string& shown_as = "");
 void FlushFile(const Object& file);
+// Closes `file` and throws FileError if HDF5 could not write it out.
+void CloseFile(Object& file);
+
+// True when libhdf5 was built thread-safe (H5is_library_threadsafe).
+bool LibraryIsThreadSafe();
 
 Object CreateGroup(const Object& parent, const std::string& name);
 Object OpenGroup(const Object& parent, const std::string& name);
@@ -61,7 +76,7 @@ void WriteDataset(const Object& parent, const std::string& name, const std::vect
 void WriteDataset(const Object& parent, const std::string& name,
                   const std::vector<std::int64_t>& data, const std::vector<std::uint64_t>& dims,
                   const std::string& units);
-// A 1-D dataset of variable-length strings.
+// A 1-D dataset of fixed-length strings (as long as the longest; variable-length ones are read).
 void WriteStringDataset(const Object& parent, const std::string& name,
                         const std::vector<std::string>& data);
 
@@ -73,39 +88,70 @@ DoubleArray ReadDoubleDataset(const Object& parent, const std::string& name);
 std::vector<std::int64_t> ReadIntDataset(const Object& parent, const std::string& name);
 std::vector<std::string> ReadStringDataset(const Object& parent, const std::string& name);
 
+// The suffix every temporary file carries; a campaign discards these on resume.
+inline constexpr const char* kTempSuffix = ".partial";
+
+// The temporary name beside an output: `final_path` with ".<host>-<pid>-<random>.partial"
+// appended, in the directory of the file a symbolic link `final_path` points to (the target is
+// written, the link kept). Construction checks the destination (CheckWritableDestination),
+// removes stale temporaries of the same output left by dead processes of this host, and
+// registers the temporary so that SIGINT, SIGTERM and SIGHUP remove it before the process dies.
+class TempPath {
+ public:
+  explicit TempPath(const std::string& final_path);
+  ~TempPath();  // removes the temporary unless published
+  TempPath(const TempPath&) = delete;
+  TempPath& operator=(const TempPath&) = delete;
+  const std::string& path() const { return temp_path_; }
+  const std::string& shown_as() const { return shown_as_; }      // the name the user gave
+  const std::string& final_path() const { return final_path_; }  // symbolic links resolved
+  // fsync of the temporary, rename over final_path(), fsync of its directory.
+  void Publish();
+
+ private:
+  std::string shown_as_, final_path_, temp_path_;
+  int slot_ = -1;  // in the signal handler's table
+  bool published_ = false;
+};
+
 // Writes a file under a temporary name in the same directory and publishes it with
 // fsync + rename + fsync(directory): readers see either no file or the complete one, and a
 // process killed before Commit() leaves only the temporary, never `final_path`.
 class AtomicFile {
  public:
-  explicit AtomicFile(std::string final_path);
+  explicit AtomicFile(const std::string& final_path);
   ~AtomicFile();  // removes the temporary unless committed
   AtomicFile(const AtomicFile&) = delete;
   AtomicFile& operator=(const AtomicFile&) = delete;
   const Object& root() const { return file_; }
-  // Replaces the fresh temporary by what `fill(temp_path)` writes there (e.g. a copy of an
-  // existing file) and opens it for writing: the way to modify a file atomically.
-  template <typename Fill>
-  void Reopen(Fill fill) {
-    file_.Close();
-    fill(temp_path_);
-    file_ = OpenFile(temp_path_, /*writable=*/true);
-  }
-  const std::string& temp_path() const { return temp_path_; }
+  const std::string& temp_path() const { return temp_.path(); }
   void Commit();
 
  private:
-  std::string final_path_;
-  std::string temp_path_;
+  TempPath temp_;
   Object file_;
-  bool committed_ = false;
 };
 
-// The suffix every temporary file carries; a campaign discards these on resume.
-inline constexpr const char* kTempSuffix = ".partial";
+// Writes `text` to `path` atomically (TempPath); every step (write, fsync, close, rename) is
+// checked, and a failure throws FileError naming `path` and the system's reason.
+void WriteTextFileAtomically(const std::string& path, const std::string& text);
 
-// Throws FileError unless `path`'s directory exists and is writable: checked before any work,
-// so a run that could not publish its result fails at once.
+// Byte-for-byte copy of `source` to the existing temporary `temp` (errors name `source`);
+// returns the identity of what was copied, for Unchanged().
+struct FileIdentity {
+  std::uint64_t device = 0, inode = 0, size = 0, mtime_ns = 0, content_hash = 0;
+  bool operator==(const FileIdentity&) const = default;
+};
+FileIdentity CopyFileContents(const std::string& source, const std::string& temp);
+// The identity of the file now at `path` (content hash included).
+FileIdentity IdentityOf(const std::string& path);
+
+// Fault injection for the durability tests (UAVSEC_FAULT_KILL_AT, see hdf5_interface.cc).
+void MaybeInjectFault(const char* point);
+
+// Throws FileError unless `path`'s directory exists and is writable, `path` is not a directory,
+// a read-only file, or a dangling symbolic link, and its temporary name fits the file system's
+// NAME_MAX: checked before any work, so a run that could not publish its result fails at once.
 void CheckWritableDestination(const std::string& path);
 
 // fsync of a file and of a directory (used by AtomicFile and by the campaign's publishing).

@@ -1,0 +1,330 @@
+// Integrity of every result the CLI writes (issue #11): a result belongs to the design it was
+// computed from, a full disk is a file error that leaves no temporary and no altered input,
+// corrupted files are refused, signals and killed runs leave nothing behind, symbolic links
+// and read-only or over-long names are handled before any work.
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/mount.h>
+#include <sys/statvfs.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include "support/run_cli.h"
+
+namespace uavsec {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::ReadWhole;
+using testing::RunCli;
+
+// A tiny design: 20 slots.
+constexpr const char* kTiny = "--t_s 40 --dt_s 2 --quiet";
+
+class IntegrityCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("uavsec_integrity_" + std::to_string(::getpid()) + "_" + std::to_string(counter_++));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override {
+    std::error_code ignored;
+    fs::permissions(dir_, fs::perms::owner_all, fs::perm_options::add, ignored);
+    fs::remove_all(dir_, ignored);
+  }
+  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
+
+  // Plans a P/BET design (fast) into `path`.
+  static void Plan(const std::string& path, const std::string& extra = "") {
+    const auto r = RunCli(std::string("plan ") + kTiny + " --algorithm P/BET " + extra +
+                          " --out " + path);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+  }
+
+  static std::vector<std::string> Temporaries(const fs::path& dir) {
+    std::vector<std::string> out;
+    for (const auto& e : fs::recursive_directory_iterator(dir)) {
+      if (e.path().string().find(".partial") != std::string::npos) out.push_back(e.path());
+    }
+    return out;
+  }
+
+  // Starts the CLI with `args`; stderr goes to `err_path`, stdout to `out_path` if given.
+  static pid_t Start(const std::vector<std::string>& args, const std::string& err_path,
+                     const std::string& out_path = "") {
+    const pid_t child = ::fork();
+    if (child == 0) {
+      std::vector<char*> argv{const_cast<char*>(UAVSEC_CLI)};
+      for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+      argv.push_back(nullptr);
+      const int err = ::open(err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      ::dup2(err, 2);
+      if (!out_path.empty()) ::dup2(::open(out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644), 1);
+      ::execv(UAVSEC_CLI, argv.data());
+      ::_exit(127);
+    }
+    return child;
+  }
+
+  // Waits (at most 60 s) for a temporary to appear in `dir`.
+  static bool WaitForTemporary(const fs::path& dir) {
+    for (int i = 0; i < 6000; ++i) {
+      if (!Temporaries(dir).empty()) return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    return false;
+  }
+
+  fs::path dir_;
+  static inline int counter_ = 0;
+};
+
+TEST_F(IntegrityCli, EvaluateRefusesADesignReplacedWhileItRuns) {
+  const std::string design = Path("design.h5"), other = Path("other.h5");
+  Plan(design);
+  Plan(other, "--sigma_rsi2_dbm -70");
+  const std::string replacement = ReadWhole(other);
+  ASSERT_NE(replacement, ReadWhole(design));
+  // Enough samples for a few seconds; the design is replaced once evaluate has made its copy.
+  const pid_t child =
+      Start({"evaluate", design, "--samples-per-slot", "4000000", "--flights", "10", "--quiet"},
+            Path("err.txt"));
+  ASSERT_TRUE(WaitForTemporary(dir_));
+  fs::rename(other, design);
+  int status = 0;
+  ::waitpid(child, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 3);
+  EXPECT_NE(ReadWhole(Path("err.txt")).find(design + "' changed while it was being evaluated"),
+            std::string::npos)
+      << ReadWhole(Path("err.txt"));
+  EXPECT_EQ(ReadWhole(design), replacement) << "the replacement must be left as it is";
+  EXPECT_TRUE(Temporaries(dir_).empty());
+}
+
+TEST_F(IntegrityCli, EvaluateOfAnUnchangedDesignSucceeds) {
+  const std::string design = Path("design.h5");
+  Plan(design);
+  const auto r = RunCli("evaluate " + design + " --samples-per-slot 1000 --flights 10 --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(RunCli("info " + design).out.find("evaluation/"), std::string::npos);
+  EXPECT_TRUE(Temporaries(dir_).empty());
+}
+
+TEST_F(IntegrityCli, SigintAndSigtermRemoveTheTemporaryAndKillTheProcess) {
+  for (int sig : {SIGINT, SIGTERM}) {
+    const std::string design = Path("design" + std::to_string(sig) + ".h5");
+    Plan(design);
+    const std::string before = ReadWhole(design);
+    const pid_t child = Start(
+        {"evaluate", design, "--samples-per-slot", "20000000", "--flights", "10", "--quiet"},
+        Path("err.txt"));
+    ASSERT_TRUE(WaitForTemporary(dir_));
+    ::kill(child, sig);
+    int status = 0;
+    ::waitpid(child, &status, 0);
+    EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == sig) << "status " << status;
+    EXPECT_TRUE(Temporaries(dir_).empty()) << "signal " << sig;
+    EXPECT_EQ(ReadWhole(design), before);
+  }
+  // plan, killed while planning (P&T at T = 100 s takes seconds; its output is opened only to
+  // be written): dies of the signal and leaves nothing.
+  const pid_t child = Start({"plan", "--algorithm", "P&T", "--quiet", "--out", Path("p.h5")},
+                            Path("err.txt"));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  ::kill(child, SIGTERM);
+  int status = 0;
+  ::waitpid(child, &status, 0);
+  EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGTERM);
+  EXPECT_TRUE(Temporaries(dir_).empty());
+  EXPECT_FALSE(fs::exists(Path("p.h5")));
+}
+
+TEST_F(IntegrityCli, TemporaryOfAKilledRunIsRemovedByTheNextRun) {
+  const std::string design = Path("design.h5");
+  Plan(design);
+  const pid_t child = Start(
+      {"evaluate", design, "--samples-per-slot", "20000000", "--flights", "10", "--quiet"},
+      Path("err.txt"));
+  ASSERT_TRUE(WaitForTemporary(dir_));
+  ::kill(child, SIGKILL);  // no handler runs: the temporary stays
+  ::waitpid(child, nullptr, 0);
+  ASSERT_EQ(Temporaries(dir_).size(), 1u);
+  // A temporary of a live process (this test) with the same output is left alone.
+  const std::string stale = Temporaries(dir_).front();
+  const std::string pid = std::to_string(child), mine = std::to_string(::getpid());
+  std::string live = stale;
+  live.replace(live.rfind("-" + pid + "-"), pid.size() + 2, "-" + mine + "-");
+  std::ofstream(live) << "x";
+  const auto r = RunCli("evaluate " + design + " --samples-per-slot 1000 --flights 10 --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_FALSE(fs::exists(stale));
+  EXPECT_TRUE(fs::exists(live));
+}
+
+TEST_F(IntegrityCli, SymlinkedOutputIsWrittenThroughAndTheLinkKept) {
+  fs::create_directories(dir_ / "real");
+  fs::create_symlink("real/design.h5", dir_ / "link.h5");  // relative, to a missing file
+  auto r = RunCli(std::string("plan ") + kTiny + " --algorithm P/BET --out " + Path("link.h5"));
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_NE(r.err.find("symbolic link to a missing file"), std::string::npos) << r.err;
+  EXPECT_TRUE(fs::is_symlink(dir_ / "link.h5"));
+
+  Plan(Path("real/design.h5"));
+  Plan(Path("link.h5"), "--t_s 60");
+  EXPECT_TRUE(fs::is_symlink(dir_ / "link.h5"));
+  EXPECT_NE(RunCli("info " + Path("real/design.h5")).out.find("n_slots                      30"),
+            std::string::npos);
+  r = RunCli("evaluate " + Path("link.h5") + " --samples-per-slot 1000 --flights 10 --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(fs::is_symlink(dir_ / "link.h5"));
+  EXPECT_NE(RunCli("info " + Path("real/design.h5")).out.find("evaluation/"), std::string::npos);
+  EXPECT_TRUE(Temporaries(dir_).empty());
+}
+
+TEST_F(IntegrityCli, OverlongOutputNameIsRefusedBeforeAnyWork) {
+  const std::string name = Path(std::string(240, 'd') + ".h5");
+  const auto start = std::chrono::steady_clock::now();
+  const auto r = RunCli("plan --algorithm P&T --quiet --out " + name);  // seconds of work
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_NE(r.err.find("limit of 255"), std::string::npos) << r.err;
+  EXPECT_LT(seconds, 0.5) << "refused only after planning";
+}
+
+TEST_F(IntegrityCli, ReadOnlyTargetSaysPermissionDenied) {
+  const std::string design = Path("design.h5");
+  Plan(design);
+  const std::string before = ReadWhole(design);
+  fs::permissions(design, fs::perms::owner_read | fs::perms::group_read | fs::perms::others_read);
+  auto r = RunCli("evaluate " + design + " --samples-per-slot 1000 --quiet");
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_NE(r.err.find("permission denied"), std::string::npos) << r.err;
+  r = RunCli(std::string("plan ") + kTiny + " --algorithm P/BET --out " + design);
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_NE(r.err.find("permission denied"), std::string::npos) << r.err;
+  EXPECT_EQ(ReadWhole(design), before);
+  if (::geteuid() != 0) {  // root reads anything
+    fs::permissions(design, fs::perms::none);
+    r = RunCli("info " + design);
+    EXPECT_EQ(r.exit_code, 3);
+    EXPECT_NE(r.err.find("permission denied"), std::string::npos) << r.err;
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// A full disk: a tmpfs of 300 KiB, filled to leave each command too little room for its output.
+
+class FullDiskCli : public IntegrityCli {
+ protected:
+  void SetUp() override {
+    IntegrityCli::SetUp();
+    if (::geteuid() != 0) GTEST_SKIP() << "mounting a small tmpfs needs root";
+    mount_ = dir_ / "small";
+    fs::create_directories(mount_);
+    ASSERT_EQ(::mount("tmpfs", mount_.c_str(), "tmpfs", 0, "size=300k"), 0)
+        << "mount -t tmpfs failed as root: " << std::strerror(errno);
+    mounted_ = true;
+  }
+  void TearDown() override {
+    if (mounted_) ::umount2(mount_.c_str(), MNT_DETACH);
+    IntegrityCli::TearDown();
+  }
+  // Replaces the filler so that `bytes` stay free on the small file system.
+  void Leave(std::uint64_t bytes) {
+    fs::remove(mount_ / "filler");
+    struct statvfs s = {};
+    ASSERT_EQ(::statvfs(mount_.c_str(), &s), 0);
+    const std::uint64_t free = s.f_bavail * s.f_frsize;
+    ASSERT_GE(free, bytes);
+    std::ofstream(mount_ / "filler") << std::string(free - bytes, 'x');
+  }
+  static void ExpectNoSpace(const testing::CliResult& r, const std::string& file) {
+    EXPECT_EQ(r.exit_code, 3) << r.err;
+    EXPECT_NE(r.err.find("no space left on device"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(file), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  }
+  std::string Small(const std::string& name) const { return (mount_ / name).string(); }
+
+  fs::path mount_;
+  bool mounted_ = false;
+};
+
+TEST_F(FullDiskCli, PlanAndEvaluateFailCleanly) {
+  Leave(4096);
+  auto r = RunCli(std::string("plan ") + kTiny + " --algorithm P/BET --out " + Small("d.h5"));
+  ExpectNoSpace(r, Small("d.h5"));
+  EXPECT_FALSE(fs::exists(Small("d.h5")));
+  EXPECT_TRUE(Temporaries(mount_).empty());
+
+  Leave(64 * 1024);
+  Plan(Small("d.h5"));
+  const std::string before = ReadWhole(Small("d.h5"));
+  // Room for the copy of the design, not for its evaluation.
+  Leave(before.size() + 4096);
+  r = RunCli("evaluate " + Small("d.h5") + " --samples-per-slot 1000 --flights 4000 --quiet");
+  ExpectNoSpace(r, Small("d.h5"));
+  EXPECT_EQ(ReadWhole(Small("d.h5")), before);
+  EXPECT_TRUE(Temporaries(mount_).empty());
+  // No room even for the copy.
+  Leave(0);
+  r = RunCli("evaluate " + Small("d.h5") + " --samples-per-slot 1000 --quiet");
+  ExpectNoSpace(r, Small("d.h5"));
+  EXPECT_EQ(ReadWhole(Small("d.h5")), before);
+  EXPECT_TRUE(Temporaries(mount_).empty());
+}
+
+TEST_F(FullDiskCli, CampaignRunMergeCompareAndStandardOutputFailCleanly) {
+  const std::string ini = Path("tiny.ini");
+  std::ofstream(ini) << "[campaign]\nname = tiny\nscenario = " << testing::SourcePath("data/scenarios/paper.ini")
+                     << "\nalgorithms = P/BET NJ/T\nseed = 3\nsamples_per_slot = 1000\nflights = "
+                        "100\n[scenario]\nq0_y_m = -200\nqf_y_m = 200\n[sweep]\nt_s = 12\n";
+  // A full disk at campaign start: no empty identity file; a later run on space resumes.
+  Leave(0);
+  auto r = RunCli("campaign run " + ini + " --out " + Small("c") + " --quiet");
+  ExpectNoSpace(r, "campaign.txt");
+  EXPECT_FALSE(fs::exists(Small("c/campaign.txt")));
+  EXPECT_TRUE(Temporaries(mount_).empty());
+  // Room for the identity file, not for the job files.
+  Leave(8192);
+  r = RunCli("campaign run " + ini + " --out " + Small("c") + " --quiet");
+  EXPECT_EQ(r.exit_code, 3) << r.err;
+  EXPECT_NE(r.err.find("no space left on device"), std::string::npos) << r.err;
+  EXPECT_GT(fs::file_size(Small("c/campaign.txt")), 0u);
+  EXPECT_TRUE(Temporaries(mount_).empty());
+  // On space, the same directory resumes and completes.
+  fs::remove(mount_ / "filler");
+  r = RunCli("campaign run " + ini + " --out " + Small("c") + " --resume --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = RunCli("campaign merge " + Small("c") + " --out " + Path("merged.h5") + " --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+
+  Leave(0);
+  r = RunCli("campaign merge " + Small("c") + " --out " + Small("merged.h5") + " --quiet");
+  ExpectNoSpace(r, Small("merged.h5"));
+  EXPECT_FALSE(fs::exists(Small("merged.h5")));
+  r = RunCli("campaign compare " + Path("merged.h5") + " --csv " + Small("compare.csv"));
+  ExpectNoSpace(r, Small("compare.csv"));
+  EXPECT_FALSE(fs::exists(Small("compare.csv")));
+  int status = 0;
+  ::waitpid(Start({"scenario", "show"}, Path("err.txt"), Small("scenario.txt")), &status, 0);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 3) << status;
+  EXPECT_EQ(ReadWhole(Path("err.txt")),
+            "uavsec: error: cannot write standard output: no space left on device\n");
+  EXPECT_TRUE(Temporaries(mount_).empty());
+}
+
+}  // namespace
+}  // namespace uavsec
