@@ -35,12 +35,14 @@ exit codes: 0 ok, 1 internal error, 2 invalid input, 3 file error, 4 some campai
 // Output lost on a full disk or a closed pipe is an error, not a success: the buffered standard
 // output is written out and checked before the exit status is decided.
 int CheckStandardOutput(int status) {
-  std::cout.flush();
   errno = 0;
-  const bool failed = !std::cout || std::fflush(stdout) != 0 || std::ferror(stdout) ||
-                      std::fclose(stdout) != 0;
+  bool failed = std::fflush(stdout) != 0;
+  int error = errno;
+  std::cout.flush();
+  failed = failed || !std::cout || std::ferror(stdout);
+  if (std::fclose(stdout) != 0 && !failed) failed = true, error = errno;
   if (!failed) return status;
-  std::string reason = errno != 0 ? std::strerror(errno) : "write error";
+  std::string reason = error != 0 ? std::strerror(error) : "write error";
   reason[0] = static_cast<char>(std::tolower(static_cast<unsigned char>(reason[0])));
   std::cerr << "uavsec: error: cannot write standard output: " << reason << "\n";
   return status == uavsec::kExitOk || status == uavsec::kExitJobsFailed ? uavsec::kExitFile

@@ -46,8 +46,8 @@ class IntegrityCli : public ::testing::Test {
 
   // Plans a P/BET design (fast) into `path`.
   static void Plan(const std::string& path, const std::string& extra = "") {
-    const auto r = RunCli(std::string("plan ") + kTiny + " --algorithm P/BET " + extra +
-                          " --out " + path);
+    const auto r =
+        RunCli(std::string("plan ") + kTiny + " --algorithm P/BET " + extra + " --out " + path);
     ASSERT_EQ(r.exit_code, 0) << r.err;
   }
 
@@ -69,7 +69,8 @@ class IntegrityCli : public ::testing::Test {
       argv.push_back(nullptr);
       const int err = ::open(err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
       ::dup2(err, 2);
-      if (!out_path.empty()) ::dup2(::open(out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644), 1);
+      if (!out_path.empty())
+        ::dup2(::open(out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644), 1);
       ::execv(UAVSEC_CLI, argv.data());
       ::_exit(127);
     }
@@ -126,9 +127,9 @@ TEST_F(IntegrityCli, SigintAndSigtermRemoveTheTemporaryAndKillTheProcess) {
     const std::string design = Path("design" + std::to_string(sig) + ".h5");
     Plan(design);
     const std::string before = ReadWhole(design);
-    const pid_t child = Start(
-        {"evaluate", design, "--samples-per-slot", "20000000", "--flights", "10", "--quiet"},
-        Path("err.txt"));
+    const pid_t child =
+        Start({"evaluate", design, "--samples-per-slot", "20000000", "--flights", "10", "--quiet"},
+              Path("err.txt"));
     ASSERT_TRUE(WaitForTemporary(dir_));
     ::kill(child, sig);
     int status = 0;
@@ -139,8 +140,8 @@ TEST_F(IntegrityCli, SigintAndSigtermRemoveTheTemporaryAndKillTheProcess) {
   }
   // plan, killed while planning (P&T at T = 100 s takes seconds; its output is opened only to
   // be written): dies of the signal and leaves nothing.
-  const pid_t child = Start({"plan", "--algorithm", "P&T", "--quiet", "--out", Path("p.h5")},
-                            Path("err.txt"));
+  const pid_t child =
+      Start({"plan", "--algorithm", "P&T", "--quiet", "--out", Path("p.h5")}, Path("err.txt"));
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   ::kill(child, SIGTERM);
   int status = 0;
@@ -153,9 +154,9 @@ TEST_F(IntegrityCli, SigintAndSigtermRemoveTheTemporaryAndKillTheProcess) {
 TEST_F(IntegrityCli, TemporaryOfAKilledRunIsRemovedByTheNextRun) {
   const std::string design = Path("design.h5");
   Plan(design);
-  const pid_t child = Start(
-      {"evaluate", design, "--samples-per-slot", "20000000", "--flights", "10", "--quiet"},
-      Path("err.txt"));
+  const pid_t child =
+      Start({"evaluate", design, "--samples-per-slot", "20000000", "--flights", "10", "--quiet"},
+            Path("err.txt"));
   ASSERT_TRUE(WaitForTemporary(dir_));
   ::kill(child, SIGKILL);  // no handler runs: the temporary stays
   ::waitpid(child, nullptr, 0);
@@ -181,9 +182,9 @@ TEST_F(IntegrityCli, SymlinkedOutputIsWrittenThroughAndTheLinkKept) {
   EXPECT_TRUE(fs::is_symlink(dir_ / "link.h5"));
 
   Plan(Path("real/design.h5"));
-  Plan(Path("link.h5"), "--t_s 60");
+  Plan(Path("link.h5"), "--sigma_rsi2_dbm -70");
   EXPECT_TRUE(fs::is_symlink(dir_ / "link.h5"));
-  EXPECT_NE(RunCli("info " + Path("real/design.h5")).out.find("n_slots                      30"),
+  EXPECT_NE(RunCli("info " + Path("real/design.h5")).out.find("sigma_rsi2_dbm               -70"),
             std::string::npos);
   r = RunCli("evaluate " + Path("link.h5") + " --samples-per-slot 1000 --flights 10 --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -195,7 +196,7 @@ TEST_F(IntegrityCli, SymlinkedOutputIsWrittenThroughAndTheLinkKept) {
 TEST_F(IntegrityCli, OverlongOutputNameIsRefusedBeforeAnyWork) {
   const std::string name = Path(std::string(240, 'd') + ".h5");
   const auto start = std::chrono::steady_clock::now();
-  const auto r = RunCli("plan --algorithm P&T --quiet --out " + name);  // seconds of work
+  const auto r = RunCli("plan --algorithm 'P&T' --quiet --out " + name);  // seconds of work
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   EXPECT_EQ(r.exit_code, 3);
@@ -288,7 +289,8 @@ TEST_F(FullDiskCli, PlanAndEvaluateFailCleanly) {
 
 TEST_F(FullDiskCli, CampaignRunMergeCompareAndStandardOutputFailCleanly) {
   const std::string ini = Path("tiny.ini");
-  std::ofstream(ini) << "[campaign]\nname = tiny\nscenario = " << testing::SourcePath("data/scenarios/paper.ini")
+  std::ofstream(ini) << "[campaign]\nname = tiny\nscenario = "
+                     << testing::SourcePath("data/scenarios/paper.ini")
                      << "\nalgorithms = P/BET NJ/T\nseed = 3\nsamples_per_slot = 1000\nflights = "
                         "100\n[scenario]\nq0_y_m = -200\nqf_y_m = 200\n[sweep]\nt_s = 12\n";
   // A full disk at campaign start: no empty identity file; a later run on space resumes.

@@ -94,7 +94,8 @@ void DesignEvaluationUpdate::Commit(const Evaluation& ev, const EvaluationOption
   // A script that re-planned under the same name meanwhile: its design must not receive this
   // evaluation, and must not be replaced by the old one.
   if (!(h5::IdentityOf(temp_.final_path()) == copied_)) {
-    throw FileError("'" + temp_.shown_as() + "' changed while it was being evaluated; it is left "
+    throw FileError("'" + temp_.shown_as() +
+                    "' changed while it was being evaluated; it is left "
                     "as it is now (evaluate it again)");
   }
   temp_.Publish();

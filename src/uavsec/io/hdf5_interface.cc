@@ -62,8 +62,9 @@ std::string LibraryReason() {
     reason = what + ": " + Lowercase(system);
   }
   if (innermost.find("lock") != std::string::npos) {
-    reason += " (on NFS or Lustre, where file locking may be unsupported, set "
-              "HDF5_USE_FILE_LOCKING=FALSE)";
+    reason +=
+        " (on NFS or Lustre, where file locking may be unsupported, set "
+        "HDF5_USE_FILE_LOCKING=FALSE)";
   }
   if (innermost.find("Fletcher32") != std::string::npos ||
       innermost.find("checksum") != std::string::npos) {
@@ -137,8 +138,7 @@ std::uint64_t BoundedCount(const Object& obj, hid_t space, size_t element_bytes,
   const hssize_t n = H5Sget_simple_extent_npoints(space);
   if (n < 0) FailCall("cannot read the shape of " + what + " of " + obj.path());
   const auto count = static_cast<std::uint64_t>(n);
-  if (element_bytes == 0 ||
-      count > FileSizeOf(obj) / std::max<size_t>(element_bytes, 1) + 1) {
+  if (element_bytes == 0 || count > FileSizeOf(obj) / std::max<size_t>(element_bytes, 1) + 1) {
     Fail(what + " of " + obj.path() + " claims " + std::to_string(count) + " elements of " +
          std::to_string(element_bytes) + " bytes, more than the file holds: it is corrupted");
   }
@@ -246,10 +246,9 @@ std::vector<std::uint64_t> DatasetDims(hid_t set, const std::string& what) {
 // Element count of a dataset, checked against the file's size before anything is allocated.
 std::uint64_t DatasetCount(const Object& parent, hid_t set, size_t element_bytes,
                            const std::string& name) {
-  const ScopedId space{
-      Check(H5Dget_space(set), "cannot read the shape of dataset '" + name + "' in " +
-                                   parent.path()),
-      H5Sclose};
+  const ScopedId space{Check(H5Dget_space(set),
+                             "cannot read the shape of dataset '" + name + "' in " + parent.path()),
+                       H5Sclose};
   return BoundedCount(parent, space.id, element_bytes, "dataset '" + name + "'");
 }
 
@@ -501,9 +500,9 @@ void WriteStringDataset(const Object& parent, const std::string& name,
 
 DoubleArray ReadDoubleDataset(const Object& parent, const std::string& name) {
   const ScopedId set = OpenDataset(parent, name);
-  const ScopedId type{Check(H5Dget_type(set.id), "cannot read dataset '" + name + "' of " +
-                                                     parent.path()),
-                      H5Tclose};
+  const ScopedId type{
+      Check(H5Dget_type(set.id), "cannot read dataset '" + name + "' of " + parent.path()),
+      H5Tclose};
   if (H5Tget_class(type.id) != H5T_FLOAT && H5Tget_class(type.id) != H5T_INTEGER) {
     Fail("dataset '" + name + "' in " + parent.path() + " is not numeric");
   }
@@ -517,9 +516,9 @@ DoubleArray ReadDoubleDataset(const Object& parent, const std::string& name) {
 
 std::vector<std::int64_t> ReadIntDataset(const Object& parent, const std::string& name) {
   const ScopedId set = OpenDataset(parent, name);
-  const ScopedId type{Check(H5Dget_type(set.id), "cannot read dataset '" + name + "' of " +
-                                                     parent.path()),
-                      H5Tclose};
+  const ScopedId type{
+      Check(H5Dget_type(set.id), "cannot read dataset '" + name + "' of " + parent.path()),
+      H5Tclose};
   if (H5Tget_class(type.id) != H5T_INTEGER) {
     Fail("dataset '" + name + "' in " + parent.path() + " is not integer");
   }
@@ -531,9 +530,9 @@ std::vector<std::int64_t> ReadIntDataset(const Object& parent, const std::string
 
 std::vector<std::string> ReadStringDataset(const Object& parent, const std::string& name) {
   const ScopedId set = OpenDataset(parent, name);
-  const ScopedId file_type{Check(H5Dget_type(set.id), "cannot read dataset '" + name + "' of " +
-                                                          parent.path()),
-                           H5Tclose};
+  const ScopedId file_type{
+      Check(H5Dget_type(set.id), "cannot read dataset '" + name + "' of " + parent.path()),
+      H5Tclose};
   if (H5Tget_class(file_type.id) != H5T_STRING) {
     Fail("dataset '" + name + "' in " + parent.path() + " is not a string dataset");
   }
@@ -742,8 +741,8 @@ void TempPath::Publish() {
   SyncPath(temp_path_);
   MaybeInjectFault("before-rename");
   if (::rename(temp_path_.c_str(), final_path_.c_str()) != 0) {
-    throw FileError("cannot write '" + shown_as_ + "' (rename of its temporary): " +
-                    SystemReason(errno));
+    throw FileError("cannot write '" + shown_as_ +
+                    "' (rename of its temporary): " + SystemReason(errno));
   }
   published_ = true;
   UnregisterTemp(slot_);
