@@ -36,10 +36,14 @@ void PrintTree(const h5::Object& group, const std::string& indent, int depth) {
     } catch (const FileError&) {
     }
     if (!is_group) {
-      const h5::DoubleArray a = h5::ReadDoubleDataset(group, child);
       std::string shape;
-      for (size_t i = 0; i < a.dims.size(); ++i)
-        shape += (i ? " x " : "") + std::to_string(a.dims[i]);
+      try {
+        const h5::DoubleArray a = h5::ReadDoubleDataset(group, child);
+        for (size_t i = 0; i < a.dims.size(); ++i)
+          shape += (i ? " x " : "") + std::to_string(a.dims[i]);
+      } catch (const FileError&) {  // a string dataset
+        shape = std::to_string(h5::ReadStringDataset(group, child).size()) + " strings";
+      }
       std::printf("%s%-28s [%s]\n", indent.c_str(), child.c_str(), shape.c_str());
     }
   }
@@ -57,6 +61,7 @@ int InfoCommand(const std::vector<std::string>& args) {
   if (!vm.count("file")) throw InputError("usage: uavsec info FILE");
   const std::string path = vm["file"].as<std::string>();
   const h5::Object root = h5::OpenFile(path, /*writable=*/false);
+  h5::VerifyContents(root);
   if (!h5::HasAttribute(root, "format")) {
     throw FileError("'" + path + "' is an HDF5 file but not a uavsec file (no 'format' attribute)");
   }

@@ -109,6 +109,28 @@ Sameness CompareCopies(const h5::Object& a, const h5::Object& b) {
   return result;
 }
 
+// Shapes of a job's datasets against its own n_slots (a job that failed before planning has
+// none): q_m N+1 x 2, every per-slot dataset N.
+void CheckJobShapes(const h5::Object& job) {
+  if (!h5::Exists(job, "q_m")) return;
+  const std::int64_t n = h5::ReadIntAttribute(job, "n_slots");
+  const auto expect = [&](const h5::Object& g, const std::string& name,
+                          const std::vector<std::uint64_t>& dims) {
+    if (h5::ReadDoubleDataset(g, name).dims != dims) {
+      throw FileError("dataset '" + name + "' of " + g.path() + " does not have the shape of " +
+                      std::to_string(n) + " slots");
+    }
+  };
+  const auto slots = static_cast<std::uint64_t>(n);
+  expect(job, "q_m", {slots + 1, 2});
+  for (const char* name : {"p_s_w", "p_u_w", "speed_mps", "energy_j"}) expect(job, name, {slots});
+  if (!h5::Exists(job, "evaluation")) return;
+  const h5::Object g = h5::OpenGroup(job, "evaluation");
+  for (const std::string& name : h5::ListChildren(g)) {
+    if (name != "flight_bits" && name != "ee_chunk_bits_per_j") expect(g, name, {slots});
+  }
+}
+
 }  // namespace
 
 JobRecord ReadJobRecord(const h5::Object& obj, const std::vector<std::string>& sweep_keys) {
@@ -180,6 +202,8 @@ MergeReport MergeCampaign(const std::vector<std::string>& dirs, const std::strin
       int id = -1;
       try {
         f = h5::OpenFile(path.string(), false);
+        h5::VerifyContents(f);  // checksums of every dataset and attribute
+        CheckJobShapes(f);
         id = static_cast<int>(h5::ReadIntAttribute(f, "job_id"));
         if (h5::ReadStringAttribute(f, "campaign_hash") != hash) {
           throw InputError("'" + path.string() + "' belongs to another campaign");
@@ -500,6 +524,7 @@ void WriteComparison(const h5::Object& parent, const Comparison& c) {
 
 Comparison CompareMergedFile(const std::string& path) {
   const h5::Object root = h5::OpenFile(path, false);
+  h5::VerifyContents(root);
   if (!h5::HasAttribute(root, "format") ||
       h5::ReadStringAttribute(root, "format") != kCampaignFormat) {
     throw FileError("'" + path + "' is not a merged uavsec campaign file (uavsec campaign merge)");

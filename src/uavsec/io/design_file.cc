@@ -132,6 +132,7 @@ void WriteDesignContents(const h5::Object& root, const Scenario& s, const std::s
 DesignFile ReadDesignFile(const std::string& file_path, const std::string& shown_as) {
   const std::string& path = shown_as.empty() ? file_path : shown_as;
   const h5::Object root = h5::OpenFile(file_path, /*writable=*/false, path);
+  h5::VerifyContents(root);
   if (h5::HasAttribute(root, "format")) {
     const std::string format = h5::ReadStringAttribute(root, "format");
     if (format != kDesignFormat && format != kJobFormat) {

@@ -180,6 +180,7 @@ ScopedId OpenAttribute(const Object& obj, const std::string& name) {
 // Fletcher32 checksum. Empty datasets stay contiguous: a chunk cannot have size 0.
 ScopedId DatasetCreation(const std::vector<std::uint64_t>& dims, size_t element_bytes) {
   const ScopedId dcpl_owner{H5Pcreate(H5P_DATASET_CREATE), H5Pclose};
+  H5Pset_attr_phase_change(dcpl_owner.id, 65535, 0);  // see KeepCompact
   std::uint64_t count = 1;
   for (auto d : dims) count *= d;
   if (!dims.empty() && count > 0) {
@@ -298,12 +299,27 @@ ScopedId FileAccess() {
 
 std::string SystemReason(int error) { return Lowercase(std::strerror(error)); }
 
+// Links and attributes stay in the (checksummed) object header: libhdf5 1.10 stores more than 8
+// of them in a fractal heap whose blocks carry no checksum, and crashes on a corrupted one.
+constexpr unsigned kMaxCompact = 65535;
+
+void KeepCompact(hid_t plist) {
+  H5Pset_link_phase_change(plist, kMaxCompact, 0);
+  H5Pset_attr_phase_change(plist, kMaxCompact, 0);
+}
+
+ScopedId FileCreation() {
+  const hid_t fcpl = H5Pcreate(H5P_FILE_CREATE);
+  KeepCompact(fcpl);
+  return ScopedId{fcpl, H5Pclose};
+}
+
 }  // namespace
 
 Object CreateFile(const std::string& path) {
   (void)kSilenced;
-  const ScopedId fapl = FileAccess();
-  return Object(Check(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.id),
+  const ScopedId fapl = FileAccess(), fcpl = FileCreation();
+  return Object(Check(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, fcpl.id, fapl.id),
                       "cannot create file '" + path + "'"),
                 path);
 }
@@ -324,7 +340,10 @@ Object OpenFile(const std::string& path, bool writable, const std::string& shown
     H5Eclear2(H5E_DEFAULT);
     throw FileError("'" + name + "' is not an HDF5 file (or it is truncated or corrupted)");
   }
-  const hid_t id = H5Fopen(path.c_str(), writable ? H5F_ACC_RDWR : H5F_ACC_RDONLY, H5P_DEFAULT);
+  // Objects added to a file opened for writing get the checksummed format too.
+  const ScopedId fapl = FileAccess();
+  const hid_t id = H5Fopen(path.c_str(), writable ? H5F_ACC_RDWR : H5F_ACC_RDONLY,
+                           writable ? fapl.id : H5P_DEFAULT);
   if (id < 0) {
     const std::string reason = LibraryReason();
     throw FileError("cannot open '" + name + "' (truncated or corrupted HDF5 file?)" +
@@ -349,7 +368,9 @@ bool LibraryIsThreadSafe() {
 }
 
 Object CreateGroup(const Object& parent, const std::string& name) {
-  return Object(Check(H5Gcreate2(parent.id(), name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+  const ScopedId gcpl{H5Pcreate(H5P_GROUP_CREATE), H5Pclose};
+  KeepCompact(gcpl.id);
+  return Object(Check(H5Gcreate2(parent.id(), name.c_str(), H5P_DEFAULT, gcpl.id, H5P_DEFAULT),
                       "cannot create group '" + name + "' in " + parent.path()),
                 parent.path() + "/" + name);
 }
@@ -565,6 +586,75 @@ std::vector<std::string> ReadStringDataset(const Object& parent, const std::stri
   return out;
 }
 
+namespace {
+
+// Reads all attributes of `obj` as raw bytes of their own type (no conversion can fail on data
+// that passed the checksums, so any failure is corruption).
+void VerifyAttributes(const Object& obj) {
+  for (const std::string& name : ListAttributes(obj)) {
+    const ScopedId attr{Check(H5Aopen(obj.id(), name.c_str(), H5P_DEFAULT),
+                              "cannot open attribute '" + name + "' of " + obj.path()),
+                        H5Aclose};
+    const ScopedId type{
+        Check(H5Aget_type(attr.id), "cannot read attribute '" + name + "' of " + obj.path()),
+        H5Tclose};
+    const ScopedId space{
+        Check(H5Aget_space(attr.id), "cannot read attribute '" + name + "' of " + obj.path()),
+        H5Sclose};
+    if (H5Tis_variable_str(type.id) > 0) {
+      ReadStringAttribute(obj, name);
+      continue;
+    }
+    const size_t size = H5Tget_size(type.id);
+    const std::uint64_t count = BoundedCount(obj, space.id, size, "attribute '" + name + "'");
+    std::vector<char> buffer(count * size);
+    if (count > 0) {
+      Check(H5Aread(attr.id, type.id, buffer.data()),
+            "cannot read attribute '" + name + "' of " + obj.path());
+    }
+  }
+}
+
+void VerifyDataset(const Object& parent, const std::string& name) {
+  const ScopedId set = OpenDataset(parent, name);
+  const ScopedId type{
+      Check(H5Dget_type(set.id), "cannot read dataset '" + name + "' of " + parent.path()),
+      H5Tclose};
+  if (H5Tis_variable_str(type.id) > 0) {
+    ReadStringDataset(parent, name);
+    return;
+  }
+  const size_t size = H5Tget_size(type.id);
+  const std::uint64_t count = DatasetCount(parent, set.id, size, name);
+  std::vector<char> buffer(count * size);
+  if (count > 0) ReadAll(parent, set.id, type.id, buffer.data(), name);
+}
+
+void VerifyGroup(const Object& group, int depth) {
+  if (depth > 16) Fail(group.path() + " is nested too deeply: the file is corrupted");
+  VerifyAttributes(group);
+  for (const std::string& child : ListChildren(group)) {
+    H5O_info_t info;
+    Check(H5Oget_info_by_name2(group.id(), child.c_str(), &info, H5O_INFO_BASIC, H5P_DEFAULT),
+          "cannot read '" + child + "' in " + group.path());
+    if (info.type == H5O_TYPE_GROUP) {
+      VerifyGroup(OpenGroup(group, child), depth + 1);
+    } else if (info.type == H5O_TYPE_DATASET) {
+      VerifyDataset(group, child);
+      const Object set(Check(H5Oopen(group.id(), child.c_str(), H5P_DEFAULT),
+                             "cannot open '" + child + "' in " + group.path()),
+                       group.path() + "/" + child);
+      VerifyAttributes(set);
+    } else {
+      Fail("'" + child + "' in " + group.path() + " is neither a group nor a dataset");
+    }
+  }
+}
+
+}  // namespace
+
+void VerifyContents(const Object& root) { VerifyGroup(root, 0); }
+
 // ---------------------------------------------------------------------------------------------
 // Files on disk: temporaries, publishing, signals.
 
@@ -752,8 +842,8 @@ void TempPath::Publish() {
 
 AtomicFile::AtomicFile(const std::string& final_path) : temp_(final_path) {
   (void)kSilenced;
-  const ScopedId fapl = FileAccess();
-  file_ = Object(Check(H5Fcreate(temp_.path().c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.id),
+  const ScopedId fapl = FileAccess(), fcpl = FileCreation();
+  file_ = Object(Check(H5Fcreate(temp_.path().c_str(), H5F_ACC_TRUNC, fcpl.id, fapl.id),
                        "cannot create '" + temp_.path() + "'"),
                  final_path);
 }

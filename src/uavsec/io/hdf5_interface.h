@@ -88,6 +88,11 @@ DoubleArray ReadDoubleDataset(const Object& parent, const std::string& name);
 std::vector<std::int64_t> ReadIntDataset(const Object& parent, const std::string& name);
 std::vector<std::string> ReadStringDataset(const Object& parent, const std::string& name);
 
+// Reads every attribute and every dataset below `root` (its whole file when `root` is a file):
+// throws FileError at the first checksum mismatch, unreadable object or size the file cannot
+// hold. What a reader that trusts a file calls first.
+void VerifyContents(const Object& root);
+
 // The suffix every temporary file carries; a campaign discards these on resume.
 inline constexpr const char* kTempSuffix = ".partial";
 
