@@ -33,6 +33,18 @@ set_tests_properties(cli_version PROPERTIES PASS_REGULAR_EXPRESSION "uavsec ${PR
 add_test(NAME cli_scenario_show COMMAND uavsec_cli scenario show ${PROJECT_SOURCE_DIR}/data/scenarios/paper.ini)
 set_tests_properties(cli_scenario_show PROPERTIES PASS_REGULAR_EXPRESSION "n_slots += 200")
 
+# Random bit flips and truncations of every kind of uavsec file: each command refuses (exit 3) or
+# gives exactly the intact file's result. The sanitizer build runs fewer flips.
+if(UAVSEC_ENABLE_SANITIZERS)
+  set(UAVSEC_FUZZ_FLIPS 150)
+else()
+  set(UAVSEC_FUZZ_FLIPS 1000)
+endif()
+add_test(NAME FuzzCorruption
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/io/fuzz_corruption.py
+                 $<TARGET_FILE:uavsec_cli> ${UAVSEC_FUZZ_FLIPS})
+set_tests_properties(FuzzCorruption PROPERTIES TIMEOUT 600)
+
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 uavsec_test(plan_test

@@ -224,6 +224,21 @@ TEST_F(IntegrityCli, ReadOnlyTargetSaysPermissionDenied) {
   }
 }
 
+TEST_F(IntegrityCli, FormatVersion1FilesAreStillReadAndEvaluated) {
+  // Written by uavsec before format 2 (variable-length strings, no checksums), evaluated.
+  const std::string design = Path("v1.h5");
+  fs::copy_file(testing::SourcePath("tests/data/design_v1.h5"), design);
+  auto r = RunCli("info " + design);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("format_version               1\n"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("algorithm                    P/BET\n"), std::string::npos) << r.out;
+  r = RunCli("evaluate " + design + " --samples-per-slot 1000 --flights 10 --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = RunCli("info " + design);
+  EXPECT_NE(r.out.find("format_version               2\n"), std::string::npos)
+      << "the new evaluation group has format 2: " << r.out;
+}
+
 // ---------------------------------------------------------------------------------------------
 // A full disk: a tmpfs of 300 KiB, filled to leave each command too little room for its output.
 
