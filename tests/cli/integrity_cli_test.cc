@@ -5,6 +5,7 @@
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <sys/file.h>
 #include <sys/mount.h>
 #include <sys/statvfs.h>
 #include <sys/wait.h>
@@ -222,6 +223,21 @@ TEST_F(IntegrityCli, ReadOnlyTargetSaysPermissionDenied) {
     EXPECT_EQ(r.exit_code, 3);
     EXPECT_NE(r.err.find("permission denied"), std::string::npos) << r.err;
   }
+}
+
+TEST_F(IntegrityCli, FileLockingErrorKeepsHdf5sReasonAndTheHint) {
+  const std::string design = Path("design.h5");
+  Plan(design);
+  // As a writer elsewhere (or a file system without locks) would: HDF5 cannot take its lock.
+  const int fd = ::open(design.c_str(), O_RDWR);
+  ASSERT_EQ(::flock(fd, LOCK_EX), 0);
+  const auto r = RunCli("info " + design);
+  ::close(fd);
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_NE(r.err.find("unable to lock file: resource temporarily unavailable"), std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("HDF5_USE_FILE_LOCKING=FALSE"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
 }
 
 TEST_F(IntegrityCli, FormatVersion1FilesAreStillReadAndEvaluated) {
