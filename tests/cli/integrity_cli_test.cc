@@ -240,6 +240,26 @@ TEST_F(IntegrityCli, FileLockingErrorKeepsHdf5sReasonAndTheHint) {
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
 }
 
+TEST_F(IntegrityCli, AlteredTrajectoryIsAChecksumMismatch) {
+  const std::string design = Path("design.h5");
+  Plan(design);
+  // P/BET at T = 40 s flies the straight line at 40 m/s: q[1] = (50, -720) m.
+  std::string bytes = ReadWhole(design);
+  const double y_m = -720.0;
+  const auto at = bytes.find(std::string(reinterpret_cast<const char*>(&y_m), sizeof y_m));
+  ASSERT_NE(at, std::string::npos);
+  bytes[at + 3] ^= 1;  // a plausible value, 2.7e-13 m away
+  std::ofstream(design, std::ios::binary) << bytes;
+  for (const std::string command : {"info " + design, "evaluate " + design + " --quiet"}) {
+    const auto r = RunCli(command);
+    EXPECT_EQ(r.exit_code, 3) << command;
+    EXPECT_NE(r.err.find("dataset 'q_m' of " + design + ": checksum mismatch"), std::string::npos)
+        << r.err;
+  }
+  EXPECT_EQ(ReadWhole(design), bytes) << "evaluate must not rewrite a corrupted design";
+  EXPECT_TRUE(Temporaries(dir_).empty());
+}
+
 TEST_F(IntegrityCli, FormatVersion1FilesAreStillReadAndEvaluated) {
   // Written by uavsec before format 2 (variable-length strings, no checksums), evaluated.
   const std::string design = Path("v1.h5");

@@ -346,8 +346,8 @@ Object OpenFile(const std::string& path, bool writable, const std::string& shown
                            writable ? fapl.id : H5P_DEFAULT);
   if (id < 0) {
     const std::string reason = LibraryReason();
-    throw FileError("cannot open '" + name + "' (truncated or corrupted HDF5 file?)" +
-                    (reason.empty() ? "" : ": " + reason));
+    throw FileError("cannot open '" + name +
+                    "': " + (reason.empty() ? "truncated or corrupted HDF5 file?" : reason));
   }
   return Object(id, name);
 }
