@@ -250,7 +250,7 @@ TEST_F(IntegrityCli, AlteredTrajectoryIsAChecksumMismatch) {
   ASSERT_NE(at, std::string::npos);
   bytes[at + 3] ^= 1;  // a plausible value, 2.7e-13 m away
   std::ofstream(design, std::ios::binary) << bytes;
-  for (const std::string command : {"info " + design, "evaluate " + design + " --quiet"}) {
+  for (const std::string& command : {"info " + design, "evaluate " + design + " --quiet"}) {
     const auto r = RunCli(command);
     EXPECT_EQ(r.exit_code, 3) << command;
     EXPECT_NE(r.err.find("dataset 'q_m' of " + design + ": checksum mismatch"), std::string::npos)
