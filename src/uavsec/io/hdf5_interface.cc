@@ -26,13 +26,19 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// Set when a file could not be closed (a full disk): libhdf5 1.10 then keeps a half-closed file
+// in its table, and its shutdown dereferences it (SIGSEGV in H5F__close_cb).
+std::atomic<bool> g_close_failed{false};
+
 // HDF5 prints its error stack to stderr by default; uavsec reports errors itself. The library's
-// own at-exit shutdown is disabled: after a close that failed (a full disk) libhdf5 1.10 keeps a
-// half-closed file in its table and its shutdown dereferences it (SIGSEGV in H5F__close_cb).
-// Every object uavsec opens is closed by its owner; nothing is left for the shutdown to do.
+// own at-exit shutdown is replaced by one that is skipped after a failed close (the process is
+// exiting; there is nothing left to write).
 const bool kSilenced = [] {
   H5dont_atexit();
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  std::atexit([] {
+    if (!g_close_failed.load()) H5close();
+  });
   return true;
 }();
 
@@ -280,7 +286,7 @@ Object::~Object() { Close(); }
 void Object::Close() {
   if (id_ < 0) return;
   if (H5Iget_type(id_) == H5I_FILE) {
-    H5Fclose(id_);
+    if (H5Fclose(id_) < 0) g_close_failed.store(true);
   } else {
     H5Oclose(id_);
   }
@@ -359,7 +365,10 @@ void FlushFile(const Object& file) {
 void CloseFile(Object& file) {
   if (file.id() < 0) return;
   const std::string path = file.path();
-  if (H5Fclose(file.Release()) < 0) FailCall("cannot write " + path);
+  if (H5Fclose(file.Release()) < 0) {
+    g_close_failed.store(true);
+    FailCall("cannot write " + path);
+  }
 }
 
 bool LibraryIsThreadSafe() {
