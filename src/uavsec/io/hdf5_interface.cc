@@ -307,11 +307,14 @@ std::string SystemReason(int error) { return Lowercase(std::strerror(error)); }
 
 // Links and attributes stay in the (checksummed) object header: libhdf5 1.10 stores more than 8
 // of them in a fractal heap whose blocks carry no checksum, and crashes on a corrupted one.
-constexpr unsigned kMaxCompact = 65535;
+// Creating a link in a compact group costs O(links), so groups of more than 1000 children
+// (merged campaigns of more than 1000 jobs) fall back to the heap: 1000 cost 0.3 s, 3000 8 s.
+// Attributes larger than 64 KiB go to the heap too (HDF5 requires it).
+constexpr unsigned kMaxCompactLinks = 1000, kMaxCompactAttributes = 65535;
 
 void KeepCompact(hid_t plist) {
-  H5Pset_link_phase_change(plist, kMaxCompact, 0);
-  H5Pset_attr_phase_change(plist, kMaxCompact, 0);
+  H5Pset_link_phase_change(plist, kMaxCompactLinks, 0);
+  H5Pset_attr_phase_change(plist, kMaxCompactAttributes, 0);
 }
 
 ScopedId FileCreation() {
