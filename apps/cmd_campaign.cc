@@ -1,7 +1,6 @@
 #include <unistd.h>
 
 #include <cstdio>
-#include <fstream>
 #include <iostream>
 
 #include "cli.h"
@@ -146,12 +145,8 @@ int Compare(const std::vector<std::string>& args) {
                      " must be in [0, 1)");
   }
   const Comparison c = CompareMergedFile(vm["file"].as<std::string>(), equivalence_rel);
+  if (vm.count("csv")) h5::WriteTextFileAtomically(vm["csv"].as<std::string>(), c.Csv());
   std::cout << c.Table();
-  if (vm.count("csv")) {
-    std::ofstream out(vm["csv"].as<std::string>());
-    out << c.Csv();
-    if (!out) throw FileError("cannot write '" + vm["csv"].as<std::string>() + "'");
-  }
   return kExitOk;
 }
 

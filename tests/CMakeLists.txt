@@ -41,7 +41,8 @@ uavsec_test(cli_test
   cli/plan_cli_test.cc
   cli/evaluate_cli_test.cc
   cli/campaign_cli_test.cc
-  cli/campaign_integrity_cli_test.cc)
+  cli/campaign_integrity_cli_test.cc
+  cli/integrity_cli_test.cc)
 
 # CLI smoke tests.
 add_test(NAME cli_help COMMAND uavsec_cli --help)
@@ -53,6 +54,18 @@ set_tests_properties(cli_scenario_show PROPERTIES PASS_REGULAR_EXPRESSION "n_slo
 add_test(NAME release_metadata
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/release_metadata_test.sh $<TARGET_FILE:uavsec_cli>
                  ${PROJECT_SOURCE_DIR})
+
+# Random bit flips and truncations of every kind of uavsec file: each command refuses (exit 3) or
+# gives exactly the intact file's result. The sanitizer build runs fewer flips.
+if(UAVSEC_ENABLE_SANITIZERS)
+  set(UAVSEC_FUZZ_FLIPS 150)
+else()
+  set(UAVSEC_FUZZ_FLIPS 1000)
+endif()
+add_test(NAME FuzzCorruption
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/io/fuzz_corruption.py
+                 $<TARGET_FILE:uavsec_cli> ${UAVSEC_FUZZ_FLIPS})
+set_tests_properties(FuzzCorruption PROPERTIES TIMEOUT 600)
 
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)

@@ -259,10 +259,17 @@ TEST_F(CampaignIntegrity, TemporariesOfLiveProcessesAreKept) {
   if (dead == 0) ::_exit(0);
   ::waitpid(dead, nullptr, 0);
   const fs::path jobs = fs::path(dir) / "jobs";
-  const fs::path live_temp = jobs / ("job-000000.h5." + std::to_string(::getpid()) + "-1.partial");
-  const fs::path dead_temp = jobs / ("job-000000.h5." + std::to_string(dead) + "-2.partial");
+  // TempPath's names: <output>.<host tag>-<pid>-<n>.partial. Another host's pid says nothing
+  // about whether its writer lives, so that temporary stays too.
+  const std::string here = "job-000000.h5." + h5::HostTag() + "-";
+  const fs::path live_temp = jobs / (here + std::to_string(::getpid()) + "-1.partial");
+  const fs::path dead_temp = jobs / (here + std::to_string(dead) + "-2.partial");
+  const std::string other_host = h5::HostTag() == "00000000" ? "00000001" : "00000000";
+  const fs::path remote_temp =
+      jobs / ("job-000000.h5." + other_host + "-" + std::to_string(dead) + "-3.partial");
   std::ofstream(live_temp) << "in flight";
   std::ofstream(dead_temp) << "abandoned";
+  std::ofstream(remote_temp) << "elsewhere";
   const auto r = RunCli("campaign run " + Tiny() + " --out " + dir);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.err.find("1 run, 1 already done (1 temporaries discarded)"), std::string::npos)
@@ -270,6 +277,7 @@ TEST_F(CampaignIntegrity, TemporariesOfLiveProcessesAreKept) {
   EXPECT_TRUE(fs::exists(live_temp));
   EXPECT_EQ(ReadWhole(live_temp.string()), "in flight");
   EXPECT_FALSE(fs::exists(dead_temp));
+  EXPECT_TRUE(fs::exists(remote_temp));
   EXPECT_NO_THROW(h5::OpenFile((jobs / "job-000000.h5").string(), false));
 }
 

@@ -6,13 +6,13 @@
 
 #include <cerrno>
 #include <chrono>
-#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <mutex>
 #include <regex>
 #include <sstream>
@@ -56,30 +56,8 @@ void PrepareDirectory(const Campaign& c, const std::string& dir) {
   const fs::path identity = fs::path(dir) / kIdentityFile;
   const bool exists = fs::exists(identity, ec);
   if (ec) throw FileError("cannot read '" + identity.string() + "': " + ec.message());
-  if (!exists) {
-    const std::string temp = identity.string() + "." + std::to_string(::getpid()) + h5::kTempSuffix;
-    {
-      std::ofstream out(temp);
-      out << IdentityText(c);
-      if (!out) throw FileError("cannot write '" + temp + "'");
-    }
-    h5::SyncPath(temp);
-    // A hard link publishes only if no identity exists yet: of two first runs into one new
-    // directory, one identity wins and the other run checks against it. Renaming is the fallback
-    // on file systems without hard links.
-    fs::create_hard_link(temp, identity, ec);
-    if (ec && ec != std::errc::file_exists) {
-      ec.clear();
-      fs::rename(temp, identity, ec);
-      if (ec) throw FileError("cannot publish '" + identity.string() + "': " + ec.message());
-    }
-    std::error_code ignored;
-    fs::remove(temp, ignored);
-    if (!ec) {
-      h5::SyncDirectoryOf(identity.string());
-      return;
-    }
-  }
+  // Of two first runs into one new directory, one identity wins and the other checks against it.
+  if (!exists && h5::WriteTextFileIfAbsent(identity.string(), IdentityText(c))) return;
   const CampaignIdentity existing = ReadCampaignIdentity(dir);
   if (existing.hash != c.Hash()) {
     throw InputError("'" + dir + "' holds results of a different campaign (hash " + existing.hash +
@@ -200,24 +178,19 @@ class ShardLock {
   int fd_ = -1;
 };
 
-// A process that may still be writing: alive here, or not ours to signal (EPERM).
-bool ProcessAlive(long pid) {
-  if (pid <= 0 || pid > 4'194'304) return false;  // above Linux's pid_max limit: not a pid
-  return ::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM;
-}
-
-// Removes this shard's job temporaries (job-NNNNNN.h5.<pid>-<n>.partial, see AtomicFile) whose
-// writer is dead: a killed run's unfinished jobs. A live writer's temporary is left alone (it
-// renames or removes it itself). Returns how many were removed.
+// Removes this shard's job temporaries whose writer, a process of this host, is dead: a killed
+// run's unfinished jobs. A live writer's temporary, or another host's, is left alone.
+// Returns how many were removed.
 int DiscardTemporaries(const fs::path& jobs_dir, const Shard& shard) {
-  static const std::regex kTempName(R"(job-(\d{6,7})\.h5\.(\d{1,10})-\d+\.partial)");
+  static const std::regex kJobName(R"(job-(\d{6,7})\.h5)");
   int discarded = 0;
   std::error_code ec;
   for (fs::directory_iterator it(jobs_dir, ec), end; !ec && it != end; it.increment(ec)) {
-    const std::string name = it->path().filename().string();
+    const std::optional<std::string> output = h5::DeadLocalTemporaryOf(it->path().filename());
     std::smatch m;
-    if (!std::regex_match(name, m, kTempName)) continue;
-    if (!shard.Owns(std::stoi(m[1])) || ProcessAlive(std::stol(m[2]))) continue;
+    if (!output || !std::regex_match(*output, m, kJobName) || !shard.Owns(std::stoi(m[1]))) {
+      continue;
+    }
     std::error_code removed;
     fs::remove(it->path(), removed);
     if (removed) {
