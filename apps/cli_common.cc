@@ -1,3 +1,4 @@
+#include <cstdio>
 #include <iostream>
 
 #include "cli.h"
@@ -8,8 +9,10 @@ namespace uavsec::cli {
 
 void AddScenarioOptions(po::options_description& options) {
   for (const ScenarioKey& key : kScenarioKeys) {
-    const std::string help =
-        std::string(key.description) + " (default " + std::to_string(key.default_value) + ")";
+    char default_text[32];
+    std::snprintf(default_text, sizeof default_text, "%g", key.default_value);
+    const std::string help = std::string(key.description) + " (default " + default_text +
+                             ", range " + RangeText(key) + ")";
     options.add_options()(std::string(key.name).c_str(), po::value<std::string>(), help.c_str());
   }
 }
@@ -32,7 +35,12 @@ po::variables_map Parse(const std::vector<std::string>& args,
                         const po::positional_options_description& positional) {
   po::variables_map vm;
   try {
-    po::store(po::command_line_parser(args).options(options).positional(positional).run(), vm);
+    // No prefix guessing: `--p_u_avg 0.01` must not silently set p_u_avg_dbm.
+    const int style =
+        po::command_line_style::default_style & ~po::command_line_style::allow_guessing;
+    po::store(
+        po::command_line_parser(args).options(options).positional(positional).style(style).run(),
+        vm);
     po::notify(vm);
   } catch (const po::error& e) {
     throw InputError(e.what());

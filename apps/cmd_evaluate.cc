@@ -1,3 +1,4 @@
+#include <cstdint>
 #include <cstdio>
 #include <iostream>
 
@@ -5,6 +6,7 @@
 #include "uavsec/error.h"
 #include "uavsec/io/design_file.h"
 #include "uavsec/io/evaluation_file.h"
+#include "uavsec/io/ini.h"
 #include "uavsec/sample/evaluate.h"
 
 namespace uavsec::cli {
@@ -19,11 +21,12 @@ int EvaluateCommand(const std::vector<std::string>& args) {
       "rel-stderr", po::value<double>(),
       "instead: sample each slot until stderr <= R x mean for R_U and R_E (0 < R < 1)")(
       "max-samples-per-slot", po::value<std::int64_t>()->default_value(100'000'000),
-      "cap for --rel-stderr")("seed", po::value<std::uint64_t>()->default_value(1), "random seed")(
-      "stream", po::value<std::uint32_t>()->default_value(0),
-      "fading realization id (same seed + stream = same draws: common random numbers)")(
-      "flights", po::value<std::int64_t>()->default_value(10'000),
-      "flights simulated for the distribution of secrecy bits per flight")(
+      "cap for --rel-stderr")("seed", po::value<std::string>()->default_value("1"),
+                              "random seed, in [0, 2^64 - 1]")(
+      "stream", po::value<std::string>()->default_value("0"),
+      "fading realization id, in [0, 2^32 - 1] (same seed + stream = same draws: common random "
+      "numbers)")("flights", po::value<std::int64_t>()->default_value(10'000),
+                  "flights simulated for the distribution of secrecy bits per flight")(
       "precision", po::value<std::string>()->default_value("double"), "double or float")(
       "isa", po::value<std::string>()->default_value("auto"),
       "kernel instruction set: auto (the best this CPU has), baseline, avx2 or avx512; pin one "
@@ -44,8 +47,9 @@ int EvaluateCommand(const std::vector<std::string>& args) {
     }
   }
   o.max_samples_per_slot = vm["max-samples-per-slot"].as<std::int64_t>();
-  o.seed = vm["seed"].as<std::uint64_t>();
-  o.stream = vm["stream"].as<std::uint32_t>();
+  o.seed = ParseUnsigned("--seed", vm["seed"].as<std::string>(), UINT64_MAX);
+  o.stream = static_cast<std::uint32_t>(
+      ParseUnsigned("--stream", vm["stream"].as<std::string>(), UINT32_MAX));
   o.flights = vm["flights"].as<std::int64_t>();
   o.threads = ThreadsOption(vm);
   const std::string precision = vm["precision"].as<std::string>();
@@ -67,9 +71,14 @@ int EvaluateCommand(const std::vector<std::string>& args) {
   const std::string path = vm["design"].as<std::string>();
   const DesignFile file = ReadDesignFile(path);
   const bool quiet = vm.count("quiet") > 0;
-  if (!quiet && !file.defaulted.empty()) {
-    std::fprintf(stderr, "evaluate: %zu scenario keys absent from the file take their defaults\n",
-                 file.defaulted.size());
+  // Even with --quiet: the result rests on values the file does not hold.
+  if (!file.defaulted.empty()) {
+    std::string keys;
+    for (const std::string& key : file.defaulted) keys += " " + key;
+    std::fprintf(stderr,
+                 "evaluate: warning: '%s' does not set %zu scenario keys, which take their "
+                 "defaults (recorded in evaluation/defaulted_scenario_keys):%s\n",
+                 path.c_str(), file.defaulted.size(), keys.c_str());
   }
   if (!quiet) {
     o.progress = [](int done, int total) {
@@ -77,7 +86,7 @@ int EvaluateCommand(const std::vector<std::string>& args) {
     };
   }
   const Evaluation ev = Evaluate(file.scenario, file.design, o);
-  AddEvaluationToDesignFile(path, ev, o);
+  AddEvaluationToDesignFile(path, ev, o, file.defaulted);
   if (!quiet) {
     std::fprintf(
         stderr,

@@ -1,3 +1,4 @@
+#include <cinttypes>
 #include <cstdio>
 #include <iostream>
 
@@ -15,7 +16,19 @@ void PrintAttributes(const h5::Object& obj, const std::string& indent) {
       value = h5::ReadStringAttribute(obj, name);
     } catch (const FileError&) {
       char buffer[64];
-      std::snprintf(buffer, sizeof buffer, "%.10g", h5::ReadDoubleAttribute(obj, name));
+      try {
+        // Integers exactly (64-bit seeds do not survive a double): signed ones that are negative
+        // as such, all others (unsigned, or signed >= 0) through their unsigned reading.
+        const std::uint64_t u = h5::ReadUint64Attribute(obj, name);
+        const std::int64_t i = h5::ReadIntAttribute(obj, name);
+        if (i < 0) {
+          std::snprintf(buffer, sizeof buffer, "%" PRId64, i);
+        } else {
+          std::snprintf(buffer, sizeof buffer, "%" PRIu64, u);
+        }
+      } catch (const FileError&) {
+        std::snprintf(buffer, sizeof buffer, "%.10g", h5::ReadDoubleAttribute(obj, name));
+      }
       value = buffer;
     }
     std::printf("%s%-28s %s\n", indent.c_str(), name.c_str(), value.c_str());

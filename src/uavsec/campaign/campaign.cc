@@ -76,7 +76,7 @@ Campaign ReadCampaignFile(const std::string& path) {
       } else if (key == "replications") {
         c.replications = static_cast<int>(ParseInteger(path, e.key, e.value, 1, 100000));
       } else if (key == "seed") {
-        c.seed = static_cast<std::uint64_t>(ParseInteger(path, e.key, e.value, 0, 1ll << 53));
+        c.seed = ParseUnsigned("campaign '" + path + "': key '" + e.key + "'", e.value, UINT64_MAX);
       } else if (key == "samples_per_slot") {
         c.evaluation.samples_per_slot = ParseInteger(path, e.key, e.value, 2, 1'000'000'000'000);
       } else if (key == "rel_stderr") {

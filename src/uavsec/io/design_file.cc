@@ -148,6 +148,14 @@ DesignFile ReadDesignFile(const std::string& path) {
       throw FileError("'" + path + "' is not a uavsec design: no dataset '" + name + "'");
     }
   }
+  // N = t_s / dt_s fixes the shape of every dataset: neither may take its default.
+  for (const auto& [name, what] :
+       {std::pair<const char*, const char*>{"t_s", "flight time, s"}, {"dt_s", "slot length, s"}}) {
+    if (!h5::HasAttribute(root, name)) {
+      throw FileError("'" + path + "' has no attribute '" + name + "' (" + what +
+                      "): cannot tell its number of slots");
+    }
+  }
   DesignFile out;
   out.scenario = ReadScenarioAttributes(root, &out.defaulted);
   if (h5::HasAttribute(root, "algorithm"))

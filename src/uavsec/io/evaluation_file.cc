@@ -16,7 +16,8 @@ void WriteVector(const h5::Object& g, const std::string& name, const Eigen::Vect
 }  // namespace
 
 void WriteEvaluationGroup(const h5::Object& parent, const Evaluation& ev,
-                          const EvaluationOptions& options) {
+                          const EvaluationOptions& options,
+                          const std::vector<std::string>& defaulted_scenario_keys) {
   if (h5::Exists(parent, "evaluation")) h5::DeleteLink(parent, "evaluation");
   const h5::Object g = h5::CreateGroup(parent, "evaluation");
   h5::WriteAttribute(g, "format_version", kEvaluationFormatVersion);
@@ -68,7 +69,7 @@ void WriteEvaluationGroup(const h5::Object& parent, const Evaluation& ev,
   h5::WriteAttribute(g, "rel_stderr_target", options.rel_stderr);
   h5::WriteAttribute(g, "max_samples_per_slot",
                      static_cast<std::int64_t>(options.max_samples_per_slot));
-  h5::WriteAttribute(g, "seed", static_cast<std::int64_t>(options.seed));
+  h5::WriteAttribute(g, "seed", static_cast<std::uint64_t>(options.seed));
   h5::WriteAttribute(g, "stream", static_cast<std::int64_t>(options.stream));
   h5::WriteAttribute(g, "rng",
                      std::string("Philox4x32-10; key = seed; counter = {sample pair (64 bit), "
@@ -78,17 +79,22 @@ void WriteEvaluationGroup(const h5::Object& parent, const Evaluation& ev,
   h5::WriteAttribute(g, "kernel_isa", std::string(IsaName(options.isa)));
   h5::WriteAttribute(g, "threads", static_cast<std::int64_t>(options.threads));
   h5::WriteAttribute(g, "wall_time_s", ev.wall_time_s);
+  std::string defaulted;
+  for (const std::string& key : defaulted_scenario_keys)
+    defaulted += (defaulted.empty() ? "" : " ") + key;
+  h5::WriteAttribute(g, "defaulted_scenario_keys", defaulted);
 }
 
 void AddEvaluationToDesignFile(const std::string& path, const Evaluation& ev,
-                               const EvaluationOptions& options) {
+                               const EvaluationOptions& options,
+                               const std::vector<std::string>& defaulted_scenario_keys) {
   h5::AtomicFile copy(path);
   copy.Reopen([&](const std::string& temp) {
     std::error_code ec;
     std::filesystem::copy_file(path, temp, std::filesystem::copy_options::overwrite_existing, ec);
     if (ec) throw FileError("cannot copy '" + path + "': " + ec.message());
   });
-  WriteEvaluationGroup(copy.root(), ev, options);
+  WriteEvaluationGroup(copy.root(), ev, options, defaulted_scenario_keys);
   copy.Commit();
 }
 

@@ -213,6 +213,10 @@ void WriteAttribute(const Object& obj, const std::string& name, std::int64_t val
   WriteAttributeRaw(obj, name, H5T_NATIVE_INT64, H5T_STD_I64LE, &value);
 }
 
+void WriteAttribute(const Object& obj, const std::string& name, std::uint64_t value) {
+  WriteAttributeRaw(obj, name, H5T_NATIVE_UINT64, H5T_STD_U64LE, &value);
+}
+
 void WriteAttribute(const Object& obj, const std::string& name, const std::string& value) {
   const ScopedId type = StringType();
   const char* c = value.c_str();
@@ -234,6 +238,23 @@ std::int64_t ReadIntAttribute(const Object& obj, const std::string& name) {
   const ScopedId attr = OpenAttribute(obj, name);
   std::int64_t value = 0;
   Check(H5Aread(attr.id, H5T_NATIVE_INT64, &value), "attribute '" + name + "' is not an integer");
+  return value;
+}
+
+std::uint64_t ReadUint64Attribute(const Object& obj, const std::string& name) {
+  const ScopedId attr = OpenAttribute(obj, name);
+  const ScopedId file_type{H5Aget_type(attr.id), H5Tclose};
+  if (H5Tget_class(file_type.id) != H5T_INTEGER) {
+    Fail("attribute '" + name + "' of " + obj.path() + " is not an integer");
+  }
+  std::uint64_t value = 0;
+  if (H5Tget_sign(file_type.id) == H5T_SGN_NONE) {
+    Check(H5Aread(attr.id, H5T_NATIVE_UINT64, &value), "cannot read attribute '" + name + "'");
+  } else {
+    std::int64_t bits = 0;
+    Check(H5Aread(attr.id, H5T_NATIVE_INT64, &bits), "cannot read attribute '" + name + "'");
+    value = static_cast<std::uint64_t>(bits);
+  }
   return value;
 }
 

@@ -47,10 +47,14 @@ void CopyObject(const Object& source, const std::string& name, const Object& des
 // Attributes: scalars and strings on a file or group.
 void WriteAttribute(const Object& obj, const std::string& name, double value);
 void WriteAttribute(const Object& obj, const std::string& name, std::int64_t value);
+void WriteAttribute(const Object& obj, const std::string& name, std::uint64_t value);
 void WriteAttribute(const Object& obj, const std::string& name, const std::string& value);
 bool HasAttribute(const Object& obj, const std::string& name);
 double ReadDoubleAttribute(const Object& obj, const std::string& name);
 std::int64_t ReadIntAttribute(const Object& obj, const std::string& name);
+// An unsigned 64-bit integer attribute (seeds). A signed 64-bit one is read as its bits: files
+// that stored seeds as int64 hold the seeds >= 2^63 as negative numbers.
+std::uint64_t ReadUint64Attribute(const Object& obj, const std::string& name);
 std::string ReadStringAttribute(const Object& obj, const std::string& name);
 std::vector<std::string> ListAttributes(const Object& obj);
 

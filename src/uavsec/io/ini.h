@@ -1,6 +1,7 @@
 #ifndef UAVSEC_IO_INI_H_
 #define UAVSEC_IO_INI_H_
 
+#include <cstdint>
 #include <string>
 #include <utility>
 #include <vector>
@@ -26,6 +27,11 @@ ScenarioValues ReadScenarioFile(const std::string& path);
 
 // Converts key/value text pairs (command-line overrides) into values, rejecting unknown keys.
 ScenarioValues ParseScenarioEntries(const std::vector<IniEntry>& entries, const std::string& where);
+
+// Parses a whole number in [0, max] written in decimal digits only (no sign, point or exponent:
+// "-1" must not wrap around to 2^64 - 1). Throws InputError "`what` = 'text' must be a whole
+// number in [0, max]" otherwise.
+std::uint64_t ParseUnsigned(const std::string& what, const std::string& text, std::uint64_t max);
 
 }  // namespace uavsec
 

@@ -2,6 +2,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 
 #include "uavsec/error.h"
@@ -21,24 +22,15 @@ std::string FormatNumber(double x) {
                    " is out of range: " + std::string(allowed));
 }
 
-class Checker {
- public:
-  explicit Checker(const ScenarioValues& values) : values_(values) {}
-  double Get(std::string_view key) const { return values_.find(key)->second; }
-  double Positive(std::string_view key) const {
-    const double v = Get(key);
-    if (!(v > 0.0)) Reject(key, v, "must be > 0");
-    return v;
+// A dB or dBm value converted to linear units must be a normal positive number: 0, a subnormal
+// or inf would make SNRs infinite or zero. The key ranges already exclude this; the check makes
+// the conversion's guarantee explicit.
+double CheckedLinear(std::string_view key, double value, double linear) {
+  if (!std::isnormal(linear) || linear < 0.0) {
+    Reject(key, value, "converts to " + FormatNumber(linear) + ", not a normal positive number");
   }
-  double NonNegative(std::string_view key) const {
-    const double v = Get(key);
-    if (!(v >= 0.0)) Reject(key, v, "must be >= 0");
-    return v;
-  }
-
- private:
-  const ScenarioValues& values_;
-};
+  return linear;
+}
 
 }  // namespace
 
@@ -46,6 +38,13 @@ ScenarioValues DefaultScenarioValues() {
   ScenarioValues values;
   for (const ScenarioKey& key : kScenarioKeys) values.emplace(key.name, key.default_value);
   return values;
+}
+
+std::string RangeText(const ScenarioKey& key) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, "%c%g, %g]", key.min_open ? '(' : '[', key.min_value,
+                key.max_value);
+  return buffer;
 }
 
 bool IsScenarioKey(std::string_view key) {
@@ -85,20 +84,30 @@ Scenario MakeScenario(const ScenarioValues& given) {
     if (!std::isfinite(value)) Reject(key, value, "must be a finite number");
     values[key] = value;
   }
-  const Checker c(values);
+  for (const ScenarioKey& key : kScenarioKeys) {
+    const double v = values.find(key.name)->second;
+    if (!(key.min_open ? v > key.min_value : v >= key.min_value) || !(v <= key.max_value)) {
+      Reject(key.name, v, "must be in " + RangeText(key));
+    }
+  }
+  auto get = [&values](std::string_view key) { return values.find(key)->second; };
 
   Scenario s;
   s.values = values;
-  s.q0_m = {c.Get("q0_x_m"), c.Get("q0_y_m")};
-  s.qf_m = {c.Get("qf_x_m"), c.Get("qf_y_m")};
-  s.eve_m = {c.Get("eve_x_m"), c.Get("eve_y_m")};
-  if (s.eve_m.norm() == 0.0) {
-    Reject("eve_x_m", 0.0, "the eavesdropper must not stand at the source (|wE| > 0)");
+  s.q0_m = {get("q0_x_m"), get("q0_y_m")};
+  s.qf_m = {get("qf_x_m"), get("qf_y_m")};
+  s.eve_m = {get("eve_x_m"), get("eve_y_m")};
+  // rho0 is the gain at 1 m: the path-loss model rho0 d^-kappa holds from there on (the UAV is
+  // always at least h_m >= 1 m from the ground nodes).
+  if (!(s.eve_m.norm() >= 1.0)) {
+    Reject("eve_x_m", s.eve_m.x(),
+           "the eavesdropper must be at least 1 m from the source (|wE| = " +
+               FormatNumber(s.eve_m.norm()) + " m; rho0 is the gain at 1 m)");
   }
-  s.altitude_m = c.Positive("h_m");
-  s.max_speed_mps = c.Positive("v_max_mps");
-  s.slot_s = c.Positive("dt_s");
-  s.duration_s = c.Positive("t_s");
+  s.altitude_m = get("h_m");
+  s.max_speed_mps = get("v_max_mps");
+  s.slot_s = get("dt_s");
+  s.duration_s = get("t_s");
   const double slots = s.duration_s / s.slot_s;
   const double whole = std::round(slots);
   if (whole < 1.0 || std::abs(slots - whole) > 1e-9 * slots || whole > 1e7) {
@@ -113,41 +122,40 @@ Scenario MakeScenario(const ScenarioValues& given) {
     Reject("t_s", s.duration_s,
            "must be >= |qF - q0| / Vmax = " + FormatNumber(s.MinDurationS()) + " s");
   }
-  s.rho0 = DbToLinear(c.Get("rho0_db"));
-  s.source_power_avg_w = DbmToWatts(c.Get("p_s_avg_dbm"));
-  s.source_power_max_w = DbmToWatts(c.Get("p_s_max_dbm"));
-  s.jam_power_avg_w = DbmToWatts(c.Get("p_u_avg_dbm"));
-  s.jam_power_max_w = DbmToWatts(c.Get("p_u_max_dbm"));
-  if (c.Get("p_s_avg_dbm") > c.Get("p_s_max_dbm")) {
-    Reject("p_s_avg_dbm", c.Get("p_s_avg_dbm"),
-           "mean source power must be <= p_s_max_dbm = " + FormatNumber(c.Get("p_s_max_dbm")));
+  s.rho0 = CheckedLinear("rho0_db", get("rho0_db"), DbToLinear(get("rho0_db")));
+  auto watts = [&](std::string_view key) {
+    return CheckedLinear(key, get(key), DbmToWatts(get(key)));
+  };
+  s.source_power_avg_w = watts("p_s_avg_dbm");
+  s.source_power_max_w = watts("p_s_max_dbm");
+  s.jam_power_avg_w = watts("p_u_avg_dbm");
+  s.jam_power_max_w = watts("p_u_max_dbm");
+  if (get("p_s_avg_dbm") > get("p_s_max_dbm")) {
+    Reject("p_s_avg_dbm", get("p_s_avg_dbm"),
+           "mean source power must be <= p_s_max_dbm = " + FormatNumber(get("p_s_max_dbm")));
   }
-  if (c.Get("p_u_avg_dbm") > c.Get("p_u_max_dbm")) {
-    Reject("p_u_avg_dbm", c.Get("p_u_avg_dbm"),
-           "mean jamming power must be <= p_u_max_dbm = " + FormatNumber(c.Get("p_u_max_dbm")));
+  if (get("p_u_avg_dbm") > get("p_u_max_dbm")) {
+    Reject("p_u_avg_dbm", get("p_u_avg_dbm"),
+           "mean jamming power must be <= p_u_max_dbm = " + FormatNumber(get("p_u_max_dbm")));
   }
-  s.bandwidth_hz = c.Positive("bandwidth_hz");
-  s.noise_w = DbmToWatts(c.Get("noise_dbm"));
-  s.rsi_gain_w = DbmToWatts(c.Get("sigma_rsi2_dbm"));
-  s.kappa = c.Get("kappa");
-  if (!(s.kappa >= 2.0)) Reject("kappa", s.kappa, "must be >= 2");
-  s.epsilon = c.Get("epsilon");
-  if (!(s.epsilon > 0.0 && s.epsilon < 1.0)) Reject("epsilon", s.epsilon, "must be in (0, 1)");
+  s.bandwidth_hz = get("bandwidth_hz");
+  s.noise_w = watts("noise_dbm");
+  s.rsi_gain_w = watts("sigma_rsi2_dbm");
+  s.kappa = get("kappa");
+  s.epsilon = get("epsilon");
   s.uav = Rotorcraft{
-      .blade_profile_power_w = c.NonNegative("p0_w"),
-      .induced_power_w = c.NonNegative("pi_w"),
-      .tip_speed_mps = c.Positive("u_tip_mps"),
-      .hover_induced_velocity_mps = c.Positive("v0_mps"),
-      .fuselage_drag_ratio = c.NonNegative("d0"),
-      .air_density_kgpm3 = c.NonNegative("rho_kgpm3"),
-      .rotor_solidity = c.NonNegative("solidity"),
-      .rotor_disc_area_m2 = c.NonNegative("rotor_area_m2"),
+      .blade_profile_power_w = get("p0_w"),
+      .induced_power_w = get("pi_w"),
+      .tip_speed_mps = get("u_tip_mps"),
+      .hover_induced_velocity_mps = get("v0_mps"),
+      .fuselage_drag_ratio = get("d0"),
+      .air_density_kgpm3 = get("rho_kgpm3"),
+      .rotor_solidity = get("solidity"),
+      .rotor_disc_area_m2 = get("rotor_area_m2"),
   };
   if (s.uav.blade_profile_power_w + s.uav.induced_power_w <= 0.0) {
     Reject("p0_w", s.uav.blade_profile_power_w, "p0_w + pi_w must be > 0 (hover power)");
   }
-  // A noise power that underflows to zero watts would make every SNR infinite.
-  if (!(s.noise_w > 0.0)) Reject("noise_dbm", c.Get("noise_dbm"), "must be > -3000 dBm");
   return s;
 }
 

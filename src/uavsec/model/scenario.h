@@ -11,42 +11,49 @@
 namespace uavsec {
 
 // One scenario key as it appears in files and on the command line: the unit is part of the name.
+// Every value must lie in [min_value, max_value] ((min_value, max_value] when min_open): ranges
+// that are physically meaningful and keep the planner's solvers and the rate formulas in the
+// floating-point range they are tested on (tests/cli/input_cli_test.cc plans at the edges).
 struct ScenarioKey {
   std::string_view name;
   double default_value;  // Section IV of the paper, or Zeng et al. (2019) for the rotorcraft.
+  double min_value;
+  double max_value;
+  bool min_open;  // the lower end is excluded: a quantity that must be positive
   std::string_view description;
 };
 
 // Every key of a scenario, in the order they are printed and stored.
 inline constexpr std::array<ScenarioKey, 28> kScenarioKeys{{
-    {"q0_x_m", 50.0, "initial UAV position, x"},
-    {"q0_y_m", -800.0, "initial UAV position, y"},
-    {"qf_x_m", 50.0, "final UAV position, x"},
-    {"qf_y_m", 800.0, "final UAV position, y"},
-    {"eve_x_m", 200.0, "eavesdropper position, x (the source is at the origin)"},
-    {"eve_y_m", 0.0, "eavesdropper position, y"},
-    {"h_m", 100.0, "flight altitude H"},
-    {"v_max_mps", 40.0, "maximum horizontal speed Vmax"},
-    {"dt_s", 0.5, "slot length delta_t"},
-    {"t_s", 100.0, "flight time T (a whole multiple of dt_s)"},
-    {"rho0_db", -60.0, "channel power gain at 1 m, rho0"},
-    {"p_s_avg_dbm", 20.0, "mean source power"},
-    {"p_s_max_dbm", 26.0, "peak source power"},
-    {"p_u_avg_dbm", 10.0, "mean UAV jamming power"},
-    {"p_u_max_dbm", 16.0, "peak UAV jamming power"},
-    {"bandwidth_hz", 1e6, "bandwidth B"},
-    {"noise_dbm", -110.0, "noise power sigma^2 at every receiver"},
-    {"sigma_rsi2_dbm", -80.0, "loop interference level (mean RSI gain) sigma_RSI^2"},
-    {"kappa", 2.0, "S-E path-loss exponent (not stated in the paper; assumption)"},
-    {"epsilon", 1e-4, "BCD stop: fractional increase of EE below this"},
-    {"p0_w", 79.856, "blade profile power P0"},
-    {"pi_w", 88.628, "induced power in hover Pi"},
-    {"u_tip_mps", 120.0, "rotor blade tip speed Utip"},
-    {"v0_mps", 4.03, "mean rotor induced velocity in hover v0"},
-    {"d0", 0.6, "fuselage drag ratio d0"},
-    {"rho_kgpm3", 1.225, "air density rho"},
-    {"solidity", 0.05, "rotor solidity s"},
-    {"rotor_area_m2", 0.503, "rotor disc area A"},
+    {"q0_x_m", 50.0, -1e5, 1e5, false, "initial UAV position, x"},
+    {"q0_y_m", -800.0, -1e5, 1e5, false, "initial UAV position, y"},
+    {"qf_x_m", 50.0, -1e5, 1e5, false, "final UAV position, x"},
+    {"qf_y_m", 800.0, -1e5, 1e5, false, "final UAV position, y"},
+    {"eve_x_m", 200.0, -1e5, 1e5, false, "eavesdropper position, x (the source is at the origin)"},
+    {"eve_y_m", 0.0, -1e5, 1e5, false, "eavesdropper position, y"},
+    {"h_m", 100.0, 1.0, 1e4, false, "flight altitude H"},
+    {"v_max_mps", 40.0, 1.0, 200.0, false, "maximum horizontal speed Vmax"},
+    {"dt_s", 0.5, 0.01, 10.0, false, "slot length delta_t"},
+    {"t_s", 100.0, 0.0, 86400.0, true, "flight time T (a whole multiple of dt_s)"},
+    {"rho0_db", -60.0, -150.0, 0.0, false, "channel power gain at 1 m, rho0"},
+    {"p_s_avg_dbm", 20.0, -100.0, 60.0, false, "mean source power"},
+    {"p_s_max_dbm", 26.0, -100.0, 60.0, false, "peak source power"},
+    {"p_u_avg_dbm", 10.0, -100.0, 60.0, false, "mean UAV jamming power"},
+    {"p_u_max_dbm", 16.0, -100.0, 60.0, false, "peak UAV jamming power"},
+    {"bandwidth_hz", 1e6, 1.0, 1e10, false, "bandwidth B"},
+    {"noise_dbm", -110.0, -200.0, 0.0, false, "noise power sigma^2 at every receiver"},
+    {"sigma_rsi2_dbm", -80.0, -200.0, 0.0, false,
+     "loop interference level (mean RSI gain) sigma_RSI^2"},
+    {"kappa", 2.0, 2.0, 6.0, false, "S-E path-loss exponent (not stated in the paper; assumption)"},
+    {"epsilon", 1e-4, 1e-12, 0.5, false, "BCD stop: fractional increase of EE below this"},
+    {"p0_w", 79.856, 0.0, 1e5, false, "blade profile power P0"},
+    {"pi_w", 88.628, 0.0, 1e5, false, "induced power in hover Pi"},
+    {"u_tip_mps", 120.0, 10.0, 300.0, false, "rotor blade tip speed Utip"},
+    {"v0_mps", 4.03, 0.1, 50.0, false, "mean rotor induced velocity in hover v0"},
+    {"d0", 0.6, 0.0, 10.0, false, "fuselage drag ratio d0"},
+    {"rho_kgpm3", 1.225, 0.01, 2.0, false, "air density rho"},
+    {"solidity", 0.05, 0.0, 1.0, true, "rotor solidity s"},
+    {"rotor_area_m2", 0.503, 1e-4, 1e3, false, "rotor disc area A"},
 }};
 
 // Key values exactly as given (file units: dB, dBm, ...), keyed by name.
@@ -108,6 +115,9 @@ double ParseScenarioNumber(std::string_view key, std::string_view text);
 
 // True if `key` is a scenario key.
 bool IsScenarioKey(std::string_view key);
+
+// The allowed range of `key` as text, "[1, 200]" or "(0, 1]" (messages, --help, README).
+std::string RangeText(const ScenarioKey& key);
 
 inline double DbToLinear(double db) { return std::pow(10.0, db / 10.0); }
 inline double DbmToWatts(double dbm) { return std::pow(10.0, (dbm - 30.0) / 10.0); }

@@ -1,10 +1,12 @@
 #include "uavsec/plan/trajectory.h"
 
 #include <ceres/ceres.h>
+#include <glog/logging.h>
 
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <mutex>
 #include <numbers>
 
 #include "uavsec/model/energy.h"
@@ -15,6 +17,14 @@ namespace uavsec {
 namespace {
 
 using std::numbers::ln2;
+
+// Ceres logs through glog to stderr (e.g. a warning per non-finite residual); the library never
+// prints, so everything below FATAL is dropped, once, before the first solve. A FATAL (a failed
+// Ceres CHECK) still aborts with its message: that is a bug to report.
+void SilenceSolverLogging() {
+  static std::once_flag once;
+  std::call_once(once, [] { FLAGS_minloglevel = google::GLOG_FATAL; });
+}
 
 // Weights the Ceres costs read; the planner changes them between solves of one Problem.
 struct SubproblemWeights {
@@ -340,6 +350,8 @@ Trajectory SolveDinkelbachSubproblem(const TrajectorySurrogate& sur, double lamb
   solver.parameter_tolerance = 1e-13;
   solver.num_threads = 1;  // Ceres' threaded evaluation sums in scheduling order: not reproducible
   solver.logging_type = ceres::SILENT;
+  solver.minimizer_progress_to_stdout = false;
+  SilenceSolverLogging();
 
   auto to_trajectory = [&] {
     Trajectory q(n + 1, 2);
