@@ -23,7 +23,8 @@ uavsec_test(cli_test
   cli/scenario_cli_test.cc
   cli/plan_cli_test.cc
   cli/evaluate_cli_test.cc
-  cli/campaign_cli_test.cc)
+  cli/campaign_cli_test.cc
+  cli/input_cli_test.cc)
 
 # CLI smoke tests.
 add_test(NAME cli_help COMMAND uavsec_cli --help)
