@@ -231,6 +231,9 @@ TEST_F(InputCli, ValuesOutsideTheirRangeAreRefusedBeforeAnyWork) {
   ExpectInvalid(RunCli(plan + "--v_max_mps 1e200"),
                 "'v_max_mps' = 1e+200 is out of range: must be in [1, 200]");
   ExpectInvalid(RunCli(plan + "--v0_mps 1e-300"), "'v0_mps' = 1e-300 is out of range");
+  // Without blade power and with a vanishing drag, Ceres' loss correction aborts.
+  ExpectInvalid(RunCli(plan + "--p0_w 0 --d0 1e-300"),
+                "'p0_w' = 0 is out of range: must be in [0.1, 100000]");
   ExpectInvalid(RunCli(plan + "--solidity 0"), "'solidity' = 0 is out of range: must be in (0, 1]");
   ExpectInvalid(RunCli(plan + "--eve_x_m 0.5 --eve_y_m 0"), "at least 1 m from the source");
   EXPECT_FALSE(fs::exists(Path("x.h5")));
@@ -277,8 +280,11 @@ INSTANTIATE_TEST_SUITE_P(
         kSmall + "--noise_dbm -200", kSmall + "--noise_dbm 0", kSmall + "--sigma_rsi2_dbm -200",
         kSmall + "--sigma_rsi2_dbm 0", kSmall + "--kappa 6", kSmall + "--bandwidth_hz 1",
         kSmall + "--bandwidth_hz 1e10", kSmall + "--epsilon 1e-12", kSmall + "--epsilon 0.5",
-        kSmall + "--p0_w 0", kSmall + "--pi_w 0 --d0 0", kSmall + "--p0_w 1e5 --pi_w 1e5",
-        kSmall + "--u_tip_mps 10 --v0_mps 0.1 --v_max_mps 200", kSmall + "--u_tip_mps 300",
+        // The propulsion powers at their floors, without drag or with a vanishing one (the
+        // blade term alone keeps Ceres' loss correction away from a zero derivative).
+        kSmall + "--p0_w 0.1 --d0 1e-300", kSmall + "--p0_w 0.1 --pi_w 0.1 --d0 0",
+        kSmall + "--p0_w 1e5 --pi_w 1e5", kSmall + "--u_tip_mps 10 --v0_mps 0.1 --v_max_mps 200",
+        kSmall + "--u_tip_mps 300",
         kSmall + "--d0 10 --rho_kgpm3 2 --solidity 1 --rotor_area_m2 1e3",
         kSmall + "--rho_kgpm3 0.01 --rotor_area_m2 1e-4", kSmall + "--solidity 1e-300",
         "--t_s 1500 --dt_s 10 --v_max_mps 200 --q0_x_m -1e5 --q0_y_m -1e5 --qf_x_m 1e5 "

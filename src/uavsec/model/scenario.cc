@@ -153,9 +153,6 @@ Scenario MakeScenario(const ScenarioValues& given) {
       .rotor_solidity = get("solidity"),
       .rotor_disc_area_m2 = get("rotor_area_m2"),
   };
-  if (s.uav.blade_profile_power_w + s.uav.induced_power_w <= 0.0) {
-    Reject("p0_w", s.uav.blade_profile_power_w, "p0_w + pi_w must be > 0 (hover power)");
-  }
   return s;
 }
 
