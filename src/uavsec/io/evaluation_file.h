@@ -2,6 +2,7 @@
 #define UAVSEC_IO_EVALUATION_FILE_H_
 
 #include <string>
+#include <vector>
 
 #include "uavsec/io/hdf5_interface.h"
 #include "uavsec/sample/evaluate.h"
@@ -14,8 +15,11 @@ namespace uavsec {
 inline constexpr std::int64_t kEvaluationFormatVersion = 2;
 
 // Writes `ev` as the group "evaluation" under `parent` (replacing one that exists).
+// `defaulted_scenario_keys`: keys the design file did not set, which took their defaults; stored
+// space-separated as the attribute of that name (empty when none).
 void WriteEvaluationGroup(const h5::Object& parent, const Evaluation& ev,
-                          const EvaluationOptions& options);
+                          const EvaluationOptions& options,
+                          const std::vector<std::string>& defaulted_scenario_keys = {});
 
 // Adds (or replaces) the "evaluation" group of the design file at `path`, atomically and with
 // exactly the design it was computed from: the file is copied to a temporary first and the
@@ -28,7 +32,8 @@ class DesignEvaluationUpdate {
  public:
   explicit DesignEvaluationUpdate(const std::string& path);
   const std::string& copy_path() const { return temp_.path(); }
-  void Commit(const Evaluation& ev, const EvaluationOptions& options);
+  void Commit(const Evaluation& ev, const EvaluationOptions& options,
+              const std::vector<std::string>& defaulted_scenario_keys = {});
 
  private:
   h5::TempPath temp_;
