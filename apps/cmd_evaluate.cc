@@ -29,7 +29,9 @@ int EvaluateCommand(const std::vector<std::string>& args) {
       "kernel instruction set: auto (the best this CPU has), baseline, avx2 or avx512; pin one "
       "to get bit-identical results on machines that differ")(
       "threads", po::value<int>()->default_value(1), "threads (results do not depend on it)")(
-      "quiet,q", "no progress on stderr");
+      "allow-infeasible",
+      "evaluate a design that violates constraints (1)-(4) anyway, recording design_feasible = 0 "
+      "and the violations")("quiet,q", "no progress on stderr");
   po::positional_options_description positional;
   positional.add("design", 1);
   po::variables_map vm;
@@ -67,6 +69,28 @@ int EvaluateCommand(const std::vector<std::string>& args) {
   const std::string path = vm["design"].as<std::string>();
   const DesignFile file = ReadDesignFile(path);
   const bool quiet = vm.count("quiet") > 0;
+  // A design outside constraints (1)-(4) "beats" every feasible one; it is refused unless asked.
+  const FeasibilityReport feasibility = CheckFeasibility(file.scenario, file.design);
+  if (!feasibility.Feasible()) {
+    if (!vm.count("allow-infeasible")) {
+      throw InputError("'" + path + "' is infeasible: " + feasibility.Summary() +
+                       "; --allow-infeasible evaluates it anyway");
+    }
+    for (const ConstraintViolation& v : feasibility.violations) {
+      if (v.value < 0.0 && v.limit == 0.0 &&
+          v.constraint.find("non-negative") != std::string::npos) {
+        throw InputError("'" + path + "': " + v.Describe() +
+                         "; the rates of a negative power are undefined, even with "
+                         "--allow-infeasible");
+      }
+    }
+    if (!quiet) {
+      std::fprintf(stderr,
+                   "evaluate: WARNING: the design is infeasible (%s); recorded as "
+                   "design_feasible = 0\n",
+                   feasibility.Summary().c_str());
+    }
+  }
   if (!quiet && !file.defaulted.empty()) {
     std::fprintf(stderr, "evaluate: %zu scenario keys absent from the file take their defaults\n",
                  file.defaulted.size());
@@ -77,7 +101,7 @@ int EvaluateCommand(const std::vector<std::string>& args) {
     };
   }
   const Evaluation ev = Evaluate(file.scenario, file.design, o);
-  AddEvaluationToDesignFile(path, ev, o);
+  AddEvaluationToDesignFile(path, ev, o, feasibility);
   if (!quiet) {
     std::fprintf(
         stderr,

@@ -50,12 +50,23 @@ int PlanCommand(const std::vector<std::string>& args) {
   const PlanResult result = Plan(s, algorithm, planner);
   WriteDesignFile(vm["out"].as<std::string>(), s, AlgorithmName(algorithm), result);
   if (!quiet) {
-    const double ee = result.summary.ee_history_bits_per_j.back();
+    const PlanSummary& summary = result.summary;
+    const double ee = summary.ee_history_bits_per_j.back();
     std::fprintf(stderr,
                  "plan: %s T=%g s: EE %.2f bit/J after %d iterations (%s) in %.2f s -> %s\n",
-                 AlgorithmName(algorithm).c_str(), s.duration_s, ee, result.summary.iterations,
-                 result.summary.converged ? "converged" : "iteration cap reached",
-                 result.summary.solve_time_s, vm["out"].as<std::string>().c_str());
+                 AlgorithmName(algorithm).c_str(), s.duration_s, ee, summary.iterations,
+                 TerminationName(summary.termination).c_str(), summary.solve_time_s,
+                 vm["out"].as<std::string>().c_str());
+    std::fprintf(stderr, "plan: termination: %s\n", summary.termination_message.c_str());
+    if (summary.starts.size() > 1) {
+      const StartRecord& winner = summary.Winner();
+      std::fprintf(stderr,
+                   "plan: kept start %s (%s) of %zu; best own start %.2f bit/J, best benchmark "
+                   "start %.2f bit/J\n",
+                   winner.name.c_str(), StartKindName(winner.kind).c_str(), summary.starts.size(),
+                   summary.BestStartEe(StartKind::kOwn),
+                   summary.BestStartEe(StartKind::kBenchmark));
+    }
   }
   return kExitOk;
 }

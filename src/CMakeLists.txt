@@ -4,6 +4,7 @@ add_library(uavsec
   uavsec/model/rates.cc
   uavsec/model/energy.cc
   uavsec/model/design.cc
+  uavsec/model/feasibility.cc
   uavsec/plan/power.cc
   uavsec/plan/trajectory.cc
   uavsec/plan/planner.cc

@@ -12,6 +12,7 @@
 #include "uavsec/campaign/runner.h"
 #include "uavsec/error.h"
 #include "uavsec/io/design_file.h"
+#include "uavsec/model/feasibility.h"
 
 namespace uavsec {
 namespace {
@@ -109,6 +110,23 @@ Sameness CompareCopies(const h5::Object& a, const h5::Object& b) {
   return result;
 }
 
+// Every job's design passed the planner's feasibility check when it was written, so a violation
+// of constraints (1)-(4) here means the file was corrupted or edited.
+void RequireFeasibleJobDesign(const h5::Object& f, const std::string& path) {
+  if (!h5::Exists(f, "q_m")) return;  // a job that failed before planning
+  FeasibilityReport report;
+  try {
+    const DesignFile d = ReadDesignFile(path);
+    report = CheckFeasibility(d.scenario, d.design);
+  } catch (const InputError& e) {
+    throw FileError("job file '" + path + "' holds an unreadable design: " + e.what());
+  }
+  if (!report.Feasible()) {
+    throw FileError("job file '" + path +
+                    "' holds an infeasible design (corrupted or edited): " + report.Summary());
+  }
+}
+
 }  // namespace
 
 JobRecord ReadJobRecord(const h5::Object& obj, const std::vector<std::string>& sweep_keys) {
@@ -191,6 +209,7 @@ MergeReport MergeCampaign(const std::vector<std::string>& dirs, const std::strin
         throw InputError("'" + path.string() + "' has job id " + std::to_string(id) +
                          " outside [0, " + std::to_string(report.expected) + ")");
       }
+      RequireFeasibleJobDesign(f, path.string());
       const auto [it, inserted] = files.emplace(id, path.string());
       if (!inserted) {
         const h5::Object first = h5::OpenFile(it->second, false);

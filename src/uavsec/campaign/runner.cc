@@ -89,8 +89,8 @@ std::string RunJob(const Campaign& c, const Job& job, const std::string& path) {
     planner.max_iterations = c.max_iterations;
     const PlanResult plan = Plan(s, job.algorithm, planner);
     if (!plan.summary.converged) {
-      reason =
-          "planner did not converge within " + std::to_string(c.max_iterations) + " iterations";
+      reason = "planner did not converge (" + TerminationName(plan.summary.termination) +
+               "): " + plan.summary.termination_message;
     }
     EvaluationOptions eo = c.evaluation;
     eo.seed = job.seed;
@@ -98,7 +98,7 @@ std::string RunJob(const Campaign& c, const Job& job, const std::string& path) {
     eo.threads = 1;
     const Evaluation ev = Evaluate(s, plan.design, eo);
     WriteDesignContents(root, s, AlgorithmName(job.algorithm), plan);
-    WriteEvaluationGroup(root, ev, eo);
+    WriteEvaluationGroup(root, ev, eo, CheckFeasibility(s, plan.design));
     if (!ev.bound_holds && reason.empty()) reason = "a Jensen bound is violated (see evaluation/)";
   } catch (const std::exception& e) {
     reason = std::string("error: ") + e.what();

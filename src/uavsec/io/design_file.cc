@@ -127,6 +127,55 @@ void WriteDesignContents(const h5::Object& root, const Scenario& s, const std::s
   h5::WriteAttribute(root, "dinkelbach_iterations",
                      static_cast<std::int64_t>(summary.dinkelbach_iterations));
   h5::WriteAttribute(root, "ceres_iterations", static_cast<std::int64_t>(summary.ceres_iterations));
+  WritePlanDiagnostics(root, summary);
+}
+
+void WritePlanDiagnostics(const h5::Object& root, const PlanSummary& summary) {
+  auto write_int = [&](const char* name, int value) {
+    h5::WriteAttribute(root, name, static_cast<std::int64_t>(value));
+  };
+  h5::WriteAttribute(root, "termination", TerminationName(summary.termination));
+  h5::WriteAttribute(root, "termination_message", summary.termination_message);
+  const BlockDiagnostics& d = summary.diagnostics;
+  write_int("penalty_stages", summary.penalty_stages);
+  write_int("ceres_convergence", d.ceres_convergence);
+  write_int("ceres_no_convergence", d.ceres_no_convergence);
+  write_int("ceres_failure", d.ceres_failure);
+  write_int("jamming_sca_cap_hits", d.jamming_sca_cap_hits);
+  write_int("multiplier_cap_hits", d.multiplier_cap_hits);
+  write_int("penalty_stage_cap_hits", d.penalty_stage_cap_hits);
+  write_int("trajectory_steps_rejected", d.trajectory_steps_rejected);
+  h5::WriteAttribute(root, "max_restoration_blend", d.max_restoration_blend);
+  if (summary.starts.empty()) return;
+  // Every start the plan ran, and which won: whether P&T's own algorithm or a benchmark's design
+  // as a start produced the result.
+  const StartRecord& winner = summary.Winner();
+  h5::WriteAttribute(root, "winning_start", winner.name);
+  h5::WriteAttribute(root, "winning_start_kind", StartKindName(winner.kind));
+  h5::WriteAttribute(root, "own_best_ee_bound_bits_per_j", summary.BestStartEe(StartKind::kOwn));
+  h5::WriteAttribute(root, "benchmark_start_best_ee_bound_bits_per_j",
+                     summary.BestStartEe(StartKind::kBenchmark));
+  const h5::Object group = h5::CreateGroup(root, "starts");
+  std::vector<std::string> name, kind, termination, message;
+  std::vector<double> ee_bound, ee_exact;
+  std::vector<std::int64_t> iterations;
+  for (const StartRecord& r : summary.starts) {
+    name.push_back(r.name);
+    kind.push_back(StartKindName(r.kind));
+    termination.push_back(TerminationName(r.termination));
+    message.push_back(r.termination_message);
+    ee_bound.push_back(r.ee_bound_bits_per_j);
+    ee_exact.push_back(r.ee_exact_bits_per_j);
+    iterations.push_back(r.iterations);
+  }
+  const std::vector<std::uint64_t> dims{summary.starts.size()};
+  h5::WriteStringDataset(group, "name", name);
+  h5::WriteStringDataset(group, "kind", kind);
+  h5::WriteStringDataset(group, "termination", termination);
+  h5::WriteStringDataset(group, "termination_message", message);
+  h5::WriteDataset(group, "ee_bound_bits_per_j", ee_bound, dims, "bit/J");
+  h5::WriteDataset(group, "ee_exact_bits_per_j", ee_exact, dims, "bit/J");
+  h5::WriteDataset(group, "iterations", iterations, dims, "");
 }
 
 DesignFile ReadDesignFile(const std::string& path) {
@@ -171,10 +220,6 @@ DesignFile ReadDesignFile(const std::string& path) {
                        " entries, has " + std::to_string(v->size()));
     }
     if (!v->allFinite()) throw InputError("'" + path + "': dataset '" + name + "' has NaN or inf");
-    if ((v->array() < 0.0).any()) {
-      throw InputError("'" + path + "': dataset '" + name +
-                       "' has negative powers (must be >= 0 W)");
-    }
   }
   if (!out.design.q_m.allFinite()) throw InputError("'" + path + "': dataset 'q_m' has NaN or inf");
   return out;

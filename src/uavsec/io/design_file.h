@@ -36,6 +36,10 @@ Scenario ReadScenarioAttributes(const h5::Object& obj,
 void WriteDesignContents(const h5::Object& root, const Scenario& s, const std::string& algorithm,
                          const PlanResult& plan);
 
+// The plan's termination, block diagnostics and (group `starts/`) every start it ran with its
+// bound and exact EE, iterations and termination, and which won (see README "Design files").
+void WritePlanDiagnostics(const h5::Object& root, const PlanSummary& summary);
+
 // Writes the design file of `uavsec plan` atomically: a failed or killed run leaves no file at
 // `path`. The schema is documented in README.md ("Design files").
 void WriteDesignFile(const std::string& path, const Scenario& s, const std::string& algorithm,
@@ -49,8 +53,9 @@ struct DesignFile {
   std::vector<std::string> defaulted;  // scenario keys the file did not set
 };
 
-// Validates shapes (q_m N+1 x 2, powers N, N = t_s/dt_s), finiteness, non-negative powers and
-// the end points; throws FileError (not HDF5 / missing dataset) or InputError (bad contents).
+// Validates shapes (q_m N+1 x 2, powers N, N = t_s/dt_s) and finiteness; throws FileError (not
+// HDF5 / missing dataset) or InputError (bad contents). Constraints (1)-(4), non-negative powers
+// included, are CheckFeasibility's (model/feasibility.h), which every reader applies.
 DesignFile ReadDesignFile(const std::string& path);
 
 }  // namespace uavsec

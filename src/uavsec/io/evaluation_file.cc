@@ -16,7 +16,7 @@ void WriteVector(const h5::Object& g, const std::string& name, const Eigen::Vect
 }  // namespace
 
 void WriteEvaluationGroup(const h5::Object& parent, const Evaluation& ev,
-                          const EvaluationOptions& options) {
+                          const EvaluationOptions& options, const FeasibilityReport& feasibility) {
   if (h5::Exists(parent, "evaluation")) h5::DeleteLink(parent, "evaluation");
   const h5::Object g = h5::CreateGroup(parent, "evaluation");
   h5::WriteAttribute(g, "format_version", kEvaluationFormatVersion);
@@ -78,17 +78,37 @@ void WriteEvaluationGroup(const h5::Object& parent, const Evaluation& ev,
   h5::WriteAttribute(g, "kernel_isa", std::string(IsaName(options.isa)));
   h5::WriteAttribute(g, "threads", static_cast<std::int64_t>(options.threads));
   h5::WriteAttribute(g, "wall_time_s", ev.wall_time_s);
+  h5::WriteAttribute(g, "design_feasible",
+                     static_cast<std::int64_t>(feasibility.Feasible() ? 1 : 0));
+  h5::WriteAttribute(g, "n_violations", static_cast<std::int64_t>(feasibility.violations.size()));
+  if (!feasibility.Feasible()) {
+    std::vector<std::string> constraint;
+    std::vector<std::int64_t> slot;
+    std::vector<double> value, limit;
+    for (const ConstraintViolation& v : feasibility.violations) {
+      constraint.push_back(v.constraint);
+      slot.push_back(v.slot);
+      value.push_back(v.value);
+      limit.push_back(v.limit);
+    }
+    const std::vector<std::uint64_t> dims{constraint.size()};
+    h5::WriteStringDataset(g, "violation_constraint", constraint);
+    h5::WriteDataset(g, "violation_slot", slot, dims, "");
+    h5::WriteDataset(g, "violation_value", value, dims, "");
+    h5::WriteDataset(g, "violation_limit", limit, dims, "");
+  }
 }
 
 void AddEvaluationToDesignFile(const std::string& path, const Evaluation& ev,
-                               const EvaluationOptions& options) {
+                               const EvaluationOptions& options,
+                               const FeasibilityReport& feasibility) {
   h5::AtomicFile copy(path);
   copy.Reopen([&](const std::string& temp) {
     std::error_code ec;
     std::filesystem::copy_file(path, temp, std::filesystem::copy_options::overwrite_existing, ec);
     if (ec) throw FileError("cannot copy '" + path + "': " + ec.message());
   });
-  WriteEvaluationGroup(copy.root(), ev, options);
+  WriteEvaluationGroup(copy.root(), ev, options, feasibility);
   copy.Commit();
 }
 

@@ -1,9 +1,9 @@
 #include "uavsec/model/design.h"
 
 #include <algorithm>
-#include <sstream>
 
 #include "uavsec/model/energy.h"
+#include "uavsec/model/feasibility.h"
 #include "uavsec/model/rates.h"
 
 namespace uavsec {
@@ -40,29 +40,7 @@ DesignMetrics ComputeMetrics(const Scenario& s, const Design& d) {
 }
 
 std::string FeasibilityViolation(const Scenario& s, const Design& d, double rel_tol) {
-  std::ostringstream why;
-  const int n = s.num_slots;
-  if (d.q_m.rows() != n + 1 || d.p_s_w.size() != n || d.p_u_w.size() != n) {
-    why << "shape: expected q " << n + 1 << "x2 and " << n << " powers";
-    return why.str();
-  }
-  if (d.q_m.row(0).transpose() != s.q0_m) why << "q[0] != q0; ";
-  if (d.q_m.row(n).transpose() != s.qf_m) why << "q[N] != qF; ";
-  const Eigen::VectorXd speed = SlotSpeeds(s, d.q_m);
-  for (int i = 0; i < n; ++i) {
-    if (speed[i] > s.max_speed_mps * (1.0 + rel_tol)) {
-      why << "slot " << i + 1 << " speed " << speed[i] << " m/s > Vmax; ";
-      break;
-    }
-  }
-  auto check_power = [&](const Eigen::VectorXd& p, double avg, double peak, const char* name) {
-    if ((p.array() < 0.0).any()) why << name << " negative; ";
-    if (p.maxCoeff() > peak * (1.0 + rel_tol)) why << name << " above peak; ";
-    if (p.mean() > avg * (1.0 + rel_tol)) why << name << " mean above limit; ";
-  };
-  check_power(d.p_s_w, s.source_power_avg_w, s.source_power_max_w, "p_s");
-  check_power(d.p_u_w, s.jam_power_avg_w, s.jam_power_max_w, "p_u");
-  return why.str();
+  return CheckFeasibility(s, d, rel_tol).Summary();
 }
 
 Eigen::Matrix<double, Eigen::Dynamic, 2> StraightLine(const Scenario& s) {

@@ -37,8 +37,8 @@ DesignMetrics ComputeMetrics(const Scenario& s, const Design& d);
 // Speed of each slot, |q[n] - q[n-1]| / dt.
 Eigen::VectorXd SlotSpeeds(const Scenario& s, const Eigen::Matrix<double, Eigen::Dynamic, 2>& q_m);
 
-// Checks mobility (1) with relative tolerance `rel_tol`, end points (2) exactly, and the power
-// constraints (3)-(4). Returns an empty string when feasible, else what is violated.
+// CheckFeasibility (model/feasibility.h) as one line: empty when feasible, else the first
+// violation and how many there are.
 std::string FeasibilityViolation(const Scenario& s, const Design& d, double rel_tol = 1e-9);
 
 // The constant-speed straight line q0 -> qF in N slots (feasible whenever T >= |qF-q0|/Vmax).

@@ -88,7 +88,9 @@ PlanResult RefineExact(const Scenario& s, const Design& start, const PlannerOpti
       trial.q_m = OptimizeTrajectory(s, d.q_m, d.p_s_w, d.p_u_w, options.trajectory, &ts,
                                      /*exact_numerator=*/true);
       r.summary.dinkelbach_iterations += ts.dinkelbach_iterations;
+      r.summary.penalty_stages += ts.penalty_stages;
       r.summary.ceres_iterations += ts.ceres_iterations;
+      r.summary.diagnostics.Add(ts);
       take_if_not_worse(trial);
     }
     if (FinishBcdIteration(k, current, s.epsilon, "from-P&T (exact)", options, t0, &ee,
@@ -96,6 +98,11 @@ PlanResult RefineExact(const Scenario& s, const Design& start, const PlannerOpti
       break;
     }
   }
+  FinishBcdRun(&r.summary);
+  const DesignMetrics m = ComputeMetrics(s, d);
+  r.summary.starts.push_back({r.summary.start, StartKind::kOwn, m.ee_bound_bits_per_j,
+                              m.ee_exact_bits_per_j, r.summary.iterations, r.summary.termination,
+                              r.summary.termination_message});
   return r;
 }
 

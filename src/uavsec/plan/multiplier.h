@@ -11,8 +11,12 @@ namespace uavsec {
 // of regula falsi, which keeps bisection's guarantee and converges superlinearly.
 // The allocations at both ends of the final bracket: `feasible` fits the budget, `over` (the
 // allocation just below the multiplier, empty when the multiplier is 0) does not.
+// `capped`: the search stopped at its iteration cap before the bracket closed (the allocation is
+// still feasible, but its multiplier is not resolved).
+inline constexpr int kMaxMultiplierIterations = 400;
 struct MultiplierBracket {
   Eigen::VectorXd feasible, over;
+  bool capped = false;
 };
 
 template <typename Allocate>
@@ -24,11 +28,18 @@ inline MultiplierBracket BracketMultiplier(Allocate allocate, double lambda_max,
   Eigen::VectorXd p_hi = allocate(hi), p_lo = p;
   double f_hi = p_hi.sum() - budget;  // <= 0
   int side = 0;
-  for (int i = 0; i < 400; ++i) {
-    if (hi - lo <= 1e-15 * hi || -f_hi <= 1e-13 * budget) break;
+  bool closed = false;
+  for (int i = 0; i < kMaxMultiplierIterations; ++i) {
+    if (hi - lo <= 1e-15 * hi || -f_hi <= 1e-13 * budget) {
+      closed = true;
+      break;
+    }
     double mid = (lo * f_hi - hi * f_lo) / (f_hi - f_lo);
     if (!(mid > lo && mid < hi)) mid = 0.5 * (lo + hi);
-    if (mid <= lo || mid >= hi) break;
+    if (mid <= lo || mid >= hi) {
+      closed = true;
+      break;
+    }
     Eigen::VectorXd p_mid = allocate(mid);
     const double f_mid = p_mid.sum() - budget;
     if (f_mid <= 0.0) {
@@ -41,7 +52,7 @@ inline MultiplierBracket BracketMultiplier(Allocate allocate, double lambda_max,
       side = 1;
     }
   }
-  return {p_hi, p_lo};
+  return {p_hi, p_lo, !closed};
 }
 
 template <typename Allocate>

@@ -5,9 +5,12 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <sstream>
+#include <stdexcept>
 
 #include "uavsec/error.h"
 #include "uavsec/model/energy.h"
+#include "uavsec/model/feasibility.h"
 #include "uavsec/plan/exact.h"
 #include "uavsec/plan/power.h"
 
@@ -83,14 +86,22 @@ StartResult RunBcd(const Scenario& s, Algorithm algorithm, const Design& start,
   r.summary.start = start_name;
   double ee = EnergyEfficiency(s, q, p_s, p_u);
   r.summary.ee_history_bits_per_j.push_back(ee);
+  // BCD is monotone in theory; the best iterate is returned whatever happens.
+  Design best = start;
+  double best_ee = ee;
+  BlockDiagnostics& diag = r.summary.diagnostics;
   for (int k = 1; k <= options.max_iterations; ++k) {
     if (optimize_powers) {
       SlotGains gains = ComputeSlotGains(s, q);
-      p_s = OptimizeSourcePower(s, gains, p_u);
+      bool capped = false;
+      p_s = OptimizeSourcePower(s, gains, p_u, &capped);
+      if (capped) ++diag.multiplier_cap_hits;
       if (optimize_jamming) {
         JammingSummary js;
         p_u = OptimizeJammingPower(s, gains, p_s, p_u, &js);
         r.summary.jamming_sca_iterations += js.sca_iterations;
+        diag.jamming_sca_cap_hits += js.sca_cap_hits;
+        diag.multiplier_cap_hits += js.multiplier_cap_hits;
       }
     }
     if (optimize_trajectory) {
@@ -99,16 +110,23 @@ StartResult RunBcd(const Scenario& s, Algorithm algorithm, const Design& start,
       r.summary.dinkelbach_iterations += ts.dinkelbach_iterations;
       r.summary.penalty_stages += ts.penalty_stages;
       r.summary.ceres_iterations += ts.ceres_iterations;
+      diag.Add(ts);
       // Theory guarantees ascent; a solve that falls short of it by rounding is not taken.
-      if (EnergyEfficiency(s, next, p_s, p_u) >= EnergyEfficiency(s, q, p_s, p_u)) q = next;
+      if (EnergyEfficiency(s, next, p_s, p_u) >= EnergyEfficiency(s, q, p_s, p_u)) {
+        q = next;
+      } else {
+        ++diag.trajectory_steps_rejected;
+      }
     }
-    if (FinishBcdIteration(k, EnergyEfficiency(s, q, p_s, p_u), s.epsilon, start_name, options, t0,
-                           &ee, &r.summary)) {
+    const double next_ee = EnergyEfficiency(s, q, p_s, p_u);
+    if (next_ee > best_ee) best = Design{q, p_s, p_u}, best_ee = next_ee;
+    if (FinishBcdIteration(k, next_ee, s.epsilon, start_name, options, t0, &ee, &r.summary)) {
       break;
     }
   }
-  r.design = Design{q, p_s, p_u};
-  r.ee = ee;
+  FinishBcdRun(&r.summary);
+  r.design = std::move(best);
+  r.ee = best_ee;
   return r;
 }
 
@@ -182,6 +200,56 @@ Trajectory BestEffortTrajectory(const Scenario& s) {
                         {s.qf_m, s.max_speed_mps}});
 }
 
+std::string TerminationName(Termination t) {
+  switch (t) {
+    case Termination::kConverged:
+      return "converged";
+    case Termination::kMaxIterations:
+      return "max_iterations";
+    case Termination::kStalled:
+      return "stalled";
+    case Termination::kFailed:
+      return "failed";
+  }
+  return "?";
+}
+
+std::string StartKindName(StartKind k) { return k == StartKind::kOwn ? "own" : "benchmark"; }
+
+void BlockDiagnostics::Add(const TrajectorySummary& t) {
+  ceres_convergence += t.ceres_convergence;
+  ceres_no_convergence += t.ceres_no_convergence;
+  ceres_failure += t.ceres_failure;
+  penalty_stage_cap_hits += t.penalty_stage_cap_hits;
+  max_restoration_blend = std::max(max_restoration_blend, t.restoration_blend);
+}
+
+std::string BlockDiagnostics::Abnormal() const {
+  std::string out;
+  auto add = [&](int count, const std::string& what) {
+    if (count > 0) out += (out.empty() ? "" : ", ") + std::to_string(count) + " " + what;
+  };
+  add(ceres_failure, "Ceres solves failed");
+  add(multiplier_cap_hits, "multiplier searches hit their iteration cap");
+  add(penalty_stage_cap_hits, "trajectory subproblems used every penalty stage");
+  return out;
+}
+
+double PlanSummary::BestStartEe(StartKind kind) const {
+  double best = 0.0;
+  for (const StartRecord& r : starts) {
+    if (r.kind == kind) best = std::max(best, r.ee_bound_bits_per_j);
+  }
+  return best;
+}
+
+const StartRecord& PlanSummary::Winner() const {
+  for (const StartRecord& r : starts) {
+    if (r.name == start) return r;
+  }
+  throw std::logic_error("plan summary: the kept start '" + start + "' has no record");
+}
+
 bool FinishBcdIteration(int k, double next_ee, double epsilon, const std::string& start,
                         const PlannerOptions& options, std::chrono::steady_clock::time_point t0,
                         double* ee, PlanSummary* summary) {
@@ -192,10 +260,48 @@ bool FinishBcdIteration(int k, double next_ee, double epsilon, const std::string
         {start, k, next_ee,
          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()});
   }
+  auto stop = [&](Termination t, const std::string& message) {
+    summary->termination = t;
+    summary->termination_message = message;
+    return true;
+  };
+  auto text = [](double x) {
+    std::ostringstream out;
+    out.precision(12);
+    out << x;
+    return out.str();
+  };
+  const std::string after = " after " + std::to_string(k) + " BCD iterations";
+  if (!std::isfinite(next_ee)) {
+    return stop(Termination::kFailed, "the EE is not finite" + after);
+  }
   const double increase = (next_ee - *ee) / std::max(std::abs(*ee), 1e-300);
+  if (increase < -1e-12) {
+    return stop(Termination::kStalled, "BCD iteration " + std::to_string(k) +
+                                           " lowered the bound EE from " + text(*ee) + " to " +
+                                           text(next_ee) + " bits/J; the best iterate is kept");
+  }
   *ee = next_ee;
-  summary->converged = increase < epsilon;
-  return summary->converged;
+  if (increase < epsilon) {
+    return stop(Termination::kConverged,
+                "fractional EE increase " + text(increase) + " < epsilon" + after);
+  }
+  if (k >= options.max_iterations) {
+    return stop(Termination::kMaxIterations, "iteration cap reached" + after +
+                                                 " (last fractional EE increase " + text(increase) +
+                                                 " >= epsilon)");
+  }
+  return false;
+}
+
+void FinishBcdRun(PlanSummary* summary) {
+  const std::string abnormal = summary->diagnostics.Abnormal();
+  if (summary->termination == Termination::kConverged && !abnormal.empty()) {
+    summary->termination =
+        summary->diagnostics.ceres_failure > 0 ? Termination::kFailed : Termination::kStalled;
+    summary->termination_message += ", but " + abnormal;
+  }
+  summary->converged = summary->termination == Termination::kConverged;
 }
 
 bool PlannerOptions::IsValid(std::string* error) const {
@@ -207,7 +313,7 @@ bool PlannerOptions::IsValid(std::string* error) const {
     *error = "threads must be >= 1";
     return false;
   }
-  if (starts.empty()) {
+  if (starts.empty() || pt_own_starts.empty()) {
     *error = "at least one initial trajectory is needed";
     return false;
   }
@@ -218,7 +324,9 @@ double BoundEnergyEfficiency(const Scenario& s, const Design& d) {
   return ComputeMetrics(s, d).ee_bound_bits_per_j;
 }
 
-PlanResult Plan(const Scenario& s, Algorithm algorithm, const PlannerOptions& options) {
+namespace {
+
+PlanResult PlanUnchecked(const Scenario& s, Algorithm algorithm, const PlannerOptions& options) {
   std::string error;
   if (!options.IsValid(&error)) throw InputError("planner options: " + error);
   const auto t0 = std::chrono::steady_clock::now();
@@ -234,47 +342,90 @@ PlanResult Plan(const Scenario& s, Algorithm algorithm, const PlannerOptions& op
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return out;
   }
-  std::vector<std::pair<Design, std::string>> starts;
-  auto add_trajectory = [&](const Trajectory& q, const std::string& name) {
-    starts.emplace_back(StartFromTrajectory(s, algorithm, q), name);
+  struct Start {
+    Design design;
+    std::string name;
+    StartKind kind;
   };
+  std::vector<Start> starts;
+  const bool pt = algorithm == Algorithm::kPowerAndTrajectory;
+  // From mean jamming the source step can silence every slot when the RSI is strong (LIL
+  // -70 dBm), and BCD cannot leave that state; from zero jamming (mean source power) it can.
+  auto add = [&](const Trajectory& q, const std::string& name, bool mean_jamming) {
+    starts.push_back({StartFromTrajectory(s, algorithm, q), name, StartKind::kOwn});
+    if (!mean_jamming) {
+      starts.back().name += "-no-jamming-start";
+      starts.back().design.p_u_w.setZero();
+    }
+  };
+  const std::string line = InitialTrajectoryName(InitialTrajectory::kStraightLine);
   if (algorithm == Algorithm::kPowerBestEffort) {
-    // From mean jamming the source step can silence every slot when the RSI is strong (LIL
-    // -70 dBm), and BCD cannot leave that state; from zero jamming it can. Both are kept.
-    add_trajectory(BestEffortTrajectory(s), "best-effort");
-    starts.emplace_back(starts.back().first, "best-effort-no-jamming-start");
-    starts.back().first.p_u_w.setZero();
+    add(BestEffortTrajectory(s), "best-effort", true);
+    add(BestEffortTrajectory(s), "best-effort", false);
   } else if (IsMinimumTime(s)) {
-    add_trajectory(StraightLine(s), InitialTrajectoryName(InitialTrajectory::kStraightLine));
-  } else if (algorithm != Algorithm::kPowerAndTrajectory || options.pt_own_starts ||
-             !options.start_from_benchmarks) {
+    add(StraightLine(s), line, true);
+    if (pt) add(StraightLine(s), line, false);
+  } else if (pt) {
+    // P&T's own starts (PlannerOptions::starts), chosen on the paper grid and ten off-paper
+    // scenarios (tests/plan/planner_test.cc), where together they reach >= 0.999 of the best
+    // of all starts: mean jamming wins where jamming pays (LIL -80 dBm), zero jamming where the
+    // RSI is strong; the loiter path matters for long flights, the best-effort path for mid ones.
+    for (const PlannerOptions::OwnStart& o : options.pt_own_starts) {
+      const Trajectory q =
+          o.best_effort ? BestEffortTrajectory(s) : MakeInitialTrajectory(s, o.path);
+      add(q, o.best_effort ? "best-effort" : InitialTrajectoryName(o.path), o.mean_jamming);
+    }
+  } else {
     for (InitialTrajectory t : options.starts) {
-      add_trajectory(MakeInitialTrajectory(s, t), InitialTrajectoryName(t));
+      add(MakeInitialTrajectory(s, t), InitialTrajectoryName(t), true);
     }
   }
-  if (algorithm == Algorithm::kPowerAndTrajectory && options.start_from_benchmarks) {
+  if (pt && options.start_from_benchmarks) {
     // Every benchmark design is feasible for P&T and BCD never decreases the objective, so
     // starting from them makes P&T at least as good as each benchmark.
     PlannerOptions benchmark_options = options;
     benchmark_options.progress = nullptr;
     for (Algorithm b :
          {Algorithm::kNoJamming, Algorithm::kNoPowerControl, Algorithm::kPowerBestEffort}) {
-      starts.emplace_back(Plan(s, b, benchmark_options).design, "from-" + AlgorithmName(b));
+      starts.push_back({Plan(s, b, benchmark_options).design, "from-" + AlgorithmName(b),
+                        StartKind::kBenchmark});
     }
   }
   std::vector<StartResult> results(starts.size());
   // Each start is deterministic and independent, so the result does not depend on the threads.
 #pragma omp parallel for schedule(static, 1) num_threads(options.threads)
   for (size_t i = 0; i < starts.size(); ++i) {
-    results[i] = RunBcd(s, algorithm, starts[i].first, starts[i].second, options, t0);
+    results[i] = RunBcd(s, algorithm, starts[i].design, starts[i].name, options, t0);
   }
+  // The best final EE among the starts that did not fail (the first start if all failed).
   size_t best = 0;
+  auto usable = [&](size_t i) { return results[i].summary.termination != Termination::kFailed; };
   for (size_t i = 1; i < results.size(); ++i) {
-    if (results[i].ee > results[best].ee) best = i;
+    if (usable(i) && (!usable(best) || results[i].ee > results[best].ee)) best = i;
   }
   PlanResult out{results[best].design, results[best].summary};
+  for (size_t i = 0; i < results.size(); ++i) {
+    const PlanSummary& r = results[i].summary;
+    const DesignMetrics m = ComputeMetrics(s, results[i].design);
+    out.summary.starts.push_back({starts[i].name, starts[i].kind, m.ee_bound_bits_per_j,
+                                  m.ee_exact_bits_per_j, r.iterations, r.termination,
+                                  r.termination_message});
+  }
   out.summary.solve_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
+}  // namespace
+
+PlanResult Plan(const Scenario& s, Algorithm algorithm, const PlannerOptions& options) {
+  PlanResult out = PlanUnchecked(s, algorithm, options);
+  // Every block keeps its iterate feasible; a violation here is a planner bug, never a result.
+  const FeasibilityReport report = CheckFeasibility(s, out.design);
+  if (!report.Feasible()) {
+    throw std::logic_error("planner bug: the " + AlgorithmName(algorithm) + " design (start '" +
+                           out.summary.start + "') is infeasible: " + report.Summary());
+  }
   return out;
 }
 

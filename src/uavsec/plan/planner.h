@@ -45,18 +45,28 @@ struct PlannerProgress {
 };
 
 struct PlannerOptions {
-  // BCD iteration cap per start; reaching it is reported as not converged.
+  // BCD iteration cap per start; reaching it is reported as Termination::kMaxIterations.
   int max_iterations = 100;
-  // Starts tried by the trajectory-optimizing algorithms; the best final EE is kept. Each start
-  // costs a full BCD run; they run in parallel over `threads`.
+  // Initial trajectories of NJ/T and NP/T, from the mean powers; the best final EE is kept. Each
+  // start costs a full BCD run; they run in parallel over `threads`.
   std::vector<InitialTrajectory> starts = {InitialTrajectory::kStraightLine,
                                            InitialTrajectory::kLoiterAtSource};
-  // P&T starts from the NJ/T, NP/T and P/BET designs, which guarantees P&T >= every benchmark.
-  // Its own starts from `starts` with mean powers are tried only with `pt_own_starts`: over the
-  // paper grid they never won, and at LIL -70 dBm they stall at a 30x worse local optimum (the
-  // source step silences the slots that mean jamming spoils, and BCD cannot leave).
+  // P&T's own starts: an initial path with mean source power and mean or zero jamming (from mean
+  // jamming at strong RSI the source step silences the slots that jamming spoils, and BCD cannot
+  // leave that state). At the minimum flight time: the straight line with both.
+  struct OwnStart {
+    InitialTrajectory path;
+    bool best_effort;  // P/BET's best-effort path instead of `path`
+    bool mean_jamming;
+  };
+  std::vector<OwnStart> pt_own_starts = {{InitialTrajectory::kStraightLine, false, true},
+                                         {InitialTrajectory::kStraightLine, false, false},
+                                         {InitialTrajectory::kLoiterAtSource, false, false},
+                                         {InitialTrajectory::kStraightLine, true, true}};
+  // P&T also starts from the NJ/T, NP/T and P/BET designs: each is feasible for P&T and BCD never
+  // lowers the objective, so P&T is then at least as good as every benchmark. Costs three
+  // benchmark plans; the design file records whether an own start or a benchmark start won.
   bool start_from_benchmarks = true;
-  bool pt_own_starts = false;
   int threads = 1;  // results do not depend on it
   TrajectoryOptions trajectory;
   std::function<void(const PlannerProgress&)> progress;  // called after every BCD iteration
@@ -64,16 +74,68 @@ struct PlannerOptions {
   bool IsValid(std::string* error) const;
 };
 
+// How a BCD run ended, after Ceres' Solver::Summary::termination_type.
+enum class Termination {
+  kConverged,      // the fractional EE increase fell below epsilon and every block solved normally
+  kMaxIterations,  // max_iterations BCD iterations without meeting epsilon
+  kStalled,        // a block could not improve: an iteration lowered the EE (BCD theory says it
+                   // cannot), or epsilon was met while a block ended abnormally (Ceres' or a
+                   // multiplier search's iteration cap, the augmented Lagrangian's stage cap)
+  kFailed,         // a block failed: Ceres reported FAILURE or the EE is not finite
+};
+// "converged", "max_iterations", "stalled", "failed".
+std::string TerminationName(Termination t);
+
+// What the blocks of one BCD run reported (summed over its iterations).
+struct BlockDiagnostics {
+  int ceres_convergence = 0;           // Ceres solves that ended with CONVERGENCE
+  int ceres_no_convergence = 0;        // ... with NO_CONVERGENCE (max_ceres_iterations reached)
+  int ceres_failure = 0;               // ... with FAILURE or USER_FAILURE
+  int jamming_sca_cap_hits = 0;        // jamming SCA runs stopped at kMaxJammingScaIterations (by
+                                       // design: the next BCD iteration resumes there)
+  int multiplier_cap_hits = 0;         // multiplier searches of (10) and (14) stopped at their cap
+  int penalty_stage_cap_hits = 0;      // Dinkelbach subproblems that used every penalty stage
+  int trajectory_steps_rejected = 0;   // trajectory steps not taken because they lowered the EE
+  double max_restoration_blend = 0.0;  // largest straight-line weight mixed in for mobility (1)
+  void Add(const TrajectorySummary& t);
+  // "" when every block ended normally, else a one-line description of what did not.
+  std::string Abnormal() const;
+};
+
+// Where a start came from: P&T's own initialization, or a benchmark's optimized design.
+enum class StartKind { kOwn, kBenchmark };
+std::string StartKindName(StartKind k);  // "own", "benchmark"
+
+// One start of a plan and how its BCD run ended.
+struct StartRecord {
+  std::string name;
+  StartKind kind = StartKind::kOwn;
+  double ee_bound_bits_per_j = 0.0;
+  double ee_exact_bits_per_j = 0.0;
+  int iterations = 0;
+  Termination termination = Termination::kFailed;
+  std::string termination_message;
+};
+
 struct PlanSummary {
-  int iterations = 0;      // BCD iterations of the kept start
-  bool converged = false;  // fractional EE increase fell below epsilon before the cap
-  std::string start;       // which initial trajectory was kept
+  int iterations = 0;  // BCD iterations of the kept start
+  // How the kept start's BCD ended; `converged` is true only for Termination::kConverged.
+  Termination termination = Termination::kFailed;
+  std::string termination_message;  // one line, e.g. what cap was reached or which block failed
+  bool converged = false;
+  std::string start;                          // which start was kept (the best final bound EE)
   std::vector<double> ee_history_bits_per_j;  // bound EE (9) before and after every iteration
   int jamming_sca_iterations = 0;
   int dinkelbach_iterations = 0;
   int penalty_stages = 0;
   int ceres_iterations = 0;
-  double solve_time_s = 0.0;  // wall time of the whole plan (all starts)
+  BlockDiagnostics diagnostics;     // of the kept start
+  std::vector<StartRecord> starts;  // every start the plan ran, in the order they were made
+  double solve_time_s = 0.0;        // wall time of the whole plan (all starts)
+  // The best bound EE over the starts of one kind (0 when there is none).
+  double BestStartEe(StartKind kind) const;
+  // The winning start's record (the one named `start`).
+  const StartRecord& Winner() const;
 };
 
 struct PlanResult {
@@ -81,14 +143,23 @@ struct PlanResult {
   PlanSummary summary;
 };
 
+// Plans with every start and keeps the best. The returned design is checked against constraints
+// (1)-(4) (CheckFeasibility, 1e-9 relative); a violation is a planner bug and throws
+// std::logic_error naming the constraint and slot.
 PlanResult Plan(const Scenario& s, Algorithm algorithm, const PlannerOptions& options = {});
 
 // The bookkeeping of BCD iteration k of any start: records `next_ee` in the history, reports
-// progress, and returns true (marking the summary converged) when the fractional increase over
-// *ee falls below epsilon; *ee becomes next_ee.
+// progress and decides whether BCD stops, setting the summary's termination: kFailed for a
+// non-finite EE, kStalled when the EE fell below *ee by more than rounding (1e-12 relative; *ee
+// then stays the best value), kConverged when the fractional increase is below epsilon,
+// kMaxIterations at k = max_iterations. Returns true when BCD stops; *ee becomes next_ee unless
+// it stalled. The caller keeps the best iterate and calls FinishBcdRun at the end.
 bool FinishBcdIteration(int k, double next_ee, double epsilon, const std::string& start,
                         const PlannerOptions& options, std::chrono::steady_clock::time_point t0,
                         double* ee, PlanSummary* summary);
+// Ends a BCD run: a convergence with abnormal block diagnostics becomes kStalled (kFailed for a
+// Ceres failure), and `converged` is set from the termination.
+void FinishBcdRun(PlanSummary* summary);
 
 // Objective (9) in physical bits per joule for a design.
 double BoundEnergyEfficiency(const Scenario& s, const Design& d);

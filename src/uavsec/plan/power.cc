@@ -60,7 +60,7 @@ double SignedSecrecySum(const Scenario& s, const SlotGains& g, const Eigen::Vect
 }
 
 Eigen::VectorXd OptimizeSourcePower(const Scenario& s, const SlotGains& g,
-                                    const Eigen::VectorXd& p_u_w) {
+                                    const Eigen::VectorXd& p_u_w, bool* multiplier_capped) {
   const Eigen::Index n = p_u_w.size();
   // a_n, b_n of (10) in 1/W: SNR per watt of source power at the UAV and (mean) at E.
   Eigen::VectorXd a(n), b(n);
@@ -91,7 +91,10 @@ Eigen::VectorXd OptimizeSourcePower(const Scenario& s, const SlotGains& g,
     }
     return p;
   };
-  return BisectMultiplier(allocate, lambda_max, static_cast<double>(n) * s.source_power_avg_w);
+  MultiplierBracket bracket =
+      BracketMultiplier(allocate, lambda_max, static_cast<double>(n) * s.source_power_avg_w);
+  if (multiplier_capped) *multiplier_capped = bracket.capped;
+  return std::move(bracket.feasible);
 }
 
 double JammingSlot::Rate(double p) const {
@@ -122,6 +125,7 @@ struct JammingRun {
   int iterations;
   bool converged;
   std::vector<double> history;
+  int multiplier_cap_hits = 0;
 };
 
 JammingRun RunJammingSca(const Scenario& s, const std::vector<JammingSlot>& slots,
@@ -150,8 +154,10 @@ JammingRun RunJammingSca(const Scenario& s, const std::vector<JammingSlot>& slot
       }
       return x;
     };
-    const Eigen::VectorXd next =
-        BisectMultiplier(allocate, lambda_max, static_cast<double>(n) * s.jam_power_avg_w);
+    MultiplierBracket bracket =
+        BracketMultiplier(allocate, lambda_max, static_cast<double>(n) * s.jam_power_avg_w);
+    if (bracket.capped) ++run.multiplier_cap_hits;
+    const Eigen::VectorXd next = std::move(bracket.feasible);
     const double value = objective(next);
     run.iterations = k + 1;
     if (!(value >= current)) {  // MM guarantees ascent; rounding can only tie it
@@ -189,6 +195,8 @@ Eigen::VectorXd OptimizeJammingPower(const Scenario& s, const SlotGains& g,
   const JammingRun& best = zero_wins ? from_zero : from_start;
   if (summary) {
     summary->sca_iterations = from_start.iterations + from_zero.iterations;
+    summary->sca_cap_hits = (from_start.converged ? 0 : 1) + (from_zero.converged ? 0 : 1);
+    summary->multiplier_cap_hits = from_start.multiplier_cap_hits + from_zero.multiplier_cap_hits;
     summary->converged = best.converged;
     summary->started_from_zero = zero_wins;
     summary->objective_history = best.history;

@@ -22,9 +22,11 @@ double SignedSecrecySum(const Scenario& s, const SlotGains& g, const Eigen::Vect
 
 // Problem (10): the optimal source powers for fixed jamming and trajectory. Per slot
 // p* = min([eta_n]^+, P_S^max) if a_n > b_n, else 0, with the multiplier mu found by bisection so
-// that the mean-power constraint holds (mu = 0 when it is slack).
+// that the mean-power constraint holds (mu = 0 when it is slack). `multiplier_capped` (if given)
+// is set when the multiplier search stopped at its iteration cap.
 Eigen::VectorXd OptimizeSourcePower(const Scenario& s, const SlotGains& g,
-                                    const Eigen::VectorXd& p_u_w);
+                                    const Eigen::VectorXd& p_u_w,
+                                    bool* multiplier_capped = nullptr);
 
 // The jamming subproblem of one slot, eq. (11):
 //   R(p) = log2(b0 p + 1 + c) - log2(b0 p + 1) - log2(e p + 1 + d) + log2(e p + 1),
@@ -42,9 +44,11 @@ struct JammingSlot {
 JammingSlot MakeJammingSlot(const Scenario& s, double h_su, double h_ue, double p_s_w);
 
 struct JammingSummary {
-  int sca_iterations = 0;                 // both starts
-  bool converged = false;                 // the kept run stopped on its tolerance, not on the cap
-  bool started_from_zero = false;         // which of the two starts was kept
+  int sca_iterations = 0;          // both starts
+  int sca_cap_hits = 0;            // runs (of the two) that stopped at kMaxJammingScaIterations
+  int multiplier_cap_hits = 0;     // convex subproblems whose multiplier search hit its cap
+  bool converged = false;          // the kept run stopped on its tolerance, not on the cap
+  bool started_from_zero = false;  // which of the two starts was kept
   std::vector<double> objective_history;  // sum_n R_n of the kept run, start then every iteration
 };
 

@@ -348,10 +348,24 @@ Trajectory SolveDinkelbachSubproblem(const TrajectorySurrogate& sur, double lamb
   };
   double previous_violation = std::numeric_limits<double>::infinity();
   int stage = 0;
+  bool feasible = false;
   for (; stage < options.max_penalty_stages; ++stage) {
     ceres::Solver::Summary ceres_summary;
     ceres::Solve(solver, &problem, &ceres_summary);
-    if (summary) summary->ceres_iterations += static_cast<int>(ceres_summary.iterations.size());
+    if (summary) {
+      summary->ceres_iterations += static_cast<int>(ceres_summary.iterations.size());
+      switch (ceres_summary.termination_type) {
+        case ceres::CONVERGENCE:
+        case ceres::USER_SUCCESS:
+          ++summary->ceres_convergence;
+          break;
+        case ceres::NO_CONVERGENCE:
+          ++summary->ceres_no_convergence;
+          break;
+        default:
+          ++summary->ceres_failure;
+      }
+    }
     const Trajectory q = to_trajectory();
     double violation = 0.0;
     for (int i = 0; i < n; ++i) {
@@ -360,6 +374,7 @@ Trajectory SolveDinkelbachSubproblem(const TrajectorySurrogate& sur, double lamb
       multipliers[i] = std::max(0.0, multipliers[i] + weights.penalty * c);
     }
     if (violation <= options.feasibility_tolerance) {
+      feasible = true;
       ++stage;
       break;
     }
@@ -370,6 +385,7 @@ Trajectory SolveDinkelbachSubproblem(const TrajectorySurrogate& sur, double lamb
   const double blend = RestoreMobility(s, &q);
   if (summary) {
     summary->penalty_stages += stage;
+    if (!feasible) ++summary->penalty_stage_cap_hits;
     summary->restoration_blend = std::max(summary->restoration_blend, blend);
   }
   return q;

@@ -75,7 +75,15 @@ struct TrajectorySummary {
   int dinkelbach_iterations = 0;
   int penalty_stages = 0;
   int ceres_iterations = 0;
-  double restoration_blend = 0.0;  // weight of the straight line mixed in to restore feasibility
+  // Ceres' Solver::Summary::termination_type of every solve: CONVERGENCE, NO_CONVERGENCE (its
+  // iteration cap) and FAILURE (or USER_FAILURE).
+  int ceres_convergence = 0;
+  int ceres_no_convergence = 0;
+  int ceres_failure = 0;
+  // Subproblems whose augmented Lagrangian used all max_penalty_stages without reaching
+  // feasibility_tolerance (the restoration blend then makes the result feasible).
+  int penalty_stage_cap_hits = 0;
+  double restoration_blend = 0.0;  // largest weight of the straight line mixed in for feasibility
 };
 
 // Minimizes lambda * Denominator(q) - Numerator(q) subject to mobility (1) and end points (2),

@@ -1,0 +1,70 @@
+#include "uavsec/model/feasibility.h"
+
+#include <cmath>
+#include <sstream>
+
+namespace uavsec {
+
+std::string ConstraintViolation::Describe() const {
+  std::ostringstream out;
+  out.precision(10);
+  out << constraint;
+  if (slot > 0)
+    out << " violated in slot " << slot;
+  else
+    out << " violated";
+  out << ": " << value << " against the limit " << limit;
+  return out.str();
+}
+
+std::string FeasibilityReport::Summary() const {
+  if (violations.empty()) return "";
+  std::string out = violations.front().Describe();
+  if (violations.size() > 1) {
+    out += " (" + std::to_string(violations.size()) + " violations in all)";
+  }
+  return out;
+}
+
+FeasibilityReport CheckFeasibility(const Scenario& s, const Design& d, double rel_tol) {
+  FeasibilityReport r;
+  auto add = [&](const std::string& constraint, int slot, double value, double limit) {
+    r.violations.push_back({constraint, slot, value, limit});
+  };
+  const int n = s.num_slots;
+  if (d.q_m.rows() != n + 1 || d.p_s_w.size() != n || d.p_u_w.size() != n) {
+    add("shape (N+1 positions, N powers of each kind)", 0, static_cast<double>(d.p_s_w.size()), n);
+    return r;
+  }
+  // (2): the end points, in metres.
+  const double end_tol_m = rel_tol * std::max(1.0, s.q0_m.norm() + s.qf_m.norm());
+  const double d0_m = (d.q_m.row(0).transpose() - s.q0_m).norm();
+  const double df_m = (d.q_m.row(n).transpose() - s.qf_m).norm();
+  if (!(d0_m <= end_tol_m)) add("initial point q[0] = q0 (2), distance in m", 0, d0_m, 0.0);
+  // (1): |q[n] - q[n-1]| <= Vmax dt, in metres per slot.
+  const double step_limit_m = s.MaxStepM();
+  for (int i = 0; i < n; ++i) {
+    const double step_m = (d.q_m.row(i + 1) - d.q_m.row(i)).norm();
+    if (!(step_m <= step_limit_m * (1.0 + rel_tol))) {
+      add("mobility (1), |q[n]-q[n-1]| in m", i + 1, step_m, step_limit_m);
+    }
+  }
+  if (!(df_m <= end_tol_m)) add("final point q[N] = qF (2), distance in m", n, df_m, 0.0);
+  auto check_power = [&](const Eigen::VectorXd& p, double mean_limit_w, double peak_w,
+                         const std::string& name, const std::string& eq) {
+    for (int i = 0; i < n; ++i) {
+      if (!(p[i] >= 0.0)) add(name + " non-negative " + eq + ", W", i + 1, p[i], 0.0);
+      if (!(p[i] <= peak_w * (1.0 + rel_tol)))
+        add(name + " peak " + eq + ", W", i + 1, p[i], peak_w);
+    }
+    const double mean_w = p.mean();
+    if (!(mean_w <= mean_limit_w * (1.0 + rel_tol))) {
+      add(name + " mean " + eq + ", W", 0, mean_w, mean_limit_w);
+    }
+  };
+  check_power(d.p_s_w, s.source_power_avg_w, s.source_power_max_w, "source power", "(3)");
+  check_power(d.p_u_w, s.jam_power_avg_w, s.jam_power_max_w, "jamming power", "(4)");
+  return r;
+}
+
+}  // namespace uavsec
