@@ -127,6 +127,25 @@ void RequireFeasibleJobDesign(const h5::Object& f, const std::string& path) {
   }
 }
 
+// Fills the row's reference_winning_start and reference_own_over_best from the reference's jobs at
+// `point` (every replication).
+void DescribeWinningStarts(
+    const std::map<std::tuple<int, int, std::string>, const JobRecord*>& by_key, int point,
+    const std::string& reference, ComparisonRow* row) {
+  for (const auto& [key, job] : by_key) {
+    if (std::get<0>(key) != point || std::get<2>(key) != reference) continue;
+    if (job->winning_start_kind.empty()) continue;
+    if (row->reference_winning_start.empty()) {
+      row->reference_winning_start = job->winning_start_kind;
+    } else if (row->reference_winning_start != job->winning_start_kind) {
+      row->reference_winning_start = "mixed";
+    }
+    if (!(row->reference_own_over_best <= job->own_start_over_best)) {
+      row->reference_own_over_best = job->own_start_over_best;
+    }
+  }
+}
+
 }  // namespace
 
 JobRecord ReadJobRecord(const h5::Object& obj, const std::vector<std::string>& sweep_keys) {
@@ -149,6 +168,13 @@ JobRecord ReadJobRecord(const h5::Object& obj, const std::vector<std::string>& s
   r.ee_exact = h5::ReadDoubleAttribute(obj, "ee_exact_bits_per_j");
   r.energy_j = h5::ReadDoubleAttribute(obj, "energy_j_total");
   r.converged = static_cast<int>(h5::ReadIntAttribute(obj, "converged"));
+  if (h5::HasAttribute(obj, "winning_start_kind")) {
+    r.winning_start_kind = h5::ReadStringAttribute(obj, "winning_start_kind");
+    if (r.ee_bound > 0) {
+      r.own_start_over_best =
+          h5::ReadDoubleAttribute(obj, "own_best_ee_bound_bits_per_j") / r.ee_bound;
+    }
+  }
   r.ee_ergodic = h5::ReadDoubleAttribute(g, "ee_ergodic_bits_per_j");
   r.ee_ergodic_stderr = h5::ReadDoubleAttribute(g, "ee_ergodic_stderr");
   r.min_z_u = h5::ReadDoubleAttribute(g, "min_z_u");
@@ -407,6 +433,7 @@ Comparison CompareJobs(const std::vector<JobRecord>& jobs,
         // A difference below 1e-9 of the EE is rounding between (nearly) identical designs.
         row.significant =
             std::abs(row.diff) > std::max(row.diff_ci, 1e-9 * std::abs(row.ee_benchmark));
+        DescribeWinningStarts(by_key, point, reference, &row);
         c.rows.push_back(row);
       }
     }
@@ -422,9 +449,9 @@ std::string Comparison::Table() const {
     std::snprintf(line, sizeof line, "%15s ", k.c_str());
     head += line;
   }
-  std::snprintf(line, sizeof line, "%-10s %-6s %4s %22s %22s %20s %17s %4s\n", "reference", "vs",
-                "reps", "EE ref (bit/J, 95%)", "EE bench (bit/J, 95%)", "diff (bit/J, 95%)",
-                "gain % (95%)", "sig");
+  std::snprintf(line, sizeof line, "%-10s %-6s %4s %22s %22s %20s %17s %4s %9s %8s\n", "reference",
+                "vs", "reps", "EE ref (bit/J, 95%)", "EE bench (bit/J, 95%)", "diff (bit/J, 95%)",
+                "gain % (95%)", "sig", "ref start", "own/best");
   out << head << line;
   for (const ComparisonRow& r : rows) {
     for (double v : r.sweep) {
@@ -433,10 +460,13 @@ std::string Comparison::Table() const {
     }
     std::snprintf(
         line, sizeof line,
-        "%-10s %-6s %4d %12.2f +- %7.2f %12.2f +- %7.2f %10.2f +- %7.2f %8.2f +- %6.2f %4s\n",
+        "%-10s %-6s %4d %12.2f +- %7.2f %12.2f +- %7.2f %10.2f +- %7.2f %8.2f +- %6.2f %4s %9s "
+        "%8.5f\n",
         r.reference.c_str(), r.benchmark.c_str(), r.replications, r.ee_reference, r.ee_reference_ci,
         r.ee_benchmark, r.ee_benchmark_ci, r.diff, r.diff_ci, 100 * r.gain_rel, 100 * r.gain_rel_ci,
-        r.significant ? "yes" : "no");
+        r.significant ? "yes" : "no",
+        r.reference_winning_start.empty() ? "-" : r.reference_winning_start.c_str(),
+        r.reference_own_over_best);
     out << line;
   }
   const AuditSummary& a = audit;
@@ -458,7 +488,7 @@ std::string Comparison::Csv() const {
   out << ",reference,benchmark,replications,ee_reference_bits_per_j,ee_reference_ci95,"
          "ee_benchmark_bits_per_j,ee_benchmark_ci95,diff_bits_per_j,diff_ci95,gain_rel,gain_rel_"
          "ci95,"
-         "significant\n";
+         "significant,reference_winning_start,reference_own_over_best\n";
   out.precision(10);
   for (const ComparisonRow& r : rows) {
     out << r.point;
@@ -466,7 +496,8 @@ std::string Comparison::Csv() const {
     out << "," << r.reference << "," << r.benchmark << "," << r.replications << ","
         << r.ee_reference << "," << r.ee_reference_ci << "," << r.ee_benchmark << ","
         << r.ee_benchmark_ci << "," << r.diff << "," << r.diff_ci << "," << r.gain_rel << ","
-        << r.gain_rel_ci << "," << (r.significant ? 1 : 0) << "\n";
+        << r.gain_rel_ci << "," << (r.significant ? 1 : 0) << "," << r.reference_winning_start
+        << "," << r.reference_own_over_best << "\n";
   }
   return out.str();
 }
@@ -502,6 +533,12 @@ void WriteComparison(const h5::Object& parent, const Comparison& c) {
   col("gain_rel", &ComparisonRow::gain_rel, "1");
   col("gain_rel_ci95", &ComparisonRow::gain_rel_ci, "1");
   col("significant", &ComparisonRow::significant, "");
+  col("reference_own_over_best", &ComparisonRow::reference_own_over_best, "1");
+  {
+    std::vector<std::string> won;
+    for (const ComparisonRow& r : c.rows) won.push_back(r.reference_winning_start);
+    h5::WriteStringDataset(g, "reference_winning_start", won);
+  }
   const AuditSummary& a = c.audit;
   h5::WriteAttribute(g, "audit_designs", static_cast<std::int64_t>(a.designs));
   h5::WriteAttribute(g, "audit_designs_bound_below_truth",

@@ -2,6 +2,7 @@
 #define UAVSEC_CAMPAIGN_RESULTS_H_
 
 #include <Eigen/Core>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -22,6 +23,10 @@ struct JobRecord {
   double min_z_u = 0, min_z_e = 0, max_gap_u = 0, max_gap_e = 0;
   int slots = 0, slots_violating = 0, converged = 0;
   Eigen::VectorXd ee_chunks;  // batch means for paired comparisons
+  // P&T: whether its own start or a benchmark design as a start won ("own", "benchmark"; empty
+  // for other algorithms), and the best own start's bound EE over the design's.
+  std::string winning_start_kind;
+  double own_start_over_best = std::numeric_limits<double>::quiet_NaN();
 };
 JobRecord ReadJobRecord(const h5::Object& obj, const std::vector<std::string>& sweep_keys);
 
@@ -50,6 +55,10 @@ struct ComparisonRow {
   double gain_rel = 0, gain_rel_ci = 0;
   bool significant = false;  // the CI of the difference excludes 0
   double ee_reference_sd_seeds = 0, ee_benchmark_sd_seeds = 0;  // spread over replications
+  // Which start won the reference's plan: "own", "benchmark" or "mixed" over replications (empty
+  // when not recorded), and the smallest best-own-start / kept bound EE over replications.
+  std::string reference_winning_start;
+  double reference_own_over_best = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct AuditSummary {

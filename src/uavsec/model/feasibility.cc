@@ -9,11 +9,8 @@ std::string ConstraintViolation::Describe() const {
   std::ostringstream out;
   out.precision(10);
   out << constraint;
-  if (slot > 0)
-    out << " violated in slot " << slot;
-  else
-    out << " violated";
-  out << ": " << value << " against the limit " << limit;
+  if (slot > 0) out << " in slot " << slot;
+  out << ": " << value << " " << units << (value < limit ? " < " : " > ") << limit << " " << units;
   return out.str();
 }
 
@@ -28,42 +25,42 @@ std::string FeasibilityReport::Summary() const {
 
 FeasibilityReport CheckFeasibility(const Scenario& s, const Design& d, double rel_tol) {
   FeasibilityReport r;
-  auto add = [&](const std::string& constraint, int slot, double value, double limit) {
-    r.violations.push_back({constraint, slot, value, limit});
+  auto add = [&](const std::string& constraint, int slot, double value, double limit,
+                 const char* units) {
+    r.violations.push_back({constraint, slot, value, limit, units});
   };
   const int n = s.num_slots;
   if (d.q_m.rows() != n + 1 || d.p_s_w.size() != n || d.p_u_w.size() != n) {
-    add("shape (N+1 positions, N powers of each kind)", 0, static_cast<double>(d.p_s_w.size()), n);
+    add("shape: source powers for N = t_s / dt_s slots", 0, static_cast<double>(d.p_s_w.size()), n,
+        "slots");
     return r;
   }
-  // (2): the end points, in metres.
+  // (2), as the distance from the prescribed point (m).
   const double end_tol_m = rel_tol * std::max(1.0, s.q0_m.norm() + s.qf_m.norm());
   const double d0_m = (d.q_m.row(0).transpose() - s.q0_m).norm();
   const double df_m = (d.q_m.row(n).transpose() - s.qf_m).norm();
-  if (!(d0_m <= end_tol_m)) add("initial point q[0] = q0 (2), distance in m", 0, d0_m, 0.0);
-  // (1): |q[n] - q[n-1]| <= Vmax dt, in metres per slot.
+  if (!(d0_m <= end_tol_m)) add("initial point q[0] = q0 (2), distance from q0", 0, d0_m, 0, "m");
+  // (1): |q[n] - q[n-1]| <= Vmax dt.
   const double step_limit_m = s.MaxStepM();
   for (int i = 0; i < n; ++i) {
     const double step_m = (d.q_m.row(i + 1) - d.q_m.row(i)).norm();
     if (!(step_m <= step_limit_m * (1.0 + rel_tol))) {
-      add("mobility (1), |q[n]-q[n-1]| in m", i + 1, step_m, step_limit_m);
+      add("mobility (1), |q[n] - q[n-1]|", i + 1, step_m, step_limit_m, "m");
     }
   }
-  if (!(df_m <= end_tol_m)) add("final point q[N] = qF (2), distance in m", n, df_m, 0.0);
+  if (!(df_m <= end_tol_m)) add("final point q[N] = qF (2), distance from qF", n, df_m, 0, "m");
   auto check_power = [&](const Eigen::VectorXd& p, double mean_limit_w, double peak_w,
-                         const std::string& name, const std::string& eq) {
+                         const std::string& name) {
     for (int i = 0; i < n; ++i) {
-      if (!(p[i] >= 0.0)) add(name + " non-negative " + eq + ", W", i + 1, p[i], 0.0);
-      if (!(p[i] <= peak_w * (1.0 + rel_tol)))
-        add(name + " peak " + eq + ", W", i + 1, p[i], peak_w);
+      if (!(p[i] >= 0.0)) add(name + " non-negative", i + 1, p[i], 0.0, "W");
+      if (!(p[i] <= peak_w * (1.0 + rel_tol))) add(name + " peak", i + 1, p[i], peak_w, "W");
     }
     const double mean_w = p.mean();
-    if (!(mean_w <= mean_limit_w * (1.0 + rel_tol))) {
-      add(name + " mean " + eq + ", W", 0, mean_w, mean_limit_w);
-    }
+    if (!(mean_w <= mean_limit_w * (1.0 + rel_tol)))
+      add(name + " mean", 0, mean_w, mean_limit_w, "W");
   };
-  check_power(d.p_s_w, s.source_power_avg_w, s.source_power_max_w, "source power", "(3)");
-  check_power(d.p_u_w, s.jam_power_avg_w, s.jam_power_max_w, "jamming power", "(4)");
+  check_power(d.p_s_w, s.source_power_avg_w, s.source_power_max_w, "source power (3)");
+  check_power(d.p_u_w, s.jam_power_avg_w, s.jam_power_max_w, "jamming power (4)");
   return r;
 }
 

@@ -14,9 +14,10 @@ namespace uavsec {
 struct ConstraintViolation {
   std::string constraint;  // e.g. "mobility (1)", "source mean power (3)"
   int slot = 0;
-  double value = 0.0;
+  double value = 0.0;  // the step |q[n] - q[n-1]|, the distance from q0 or qF, or the power
   double limit = 0.0;
-  std::string Describe() const;  // one line: constraint, slot, value and limit with units
+  std::string units;             // of value and limit: "m" or "W"
+  std::string Describe() const;  // e.g. "source peak power (3) in slot 7: 100 W > 0.398 W"
 };
 
 struct FeasibilityReport {
