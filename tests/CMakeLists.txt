@@ -17,7 +17,8 @@ uavsec_test(model_test
   model/expint_test.cc
   model/rates_test.cc
   model/energy_test.cc
-  model/scenario_test.cc)
+  model/scenario_test.cc
+  model/feasibility_test.cc)
 
 uavsec_test(cli_test
   cli/scenario_cli_test.cc

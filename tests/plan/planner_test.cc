@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
+#include <chrono>
+#include <cmath>
 #include <map>
 
 #include "uavsec/model/energy.h"
@@ -50,15 +53,190 @@ class PaperGrid : public ::testing::Test {
 std::map<Key, PlanResult>* PaperGrid::plans_ = nullptr;
 std::map<Key, Scenario>* PaperGrid::scenarios_ = nullptr;
 
-TEST_F(PaperGrid, EveryDesignIsFeasibleAndConverged) {
+// The record of every start of a P&T plan, and what its own starts reach: at least 0.99 of the
+// best of all starts (own and benchmark designs), from one plan with both.
+void ExpectOwnStartsReachTheBest(const Scenario& s, const PlanResult& plan,
+                                 const std::string& where) {
+  const PlanSummary& summary = plan.summary;
+  const double ee = BoundEnergyEfficiency(s, plan.design);
+  int own = 0, benchmark = 0;
+  double best = 0.0;
+  for (const StartRecord& r : summary.starts) {
+    (r.kind == StartKind::kOwn ? own : benchmark) += 1;
+    best = std::max(best, r.ee_bound_bits_per_j);
+    EXPECT_EQ(r.name.rfind("from-", 0) == 0, r.kind == StartKind::kBenchmark) << r.name;
+  }
+  EXPECT_EQ(own, IsMinimumTime(s) ? 2 : 4) << where;
+  EXPECT_EQ(benchmark, 3) << where;  // NJ/T, NP/T, P/BET
+  // The kept design is the best start, and its record is the design's own EE.
+  EXPECT_EQ(summary.Winner().ee_bound_bits_per_j, best) << where;
+  EXPECT_NEAR(best, ee, 1e-12 * ee) << where;
+  EXPECT_NEAR(summary.Winner().ee_exact_bits_per_j,
+              ComputeMetrics(s, plan.design).ee_exact_bits_per_j, 1e-12 * ee)
+      << where;
+  EXPECT_GE(summary.BestStartEe(StartKind::kOwn), 0.99 * best) << where;
+  EXPECT_GT(summary.BestStartEe(StartKind::kBenchmark), 0.0) << where;
+}
+
+TEST_F(PaperGrid, EveryDesignIsFeasibleConvergedAndRecordsItsStarts) {
   for (const auto& [k, plan] : *plans_) {
     const Scenario& s = scenarios_->at(k);
-    EXPECT_EQ(FeasibilityViolation(s, plan.design, 1e-9), "")
-        << AlgorithmName(k.algorithm) << " T=" << k.t_s << " LIL=" << k.lil_dbm;
+    const std::string where = AlgorithmName(k.algorithm) + " T=" + std::to_string(k.t_s) +
+                              " LIL=" + std::to_string(k.lil_dbm);
+    EXPECT_EQ(FeasibilityViolation(s, plan.design, 1e-9), "") << where;
     EXPECT_EQ(plan.design.q_m.row(0).transpose(), s.q0_m);
     EXPECT_EQ(plan.design.q_m.row(s.num_slots).transpose(), s.qf_m);
-    EXPECT_TRUE(plan.summary.converged) << AlgorithmName(k.algorithm) << " T=" << k.t_s;
+    EXPECT_TRUE(plan.summary.converged) << where;
+    EXPECT_EQ(plan.summary.termination, Termination::kConverged) << where;
+    EXPECT_NE(plan.summary.termination_message.find("< epsilon"), std::string::npos) << where;
+    EXPECT_EQ(plan.summary.diagnostics.Abnormal(), "") << where;
+    for (const StartRecord& r : plan.summary.starts) {
+      EXPECT_NE(r.termination, Termination::kFailed) << where << " " << r.name;
+    }
+    if (k.algorithm == Algorithm::kPowerAndTrajectory) ExpectOwnStartsReachTheBest(s, plan, where);
   }
+}
+
+// The rest of the paper grid (LIL -70 dBm at T = 40, 80, 120, 140 s) and ten off-paper scenarios
+// drawn once with numpy.random.default_rng(20261212): q0 = (U(-300, 300), -U(600, 1000)),
+// qF = (U(-300, 300), U(600, 1000)), E at radius U(100, 400) and angle U(0, 2 pi), H ~ U(80, 150),
+// mean source / jamming power U(15, 25) / U(5, 15) dBm with peaks 6 dB above, kappa ~ U(2, 3),
+// LIL ~ U(-85, -65) dBm, T from {60, 80, 100} s (at least the minimum flight time), all rounded;
+// slots of 1 s to keep the test fast.
+TEST(Planner, OwnStartsReachTheBestOfAllStartsOnTheRestOfTheGridAndOffPaper) {
+  std::vector<ScenarioValues> cases;
+  for (double t : {40.0, 80.0, 120.0, 140.0})
+    cases.push_back({{"t_s", t}, {"sigma_rsi2_dbm", -70.0}});
+  const std::vector<std::array<double, 14>> drawn = {
+      // q0_x, q0_y, qf_x, qf_y, eve_x, eve_y, h, p_s_avg, p_s_max, p_u_avg, p_u_max, kappa, LIL, T
+      {-104, -855, -36, 911, 30, -388, 81, 19.5, 25.5, 13.1, 19.1, 2.62, -69.3, 100},
+      {-107, -762, 163, 685, 206, 140, 146, 21.0, 27.0, 13.4, 19.4, 2.4, -72.4, 60},
+      {-131, -621, 136, 618, -51, 291, 100, 20.4, 26.4, 14.9, 20.9, 2.76, -77.1, 60},
+      {-187, -667, -101, 617, 170, 103, 118, 24.0, 30.0, 12.2, 18.2, 2.52, -77.3, 80},
+      {281, -960, 64, 805, -31, -122, 132, 20.7, 26.7, 10.5, 16.5, 2.06, -68.9, 100},
+      {-226, -862, -92, 840, -207, 96, 86, 16.6, 22.6, 12.4, 18.4, 2.33, -72.9, 60},
+      {-5, -681, -36, 906, -235, 1, 88, 21.7, 27.7, 11.5, 17.5, 2.01, -73.4, 60},
+      {-83, -857, 238, 713, 192, 144, 94, 19.1, 25.1, 6.7, 12.7, 3.0, -67.2, 100},
+      {219, -987, -67, 618, -101, -139, 141, 24.3, 30.3, 11.3, 17.3, 2.03, -66.8, 60},
+      {80, -628, -213, 674, 28, -193, 105, 16.4, 22.4, 11.4, 17.4, 2.55, -74.3, 60},
+  };
+  const char* keys[] = {"q0_x_m",      "q0_y_m", "qf_x_m",         "qf_y_m",      "eve_x_m",
+                        "eve_y_m",     "h_m",    "p_s_avg_dbm",    "p_s_max_dbm", "p_u_avg_dbm",
+                        "p_u_max_dbm", "kappa",  "sigma_rsi2_dbm", "t_s"};
+  for (const auto& d : drawn) {
+    ScenarioValues v{{"dt_s", 1.0}};
+    for (size_t i = 0; i < d.size(); ++i) v[keys[i]] = d[i];
+    cases.push_back(v);
+  }
+  PlannerOptions options;
+  options.threads = 2;
+  for (size_t i = 0; i < cases.size(); ++i) {
+    const Scenario s = MakeScenario(cases[i]);
+    const PlanResult plan = Plan(s, Algorithm::kPowerAndTrajectory, options);
+    EXPECT_EQ(plan.summary.termination, Termination::kConverged) << "case " << i;
+    ExpectOwnStartsReachTheBest(s, plan, "case " + std::to_string(i));
+  }
+}
+
+// Termination::kMaxIterations: one BCD iteration is not enough from the straight line.
+TEST(Planner, OneIterationEndsAsMaxIterationsAndIsNotConverged) {
+  const Scenario s = MakeScenario({{"t_s", 60.0}});
+  PlannerOptions options;
+  options.max_iterations = 1;
+  const PlanResult plan = Plan(s, Algorithm::kNoJamming, options);
+  EXPECT_EQ(plan.summary.termination, Termination::kMaxIterations);
+  EXPECT_FALSE(plan.summary.converged);
+  EXPECT_EQ(plan.summary.iterations, 1);
+  EXPECT_NE(plan.summary.termination_message.find("iteration cap reached after 1 BCD iterations"),
+            std::string::npos)
+      << plan.summary.termination_message;
+  ASSERT_EQ(plan.summary.starts.size(), 2u);  // straight line and loiter path
+  for (const StartRecord& r : plan.summary.starts) {
+    EXPECT_EQ(r.termination, Termination::kMaxIterations) << r.name;
+    EXPECT_EQ(r.iterations, 1) << r.name;
+  }
+}
+
+// A BCD iteration that lowers the EE (made to, here) ends the run as stalled, and the best
+// iterate, not the last, is returned.
+TEST(Planner, AnIterationThatLowersTheEeStallsAndTheBestIterateIsReturned) {
+  const Scenario s = MakeScenario({{"t_s", 60.0}});
+  PlannerOptions options;
+  options.starts = {InitialTrajectory::kStraightLine};
+  Design after_two;
+  options.perturb_iterate_for_testing = [&](int k, Design* d) {
+    if (k == 2) after_two = *d;
+    if (k == 3) d->p_s_w *= 1e-3;  // feasible, and far below iteration 2's EE
+  };
+  const PlanResult plan = Plan(s, Algorithm::kNoJamming, options);
+  EXPECT_EQ(plan.summary.termination, Termination::kStalled);
+  EXPECT_FALSE(plan.summary.converged);
+  EXPECT_EQ(plan.summary.iterations, 3);
+  EXPECT_NE(plan.summary.termination_message.find("BCD iteration 3 lowered the bound EE"),
+            std::string::npos)
+      << plan.summary.termination_message;
+  const auto& h = plan.summary.ee_history_bits_per_j;
+  ASSERT_EQ(h.size(), 4u);
+  EXPECT_LT(h[3], h[2]);
+  EXPECT_EQ(plan.design.q_m, after_two.q_m);
+  EXPECT_EQ(plan.design.p_s_w, after_two.p_s_w);
+  EXPECT_EQ(BoundEnergyEfficiency(s, plan.design), h[2]);
+}
+
+// The bookkeeping of FinishBcdIteration and FinishBcdRun on hand-made values.
+TEST(BcdBookkeeping, EveryTerminationAndItsMessage) {
+  const PlannerOptions options;  // max_iterations = 100, epsilon passed explicitly
+  const auto t0 = std::chrono::steady_clock::now();
+  auto run = [&](int k, double before, double next, PlanSummary* summary) {
+    double ee = before;
+    const bool stop = FinishBcdIteration(k, next, 1e-4, "x", options, t0, &ee, summary);
+    return std::make_pair(stop, ee);
+  };
+  PlanSummary a;
+  EXPECT_EQ(run(5, 100.0, 100.5, &a), std::make_pair(false, 100.5));  // +0.5% >= epsilon
+  EXPECT_EQ(run(6, 100.5, 100.5 * (1 + 5e-5), &a).first, true);       // below epsilon
+  EXPECT_EQ(a.termination, Termination::kConverged);
+  FinishBcdRun(&a);
+  EXPECT_TRUE(a.converged);
+
+  PlanSummary b;  // a decrease beyond rounding: stalled, *ee stays the best value
+  EXPECT_EQ(run(4, 100.0, 99.0, &b), std::make_pair(true, 100.0));
+  EXPECT_EQ(b.termination, Termination::kStalled);
+  FinishBcdRun(&b);
+  EXPECT_FALSE(b.converged);
+
+  PlanSummary c;  // a decrease at rounding level is a tie: converged
+  EXPECT_EQ(run(4, 100.0, 100.0 * (1 - 1e-14), &c).first, true);
+  EXPECT_EQ(c.termination, Termination::kConverged);
+
+  PlanSummary d;
+  EXPECT_EQ(run(100, 100.0, 110.0, &d).first, true);  // the cap
+  EXPECT_EQ(d.termination, Termination::kMaxIterations);
+
+  PlanSummary e;
+  EXPECT_EQ(run(3, 100.0, std::nan(""), &e).first, true);
+  EXPECT_EQ(e.termination, Termination::kFailed);
+
+  // Converged by epsilon, but a block ended abnormally: stalled, or failed for Ceres.
+  PlanSummary f;
+  run(2, 100.0, 100.0, &f);
+  f.diagnostics.multiplier_cap_hits = 2;
+  FinishBcdRun(&f);
+  EXPECT_EQ(f.termination, Termination::kStalled);
+  EXPECT_FALSE(f.converged);
+  EXPECT_NE(f.termination_message.find("2 multiplier searches hit their iteration cap"),
+            std::string::npos)
+      << f.termination_message;
+  PlanSummary g;
+  run(2, 100.0, 100.0, &g);
+  g.diagnostics.ceres_failure = 1;
+  FinishBcdRun(&g);
+  EXPECT_EQ(g.termination, Termination::kFailed);
+  for (Termination t : {Termination::kConverged, Termination::kMaxIterations, Termination::kStalled,
+                        Termination::kFailed}) {
+    EXPECT_FALSE(TerminationName(t).empty());
+  }
+  EXPECT_EQ(TerminationName(Termination::kMaxIterations), "max_iterations");
 }
 
 TEST_F(PaperGrid, ObjectiveNeverDecreasesOverBcdIterations) {

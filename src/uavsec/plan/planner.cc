@@ -118,6 +118,11 @@ StartResult RunBcd(const Scenario& s, Algorithm algorithm, const Design& start,
         ++diag.trajectory_steps_rejected;
       }
     }
+    if (options.perturb_iterate_for_testing) {
+      Design iterate{q, p_s, p_u};
+      options.perturb_iterate_for_testing(k, &iterate);
+      q = iterate.q_m, p_s = iterate.p_s_w, p_u = iterate.p_u_w;
+    }
     const double next_ee = EnergyEfficiency(s, q, p_s, p_u);
     if (next_ee > best_ee) best = Design{q, p_s, p_u}, best_ee = next_ee;
     if (FinishBcdIteration(k, next_ee, s.epsilon, start_name, options, t0, &ee, &r.summary)) {
@@ -385,6 +390,7 @@ PlanResult PlanUnchecked(const Scenario& s, Algorithm algorithm, const PlannerOp
     // starting from them makes P&T at least as good as each benchmark.
     PlannerOptions benchmark_options = options;
     benchmark_options.progress = nullptr;
+    benchmark_options.perturb_iterate_for_testing = nullptr;
     for (Algorithm b :
          {Algorithm::kNoJamming, Algorithm::kNoPowerControl, Algorithm::kPowerBestEffort}) {
       starts.push_back({Plan(s, b, benchmark_options).design, "from-" + AlgorithmName(b),

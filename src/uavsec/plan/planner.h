@@ -70,6 +70,10 @@ struct PlannerOptions {
   int threads = 1;  // results do not depend on it
   TrajectoryOptions trajectory;
   std::function<void(const PlannerProgress&)> progress;  // called after every BCD iteration
+  // Tests only: called with the iterate after the blocks of every BCD iteration k of every start
+  // (from its worker thread), before the iteration is judged; lets a test make an iteration worse
+  // to check that BCD stops as stalled and returns its best iterate. Null in production.
+  std::function<void(int k, Design* iterate)> perturb_iterate_for_testing;
 
   bool IsValid(std::string* error) const;
 };
