@@ -9,6 +9,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <thread>
 
 #include "support/h5_compare.h"
@@ -222,6 +223,37 @@ TEST_F(CampaignCli, RefusesAnotherCampaignsDirectoryAndBrokenShards) {
   EXPECT_FALSE(fs::exists(Dir("truncated.h5")));
 }
 
+// A job file whose design was corrupted (a 10,000 km jump in its trajectory) or edited (100 W of
+// source power) is refused by merge, naming the file, the constraint and the slot.
+TEST_F(CampaignCli, MergeRefusesJobsWithInfeasibleDesigns) {
+  struct Case {
+    std::string name, dataset;
+    size_t index;
+    double value;
+    std::string expected;
+  };
+  // Job 0 of the smoke campaign: T = 12 s, 24 slots; q_m is row-major, x of q[5] is element 10.
+  for (const Case& c : {Case{"jump", "q_m", 10, 1e7, "mobility (1), |q[n] - q[n-1]| in slot 5"},
+                        Case{"watts", "p_s_w", 2, 100.0, "source power (3) peak in slot 3"}}) {
+    const std::string dir = Dir("infeasible_" + c.name);
+    fs::copy(Dir("reference"), dir, fs::copy_options::recursive);
+    const fs::path job = fs::path(dir) / "jobs" / "job-000000.h5";
+    {
+      const h5::Object f = h5::OpenFile(job.string(), true);
+      h5::DoubleArray a = h5::ReadDoubleDataset(f, c.dataset);
+      a.data[c.index] = c.value;
+      h5::DeleteLink(f, c.dataset);
+      h5::WriteDataset(f, c.dataset, a.data, a.dims, "");
+    }
+    const auto r = RunCli("campaign merge " + dir + " --out " + dir + ".h5");
+    EXPECT_EQ(r.exit_code, 3) << r.err;
+    EXPECT_NE(r.err.find("job-000000.h5"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("infeasible design"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(c.expected), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir + ".h5"));
+  }
+}
+
 TEST_F(CampaignCli, DryRunValidatesEverythingAndDoesNoWork) {
   auto r = RunCli("campaign run " + SourcePath("data/campaigns/paper.ini") + " --dry-run --out " +
                   Dir("dry"));
@@ -263,6 +295,21 @@ TEST_F(CampaignCli, CompareReportsPairedGainsAndTheAudit) {
   const std::string table = testing::ReadWhole(csv);
   EXPECT_EQ(std::count(table.begin(), table.end(), '\n'), 1 + 2 * 3)
       << table;  // header + 2 points x 3
+  // Every P&T row says which start won its plan and what its own starts reached.
+  EXPECT_NE(table.find(",significant,reference_winning_start,reference_own_over_best\n"),
+            std::string::npos)
+      << table;
+  std::istringstream rows(table);
+  std::string row;
+  std::getline(rows, row);
+  while (std::getline(rows, row)) {
+    const std::string tail = row.substr(row.rfind(',', row.rfind(',') - 1) + 1);
+    const std::string kind = tail.substr(0, tail.find(','));
+    EXPECT_TRUE(kind == "own" || kind == "benchmark" || kind == "mixed") << row;
+    const double ratio = std::stod(tail.substr(tail.find(',') + 1));
+    EXPECT_GT(ratio, 0.0) << row;
+    EXPECT_LE(ratio, 1.0) << row;
+  }
   // The comparison is stored in the merged file too.
   const h5::Object f = h5::OpenFile(Dir("reference.h5"), false);
   EXPECT_EQ(h5::ReadStringDataset(h5::OpenGroup(f, "comparison"), "benchmark").size(), 6u);

@@ -56,6 +56,8 @@ TEST_F(EvaluateCli, AddsTheEvaluationGroup) {
     EXPECT_EQ(h5::ReadDoubleDataset(g, name).dims, std::vector<std::uint64_t>{120}) << name;
   }
   EXPECT_EQ(h5::ReadIntAttribute(g, "bound_holds"), 1);
+  EXPECT_EQ(h5::ReadIntAttribute(g, "design_feasible"), 1);
+  EXPECT_EQ(h5::ReadIntAttribute(g, "n_violations"), 0);
   EXPECT_EQ(h5::ReadIntAttribute(g, "samples_per_slot"), 20000);
   EXPECT_EQ(h5::ReadIntAttribute(g, "seed"), 1);
   for (const char* a : {"ee_ergodic_bits_per_j", "ee_ergodic_stderr", "ee_exact_bits_per_j",
@@ -202,6 +204,82 @@ TEST_F(EvaluateCli, BadInputIsRejectedAndTheFileLeftUntouched) {
     const auto r = RunCli("evaluate " + design_ + " " + bad + " --quiet");
     EXPECT_EQ(r.exit_code, 2) << bad << ": " << r.err;
     EXPECT_EQ(ReadWhole(design_), before) << bad;
+  }
+}
+
+// Hand-edited designs outside constraints (1)-(4) of the paper (NP/T at T = 60 s: 120 slots of
+// 0.5 s, Vmax dt = 20 m, source peak 10^-0.4 W, jamming mean 0.01 W and peak 10^-1.4 W = 0.0398 W)
+// are refused with exit 2 naming the constraint and slot; --allow-infeasible evaluates them and
+// records design_feasible = 0 with the violations.
+TEST_F(EvaluateCli, RefusesInfeasibleDesignsUnlessAllowed) {
+  auto edit_vector = [](const char* name, const std::function<void(std::vector<double>*)>& f) {
+    return [name, f](const h5::Object& file) {
+      h5::DoubleArray a = h5::ReadDoubleDataset(file, name);
+      f(&a.data);
+      h5::DeleteLink(file, name);
+      h5::WriteDataset(file, name, a.data, a.dims, name[0] == 'q' ? "m" : "W");
+    };
+  };
+  struct Case {
+    std::string name;
+    std::function<void(const h5::Object&)> edit;
+    std::string constraint;
+    int slot;
+  };
+  const std::vector<Case> cases = {
+      {"watts", edit_vector("p_s_w", [](auto* p) { (*p)[6] = 100.0; }), "source power (3) peak", 7},
+      // 10,000 km east at q[50] (row-major N+1 x 2: x of row 50 is element 100).
+      {"jump", edit_vector("q_m", [](auto* q) { (*q)[100] += 1e7; }),
+       "mobility (1), |q[n] - q[n-1]|", 50},
+      // q[N] = q[N-1]: the last step is 0 m and the end point is off qF by the old last step.
+      {"end", edit_vector("q_m", [](auto* q) { (*q)[240] = (*q)[238], (*q)[241] = (*q)[239]; }),
+       "final point q[N] = qF (2), distance from qF", 120},
+      {"mean", edit_vector("p_u_w", [](auto* p) { std::fill(p->begin(), p->end(), 0.02); }),
+       "jamming power (4) mean", 0},
+      {"negative", edit_vector("p_s_w", [](auto* p) { (*p)[3] = -0.01; }),
+       "source power (3) non-negative", 4},
+  };
+  for (const Case& c : cases) {
+    const std::string path = Corrupt(design_, (dir_ / (c.name + ".h5")).string(), c.edit);
+    const std::string before = ReadWhole(path);
+    auto r = RunCli("evaluate " + path + " --samples-per-slot 1000 --quiet");
+    EXPECT_EQ(r.exit_code, 2) << c.name << ": " << r.err;
+    const std::string where =
+        c.constraint + (c.slot > 0 ? " in slot " + std::to_string(c.slot) : ":");
+    EXPECT_NE(r.err.find("is infeasible: " + where), std::string::npos) << c.name << ": " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_EQ(ReadWhole(path), before) << c.name;
+
+    r = RunCli("evaluate " + path + " --samples-per-slot 1000 --allow-infeasible --quiet");
+    if (c.name == "negative") {
+      // The rates of a negative power are undefined: refused even so.
+      EXPECT_EQ(r.exit_code, 2) << r.err;
+      EXPECT_NE(r.err.find("source power (3) non-negative in slot 4: -0.01 W < 0 W"),
+                std::string::npos)
+          << r.err;
+      EXPECT_EQ(ReadWhole(path), before);
+      continue;
+    }
+    ASSERT_EQ(r.exit_code, 0) << c.name << ": " << r.err;
+    const h5::Object root = h5::OpenFile(path, false);
+    const h5::Object g = h5::OpenGroup(root, "evaluation");
+    EXPECT_EQ(h5::ReadIntAttribute(g, "design_feasible"), 0) << c.name;
+    EXPECT_GE(h5::ReadIntAttribute(g, "n_violations"), 1) << c.name;
+    EXPECT_EQ(h5::ReadStringDataset(g, "violation_constraint").front(), c.constraint);
+    EXPECT_EQ(h5::ReadIntDataset(g, "violation_slot").front(), c.slot);
+    if (c.name == "watts") {
+      EXPECT_EQ(h5::ReadDoubleDataset(g, "violation_value").data.front(), 100.0);
+      EXPECT_NEAR(h5::ReadDoubleDataset(g, "violation_limit").data.front(), std::pow(10.0, -0.4),
+                  1e-15);
+    }
+    if (c.name == "jump") {
+      EXPECT_GT(h5::ReadDoubleDataset(g, "violation_value").data.front(), 1e7 - 20.0);
+      EXPECT_EQ(h5::ReadDoubleDataset(g, "violation_limit").data.front(), 20.0);
+    }
+    if (c.name == "mean") {
+      EXPECT_NEAR(h5::ReadDoubleDataset(g, "violation_value").data.front(), 0.02, 1e-15);
+      EXPECT_NEAR(h5::ReadDoubleDataset(g, "violation_limit").data.front(), 0.01, 1e-15);
+    }
   }
 }
 

@@ -70,6 +70,65 @@ TEST(PlanCli, WritesTheDesignFileContract) {
   fs::remove_all(dir);
 }
 
+// P&T records every start (six own, three benchmark designs), which won, the termination and
+// the block diagnostics; --max-iterations 1 ends as max_iterations with converged = 0.
+TEST(PlanCli, RecordsEveryStartTheTerminationAndTheBlockDiagnostics) {
+  const fs::path dir = TempDir("plan_starts");
+  const std::string out = (dir / "design.h5").string();
+  auto r = RunCli("plan --algorithm P\\&T --t_s 60 --threads 2 --out " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("(converged)"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("plan: termination: fractional EE increase"), std::string::npos) << r.err;
+  {
+    const h5::Object root = h5::OpenFile(out, false);
+    EXPECT_EQ(h5::ReadStringAttribute(root, "termination"), "converged");
+    EXPECT_EQ(h5::ReadIntAttribute(root, "converged"), 1);
+    EXPECT_EQ(h5::ReadIntAttribute(root, "ceres_failure"), 0);
+    EXPECT_GT(h5::ReadIntAttribute(root, "ceres_convergence"), 0);
+    for (const char* a :
+         {"ceres_no_convergence", "jamming_sca_cap_hits", "multiplier_cap_hits",
+          "penalty_stage_cap_hits", "trajectory_steps_rejected", "penalty_stages"}) {
+      EXPECT_GE(h5::ReadIntAttribute(root, a), 0) << a;
+    }
+    const double blend = h5::ReadDoubleAttribute(root, "max_restoration_blend");
+    EXPECT_TRUE(blend >= 0.0 && blend <= 1.0) << blend;
+    const h5::Object starts = h5::OpenGroup(root, "starts");
+    const auto names = h5::ReadStringDataset(starts, "name");
+    const auto kinds = h5::ReadStringDataset(starts, "kind");
+    const auto ee = h5::ReadDoubleDataset(starts, "ee_bound_bits_per_j").data;
+    ASSERT_EQ(names.size(), 9u);
+    ASSERT_EQ(kinds.size(), 9u);
+    EXPECT_EQ(h5::ReadDoubleDataset(starts, "ee_exact_bits_per_j").data.size(), 9u);
+    EXPECT_EQ(h5::ReadIntDataset(starts, "iterations").size(), 9u);
+    for (const std::string& t : h5::ReadStringDataset(starts, "termination")) {
+      EXPECT_EQ(t, "converged");
+    }
+    EXPECT_EQ(std::count(kinds.begin(), kinds.end(), "own"), 6);
+    EXPECT_EQ(std::count(kinds.begin(), kinds.end(), "benchmark"), 3);
+    // The winner is the start with the largest bound EE, which is the design's.
+    const size_t best = std::max_element(ee.begin(), ee.end()) - ee.begin();
+    EXPECT_EQ(h5::ReadStringAttribute(root, "winning_start"), names[best]);
+    EXPECT_EQ(h5::ReadStringAttribute(root, "winning_start_kind"), kinds[best]);
+    EXPECT_EQ(h5::ReadStringAttribute(root, "initial_trajectory"), names[best]);
+    EXPECT_NEAR(ee[best], h5::ReadDoubleAttribute(root, "ee_bound_bits_per_j"), 1e-9 * ee[best]);
+    double own = 0.0, benchmark = 0.0;
+    for (size_t i = 0; i < ee.size(); ++i)
+      (kinds[i] == "own" ? own : benchmark) = std::max(kinds[i] == "own" ? own : benchmark, ee[i]);
+    EXPECT_EQ(h5::ReadDoubleAttribute(root, "own_best_ee_bound_bits_per_j"), own);
+    EXPECT_EQ(h5::ReadDoubleAttribute(root, "benchmark_start_best_ee_bound_bits_per_j"), benchmark);
+  }
+  fs::remove(out);
+  r = RunCli("plan --algorithm NJ/T --t_s 60 --max-iterations 1 --out " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("(max_iterations)"), std::string::npos) << r.err;
+  const h5::Object root = h5::OpenFile(out, false);
+  EXPECT_EQ(h5::ReadStringAttribute(root, "termination"), "max_iterations");
+  EXPECT_EQ(h5::ReadIntAttribute(root, "converged"), 0);
+  EXPECT_EQ(h5::ReadStringAttribute(root, "termination_message").rfind("iteration cap reached", 0),
+            0u);
+  fs::remove_all(dir);
+}
+
 TEST(PlanCli, ProgressGoesToStderr) {
   const fs::path dir = TempDir("plan_progress");
   const auto r = RunCli("plan --algorithm NP/T --t_s 60 --out " + (dir / "d.h5").string());

@@ -289,7 +289,8 @@ bool FinishBcdIteration(int k, double next_ee, double epsilon, const std::string
   *ee = next_ee;
   if (increase < epsilon) {
     return stop(Termination::kConverged,
-                "fractional EE increase " + text(increase) + " < epsilon" + after);
+                "fractional EE increase " + text(increase) + " < epsilon" + after +
+                    (next_ee == 0.0 ? " (the EE is 0: no slot has a positive secrecy rate)" : ""));
   }
   if (k >= options.max_iterations) {
     return stop(Termination::kMaxIterations, "iteration cap reached" + after +
@@ -371,10 +372,11 @@ PlanResult PlanUnchecked(const Scenario& s, Algorithm algorithm, const PlannerOp
     add(StraightLine(s), line, true);
     if (pt) add(StraightLine(s), line, false);
   } else if (pt) {
-    // P&T's own starts (PlannerOptions::starts), chosen on the paper grid and ten off-paper
-    // scenarios (tests/plan/planner_test.cc), where together they reach >= 0.999 of the best
-    // of all starts: mean jamming wins where jamming pays (LIL -80 dBm), zero jamming where the
-    // RSI is strong; the loiter path matters for long flights, the best-effort path for mid ones.
+    // P&T's own starts (PlannerOptions::pt_own_starts): every benchmark's initial path with mean
+    // and with zero jamming. Mean jamming wins where jamming pays (LIL -80 dBm), zero jamming
+    // where the RSI is strong; the best-effort path (over S) where E is so close to S that only
+    // jamming over S gives any secrecy. Dropping any of them fails the 0.99 test somewhere on
+    // the paper grid or the off-paper scenarios of tests/plan/planner_test.cc.
     for (const PlannerOptions::OwnStart& o : options.pt_own_starts) {
       const Trajectory q =
           o.best_effort ? BestEffortTrajectory(s) : MakeInitialTrajectory(s, o.path);
