@@ -70,7 +70,7 @@ TEST(PlanCli, WritesTheDesignFileContract) {
   fs::remove_all(dir);
 }
 
-// P&T records every start (six own, three benchmark designs), which won, the termination and
+// P&T records every start (four own, three benchmark designs), which won, the termination and
 // the block diagnostics; --max-iterations 1 ends as max_iterations with converged = 0.
 TEST(PlanCli, RecordsEveryStartTheTerminationAndTheBlockDiagnostics) {
   const fs::path dir = TempDir("plan_starts");
@@ -96,14 +96,14 @@ TEST(PlanCli, RecordsEveryStartTheTerminationAndTheBlockDiagnostics) {
     const auto names = h5::ReadStringDataset(starts, "name");
     const auto kinds = h5::ReadStringDataset(starts, "kind");
     const auto ee = h5::ReadDoubleDataset(starts, "ee_bound_bits_per_j").data;
-    ASSERT_EQ(names.size(), 9u);
-    ASSERT_EQ(kinds.size(), 9u);
-    EXPECT_EQ(h5::ReadDoubleDataset(starts, "ee_exact_bits_per_j").data.size(), 9u);
-    EXPECT_EQ(h5::ReadIntDataset(starts, "iterations").size(), 9u);
+    ASSERT_EQ(names.size(), 7u);
+    ASSERT_EQ(kinds.size(), 7u);
+    EXPECT_EQ(h5::ReadDoubleDataset(starts, "ee_exact_bits_per_j").data.size(), 7u);
+    EXPECT_EQ(h5::ReadIntDataset(starts, "iterations").size(), 7u);
     for (const std::string& t : h5::ReadStringDataset(starts, "termination")) {
       EXPECT_EQ(t, "converged");
     }
-    EXPECT_EQ(std::count(kinds.begin(), kinds.end(), "own"), 6);
+    EXPECT_EQ(std::count(kinds.begin(), kinds.end(), "own"), 4);
     EXPECT_EQ(std::count(kinds.begin(), kinds.end(), "benchmark"), 3);
     // The winner is the start with the largest bound EE, which is the design's.
     const size_t best = std::max_element(ee.begin(), ee.end()) - ee.begin();

@@ -66,7 +66,7 @@ void ExpectOwnStartsReachTheBest(const Scenario& s, const PlanResult& plan,
     best = std::max(best, r.ee_bound_bits_per_j);
     EXPECT_EQ(r.name.rfind("from-", 0) == 0, r.kind == StartKind::kBenchmark) << r.name;
   }
-  EXPECT_EQ(own, IsMinimumTime(s) ? 2 : 6) << where;
+  EXPECT_EQ(own, IsMinimumTime(s) ? 2 : 4) << where;
   EXPECT_EQ(benchmark, 3) << where;  // NJ/T, NP/T, P/BET
   // The kept design is the best start, and its record is the design's own EE.
   EXPECT_EQ(summary.Winner().ee_bound_bits_per_j, best) << where;

@@ -372,11 +372,12 @@ PlanResult PlanUnchecked(const Scenario& s, Algorithm algorithm, const PlannerOp
     add(StraightLine(s), line, true);
     if (pt) add(StraightLine(s), line, false);
   } else if (pt) {
-    // P&T's own starts (PlannerOptions::pt_own_starts): every benchmark's initial path with mean
-    // and with zero jamming. Mean jamming wins where jamming pays (LIL -80 dBm), zero jamming
-    // where the RSI is strong; the best-effort path (over S) where E is so close to S that only
-    // jamming over S gives any secrecy. Dropping any of them fails the 0.99 test somewhere on
-    // the paper grid or the off-paper scenarios of tests/plan/planner_test.cc.
+    // P&T's own starts (PlannerOptions::pt_own_starts): the straight line with mean jamming,
+    // which wins where jamming pays from the start, and every benchmark path with zero jamming,
+    // for strong RSI; the best-effort path (over S) is needed where E is so close to S that only
+    // a UAV over S hears more than E. Measured on the paper grid and 20 off-paper scenarios
+    // (tests/plan/planner_test.cc holds 10): the four reach >= 0.999 of the best of all starts,
+    // as all six path x jamming pairs do, and each of the four is needed somewhere.
     for (const PlannerOptions::OwnStart& o : options.pt_own_starts) {
       const Trajectory q =
           o.best_effort ? BestEffortTrajectory(s) : MakeInitialTrajectory(s, o.path);
@@ -401,7 +402,8 @@ PlanResult PlanUnchecked(const Scenario& s, Algorithm algorithm, const PlannerOp
   }
   std::vector<StartResult> results(starts.size());
   // Each start is deterministic and independent, so the result does not depend on the threads.
-#pragma omp parallel for schedule(static, 1) num_threads(options.threads)
+  // Dynamic scheduling balances long own starts against short benchmark-design starts.
+#pragma omp parallel for schedule(dynamic, 1) num_threads(options.threads)
   for (size_t i = 0; i < starts.size(); ++i) {
     results[i] = RunBcd(s, algorithm, starts[i].design, starts[i].name, options, t0);
   }

@@ -61,9 +61,7 @@ struct PlannerOptions {
   };
   std::vector<OwnStart> pt_own_starts = {{InitialTrajectory::kStraightLine, false, true},
                                          {InitialTrajectory::kStraightLine, false, false},
-                                         {InitialTrajectory::kLoiterAtSource, false, true},
                                          {InitialTrajectory::kLoiterAtSource, false, false},
-                                         {InitialTrajectory::kStraightLine, true, true},
                                          {InitialTrajectory::kStraightLine, true, false}};
   // P&T also starts from the NJ/T, NP/T and P/BET designs: each is feasible for P&T and BCD never
   // lowers the objective, so P&T is then at least as good as every benchmark. Costs three
