@@ -151,10 +151,11 @@ TEST(Compare, TableCsvAndAuditCarryTheVerdictsAndTheRealMargins) {
   EXPECT_NE(table.find("deterministic slots UAV 80, E 2"), std::string::npos) << table;
   EXPECT_NE(table.find("1 designs had fewer than 4096 samples per slot"), std::string::npos);
   EXPECT_NE(csv.find(",significant,diff_method,diff_dof,equivalence_rel,"
-                     "equivalence_margin_bits_per_j,verdict\n"),
+                     "equivalence_margin_bits_per_j,verdict,reference_winning_start,"
+                     "reference_own_over_best\n"),
             std::string::npos)
       << csv;
-  EXPECT_NE(csv.find(",1,batch means,2,0.002,2,better\n"), std::string::npos) << csv;
+  EXPECT_NE(csv.find(",1,batch means,2,0.002,2,better,,nan\n"), std::string::npos) << csv;
 }
 
 }  // namespace

@@ -17,6 +17,7 @@
 #include "uavsec/io/design_file.h"
 #include "uavsec/sample/evaluate.h"
 #include "uavsec/sample/statistics.h"
+#include "uavsec/model/feasibility.h"
 
 namespace uavsec {
 namespace {
@@ -105,11 +106,12 @@ void CheckJobShapes(const h5::Object& job) {
   for (const char* name : {"p_s_w", "p_u_w", "speed_mps", "energy_j"}) expect(job, name, {slots});
   if (!h5::Exists(job, "evaluation")) return;
   const h5::Object g = h5::OpenGroup(job, "evaluation");
-  // Design-level datasets: flights, and (format 2) one EE and one sample count per batch.
+  // Design-level datasets: flights, (format 2) one EE and one sample count per batch, and the
+  // violations of an infeasible design (RequireFeasibleJobDesign refuses such a job).
   const std::set<std::string> design_level = {"flight_bits", "ee_chunk_bits_per_j",
                                               "ee_batch_bits_per_j", "batch_samples"};
   for (const std::string& name : h5::ListChildren(g)) {
-    if (!design_level.count(name)) expect(g, name, {slots});
+    if (!design_level.count(name) && name.rfind("violation_", 0) != 0) expect(g, name, {slots});
   }
   if (h5::Exists(g, "batch_samples")) {
     const auto batches = h5::ReadDoubleDataset(g, "batch_samples").dims;
@@ -118,6 +120,42 @@ void CheckJobShapes(const h5::Object& job) {
       throw FileError("datasets 'batch_samples' and 'ee_batch_bits_per_j' of " + g.path() +
                       " are not one value per batch for at most " + std::to_string(kMaxBatches) +
                       " batches");
+    }
+  }
+}
+
+// Every job's design passed the planner's feasibility check when it was written, so a violation
+// of constraints (1)-(4) here means the file was corrupted or edited.
+void RequireFeasibleJobDesign(const h5::Object& f, const std::string& path) {
+  if (!h5::Exists(f, "q_m")) return;  // a job that failed before planning
+  FeasibilityReport report;
+  try {
+    const DesignFile d = ReadDesignFile(path);
+    report = CheckFeasibility(d.scenario, d.design);
+  } catch (const InputError& e) {
+    throw FileError("job file '" + path + "' holds an unreadable design: " + e.what());
+  }
+  if (!report.Feasible()) {
+    throw FileError("job file '" + path +
+                    "' holds an infeasible design (corrupted or edited): " + report.Summary());
+  }
+}
+
+// Fills the row's reference_winning_start and reference_own_over_best from the reference's jobs at
+// `point` (every replication).
+void DescribeWinningStarts(
+    const std::map<std::tuple<int, int, std::string>, const JobRecord*>& by_key, int point,
+    const std::string& reference, ComparisonRow* row) {
+  for (const auto& [key, job] : by_key) {
+    if (std::get<0>(key) != point || std::get<2>(key) != reference) continue;
+    if (job->winning_start_kind.empty()) continue;
+    if (row->reference_winning_start.empty()) {
+      row->reference_winning_start = job->winning_start_kind;
+    } else if (row->reference_winning_start != job->winning_start_kind) {
+      row->reference_winning_start = "mixed";
+    }
+    if (!(row->reference_own_over_best <= job->own_start_over_best)) {
+      row->reference_own_over_best = job->own_start_over_best;
     }
   }
 }
@@ -144,6 +182,13 @@ JobRecord ReadJobRecord(const h5::Object& obj, const std::vector<std::string>& s
   r.ee_exact = h5::ReadDoubleAttribute(obj, "ee_exact_bits_per_j");
   r.energy_j = h5::ReadDoubleAttribute(obj, "energy_j_total");
   r.converged = static_cast<int>(h5::ReadIntAttribute(obj, "converged"));
+  if (h5::HasAttribute(obj, "winning_start_kind")) {
+    r.winning_start_kind = h5::ReadStringAttribute(obj, "winning_start_kind");
+    if (r.ee_bound > 0) {
+      r.own_start_over_best =
+          h5::ReadDoubleAttribute(obj, "own_best_ee_bound_bits_per_j") / r.ee_bound;
+    }
+  }
   r.ee_ergodic = h5::ReadDoubleAttribute(g, "ee_ergodic_bits_per_j");
   r.ee_ergodic_stderr = h5::ReadDoubleAttribute(g, "ee_ergodic_stderr");
   r.min_z_u = h5::ReadDoubleAttribute(g, "min_z_u");
@@ -245,6 +290,7 @@ MergeReport MergeCampaign(const std::vector<std::string>& dirs, const std::strin
         throw FileError("job file '" + path.string() + "' is damaged: it holds job id " +
                         std::to_string(id) + " of [0, " + std::to_string(report.expected) + ")");
       }
+      RequireFeasibleJobDesign(f, path.string());
       const auto [it, inserted] = files.emplace(id, path.string());
       if (!inserted) {
         const h5::Object first = h5::OpenFile(it->second, false);
@@ -471,6 +517,7 @@ Comparison CompareJobs(const std::vector<JobRecord>& jobs,
             std::abs(row.diff) > std::max(row.diff_ci, 1e-9 * std::abs(row.ee_benchmark));
         row.margin = equivalence_rel * std::abs(row.ee_benchmark);
         row.verdict = VerdictName(Classify(row.diff, row.diff_ci, row.margin));
+        DescribeWinningStarts(by_key, point, reference, &row);
         c.rows.push_back(row);
       }
     }
@@ -486,9 +533,9 @@ std::string Comparison::Table() const {
     std::snprintf(line, sizeof line, "%15s ", k.c_str());
     head += line;
   }
-  std::snprintf(line, sizeof line, "%-10s %-6s %4s %22s %22s %20s %17s %4s %-12s\n", "reference",
-                "vs", "reps", "EE ref (bit/J, 95%)", "EE bench (bit/J, 95%)", "diff (bit/J, 95%)",
-                "gain % (95%)", "sig", "verdict");
+  std::snprintf(line, sizeof line, "%-10s %-6s %4s %22s %22s %20s %17s %4s %-12s %9s %8s\n",
+                "reference", "vs", "reps", "EE ref (bit/J, 95%)", "EE bench (bit/J, 95%)",
+                "diff (bit/J, 95%)", "gain % (95%)", "sig", "verdict", "ref start", "own/best");
   out << head << line;
   for (const ComparisonRow& r : rows) {
     for (double v : r.sweep) {
@@ -497,10 +544,13 @@ std::string Comparison::Table() const {
     }
     std::snprintf(
         line, sizeof line,
-        "%-10s %-6s %4d %12.2f +- %7.2f %12.2f +- %7.2f %10.2f +- %7.2f %8.2f +- %6.2f %4s %-12s\n",
+        "%-10s %-6s %4d %12.2f +- %7.2f %12.2f +- %7.2f %10.2f +- %7.2f %8.2f +- %6.2f %4s %-12s "
+        "%9s %8.5f\n",
         r.reference.c_str(), r.benchmark.c_str(), r.replications, r.ee_reference, r.ee_reference_ci,
         r.ee_benchmark, r.ee_benchmark_ci, r.diff, r.diff_ci, 100 * r.gain_rel, 100 * r.gain_rel_ci,
-        r.significant ? "yes" : "no", r.verdict.c_str());
+        r.significant ? "yes" : "no", r.verdict.c_str(),
+        r.reference_winning_start.empty() ? "-" : r.reference_winning_start.c_str(),
+        r.reference_own_over_best);
     out << line;
   }
   std::snprintf(line, sizeof line,
@@ -538,7 +588,7 @@ std::string Comparison::Csv() const {
          "ee_benchmark_bits_per_j,ee_benchmark_ci95,diff_bits_per_j,diff_ci95,gain_rel,gain_rel_"
          "ci95,"
          "significant,diff_method,diff_dof,equivalence_rel,equivalence_margin_bits_per_j,"
-         "verdict\n";
+         "verdict,reference_winning_start,reference_own_over_best\n";
   out.precision(10);
   for (const ComparisonRow& r : rows) {
     out << r.point;
@@ -547,7 +597,8 @@ std::string Comparison::Csv() const {
         << r.ee_reference << "," << r.ee_reference_ci << "," << r.ee_benchmark << ","
         << r.ee_benchmark_ci << "," << r.diff << "," << r.diff_ci << "," << r.gain_rel << ","
         << r.gain_rel_ci << "," << (r.significant ? 1 : 0) << "," << r.diff_method << ","
-        << r.diff_dof << "," << equivalence_rel << "," << r.margin << "," << r.verdict << "\n";
+        << r.diff_dof << "," << equivalence_rel << "," << r.margin << "," << r.verdict << ","
+        << r.reference_winning_start << "," << r.reference_own_over_best << "\n";
   }
   return out.str();
 }
@@ -585,12 +636,16 @@ void WriteComparison(const h5::Object& parent, const Comparison& c) {
   col("significant", &ComparisonRow::significant, "");
   col("diff_dof", &ComparisonRow::diff_dof, "");
   col("equivalence_margin_bits_per_j", &ComparisonRow::margin, "bit/J");
+  col("reference_own_over_best", &ComparisonRow::reference_own_over_best, "1");
   {
-    std::vector<std::string> methods, verdicts;
-    for (const ComparisonRow& r : c.rows)
+    std::vector<std::string> methods, verdicts, won;
+    for (const ComparisonRow& r : c.rows) {
       methods.push_back(r.diff_method), verdicts.push_back(r.verdict);
+      won.push_back(r.reference_winning_start);
+    }
     h5::WriteStringDataset(g, "diff_method", methods);
     h5::WriteStringDataset(g, "verdict", verdicts);
+    h5::WriteStringDataset(g, "reference_winning_start", won);
   }
   h5::WriteAttribute(g, "equivalence_rel", c.equivalence_rel);
   const AuditSummary& a = c.audit;

@@ -2,6 +2,7 @@
 #define UAVSEC_CAMPAIGN_RESULTS_H_
 
 #include <Eigen/Core>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -27,6 +28,10 @@ struct JobRecord {
   int deterministic_slots_u = 0, deterministic_slots_e = 0;
   double max_deterministic_residual = 0;  // over both links
   bool audit_applicable = true;
+  // P&T: whether its own start or a benchmark design as a start won ("own", "benchmark"; empty
+  // for other algorithms), and the best own start's bound EE over the design's.
+  std::string winning_start_kind;
+  double own_start_over_best = std::numeric_limits<double>::quiet_NaN();
 };
 JobRecord ReadJobRecord(const h5::Object& obj, const std::vector<std::string>& sweep_keys);
 
@@ -73,6 +78,10 @@ struct ComparisonRow {
   double margin = 0;
   std::string verdict;  // better, worse, equivalent or inconclusive
   double ee_reference_sd_seeds = 0, ee_benchmark_sd_seeds = 0;  // spread over replications
+  // Which start won the reference's plan: "own", "benchmark" or "mixed" over replications (empty
+  // when not recorded), and the smallest best-own-start / kept bound EE over replications.
+  std::string reference_winning_start;
+  double reference_own_over_best = std::numeric_limits<double>::quiet_NaN();
 };
 
 // The bound audit over all evaluated designs. min_z_u, min_z_e are over the slots whose rates are

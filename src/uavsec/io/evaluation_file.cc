@@ -16,7 +16,7 @@ void WriteVector(const h5::Object& g, const std::string& name, const Eigen::Vect
 }  // namespace
 
 void WriteEvaluationGroup(const h5::Object& parent, const Evaluation& ev,
-                          const EvaluationOptions& options,
+                          const EvaluationOptions& options, const FeasibilityReport& feasibility,
                           const std::vector<std::string>& defaulted_scenario_keys) {
   if (h5::Exists(parent, "evaluation")) h5::DeleteLink(parent, "evaluation");
   const h5::Object g = h5::CreateGroup(parent, "evaluation");
@@ -89,6 +89,25 @@ void WriteEvaluationGroup(const h5::Object& parent, const Evaluation& ev,
   h5::WriteAttribute(g, "kernel_isa", std::string(IsaName(options.isa)));
   h5::WriteAttribute(g, "threads", static_cast<std::int64_t>(options.threads));
   h5::WriteAttribute(g, "wall_time_s", ev.wall_time_s);
+  h5::WriteAttribute(g, "design_feasible",
+                     static_cast<std::int64_t>(feasibility.Feasible() ? 1 : 0));
+  h5::WriteAttribute(g, "n_violations", static_cast<std::int64_t>(feasibility.violations.size()));
+  if (!feasibility.Feasible()) {
+    std::vector<std::string> constraint;
+    std::vector<std::int64_t> slot;
+    std::vector<double> value, limit;
+    for (const ConstraintViolation& v : feasibility.violations) {
+      constraint.push_back(v.constraint);
+      slot.push_back(v.slot);
+      value.push_back(v.value);
+      limit.push_back(v.limit);
+    }
+    const std::vector<std::uint64_t> dims{constraint.size()};
+    h5::WriteStringDataset(g, "violation_constraint", constraint);
+    h5::WriteDataset(g, "violation_slot", slot, dims, "");
+    h5::WriteDataset(g, "violation_value", value, dims, "");
+    h5::WriteDataset(g, "violation_limit", limit, dims, "");
+  }
   std::string defaulted;
   for (const std::string& key : defaulted_scenario_keys)
     defaulted += (defaulted.empty() ? "" : " ") + key;
@@ -99,11 +118,12 @@ DesignEvaluationUpdate::DesignEvaluationUpdate(const std::string& path)
     : temp_(path), copied_(h5::CopyFileContents(temp_.final_path(), temp_.path())) {}
 
 void DesignEvaluationUpdate::Commit(const Evaluation& ev, const EvaluationOptions& options,
+                                    const FeasibilityReport& feasibility,
                                     const std::vector<std::string>& defaulted_scenario_keys) {
   h5::MaybeInjectFault("before-flush");
   {
     h5::Object root = h5::OpenFile(temp_.path(), /*writable=*/true, temp_.shown_as());
-    WriteEvaluationGroup(root, ev, options, defaulted_scenario_keys);
+    WriteEvaluationGroup(root, ev, options, feasibility, defaulted_scenario_keys);
     h5::FlushFile(root);
     h5::CloseFile(root);
   }

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "uavsec/io/hdf5_interface.h"
+#include "uavsec/model/feasibility.h"
 #include "uavsec/sample/evaluate.h"
 
 namespace uavsec {
@@ -14,11 +15,13 @@ namespace uavsec {
 // counts deterministic slots apart and records whether it was applicable.
 inline constexpr std::int64_t kEvaluationFormatVersion = 2;
 
-// Writes `ev` as the group "evaluation" under `parent` (replacing one that exists).
+// Writes `ev` as the group "evaluation" under `parent` (replacing one that exists), with
+// `design_feasible` (1/0) and, for an infeasible design (evaluate --allow-infeasible), its
+// violations as columns violation_constraint, violation_slot, violation_value, violation_limit.
 // `defaulted_scenario_keys`: keys the design file did not set, which took their defaults; stored
 // space-separated as the attribute of that name (empty when none).
 void WriteEvaluationGroup(const h5::Object& parent, const Evaluation& ev,
-                          const EvaluationOptions& options,
+                          const EvaluationOptions& options, const FeasibilityReport& feasibility,
                           const std::vector<std::string>& defaulted_scenario_keys = {});
 
 // Adds (or replaces) the "evaluation" group of the design file at `path`, atomically and with
@@ -33,6 +36,7 @@ class DesignEvaluationUpdate {
   explicit DesignEvaluationUpdate(const std::string& path);
   const std::string& copy_path() const { return temp_.path(); }
   void Commit(const Evaluation& ev, const EvaluationOptions& options,
+              const FeasibilityReport& feasibility,
               const std::vector<std::string>& defaulted_scenario_keys = {});
 
  private:
