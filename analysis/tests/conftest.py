@@ -1,0 +1,87 @@
+"""Shared fixtures: the committed fixture file and campaigns run once per session by the C++ CLI.
+
+    UAVSEC_CLI=build/apps/uavsec /usr/bin/python3 -m pytest analysis/tests -q -p no:cacheprovider
+
+Campaigns use a short hop around S (or one paper-geometry flight for the zoom), 65536 samples per
+slot and no flight sampling, so that each runs in a few seconds.
+"""
+import os
+import subprocess
+import sys
+
+import h5py
+import pytest
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ANALYSIS = os.path.dirname(HERE)
+SOURCE = os.path.dirname(ANALYSIS)
+sys.path.insert(0, ANALYSIS)
+
+CLI = os.environ.get("UAVSEC_CLI", os.path.join(SOURCE, "build", "apps", "uavsec"))
+FIXTURE = os.path.join(HERE, "data", "tiny.h5")  # from data/tiny.ini by data/regenerate.sh
+SCENARIO = os.path.join(SOURCE, "data", "scenarios", "paper.ini")
+
+TINY_HOP = """q0_x_m = 50
+q0_y_m = -200
+qf_x_m = 50
+qf_y_m = 200
+"""
+
+
+def campaign_ini(name, sweep, scenario=TINY_HOP, algorithms="P&T NJ/T NP/T P/BET"):
+    return (f"[campaign]\nname = {name}\nscenario = {SCENARIO}\nalgorithms = {algorithms}\nseed = 5\n"
+            f"samples_per_slot = 65536\nflights = 0\n\n[scenario]\n{scenario}\n[sweep]\n{sweep}\n")
+
+
+def run_campaign(tmp_path_factory, name, ini_text=None, ini_path=None):
+    """Runs and merges a campaign; returns (merged file, run directory)."""
+    tmp = tmp_path_factory.mktemp(name)
+    if ini_path is None:
+        ini_path = str(tmp / f"{name}.ini")
+        with open(ini_path, "w") as f:
+            f.write(ini_text)
+    run_dir, results = str(tmp / "run"), str(tmp / f"{name}.h5")
+    subprocess.run([CLI, "campaign", "run", ini_path, "--out", run_dir, "--threads", "2", "--quiet"], check=True)
+    subprocess.run([CLI, "campaign", "merge", run_dir, "--out", results, "--quiet"], check=True)
+    return results, run_dir
+
+
+@pytest.fixture(scope="session")
+def smoke(tmp_path_factory):
+    """data/campaigns/smoke.ini (T sweep, 2 replications, flight sampling) written by this build."""
+    return run_campaign(tmp_path_factory, "smoke", ini_path=os.path.join(SOURCE, "data", "campaigns", "smoke.ini"))
+
+
+@pytest.fixture(scope="session")
+def kappa_shaped(tmp_path_factory):
+    """Shaped like data/campaigns/kappa.ini: kappa x LIL, T fixed."""
+    return run_campaign(tmp_path_factory, "kappa", campaign_ini("kappa-shaped", "kappa = 2 3\nsigma_rsi2_dbm = -80 -70",
+                                                                TINY_HOP + "t_s = 12\n"))[0]
+
+
+@pytest.fixture(scope="session")
+def three_keys(tmp_path_factory):
+    """T x LIL x kappa, 2 x 2 x 2 points."""
+    return run_campaign(tmp_path_factory, "three", campaign_ini(
+        "three-keys", "t_s = 12 20\nsigma_rsi2_dbm = -80 -70\nkappa = 2 3"))[0]
+
+
+@pytest.fixture(scope="session")
+def paper_geometry(tmp_path_factory):
+    """The paper's 1.6 km path at T = 60 s, no sweep: what Fig. 2's zoom is for."""
+    return run_campaign(tmp_path_factory, "geometry", campaign_ini("paper-geometry", "", "t_s = 60\n",
+                                                                   "P&T NJ/T NP/T"))[0]
+
+
+@pytest.fixture
+def raw():
+    """Opens HDF5 files directly with h5py (the independent side of every comparison)."""
+    opened = []
+
+    def open_raw(path):
+        opened.append(h5py.File(path, "r"))
+        return opened[-1]
+
+    yield open_raw
+    for f in opened:
+        f.close()

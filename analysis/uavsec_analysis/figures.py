@@ -1,0 +1,521 @@
+"""The data behind every figure, extracted from a merged campaign, and the plots drawn from it.
+
+Each `*_data` function returns exactly the arrays its plot draws; the tests compare them with
+the HDF5 contents. Plots are readable without the code: labelled axes with units, legends, titles
+that name the scenario and every swept value.
+
+Any sweep: each figure has one "x" key (t_s for EE versus T, time within the flight for the
+per-slot plots, none for trajectories) and draws a panel (or a row) per value combination of the
+campaign's other sweep keys, so that a line never joins jobs that differ in a swept value. A
+figure that cannot handle the campaign raises `CannotDraw` naming the key; `make_all` then skips
+it, says why, and draws the others. Only replication 0 of each point is drawn (the gains, from
+the comparison table, pair every replication).
+"""
+import argparse
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from . import reader  # noqa: E402
+
+ALGORITHMS = ["P&T", "NJ/T", "NP/T", "P/BET", "P&T-exact"]
+STYLE = {"P&T": ("C0", "o"), "NJ/T": ("C1", "s"), "NP/T": ("C2", "^"), "P/BET": ("C3", "v"),
+         "P&T-exact": ("C4", "D")}
+TRAJECTORY_ALGORITHMS = ["P&T", "NJ/T", "NP/T"]
+MAX_PANELS = 6  # more panels per figure than this are unreadable; such a figure is refused
+MAX_TRAJECTORY_ROWS = 4  # value combinations of Fig. 2 (each a full-path and a zoomed row)
+
+# How a sweep key reads in a legend or panel title, and on an axis.
+_KEY_TEXT = {"t_s": ("T = {} s", "flight time T (s)"),
+             "sigma_rsi2_dbm": ("LIL {} dBm", "loop-interference level sigma_RSI^2 (dBm)"),
+             "kappa": ("kappa = {}", "S-E path-loss exponent kappa")}
+
+
+class CannotDraw(ValueError):
+    """This figure cannot show this campaign faithfully (the message names the sweep key)."""
+
+
+def _fmt(value):
+    return f"{value:g}" if isinstance(value, (float, int, np.floating, np.integer)) else str(value)
+
+
+def key_text(key, value):
+    return _KEY_TEXT.get(key, (key + " = {}", key))[0].format(_fmt(value))
+
+
+def combo_text(combo):
+    """'LIL -80 dBm, kappa = 2' for {'sigma_rsi2_dbm': -80, 'kappa': 2}; '' for no keys."""
+    return ", ".join(key_text(k, v) for k, v in combo.items())
+
+
+def axis_text(key):
+    return _KEY_TEXT.get(key, ("", key))[1]
+
+
+def _label_axes(ax, xlabel, ylabel, title, **legend):
+    """Axis labels, title, the common light grid and a legend (keyword arguments go to legend())."""
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title, fontsize=8)
+    ax.grid(alpha=0.3)
+    ax.legend(**legend)
+
+
+# ---- selecting jobs by sweep values ----------------------------------------------------------
+
+def sweep_keys(campaign, table="summary"):
+    """The campaign's sweep keys; each must be a column of the table, or rows could not be told apart."""
+    cols = campaign[table]
+    for key in campaign["sweep_keys"]:
+        if key not in cols:
+            raise CannotDraw(f"sweep key '{key}' is not a column of {table}/, so its values cannot be kept apart")
+    return list(campaign["sweep_keys"])
+
+
+def _mask(cols, equal):
+    mask = np.ones(len(next(iter(cols.values()))), dtype=bool)
+    for key, value in equal.items():
+        mask &= cols[key] == value  # exact: sweep values are copied, never computed
+    return mask
+
+
+def _rows(campaign, **equal):
+    """Indices of ok summary rows of replication 0 whose columns equal the given values."""
+    s = campaign["summary"]
+    mask = (s["status"] == "ok") & _mask(s, equal)
+    if "replication" in s:
+        mask &= s["replication"] == 0
+    return np.flatnonzero(mask)
+
+
+def values(campaign, key):
+    """The values a sweep key takes among the ok jobs, sorted; [fixed value] for a key not swept."""
+    s = campaign["summary"]
+    if key in s:
+        return sorted(set(s[key][s["status"] == "ok"].tolist()))
+    return [_first_design(campaign)[key]]
+
+
+def combinations(campaign, keys, table="summary"):
+    """Every value combination of `keys` present in the table's (ok) rows, as dicts, sorted."""
+    cols = campaign[table]
+    if not keys:
+        return [{}]
+    rows = np.flatnonzero(cols["status"] == "ok") if "status" in cols else np.arange(len(cols[keys[0]]))
+    combos = sorted({tuple(cols[k][i].item() if hasattr(cols[k][i], "item") else cols[k][i] for k in keys)
+                     for i in rows})
+    return [dict(zip(keys, c)) for c in combos]
+
+
+def _panels(campaign, figure, other_keys, table="summary", limit=MAX_PANELS):
+    combos = combinations(campaign, other_keys, table)
+    if len(combos) > limit:
+        raise CannotDraw(f"{figure}: {len(combos)} value combinations of {' x '.join(other_keys)} would need "
+                         f"{len(combos)} panels (at most {limit}); plot a sub-campaign")
+    return combos
+
+
+def _first_design(campaign):
+    """The scalar attributes (scenario, model speeds) of the first ok job, else of the first job."""
+    s = campaign["summary"]
+    ok = np.flatnonzero(s["status"] == "ok")
+    job_id = int(s["job_id"][ok[0] if len(ok) else 0])
+    return {k: reader.value(v) for k, v in campaign["file"]["jobs"][f"job-{job_id:06d}"].attrs.items()}
+
+
+def _find_job(campaign, algorithm, **equal):
+    rows = _rows(campaign, algorithm=algorithm, **equal)
+    if len(rows) > 1:
+        raise CannotDraw(f"{len(rows)} {algorithm} jobs of replication 0 have {combo_text(equal) or 'no sweep'}: "
+                         "the file distinguishes them by a key it does not list in sweep_keys")
+    return None if len(rows) == 0 else reader.job(campaign, campaign["summary"]["job_id"][rows[0]])
+
+
+def scenario_title(design, swept=()):
+    """The scenario in a line; swept keys are left out (each panel names its own values)."""
+    parts = [f"S at (0, 0), E at ({design['eve_x_m']:g}, {design['eve_y_m']:g}) m, H = {design['h_m']:g} m"]
+    for key in ("t_s", "sigma_rsi2_dbm", "kappa"):
+        if key not in swept:
+            parts.append(key_text(key, design[key]))
+    return ", ".join(parts)
+
+
+def _suptitle(fig, campaign, prefix=""):
+    attrs = campaign["attrs"]
+    warning = "; " + lost_jobs_message(campaign).split(";")[0] + ", not drawn" if lost_jobs_message(campaign) else ""
+    fig.suptitle(prefix + f"campaign '{attrs.get('campaign_name', '')}': "
+                 + scenario_title(_first_design(campaign), campaign["sweep_keys"]) + warning, fontsize=8)
+
+
+class Output:
+    """Where figures go and in which formats (a plain directory string means PNG and PDF)."""
+
+    def __init__(self, directory, formats=("png", "pdf")):
+        self.directory, self.formats = directory, tuple(formats)
+
+
+def _save(fig, out, name):
+    out = out if isinstance(out, Output) else Output(out)
+    fig.tight_layout(rect=(0, 0, 1, 1 - 0.3 / fig.get_figheight()))  # room for the suptitle
+    os.makedirs(out.directory, exist_ok=True)
+    paths = []
+    for ext in out.formats:
+        path = os.path.join(out.directory, f"{name}.{ext}")
+        fig.savefig(path, dpi=110)
+        paths.append(path)
+    plt.close(fig)
+    return paths
+
+
+# ---- Fig. 2: trajectories, full path and zoomed to S and E ----------------------------------
+
+def trajectories_data(campaign):
+    """[(combo of the sweep keys other than t_s, {algorithm: {t_s: q_m (N+1 x 2)}})] for P&T,
+    NJ/T and NP/T: a row of panels per combination, a line per T."""
+    others = [k for k in sweep_keys(campaign) if k != "t_s"]
+    combos = _panels(campaign, "fig2_trajectories", others, limit=MAX_TRAJECTORY_ROWS)
+    out = []
+    for combo in combos:
+        by_algorithm = {}
+        for a in TRAJECTORY_ALGORITHMS:
+            for t in values(campaign, "t_s"):
+                d = _find_job(campaign, a, **combo, **({"t_s": t} if "t_s" in campaign["summary"] else {}))
+                if d is not None:
+                    by_algorithm.setdefault(a, {})[t] = d["q_m"]
+        if by_algorithm:
+            out.append((combo, by_algorithm))
+    if not out:
+        raise CannotDraw("fig2_trajectories: the campaign has no ok P&T, NJ/T or NP/T job")
+    return out
+
+
+def zoom_box(eve_m, trajectories, radius_m=None):
+    """(x_min, x_max, y_min, y_max) around S (the origin) and E: the bounding box of S, E and every
+    trajectory point within radius_m of S (default 1.5 |SE|, at least 100 m), plus a 10% margin."""
+    eve = np.asarray(eve_m, dtype=float)
+    radius_m = max(1.5 * float(np.hypot(*eve)), 100.0) if radius_m is None else radius_m
+    points = [np.zeros((1, 2)), eve.reshape(1, 2)]
+    for q in trajectories:
+        points.append(q[np.hypot(q[:, 0], q[:, 1]) <= radius_m])
+    p = np.vstack(points)
+    lo, hi = p.min(axis=0), p.max(axis=0)
+    margin = 0.1 * max(hi - lo) + 10.0
+    return lo[0] - margin, hi[0] + margin, lo[1] - margin, hi[1] + margin
+
+
+def plot_trajectories(campaign, out_dir):
+    data = trajectories_data(campaign)
+    design = _first_design(campaign)
+    eve = (design["eve_x_m"], design["eve_y_m"])
+    columns = max(len(by_a) for _, by_a in data)
+    fig, axes = plt.subplots(2 * len(data), columns, figsize=(4.6 * columns, 4.4 * 2 * len(data)), squeeze=False)
+    for r, (combo, by_algorithm) in enumerate(data):
+        box = zoom_box(eve, [q for by_t in by_algorithm.values() for q in by_t.values()])
+        for c in range(columns):
+            full, zoom = axes[2 * r][c], axes[2 * r + 1][c]
+            if c >= len(by_algorithm):
+                full.axis("off")
+                zoom.axis("off")
+                continue
+            a, by_t = list(by_algorithm.items())[c]
+            for ax in (full, zoom):
+                for t, q in sorted(by_t.items()):
+                    ax.plot(q[:, 0], q[:, 1], lw=1.2, marker="." if ax is zoom else None, ms=3,
+                            label=key_text("t_s", t))
+                ax.plot(0, 0, "k^", ms=9, label="S")
+                ax.plot(*eve, "rx", ms=10, mew=2, label="E")
+            where = f", {combo_text(combo)}" if combo else ""
+            full.set_aspect("equal", adjustable="datalim")
+            _label_axes(full, "x (m)", "y (m)", f"{a} trajectories{where}", fontsize=7, loc="best")
+            zoom.set_xlim(box[0], box[1])
+            zoom.set_ylim(box[2], box[3])
+            zoom.set_aspect("equal", adjustable="datalim")
+            _label_axes(zoom, "x (m)", "y (m)", f"{a} zoomed to S and E (dot: slot){where}",
+                        fontsize=7, loc="best")
+    _suptitle(fig, campaign, "Fig. 2: optimized trajectories; ")
+    return _save(fig, out_dir, "fig2_trajectories")
+
+
+# ---- Fig. 3(a), 3(b), powers, tightness: one T, every algorithm ----------------------------
+
+def per_slot_t(campaign):
+    """The T the per-slot figures show: 160 s (the paper's Fig. 3) when present, else the largest."""
+    ts = values(campaign, "t_s")
+    if not ts:
+        raise CannotDraw("per-slot figures: the campaign has no ok job")
+    return 160.0 if 160.0 in ts else ts[-1]
+
+
+def per_slot_data(campaign, field, figure="per-slot figure"):
+    """(T, [(combo of the sweep keys other than t_s, {algorithm: (time_s, values)})]) of a per-slot
+    dataset (of the design or its evaluation) at one T: a panel per combination, a line per algorithm."""
+    t_s = per_slot_t(campaign)
+    others = [k for k in sweep_keys(campaign) if k != "t_s"]
+    out = []
+    for combo in _panels(campaign, figure, others):
+        lines = {}
+        for a in ALGORITHMS:
+            d = _find_job(campaign, a, **combo, **({"t_s": t_s} if "t_s" in campaign["summary"] else {}))
+            if d is not None:
+                v = d["evaluation"][field] if field in d.get("evaluation", {}) else d[field]
+                lines[a] = (d["t_slot_s"], v)
+        if lines:
+            out.append((combo, lines))
+    if not out:
+        raise CannotDraw(f"{figure}: the campaign has no ok job at {key_text('t_s', t_s)}")
+    return t_s, out
+
+
+def reference_speeds(campaign):
+    """Hover (0), minimum-power and maximum-range speeds (m/s) recorded by the C++ model."""
+    d = _first_design(campaign)
+    return {"hover": 0.0, "minimum power": d["min_power_speed_mps"], "maximum range": d["max_range_speed_mps"]}
+
+
+def _plot_per_slot(campaign, out_dir, fields, ylabels, title, name, scale=1.0, speeds=False):
+    """A row per field, a column per value combination of the other sweep keys, a line per algorithm."""
+    panels = [per_slot_data(campaign, f, name) for f in fields]
+    t_s, columns = panels[0][0], len(panels[0][1])
+    fig, axes = plt.subplots(len(fields), columns, figsize=(6.4 * columns, 3.6 * len(fields) + 0.6),
+                             squeeze=False, sharex=True)
+    for r, ((_, data), ylabel) in enumerate(zip(panels, ylabels)):
+        for c, (combo, lines) in enumerate(data):
+            ax = axes[r][c]
+            for a, (t, v) in lines.items():
+                ax.plot(t, scale * v, color=STYLE[a][0], label=a, lw=1.1)
+            if speeds:
+                for (label, v), style in zip(reference_speeds(campaign).items(), [":", "--", "-."]):
+                    ax.axhline(v, color="gray", ls=style, lw=1, label=f"{label} speed ({v:.1f} m/s)")
+            heading = f"{title}, {combo_text({'t_s': t_s, **combo})}" if r == 0 else ""
+            _label_axes(ax, "time t (s)" if r == len(fields) - 1 else "", ylabel, heading, fontsize=7)
+    _suptitle(fig, campaign)
+    return _save(fig, out_dir, name)
+
+
+def plot_energy(campaign, out_dir):
+    return _plot_per_slot(campaign, out_dir, ["energy_j"], ["propulsion energy per slot (J)"],
+                          "Fig. 3(a): energy per slot", "fig3a_energy")
+
+
+def plot_speed(campaign, out_dir):
+    return _plot_per_slot(campaign, out_dir, ["speed_mps"], ["speed (m/s)"], "Fig. 3(b): speed", "fig3b_speed",
+                          speeds=True)
+
+
+def plot_powers(campaign, out_dir):
+    return _plot_per_slot(campaign, out_dir, ["p_s_w", "p_u_w"], ["source power p_S (mW)", "jamming power p_U (mW)"],
+                          "Source and jamming power", "powers", scale=1e3)
+
+
+def plot_tightness(campaign, out_dir):
+    return _plot_per_slot(campaign, out_dir, ["gap_u", "gap_e"],
+                          ["UAV: exact - bound (5) (bps/Hz)", "E: bound (6) - exact (bps/Hz)"],
+                          "Jensen tightness per slot", "jensen_tightness")
+
+
+# ---- Fig. 3(c) and gains: EE and gain versus a swept key -----------------------------------
+
+def x_key(campaign):
+    """The x axis of the EE and gain figures: t_s when swept (the paper's Fig. 3(c)), else the first
+    sweep key; None for a campaign without sweep."""
+    keys = sweep_keys(campaign)
+    return "t_s" if "t_s" in keys else (keys[0] if keys else None)
+
+
+def _line(cols, rows, x, figure, what, combo):
+    """Rows ordered by x; refuses two rows at one x (they would differ in a key the file does not list)."""
+    order = rows[np.argsort(cols[x][rows], kind="stable")]
+    xs = cols[x][order]
+    if len(np.unique(xs)) != len(xs):
+        raise CannotDraw(f"{figure}: two {what} rows at one {x} with {combo_text(combo) or 'no other sweep key'}; "
+                         "the file distinguishes them by a key it does not list in sweep_keys")
+    return order
+
+
+def ee_versus_data(campaign, x):
+    """[(combo of the sweep keys other than x, {algorithm: {'x', 'ee_bound', 'ee_ergodic', 'ci95'}})]:
+    a panel per combination, a line per algorithm over x (replication 0)."""
+    figure = f"ee_versus_{x}"
+    s = campaign["summary"]
+    others = [k for k in sweep_keys(campaign) if k != x]
+    out = []
+    for combo in _panels(campaign, figure, others):
+        lines = {}
+        for a in ALGORITHMS:
+            rows = _rows(campaign, algorithm=a, **combo)
+            if len(rows) == 0:
+                continue
+            order = _line(s, rows, x, figure, a, combo)
+            lines[a] = {"x": s[x][order], "ee_bound": s["ee_bound_bits_per_j"][order],
+                        "ee_ergodic": s["ee_ergodic_bits_per_j"][order],
+                        "ci95": 1.96 * s["ee_ergodic_stderr"][order]}
+        if lines:
+            out.append((combo, lines))
+    if not out:
+        raise CannotDraw(f"{figure}: the campaign has no ok job")
+    return out
+
+
+def _figure_name(kind, x):
+    return {"ee": "fig3c_ee_versus_t", "gain": "gain_versus_t"}[kind] if x == "t_s" else f"{kind}_versus_{x}"
+
+
+def plot_ee_versus(campaign, out_dir, x):
+    data = ee_versus_data(campaign, x)
+    fig, axes = plt.subplots(1, len(data), figsize=(6.2 * len(data), 4.8), squeeze=False, sharey=True)
+    for ax, (combo, lines) in zip(axes[0], data):
+        for a, d in lines.items():
+            color, marker = STYLE[a]
+            ax.errorbar(d["x"], d["ee_ergodic"], yerr=d["ci95"], color=color, marker=marker, ms=4,
+                        capsize=2, label=f"{a}: true ergodic EE (MC, 95% CI)")
+            ax.plot(d["x"], d["ee_bound"], color=color, ls="--", lw=1, label=f"{a}: bound EE (9)")
+        heading = ("Fig. 3(c): EE versus T" if x == "t_s" else f"EE versus {x}") + (f", {combo_text(combo)}"
+                                                                                   if combo else "")
+        _label_axes(ax, axis_text(x), "energy efficiency (bit/J)", heading, fontsize=6.5)
+    _suptitle(fig, campaign)
+    return _save(fig, out_dir, _figure_name("ee", x))
+
+
+def gain_data(campaign, x, reference="P&T"):
+    """[(combo of the sweep keys other than x, {benchmark: {'x', 'gain', 'ci95'}})] of the
+    reference's paired relative gain in true EE (comparison table): a panel per combination."""
+    figure = _figure_name("gain", x) if reference == "P&T" else f"exact_{_figure_name('gain', x)}"
+    c = campaign["comparison"]
+    if len(c.get("point", [])) == 0:
+        raise CannotDraw(f"{figure}: the comparison table is empty")
+    others = [k for k in sweep_keys(campaign, "comparison") if k != x]
+    out = []
+    for combo in _panels(campaign, figure, others, table="comparison"):
+        lines = {}
+        for b in ALGORITHMS:
+            rows = np.flatnonzero((c["reference"] == reference) & (c["benchmark"] == b) & _mask(c, combo))
+            if len(rows) == 0:
+                continue
+            order = _line(c, rows, x, figure, f"{reference} over {b}", combo)
+            lines[b] = {"x": c[x][order], "gain": c["gain_rel"][order], "ci95": c["gain_rel_ci95"][order]}
+        if lines:
+            out.append((combo, lines))
+    if not out:
+        raise CannotDraw(f"{figure}: the comparison table has no row with reference {reference}")
+    return out
+
+
+def plot_gains(campaign, out_dir, x, reference="P&T"):
+    data = gain_data(campaign, x, reference)
+    fig, axes = plt.subplots(1, len(data), figsize=(6.2 * len(data), 4.6), squeeze=False)
+    for ax, (combo, lines) in zip(axes[0], data):
+        for b, d in lines.items():
+            ax.errorbar(d["x"], 100 * d["gain"], yerr=100 * d["ci95"], color=STYLE[b][0],
+                        marker=STYLE[b][1], ms=4, capsize=2, label=f"over {b}")
+        ax.axhline(0, color="k", lw=0.8)
+        _label_axes(ax, axis_text(x), f"{reference} gain in true ergodic EE (%)",
+                    f"{reference} gain with paired 95% CI" + (f", {combo_text(combo)}" if combo else ""), fontsize=8)
+    _suptitle(fig, campaign)
+    name = _figure_name("gain", x)
+    return _save(fig, out_dir, name if reference == "P&T" else "exact_" + name)
+
+
+# ---- every figure --------------------------------------------------------------------------
+
+def figure_plan(campaign):
+    """(name, draw) for every figure this campaign asks for; draw(out_dir) returns the paths or
+    raises CannotDraw. EE and gain figures need a swept x key."""
+    x = x_key(campaign) if campaign["sweep_keys"] else None
+    plan = [("fig2_trajectories", lambda out: plot_trajectories(campaign, out)),
+            ("fig3a_energy", lambda out: plot_energy(campaign, out)),
+            ("fig3b_speed", lambda out: plot_speed(campaign, out))]
+
+    def refuse(name, why):
+        def draw(out):
+            raise CannotDraw(f"{name}: {why}")
+        return draw
+
+    keys = ", ".join(campaign["sweep_keys"]) or "none"
+    if x is None:
+        plan.append(("fig3c_ee_versus_t", refuse("fig3c_ee_versus_t", "the campaign sweeps no key (needs t_s)")))
+    else:
+        if x != "t_s":
+            plan.append(("fig3c_ee_versus_t", refuse(
+                "fig3c_ee_versus_t", f"the campaign does not sweep t_s (its sweep keys: {keys}); "
+                f"drawing {_figure_name('ee', x)} and {_figure_name('gain', x)} instead")))
+        plan.append((_figure_name("ee", x), lambda out: plot_ee_versus(campaign, out, x)))
+    plan += [("powers", lambda out: plot_powers(campaign, out)),
+             ("jensen_tightness", lambda out: plot_tightness(campaign, out))]
+    if x is None:
+        plan.append(("gain_versus_t", refuse("gain_versus_t", "the campaign sweeps no key (needs t_s)")))
+    else:
+        plan.append((_figure_name("gain", x), lambda out: plot_gains(campaign, out, x)))
+        if "P&T-exact" in set(campaign["summary"]["algorithm"].tolist()):
+            plan.append(("exact_" + _figure_name("gain", x),
+                         lambda out: plot_gains(campaign, out, x, reference="P&T-exact")))
+    return plan
+
+
+def lost_jobs_message(campaign):
+    """A warning when the campaign has failed or missing jobs (figures show the others), else None."""
+    attrs = campaign["attrs"]
+    not_ok = int(np.sum(campaign["summary"]["status"] != "ok"))
+    lost = max(int(attrs.get("n_failed", 0)) + int(attrs.get("n_missing", 0)), not_ok)
+    if lost == 0:
+        return None
+    return (f"{lost} of {attrs.get('n_jobs', '?')} jobs failed or are missing; every figure shows the others "
+            "and says so in its title")
+
+
+def make_all(path, out_dir, formats=("png", "pdf")):
+    """Draws every figure the campaign allows; returns (paths written, messages about figures skipped
+    and jobs not drawn)."""
+    campaign = reader.read_campaign(path)
+    out = Output(out_dir, formats)
+    paths, messages = [], []
+    try:
+        if lost_jobs_message(campaign):
+            messages.append(lost_jobs_message(campaign))
+        for name, draw in figure_plan(campaign):
+            try:
+                paths += draw(out)
+            except CannotDraw as e:
+                plt.close("all")
+                messages.append(f"skipped {e}" if str(e).startswith(name) else f"skipped {name}: {e}")
+    finally:
+        campaign["file"].close()
+    return paths, messages
+
+
+def main(argv=None):
+    """make_figures RESULTS --out DIR. Exit 0 when at least one figure was drawn (each skipped
+    figure is named on stderr with the reason; --strict makes any skip exit 2), 2 when none could
+    be drawn, 3 when the file is not a merged uavsec campaign."""
+    parser = argparse.ArgumentParser(prog="make_figures",
+                                     description="Draws the paper's figures and more from a merged campaign file.")
+    parser.add_argument("results", help="merged campaign file (uavsec campaign merge)")
+    parser.add_argument("--out", default="figures", help="output directory (default: figures)")
+    parser.add_argument("--format", nargs="+", default=["png", "pdf"], choices=["png", "pdf", "svg"],
+                        help="file formats (default: png pdf)")
+    parser.add_argument("--strict", action="store_true", help="exit 2 if any figure had to be skipped")
+    args = parser.parse_args(argv)
+    try:
+        paths, messages = make_all(args.results, args.out, args.format)
+    except reader.FormatError as e:
+        print(f"make_figures: error: {e}", file=sys.stderr)
+        return 3
+    for m in messages:
+        print(f"make_figures: {m}", file=sys.stderr)
+    for p in paths:
+        print(p)
+    if not paths:
+        print(f"make_figures: error: no figure could be drawn from {args.results}", file=sys.stderr)
+        return 2
+    if args.strict and any(m.startswith("skipped") for m in messages):
+        print("make_figures: error: --strict and some figures were skipped", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,282 @@
+"""The README's result tables, computed from merged campaign files, so that they can be regenerated
+and cannot drift from the campaigns they report.
+
+    analysis/tables.py --results results/ --readme README.md          # rewrite the tables in place
+    analysis/tables.py --results results/ --readme README.md --check  # exit 1 if any table differs
+
+Each table in README.md sits between `<!-- table: NAME -->` and `<!-- /table -->`; NAME says which
+function makes it and from which campaign file (`results/<campaign>.h5`, as `scripts/run` and
+`campaign merge` write them). A table whose campaign file is absent is left as it is (and named).
+"""
+import argparse
+import os
+import re
+import sys
+
+import numpy as np
+
+from . import reader
+
+BENCHMARKS = ["NJ/T", "NP/T", "P/BET"]
+
+
+def _ok(campaign):
+    s = campaign["summary"]
+    return s["status"] == "ok"
+
+
+def _column(campaign, name, rows):
+    return campaign["summary"][name][rows]
+
+
+def _select(campaign, **equal):
+    """Row indices of ok jobs of replication 0 whose summary columns equal the given values."""
+    s = campaign["summary"]
+    mask = _ok(campaign) & (s["replication"] == 0)
+    for key, value in equal.items():
+        col = s[key]
+        mask &= np.isclose(col, value) if col.dtype.kind == "f" else (col == value)
+    return np.flatnonzero(mask)
+
+
+def _values(campaign, key):
+    return sorted(set(campaign["summary"][key][_ok(campaign)].tolist()))
+
+
+def _one(campaign, **equal):
+    rows = _select(campaign, **equal)
+    if len(rows) != 1:
+        raise ValueError(f"expected one job with {equal}, found {len(rows)}")
+    return rows[0]
+
+
+def _comparison_rows(campaign, reference, benchmark, **equal):
+    c = campaign["comparison"]
+    mask = (c["reference"] == reference) & (c["benchmark"] == benchmark)
+    for key, value in equal.items():
+        mask &= np.isclose(c[key], value)
+    return np.flatnonzero(mask)
+
+
+def _pct(x, digits=1):
+    return f"{100 * x:+.{digits}f}%"
+
+
+def _range_pct(values, digits=1):
+    lo, hi = min(values), max(values)
+    return _pct(lo, digits) if np.isclose(lo, hi, rtol=0, atol=10 ** -(digits + 3)) else \
+        f"{_pct(lo, digits)} to {_pct(hi, digits)}"
+
+
+def _verdicts(campaign, rows):
+    c = campaign["comparison"]
+    if "verdict" not in c:
+        return ""
+    names, counts = np.unique(c["verdict"][rows], return_counts=True)
+    return ", ".join(f"{n} {k}" for n, k in zip(names, counts))
+
+
+# ---- the paper campaign ---------------------------------------------------------------------
+
+def ee_table(campaign):
+    """True ergodic EE (bit/J, 95% CI) of every algorithm versus T, one row per LIL and algorithm."""
+    ts = _values(campaign, "t_s")
+    head = "| LIL | algorithm | " + " | ".join(f"T = {t:g} s" for t in ts) + " |"
+    lines = [head, "| --- | --- |" + " --- |" * len(ts)]
+    for lil in _values(campaign, "sigma_rsi2_dbm"):
+        for a in [a for a in ["P&T"] + BENCHMARKS if a in _values(campaign, "algorithm")]:
+            cells = []
+            for t in ts:
+                i = _one(campaign, algorithm=a, t_s=t, sigma_rsi2_dbm=lil)
+                ee = _column(campaign, "ee_ergodic_bits_per_j", i)
+                ci = _ci95(campaign, i)
+                cells.append(f"{ee:.0f} ± {ci:.1f}")
+            lines.append(f"| {lil:g} dBm | {a} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def _ci95(campaign, i):
+    s = campaign["summary"]
+    if "ee_ergodic_ci95_high" in s:
+        return float(s["ee_ergodic_ci95_high"][i] - s["ee_ergodic_bits_per_j"][i])
+    return 1.96 * float(s["ee_ergodic_stderr"][i])
+
+
+def bound_gap_table(campaign):
+    """How much of the true ergodic EE the bound (9) leaves out: 1 - bound EE / true EE, over T."""
+    lils = _values(campaign, "sigma_rsi2_dbm")
+    lines = ["| algorithm | " + " | ".join(f"LIL {lil:g} dBm" for lil in lils) + " |",
+             "| --- |" + " --- |" * len(lils)]
+    for a in [a for a in ["P&T"] + BENCHMARKS if a in _values(campaign, "algorithm")]:
+        cells = []
+        for lil in lils:
+            rows = _select(campaign, algorithm=a, sigma_rsi2_dbm=lil)
+            left = 1 - _column(campaign, "ee_bound_bits_per_j", rows) / _column(campaign, "ee_ergodic_bits_per_j", rows)
+            cells.append(f"{100 * left.min():.1f}–{100 * left.max():.1f}%")
+        lines.append(f"| {a} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def _nondecreasing_in_t(campaign, algorithm, lil):
+    rows = _select(campaign, algorithm=algorithm, sigma_rsi2_dbm=lil)
+    order = rows[np.argsort(_column(campaign, "t_s", rows))]
+    ee = _column(campaign, "ee_ergodic_bits_per_j", order)
+    return bool(np.all(np.diff(ee) >= 0)), ee
+
+
+def _speeds(campaign, row):
+    return reader.job(campaign, campaign["summary"]["job_id"][row])["speed_mps"]
+
+
+def claims_table(campaign):
+    """The paper's claims (Section IV) against the paper campaign's true ergodic EE."""
+    lils = _values(campaign, "sigma_rsi2_dbm")
+    ts = _values(campaign, "t_s")
+    low, high = min(lils), max(lils)  # LIL -80 (weak RSI) and -70 dBm (strong RSI)
+    t_long = max(ts)
+    rows = ["| the paper says | uavsec measures (paper campaign, true ergodic EE) | |", "| --- | --- | --- |"]
+
+    rising = [(a, lil) for a in ["P&T"] + BENCHMARKS for lil in lils if not _nondecreasing_in_t(campaign, a, lil)[0]]
+    _, pt_low = _nondecreasing_in_t(campaign, "P&T", low)
+    _, pt_high = _nondecreasing_in_t(campaign, "P&T", high)
+    rows.append(
+        f"| EE rises with T | P&T {pt_low[0]:.0f} → {pt_low[-1]:.0f} bit/J (LIL {low:g} dBm), "
+        f"{pt_high[0]:.0f} → {pt_high[-1]:.0f} (LIL {high:g} dBm), T = {ts[0]:g} → {t_long:g} s; "
+        + ("non-decreasing for every algorithm at both LIL values" if not rising else
+           "decreasing somewhere for " + ", ".join(f"{a} at {lil:g} dBm" for a, lil in rising))
+        + f" | {'holds' if not rising else 'does not hold'} |")
+
+    # "Beats" holds where no benchmark is worse for P&T: by the comparison's verdict where the file
+    # has one, else by more than the equivalence margin (1e-3 relative) in the point estimate.
+    cells, beaten = [], True
+    for b in BENCHMARKS:
+        r = _comparison_rows(campaign, "P&T", b, sigma_rsi2_dbm=low)
+        gains = campaign["comparison"]["gain_rel"][r]
+        if "verdict" in campaign["comparison"]:
+            beaten &= not bool(np.any(campaign["comparison"]["verdict"][r] == "worse"))
+        else:
+            beaten &= bool(np.all(gains > -1e-3))
+        verdicts = _verdicts(campaign, r)
+        cells.append(f"over {b} {_range_pct(gains)}" + (f" ({verdicts})" if verdicts else ""))
+    rows.append(f"| P&T beats every benchmark at LIL {low:g} dBm | " + "; ".join(cells) + " over T | "
+                + ("holds" if beaten else "does not hold everywhere") + " |")
+
+    r = _comparison_rows(campaign, "P&T", "NJ/T", sigma_rsi2_dbm=high)
+    gains = campaign["comparison"]["gain_rel"][r]
+    verdicts = _verdicts(campaign, r)
+    same = bool(np.all(np.abs(gains) < 1e-3))
+    rows.append(f"| P&T = NJ/T at LIL {high:g} dBm (jamming does not pay) | gain {_range_pct(gains, 3)}"
+                + (f" ({verdicts})" if verdicts else "") + f" | {'holds' if same else 'does not hold'} |")
+
+    energy = {a: _column(campaign, "energy_j_total", _one(campaign, algorithm=a, t_s=t_long, sigma_rsi2_dbm=low))
+              for a in ["P&T"] + BENCHMARKS}
+    most = max(energy, key=energy.get)
+    rows.append(f"| P/BET uses the most energy | at T = {t_long:g} s: "
+                + ", ".join(f"{a} {energy[a] / 1e3:.1f} kJ" for a in ["P&T"] + BENCHMARKS)
+                + f" | {'holds' if most == 'P/BET' else 'does not hold'} |")
+
+    v = _speeds(campaign, _one(campaign, algorithm="NJ/T", t_s=t_long, sigma_rsi2_dbm=low))
+    hovering = float(np.mean(v < 1.0))
+    rows.append(f"| NJ/T \"mainly hovers\" | NJ/T at T = {t_long:g} s: median speed {np.median(v):.1f} m/s, "
+                f"{100 * hovering:.0f}% of slots below 1 m/s | "
+                + ("holds" if hovering > 0.5 else "does not reproduce") + " |")
+    ratio = energy["NP/T"] / energy["P/BET"]
+    rows.append(f"| NP/T uses about as much energy as P/BET | NP/T {energy['NP/T'] / 1e3:.1f} kJ = "
+                f"{100 * ratio:.0f}% of P/BET's, {100 * energy['NP/T'] / energy['P&T']:.0f}% of P&T's | "
+                + ("holds" if ratio > 0.9 else "does not reproduce") + " |")
+    return "\n".join(rows)
+
+
+# ---- other campaigns ------------------------------------------------------------------------
+
+def kappa_table(campaign):
+    """P&T's gain over NJ/T (what jamming buys) versus the S-E path-loss exponent and LIL."""
+    kappas = _values(campaign, "kappa")
+    lines = ["| kappa | " + " | ".join(f"{k:g}" for k in kappas) + " |", "| --- |" + " --- |" * len(kappas)]
+    for lil in _values(campaign, "sigma_rsi2_dbm"):
+        cells = []
+        for k in kappas:
+            r = _comparison_rows(campaign, "P&T", "NJ/T", kappa=k, sigma_rsi2_dbm=lil)
+            cells.append(_pct(float(campaign["comparison"]["gain_rel"][r[0]]), 2))
+        lines.append(f"| LIL {lil:g} dBm | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def exact_table(campaign):
+    """P&T-exact's gain over P&T in true ergodic EE versus T and LIL."""
+    ts = _values(campaign, "t_s")
+    lines = ["| T (s) | " + " | ".join(f"{t:g}" for t in ts) + " |", "| --- |" + " --- |" * len(ts)]
+    for lil in _values(campaign, "sigma_rsi2_dbm"):
+        cells = []
+        for t in ts:
+            r = _comparison_rows(campaign, "P&T-exact", "P&T", t_s=t, sigma_rsi2_dbm=lil)
+            cells.append(_pct(float(campaign["comparison"]["gain_rel"][r[0]]), 2))
+        lines.append(f"| gain over P&T, LIL {lil:g} dBm | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+# Table name -> (function, campaign file name under --results).
+TABLES = {
+    "paper-claims": (claims_table, "paper.h5"),
+    "paper-ee": (ee_table, "paper.h5"),
+    "paper-bound-gap": (bound_gap_table, "paper.h5"),
+    "kappa-gain": (kappa_table, "kappa.h5"),
+    "exact-gain": (exact_table, "exact.h5"),
+}
+
+MARKED = re.compile(r"(<!-- table: (?P<name>[\w-]+) -->\n)(?P<body>.*?)(<!-- /table -->)", re.S)
+
+
+def render(readme_text, results_dir):
+    """README text with every marked table recomputed; also the names of tables left as they were."""
+    skipped = []
+    cache = {}
+
+    def replace(match):
+        name = match.group("name")
+        if name not in TABLES:
+            raise ValueError(f"README names an unknown table '{name}' (known: {', '.join(TABLES)})")
+        make, file = TABLES[name]
+        path = os.path.join(results_dir, file)
+        if not os.path.exists(path):
+            skipped.append(f"{name} ({path} not found)")
+            return match.group(0)
+        if path not in cache:
+            cache[path] = reader.read_campaign(path)
+        body = make(cache[path])
+        return match.group(1) + f"<!-- from {file} by analysis/tables.py -->\n" + body + "\n" + match.group(4)
+
+    text = MARKED.sub(replace, readme_text)
+    for c in cache.values():
+        c["file"].close()
+    return text, skipped
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(prog="tables", description=__doc__.splitlines()[0])
+    parser.add_argument("--results", default="results", help="folder of merged campaign files")
+    parser.add_argument("--readme", default="README.md")
+    parser.add_argument("--check", action="store_true", help="do not write; exit 1 if a table differs")
+    args = parser.parse_args(argv)
+    with open(args.readme) as f:
+        old = f.read()
+    try:
+        new, skipped = render(old, args.results)
+    except (reader.FormatError, ValueError, KeyError) as e:
+        print(f"tables: error: {e}", file=sys.stderr)
+        return 3
+    for s in skipped:
+        print(f"tables: left as is: {s}", file=sys.stderr)
+    if args.check:
+        if new != old:
+            print(f"tables: {args.readme} differs from its campaigns; run without --check", file=sys.stderr)
+            return 1
+        return 0
+    if new != old:
+        with open(args.readme, "w") as f:
+            f.write(new)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
