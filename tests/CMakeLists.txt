@@ -88,13 +88,21 @@ if(NOT UAVSEC_ENABLE_SANITIZERS)
   set_tests_properties(slurm_job_array PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
 endif()
 
-# The Python analysis on a smoke campaign written by this build (Release build only).
+# The Python analysis (analysis/uavsec_analysis) under pytest: the figures and the reader on the
+# committed fixture and on campaigns this build runs (Release build only), the README's tables, and
+# the package installed into a virtual environment.
 if(NOT UAVSEC_ENABLE_SANITIZERS)
-  add_test(NAME analysis_figures COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/analysis/test_analysis.py)
-  set_tests_properties(analysis_figures PROPERTIES ENVIRONMENT "UAVSEC_CLI=$<TARGET_FILE:uavsec_cli>;MPLBACKEND=Agg"
-                                                   TIMEOUT 300)
-  # The README's result tables from campaign files (analysis/tables.py).
-  add_test(NAME analysis_tables COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/analysis/test_tables.py)
-  set_tests_properties(analysis_tables PROPERTIES ENVIRONMENT "UAVSEC_CLI=$<TARGET_FILE:uavsec_cli>"
-                                                  TIMEOUT 300)
+  set(UAVSEC_PYTEST /usr/bin/python3 -m pytest -q -p no:cacheprovider)
+  set(UAVSEC_PYTEST_ENV "UAVSEC_CLI=$<TARGET_FILE:uavsec_cli>;MPLBACKEND=Agg;PYTHONDONTWRITEBYTECODE=1")
+  # Each test's own --basetemp (pytest empties it first): parallel runs never share temporary files.
+  foreach(name figures tables package)
+    set(files ${PROJECT_SOURCE_DIR}/analysis/tests/test_${name}.py)
+    if(name STREQUAL "figures")
+      list(APPEND files ${PROJECT_SOURCE_DIR}/analysis/tests/test_reader.py)
+    endif()
+    add_test(NAME analysis_${name} COMMAND ${UAVSEC_PYTEST} --basetemp=${CMAKE_CURRENT_BINARY_DIR}/pytest_${name}
+                                           ${files})
+  endforeach()
+  set_tests_properties(analysis_figures analysis_tables analysis_package PROPERTIES
+                       ENVIRONMENT "${UAVSEC_PYTEST_ENV}" TIMEOUT 300)
 endif()

@@ -22,10 +22,16 @@ def text(v):
     return v.decode() if isinstance(v, bytes) else str(v)
 
 
+_RAW_JOBS = {}
+
+
 def raw_jobs(f):
-    """Every job group with its attributes, read with h5py only."""
-    return [(g, {k: text(v) if isinstance(v, (bytes, str)) else v for k, v in g.attrs.items()})
-            for g in f["jobs"].values()]
+    """Every job group with its attributes, read with h5py only (once per open file)."""
+    key = (f.filename, f.id.id)
+    if key not in _RAW_JOBS:
+        _RAW_JOBS[key] = [(g, {k: text(v) if isinstance(v, (bytes, str)) else v for k, v in g.attrs.items()})
+                          for g in f["jobs"].values()]
+    return _RAW_JOBS[key]
 
 
 def raw_job(f, algorithm, replication=0, **equal):

@@ -103,20 +103,18 @@ def read_campaign(path):
     """A merged campaign file: {'summary': {column: array}, 'comparison': {column: array},
     'sweep_keys': [...], 'attrs': {...}, 'file': the open h5py.File (for jobs), 'path'}."""
     f = open_file(path, expect="uavsec-campaign")
-    try:
-        sweep_keys = f["sweep_keys"]
-        keys = [text(k) for k in np.ravel(sweep_keys[()])] if isinstance(sweep_keys, h5py.Dataset) else []
-        return {
-            "summary": _columns(f["summary"]),
-            "comparison": _columns(f["comparison"]) if "comparison" in f else {},
-            "sweep_keys": keys,
-            "attrs": {k: value(v) for k, v in f.attrs.items()},
-            "file": f,
-            "path": str(path),
-        }
-    except KeyError as e:
-        f.close()
-        raise FormatError(f"{path}: a uavsec-campaign file without {e}") from e
+    for member in ("sweep_keys", "summary", "jobs"):
+        if member not in f:
+            f.close()
+            raise FormatError(f"{path}: a uavsec-campaign file without '{member}'")
+    return {
+        "summary": _columns(f["summary"]),
+        "comparison": _columns(f["comparison"]) if "comparison" in f else {},
+        "sweep_keys": [text(k) for k in np.ravel(f["sweep_keys"][()])],
+        "attrs": {k: value(v) for k, v in f.attrs.items()},
+        "file": f,
+        "path": str(path),
+    }
 
 
 def job(campaign, job_id):
