@@ -15,9 +15,9 @@
 #include "uavsec/campaign/runner.h"
 #include "uavsec/error.h"
 #include "uavsec/io/design_file.h"
+#include "uavsec/model/feasibility.h"
 #include "uavsec/sample/evaluate.h"
 #include "uavsec/sample/statistics.h"
-#include "uavsec/model/feasibility.h"
 
 namespace uavsec {
 namespace {

@@ -726,7 +726,6 @@ std::string ResolveOutput(const std::string& path) {
   return target.string();
 }
 
-
 // ".<host>-<pid>-<6 digits>.partial": the longest suffix a temporary adds to the output's name.
 constexpr size_t kTempSuffixMaxLength = 1 + 8 + 1 + 10 + 1 + 6 + 8;
 
@@ -880,8 +879,8 @@ bool TempPath::PublishIfAbsent() {
     const int error = errno;
     if (error == EEXIST) return false;  // the destructor removes the temporary
     if (error != EPERM && error != ENOTSUP && error != EXDEV) {
-      throw FileError("cannot write '" + shown_as_ + "' (link of its temporary): " +
-                      SystemReason(error));
+      throw FileError("cannot write '" + shown_as_ +
+                      "' (link of its temporary): " + SystemReason(error));
     }
     Publish();  // a file system without hard links: rename, the last writer wins
     return true;

@@ -10,8 +10,8 @@
 
 #include "uavsec/error.h"
 #include "uavsec/model/energy.h"
-#include "uavsec/parallel.h"
 #include "uavsec/model/feasibility.h"
+#include "uavsec/parallel.h"
 #include "uavsec/plan/exact.h"
 #include "uavsec/plan/power.h"
 
