@@ -62,18 +62,7 @@ class CampaignCli : public ::testing::Test {
   }
 
   static pid_t Start(const std::vector<std::string>& args, const char* fault = nullptr) {
-    const pid_t child = ::fork();
-    if (child == 0) {
-      if (fault) ::setenv("UAVSEC_FAULT_KILL_AT", fault, 1);
-      std::vector<char*> argv{const_cast<char*>(UAVSEC_CLI)};
-      for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-      argv.push_back(nullptr);
-      const int null = ::open("/dev/null", O_WRONLY);
-      ::dup2(null, 2);
-      ::execv(UAVSEC_CLI, argv.data());
-      ::_exit(127);
-    }
-    return child;
+    return testing::StartCli(args, "/dev/null", "", fault);
   }
   static fs::path* root_;
 };

@@ -87,19 +87,7 @@ class CampaignIntegrity : public ::testing::Test {
     return Campaign("slow", algorithms, replications, "1000000", "20");
   }
 
-  static pid_t Start(const std::vector<std::string>& args) {
-    const pid_t child = ::fork();
-    if (child == 0) {
-      std::vector<char*> argv{const_cast<char*>(UAVSEC_CLI)};
-      for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-      argv.push_back(nullptr);
-      const int null = ::open("/dev/null", O_WRONLY);
-      ::dup2(null, 2);
-      ::execv(UAVSEC_CLI, argv.data());
-      ::_exit(127);
-    }
-    return child;
-  }
+  static pid_t Start(const std::vector<std::string>& args) { return testing::StartCli(args); }
 
   // Waits (10 s at most) until process `pid` holds the shard's lock, as it writes into the file.
   static bool WaitForLock(const std::string& dir, const std::string& lock_file, pid_t pid) {

@@ -60,22 +60,9 @@ class IntegrityCli : public ::testing::Test {
     return out;
   }
 
-  // Starts the CLI with `args`; stderr goes to `err_path`, stdout to `out_path` if given.
   static pid_t Start(const std::vector<std::string>& args, const std::string& err_path,
                      const std::string& out_path = "") {
-    const pid_t child = ::fork();
-    if (child == 0) {
-      std::vector<char*> argv{const_cast<char*>(UAVSEC_CLI)};
-      for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-      argv.push_back(nullptr);
-      const int err = ::open(err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      ::dup2(err, 2);
-      if (!out_path.empty())
-        ::dup2(::open(out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644), 1);
-      ::execv(UAVSEC_CLI, argv.data());
-      ::_exit(127);
-    }
-    return child;
+    return testing::StartCli(args, err_path, out_path);
   }
 
   // Waits (at most 60 s) for a temporary to appear in `dir`.

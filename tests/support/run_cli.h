@@ -1,7 +1,9 @@
 #ifndef UAVSEC_TESTS_SUPPORT_RUN_CLI_H_
 #define UAVSEC_TESTS_SUPPORT_RUN_CLI_H_
 
+#include <fcntl.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <array>
 #include <cstdio>
@@ -9,6 +11,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 namespace uavsec::testing {
 
@@ -37,6 +40,26 @@ inline CliResult RunCli(const std::string& args) {
   std::filesystem::remove(out);
   std::filesystem::remove(err);
   return r;
+}
+
+// Starts the uavsec binary with `args` in a child process and returns its pid (for tests that
+// stop, race or kill it): stderr goes to `err_path`, stdout to `out_path` if given, and
+// UAVSEC_FAULT_KILL_AT is set to `fault` if given.
+inline pid_t StartCli(const std::vector<std::string>& args,
+                      const std::string& err_path = "/dev/null", const std::string& out_path = "",
+                      const char* fault = nullptr) {
+  const pid_t child = ::fork();
+  if (child == 0) {
+    if (fault) ::setenv("UAVSEC_FAULT_KILL_AT", fault, 1);
+    std::vector<char*> argv{const_cast<char*>(UAVSEC_CLI)};
+    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    ::dup2(::open(err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644), 2);
+    if (!out_path.empty()) ::dup2(::open(out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644), 1);
+    ::execv(UAVSEC_CLI, argv.data());
+    ::_exit(127);
+  }
+  return child;
 }
 
 inline std::string SourcePath(const std::string& relative) {

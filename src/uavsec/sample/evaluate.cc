@@ -177,25 +177,25 @@ Evaluation Evaluate(const Scenario& s, const Design& d, const EvaluationOptions&
     ev.gap_u[i] = ev.rate_u_exact[i] - ev.rate_u_bound[i];
     ev.gap_e[i] = ev.rate_e_bound[i] - ev.rate_e_exact[i];
     ev.samples[i] = static_cast<double>(m.count);
-    bool violating = false;
-    if (UavRateVaries(p, options.precision)) {
-      ev.min_z_u = std::min(ev.min_z_u, ev.z_u[i]);
-      violating |= ev.audit_applicable && ev.z_u[i] < kViolationZ;
-    } else {
-      ++ev.deterministic_slots_u;
-      const double r = RelativeResidual(u.mean, ev.rate_u_bound[i]);
-      ev.max_deterministic_residual_u = std::max(ev.max_deterministic_residual_u, r);
-      violating |= r > tolerance;
-    }
-    if (EveRateVaries(p, options.precision)) {
-      ev.min_z_e = std::min(ev.min_z_e, ev.z_e[i]);
-      violating |= ev.audit_applicable && ev.z_e[i] < kViolationZ;
-    } else {
-      ++ev.deterministic_slots_e;
-      const double r = RelativeResidual(e.mean, ev.rate_e_bound[i]);
-      ev.max_deterministic_residual_e = std::max(ev.max_deterministic_residual_e, r);
-      violating |= r > tolerance;
-    }
+    // A random rate is audited by its z score, a deterministic one by its rounding residual.
+    const auto audit = [&](bool varies, double z, double mc_mean, double bound, double* min_z,
+                           auto* deterministic_slots, double* max_residual) {
+      if (varies) {
+        *min_z = std::min(*min_z, z);
+        return ev.audit_applicable && z < kViolationZ;
+      }
+      ++*deterministic_slots;
+      const double r = RelativeResidual(mc_mean, bound);
+      *max_residual = std::max(*max_residual, r);
+      return r > tolerance;
+    };
+    const bool violating_u =
+        audit(UavRateVaries(p, options.precision), ev.z_u[i], u.mean, ev.rate_u_bound[i],
+              &ev.min_z_u, &ev.deterministic_slots_u, &ev.max_deterministic_residual_u);
+    const bool violating_e =
+        audit(EveRateVaries(p, options.precision), ev.z_e[i], e.mean, ev.rate_e_bound[i],
+              &ev.min_z_e, &ev.deterministic_slots_e, &ev.max_deterministic_residual_e);
+    const bool violating = violating_u || violating_e;
     ev.slots_violating += violating;
     sum_ergodic += ev.secrecy_ergodic_mc[i];
     // Delta method; a slot clipped at zero contributes its variance only where it is positive.
