@@ -91,3 +91,17 @@ class TestTables:
             f.write(re.sub(r"(\d+) ±", lambda m: f"{int(m.group(1)) + 1} ±", text, count=1))
         assert run("--check").returncode == 1
 
+
+    def test_own_starts_table_is_the_jobs_best_own_start_over_the_kept_design(self):
+        lines = tables.own_starts_table(self.campaign).splitlines()
+        assert len(lines) == 2 + 2  # header + LIL -80, -70
+        for line in lines[2:]:
+            cells = [c.strip() for c in line.strip("|").split("|")]
+            lil = float(cells[0].split()[0])
+            for t, cell in zip([12.0, 20.0], cells[1:]):
+                ratio, kind = cell.split()
+                g = self.job("P&T", t, lil)
+                expected = g.attrs["own_best_ee_bound_bits_per_j"] / g.attrs["ee_bound_bits_per_j"]
+                assert float(ratio) == pytest.approx(expected, abs=5e-6)
+                won = g.attrs["winning_start_kind"]
+                assert kind == "(" + (won.decode() if isinstance(won, bytes) else won) + ")"

@@ -161,6 +161,17 @@ def claims_table(campaign):
     rows.append(f"| P&T beats every benchmark at LIL {low:g} dBm | " + "; ".join(cells) + " over T | "
                 + ("holds" if beaten else "does not hold everywhere") + " |")
 
+    if "reference_own_over_best" in campaign["comparison"]:
+        # The gains above use P&T with the benchmark designs as extra starts; this is what P&T's
+        # own algorithm reaches without them (bound EE, best own start over the kept design).
+        r = _comparison_rows(campaign, "P&T", "NJ/T", sigma_rsi2_dbm=low)
+        own = campaign["comparison"]["reference_own_over_best"][r]
+        won = int(np.sum(campaign["comparison"]["reference_winning_start"][r] == "own"))
+        rows.append(f"| (P&T's own algorithm, LIL {low:g} dBm) | its own starts alone reach "
+                    f"{own.min():.5f}–{own.max():.5f} of the kept design's bound EE (an own start won "
+                    f"at {won} of {len(r)} T) | " + ("holds" if own.min() >= 0.99 else "does not hold")
+                    + " |")
+
     r = _comparison_rows(campaign, "P&T", "NJ/T", sigma_rsi2_dbm=high)
     gains = campaign["comparison"]["gain_rel"][r]
     verdicts = _verdicts(campaign, r)
@@ -185,6 +196,23 @@ def claims_table(campaign):
                 f"{100 * ratio:.0f}% of P/BET's, {100 * energy['NP/T'] / energy['P&T']:.0f}% of P&T's | "
                 + ("holds" if ratio > 0.9 else "does not reproduce") + " |")
     return "\n".join(rows)
+
+
+def own_starts_table(campaign):
+    """How much of P&T comes from its own algorithm: per T and LIL, its best own start's bound EE
+    over the kept design's (1 = an own start won or tied) and which kind of start won."""
+    c = campaign["comparison"]
+    if "reference_own_over_best" not in c:
+        raise ValueError("the comparison has no reference_own_over_best column (format 1 file)")
+    ts = _values(campaign, "t_s")
+    lines = ["| LIL | " + " | ".join(f"T = {t:g} s" for t in ts) + " |", "| --- |" + " --- |" * len(ts)]
+    for lil in _values(campaign, "sigma_rsi2_dbm"):
+        cells = []
+        for t in ts:
+            r = _comparison_rows(campaign, "P&T", "NJ/T", t_s=t, sigma_rsi2_dbm=lil)[0]
+            cells.append(f"{float(c['reference_own_over_best'][r]):.5f} ({reader.text(c['reference_winning_start'][r])})")
+        lines.append(f"| {lil:g} dBm | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
 
 
 # ---- other campaigns ------------------------------------------------------------------------
@@ -220,6 +248,7 @@ TABLES = {
     "paper-claims": (claims_table, "paper.h5"),
     "paper-ee": (ee_table, "paper.h5"),
     "paper-bound-gap": (bound_gap_table, "paper.h5"),
+    "paper-own-starts": (own_starts_table, "paper.h5"),
     "kappa-gain": (kappa_table, "kappa.h5"),
     "exact-gain": (exact_table, "exact.h5"),
 }
