@@ -148,18 +148,23 @@ def claims_table(campaign):
 
     # "Beats" holds where no benchmark is worse for P&T: by the comparison's verdict where the file
     # has one, else by more than the equivalence margin (1e-3 relative) in the point estimate.
-    cells, beaten = [], True
+    cells, beaten, ties = [], True, []
     for b in BENCHMARKS:
         r = _comparison_rows(campaign, "P&T", b, sigma_rsi2_dbm=low)
         gains = campaign["comparison"]["gain_rel"][r]
         if "verdict" in campaign["comparison"]:
-            beaten &= not bool(np.any(campaign["comparison"]["verdict"][r] == "worse"))
+            verdict = campaign["comparison"]["verdict"][r]
+            beaten &= not bool(np.any((verdict == "worse") | (verdict == "inconclusive")))
+            ties += [f"{b} at T = {t:g} s" for t, v in zip(campaign["comparison"]["t_s"][r], verdict) if v == "equivalent"]
         else:
             beaten &= bool(np.all(gains > -1e-3))
         verdicts = _verdicts(campaign, r)
         cells.append(f"over {b} {_range_pct(gains)}" + (f" ({verdicts})" if verdicts else ""))
+    # A tie (equivalent within the margin) is not a win: the claim holds only where P&T is better.
+    verdict_text = ("does not hold everywhere" if not beaten else
+                    "holds" if not ties else "holds, except ties with " + ", ".join(ties))
     rows.append(f"| P&T beats every benchmark at LIL {low:g} dBm | " + "; ".join(cells) + " over T | "
-                + ("holds" if beaten else "does not hold everywhere") + " |")
+                + verdict_text + " |")
 
     if "reference_own_over_best" in campaign["comparison"]:
         # The gains above use P&T with the benchmark designs as extra starts; this is what P&T's

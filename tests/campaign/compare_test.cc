@@ -129,6 +129,34 @@ TEST(Compare, ReplicationsAfterAGapAreCounted) {
   EXPECT_DOUBLE_EQ(r.ee_reference, 1012.0);
 }
 
+// A benchmark without any secrecy (EE 0) makes the relative gain undefined, not 0; a failed job
+// is in no row and the table says so; the z scores of a design whose audit did not apply (too
+// few samples) do not enter the audit's minima.
+TEST(Compare, UndefinedGainsFailedJobsAndInapplicableAuditsAreNotHidden) {
+  std::vector<JobRecord> jobs = {Job(0, "P&T", 800.0, 0.5, {799.0, 801.0}),
+                                 Job(0, "NJ/T", 0.0, 0.0, {0.0, 0.0}),
+                                 Job(0, "NP/T", 700.0, 0.5, {699.0, 701.0})};
+  jobs[0].min_z_u = 40.0, jobs[0].min_z_e = 50.0;
+  jobs[1].min_z_u = 45.0, jobs[1].min_z_e = 55.0;
+  jobs[2].min_z_u = -30.0, jobs[2].min_z_e = -20.0;  // 2 samples per slot: meaningless
+  jobs[2].audit_applicable = false;
+  JobRecord failed = Job(0, "P/BET", 0.0, 0.0, {});
+  failed.id = 7, failed.status = "failed", failed.evaluated = false;
+  jobs.push_back(failed);
+  const Comparison c = CompareJobs(jobs, {});
+  ASSERT_EQ(c.rows.size(), 2u);  // P&T vs NJ/T and vs NP/T; P/BET failed
+  const ComparisonRow& nj = c.rows[0].benchmark == "NJ/T" ? c.rows[0] : c.rows[1];
+  EXPECT_TRUE(std::isnan(nj.gain_rel));
+  EXPECT_TRUE(std::isnan(nj.gain_rel_ci));
+  EXPECT_DOUBLE_EQ(nj.diff, 800.0);
+  EXPECT_EQ(c.audit.min_z_u, 40.0);
+  EXPECT_EQ(c.audit.min_z_e, 50.0);
+  ASSERT_EQ(c.jobs_not_compared, std::vector<int>{7});
+  EXPECT_NE(c.Table().find("not compared: 1 jobs failed or were not evaluated (job ids 7)"),
+            std::string::npos)
+      << c.Table();
+}
+
 TEST(Compare, TableCsvAndAuditCarryTheVerdictsAndTheRealMargins) {
   std::vector<JobRecord> jobs = {Job(0, "P&T", 1050.0, 0.5, {1049.0, 1051.0, 1050.0}),
                                  Job(0, "NJ/T", 1000.0, 0.5, {999.0, 1001.0, 1000.0})};

@@ -70,7 +70,7 @@ TEST(PlanCli, WritesTheDesignFileContract) {
   fs::remove_all(dir);
 }
 
-// P&T records every start (four own, three benchmark designs), which won, the termination and
+// P&T records every start (five own, three benchmark designs), which won, the termination and
 // the block diagnostics; --max-iterations 1 ends as max_iterations with converged = 0.
 TEST(PlanCli, RecordsEveryStartTheTerminationAndTheBlockDiagnostics) {
   const fs::path dir = TempDir("plan_starts");
@@ -87,7 +87,8 @@ TEST(PlanCli, RecordsEveryStartTheTerminationAndTheBlockDiagnostics) {
     EXPECT_GT(h5::ReadIntAttribute(root, "ceres_convergence"), 0);
     for (const char* a :
          {"ceres_no_convergence", "jamming_sca_cap_hits", "multiplier_cap_hits",
-          "penalty_stage_cap_hits", "trajectory_steps_rejected", "penalty_stages"}) {
+          "penalty_stage_cap_hits", "dinkelbach_cap_hits", "trajectory_steps_rejected",
+          "penalty_stages"}) {
       EXPECT_GE(h5::ReadIntAttribute(root, a), 0) << a;
     }
     const double blend = h5::ReadDoubleAttribute(root, "max_restoration_blend");
@@ -96,14 +97,14 @@ TEST(PlanCli, RecordsEveryStartTheTerminationAndTheBlockDiagnostics) {
     const auto names = h5::ReadStringDataset(starts, "name");
     const auto kinds = h5::ReadStringDataset(starts, "kind");
     const auto ee = h5::ReadDoubleDataset(starts, "ee_bound_bits_per_j").data;
-    ASSERT_EQ(names.size(), 7u);
-    ASSERT_EQ(kinds.size(), 7u);
-    EXPECT_EQ(h5::ReadDoubleDataset(starts, "ee_exact_bits_per_j").data.size(), 7u);
-    EXPECT_EQ(h5::ReadIntDataset(starts, "iterations").size(), 7u);
+    ASSERT_EQ(names.size(), 8u);
+    ASSERT_EQ(kinds.size(), 8u);
+    EXPECT_EQ(h5::ReadDoubleDataset(starts, "ee_exact_bits_per_j").data.size(), 8u);
+    EXPECT_EQ(h5::ReadIntDataset(starts, "iterations").size(), 8u);
     for (const std::string& t : h5::ReadStringDataset(starts, "termination")) {
       EXPECT_EQ(t, "converged");
     }
-    EXPECT_EQ(std::count(kinds.begin(), kinds.end(), "own"), 4);
+    EXPECT_EQ(std::count(kinds.begin(), kinds.end(), "own"), 5);
     EXPECT_EQ(std::count(kinds.begin(), kinds.end(), "benchmark"), 3);
     // The winner is the start with the largest bound EE, which is the design's.
     const size_t best = std::max_element(ee.begin(), ee.end()) - ee.begin();

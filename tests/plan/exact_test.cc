@@ -209,6 +209,29 @@ TEST_P(ExactPlanner, BeatsPowerAndTrajectoryOnTheTrueEnergyEfficiency) {
   EXPECT_GE(a.ee_ergodic_bits_per_j - b.ee_ergodic_bits_per_j + StudentT95(k - 1) * se, 0.0);
 }
 
+// P&T-exact is no more converged than its P&T start, lists that plan's starts, and its own record
+// carries the kind of the P&T start that won.
+TEST(ExactPlanner, InheritsTheTerminationAndTheWinningStartKindOfItsPowerAndTrajectoryStart) {
+  const Scenario s = MakeScenario({{"t_s", 60.0}, {"dt_s", 1.0}});
+  PlannerOptions o;
+  o.threads = 2;
+  o.max_iterations = 2;
+  const PlanResult pt = Plan(s, Algorithm::kPowerAndTrajectory, o);
+  const PlanResult ex = Plan(s, Algorithm::kPowerAndTrajectoryExact, o);
+  ASSERT_EQ(pt.summary.termination, Termination::kMaxIterations);
+  EXPECT_EQ(ex.summary.termination, Termination::kMaxIterations);
+  EXPECT_FALSE(ex.summary.converged);
+  EXPECT_NE(ex.summary.termination_message.find("its P&T start ended max_iterations"),
+            std::string::npos)
+      << ex.summary.termination_message;
+  ASSERT_EQ(ex.summary.starts.size(), pt.summary.starts.size() + 1);
+  for (size_t i = 0; i < pt.summary.starts.size(); ++i) {
+    EXPECT_EQ(ex.summary.starts[i].name, pt.summary.starts[i].name);
+  }
+  EXPECT_EQ(ex.summary.Winner().name, "from-P&T");
+  EXPECT_EQ(ex.summary.Winner().kind, pt.summary.Winner().kind);
+}
+
 INSTANTIATE_TEST_SUITE_P(Grid, ExactPlanner,
                          ::testing::Values(std::make_pair(40.0, -80.0), std::make_pair(60.0, -80.0),
                                            std::make_pair(60.0, -70.0),

@@ -66,7 +66,7 @@ void ExpectOwnStartsReachTheBest(const Scenario& s, const PlanResult& plan,
     best = std::max(best, r.ee_bound_bits_per_j);
     EXPECT_EQ(r.name.rfind("from-", 0) == 0, r.kind == StartKind::kBenchmark) << r.name;
   }
-  EXPECT_EQ(own, IsMinimumTime(s) ? 2 : 4) << where;
+  EXPECT_EQ(own, IsMinimumTime(s) ? 2 : 5) << where;
   EXPECT_EQ(benchmark, 3) << where;  // NJ/T, NP/T, P/BET
   // The kept design is the best start, and its record is the design's own EE.
   EXPECT_EQ(summary.Winner().ee_bound_bits_per_j, best) << where;
@@ -97,7 +97,8 @@ TEST_F(PaperGrid, EveryDesignIsFeasibleConvergedAndRecordsItsStarts) {
   }
 }
 
-// The rest of the paper grid (LIL -70 dBm at T = 40, 80, 120, 140 s) and ten off-paper scenarios
+// The rest of the paper grid (LIL -70 dBm at T = 40, 80, 120, 140 s), a scenario with E near S,
+// and ten off-paper scenarios
 // drawn once with numpy.random.default_rng(20261212): q0 = (U(-300, 300), -U(600, 1000)),
 // qF = (U(-300, 300), U(600, 1000)), E at radius U(100, 400) and angle U(0, 2 pi), H ~ U(80, 150),
 // mean source / jamming power U(15, 25) / U(5, 15) dBm with peaks 6 dB above, kappa ~ U(2, 3),
@@ -128,6 +129,10 @@ TEST(Planner, OwnStartsReachTheBestOfAllStartsOnTheRestOfTheGridAndOffPaper) {
     for (size_t i = 0; i < d.size(); ++i) v[keys[i]] = d[i];
     cases.push_back(v);
   }
+  // E near S (42 m away): only a jamming UAV over S hears more than E; every own start but the
+  // best-effort path with mean jamming ends at EE 0 there. (At T = 120 s with E at (30, -30) m
+  // the own starts reach 0.989 of the NP/T design as a start: see the README.)
+  cases.push_back({{"dt_s", 1.0}, {"t_s", 80.0}, {"eve_x_m", 30.0}, {"eve_y_m", 30.0}});
   PlannerOptions options;
   options.threads = 2;
   for (size_t i = 0; i < cases.size(); ++i) {
@@ -232,6 +237,26 @@ TEST(BcdBookkeeping, EveryTerminationAndItsMessage) {
   g.diagnostics.ceres_failure = 1;
   FinishBcdRun(&g);
   EXPECT_EQ(g.termination, Termination::kFailed);
+  // Ceres' and Dinkelbach's iteration caps are abnormal ends of a block too.
+  PlanSummary h;
+  run(2, 100.0, 100.0, &h);
+  h.diagnostics.ceres_no_convergence = 3;
+  h.diagnostics.dinkelbach_cap_hits = 1;
+  FinishBcdRun(&h);
+  EXPECT_EQ(h.termination, Termination::kStalled);
+  EXPECT_NE(h.termination_message.find("3 Ceres solves hit their iteration cap"), std::string::npos)
+      << h.termination_message;
+  EXPECT_NE(h.termination_message.find("1 Dinkelbach searches hit their iteration cap"),
+            std::string::npos)
+      << h.termination_message;
+  // An EE of 0 (no slot with a positive secrecy rate) that stays 0 is no convergence: no block
+  // had anything to trade.
+  PlanSummary z;
+  EXPECT_TRUE(run(1, 0.0, 0.0, &z).first);
+  FinishBcdRun(&z);
+  EXPECT_EQ(z.termination, Termination::kStalled);
+  EXPECT_FALSE(z.converged);
+  EXPECT_NE(z.termination_message.find("no slot has a positive secrecy rate"), std::string::npos);
   for (Termination t : {Termination::kConverged, Termination::kMaxIterations, Termination::kStalled,
                         Termination::kFailed}) {
     EXPECT_FALSE(TerminationName(t).empty());

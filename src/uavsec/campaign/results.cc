@@ -184,10 +184,12 @@ JobRecord ReadJobRecord(const h5::Object& obj, const std::vector<std::string>& s
   r.converged = static_cast<int>(h5::ReadIntAttribute(obj, "converged"));
   if (h5::HasAttribute(obj, "winning_start_kind")) {
     r.winning_start_kind = h5::ReadStringAttribute(obj, "winning_start_kind");
-    if (r.ee_bound > 0) {
-      r.own_start_over_best =
-          h5::ReadDoubleAttribute(obj, "own_best_ee_bound_bits_per_j") / r.ee_bound;
-    }
+    // Over the best of all starts (for P&T the kept design; for P&T-exact, whose kept design
+    // maximizes the exact EE instead, the best bound EE among its P&T starts).
+    const double own = h5::ReadDoubleAttribute(obj, "own_best_ee_bound_bits_per_j");
+    const double best =
+        std::max(own, h5::ReadDoubleAttribute(obj, "benchmark_start_best_ee_bound_bits_per_j"));
+    if (best > 0) r.own_start_over_best = own / best;
   }
   r.ee_ergodic = h5::ReadDoubleAttribute(g, "ee_ergodic_bits_per_j");
   r.ee_ergodic_stderr = h5::ReadDoubleAttribute(g, "ee_ergodic_stderr");
@@ -421,7 +423,10 @@ Comparison CompareJobs(const std::vector<JobRecord>& jobs,
   std::map<int, std::set<int>> replications_of;  // point -> replications with an evaluated job
   std::vector<std::string> algorithms;
   for (const JobRecord& j : jobs) {
-    if (j.status != "ok" || !j.evaluated) continue;
+    if (j.status != "ok" || !j.evaluated) {
+      c.jobs_not_compared.push_back(j.id);
+      continue;
+    }
     by_key[{j.point, j.replication, j.algorithm}] = &j;
     replications_of[j.point].insert(j.replication);
     if (std::find(algorithms.begin(), algorithms.end(), j.algorithm) == algorithms.end()) {
@@ -439,8 +444,10 @@ Comparison CompareJobs(const std::vector<JobRecord>& jobs,
     a.designs_bound_below_truth += j.ee_bound <= j.ee_ergodic - kViolationZ * j.ee_ergodic_stderr;
     a.slots += j.slots;
     a.slots_violating += j.slots_violating;
-    a.min_z_u = std::min(a.min_z_u, j.min_z_u);
-    a.min_z_e = std::min(a.min_z_e, j.min_z_e);
+    if (j.audit_applicable) {  // too few samples: the z scores test nothing
+      a.min_z_u = std::min(a.min_z_u, j.min_z_u);
+      a.min_z_e = std::min(a.min_z_e, j.min_z_e);
+    }
     a.max_gap_u = std::max(a.max_gap_u, j.max_gap_u);
     a.max_gap_e = std::max(a.max_gap_e, j.max_gap_e);
     a.deterministic_slots_u += j.deterministic_slots_u;
@@ -510,8 +517,10 @@ Comparison CompareJobs(const std::vector<JobRecord>& jobs,
           row.diff_method = "replications";
           row.diff_dof = static_cast<double>(diffs.size() - 1);
         }
-        row.gain_rel = row.ee_benchmark > 0 ? row.diff / row.ee_benchmark : 0.0;
-        row.gain_rel_ci = row.ee_benchmark > 0 ? row.diff_ci / row.ee_benchmark : 0.0;
+        // Relative to a benchmark with no secrecy at all a gain is undefined (NaN), not 0.
+        const double nan = std::numeric_limits<double>::quiet_NaN();
+        row.gain_rel = row.ee_benchmark > 0 ? row.diff / row.ee_benchmark : nan;
+        row.gain_rel_ci = row.ee_benchmark > 0 ? row.diff_ci / row.ee_benchmark : nan;
         // A difference below 1e-9 of the EE is rounding between (nearly) identical designs.
         row.significant =
             std::abs(row.diff) > std::max(row.diff_ci, 1e-9 * std::abs(row.ee_benchmark));
@@ -570,6 +579,15 @@ std::string Comparison::Table() const {
       a.min_z_e, a.deterministic_slots_u, a.deterministic_slots_e, a.max_deterministic_residual,
       a.max_gap_u, a.max_gap_e, a.min_truth_over_bound);
   out << line;
+  if (!jobs_not_compared.empty()) {
+    std::string ids;
+    for (size_t i = 0; i < jobs_not_compared.size() && i < 20; ++i) {
+      ids += (i ? ", " : "") + std::to_string(jobs_not_compared[i]);
+    }
+    if (jobs_not_compared.size() > 20) ids += ", ...";
+    out << "not compared: " << jobs_not_compared.size()
+        << " jobs failed or were not evaluated (job ids " << ids << ")\n";
+  }
   if (a.designs_audit_not_applicable > 0) {
     std::snprintf(line, sizeof line,
                   "bound audit: %d designs had fewer than %lld samples per slot: their random "
@@ -648,6 +666,8 @@ void WriteComparison(const h5::Object& parent, const Comparison& c) {
     h5::WriteStringDataset(g, "reference_winning_start", won);
   }
   h5::WriteAttribute(g, "equivalence_rel", c.equivalence_rel);
+  h5::WriteAttribute(g, "jobs_not_compared",
+                     static_cast<std::int64_t>(c.jobs_not_compared.size()));
   const AuditSummary& a = c.audit;
   h5::WriteAttribute(g, "audit_designs", static_cast<std::int64_t>(a.designs));
   h5::WriteAttribute(g, "audit_designs_bound_below_truth",

@@ -85,7 +85,7 @@ struct ComparisonRow {
 };
 
 // The bound audit over all evaluated designs. min_z_u, min_z_e are over the slots whose rates are
-// random (+inf if none); the deterministic slots are counted apart with their largest relative
+// random, of the designs whose audit applied (+inf if none); the deterministic slots are counted apart with their largest relative
 // rounding residual |MC - bound| / |bound|.
 struct AuditSummary {
   int designs = 0, designs_bound_below_truth = 0, slots = 0, slots_violating = 0;
@@ -105,6 +105,7 @@ struct Comparison {
   double equivalence_rel = kDefaultEquivalenceRel;
   std::vector<ComparisonRow> rows;
   AuditSummary audit;
+  std::vector<int> jobs_not_compared;  // failed or not evaluated: in no row
   std::string Table() const;  // aligned text
   std::string Csv() const;
 };

@@ -146,6 +146,7 @@ void WritePlanDiagnostics(const h5::Object& root, const PlanSummary& summary) {
   write_int("jamming_sca_cap_hits", d.jamming_sca_cap_hits);
   write_int("multiplier_cap_hits", d.multiplier_cap_hits);
   write_int("penalty_stage_cap_hits", d.penalty_stage_cap_hits);
+  write_int("dinkelbach_cap_hits", d.dinkelbach_cap_hits);
   write_int("trajectory_steps_rejected", d.trajectory_steps_rejected);
   h5::WriteAttribute(root, "max_restoration_blend", d.max_restoration_blend);
   if (summary.starts.empty()) return;

@@ -227,6 +227,7 @@ void BlockDiagnostics::Add(const TrajectorySummary& t) {
   ceres_no_convergence += t.ceres_no_convergence;
   ceres_failure += t.ceres_failure;
   penalty_stage_cap_hits += t.penalty_stage_cap_hits;
+  dinkelbach_cap_hits += t.dinkelbach_cap_hits;
   max_restoration_blend = std::max(max_restoration_blend, t.restoration_blend);
 }
 
@@ -236,6 +237,8 @@ std::string BlockDiagnostics::Abnormal() const {
     if (count > 0) out += (out.empty() ? "" : ", ") + std::to_string(count) + " " + what;
   };
   add(ceres_failure, "Ceres solves failed");
+  add(ceres_no_convergence, "Ceres solves hit their iteration cap");
+  add(dinkelbach_cap_hits, "Dinkelbach searches hit their iteration cap");
   add(multiplier_cap_hits, "multiplier searches hit their iteration cap");
   add(penalty_stage_cap_hits, "trajectory subproblems used every penalty stage");
   return out;
@@ -289,9 +292,15 @@ bool FinishBcdIteration(int k, double next_ee, double epsilon, const std::string
   }
   *ee = next_ee;
   if (increase < epsilon) {
+    // At EE 0 no slot has a positive secrecy rate, so no block has anything to trade: BCD did
+    // not converge to anything, it could not start.
+    if (next_ee == 0.0) {
+      return stop(Termination::kStalled, "the EE is 0" + after +
+                                             ": no slot has a positive secrecy rate, so no block "
+                                             "can improve");
+    }
     return stop(Termination::kConverged,
-                "fractional EE increase " + text(increase) + " < epsilon" + after +
-                    (next_ee == 0.0 ? " (the EE is 0: no slot has a positive secrecy rate)" : ""));
+                "fractional EE increase " + text(increase) + " < epsilon" + after);
   }
   if (k >= options.max_iterations) {
     return stop(Termination::kMaxIterations, "iteration cap reached" + after +
@@ -342,6 +351,24 @@ PlanResult PlanUnchecked(const Scenario& s, Algorithm algorithm, const PlannerOp
     pt.progress = nullptr;
     const PlanResult start = Plan(s, Algorithm::kPowerAndTrajectory, pt);
     PlanResult out = RefineExact(s, start.design, options);
+    // The refinement inherits how its P&T start was made: the P&T plan's starts are listed
+    // first, the refinement's kind is that of the P&T start that won, and a P&T plan that did
+    // not converge makes the refinement not converged either.
+    PlanSummary& r = out.summary;
+    StartRecord refined = r.starts.back();
+    refined.kind = start.summary.Winner().kind;
+    r.starts = start.summary.starts;
+    r.starts.push_back(refined);
+    if (start.summary.termination != Termination::kConverged &&
+        r.termination != Termination::kFailed) {
+      r.termination = start.summary.termination;
+      r.termination_message = "its P&T start ended " + TerminationName(r.termination) + " (" +
+                              start.summary.termination_message + "); the refinement " +
+                              r.termination_message;
+      r.starts.back().termination = r.termination;
+      r.starts.back().termination_message = r.termination_message;
+      r.converged = false;
+    }
     out.summary.jamming_sca_iterations += start.summary.jamming_sca_iterations;
     out.summary.dinkelbach_iterations += start.summary.dinkelbach_iterations;
     out.summary.ceres_iterations += start.summary.ceres_iterations;
@@ -374,11 +401,11 @@ PlanResult PlanUnchecked(const Scenario& s, Algorithm algorithm, const PlannerOp
     if (pt) add(StraightLine(s), line, false);
   } else if (pt) {
     // P&T's own starts (PlannerOptions::pt_own_starts): the straight line with mean jamming,
-    // which wins where jamming pays from the start, and every benchmark path with zero jamming,
-    // for strong RSI; the best-effort path (over S) is needed where E is so close to S that only
-    // a UAV over S hears more than E. Measured on the paper grid and 20 off-paper scenarios
-    // (tests/plan/planner_test.cc holds 10): the four reach >= 0.999 of the best of all starts,
-    // as all six path x jamming pairs do, and each of the four is needed somewhere.
+    // which wins where jamming pays from the start; every benchmark path with zero jamming, for
+    // strong RSI; and the best-effort path (over S) with mean jamming, for E so close to S
+    // (tens of metres) that only a jamming UAV over S hears more than E: there every other own
+    // start ends at EE 0. tests/plan/planner_test.cc checks >= 0.99 of the best of all starts on
+    // the paper grid, ten drawn off-paper scenarios and two with E near S.
     for (const PlannerOptions::OwnStart& o : options.pt_own_starts) {
       const Trajectory q =
           o.best_effort ? BestEffortTrajectory(s) : MakeInitialTrajectory(s, o.path);

@@ -62,7 +62,8 @@ struct PlannerOptions {
   std::vector<OwnStart> pt_own_starts = {{InitialTrajectory::kStraightLine, false, true},
                                          {InitialTrajectory::kStraightLine, false, false},
                                          {InitialTrajectory::kLoiterAtSource, false, false},
-                                         {InitialTrajectory::kStraightLine, true, false}};
+                                         {InitialTrajectory::kStraightLine, true, false},
+                                         {InitialTrajectory::kStraightLine, true, true}};
   // P&T also starts from the NJ/T, NP/T and P/BET designs: each is feasible for P&T and BCD never
   // lowers the objective, so P&T is then at least as good as every benchmark. Costs three
   // benchmark plans; the design file records whether an own start or a benchmark start won.
@@ -83,8 +84,9 @@ enum class Termination {
   kConverged,      // the fractional EE increase fell below epsilon and every block solved normally
   kMaxIterations,  // max_iterations BCD iterations without meeting epsilon
   kStalled,        // a block could not improve: an iteration lowered the EE (BCD theory says it
-                   // cannot), or epsilon was met while a block ended abnormally (Ceres' or a
-                   // multiplier search's iteration cap, the augmented Lagrangian's stage cap)
+                   // cannot), the EE is 0 (no slot has a positive secrecy rate), or epsilon was
+                   // met while a block ended abnormally (Ceres', a Dinkelbach or a multiplier
+                   // search's iteration cap, the augmented Lagrangian's stage cap)
   kFailed,         // a block failed: Ceres reported FAILURE or the EE is not finite
 };
 // "converged", "max_iterations", "stalled", "failed".
@@ -99,6 +101,7 @@ struct BlockDiagnostics {
                                        // design: the next BCD iteration resumes there)
   int multiplier_cap_hits = 0;         // multiplier searches of (10) and (14) stopped at their cap
   int penalty_stage_cap_hits = 0;      // Dinkelbach subproblems that used every penalty stage
+  int dinkelbach_cap_hits = 0;         // Dinkelbach searches stopped at max_dinkelbach_iterations
   int trajectory_steps_rejected = 0;   // trajectory steps not taken because they lowered the EE
   double max_restoration_blend = 0.0;  // largest straight-line weight mixed in for mobility (1)
   void Add(const TrajectorySummary& t);

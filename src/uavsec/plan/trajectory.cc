@@ -412,7 +412,11 @@ Trajectory OptimizeTrajectory(const Scenario& s, const Trajectory& q_k,
   Trajectory q = q_k;
   double lambda = sur.Numerator(q) / sur.Denominator(q);
   if (!(lambda > 0.0)) return q_k;  // no slot has a positive secrecy rate: nothing to trade
-  for (int it = 0; it < options.max_dinkelbach_iterations; ++it) {
+  for (int it = 0;; ++it) {
+    if (it == options.max_dinkelbach_iterations) {
+      if (summary) ++summary->dinkelbach_cap_hits;
+      break;
+    }
     if (summary) ++summary->dinkelbach_iterations;
     const Trajectory candidate = SolveDinkelbachSubproblem(sur, lambda, q, options, summary);
     const double num = sur.Numerator(candidate), den = sur.Denominator(candidate);

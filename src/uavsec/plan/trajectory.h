@@ -83,6 +83,8 @@ struct TrajectorySummary {
   // Subproblems whose augmented Lagrangian used all max_penalty_stages without reaching
   // feasibility_tolerance (the restoration blend then makes the result feasible).
   int penalty_stage_cap_hits = 0;
+  // Dinkelbach searches that used all max_dinkelbach_iterations while still ascending.
+  int dinkelbach_cap_hits = 0;
   double restoration_blend = 0.0;  // largest weight of the straight line mixed in for feasibility
 };
 
