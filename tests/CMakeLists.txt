@@ -18,7 +18,7 @@ function(uavsec_test name)
   set(shared "")
   foreach(suite IN LISTS ARG_SHARED_FIXTURE_SUITES)
     add_test(NAME ${suite} COMMAND ${name} --gtest_filter=${suite}.*)
-    set_tests_properties(${suite} PROPERTIES TIMEOUT 1800
+    set_tests_properties(${suite} PROPERTIES TIMEOUT 1800 COST 500
       PASS_REGULAR_EXPRESSION "\\[  PASSED  \\] [1-9]" FAIL_REGULAR_EXPRESSION "\\[  FAILED  \\]")
     list(APPEND shared "${suite}.*")
   endforeach()
@@ -67,7 +67,8 @@ endif()
 add_test(NAME FuzzCorruption
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/io/fuzz_corruption.py
                  $<TARGET_FILE:uavsec_cli> ${UAVSEC_FUZZ_FLIPS})
-set_tests_properties(FuzzCorruption PROPERTIES TIMEOUT 600)
+# COST: ctest -j starts the longest tests first, so they do not end the run alone.
+set_tests_properties(FuzzCorruption PROPERTIES TIMEOUT 600 COST 1000)
 
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
@@ -129,4 +130,5 @@ if(NOT UAVSEC_ENABLE_SANITIZERS)
   endforeach()
   set_tests_properties(analysis_figures analysis_tables analysis_package PROPERTIES
                        ENVIRONMENT "${UAVSEC_PYTEST_ENV}" TIMEOUT 300)
+  set_tests_properties(analysis_figures PROPERTIES COST 400)
 endif()
