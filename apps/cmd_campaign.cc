@@ -137,7 +137,8 @@ int Compare(const std::vector<std::string>& args) {
   if (!ParseCommand(args, options, positional, &vm)) return kExitOk;
   if (!vm.count("file")) throw InputError("usage: uavsec campaign compare results.h5");
   if (vm.count("csv")) {
-    CheckOutputOutsideInputs("--csv", vm["csv"].as<std::string>(), {vm["file"].as<std::string>()});
+    h5::CheckOutputOutsideInputs("--csv", vm["csv"].as<std::string>(),
+                                 {vm["file"].as<std::string>()});
   }
   const double equivalence_rel = vm["equivalence-rel"].as<double>();
   if (!(equivalence_rel >= 0.0 && equivalence_rel < 1.0)) {

@@ -67,8 +67,8 @@ int EvaluateCommand(const std::vector<std::string>& args) {
   if (o.max_samples_per_slot < 2) {
     throw InputError("--max-samples-per-slot must be >= 2");
   }
-  if (o.flights < 0 || o.flights > 100'000'000) {
-    throw InputError("--flights = " + std::to_string(o.flights) + " must be in [0, 1e8]");
+  if (o.flights < 0 || o.flights > kMaxFlights) {
+    throw InputError("--flights = " + std::to_string(o.flights) + " must be in [0, 1e7]");
   }
   const std::string path = vm["design"].as<std::string>();
   DesignEvaluationUpdate update(path);

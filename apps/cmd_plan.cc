@@ -29,6 +29,10 @@ int PlanCommand(const std::vector<std::string>& args) {
   if (!vm.count("out")) throw InputError("missing --out FILE");
   const Algorithm algorithm = ParseAlgorithm(vm["algorithm"].as<std::string>());
   const Scenario s = ResolveScenario(vm["scenario"].as<std::string>(), vm);
+  if (!vm["scenario"].as<std::string>().empty()) {
+    h5::CheckOutputOutsideInputs("--out", vm["out"].as<std::string>(),
+                                 {vm["scenario"].as<std::string>()});
+  }
   h5::CheckWritableDestination(vm["out"].as<std::string>());
 
   PlannerOptions planner;

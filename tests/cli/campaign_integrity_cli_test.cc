@@ -222,6 +222,28 @@ TEST_F(CampaignIntegrity, ResumeRefusesForeignOrDamagedJobFiles) {
        [](const fs::path& jobs) {
          fs::resize_file(jobs / "job-000001.h5", fs::file_size(jobs / "job-000001.h5") / 2);
        }},
+      // Edits through the HDF5 library keep every checksum valid; the contents must still
+      // follow from the job's own design and samples.
+      {"unevaluated", "status ok without its evaluation group",
+       "status ok without its evaluation group",
+       [](const fs::path& jobs) {
+         const h5::Object f = h5::OpenFile((jobs / "job-000001.h5").string(), true);
+         h5::DeleteLink(f, "evaluation");
+       }},
+      {"edited", "ee_ergodic_bits_per_j does not follow from its per-slot rates",
+       "ee_ergodic_bits_per_j does not follow from its per-slot rates",
+       [](const fs::path& jobs) {
+         const h5::Object f = h5::OpenFile((jobs / "job-000001.h5").string(), true);
+         const h5::Object g = h5::OpenGroup(f, "evaluation");
+         h5::WriteAttribute(g, "ee_ergodic_bits_per_j", 1e9);
+       }},
+      {"re-evaluated", "evaluated with another seed, stream or sample count",
+       "evaluated with another stream or sample count",
+       [](const fs::path& jobs) {
+         const auto r = RunCli("evaluate " + (jobs / "job-000001.h5").string() +
+                               " --samples-per-slot 2000 --stream 0 --seed 7 --quiet");
+         ASSERT_EQ(r.exit_code, 0) << r.err;
+       }},
   };
   for (const Damage& d : damages) {
     const std::string copy = Dir("mine_" + d.name);

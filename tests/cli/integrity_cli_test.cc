@@ -7,6 +7,7 @@
 #include <signal.h>
 #include <sys/file.h>
 #include <sys/mount.h>
+#include <sys/stat.h>
 #include <sys/statvfs.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -19,6 +20,7 @@
 #include <thread>
 
 #include "support/run_cli.h"
+#include "uavsec/io/hdf5_interface.h"
 
 namespace uavsec {
 namespace {
@@ -179,6 +181,57 @@ TEST_F(IntegrityCli, SymlinkedOutputIsWrittenThroughAndTheLinkKept) {
   EXPECT_TRUE(fs::is_symlink(dir_ / "link.h5"));
   EXPECT_NE(RunCli("info " + Path("real/design.h5")).out.find("evaluation/"), std::string::npos);
   EXPECT_TRUE(Temporaries(dir_).empty());
+}
+
+// Publishing renames over the target, so an output that is a device or FIFO is refused (as root
+// `--out /dev/null` would otherwise replace /dev/null by a regular file); so is an output equal
+// to the input scenario file, directly or through a symbolic link, and an empty name. A scenario
+// "file" that never ends (/dev/zero) is refused, not read forever.
+TEST_F(IntegrityCli, SpecialFilesAndInputsAreNeverReplaced) {
+  ASSERT_EQ(::mkfifo(Path("fifo.h5").c_str(), 0644), 0);
+  auto r = RunCli(std::string("plan ") + kTiny + " --algorithm NJ/T --out " + Path("fifo.h5"));
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("is not a regular file"), std::string::npos) << r.err;
+  struct stat st = {};
+  ASSERT_EQ(::stat(Path("fifo.h5").c_str(), &st), 0);
+  EXPECT_TRUE(S_ISFIFO(st.st_mode));
+
+  const std::string ini = Path("s.ini");
+  std::ofstream(ini) << "t_s = 60\n";
+  fs::create_symlink("s.ini", dir_ / "s-link.h5");
+  for (const std::string& out : {ini, Path("s-link.h5")}) {
+    r = RunCli("plan --scenario " + ini + " --algorithm NJ/T --quiet --out " + out);
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_NE(r.err.find("would overwrite it"), std::string::npos) << r.err;
+    EXPECT_EQ(ReadWhole(ini), "t_s = 60\n");
+  }
+  r = RunCli("plan --algorithm NJ/T --quiet --out ''");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("an output file name is empty"), std::string::npos) << r.err;
+  for (const std::string& command :
+       {std::string("scenario show /dev/zero"),
+        std::string("plan --scenario /dev/zero --out ") + Path("z.h5") + " --algorithm NJ/T"}) {
+    r = RunCli(command);
+    EXPECT_EQ(r.exit_code, 3) << command << ": " << r.err;
+    EXPECT_NE(r.err.find("'/dev/zero': not a regular file"), std::string::npos) << r.err;
+  }
+  EXPECT_TRUE(Temporaries(dir_).empty());
+}
+
+// The flight distribution is bounded (--flights at most 1e7, memory flights x 18 doubles whatever
+// N) and records how many flights it simulated: at most the samples per slot.
+TEST_F(IntegrityCli, FlightsAreBoundedAndTheirCountRecorded) {
+  const std::string design = Path("d.h5");
+  Plan(design);
+  auto r = RunCli("evaluate " + design + " --samples-per-slot 1000 --flights 20000000 --quiet");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("--flights = 20000000 must be in [0, 1e7]"), std::string::npos) << r.err;
+  r = RunCli("evaluate " + design + " --samples-per-slot 1000 --flights 5000 --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const h5::Object g = h5::OpenGroup(h5::OpenFile(design, false), "evaluation");
+  EXPECT_EQ(h5::ReadIntAttribute(g, "flights_requested"), 5000);
+  EXPECT_EQ(h5::ReadIntAttribute(g, "flights"), 1000);
+  EXPECT_EQ(h5::ReadDoubleDataset(g, "flight_bits").data.size(), 1000u);
 }
 
 TEST_F(IntegrityCli, OverlongOutputNameIsRefusedBeforeAnyWork) {
@@ -351,10 +404,16 @@ TEST_F(FullDiskCli, CampaignRunMergeCompareAndStandardOutputFailCleanly) {
   r = RunCli("campaign merge " + Small("c") + " --out " + Path("merged.h5") + " --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.err;
 
+  // No room, and room for part of the merged file (libhdf5 crashes in H5Ocopy on a disk that
+  // fills midway, so merge checks the space first).
+  for (int room : {0, 16 * 1024, 64 * 1024}) {
+    Leave(room);
+    r = RunCli("campaign merge " + Small("c") + " --out " + Small("merged.h5") + " --quiet");
+    ExpectNoSpace(r, Small("merged.h5"));
+    EXPECT_FALSE(fs::exists(Small("merged.h5")));
+    EXPECT_TRUE(Temporaries(mount_).empty());
+  }
   Leave(0);
-  r = RunCli("campaign merge " + Small("c") + " --out " + Small("merged.h5") + " --quiet");
-  ExpectNoSpace(r, Small("merged.h5"));
-  EXPECT_FALSE(fs::exists(Small("merged.h5")));
   r = RunCli("campaign compare " + Path("merged.h5") + " --csv " + Small("compare.csv"));
   ExpectNoSpace(r, Small("compare.csv"));
   EXPECT_FALSE(fs::exists(Small("compare.csv")));

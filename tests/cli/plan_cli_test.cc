@@ -85,10 +85,9 @@ TEST(PlanCli, RecordsEveryStartTheTerminationAndTheBlockDiagnostics) {
     EXPECT_EQ(h5::ReadIntAttribute(root, "converged"), 1);
     EXPECT_EQ(h5::ReadIntAttribute(root, "ceres_failure"), 0);
     EXPECT_GT(h5::ReadIntAttribute(root, "ceres_convergence"), 0);
-    for (const char* a :
-         {"ceres_no_convergence", "jamming_sca_cap_hits", "multiplier_cap_hits",
-          "penalty_stage_cap_hits", "dinkelbach_cap_hits", "trajectory_steps_rejected",
-          "penalty_stages"}) {
+    for (const char* a : {"ceres_no_convergence", "jamming_sca_cap_hits", "multiplier_cap_hits",
+                          "penalty_stage_cap_hits", "dinkelbach_cap_hits",
+                          "trajectory_steps_rejected", "penalty_stages"}) {
       EXPECT_GE(h5::ReadIntAttribute(root, a), 0) << a;
     }
     const double blend = h5::ReadDoubleAttribute(root, "max_restoration_blend");

@@ -89,7 +89,7 @@ Campaign ReadCampaignFile(const std::string& path) {
         c.evaluation.max_samples_per_slot =
             ParseInteger(path, e.key, e.value, 2, 1'000'000'000'000);
       } else if (key == "flights") {
-        c.evaluation.flights = ParseInteger(path, e.key, e.value, 0, 100'000'000);
+        c.evaluation.flights = ParseInteger(path, e.key, e.value, 0, kMaxFlights);
       } else if (key == "kernel_isa") {
         c.kernel_isa = e.value;
         c.evaluation.isa = ResolveIsa("campaign '" + path + "': key '" + e.key + "'", e.value);

@@ -15,6 +15,7 @@
 #include "uavsec/campaign/runner.h"
 #include "uavsec/error.h"
 #include "uavsec/io/design_file.h"
+#include "uavsec/model/design.h"
 #include "uavsec/model/feasibility.h"
 #include "uavsec/sample/evaluate.h"
 #include "uavsec/sample/statistics.h"
@@ -28,19 +29,6 @@ std::vector<double> Column(const std::vector<JobRecord>& jobs, double JobRecord:
   std::vector<double> out;
   for (const JobRecord& j : jobs) out.push_back(j.*field);
   return out;
-}
-
-// The absolute path with symlinks and "..", "." resolved as far as it exists.
-fs::path Resolved(const std::string& path) {
-  std::error_code ec;
-  fs::path p = fs::weakly_canonical(fs::absolute(path, ec), ec);
-  if (ec) p = fs::absolute(path, ec).lexically_normal();
-  if (p.filename().empty()) p = p.parent_path();  // a trailing separator
-  return p;
-}
-
-bool IsWithin(const fs::path& inner, const fs::path& outer) {
-  return std::mismatch(outer.begin(), outer.end(), inner.begin(), inner.end()).first == outer.end();
 }
 
 // How two copies of one job compare. The design (planner output) must be bit-identical. The
@@ -107,7 +95,7 @@ void CheckJobShapes(const h5::Object& job) {
   if (!h5::Exists(job, "evaluation")) return;
   const h5::Object g = h5::OpenGroup(job, "evaluation");
   // Design-level datasets: flights, (format 2) one EE and one sample count per batch, and the
-  // violations of an infeasible design (RequireFeasibleJobDesign refuses such a job).
+  // violations of an infeasible design (CheckJobContents refuses such a job).
   const std::set<std::string> design_level = {"flight_bits", "ee_chunk_bits_per_j",
                                               "ee_batch_bits_per_j", "batch_samples"};
   for (const std::string& name : h5::ListChildren(g)) {
@@ -121,23 +109,6 @@ void CheckJobShapes(const h5::Object& job) {
                       " are not one value per batch for at most " + std::to_string(kMaxBatches) +
                       " batches");
     }
-  }
-}
-
-// Every job's design passed the planner's feasibility check when it was written, so a violation
-// of constraints (1)-(4) here means the file was corrupted or edited.
-void RequireFeasibleJobDesign(const h5::Object& f, const std::string& path) {
-  if (!h5::Exists(f, "q_m")) return;  // a job that failed before planning
-  FeasibilityReport report;
-  try {
-    const DesignFile d = ReadDesignFile(path);
-    report = CheckFeasibility(d.scenario, d.design);
-  } catch (const InputError& e) {
-    throw FileError("job file '" + path + "' holds an unreadable design: " + e.what());
-  }
-  if (!report.Feasible()) {
-    throw FileError("job file '" + path +
-                    "' holds an infeasible design (corrupted or edited): " + report.Summary());
   }
 }
 
@@ -161,6 +132,58 @@ void DescribeWinningStarts(
 }
 
 }  // namespace
+
+void CheckJobContents(const h5::Object& f, const std::string& path) {
+  if (!h5::Exists(f, "q_m")) return;  // a job that failed before planning
+  const std::string where = "job file '" + path + "' ";
+  DesignFile d;
+  try {
+    d = ReadDesignFile(path);
+  } catch (const InputError& e) {
+    throw FileError(where + "holds an unreadable design: " + e.what());
+  }
+  // Every job's design passed the planner's feasibility check when it was written, so a
+  // violation of constraints (1)-(4) here means the file was corrupted or edited.
+  const FeasibilityReport report = CheckFeasibility(d.scenario, d.design);
+  if (!report.Feasible()) {
+    throw FileError(where +
+                    "holds an infeasible design (corrupted or edited): " + report.Summary());
+  }
+  // The stored results must follow from the file's own design and samples: checksums cannot
+  // tell an edit made through the HDF5 library.
+  const auto agree = [](double stored, double recomputed) {
+    return std::abs(stored - recomputed) <= 1e-12 * std::max(std::abs(recomputed), 1e-300);
+  };
+  const auto require = [&](bool ok, const std::string& what) {
+    if (!ok) throw FileError(where + "is damaged or edited: " + what);
+  };
+  const DesignMetrics m = ComputeMetrics(d.scenario, d.design);
+  require(agree(h5::ReadDoubleAttribute(f, "ee_bound_bits_per_j"), m.ee_bound_bits_per_j),
+          "ee_bound_bits_per_j does not follow from its design");
+  require(agree(h5::ReadDoubleAttribute(f, "ee_exact_bits_per_j"), m.ee_exact_bits_per_j),
+          "ee_exact_bits_per_j does not follow from its design");
+  require(agree(h5::ReadDoubleAttribute(f, "energy_j_total"), m.energy_j_total),
+          "energy_j_total does not follow from its design");
+  const bool ok = h5::ReadStringAttribute(f, "status") == "ok";
+  if (!h5::Exists(f, "evaluation")) {
+    require(!ok, "status ok without its evaluation group");
+    return;
+  }
+  const h5::Object g = h5::OpenGroup(f, "evaluation");
+  const auto u = h5::ReadDoubleDataset(g, "rate_u_mc").data;
+  const auto e = h5::ReadDoubleDataset(g, "rate_e_mc").data;
+  const auto secrecy = h5::ReadDoubleDataset(g, "secrecy_ergodic_mc").data;
+  double sum = 0.0;
+  for (size_t i = 0; i < secrecy.size(); ++i) {
+    require(secrecy[i] == std::max(0.0, u[i] - e[i]), "secrecy_ergodic_mc of slot " +
+                                                          std::to_string(i + 1) +
+                                                          " is not [rate_u_mc - rate_e_mc]^+");
+    sum += secrecy[i];
+  }
+  const double ee = d.scenario.bandwidth_hz * d.scenario.slot_s * sum / m.energy_j_total;
+  require(agree(h5::ReadDoubleAttribute(g, "ee_ergodic_bits_per_j"), ee),
+          "evaluation/ee_ergodic_bits_per_j does not follow from its per-slot rates");
+}
 
 JobRecord ReadJobRecord(const h5::Object& obj, const std::vector<std::string>& sweep_keys) {
   JobRecord r;
@@ -225,21 +248,9 @@ JobRecord ReadJobRecord(const h5::Object& obj, const std::vector<std::string>& s
   return r;
 }
 
-void CheckOutputOutsideInputs(const std::string& option, const std::string& out,
-                              const std::vector<std::string>& inputs) {
-  const fs::path target = Resolved(out);
-  for (const std::string& input : inputs) {
-    const fs::path source = Resolved(input);
-    if (IsWithin(target, source)) {
-      throw InputError(option + " '" + out + "' " + (target == source ? "is" : "lies inside") +
-                       " the input '" + input + "' and would overwrite it: write elsewhere");
-    }
-  }
-}
-
 MergeReport MergeCampaign(const std::vector<std::string>& dirs, const std::string& out) {
   if (dirs.empty()) throw InputError("campaign merge needs at least one directory");
-  CheckOutputOutsideInputs("--out", out, dirs);
+  h5::CheckOutputOutsideInputs("--out", out, dirs);
   h5::CheckWritableDestination(out);
   MergeReport report;
   CampaignIdentity identity;
@@ -292,7 +303,19 @@ MergeReport MergeCampaign(const std::vector<std::string>& dirs, const std::strin
         throw FileError("job file '" + path.string() + "' is damaged: it holds job id " +
                         std::to_string(id) + " of [0, " + std::to_string(report.expected) + ")");
       }
-      RequireFeasibleJobDesign(f, path.string());
+      CheckJobContents(f, path.string());
+      if (h5::Exists(f, "evaluation")) {
+        // Every job of a campaign is evaluated alike, on its point's stream: a file evaluated
+        // again by hand would pair unlike with unlike.
+        const h5::Object g = h5::OpenGroup(f, "evaluation");
+        if (h5::ReadIntAttribute(g, "stream") != h5::ReadIntAttribute(f, "point") ||
+            (identity.samples_per_slot > 0 &&
+             h5::ReadIntAttribute(g, "samples_per_slot") != identity.samples_per_slot)) {
+          throw FileError("job file '" + path.string() +
+                          "' was evaluated with another stream or sample count than its "
+                          "campaign's (re-evaluated by hand?)");
+        }
+      }
       const auto [it, inserted] = files.emplace(id, path.string());
       if (!inserted) {
         const h5::Object first = h5::OpenFile(it->second, false);
@@ -322,6 +345,14 @@ MergeReport MergeCampaign(const std::vector<std::string>& dirs, const std::strin
   for (int id = 0; id < report.expected; ++id) {
     if (!files.count(id)) report.missing.push_back(id);
   }
+  // libhdf5 1.10 crashes inside H5Ocopy when the disk fills during the copy, so the space the
+  // merged file needs (about the jobs' size) is checked first.
+  std::uint64_t job_bytes = 0;
+  for (const auto& [id, path] : files) {
+    std::error_code ec;
+    job_bytes += fs::file_size(path, ec);
+  }
+  h5::RequireFreeSpace(out, job_bytes + job_bytes / 4 + (1 << 20));
 
   h5::AtomicFile file(out);
   const h5::Object& root = file.root();
@@ -666,8 +697,7 @@ void WriteComparison(const h5::Object& parent, const Comparison& c) {
     h5::WriteStringDataset(g, "reference_winning_start", won);
   }
   h5::WriteAttribute(g, "equivalence_rel", c.equivalence_rel);
-  h5::WriteAttribute(g, "jobs_not_compared",
-                     static_cast<std::int64_t>(c.jobs_not_compared.size()));
+  h5::WriteAttribute(g, "jobs_not_compared", static_cast<std::int64_t>(c.jobs_not_compared.size()));
   const AuditSummary& a = c.audit;
   h5::WriteAttribute(g, "audit_designs", static_cast<std::int64_t>(a.designs));
   h5::WriteAttribute(g, "audit_designs_bound_below_truth",

@@ -33,6 +33,10 @@ struct JobRecord {
   std::string winning_start_kind;
   double own_start_over_best = std::numeric_limits<double>::quiet_NaN();
 };
+// Throws FileError unless a job file's contents are what its writer made: a feasible design whose
+// stored EEs and energy follow from it, an evaluation group for a job with status ok, and an
+// ergodic EE that follows from its per-slot rates. Catches edits that keep the checksums.
+void CheckJobContents(const h5::Object& f, const std::string& path);
 JobRecord ReadJobRecord(const h5::Object& obj, const std::vector<std::string>& sweep_keys);
 
 struct MergeReport {
@@ -40,12 +44,6 @@ struct MergeReport {
   std::vector<int> missing;
   std::vector<std::string> notes;  // one line each: duplicates and failures
 };
-
-// Throws InputError naming `option` when the output path `out` is one of `inputs` (files or
-// directories) or lies inside one, symlinks and relative paths resolved: an output never
-// overwrites an input.
-void CheckOutputOutsideInputs(const std::string& option, const std::string& out,
-                              const std::vector<std::string>& inputs);
 
 // Combines the job files of one or more campaign directories (shards) into `out`, in job-id
 // order: per-job groups jobs/job-NNNNNN (copies of the job files), summary/ columns and the
@@ -85,8 +83,8 @@ struct ComparisonRow {
 };
 
 // The bound audit over all evaluated designs. min_z_u, min_z_e are over the slots whose rates are
-// random, of the designs whose audit applied (+inf if none); the deterministic slots are counted apart with their largest relative
-// rounding residual |MC - bound| / |bound|.
+// random, of the designs whose audit applied (+inf if none); the deterministic slots are counted
+// apart with their largest relative rounding residual |MC - bound| / |bound|.
 struct AuditSummary {
   int designs = 0, designs_bound_below_truth = 0, slots = 0, slots_violating = 0;
   double min_z_u = 0, min_z_e = 0, max_gap_u = 0, max_gap_e = 0, min_truth_over_bound = 0;
@@ -106,7 +104,7 @@ struct Comparison {
   std::vector<ComparisonRow> rows;
   AuditSummary audit;
   std::vector<int> jobs_not_compared;  // failed or not evaluated: in no row
-  std::string Table() const;  // aligned text
+  std::string Table() const;           // aligned text
   std::string Csv() const;
 };
 

@@ -10,7 +10,6 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <mutex>
 #include <optional>
@@ -18,6 +17,7 @@
 #include <sstream>
 #include <thread>
 
+#include "uavsec/campaign/results.h"
 #include "uavsec/error.h"
 #include "uavsec/io/design_file.h"
 #include "uavsec/io/evaluation_file.h"
@@ -228,6 +228,24 @@ std::string CheckPublishedJob(const Campaign& c, const Job& job, const fs::path&
     throw FileError(where + "is damaged (job_id " + std::to_string(id) + ", status '" + status +
                     "'): remove it to run the job again");
   }
+  try {
+    CheckJobContents(f, path.string());
+    if (status == "ok") {
+      // Evaluated as this campaign evaluates this job (a later `uavsec evaluate` of the file
+      // would change what the comparison pairs).
+      const h5::Object g = h5::OpenGroup(f, "evaluation");
+      const EvaluationOptions& eo = c.evaluation;
+      if (h5::ReadUint64Attribute(g, "seed") != job.seed ||
+          h5::ReadIntAttribute(g, "stream") != job.point ||
+          h5::ReadIntAttribute(g, "samples_per_slot") != eo.samples_per_slot) {
+        throw FileError(where +
+                        "was evaluated with another seed, stream or sample count than "
+                        "this campaign's");
+      }
+    }
+  } catch (const FileError& e) {
+    throw FileError(std::string(e.what()) + ": remove it to run the job again");
+  }
   return status;
 }
 
@@ -349,8 +367,11 @@ std::string JobFileName(int id) {
 
 CampaignIdentity ReadCampaignIdentity(const std::string& dir) {
   const fs::path path = fs::path(dir) / kIdentityFile;
-  std::ifstream in(path);
-  if (!in) throw FileError("'" + dir + "' is not a campaign directory (no " + kIdentityFile + ")");
+  std::error_code ec;
+  if (!fs::exists(path, ec)) {
+    throw FileError("'" + dir + "' is not a campaign directory (no " + kIdentityFile + ")");
+  }
+  std::istringstream in(h5::ReadTextFile(path.string(), "campaign identity"));
   const std::string damaged = "'" + path.string() + "' is damaged or edited: ";
   CampaignIdentity identity;
   std::map<std::string, std::string> fields;
@@ -367,7 +388,6 @@ CampaignIdentity ReadCampaignIdentity(const std::string& dir) {
       throw FileError(damaged + "line '" + line + "' is not KEY = VALUE");
     fields[line.substr(0, eq)] = line.substr(eq + 3);
   }
-  if (in.bad()) throw FileError("cannot read '" + path.string() + "'");
   for (const char* key : {"hash", "name", "n_jobs"}) {
     if (!fields.count(key)) throw FileError(damaged + "it has no '" + key + " = ' line");
   }
@@ -399,6 +419,8 @@ CampaignIdentity ReadCampaignIdentity(const std::string& dir) {
     } else if (head == "algorithms") {
       have_algorithms = true;
       jobs *= static_cast<std::int64_t>(rest.size());
+    } else if (head == "samples_per_slot" && rest.size() == 1) {
+      identity.samples_per_slot = std::strtoll(rest.front().c_str(), nullptr, 10);
     } else if (head == "replications" && rest.size() == 1) {
       have_replications = true;
       jobs *= std::max(0l, std::strtol(rest.front().c_str(), nullptr, 10));

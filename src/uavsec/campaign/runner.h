@@ -72,6 +72,7 @@ struct CampaignIdentity {
   std::string hash, name;
   int n_jobs = 0;
   std::vector<std::string> sweep_keys;  // in file order
+  std::int64_t samples_per_slot = 0;    // of every job's evaluation (0 if not stated)
   std::string text;                     // the whole file
 };
 CampaignIdentity ReadCampaignIdentity(const std::string& dir);

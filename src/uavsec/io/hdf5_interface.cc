@@ -4,6 +4,7 @@
 #include <fcntl.h>
 #include <hdf5.h>
 #include <sys/stat.h>
+#include <sys/statvfs.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -44,6 +45,14 @@ const bool kSilenced = [] {
   });
   return true;
 }();
+
+// A thread-safe HDF5 keeps the error-printing setting per thread: every thread that opens or
+// creates a file (campaign jobs run on OpenMP threads) switches it off for itself first.
+void SilenceThisThread() {
+  (void)kSilenced;
+  thread_local const bool silenced = H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr) >= 0;
+  (void)silenced;
+}
 
 std::string Lowercase(std::string s) {
   if (!s.empty()) s[0] = static_cast<char>(std::tolower(static_cast<unsigned char>(s[0])));
@@ -329,7 +338,7 @@ ScopedId FileCreation() {
 }  // namespace
 
 Object CreateFile(const std::string& path) {
-  (void)kSilenced;
+  SilenceThisThread();
   const ScopedId fapl = FileAccess(), fcpl = FileCreation();
   return Object(Check(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, fcpl.id, fapl.id),
                       "cannot create file '" + path + "'"),
@@ -337,7 +346,7 @@ Object CreateFile(const std::string& path) {
 }
 
 Object OpenFile(const std::string& path, bool writable, const std::string& shown_as) {
-  (void)kSilenced;
+  SilenceThisThread();
   const std::string name = shown_as.empty() ? path : shown_as;
   {
     const int fd = ::open(path.c_str(), writable ? O_RDWR : O_RDONLY);
@@ -813,7 +822,50 @@ std::optional<std::string> DeadLocalTemporaryOf(const std::string& name) {
   return m[1].str();
 }
 
+namespace {
+
+// The absolute path with symlinks and "..", "." resolved as far as it exists.
+fs::path Resolved(const std::string& path) {
+  std::error_code ec;
+  fs::path p = fs::weakly_canonical(fs::absolute(path, ec), ec);
+  if (ec) p = fs::absolute(path, ec).lexically_normal();
+  if (p.filename().empty()) p = p.parent_path();  // a trailing separator
+  return p;
+}
+
+bool IsWithin(const fs::path& inner, const fs::path& outer) {
+  return std::mismatch(outer.begin(), outer.end(), inner.begin(), inner.end()).first == outer.end();
+}
+
+}  // namespace
+
+void CheckOutputOutsideInputs(const std::string& option, const std::string& out,
+                              const std::vector<std::string>& inputs) {
+  const fs::path target = Resolved(out);
+  for (const std::string& input : inputs) {
+    const fs::path source = Resolved(input);
+    if (IsWithin(target, source)) {
+      throw InputError(option + " '" + out + "' " + (target == source ? "is" : "lies inside") +
+                       " the input '" + input + "' and would overwrite it: write elsewhere");
+    }
+  }
+}
+
+void RequireFreeSpace(const std::string& path, std::uint64_t bytes) {
+  fs::path dir = fs::path(ResolveOutput(path)).parent_path();
+  if (dir.empty()) dir = ".";
+  struct statvfs st = {};
+  if (::statvfs(dir.c_str(), &st) != 0) return;  // unknown: the writes themselves will tell
+  const std::uint64_t available = static_cast<std::uint64_t>(st.f_bavail) * st.f_frsize;
+  if (available < bytes) {
+    throw FileError("cannot write '" + path + "': no space left on device (it needs about " +
+                    std::to_string(bytes / 1024) + " KiB, " + std::to_string(available / 1024) +
+                    " KiB are free in '" + dir.string() + "')");
+  }
+}
+
 void CheckWritableDestination(const std::string& path) {
+  if (path.empty()) throw InputError("an output file name is empty");
   const std::string target = ResolveOutput(path);
   fs::path dir = fs::path(target).parent_path();
   if (dir.empty()) dir = ".";
@@ -829,6 +881,12 @@ void CheckWritableDestination(const std::string& path) {
     throw FileError("cannot write '" + path + "': it is a directory");
   }
   struct stat st = {};
+  // Publishing renames a temporary over the target: a device, FIFO or socket would be replaced
+  // by a regular file (as root, /dev/null itself).
+  if (::stat(target.c_str(), &st) == 0 && !S_ISREG(st.st_mode)) {
+    throw InputError("cannot write '" + path +
+                     "': it is not a regular file (a device, FIFO or socket); write to a file");
+  }
   if (::stat(target.c_str(), &st) == 0 && (st.st_mode & 0222) == 0) {
     throw FileError("cannot write '" + path + "': permission denied (the file is read-only)");
   }
@@ -896,7 +954,7 @@ bool TempPath::PublishIfAbsent() {
 }
 
 AtomicFile::AtomicFile(const std::string& final_path) : temp_(final_path) {
-  (void)kSilenced;
+  SilenceThisThread();
   const ScopedId fapl = FileAccess(), fcpl = FileCreation();
   file_ = Object(Check(H5Fcreate(temp_.path().c_str(), H5F_ACC_TRUNC, fcpl.id, fapl.id),
                        "cannot create '" + temp_.path() + "'"),
@@ -982,6 +1040,43 @@ void WriteTextFileAtomically(const std::string& path, const std::string& text) {
   WriteAllTo(fd, text.data(), text.size(), path);
   CloseChecked(fd, path);
   temp.Publish();
+}
+
+std::string ReadTextFile(const std::string& path, const std::string& what,
+                         std::uint64_t max_bytes) {
+  struct stat st = {};
+  if (::stat(path.c_str(), &st) != 0) {
+    throw FileError("cannot read " + what + " '" + path + "': " + SystemReason(errno));
+  }
+  if (!S_ISREG(st.st_mode)) {
+    throw FileError("cannot read " + what + " '" + path + "': not a regular file");
+  }
+  if (static_cast<std::uint64_t>(st.st_size) > max_bytes) {
+    throw FileError("cannot read " + what + " '" + path + "': " + std::to_string(st.st_size) +
+                    " bytes, more than the " + std::to_string(max_bytes) + " such a file may have");
+  }
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw FileError("cannot read " + what + " '" + path + "': " + SystemReason(errno));
+  std::string text;
+  char buffer[1 << 14];
+  for (;;) {
+    const ssize_t n = ::read(fd, buffer, sizeof buffer);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      const int error = errno;
+      ::close(fd);
+      throw FileError("cannot read " + what + " '" + path + "': " + SystemReason(error));
+    }
+    if (n == 0) break;
+    text.append(buffer, static_cast<size_t>(n));
+    if (text.size() > max_bytes) {  // it grew while being read
+      ::close(fd);
+      throw FileError("cannot read " + what + " '" + path + "': more than " +
+                      std::to_string(max_bytes) + " bytes");
+    }
+  }
+  ::close(fd);
+  return text;
 }
 
 bool WriteTextFileIfAbsent(const std::string& path, const std::string& text) {

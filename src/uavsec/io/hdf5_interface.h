@@ -148,6 +148,11 @@ class AtomicFile {
 // Writes `text` to `path` atomically (TempPath); every step (write, fsync, close, rename) is
 // checked, and a failure throws FileError naming `path` and the system's reason.
 void WriteTextFileAtomically(const std::string& path, const std::string& text);
+// The contents of the regular file `path` (scenario, campaign and identity files), at most
+// `max_bytes`: a device (/dev/zero), FIFO or oversized file is a FileError naming it, never an
+// endless read. `what` names the file's role in messages.
+std::string ReadTextFile(const std::string& path, const std::string& what,
+                         std::uint64_t max_bytes = 1 << 20);
 // The same, but publishes only if `path` does not exist yet (TempPath::PublishIfAbsent);
 // returns whether it did.
 bool WriteTextFileIfAbsent(const std::string& path, const std::string& text);
@@ -175,6 +180,16 @@ void MaybeInjectFault(const char* point);
 // a read-only file, or a dangling symbolic link, and its temporary name fits the file system's
 // NAME_MAX: checked before any work, so a run that could not publish its result fails at once.
 void CheckWritableDestination(const std::string& path);
+
+// Throws InputError naming `option` when the output path `out` is one of `inputs` (files or
+// directories) or lies inside one, symlinks and relative paths resolved: an output never
+// overwrites an input.
+void CheckOutputOutsideInputs(const std::string& option, const std::string& out,
+                              const std::vector<std::string>& inputs);
+
+// Throws FileError "no space left on device" naming `path` unless its file system has at least
+// `bytes` available (for writers that cannot survive a full disk midway).
+void RequireFreeSpace(const std::string& path, std::uint64_t bytes);
 
 // Whether this HDF5 build may be called from several threads at once (--enable-threadsafe).
 bool LibraryIsThreadSafe();

@@ -4,16 +4,16 @@
 #include <boost/program_options/options_description.hpp>
 #include <boost/program_options/parsers.hpp>
 #include <charconv>
-#include <fstream>
 #include <set>
+#include <sstream>
 
 #include "uavsec/error.h"
+#include "uavsec/io/hdf5_interface.h"
 
 namespace uavsec {
 
 std::vector<IniEntry> ReadIniFile(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw FileError("cannot read file '" + path + "'");
+  std::istringstream in(h5::ReadTextFile(path, "file"));
   namespace po = boost::program_options;
   po::parsed_options parsed(nullptr);
   try {
@@ -22,7 +22,6 @@ std::vector<IniEntry> ReadIniFile(const std::string& path) {
   } catch (const po::error& e) {
     throw InputError("cannot parse '" + path + "': " + e.what());
   }
-  if (in.bad()) throw FileError("error while reading '" + path + "'");
   std::vector<IniEntry> entries;
   std::set<std::string> seen;
   for (const po::option& option : parsed.options) {

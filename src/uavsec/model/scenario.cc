@@ -110,10 +110,11 @@ Scenario MakeScenario(const ScenarioValues& given) {
   s.duration_s = get("t_s");
   const double slots = s.duration_s / s.slot_s;
   const double whole = std::round(slots);
-  if (whole < 1.0 || std::abs(slots - whole) > 1e-9 * slots || whole > 1e7) {
+  // At most kMaxSlots: the planner holds about 2.5 kB per slot (2.5 GB at the limit).
+  if (whole < 1.0 || std::abs(slots - whole) > 1e-9 * slots || whole > kMaxSlots) {
     Reject("t_s", s.duration_s,
            "must be a whole multiple of dt_s = " + FormatNumber(s.slot_s) +
-               " (between 1 and 1e7 slots)");
+               " (between 1 and 1e6 slots)");
   }
   s.num_slots = static_cast<int>(whole);
   // A flight time a hair below the minimum (rounding in the user's arithmetic) is not feasible:

@@ -24,6 +24,9 @@ struct ScenarioKey {
 };
 
 // Every key of a scenario, in the order they are printed and stored.
+// The most slots N = t_s / dt_s a scenario may have.
+inline constexpr double kMaxSlots = 1e6;
+
 inline constexpr std::array<ScenarioKey, 28> kScenarioKeys{{
     {"q0_x_m", 50.0, -1e5, 1e5, false, "initial UAV position, x"},
     {"q0_y_m", -800.0, -1e5, 1e5, false, "initial UAV position, y"},

@@ -66,8 +66,8 @@ bool EvaluationOptions::IsValid(std::string* error) const {
     *error = "threads must be >= 1";
     return false;
   }
-  if (flights < 0 || flights > 100'000'000) {
-    *error = "flights must be in [0, 1e8]";
+  if (flights < 0 || flights > kMaxFlights) {
+    *error = "flights must be in [0, 1e7]";
     return false;
   }
   if (!IsaSupported(isa)) {
@@ -227,20 +227,26 @@ Evaluation Evaluate(const Scenario& s, const Design& d, const EvaluationOptions&
   ev.ee_bound_bits_per_j = metrics.ee_bound_bits_per_j;
 
   // Secrecy bits per flight with independent fading per slot: flight k takes sample k of every
-  // slot. Computed slot by slot (in parallel), summed over slots in slot order.
+  // slot. Slots are drawn a block at a time (in parallel) and summed in slot order, so memory is
+  // flights x (block + 1) doubles whatever N, and the sums do not depend on the threads.
   const std::int64_t flights = std::min<std::int64_t>(options.flights, target);
   ev.flight_bits = Eigen::VectorXd::Zero(flights);
   if (flights > 0) {
-    std::vector<double> per_slot(static_cast<size_t>(flights) * n);
-    ParallelFor(n, options.threads, [&](int i) {
-      SampleInstantSecrecy(
-          samplers[i], SampleStream{options.seed, options.stream, static_cast<std::uint32_t>(i)},
-          static_cast<std::uint64_t>(flights), &per_slot[static_cast<size_t>(i) * flights],
-          options.isa);
-    });
-    for (int i = 0; i < n; ++i) {
-      for (std::int64_t k = 0; k < flights; ++k) {
-        ev.flight_bits[k] += bits_per_rate * per_slot[static_cast<size_t>(i) * flights + k];
+    const int block = std::min(n, kFlightSlotBlock);
+    std::vector<double> per_slot(static_cast<size_t>(flights) * block);
+    for (int first = 0; first < n; first += block) {
+      const int count = std::min(block, n - first);
+      ParallelFor(count, options.threads, [&](int j) {
+        const int i = first + j;
+        SampleInstantSecrecy(
+            samplers[i], SampleStream{options.seed, options.stream, static_cast<std::uint32_t>(i)},
+            static_cast<std::uint64_t>(flights), &per_slot[static_cast<size_t>(j) * flights],
+            options.isa);
+      });
+      for (int j = 0; j < count; ++j) {
+        for (std::int64_t k = 0; k < flights; ++k) {
+          ev.flight_bits[k] += bits_per_rate * per_slot[static_cast<size_t>(j) * flights + k];
+        }
       }
     }
     const std::vector<double> bits(ev.flight_bits.data(), ev.flight_bits.data() + flights);

@@ -94,6 +94,11 @@ inline constexpr std::int64_t kEvaluationChunkSamples = 64 * kBatchSamples;
 // trustworthy. 4096 samples: the stderr is known to about 1/sqrt(2 n) = 1.1%, and the skewness of
 // the mean (about 2/sqrt(n) = 0.03) moves its 5-sigma tail by well under one standard error.
 inline constexpr std::int64_t kAuditMinSamples = 4096;
+// Flights simulated at most (EvaluationOptions::flights), and how many slots' flight samples are
+// held at once: the flight distribution needs flights x (kFlightSlotBlock + 2) doubles, at most
+// 1.4 GB, whatever the number of slots.
+inline constexpr std::int64_t kMaxFlights = 10'000'000;
+inline constexpr int kFlightSlotBlock = 16;
 
 // Largest relative |MC - bound| of a deterministic rate that is rounding: 64 units in the last
 // place of the arithmetic the kernel used (the fixed rate is rounded once to float in float
