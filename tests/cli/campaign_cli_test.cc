@@ -146,6 +146,17 @@ TEST_F(CampaignCli, DuplicatesFromOtherKernelBuildsMergeUpToRounding) {
     rate[5] *= 1.0 + relative_change;
     h5::DeleteLink(g, "rate_u_mc");
     h5::WriteDataset(g, "rate_u_mc", rate, {rate.size()}, "bps/Hz");
+    // ... and the slot's secrecy rate with it, as that build would (merge checks it follows).
+    std::vector<double> secrecy = h5::ReadDoubleDataset(g, "secrecy_ergodic_mc").data;
+    double sum_before = 0.0, sum_after = 0.0;
+    for (double x : secrecy) sum_before += x;
+    secrecy[5] = std::max(0.0, rate[5] - h5::ReadDoubleDataset(g, "rate_e_mc").data[5]);
+    for (double x : secrecy) sum_after += x;
+    h5::DeleteLink(g, "secrecy_ergodic_mc");
+    h5::WriteDataset(g, "secrecy_ergodic_mc", secrecy, {secrecy.size()}, "bps/Hz");
+    h5::WriteAttribute(
+        g, "ee_ergodic_bits_per_j",
+        h5::ReadDoubleAttribute(g, "ee_ergodic_bits_per_j") * sum_after / sum_before);
     return rate[5];
   };
   const double changed = other_cpu("avx2_cpu", "avx2", 1e-14);

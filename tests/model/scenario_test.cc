@@ -110,6 +110,10 @@ ScenarioValues AtEdge(const ScenarioKey& key, double value) {
   if (key.name == "p_u_avg_dbm") v["p_u_max_dbm"] = 60.0;
   if (key.name == "p_u_max_dbm") v["p_u_avg_dbm"] = -100.0;
   v[std::string(key.name)] = value;
+  // At most kMaxSlots = 1e6 slots: the longest flight in slots of 0.1 s, the shortest slots over
+  // 10,000 s (a whole multiple of the longest slot too).
+  if (key.name == "t_s" && value > 1000.0) v["dt_s"] = 0.1;
+  if (key.name == "dt_s") v["t_s"] = 10000.0;
   return v;
 }
 
