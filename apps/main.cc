@@ -11,6 +11,7 @@
 
 #include "cli.h"
 #include "uavsec/error.h"
+#include "uavsec/io/hdf5_interface.h"
 #include "uavsec/version.h"
 
 namespace {
@@ -53,7 +54,7 @@ int Run(int argc, char** argv);
 
 }  // namespace
 
-int main(int argc, char** argv) { return CheckStandardOutput(Run(argc, argv)); }
+int main(int argc, char** argv) { uavsec::h5::Exit(CheckStandardOutput(Run(argc, argv))); }
 
 namespace {
 

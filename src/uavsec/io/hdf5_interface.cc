@@ -851,6 +851,14 @@ void CheckOutputOutsideInputs(const std::string& option, const std::string& out,
   }
 }
 
+void Exit(int status) {
+  if (g_close_failed.load()) {
+    std::fflush(nullptr);
+    ::_exit(status);
+  }
+  std::exit(status);
+}
+
 void RequireFreeSpace(const std::string& path, std::uint64_t bytes) {
   fs::path dir = fs::path(ResolveOutput(path)).parent_path();
   if (dir.empty()) dir = ".";

@@ -191,6 +191,11 @@ void CheckOutputOutsideInputs(const std::string& option, const std::string& out,
 // `bytes` available (for writers that cannot survive a full disk midway).
 void RequireFreeSpace(const std::string& path, std::uint64_t bytes);
 
+// Ends the process with `status`. After a failed file close libhdf5's own shutdown can crash, so
+// it is skipped, and so are the at-exit handlers (leak checkers would report the library state
+// that shutdown frees); otherwise the process exits normally.
+[[noreturn]] void Exit(int status);
+
 // Whether this HDF5 build may be called from several threads at once (--enable-threadsafe).
 bool LibraryIsThreadSafe();
 
