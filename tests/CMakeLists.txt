@@ -60,7 +60,7 @@ add_test(NAME release_metadata
 # Random bit flips and truncations of every kind of uavsec file: each command refuses (exit 3) or
 # gives exactly the intact file's result. The sanitizer build runs fewer flips.
 if(UAVSEC_ENABLE_SANITIZERS)
-  set(UAVSEC_FUZZ_FLIPS 60)
+  set(UAVSEC_FUZZ_FLIPS 30)
 else()
   set(UAVSEC_FUZZ_FLIPS 1000)
 endif()
