@@ -203,49 +203,47 @@ def claims_table(campaign):
     return "\n".join(rows)
 
 
+def _comparison_grid(campaign, reference, benchmark, key, corner, head, label, cell):
+    """A table of comparison rows of `reference` against `benchmark`: a column per value of the
+    sweep key `key` (headed head(value), `corner` above the row labels), a row per LIL (labelled
+    label(lil)), each cell cell(comparison columns, row index)."""
+    c = campaign["comparison"]
+    values = _values(campaign, key)
+    lines = [f"| {corner} | " + " | ".join(head(v) for v in values) + " |", "| --- |" + " --- |" * len(values)]
+    for lil in _values(campaign, "sigma_rsi2_dbm"):
+        cells = [cell(c, _comparison_rows(campaign, reference, benchmark, **{key: v, "sigma_rsi2_dbm": lil})[0])
+                 for v in values]
+        lines.append(f"| {label(lil)} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
 def own_starts_table(campaign):
     """How much of P&T comes from its own algorithm: per T and LIL, its best own start's bound EE
     over the kept design's (1 = an own start won or tied) and which kind of start won."""
-    c = campaign["comparison"]
-    if "reference_own_over_best" not in c:
+    if "reference_own_over_best" not in campaign["comparison"]:
         raise ValueError("the comparison has no reference_own_over_best column (format 1 file)")
-    ts = _values(campaign, "t_s")
-    lines = ["| LIL | " + " | ".join(f"T = {t:g} s" for t in ts) + " |", "| --- |" + " --- |" * len(ts)]
-    for lil in _values(campaign, "sigma_rsi2_dbm"):
-        cells = []
-        for t in ts:
-            r = _comparison_rows(campaign, "P&T", "NJ/T", t_s=t, sigma_rsi2_dbm=lil)[0]
-            cells.append(f"{float(c['reference_own_over_best'][r]):.5f} ({reader.text(c['reference_winning_start'][r])})")
-        lines.append(f"| {lil:g} dBm | " + " | ".join(cells) + " |")
-    return "\n".join(lines)
+    return _comparison_grid(
+        campaign, "P&T", "NJ/T", "t_s", "LIL", lambda t: f"T = {t:g} s",
+        lambda lil: f"{lil:g} dBm",
+        lambda c, r: f"{float(c['reference_own_over_best'][r]):.5f} ({reader.text(c['reference_winning_start'][r])})")
 
 
 # ---- other campaigns ------------------------------------------------------------------------
 
+def _gain(c, r):
+    return _pct(float(c["gain_rel"][r]), 2)
+
+
 def kappa_table(campaign):
     """P&T's gain over NJ/T (what jamming buys) versus the S-E path-loss exponent and LIL."""
-    kappas = _values(campaign, "kappa")
-    lines = ["| kappa | " + " | ".join(f"{k:g}" for k in kappas) + " |", "| --- |" + " --- |" * len(kappas)]
-    for lil in _values(campaign, "sigma_rsi2_dbm"):
-        cells = []
-        for k in kappas:
-            r = _comparison_rows(campaign, "P&T", "NJ/T", kappa=k, sigma_rsi2_dbm=lil)
-            cells.append(_pct(float(campaign["comparison"]["gain_rel"][r[0]]), 2))
-        lines.append(f"| LIL {lil:g} dBm | " + " | ".join(cells) + " |")
-    return "\n".join(lines)
+    return _comparison_grid(campaign, "P&T", "NJ/T", "kappa", "kappa", lambda k: f"{k:g}",
+                            lambda lil: f"LIL {lil:g} dBm", _gain)
 
 
 def exact_table(campaign):
     """P&T-exact's gain over P&T in true ergodic EE versus T and LIL."""
-    ts = _values(campaign, "t_s")
-    lines = ["| T (s) | " + " | ".join(f"{t:g}" for t in ts) + " |", "| --- |" + " --- |" * len(ts)]
-    for lil in _values(campaign, "sigma_rsi2_dbm"):
-        cells = []
-        for t in ts:
-            r = _comparison_rows(campaign, "P&T-exact", "P&T", t_s=t, sigma_rsi2_dbm=lil)
-            cells.append(_pct(float(campaign["comparison"]["gain_rel"][r[0]]), 2))
-        lines.append(f"| gain over P&T, LIL {lil:g} dBm | " + " | ".join(cells) + " |")
-    return "\n".join(lines)
+    return _comparison_grid(campaign, "P&T-exact", "P&T", "t_s", "T (s)", lambda t: f"{t:g}",
+                            lambda lil: f"gain over P&T, LIL {lil:g} dBm", _gain)
 
 
 # Table name -> (function, campaign file name under --results).
