@@ -15,7 +15,7 @@ int PlanCommand(const std::vector<std::string>& args) {
   options.add_options()("help,h", "print this help")(
       "scenario", po::value<std::string>()->default_value(""),
       "scenario file (INI); default: built-in paper scenario")(
-      "algorithm", po::value<std::string>(), "P&T, NJ/T, NP/T, P/BET or P&T-exact")(
+      "algorithm", po::value<std::string>(), AlgorithmNameList().c_str())(
       "out", po::value<std::string>(), "design file to write (HDF5)")(
       "threads", po::value<int>()->default_value(1), "threads (results do not depend on it)")(
       "max-iterations", po::value<int>()->default_value(100), "cap on BCD iterations per start")(
@@ -24,8 +24,7 @@ int PlanCommand(const std::vector<std::string>& args) {
   AddScenarioOptions(options);
   po::variables_map vm;
   if (!ParseCommand(args, options, {}, &vm)) return kExitOk;
-  if (!vm.count("algorithm"))
-    throw InputError("missing --algorithm (P&T, NJ/T, NP/T, P/BET or P&T-exact)");
+  if (!vm.count("algorithm")) throw InputError("missing --algorithm (" + AlgorithmNameList() + ")");
   if (!vm.count("out")) throw InputError("missing --out FILE");
   const Algorithm algorithm = ParseAlgorithm(vm["algorithm"].as<std::string>());
   const Scenario s = ResolveScenario(vm["scenario"].as<std::string>(), vm);

@@ -12,6 +12,7 @@
 #include "cli.h"
 #include "uavsec/error.h"
 #include "uavsec/io/hdf5_interface.h"
+#include "uavsec/plan/algorithm.h"
 #include "uavsec/version.h"
 
 namespace {
@@ -21,7 +22,7 @@ constexpr const char* kUsage = R"(usage: uavsec [--help] [--version] COMMAND [AR
 commands:
   scenario show [FILE] [--KEY VALUE ...]   print the resolved scenario and derived values
   plan [--scenario FILE] [--KEY VALUE ...] --algorithm A --out design.h5
-                                           plan a design: P&T, NJ/T, NP/T, P/BET or P&T-exact
+                                           plan a design: ALGORITHMS
   evaluate design.h5 [--samples-per-slot N | --rel-stderr R] [--seed S] [--threads K]
                                            Monte Carlo truth of a design, added to its file
   campaign run FILE --out DIR [--resume] [--dry-run] [--shard K/M] [--threads K]
@@ -62,7 +63,9 @@ int Run(int argc, char** argv) {
   using namespace uavsec;
   const std::vector<std::string> all(argv + 1, argv + argc);
   if (all.empty() || all[0] == "--help" || all[0] == "-h" || all[0] == "help") {
-    std::cout << kUsage;
+    std::string usage = kUsage;
+    usage.replace(usage.find("ALGORITHMS"), 10, uavsec::AlgorithmNameList());
+    std::cout << usage;
     return all.empty() ? kExitInvalidInput : kExitOk;
   }
   if (all[0] == "--version") {

@@ -1,5 +1,8 @@
 // Planning benchmark (Google Benchmark; not a test). In one run, side by side:
-//  - grid: every algorithm for T in {40, 60, ..., 160} s at LIL -80 and -70 dBm (56 designs);
+//  - grid: every algorithm for T in {40, 60, ..., 160} s at LIL -80 and -70 dBm (56 designs, the
+//    paper campaign's), each design planned alone (P&T re-plans its three benchmark starts);
+//  - grid_planned_once: the same designs as a campaign plans them, a point at a time with
+//    PlanEach (P&T starts from the point's benchmark designs);
 //  - pt_t160: P&T at T = 160 s, LIL -80 dBm (N = 320 slots);
 //  - trajectory_block, jamming_block: one trajectory / jamming block for N = 120 ... 320 slots,
 //    with the time per slot per inner iteration, to check that planning time per iteration grows
@@ -43,9 +46,20 @@ void Grid(benchmark::State& state) {
   const int threads = static_cast<int>(state.range(0));
   for (auto _ : state) {
     for (const Scenario& s : grid) {
-      for (Algorithm a : AllAlgorithms()) {
+      for (Algorithm a : DefaultCampaignAlgorithms()) {
         benchmark::DoNotOptimize(PlanWith(s, a, threads).summary.iterations);
       }
+    }
+  }
+}
+
+void GridPlannedOnce(benchmark::State& state) {
+  static const std::vector<Scenario> grid = GridScenarios();
+  PlannerOptions options;
+  options.threads = static_cast<int>(state.range(0));
+  for (auto _ : state) {
+    for (const Scenario& s : grid) {
+      benchmark::DoNotOptimize(PlanEach(s, DefaultCampaignAlgorithms(), options).size());
     }
   }
 }
@@ -114,7 +128,7 @@ void PrintDesigns(int threads) {
   std::printf("%-6s %5s %6s %4s %11s %5s %6s %6s %6s %8s\n", "alg", "LIL", "T_s", "N", "EE_bit/J",
               "bcd", "jamSCA", "dinkel", "ceres", "wall_s");
   for (const Scenario& s : GridScenarios()) {
-    for (Algorithm a : AllAlgorithms()) {
+    for (Algorithm a : DefaultCampaignAlgorithms()) {
       const PlanSummary m = PlanWith(s, a, threads).summary;
       std::printf("%-6s %5.0f %6.0f %4d %11.2f %5d %6d %6d %6d %8.3f\n", AlgorithmName(a).c_str(),
                   s.values.at("sigma_rsi2_dbm"), s.duration_s, s.num_slots,
@@ -141,6 +155,8 @@ int main(int argc, char** argv) {
   if (designs) PrintDesigns(2);
 
   bench::OneCallPerRepetition(benchmark::RegisterBenchmark("grid", Grid), "threads", {1, 2});
+  bench::OneCallPerRepetition(benchmark::RegisterBenchmark("grid_planned_once", GridPlannedOnce),
+                              "threads", {1, 2});
   bench::OneCallPerRepetition(benchmark::RegisterBenchmark("pt_t160", PowerAndTrajectoryT160),
                               "threads", {1, 2});
   const std::vector<int> slots = {120, 160, 200, 240, 280, 320};
@@ -157,6 +173,15 @@ int main(int argc, char** argv) {
   std::printf("all 56 designs of the grid: %.2f s on 1 thread, %.2f s on 2 (target < 60 s)\n",
               collector.Median("grid/threads:1", "seconds"),
               collector.Median("grid/threads:2", "seconds"));
+  for (int threads : {1, 2}) {
+    const std::string suffix = "/threads:" + std::to_string(threads);
+    const double alone = collector.Median("grid" + suffix, "seconds");
+    const double once = collector.Median("grid_planned_once" + suffix, "seconds");
+    std::printf(
+        "the same 56 designs planned once per point: %.2f s on %d thread(s), %.0f%% less than "
+        "each alone (target >= 30%%)\n",
+        once, threads, 100.0 * (1.0 - once / alone));
+  }
   std::printf("P&T at T = 160 s, LIL -80 dBm: %.2f s on 1 thread, %.2f s on 2 (target < 2 s)\n",
               collector.Median("pt_t160/threads:1", "seconds"),
               collector.Median("pt_t160/threads:2", "seconds"));

@@ -7,6 +7,7 @@ add_library(uavsec
   uavsec/model/feasibility.cc
   uavsec/plan/power.cc
   uavsec/plan/trajectory.cc
+  uavsec/plan/algorithm.cc
   uavsec/plan/planner.cc
   uavsec/plan/exact.cc
   uavsec/sample/isa.cc

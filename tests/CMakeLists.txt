@@ -78,7 +78,8 @@ uavsec_test(plan_test
   plan/planner_test.cc
   plan/exact_test.cc
   plan/ipopt_reference.cc
-  SHARED_FIXTURE_SUITES PaperGrid)
+  plan/algorithm_test.cc
+  SHARED_FIXTURE_SUITES PaperGrid PlannedOnce)
 target_link_libraries(plan_test PRIVATE PkgConfig::IPOPT)
 
 uavsec_test(sample_test

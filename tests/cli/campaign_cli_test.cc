@@ -105,11 +105,14 @@ TEST_F(CampaignCli, KilledAtTimedMomentsResumesToIdenticalResults) {
   }
 }
 
+// Shards split the points (each point's designs are planned once, in one shard): of the smoke
+// campaign's two points, shard 1/3 runs point 0 (jobs 0-7), 2/3 point 1 (jobs 8-15), 3/3 none.
 TEST_F(CampaignCli, ThreeShardsMergeToTheSingleRunInAnyOrder) {
   for (int k = 1; k <= 3; ++k) {
     const auto r = RunCli("campaign run " + Smoke() + " --out " + Dir("shard" + std::to_string(k)) +
-                          " --shard " + std::to_string(k) + "/3 --quiet");
+                          " --shard " + std::to_string(k) + "/3");
     ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.err.find(k == 3 ? "0 jobs: 0 run" : "8 jobs: 8 run"), std::string::npos) << r.err;
   }
   const auto a = RunCli("campaign merge " + Dir("shard1") + " " + Dir("shard2") + " " +
                         Dir("shard3") + " --out " + Dir("shards.h5") + " --quiet");
@@ -122,12 +125,13 @@ TEST_F(CampaignCli, ThreeShardsMergeToTheSingleRunInAnyOrder) {
   // Missing shards are reported, with exit code 4 and the merged file still written.
   const auto partial = RunCli("campaign merge " + Dir("shard1") + " --out " + Dir("partial.h5"));
   EXPECT_EQ(partial.exit_code, 4);
-  EXPECT_NE(partial.err.find("missing jobs: 1 2 4 5"), std::string::npos) << partial.err;
+  EXPECT_NE(partial.err.find("missing jobs: 8 9 10 11 12 13 14 15\n"), std::string::npos)
+      << partial.err;
   // A job in two directories is a duplicate: identical, so kept once and reported.
   const auto dup = RunCli("campaign merge " + Dir("shard1") + " " + Dir("reference") + " --out " +
                           Dir("dup.h5"));
   EXPECT_EQ(dup.exit_code, 0) << dup.err;
-  EXPECT_NE(dup.err.find("6 duplicates"), std::string::npos) << dup.err;
+  EXPECT_NE(dup.err.find("8 duplicates"), std::string::npos) << dup.err;
   ExpectSameAsReference(Dir("dup.h5"));
 }
 
@@ -347,6 +351,31 @@ TEST_F(CampaignCli, ExactAlgorithmRunsInCampaignsAndIsComparedWithPowerAndTrajec
   EXPECT_GE(h5::ReadDoubleAttribute(job, "ee_exact_bits_per_j"),
             h5::ReadDoubleAttribute(h5::OpenGroup(h5::OpenGroup(f, "jobs"), "job-000000"),
                                     "ee_exact_bits_per_j"));
+  // P&T-exact refined the P&T design of its point's P&T job, planned once: the design of
+  // `uavsec plan` (which plans P&T itself) bit for bit.
+  ASSERT_EQ(RunCli("plan --algorithm 'P&T-exact' --t_s 12 --q0_x_m 50 --q0_y_m -200 --qf_x_m 50 "
+                   "--qf_y_m 200 --quiet --out " +
+                   Dir("exact-alone.h5"))
+                .exit_code,
+            0);
+  const h5::Object alone = h5::OpenFile(Dir("exact-alone.h5"), false);
+  for (const char* name : {"q_m", "p_s_w", "p_u_w"}) {
+    EXPECT_EQ(h5::ReadDoubleDataset(alone, name).data, h5::ReadDoubleDataset(job, name).data)
+        << name;
+  }
+  // Resumed with the P&T jobs published and the P&T-exact ones not, P&T-exact starts from the
+  // P&T read back from its job file: the same results.
+  fs::copy(Dir("exact"), Dir("exact-resumed"), fs::copy_options::recursive);
+  fs::remove(fs::path(Dir("exact-resumed")) / "jobs" / "job-000001.h5");
+  fs::remove(fs::path(Dir("exact-resumed")) / "jobs" / "job-000003.h5");
+  const auto resumed = RunCli("campaign run " + path + " --out " + Dir("exact-resumed"));
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
+  EXPECT_NE(resumed.err.find("2 run, 2 already done"), std::string::npos) << resumed.err;
+  ASSERT_EQ(RunCli("campaign merge " + Dir("exact-resumed") + " --out " + Dir("exact-resumed.h5") +
+                   " --quiet")
+                .exit_code,
+            0);
+  EXPECT_GT(testing::ExpectSameDatasets(f, h5::OpenFile(Dir("exact-resumed.h5"), false)), 4 * 20);
 }
 
 // Every row carries a verdict and the margin it was judged with, in the table, the CSV and the

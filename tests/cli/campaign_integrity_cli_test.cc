@@ -81,10 +81,11 @@ class CampaignIntegrity : public ::testing::Test {
   static std::string Tiny(int seed = 7) {
     return Campaign("tiny" + std::to_string(seed), "NJ/T P/BET", 1, "65536", "12", seed);
   }
-  // Jobs of about a sixth of a second of sampling each (40 slots x 1e6 samples) and two durable
-  // publications: long enough to stop a run while it holds its shard.
+  // Two points (T = 20 and 24 s), jobs of about a sixth of a second of sampling each (40-48 slots
+  // x 1e6 samples) and two durable publications: long enough to stop a run while it holds its
+  // shard.
   static std::string Slow(const std::string& algorithms, int replications) {
-    return Campaign("slow", algorithms, replications, "1000000", "20");
+    return Campaign("slow", algorithms, replications, "1000000", "20 24");
   }
 
   static pid_t Start(const std::vector<std::string>& args) { return testing::StartCli(args); }
@@ -150,7 +151,8 @@ TEST_F(CampaignIntegrity, OutputsNeverOverwriteInputs) {
 }
 
 TEST_F(CampaignIntegrity, SecondRunOfABusyShardIsRefusedAndNamesTheHolder) {
-  const std::string campaign = Slow("P/BET", 2), dir = Dir("busy");
+  // Two points: shard 2/2 owns point 1, which shard 1/1 holds too.
+  const std::string campaign = Slow("P/BET", 1), dir = Dir("busy");
   Child first{Start({"campaign", "run", campaign, "--out", dir, "--quiet"})};
   ASSERT_TRUE(WaitForLock(dir, "shard-1-of-1.lock", first.pid));
   // Stopped, the first run still holds its lock (and perhaps a job in flight).
@@ -162,7 +164,7 @@ TEST_F(CampaignIntegrity, SecondRunOfABusyShardIsRefusedAndNamesTheHolder) {
   EXPECT_EQ(r.exit_code, 3) << r.err;
   EXPECT_NE(r.err.find("shard 1/1 of '" + dir + "' is in use by " + holder), std::string::npos)
       << r.err;
-  // Another sharding of the same jobs is refused too: shard 2/2 shares job 1 with shard 1/1.
+  // Another sharding of the same jobs is refused too: shard 2/2 shares point 1 with shard 1/1.
   r = RunCli("campaign run " + campaign + " --out " + dir + " --shard 2/2 --quiet");
   EXPECT_EQ(r.exit_code, 3) << r.err;
   EXPECT_NE(
@@ -181,8 +183,8 @@ TEST_F(CampaignIntegrity, SecondRunOfABusyShardIsRefusedAndNamesTheHolder) {
 }
 
 TEST_F(CampaignIntegrity, DifferentShardsRunAtTheSameTimeAndMergeToTheSingleRun) {
-  // Four jobs: shard 1/2 runs jobs 0 and 2 (NJ/T), shard 2/2 jobs 1 and 3 (P/BET).
-  const std::string campaign = Slow("NJ/T P/BET", 2), dir = Dir("together");
+  // Four jobs: shard 1/2 runs point 0 (jobs 0 and 1), shard 2/2 point 1 (jobs 2 and 3).
+  const std::string campaign = Slow("NJ/T P/BET", 1), dir = Dir("together");
   Child first{Start({"campaign", "run", campaign, "--out", dir, "--shard", "1/2", "--quiet"})};
   ASSERT_TRUE(WaitForLock(dir, "shard-1-of-2.lock", first.pid));
   ASSERT_EQ(::kill(first.pid, SIGSTOP), 0);
@@ -262,8 +264,8 @@ TEST_F(CampaignIntegrity, ResumeRefusesForeignOrDamagedJobFiles) {
 
 TEST_F(CampaignIntegrity, TemporariesOfLiveProcessesAreKept) {
   const std::string dir = Dir("temps");
-  ASSERT_EQ(RunCli("campaign run " + Tiny() + " --out " + dir + " --shard 2/2 --quiet").exit_code,
-            0);
+  ASSERT_EQ(RunCli("campaign run " + Tiny() + " --out " + dir + " --quiet").exit_code, 0);
+  fs::remove(fs::path(dir) / "jobs" / "job-000000.h5");
   // Job 0's temporaries: one of a live process (this test), one of a dead one.
   const pid_t dead = ::fork();
   if (dead == 0) ::_exit(0);
@@ -357,7 +359,7 @@ TEST_F(CampaignIntegrity, SweepsBeyondTheJobLimitAreInputErrors) {
 
 TEST_F(CampaignIntegrity, SlurmArraysMustNameTheShard) {
   const std::string smoke = SourcePath("data/campaigns/smoke.ini");
-  // --array=1-5:2, task 3: shard 2/3 of the 16 jobs is jobs 1, 4, 7, 10, 13.
+  // --array=1-5:2, task 3: shard 2/3 of the 2 points is point 1, jobs 8-15.
   ::setenv("SLURM_ARRAY_TASK_ID", "3", 1);
   ::setenv("SLURM_ARRAY_TASK_MIN", "1", 1);
   ::setenv("SLURM_ARRAY_TASK_MAX", "5", 1);
@@ -365,7 +367,7 @@ TEST_F(CampaignIntegrity, SlurmArraysMustNameTheShard) {
   ::setenv("SLURM_ARRAY_TASK_COUNT", "3", 1);
   auto r = RunCli("campaign run " + smoke + " --dry-run");
   EXPECT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.out.find("shard 2/3 runs 5 of them"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("shard 2/3 runs 8 of them"), std::string::npos) << r.out;
   // Without COUNT every task would run every job.
   ::unsetenv("SLURM_ARRAY_TASK_COUNT");
   r = RunCli("campaign run " + smoke + " --dry-run");

@@ -29,10 +29,10 @@ class PaperGrid : public ::testing::Test {
     plans_ = new std::map<Key, PlanResult>;
     scenarios_ = new std::map<Key, Scenario>;
     for (double t = 40; t <= 160; t += 20) {
-      for (Algorithm a : AllAlgorithms()) Add({-80.0, t, a});
+      for (Algorithm a : DefaultCampaignAlgorithms()) Add({-80.0, t, a});
     }
     for (double t : {60.0, 100.0, 160.0}) {
-      for (Algorithm a : AllAlgorithms()) Add({-70.0, t, a});
+      for (Algorithm a : DefaultCampaignAlgorithms()) Add({-70.0, t, a});
     }
   }
   static void TearDownTestSuite() {
@@ -289,7 +289,7 @@ TEST_F(PaperGrid, PowerAndTrajectoryBeatsEveryBenchmarkAtLil80) {
 
 // Fig. 3(c): the EE of every algorithm increases with T.
 TEST_F(PaperGrid, EnergyEfficiencyIsNonDecreasingInT) {
-  for (Algorithm a : AllAlgorithms()) {
+  for (Algorithm a : DefaultCampaignAlgorithms()) {
     for (double t = 60; t <= 160; t += 20) {
       EXPECT_GE(Ee({-80, t, a}), Ee({-80, t - 20, a}) * (1 - 1e-9))
           << AlgorithmName(a) << " T=" << t;
@@ -347,7 +347,7 @@ TEST_F(PaperGrid, PowerAndTrajectoryReducesToNoJammingAtLil70) {
 
 // T = |qF - q0| / Vmax = 40 s: the straight line at Vmax is the only feasible trajectory.
 TEST_F(PaperGrid, MinimumTimeGivesTheStraightLineAtVmaxForEveryAlgorithm) {
-  for (Algorithm a : AllAlgorithms()) {
+  for (Algorithm a : DefaultCampaignAlgorithms()) {
     const Scenario& s = scenarios_->at({-80, 40, a});
     const Design& d = plans_->at({-80, 40, a}).design;
     EXPECT_EQ(d.q_m, StraightLine(s)) << AlgorithmName(a);
@@ -391,7 +391,7 @@ TEST(Planner, RejectsInvalidOptionsAndNames) {
   o.max_iterations = 0;
   EXPECT_THROW(Plan(MakeScenario({}), Algorithm::kNoJamming, o), std::exception);
   EXPECT_THROW(ParseAlgorithm("PT"), std::exception);
-  for (Algorithm a : AllAlgorithms()) EXPECT_EQ(ParseAlgorithm(AlgorithmName(a)), a);
+  for (Algorithm a : DefaultCampaignAlgorithms()) EXPECT_EQ(ParseAlgorithm(AlgorithmName(a)), a);
 }
 
 }  // namespace

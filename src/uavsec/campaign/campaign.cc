@@ -71,7 +71,14 @@ Campaign ReadCampaignFile(const std::string& path) {
         scenario_file = e.value;
       } else if (key == "algorithms") {
         c.algorithms.clear();
-        for (const std::string& a : SplitWords(e.value)) c.algorithms.push_back(ParseAlgorithm(a));
+        for (const std::string& a : SplitWords(e.value)) {
+          const Algorithm algorithm = ParseAlgorithm(a);
+          if (std::find(c.algorithms.begin(), c.algorithms.end(), algorithm) !=
+              c.algorithms.end()) {
+            Bad(path, e.key, "lists " + a + " twice");
+          }
+          c.algorithms.push_back(algorithm);
+        }
         if (c.algorithms.empty()) Bad(path, e.key, "lists no algorithm");
         have_algorithms = true;
       } else if (key == "replications") {
@@ -117,7 +124,7 @@ Campaign ReadCampaignFile(const std::string& path) {
       Bad(path, e.key, "is outside the sections [campaign], [scenario] and [sweep]");
     }
   }
-  if (!have_algorithms) c.algorithms = AllAlgorithms();
+  if (!have_algorithms) c.algorithms = DefaultCampaignAlgorithms();
   // Counted with a cap, so a sweep product beyond int (or memory) is refused before anything
   // sizes a job list by it.
   std::int64_t jobs = c.replications * static_cast<std::int64_t>(c.algorithms.size());

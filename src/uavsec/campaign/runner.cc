@@ -65,10 +65,10 @@ void PrepareDirectory(const Campaign& c, const std::string& dir) {
   }
 }
 
-// Whether some job id in [0, n_jobs) belongs to both shards.
-bool Overlap(const Shard& a, const Shard& b, int n_jobs) {
-  for (int j = a.index - 1; j < n_jobs; j += a.count) {
-    if (b.Owns(j)) return true;
+// Whether some point in [0, n_points) belongs to both shards.
+bool Overlap(const Shard& a, const Shard& b, int n_points) {
+  for (int p = a.index - 1; p < n_points; p += a.count) {
+    if (b.Owns(p)) return true;
   }
   return false;
 }
@@ -105,7 +105,7 @@ std::string HolderOf(int fd) {
 // ends, however it ends, so a killed run never blocks the next one; the lock files stay.
 class ShardLock {
  public:
-  ShardLock(const std::string& dir, const Shard& shard, int n_jobs,
+  ShardLock(const std::string& dir, const Shard& shard, int n_points,
             std::vector<std::string>* warnings) {
     const std::string name =
         "shard-" + std::to_string(shard.index) + "-of-" + std::to_string(shard.count) + ".lock";
@@ -143,7 +143,7 @@ class ShardLock {
       if (other_name == name || !std::regex_match(other_name, m, kLockName)) continue;
       const Shard other{std::stoi(m[1]), std::stoi(m[2])};
       if (other.count < 1 || other.index < 1 || other.index > other.count ||
-          !Overlap(shard, other, n_jobs)) {
+          !Overlap(shard, other, n_points)) {
         continue;
       }
       const int other_fd = ::open(it->path().c_str(), O_RDONLY | O_CLOEXEC);
@@ -181,16 +181,16 @@ class ShardLock {
 // Removes this shard's job temporaries whose writer, a process of this host, is dead: a killed
 // run's unfinished jobs. A live writer's temporary, or another host's, is left alone.
 // Returns how many were removed.
-int DiscardTemporaries(const fs::path& jobs_dir, const Shard& shard) {
+int DiscardTemporaries(const fs::path& jobs_dir, const Shard& shard, const std::vector<Job>& jobs) {
   static const std::regex kJobName(R"(job-(\d{6,7})\.h5)");
   int discarded = 0;
   std::error_code ec;
   for (fs::directory_iterator it(jobs_dir, ec), end; !ec && it != end; it.increment(ec)) {
     const std::optional<std::string> output = h5::DeadLocalTemporaryOf(it->path().filename());
     std::smatch m;
-    if (!output || !std::regex_match(*output, m, kJobName) || !shard.Owns(std::stoi(m[1]))) {
-      continue;
-    }
+    if (!output || !std::regex_match(*output, m, kJobName)) continue;
+    const int id = std::stoi(m[1]);
+    if (id >= static_cast<int>(jobs.size()) || !shard.Owns(jobs[id].point)) continue;
     std::error_code removed;
     fs::remove(it->path(), removed);
     if (removed) {
@@ -257,33 +257,89 @@ std::string Describe(const Campaign& c, const Job& job) {
   return out.str();
 }
 
-// Plans and evaluates one job and publishes its file. Returns the failure reason ("" if ok).
-std::string RunJob(const Campaign& c, const Job& job, const std::string& path) {
-  const std::string started = UtcTimestamp();
-  std::string reason;
+// The plan of one algorithm at one point, or why there is none.
+struct PointPlan {
+  std::optional<PlanResult> plan;
+  std::string error;  // "error: ..." when planning threw
+};
+
+// Plans the algorithms that the point's pending jobs need, each once and in PlanningOrder, every
+// algorithm from the plans before it (P&T from the point's benchmark designs, P&T-exact from its
+// P&T): the designs of planning each job alone. A prerequisite whose jobs are all published (a
+// resumed run) is read back from its job file; one that failed is left to its dependents to plan
+// (they then fail or succeed as they would alone).
+std::map<Algorithm, PointPlan> PlanPoint(const Campaign& c, const Scenario& s,
+                                         const std::vector<const Job*>& pending,
+                                         const std::map<Algorithm, fs::path>& published,
+                                         const PlannerOptions& options) {
+  std::vector<Algorithm> needed;
+  auto add = [&](auto&& self, Algorithm a) -> void {
+    if (std::find(needed.begin(), needed.end(), a) != needed.end()) return;
+    needed.push_back(a);
+    for (Algorithm p : Info(a).starts_from) {
+      if (std::find(c.algorithms.begin(), c.algorithms.end(), p) != c.algorithms.end()) {
+        self(self, p);
+      }
+    }
+  };
+  for (const Job* job : pending) add(add, job->algorithm);
+  std::map<Algorithm, PointPlan> out;
+  PlannedDesigns planned;
+  for (Algorithm a : PlanningOrder(needed)) {
+    const bool to_run = std::any_of(pending.begin(), pending.end(),
+                                    [&](const Job* job) { return job->algorithm == a; });
+    if (!to_run) {
+      const auto it = published.find(a);
+      if (it == published.end()) continue;
+      try {
+        planned.emplace(a, ReadPlanResult(it->second.string()));
+      } catch (const std::exception&) {
+        // A published job without a readable plan (it failed): dependents plan it themselves.
+      }
+      continue;
+    }
+    PointPlan& p = out[a];
+    try {
+      p.plan = Plan(s, a, options, planned);
+      planned.emplace(a, *p.plan);
+    } catch (const std::exception& e) {
+      p.error = std::string("error: ") + e.what();
+    }
+  }
+  return out;
+}
+
+// Evaluates one job's plan and publishes its file. Returns the failure reason ("" if ok).
+std::string PublishJob(const Campaign& c, const Job& job, const std::string& path,
+                       const std::string& started, const Scenario& s, const PointPlan& point_plan,
+                       int threads) {
+  std::string reason = point_plan.error;
   h5::AtomicFile file(path);
   const h5::Object& root = file.root();
   WriteProvenance(root, kJobFormat, kDesignFormatVersion);
-  try {
-    const Scenario s = MakeScenario(job.values);
-    PlannerOptions planner;
-    planner.max_iterations = c.max_iterations;
-    const PlanResult plan = Plan(s, job.algorithm, planner);
-    if (!plan.summary.converged) {
-      reason = "planner did not converge (" + TerminationName(plan.summary.termination) +
-               "): " + plan.summary.termination_message;
-    }
-    EvaluationOptions eo = c.evaluation;
-    eo.seed = job.seed;
-    eo.stream = static_cast<std::uint32_t>(job.point);
-    eo.threads = 1;
-    const Evaluation ev = Evaluate(s, plan.design, eo);
-    WriteDesignContents(root, s, AlgorithmName(job.algorithm), plan);
-    WriteEvaluationGroup(root, ev, eo, CheckFeasibility(s, plan.design));
-    if (!ev.bound_holds && reason.empty()) reason = "a Jensen bound is violated (see evaluation/)";
-  } catch (const std::exception& e) {
-    reason = std::string("error: ") + e.what();
+  if (!point_plan.plan) {
     h5::WriteAttribute(root, "algorithm", AlgorithmName(job.algorithm));
+  } else {
+    try {
+      const PlanResult& plan = *point_plan.plan;
+      if (!plan.summary.converged) {
+        reason = "planner did not converge (" + TerminationName(plan.summary.termination) +
+                 "): " + plan.summary.termination_message;
+      }
+      EvaluationOptions eo = c.evaluation;
+      eo.seed = job.seed;
+      eo.stream = static_cast<std::uint32_t>(job.point);
+      eo.threads = threads;
+      const Evaluation ev = Evaluate(s, plan.design, eo);
+      WriteDesignContents(root, s, AlgorithmName(job.algorithm), plan);
+      WriteEvaluationGroup(root, ev, eo, CheckFeasibility(s, plan.design));
+      if (!ev.bound_holds && reason.empty()) {
+        reason = "a Jensen bound is violated (see evaluation/)";
+      }
+    } catch (const std::exception& e) {
+      reason = std::string("error: ") + e.what();
+      h5::WriteAttribute(root, "algorithm", AlgorithmName(job.algorithm));
+    }
   }
   h5::WriteAttribute(root, "job_id", static_cast<std::int64_t>(job.id));
   h5::WriteAttribute(root, "point", static_cast<std::int64_t>(job.point));
@@ -300,11 +356,20 @@ std::string RunJob(const Campaign& c, const Job& job, const std::string& path) {
 
 // Predicted seconds of one job from the planning benchmark and the kernel's throughput on one
 // core of this machine kind (see README); a rough guide, not a promise.
+// A design is planned once per point (replication 0's job carries it), with the prerequisites that
+// are not the campaign's own jobs.
 double EstimateJobSeconds(const Campaign& c, const Job& job) {
   const Scenario s = MakeScenario(job.values);
-  const double ms_per_slot = job.algorithm == Algorithm::kPowerAndTrajectory ? 3.5
-                             : job.algorithm == Algorithm::kPowerBestEffort  ? 0.1
-                                                                             : 0.8;
+  auto planning_ms = [&](auto&& self, Algorithm a) -> double {
+    double ms = Info(a).planning_ms_per_slot;
+    for (Algorithm p : Info(a).starts_from) {
+      if (std::find(c.algorithms.begin(), c.algorithms.end(), p) == c.algorithms.end()) {
+        ms += self(self, p);
+      }
+    }
+    return ms;
+  };
+  const double ms_per_slot = job.replication == 0 ? planning_ms(planning_ms, job.algorithm) : 0.0;
   const double samples =
       c.evaluation.rel_stderr > 0 ? 1e6 : static_cast<double>(c.evaluation.samples_per_slot);
   return s.num_slots * (ms_per_slot * 1e-3 + samples / 1e8);
@@ -446,7 +511,7 @@ RunReport RunCampaign(const Campaign& c, const std::string& dir, const RunOption
   report.total_jobs = static_cast<int>(jobs.size());
   std::vector<const Job*> mine;
   for (const Job& job : jobs) {
-    if (options.shard.Owns(job.id)) mine.push_back(&job);
+    if (options.shard.Owns(job.point)) mine.push_back(&job);
   }
   report.shard_jobs = static_cast<int>(mine.size());
   if (options.dry_run) {
@@ -455,17 +520,25 @@ RunReport RunCampaign(const Campaign& c, const std::string& dir, const RunOption
     return report;
   }
   PrepareDirectory(c, dir);
-  const ShardLock lock(dir, options.shard, report.total_jobs, &report.warnings);
+  const ShardLock lock(dir, options.shard, c.NumPoints(), &report.warnings);
   const fs::path jobs_dir = fs::path(dir) / "jobs";
-  report.discarded_temporaries = DiscardTemporaries(jobs_dir, options.shard);
-  std::vector<const Job*> pending;
+  report.discarded_temporaries = DiscardTemporaries(jobs_dir, options.shard, jobs);
+  // The shard's work, a point at a time: each of its designs is planned once and serves the
+  // point's jobs of every replication (planning does not depend on the seed).
+  struct PointWork {
+    int point;
+    std::vector<const Job*> pending;
+    std::map<Algorithm, fs::path> published;  // an ok or failed job of each published algorithm
+  };
+  std::vector<PointWork> work;
   for (const Job* job : mine) {
+    if (work.empty() || work.back().point != job->point) work.push_back({job->point, {}, {}});
     const fs::path path = jobs_dir / JobFileName(job->id);
     std::error_code ec;
     const bool published = fs::exists(path, ec);
     if (ec) throw FileError("cannot read '" + path.string() + "': " + ec.message());
     if (!published) {
-      pending.push_back(job);
+      work.back().pending.push_back(job);
       continue;
     }
     ++report.skipped;
@@ -474,7 +547,9 @@ RunReport RunCampaign(const Campaign& c, const std::string& dir, const RunOption
       ++report.failed;
       report.failures.push_back(Describe(c, *job) + ": " + reason);
     }
+    work.back().published.emplace(job->algorithm, path);
   }
+  std::erase_if(work, [](const PointWork& w) { return w.pending.empty(); });
   report.threads = std::max(1, options.threads);
   if (report.threads > 1 && !h5::LibraryIsThreadSafe()) {
     report.warnings.push_back(
@@ -483,28 +558,48 @@ RunReport RunCampaign(const Campaign& c, const std::string& dir, const RunOption
         std::to_string(report.threads) + " (results are the same)");
     report.threads = 1;
   }
+  // Points run in parallel, one thread each; a lone point gets every thread for its planner's
+  // starts and its evaluations instead (results do not depend on the thread count).
+  const int point_threads = std::min<int>(report.threads, static_cast<int>(work.size()));
+  const int inner_threads = point_threads > 1 ? 1 : report.threads;
   std::mutex mutex;
   int done = report.skipped;
   // A job file that cannot be written stops the campaign: the first such error is rethrown.
-  ParallelFor(pending.size(), report.threads, [&](size_t i) {
-    const Job& job = *pending[i];
-    std::string reason;
+  ParallelFor(work.size(), point_threads, [&](size_t i) {
+    const PointWork& w = work[i];
+    const std::string started = UtcTimestamp();
+    Scenario s;
+    std::map<Algorithm, PointPlan> plans;
     try {
-      reason = RunJob(c, job, (jobs_dir / JobFileName(job.id)).string());
+      s = MakeScenario(w.pending.front()->values);
+      PlannerOptions planner;
+      planner.max_iterations = c.max_iterations;
+      planner.threads = inner_threads;
+      plans = PlanPoint(c, s, w.pending, w.published, planner);
     } catch (const std::exception& e) {
-      throw FileError(Describe(c, job) + ": " + e.what());
+      for (const Job* job : w.pending)
+        plans[job->algorithm].error = std::string("error: ") + e.what();
     }
-    const std::lock_guard<std::mutex> guard(mutex);
-    ++report.ran;
-    ++done;
-    if (!reason.empty()) {
-      ++report.failed;
-      report.failures.push_back(Describe(c, job) + ": " + reason);
-    }
-    if (options.progress) {
-      options.progress(
-          {done, report.shard_jobs, Describe(c, job),
-           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()});
+    for (const Job* job : w.pending) {
+      std::string reason;
+      try {
+        reason = PublishJob(c, *job, (jobs_dir / JobFileName(job->id)).string(), started, s,
+                            plans.at(job->algorithm), inner_threads);
+      } catch (const std::exception& e) {
+        throw FileError(Describe(c, *job) + ": " + e.what());
+      }
+      const std::lock_guard<std::mutex> guard(mutex);
+      ++report.ran;
+      ++done;
+      if (!reason.empty()) {
+        ++report.failed;
+        report.failures.push_back(Describe(c, *job) + ": " + reason);
+      }
+      if (options.progress) {
+        options.progress(
+            {done, report.shard_jobs, Describe(c, *job),
+             std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()});
+      }
     }
   });
   report.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -9,11 +9,13 @@
 
 namespace uavsec {
 
-// A fixed slice of the job list: job j belongs to shard K of M when j mod M == K - 1.
+// A fixed slice of the scenario points: point p, with all its jobs (every algorithm and
+// replication, so that each design is planned once), belongs to shard K of M when
+// p mod M == K - 1.
 struct Shard {
   int index = 1;  // K, 1-based
   int count = 1;  // M
-  bool Owns(int job_id) const { return job_id % count == index - 1; }
+  bool Owns(int point) const { return point % count == index - 1; }
 };
 // "K/M" with 1 <= K <= M; throws InputError otherwise.
 Shard ParseShard(const std::string& text);

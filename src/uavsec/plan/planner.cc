@@ -65,20 +65,18 @@ struct StartResult {
 };
 
 // The powers a start begins with: the mean powers, or none for jamming where it is not used.
-Design StartFromTrajectory(const Scenario& s, Algorithm algorithm, const Trajectory& q) {
+Design StartFromTrajectory(const Scenario& s, const AlgorithmInfo& algorithm, const Trajectory& q) {
   const int n = s.num_slots;
-  const bool jams = algorithm != Algorithm::kNoJamming;
   return Design{q, Eigen::VectorXd::Constant(n, s.source_power_avg_w),
-                Eigen::VectorXd::Constant(n, jams ? s.jam_power_avg_w : 0.0)};
+                Eigen::VectorXd::Constant(n, algorithm.jams ? s.jam_power_avg_w : 0.0)};
 }
 
-StartResult RunBcd(const Scenario& s, Algorithm algorithm, const Design& start,
+StartResult RunBcd(const Scenario& s, const AlgorithmInfo& algorithm, const Design& start,
                    const std::string& start_name, const PlannerOptions& options,
                    std::chrono::steady_clock::time_point t0) {
-  const bool optimize_powers = algorithm != Algorithm::kNoPowerControl;
-  const bool optimize_jamming =
-      algorithm == Algorithm::kPowerAndTrajectory || algorithm == Algorithm::kPowerBestEffort;
-  const bool optimize_trajectory = algorithm != Algorithm::kPowerBestEffort;
+  const bool optimize_powers = algorithm.source_power_block;
+  const bool optimize_jamming = algorithm.jamming_block;
+  const bool optimize_trajectory = algorithm.trajectory_block;
 
   StartResult r;
   Trajectory q = start.q_m;
@@ -92,11 +90,13 @@ StartResult RunBcd(const Scenario& s, Algorithm algorithm, const Design& start,
   double best_ee = ee;
   BlockDiagnostics& diag = r.summary.diagnostics;
   for (int k = 1; k <= options.max_iterations; ++k) {
-    if (optimize_powers) {
-      SlotGains gains = ComputeSlotGains(s, q);
-      bool capped = false;
-      p_s = OptimizeSourcePower(s, gains, p_u, &capped);
-      if (capped) ++diag.multiplier_cap_hits;
+    if (optimize_powers || optimize_jamming) {
+      const SlotGains gains = ComputeSlotGains(s, q);
+      if (optimize_powers) {
+        bool capped = false;
+        p_s = OptimizeSourcePower(s, gains, p_u, &capped);
+        if (capped) ++diag.multiplier_cap_hits;
+      }
       if (optimize_jamming) {
         JammingSummary js;
         p_u = OptimizeJammingPower(s, gains, p_s, p_u, &js);
@@ -137,36 +137,6 @@ StartResult RunBcd(const Scenario& s, Algorithm algorithm, const Design& start,
 }
 
 }  // namespace
-
-std::string AlgorithmName(Algorithm a) {
-  switch (a) {
-    case Algorithm::kPowerAndTrajectory:
-      return "P&T";
-    case Algorithm::kNoJamming:
-      return "NJ/T";
-    case Algorithm::kNoPowerControl:
-      return "NP/T";
-    case Algorithm::kPowerBestEffort:
-      return "P/BET";
-    case Algorithm::kPowerAndTrajectoryExact:
-      return "P&T-exact";
-  }
-  return "?";
-}
-
-Algorithm ParseAlgorithm(const std::string& name) {
-  for (Algorithm a : AllAlgorithms()) {
-    if (AlgorithmName(a) == name) return a;
-  }
-  if (name == AlgorithmName(Algorithm::kPowerAndTrajectoryExact))
-    return Algorithm::kPowerAndTrajectoryExact;
-  throw InputError("algorithm '" + name + "' is not one of P&T, NJ/T, NP/T, P/BET, P&T-exact");
-}
-
-std::vector<Algorithm> AllAlgorithms() {
-  return {Algorithm::kPowerAndTrajectory, Algorithm::kNoJamming, Algorithm::kNoPowerControl,
-          Algorithm::kPowerBestEffort};
-}
 
 std::string InitialTrajectoryName(InitialTrajectory t) {
   return t == InitialTrajectory::kStraightLine ? "straight-line" : "loiter-at-source";
@@ -342,39 +312,58 @@ double BoundEnergyEfficiency(const Scenario& s, const Design& d) {
 
 namespace {
 
-PlanResult PlanUnchecked(const Scenario& s, Algorithm algorithm, const PlannerOptions& options) {
+// The plan of prerequisite `p` of an algorithm: from `planned`, else planned here.
+PlanResult PrerequisitePlan(const Scenario& s, Algorithm p, const PlannerOptions& options,
+                            const PlannedDesigns& planned) {
+  const auto it = planned.find(p);
+  if (it != planned.end()) return it->second;
+  PlannerOptions quiet = options;
+  quiet.progress = nullptr;
+  quiet.perturb_iterate_for_testing = nullptr;
+  return Plan(s, p, quiet, planned);
+}
+
+PlanResult RefineFrom(const Scenario& s, const PlanResult& start, const PlannerOptions& options,
+                      std::chrono::steady_clock::time_point t0) {
+  PlanResult out = RefineExact(s, start.design, options);
+  // The refinement inherits how its start was made: the start plan's starts are listed first,
+  // the refinement's kind is that of the start that won, and a start plan that did not converge
+  // makes the refinement not converged either.
+  PlanSummary& r = out.summary;
+  StartRecord refined = r.starts.back();
+  refined.kind = start.summary.Winner().kind;
+  r.starts = start.summary.starts;
+  r.starts.push_back(refined);
+  if (start.summary.termination != Termination::kConverged &&
+      r.termination != Termination::kFailed) {
+    r.termination = start.summary.termination;
+    r.termination_message = "its P&T start ended " + TerminationName(r.termination) + " (" +
+                            start.summary.termination_message + "); the refinement " +
+                            r.termination_message;
+    r.starts.back().termination = r.termination;
+    r.starts.back().termination_message = r.termination_message;
+    r.converged = false;
+  }
+  out.summary.jamming_sca_iterations += start.summary.jamming_sca_iterations;
+  out.summary.dinkelbach_iterations += start.summary.dinkelbach_iterations;
+  out.summary.ceres_iterations += start.summary.ceres_iterations;
+  out.summary.solve_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
+PlanResult PlanUnchecked(const Scenario& s, Algorithm id, const PlannerOptions& options,
+                         const PlannedDesigns& planned) {
   std::string error;
   if (!options.IsValid(&error)) throw InputError("planner options: " + error);
+  const AlgorithmInfo& algorithm = Info(id);
   const auto t0 = std::chrono::steady_clock::now();
-  if (algorithm == Algorithm::kPowerAndTrajectoryExact) {
-    PlannerOptions pt = options;
-    pt.progress = nullptr;
-    const PlanResult start = Plan(s, Algorithm::kPowerAndTrajectory, pt);
-    PlanResult out = RefineExact(s, start.design, options);
-    // The refinement inherits how its P&T start was made: the P&T plan's starts are listed
-    // first, the refinement's kind is that of the P&T start that won, and a P&T plan that did
-    // not converge makes the refinement not converged either.
-    PlanSummary& r = out.summary;
-    StartRecord refined = r.starts.back();
-    refined.kind = start.summary.Winner().kind;
-    r.starts = start.summary.starts;
-    r.starts.push_back(refined);
-    if (start.summary.termination != Termination::kConverged &&
-        r.termination != Termination::kFailed) {
-      r.termination = start.summary.termination;
-      r.termination_message = "its P&T start ended " + TerminationName(r.termination) + " (" +
-                              start.summary.termination_message + "); the refinement " +
-                              r.termination_message;
-      r.starts.back().termination = r.termination;
-      r.starts.back().termination_message = r.termination_message;
-      r.converged = false;
+  if (algorithm.own_starts == OwnStarts::kRefinePrerequisites) {
+    if (algorithm.starts_from.size() != 1) {
+      throw std::logic_error(algorithm.name + ": a refinement needs exactly one prerequisite");
     }
-    out.summary.jamming_sca_iterations += start.summary.jamming_sca_iterations;
-    out.summary.dinkelbach_iterations += start.summary.dinkelbach_iterations;
-    out.summary.ceres_iterations += start.summary.ceres_iterations;
-    out.summary.solve_time_s =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    return out;
+    return RefineFrom(s, PrerequisitePlan(s, algorithm.starts_from[0], options, planned), options,
+                      t0);
   }
   struct Start {
     Design design;
@@ -382,7 +371,6 @@ PlanResult PlanUnchecked(const Scenario& s, Algorithm algorithm, const PlannerOp
     StartKind kind;
   };
   std::vector<Start> starts;
-  const bool pt = algorithm == Algorithm::kPowerAndTrajectory;
   // From mean jamming the source step can silence every slot when the RSI is strong (LIL
   // -70 dBm), and BCD cannot leave that state; from zero jamming (mean source power) it can.
   auto add = [&](const Trajectory& q, const std::string& name, bool mean_jamming) {
@@ -393,13 +381,14 @@ PlanResult PlanUnchecked(const Scenario& s, Algorithm algorithm, const PlannerOp
     }
   };
   const std::string line = InitialTrajectoryName(InitialTrajectory::kStraightLine);
-  if (algorithm == Algorithm::kPowerBestEffort) {
+  const bool pt_starts = algorithm.own_starts == OwnStarts::kPowerAndTrajectory;
+  if (algorithm.own_starts == OwnStarts::kBestEffort) {
     add(BestEffortTrajectory(s), "best-effort", true);
     add(BestEffortTrajectory(s), "best-effort", false);
   } else if (IsMinimumTime(s)) {
     add(StraightLine(s), line, true);
-    if (pt) add(StraightLine(s), line, false);
-  } else if (pt) {
+    if (pt_starts) add(StraightLine(s), line, false);
+  } else if (pt_starts) {
     // P&T's own starts (PlannerOptions::pt_own_starts): the straight line with mean jamming,
     // which wins where jamming pays from the start; every benchmark path with zero jamming, for
     // strong RSI; and the best-effort path (over S) with mean jamming, for E so close to S
@@ -416,15 +405,9 @@ PlanResult PlanUnchecked(const Scenario& s, Algorithm algorithm, const PlannerOp
       add(MakeInitialTrajectory(s, t), InitialTrajectoryName(t), true);
     }
   }
-  if (pt && options.start_from_benchmarks) {
-    // Every benchmark design is feasible for P&T and BCD never decreases the objective, so
-    // starting from them makes P&T at least as good as each benchmark.
-    PlannerOptions benchmark_options = options;
-    benchmark_options.progress = nullptr;
-    benchmark_options.perturb_iterate_for_testing = nullptr;
-    for (Algorithm b :
-         {Algorithm::kNoJamming, Algorithm::kNoPowerControl, Algorithm::kPowerBestEffort}) {
-      starts.push_back({Plan(s, b, benchmark_options).design, "from-" + AlgorithmName(b),
+  if (options.start_from_benchmarks) {
+    for (Algorithm b : algorithm.starts_from) {
+      starts.push_back({PrerequisitePlan(s, b, options, planned).design, "from-" + AlgorithmName(b),
                         StartKind::kBenchmark});
     }
   }
@@ -454,8 +437,9 @@ PlanResult PlanUnchecked(const Scenario& s, Algorithm algorithm, const PlannerOp
 
 }  // namespace
 
-PlanResult Plan(const Scenario& s, Algorithm algorithm, const PlannerOptions& options) {
-  PlanResult out = PlanUnchecked(s, algorithm, options);
+PlanResult Plan(const Scenario& s, Algorithm algorithm, const PlannerOptions& options,
+                const PlannedDesigns& planned) {
+  PlanResult out = PlanUnchecked(s, algorithm, options, planned);
   // Every block keeps its iterate feasible; a violation here is a planner bug, never a result.
   const FeasibilityReport report = CheckFeasibility(s, out.design);
   if (!report.Feasible()) {
@@ -463,6 +447,16 @@ PlanResult Plan(const Scenario& s, Algorithm algorithm, const PlannerOptions& op
                            out.summary.start + "') is infeasible: " + report.Summary());
   }
   return out;
+}
+
+PlannedDesigns PlanEach(const Scenario& s, const std::vector<Algorithm>& algorithms,
+                        const PlannerOptions& options) {
+  PlannedDesigns planned;
+  for (Algorithm a : PlanningOrder(algorithms)) {
+    PlanResult plan = Plan(s, a, options, planned);
+    planned.emplace(a, std::move(plan));
+  }
+  return planned;
 }
 
 }  // namespace uavsec

@@ -3,28 +3,16 @@
 
 #include <chrono>
 #include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
 #include "uavsec/model/design.h"
 #include "uavsec/model/scenario.h"
+#include "uavsec/plan/algorithm.h"
 #include "uavsec/plan/trajectory.h"
 
 namespace uavsec {
-
-enum class Algorithm {
-  kPowerAndTrajectory,       // "P&T": BCD over source power, jamming power and trajectory
-  kNoJamming,                // "NJ/T": P&T with p_U = 0
-  kNoPowerControl,           // "NP/T": mean powers, trajectory only
-  kPowerBestEffort,          // "P/BET": best-effort trajectory, then powers by (10) and (14)
-  kPowerAndTrajectoryExact,  // "P&T-exact": from the P&T design, BCD on the exact ergodic EE
-};
-
-// "P&T", "NJ/T", "NP/T", "P/BET", "P&T-exact"; ParseAlgorithm throws InputError otherwise.
-std::string AlgorithmName(Algorithm a);
-Algorithm ParseAlgorithm(const std::string& name);
-// The paper's four algorithms (the default of campaigns).
-std::vector<Algorithm> AllAlgorithms();
 
 // Initial trajectories for the trajectory-optimizing algorithms (the paper gives none).
 enum class InitialTrajectory {
@@ -64,9 +52,9 @@ struct PlannerOptions {
                                          {InitialTrajectory::kLoiterAtSource, false, false},
                                          {InitialTrajectory::kStraightLine, true, false},
                                          {InitialTrajectory::kStraightLine, true, true}};
-  // P&T also starts from the NJ/T, NP/T and P/BET designs: each is feasible for P&T and BCD never
-  // lowers the objective, so P&T is then at least as good as every benchmark. Costs three
-  // benchmark plans; the design file records whether an own start or a benchmark start won.
+  // P&T also starts from the designs of AlgorithmInfo::starts_from (NJ/T, NP/T, P/BET): each is
+  // feasible for P&T and BCD never lowers the objective, so P&T is then at least as good as
+  // every benchmark. The design file records whether an own start or a benchmark start won.
   bool start_from_benchmarks = true;
   int threads = 1;  // results do not depend on it
   TrajectoryOptions trajectory;
@@ -150,10 +138,22 @@ struct PlanResult {
   PlanSummary summary;
 };
 
-// Plans with every start and keeps the best. The returned design is checked against constraints
-// (1)-(4) (CheckFeasibility, 1e-9 relative); a violation is a planner bug and throws
-// std::logic_error naming the constraint and slot.
-PlanResult Plan(const Scenario& s, Algorithm algorithm, const PlannerOptions& options = {});
+// Plans already made for one scenario with one set of planner options, by algorithm.
+using PlannedDesigns = std::map<Algorithm, PlanResult>;
+
+// Plans with every start and keeps the best. The designs the algorithm starts from
+// (AlgorithmInfo::starts_from) are taken from `planned`, which must hold plans of the same
+// scenario with the same options (progress and the testing hook aside); those missing are
+// planned here. The returned design is checked against constraints (1)-(4) (CheckFeasibility,
+// 1e-9 relative); a violation is a planner bug and throws std::logic_error naming the constraint
+// and slot.
+PlanResult Plan(const Scenario& s, Algorithm algorithm, const PlannerOptions& options = {},
+                const PlannedDesigns& planned = {});
+
+// Plans each of `algorithms` once, in PlanningOrder, each from the plans before it: the same
+// designs as planning each alone, without planning any twice.
+PlannedDesigns PlanEach(const Scenario& s, const std::vector<Algorithm>& algorithms,
+                        const PlannerOptions& options = {});
 
 // The bookkeeping of BCD iteration k of any start: records `next_ee` in the history, reports
 // progress and decides whether BCD stops, setting the summary's termination: kFailed for a

@@ -1,0 +1,140 @@
+#include "uavsec/plan/algorithm.h"
+
+#include <algorithm>
+#include <stdexcept>
+
+#include "uavsec/error.h"
+
+namespace uavsec {
+
+const std::vector<AlgorithmInfo>& Algorithms() {
+  using A = Algorithm;
+  static const std::vector<AlgorithmInfo> registry = {
+      {A::kPowerAndTrajectory,
+       "P&T",
+       "BCD over source power, jamming power and trajectory (the paper's Algorithm 1)",
+       true,
+       true,
+       true,
+       true,
+       false,
+       OwnStarts::kPowerAndTrajectory,
+       // Every benchmark design is feasible for P&T and BCD never lowers the objective, so
+       // starting from them makes P&T at least as good as each benchmark.
+       {A::kNoJamming, A::kNoPowerControl, A::kPowerBestEffort},
+       ComparisonRole::kReference,
+       {A::kNoJamming, A::kNoPowerControl, A::kPowerBestEffort},
+       true,
+       1.8},
+      {A::kNoJamming,
+       "NJ/T",
+       "P&T without jamming (p_U = 0)",
+       true,
+       false,
+       true,
+       false,
+       false,
+       OwnStarts::kMeanPowerPaths,
+       {},
+       ComparisonRole::kBenchmark,
+       {},
+       true,
+       0.8},
+      {A::kNoPowerControl,
+       "NP/T",
+       "mean powers, trajectory only",
+       false,
+       false,
+       true,
+       true,
+       false,
+       OwnStarts::kMeanPowerPaths,
+       {},
+       ComparisonRole::kBenchmark,
+       {},
+       true,
+       0.8},
+      {A::kPowerBestEffort,
+       "P/BET",
+       "best-effort trajectory, then powers by (10) and (14)",
+       true,
+       true,
+       false,
+       true,
+       false,
+       OwnStarts::kBestEffort,
+       {},
+       ComparisonRole::kBenchmark,
+       {},
+       true,
+       0.1},
+      {A::kPowerAndTrajectoryExact,
+       "P&T-exact",
+       "from the P&T design, BCD on the exact ergodic EE",
+       true,
+       true,
+       true,
+       true,
+       true,
+       OwnStarts::kRefinePrerequisites,
+       {A::kPowerAndTrajectory},
+       ComparisonRole::kReference,
+       {A::kPowerAndTrajectory},
+       false,
+       2.0},
+  };
+  return registry;
+}
+
+const AlgorithmInfo& Info(Algorithm a) {
+  for (const AlgorithmInfo& info : Algorithms()) {
+    if (info.id == a) return info;
+  }
+  throw std::logic_error("algorithm " + std::to_string(static_cast<int>(a)) +
+                         " is not in the registry");
+}
+
+std::string AlgorithmName(Algorithm a) { return Info(a).name; }
+
+std::string AlgorithmNameList() {
+  const std::vector<AlgorithmInfo>& all = Algorithms();
+  std::string out;
+  for (size_t i = 0; i < all.size(); ++i) {
+    out += (i == 0 ? "" : i + 1 == all.size() ? " or " : ", ") + all[i].name;
+  }
+  return out;
+}
+
+Algorithm ParseAlgorithm(const std::string& name) {
+  for (const AlgorithmInfo& info : Algorithms()) {
+    if (info.name == name) return info.id;
+  }
+  throw InputError("algorithm '" + name + "' is not one of " + AlgorithmNameList());
+}
+
+std::vector<Algorithm> DefaultCampaignAlgorithms() {
+  std::vector<Algorithm> out;
+  for (const AlgorithmInfo& info : Algorithms()) {
+    if (info.in_default_campaign) out.push_back(info.id);
+  }
+  return out;
+}
+
+std::vector<Algorithm> PlanningOrder(const std::vector<Algorithm>& algorithms) {
+  std::vector<Algorithm> order;
+  auto contains = [](const std::vector<Algorithm>& v, Algorithm a) {
+    return std::find(v.begin(), v.end(), a) != v.end();
+  };
+  // Depth first over the prerequisites; the registry has no cycles (tests/plan/algorithm_test).
+  auto visit = [&](auto&& self, Algorithm a) -> void {
+    if (contains(order, a)) return;
+    for (Algorithm p : Info(a).starts_from) {
+      if (contains(algorithms, p)) self(self, p);
+    }
+    order.push_back(a);
+  };
+  for (Algorithm a : algorithms) visit(visit, a);
+  return order;
+}
+
+}  // namespace uavsec
