@@ -45,8 +45,16 @@ def sweep(f):
     return [text(k) for k in f["sweep_keys"][()]]
 
 
-def ok_jobs_of_replication_0(f, algorithms=figures.ALGORITHMS):
-    return [a for _, a in raw_jobs(f) if a["status"] == "ok" and a["replication"] == 0 and a["algorithm"] in algorithms]
+def ok_jobs_of_replication_0(f, algorithms=None):
+    """Every ok job of replication 0, or only those of `algorithms`."""
+    return [a for _, a in raw_jobs(f) if a["status"] == "ok" and a["replication"] == 0
+            and (algorithms is None or a["algorithm"] in algorithms)]
+
+
+def trajectory_algorithms(f):
+    """The algorithms the file's registry table marks as optimizing the trajectory (raw h5py)."""
+    g = f["algorithms"]
+    return [text(n) for n, t in zip(g["name"][()], g["trajectory_block"][()]) if t]
 
 
 def check_ee_lines(campaign, f, x):
@@ -117,7 +125,7 @@ def check_trajectories(campaign, f):
                 np.testing.assert_array_equal(q, job["q_m"][()])
                 assert q.shape == (round(t / job.attrs["dt_s"]) + 1, 2)
                 drawn += 1
-    assert drawn == len(ok_jobs_of_replication_0(f, figures.TRAJECTORY_ALGORITHMS))
+    assert drawn == len(ok_jobs_of_replication_0(f, trajectory_algorithms(f)))
 
 
 def check_every_line(path, x):

@@ -23,10 +23,7 @@ import numpy as np  # noqa: E402
 
 from . import reader  # noqa: E402
 
-ALGORITHMS = ["P&T", "NJ/T", "NP/T", "P/BET", "P&T-exact"]
-STYLE = {"P&T": ("C0", "o"), "NJ/T": ("C1", "s"), "NP/T": ("C2", "^"), "P/BET": ("C3", "v"),
-         "P&T-exact": ("C4", "D")}
-TRAJECTORY_ALGORITHMS = ["P&T", "NJ/T", "NP/T"]
+_MARKERS = "os^vDPX*"
 MAX_PANELS = 6  # more panels per figure than this are unreadable; such a figure is refused
 MAX_TRAJECTORY_ROWS = 4  # value combinations of Fig. 2 (each a full-path and a zoomed row)
 
@@ -34,6 +31,12 @@ MAX_TRAJECTORY_ROWS = 4  # value combinations of Fig. 2 (each a full-path and a 
 _KEY_TEXT = {"t_s": ("T = {} s", "flight time T (s)"),
              "sigma_rsi2_dbm": ("LIL {} dBm", "loop-interference level sigma_RSI^2 (dBm)"),
              "kappa": ("kappa = {}", "S-E path-loss exponent kappa")}
+
+
+def algorithm_style(campaign, algorithm):
+    """(colour, marker) of an algorithm: by its place in the file's algorithm registry."""
+    i = reader.algorithm_names(campaign).index(algorithm)
+    return f"C{i % 10}", _MARKERS[i % len(_MARKERS)]
 
 
 class CannotDraw(ValueError):
@@ -182,7 +185,7 @@ def trajectories_data(campaign):
     out = []
     for combo in combos:
         by_algorithm = {}
-        for a in TRAJECTORY_ALGORITHMS:
+        for a in reader.algorithm_names(campaign, trajectory_block=True):
             for t in values(campaign, "t_s"):
                 d = _find_job(campaign, a, **combo, **({"t_s": t} if "t_s" in campaign["summary"] else {}))
                 if d is not None:
@@ -259,7 +262,7 @@ def per_slot_data(campaign, field, figure="per-slot figure"):
     out = []
     for combo in _panels(campaign, figure, others):
         lines = {}
-        for a in ALGORITHMS:
+        for a in reader.algorithm_names(campaign):
             d = _find_job(campaign, a, **combo, **({"t_s": t_s} if "t_s" in campaign["summary"] else {}))
             if d is not None:
                 v = d["evaluation"][field] if field in d.get("evaluation", {}) else d[field]
@@ -287,7 +290,7 @@ def _plot_per_slot(campaign, out_dir, fields, ylabels, title, name, scale=1.0, s
         for c, (combo, lines) in enumerate(data):
             ax = axes[r][c]
             for a, (t, v) in lines.items():
-                ax.plot(t, scale * v, color=STYLE[a][0], label=a, lw=1.1)
+                ax.plot(t, scale * v, color=algorithm_style(campaign, a)[0], label=a, lw=1.1)
             if speeds:
                 for (label, v), style in zip(reference_speeds(campaign).items(), [":", "--", "-."]):
                     ax.axhline(v, color="gray", ls=style, lw=1, label=f"{label} speed ({v:.1f} m/s)")
@@ -346,7 +349,7 @@ def ee_versus_data(campaign, x):
     out = []
     for combo in _panels(campaign, figure, others):
         lines = {}
-        for a in ALGORITHMS:
+        for a in reader.algorithm_names(campaign):
             rows = _rows(campaign, algorithm=a, **combo)
             if len(rows) == 0:
                 continue
@@ -370,7 +373,7 @@ def plot_ee_versus(campaign, out_dir, x):
     fig, axes = plt.subplots(1, len(data), figsize=(6.2 * len(data), 4.8), squeeze=False, sharey=True)
     for ax, (combo, lines) in zip(axes[0], data):
         for a, d in lines.items():
-            color, marker = STYLE[a]
+            color, marker = algorithm_style(campaign, a)
             ax.errorbar(d["x"], d["ee_ergodic"], yerr=d["ci95"], color=color, marker=marker, ms=4,
                         capsize=2, label=f"{a}: true ergodic EE (MC, 95% CI)")
             ax.plot(d["x"], d["ee_bound"], color=color, ls="--", lw=1, label=f"{a}: bound EE (9)")
@@ -392,7 +395,7 @@ def gain_data(campaign, x, reference="P&T"):
     out = []
     for combo in _panels(campaign, figure, others, table="comparison"):
         lines = {}
-        for b in ALGORITHMS:
+        for b in reader.algorithm_names(campaign):
             rows = np.flatnonzero((c["reference"] == reference) & (c["benchmark"] == b) & _mask(c, combo))
             if len(rows) == 0:
                 continue
@@ -410,8 +413,9 @@ def plot_gains(campaign, out_dir, x, reference="P&T"):
     fig, axes = plt.subplots(1, len(data), figsize=(6.2 * len(data), 4.6), squeeze=False)
     for ax, (combo, lines) in zip(axes[0], data):
         for b, d in lines.items():
-            ax.errorbar(d["x"], 100 * d["gain"], yerr=100 * d["ci95"], color=STYLE[b][0],
-                        marker=STYLE[b][1], ms=4, capsize=2, label=f"over {b}")
+            color, marker = algorithm_style(campaign, b)
+            ax.errorbar(d["x"], 100 * d["gain"], yerr=100 * d["ci95"], color=color,
+                        marker=marker, ms=4, capsize=2, label=f"over {b}")
         ax.axhline(0, color="k", lw=0.8)
         _label_axes(ax, axis_text(x), f"{reference} gain in true ergodic EE (%)",
                     f"{reference} gain with paired 95% CI" + (f", {combo_text(combo)}" if combo else ""), fontsize=8)

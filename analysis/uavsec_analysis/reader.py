@@ -99,15 +99,38 @@ def _columns(group):
     return cols
 
 
+def _algorithm_table(group):
+    """The registry uavsec merged the file with: [{'name', 'description', 'role', 'compared_with':
+    [names], 'source_power_block', 'jamming_block', 'trajectory_block'}], in registry order."""
+    cols = {k: group[k][()] for k in group}
+    out = []
+    for i in range(len(cols["name"])):
+        row = {k: (text(v[i]) if v.dtype.kind in "SOU" else bool(v[i])) for k, v in cols.items()}
+        row["compared_with"] = row["compared_with"].split()
+        out.append(row)
+    return out
+
+
+def algorithm_names(campaign, **flags):
+    """The registry's algorithm names, in its order; flags (e.g. trajectory_block=True) filter."""
+    return [a["name"] for a in campaign["algorithms"] if all(a[k] == v for k, v in flags.items())]
+
+
 def read_campaign(path):
-    """A merged campaign file: {'summary': {column: array}, 'comparison': {column: array},
+    """A merged campaign file: {'algorithms': the registry (see _algorithm_table),
+    'summary': {column: array}, 'comparison': {column: array},
     'sweep_keys': [...], 'attrs': {...}, 'file': the open h5py.File (for jobs), 'path'}."""
     f = open_file(path, expect="uavsec-campaign")
     for member in ("sweep_keys", "summary", "jobs"):
         if member not in f:
             f.close()
             raise FormatError(f"{path}: a uavsec-campaign file without '{member}'")
+    if "algorithms" not in f:
+        f.close()
+        raise FormatError(f"{path}: no 'algorithms' table (merged by uavsec < 0.3.0): "
+                          "merge its campaign directories again")
     return {
+        "algorithms": _algorithm_table(f["algorithms"]),
         "summary": _columns(f["summary"]),
         "comparison": _columns(f["comparison"]) if "comparison" in f else {},
         "sweep_keys": [text(k) for k in np.ravel(f["sweep_keys"][()])],

@@ -17,7 +17,11 @@ import numpy as np
 
 from . import reader
 
-BENCHMARKS = ["NJ/T", "NP/T", "P/BET"]
+
+
+def _benchmarks(campaign):
+    """The algorithms P&T is compared with, from the file's algorithm registry."""
+    return next(a["compared_with"] for a in campaign["algorithms"] if a["name"] == "P&T")
 
 
 def _ok(campaign):
@@ -84,7 +88,7 @@ def ee_table(campaign):
     head = "| LIL | algorithm | " + " | ".join(f"T = {t:g} s" for t in ts) + " |"
     lines = [head, "| --- | --- |" + " --- |" * len(ts)]
     for lil in _values(campaign, "sigma_rsi2_dbm"):
-        for a in [a for a in ["P&T"] + BENCHMARKS if a in _values(campaign, "algorithm")]:
+        for a in [a for a in ["P&T"] + _benchmarks(campaign) if a in _values(campaign, "algorithm")]:
             cells = []
             for t in ts:
                 i = _one(campaign, algorithm=a, t_s=t, sigma_rsi2_dbm=lil)
@@ -107,7 +111,7 @@ def bound_gap_table(campaign):
     lils = _values(campaign, "sigma_rsi2_dbm")
     lines = ["| algorithm | " + " | ".join(f"LIL {lil:g} dBm" for lil in lils) + " |",
              "| --- |" + " --- |" * len(lils)]
-    for a in [a for a in ["P&T"] + BENCHMARKS if a in _values(campaign, "algorithm")]:
+    for a in [a for a in ["P&T"] + _benchmarks(campaign) if a in _values(campaign, "algorithm")]:
         cells = []
         for lil in lils:
             rows = _select(campaign, algorithm=a, sigma_rsi2_dbm=lil)
@@ -136,7 +140,7 @@ def claims_table(campaign):
     t_long = max(ts)
     rows = ["| the paper says | uavsec measures (paper campaign, true ergodic EE) | |", "| --- | --- | --- |"]
 
-    rising = [(a, lil) for a in ["P&T"] + BENCHMARKS for lil in lils if not _nondecreasing_in_t(campaign, a, lil)[0]]
+    rising = [(a, lil) for a in ["P&T"] + _benchmarks(campaign) for lil in lils if not _nondecreasing_in_t(campaign, a, lil)[0]]
     _, pt_low = _nondecreasing_in_t(campaign, "P&T", low)
     _, pt_high = _nondecreasing_in_t(campaign, "P&T", high)
     rows.append(
@@ -149,7 +153,7 @@ def claims_table(campaign):
     # "Beats" holds where no benchmark is worse for P&T: by the comparison's verdict where the file
     # has one, else by more than the equivalence margin (1e-3 relative) in the point estimate.
     cells, beaten, ties = [], True, []
-    for b in BENCHMARKS:
+    for b in _benchmarks(campaign):
         r = _comparison_rows(campaign, "P&T", b, sigma_rsi2_dbm=low)
         gains = campaign["comparison"]["gain_rel"][r]
         if "verdict" in campaign["comparison"]:
@@ -185,10 +189,10 @@ def claims_table(campaign):
                 + (f" ({verdicts})" if verdicts else "") + f" | {'holds' if same else 'does not hold'} |")
 
     energy = {a: _column(campaign, "energy_j_total", _one(campaign, algorithm=a, t_s=t_long, sigma_rsi2_dbm=low))
-              for a in ["P&T"] + BENCHMARKS}
+              for a in ["P&T"] + _benchmarks(campaign)}
     most = max(energy, key=energy.get)
     rows.append(f"| P/BET uses the most energy | at T = {t_long:g} s: "
-                + ", ".join(f"{a} {energy[a] / 1e3:.1f} kJ" for a in ["P&T"] + BENCHMARKS)
+                + ", ".join(f"{a} {energy[a] / 1e3:.1f} kJ" for a in ["P&T"] + _benchmarks(campaign))
                 + f" | {'holds' if most == 'P/BET' else 'does not hold'} |")
 
     v = _speeds(campaign, _one(campaign, algorithm="NJ/T", t_s=t_long, sigma_rsi2_dbm=low))

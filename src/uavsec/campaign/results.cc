@@ -23,6 +23,36 @@
 namespace uavsec {
 namespace {
 
+// The algorithm registry as group `algorithms/` of a merged file, one row per algorithm in
+// registry order: what readers (analysis/) take the algorithm list, roles and pairings from.
+void WriteAlgorithmTable(const h5::Object& root) {
+  const h5::Object g = h5::CreateGroup(root, "algorithms");
+  std::vector<std::string> name, description, role, compared_with;
+  std::vector<std::int64_t> source_power, jamming, trajectory;
+  for (const AlgorithmInfo& a : Algorithms()) {
+    name.push_back(a.name);
+    description.push_back(a.description);
+    role.push_back(a.role == ComparisonRole::kReference ? "reference" : "benchmark");
+    std::string against;
+    for (Algorithm b : a.compared_with) {
+      if (!against.empty()) against += ' ';
+      against += AlgorithmName(b);
+    }
+    compared_with.push_back(against);
+    source_power.push_back(a.source_power_block);
+    jamming.push_back(a.jamming_block);
+    trajectory.push_back(a.trajectory_block);
+  }
+  const std::vector<std::uint64_t> dims{name.size()};
+  h5::WriteStringDataset(g, "name", name);
+  h5::WriteStringDataset(g, "description", description);
+  h5::WriteStringDataset(g, "role", role);
+  h5::WriteStringDataset(g, "compared_with", compared_with);
+  h5::WriteDataset(g, "source_power_block", source_power, dims, "");
+  h5::WriteDataset(g, "jamming_block", jamming, dims, "");
+  h5::WriteDataset(g, "trajectory_block", trajectory, dims, "");
+}
+
 namespace fs = std::filesystem;
 
 std::vector<double> Column(const std::vector<JobRecord>& jobs, double JobRecord::*field) {
@@ -362,6 +392,7 @@ MergeReport MergeCampaign(const std::vector<std::string>& dirs, const std::strin
   h5::WriteAttribute(root, "campaign_identity", identity.text);
   h5::WriteAttribute(root, "n_jobs", static_cast<std::int64_t>(report.expected));
   h5::WriteStringDataset(root, "sweep_keys", sweep_keys);
+  WriteAlgorithmTable(root);
   std::vector<JobRecord> records;
   {
     const h5::Object jobs = h5::CreateGroup(root, "jobs");
@@ -489,13 +520,17 @@ Comparison CompareJobs(const std::vector<JobRecord>& jobs,
     if (j.ee_bound > 0)
       a.min_truth_over_bound = std::min(a.min_truth_over_bound, j.ee_ergodic / j.ee_bound);
   }
-  for (const std::string& reference : {std::string("P&T"), std::string("P&T-exact")}) {
-    if (std::find(algorithms.begin(), algorithms.end(), reference) == algorithms.end()) continue;
+  // Each reference of the registry against its benchmarks (AlgorithmInfo::compared_with).
+  for (const AlgorithmInfo& info : Algorithms()) {
+    const std::string& reference = info.name;
+    if (info.role != ComparisonRole::kReference ||
+        std::find(algorithms.begin(), algorithms.end(), reference) == algorithms.end()) {
+      continue;
+    }
     for (const auto& [point, replications] : replications_of) {
       for (const std::string& benchmark : algorithms) {
-        // P&T against the benchmarks; P&T-exact against P&T only (not its mirror image).
-        if (benchmark == reference || benchmark == "P&T-exact" ||
-            (reference == "P&T-exact" && benchmark != "P&T")) {
+        if (std::none_of(info.compared_with.begin(), info.compared_with.end(),
+                         [&](Algorithm b) { return AlgorithmName(b) == benchmark; })) {
           continue;
         }
         std::vector<double> ee_ref, ee_b, diffs, se_ref, se_b;
