@@ -12,16 +12,28 @@ namespace {
 
 using std::numbers::ln2;
 
+// The parts of one slot's jamming subproblem that do not depend on the multiplier lambda,
+// computed once per SCA step rather than at every trial multiplier (the same operations in the
+// same order, so the allocation is bit for bit the same): the tangent slopes at pk, and the
+// surrogate's derivative plus k at both ends of [0, p_max].
+struct JammingStep {
+  double tangents, slope_zero, slope_max;
+};
+JammingStep MakeJammingStep(const JammingSlot& j, double pk, double p_max) {
+  auto slope = [&](double p) {
+    return j.beta0 / (j.beta0 * p + 1.0 + j.c) + j.e / (j.e * p + 1.0);
+  };
+  return {j.beta0 / (j.beta0 * pk + 1.0) + j.e / (j.e * pk + 1.0 + j.d), slope(0.0), slope(p_max)};
+}
+
 // Maximizes Surrogate(p; pk) - lambda p / ln2 over [0, p_max]: the surrogate's derivative,
 // (b0/(b0 p + 1 + c) + e/(e p + 1) - k) / ln 2, is convex and decreasing in p, so Newton's method
 // from the left end climbs monotonically to the root without overshooting.
-double MaximizeJammingSlot(const JammingSlot& j, double pk, double lambda, double p_max) {
-  const double k = j.beta0 / (j.beta0 * pk + 1.0) + j.e / (j.e * pk + 1.0 + j.d) + lambda;
-  auto slope = [&](double p) {
-    return j.beta0 / (j.beta0 * p + 1.0 + j.c) + j.e / (j.e * p + 1.0) - k;
-  };
-  if (slope(0.0) <= 0.0) return 0.0;
-  if (slope(p_max) >= 0.0) return p_max;
+double MaximizeJammingSlot(const JammingSlot& j, const JammingStep& step, double lambda,
+                           double p_max) {
+  const double k = step.tangents + lambda;
+  if (step.slope_zero - k <= 0.0) return 0.0;
+  if (step.slope_max - k >= 0.0) return p_max;
   double p = 0.0;
   for (int i = 0; i < 200; ++i) {
     const double u = j.beta0 * p + 1.0 + j.c, w = j.e * p + 1.0;
@@ -147,10 +159,14 @@ JammingRun RunJammingSca(const Scenario& s, const std::vector<JammingSlot>& slot
                             j.e / (j.e * pk[i] + 1.0 + j.d);
       lambda_max = std::max(lambda_max, slope0);
     }
+    std::vector<JammingStep> steps(n);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      steps[i] = MakeJammingStep(slots[i], pk[i], s.jam_power_max_w);
+    }
     auto allocate = [&](double lambda) {
       Eigen::VectorXd x(n);
       for (Eigen::Index i = 0; i < n; ++i) {
-        x[i] = MaximizeJammingSlot(slots[i], pk[i], lambda, s.jam_power_max_w);
+        x[i] = MaximizeJammingSlot(slots[i], steps[i], lambda, s.jam_power_max_w);
       }
       return x;
     };
