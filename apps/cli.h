@@ -2,10 +2,12 @@
 #define UAVSEC_APPS_CLI_H_
 
 #include <boost/program_options.hpp>
+#include <cstddef>
 #include <string>
 #include <vector>
 
 #include "uavsec/model/scenario.h"
+#include "uavsec/options.h"
 
 namespace uavsec::cli {
 
@@ -14,6 +16,33 @@ namespace po = boost::program_options;
 // Adds one `--KEY VALUE` option per scenario key (units in the name), so every key of a scenario
 // file can be overridden on the command line.
 void AddScenarioOptions(po::options_description& options);
+
+// Adds one flag per option of `table` that has one: `--flag VALUE`, or `--flag` for a switch. No
+// default is registered: a flag not given leaves the options struct's own default.
+template <typename Options, std::size_t N>
+void AddOptionFlags(po::options_description& options, const OptionTable<Options, N>& table) {
+  for (const OptionKey<Options>& k : table) {
+    if (k.flag.empty()) continue;
+    const std::string flag(k.flag), help = OptionHelp(k);
+    if (IsSwitch(k)) {
+      options.add_options()(flag.c_str(), help.c_str());
+    } else {
+      options.add_options()(flag.c_str(), po::value<std::string>(), help.c_str());
+    }
+  }
+}
+
+// Sets the options of `table` whose flags were given, checked against their ranges (InputError
+// "--flag = value must be ..."); the others keep their values.
+template <typename Options, std::size_t N>
+void ApplyOptionFlags(const po::variables_map& vm, const OptionTable<Options, N>& table,
+                      Options* o) {
+  for (const OptionKey<Options>& k : table) {
+    const std::string flag(k.flag);
+    if (flag.empty() || !vm.count(flag)) continue;
+    SetOption(k, "--" + flag, IsSwitch(k) ? std::string() : vm[flag].as<std::string>(), o);
+  }
+}
 
 // The resolved scenario: the built-in defaults, then `file` (if not empty), then overrides.
 Scenario ResolveScenario(const std::string& file, const po::variables_map& vm);
@@ -26,9 +55,6 @@ po::variables_map Parse(const std::vector<std::string>& args,
 // Parse() for a command with a --help option: prints the options and returns false on --help.
 bool ParseCommand(const std::vector<std::string>& args, const po::options_description& options,
                   const po::positional_options_description& positional, po::variables_map* vm);
-
-// The value of --threads, checked to be in [1, 1024] (InputError naming the option otherwise).
-int ThreadsOption(const po::variables_map& vm);
 
 // Sub-commands. Each returns the process exit code.
 int ScenarioCommand(const std::vector<std::string>& args);

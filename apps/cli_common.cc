@@ -58,12 +58,4 @@ bool ParseCommand(const std::vector<std::string>& args, const po::options_descri
   return true;
 }
 
-int ThreadsOption(const po::variables_map& vm) {
-  const int threads = vm["threads"].as<int>();
-  if (threads < 1 || threads > 1024) {
-    throw InputError("--threads = " + std::to_string(threads) + " must be in [1, 1024]");
-  }
-  return threads;
-}
-
 }  // namespace uavsec::cli

@@ -7,6 +7,7 @@
 #include "uavsec/campaign/campaign.h"
 #include "uavsec/campaign/results.h"
 #include "uavsec/campaign/runner.h"
+#include "uavsec/campaign/runner_options.h"
 #include "uavsec/error.h"
 
 namespace uavsec::cli {
@@ -30,11 +31,10 @@ int Run(const std::vector<std::string>& args) {
                                                      "campaign file")(
       "out", po::value<std::string>(), "campaign directory (created; re-running resumes)")(
       "resume", "resume an interrupted run (re-running the same command does the same)")(
-      "dry-run", "validate everything, print the job count and an estimate, do no work")(
       "shard", po::value<std::string>(),
       "run shard K/M of the job list (default: from SLURM_ARRAY_TASK_ID/COUNT, else 1/1)")(
-      "threads", po::value<int>()->default_value(1),
-      "jobs run in parallel (results do not depend on it)")("quiet,q", "no progress on stderr");
+      "quiet,q", "no progress on stderr");
+  AddOptionFlags(options, kRunKeys);
   po::positional_options_description positional;
   positional.add("file", 1);
   po::variables_map vm;
@@ -42,9 +42,8 @@ int Run(const std::vector<std::string>& args) {
   if (!vm.count("file")) throw InputError("usage: uavsec campaign run FILE --out DIR");
   const Campaign c = ReadCampaignFile(vm["file"].as<std::string>());
   RunOptions o;
+  ApplyOptionFlags(vm, kRunKeys, &o);
   o.shard = vm.count("shard") ? ParseShard(vm["shard"].as<std::string>()) : ShardFromEnvironment();
-  o.threads = ThreadsOption(vm);
-  o.dry_run = vm.count("dry-run") > 0;
   if (!o.dry_run && !vm.count("out")) throw InputError("missing --out DIR");
   const bool quiet = vm.count("quiet") > 0;
   const bool terminal = ::isatty(2) != 0;

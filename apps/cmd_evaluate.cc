@@ -1,4 +1,3 @@
-#include <cstdint>
 #include <cstdio>
 #include <iostream>
 
@@ -6,7 +5,6 @@
 #include "uavsec/error.h"
 #include "uavsec/io/design_file.h"
 #include "uavsec/io/evaluation_file.h"
-#include "uavsec/io/ini.h"
 #include "uavsec/sample/evaluate.h"
 
 namespace uavsec::cli {
@@ -15,61 +13,19 @@ int EvaluateCommand(const std::vector<std::string>& args) {
   po::options_description options(
       "uavsec evaluate design.h5 [--samples-per-slot N | --rel-stderr R] [--seed S] [--threads K]");
   options.add_options()("help,h", "print this help")("design", po::value<std::string>(),
-                                                     "design file")(
-      "samples-per-slot", po::value<std::int64_t>()->default_value(1'000'000),
-      "Monte Carlo samples per slot (>= 2)")(
-      "rel-stderr", po::value<double>(),
-      "instead: sample each slot until stderr <= R x mean for R_U and R_E (0 < R < 1)")(
-      "max-samples-per-slot", po::value<std::int64_t>()->default_value(100'000'000),
-      "cap for --rel-stderr")("seed", po::value<std::string>()->default_value("1"),
-                              "random seed, in [0, 2^64 - 1]")(
-      "stream", po::value<std::string>()->default_value("0"),
-      "fading realization id, in [0, 2^32 - 1] (same seed + stream = same draws: common random "
-      "numbers)")("flights", po::value<std::int64_t>()->default_value(10'000),
-                  "flights simulated for the distribution of secrecy bits per flight")(
-      "precision", po::value<std::string>()->default_value("double"), "double or float")(
-      "isa", po::value<std::string>()->default_value("auto"),
-      "kernel instruction set: auto (the best this CPU has), baseline, avx2 or avx512; pin one "
-      "to get bit-identical results on machines that differ")(
-      "threads", po::value<int>()->default_value(1), "threads (results do not depend on it)")(
-      "allow-infeasible",
-      "evaluate a design that violates constraints (1)-(4) anyway, recording design_feasible = 0 "
-      "and the violations")("quiet,q", "no progress on stderr");
+                                                     "design file");
+  AddOptionFlags(options, kEvaluationKeys);
+  options.add_options()("allow-infeasible",
+                        "evaluate a design that violates constraints (1)-(4) anyway, recording "
+                        "design_feasible = 0 and the violations")("quiet,q",
+                                                                  "no progress on stderr");
   po::positional_options_description positional;
   positional.add("design", 1);
   po::variables_map vm;
   if (!ParseCommand(args, options, positional, &vm)) return kExitOk;
   if (!vm.count("design")) throw InputError("usage: uavsec evaluate design.h5 [options]");
   EvaluationOptions o;
-  o.samples_per_slot = vm["samples-per-slot"].as<std::int64_t>();
-  if (vm.count("rel-stderr")) {
-    o.rel_stderr = vm["rel-stderr"].as<double>();
-    if (!(o.rel_stderr > 0.0 && o.rel_stderr < 1.0)) {
-      throw InputError("--rel-stderr = " + std::to_string(o.rel_stderr) + " must be in (0, 1)");
-    }
-  }
-  o.max_samples_per_slot = vm["max-samples-per-slot"].as<std::int64_t>();
-  o.seed = ParseUnsigned("--seed", vm["seed"].as<std::string>(), UINT64_MAX);
-  o.stream = static_cast<std::uint32_t>(
-      ParseUnsigned("--stream", vm["stream"].as<std::string>(), UINT32_MAX));
-  o.flights = vm["flights"].as<std::int64_t>();
-  o.threads = ThreadsOption(vm);
-  const std::string precision = vm["precision"].as<std::string>();
-  if (precision != "double" && precision != "float") {
-    throw InputError("--precision = '" + precision + "' must be double or float");
-  }
-  o.precision = precision == "float" ? Precision::kFloat : Precision::kDouble;
-  o.isa = ResolveIsa("--isa", vm["isa"].as<std::string>());
-  if (o.samples_per_slot < 2 || o.samples_per_slot > 1'000'000'000'000) {
-    throw InputError("--samples-per-slot = " + std::to_string(o.samples_per_slot) +
-                     " must be in [2, 1e12]");
-  }
-  if (o.max_samples_per_slot < 2) {
-    throw InputError("--max-samples-per-slot must be >= 2");
-  }
-  if (o.flights < 0 || o.flights > kMaxFlights) {
-    throw InputError("--flights = " + std::to_string(o.flights) + " must be in [0, 1e7]");
-  }
+  ApplyOptionFlags(vm, kEvaluationKeys, &o);
   const std::string path = vm["design"].as<std::string>();
   DesignEvaluationUpdate update(path);
   const DesignFile file = ReadDesignFile(update.copy_path(), path);

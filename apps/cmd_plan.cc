@@ -6,6 +6,7 @@
 #include "uavsec/io/design_file.h"
 #include "uavsec/io/hdf5_interface.h"
 #include "uavsec/plan/planner.h"
+#include "uavsec/plan/planner_options.h"
 
 namespace uavsec::cli {
 
@@ -16,11 +17,9 @@ int PlanCommand(const std::vector<std::string>& args) {
       "scenario", po::value<std::string>()->default_value(""),
       "scenario file (INI); default: built-in paper scenario")(
       "algorithm", po::value<std::string>(), "P&T, NJ/T, NP/T, P/BET or P&T-exact")(
-      "out", po::value<std::string>(), "design file to write (HDF5)")(
-      "threads", po::value<int>()->default_value(1), "threads (results do not depend on it)")(
-      "max-iterations", po::value<int>()->default_value(100), "cap on BCD iterations per start")(
-      "no-benchmark-starts", "P&T: do not also start from the benchmark designs")(
-      "quiet,q", "no progress on stderr");
+      "out", po::value<std::string>(), "design file to write (HDF5)")("quiet,q",
+                                                                      "no progress on stderr");
+  AddOptionFlags(options, kPlannerKeys);
   AddScenarioOptions(options);
   po::variables_map vm;
   if (!ParseCommand(args, options, {}, &vm)) return kExitOk;
@@ -36,13 +35,7 @@ int PlanCommand(const std::vector<std::string>& args) {
   h5::CheckWritableDestination(vm["out"].as<std::string>());
 
   PlannerOptions planner;
-  planner.threads = ThreadsOption(vm);
-  planner.max_iterations = vm["max-iterations"].as<int>();
-  planner.start_from_benchmarks = !vm.count("no-benchmark-starts");
-  if (planner.max_iterations < 1 || planner.max_iterations > 100000) {
-    throw InputError("--max-iterations = " + std::to_string(planner.max_iterations) +
-                     " must be in [1, 100000]");
-  }
+  ApplyOptionFlags(vm, kPlannerKeys, &planner);
   const bool quiet = vm.count("quiet") > 0;
   if (!quiet) {
     planner.progress = [](const PlannerProgress& p) {

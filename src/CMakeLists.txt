@@ -17,6 +17,7 @@ add_library(uavsec
   uavsec/campaign/campaign.cc
   uavsec/campaign/runner.cc
   uavsec/campaign/results.cc
+  uavsec/options.cc
   uavsec/io/ini.cc
   uavsec/io/hdf5_interface.cc
   uavsec/io/design_file.cc

@@ -95,7 +95,8 @@ TEST_F(InputCli, NoFileGuessesAKeyFromItsPrefix) {
   ExpectInvalid(RunCli("scenario show " + Write("s.ini", "p_u_avg = 0.01\n")), "'p_u_avg'");
   const std::string run = "campaign run --dry-run ";
   ExpectInvalid(RunCli(run + Campaign("", "p_u_avg = 0.01\n")), "'p_u_avg'");
-  ExpectInvalid(RunCli(run + Campaign("replication = 2")), "'campaign.replication' is unknown");
+  ExpectInvalid(RunCli(run + Campaign("replication = 2")),
+                "campaign key 'replication' in [campaign] is unknown");
   ExpectInvalid(RunCli(run + Campaign("", "[sweep]\np_u_avg = 0 10\n")),
                 "'sweep.p_u_avg' is not a scenario key");
 }
@@ -169,7 +170,7 @@ class CampaignRejectsSeed : public InputCli, public ::testing::WithParamInterfac
 
 TEST_P(CampaignRejectsSeed, NamingTheKeyAndTheRange) {
   ExpectInvalid(RunCli("campaign run --dry-run " + Campaign("seed = " + GetParam())),
-                "key 'campaign.seed' = '" + GetParam() + "' " + kSeedRange);
+                "campaign key 'seed' in [campaign] = '" + GetParam() + "' " + kSeedRange);
 }
 
 INSTANTIATE_TEST_SUITE_P(Inputs, CampaignRejectsSeed,

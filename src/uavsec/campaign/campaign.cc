@@ -24,15 +24,18 @@ std::vector<std::string> SplitWords(const std::string& text) {
   throw InputError("campaign '" + path + "': key '" + key + "' " + why);
 }
 
-std::int64_t ParseInteger(const std::string& path, const std::string& key, const std::string& value,
-                          std::int64_t lo, std::int64_t hi) {
-  const double v = ParseScenarioNumber(key, value);
-  if (v != std::floor(v) || v < static_cast<double>(lo) || v > static_cast<double>(hi)) {
-    Bad(path, key,
-        "= " + value + " must be a whole number in [" + std::to_string(lo) + ", " +
-            std::to_string(hi) + "]");
-  }
-  return static_cast<std::int64_t>(v);
+// Every key of [campaign], in the order the unknown-key message lists them.
+std::string CampaignKeyList() {
+  std::string list = "name, scenario, algorithms";
+  auto add = [&list](const auto& table) {
+    for (const auto& k : table) {
+      if (!k.key.empty()) list += ", " + std::string(k.key);
+    }
+  };
+  add(kCampaignKeys);
+  add(kEvaluationKeys);
+  add(kPlannerKeys);
+  return list;
 }
 
 std::string Number(double x) {
@@ -56,7 +59,7 @@ Campaign ReadCampaignFile(const std::string& path) {
   Campaign c;
   c.source_path = path;
   c.name = std::filesystem::path(path).stem().string();
-  c.evaluation.flights = 10'000;
+  PlannerOptions planner;
   std::string scenario_file;
   std::vector<IniEntry> overrides;
   bool have_algorithms = false;
@@ -65,6 +68,7 @@ Campaign ReadCampaignFile(const std::string& path) {
     const std::string section = dot == std::string::npos ? "" : e.key.substr(0, dot);
     const std::string key = dot == std::string::npos ? e.key : e.key.substr(dot + 1);
     if (section == "campaign") {
+      const std::string what = "campaign '" + path + "': campaign key '" + key + "' in [campaign]";
       if (key == "name") {
         c.name = e.value;
       } else if (key == "scenario") {
@@ -72,34 +76,18 @@ Campaign ReadCampaignFile(const std::string& path) {
       } else if (key == "algorithms") {
         c.algorithms.clear();
         for (const std::string& a : SplitWords(e.value)) c.algorithms.push_back(ParseAlgorithm(a));
-        if (c.algorithms.empty()) Bad(path, e.key, "lists no algorithm");
+        if (c.algorithms.empty()) throw InputError(what + " lists no algorithm");
         have_algorithms = true;
-      } else if (key == "replications") {
-        c.replications = static_cast<int>(ParseInteger(path, e.key, e.value, 1, 100000));
-      } else if (key == "seed") {
-        c.seed = ParseUnsigned("campaign '" + path + "': key '" + e.key + "'", e.value, UINT64_MAX);
-      } else if (key == "samples_per_slot") {
-        c.evaluation.samples_per_slot = ParseInteger(path, e.key, e.value, 2, 1'000'000'000'000);
-      } else if (key == "rel_stderr") {
-        c.evaluation.rel_stderr = ParseScenarioNumber(e.key, e.value);
-        if (!(c.evaluation.rel_stderr > 0 && c.evaluation.rel_stderr < 1)) {
-          Bad(path, e.key, "= " + e.value + " must be in (0, 1)");
-        }
-      } else if (key == "max_samples_per_slot") {
-        c.evaluation.max_samples_per_slot =
-            ParseInteger(path, e.key, e.value, 2, 1'000'000'000'000);
-      } else if (key == "flights") {
-        c.evaluation.flights = ParseInteger(path, e.key, e.value, 0, kMaxFlights);
-      } else if (key == "kernel_isa") {
-        c.kernel_isa = e.value;
-        c.evaluation.isa = ResolveIsa("campaign '" + path + "': key '" + e.key + "'", e.value);
-      } else if (key == "max_iterations") {
-        c.max_iterations = static_cast<int>(ParseInteger(path, e.key, e.value, 1, 100000));
+      } else if (const auto* ck = FindOptionKey(kCampaignKeys, key)) {
+        SetOption(*ck, what, e.value, &c);
+      } else if (const auto* ek = FindOptionKey(kEvaluationKeys, key)) {
+        SetOption(*ek, what, e.value, &c.evaluation);
+        // The word as written enters the identity: "auto" may resolve differently per machine.
+        if (key == "kernel_isa") c.kernel_isa = e.value;
+      } else if (const auto* pk = FindOptionKey(kPlannerKeys, key)) {
+        SetOption(*pk, what, e.value, &planner);
       } else {
-        Bad(path, e.key,
-            "is unknown (campaign keys: name, scenario, algorithms, replications, "
-            "seed, samples_per_slot, rel_stderr, max_samples_per_slot, flights, "
-            "kernel_isa, max_iterations)");
+        throw InputError(what + " is unknown (campaign keys: " + CampaignKeyList() + ")");
       }
     } else if (section == "scenario") {
       overrides.push_back({key, e.value});
@@ -118,6 +106,7 @@ Campaign ReadCampaignFile(const std::string& path) {
     }
   }
   if (!have_algorithms) c.algorithms = AllAlgorithms();
+  c.max_iterations = planner.max_iterations;
   // Counted with a cap, so a sweep product beyond int (or memory) is refused before anything
   // sizes a job list by it.
   std::int64_t jobs = c.replications * static_cast<std::int64_t>(c.algorithms.size());

@@ -6,7 +6,9 @@
 #include <vector>
 
 #include "uavsec/model/scenario.h"
+#include "uavsec/options.h"
 #include "uavsec/plan/planner.h"
+#include "uavsec/plan/planner_options.h"
 #include "uavsec/sample/evaluate.h"
 
 namespace uavsec {
@@ -31,7 +33,8 @@ struct Campaign {
   // Kernel instruction set as written ("auto" or a pinned one, resolved into evaluation.isa on
   // the machine reading the file); a pinned one is part of the identity hash.
   std::string kernel_isa = "auto";
-  int max_iterations = 100;
+  // The planner option campaigns set (kPlannerKeys' file keys); every job plans with it.
+  int max_iterations = PlannerOptions{}.max_iterations;
 
   // Canonical text of everything that determines the results (not threads, not paths), and its
   // FNV-1a 64-bit hash: two campaign files with the same hash produce the same job files.
@@ -40,6 +43,21 @@ struct Campaign {
   int NumPoints() const;
   int NumJobs() const { return NumPoints() * replications * static_cast<int>(algorithms.size()); }
 };
+
+// The numeric keys of a campaign file's [campaign] section that belong to the campaign itself;
+// besides them the section has name, scenario and algorithms (text), and the file keys of
+// kEvaluationKeys and kPlannerKeys.
+inline constexpr OptionTable<Campaign, 2> kCampaignKeys{{
+    {.name = "replications",
+     .key = "replications",
+     .member = &Campaign::replications,
+     .range = {1, 100000},
+     .help = "independent Monte Carlo seeds, derived from seed"},
+    {.name = "seed",
+     .key = "seed",
+     .member = &Campaign::seed,
+     .help = "campaign seed: replication r evaluates with ReplicationSeed(seed, r)"},
+}};
 
 // The most jobs a campaign may have (job files are named job-NNNNNN.h5, and the job list is held
 // in memory).

@@ -3,7 +3,6 @@
 #include <boost/program_options/errors.hpp>
 #include <boost/program_options/options_description.hpp>
 #include <boost/program_options/parsers.hpp>
-#include <charconv>
 #include <set>
 #include <sstream>
 
@@ -43,18 +42,6 @@ ScenarioValues ParseScenarioEntries(const std::vector<IniEntry>& entries,
     values[e.key] = ParseScenarioNumber(e.key, e.value);
   }
   return values;
-}
-
-std::uint64_t ParseUnsigned(const std::string& what, const std::string& text, std::uint64_t max) {
-  std::uint64_t value = 0;
-  const char* end = text.data() + text.size();
-  const bool digits = !text.empty() && text.find_first_not_of("0123456789") == std::string::npos;
-  const auto [stop, ec] = std::from_chars(text.data(), end, value);
-  if (!digits || ec != std::errc() || stop != end || value > max) {
-    throw InputError(what + " = '" + text + "' must be a whole number in [0, " +
-                     std::to_string(max) + "]");
-  }
-  return value;
 }
 
 ScenarioValues ReadScenarioFile(const std::string& path) {

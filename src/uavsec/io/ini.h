@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "uavsec/model/scenario.h"
+#include "uavsec/options.h"  // ParseUnsigned
 
 namespace uavsec {
 
@@ -27,11 +28,6 @@ ScenarioValues ReadScenarioFile(const std::string& path);
 
 // Converts key/value text pairs (command-line overrides) into values, rejecting unknown keys.
 ScenarioValues ParseScenarioEntries(const std::vector<IniEntry>& entries, const std::string& where);
-
-// Parses a whole number in [0, max] written in decimal digits only (no sign, point or exponent:
-// "-1" must not wrap around to 2^64 - 1). Throws InputError "`what` = 'text' must be a whole
-// number in [0, max]" otherwise.
-std::uint64_t ParseUnsigned(const std::string& what, const std::string& text, std::uint64_t max);
 
 }  // namespace uavsec
 

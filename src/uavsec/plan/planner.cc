@@ -13,6 +13,7 @@
 #include "uavsec/model/feasibility.h"
 #include "uavsec/parallel.h"
 #include "uavsec/plan/exact.h"
+#include "uavsec/plan/planner_options.h"
 #include "uavsec/plan/power.h"
 
 namespace uavsec {
@@ -321,14 +322,7 @@ void FinishBcdRun(PlanSummary* summary) {
 }
 
 bool PlannerOptions::IsValid(std::string* error) const {
-  if (max_iterations < 1) {
-    *error = "max_iterations must be >= 1";
-    return false;
-  }
-  if (threads < 1) {
-    *error = "threads must be >= 1";
-    return false;
-  }
+  if (!OptionsInRange(kPlannerKeys, *this, error)) return false;
   if (starts.empty() || pt_own_starts.empty()) {
     *error = "at least one initial trajectory is needed";
     return false;

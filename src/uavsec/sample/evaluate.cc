@@ -50,26 +50,7 @@ double DeterministicTolerance(Precision precision) {
 }
 
 bool EvaluationOptions::IsValid(std::string* error) const {
-  if (rel_stderr == 0.0 && samples_per_slot < 2) {
-    *error = "samples per slot = " + std::to_string(samples_per_slot) + " must be >= 2";
-    return false;
-  }
-  if (!(rel_stderr >= 0.0 && rel_stderr < 1.0)) {
-    *error = "relative standard error target must be in (0, 1)";
-    return false;
-  }
-  if (max_samples_per_slot < 2) {
-    *error = "maximum samples per slot must be >= 2";
-    return false;
-  }
-  if (threads < 1) {
-    *error = "threads must be >= 1";
-    return false;
-  }
-  if (flights < 0 || flights > kMaxFlights) {
-    *error = "flights must be in [0, 1e7]";
-    return false;
-  }
+  if (!OptionsInRange(kEvaluationKeys, *this, error)) return false;
   if (!IsaSupported(isa)) {
     *error = std::string("instruction set ") + IsaName(isa) +
              " is not supported by this CPU (best: " + IsaName(BestIsa()) + ")";
@@ -77,6 +58,27 @@ bool EvaluationOptions::IsValid(std::string* error) const {
   }
   return true;
 }
+
+namespace evaluation_keys {
+
+std::string PrecisionWord(const EvaluationOptions& o) {
+  return o.precision == Precision::kFloat ? "float" : "double";
+}
+
+void SetPrecisionWord(EvaluationOptions* o, const std::string& what, const std::string& word) {
+  if (word != "double" && word != "float") {
+    throw InputError(what + " = '" + word + "' must be double or float");
+  }
+  o->precision = word == "float" ? Precision::kFloat : Precision::kDouble;
+}
+
+std::string IsaWord(const EvaluationOptions& o) { return IsaName(o.isa); }
+
+void SetIsaWord(EvaluationOptions* o, const std::string& what, const std::string& word) {
+  o->isa = ResolveIsa(what, word);
+}
+
+}  // namespace evaluation_keys
 
 Evaluation Evaluate(const Scenario& s, const Design& d, const EvaluationOptions& options) {
   std::string error;

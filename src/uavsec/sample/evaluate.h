@@ -8,17 +8,21 @@
 
 #include "uavsec/model/design.h"
 #include "uavsec/model/scenario.h"
+#include "uavsec/options.h"
+#include "uavsec/sample/isa.h"
 #include "uavsec/sample/kernel.h"
 #include "uavsec/sample/statistics.h"
 
 namespace uavsec {
 
 struct EvaluationOptions {
-  // Fixed sample count per slot (used when rel_stderr is 0).
+  // Fixed sample count per slot (used when rel_stderr is 0): costs N x samples kernel draws; the
+  // standard errors fall as 1 / sqrt(samples).
   std::int64_t samples_per_slot = 1'000'000;
   // Precision target: sample each slot in chunks until the standard errors of R_U and R_E are at
   // most rel_stderr times their means (or max_samples_per_slot is reached). 0 = off.
   double rel_stderr = 0.0;
+  // Cap of the precision target's sampling per slot (bounds its time).
   std::int64_t max_samples_per_slot = 100'000'000;
   std::uint64_t seed = 1;
   // Names the fading realization: designs evaluated with the same seed and stream see the same
@@ -26,13 +30,15 @@ struct EvaluationOptions {
   std::uint32_t stream = 0;
   int threads = 1;  // results do not depend on it
   // Flights drawn for the distribution of secrecy bits per flight (each slot's fading drawn
-  // independently; flight k uses sample k of every slot).
+  // independently; flight k uses sample k of every slot); memory: see kMaxFlights.
   std::int64_t flights = 10'000;
+  // Arithmetic of the kernel (kernel.h).
   Precision precision = Precision::kDouble;
   // Compiled variant of the kernel (isa.h); must be supported by this CPU.
   Isa isa = BestIsa();
   std::function<void(int slots_done, int slots_total)> progress;
 
+  // The ranges of kEvaluationKeys, and an instruction set this CPU has.
   bool IsValid(std::string* error) const;
 };
 
@@ -99,6 +105,69 @@ inline constexpr std::int64_t kAuditMinSamples = 4096;
 // 1.4 GB, whatever the number of slots.
 inline constexpr std::int64_t kMaxFlights = 10'000'000;
 inline constexpr int kFlightSlotBlock = 16;
+
+namespace evaluation_keys {
+std::string PrecisionWord(const EvaluationOptions& o);  // "double", "float"
+void SetPrecisionWord(EvaluationOptions* o, const std::string& what, const std::string& word);
+std::string IsaWord(const EvaluationOptions& o);  // IsaName()
+// "auto" (= BestIsa()) or an IsaName() this CPU supports (ResolveIsa).
+void SetIsaWord(EvaluationOptions* o, const std::string& what, const std::string& word);
+}  // namespace evaluation_keys
+
+// Every option of EvaluationOptions: its flag of `uavsec evaluate`, its key in a campaign file's
+// [campaign] section (campaigns derive the seed and stream of each job, and run each job on one
+// thread), its range and help. The defaults are EvaluationOptions' own.
+inline constexpr OptionTable<EvaluationOptions, 9> kEvaluationKeys{{
+    {.name = "samples_per_slot",
+     .flag = "samples-per-slot",
+     .key = "samples_per_slot",
+     .member = &EvaluationOptions::samples_per_slot,
+     .range = {2, 1e12},
+     .unit = "samples",
+     .help = "Monte Carlo samples per slot"},
+    {.name = "rel_stderr",
+     .flag = "rel-stderr",
+     .key = "rel_stderr",
+     .member = &EvaluationOptions::rel_stderr,
+     .range = {0, 1, true, true},
+     .zero_is_off = true,
+     .help = "instead: sample each slot until stderr <= R x mean for R_U and R_E"},
+    {.name = "max_samples_per_slot",
+     .flag = "max-samples-per-slot",
+     .key = "max_samples_per_slot",
+     .member = &EvaluationOptions::max_samples_per_slot,
+     .range = {2, 1e12},
+     .unit = "samples",
+     .help = "cap of the samples per slot for --rel-stderr"},
+    {.name = "seed", .flag = "seed", .member = &EvaluationOptions::seed, .help = "random seed"},
+    {.name = "stream",
+     .flag = "stream",
+     .member = &EvaluationOptions::stream,
+     .help = "fading realization id (same seed + stream = same draws: common random numbers)"},
+    {.name = "threads",
+     .flag = "threads",
+     .member = &EvaluationOptions::threads,
+     .range = {1, kMaxThreads},
+     .help = "threads (results do not depend on it)"},
+    {.name = "flights",
+     .flag = "flights",
+     .key = "flights",
+     .member = &EvaluationOptions::flights,
+     .range = {0, static_cast<double>(kMaxFlights)},
+     .help = "flights simulated for the distribution of secrecy bits per flight"},
+    {.name = "precision",
+     .flag = "precision",
+     .help = "double or float",
+     .get_word = evaluation_keys::PrecisionWord,
+     .set_word = evaluation_keys::SetPrecisionWord},
+    {.name = "isa",
+     .flag = "isa",
+     .key = "kernel_isa",
+     .help = "kernel instruction set: auto (the best this CPU has), baseline, avx2 or avx512; pin "
+             "one to get bit-identical results on machines that differ",
+     .get_word = evaluation_keys::IsaWord,
+     .set_word = evaluation_keys::SetIsaWord},
+}};
 
 // Largest relative |MC - bound| of a deterministic rate that is rounding: 64 units in the last
 // place of the arithmetic the kernel used (the fixed rate is rounded once to float in float
