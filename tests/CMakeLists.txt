@@ -104,6 +104,14 @@ uavsec_test(campaign_test
 uavsec_test(parallel_test
   parallel_test.cc)
 
+# The options tables through IsValid, campaign files and the commands' own flag code (compiled in
+# from apps/), in process.
+uavsec_test(options_test
+  options_test.cc
+  ${PROJECT_SOURCE_DIR}/apps/cli_common.cc)
+target_link_libraries(options_test PRIVATE Boost::program_options)
+target_include_directories(options_test PRIVATE ${PROJECT_SOURCE_DIR}/apps)
+
 # A real one-node Slurm cluster runs the smoke campaign as a job array (Release build only: it
 # tests the integration, and the sanitizer build would only slow it down).
 if(NOT UAVSEC_ENABLE_SANITIZERS)

@@ -4,11 +4,14 @@
 
 #include <filesystem>
 #include <fstream>
+#include <utility>
+#include <vector>
 
 #include "support/run_cli.h"
 #include "uavsec/campaign/runner.h"
 #include "uavsec/error.h"
 #include "uavsec/io/hdf5_interface.h"
+#include "uavsec/version.h"
 
 namespace uavsec {
 namespace {
@@ -76,6 +79,27 @@ TEST(Campaign, HashNamesTheResultsNotThePaths) {
   EXPECT_EQ(with_auto.evaluation.isa, BestIsa());
   EXPECT_NE(pinned.Hash(), a.Hash());
   EXPECT_EQ(pinned.evaluation.isa, Isa::kBaseline);
+}
+
+// The campaign hash is the identity of a campaign directory (campaign.txt): `campaign run`
+// resumes a directory only when the file's hash is the one it recorded, so any change of the
+// canonical text orphans every existing run. These are the hashes of the shipped campaigns as main
+// computed them before the options tables existed (`uavsec campaign run FILE --dry-run` at commit
+// 06af7bd, uavsec 0.2.0). The program version is part of the canonical text (a new release never
+// resumes an older one's run), so the text is hashed as version 0.2.0 would write it.
+TEST(Campaign, HashesOfTheShippedCampaignsAreUnchanged) {
+  const std::vector<std::pair<std::string, std::string>> shipped = {{"paper", "6ac5651da723657e"},
+                                                                    {"smoke", "836c54b0b41aa1fe"},
+                                                                    {"exact", "d3f45d6372bdfb7b"},
+                                                                    {"kappa", "ed3f440ea4444ed1"}};
+  for (const auto& [name, hash] : shipped) {
+    const Campaign c = ReadCampaignFile(testing::SourcePath("data/campaigns/" + name + ".ini"));
+    std::string text = c.CanonicalText();
+    const std::string version = "\nuavsec " + std::string(kVersion) + "\n";
+    ASSERT_NE(text.find(version), std::string::npos) << text;
+    text.replace(text.find(version), version.size(), "\nuavsec 0.2.0\n");
+    EXPECT_EQ(HashText(text), hash) << name << ":\n" << text;
+  }
 }
 
 struct BadCampaign {

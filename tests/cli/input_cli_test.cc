@@ -9,6 +9,8 @@
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <utility>
+#include <vector>
 
 #include "support/run_cli.h"
 #include "uavsec/error.h"
@@ -240,6 +242,72 @@ TEST_F(InputCli, ValuesOutsideTheirRangeAreRefusedBeforeAnyWork) {
   EXPECT_FALSE(fs::exists(Path("x.h5")));
   ExpectInvalid(RunCli("campaign run --dry-run " + Campaign("", "[sweep]\nv_max_mps = 40 1e200\n")),
                 "point 1 (v_max_mps = ");
+}
+
+// Each command names what was wrong as the user wrote it: the flag, or the campaign key and its
+// section; "scenario key" only for scenario keys.
+TEST_F(InputCli, OptionRangesNameTheFlagOrTheCampaignKey) {
+  const std::string design = Design();
+  ExpectInvalid(RunCli("evaluate " + design + " --quiet --samples-per-slot 0"),
+                "--samples-per-slot = 0 must be in [2, 1e12]");
+  ExpectInvalid(RunCli("evaluate " + design + " --quiet --rel-stderr 1"),
+                "--rel-stderr = 1 must be in (0, 1)");
+  EXPECT_FALSE(HasEvaluation(design));
+  ExpectInvalid(RunCli("plan --algorithm NP/T --max-iterations 0 --quiet --out " + Path("x.h5")),
+                "--max-iterations = 0 must be in [1, 100000]");
+  ExpectInvalid(RunCli("plan --algorithm NP/T --threads 1025 --quiet --out " + Path("x.h5")),
+                "--threads = 1025 must be in [1, 1024]");
+  EXPECT_FALSE(fs::exists(Path("x.h5")));
+  ExpectInvalid(RunCli("campaign run --dry-run --threads 0 " + Campaign("")),
+                "--threads = 0 must be in [1, 1024]");
+  for (const auto& [line, message] : std::vector<std::pair<std::string, std::string>>{
+           {"samples_per_slot = 1",
+            "campaign key 'samples_per_slot' in [campaign] = 1 must be "
+            "in [2, 1e12]"},
+           {"max_iterations = 0",
+            "campaign key 'max_iterations' in [campaign] = 0 must be in "
+            "[1, 100000]"},
+           {"flights = 20000000",
+            "campaign key 'flights' in [campaign] = 20000000 must be in "
+            "[0, 1e7]"},
+           {"rel_stderr = 0", "campaign key 'rel_stderr' in [campaign] = 0 must be in (0, 1)"}}) {
+    const auto r = RunCli("campaign run --dry-run " +
+                          Write("r.ini", "[campaign]\nalgorithms = P/BET\n" + line + "\n"));
+    ExpectInvalid(r, message);
+    EXPECT_EQ(r.err.find("scenario key"), std::string::npos) << r.err;
+  }
+  ExpectInvalid(RunCli("campaign run --dry-run " + Campaign("", "h_m = 0\n")),
+                "scenario key 'h_m' = 0 is out of range: must be in [1, 10000]");
+}
+
+// `evaluate` without option flags and a campaign without option keys evaluate alike: the
+// options recorded in the two evaluation groups agree (seed, stream and threads aside, which a
+// campaign sets per job), and are the documented defaults.
+TEST_F(InputCli, EvaluateAndCampaignRunEvaluateWithTheSameDefaults) {
+  const auto p = RunCli("plan --algorithm P/BET --t_s 40 --dt_s 2 --quiet --out " + Path("d.h5"));
+  ASSERT_EQ(p.exit_code, 0) << p.err;
+  const auto e = RunCli("evaluate " + Path("d.h5") + " --quiet");
+  ASSERT_EQ(e.exit_code, 0) << e.err;
+  const std::string campaign =
+      Write("defaults.ini", "[campaign]\nalgorithms = P/BET\n[scenario]\nt_s = 40\ndt_s = 2\n");
+  const auto c = RunCli("campaign run " + campaign + " --out " + Path("run") + " --quiet");
+  ASSERT_EQ(c.exit_code, 0) << c.err;
+  const h5::Object fe = h5::OpenFile(Path("d.h5"), false);
+  const h5::Object fc = h5::OpenFile((dir_ / "run" / "jobs" / "job-000000.h5").string(), false);
+  const h5::Object ge = h5::OpenGroup(fe, "evaluation"), gc = h5::OpenGroup(fc, "evaluation");
+  for (const char* name : {"samples_per_slot", "max_samples_per_slot", "flights_requested"}) {
+    EXPECT_EQ(h5::ReadIntAttribute(ge, name), h5::ReadIntAttribute(gc, name)) << name;
+  }
+  EXPECT_EQ(h5::ReadDoubleAttribute(ge, "rel_stderr_target"),
+            h5::ReadDoubleAttribute(gc, "rel_stderr_target"));
+  for (const char* name : {"precision", "kernel_isa"}) {
+    EXPECT_EQ(h5::ReadStringAttribute(ge, name), h5::ReadStringAttribute(gc, name)) << name;
+  }
+  // README: 1e6 samples per slot, 10,000 flights, no precision target, double precision.
+  EXPECT_EQ(h5::ReadIntAttribute(ge, "samples_per_slot"), 1'000'000);
+  EXPECT_EQ(h5::ReadIntAttribute(ge, "flights_requested"), 10'000);
+  EXPECT_EQ(h5::ReadDoubleAttribute(ge, "rel_stderr_target"), 0.0);
+  EXPECT_EQ(h5::ReadStringAttribute(ge, "precision"), "double");
 }
 
 class PlanAtRangeEdges : public InputCli, public ::testing::WithParamInterface<std::string> {};
