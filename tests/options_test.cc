@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 
@@ -239,6 +240,38 @@ TEST(Options, CampaignFilesHaveOnlyTheirKeys) {
                            "algorithms, replications, seed, samples_per_slot, rel_stderr, "
                            "max_samples_per_slot, flights, kernel_isa, max_iterations)");
   }
+}
+
+// Every flag of a command and every key of [campaign] names one option.
+TEST(Options, NamesAreUniqueOnEachSurface) {
+  auto names = [](const auto& table, auto field, std::vector<std::string>* out) {
+    for (const auto& k : table) {
+      if (!(k.*field).empty()) out->emplace_back(k.*field);
+    }
+  };
+  auto unique = [](std::vector<std::string> v) {
+    std::sort(v.begin(), v.end());
+    return std::adjacent_find(v.begin(), v.end()) == v.end();
+  };
+  std::vector<std::string> evaluate, plan, run, campaign = {"name", "scenario", "algorithms"};
+  names(kEvaluationKeys, &OptionKey<EvaluationOptions>::flag, &evaluate);
+  names(kPlannerKeys, &OptionKey<PlannerOptions>::flag, &plan);
+  names(kRunKeys, &OptionKey<RunOptions>::flag, &run);
+  names(kCampaignKeys, &OptionKey<Campaign>::key, &campaign);
+  names(kEvaluationKeys, &OptionKey<EvaluationOptions>::key, &campaign);
+  names(kPlannerKeys, &OptionKey<PlannerOptions>::key, &campaign);
+  EXPECT_TRUE(unique(evaluate));
+  EXPECT_TRUE(unique(plan));
+  EXPECT_TRUE(unique(run));
+  EXPECT_TRUE(unique(campaign));
+  EXPECT_EQ(campaign.size(), 11u);
+}
+
+// A key given twice is named with its section, as the file writes it.
+TEST(Options, CampaignKeySetTwiceIsNamedWithItsSection) {
+  const std::string path = WriteCampaign("[campaign]\nflights = 1\nflights = 2\n");
+  EXPECT_EQ(InputErrorOf([&] { ReadCampaignFile(path); }),
+            "key 'flights' in [campaign] is set twice in '" + path + "'");
 }
 
 TEST(Options, IsValidChecksTheRangesOnTheStructs) {

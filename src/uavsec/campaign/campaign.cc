@@ -68,7 +68,8 @@ Campaign ReadCampaignFile(const std::string& path) {
     const std::string section = dot == std::string::npos ? "" : e.key.substr(0, dot);
     const std::string key = dot == std::string::npos ? e.key : e.key.substr(dot + 1);
     if (section == "campaign") {
-      const std::string what = "campaign '" + path + "': campaign key '" + key + "' in [campaign]";
+      const std::string what =
+          "campaign '" + path + "': campaign key '" + key + "' in [" + section + "]";
       if (key == "name") {
         c.name = e.value;
       } else if (key == "scenario") {

@@ -25,7 +25,16 @@ std::vector<IniEntry> ReadIniFile(const std::string& path) {
   std::set<std::string> seen;
   for (const po::option& option : parsed.options) {
     if (!seen.insert(option.string_key).second) {
-      throw InputError("key '" + option.string_key + "' is set twice in '" + path + "'");
+      // Named as written: the key, and its [section] if it has one.
+      const std::string& key = option.string_key;
+      const auto dot = key.find('.');
+      std::string named = "'";
+      if (dot == std::string::npos) {
+        named.append(key).append("'");
+      } else {
+        named.append(key, dot + 1).append("' in [").append(key, 0, dot).append("]");
+      }
+      throw InputError("key " + named + " is set twice in '" + path + "'");
     }
     entries.push_back({option.string_key, option.value.empty() ? "" : option.value.front()});
   }
