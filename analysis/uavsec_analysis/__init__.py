@@ -5,4 +5,4 @@
 """
 from .reader import FormatError, comparison_frame, open_file, read_campaign, read_design, summary_frame  # noqa: F401
 
-__version__ = "0.2.0"
+__version__ = "0.3.0"

@@ -1,21 +1,16 @@
 // The algorithm registry: its rows are consistent, the planner does what each row says, and
 // planning a point's algorithms once (PlanEach, campaigns) gives the designs of planning each
-// alone, also from a plan read back from its file.
+// alone.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <cstring>
-#include <filesystem>
 #include <set>
 
 #include "uavsec/error.h"
-#include "uavsec/io/design_file.h"
 #include "uavsec/plan/planner.h"
 
 namespace uavsec {
 namespace {
-
-namespace fs = std::filesystem;
 
 bool SameBits(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
   return a.rows() == b.rows() && a.cols() == b.cols() &&
@@ -110,6 +105,9 @@ TEST(AlgorithmRegistry, PlanningOrderPutsPrerequisitesFirstAndKeepsTheRest) {
                             A::kPowerAndTrajectoryExact}));
   EXPECT_EQ(PlanningOrder({A::kNoPowerControl, A::kNoJamming}),
             (std::vector<A>{A::kNoPowerControl, A::kNoJamming}));
+  // Through a prerequisite not in the list: P&T-exact needs P&T, which starts from NJ/T.
+  EXPECT_EQ(PlanningOrder({A::kPowerAndTrajectoryExact, A::kNoJamming}),
+            (std::vector<A>{A::kNoJamming, A::kPowerAndTrajectoryExact}));
 }
 
 // The planner runs the blocks each row names: checked on the designs, not on the flags.
@@ -182,25 +180,6 @@ TEST_F(PlannedOnce, GivesTheDesignsOfPlanningEachAlone) {
     const Algorithm b = ParseAlgorithm(r.name.substr(std::strlen("from-")));
     EXPECT_GE(r.ee_bound_bits_per_j, BoundEnergyEfficiency(*scenario_, once_->at(b).design));
   }
-}
-
-TEST_F(PlannedOnce, APlanReadBackFromItsFileIsTheSameStart) {
-  const fs::path path =
-      fs::temp_directory_path() / ("uavsec_planned_once_" + std::to_string(::getpid()) + ".h5");
-  const PlanResult& pt = once_->at(Algorithm::kPowerAndTrajectory);
-  WriteDesignFile(path.string(), *scenario_, "P&T", pt);
-  const PlanResult back = ReadPlanResult(path.string());
-  fs::remove(path);
-  ExpectSameDesign(pt.design, back.design, "read back");
-  ExpectSameSummary(pt.summary, back.summary, "read back");
-  EXPECT_EQ(pt.summary.solve_time_s, back.summary.solve_time_s);
-  // P&T-exact from the read-back P&T: the design of P&T-exact planned alone.
-  const PlanResult exact = Plan(*scenario_, Algorithm::kPowerAndTrajectoryExact, {},
-                                PlannedDesigns{{Algorithm::kPowerAndTrajectory, back}});
-  ExpectSameDesign(alone_->at(Algorithm::kPowerAndTrajectoryExact).design, exact.design,
-                   "P&T-exact from the file");
-  ExpectSameSummary(alone_->at(Algorithm::kPowerAndTrajectoryExact).summary, exact.summary,
-                    "P&T-exact from the file");
 }
 
 }  // namespace

@@ -14,6 +14,7 @@
 #include <mutex>
 #include <optional>
 #include <regex>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -265,12 +266,11 @@ struct PointPlan {
 
 // Plans the algorithms that the point's pending jobs need, each once and in PlanningOrder, every
 // algorithm from the plans before it (P&T from the point's benchmark designs, P&T-exact from its
-// P&T): the designs of planning each job alone. A prerequisite whose jobs are all published (a
-// resumed run) is read back from its job file; one that failed is left to its dependents to plan
-// (they then fail or succeed as they would alone).
+// P&T): the designs of planning each job alone. A prerequisite whose jobs a killed run already
+// published is planned again rather than read back, so that a job file edited since can never
+// become another design's start.
 std::map<Algorithm, PointPlan> PlanPoint(const Campaign& c, const Scenario& s,
                                          const std::vector<const Job*>& pending,
-                                         const std::map<Algorithm, fs::path>& published,
                                          const PlannerOptions& options) {
   std::vector<Algorithm> needed;
   auto add = [&](auto&& self, Algorithm a) -> void {
@@ -286,18 +286,6 @@ std::map<Algorithm, PointPlan> PlanPoint(const Campaign& c, const Scenario& s,
   std::map<Algorithm, PointPlan> out;
   PlannedDesigns planned;
   for (Algorithm a : PlanningOrder(needed)) {
-    const bool to_run = std::any_of(pending.begin(), pending.end(),
-                                    [&](const Job* job) { return job->algorithm == a; });
-    if (!to_run) {
-      const auto it = published.find(a);
-      if (it == published.end()) continue;
-      try {
-        planned.emplace(a, ReadPlanResult(it->second.string()));
-      } catch (const std::exception&) {
-        // A published job without a readable plan (it failed): dependents plan it themselves.
-      }
-      continue;
-    }
     PointPlan& p = out[a];
     try {
       p.plan = Plan(s, a, options, planned);
@@ -311,8 +299,7 @@ std::map<Algorithm, PointPlan> PlanPoint(const Campaign& c, const Scenario& s,
 
 // Evaluates one job's plan and publishes its file. Returns the failure reason ("" if ok).
 std::string PublishJob(const Campaign& c, const Job& job, const std::string& path,
-                       const std::string& started, const Scenario& s, const PointPlan& point_plan,
-                       int threads) {
+                       const std::string& started, const Scenario& s, const PointPlan& point_plan) {
   std::string reason = point_plan.error;
   h5::AtomicFile file(path);
   const h5::Object& root = file.root();
@@ -329,7 +316,7 @@ std::string PublishJob(const Campaign& c, const Job& job, const std::string& pat
       EvaluationOptions eo = c.evaluation;
       eo.seed = job.seed;
       eo.stream = static_cast<std::uint32_t>(job.point);
-      eo.threads = threads;
+      eo.threads = 1;
       const Evaluation ev = Evaluate(s, plan.design, eo);
       WriteDesignContents(root, s, AlgorithmName(job.algorithm), plan);
       WriteEvaluationGroup(root, ev, eo, CheckFeasibility(s, plan.design));
@@ -515,8 +502,14 @@ RunReport RunCampaign(const Campaign& c, const std::string& dir, const RunOption
   }
   report.shard_jobs = static_cast<int>(mine.size());
   if (options.dry_run) {
-    for (const Job* job : mine) report.estimate_s += EstimateJobSeconds(c, *job);
-    report.estimate_s /= std::max(1, std::min(options.threads, report.shard_jobs));
+    // Points run in parallel; a lone point's jobs do too.
+    std::set<int> points;
+    for (const Job* job : mine) {
+      report.estimate_s += EstimateJobSeconds(c, *job);
+      points.insert(job->point);
+    }
+    const int parallel = points.size() == 1 ? report.shard_jobs : static_cast<int>(points.size());
+    report.estimate_s /= std::max(1, std::min(options.threads, parallel));
     return report;
   }
   PrepareDirectory(c, dir);
@@ -528,11 +521,10 @@ RunReport RunCampaign(const Campaign& c, const std::string& dir, const RunOption
   struct PointWork {
     int point;
     std::vector<const Job*> pending;
-    std::map<Algorithm, fs::path> published;  // an ok or failed job of each published algorithm
   };
   std::vector<PointWork> work;
   for (const Job* job : mine) {
-    if (work.empty() || work.back().point != job->point) work.push_back({job->point, {}, {}});
+    if (work.empty() || work.back().point != job->point) work.push_back({job->point, {}});
     const fs::path path = jobs_dir / JobFileName(job->id);
     std::error_code ec;
     const bool published = fs::exists(path, ec);
@@ -547,7 +539,6 @@ RunReport RunCampaign(const Campaign& c, const std::string& dir, const RunOption
       ++report.failed;
       report.failures.push_back(Describe(c, *job) + ": " + reason);
     }
-    work.back().published.emplace(job->algorithm, path);
   }
   std::erase_if(work, [](const PointWork& w) { return w.pending.empty(); });
   report.threads = std::max(1, options.threads);
@@ -559,7 +550,8 @@ RunReport RunCampaign(const Campaign& c, const std::string& dir, const RunOption
     report.threads = 1;
   }
   // Points run in parallel, one thread each; a lone point gets every thread for its planner's
-  // starts and its evaluations instead (results do not depend on the thread count).
+  // starts and its jobs instead (results do not depend on the thread count). Every evaluation
+  // runs on one thread, so a job file is the same however many points were pending.
   const int point_threads = std::min<int>(report.threads, static_cast<int>(work.size()));
   const int inner_threads = point_threads > 1 ? 1 : report.threads;
   std::mutex mutex;
@@ -575,16 +567,17 @@ RunReport RunCampaign(const Campaign& c, const std::string& dir, const RunOption
       PlannerOptions planner;
       planner.max_iterations = c.max_iterations;
       planner.threads = inner_threads;
-      plans = PlanPoint(c, s, w.pending, w.published, planner);
+      plans = PlanPoint(c, s, w.pending, planner);
     } catch (const std::exception& e) {
       for (const Job* job : w.pending)
         plans[job->algorithm].error = std::string("error: ") + e.what();
     }
-    for (const Job* job : w.pending) {
+    ParallelFor(w.pending.size(), inner_threads, [&](size_t k) {
+      const Job* job = w.pending[k];
       std::string reason;
       try {
         reason = PublishJob(c, *job, (jobs_dir / JobFileName(job->id)).string(), started, s,
-                            plans.at(job->algorithm), inner_threads);
+                            plans.at(job->algorithm));
       } catch (const std::exception& e) {
         throw FileError(Describe(c, *job) + ": " + e.what());
       }
@@ -600,7 +593,7 @@ RunReport RunCampaign(const Campaign& c, const std::string& dir, const RunOption
             {done, report.shard_jobs, Describe(c, *job),
              std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()});
       }
-    }
+    });
   });
   report.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return report;

@@ -2,7 +2,6 @@
 
 #include <unistd.h>
 
-#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <ctime>
@@ -236,82 +235,6 @@ DesignFile ReadDesignFile(const std::string& file_path, const std::string& shown
     if (!v->allFinite()) throw InputError("'" + path + "': dataset '" + name + "' has NaN or inf");
   }
   if (!out.design.q_m.allFinite()) throw InputError("'" + path + "': dataset 'q_m' has NaN or inf");
-  return out;
-}
-
-namespace {
-
-template <typename Enum>
-Enum ParseName(const std::string& text, std::initializer_list<Enum> values,
-               std::string (*name)(Enum), const std::string& where) {
-  for (Enum v : values) {
-    if (name(v) == text) return v;
-  }
-  throw FileError(where + ": '" + text + "' is not a known value");
-}
-
-}  // namespace
-
-PlanResult ReadPlanResult(const std::string& path) {
-  PlanResult out;
-  out.design = ReadDesignFile(path).design;
-  const h5::Object root = h5::OpenFile(path, /*writable=*/false);
-  const std::string where = "'" + path + "'";
-  auto read_int = [&](const h5::Object& obj, const char* name) {
-    return static_cast<int>(h5::ReadIntAttribute(obj, name));
-  };
-  const auto terminations = {Termination::kConverged, Termination::kMaxIterations,
-                             Termination::kStalled, Termination::kFailed};
-  PlanSummary& m = out.summary;
-  m.iterations = read_int(root, "iterations");
-  m.termination = ParseName(h5::ReadStringAttribute(root, "termination"), terminations,
-                            &TerminationName, where + " termination");
-  m.termination_message = h5::ReadStringAttribute(root, "termination_message");
-  m.converged = read_int(root, "converged") != 0;
-  m.start = h5::ReadStringAttribute(root, "initial_trajectory");
-  m.ee_history_bits_per_j = h5::ReadDoubleDataset(root, "ee_history_bits_per_j").data;
-  m.jamming_sca_iterations = read_int(root, "jamming_sca_iterations");
-  m.dinkelbach_iterations = read_int(root, "dinkelbach_iterations");
-  m.penalty_stages = read_int(root, "penalty_stages");
-  m.ceres_iterations = read_int(root, "ceres_iterations");
-  m.solve_time_s = h5::ReadDoubleAttribute(root, "solve_time_s");
-  BlockDiagnostics& d = m.diagnostics;
-  d.ceres_convergence = read_int(root, "ceres_convergence");
-  d.ceres_no_convergence = read_int(root, "ceres_no_convergence");
-  d.ceres_failure = read_int(root, "ceres_failure");
-  d.jamming_sca_cap_hits = read_int(root, "jamming_sca_cap_hits");
-  d.multiplier_cap_hits = read_int(root, "multiplier_cap_hits");
-  d.penalty_stage_cap_hits = read_int(root, "penalty_stage_cap_hits");
-  d.dinkelbach_cap_hits = read_int(root, "dinkelbach_cap_hits");
-  d.trajectory_steps_rejected = read_int(root, "trajectory_steps_rejected");
-  d.max_restoration_blend = h5::ReadDoubleAttribute(root, "max_restoration_blend");
-  if (!h5::Exists(root, "starts")) return out;
-  const h5::Object g = h5::OpenGroup(root, "starts");
-  const std::vector<std::string> name = h5::ReadStringDataset(g, "name");
-  const std::vector<std::string> kind = h5::ReadStringDataset(g, "kind");
-  const std::vector<std::string> termination = h5::ReadStringDataset(g, "termination");
-  const std::vector<std::string> message = h5::ReadStringDataset(g, "termination_message");
-  const std::vector<double> ee_bound = h5::ReadDoubleDataset(g, "ee_bound_bits_per_j").data;
-  const std::vector<double> ee_exact = h5::ReadDoubleDataset(g, "ee_exact_bits_per_j").data;
-  const std::vector<std::int64_t> iterations = h5::ReadIntDataset(g, "iterations");
-  const size_t n = name.size();
-  if (kind.size() != n || termination.size() != n || message.size() != n || ee_bound.size() != n ||
-      ee_exact.size() != n || iterations.size() != n) {
-    throw FileError(where + ": the datasets of group 'starts' differ in length");
-  }
-  for (size_t i = 0; i < n; ++i) {
-    m.starts.push_back(
-        {name[i],
-         ParseName(kind[i], {StartKind::kOwn, StartKind::kBenchmark}, &StartKindName,
-                   where + " starts/kind"),
-         ee_bound[i], ee_exact[i], static_cast<int>(iterations[i]),
-         ParseName(termination[i], terminations, &TerminationName, where + " starts/termination"),
-         message[i]});
-  }
-  if (std::none_of(m.starts.begin(), m.starts.end(),
-                   [&](const StartRecord& r) { return r.name == m.start; })) {
-    throw FileError(where + ": the kept start '" + m.start + "' is not in group 'starts'");
-  }
   return out;
 }
 

@@ -59,11 +59,6 @@ struct DesignFile {
 // `shown_as` names the file in messages (default: `path`).
 DesignFile ReadDesignFile(const std::string& path, const std::string& shown_as = "");
 
-// The plan a design or job file holds: its design and every PlanSummary field WriteDesignContents
-// wrote, bit for bit, so that a design planned by an earlier run (a campaign resumed after a kill)
-// is a start exactly as if planned now. Throws FileError for a file without them.
-PlanResult ReadPlanResult(const std::string& path);
-
 }  // namespace uavsec
 
 #endif  // UAVSEC_IO_DESIGN_FILE_H_

@@ -121,17 +121,17 @@ std::vector<Algorithm> DefaultCampaignAlgorithms() {
 }
 
 std::vector<Algorithm> PlanningOrder(const std::vector<Algorithm>& algorithms) {
-  std::vector<Algorithm> order;
+  std::vector<Algorithm> order, visited;
   auto contains = [](const std::vector<Algorithm>& v, Algorithm a) {
     return std::find(v.begin(), v.end(), a) != v.end();
   };
-  // Depth first over the prerequisites; the registry has no cycles (tests/plan/algorithm_test).
+  // Depth first over every prerequisite, also those not in the list (P&T-exact NJ/T: NJ/T first,
+  // for the P&T that P&T-exact plans); the registry has no cycles (tests/plan/algorithm_test).
   auto visit = [&](auto&& self, Algorithm a) -> void {
-    if (contains(order, a)) return;
-    for (Algorithm p : Info(a).starts_from) {
-      if (contains(algorithms, p)) self(self, p);
-    }
-    order.push_back(a);
+    if (contains(visited, a)) return;
+    visited.push_back(a);
+    for (Algorithm p : Info(a).starts_from) self(self, p);
+    if (contains(algorithms, a)) order.push_back(a);
   };
   for (Algorithm a : algorithms) visit(visit, a);
   return order;

@@ -63,8 +63,8 @@ std::string AlgorithmNameList();
 // The algorithms of a campaign that names none (the paper's four).
 std::vector<Algorithm> DefaultCampaignAlgorithms();
 
-// `algorithms` (no duplicates) in an order where each comes after those of its prerequisites
-// that are among them; otherwise in the given order.
+// `algorithms` (no duplicates) in an order where each comes after every one of them it depends
+// on, directly or through prerequisites not in the list; otherwise in the given order.
 std::vector<Algorithm> PlanningOrder(const std::vector<Algorithm>& algorithms);
 
 }  // namespace uavsec

@@ -351,13 +351,25 @@ PlanResult PlanUnchecked(const Scenario& s, Algorithm id, const PlannerOptions& 
   std::string error;
   if (!options.IsValid(&error)) throw InputError("planner options: " + error);
   const AlgorithmInfo& algorithm = Info(id);
-  const auto t0 = std::chrono::steady_clock::now();
-  if (algorithm.own_starts == OwnStarts::kRefinePrerequisites) {
-    if (algorithm.starts_from.size() != 1) {
-      throw std::logic_error(algorithm.name + ": a refinement needs exactly one prerequisite");
+  const bool refines = algorithm.own_starts == OwnStarts::kRefinePrerequisites;
+  if (refines && algorithm.starts_from.size() != 1) {
+    throw std::logic_error(algorithm.name + ": a refinement needs exactly one prerequisite");
+  }
+  // The designs it starts from, first: its solve time is its own planning plus theirs as they
+  // recorded it, the time to plan it alone, however many of them were planned already.
+  std::vector<PlanResult> prerequisites;
+  if (refines || options.start_from_benchmarks) {
+    for (Algorithm p : algorithm.starts_from) {
+      prerequisites.push_back(PrerequisitePlan(s, p, options, planned));
     }
-    return RefineFrom(s, PrerequisitePlan(s, algorithm.starts_from[0], options, planned), options,
-                      t0);
+  }
+  double prerequisites_s = 0.0;
+  for (const PlanResult& p : prerequisites) prerequisites_s += p.summary.solve_time_s;
+  const auto t0 = std::chrono::steady_clock::now();
+  if (refines) {
+    PlanResult out = RefineFrom(s, prerequisites.front(), options, t0);
+    out.summary.solve_time_s += prerequisites_s;
+    return out;
   }
   struct Start {
     Design design;
@@ -399,11 +411,9 @@ PlanResult PlanUnchecked(const Scenario& s, Algorithm id, const PlannerOptions& 
       add(MakeInitialTrajectory(s, t), InitialTrajectoryName(t), true);
     }
   }
-  if (options.start_from_benchmarks) {
-    for (Algorithm b : algorithm.starts_from) {
-      starts.push_back({PrerequisitePlan(s, b, options, planned).design, "from-" + AlgorithmName(b),
-                        StartKind::kBenchmark});
-    }
+  for (size_t i = 0; i < prerequisites.size(); ++i) {
+    starts.push_back({prerequisites[i].design, "from-" + AlgorithmName(algorithm.starts_from[i]),
+                      StartKind::kBenchmark});
   }
   std::vector<StartResult> results(starts.size());
   // Each start is deterministic and independent, so the result does not depend on the threads.
@@ -425,7 +435,8 @@ PlanResult PlanUnchecked(const Scenario& s, Algorithm id, const PlannerOptions& 
                                   r.termination_message});
   }
   out.summary.solve_time_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() +
+      prerequisites_s;
   return out;
 }
 

@@ -126,7 +126,9 @@ struct PlanSummary {
   int ceres_iterations = 0;
   BlockDiagnostics diagnostics;     // of the kept start
   std::vector<StartRecord> starts;  // every start the plan ran, in the order they were made
-  double solve_time_s = 0.0;        // wall time of the whole plan (all starts)
+  // Wall time of the whole plan (all starts), plus the recorded solve times of the designs it
+  // started from (AlgorithmInfo::starts_from): the time to plan it alone.
+  double solve_time_s = 0.0;
   // The best bound EE over the starts of one kind (0 when there is none).
   double BestStartEe(StartKind kind) const;
   // The winning start's record (the one named `start`).
