@@ -12,6 +12,7 @@
 #include <fstream>
 #include <functional>
 #include <thread>
+#include <tuple>
 
 #include "support/run_cli.h"
 #include "uavsec/io/hdf5_interface.h"
@@ -154,44 +155,46 @@ std::string Corrupt(const std::string& from, const std::string& to,
 }
 
 TEST_F(EvaluateCli, BadInputIsRejectedAndTheFileLeftUntouched) {
-  std::vector<std::pair<std::string, std::string>> cases;  // path, expected message fragment
+  // Path, expected message fragment, exit code: 3 for a file that is not a readable uavsec design
+  // (FileError), 2 for a design whose contents are out of range (InputError).
+  std::vector<std::tuple<std::string, std::string, int>> cases;
   const std::string text = (dir_ / "text.h5").string();
   std::ofstream(text) << "plain text";
-  cases.emplace_back(text, "not an HDF5 file");
+  cases.emplace_back(text, "not an HDF5 file", 3);
   cases.emplace_back(Corrupt(design_, (dir_ / "no_pu.h5").string(),
                              [](const h5::Object& f) { h5::DeleteLink(f, "p_u_w"); }),
-                     "p_u_w");
+                     "p_u_w", 3);
   cases.emplace_back(Corrupt(design_, (dir_ / "shape.h5").string(),
                              [](const h5::Object& f) {
                                h5::WriteDataset(f, "p_s_w", std::vector<double>(7, 0.1), {7}, "W");
                              }),
-                     "p_s_w");
+                     "p_s_w", 2);
   cases.emplace_back(Corrupt(design_, (dir_ / "nan.h5").string(),
                              [](const h5::Object& f) {
                                std::vector<double> p(120, 0.1);
                                p[3] = std::nan("");
                                h5::WriteDataset(f, "p_u_w", p, {120}, "W");
                              }),
-                     "NaN");
+                     "NaN", 2);
   cases.emplace_back(Corrupt(design_, (dir_ / "negative.h5").string(),
                              [](const h5::Object& f) {
                                std::vector<double> p(120, 0.1);
                                p[0] = -1.0;
                                h5::WriteDataset(f, "p_s_w", p, {120}, "W");
                              }),
-                     "negative");
+                     "negative", 2);
   cases.emplace_back(Corrupt(design_, (dir_ / "other.h5").string(),
                              [](const h5::Object& f) {
                                h5::WriteAttribute(f, "format", std::string("uavsec-campaign"));
                              }),
-                     "not a uavsec design");
+                     "not a uavsec design", 3);
   cases.emplace_back(Corrupt(design_, (dir_ / "badt.h5").string(),
                              [](const h5::Object& f) { h5::WriteAttribute(f, "t_s", 61.3); }),
-                     "'t_s'");
-  for (const auto& [path, fragment] : cases) {
+                     "'t_s'", 2);
+  for (const auto& [path, fragment, code] : cases) {
     const std::string before = ReadWhole(path);
     const auto r = RunCli("evaluate " + path + " --samples-per-slot 1000 --quiet");
-    EXPECT_TRUE(r.exit_code == 2 || r.exit_code == 3) << path << ": " << r.exit_code;
+    EXPECT_EQ(r.exit_code, code) << path << ": " << r.err;
     EXPECT_NE(r.err.find(fragment), std::string::npos) << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
     EXPECT_EQ(ReadWhole(path), before) << path;

@@ -7,11 +7,16 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <string>
 #include <thread>
+#include <utility>
+#include <vector>
 
 #include "support/run_cli.h"
 #include "uavsec/io/design_file.h"
 #include "uavsec/io/hdf5_interface.h"
+#include "uavsec/model/scenario.h"
+#include "uavsec/plan/planner.h"
 
 namespace uavsec {
 namespace {
@@ -85,13 +90,29 @@ TEST(PlanCli, RecordsEveryStartTheTerminationAndTheBlockDiagnostics) {
     EXPECT_EQ(h5::ReadIntAttribute(root, "converged"), 1);
     EXPECT_EQ(h5::ReadIntAttribute(root, "ceres_failure"), 0);
     EXPECT_GT(h5::ReadIntAttribute(root, "ceres_convergence"), 0);
-    for (const char* a : {"ceres_no_convergence", "jamming_sca_cap_hits", "multiplier_cap_hits",
-                          "penalty_stage_cap_hits", "dinkelbach_cap_hits",
-                          "trajectory_steps_rejected", "penalty_stages"}) {
-      EXPECT_GE(h5::ReadIntAttribute(root, a), 0) << a;
+    // Every counter is the one of the same plan made in this process (designs do not depend on
+    // the thread count): each is written under its own name.
+    PlannerOptions options;
+    options.threads = 2;
+    const PlanSummary summary =
+        Plan(MakeScenario({{"t_s", 60.0}}), Algorithm::kPowerAndTrajectory, options).summary;
+    const BlockDiagnostics& d = summary.diagnostics;
+    for (const auto& [a, value] : std::vector<std::pair<const char*, int>>{
+             {"ceres_convergence", d.ceres_convergence},
+             {"ceres_no_convergence", d.ceres_no_convergence},
+             {"jamming_sca_cap_hits", d.jamming_sca_cap_hits},
+             {"multiplier_cap_hits", d.multiplier_cap_hits},
+             {"penalty_stage_cap_hits", d.penalty_stage_cap_hits},
+             {"dinkelbach_cap_hits", d.dinkelbach_cap_hits},
+             {"trajectory_steps_rejected", d.trajectory_steps_rejected},
+             {"penalty_stages", summary.penalty_stages},
+             {"iterations", summary.iterations},
+             {"jamming_sca_iterations", summary.jamming_sca_iterations},
+             {"dinkelbach_iterations", summary.dinkelbach_iterations},
+             {"ceres_iterations", summary.ceres_iterations}}) {
+      EXPECT_EQ(h5::ReadIntAttribute(root, a), value) << a;
     }
-    const double blend = h5::ReadDoubleAttribute(root, "max_restoration_blend");
-    EXPECT_TRUE(blend >= 0.0 && blend <= 1.0) << blend;
+    EXPECT_EQ(h5::ReadDoubleAttribute(root, "max_restoration_blend"), d.max_restoration_blend);
     const h5::Object starts = h5::OpenGroup(root, "starts");
     const auto names = h5::ReadStringDataset(starts, "name");
     const auto kinds = h5::ReadStringDataset(starts, "kind");
@@ -141,12 +162,16 @@ TEST(PlanCli, ProgressGoesToStderr) {
 TEST(PlanCli, BadInputLeavesNoFile) {
   const fs::path dir = TempDir("plan_bad");
   const std::string out = (dir / "design.h5").string();
-  for (const std::string& args :
-       {std::string("--algorithm PT --out ") + out, "--algorithm P\\&T --t_s 30 --out " + out,
-        "--algorithm NJ/T --out " + out + " --threads 0", std::string("--algorithm NJ/T"),
-        std::string("--algorithm NJ/T --out /nonexistent_dir/d.h5")}) {
+  // Bad options and scenarios exit 2 (InputError); an output directory that does not exist, 3
+  // (FileError).
+  for (const auto& [args, code] : std::vector<std::pair<std::string, int>>{
+           {"--algorithm PT --out " + out, 2},
+           {"--algorithm P\\&T --t_s 30 --out " + out, 2},
+           {"--algorithm NJ/T --out " + out + " --threads 0", 2},
+           {"--algorithm NJ/T", 2},
+           {"--algorithm NJ/T --out /nonexistent_dir/d.h5", 3}}) {
     const auto r = RunCli("plan " + args);
-    EXPECT_NE(r.exit_code, 0) << args;
+    EXPECT_EQ(r.exit_code, code) << args << ": " << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
     EXPECT_FALSE(fs::exists(out)) << args;
   }
