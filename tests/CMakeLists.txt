@@ -77,9 +77,11 @@ uavsec_test(plan_test
   plan/trajectory_test.cc
   plan/planner_test.cc
   plan/exact_test.cc
+  plan/trajectory_losses_test.cc
   plan/ipopt_reference.cc
   SHARED_FIXTURE_SUITES PaperGrid)
-target_link_libraries(plan_test PRIVATE PkgConfig::IPOPT)
+# Ceres: the loss-function tests include an internal header of plan/ that uses it.
+target_link_libraries(plan_test PRIVATE PkgConfig::IPOPT Ceres::ceres)
 
 uavsec_test(sample_test
   sample/random_test.cc
