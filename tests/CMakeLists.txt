@@ -58,17 +58,25 @@ add_test(NAME release_metadata
                  ${PROJECT_SOURCE_DIR})
 
 # Random bit flips and truncations of every kind of uavsec file: each command refuses (exit 3) or
-# gives exactly the intact file's result. The sanitizer build runs fewer flips.
+# gives exactly the intact file's result. The sanitizer build runs fewer flips. The trials are
+# split over shards (FuzzCorruption/0, ...), separate tests that CTest runs in parallel; together
+# they run exactly the trials of one unsharded run.
 if(UAVSEC_ENABLE_SANITIZERS)
   set(UAVSEC_FUZZ_FLIPS 30)
+  set(UAVSEC_FUZZ_SHARDS 1)
 else()
   set(UAVSEC_FUZZ_FLIPS 1000)
+  set(UAVSEC_FUZZ_SHARDS 4)
 endif()
-add_test(NAME FuzzCorruption
-         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/io/fuzz_corruption.py
-                 $<TARGET_FILE:uavsec_cli> ${UAVSEC_FUZZ_FLIPS})
-# COST: ctest -j starts the longest tests first, so they do not end the run alone.
-set_tests_properties(FuzzCorruption PROPERTIES TIMEOUT 600 COST 1000)
+math(EXPR last_shard "${UAVSEC_FUZZ_SHARDS} - 1")
+foreach(shard RANGE ${last_shard})
+  add_test(NAME FuzzCorruption/${shard}
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/io/fuzz_corruption.py
+                   $<TARGET_FILE:uavsec_cli> ${UAVSEC_FUZZ_FLIPS} 20261212
+                   ${shard}/${UAVSEC_FUZZ_SHARDS})
+  # COST: ctest -j starts the longest tests first, so they do not end the run alone.
+  set_tests_properties(FuzzCorruption/${shard} PROPERTIES TIMEOUT 600 COST 1000)
+endforeach()
 
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)

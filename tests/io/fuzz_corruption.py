@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Corrupts uavsec files at random and requires every command to notice or to be unaffected.
 
-usage: fuzz_corruption.py UAVSEC FLIPS [SEED]
+usage: fuzz_corruption.py UAVSEC FLIPS [SEED] [SHARD/SHARDS]
 
 Builds a design, an evaluated design, a campaign job file and a merged campaign file, then
 FLIPS times flips one random bit of one of them (round robin), and FLIPS/10 times truncates one
@@ -11,6 +11,10 @@ directory), info and compare (merged files). Each run must end with exit 3 (refu
 exit 0 and a result whose contents (h5dump of every dataset and attribute, to 17 digits) equal
 the result of the same command on the intact file. Any signal, timeout, other exit code or
 exit 0 with altered contents fails the test. Prints the counts of every outcome.
+
+SHARD/SHARDS (e.g. 2/4) runs only the trials whose index is SHARD modulo SHARDS, out of the same
+list the seed gives: the shards together run exactly the trials of one unsharded run, in separate
+processes that CTest runs in parallel.
 """
 import collections
 import concurrent.futures
@@ -151,6 +155,9 @@ def main():
         sys.exit(__doc__)
     uavsec, flips = sys.argv[1], int(sys.argv[2])
     rng = random.Random(int(sys.argv[3]) if len(sys.argv) > 3 else 20261212)
+    shard, shards = map(int, (sys.argv[4] if len(sys.argv) > 4 else "0/1").split("/"))
+    if not 0 <= shard < shards:
+        sys.exit(f"shard {shard}/{shards}: the shard must be in [0, {shards})")
     with tempfile.TemporaryDirectory(prefix="uavsec_fuzz_") as work:
         fuzz = Fuzz(uavsec, work)
         fuzz.setup()
@@ -165,14 +172,15 @@ def main():
         counts = collections.Counter()
         bad = []
         with concurrent.futures.ThreadPoolExecutor(max_workers=2) as pool:
-            futures = [pool.submit(fuzz.trial, i, *t) for i, t in enumerate(trials)]
+            futures = [pool.submit(fuzz.trial, i, *t) for i, t in enumerate(trials)
+                       if i % shards == shard]
             for future in futures:
                 for kind, mutation, command, label, position in future.result():
                     counts[kind, mutation, command, label] += 1
                     if label[0].isupper():
                         bad.append(f"{label}: {command} on {kind} after {mutation} at "
                                    f"{'bit' if mutation == 'flip' else 'byte'} {position}")
-        print(f"{flips} bit flips and {max(1, flips // 10)} truncations, "
+        print(f"{flips} bit flips and {max(1, flips // 10)} truncations, shard {shard}/{shards}: "
               f"{sum(counts.values())} runs:")
         for (kind, mutation, command, label), n in sorted(counts.items()):
             print(f"  {kind:9s} {mutation:8s} {command:8s} {label:26s} {n:5d}")
