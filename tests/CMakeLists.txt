@@ -3,11 +3,12 @@ include(GoogleTest)
 
 # Unit and integration tests, one executable per src/ folder (tests/ mirrors src/).
 # CTest runs every test in its own process, which rebuilds a suite's SetUpTestSuite fixture each
-# time; a suite named in SHARED_FIXTURE_SUITES (an expensive fixture, e.g. a planned grid) runs as
-# one CTest test instead, in one process, so its fixture is computed once per run. It passes only if
-# gtest reports at least one passed test and no failure.
+# time. A suite S named in FILE_FIXTURE_SUITES has its expensive work (e.g. a planned grid) done
+# once per run instead: the test suite SSetup, one CTest test S_setup (FIXTURES_SETUP), writes it
+# to files in the directory UAVSEC_FIXTURE_DIR names, and every test of S (FIXTURES_REQUIRED)
+# reads them there. S_setup passes only if gtest reports a passed test and no failure.
 function(uavsec_test name)
-  cmake_parse_arguments(ARG "" "" "SHARED_FIXTURE_SUITES" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "FILE_FIXTURE_SUITES" ${ARGN})
   add_executable(${name} ${ARG_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE uavsec GTest::gtest_main uavsec_warnings uavsec_sanitizers)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -15,15 +16,20 @@ function(uavsec_test name)
     UAVSEC_CLI="$<TARGET_FILE:uavsec_cli>"
     UAVSEC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(${name} uavsec_cli)
-  set(shared "")
-  foreach(suite IN LISTS ARG_SHARED_FIXTURE_SUITES)
-    add_test(NAME ${suite} COMMAND ${name} --gtest_filter=${suite}.*)
-    set_tests_properties(${suite} PROPERTIES TIMEOUT 1800 COST 500
+  set(excluded "")
+  foreach(suite IN LISTS ARG_FILE_FIXTURE_SUITES)
+    set(dir "${CMAKE_CURRENT_BINARY_DIR}/fixtures/${suite}")
+    add_test(NAME ${suite}_setup COMMAND ${name} --gtest_filter=${suite}Setup.*)
+    # COST: ctest -j starts the longest tests first, so they do not end the run alone.
+    set_tests_properties(${suite}_setup PROPERTIES TIMEOUT 1800 COST 900
+      FIXTURES_SETUP ${suite}Files ENVIRONMENT "UAVSEC_FIXTURE_DIR=${dir}"
       PASS_REGULAR_EXPRESSION "\\[  PASSED  \\] [1-9]" FAIL_REGULAR_EXPRESSION "\\[  FAILED  \\]")
-    list(APPEND shared "${suite}.*")
+    gtest_discover_tests(${name} TEST_FILTER "${suite}.*" DISCOVERY_TIMEOUT 60
+      PROPERTIES TIMEOUT 900 FIXTURES_REQUIRED ${suite}Files ENVIRONMENT "UAVSEC_FIXTURE_DIR=${dir}")
+    list(APPEND excluded "${suite}.*" "${suite}Setup.*")
   endforeach()
-  if(shared)
-    list(JOIN shared ":" excluded)
+  if(excluded)
+    list(JOIN excluded ":" excluded)
     gtest_discover_tests(${name} TEST_FILTER "-${excluded}" DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
   else()
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
@@ -87,7 +93,7 @@ uavsec_test(plan_test
   plan/exact_test.cc
   plan/trajectory_losses_test.cc
   plan/ipopt_reference.cc
-  SHARED_FIXTURE_SUITES PaperGrid)
+  FILE_FIXTURE_SUITES PaperGrid)
 # Ceres: the loss-function tests include an internal header of plan/ that uses it.
 target_link_libraries(plan_test PRIVATE PkgConfig::IPOPT Ceres::ceres)
 

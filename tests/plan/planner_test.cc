@@ -3,10 +3,20 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
+#include <exception>
+#include <filesystem>
 #include <map>
+#include <string>
+#include <thread>
+#include <tuple>
+#include <vector>
 
+#include "support/plan_file.h"
+#include "uavsec/io/design_file.h"
 #include "uavsec/model/energy.h"
 
 namespace uavsec {
@@ -21,30 +31,108 @@ struct Key {
   }
 };
 
-// Plans the paper's grid once for all tests: LIL -80 dBm at T = 40, 60, ..., 160 s for every
-// algorithm, and LIL -70 dBm at T = 60, 100, 160 s for every algorithm.
+// The paper's grid: LIL -80 dBm at T = 40, 60, ..., 160 s and LIL -70 dBm at T = 60, 100, 160 s,
+// for every algorithm.
+std::vector<Key> PaperGridKeys() {
+  std::vector<Key> keys;
+  for (double t = 40; t <= 160; t += 20) {
+    for (Algorithm a : AllAlgorithms()) keys.push_back({-80.0, t, a});
+  }
+  for (double t : {60.0, 100.0, 160.0}) {
+    for (Algorithm a : AllAlgorithms()) keys.push_back({-70.0, t, a});
+  }
+  return keys;
+}
+
+Scenario PaperGridScenario(const Key& k) {
+  return MakeScenario({{"t_s", k.t_s}, {"sigma_rsi2_dbm", k.lil_dbm}});
+}
+
+std::string PaperGridFile(const std::string& dir, const Key& k) {
+  return dir + "/lil" + std::to_string(static_cast<int>(k.lil_dbm)) + "_t" +
+         std::to_string(static_cast<int>(k.t_s)) + "_" +
+         std::to_string(static_cast<int>(k.algorithm)) + ".h5";
+}
+
+// CTest's fixture directory for this suite's files (tests/CMakeLists.txt), or null when the
+// binary runs outside CTest.
+const char* FixtureDir() { return std::getenv("UAVSEC_FIXTURE_DIR"); }
+
+// The CTest fixture of PaperGrid (FIXTURES_SETUP, run once before its tests): plans the grid,
+// two plans at a time, into design files, and checks that each reads back as the plan made.
+TEST(PaperGridSetup, PlansTheGridIntoDesignFiles) {
+  if (!FixtureDir()) GTEST_SKIP() << "UAVSEC_FIXTURE_DIR is set by CTest";
+  const std::string dir = FixtureDir();
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::vector<Key> keys = PaperGridKeys();
+  std::vector<PlanResult> plans(keys.size());
+  std::vector<std::exception_ptr> errors(keys.size());
+  std::atomic<size_t> next{0};
+  const auto worker = [&] {
+    for (size_t i; (i = next++) < keys.size();) {
+      try {
+        plans[i] = Plan(PaperGridScenario(keys[i]), keys[i].algorithm);  // one thread per plan
+      } catch (...) {
+        errors[i] = std::current_exception();
+      }
+    }
+  };
+  std::thread other(worker);
+  worker();
+  other.join();
+  for (size_t i = 0; i < keys.size(); ++i) {
+    if (errors[i]) std::rethrow_exception(errors[i]);
+    const std::string path = PaperGridFile(dir, keys[i]);
+    WriteDesignFile(path, PaperGridScenario(keys[i]), AlgorithmName(keys[i].algorithm), plans[i]);
+    const PlanResult back = testing::ReadPlanResult(path);
+    const PlanSummary &a = plans[i].summary, &b = back.summary;
+    EXPECT_EQ(back.design.q_m, plans[i].design.q_m) << path;
+    EXPECT_EQ(back.design.p_s_w, plans[i].design.p_s_w) << path;
+    EXPECT_EQ(back.design.p_u_w, plans[i].design.p_u_w) << path;
+    EXPECT_EQ(b.ee_history_bits_per_j, a.ee_history_bits_per_j) << path;
+    EXPECT_EQ(std::tie(b.iterations, b.termination, b.termination_message, b.converged, b.start,
+                       b.jamming_sca_iterations, b.dinkelbach_iterations, b.penalty_stages,
+                       b.ceres_iterations),
+              std::tie(a.iterations, a.termination, a.termination_message, a.converged, a.start,
+                       a.jamming_sca_iterations, a.dinkelbach_iterations, a.penalty_stages,
+                       a.ceres_iterations))
+        << path;
+    EXPECT_EQ(b.diagnostics.Abnormal(), a.diagnostics.Abnormal()) << path;
+    EXPECT_EQ(b.diagnostics.max_restoration_blend, a.diagnostics.max_restoration_blend) << path;
+    ASSERT_EQ(b.starts.size(), a.starts.size()) << path;
+    for (size_t j = 0; j < a.starts.size(); ++j) {
+      const StartRecord &x = a.starts[j], &y = b.starts[j];
+      EXPECT_EQ(std::tie(y.name, y.kind, y.ee_bound_bits_per_j, y.ee_exact_bits_per_j,
+                         y.iterations, y.termination, y.termination_message),
+                std::tie(x.name, x.kind, x.ee_bound_bits_per_j, x.ee_exact_bits_per_j,
+                         x.iterations, x.termination, x.termination_message))
+          << path << " start " << j;
+    }
+  }
+}
+
+// The paper's grid for every PaperGrid test: read from the PaperGridSetup fixture's files under
+// CTest (every test is its own process), else planned here.
 class PaperGrid : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     plans_ = new std::map<Key, PlanResult>;
     scenarios_ = new std::map<Key, Scenario>;
-    for (double t = 40; t <= 160; t += 20) {
-      for (Algorithm a : AllAlgorithms()) Add({-80.0, t, a});
-    }
-    for (double t : {60.0, 100.0, 160.0}) {
-      for (Algorithm a : AllAlgorithms()) Add({-70.0, t, a});
+    for (const Key& k : PaperGridKeys()) {
+      scenarios_->emplace(k, PaperGridScenario(k));
+      if (FixtureDir()) {
+        plans_->emplace(k, testing::ReadPlanResult(PaperGridFile(FixtureDir(), k)));
+      } else {
+        PlannerOptions options;
+        options.threads = 2;
+        plans_->emplace(k, Plan(scenarios_->at(k), k.algorithm, options));
+      }
     }
   }
   static void TearDownTestSuite() {
     delete plans_;
     delete scenarios_;
-  }
-  static void Add(const Key& k) {
-    const Scenario s = MakeScenario({{"t_s", k.t_s}, {"sigma_rsi2_dbm", k.lil_dbm}});
-    scenarios_->emplace(k, s);
-    PlannerOptions options;
-    options.threads = 2;
-    plans_->emplace(k, Plan(s, k.algorithm, options));
   }
   static double Ee(const Key& k) { return plans_->at(k).summary.ee_history_bits_per_j.back(); }
   static std::map<Key, PlanResult>* plans_;
