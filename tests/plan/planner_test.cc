@@ -103,10 +103,10 @@ TEST(PaperGridSetup, PlansTheGridIntoDesignFiles) {
     ASSERT_EQ(b.starts.size(), a.starts.size()) << path;
     for (size_t j = 0; j < a.starts.size(); ++j) {
       const StartRecord &x = a.starts[j], &y = b.starts[j];
-      EXPECT_EQ(std::tie(y.name, y.kind, y.ee_bound_bits_per_j, y.ee_exact_bits_per_j,
-                         y.iterations, y.termination, y.termination_message),
-                std::tie(x.name, x.kind, x.ee_bound_bits_per_j, x.ee_exact_bits_per_j,
-                         x.iterations, x.termination, x.termination_message))
+      EXPECT_EQ(std::tie(y.name, y.kind, y.ee_bound_bits_per_j, y.ee_exact_bits_per_j, y.iterations,
+                         y.termination, y.termination_message),
+                std::tie(x.name, x.kind, x.ee_bound_bits_per_j, x.ee_exact_bits_per_j, x.iterations,
+                         x.termination, x.termination_message))
           << path << " start " << j;
     }
   }

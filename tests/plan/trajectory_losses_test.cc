@@ -73,8 +73,7 @@ TEST(TrajectoryLosses, SegmentSpeedLossDerivativesMatchFiniteDifferencesAndItsVa
       const double expected = 2.0 * lambda * power + penalty * shifted * shifted;
       // The power above hover is a difference of terms up to the full power: rounding is
       // relative to that.
-      EXPECT_NEAR(rho[0], expected,
-                  1e-13 * (2.0 * lambda * PropulsionPowerW(s.uav, v) + expected))
+      EXPECT_NEAR(rho[0], expected, 1e-13 * (2.0 * lambda * PropulsionPowerW(s.uav, v) + expected))
           << where;
     }
   }
@@ -83,7 +82,8 @@ TEST(TrajectoryLosses, SegmentSpeedLossDerivativesMatchFiniteDifferencesAndItsVa
 // r = l_hi - l over every linearized l a step of up to Vmax dt can give (l from
 // (-2 v_k Vmax - v_k^2)/v0^2 to (2 v_k Vmax - v_k^2)/v0^2 for a segment flown at v_k), for
 // expansion points from near hover to Vmax.
-TEST(TrajectoryLosses, SegmentInducedLossDerivativesMatchFiniteDifferencesAndItIsTightAtTheExpansion) {
+TEST(TrajectoryLosses,
+     SegmentInducedLossDerivativesMatchFiniteDifferencesAndItIsTightAtTheExpansion) {
   const Scenario s = MakeScenario({});
   const double v0 = s.uav.hover_induced_velocity_mps, vmax = s.max_speed_mps;
   for (double lambda : {1e-3, 0.05, 2.0}) {

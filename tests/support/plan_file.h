@@ -59,7 +59,8 @@ inline PlanResult ReadPlanResult(const std::string& path) {
   for (size_t i = 0; i < names.size(); ++i) {
     StartRecord r;
     r.name = names.at(i);
-    r.kind = kinds.at(i) == StartKindName(StartKind::kOwn) ? StartKind::kOwn : StartKind::kBenchmark;
+    r.kind =
+        kinds.at(i) == StartKindName(StartKind::kOwn) ? StartKind::kOwn : StartKind::kBenchmark;
     r.ee_bound_bits_per_j = ee_bound.at(i);
     r.ee_exact_bits_per_j = ee_exact.at(i);
     r.iterations = static_cast<int>(iterations.at(i));
