@@ -50,7 +50,8 @@ uavsec_test(cli_test
   cli/campaign_cli_test.cc
   cli/campaign_integrity_cli_test.cc
   cli/integrity_cli_test.cc
-  cli/input_cli_test.cc)
+  cli/input_cli_test.cc
+  cli/golden_cli_test.cc)
 
 # CLI smoke tests.
 add_test(NAME cli_help COMMAND uavsec_cli --help)
