@@ -127,7 +127,9 @@ if(NOT UAVSEC_ENABLE_SANITIZERS)
   add_test(NAME slurm_job_array
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_array_test.sh $<TARGET_FILE:uavsec_cli>
                    ${PROJECT_SOURCE_DIR})
-  set_tests_properties(slurm_job_array PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
+  # Mostly waiting on the scheduler: it runs beside other tests; the lock keeps its fixed ports
+  # to one cluster at a time.
+  set_tests_properties(slurm_job_array PROPERTIES TIMEOUT 600 RESOURCE_LOCK slurm_ports)
 endif()
 
 # The Python analysis (analysis/uavsec_analysis) under pytest: the figures and the reader on the
@@ -137,15 +139,11 @@ if(NOT UAVSEC_ENABLE_SANITIZERS)
   set(UAVSEC_PYTEST /usr/bin/python3 -m pytest -q -p no:cacheprovider)
   set(UAVSEC_PYTEST_ENV "UAVSEC_CLI=$<TARGET_FILE:uavsec_cli>;MPLBACKEND=Agg;PYTHONDONTWRITEBYTECODE=1")
   # Each test's own --basetemp (pytest empties it first): parallel runs never share temporary files.
-  foreach(name figures tables package)
-    set(files ${PROJECT_SOURCE_DIR}/analysis/tests/test_${name}.py)
-    if(name STREQUAL "figures")
-      list(APPEND files ${PROJECT_SOURCE_DIR}/analysis/tests/test_reader.py)
-    endif()
+  foreach(name figures reader tables package)
     add_test(NAME analysis_${name} COMMAND ${UAVSEC_PYTEST} --basetemp=${CMAKE_CURRENT_BINARY_DIR}/pytest_${name}
-                                           ${files})
+                                           ${PROJECT_SOURCE_DIR}/analysis/tests/test_${name}.py)
   endforeach()
-  set_tests_properties(analysis_figures analysis_tables analysis_package PROPERTIES
+  set_tests_properties(analysis_figures analysis_reader analysis_tables analysis_package PROPERTIES
                        ENVIRONMENT "${UAVSEC_PYTEST_ENV}" TIMEOUT 300)
   set_tests_properties(analysis_figures PROPERTIES COST 400)
 endif()

@@ -112,8 +112,8 @@ TEST(PaperGridSetup, PlansTheGridIntoDesignFiles) {
   }
 }
 
-// The paper's grid for every PaperGrid test: read from the PaperGridSetup fixture's files under
-// CTest (every test is its own process), else planned here.
+// The paper's grid for every PaperGrid test, planned with one thread per plan: read from the
+// PaperGridSetup fixture's files under CTest (every test is its own process), else planned here.
 class PaperGrid : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
@@ -124,9 +124,7 @@ class PaperGrid : public ::testing::Test {
       if (FixtureDir()) {
         plans_->emplace(k, testing::ReadPlanResult(PaperGridFile(FixtureDir(), k)));
       } else {
-        PlannerOptions options;
-        options.threads = 2;
-        plans_->emplace(k, Plan(scenarios_->at(k), k.algorithm, options));
+        plans_->emplace(k, Plan(scenarios_->at(k), k.algorithm));  // one thread, as the setup
       }
     }
   }
@@ -445,13 +443,14 @@ TEST_F(PaperGrid, MinimumTimeGivesTheStraightLineAtVmaxForEveryAlgorithm) {
   }
 }
 
-TEST(Planner, ThreadCountDoesNotChangeTheDesign) {
-  const Scenario s = MakeScenario({{"t_s", 100.0}});
+// The grid's plans are made with one thread each (PaperGridSetup); two threads give the same
+// designs bit for bit.
+TEST_F(PaperGrid, ThreadCountDoesNotChangeTheDesign) {
   for (Algorithm a : {Algorithm::kPowerAndTrajectory, Algorithm::kNoPowerControl}) {
-    PlannerOptions one, two;
-    one.threads = 1;
+    const Key k{-80, 100, a};
+    PlannerOptions two;
     two.threads = 2;
-    const PlanResult r1 = Plan(s, a, one), r2 = Plan(s, a, two);
+    const PlanResult &r1 = plans_->at(k), r2 = Plan(scenarios_->at(k), a, two);
     EXPECT_EQ(r1.design.q_m, r2.design.q_m) << AlgorithmName(a);  // bit for bit
     EXPECT_EQ(r1.design.p_s_w, r2.design.p_s_w);
     EXPECT_EQ(r1.design.p_u_w, r2.design.p_u_w);
