@@ -145,5 +145,7 @@ if(NOT UAVSEC_ENABLE_SANITIZERS)
   endforeach()
   set_tests_properties(analysis_figures analysis_reader analysis_tables analysis_package PROPERTIES
                        ENVIRONMENT "${UAVSEC_PYTEST_ENV}" TIMEOUT 300)
-  set_tests_properties(analysis_figures PROPERTIES COST 400)
+  # Renders every figure (PNG and PDF) of every conftest.py campaign: near 300 s on a busy 2-core
+  # machine.
+  set_tests_properties(analysis_figures PROPERTIES COST 400 TIMEOUT 900)
 endif()
