@@ -54,10 +54,11 @@ std::vector<GoldenRow> ReadResultsTrue(const std::string& path) {
 
 // Golden regression (OpenMC's results_true pattern): the small campaign tests/golden/golden.ini
 // (8 jobs, seconds) is run and merged, and every job's bound EE, exact EE and seeded Monte Carlo
-// EE must equal tests/golden/results_true.txt within 1e-6 relative. That tolerance absorbs
-// cross-machine rounding (libm, the kernel's instruction set, FMA contraction: ~1e-12 here,
-// amplified by the planner's iterations) but catches any change of the planner, the rates, the
-// energy model or the sampler, which move these numbers by 1e-4 or more.
+// EE must equal tests/golden/results_true.txt within 1e-6 relative. That tolerance leaves room
+// for rounding that differs between machines (libm, the kernel's instruction set, FMA
+// contraction), which the planner's iterations amplify beyond the last digits, but catches a
+// change of the planner, the rates, the energy model or the sampler: BCD stops at a 1e-4
+// fractional EE increase, so a different path moves the EE by about that much.
 //
 // The values were produced once by this code, then checked against independent truth, and the
 // same checks run here on every run: the Monte Carlo EE agrees with the closed-form EE within 5
