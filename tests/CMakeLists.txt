@@ -3,11 +3,12 @@ include(GoogleTest)
 
 # Unit and integration tests, one executable per src/ folder (tests/ mirrors src/).
 # CTest runs every test in its own process, which rebuilds a suite's SetUpTestSuite fixture each
-# time; a suite named in SHARED_FIXTURE_SUITES (an expensive fixture, e.g. a planned grid) runs as
-# one CTest test instead, in one process, so its fixture is computed once per run. It passes only if
-# gtest reports at least one passed test and no failure.
+# time. A suite S named in FILE_FIXTURE_SUITES has its expensive work (e.g. a planned grid) done
+# once per run instead: the test suite SSetup, one CTest test S_setup (FIXTURES_SETUP), writes it
+# to files in the directory UAVSEC_FIXTURE_DIR names, and every test of S (FIXTURES_REQUIRED)
+# reads them there. S_setup passes only if gtest reports a passed test and no failure.
 function(uavsec_test name)
-  cmake_parse_arguments(ARG "" "" "SHARED_FIXTURE_SUITES" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "FILE_FIXTURE_SUITES" ${ARGN})
   add_executable(${name} ${ARG_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE uavsec GTest::gtest_main uavsec_warnings uavsec_sanitizers)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -15,15 +16,20 @@ function(uavsec_test name)
     UAVSEC_CLI="$<TARGET_FILE:uavsec_cli>"
     UAVSEC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(${name} uavsec_cli)
-  set(shared "")
-  foreach(suite IN LISTS ARG_SHARED_FIXTURE_SUITES)
-    add_test(NAME ${suite} COMMAND ${name} --gtest_filter=${suite}.*)
-    set_tests_properties(${suite} PROPERTIES TIMEOUT 1800 COST 500
+  set(excluded "")
+  foreach(suite IN LISTS ARG_FILE_FIXTURE_SUITES)
+    set(dir "${CMAKE_CURRENT_BINARY_DIR}/fixtures/${suite}")
+    add_test(NAME ${suite}_setup COMMAND ${name} --gtest_filter=${suite}Setup.*)
+    # COST: ctest -j starts the longest tests first, so they do not end the run alone.
+    set_tests_properties(${suite}_setup PROPERTIES TIMEOUT 1800 COST 900
+      FIXTURES_SETUP ${suite}Files ENVIRONMENT "UAVSEC_FIXTURE_DIR=${dir}"
       PASS_REGULAR_EXPRESSION "\\[  PASSED  \\] [1-9]" FAIL_REGULAR_EXPRESSION "\\[  FAILED  \\]")
-    list(APPEND shared "${suite}.*")
+    gtest_discover_tests(${name} TEST_FILTER "${suite}.*" DISCOVERY_TIMEOUT 60
+      PROPERTIES TIMEOUT 900 FIXTURES_REQUIRED ${suite}Files ENVIRONMENT "UAVSEC_FIXTURE_DIR=${dir}")
+    list(APPEND excluded "${suite}.*" "${suite}Setup.*")
   endforeach()
-  if(shared)
-    list(JOIN shared ":" excluded)
+  if(excluded)
+    list(JOIN excluded ":" excluded)
     gtest_discover_tests(${name} TEST_FILTER "-${excluded}" DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
   else()
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
@@ -44,7 +50,8 @@ uavsec_test(cli_test
   cli/campaign_cli_test.cc
   cli/campaign_integrity_cli_test.cc
   cli/integrity_cli_test.cc
-  cli/input_cli_test.cc)
+  cli/input_cli_test.cc
+  cli/golden_cli_test.cc)
 
 # CLI smoke tests.
 add_test(NAME cli_help COMMAND uavsec_cli --help)
@@ -58,17 +65,25 @@ add_test(NAME release_metadata
                  ${PROJECT_SOURCE_DIR})
 
 # Random bit flips and truncations of every kind of uavsec file: each command refuses (exit 3) or
-# gives exactly the intact file's result. The sanitizer build runs fewer flips.
+# gives exactly the intact file's result. The sanitizer build runs fewer flips. The trials are
+# split over shards (FuzzCorruption/0, ...), separate tests that CTest runs in parallel; together
+# they run exactly the trials of one unsharded run.
 if(UAVSEC_ENABLE_SANITIZERS)
   set(UAVSEC_FUZZ_FLIPS 30)
+  set(UAVSEC_FUZZ_SHARDS 1)
 else()
   set(UAVSEC_FUZZ_FLIPS 1000)
+  set(UAVSEC_FUZZ_SHARDS 4)
 endif()
-add_test(NAME FuzzCorruption
-         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/io/fuzz_corruption.py
-                 $<TARGET_FILE:uavsec_cli> ${UAVSEC_FUZZ_FLIPS})
-# COST: ctest -j starts the longest tests first, so they do not end the run alone.
-set_tests_properties(FuzzCorruption PROPERTIES TIMEOUT 600 COST 1000)
+math(EXPR last_shard "${UAVSEC_FUZZ_SHARDS} - 1")
+foreach(shard RANGE ${last_shard})
+  add_test(NAME FuzzCorruption/${shard}
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/io/fuzz_corruption.py
+                   $<TARGET_FILE:uavsec_cli> ${UAVSEC_FUZZ_FLIPS} 20261212
+                   ${shard}/${UAVSEC_FUZZ_SHARDS})
+  # COST: ctest -j starts the longest tests first, so they do not end the run alone.
+  set_tests_properties(FuzzCorruption/${shard} PROPERTIES TIMEOUT 600 COST 1000)
+endforeach()
 
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
@@ -77,10 +92,12 @@ uavsec_test(plan_test
   plan/trajectory_test.cc
   plan/planner_test.cc
   plan/exact_test.cc
+  plan/trajectory_losses_test.cc
   plan/ipopt_reference.cc
   plan/algorithm_test.cc
-  SHARED_FIXTURE_SUITES PaperGrid PlannedOnce)
-target_link_libraries(plan_test PRIVATE PkgConfig::IPOPT)
+  FILE_FIXTURE_SUITES PaperGrid)
+# Ceres: the loss-function tests include an internal header of plan/ that uses it.
+target_link_libraries(plan_test PRIVATE PkgConfig::IPOPT Ceres::ceres)
 
 uavsec_test(sample_test
   sample/random_test.cc
@@ -119,7 +136,9 @@ if(NOT UAVSEC_ENABLE_SANITIZERS)
   add_test(NAME slurm_job_array
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_array_test.sh $<TARGET_FILE:uavsec_cli>
                    ${PROJECT_SOURCE_DIR})
-  set_tests_properties(slurm_job_array PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
+  # Mostly waiting on the scheduler: it runs beside other tests; the lock keeps its fixed ports
+  # to one cluster at a time.
+  set_tests_properties(slurm_job_array PROPERTIES TIMEOUT 600 RESOURCE_LOCK slurm_ports)
 endif()
 
 # The Python analysis (analysis/uavsec_analysis) under pytest: the figures and the reader on the
@@ -129,15 +148,13 @@ if(NOT UAVSEC_ENABLE_SANITIZERS)
   set(UAVSEC_PYTEST /usr/bin/python3 -m pytest -q -p no:cacheprovider)
   set(UAVSEC_PYTEST_ENV "UAVSEC_CLI=$<TARGET_FILE:uavsec_cli>;MPLBACKEND=Agg;PYTHONDONTWRITEBYTECODE=1")
   # Each test's own --basetemp (pytest empties it first): parallel runs never share temporary files.
-  foreach(name figures tables package)
-    set(files ${PROJECT_SOURCE_DIR}/analysis/tests/test_${name}.py)
-    if(name STREQUAL "figures")
-      list(APPEND files ${PROJECT_SOURCE_DIR}/analysis/tests/test_reader.py)
-    endif()
+  foreach(name figures reader tables package)
     add_test(NAME analysis_${name} COMMAND ${UAVSEC_PYTEST} --basetemp=${CMAKE_CURRENT_BINARY_DIR}/pytest_${name}
-                                           ${files})
+                                           ${PROJECT_SOURCE_DIR}/analysis/tests/test_${name}.py)
   endforeach()
-  set_tests_properties(analysis_figures analysis_tables analysis_package PROPERTIES
+  set_tests_properties(analysis_figures analysis_reader analysis_tables analysis_package PROPERTIES
                        ENVIRONMENT "${UAVSEC_PYTEST_ENV}" TIMEOUT 300)
-  set_tests_properties(analysis_figures PROPERTIES COST 400)
+  # Renders every figure (PNG and PDF) of every conftest.py campaign: near 300 s on a busy 2-core
+  # machine.
+  set_tests_properties(analysis_figures PROPERTIES COST 400 TIMEOUT 900)
 endif()
