@@ -16,7 +16,10 @@ add_library(uavsec
   uavsec/sample/evaluate.cc
   uavsec/campaign/campaign.cc
   uavsec/campaign/runner.cc
-  uavsec/campaign/results.cc
+  uavsec/campaign/job_record.cc
+  uavsec/campaign/merge.cc
+  uavsec/campaign/compare.cc
+  uavsec/campaign/report.cc
   uavsec/io/ini.cc
   uavsec/io/hdf5_interface.cc
   uavsec/io/design_file.cc

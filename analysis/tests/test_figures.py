@@ -63,7 +63,7 @@ def check_ee_lines(campaign, f, x):
                 job = raw_job(f, algorithm, **combo, **{x: xv})
                 assert d["ee_bound"][i] == job.attrs["ee_bound_bits_per_j"]
                 assert d["ee_ergodic"][i] == job["evaluation"].attrs["ee_ergodic_bits_per_j"]
-                assert d["ci95"][i] == 1.96 * job["evaluation"].attrs["ee_ergodic_stderr"]
+                assert d["ci95"][i] == reader.Z95 * job["evaluation"].attrs["ee_ergodic_stderr"]
                 drawn += 1
     assert drawn == len(ok_jobs_of_replication_0(f))
     return data

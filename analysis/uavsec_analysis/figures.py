@@ -353,7 +353,7 @@ def ee_versus_data(campaign, x):
             order = _line(s, rows, x, figure, a, combo)
             lines[a] = {"x": s[x][order], "ee_bound": s["ee_bound_bits_per_j"][order],
                         "ee_ergodic": s["ee_ergodic_bits_per_j"][order],
-                        "ci95": 1.96 * s["ee_ergodic_stderr"][order]}
+                        "ci95": reader.Z95 * s["ee_ergodic_stderr"][order]}
         if lines:
             out.append((combo, lines))
     if not out:

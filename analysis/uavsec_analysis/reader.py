@@ -13,6 +13,10 @@ import numpy as np
 # every version from 1 up to it reads.
 KNOWN_FORMATS = {"uavsec-design": 2, "uavsec-job": 2, "uavsec-campaign": 2}
 
+# Two-sided 95% normal quantile, the C++ kZ95 (src/uavsec/sample/statistics.h): the CI of one
+# design's ergodic EE is Z95 x its stderr.
+Z95 = 1.959963984540054
+
 
 class FormatError(ValueError):
     """The file is not a uavsec file of a format and version this reader knows."""

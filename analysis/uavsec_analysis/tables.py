@@ -99,7 +99,7 @@ def _ci95(campaign, i):
     s = campaign["summary"]
     if "ee_ergodic_ci95_high" in s:
         return float(s["ee_ergodic_ci95_high"][i] - s["ee_ergodic_bits_per_j"][i])
-    return 1.96 * float(s["ee_ergodic_stderr"][i])
+    return reader.Z95 * float(s["ee_ergodic_stderr"][i])
 
 
 def bound_gap_table(campaign):

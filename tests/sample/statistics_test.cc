@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <boost/math/distributions/normal.hpp>
 #include <cmath>
 #include <numeric>
 #include <random>
@@ -23,6 +24,25 @@ TEST(Statistics, StudentT95MatchesTheTables) {
   EXPECT_NEAR(StudentT95(1e9), 1.959964, 1e-6);
   EXPECT_TRUE(std::isinf(StudentT95(0)));  // no spread can be estimated
   EXPECT_TRUE(std::isinf(StudentT95(NAN)));
+}
+
+// Reference values to 17 digits: mpmath at 30 digits, the root t of the Student t CDF
+// 1 - I_{n/(n+t^2)}(n/2, 1/2) / 2 = 0.975 (mpmath.findroot, mpmath.betainc); dof 1 and 2 agree
+// with the closed forms tan(0.475 pi) and 0.95 / sqrt(2 x 0.975 x 0.025). scipy 1.10's t.ppf is
+// off by up to 4e-10 relative here, so it is not the reference.
+TEST(Statistics, StudentT95MatchesHighPrecisionQuantiles) {
+  const std::vector<std::pair<double, double>> table = {
+      {1, 12.706204736174705},  {2, 4.3026527297494639},   {3, 3.1824463052837096},
+      {5, 2.5705818356363155},  {10, 2.2281388519862747},  {30, 2.0422724563012383},
+      {63, 1.9983405425207416}, {1000, 1.9623390808264085}};
+  for (const auto& [dof, t] : table) EXPECT_NEAR(StudentT95(dof), t, 1e-13 * t) << dof;
+  EXPECT_EQ(kZ95, 1.959963984540054);  // sqrt(2) erfinv(0.95), mpmath, rounded to double
+  EXPECT_EQ(StudentT95(INFINITY), kZ95);
+  // The constant is Boost's normal quantile to the last bit, so the intervals do not depend on
+  // which of the two a caller uses.
+  EXPECT_EQ(boost::math::quantile(boost::math::normal_distribution<double>(), 0.975), kZ95);
+  EXPECT_EQ(kViolationZ, -kAuditSigmas);
+  EXPECT_EQ(kAuditSigmas, 5.0);
 }
 
 TEST(Statistics, ShiftedSumsGiveTheTwoPassMeanAndStandardError) {
@@ -48,6 +68,12 @@ TEST(Statistics, QuantileIsTheLowerEmpiricalQuantile) {
   EXPECT_EQ(Quantile(v, 0.05), 5.0);
   EXPECT_EQ(Quantile(v, 0.5), 50.0);
   EXPECT_EQ(Quantile({}, 0.5), 0.0);
+  // The ends and a sample of two: floor(q (n - 1)) picks the lower of the two below q = 1.
+  EXPECT_EQ(Quantile(v, 0.0), 0.0);
+  EXPECT_EQ(Quantile(v, 1.0), 100.0);
+  EXPECT_EQ(Quantile({4.0, 2.0}, 0.99), 2.0);
+  EXPECT_EQ(Quantile({4.0, 2.0}, 1.0), 4.0);
+  EXPECT_EQ(Quantile({7.0}, 0.3), 7.0);
 }
 
 // Equal weights: the textbook batch-means estimator sd(batch means) / sqrt(B).
@@ -114,6 +140,81 @@ TEST(Statistics, BatchLayoutHasAtMostMaxBatchesOfNearlyEqualSize) {
   }
 }
 
+// Paired batch means: the batch means of the per-batch differences, weighted. Reference by hand
+// (mpmath): differences {1, 0.5, 0.5} with weights {2, 2, 4} have mean 0.625 and stderr
+// sqrt(sum w (d - 0.625)^2 / (2 x 8)) = 0.15309310892394863.
+TEST(Statistics, PairedBatchMeansNeedOneLayout) {
+  const std::vector<double> x = {5.0, 7.0, 6.5}, y = {4.0, 6.5, 6.0}, w = {2.0, 2.0, 4.0};
+  const auto e = PairedBatchMeans(x, w, y, w);
+  ASSERT_TRUE(e.has_value());
+  EXPECT_NEAR(e->mean, 0.625, 1e-15);
+  EXPECT_NEAR(e->stderr_, 0.15309310892394863, 1e-15);
+  EXPECT_EQ(e->dof, 2);
+  // Another layout (weights, batch count) or a single batch: no pairing.
+  EXPECT_FALSE(PairedBatchMeans(x, w, y, std::vector<double>{2.0, 2.0, 3.0}));
+  EXPECT_FALSE(PairedBatchMeans(x, w, std::vector<double>{4.0, 6.5}, std::vector<double>{2, 2}));
+  EXPECT_FALSE(PairedBatchMeans(std::vector<double>{1.0}, std::vector<double>{1.0},
+                                std::vector<double>{1.0}, std::vector<double>{1.0}));
+}
+
+// One replication: the designs' own stderrs with the normal quantile, the difference's CI from
+// the paired batch means (Student t, batches - 1 dof) or, without them, from the two stderrs as
+// if independent.
+TEST(Statistics, PairedDifferenceOfOneReplication) {
+  const BatchMeansEstimate bm{0.625, 0.15309310892394862, 2};
+  const std::vector<PairedReplication> paired = {{10.0, 0.5, 9.0, 0.25, bm}};
+  const PairedInterval p = PairedDifference(paired);
+  EXPECT_EQ(p.replications, 1);
+  EXPECT_EQ(p.method, PairedMethod::kBatchMeans);
+  EXPECT_STREQ(PairedMethodName(p.method), "batch means");
+  EXPECT_EQ(p.dof, 2.0);
+  EXPECT_EQ(p.diff, 1.0);  // the replication's own difference, not the batch-means mean
+  EXPECT_NEAR(p.diff_ci, 0.65870648301745953, 1e-14);  // t_{0.975, 2} x 0.153093... (mpmath)
+  EXPECT_NEAR(p.x_ci, 1.959963984540054 * 0.5, 1e-15);
+  EXPECT_NEAR(p.y_ci, 1.959963984540054 * 0.25, 1e-15);
+  EXPECT_EQ(p.sd_x, 0.0);
+
+  const std::vector<PairedReplication> unpaired = {{10.0, 0.3, 9.0, 0.4, std::nullopt}};
+  const PairedInterval q = PairedDifference(unpaired);
+  EXPECT_EQ(q.method, PairedMethod::kIndependent);
+  EXPECT_STREQ(PairedMethodName(q.method), "independent");
+  EXPECT_TRUE(std::isinf(q.dof));
+  EXPECT_NEAR(q.diff_ci, 1.959963984540054 * 0.5, 1e-15);  // hypot(0.3, 0.4) = 0.5
+  EXPECT_THROW(PairedDifference({}), std::invalid_argument);
+}
+
+// Several replications: Student t over the replications; per-replication stderrs and batch means
+// play no part. Reference: differences {1, 2, 0.5}, sd sqrt(21/36), so
+// t_{0.975, 2} sqrt(21/36) / sqrt(3) = 1.8972915167983806 (mpmath, as above).
+TEST(Statistics, PairedDifferenceOverReplications) {
+  const BatchMeansEstimate ignored{5.0, 100.0, 3};
+  const std::vector<PairedReplication> r = {{10.0, 9.0, 9.0, 9.0, ignored},
+                                            {12.0, 9.0, 10.0, 9.0, std::nullopt},
+                                            {11.0, 9, 10.5, 9, std::nullopt}};
+  const PairedInterval p = PairedDifference(r);
+  EXPECT_EQ(p.replications, 3);
+  EXPECT_EQ(p.method, PairedMethod::kReplications);
+  EXPECT_STREQ(PairedMethodName(p.method), "replications");
+  EXPECT_EQ(p.dof, 2.0);
+  EXPECT_NEAR(p.x, 11.0, 1e-14);
+  EXPECT_NEAR(p.y, 29.5 / 3, 1e-14);
+  EXPECT_NEAR(p.diff, 3.5 / 3, 1e-14);
+  EXPECT_NEAR(p.diff_ci, 1.8972915167983806, 1e-14);
+  EXPECT_NEAR(p.sd_x, 1.0, 1e-14);                  // {10, 12, 11}
+  EXPECT_NEAR(p.x_ci, 2.4841377117503311, 1e-14);   // t_{0.975, 2} / sqrt(3): sd 1
+  EXPECT_NEAR(p.sd_y, std::sqrt(7.0 / 12), 1e-14);  // {9, 10, 10.5}
+}
+
+TEST(Statistics, SignificantNeedsTheDifferenceBeyondTheIntervalAndRounding) {
+  EXPECT_TRUE(Significant(1.0, 0.5, 0.0));
+  EXPECT_TRUE(Significant(-1.0, 0.5, 0.0));
+  EXPECT_FALSE(Significant(0.5, 0.5, 0.0));  // the CI touches 0
+  EXPECT_FALSE(Significant(1.0, 0.5, 1.0));  // rounding
+  EXPECT_TRUE(Significant(1.0, 0.0, 0.5));
+  EXPECT_FALSE(Significant(1.0, INFINITY, 0.0));
+  EXPECT_FALSE(Significant(NAN, 0.1, 0.0));
+}
+
 TEST(Statistics, ClassifyGivesEachVerdictByTheWholeInterval) {
   const double m = 1.0;
   EXPECT_EQ(Classify(3.0, 1.5, m), Verdict::kBetter);        // CI [1.5, 4.5] above +m
@@ -124,6 +225,12 @@ TEST(Statistics, ClassifyGivesEachVerdictByTheWholeInterval) {
   EXPECT_EQ(Classify(0.0, 2.0, m), Verdict::kInconclusive);  // too wide to say anything
   EXPECT_EQ(Classify(1.0, 0.0, m), Verdict::kEquivalent);    // exactly at the margin
   EXPECT_EQ(Classify(1.0, INFINITY, m), Verdict::kInconclusive);
+  // The CI's far end exactly at a margin edge: whole-interval claims are strict outside it.
+  EXPECT_EQ(Classify(2.0, 1.0, m), Verdict::kInconclusive);   // CI [1, 3]: low = +m
+  EXPECT_EQ(Classify(-2.0, 1.0, m), Verdict::kInconclusive);  // CI [-3, -1]: high = -m
+  EXPECT_EQ(Classify(2.25, 1.0, m), Verdict::kBetter);        // CI [1.25, 3.25]
+  EXPECT_EQ(Classify(-2.25, 1.0, m), Verdict::kWorse);
+  EXPECT_EQ(Classify(0.5, 0.5, m), Verdict::kEquivalent);  // CI [0, 1]: high = +m
   EXPECT_EQ(Classify(NAN, 0.1, m), Verdict::kInconclusive);
   // Margin 0: plain significance; equivalence needs an exact tie.
   EXPECT_EQ(Classify(1e-9, 1e-10, 0.0), Verdict::kBetter);

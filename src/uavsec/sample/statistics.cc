@@ -1,21 +1,19 @@
 #include "uavsec/sample/statistics.h"
 
 #include <algorithm>
-#include <boost/math/distributions/normal.hpp>
 #include <boost/math/distributions/students_t.hpp>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace uavsec {
 
 double StudentT95(double dof) {
   const double upper = 0.5 + 0.5 * kConfidenceLevel;
   if (!(dof >= 1.0)) return std::numeric_limits<double>::infinity();
-  if (std::isinf(dof) || dof > 1e12) {
-    return boost::math::quantile(boost::math::normal_distribution<double>(), upper);
-  }
+  if (std::isinf(dof) || dof > 1e12) return kZ95;
   return boost::math::quantile(boost::math::students_t_distribution<double>(dof), upper);
 }
 
@@ -70,6 +68,73 @@ int NumBatches(std::int64_t chunks) {
 
 int BatchOfChunk(std::int64_t chunk, std::int64_t chunks) {
   return static_cast<int>(chunk * NumBatches(chunks) / chunks);
+}
+
+std::optional<BatchMeansEstimate> PairedBatchMeans(std::span<const double> x_means,
+                                                   std::span<const double> x_weights,
+                                                   std::span<const double> y_means,
+                                                   std::span<const double> y_weights) {
+  if (x_means.size() < 2 || x_means.size() != y_means.size() ||
+      x_weights.size() != x_means.size() ||
+      !std::equal(x_weights.begin(), x_weights.end(), y_weights.begin(), y_weights.end())) {
+    return std::nullopt;
+  }
+  std::vector<double> d(x_means.size());
+  for (size_t b = 0; b < d.size(); ++b) d[b] = x_means[b] - y_means[b];
+  return BatchMeans(d, x_weights);
+}
+
+const char* PairedMethodName(PairedMethod m) {
+  switch (m) {
+    case PairedMethod::kBatchMeans:
+      return "batch means";
+    case PairedMethod::kIndependent:
+      return "independent";
+    case PairedMethod::kReplications:
+      break;
+  }
+  return "replications";
+}
+
+PairedInterval PairedDifference(std::span<const PairedReplication> replications) {
+  if (replications.empty()) {
+    throw std::invalid_argument("a paired difference needs at least 1 replication");
+  }
+  std::vector<double> x, y, diffs;
+  for (const PairedReplication& r : replications) {
+    x.push_back(r.x), y.push_back(r.y), diffs.push_back(r.x - r.y);
+  }
+  PairedInterval p;
+  p.replications = static_cast<int>(diffs.size());
+  p.x = Mean(x), p.y = Mean(y), p.diff = Mean(diffs);
+  p.sd_x = SampleSd(x), p.sd_y = SampleSd(y);
+  if (diffs.size() == 1) {
+    const PairedReplication& r = replications.front();
+    p.x_ci = kZ95 * r.x_stderr;
+    p.y_ci = kZ95 * r.y_stderr;
+    if (r.paired) {
+      p.method = PairedMethod::kBatchMeans;
+      p.dof = r.paired->dof;
+      p.diff_ci = StudentT95(p.dof) * r.paired->stderr_;
+    } else {
+      p.method = PairedMethod::kIndependent;
+      p.dof = std::numeric_limits<double>::infinity();
+      p.diff_ci = kZ95 * std::hypot(r.x_stderr, r.y_stderr);
+    }
+    return p;
+  }
+  const double t = StudentT95(static_cast<double>(diffs.size() - 1));
+  const double root_n = std::sqrt(static_cast<double>(diffs.size()));
+  p.x_ci = t * p.sd_x / root_n;
+  p.y_ci = t * p.sd_y / root_n;
+  p.diff_ci = t * SampleSd(diffs) / root_n;
+  p.method = PairedMethod::kReplications;
+  p.dof = static_cast<double>(diffs.size() - 1);
+  return p;
+}
+
+bool Significant(double diff, double half_width, double rounding) {
+  return std::abs(diff) > std::max(half_width, rounding);
 }
 
 Verdict Classify(double diff, double half_width, double margin) {

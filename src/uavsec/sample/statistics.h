@@ -2,6 +2,7 @@
 #define UAVSEC_SAMPLE_STATISTICS_H_
 
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -14,12 +15,16 @@ namespace uavsec {
 // Two-sided confidence level of every interval uavsec reports.
 inline constexpr double kConfidenceLevel = 0.95;
 
-// The bound audit: a z below this (in standard errors) is a bound violation. Five standard
-// errors: about 3e-7 false alarms per slot and bound for a valid bound with normal errors.
-inline constexpr double kViolationZ = -5.0;
+// Two-sided 95% quantile of the standard normal, z_{0.975} (StudentT95 as dof -> infinity).
+inline constexpr double kZ95 = 1.959963984540054;
+
+// The bound audit: a z below -kAuditSigmas (in standard errors) is a bound violation. Five
+// standard errors: about 3e-7 false alarms per slot and bound for a valid bound with normal errors.
+inline constexpr double kAuditSigmas = 5.0;
+inline constexpr double kViolationZ = -kAuditSigmas;
 
 // Two-sided 95% quantile of Student's t with `dof` degrees of freedom (Boost.Math),
-// t_{0.975, dof}: 12.706 at 1, 1.96 as dof -> infinity. +infinity for dof < 1 (no spread can be
+// t_{0.975, dof}: 12.706 at 1, kZ95 as dof -> infinity. +infinity for dof < 1 (no spread can be
 // estimated: the interval is unbounded).
 double StudentT95(double dof);
 
@@ -59,6 +64,47 @@ BatchMeansEstimate BatchMeans(std::span<const double> means, std::span<const dou
 inline constexpr int kMaxBatches = 64;
 int NumBatches(std::int64_t chunks);
 int BatchOfChunk(std::int64_t chunk, std::int64_t chunks);
+
+// The paired standard error of x - y from the batch means of two estimates that share one batch
+// layout (the same weights, at least 2 batches) and draws (common random numbers): batch means of
+// the per-batch differences. nullopt when the layouts differ.
+std::optional<BatchMeansEstimate> PairedBatchMeans(std::span<const double> x_means,
+                                                   std::span<const double> x_weights,
+                                                   std::span<const double> y_means,
+                                                   std::span<const double> y_weights);
+
+// One replication of a paired comparison: the two estimates, their standard errors (of about
+// `samples` - 1 degrees of freedom each, so the normal quantile) and, when available, the paired
+// batch-means estimate of their difference.
+struct PairedReplication {
+  double x = 0, x_stderr = 0, y = 0, y_stderr = 0;
+  std::optional<BatchMeansEstimate> paired;
+};
+
+// How the CI of a paired difference was obtained:
+//   kBatchMeans    one replication, paired through common random numbers: Student t with
+//                  batches - 1 degrees of freedom;
+//   kIndependent   one replication without a common batch layout: the two stderrs combined as if
+//                  independent (conservative under common random numbers), normal quantile;
+//   kReplications  Student t across replications (replications - 1 degrees of freedom).
+enum class PairedMethod { kBatchMeans, kIndependent, kReplications };
+const char* PairedMethodName(PairedMethod m);  // "batch means", "independent", "replications"
+
+// Means and 95% CI half-widths of x, y and of the paired difference x - y over replications.
+// With one replication the CIs of x and y are kZ95 x their stderrs; with more, Student t over the
+// replications (sd_x, sd_y: the spread over replications, 0 for one). Needs >= 1 replication.
+struct PairedInterval {
+  int replications = 0;
+  double x = 0, x_ci = 0, y = 0, y_ci = 0, diff = 0, diff_ci = 0;
+  double sd_x = 0, sd_y = 0;
+  PairedMethod method = PairedMethod::kReplications;
+  double dof = 0;  // of diff_ci; +infinity for kIndependent
+};
+PairedInterval PairedDifference(std::span<const PairedReplication> replications);
+
+// Whether a difference is significant: its CI excludes 0 and it exceeds `rounding` (a difference
+// below it is rounding between (nearly) identical estimates).
+bool Significant(double diff, double half_width, double rounding);
 
 // Verdict of a comparison of `reference` against a benchmark, from the difference
 // d = reference - benchmark, the half-width h of its 95% CI and a practical-equivalence margin

@@ -1,0 +1,171 @@
+#include "uavsec/campaign/compare.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <set>
+#include <span>
+#include <tuple>
+
+#include "uavsec/campaign/merge.h"
+#include "uavsec/error.h"
+#include "uavsec/sample/statistics.h"
+
+namespace uavsec {
+namespace {
+
+// Fills the row's reference_winning_start and reference_own_over_best from the reference's jobs at
+// `point` (every replication).
+void DescribeWinningStarts(
+    const std::map<std::tuple<int, int, std::string>, const JobRecord*>& by_key, int point,
+    const std::string& reference, ComparisonRow* row) {
+  for (const auto& [key, job] : by_key) {
+    if (std::get<0>(key) != point || std::get<2>(key) != reference) continue;
+    if (job->winning_start_kind.empty()) continue;
+    if (row->reference_winning_start.empty()) {
+      row->reference_winning_start = job->winning_start_kind;
+    } else if (row->reference_winning_start != job->winning_start_kind) {
+      row->reference_winning_start = "mixed";
+    }
+    if (!(row->reference_own_over_best <= job->own_start_over_best)) {
+      row->reference_own_over_best = job->own_start_over_best;
+    }
+  }
+}
+
+// The paired standard error of x - y from their batch means, when both designs share one batch
+// layout; nullopt otherwise. Campaign jobs of one point and replication share seed and stream
+// (common random numbers), and the layout follows from the sample count.
+std::optional<BatchMeansEstimate> PairedBatchMeans(const JobRecord& x, const JobRecord& y) {
+  const auto span = [](const Eigen::VectorXd& v) {
+    return std::span<const double>(v.data(), static_cast<size_t>(v.size()));
+  };
+  return uavsec::PairedBatchMeans(span(x.ee_batches), span(x.batch_samples), span(y.ee_batches),
+                                  span(y.batch_samples));
+}
+
+}  // namespace
+
+std::vector<std::string> ReferenceAlgorithms() {
+  return {std::string("P&T"), std::string("P&T-exact")};
+}
+
+bool IsComparedPair(const std::string& reference, const std::string& benchmark) {
+  // P&T against the benchmarks; P&T-exact against P&T only (not its mirror image).
+  return !(benchmark == reference || benchmark == "P&T-exact" ||
+           (reference == "P&T-exact" && benchmark != "P&T"));
+}
+
+Comparison CompareJobs(const std::vector<JobRecord>& jobs,
+                       const std::vector<std::string>& sweep_keys, double equivalence_rel) {
+  if (!(equivalence_rel >= 0.0 && std::isfinite(equivalence_rel))) {
+    throw InputError("equivalence margin = " + std::to_string(equivalence_rel) +
+                     " must be a finite value >= 0 (relative to the benchmark's EE)");
+  }
+  Comparison c;
+  c.sweep_keys = sweep_keys;
+  c.equivalence_rel = equivalence_rel;
+  std::map<std::tuple<int, int, std::string>, const JobRecord*> by_key;
+  std::map<int, std::set<int>> replications_of;  // point -> replications with an evaluated job
+  std::vector<std::string> algorithms;
+  for (const JobRecord& j : jobs) {
+    if (j.status != "ok" || !j.evaluated) {
+      c.jobs_not_compared.push_back(j.id);
+      continue;
+    }
+    by_key[{j.point, j.replication, j.algorithm}] = &j;
+    replications_of[j.point].insert(j.replication);
+    if (std::find(algorithms.begin(), algorithms.end(), j.algorithm) == algorithms.end()) {
+      algorithms.push_back(j.algorithm);
+    }
+  }
+  for (const JobRecord& j : jobs) {
+    if (!j.evaluated) continue;
+    AuditSummary& a = c.audit;
+    if (a.designs == 0) {
+      a.min_z_u = a.min_z_e = std::numeric_limits<double>::infinity();
+      a.min_truth_over_bound = std::numeric_limits<double>::infinity();
+    }
+    ++a.designs;
+    a.designs_bound_below_truth += j.ee_bound <= j.ee_ergodic + kAuditSigmas * j.ee_ergodic_stderr;
+    a.slots += j.slots;
+    a.slots_violating += j.slots_violating;
+    if (j.audit_applicable) {  // too few samples: the z scores test nothing
+      a.min_z_u = std::min(a.min_z_u, j.min_z_u);
+      a.min_z_e = std::min(a.min_z_e, j.min_z_e);
+    }
+    a.max_gap_u = std::max(a.max_gap_u, j.max_gap_u);
+    a.max_gap_e = std::max(a.max_gap_e, j.max_gap_e);
+    a.deterministic_slots_u += j.deterministic_slots_u;
+    a.deterministic_slots_e += j.deterministic_slots_e;
+    a.max_deterministic_residual =
+        std::max(a.max_deterministic_residual, j.max_deterministic_residual);
+    a.designs_audit_not_applicable += !j.audit_applicable;
+    if (j.ee_bound > 0)
+      a.min_truth_over_bound = std::min(a.min_truth_over_bound, j.ee_ergodic / j.ee_bound);
+  }
+  for (const std::string& reference : ReferenceAlgorithms()) {
+    if (std::find(algorithms.begin(), algorithms.end(), reference) == algorithms.end()) continue;
+    for (const auto& [point, replications] : replications_of) {
+      for (const std::string& benchmark : algorithms) {
+        if (!IsComparedPair(reference, benchmark)) continue;
+        std::vector<PairedReplication> pairs;
+        const JobRecord* any = nullptr;
+        for (int r : replications) {
+          const auto a = by_key.find({point, r, reference});
+          const auto b = by_key.find({point, r, benchmark});
+          if (a == by_key.end() || b == by_key.end()) continue;
+          any = a->second;
+          const JobRecord &x = *a->second, &y = *b->second;
+          pairs.push_back({x.ee_ergodic, x.ee_ergodic_stderr, y.ee_ergodic, y.ee_ergodic_stderr,
+                           PairedBatchMeans(x, y)});
+        }
+        if (!any) continue;
+        const PairedInterval p = PairedDifference(pairs);
+        ComparisonRow row;
+        row.point = point;
+        row.sweep = any->sweep;
+        row.reference = reference;
+        row.benchmark = benchmark;
+        row.replications = p.replications;
+        row.ee_reference = p.x, row.ee_reference_ci = p.x_ci;
+        row.ee_benchmark = p.y, row.ee_benchmark_ci = p.y_ci;
+        row.diff = p.diff, row.diff_ci = p.diff_ci;
+        row.diff_method = PairedMethodName(p.method);
+        row.diff_dof = p.dof;
+        row.ee_reference_sd_seeds = p.sd_x;
+        row.ee_benchmark_sd_seeds = p.sd_y;
+        // Relative to a benchmark with no secrecy at all a gain is undefined (NaN), not 0.
+        const double nan = std::numeric_limits<double>::quiet_NaN();
+        row.gain_rel = row.ee_benchmark > 0 ? row.diff / row.ee_benchmark : nan;
+        row.gain_rel_ci = row.ee_benchmark > 0 ? row.diff_ci / row.ee_benchmark : nan;
+        // A difference below 1e-9 of the EE is rounding between (nearly) identical designs.
+        row.significant = Significant(row.diff, row.diff_ci, 1e-9 * std::abs(row.ee_benchmark));
+        row.margin = equivalence_rel * std::abs(row.ee_benchmark);
+        row.verdict = VerdictName(Classify(row.diff, row.diff_ci, row.margin));
+        DescribeWinningStarts(by_key, point, reference, &row);
+        c.rows.push_back(row);
+      }
+    }
+  }
+  return c;
+}
+
+Comparison CompareMergedFile(const std::string& path, double equivalence_rel) {
+  const h5::Object root = h5::OpenFile(path, false);
+  h5::VerifyContents(root);
+  if (!h5::HasAttribute(root, "format") ||
+      h5::ReadStringAttribute(root, "format") != kCampaignFormat) {
+    throw FileError("'" + path + "' is not a merged uavsec campaign file (uavsec campaign merge)");
+  }
+  const std::vector<std::string> keys = h5::ReadStringDataset(root, "sweep_keys");
+  const h5::Object jobs = h5::OpenGroup(root, "jobs");
+  std::vector<JobRecord> records;
+  for (const std::string& name : h5::ListChildren(jobs)) {
+    records.push_back(ReadJobRecord(h5::OpenGroup(jobs, name), keys));
+  }
+  return CompareJobs(records, keys, equivalence_rel);
+}
+
+}  // namespace uavsec

@@ -1,0 +1,81 @@
+#ifndef UAVSEC_CAMPAIGN_COMPARE_H_
+#define UAVSEC_CAMPAIGN_COMPARE_H_
+
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "uavsec/campaign/job_record.h"
+
+namespace uavsec {
+
+// One row of the statistical comparison: P&T (or the reference) against a benchmark at a point.
+struct ComparisonRow {
+  int point = 0;
+  std::vector<double> sweep;
+  std::string reference, benchmark;
+  int replications = 0;
+  double ee_reference = 0, ee_reference_ci = 0;  // mean over replications, 95% half-width
+  double ee_benchmark = 0, ee_benchmark_ci = 0;
+  double diff = 0, diff_ci = 0;  // paired (common random numbers)
+  double gain_rel = 0, gain_rel_ci = 0;
+  // How diff_ci was obtained, PairedMethodName (statistics.h): "batch means" (one replication,
+  // diff_dof = batches - 1), "independent" (one replication without a common batch layout) or
+  // "replications" (diff_dof = replications - 1).
+  std::string diff_method;
+  double diff_dof = 0;
+  bool significant = false;  // Monte Carlo only: the CI of the difference excludes 0
+  // Practical equivalence (statistics.h, Classify): margin = equivalence_rel x |ee_benchmark|.
+  double margin = 0;
+  std::string verdict;  // better, worse, equivalent or inconclusive
+  double ee_reference_sd_seeds = 0, ee_benchmark_sd_seeds = 0;  // spread over replications
+  // Which start won the reference's plan: "own", "benchmark" or "mixed" over replications (empty
+  // when not recorded), and the smallest best-own-start / kept bound EE over replications.
+  std::string reference_winning_start;
+  double reference_own_over_best = std::numeric_limits<double>::quiet_NaN();
+};
+
+// The bound audit over all evaluated designs. min_z_u, min_z_e are over the slots whose rates are
+// random, of the designs whose audit applied (+inf if none); the deterministic slots are counted
+// apart with their largest relative rounding residual |MC - bound| / |bound|.
+struct AuditSummary {
+  int designs = 0, designs_bound_below_truth = 0, slots = 0, slots_violating = 0;
+  double min_z_u = 0, min_z_e = 0, max_gap_u = 0, max_gap_e = 0, min_truth_over_bound = 0;
+  int deterministic_slots_u = 0, deterministic_slots_e = 0;
+  double max_deterministic_residual = 0;
+  int designs_audit_not_applicable = 0;  // too few samples for the z test (evaluate.h)
+};
+
+// Default practical-equivalence margin, relative to the benchmark's EE: ten times the planner's
+// stopping threshold epsilon = 1e-4 on the fractional EE increase, i.e. differences the planner
+// itself does not resolve (different starts move a design's EE by more than this).
+inline constexpr double kDefaultEquivalenceRel = 1e-3;
+
+struct Comparison {
+  std::vector<std::string> sweep_keys;
+  double equivalence_rel = kDefaultEquivalenceRel;
+  std::vector<ComparisonRow> rows;
+  AuditSummary audit;
+  std::vector<int> jobs_not_compared;  // failed or not evaluated: in no row
+  // Presentation (report.cc): aligned text and CSV.
+  std::string Table() const;
+  std::string Csv() const;
+};
+
+// The algorithms compared against others (P&T, P&T-exact), and whether `reference` is compared
+// against `benchmark`: P&T against the benchmarks, P&T-exact against P&T only.
+std::vector<std::string> ReferenceAlgorithms();
+bool IsComparedPair(const std::string& reference, const std::string& benchmark);
+
+// Compares every reference algorithm against the others it is paired with, point by point, from
+// the jobs of a merged file: every replication that has both algorithms evaluated counts.
+// `equivalence_rel` >= 0 sets the practical-equivalence margin of the verdicts.
+Comparison CompareJobs(const std::vector<JobRecord>& jobs,
+                       const std::vector<std::string>& sweep_keys,
+                       double equivalence_rel = kDefaultEquivalenceRel);
+Comparison CompareMergedFile(const std::string& path,
+                             double equivalence_rel = kDefaultEquivalenceRel);
+
+}  // namespace uavsec
+
+#endif  // UAVSEC_CAMPAIGN_COMPARE_H_

@@ -1,0 +1,163 @@
+#include "uavsec/campaign/job_record.h"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+#include "uavsec/error.h"
+#include "uavsec/io/design_file.h"
+#include "uavsec/model/design.h"
+#include "uavsec/model/feasibility.h"
+#include "uavsec/sample/statistics.h"
+
+namespace uavsec {
+
+void CheckJobShapes(const h5::Object& job) {
+  if (!h5::Exists(job, "q_m")) return;
+  const std::int64_t n = h5::ReadIntAttribute(job, "n_slots");
+  const auto expect = [&](const h5::Object& g, const std::string& name,
+                          const std::vector<std::uint64_t>& dims) {
+    if (h5::ReadDoubleDataset(g, name).dims != dims) {
+      throw FileError("dataset '" + name + "' of " + g.path() + " does not have the shape of " +
+                      std::to_string(n) + " slots");
+    }
+  };
+  const auto slots = static_cast<std::uint64_t>(n);
+  expect(job, "q_m", {slots + 1, 2});
+  for (const char* name : {"p_s_w", "p_u_w", "speed_mps", "energy_j"}) expect(job, name, {slots});
+  if (!h5::Exists(job, "evaluation")) return;
+  const h5::Object g = h5::OpenGroup(job, "evaluation");
+  // Design-level datasets: flights, (format 2) one EE and one sample count per batch, and the
+  // violations of an infeasible design (CheckJobContents refuses such a job).
+  const std::set<std::string> design_level = {"flight_bits", "ee_chunk_bits_per_j",
+                                              "ee_batch_bits_per_j", "batch_samples"};
+  for (const std::string& name : h5::ListChildren(g)) {
+    if (!design_level.count(name) && name.rfind("violation_", 0) != 0) expect(g, name, {slots});
+  }
+  if (h5::Exists(g, "batch_samples")) {
+    const auto batches = h5::ReadDoubleDataset(g, "batch_samples").dims;
+    if (batches.size() != 1 || batches[0] < 1 || batches[0] > kMaxBatches ||
+        h5::ReadDoubleDataset(g, "ee_batch_bits_per_j").dims != batches) {
+      throw FileError("datasets 'batch_samples' and 'ee_batch_bits_per_j' of " + g.path() +
+                      " are not one value per batch for at most " + std::to_string(kMaxBatches) +
+                      " batches");
+    }
+  }
+}
+
+void CheckJobContents(const h5::Object& f, const std::string& path) {
+  if (!h5::Exists(f, "q_m")) return;  // a job that failed before planning
+  const std::string where = "job file '" + path + "' ";
+  DesignFile d;
+  try {
+    d = ReadDesignFile(path);
+  } catch (const InputError& e) {
+    throw FileError(where + "holds an unreadable design: " + e.what());
+  }
+  // Every job's design passed the planner's feasibility check when it was written, so a
+  // violation of constraints (1)-(4) here means the file was corrupted or edited.
+  const FeasibilityReport report = CheckFeasibility(d.scenario, d.design);
+  if (!report.Feasible()) {
+    throw FileError(where +
+                    "holds an infeasible design (corrupted or edited): " + report.Summary());
+  }
+  // The stored results must follow from the file's own design and samples: checksums cannot
+  // tell an edit made through the HDF5 library.
+  const auto agree = [](double stored, double recomputed) {
+    return std::abs(stored - recomputed) <= 1e-12 * std::max(std::abs(recomputed), 1e-300);
+  };
+  const auto require = [&](bool ok, const std::string& what) {
+    if (!ok) throw FileError(where + "is damaged or edited: " + what);
+  };
+  const DesignMetrics m = ComputeMetrics(d.scenario, d.design);
+  require(agree(h5::ReadDoubleAttribute(f, "ee_bound_bits_per_j"), m.ee_bound_bits_per_j),
+          "ee_bound_bits_per_j does not follow from its design");
+  require(agree(h5::ReadDoubleAttribute(f, "ee_exact_bits_per_j"), m.ee_exact_bits_per_j),
+          "ee_exact_bits_per_j does not follow from its design");
+  require(agree(h5::ReadDoubleAttribute(f, "energy_j_total"), m.energy_j_total),
+          "energy_j_total does not follow from its design");
+  const bool ok = h5::ReadStringAttribute(f, "status") == "ok";
+  if (!h5::Exists(f, "evaluation")) {
+    require(!ok, "status ok without its evaluation group");
+    return;
+  }
+  const h5::Object g = h5::OpenGroup(f, "evaluation");
+  const auto u = h5::ReadDoubleDataset(g, "rate_u_mc").data;
+  const auto e = h5::ReadDoubleDataset(g, "rate_e_mc").data;
+  const auto secrecy = h5::ReadDoubleDataset(g, "secrecy_ergodic_mc").data;
+  double sum = 0.0;
+  for (size_t i = 0; i < secrecy.size(); ++i) {
+    require(secrecy[i] == std::max(0.0, u[i] - e[i]), "secrecy_ergodic_mc of slot " +
+                                                          std::to_string(i + 1) +
+                                                          " is not [rate_u_mc - rate_e_mc]^+");
+    sum += secrecy[i];
+  }
+  const double ee = d.scenario.bandwidth_hz * d.scenario.slot_s * sum / m.energy_j_total;
+  require(agree(h5::ReadDoubleAttribute(g, "ee_ergodic_bits_per_j"), ee),
+          "evaluation/ee_ergodic_bits_per_j does not follow from its per-slot rates");
+}
+
+JobRecord ReadJobRecord(const h5::Object& obj, const std::vector<std::string>& sweep_keys) {
+  JobRecord r;
+  r.id = static_cast<int>(h5::ReadIntAttribute(obj, "job_id"));
+  r.point = static_cast<int>(h5::ReadIntAttribute(obj, "point"));
+  r.replication = static_cast<int>(h5::ReadIntAttribute(obj, "replication"));
+  r.algorithm = h5::ReadStringAttribute(obj, "algorithm");
+  r.status = h5::ReadStringAttribute(obj, "status");
+  r.failure_reason = h5::ReadStringAttribute(obj, "failure_reason");
+  r.campaign_hash = h5::ReadStringAttribute(obj, "campaign_hash");
+  for (const std::string& key : sweep_keys) {
+    r.sweep.push_back(h5::HasAttribute(obj, key) ? h5::ReadDoubleAttribute(obj, key)
+                                                 : std::nan(""));
+  }
+  if (!h5::Exists(obj, "evaluation")) return r;
+  r.evaluated = true;
+  const h5::Object g = h5::OpenGroup(obj, "evaluation");
+  r.ee_bound = h5::ReadDoubleAttribute(obj, "ee_bound_bits_per_j");
+  r.ee_exact = h5::ReadDoubleAttribute(obj, "ee_exact_bits_per_j");
+  r.energy_j = h5::ReadDoubleAttribute(obj, "energy_j_total");
+  r.converged = static_cast<int>(h5::ReadIntAttribute(obj, "converged"));
+  if (h5::HasAttribute(obj, "winning_start_kind")) {
+    r.winning_start_kind = h5::ReadStringAttribute(obj, "winning_start_kind");
+    // Over the best of all starts (for P&T the kept design; for P&T-exact, whose kept design
+    // maximizes the exact EE instead, the best bound EE among its P&T starts).
+    const double own = h5::ReadDoubleAttribute(obj, "own_best_ee_bound_bits_per_j");
+    const double best =
+        std::max(own, h5::ReadDoubleAttribute(obj, "benchmark_start_best_ee_bound_bits_per_j"));
+    if (best > 0) r.own_start_over_best = own / best;
+  }
+  r.ee_ergodic = h5::ReadDoubleAttribute(g, "ee_ergodic_bits_per_j");
+  r.ee_ergodic_stderr = h5::ReadDoubleAttribute(g, "ee_ergodic_stderr");
+  r.min_z_u = h5::ReadDoubleAttribute(g, "min_z_u");
+  r.min_z_e = h5::ReadDoubleAttribute(g, "min_z_e");
+  r.slots_violating = static_cast<int>(h5::ReadIntAttribute(g, "slots_violating"));
+  const auto gap_u = h5::ReadDoubleDataset(g, "gap_u").data,
+             gap_e = h5::ReadDoubleDataset(g, "gap_e").data;
+  r.slots = static_cast<int>(gap_u.size());
+  r.max_gap_u = gap_u.empty() ? 0.0 : *std::max_element(gap_u.begin(), gap_u.end());
+  r.max_gap_e = gap_e.empty() ? 0.0 : *std::max_element(gap_e.begin(), gap_e.end());
+  auto to_vector = [](const std::vector<double>& v) {
+    return Eigen::VectorXd(
+        Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size())));
+  };
+  if (h5::Exists(g, "ee_batch_bits_per_j")) {
+    r.ee_batches = to_vector(h5::ReadDoubleDataset(g, "ee_batch_bits_per_j").data);
+    r.batch_samples = to_vector(h5::ReadDoubleDataset(g, "batch_samples").data);
+  } else if (h5::Exists(g, "ee_chunk_bits_per_j")) {
+    // Format 1: one entry per full chunk of chunk_samples.
+    r.ee_batches = to_vector(h5::ReadDoubleDataset(g, "ee_chunk_bits_per_j").data);
+    r.batch_samples = Eigen::VectorXd::Constant(
+        r.ee_batches.size(), static_cast<double>(h5::ReadIntAttribute(g, "chunk_samples")));
+  }
+  if (h5::HasAttribute(g, "deterministic_slots_u")) {
+    r.deterministic_slots_u = static_cast<int>(h5::ReadIntAttribute(g, "deterministic_slots_u"));
+    r.deterministic_slots_e = static_cast<int>(h5::ReadIntAttribute(g, "deterministic_slots_e"));
+    r.max_deterministic_residual =
+        std::max(h5::ReadDoubleAttribute(g, "max_deterministic_residual_u"),
+                 h5::ReadDoubleAttribute(g, "max_deterministic_residual_e"));
+    r.audit_applicable = h5::ReadIntAttribute(g, "audit_applicable") != 0;
+  }
+  return r;
+}
+
+}  // namespace uavsec

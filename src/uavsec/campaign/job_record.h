@@ -1,0 +1,44 @@
+#ifndef UAVSEC_CAMPAIGN_JOB_RECORD_H_
+#define UAVSEC_CAMPAIGN_JOB_RECORD_H_
+
+#include <Eigen/Core>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "uavsec/io/hdf5_interface.h"
+
+namespace uavsec {
+
+// What the merge and the comparison need of one job, read from a job file or a merged job group.
+struct JobRecord {
+  int id = -1, point = -1, replication = -1;
+  std::string algorithm, status, failure_reason, campaign_hash;
+  std::vector<double> sweep;  // values of the campaign's sweep keys at the point
+  bool evaluated = false;
+  double ee_bound = 0, ee_exact = 0, ee_ergodic = 0, ee_ergodic_stderr = 0, energy_j = 0;
+  double min_z_u = 0, min_z_e = 0, max_gap_u = 0, max_gap_e = 0;
+  int slots = 0, slots_violating = 0, converged = 0;
+  // Batch means for paired comparisons and the samples per slot of each batch (evaluate.h); an
+  // evaluation of format 1 stores one batch per full chunk.
+  Eigen::VectorXd ee_batches, batch_samples;
+  int deterministic_slots_u = 0, deterministic_slots_e = 0;
+  double max_deterministic_residual = 0;  // over both links
+  bool audit_applicable = true;
+  // P&T: whether its own start or a benchmark design as a start won ("own", "benchmark"; empty
+  // for other algorithms), and the best own start's bound EE over the design's.
+  std::string winning_start_kind;
+  double own_start_over_best = std::numeric_limits<double>::quiet_NaN();
+};
+// Throws FileError unless a job file's contents are what its writer made: a feasible design whose
+// stored EEs and energy follow from it, an evaluation group for a job with status ok, and an
+// ergodic EE that follows from its per-slot rates. Catches edits that keep the checksums.
+void CheckJobContents(const h5::Object& f, const std::string& path);
+// Shapes of a job's datasets against its own n_slots (a job that failed before planning has
+// none): q_m N+1 x 2, every per-slot dataset N. Throws FileError.
+void CheckJobShapes(const h5::Object& job);
+JobRecord ReadJobRecord(const h5::Object& obj, const std::vector<std::string>& sweep_keys);
+
+}  // namespace uavsec
+
+#endif  // UAVSEC_CAMPAIGN_JOB_RECORD_H_

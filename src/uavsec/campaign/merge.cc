@@ -1,0 +1,250 @@
+#include "uavsec/campaign/merge.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <regex>
+
+#include "uavsec/campaign/compare.h"
+#include "uavsec/campaign/job_record.h"
+#include "uavsec/campaign/report.h"
+#include "uavsec/campaign/runner.h"
+#include "uavsec/error.h"
+#include "uavsec/io/design_file.h"
+
+namespace uavsec {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::vector<double> Column(const std::vector<JobRecord>& jobs, double JobRecord::*field) {
+  std::vector<double> out;
+  for (const JobRecord& j : jobs) out.push_back(j.*field);
+  return out;
+}
+
+// How two copies of one job compare. The design (planner output) must be bit-identical. The
+// evaluation must be too, unless the copies ran different kernel builds (kernel_isa: "auto" on
+// machines that differ), whose vector logarithms differ in the last bits; then each value must
+// agree to kIsaTolerance relative.
+enum class Sameness { kIdentical, kSameUpToKernelRounding, kDifferent };
+constexpr double kIsaTolerance = 1e-9;
+
+std::string KernelIsaOf(const h5::Object& evaluation) {
+  return h5::HasAttribute(evaluation, "kernel_isa")
+             ? h5::ReadStringAttribute(evaluation, "kernel_isa")
+             : std::string();
+}
+
+bool AgreeWithin(const std::vector<double>& a, const std::vector<double>& b, double rel) {
+  if (a.size() != b.size()) return false;
+  for (size_t i = 0; i < a.size(); ++i) {
+    if (a[i] == b[i]) continue;  // also equal infinities
+    if (!(std::abs(a[i] - b[i]) <= rel * std::max(std::abs(a[i]), std::abs(b[i])))) return false;
+  }
+  return true;
+}
+
+Sameness CompareCopies(const h5::Object& a, const h5::Object& b) {
+  for (const char* name : {"q_m", "p_s_w", "p_u_w"}) {
+    if (h5::Exists(a, name) != h5::Exists(b, name)) return Sameness::kDifferent;
+    if (h5::Exists(a, name) &&
+        h5::ReadDoubleDataset(a, name).data != h5::ReadDoubleDataset(b, name).data) {
+      return Sameness::kDifferent;
+    }
+  }
+  if (h5::Exists(a, "evaluation") != h5::Exists(b, "evaluation")) return Sameness::kDifferent;
+  if (!h5::Exists(a, "evaluation")) return Sameness::kIdentical;
+  const h5::Object ga = h5::OpenGroup(a, "evaluation"), gb = h5::OpenGroup(b, "evaluation");
+  const bool same_isa = KernelIsaOf(ga) == KernelIsaOf(gb);
+  Sameness result = Sameness::kIdentical;
+  for (const std::string& name : h5::ListChildren(ga)) {
+    if (!h5::Exists(gb, name)) return Sameness::kDifferent;
+    const std::vector<double> da = h5::ReadDoubleDataset(ga, name).data,
+                              db = h5::ReadDoubleDataset(gb, name).data;
+    if (da == db) continue;
+    if (same_isa || !AgreeWithin(da, db, kIsaTolerance)) return Sameness::kDifferent;
+    result = Sameness::kSameUpToKernelRounding;
+  }
+  return result;
+}
+
+}  // namespace
+
+MergeReport MergeCampaign(const std::vector<std::string>& dirs, const std::string& out) {
+  if (dirs.empty()) throw InputError("campaign merge needs at least one directory");
+  h5::CheckOutputOutsideInputs("--out", out, dirs);
+  h5::CheckWritableDestination(out);
+  MergeReport report;
+  CampaignIdentity identity;
+  for (const std::string& dir : dirs) {
+    CampaignIdentity other = ReadCampaignIdentity(dir);
+    if (identity.hash.empty()) {
+      identity = std::move(other);
+      report.expected = identity.n_jobs;
+    } else if (other.hash != identity.hash) {
+      throw InputError("'" + dir + "' holds a different campaign (hash " + other.hash + ") than '" +
+                       dirs.front() + "' (hash " + identity.hash + ")");
+    }
+  }
+  const std::string& hash = identity.hash;
+  const std::vector<std::string>& sweep_keys = identity.sweep_keys;
+  // Job id -> file, refusing broken files and differing duplicates.
+  static const std::regex kJobName(R"(job-(\d{6,7})\.h5)");
+  std::map<int, std::string> files;
+  for (const std::string& dir : dirs) {
+    const fs::path jobs_dir = fs::path(dir) / "jobs";
+    std::vector<fs::path> paths;
+    std::error_code ec;
+    if (!fs::is_directory(jobs_dir, ec)) {
+      throw FileError("campaign directory '" + dir + "' has no jobs/ directory (damaged)");
+    }
+    for (fs::directory_iterator it(jobs_dir, ec), end; !ec && it != end; it.increment(ec)) {
+      if (std::regex_match(it->path().filename().string(), kJobName)) paths.push_back(it->path());
+    }
+    if (ec) throw FileError("cannot list '" + jobs_dir.string() + "': " + ec.message());
+    std::sort(paths.begin(), paths.end());
+    for (const fs::path& path : paths) {
+      h5::Object f;
+      std::int64_t id = -1;
+      std::string job_hash;
+      try {
+        f = h5::OpenFile(path.string(), false);
+        h5::VerifyContents(f);  // checksums of every dataset and attribute
+        CheckJobShapes(f);
+        id = h5::ReadIntAttribute(f, "job_id");
+        job_hash = h5::ReadStringAttribute(f, "campaign_hash");
+      } catch (const FileError& e) {
+        throw FileError("job file '" + path.string() + "' is truncated or corrupted: " + e.what());
+      }
+      if (job_hash != hash) {
+        throw FileError("job file '" + path.string() + "' belongs to another campaign (hash " +
+                        job_hash + ", '" + dir + "' is campaign " + hash + ")");
+      }
+      if (path.filename().string() != JobFileName(static_cast<int>(id)) || id < 0 ||
+          id >= report.expected) {
+        throw FileError("job file '" + path.string() + "' is damaged: it holds job id " +
+                        std::to_string(id) + " of [0, " + std::to_string(report.expected) + ")");
+      }
+      CheckJobContents(f, path.string());
+      if (h5::Exists(f, "evaluation")) {
+        // Every job of a campaign is evaluated alike, on its point's stream: a file evaluated
+        // again by hand would pair unlike with unlike.
+        const h5::Object g = h5::OpenGroup(f, "evaluation");
+        if (h5::ReadIntAttribute(g, "stream") != h5::ReadIntAttribute(f, "point") ||
+            (identity.samples_per_slot > 0 &&
+             h5::ReadIntAttribute(g, "samples_per_slot") != identity.samples_per_slot)) {
+          throw FileError("job file '" + path.string() +
+                          "' was evaluated with another stream or sample count than its "
+                          "campaign's (re-evaluated by hand?)");
+        }
+      }
+      const auto [it, inserted] = files.emplace(id, path.string());
+      if (!inserted) {
+        const h5::Object first = h5::OpenFile(it->second, false);
+        const Sameness same = CompareCopies(first, f);
+        if (same == Sameness::kDifferent) {
+          throw InputError("job " + std::to_string(id) + " appears in '" + it->second + "' and '" +
+                           path.string() + "' with different results");
+        }
+        ++report.duplicates;
+        if (same == Sameness::kIdentical) {
+          report.notes.push_back("job " + std::to_string(id) + " is in both '" + it->second +
+                                 "' and '" + path.string() + "' (identical; kept once)");
+        } else {
+          // Keep the copy whose kernel build sorts first, so the merge stays independent of the
+          // order of the directories.
+          const std::string isa_first = KernelIsaOf(h5::OpenGroup(first, "evaluation")),
+                            isa_this = KernelIsaOf(h5::OpenGroup(f, "evaluation"));
+          report.notes.push_back("job " + std::to_string(id) + " is in both '" + it->second +
+                                 "' (kernel " + isa_first + ") and '" + path.string() +
+                                 "' (kernel " + isa_this + "), equal to rounding; kept the " +
+                                 std::min(isa_first, isa_this) + " copy");
+          if (isa_this < isa_first) it->second = path.string();
+        }
+      }
+    }
+  }
+  for (int id = 0; id < report.expected; ++id) {
+    if (!files.count(id)) report.missing.push_back(id);
+  }
+  // libhdf5 1.10 crashes inside H5Ocopy when the disk fills during the copy, so the space the
+  // merged file needs (about the jobs' size) is checked first.
+  std::uint64_t job_bytes = 0;
+  for (const auto& [id, path] : files) {
+    std::error_code ec;
+    job_bytes += fs::file_size(path, ec);
+  }
+  h5::RequireFreeSpace(out, job_bytes + job_bytes / 4 + (1 << 20));
+
+  h5::AtomicFile file(out);
+  const h5::Object& root = file.root();
+  WriteProvenance(root, kCampaignFormat, kCampaignFormatVersion);
+  h5::WriteAttribute(root, "campaign_name", identity.name);
+  h5::WriteAttribute(root, "campaign_hash", hash);
+  h5::WriteAttribute(root, "campaign_identity", identity.text);
+  h5::WriteAttribute(root, "n_jobs", static_cast<std::int64_t>(report.expected));
+  h5::WriteStringDataset(root, "sweep_keys", sweep_keys);
+  std::vector<JobRecord> records;
+  {
+    const h5::Object jobs = h5::CreateGroup(root, "jobs");
+    for (const auto& [id, path] : files) {
+      const h5::Object f = h5::OpenFile(path, false);
+      h5::CopyObject(f, ".", jobs, fs::path(JobFileName(id)).stem().string());
+      records.push_back(ReadJobRecord(f, sweep_keys));
+      if (records.back().status != "ok") {
+        ++report.failed;
+        report.notes.push_back("job " + std::to_string(id) +
+                               " failed: " + records.back().failure_reason);
+      }
+    }
+  }
+  report.merged = static_cast<int>(records.size());
+  std::vector<std::int64_t> missing(report.missing.begin(), report.missing.end());
+  h5::WriteDataset(root, "missing_jobs", missing, {missing.size()}, "");
+  h5::WriteAttribute(root, "n_merged", static_cast<std::int64_t>(report.merged));
+  h5::WriteAttribute(root, "n_missing", static_cast<std::int64_t>(missing.size()));
+  h5::WriteAttribute(root, "n_failed", static_cast<std::int64_t>(report.failed));
+  {
+    // Columns over the merged jobs in job-id order, for h5py / pandas.
+    const h5::Object summary = h5::CreateGroup(root, "summary");
+    const std::uint64_t n = records.size();
+    auto ints = [&](int JobRecord::*field) {
+      std::vector<std::int64_t> v;
+      for (const JobRecord& j : records) v.push_back(j.*field);
+      return v;
+    };
+    h5::WriteDataset(summary, "job_id", ints(&JobRecord::id), {n}, "");
+    h5::WriteDataset(summary, "point", ints(&JobRecord::point), {n}, "");
+    h5::WriteDataset(summary, "replication", ints(&JobRecord::replication), {n}, "");
+    std::vector<std::string> algorithms, status;
+    for (const JobRecord& j : records)
+      algorithms.push_back(j.algorithm), status.push_back(j.status);
+    h5::WriteStringDataset(summary, "algorithm", algorithms);
+    h5::WriteStringDataset(summary, "status", status);
+    for (size_t k = 0; k < sweep_keys.size(); ++k) {
+      std::vector<double> v;
+      for (const JobRecord& j : records) v.push_back(j.sweep[k]);
+      h5::WriteDataset(summary, sweep_keys[k], v, {n}, "");
+    }
+    h5::WriteDataset(summary, "ee_bound_bits_per_j", Column(records, &JobRecord::ee_bound), {n},
+                     "bit/J");
+    h5::WriteDataset(summary, "ee_exact_bits_per_j", Column(records, &JobRecord::ee_exact), {n},
+                     "bit/J");
+    h5::WriteDataset(summary, "ee_ergodic_bits_per_j", Column(records, &JobRecord::ee_ergodic), {n},
+                     "bit/J");
+    h5::WriteDataset(summary, "ee_ergodic_stderr", Column(records, &JobRecord::ee_ergodic_stderr),
+                     {n}, "bit/J");
+    h5::WriteDataset(summary, "energy_j_total", Column(records, &JobRecord::energy_j), {n}, "J");
+    h5::WriteDataset(summary, "min_z_u", Column(records, &JobRecord::min_z_u), {n}, "1");
+    h5::WriteDataset(summary, "min_z_e", Column(records, &JobRecord::min_z_e), {n}, "1");
+    h5::WriteDataset(summary, "converged", ints(&JobRecord::converged), {n}, "");
+    h5::WriteDataset(summary, "slots_violating", ints(&JobRecord::slots_violating), {n}, "");
+  }
+  WriteComparison(root, CompareJobs(records, sweep_keys));
+  file.Commit();
+  return report;
+}
+
+}  // namespace uavsec

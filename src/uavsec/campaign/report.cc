@@ -1,0 +1,166 @@
+#include "uavsec/campaign/report.h"
+
+#include <cstdio>
+#include <sstream>
+
+#include "uavsec/sample/evaluate.h"
+#include "uavsec/sample/statistics.h"
+
+namespace uavsec {
+
+std::string Comparison::Table() const {
+  std::ostringstream out;
+  char line[512];
+  std::string head;
+  for (const std::string& k : sweep_keys) {
+    std::snprintf(line, sizeof line, "%15s ", k.c_str());
+    head += line;
+  }
+  std::snprintf(line, sizeof line, "%-10s %-6s %4s %22s %22s %20s %17s %4s %-12s %9s %8s\n",
+                "reference", "vs", "reps", "EE ref (bit/J, 95%)", "EE bench (bit/J, 95%)",
+                "diff (bit/J, 95%)", "gain % (95%)", "sig", "verdict", "ref start", "own/best");
+  out << head << line;
+  for (const ComparisonRow& r : rows) {
+    for (double v : r.sweep) {
+      std::snprintf(line, sizeof line, "%15.6g ", v);
+      out << line;
+    }
+    std::snprintf(
+        line, sizeof line,
+        "%-10s %-6s %4d %12.2f +- %7.2f %12.2f +- %7.2f %10.2f +- %7.2f %8.2f +- %6.2f %4s %-12s "
+        "%9s %8.5f\n",
+        r.reference.c_str(), r.benchmark.c_str(), r.replications, r.ee_reference, r.ee_reference_ci,
+        r.ee_benchmark, r.ee_benchmark_ci, r.diff, r.diff_ci, 100 * r.gain_rel, 100 * r.gain_rel_ci,
+        r.significant ? "yes" : "no", r.verdict.c_str(),
+        r.reference_winning_start.empty() ? "-" : r.reference_winning_start.c_str(),
+        r.reference_own_over_best);
+    out << line;
+  }
+  std::snprintf(line, sizeof line,
+                "\nverdict: the 95%% CI of the difference lies above +m (better), below -m "
+                "(worse), within [-m, +m] (equivalent), or none of these (inconclusive); "
+                "m = %.3g x EE bench. sig: the CI excludes 0 (Monte Carlo noise only).\n",
+                equivalence_rel);
+  out << line;
+  const AuditSummary& a = audit;
+  std::snprintf(
+      line, sizeof line,
+      "bound audit: %d designs, %d with the bound EE below the true ergodic EE; %d slots "
+      "checked, %d violating (z < %.0f); over random slots min z_u %.2f, min z_e %.2f; "
+      "deterministic slots UAV %d, E %d, largest rounding residual %.3g; max gap UAV %.4g, E %.4g "
+      "bps/Hz; true/bound EE >= %.4f\n",
+      a.designs, a.designs_bound_below_truth, a.slots, a.slots_violating, kViolationZ, a.min_z_u,
+      a.min_z_e, a.deterministic_slots_u, a.deterministic_slots_e, a.max_deterministic_residual,
+      a.max_gap_u, a.max_gap_e, a.min_truth_over_bound);
+  out << line;
+  if (!jobs_not_compared.empty()) {
+    std::string ids;
+    for (size_t i = 0; i < jobs_not_compared.size() && i < 20; ++i) {
+      ids += (i ? ", " : "") + std::to_string(jobs_not_compared[i]);
+    }
+    if (jobs_not_compared.size() > 20) ids += ", ...";
+    out << "not compared: " << jobs_not_compared.size()
+        << " jobs failed or were not evaluated (job ids " << ids << ")\n";
+  }
+  if (a.designs_audit_not_applicable > 0) {
+    std::snprintf(line, sizeof line,
+                  "bound audit: %d designs had fewer than %lld samples per slot: their random "
+                  "slots were not tested\n",
+                  a.designs_audit_not_applicable, static_cast<long long>(kAuditMinSamples));
+    out << line;
+  }
+  return out.str();
+}
+
+std::string Comparison::Csv() const {
+  std::ostringstream out;
+  out << "point";
+  for (const std::string& k : sweep_keys) out << "," << k;
+  out << ",reference,benchmark,replications,ee_reference_bits_per_j,ee_reference_ci95,"
+         "ee_benchmark_bits_per_j,ee_benchmark_ci95,diff_bits_per_j,diff_ci95,gain_rel,gain_rel_"
+         "ci95,"
+         "significant,diff_method,diff_dof,equivalence_rel,equivalence_margin_bits_per_j,"
+         "verdict,reference_winning_start,reference_own_over_best\n";
+  out.precision(10);
+  for (const ComparisonRow& r : rows) {
+    out << r.point;
+    for (double v : r.sweep) out << "," << v;
+    out << "," << r.reference << "," << r.benchmark << "," << r.replications << ","
+        << r.ee_reference << "," << r.ee_reference_ci << "," << r.ee_benchmark << ","
+        << r.ee_benchmark_ci << "," << r.diff << "," << r.diff_ci << "," << r.gain_rel << ","
+        << r.gain_rel_ci << "," << (r.significant ? 1 : 0) << "," << r.diff_method << ","
+        << r.diff_dof << "," << equivalence_rel << "," << r.margin << "," << r.verdict << ","
+        << r.reference_winning_start << "," << r.reference_own_over_best << "\n";
+  }
+  return out.str();
+}
+
+void WriteComparison(const h5::Object& parent, const Comparison& c) {
+  if (h5::Exists(parent, "comparison")) h5::DeleteLink(parent, "comparison");
+  const h5::Object g = h5::CreateGroup(parent, "comparison");
+  const std::uint64_t n = c.rows.size();
+  auto col = [&](const char* name, auto field, const char* units) {
+    std::vector<double> v;
+    for (const ComparisonRow& r : c.rows) v.push_back(static_cast<double>(r.*field));
+    h5::WriteDataset(g, name, v, {n}, units);
+  };
+  std::vector<std::int64_t> points;
+  std::vector<std::string> refs, benches;
+  for (const ComparisonRow& r : c.rows)
+    points.push_back(r.point), refs.push_back(r.reference), benches.push_back(r.benchmark);
+  h5::WriteDataset(g, "point", points, {n}, "");
+  h5::WriteStringDataset(g, "reference", refs);
+  h5::WriteStringDataset(g, "benchmark", benches);
+  for (size_t k = 0; k < c.sweep_keys.size(); ++k) {
+    std::vector<double> v;
+    for (const ComparisonRow& r : c.rows) v.push_back(r.sweep[k]);
+    h5::WriteDataset(g, c.sweep_keys[k], v, {n}, "");
+  }
+  col("replications", &ComparisonRow::replications, "");
+  col("ee_reference_bits_per_j", &ComparisonRow::ee_reference, "bit/J");
+  col("ee_reference_ci95", &ComparisonRow::ee_reference_ci, "bit/J");
+  col("ee_benchmark_bits_per_j", &ComparisonRow::ee_benchmark, "bit/J");
+  col("ee_benchmark_ci95", &ComparisonRow::ee_benchmark_ci, "bit/J");
+  col("diff_bits_per_j", &ComparisonRow::diff, "bit/J");
+  col("diff_ci95", &ComparisonRow::diff_ci, "bit/J");
+  col("gain_rel", &ComparisonRow::gain_rel, "1");
+  col("gain_rel_ci95", &ComparisonRow::gain_rel_ci, "1");
+  col("significant", &ComparisonRow::significant, "");
+  col("diff_dof", &ComparisonRow::diff_dof, "");
+  col("equivalence_margin_bits_per_j", &ComparisonRow::margin, "bit/J");
+  col("reference_own_over_best", &ComparisonRow::reference_own_over_best, "1");
+  {
+    std::vector<std::string> methods, verdicts, won;
+    for (const ComparisonRow& r : c.rows) {
+      methods.push_back(r.diff_method), verdicts.push_back(r.verdict);
+      won.push_back(r.reference_winning_start);
+    }
+    h5::WriteStringDataset(g, "diff_method", methods);
+    h5::WriteStringDataset(g, "verdict", verdicts);
+    h5::WriteStringDataset(g, "reference_winning_start", won);
+  }
+  h5::WriteAttribute(g, "equivalence_rel", c.equivalence_rel);
+  h5::WriteAttribute(g, "jobs_not_compared", static_cast<std::int64_t>(c.jobs_not_compared.size()));
+  const AuditSummary& a = c.audit;
+  h5::WriteAttribute(g, "audit_designs", static_cast<std::int64_t>(a.designs));
+  h5::WriteAttribute(g, "audit_designs_bound_below_truth",
+                     static_cast<std::int64_t>(a.designs_bound_below_truth));
+  h5::WriteAttribute(g, "audit_slots", static_cast<std::int64_t>(a.slots));
+  h5::WriteAttribute(g, "audit_slots_violating", static_cast<std::int64_t>(a.slots_violating));
+  h5::WriteAttribute(g, "audit_min_z_u", a.min_z_u);
+  h5::WriteAttribute(g, "audit_min_z_e", a.min_z_e);
+  h5::WriteAttribute(g, "audit_max_gap_u", a.max_gap_u);
+  h5::WriteAttribute(g, "audit_max_gap_e", a.max_gap_e);
+  h5::WriteAttribute(g, "audit_min_truth_over_bound", a.min_truth_over_bound);
+  h5::WriteAttribute(g, "audit_deterministic_slots_u",
+                     static_cast<std::int64_t>(a.deterministic_slots_u));
+  h5::WriteAttribute(g, "audit_deterministic_slots_e",
+                     static_cast<std::int64_t>(a.deterministic_slots_e));
+  h5::WriteAttribute(g, "audit_max_deterministic_residual", a.max_deterministic_residual);
+  h5::WriteAttribute(g, "audit_designs_not_applicable",
+                     static_cast<std::int64_t>(a.designs_audit_not_applicable));
+  h5::WriteAttribute(g, "table", c.Table());
+  h5::WriteAttribute(g, "csv", c.Csv());
+}
+
+}  // namespace uavsec
