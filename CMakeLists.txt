@@ -22,6 +22,7 @@ find_package(Ceres REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(nlohmann_json 3 REQUIRED)
 
 add_subdirectory(src)
 add_subdirectory(apps)

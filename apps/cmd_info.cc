@@ -1,82 +1,176 @@
 #include <cinttypes>
+#include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <nlohmann/json.hpp>
 
 #include "cli.h"
 #include "uavsec/error.h"
+#include "uavsec/io/formats.h"
 #include "uavsec/io/hdf5_interface.h"
 
 namespace uavsec::cli {
 namespace {
 
+using nlohmann::ordered_json;
+
+// An attribute's value as text: integers exactly (64-bit seeds do not survive a double), signed
+// ones that are negative as such, all others (unsigned, or signed >= 0) through their unsigned
+// reading.
+std::string AttributeText(const h5::Object& obj, const std::string& name) {
+  char buffer[64];
+  switch (h5::AttributeType(obj, name)) {
+    case h5::TypeClass::kString:
+      return h5::ReadStringAttribute(obj, name);
+    case h5::TypeClass::kSigned:
+    case h5::TypeClass::kUnsigned: {
+      const std::uint64_t u = h5::ReadUint64Attribute(obj, name);
+      const std::int64_t i = h5::ReadIntAttribute(obj, name);
+      if (i < 0) {
+        std::snprintf(buffer, sizeof buffer, "%" PRId64, i);
+      } else {
+        std::snprintf(buffer, sizeof buffer, "%" PRIu64, u);
+      }
+      return buffer;
+    }
+    default:
+      std::snprintf(buffer, sizeof buffer, "%.10g", h5::ReadDoubleAttribute(obj, name));
+      return buffer;
+  }
+}
+
+ordered_json AttributeJson(const h5::Object& obj, const std::string& name) {
+  switch (h5::AttributeType(obj, name)) {
+    case h5::TypeClass::kString:
+      return h5::ReadStringAttribute(obj, name);
+    case h5::TypeClass::kSigned:
+      return h5::ReadIntAttribute(obj, name);
+    case h5::TypeClass::kUnsigned:
+      return h5::ReadUint64Attribute(obj, name);
+    default: {
+      const double v = h5::ReadDoubleAttribute(obj, name);
+      // JSON has no infinities or NaN: those are written as strings.
+      if (std::isfinite(v)) return v;
+      return std::isnan(v) ? "nan" : (v > 0 ? "inf" : "-inf");
+    }
+  }
+}
+
+std::string ShapeText(const h5::ChildInfo& info) {
+  std::string shape;
+  for (size_t i = 0; i < info.dims.size(); ++i) {
+    shape += (i ? " x " : "") + std::to_string(info.dims[i]);
+  }
+  if (info.type == h5::TypeClass::kString) {
+    return shape + (info.dims.size() == 1 ? " strings" : " (strings)");
+  }
+  return shape;
+}
+
 void PrintAttributes(const h5::Object& obj, const std::string& indent) {
   for (const std::string& name : h5::ListAttributes(obj)) {
-    std::string value;
-    try {
-      value = h5::ReadStringAttribute(obj, name);
-    } catch (const FileError&) {
-      char buffer[64];
-      try {
-        // Integers exactly (64-bit seeds do not survive a double): signed ones that are negative
-        // as such, all others (unsigned, or signed >= 0) through their unsigned reading.
-        const std::uint64_t u = h5::ReadUint64Attribute(obj, name);
-        const std::int64_t i = h5::ReadIntAttribute(obj, name);
-        if (i < 0) {
-          std::snprintf(buffer, sizeof buffer, "%" PRId64, i);
-        } else {
-          std::snprintf(buffer, sizeof buffer, "%" PRIu64, u);
-        }
-      } catch (const FileError&) {
-        std::snprintf(buffer, sizeof buffer, "%.10g", h5::ReadDoubleAttribute(obj, name));
-      }
-      value = buffer;
-    }
-    std::printf("%s%-28s %s\n", indent.c_str(), name.c_str(), value.c_str());
+    std::printf("%s%-28s %s\n", indent.c_str(), name.c_str(), AttributeText(obj, name).c_str());
   }
 }
 
 void PrintTree(const h5::Object& group, const std::string& indent, int depth) {
   for (const std::string& child : h5::ListChildren(group)) {
-    bool is_group = false;
-    try {
-      const h5::Object g = h5::OpenGroup(group, child);
-      is_group = true;
+    const h5::ChildInfo info = h5::DescribeChild(group, child);
+    if (info.is_group) {
       std::printf("%s%s/\n", indent.c_str(), child.c_str());
       if (depth < 3) {
+        const h5::Object g = h5::OpenGroup(group, child);
         PrintAttributes(g, indent + "    ");
         PrintTree(g, indent + "  ", depth + 1);
       }
-    } catch (const FileError&) {
-    }
-    if (!is_group) {
-      std::string shape;
-      try {
-        const h5::DoubleArray a = h5::ReadDoubleDataset(group, child);
-        for (size_t i = 0; i < a.dims.size(); ++i)
-          shape += (i ? " x " : "") + std::to_string(a.dims[i]);
-      } catch (const FileError&) {  // a string dataset
-        shape = std::to_string(h5::ReadStringDataset(group, child).size()) + " strings";
-      }
-      std::printf("%s%-28s [%s]\n", indent.c_str(), child.c_str(), shape.c_str());
+    } else {
+      std::printf("%s%-28s [%s]\n", indent.c_str(), child.c_str(), ShapeText(info).c_str());
     }
   }
 }
 
+// A group as JSON: its attributes with their values, its datasets with shape, type, units and
+// the declared description, its groups nested. No dataset values.
+struct JsonWriter {
+  std::string format;
+  std::vector<std::string> sweep_keys;
+
+  ordered_json Group(const h5::Object& group, const std::string& prefix) const {
+    // ordered_json keeps its members in a vector: no references into it across insertions.
+    ordered_json attributes = ordered_json::object(), datasets = ordered_json::object(),
+                 groups = ordered_json::object();
+    for (const std::string& name : h5::ListAttributes(group)) {
+      attributes[name] = AttributeJson(group, name);
+    }
+    for (const std::string& child : h5::ListChildren(group)) {
+      const h5::ChildInfo info = h5::DescribeChild(group, child);
+      if (info.is_group) {
+        groups[child] = Group(h5::OpenGroup(group, child), prefix + child + "/");
+        continue;
+      }
+      ordered_json d = {{"shape", info.dims}, {"type", h5::TypeName(info.type)}};
+      const h5::Object set = h5::OpenObject(group, child);
+      d["units"] = h5::HasAttribute(set, "units") ? h5::ReadStringAttribute(set, "units") : "";
+      const format::FormatEntry* e = format::Find(format, prefix + child, sweep_keys);
+      d["description"] = e ? std::string(e->description) : std::string();
+      datasets[child] = std::move(d);
+    }
+    ordered_json out = ordered_json::object();
+    out["attributes"] = std::move(attributes);
+    out["datasets"] = std::move(datasets);
+    out["groups"] = std::move(groups);
+    return out;
+  }
+};
+
 }  // namespace
 
 int InfoCommand(const std::vector<std::string>& args) {
-  po::options_description options("uavsec info FILE");
-  options.add_options()("help,h", "print this help")("file", po::value<std::string>(), "HDF5 file");
+  po::options_description options("uavsec info FILE [--json | --check] | uavsec info --formats");
+  options.add_options()("help,h", "print this help")("file", po::value<std::string>(), "HDF5 file")(
+      "json", "print the file's attributes and datasets (shapes, types, units) as JSON")(
+      "check", "check the file against its declared format; exit 3 on any difference")(
+      "formats", "print the declared file formats as Markdown tables (the README's)");
   po::positional_options_description positional;
   positional.add("file", 1);
   po::variables_map vm;
   if (!ParseCommand(args, options, positional, &vm)) return kExitOk;
-  if (!vm.count("file")) throw InputError("usage: uavsec info FILE");
+  if (vm.count("formats")) {
+    std::printf("%s", format::FormatsMarkdown().c_str());
+    return kExitOk;
+  }
+  if (!vm.count("file")) throw InputError("usage: uavsec info FILE [--json | --check]");
+  if (vm.count("json") && vm.count("check")) {
+    throw InputError("--json and --check: give one of them");
+  }
   const std::string path = vm["file"].as<std::string>();
   const h5::Object root = h5::OpenFile(path, /*writable=*/false);
   h5::VerifyContents(root);
   if (!h5::HasAttribute(root, "format")) {
     throw FileError("'" + path + "' is an HDF5 file but not a uavsec file (no 'format' attribute)");
+  }
+  if (vm.count("check")) {
+    const std::vector<std::string> problems = format::CheckConformance(root);
+    for (const std::string& p : problems) std::printf("%s: %s\n", path.c_str(), p.c_str());
+    if (!problems.empty()) {
+      throw FileError("'" + path + "' differs from its declared format in " +
+                      std::to_string(problems.size()) + " places");
+    }
+    std::printf("%s: conforms to %s\n", path.c_str(),
+                h5::ReadStringAttribute(root, "format").c_str());
+    return kExitOk;
+  }
+  if (vm.count("json")) {
+    JsonWriter w{h5::ReadStringAttribute(root, "format"), {}};
+    if (h5::Exists(root, "sweep_keys") && !h5::DescribeChild(root, "sweep_keys").is_group) {
+      w.sweep_keys = h5::ReadStringDataset(root, "sweep_keys");
+    }
+    ordered_json out = ordered_json::object();
+    out["file"] = path;
+    out["format"] = w.format;
+    out.update(w.Group(root, ""));
+    std::cout << out.dump(2) << "\n";
+    return kExitOk;
   }
   std::printf("%s\n", path.c_str());
   PrintAttributes(root, "  ");

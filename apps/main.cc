@@ -27,7 +27,8 @@ commands:
   campaign run FILE --out DIR [--resume] [--dry-run] [--shard K/M] [--threads K]
   campaign merge DIR... --out results.h5
   campaign compare results.h5 [--csv FILE]  sweeps: plan + evaluate every job, merge, compare
-  info FILE                                summarize any uavsec HDF5 file
+  info FILE [--json | --check]             summarize or check any uavsec HDF5 file
+  info --formats                           the declared file formats (Markdown)
 
 'uavsec COMMAND --help' describes a command's options.
 exit codes: 0 ok, 1 internal error, 2 invalid input, 3 file error, 4 some campaign jobs failed

@@ -24,6 +24,7 @@ add_library(uavsec
   uavsec/io/hdf5_interface.cc
   uavsec/io/design_file.cc
   uavsec/io/evaluation_file.cc
+  uavsec/io/formats.cc
 )
 target_include_directories(uavsec PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}

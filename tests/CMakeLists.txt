@@ -44,7 +44,10 @@ uavsec_test(cli_test
   cli/campaign_cli_test.cc
   cli/campaign_integrity_cli_test.cc
   cli/integrity_cli_test.cc
-  cli/input_cli_test.cc)
+  cli/input_cli_test.cc
+  cli/info_cli_test.cc
+  SHARED_FIXTURE_SUITES InfoFiles)
+target_link_libraries(cli_test PRIVATE nlohmann_json::nlohmann_json)
 
 # CLI smoke tests.
 add_test(NAME cli_help COMMAND uavsec_cli --help)
@@ -55,6 +58,11 @@ set_tests_properties(cli_scenario_show PROPERTIES PASS_REGULAR_EXPRESSION "n_slo
 # The version agrees in CMakeLists.txt, --version, CHANGELOG.md and CITATION.cff.
 add_test(NAME release_metadata
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/release_metadata_test.sh $<TARGET_FILE:uavsec_cli>
+                 ${PROJECT_SOURCE_DIR})
+
+# The README's format tables are the declared ones (uavsec info --formats).
+add_test(NAME InfoFormatsReadme
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/io/readme_formats_test.sh $<TARGET_FILE:uavsec_cli>
                  ${PROJECT_SOURCE_DIR})
 
 # Random bit flips and truncations of every kind of uavsec file: each command refuses (exit 3) or

@@ -564,6 +564,76 @@ void WriteStringDataset(const Object& parent, const std::string& name,
   }
 }
 
+namespace {
+
+TypeClass ClassOf(hid_t type) {
+  switch (H5Tget_class(type)) {
+    case H5T_FLOAT:
+      return TypeClass::kFloat;
+    case H5T_INTEGER:
+      return H5Tget_sign(type) == H5T_SGN_NONE ? TypeClass::kUnsigned : TypeClass::kSigned;
+    case H5T_STRING:
+      return TypeClass::kString;
+    default:
+      return TypeClass::kOther;
+  }
+}
+
+}  // namespace
+
+const char* TypeName(TypeClass t) {
+  switch (t) {
+    case TypeClass::kNone:
+      return "";
+    case TypeClass::kFloat:
+      return "double";
+    case TypeClass::kSigned:
+      return "int64";
+    case TypeClass::kUnsigned:
+      return "uint64";
+    case TypeClass::kString:
+      return "string";
+    case TypeClass::kOther:
+      break;
+  }
+  return "other";
+}
+
+ChildInfo DescribeChild(const Object& parent, const std::string& name) {
+  H5O_info_t info;
+  Check(H5Oget_info_by_name2(parent.id(), name.c_str(), &info, H5O_INFO_BASIC, H5P_DEFAULT),
+        "cannot read '" + name + "' in " + parent.path());
+  ChildInfo out;
+  if (info.type == H5O_TYPE_GROUP) {
+    out.is_group = true;
+    return out;
+  }
+  if (info.type != H5O_TYPE_DATASET) {
+    Fail("'" + name + "' in " + parent.path() + " is neither a group nor a dataset");
+  }
+  const ScopedId set = OpenDataset(parent, name);
+  const ScopedId type{
+      Check(H5Dget_type(set.id), "cannot read dataset '" + name + "' of " + parent.path()),
+      H5Tclose};
+  out.type = ClassOf(type.id);
+  out.dims = DatasetDims(set.id, "dataset '" + name + "' of " + parent.path());
+  return out;
+}
+
+Object OpenObject(const Object& parent, const std::string& name) {
+  return Object(Check(H5Oopen(parent.id(), name.c_str(), H5P_DEFAULT),
+                      "cannot open '" + name + "' in " + parent.path()),
+                parent.path() + "/" + name);
+}
+
+TypeClass AttributeType(const Object& obj, const std::string& name) {
+  const ScopedId attr = OpenAttribute(obj, name);
+  const ScopedId type{
+      Check(H5Aget_type(attr.id), "cannot read attribute '" + name + "' of " + obj.path()),
+      H5Tclose};
+  return ClassOf(type.id);
+}
+
 DoubleArray ReadDoubleDataset(const Object& parent, const std::string& name) {
   const ScopedId set = OpenDataset(parent, name);
   const ScopedId type{

@@ -93,6 +93,19 @@ DoubleArray ReadDoubleDataset(const Object& parent, const std::string& name);
 std::vector<std::int64_t> ReadIntDataset(const Object& parent, const std::string& name);
 std::vector<std::string> ReadStringDataset(const Object& parent, const std::string& name);
 
+// What a child link or an attribute holds, for listings and format checks (no data is read).
+enum class TypeClass { kNone, kFloat, kSigned, kUnsigned, kString, kOther };
+const char* TypeName(TypeClass t);  // "", "double", "int64", "uint64", "string", "other"
+struct ChildInfo {
+  bool is_group = false;
+  TypeClass type = TypeClass::kNone;  // of a dataset's elements
+  std::vector<std::uint64_t> dims;    // of a dataset
+};
+ChildInfo DescribeChild(const Object& parent, const std::string& name);
+TypeClass AttributeType(const Object& obj, const std::string& name);
+// A group or dataset, for reading its attributes.
+Object OpenObject(const Object& parent, const std::string& name);
+
 // Reads every attribute and every dataset below `root` (its whole file when `root` is a file):
 // throws FileError at the first checksum mismatch, unreadable object or size the file cannot
 // hold. What a reader that trusts a file calls first.

@@ -1,0 +1,561 @@
+#include "uavsec/io/formats.h"
+
+#include <algorithm>
+#include <array>
+#include <optional>
+#include <regex>
+#include <sstream>
+
+#include "uavsec/model/scenario.h"
+
+namespace uavsec::format {
+namespace {
+
+constexpr FormatEntry Attr(std::string_view name, std::string_view type, std::string_view units,
+                           std::string_view description, bool required = true) {
+  return {name, "attribute", "scalar", type, units, description, required};
+}
+constexpr FormatEntry Data(std::string_view name, std::string_view shape, std::string_view type,
+                           std::string_view units, std::string_view description,
+                           bool required = true) {
+  return {name, "dataset", shape, type, units, description, required};
+}
+constexpr FormatEntry Group(std::string_view name, std::string_view description,
+                            bool required = true) {
+  return {name, "group", "", "", "", description, required};
+}
+constexpr bool kOptional = false;
+
+// The first attributes of every file (WriteProvenance).
+constexpr auto kProvenance = std::to_array<FormatEntry>({
+    Attr("format", "string", "",
+         "the file kind: `uavsec-design`, `uavsec-job` or `uavsec-campaign`"),
+    Attr("format_version", "int64", "", "2; bumped on any incompatible change"),
+    Attr("uavsec_version", "string", "", "provenance: the program's version"),
+    Attr("git_commit", "string", "", "provenance: the commit it was built from"),
+    Attr("created_utc", "string", "", "provenance: when the file was written (ISO 8601, UTC)"),
+    Attr("host", "string", "", "provenance: the machine that wrote it"),
+});
+
+constexpr auto kDesign = std::to_array<FormatEntry>({
+    Attr("{scenario key}", "double", "of its name",
+         "the resolved scenario: every key of `uavsec scenario show`"),
+    Attr("n_slots", "int64", "", "N = t_s / dt_s"),
+    Attr("algorithm", "string", "", "`P&T`, `NJ/T`, `NP/T`, `P/BET` or `P&T-exact`"),
+    Attr("initial_trajectory", "string", "", "the start kept"),
+    Attr("hover_power_w", "double", "W", "propulsion power at hover"),
+    Attr("min_power_speed_mps", "double", "m/s", "speed of least propulsion power"),
+    Attr("max_range_speed_mps", "double", "m/s", "speed of least energy per metre"),
+    Data("q_m", "N+1 x 2", "double", "m", "trajectory; row 0 is q0, row N is qF"),
+    Data("p_s_w", "N", "double", "W", "source power of slots 1..N"),
+    Data("p_u_w", "N", "double", "W", "jamming power of slots 1..N"),
+    Data("speed_mps", "N", "double", "m/s", "slot speed \\|q[n]-q[n-1]\\|/dt"),
+    Data("energy_j", "N", "double", "J", "propulsion energy (8) of each slot"),
+    Data("secrecy_rate_bound_bps_hz", "N", "double", "bit/s/Hz", "eq. (7)"),
+    Data("secrecy_rate_exact_bps_hz", "N", "double", "bit/s/Hz",
+         "[E R_U - E R_E]^+ from the closed forms"),
+    Data("ee_history_bits_per_j", "iterations+1", "double", "bit/J",
+         "objective (9) at the start and after every BCD iteration"),
+    Attr("ee_bound_bits_per_j", "double", "bit/J", "objective (9) with dt in the numerator"),
+    Attr("ee_exact_bits_per_j", "double", "bit/J", "the same with the exact ergodic rates"),
+    Attr("energy_j_total", "double", "J", "propulsion energy of the flight"),
+    Attr("secrecy_bits_bound", "double", "bit", "secrecy bits of the flight, bound (7)"),
+    Attr("secrecy_bits_exact", "double", "bit", "secrecy bits of the flight, closed forms"),
+    Attr("iterations", "int64", "", "BCD iterations of the kept start"),
+    Attr("converged", "int64", "", "1 only if `termination` is `converged`"),
+    Attr("termination", "string", "", "`converged`, `max_iterations`, `stalled` or `failed`"),
+    Attr("termination_message", "string", "", "why the plan ended"),
+    Attr("penalty_stages", "int64", "", "block diagnostics of the kept start"),
+    Attr("ceres_convergence", "int64", "", "block diagnostics"),
+    Attr("ceres_no_convergence", "int64", "", "block diagnostics"),
+    Attr("ceres_failure", "int64", "", "block diagnostics"),
+    Attr("jamming_sca_cap_hits", "int64", "", "block diagnostics"),
+    Attr("multiplier_cap_hits", "int64", "", "block diagnostics"),
+    Attr("penalty_stage_cap_hits", "int64", "", "block diagnostics"),
+    Attr("dinkelbach_cap_hits", "int64", "", "block diagnostics"),
+    Attr("trajectory_steps_rejected", "int64", "", "block diagnostics"),
+    Attr("max_restoration_blend", "double", "1",
+         "largest straight-line weight mixed in to restore mobility (1)"),
+    Attr("winning_start", "string", "", "the start kept"),
+    Attr("winning_start_kind", "string", "", "whether it is P&T's `own` or a `benchmark` design"),
+    Attr("own_best_ee_bound_bits_per_j", "double", "bit/J", "best bound EE over own starts"),
+    Attr("benchmark_start_best_ee_bound_bits_per_j", "double", "bit/J",
+         "best bound EE over benchmark designs as starts (0 if none)"),
+    Group("starts", "every start the plan ran, one row each"),
+    Data("starts/name", "starts", "string", "", "the start"),
+    Data("starts/kind", "starts", "string", "", "`own` or `benchmark`"),
+    Data("starts/ee_bound_bits_per_j", "starts", "double", "bit/J", "objective (9) it reached"),
+    Data("starts/ee_exact_bits_per_j", "starts", "double", "bit/J", "exact EE it reached"),
+    Data("starts/iterations", "starts", "int64", "", "its BCD iterations"),
+    Data("starts/termination", "starts", "string", "", "how it ended"),
+    Data("starts/termination_message", "starts", "string", "", "why"),
+    Attr("solve_time_s", "double", "s", "cost of the plan: wall time"),
+    Attr("jamming_sca_iterations", "int64", "", "cost of the plan"),
+    Attr("dinkelbach_iterations", "int64", "", "cost of the plan"),
+    Attr("ceres_iterations", "int64", "", "cost of the plan"),
+    Group("evaluation", "the Monte Carlo evaluation (`uavsec evaluate`)", kOptional),
+});
+
+constexpr auto kEvaluation = std::to_array<FormatEntry>({
+    Data("rate_u_mc", "N", "double", "bit/s/Hz", "UAV rate E R_U: Monte Carlo mean"),
+    Data("rate_u_stderr", "N", "double", "bit/s/Hz", "its standard error"),
+    Data("rate_u_bound", "N", "double", "bit/s/Hz", "bound (5)"),
+    Data("rate_u_exact", "N", "double", "bit/s/Hz", "closed form"),
+    Data("rate_e_mc", "N", "double", "bit/s/Hz", "eavesdropper rate E R_E: Monte Carlo mean"),
+    Data("rate_e_stderr", "N", "double", "bit/s/Hz", "its standard error"),
+    Data("rate_e_bound", "N", "double", "bit/s/Hz", "bound (6)"),
+    Data("rate_e_exact", "N", "double", "bit/s/Hz", "closed form"),
+    Data("secrecy_ergodic_mc", "N", "double", "bit/s/Hz", "[E R_U - E R_E]^+ from the MC means"),
+    Data("secrecy_ergodic_stderr", "N", "double", "bit/s/Hz", "its standard error"),
+    Data("secrecy_instant_mc", "N", "double", "bit/s/Hz", "E[R_U - R_E]^+"),
+    Data("secrecy_instant_stderr", "N", "double", "bit/s/Hz", "its standard error"),
+    Data(
+        "z_u", "N", "double", "1",
+        "(MC - bound)/stderr for the UAV: a valid bound gives z >= 0 up to noise; the stderr has a "
+        "floor of 1e-12 of the rate, so a deterministic slot's z only measures rounding"),
+    Data("z_e", "N", "double", "1", "(bound - MC)/stderr for E"),
+    Data("gap_u", "N", "double", "bit/s/Hz", "tightness exact - bound (UAV), >= 0"),
+    Data("gap_e", "N", "double", "bit/s/Hz", "tightness bound - exact (E), >= 0"),
+    Data("samples", "N", "double", "1", "samples drawn per slot"),
+    Data("flight_bits", "flights", "double", "bit",
+         "secrecy bits of simulated flights (fading independent per slot)"),
+    Data("ee_batch_bits_per_j", "B <= 64", "double", "bit/J",
+         "EE from each batch alone (empty with `--rel-stderr`)"),
+    Data("batch_samples", "B <= 64", "double", "1", "samples per slot in each batch"),
+    Data("violation_constraint", "violations", "string", "",
+         "an infeasible design's violated constraints", kOptional),
+    Data("violation_slot", "violations", "int64", "", "their slots", kOptional),
+    Data("violation_value", "violations", "double", "", "their values", kOptional),
+    Data("violation_limit", "violations", "double", "", "their limits", kOptional),
+    Attr("format_version", "int64", "", "the evaluation group's format version"),
+    Attr("chunk_samples", "int64", "", "samples per chunk (the unit of work and of batches)"),
+    Attr("max_batches", "int64", "", "most batches per slot (64)"),
+    Attr("ee_ergodic_bits_per_j", "double", "bit/J",
+         "true ergodic EE, B dt sum [E R_U - E R_E]^+ / sum E_p"),
+    Attr("ee_ergodic_stderr", "double", "bit/J", "its standard error"),
+    Attr("ee_ergodic_ci95_low", "double", "bit/J", "its 95% CI, lower end"),
+    Attr("ee_ergodic_ci95_high", "double", "bit/J", "its 95% CI, upper end"),
+    Attr("ee_instant_bits_per_j", "double", "bit/J", "the same with E[R_U - R_E]^+"),
+    Attr("ee_instant_stderr", "double", "bit/J", "its standard error"),
+    Attr("ee_exact_bits_per_j", "double", "bit/J", "closed form"),
+    Attr("ee_bound_bits_per_j", "double", "bit/J", "objective (9)"),
+    Attr("ee_bound_gap_rel", "double", "1", "(MC - bound)/bound"),
+    Attr("bound_holds", "int64", "", "1 when no slot violates either bound"),
+    Attr("slots_violating", "int64", "", "slots violating a bound"),
+    Attr("min_z_u", "double", "1", "smallest z_u over random slots (+inf if none)"),
+    Attr("min_z_e", "double", "1", "smallest z_e over random slots (+inf if none)"),
+    Attr("violation_z", "double", "1",
+         "a z below it (-5 standard errors) is a violation, reported loudly on stderr"),
+    Attr("deterministic_slots_u", "int64", "", "slots whose R_U is deterministic"),
+    Attr("deterministic_slots_e", "int64", "", "slots whose R_E is deterministic"),
+    Attr("max_deterministic_residual_u", "double", "1",
+         "their largest \\|MC - bound\\| / \\|bound\\|"),
+    Attr("max_deterministic_residual_e", "double", "1", "the same for E"),
+    Attr("deterministic_tolerance", "double", "1", "a residual beyond it is a violation"),
+    Attr("audit_applicable", "int64", "", "whether the z test applied"),
+    Attr("audit_note", "string", "", "why not (empty when it did)"),
+    Attr("audit_min_samples", "int64", "", "samples per slot the z test needs"),
+    Attr("flights_requested", "int64", "", "flights asked for (`--flights`)"),
+    Attr("flights", "int64", "",
+         "flights simulated: at most `--flights`, 1e7 and the samples per slot (flight k takes "
+         "sample k of every slot)"),
+    Attr("flight_bits_mean", "double", "bit", "secrecy bits per flight: mean"),
+    Attr("flight_bits_sd", "double", "bit", "standard deviation"),
+    Attr("flight_bits_q01", "double", "bit", "1% quantile"),
+    Attr("flight_bits_q05", "double", "bit", "5% quantile"),
+    Attr("flight_bits_q50", "double", "bit", "median"),
+    Attr("samples_per_slot", "int64", "", "input: samples per slot (0 with a precision target)"),
+    Attr("rel_stderr_target", "double", "1", "input: precision target (0 for none)"),
+    Attr("max_samples_per_slot", "int64", "", "input: cap of the precision target"),
+    Attr("seed", "uint64", "", "input: the seed"),
+    Attr("stream", "int64", "", "input: the stream"),
+    Attr("rng", "string", "", "the generator and its counter layout"),
+    Attr("precision", "string", "", "`double` or `float`"),
+    Attr("kernel_isa", "string", "", "the kernel build that ran"),
+    Attr("threads", "int64", "", "threads used"),
+    Attr("wall_time_s", "double", "s", "wall time"),
+    Attr("design_feasible", "int64", "", "1 when the design meets constraints (1)-(4)"),
+    Attr("n_violations", "int64", "", "how many constraints it violates"),
+    Attr("defaulted_scenario_keys", "string", "",
+         "scenario keys the design file did not set, space-separated"),
+});
+
+constexpr auto kJob = std::to_array<FormatEntry>({
+    Attr("job_id", "int64", "", "position in the campaign's job list"),
+    Attr("point", "int64", "", "scenario point (also the evaluation stream)"),
+    Attr("replication", "int64", "", "replication (its seed follows from the campaign seed)"),
+    Attr("campaign_name", "string", "", "the campaign's name"),
+    Attr("campaign_hash", "string", "", "the campaign's hash"),
+    Attr("status", "string", "", "`ok` or `failed`"),
+    Attr("failure_reason", "string", "", "why it failed (empty when ok)"),
+    Attr("started_utc", "string", "", "when the job started"),
+    Attr("finished_utc", "string", "", "when it finished"),
+});
+
+constexpr auto kCampaign = std::to_array<FormatEntry>({
+    Attr("campaign_name", "string", "", "the campaign's name"),
+    Attr("campaign_hash", "string", "", "the campaign's hash"),
+    Attr("campaign_identity", "string", "", "the campaign's canonical text (`campaign.txt`)"),
+    Attr("n_jobs", "int64", "", "jobs of the campaign"),
+    Attr("n_merged", "int64", "", "jobs merged"),
+    Attr("n_missing", "int64", "", "jobs missing"),
+    Attr("n_failed", "int64", "", "jobs merged with status `failed`"),
+    Data("sweep_keys", "keys", "string", "", "the sweep's scenario keys"),
+    Data("missing_jobs", "missing", "int64", "", "ids of the jobs missing"),
+    Group("jobs", "one group per merged job"),
+    Group("jobs/job-NNNNNN", "a copy of the job file (the job file's tables)"),
+    Group("summary", "columns over the merged jobs in job-id order"),
+    Data("summary/job_id", "jobs", "int64", "", "job id"),
+    Data("summary/point", "jobs", "int64", "", "scenario point"),
+    Data("summary/replication", "jobs", "int64", "", "replication"),
+    Data("summary/algorithm", "jobs", "string", "", "algorithm"),
+    Data("summary/status", "jobs", "string", "", "`ok` or `failed`"),
+    Data("summary/{sweep key}", "jobs", "double", "", "the sweep's value at the job's point"),
+    Data("summary/ee_bound_bits_per_j", "jobs", "double", "bit/J", "objective (9)"),
+    Data("summary/ee_exact_bits_per_j", "jobs", "double", "bit/J", "exact EE"),
+    Data("summary/ee_ergodic_bits_per_j", "jobs", "double", "bit/J", "true ergodic EE (MC)"),
+    Data("summary/ee_ergodic_stderr", "jobs", "double", "bit/J", "its standard error"),
+    Data("summary/energy_j_total", "jobs", "double", "J", "propulsion energy"),
+    Data("summary/min_z_u", "jobs", "double", "1", "bound audit, UAV"),
+    Data("summary/min_z_e", "jobs", "double", "1", "bound audit, E"),
+    Data("summary/converged", "jobs", "int64", "", "1 when the plan converged"),
+    Data("summary/slots_violating", "jobs", "int64", "", "slots violating a bound"),
+    Group("comparison", "the statistical comparison (`uavsec campaign compare`)"),
+});
+
+constexpr auto kComparison = std::to_array<FormatEntry>({
+    Data("point", "rows", "int64", "", "scenario point"),
+    Data("reference", "rows", "string", "", "the reference algorithm (`P&T`, `P&T-exact`)"),
+    Data("benchmark", "rows", "string", "", "the algorithm it is compared against"),
+    Data("{sweep key}", "rows", "double", "", "the sweep's value at the point"),
+    Data("replications", "rows", "double", "", "replications with both evaluated"),
+    Data("ee_reference_bits_per_j", "rows", "double", "bit/J", "reference's mean true EE"),
+    Data("ee_reference_ci95", "rows", "double", "bit/J", "its 95% CI half-width"),
+    Data("ee_benchmark_bits_per_j", "rows", "double", "bit/J", "benchmark's mean true EE"),
+    Data("ee_benchmark_ci95", "rows", "double", "bit/J", "its 95% CI half-width"),
+    Data("diff_bits_per_j", "rows", "double", "bit/J", "paired difference reference - benchmark"),
+    Data("diff_ci95", "rows", "double", "bit/J", "its 95% CI half-width"),
+    Data("diff_method", "rows", "string", "", "`batch means`, `independent` or `replications`"),
+    Data("diff_dof", "rows", "double", "", "degrees of freedom of diff_ci95"),
+    Data("gain_rel", "rows", "double", "1", "diff / benchmark EE (NaN when that is 0)"),
+    Data("gain_rel_ci95", "rows", "double", "1", "its 95% CI half-width"),
+    Data("significant", "rows", "double", "", "1 when the CI of the difference excludes 0"),
+    Data("equivalence_margin_bits_per_j", "rows", "double", "bit/J",
+         "m = equivalence_rel x \\|benchmark EE\\|"),
+    Data("verdict", "rows", "string", "", "`better`, `worse`, `equivalent` or `inconclusive`"),
+    Data("reference_winning_start", "rows", "string", "",
+         "which start won the reference's plan: `own`, `benchmark`, `mixed` or empty"),
+    Data("reference_own_over_best", "rows", "double", "1",
+         "smallest best-own-start / kept bound EE over replications"),
+    Attr("equivalence_rel", "double", "1",
+         "practical-equivalence margin relative to the benchmark"),
+    Attr("jobs_not_compared", "int64", "", "jobs failed or not evaluated"),
+    Attr("audit_designs", "int64", "", "bound audit: designs evaluated"),
+    Attr("audit_designs_bound_below_truth", "int64", "",
+         "designs whose bound EE is below the true EE + 5 standard errors"),
+    Attr("audit_slots", "int64", "", "slots checked"),
+    Attr("audit_slots_violating", "int64", "", "slots violating"),
+    Attr("audit_min_z_u", "double", "1", "smallest z_u over random slots"),
+    Attr("audit_min_z_e", "double", "1", "smallest z_e over random slots"),
+    Attr("audit_max_gap_u", "double", "bit/s/Hz", "largest gap_u"),
+    Attr("audit_max_gap_e", "double", "bit/s/Hz", "largest gap_e"),
+    Attr("audit_min_truth_over_bound", "double", "1", "smallest true / bound EE"),
+    Attr("audit_deterministic_slots_u", "int64", "", "deterministic slots, UAV"),
+    Attr("audit_deterministic_slots_e", "int64", "", "deterministic slots, E"),
+    Attr("audit_max_deterministic_residual", "double", "1", "their largest rounding residual"),
+    Attr("audit_designs_not_applicable", "int64", "", "designs too few samples for the z test"),
+    Attr("table", "string", "", "the comparison as text (`uavsec campaign compare`)"),
+    Attr("csv", "string", "", "the comparison as CSV (`--csv`)"),
+});
+
+}  // namespace
+
+const std::span<const FormatEntry> kDesignFormat(kDesign);
+const std::span<const FormatEntry> kEvaluationFormat(kEvaluation);
+const std::span<const FormatEntry> kJobFormat(kJob);
+const std::span<const FormatEntry> kCampaignFormat(kCampaign);
+const std::span<const FormatEntry> kComparisonFormat(kComparison);
+
+namespace {
+
+constexpr std::string_view kJobGroup = "job-NNNNNN";
+
+// A table placed at `prefix`; its required entries are required only when `present_if` (below
+// the prefix; "" for always) exists: a job that failed before planning has no design.
+struct Placed {
+  std::string prefix;
+  std::span<const FormatEntry> entries;
+  std::string_view present_if;
+};
+
+std::vector<Placed> Layout(std::string_view format) {
+  if (format == "uavsec-design") {
+    return {{"", kProvenance, ""}, {"", kDesign, ""}, {"evaluation/", kEvaluation, ""}};
+  }
+  std::vector<Placed> job = {{"", kProvenance, ""},
+                             {"", kJob, ""},
+                             {"", kDesign, "q_m"},
+                             {"evaluation/", kEvaluation, ""}};
+  if (format == "uavsec-job") return job;
+  if (format != "uavsec-campaign") return {};
+  std::vector<Placed> out = {{"", kProvenance, ""}, {"", kCampaign, ""}};
+  for (Placed& p : job) {
+    p.prefix = "jobs/" + std::string(kJobGroup) + "/" + p.prefix;
+    out.push_back(std::move(p));
+  }
+  out.push_back({"comparison/", kComparison, ""});
+  return out;
+}
+
+std::vector<std::string_view> Split(std::string_view path) {
+  std::vector<std::string_view> out;
+  for (size_t start = 0;;) {
+    const size_t slash = path.find('/', start);
+    out.push_back(path.substr(start, slash - start));
+    if (slash == std::string_view::npos) return out;
+    start = slash + 1;
+  }
+}
+
+bool IsScenarioKey(std::string_view name) {
+  return std::any_of(kScenarioKeys.begin(), kScenarioKeys.end(),
+                     [&](const ScenarioKey& k) { return k.name == name; });
+}
+
+bool SegmentMatches(std::string_view pattern, std::string_view segment,
+                    const std::vector<std::string>& sweep_keys) {
+  if (pattern == "{scenario key}") return IsScenarioKey(segment);
+  if (pattern == "{sweep key}") {
+    return std::find(sweep_keys.begin(), sweep_keys.end(), segment) != sweep_keys.end();
+  }
+  if (pattern == kJobGroup) {
+    static const std::regex kJobName(R"(job-\d{6,7})");
+    return std::regex_match(segment.begin(), segment.end(), kJobName);
+  }
+  return pattern == segment;
+}
+
+bool Matches(std::string_view pattern, std::string_view path,
+             const std::vector<std::string>& sweep_keys) {
+  const std::vector<std::string_view> p = Split(pattern), s = Split(path);
+  if (p.size() != s.size()) return false;
+  for (size_t i = 0; i < p.size(); ++i) {
+    if (!SegmentMatches(p[i], s[i], sweep_keys)) return false;
+  }
+  return true;
+}
+
+std::string Parent(const std::string& path) {
+  const size_t slash = path.rfind('/');
+  return slash == std::string::npos ? std::string() : path.substr(0, slash);
+}
+std::string Leaf(const std::string& path) { return path.substr(path.rfind('/') + 1); }
+
+// The group at `path` ("" the root itself), or nullopt when it is absent or not a group.
+std::optional<h5::Object> OpenPath(const h5::Object& root, const std::string& path) {
+  std::optional<h5::Object> at;
+  for (std::string_view part : Split(path)) {
+    if (part.empty()) continue;
+    const h5::Object& parent = at ? *at : root;
+    const std::string name(part);
+    if (!h5::Exists(parent, name) || !h5::DescribeChild(parent, name).is_group) return std::nullopt;
+    at = h5::OpenGroup(parent, name);
+  }
+  if (!at) at = h5::OpenObject(root, ".");
+  return at;
+}
+
+// Whether `path` (a group, dataset or attribute of its parent) exists below `root`.
+bool PathExists(const h5::Object& root, const std::string& path, bool attribute) {
+  const std::optional<h5::Object> parent = OpenPath(root, Parent(path));
+  if (!parent) return false;
+  return attribute ? h5::HasAttribute(*parent, Leaf(path)) : h5::Exists(*parent, Leaf(path));
+}
+
+// The concrete paths a pattern stands for in this file: placeholders expanded over the scenario
+// keys, the sweep keys and the file's job groups.
+std::vector<std::string> Expand(const h5::Object& root, std::string_view pattern,
+                                const std::vector<std::string>& sweep_keys) {
+  std::vector<std::string> out = {""};
+  for (std::string_view segment : Split(pattern)) {
+    std::vector<std::string> next;
+    for (const std::string& head : out) {
+      std::vector<std::string> names;
+      if (segment == "{scenario key}") {
+        for (const ScenarioKey& k : kScenarioKeys) names.emplace_back(k.name);
+      } else if (segment == "{sweep key}") {
+        names = sweep_keys;
+      } else if (segment == kJobGroup) {
+        if (const auto group = OpenPath(root, head)) {
+          for (const std::string& child : h5::ListChildren(*group)) {
+            if (SegmentMatches(kJobGroup, child, sweep_keys)) names.push_back(child);
+          }
+        }
+      } else {
+        names.emplace_back(segment);
+      }
+      for (const std::string& n : names) next.push_back(head + n + "/");
+    }
+    out = std::move(next);
+  }
+  for (std::string& p : out) p.pop_back();
+  return out;
+}
+
+struct Checker {
+  const std::string format;
+  std::vector<std::string> sweep_keys;
+  std::vector<std::string> problems;
+
+  void Problem(const std::string& path, const std::string& what) {
+    problems.push_back("'" + path + "' " + what);
+  }
+
+  void CheckType(const std::string& path, const FormatEntry& e, h5::TypeClass actual) {
+    if (e.type != h5::TypeName(actual)) {
+      Problem(path,
+              "is " + std::string(h5::TypeName(actual)) + ", declared " + std::string(e.type));
+    }
+  }
+
+  void Walk(const h5::Object& group, const std::string& prefix, std::int64_t n_slots) {
+    if (h5::HasAttribute(group, "n_slots")) n_slots = h5::ReadIntAttribute(group, "n_slots");
+    for (const std::string& name : h5::ListAttributes(group)) {
+      const std::string path = prefix + name;
+      const FormatEntry* e = Find(format, path, sweep_keys);
+      if (!e || e->kind != "attribute") {
+        Problem(path, "is an attribute no table declares");
+        continue;
+      }
+      CheckType(path, *e, h5::AttributeType(group, name));
+    }
+    for (const std::string& name : h5::ListChildren(group)) {
+      const std::string path = prefix + name;
+      const h5::ChildInfo info = h5::DescribeChild(group, name);
+      const FormatEntry* e = Find(format, path, sweep_keys);
+      if (!e || (e->kind == "group") != info.is_group) {
+        Problem(path, std::string("is a ") + (info.is_group ? "group" : "dataset") +
+                          " no table declares");
+        continue;
+      }
+      if (info.is_group) {
+        Walk(h5::OpenGroup(group, name), path + "/", n_slots);
+        continue;
+      }
+      CheckType(path, *e, info.type);
+      CheckShape(path, *e, info.dims, n_slots);
+      const h5::Object set = h5::OpenObject(group, name);
+      std::string units;
+      for (const std::string& attribute : h5::ListAttributes(set)) {
+        if (attribute == "units") {
+          units = h5::ReadStringAttribute(set, "units");
+        } else {
+          Problem(path + "/" + attribute, "is a dataset attribute no table declares");
+        }
+      }
+      if (units != e->units) {
+        Problem(path, "has units '" + units + "', declared '" + std::string(e->units) + "'");
+      }
+    }
+  }
+
+  void CheckShape(const std::string& path, const FormatEntry& e,
+                  const std::vector<std::uint64_t>& dims, std::int64_t n_slots) {
+    const size_t rank = 1 + static_cast<size_t>(std::count(e.shape.begin(), e.shape.end(), 'x'));
+    std::vector<std::uint64_t> expected;
+    const auto n = static_cast<std::uint64_t>(n_slots);
+    if (e.shape == "N" && n_slots >= 0) expected = {n};
+    if (e.shape == "N+1 x 2" && n_slots >= 0) expected = {n + 1, 2};
+    if (dims.size() != rank || (!expected.empty() && dims != expected)) {
+      std::string shape;
+      for (size_t i = 0; i < dims.size(); ++i) shape += (i ? " x " : "") + std::to_string(dims[i]);
+      Problem(path, "has shape [" + shape + "], declared " + std::string(e.shape));
+    }
+  }
+
+  void CheckRequired(const h5::Object& root) {
+    for (const Placed& p : Layout(format)) {
+      const std::vector<std::string> bases =
+          p.prefix.empty() ? std::vector<std::string>{""}
+                           : Expand(root, p.prefix.substr(0, p.prefix.size() - 1), sweep_keys);
+      for (const std::string& base : bases) {
+        const std::string head = base.empty() ? "" : base + "/";
+        // A part is required only where its group exists (evaluation/ is optional) and, for a
+        // job's design, where the job was planned.
+        if (!base.empty() && !OpenPath(root, base)) continue;
+        if (!p.present_if.empty() && !PathExists(root, head + std::string(p.present_if), false)) {
+          continue;
+        }
+        for (const FormatEntry& e : p.entries) {
+          if (!e.required) continue;
+          for (const std::string& name : Expand(root, e.name, sweep_keys)) {
+            const std::string path = head + name;
+            if (!OpenPath(root, Parent(path))) continue;  // its group is missing (checked itself)
+            if (!PathExists(root, path, e.kind == "attribute")) Problem(path, "is missing");
+          }
+        }
+      }
+    }
+  }
+};
+
+}  // namespace
+
+std::vector<Part> PartsOf(std::string_view format) {
+  std::vector<Part> out;
+  for (const Placed& p : Layout(format)) out.push_back({p.prefix, p.entries});
+  return out;
+}
+
+const FormatEntry* Find(std::string_view format, std::string_view path,
+                        const std::vector<std::string>& sweep_keys) {
+  for (const Placed& p : Layout(format)) {
+    for (const FormatEntry& e : p.entries) {
+      if (Matches(p.prefix + std::string(e.name), path, sweep_keys)) return &e;
+    }
+  }
+  return nullptr;
+}
+
+std::vector<std::string> CheckConformance(const h5::Object& root) {
+  if (!h5::HasAttribute(root, "format")) return {"the file has no 'format' attribute"};
+  Checker c{h5::ReadStringAttribute(root, "format"), {}, {}};
+  if (Layout(c.format).empty()) return {"unknown format '" + c.format + "'"};
+  if (c.format == "uavsec-campaign" && h5::Exists(root, "sweep_keys")) {
+    c.sweep_keys = h5::ReadStringDataset(root, "sweep_keys");
+  }
+  c.Walk(root, "", -1);
+  c.CheckRequired(root);
+  return c.problems;
+}
+
+std::string FormatsMarkdown() {
+  const struct {
+    std::string_view title;
+    std::span<const FormatEntry> entries;
+  } tables[] = {
+      {"Every file (first attributes)", kProvenance},
+      {"Design file (`uavsec plan`; `uavsec-design`)", kDesign},
+      {"`evaluation/` group (`uavsec evaluate`; in design and job files)", kEvaluation},
+      {"Job file (`uavsec-job`): a design file with an `evaluation/` group, plus", kJob},
+      {"Merged campaign file (`uavsec campaign merge`; `uavsec-campaign`)", kCampaign},
+      {"`comparison/` group of a merged file (`uavsec campaign compare`)", kComparison},
+  };
+  std::ostringstream out;
+  for (const auto& t : tables) {
+    out << "**" << t.title << "**\n\n";
+    out << "| object | kind | shape | type | units | meaning |\n";
+    out << "| --- | --- | --- | --- | --- | --- |\n";
+    for (const FormatEntry& e : t.entries) {
+      out << "| `" << e.name << (e.kind == "group" ? "/" : "") << "` | " << e.kind
+          << (e.required ? "" : " (optional)") << " | " << e.shape << " | " << e.type << " | "
+          << e.units << " | " << e.description << " |\n";
+    }
+    out << "\n";
+  }
+  std::string text = out.str();
+  text.pop_back();  // one newline at the end
+  return text;
+}
+
+}  // namespace uavsec::format

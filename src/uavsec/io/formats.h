@@ -1,0 +1,58 @@
+#ifndef UAVSEC_IO_FORMATS_H_
+#define UAVSEC_IO_FORMATS_H_
+
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "uavsec/io/hdf5_interface.h"
+
+// The declared layout of every uavsec file kind: one table per kind, one row per object. `uavsec
+// info` describes files by these tables, `uavsec info --formats` prints them (the README's format
+// tables are that output), and CheckConformance holds a file against them.
+namespace uavsec::format {
+
+struct FormatEntry {
+  // Path below the table's group. Placeholders: "{scenario key}" stands for every key of
+  // kScenarioKeys, "{sweep key}" for every key of the campaign's sweep, "job-NNNNNN" for the
+  // job groups of a merged file.
+  std::string_view name;
+  std::string_view kind;   // "attribute", "dataset" or "group"
+  std::string_view shape;  // "scalar" for attributes; datasets: "N", "N+1 x 2", "B", ...
+  std::string_view type;   // "double", "int64", "uint64", "string"; "" for groups
+  std::string_view units;  // a dataset's `units` attribute ("" for none); units of attributes
+  std::string_view description;
+  bool required = true;  // present in every file of the kind (within its group, if that exists)
+};
+
+extern const std::span<const FormatEntry> kDesignFormat;      // uavsec plan (uavsec-design)
+extern const std::span<const FormatEntry> kEvaluationFormat;  // the evaluation/ group
+extern const std::span<const FormatEntry> kJobFormat;         // a job file's own additions
+extern const std::span<const FormatEntry> kCampaignFormat;    // uavsec campaign merge
+extern const std::span<const FormatEntry> kComparisonFormat;  // the comparison/ group
+
+// A table placed at a group of a file kind ("" the root).
+struct Part {
+  std::string_view prefix;
+  std::span<const FormatEntry> entries;
+};
+// The tables a file of `format` (its `format` attribute) is made of; empty for an unknown format.
+std::vector<Part> PartsOf(std::string_view format);
+
+// The entry that declares `path` (a slash-separated path from the root) in a file of `format`,
+// nullptr if none. `sweep_keys` are those of the campaign (merged files; empty otherwise).
+const FormatEntry* Find(std::string_view format, std::string_view path,
+                        const std::vector<std::string>& sweep_keys);
+
+// Every object of `root` that no entry declares, every required one absent, and every type,
+// rank, slot shape or `units` attribute that differs from its entry: one line each, empty when
+// the file conforms.
+std::vector<std::string> CheckConformance(const h5::Object& root);
+
+// The tables as Markdown, one per file kind (the README's "File formats" section).
+std::string FormatsMarkdown();
+
+}  // namespace uavsec::format
+
+#endif  // UAVSEC_IO_FORMATS_H_

@@ -1,0 +1,144 @@
+// `uavsec info` on every file kind the CLI writes: --check holds each against its declared format
+// (src/uavsec/io/formats.cc), --json lists its objects, and the text listing covers merged files.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "support/run_cli.h"
+#include "uavsec/io/formats.h"
+#include "uavsec/io/hdf5_interface.h"
+
+namespace uavsec {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::RunCli;
+using testing::SourcePath;
+
+class InfoFiles : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    root_ =
+        new fs::path(fs::temp_directory_path() / ("uavsec_info_cli_" + std::to_string(::getpid())));
+    fs::remove_all(*root_);
+    fs::create_directories(*root_);
+    // A short hop (24 slots) keeps planning and evaluation well under a second.
+    const std::string hop = " --t_s 12 --q0_x_m 50 --q0_y_m -200 --qf_x_m 50 --qf_y_m 200";
+    auto r = RunCli("plan --algorithm NJ/T --quiet" + hop + " --out " + Path("design.h5"));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    fs::copy_file(Path("design.h5"), Path("evaluated.h5"));
+    r = RunCli("evaluate " + Path("evaluated.h5") + " --samples-per-slot 8192 --quiet");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    r = RunCli("campaign run " + SourcePath("data/campaigns/smoke.ini") + " --out " +
+               Path("smoke") + " --threads 2 --quiet");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    r = RunCli("campaign merge " + Path("smoke") + " --out " + Path("merged.h5") + " --quiet");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(*root_);
+    delete root_;
+  }
+  static std::string Path(const std::string& name) { return (*root_ / name).string(); }
+  static std::string Job() { return Path("smoke/jobs/job-000000.h5"); }
+
+ private:
+  static fs::path* root_;
+};
+fs::path* InfoFiles::root_ = nullptr;
+
+TEST_F(InfoFiles, EveryFileKindConformsToItsDeclaredFormat) {
+  const std::vector<std::pair<std::string, std::string>> files = {
+      {Path("design.h5"), "uavsec-design"},
+      {Path("evaluated.h5"), "uavsec-design"},
+      {Job(), "uavsec-job"},
+      {Path("merged.h5"), "uavsec-campaign"}};
+  for (const auto& [file, format] : files) {
+    const auto r = RunCli("info --check " + file);
+    EXPECT_EQ(r.exit_code, 0) << file << "\n" << r.out << r.err;
+    EXPECT_NE(r.out.find("conforms to " + format), std::string::npos) << r.out;
+  }
+}
+
+// Edits made through the HDF5 library (checksums intact): an undeclared attribute and dataset, a
+// missing dataset and one of the wrong type are each named, and --check exits 3.
+TEST_F(InfoFiles, CheckNamesUndeclaredMissingAndMistypedObjects) {
+  const std::string edited = Path("edited.h5");
+  fs::copy_file(Path("evaluated.h5"), edited, fs::copy_options::overwrite_existing);
+  {
+    const h5::Object f = h5::OpenFile(edited, true);
+    h5::WriteAttribute(f, "bogus", 1.0);
+    h5::DeleteLink(f, "speed_mps");
+    const std::vector<std::int64_t> n_slots_ints(24, 1);
+    h5::DeleteLink(f, "p_u_w");
+    h5::WriteDataset(f, "p_u_w", n_slots_ints, {24}, "W");
+    h5::WriteDataset(h5::OpenGroup(f, "evaluation"), "extra", std::vector<double>{1.0}, {1}, "");
+  }
+  const auto r = RunCli("info --check " + edited);
+  EXPECT_EQ(r.exit_code, 3) << r.out << r.err;
+  for (const char* line :
+       {"'bogus' is an attribute no table declares", "'speed_mps' is missing",
+        "'p_u_w' is int64, declared double", "'evaluation/extra' is a dataset no table declares"}) {
+    EXPECT_NE(r.out.find(line), std::string::npos) << line << "\n" << r.out;
+  }
+  EXPECT_NE(r.err.find("differs from its declared format in 4 places"), std::string::npos) << r.err;
+}
+
+// --json on a merged file: values and shapes as the HDF5 library reads them, declared units and
+// descriptions, nested groups down to a job's evaluation.
+TEST_F(InfoFiles, JsonListsAMergedFileWithShapesTypesAndUnits) {
+  const auto r = RunCli("info --json " + Path("merged.h5"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["format"], "uavsec-campaign");
+  const h5::Object f = h5::OpenFile(Path("merged.h5"), false);
+  EXPECT_EQ(j["attributes"]["n_jobs"], h5::ReadIntAttribute(f, "n_jobs"));
+  EXPECT_EQ(j["datasets"]["sweep_keys"]["type"], "string");
+  EXPECT_EQ(j["datasets"]["sweep_keys"]["shape"], nlohmann::json::array({1}));
+  const h5::Object comparison = h5::OpenGroup(f, "comparison");
+  const auto verdicts = h5::ReadStringDataset(comparison, "verdict");
+  EXPECT_EQ(j["groups"]["comparison"]["datasets"]["verdict"]["shape"],
+            nlohmann::json::array({verdicts.size()}));
+  EXPECT_EQ(j["groups"]["comparison"]["attributes"]["table"],
+            h5::ReadStringAttribute(comparison, "table"));
+  const h5::Object job = h5::OpenGroup(h5::OpenGroup(f, "jobs"), "job-000000");
+  const nlohmann::json& jj = j["groups"]["jobs"]["groups"]["job-000000"];
+  const auto q = h5::ReadDoubleDataset(job, "q_m");
+  EXPECT_EQ(jj["datasets"]["q_m"]["shape"], nlohmann::json(q.dims));
+  EXPECT_EQ(jj["datasets"]["q_m"]["units"], "m");
+  EXPECT_EQ(jj["datasets"]["q_m"]["type"], "double");
+  EXPECT_EQ(jj["datasets"]["q_m"]["description"], "trajectory; row 0 is q0, row N is qF");
+  // A 64-bit seed exactly, not through a double.
+  EXPECT_EQ(jj["groups"]["evaluation"]["attributes"]["seed"].get<std::uint64_t>(),
+            h5::ReadUint64Attribute(h5::OpenGroup(job, "evaluation"), "seed"));
+}
+
+TEST_F(InfoFiles, TextListingCoversMergedFiles) {
+  const auto r = RunCli("info " + Path("merged.h5"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* s : {"comparison/", "summary/", "jobs/", "sweep_keys", "[1 strings]"}) {
+    EXPECT_NE(r.out.find(s), std::string::npos) << s;
+  }
+}
+
+TEST(InfoFormats, FindExpandsPlaceholders) {
+  using format::Find;
+  const std::vector<std::string> sweep = {"t_s"};
+  ASSERT_NE(Find("uavsec-design", "p_s_avg_dbm", {}), nullptr);  // a scenario key
+  EXPECT_EQ(Find("uavsec-design", "p_s_avg_dbm", {})->name, "{scenario key}");
+  EXPECT_EQ(Find("uavsec-design", "not_a_key_m", {}), nullptr);
+  EXPECT_EQ(Find("uavsec-design", "evaluation/rate_u_mc", {})->units, "bit/s/Hz");
+  EXPECT_EQ(Find("uavsec-design", "job_id", {}), nullptr);  // a job's, not a design's
+  EXPECT_EQ(Find("uavsec-job", "job_id", {})->type, "int64");
+  EXPECT_EQ(Find("uavsec-campaign", "jobs/job-000012/evaluation/seed", sweep)->type, "uint64");
+  EXPECT_EQ(Find("uavsec-campaign", "jobs/job-12/q_m", sweep), nullptr);
+  EXPECT_EQ(Find("uavsec-campaign", "summary/t_s", sweep)->name, "summary/{sweep key}");
+  EXPECT_EQ(Find("uavsec-campaign", "summary/h_m", sweep), nullptr);  // not swept
+  EXPECT_EQ(Find("uavsec-campaign", "comparison/verdict", sweep)->kind, "dataset");
+  EXPECT_EQ(Find("uavsec-other", "format", {}), nullptr);
+}
+
+}  // namespace
+}  // namespace uavsec
