@@ -153,8 +153,9 @@ int InfoCommand(const std::vector<std::string>& args) {
     const std::vector<std::string> problems = format::CheckConformance(root);
     for (const std::string& p : problems) std::printf("%s: %s\n", path.c_str(), p.c_str());
     if (!problems.empty()) {
-      throw FileError("'" + path + "' differs from its declared format in " +
-                      std::to_string(problems.size()) + " places");
+      throw FileError("'" + path + "' does not conform to its declared format (" +
+                      std::to_string(problems.size()) +
+                      (problems.size() == 1 ? " line" : " lines") + " above)");
     }
     std::printf("%s: conforms to %s\n", path.c_str(),
                 h5::ReadStringAttribute(root, "format").c_str());

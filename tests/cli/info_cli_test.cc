@@ -83,11 +83,21 @@ TEST_F(InfoFiles, CheckNamesUndeclaredMissingAndMistypedObjects) {
         "'p_u_w' is int64, declared double", "'evaluation/extra' is a dataset no table declares"}) {
     EXPECT_NE(r.out.find(line), std::string::npos) << line << "\n" << r.out;
   }
-  EXPECT_NE(r.err.find("differs from its declared format in 4 places"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("does not conform to its declared format (4 lines above)"),
+            std::string::npos)
+      << r.err;
 }
 
 // --json on a merged file: values and shapes as the HDF5 library reads them, declared units and
 // descriptions, nested groups down to a job's evaluation.
+TEST_F(InfoFiles, CheckDoesNotJudgeOtherFormatVersions) {
+  const auto r = RunCli("info --check " + SourcePath("tests/data/design_v1.h5"));
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_NE(r.out.find("is of format version 1; the declared tables are of version 2"),
+            std::string::npos)
+      << r.out;
+}
+
 TEST_F(InfoFiles, JsonListsAMergedFileWithShapesTypesAndUnits) {
   const auto r = RunCli("info --json " + Path("merged.h5"));
   ASSERT_EQ(r.exit_code, 0) << r.err;

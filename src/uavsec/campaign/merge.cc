@@ -12,11 +12,15 @@
 #include "uavsec/campaign/runner.h"
 #include "uavsec/error.h"
 #include "uavsec/io/design_file.h"
+#include "uavsec/io/formats.h"
 
 namespace uavsec {
 namespace {
 
 namespace fs = std::filesystem;
+
+static_assert(kCampaignFormatVersion == format::kDeclaredFormatVersion,
+              "io/formats.cc describes another campaign format version than the merge writes");
 
 std::vector<double> Column(const std::vector<JobRecord>& jobs, double JobRecord::*field) {
   std::vector<double> out;

@@ -6,10 +6,16 @@
 #include <regex>
 #include <sstream>
 
+#include "uavsec/io/design_file.h"
+#include "uavsec/io/evaluation_file.h"
 #include "uavsec/model/scenario.h"
 
 namespace uavsec::format {
 namespace {
+
+static_assert(kDesignFormatVersion == kDeclaredFormatVersion &&
+                  kEvaluationFormatVersion == kDeclaredFormatVersion,
+              "the format tables describe another version than the writers write");
 
 constexpr FormatEntry Attr(std::string_view name, std::string_view type, std::string_view units,
                            std::string_view description, bool required = true) {
@@ -521,6 +527,13 @@ std::vector<std::string> CheckConformance(const h5::Object& root) {
   if (!h5::HasAttribute(root, "format")) return {"the file has no 'format' attribute"};
   Checker c{h5::ReadStringAttribute(root, "format"), {}, {}};
   if (Layout(c.format).empty()) return {"unknown format '" + c.format + "'"};
+  const std::int64_t version =
+      h5::HasAttribute(root, "format_version") ? h5::ReadIntAttribute(root, "format_version") : -1;
+  if (version != kDeclaredFormatVersion) {
+    return {"is of format version " + std::to_string(version) + "; the declared tables are of " +
+            "version " + std::to_string(kDeclaredFormatVersion) +
+            " (older files are read, not checked)"};
+  }
   if (c.format == "uavsec-campaign" && h5::Exists(root, "sweep_keys")) {
     c.sweep_keys = h5::ReadStringDataset(root, "sweep_keys");
   }

@@ -1,6 +1,7 @@
 #ifndef UAVSEC_IO_FORMATS_H_
 #define UAVSEC_IO_FORMATS_H_
 
+#include <cstdint>
 #include <span>
 #include <string>
 #include <string_view>
@@ -12,6 +13,10 @@
 // info` describes files by these tables, `uavsec info --formats` prints them (the README's format
 // tables are that output), and CheckConformance holds a file against them.
 namespace uavsec::format {
+
+// The format version the tables describe (of the design, job and campaign files alike; the
+// writers' constants are checked against it at compile time).
+inline constexpr std::int64_t kDeclaredFormatVersion = 2;
 
 struct FormatEntry {
   // Path below the table's group. Placeholders: "{scenario key}" stands for every key of
@@ -47,7 +52,7 @@ const FormatEntry* Find(std::string_view format, std::string_view path,
 
 // Every object of `root` that no entry declares, every required one absent, and every type,
 // rank, slot shape or `units` attribute that differs from its entry: one line each, empty when
-// the file conforms.
+// the file conforms. A file of another format version gets one line saying so.
 std::vector<std::string> CheckConformance(const h5::Object& root);
 
 // The tables as Markdown, one per file kind (the README's "File formats" section).
