@@ -123,6 +123,31 @@ struct JsonWriter {
   }
 };
 
+// Every file kind's objects with their full paths (what the Python reader reads,
+// analysis/uavsec_analysis/formats.json).
+std::string FormatsJson() {
+  ordered_json files = ordered_json::object();
+  for (const char* kind : {"uavsec-design", "uavsec-job", "uavsec-campaign"}) {
+    ordered_json rows = ordered_json::array();
+    for (const format::Part& part : format::PartsOf(kind)) {
+      for (const format::FormatEntry& e : part.entries) {
+        rows.push_back({{"path", part.prefix + std::string(e.name)},
+                        {"kind", e.kind},
+                        {"shape", e.shape},
+                        {"type", e.type},
+                        {"units", e.units},
+                        {"description", e.description},
+                        {"required", e.required}});
+      }
+    }
+    files[kind] = std::move(rows);
+  }
+  ordered_json out = ordered_json::object();
+  out["format_version"] = format::kDeclaredFormatVersion;
+  out["files"] = std::move(files);
+  return out.dump(1) + "\n";
+}
+
 }  // namespace
 
 int InfoCommand(const std::vector<std::string>& args) {
@@ -130,13 +155,14 @@ int InfoCommand(const std::vector<std::string>& args) {
   options.add_options()("help,h", "print this help")("file", po::value<std::string>(), "HDF5 file")(
       "json", "print the file's attributes and datasets (shapes, types, units) as JSON")(
       "check", "check the file against its declared format; exit 3 on any difference")(
-      "formats", "print the declared file formats as Markdown tables (the README's)");
+      "formats",
+      "print the declared file formats as Markdown tables (the README's); with --json as JSON");
   po::positional_options_description positional;
   positional.add("file", 1);
   po::variables_map vm;
   if (!ParseCommand(args, options, positional, &vm)) return kExitOk;
   if (vm.count("formats")) {
-    std::printf("%s", format::FormatsMarkdown().c_str());
+    std::printf("%s", (vm.count("json") ? FormatsJson() : format::FormatsMarkdown()).c_str());
     return kExitOk;
   }
   if (!vm.count("file")) throw InputError("usage: uavsec info FILE [--json | --check]");

@@ -172,3 +172,17 @@ def test_foreign_and_broken_files_are_refused(tmp_path):
         f.attrs["format_version"] = 1
     with pytest.raises(reader.FormatError, match="a uavsec-campaign file without 'sweep_keys'"):
         reader.read_campaign(headless)
+
+
+def test_the_reader_follows_the_declared_formats():
+    # The formats and version it accepts, and what it needs of a merged file, are declared ones.
+    assert set(reader.KNOWN_FORMATS) == {"uavsec-design", "uavsec-job", "uavsec-campaign"}
+    assert set(reader.KNOWN_FORMATS.values()) == {reader.DECLARED["format_version"]}
+    for member in reader.CAMPAIGN_MEMBERS:
+        entry = reader.declared("uavsec-campaign", member)
+        assert entry is not None and entry["required"] and entry["kind"] != "attribute", member
+    # The summary columns the tables and figures read are declared, with their units.
+    for column in ("ee_ergodic_bits_per_j", "ee_ergodic_stderr", "ee_bound_bits_per_j"):
+        assert reader.declared("uavsec-campaign", "summary/" + column)["units"] == "bit/J"
+    assert reader.declared("uavsec-design", "q_m")["shape"] == "N+1 x 2"
+    assert reader.declared("uavsec-design", "no_such_object") is None

@@ -6,12 +6,30 @@ file stores them as variable- or fixed-length HDF5 strings (h5py returns the lat
 Datasets and attributes this reader does not know are kept (designs) or ignored (tables), so that
 files with more content than it expects still read.
 """
+import json
+import os
+
 import h5py
 import numpy as np
 
-# The newest version of each format this reader understands (see README.md, "Design files");
-# every version from 1 up to it reads.
-KNOWN_FORMATS = {"uavsec-design": 2, "uavsec-job": 2, "uavsec-campaign": 2}
+# Every file kind's declared objects (`uavsec info --formats --json`, generated from
+# src/uavsec/io/formats.cc; a test keeps the copy in sync): {"format_version": V, "files":
+# {format: [{"path", "kind", "shape", "type", "units", "description", "required"}, ...]}}.
+with open(os.path.join(os.path.dirname(os.path.abspath(__file__)), "formats.json")) as _f:
+    DECLARED = json.load(_f)
+
+# The newest version of each format this reader understands (the declared one); every version
+# from 1 up to it reads.
+KNOWN_FORMATS = {fmt: DECLARED["format_version"] for fmt in DECLARED["files"]}
+
+# What read_campaign needs of a merged file (declared required: test_reader checks it).
+CAMPAIGN_MEMBERS = ("sweep_keys", "summary", "jobs")
+
+
+def declared(fmt, path):
+    """The declared entry of `path` in a file of `fmt` (placeholders such as {sweep key} are
+    not expanded), or None."""
+    return next((e for e in DECLARED["files"].get(fmt, []) if e["path"] == path), None)
 
 # Two-sided 95% normal quantile, the C++ kZ95 (src/uavsec/sample/statistics.h): the CI of one
 # design's ergodic EE is Z95 x its stderr.
@@ -107,7 +125,7 @@ def read_campaign(path):
     """A merged campaign file: {'summary': {column: array}, 'comparison': {column: array},
     'sweep_keys': [...], 'attrs': {...}, 'file': the open h5py.File (for jobs), 'path'}."""
     f = open_file(path, expect="uavsec-campaign")
-    for member in ("sweep_keys", "summary", "jobs"):
+    for member in CAMPAIGN_MEMBERS:
         if member not in f:
             f.close()
             raise FormatError(f"{path}: a uavsec-campaign file without '{member}'")

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The README's "formats" section is exactly what `uavsec info --formats` prints from the declared
-# tables (src/uavsec/io/formats.cc). To update it: replace the lines between the markers with
-# that output.
+# tables (src/uavsec/io/formats.cc), and the Python reader's analysis/uavsec_analysis/formats.json
+# what `uavsec info --formats --json` prints. To update them: replace the lines between the
+# README's markers with the first output, and the JSON file with the second.
 set -euo pipefail
 cli=$1
 readme=$2/README.md
@@ -15,4 +16,9 @@ if ! diff <(printf '%s\n' "$section") <("$cli" info --formats); then
   echo "README.md's format tables differ from 'uavsec info --formats' (above: < README, > declared)"
   exit 1
 fi
-echo "README format tables: as declared"
+json=$2/analysis/uavsec_analysis/formats.json
+if ! diff "$json" <("$cli" info --formats --json) >/dev/null; then
+  echo "$json differs from 'uavsec info --formats --json'"
+  exit 1
+fi
+echo "README format tables and the Python reader's formats.json: as declared"

@@ -39,7 +39,7 @@ extern const std::span<const FormatEntry> kComparisonFormat;  // the comparison/
 
 // A table placed at a group of a file kind ("" the root).
 struct Part {
-  std::string_view prefix;
+  std::string prefix;  // "" the root, "evaluation/", "jobs/job-NNNNNN/", ...
   std::span<const FormatEntry> entries;
 };
 // The tables a file of `format` (its `format` attribute) is made of; empty for an unknown format.
@@ -55,7 +55,7 @@ const FormatEntry* Find(std::string_view format, std::string_view path,
 // the file conforms. A file of another format version gets one line saying so.
 std::vector<std::string> CheckConformance(const h5::Object& root);
 
-// The tables as Markdown, one per file kind (the README's "File formats" section).
+// The tables as Markdown, one per table (the README's section on file formats).
 std::string FormatsMarkdown();
 
 }  // namespace uavsec::format
