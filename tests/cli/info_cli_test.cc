@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "support/run_cli.h"
+#include "uavsec/error.h"
 #include "uavsec/io/formats.h"
 #include "uavsec/io/hdf5_interface.h"
 
@@ -148,6 +149,35 @@ TEST(InfoFormats, FindExpandsPlaceholders) {
   EXPECT_EQ(Find("uavsec-campaign", "summary/h_m", sweep), nullptr);  // not swept
   EXPECT_EQ(Find("uavsec-campaign", "comparison/verdict", sweep)->kind, "dataset");
   EXPECT_EQ(Find("uavsec-other", "format", {}), nullptr);
+}
+
+// The typed helpers: a matrix is stored row-major whatever Eigen's layout, and reads check the
+// shape.
+TEST(Hdf5Typed, VectorsAndMatricesKeepTheirShapeAndLayout) {
+  const fs::path path = fs::temp_directory_path() / ("uavsec_typed_" + std::to_string(::getpid()));
+  {
+    const h5::Object f = h5::CreateFile(path.string());
+    Eigen::MatrixXd m(3, 2);
+    m << 1, 2, 3, 4, 5, 6;
+    h5::WriteMatrix(f, "m", m, "m");
+    h5::WriteVector(f, "v", Eigen::VectorXd::LinSpaced(4, 0.0, 3.0), "W");
+    h5::WriteVector(f, "s", std::vector<double>{7.0}, "");
+  }
+  const h5::Object f = h5::OpenFile(path.string(), false);
+  const h5::DoubleArray raw = h5::ReadDoubleDataset(f, "m");
+  EXPECT_EQ(raw.dims, (std::vector<std::uint64_t>{3, 2}));
+  EXPECT_EQ(raw.data, (std::vector<double>{1, 2, 3, 4, 5, 6}));  // row by row
+  const Eigen::MatrixXd m = h5::ReadMatrix(f, "m", 3, 2);
+  EXPECT_EQ(m(2, 0), 5.0);
+  EXPECT_EQ(m(0, 1), 2.0);
+  EXPECT_EQ(h5::ReadMatrix(f, "m", -1, 2).rows(), 3);
+  EXPECT_EQ(h5::ReadVector(f, "v", 4)(3), 3.0);
+  EXPECT_EQ(h5::ReadVector(f, "s")(0), 7.0);
+  EXPECT_THROW(h5::ReadMatrix(f, "m", 2, 3), FileError);
+  EXPECT_THROW(h5::ReadMatrix(f, "v", -1, 1), FileError);
+  EXPECT_THROW(h5::ReadVector(f, "v", 5), FileError);
+  EXPECT_THROW(h5::ReadVector(f, "m"), FileError);
+  fs::remove(path);
 }
 
 }  // namespace

@@ -136,16 +136,12 @@ JobRecord ReadJobRecord(const h5::Object& obj, const std::vector<std::string>& s
   r.slots = static_cast<int>(gap_u.size());
   r.max_gap_u = gap_u.empty() ? 0.0 : *std::max_element(gap_u.begin(), gap_u.end());
   r.max_gap_e = gap_e.empty() ? 0.0 : *std::max_element(gap_e.begin(), gap_e.end());
-  auto to_vector = [](const std::vector<double>& v) {
-    return Eigen::VectorXd(
-        Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size())));
-  };
   if (h5::Exists(g, "ee_batch_bits_per_j")) {
-    r.ee_batches = to_vector(h5::ReadDoubleDataset(g, "ee_batch_bits_per_j").data);
-    r.batch_samples = to_vector(h5::ReadDoubleDataset(g, "batch_samples").data);
+    r.ee_batches = h5::ReadVector(g, "ee_batch_bits_per_j");
+    r.batch_samples = h5::ReadVector(g, "batch_samples");
   } else if (h5::Exists(g, "ee_chunk_bits_per_j")) {
     // Format 1: one entry per full chunk of chunk_samples.
-    r.ee_batches = to_vector(h5::ReadDoubleDataset(g, "ee_chunk_bits_per_j").data);
+    r.ee_batches = h5::ReadVector(g, "ee_chunk_bits_per_j");
     r.batch_samples = Eigen::VectorXd::Constant(
         r.ee_batches.size(), static_cast<double>(h5::ReadIntAttribute(g, "chunk_samples")));
   }

@@ -11,20 +11,6 @@
 #include "uavsec/version.h"
 
 namespace uavsec {
-namespace {
-
-std::vector<double> ToRowMajor(const Trajectory& q) {
-  std::vector<double> out(q.size());
-  for (Eigen::Index i = 0; i < q.rows(); ++i) {
-    out[2 * i] = q(i, 0);
-    out[2 * i + 1] = q(i, 1);
-  }
-  return out;
-}
-
-std::vector<double> ToVector(const Eigen::VectorXd& v) { return {v.data(), v.data() + v.size()}; }
-
-}  // namespace
 
 std::string UtcTimestamp() {
   const std::time_t now = std::time(nullptr);
@@ -99,19 +85,17 @@ void WriteDesignContents(const h5::Object& root, const Scenario& s, const std::s
                          const PlanResult& plan) {
   const DesignMetrics m = ComputeMetrics(s, plan.design);
   const PlanSummary& summary = plan.summary;
-  const auto n = static_cast<std::uint64_t>(s.num_slots);
   WriteScenarioAttributes(root, s);
   h5::WriteAttribute(root, "algorithm", algorithm);
   h5::WriteAttribute(root, "initial_trajectory", summary.start);
-  h5::WriteDataset(root, "q_m", ToRowMajor(plan.design.q_m), {n + 1, 2}, "m");
-  h5::WriteDataset(root, "p_s_w", ToVector(plan.design.p_s_w), {n}, "W");
-  h5::WriteDataset(root, "p_u_w", ToVector(plan.design.p_u_w), {n}, "W");
-  h5::WriteDataset(root, "speed_mps", ToVector(m.speed_mps), {n}, "m/s");
-  h5::WriteDataset(root, "energy_j", ToVector(m.energy_j), {n}, "J");
-  h5::WriteDataset(root, "secrecy_rate_bound_bps_hz", ToVector(m.secrecy_bound), {n}, "bit/s/Hz");
-  h5::WriteDataset(root, "secrecy_rate_exact_bps_hz", ToVector(m.secrecy_exact), {n}, "bit/s/Hz");
-  h5::WriteDataset(root, "ee_history_bits_per_j", summary.ee_history_bits_per_j,
-                   {summary.ee_history_bits_per_j.size()}, "bit/J");
+  h5::WriteMatrix(root, "q_m", plan.design.q_m, "m");
+  h5::WriteVector(root, "p_s_w", plan.design.p_s_w, "W");
+  h5::WriteVector(root, "p_u_w", plan.design.p_u_w, "W");
+  h5::WriteVector(root, "speed_mps", m.speed_mps, "m/s");
+  h5::WriteVector(root, "energy_j", m.energy_j, "J");
+  h5::WriteVector(root, "secrecy_rate_bound_bps_hz", m.secrecy_bound, "bit/s/Hz");
+  h5::WriteVector(root, "secrecy_rate_exact_bps_hz", m.secrecy_exact, "bit/s/Hz");
+  h5::WriteVector(root, "ee_history_bits_per_j", summary.ee_history_bits_per_j, "bit/J");
   // Reference speeds of the propulsion model, for plots (Fig. 3(b)).
   h5::WriteAttribute(root, "hover_power_w", HoverPowerW(s.uav));
   h5::WriteAttribute(root, "min_power_speed_mps", MinPowerSpeedMps(s.uav));

@@ -5,16 +5,6 @@
 #include "uavsec/error.h"
 
 namespace uavsec {
-namespace {
-
-void WriteVector(const h5::Object& g, const std::string& name, const Eigen::VectorXd& v,
-                 const std::string& units) {
-  h5::WriteDataset(g, name, std::vector<double>(v.data(), v.data() + v.size()),
-                   {static_cast<std::uint64_t>(v.size())}, units);
-}
-
-}  // namespace
-
 void WriteEvaluationGroup(const h5::Object& parent, const Evaluation& ev,
                           const EvaluationOptions& options, const FeasibilityReport& feasibility,
                           const std::vector<std::string>& defaulted_scenario_keys) {
@@ -22,26 +12,26 @@ void WriteEvaluationGroup(const h5::Object& parent, const Evaluation& ev,
   const h5::Object g = h5::CreateGroup(parent, "evaluation");
   h5::WriteAttribute(g, "format_version", kEvaluationFormatVersion);
   const std::string rate = "bit/s/Hz";
-  WriteVector(g, "rate_u_mc", ev.rate_u_mc, rate);
-  WriteVector(g, "rate_u_stderr", ev.rate_u_stderr, rate);
-  WriteVector(g, "rate_u_bound", ev.rate_u_bound, rate);
-  WriteVector(g, "rate_u_exact", ev.rate_u_exact, rate);
-  WriteVector(g, "rate_e_mc", ev.rate_e_mc, rate);
-  WriteVector(g, "rate_e_stderr", ev.rate_e_stderr, rate);
-  WriteVector(g, "rate_e_bound", ev.rate_e_bound, rate);
-  WriteVector(g, "rate_e_exact", ev.rate_e_exact, rate);
-  WriteVector(g, "secrecy_ergodic_mc", ev.secrecy_ergodic_mc, rate);
-  WriteVector(g, "secrecy_ergodic_stderr", ev.secrecy_ergodic_stderr, rate);
-  WriteVector(g, "secrecy_instant_mc", ev.secrecy_instant_mc, rate);
-  WriteVector(g, "secrecy_instant_stderr", ev.secrecy_instant_stderr, rate);
-  WriteVector(g, "z_u", ev.z_u, "1");
-  WriteVector(g, "z_e", ev.z_e, "1");
-  WriteVector(g, "gap_u", ev.gap_u, rate);
-  WriteVector(g, "gap_e", ev.gap_e, rate);
-  WriteVector(g, "samples", ev.samples, "1");
-  WriteVector(g, "flight_bits", ev.flight_bits, "bit");
-  WriteVector(g, "ee_batch_bits_per_j", ev.ee_batch_bits_per_j, "bit/J");
-  WriteVector(g, "batch_samples", ev.batch_samples, "1");
+  h5::WriteVector(g, "rate_u_mc", ev.rate_u_mc, rate);
+  h5::WriteVector(g, "rate_u_stderr", ev.rate_u_stderr, rate);
+  h5::WriteVector(g, "rate_u_bound", ev.rate_u_bound, rate);
+  h5::WriteVector(g, "rate_u_exact", ev.rate_u_exact, rate);
+  h5::WriteVector(g, "rate_e_mc", ev.rate_e_mc, rate);
+  h5::WriteVector(g, "rate_e_stderr", ev.rate_e_stderr, rate);
+  h5::WriteVector(g, "rate_e_bound", ev.rate_e_bound, rate);
+  h5::WriteVector(g, "rate_e_exact", ev.rate_e_exact, rate);
+  h5::WriteVector(g, "secrecy_ergodic_mc", ev.secrecy_ergodic_mc, rate);
+  h5::WriteVector(g, "secrecy_ergodic_stderr", ev.secrecy_ergodic_stderr, rate);
+  h5::WriteVector(g, "secrecy_instant_mc", ev.secrecy_instant_mc, rate);
+  h5::WriteVector(g, "secrecy_instant_stderr", ev.secrecy_instant_stderr, rate);
+  h5::WriteVector(g, "z_u", ev.z_u, "1");
+  h5::WriteVector(g, "z_e", ev.z_e, "1");
+  h5::WriteVector(g, "gap_u", ev.gap_u, rate);
+  h5::WriteVector(g, "gap_e", ev.gap_e, rate);
+  h5::WriteVector(g, "samples", ev.samples, "1");
+  h5::WriteVector(g, "flight_bits", ev.flight_bits, "bit");
+  h5::WriteVector(g, "ee_batch_bits_per_j", ev.ee_batch_bits_per_j, "bit/J");
+  h5::WriteVector(g, "batch_samples", ev.batch_samples, "1");
   h5::WriteAttribute(g, "chunk_samples", static_cast<std::int64_t>(kEvaluationChunkSamples));
   h5::WriteAttribute(g, "max_batches", static_cast<std::int64_t>(kMaxBatches));
   h5::WriteAttribute(g, "ee_ergodic_bits_per_j", ev.ee_ergodic_bits_per_j);

@@ -564,6 +564,53 @@ void WriteStringDataset(const Object& parent, const std::string& name,
   }
 }
 
+void WriteVector(const Object& parent, const std::string& name, std::span<const double> v,
+                 const std::string& units) {
+  WriteDataset(parent, name, std::vector<double>(v.begin(), v.end()), {v.size()}, units);
+}
+
+void WriteMatrix(const Object& parent, const std::string& name,
+                 const Eigen::Ref<const Eigen::MatrixXd>& m, const std::string& units) {
+  std::vector<double> row_major(static_cast<size_t>(m.size()));
+  for (Eigen::Index i = 0; i < m.rows(); ++i) {
+    for (Eigen::Index j = 0; j < m.cols(); ++j) row_major[i * m.cols() + j] = m(i, j);
+  }
+  WriteDataset(parent, name, row_major,
+               {static_cast<std::uint64_t>(m.rows()), static_cast<std::uint64_t>(m.cols())}, units);
+}
+
+namespace {
+
+std::string ShapeText(const std::vector<std::uint64_t>& dims) {
+  std::string out;
+  for (size_t i = 0; i < dims.size(); ++i) out += (i ? " x " : "") + std::to_string(dims[i]);
+  return out.empty() ? "scalar" : out;
+}
+
+}  // namespace
+
+Eigen::VectorXd ReadVector(const Object& parent, const std::string& name, std::int64_t size) {
+  const DoubleArray a = ReadDoubleDataset(parent, name);
+  if (a.dims.size() != 1 || (size >= 0 && a.dims[0] != static_cast<std::uint64_t>(size))) {
+    Fail("dataset '" + name + "' of " + parent.path() + " is " + ShapeText(a.dims) + ", expected " +
+         (size >= 0 ? std::to_string(size) : std::string("one-dimensional")));
+  }
+  return Eigen::Map<const Eigen::VectorXd>(a.data.data(), static_cast<Eigen::Index>(a.data.size()));
+}
+
+Eigen::MatrixXd ReadMatrix(const Object& parent, const std::string& name, std::int64_t rows,
+                           std::int64_t cols) {
+  const DoubleArray a = ReadDoubleDataset(parent, name);
+  if (a.dims.size() != 2 || (rows >= 0 && a.dims[0] != static_cast<std::uint64_t>(rows)) ||
+      a.dims[1] != static_cast<std::uint64_t>(cols)) {
+    Fail("dataset '" + name + "' of " + parent.path() + " is " + ShapeText(a.dims) + ", expected " +
+         (rows >= 0 ? std::to_string(rows) : std::string("any")) + " x " + std::to_string(cols));
+  }
+  using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  return Eigen::Map<const RowMajor>(a.data.data(), static_cast<Eigen::Index>(a.dims[0]),
+                                    static_cast<Eigen::Index>(a.dims[1]));
+}
+
 namespace {
 
 TypeClass ClassOf(hid_t type) {

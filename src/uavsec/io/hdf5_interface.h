@@ -4,8 +4,10 @@
 // The only code in uavsec that talks to the HDF5 C API. Everything else reads and writes through
 // these few functions; errors come back as FileError with the file and object named.
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -81,6 +83,23 @@ void WriteDataset(const Object& parent, const std::string& name, const std::vect
 void WriteDataset(const Object& parent, const std::string& name,
                   const std::vector<std::int64_t>& data, const std::vector<std::uint64_t>& dims,
                   const std::string& units);
+// Typed datasets of doubles, shapes checked. A vector is stored as N; a matrix as rows x cols,
+// row-major on disk whatever Eigen's (column-major) layout. ReadVector throws FileError unless
+// the dataset is 1-D with `size` entries (-1: any), ReadMatrix unless it is rows x cols (rows -1:
+// any).
+void WriteVector(const Object& parent, const std::string& name, std::span<const double> v,
+                 const std::string& units);
+inline void WriteVector(const Object& parent, const std::string& name, const Eigen::VectorXd& v,
+                        const std::string& units) {
+  WriteVector(parent, name, std::span<const double>(v.data(), static_cast<size_t>(v.size())),
+              units);
+}
+void WriteMatrix(const Object& parent, const std::string& name,
+                 const Eigen::Ref<const Eigen::MatrixXd>& m, const std::string& units);
+Eigen::VectorXd ReadVector(const Object& parent, const std::string& name, std::int64_t size = -1);
+Eigen::MatrixXd ReadMatrix(const Object& parent, const std::string& name, std::int64_t rows,
+                           std::int64_t cols);
+
 // A 1-D dataset of fixed-length strings (as long as the longest; variable-length ones are read).
 void WriteStringDataset(const Object& parent, const std::string& name,
                         const std::vector<std::string>& data);
