@@ -124,28 +124,31 @@ struct JsonWriter {
 };
 
 // Every file kind's objects with their full paths (what the Python reader reads,
-// analysis/uavsec_analysis/formats.json).
+// analysis/uavsec_analysis/formats.json), one object per line so that diffs stay readable.
 std::string FormatsJson() {
-  ordered_json files = ordered_json::object();
+  std::string out =
+      "{\"format_version\": " + std::to_string(format::kDeclaredFormatVersion) + ", \"files\": {";
+  const char* kind_separator = "\n";
   for (const char* kind : {"uavsec-design", "uavsec-job", "uavsec-campaign"}) {
-    ordered_json rows = ordered_json::array();
+    out += kind_separator + ordered_json(kind).dump() + ": [";
+    kind_separator = ",\n";
+    const char* row_separator = "\n";
     for (const format::Part& part : format::PartsOf(kind)) {
       for (const format::FormatEntry& e : part.entries) {
-        rows.push_back({{"path", part.prefix + std::string(e.name)},
-                        {"kind", e.kind},
-                        {"shape", e.shape},
-                        {"type", e.type},
-                        {"units", e.units},
-                        {"description", e.description},
-                        {"required", e.required}});
+        const ordered_json row = {{"path", part.prefix + std::string(e.name)},
+                                  {"kind", e.kind},
+                                  {"shape", e.shape},
+                                  {"type", e.type},
+                                  {"units", e.units},
+                                  {"description", e.description},
+                                  {"required", e.required}};
+        out += row_separator + row.dump();
+        row_separator = ",\n";
       }
     }
-    files[kind] = std::move(rows);
+    out += "\n]";
   }
-  ordered_json out = ordered_json::object();
-  out["format_version"] = format::kDeclaredFormatVersion;
-  out["files"] = std::move(files);
-  return out.dump(1) + "\n";
+  return out + "\n}}\n";
 }
 
 }  // namespace
