@@ -17,12 +17,16 @@ add_library(uavsec
   uavsec/sample/evaluate.cc
   uavsec/campaign/campaign.cc
   uavsec/campaign/runner.cc
-  uavsec/campaign/results.cc
   uavsec/options.cc
+  uavsec/campaign/job_record.cc
+  uavsec/campaign/merge.cc
+  uavsec/campaign/compare.cc
+  uavsec/campaign/report.cc
   uavsec/io/ini.cc
   uavsec/io/hdf5_interface.cc
   uavsec/io/design_file.cc
   uavsec/io/evaluation_file.cc
+  uavsec/io/formats.cc
 )
 target_include_directories(uavsec PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}

@@ -6,9 +6,11 @@ include(GoogleTest)
 # time. A suite S named in FILE_FIXTURE_SUITES has its expensive work (e.g. a planned grid) done
 # once per run instead: the test suite SSetup, one CTest test S_setup (FIXTURES_SETUP), writes it
 # to files in the directory UAVSEC_FIXTURE_DIR names, and every test of S (FIXTURES_REQUIRED)
-# reads them there. S_setup passes only if gtest reports a passed test and no failure.
+# reads them there. S_setup passes only if gtest reports a passed test and no failure. A suite in
+# SHARED_FIXTURE_SUITES (a cheap fixture its tests share in memory) runs as one CTest test instead,
+# in one process, passing only if gtest reports a passed test and no failure.
 function(uavsec_test name)
-  cmake_parse_arguments(ARG "" "" "FILE_FIXTURE_SUITES" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "FILE_FIXTURE_SUITES;SHARED_FIXTURE_SUITES" ${ARGN})
   add_executable(${name} ${ARG_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE uavsec GTest::gtest_main uavsec_warnings uavsec_sanitizers)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -27,6 +29,12 @@ function(uavsec_test name)
     gtest_discover_tests(${name} TEST_FILTER "${suite}.*" DISCOVERY_TIMEOUT 60
       PROPERTIES TIMEOUT 900 FIXTURES_REQUIRED ${suite}Files ENVIRONMENT "UAVSEC_FIXTURE_DIR=${dir}")
     list(APPEND excluded "${suite}.*" "${suite}Setup.*")
+  endforeach()
+  foreach(suite IN LISTS ARG_SHARED_FIXTURE_SUITES)
+    add_test(NAME ${suite} COMMAND ${name} --gtest_filter=${suite}.*)
+    set_tests_properties(${suite} PROPERTIES TIMEOUT 900
+      PASS_REGULAR_EXPRESSION "\\[  PASSED  \\] [1-9]" FAIL_REGULAR_EXPRESSION "\\[  FAILED  \\]")
+    list(APPEND excluded "${suite}.*")
   endforeach()
   if(excluded)
     list(JOIN excluded ":" excluded)
@@ -51,7 +59,10 @@ uavsec_test(cli_test
   cli/campaign_integrity_cli_test.cc
   cli/integrity_cli_test.cc
   cli/input_cli_test.cc
-  cli/golden_cli_test.cc)
+  cli/golden_cli_test.cc
+  cli/info_cli_test.cc
+  SHARED_FIXTURE_SUITES InfoFiles)
+target_link_libraries(cli_test PRIVATE nlohmann_json::nlohmann_json)
 
 # CLI smoke tests.
 add_test(NAME cli_help COMMAND uavsec_cli --help)
@@ -62,6 +73,11 @@ set_tests_properties(cli_scenario_show PROPERTIES PASS_REGULAR_EXPRESSION "n_slo
 # The version agrees in CMakeLists.txt, --version, CHANGELOG.md and CITATION.cff.
 add_test(NAME release_metadata
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/release_metadata_test.sh $<TARGET_FILE:uavsec_cli>
+                 ${PROJECT_SOURCE_DIR})
+
+# The README's format tables are the declared ones (uavsec info --formats).
+add_test(NAME InfoFormatsReadme
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/io/readme_formats_test.sh $<TARGET_FILE:uavsec_cli>
                  ${PROJECT_SOURCE_DIR})
 
 # Random bit flips and truncations of every kind of uavsec file: each command refuses (exit 3) or
