@@ -25,11 +25,13 @@ add_library(uavsec
 target_include_directories(uavsec PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}
   ${PROJECT_BINARY_DIR}/generated)
+# Public headers use Eigen types only. Ceres (the trajectory solver; plan/exact_rates.h is the one
+# header with Jets, and it is internal), HDF5 (io/hdf5_interface.cc alone), OpenMP (parallel.h,
+# internal) and Boost.Program_options (io/ini.cc reads the INI files) stay private.
 target_link_libraries(uavsec
-  PUBLIC Eigen3::Eigen Ceres::ceres OpenMP::OpenMP_CXX
-  # The library reads INI files in Boost.Program_options' config format (scenario and campaign
-  # files), so it links program_options privately; only io/ini.cc includes it.
-  PRIVATE Boost::program_options hdf5::hdf5 uavsec_warnings uavsec_sanitizers)
+  PUBLIC Eigen3::Eigen
+  PRIVATE Ceres::ceres OpenMP::OpenMP_CXX Boost::program_options hdf5::hdf5 uavsec_warnings
+          uavsec_sanitizers)
 target_link_options(uavsec PUBLIC $<$<BOOL:${UAVSEC_ENABLE_SANITIZERS}>:-fsanitize=address,undefined>)
 
 # The Monte Carlo kernel alone uses -ffast-math, so GCC vectorizes its logarithms through libmvec.

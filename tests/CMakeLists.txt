@@ -79,7 +79,8 @@ uavsec_test(plan_test
   plan/exact_test.cc
   plan/ipopt_reference.cc
   SHARED_FIXTURE_SUITES PaperGrid)
-target_link_libraries(plan_test PRIVATE PkgConfig::IPOPT)
+# exact_test.cc differentiates the internal plan/exact_rates.h in Ceres Jets.
+target_link_libraries(plan_test PRIVATE PkgConfig::IPOPT Ceres::ceres)
 
 uavsec_test(sample_test
   sample/random_test.cc
@@ -103,6 +104,7 @@ uavsec_test(campaign_test
 
 uavsec_test(parallel_test
   parallel_test.cc)
+target_link_libraries(parallel_test PRIVATE OpenMP::OpenMP_CXX)
 
 # A real one-node Slurm cluster runs the smoke campaign as a job array (Release build only: it
 # tests the integration, and the sanitizer build would only slow it down).
