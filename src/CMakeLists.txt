@@ -21,10 +21,10 @@ add_library(uavsec
   uavsec/io/hdf5_interface.cc
   uavsec/io/design_file.cc
   uavsec/io/evaluation_file.cc
+  ${UAVSEC_VERSION_SOURCE}
 )
-target_include_directories(uavsec PUBLIC
-  ${CMAKE_CURRENT_SOURCE_DIR}
-  ${PROJECT_BINARY_DIR}/generated)
+add_dependencies(uavsec uavsec_version)
+target_include_directories(uavsec PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # Public headers use Eigen types only. Ceres (the trajectory solver; plan/exact_rates.h is the one
 # header with Jets, and it is internal), HDF5 (io/hdf5_interface.cc alone), OpenMP (parallel.h,
 # internal) and Boost.Program_options (io/ini.cc reads the INI files) stay private.
