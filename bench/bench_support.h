@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <string>
 #include <vector>
@@ -61,7 +62,8 @@ class Collector : public benchmark::ConsoleReporter {
   }
   double Max(const std::string& name, const std::string& counter) const {
     const std::vector<double> v = Values(name, counter);
-    return v.empty() ? NAN : *std::max_element(v.begin(), v.end());
+    return v.empty() ? std::numeric_limits<double>::quiet_NaN()
+                     : *std::max_element(v.begin(), v.end());
   }
 
  private:

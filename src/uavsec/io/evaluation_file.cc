@@ -72,7 +72,7 @@ void WriteEvaluationGroup(const h5::Object& parent, const Evaluation& ev,
   h5::WriteAttribute(g, "audit_min_samples", static_cast<std::int64_t>(kAuditMinSamples));
   // Flights take sample k of every slot, so at most samples-per-slot of them: say so if capped.
   h5::WriteAttribute(g, "flights_requested", static_cast<std::int64_t>(options.flights));
-  h5::WriteAttribute(g, "flights", static_cast<std::int64_t>(ev.flight_bits.size()));
+  h5::WriteAttribute(g, "flights", ev.flight_bits.size());
   h5::WriteAttribute(g, "flight_bits_mean", ev.flight_bits_mean);
   h5::WriteAttribute(g, "flight_bits_sd", ev.flight_bits_sd);
   h5::WriteAttribute(g, "flight_bits_q01", ev.flight_bits_q01);

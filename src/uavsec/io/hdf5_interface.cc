@@ -864,7 +864,7 @@ void RequireFreeSpace(const std::string& path, std::uint64_t bytes) {
   if (dir.empty()) dir = ".";
   struct statvfs st = {};
   if (::statvfs(dir.c_str(), &st) != 0) return;  // unknown: the writes themselves will tell
-  const std::uint64_t available = static_cast<std::uint64_t>(st.f_bavail) * st.f_frsize;
+  const std::uint64_t available = st.f_bavail * st.f_frsize;
   if (available < bytes) {
     throw FileError("cannot write '" + path + "': no space left on device (it needs about " +
                     std::to_string(bytes / 1024) + " KiB, " + std::to_string(available / 1024) +

@@ -45,8 +45,9 @@ double RelativeResidual(double mc, double bound) {
 }  // namespace
 
 double DeterministicTolerance(Precision precision) {
-  return 64.0 * (precision == Precision::kFloat ? std::numeric_limits<float>::epsilon()
-                                                : std::numeric_limits<double>::epsilon());
+  return 64.0 * (precision == Precision::kFloat
+                     ? static_cast<double>(std::numeric_limits<float>::epsilon())
+                     : std::numeric_limits<double>::epsilon());
 }
 
 bool EvaluationOptions::IsValid(std::string* error) const {
