@@ -9,7 +9,6 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
-option(UAVSEC_ENABLE_SANITIZERS "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(UAVSEC_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(UAVSEC_BUILD_BENCH "Build the benchmarks in bench/" ON)
 

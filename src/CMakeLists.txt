@@ -32,7 +32,10 @@ target_link_libraries(uavsec
   PUBLIC Eigen3::Eigen
   PRIVATE Ceres::ceres OpenMP::OpenMP_CXX Boost::program_options hdf5::hdf5 uavsec_warnings
           uavsec_sanitizers)
-target_link_options(uavsec PUBLIC $<$<BOOL:${UAVSEC_ENABLE_SANITIZERS}>:-fsanitize=address,undefined>)
+# Instrumented objects need the sanitizer runtime in whatever links them.
+if(UAVSEC_SANITIZER)
+  target_link_options(uavsec INTERFACE $<BUILD_INTERFACE:-fsanitize=${UAVSEC_SANITIZER}>)
+endif()
 
 # The Monte Carlo kernel alone uses -ffast-math, so GCC vectorizes its logarithms through libmvec.
 set_source_files_properties(uavsec/sample/kernel.cc PROPERTIES COMPILE_OPTIONS "-ffast-math;-O3")
