@@ -12,6 +12,7 @@ endif()
 option(UAVSEC_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(UAVSEC_BUILD_BENCH "Build the benchmarks in bench/" ON)
 
+include(GNUInstallDirs)
 include(cmake/Warnings.cmake)
 include(cmake/Sanitizers.cmake)
 include(cmake/Version.cmake)
@@ -24,6 +25,7 @@ find_package(OpenMP REQUIRED COMPONENTS CXX)
 
 add_subdirectory(src)
 add_subdirectory(apps)
+include(cmake/Install.cmake)
 
 if(UAVSEC_BUILD_TESTS)
   enable_testing()

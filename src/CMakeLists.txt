@@ -24,14 +24,16 @@ add_library(uavsec
   ${UAVSEC_VERSION_SOURCE}
 )
 add_dependencies(uavsec uavsec_version)
-target_include_directories(uavsec PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(uavsec PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
+                                         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_features(uavsec PUBLIC cxx_std_20)
 # Public headers use Eigen types only. Ceres (the trajectory solver; plan/exact_rates.h is the one
 # header with Jets, and it is internal), HDF5 (io/hdf5_interface.cc alone), OpenMP (parallel.h,
 # internal) and Boost.Program_options (io/ini.cc reads the INI files) stay private.
 target_link_libraries(uavsec
   PUBLIC Eigen3::Eigen
-  PRIVATE Ceres::ceres OpenMP::OpenMP_CXX Boost::program_options hdf5::hdf5 uavsec_warnings
-          uavsec_sanitizers)
+  PRIVATE Ceres::ceres OpenMP::OpenMP_CXX Boost::program_options hdf5::hdf5
+          $<BUILD_INTERFACE:uavsec_warnings> $<BUILD_INTERFACE:uavsec_sanitizers>)
 # Instrumented objects need the sanitizer runtime in whatever links them.
 if(UAVSEC_SANITIZER)
   target_link_options(uavsec INTERFACE $<BUILD_INTERFACE:-fsanitize=${UAVSEC_SANITIZER}>)

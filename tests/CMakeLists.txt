@@ -134,3 +134,12 @@ if(NOT UAVSEC_ENABLE_SANITIZERS)
                        ENVIRONMENT "${UAVSEC_PYTEST_ENV}" TIMEOUT 300)
   set_tests_properties(analysis_figures PROPERTIES COST 400)
 endif()
+
+# The installed package: a project outside the tree finds it, plans and evaluates a design
+# (Release build only: installed sanitizer objects would need the sanitizer runtime downstream).
+if(NOT UAVSEC_ENABLE_SANITIZERS)
+  add_test(NAME downstream_package
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/downstream/downstream_test.sh ${PROJECT_BINARY_DIR}
+                   ${PROJECT_SOURCE_DIR})
+  set_tests_properties(downstream_package PROPERTIES TIMEOUT 300)
+endif()
