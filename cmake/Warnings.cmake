@@ -22,6 +22,11 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   target_compile_options(uavsec_warnings INTERFACE
     -Wmisleading-indentation -Wduplicated-cond -Wduplicated-branches -Wlogical-op -Wuseless-cast)
 endif()
+# Clang's -Wconversion includes -Wsign-conversion, and its -Wdouble-promotion also reports the
+# model tests' deliberate double -> long double references; GCC (CI's compiler) keeps the latter.
+if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  target_compile_options(uavsec_warnings INTERFACE -Wno-sign-conversion -Wno-double-promotion)
+endif()
 if(UAVSEC_WARNINGS_AS_ERRORS)
   target_compile_options(uavsec_warnings INTERFACE -Werror)
 endif()

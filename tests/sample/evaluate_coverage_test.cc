@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 #include "uavsec/campaign/results.h"
 #include "uavsec/model/design.h"
@@ -96,7 +97,8 @@ void ExpectCoverage(std::int64_t chunks, int slots) {
     covered_diff += std::abs(r.diff - (u.truth_a - u.truth_b)) <= r.diff_ci;
     covered_ci_a += std::abs(r.ee_reference - u.truth_a) <= r.ee_reference_ci;
     // The same standard error with the normal quantile instead of Student's t.
-    const double normal_half = r.diff_ci / StudentT95(r.diff_dof) * StudentT95(INFINITY);
+    const double normal_half =
+        r.diff_ci / StudentT95(r.diff_dof) * StudentT95(std::numeric_limits<double>::infinity());
     covered_normal += std::abs(r.diff - (u.truth_a - u.truth_b)) <= normal_half;
   }
   const double n = kSeeds;

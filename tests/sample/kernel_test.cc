@@ -77,9 +77,9 @@ TEST_P(KernelOnIsa, MomentsMatchSumsOfTheScalarReference) {
     long double su = 0, sse = 0, ss = 0;
     for (std::uint64_t i = first; i < first + count; ++i) {
       const Rates r = ReferenceSample(p, where, i);
-      su += r.u - p.ref_u;
-      sse += (r.e - p.ref_e) * (r.e - p.ref_e);
-      ss += std::max(r.u - r.e, 0.0) - p.ref_s;
+      su += static_cast<long double>(r.u - p.ref_u);
+      sse += static_cast<long double>((r.e - p.ref_e) * (r.e - p.ref_e));
+      ss += static_cast<long double>(std::max(r.u - r.e, 0.0) - p.ref_s);
     }
     const double n = static_cast<double>(count);
     for (Precision precision : {Precision::kDouble, Precision::kFloat}) {

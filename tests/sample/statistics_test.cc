@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <random>
 #include <stdexcept>
@@ -19,10 +20,10 @@ TEST(Statistics, StudentT95MatchesTheTables) {
   EXPECT_NEAR(StudentT95(29), 2.045, 5e-4);
   EXPECT_NEAR(StudentT95(63), 1.998, 5e-4);
   EXPECT_NEAR(StudentT95(100), 1.984, 5e-4);
-  EXPECT_NEAR(StudentT95(INFINITY), 1.959964, 1e-6);
+  EXPECT_NEAR(StudentT95(std::numeric_limits<double>::infinity()), 1.959964, 1e-6);
   EXPECT_NEAR(StudentT95(1e9), 1.959964, 1e-6);
   EXPECT_TRUE(std::isinf(StudentT95(0)));  // no spread can be estimated
-  EXPECT_TRUE(std::isinf(StudentT95(NAN)));
+  EXPECT_TRUE(std::isinf(StudentT95(std::numeric_limits<double>::quiet_NaN())));
 }
 
 TEST(Statistics, ShiftedSumsGiveTheTwoPassMeanAndStandardError) {
@@ -123,8 +124,8 @@ TEST(Statistics, ClassifyGivesEachVerdictByTheWholeInterval) {
   EXPECT_EQ(Classify(1.5, 1.0, m), Verdict::kInconclusive);  // CI [0.5, 2.5] straddles +m
   EXPECT_EQ(Classify(0.0, 2.0, m), Verdict::kInconclusive);  // too wide to say anything
   EXPECT_EQ(Classify(1.0, 0.0, m), Verdict::kEquivalent);    // exactly at the margin
-  EXPECT_EQ(Classify(1.0, INFINITY, m), Verdict::kInconclusive);
-  EXPECT_EQ(Classify(NAN, 0.1, m), Verdict::kInconclusive);
+  EXPECT_EQ(Classify(1.0, std::numeric_limits<double>::infinity(), m), Verdict::kInconclusive);
+  EXPECT_EQ(Classify(std::numeric_limits<double>::quiet_NaN(), 0.1, m), Verdict::kInconclusive);
   // Margin 0: plain significance; equivalence needs an exact tie.
   EXPECT_EQ(Classify(1e-9, 1e-10, 0.0), Verdict::kBetter);
   EXPECT_EQ(Classify(0.0, 0.0, 0.0), Verdict::kEquivalent);

@@ -64,7 +64,7 @@ __attribute__((always_inline)) inline RateMoments SampleSlotBody(const SlotSampl
     const int n = static_cast<int>(std::min<std::uint64_t>(kBatchSamples, count - done));
     double su = 0, ssu = 0, se = 0, sse = 0, ss = 0, sss = 0;
     for (int i = 0; i < n; ++i) {
-      const double r_u = ru[i], r_e = re[i];
+      const double r_u = static_cast<double>(ru[i]), r_e = static_cast<double>(re[i]);
       const double u = r_u - p.ref_u, e = r_e - p.ref_e;
       const double s = (r_u > r_e ? r_u - r_e : 0.0) - p.ref_s;
       su += u, ssu += u * u, se += e, sse += e * e, ss += s, sss += s * s;
