@@ -9,10 +9,10 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
-option(UAVSEC_ENABLE_SANITIZERS "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(UAVSEC_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(UAVSEC_BUILD_BENCH "Build the benchmarks in bench/" ON)
 
+include(GNUInstallDirs)
 include(cmake/Warnings.cmake)
 include(cmake/Sanitizers.cmake)
 include(cmake/Version.cmake)
@@ -26,6 +26,7 @@ find_package(nlohmann_json 3 REQUIRED)
 
 add_subdirectory(src)
 add_subdirectory(apps)
+include(cmake/Install.cmake)
 
 if(UAVSEC_BUILD_TESTS)
   enable_testing()

@@ -27,16 +27,23 @@ add_library(uavsec
   uavsec/io/design_file.cc
   uavsec/io/evaluation_file.cc
   uavsec/io/formats.cc
+  ${UAVSEC_VERSION_SOURCE}
 )
-target_include_directories(uavsec PUBLIC
-  ${CMAKE_CURRENT_SOURCE_DIR}
-  ${PROJECT_BINARY_DIR}/generated)
+add_dependencies(uavsec uavsec_version)
+target_include_directories(uavsec PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
+                                         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_features(uavsec PUBLIC cxx_std_20)
+# Public headers use Eigen types only. Ceres (the trajectory solver; plan/exact_rates.h is the one
+# header with Jets, and it is internal), HDF5 (io/hdf5_interface.cc alone), OpenMP (parallel.h,
+# internal) and Boost.Program_options (io/ini.cc reads the INI files) stay private.
 target_link_libraries(uavsec
-  PUBLIC Eigen3::Eigen Ceres::ceres OpenMP::OpenMP_CXX
-  # The library reads INI files in Boost.Program_options' config format (scenario and campaign
-  # files), so it links program_options privately; only io/ini.cc includes it.
-  PRIVATE Boost::program_options hdf5::hdf5 uavsec_warnings uavsec_sanitizers)
-target_link_options(uavsec PUBLIC $<$<BOOL:${UAVSEC_ENABLE_SANITIZERS}>:-fsanitize=address,undefined>)
+  PUBLIC Eigen3::Eigen
+  PRIVATE Ceres::ceres OpenMP::OpenMP_CXX Boost::program_options hdf5::hdf5
+          $<BUILD_INTERFACE:uavsec_warnings> $<BUILD_INTERFACE:uavsec_sanitizers>)
+# Instrumented objects need the sanitizer runtime in whatever links them.
+if(UAVSEC_SANITIZER)
+  target_link_options(uavsec INTERFACE $<BUILD_INTERFACE:-fsanitize=${UAVSEC_SANITIZER}>)
+endif()
 
 # The Monte Carlo kernel alone uses -ffast-math, so GCC vectorizes its logarithms through libmvec.
 set_source_files_properties(uavsec/sample/kernel.cc PROPERTIES COMPILE_OPTIONS "-ffast-math;-O3")

@@ -137,6 +137,7 @@ uavsec_test(campaign_test
 
 uavsec_test(parallel_test
   parallel_test.cc)
+target_link_libraries(parallel_test PRIVATE OpenMP::OpenMP_CXX)
 
 # The options tables through IsValid, campaign files and the commands' own flag code (compiled in
 # from apps/), in process.
@@ -173,4 +174,13 @@ if(NOT UAVSEC_ENABLE_SANITIZERS)
   # Renders every figure (PNG and PDF) of every conftest.py campaign: near 300 s on a busy 2-core
   # machine.
   set_tests_properties(analysis_figures PROPERTIES COST 400 TIMEOUT 900)
+endif()
+
+# The installed package: a project outside the tree finds it, plans and evaluates a design
+# (Release build only: installed sanitizer objects would need the sanitizer runtime downstream).
+if(NOT UAVSEC_ENABLE_SANITIZERS)
+  add_test(NAME downstream_package
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/downstream/downstream_test.sh ${PROJECT_BINARY_DIR}
+                   ${PROJECT_SOURCE_DIR})
+  set_tests_properties(downstream_package PROPERTIES TIMEOUT 300)
 endif()
