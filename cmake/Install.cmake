@@ -8,11 +8,7 @@ install(TARGETS uavsec EXPORT uavsecTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS uavsec_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-# plan/exact_rates.h (Ceres Jets) and parallel.h (OpenMP) are internal.
-install(DIRECTORY "${PROJECT_SOURCE_DIR}/src/uavsec" DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
-        FILES_MATCHING PATTERN "*.h"
-        PATTERN "exact_rates.h" EXCLUDE
-        PATTERN "parallel.h" EXCLUDE)
+install(DIRECTORY "${PROJECT_SOURCE_DIR}/include/uavsec" DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(EXPORT uavsecTargets NAMESPACE uavsec:: DESTINATION ${UAVSEC_INSTALL_CMAKEDIR})
 
 # A static libuavsec carries its private dependencies' link lines, so the package finds them too;

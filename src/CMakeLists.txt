@@ -30,8 +30,11 @@ add_library(uavsec
   ${UAVSEC_VERSION_SOURCE}
 )
 add_dependencies(uavsec uavsec_version)
-target_include_directories(uavsec PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
-                                         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# Public headers in include/uavsec/, internal ones (plan/exact_rates.h, plan/trajectory_losses.h,
+# parallel.h) beside the sources.
+target_include_directories(uavsec PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+                                         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+                                  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_features(uavsec PUBLIC cxx_std_20)
 # Public headers use Eigen types only. Ceres (the trajectory solver; plan/exact_rates.h is the one
 # header with Jets, and it is internal), HDF5 (io/hdf5_interface.cc alone), OpenMP (parallel.h,

@@ -13,7 +13,9 @@ function(uavsec_test name)
   cmake_parse_arguments(ARG "" "" "FILE_FIXTURE_SUITES;SHARED_FIXTURE_SUITES" ${ARGN})
   add_executable(${name} ${ARG_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE uavsec GTest::gtest_main uavsec_warnings uavsec_sanitizers)
-  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  # src/: the tests of the internal headers (plan/exact_rates.h, plan/trajectory_losses.h,
+  # parallel.h).
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src)
   target_compile_definitions(${name} PRIVATE
     UAVSEC_CLI="$<TARGET_FILE:uavsec_cli>"
     UAVSEC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -181,6 +183,6 @@ endif()
 if(NOT UAVSEC_ENABLE_SANITIZERS)
   add_test(NAME downstream_package
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/downstream/downstream_test.sh ${PROJECT_BINARY_DIR}
-                   ${PROJECT_SOURCE_DIR})
+                   ${PROJECT_SOURCE_DIR} ${PROJECT_VERSION})
   set_tests_properties(downstream_package PROPERTIES TIMEOUT 300)
 endif()

@@ -31,7 +31,7 @@ def declared(fmt, path):
     not expanded), or None."""
     return next((e for e in DECLARED["files"].get(fmt, []) if e["path"] == path), None)
 
-# Two-sided 95% normal quantile, the C++ kZ95 (src/uavsec/sample/statistics.h): the CI of one
+# Two-sided 95% normal quantile, the C++ kZ95 (include/uavsec/sample/statistics.h): the CI of one
 # design's ergodic EE is Z95 x its stderr.
 Z95 = 1.959963984540054
 

@@ -1,16 +1,17 @@
 #!/usr/bin/env bash
-# downstream_test.sh BUILD_DIR SOURCE_DIR
+# downstream_test.sh BUILD_DIR SOURCE_DIR VERSION
 # Installs BUILD_DIR into a temporary prefix, then builds and runs tests/downstream against the
 # installed package only; also runs the installed CLI and imports the installed Python reader.
 set -euo pipefail
 build_dir=$1
 source_dir=$2
+version=$3
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 
 cmake --install "$build_dir" --prefix "$tmp/prefix" >/dev/null
 cmake -S "$source_dir/tests/downstream" -B "$tmp/build" -DCMAKE_BUILD_TYPE=Release \
-  -DCMAKE_PREFIX_PATH="$tmp/prefix" >/dev/null
+  -DCMAKE_PREFIX_PATH="$tmp/prefix" -DUAVSEC_VERSION="$version" >/dev/null
 cmake --build "$tmp/build" >/dev/null
 "$tmp/build/downstream"
 
