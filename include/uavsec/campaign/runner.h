@@ -34,7 +34,9 @@ struct RunProgress {
 
 struct RunOptions {
   Shard shard;
-  int threads = 1;       // jobs run in parallel, one thread each; results do not depend on it
+  // Scenario points run in parallel, one thread each (a lone point's planner starts and jobs
+  // instead); results do not depend on it.
+  int threads = 1;
   bool dry_run = false;  // validate and estimate only
   std::function<void(const RunProgress&)> progress;
 };
@@ -46,7 +48,7 @@ struct RunReport {
   int ran = 0;
   int failed = 0;                     // of those run or found published: status "failed"
   int discarded_temporaries = 0;      // of dead processes (a live process's are kept)
-  int threads = 1;                    // jobs run at once
+  int threads = 1;                    // threads used (1 without a thread-safe HDF5)
   std::vector<std::string> warnings;  // one line each: a fallback taken (no lock, one thread)
   double estimate_s = 0;              // dry run: predicted wall time of this shard
   std::vector<std::string> failures;  // "job N: reason"
@@ -62,8 +64,10 @@ std::string JobFileName(int id);
 // return), and a FileError names the process holding this shard or one that shares jobs with it
 // (another K'/M'). Skips published jobs, refusing (FileError) one that does not open or belongs
 // to another campaign or job, and discards this shard's temporaries of processes no longer
-// alive, so re-running resumes. Each job is published atomically; a failing job is published with
-// status "failed" and its reason, and the campaign goes on. Runs one job at a time, with a
+// alive, so re-running resumes. Each point's designs are planned once (PlanEach's order, P&T from
+// the point's benchmark designs) and serve its jobs of every replication. Each job is published
+// atomically; a failing job is published with status "failed" and its reason, and the campaign
+// goes on. Runs one job at a time, with a
 // warning, when options.threads > 1 and the HDF5 library is not thread-safe.
 RunReport RunCampaign(const Campaign& c, const std::string& dir, const RunOptions& options);
 

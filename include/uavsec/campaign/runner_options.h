@@ -13,7 +13,7 @@ inline constexpr OptionTable<RunOptions, 2> kRunKeys{{
      .flag = "threads",
      .member = &RunOptions::threads,
      .range = {1, kMaxThreads},
-     .help = "jobs run in parallel (results do not depend on it)"},
+     .help = "scenario points run in parallel (results do not depend on it)"},
     {.name = "dry_run",
      .flag = "dry-run",
      .member = &RunOptions::dry_run,
