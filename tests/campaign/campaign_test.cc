@@ -125,6 +125,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadCampaign{"[sweep]\nwarp = 1 2\n", "warp"},
         BadCampaign{"[sweep]\nkappa = 2 1.5\n", "kappa"},
         BadCampaign{"[campaign]\nalgorithms = P&T XY\n", "XY"},
+        BadCampaign{"[campaign]\nalgorithms = NJ/T P&T NJ/T\n", "lists NJ/T twice"},
         BadCampaign{"[campaign]\nreplications = 0\n", "replications"},
         BadCampaign{"[campaign]\nsamples_per_slot = 1\n", "samples_per_slot"},
         BadCampaign{"[campaign]\ncolour = red\n", "colour"},

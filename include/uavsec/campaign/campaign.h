@@ -42,6 +42,8 @@ struct Campaign {
   std::string Hash() const;
   int NumPoints() const;
   int NumJobs() const { return NumPoints() * replications * static_cast<int>(algorithms.size()); }
+  // Whether `a` is one of the campaign's algorithms (has jobs of its own).
+  bool Runs(Algorithm a) const;
 };
 
 // The numeric keys of a campaign file's [campaign] section that belong to the campaign itself;

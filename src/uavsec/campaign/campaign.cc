@@ -78,8 +78,7 @@ Campaign ReadCampaignFile(const std::string& path) {
         c.algorithms.clear();
         for (const std::string& a : SplitWords(e.value)) {
           const Algorithm algorithm = ParseAlgorithm(a);
-          if (std::find(c.algorithms.begin(), c.algorithms.end(), algorithm) !=
-              c.algorithms.end()) {
+          if (c.Runs(algorithm)) {
             throw InputError(what + " lists " + a + " twice");
           }
           c.algorithms.push_back(algorithm);
@@ -154,6 +153,10 @@ Campaign ReadCampaignFile(const std::string& path) {
     }
   }
   return c;
+}
+
+bool Campaign::Runs(Algorithm a) const {
+  return std::find(algorithms.begin(), algorithms.end(), a) != algorithms.end();
 }
 
 int Campaign::NumPoints() const {

@@ -277,9 +277,7 @@ std::map<Algorithm, PointPlan> PlanPoint(const Campaign& c, const Scenario& s,
     if (std::find(needed.begin(), needed.end(), a) != needed.end()) return;
     needed.push_back(a);
     for (Algorithm p : Info(a).starts_from) {
-      if (std::find(c.algorithms.begin(), c.algorithms.end(), p) != c.algorithms.end()) {
-        self(self, p);
-      }
+      if (c.Runs(p)) self(self, p);
     }
   };
   for (const Job* job : pending) add(add, job->algorithm);
@@ -350,9 +348,7 @@ double EstimateJobSeconds(const Campaign& c, const Job& job) {
   auto planning_ms = [&](auto&& self, Algorithm a) -> double {
     double ms = Info(a).planning_ms_per_slot;
     for (Algorithm p : Info(a).starts_from) {
-      if (std::find(c.algorithms.begin(), c.algorithms.end(), p) == c.algorithms.end()) {
-        ms += self(self, p);
-      }
+      if (!c.Runs(p)) ms += self(self, p);
     }
     return ms;
   };
