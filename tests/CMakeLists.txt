@@ -137,9 +137,11 @@ uavsec_test(campaign_test
   campaign/campaign_test.cc
   campaign/compare_test.cc)
 
-uavsec_test(parallel_test
-  parallel_test.cc)
-target_link_libraries(parallel_test PRIVATE OpenMP::OpenMP_CXX)
+# The internal headers of src/uavsec/ itself (parallel.h, text.h).
+uavsec_test(internal_test
+  parallel_test.cc
+  text_test.cc)
+target_link_libraries(internal_test PRIVATE OpenMP::OpenMP_CXX)
 
 # The options tables through IsValid, campaign files and the commands' own flag code (compiled in
 # from apps/), in process.

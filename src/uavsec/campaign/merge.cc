@@ -4,7 +4,6 @@
 #include <cmath>
 #include <filesystem>
 #include <map>
-#include <regex>
 
 #include "uavsec/campaign/compare.h"
 #include "uavsec/campaign/job_record.h"
@@ -14,6 +13,7 @@
 #include "uavsec/io/design_file.h"
 #include "uavsec/io/formats.h"
 #include "uavsec/plan/algorithm.h"
+#include "uavsec/text.h"
 
 namespace uavsec {
 namespace {
@@ -126,7 +126,6 @@ MergeReport MergeCampaign(const std::vector<std::string>& dirs, const std::strin
   const std::string& hash = identity.hash;
   const std::vector<std::string>& sweep_keys = identity.sweep_keys;
   // Job id -> file, refusing broken files and differing duplicates.
-  static const std::regex kJobName(R"(job-(\d{6,7})\.h5)");
   std::map<int, std::string> files;
   for (const std::string& dir : dirs) {
     const fs::path jobs_dir = fs::path(dir) / "jobs";
@@ -136,7 +135,7 @@ MergeReport MergeCampaign(const std::vector<std::string>& dirs, const std::strin
       throw FileError("campaign directory '" + dir + "' has no jobs/ directory (damaged)");
     }
     for (fs::directory_iterator it(jobs_dir, ec), end; !ec && it != end; it.increment(ec)) {
-      if (std::regex_match(it->path().filename().string(), kJobName)) paths.push_back(it->path());
+      if (text::JobIdOf(it->path().filename().string(), ".h5")) paths.push_back(it->path());
     }
     if (ec) throw FileError("cannot list '" + jobs_dir.string() + "': " + ec.message());
     std::sort(paths.begin(), paths.end());

@@ -13,7 +13,6 @@
 #include <map>
 #include <mutex>
 #include <optional>
-#include <regex>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -24,6 +23,7 @@
 #include "uavsec/io/evaluation_file.h"
 #include "uavsec/io/hdf5_interface.h"
 #include "uavsec/parallel.h"
+#include "uavsec/text.h"
 
 namespace uavsec {
 namespace {
@@ -101,6 +101,17 @@ std::string HolderOf(int fd) {
   return "another process";
 }
 
+// The shard whose lock file is `name`, shard-K-of-M.lock (K and M of 1 to 7 digits), or nullopt.
+std::optional<Shard> ShardOfLockName(std::string_view name) {
+  std::optional<std::int64_t> index, count;
+  if (!text::Consume(name, "shard-") || !(index = text::ConsumeDigits(name, 1, 7)) ||
+      !text::Consume(name, "-of-") || !(count = text::ConsumeDigits(name, 1, 7)) ||
+      name != ".lock") {
+    return std::nullopt;
+  }
+  return Shard{static_cast<int>(*index), static_cast<int>(*count)};
+}
+
 // Holds an exclusive flock on DIR/shard-K-of-M.lock while a shard runs, after checking that no
 // live run holds a shard sharing jobs with it. The kernel releases the lock when the process
 // ends, however it ends, so a killed run never blocks the next one; the lock files stay.
@@ -136,13 +147,12 @@ class ShardLock {
       throw FileError("cannot write lock file '" + path.string() + "': " + why);
     }
     // Another sharding of the same directory (K'/M') may share jobs with this one.
-    static const std::regex kLockName(R"(shard-(\d{1,7})-of-(\d{1,7})\.lock)");
     std::error_code ec;
     for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
       const std::string other_name = it->path().filename().string();
-      std::smatch m;
-      if (other_name == name || !std::regex_match(other_name, m, kLockName)) continue;
-      const Shard other{std::stoi(m[1]), std::stoi(m[2])};
+      const std::optional<Shard> other_shard = ShardOfLockName(other_name);
+      if (other_name == name || !other_shard) continue;
+      const Shard& other = *other_shard;
       if (other.count < 1 || other.index < 1 || other.index > other.count ||
           !Overlap(shard, other, n_points)) {
         continue;
@@ -183,14 +193,13 @@ class ShardLock {
 // run's unfinished jobs. A live writer's temporary, or another host's, is left alone.
 // Returns how many were removed.
 int DiscardTemporaries(const fs::path& jobs_dir, const Shard& shard, const std::vector<Job>& jobs) {
-  static const std::regex kJobName(R"(job-(\d{6,7})\.h5)");
   int discarded = 0;
   std::error_code ec;
   for (fs::directory_iterator it(jobs_dir, ec), end; !ec && it != end; it.increment(ec)) {
     const std::optional<std::string> output = h5::DeadLocalTemporaryOf(it->path().filename());
-    std::smatch m;
-    if (!output || !std::regex_match(*output, m, kJobName)) continue;
-    const int id = std::stoi(m[1]);
+    const std::optional<int> job_id = output ? text::JobIdOf(*output, ".h5") : std::nullopt;
+    if (!job_id) continue;
+    const int id = *job_id;
     if (id >= static_cast<int>(jobs.size()) || !shard.Owns(jobs[id].point)) continue;
     std::error_code removed;
     fs::remove(it->path(), removed);

@@ -3,12 +3,12 @@
 #include <algorithm>
 #include <array>
 #include <optional>
-#include <regex>
 #include <sstream>
 
 #include "uavsec/io/design_file.h"
 #include "uavsec/io/evaluation_file.h"
 #include "uavsec/model/scenario.h"
+#include "uavsec/text.h"
 
 namespace uavsec::format {
 namespace {
@@ -346,10 +346,7 @@ bool SegmentMatches(std::string_view pattern, std::string_view segment,
   if (pattern == "{sweep key}") {
     return std::find(sweep_keys.begin(), sweep_keys.end(), segment) != sweep_keys.end();
   }
-  if (pattern == kJobGroup) {
-    static const std::regex kJobName(R"(job-\d{6,7})");
-    return std::regex_match(segment.begin(), segment.end(), kJobName);
-  }
+  if (pattern == kJobGroup) return text::JobIdOf(segment, "").has_value();
   return pattern == segment;
 }
 

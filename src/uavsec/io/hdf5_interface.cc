@@ -21,9 +21,9 @@
 #include <memory>
 #include <optional>
 #include <random>
-#include <regex>
 
 #include "uavsec/error.h"
+#include "uavsec/text.h"
 
 namespace uavsec::h5 {
 namespace {
@@ -929,14 +929,32 @@ std::string HostTag() {
 }
 
 std::optional<std::string> DeadLocalTemporaryOf(const std::string& name) {
-  // <output>.<8 hex host tag>-<pid>-<n>.partial
-  static const std::regex kTempName(R"((.+)\.([0-9a-f]{8})-(\d{1,10})-\d{1,6}\.partial)");
-  std::smatch m;
-  if (!std::regex_match(name, m, kTempName) || m[2] != HostTag()) return std::nullopt;
-  const long pid = std::strtol(m[3].str().c_str(), nullptr, 10);
-  if (pid <= 0 || pid == ::getpid() || pid > std::numeric_limits<pid_t>::max()) return std::nullopt;
-  if (::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) return std::nullopt;
-  return m[1].str();
+  // <output>.<8 hex host tag>-<pid>-<n>.partial, read from the end: the tag and the numbers hold
+  // no '.' or '-', so the split is unique.
+  std::string_view rest = name;
+  if (!rest.ends_with(kTempSuffix)) return std::nullopt;
+  rest.remove_suffix(std::string_view(kTempSuffix).size());
+  const std::size_t counter_dash = rest.rfind('-');
+  if (counter_dash == std::string_view::npos) return std::nullopt;
+  std::string_view counter = rest.substr(counter_dash + 1);
+  if (!text::ConsumeDigits(counter, 1, 6) || !counter.empty()) return std::nullopt;
+  rest = rest.substr(0, counter_dash);
+  const std::size_t pid_dash = rest.rfind('-');
+  if (pid_dash == std::string_view::npos) return std::nullopt;
+  std::string_view pid_text = rest.substr(pid_dash + 1);
+  const std::optional<std::int64_t> pid = text::ConsumeDigits(pid_text, 1, 10);
+  if (!pid || !pid_text.empty()) return std::nullopt;
+  rest = rest.substr(0, pid_dash);
+  // (.+) then "." and the 8 hex digits of the host tag.
+  if (rest.size() < 10 || rest[rest.size() - 9] != '.' ||
+      rest.substr(rest.size() - 8) != HostTag()) {
+    return std::nullopt;
+  }
+  if (*pid <= 0 || *pid == ::getpid() || *pid > std::numeric_limits<pid_t>::max()) {
+    return std::nullopt;
+  }
+  if (::kill(static_cast<pid_t>(*pid), 0) == 0 || errno != ESRCH) return std::nullopt;
+  return std::string(rest.substr(0, rest.size() - 9));
 }
 
 namespace {
