@@ -38,7 +38,8 @@ template <typename Options, std::size_t N>
 void ApplyOptionFlags(const po::variables_map& vm, const OptionTable<Options, N>& table,
                       Options* o) {
   for (const OptionKey<Options>& k : table) {
-    const std::string flag(k.flag);
+    // "quiet,q": the long name, then Boost's one-letter alias.
+    const std::string flag(k.flag.substr(0, k.flag.find(',')));
     if (flag.empty() || !vm.count(flag)) continue;
     SetOption(k, "--" + flag, IsSwitch(k) ? std::string() : vm[flag].as<std::string>(), o);
   }
@@ -52,9 +53,26 @@ po::variables_map Parse(const std::vector<std::string>& args,
                         const po::options_description& options,
                         const po::positional_options_description& positional = {});
 
-// Parse() for a command with a --help option: prints the options and returns false on --help.
+// A positional argument of a command: its option key in the variables map, the name the help
+// and the README give it, and its help.
+struct Argument {
+  std::string key;   // "file"
+  std::string name;  // "FILE", "design.h5", "DIR..."
+  std::string help;
+  bool repeated = false;  // takes every remaining positional word
+};
+
+// Parse() for a command with a --help option and positional `arguments` (registered here):
+// prints the command's help (HelpText) and returns false on --help.
+bool ParseCommand(const std::vector<std::string>& args, po::options_description options,
+                  const std::vector<Argument>& arguments, po::variables_map* vm);
+// As above, the arguments named after their keys in capitals ("file" -> FILE).
 bool ParseCommand(const std::vector<std::string>& args, const po::options_description& options,
                   const po::positional_options_description& positional, po::variables_map* vm);
+
+// "usage: CAPTION", the positional arguments by name with their help, then the other options.
+std::string HelpText(const po::options_description& options,
+                     const std::vector<Argument>& arguments);
 
 // Sub-commands. Each returns the process exit code.
 int ScenarioCommand(const std::vector<std::string>& args);

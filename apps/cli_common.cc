@@ -1,5 +1,9 @@
+#include <algorithm>
+#include <cctype>
 #include <cstdio>
 #include <iostream>
+#include <limits>
+#include <sstream>
 
 #include "cli.h"
 #include "uavsec/error.h"
@@ -48,14 +52,82 @@ po::variables_map Parse(const std::vector<std::string>& args,
   return vm;
 }
 
-bool ParseCommand(const std::vector<std::string>& args, const po::options_description& options,
-                  const po::positional_options_description& positional, po::variables_map* vm) {
+namespace {
+
+bool ParseWithHelp(const std::vector<std::string>& args, const po::options_description& options,
+                   const po::positional_options_description& positional,
+                   const std::vector<Argument>& arguments, po::variables_map* vm) {
   *vm = Parse(args, options, positional);
   if (vm->count("help")) {
-    std::cout << options << "\n";
+    std::cout << HelpText(options, arguments);
     return false;
   }
   return true;
+}
+
+}  // namespace
+
+std::string HelpText(const po::options_description& options,
+                     const std::vector<Argument>& arguments) {
+  std::ostringstream whole;
+  whole << options;
+  // Boost prints the caption (the usage line) first, with a colon.
+  std::string caption = whole.str().substr(0, whole.str().find('\n'));
+  if (!caption.empty() && caption.back() == ':') caption.pop_back();
+  std::string text = "usage: " + caption + "\n";
+  if (!arguments.empty()) {
+    size_t width = 0;
+    for (const Argument& a : arguments) width = std::max(width, a.name.size());
+    text += "\narguments:\n";
+    for (const Argument& a : arguments) {
+      text += "  " + a.name + std::string(width + 2 - a.name.size(), ' ') + a.help + "\n";
+    }
+  }
+  po::options_description named("options");
+  for (const auto& option : options.options()) {
+    const bool positional = std::any_of(arguments.begin(), arguments.end(), [&](const Argument& a) {
+      return a.key == option->long_name();
+    });
+    if (!positional) named.add(option);
+  }
+  std::ostringstream rest;
+  rest << named;
+  return text + "\n" + rest.str() + "\n";
+}
+
+bool ParseCommand(const std::vector<std::string>& args, po::options_description options,
+                  const std::vector<Argument>& arguments, po::variables_map* vm) {
+  po::positional_options_description positional;
+  for (const Argument& a : arguments) {
+    if (a.repeated) {
+      options.add_options()(a.key.c_str(), po::value<std::vector<std::string>>(), a.help.c_str());
+    } else {
+      options.add_options()(a.key.c_str(), po::value<std::string>(), a.help.c_str());
+    }
+    positional.add(a.key.c_str(), a.repeated ? -1 : 1);
+  }
+  return ParseWithHelp(args, options, positional, arguments, vm);
+}
+
+bool ParseCommand(const std::vector<std::string>& args, const po::options_description& options,
+                  const po::positional_options_description& positional, po::variables_map* vm) {
+  std::vector<Argument> arguments;
+  const unsigned count = positional.max_total_count();
+  const bool unlimited = count == std::numeric_limits<unsigned>::max();
+  // Past the fixed positions, name_for_position gives the repeated one.
+  for (unsigned i = 0; i < (unlimited ? 64u : count); ++i) {
+    const std::string key = positional.name_for_position(i);
+    if (!arguments.empty() && arguments.back().key == key) continue;
+    std::string name = key;
+    for (char& c : name) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+    const po::option_description* option = options.find_nothrow(key, false);
+    arguments.push_back({key, name, option ? option->description() : std::string(), false});
+  }
+  if (unlimited && !arguments.empty()) {
+    arguments.back().repeated = true;
+    arguments.back().name += "...";
+  }
+  return ParseWithHelp(args, options, positional, arguments, vm);
 }
 
 }  // namespace uavsec::cli

@@ -1,9 +1,8 @@
-#include <unistd.h>
-
 #include <cstdio>
 #include <iostream>
 
 #include "cli.h"
+#include "progress.h"
 #include "uavsec/campaign/campaign.h"
 #include "uavsec/campaign/results.h"
 #include "uavsec/campaign/runner.h"
@@ -27,45 +26,48 @@ std::string Duration(double s) {
 
 int Run(const std::vector<std::string>& args) {
   po::options_description options("uavsec campaign run FILE --out DIR [options]");
-  options.add_options()("help,h", "print this help")("file", po::value<std::string>(),
-                                                     "campaign file")(
+  options.add_options()("help,h", "print this help")(
       "out", po::value<std::string>(), "campaign directory (created; re-running resumes)")(
       "resume", "resume an interrupted run (re-running the same command does the same)")(
       "shard", po::value<std::string>(),
-      "run shard K/M of the job list (default: from SLURM_ARRAY_TASK_ID/COUNT, else 1/1)")(
-      "quiet,q", "no progress on stderr");
+      "run shard K/M of the job list (default: from SLURM_ARRAY_TASK_ID/COUNT, else 1/1)");
   AddOptionFlags(options, kRunKeys);
-  po::positional_options_description positional;
-  positional.add("file", 1);
+  AddOptionFlags(options, kProgressKeys);
   po::variables_map vm;
-  if (!ParseCommand(args, options, positional, &vm)) return kExitOk;
+  if (!ParseCommand(args, options, {{"file", "FILE", "campaign file (INI)"}}, &vm)) return kExitOk;
   if (!vm.count("file")) throw InputError("usage: uavsec campaign run FILE --out DIR");
   const Campaign c = ReadCampaignFile(vm["file"].as<std::string>());
   RunOptions o;
   ApplyOptionFlags(vm, kRunKeys, &o);
   o.shard = vm.count("shard") ? ParseShard(vm["shard"].as<std::string>()) : ShardFromEnvironment();
   if (!o.dry_run && !vm.count("out")) throw InputError("missing --out DIR");
-  const bool quiet = vm.count("quiet") > 0;
-  const bool terminal = ::isatty(2) != 0;
+  ProgressOptions progress_options;
+  ApplyOptionFlags(vm, kProgressKeys, &progress_options);
+  const bool quiet = progress_options.quiet;
+  const bool terminal = StderrIsTerminal();
+  ProgressReporter reporter = ProgressReporter::ForStderr(progress_options.interval_s);
   if (!quiet && !o.dry_run) {
-    o.progress = [terminal, last = -1e9](const RunProgress& p) mutable {
-      const double rate = p.elapsed_s > 0 ? p.done / p.elapsed_s : 0.0;
-      const double eta = rate > 0 ? (p.total - p.done) / rate : 0.0;
-      if (terminal) {
-        const int width = 30, filled = p.total ? width * p.done / p.total : width;
-        std::fprintf(stderr, "\r[%s%s] %d/%d  %s  ETA %s   \033[K",
-                     std::string(filled, '#').c_str(), std::string(width - filled, '.').c_str(),
-                     p.done, p.total, p.current.c_str(), Duration(eta).c_str());
-        if (p.done == p.total) std::fprintf(stderr, "\n");
-      } else if (p.elapsed_s - last >= 10.0 || p.done == p.total) {
-        last = p.elapsed_s;
-        std::fprintf(stderr, "campaign: %d/%d jobs, last %s, %.2f jobs/min, ETA %s\n", p.done,
-                     p.total, p.current.c_str(), 60 * rate, Duration(eta).c_str());
-      }
+    o.progress = [terminal, &reporter](const RunProgress& p) {
+      reporter.Update([&](double) {
+        const double rate = p.elapsed_s > 0 ? p.done / p.elapsed_s : 0.0;
+        const std::string eta = Duration(rate > 0 ? (p.total - p.done) / rate : 0.0);
+        char line[512];
+        if (terminal) {
+          const int width = 30, filled = p.total ? width * p.done / p.total : width;
+          std::snprintf(line, sizeof line, "[%s%s] %d/%d  %s  ETA %s",
+                        std::string(filled, '#').c_str(), std::string(width - filled, '.').c_str(),
+                        p.done, p.total, p.current.c_str(), eta.c_str());
+        } else {
+          std::snprintf(line, sizeof line, "campaign: %d/%d jobs, last %s, %.2f jobs/min, ETA %s",
+                        p.done, p.total, p.current.c_str(), 60 * rate, eta.c_str());
+        }
+        return std::string(line);
+      });
     };
   }
   const std::string dir = vm.count("out") ? vm["out"].as<std::string>() : "";
   const RunReport r = RunCampaign(c, dir, o);
+  reporter.Finish();
   for (const std::string& w : r.warnings)
     std::fprintf(stderr, "campaign: warning: %s\n", w.c_str());
   if (o.dry_run) {
@@ -90,13 +92,14 @@ int Run(const std::vector<std::string>& args) {
 
 int Merge(const std::vector<std::string>& args) {
   po::options_description options("uavsec campaign merge DIR... --out results.h5");
-  options.add_options()("help,h", "print this help")("dirs", po::value<std::vector<std::string>>(),
-                                                     "campaign directories")(
+  options.add_options()("help,h", "print this help")(
       "out", po::value<std::string>(), "merged file (HDF5)")("quiet,q", "no report on stderr");
-  po::positional_options_description positional;
-  positional.add("dirs", -1);
   po::variables_map vm;
-  if (!ParseCommand(args, options, positional, &vm)) return kExitOk;
+  if (!ParseCommand(args, options,
+                    {{"dirs", "DIR...", "campaign directories (of one campaign's shards)", true}},
+                    &vm)) {
+    return kExitOk;
+  }
   if (!vm.count("dirs") || !vm.count("out"))
     throw InputError("usage: uavsec campaign merge DIR... --out FILE");
   const MergeReport r =
@@ -123,17 +126,16 @@ int Merge(const std::vector<std::string>& args) {
 int Compare(const std::vector<std::string>& args) {
   po::options_description options(
       "uavsec campaign compare results.h5 [--csv FILE] [--equivalence-rel R]");
-  options.add_options()("help,h", "print this help")(
-      "file", po::value<std::string>(), "merged campaign file")("csv", po::value<std::string>(),
-                                                                "also write the table as CSV")(
+  options.add_options()("help,h", "print this help")("csv", po::value<std::string>(),
+                                                     "also write the table as CSV")(
       "equivalence-rel", po::value<double>()->default_value(kDefaultEquivalenceRel),
       "practical-equivalence margin relative to the benchmark's EE (>= 0): a difference whose "
       "95% CI lies within +-R x EE is 'equivalent'; the default 1e-3 is ten times the planner's "
       "stopping threshold epsilon = 1e-4");
-  po::positional_options_description positional;
-  positional.add("file", 1);
   po::variables_map vm;
-  if (!ParseCommand(args, options, positional, &vm)) return kExitOk;
+  if (!ParseCommand(args, options, {{"file", "results.h5", "merged campaign file"}}, &vm)) {
+    return kExitOk;
+  }
   if (!vm.count("file")) throw InputError("usage: uavsec campaign compare results.h5");
   if (vm.count("csv")) {
     h5::CheckOutputOutsideInputs("--csv", vm["csv"].as<std::string>(),

@@ -2,6 +2,7 @@
 #include <iostream>
 
 #include "cli.h"
+#include "progress.h"
 #include "uavsec/error.h"
 #include "uavsec/io/design_file.h"
 #include "uavsec/io/evaluation_file.h"
@@ -12,24 +13,27 @@ namespace uavsec::cli {
 int EvaluateCommand(const std::vector<std::string>& args) {
   po::options_description options(
       "uavsec evaluate design.h5 [--samples-per-slot N | --rel-stderr R] [--seed S] [--threads K]");
-  options.add_options()("help,h", "print this help")("design", po::value<std::string>(),
-                                                     "design file");
+  options.add_options()("help,h", "print this help");
   AddOptionFlags(options, kEvaluationKeys);
   options.add_options()("allow-infeasible",
                         "evaluate a design that violates constraints (1)-(4) anyway, recording "
-                        "design_feasible = 0 and the violations")("quiet,q",
-                                                                  "no progress on stderr");
-  po::positional_options_description positional;
-  positional.add("design", 1);
+                        "design_feasible = 0 and the violations");
+  AddOptionFlags(options, kProgressKeys);
   po::variables_map vm;
-  if (!ParseCommand(args, options, positional, &vm)) return kExitOk;
+  if (!ParseCommand(args, options,
+                    {{"design", "design.h5", "design file (the evaluation is added to it)"}},
+                    &vm)) {
+    return kExitOk;
+  }
   if (!vm.count("design")) throw InputError("usage: uavsec evaluate design.h5 [options]");
   EvaluationOptions o;
   ApplyOptionFlags(vm, kEvaluationKeys, &o);
   const std::string path = vm["design"].as<std::string>();
   DesignEvaluationUpdate update(path);
   const DesignFile file = ReadDesignFile(update.copy_path(), path);
-  const bool quiet = vm.count("quiet") > 0;
+  ProgressOptions progress_options;
+  ApplyOptionFlags(vm, kProgressKeys, &progress_options);
+  const bool quiet = progress_options.quiet;
   // A design outside constraints (1)-(4) "beats" every feasible one; it is refused unless asked.
   const FeasibilityReport feasibility = CheckFeasibility(file.scenario, file.design);
   if (!feasibility.Feasible()) {
@@ -61,12 +65,10 @@ int EvaluateCommand(const std::vector<std::string>& args) {
                  "defaults (recorded in evaluation/defaulted_scenario_keys):%s\n",
                  path.c_str(), file.defaulted.size(), keys.c_str());
   }
-  if (!quiet) {
-    o.progress = [](int done, int total) {
-      if (done > 0) std::fprintf(stderr, "evaluate: %d / %d slots at target\n", done, total);
-    };
-  }
+  ProgressReporter reporter = ProgressReporter::ForStderr(progress_options.interval_s);
+  if (!quiet) o.progress = EvaluationProgressCallback(&reporter);
   const Evaluation ev = Evaluate(file.scenario, file.design, o);
+  reporter.Finish();
   update.Commit(ev, o, feasibility, file.defaulted);
   if (!quiet) {
     std::fprintf(

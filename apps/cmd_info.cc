@@ -155,15 +155,13 @@ std::string FormatsJson() {
 
 int InfoCommand(const std::vector<std::string>& args) {
   po::options_description options("uavsec info FILE [--json | --check] | uavsec info --formats");
-  options.add_options()("help,h", "print this help")("file", po::value<std::string>(), "HDF5 file")(
+  options.add_options()("help,h", "print this help")(
       "json", "print the file's attributes and datasets (shapes, types, units) as JSON")(
       "check", "check the file against its declared format; exit 3 on any difference")(
       "formats",
       "print the declared file formats as Markdown tables (the README's); with --json as JSON");
-  po::positional_options_description positional;
-  positional.add("file", 1);
   po::variables_map vm;
-  if (!ParseCommand(args, options, positional, &vm)) return kExitOk;
+  if (!ParseCommand(args, options, {{"file", "FILE", "a uavsec HDF5 file"}}, &vm)) return kExitOk;
   if (vm.count("formats")) {
     std::printf("%s", (vm.count("json") ? FormatsJson() : format::FormatsMarkdown()).c_str());
     return kExitOk;

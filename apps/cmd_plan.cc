@@ -2,6 +2,7 @@
 #include <iostream>
 
 #include "cli.h"
+#include "progress.h"
 #include "uavsec/error.h"
 #include "uavsec/io/design_file.h"
 #include "uavsec/io/hdf5_interface.h"
@@ -17,12 +18,12 @@ int PlanCommand(const std::vector<std::string>& args) {
       "scenario", po::value<std::string>()->default_value(""),
       "scenario file (INI); default: built-in paper scenario")(
       "algorithm", po::value<std::string>(), AlgorithmNameList().c_str())(
-      "out", po::value<std::string>(), "design file to write (HDF5)")("quiet,q",
-                                                                      "no progress on stderr");
+      "out", po::value<std::string>(), "design file to write (HDF5)");
   AddOptionFlags(options, kPlannerKeys);
+  AddOptionFlags(options, kProgressKeys);
   AddScenarioOptions(options);
   po::variables_map vm;
-  if (!ParseCommand(args, options, {}, &vm)) return kExitOk;
+  if (!ParseCommand(args, options, std::vector<Argument>{}, &vm)) return kExitOk;
   if (!vm.count("algorithm")) throw InputError("missing --algorithm (" + AlgorithmNameList() + ")");
   if (!vm.count("out")) throw InputError("missing --out FILE");
   const Algorithm algorithm = ParseAlgorithm(vm["algorithm"].as<std::string>());
@@ -35,15 +36,13 @@ int PlanCommand(const std::vector<std::string>& args) {
 
   PlannerOptions planner;
   ApplyOptionFlags(vm, kPlannerKeys, &planner);
-  const bool quiet = vm.count("quiet") > 0;
-  if (!quiet) {
-    planner.progress = [](const PlannerProgress& p) {
-#pragma omp critical(uavsec_progress)
-      std::fprintf(stderr, "plan: start %-18s iteration %3d  EE %10.2f bit/J  %6.2f s\n",
-                   p.start.c_str(), p.iteration, p.ee_bits_per_j, p.elapsed_s);
-    };
-  }
+  ProgressOptions progress_options;
+  ApplyOptionFlags(vm, kProgressKeys, &progress_options);
+  const bool quiet = progress_options.quiet;
+  ProgressReporter reporter = ProgressReporter::ForStderr(progress_options.interval_s);
+  if (!quiet) planner.progress = PlanProgressCallback(&reporter);
   const PlanResult result = Plan(s, algorithm, planner);
+  reporter.Finish();
   WriteDesignFile(vm["out"].as<std::string>(), s, AlgorithmName(algorithm), result);
   if (!quiet) {
     const PlanSummary& summary = result.summary;

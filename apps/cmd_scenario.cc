@@ -8,14 +8,20 @@
 namespace uavsec::cli {
 
 int ScenarioCommand(const std::vector<std::string>& args) {
+  if (!args.empty() && !args[0].starts_with("-") && args[0] != "show") {
+    throw InputError("unknown scenario action '" + args[0] +
+                     "'; usage: uavsec scenario show [FILE] [--KEY VALUE ...]");
+  }
   po::options_description options("uavsec scenario show [FILE] [--KEY VALUE ...]");
-  options.add_options()("help,h", "print this help")("action", po::value<std::string>(), "show")(
-      "file", po::value<std::string>(), "scenario file (INI); default: built-in paper scenario");
+  options.add_options()("help,h", "print this help");
   AddScenarioOptions(options);
-  po::positional_options_description positional;
-  positional.add("action", 1).add("file", 1);
   po::variables_map vm;
-  if (!ParseCommand(args, options, positional, &vm)) return kExitOk;
+  if (!ParseCommand(args, options,
+                    {{"action", "show", "print the resolved scenario (the only action)"},
+                     {"file", "FILE", "scenario file (INI); default: built-in paper scenario"}},
+                    &vm)) {
+    return kExitOk;
+  }
   if (!vm.count("action") || vm["action"].as<std::string>() != "show") {
     throw InputError("usage: uavsec scenario show [FILE] [--KEY VALUE ...]");
   }

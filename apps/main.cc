@@ -30,8 +30,9 @@ commands:
   campaign compare results.h5 [--csv FILE]  sweeps: plan + evaluate every job, merge, compare
   info FILE [--json | --check]             summarize or check any uavsec HDF5 file
   info --formats                           the declared file formats (Markdown)
+  help [COMMAND [ACTION]]                  this help, or a command's (as COMMAND [ACTION] --help)
 
-'uavsec COMMAND --help' describes a command's options.
+'uavsec help COMMAND [ACTION]' describes a command's arguments and options.
 exit codes: 0 ok, 1 internal error, 2 invalid input, 3 file error, 4 some campaign jobs failed
 )";
 
@@ -62,8 +63,35 @@ namespace {
 
 int Run(int argc, char** argv) {
   using namespace uavsec;
-  const std::vector<std::string> all(argv + 1, argv + argc);
+  std::vector<std::string> all(argv + 1, argv + argc);
+  const std::map<std::string, int (*)(const std::vector<std::string>&)> commands = {
+      {"scenario", cli::ScenarioCommand}, {"plan", cli::PlanCommand},
+      {"evaluate", cli::EvaluateCommand}, {"info", cli::InfoCommand},
+      {"campaign", cli::CampaignCommand},
+  };
+  // help COMMAND [ACTION] is COMMAND [ACTION] --help.
+  if (all.size() >= 2 && all[0] == "help" && all[1] != "help") {
+    std::string names;
+    for (const auto& [name, run] : commands) names += (names.empty() ? "" : ", ") + name;
+    if (!commands.count(all[1])) {
+      std::cerr << "uavsec: error: help: unknown command '" << all[1] << "' (commands: " << names
+                << ")\n";
+      return kExitInvalidInput;
+    }
+    const bool has_actions = all[1] == "scenario" || all[1] == "campaign";
+    if (all.size() > (has_actions ? 3u : 2u)) {
+      std::cerr << "uavsec: error: help: too many words after '" << all[1]
+                << "' (usage: uavsec help COMMAND [ACTION])\n";
+      return kExitInvalidInput;
+    }
+    all.erase(all.begin());
+    all.push_back("--help");
+  }
   if (all.empty() || all[0] == "--help" || all[0] == "-h" || all[0] == "help") {
+    if (all.size() > 2 && all[0] == "help") {
+      std::cerr << "uavsec: error: help: too many words after 'help'\n";
+      return kExitInvalidInput;
+    }
     std::string usage = kUsage;
     usage.replace(usage.find("ALGORITHMS"), 10, uavsec::AlgorithmNameList());
     std::cout << usage;
@@ -73,11 +101,6 @@ int Run(int argc, char** argv) {
     std::cout << "uavsec " << kVersion << " (" << kGitCommit << ")\n";
     return kExitOk;
   }
-  const std::map<std::string, int (*)(const std::vector<std::string>&)> commands = {
-      {"scenario", cli::ScenarioCommand}, {"plan", cli::PlanCommand},
-      {"evaluate", cli::EvaluateCommand}, {"info", cli::InfoCommand},
-      {"campaign", cli::CampaignCommand},
-  };
   const auto command = commands.find(all[0]);
   if (command == commands.end()) {
     std::cerr << "uavsec: error: unknown command '" << all[0] << "' (see uavsec --help)\n";

@@ -58,7 +58,10 @@ struct PlannerOptions {
   bool start_from_benchmarks = true;
   int threads = 1;  // results do not depend on it
   TrajectoryOptions trajectory;
-  std::function<void(const PlannerProgress&)> progress;  // called after every BCD iteration
+  // Called after every BCD iteration of every start, from the start's worker thread (also for
+  // the designs it starts from, their starts named "NJ/T straight-line" etc.); never changes
+  // the results.
+  std::function<void(const PlannerProgress&)> progress;
   // Tests only: called with the iterate after the blocks of every BCD iteration k of every start
   // (from its worker thread), before the iteration is judged; lets a test make an iteration worse
   // to check that BCD stops as stalled and returns its best iterate. Null in production.

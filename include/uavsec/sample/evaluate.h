@@ -15,6 +15,19 @@
 
 namespace uavsec {
 
+// Where an evaluation stands, after every round of one chunk per unfinished slot.
+struct EvaluationProgress {
+  bool precision_target = false;  // rel_stderr > 0
+  int slots_done = 0;             // at their precision target or their full sample count
+  int slots_total = 0;
+  std::int64_t samples_per_slot_done = 0;    // fixed count: drawn in each slot so far
+  std::int64_t samples_per_slot_target = 0;  // fixed count: samples_per_slot
+  std::int64_t samples_drawn = 0;            // over all slots
+  // Still to draw: exact for a fixed count, an upper bound (every unfinished slot reaching
+  // max_samples_per_slot) for a precision target.
+  std::int64_t samples_left_max = 0;
+};
+
 struct EvaluationOptions {
   // Fixed sample count per slot (used when rel_stderr is 0): costs N x samples kernel draws; the
   // standard errors fall as 1 / sqrt(samples).
@@ -36,7 +49,8 @@ struct EvaluationOptions {
   Precision precision = Precision::kDouble;
   // Compiled variant of the kernel (isa.h); must be supported by this CPU.
   Isa isa = BestIsa();
-  std::function<void(int slots_done, int slots_total)> progress;
+  // Called on the calling thread after every round; never changes the results.
+  std::function<void(const EvaluationProgress&)> progress;
 
   // The ranges of kEvaluationKeys, and an instruction set this CPU has.
   bool IsValid(std::string* error) const;

@@ -311,10 +311,17 @@ PlanResult PrerequisitePlan(const Scenario& s, Algorithm p, const PlannerOptions
                             const PlannedDesigns& planned) {
   const auto it = planned.find(p);
   if (it != planned.end()) return it->second;
-  PlannerOptions quiet = options;
-  quiet.progress = nullptr;
-  quiet.perturb_iterate_for_testing = nullptr;
-  return Plan(s, p, quiet, planned);
+  PlannerOptions inner = options;
+  inner.perturb_iterate_for_testing = nullptr;
+  // Its progress is part of this plan's: its starts are named after it.
+  if (options.progress) {
+    inner.progress = [&options, name = AlgorithmName(p)](const PlannerProgress& q) {
+      PlannerProgress named = q;
+      named.start = name + " " + q.start;
+      options.progress(named);
+    };
+  }
+  return Plan(s, p, inner, planned);
 }
 
 PlanResult RefineFrom(const Scenario& s, const PlanResult& start, const PlannerOptions& options,

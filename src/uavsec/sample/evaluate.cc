@@ -137,7 +137,24 @@ Evaluation Evaluate(const Scenario& s, const Design& d, const EvaluationOptions&
       }
       finished += done[i];
     }
-    if (options.progress) options.progress(adaptive ? finished : 0, n);
+    if (options.progress) {
+      EvaluationProgress p;
+      p.precision_target = adaptive;
+      p.slots_total = n;
+      const std::int64_t per_slot = first + count;
+      if (!adaptive) {
+        p.slots_done = per_slot >= target ? n : 0;
+        p.samples_per_slot_done = per_slot;
+        p.samples_per_slot_target = target;
+      } else {
+        p.slots_done = finished;
+      }
+      for (int i = 0; i < n; ++i) {
+        p.samples_drawn += moments[i].count;
+        if (!done[i]) p.samples_left_max += target - moments[i].count;
+      }
+      options.progress(p);
+    }
   }
 
   Evaluation ev;
