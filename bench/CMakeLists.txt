@@ -1,5 +1,4 @@
 # Benchmarks: built by default, never run as tests (timings flake on shared machines).
-find_package(benchmark REQUIRED)
 add_executable(plan_bench plan_bench.cc)
 target_link_libraries(plan_bench PRIVATE uavsec uavsec_warnings benchmark::benchmark)
 add_executable(sample_bench sample_bench.cc)

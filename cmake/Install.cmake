@@ -1,6 +1,7 @@
-# cmake --install: the CLI, the library with its public headers, the CMake package
-# (find_package(uavsec CONFIG) gives uavsec::uavsec) and the Python reader, into
-#   bin/uavsec, lib/libuavsec.a, include/uavsec/, lib/cmake/uavsec/, share/uavsec/python/.
+# cmake --install: the CLI with its bash completion, the library with its public headers, the
+# CMake package (find_package(uavsec CONFIG) gives uavsec::uavsec) and the Python reader, into
+#   bin/uavsec, share/bash-completion/completions/uavsec, lib/libuavsec.a, include/uavsec/,
+#   lib/cmake/uavsec/, share/uavsec/python/.
 include(CMakePackageConfigHelpers)
 
 set(UAVSEC_INSTALL_CMAKEDIR "${CMAKE_INSTALL_LIBDIR}/cmake/uavsec")
@@ -8,6 +9,9 @@ install(TARGETS uavsec EXPORT uavsecTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS uavsec_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# Where bash-completion looks for a command's completion (named after the command).
+install(FILES "${PROJECT_SOURCE_DIR}/data/completion/uavsec.bash"
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/bash-completion/completions RENAME uavsec)
 install(DIRECTORY "${PROJECT_SOURCE_DIR}/include/uavsec" DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(EXPORT uavsecTargets NAMESPACE uavsec:: DESTINATION ${UAVSEC_INSTALL_CMAKEDIR})
 

@@ -48,6 +48,13 @@ if(UAVSEC_SANITIZER)
   target_link_options(uavsec INTERFACE $<BUILD_INTERFACE:-fsanitize=${UAVSEC_SANITIZER}>)
 endif()
 
+# Random123 (headers only) serves the generator alone; a system directory is searched anyway (and
+# -I/usr/include would break the C++ library's #include_next).
+if(NOT UAVSEC_RANDOM123_INCLUDE_DIR IN_LIST CMAKE_CXX_IMPLICIT_INCLUDE_DIRECTORIES)
+  set_source_files_properties(uavsec/sample/random.cc PROPERTIES INCLUDE_DIRECTORIES
+                              "${UAVSEC_RANDOM123_INCLUDE_DIR}")
+endif()
+
 # The Monte Carlo kernel alone uses -ffast-math, so GCC vectorizes its logarithms through libmvec.
 set_source_files_properties(uavsec/sample/kernel.cc PROPERTIES COMPILE_OPTIONS "-ffast-math;-O3")
 set_source_files_properties(uavsec/sample/random.cc PROPERTIES COMPILE_OPTIONS "-O3")

@@ -1,4 +1,4 @@
-find_package(GTest REQUIRED)
+# GTest and Ipopt (PkgConfig::IPOPT) are found with the other dependencies (cmake/Dependencies.cmake).
 include(GoogleTest)
 
 # Unit and integration tests, one executable per src/ folder (tests/ mirrors src/).
@@ -63,8 +63,16 @@ uavsec_test(cli_test
   cli/input_cli_test.cc
   cli/golden_cli_test.cc
   cli/info_cli_test.cc
-  SHARED_FIXTURE_SUITES InfoFiles)
+  cli/progress_cli_test.cc
+  cli/help_cli_test.cc
+  SHARED_FIXTURE_SUITES InfoFiles ProgressCli)
 target_link_libraries(cli_test PRIVATE nlohmann_json::nlohmann_json)
+
+# The commands' progress reporter (apps/progress.cc), in process with a fake clock.
+uavsec_test(progress_test
+  cli/progress_test.cc
+  ${PROJECT_SOURCE_DIR}/apps/progress.cc)
+target_include_directories(progress_test PRIVATE ${PROJECT_SOURCE_DIR}/apps)
 
 # CLI smoke tests.
 add_test(NAME cli_help COMMAND uavsec_cli --help)
@@ -76,6 +84,17 @@ set_tests_properties(cli_scenario_show PROPERTIES PASS_REGULAR_EXPRESSION "n_slo
 add_test(NAME release_metadata
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/release_metadata_test.sh $<TARGET_FILE:uavsec_cli>
                  ${PROJECT_SOURCE_DIR})
+
+# The bash completion's commands are the CLI's, and it completes each command's options.
+add_test(NAME cli_completion
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/completion_test.sh $<TARGET_FILE:uavsec_cli>
+                 ${PROJECT_SOURCE_DIR})
+
+# scripts/build as an unprivileged user: finds the dependencies without apt (CMake only), lists
+# what is missing; configures a copy of the tree.
+add_test(NAME nonroot_build
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/nonroot_build_test.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(nonroot_build PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
 
 # The README's format tables are the declared ones (uavsec info --formats).
 add_test(NAME InfoFormatsReadme
@@ -103,8 +122,6 @@ foreach(shard RANGE ${last_shard})
   set_tests_properties(FuzzCorruption/${shard} PROPERTIES TIMEOUT 600 COST 1000)
 endforeach()
 
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 uavsec_test(plan_test
   plan/power_test.cc
   plan/trajectory_test.cc
