@@ -70,7 +70,7 @@ int Run(int argc, char** argv) {
       {"campaign", cli::CampaignCommand},
   };
   // help COMMAND [ACTION] is COMMAND [ACTION] --help.
-  if (all.size() >= 2 && all[0] == "help" && all[1] != "help") {
+  if (all.size() >= 2 && all[0] == "help" && all[1] != "help" && !all[1].starts_with("-")) {
     std::string names;
     for (const auto& [name, run] : commands) names += (names.empty() ? "" : ", ") + name;
     if (!commands.count(all[1])) {

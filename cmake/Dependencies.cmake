@@ -1,8 +1,8 @@
 # Every dependency of the build with its minimum version, found the standard CMake way, so that
 # a prefix or module install is found through CMAKE_PREFIX_PATH, <Package>_DIR or <Package>_ROOT
 # (README: Building without root). With -DUAVSEC_CHECK_DEPENDENCIES=ON nothing is required:
-# each one missing is printed as "uavsec-missing: NAME >= VERSION (HINT)" and the configure stops
-# there (scripts/build --check).
+# each one missing is printed as "uavsec-missing: NAME >= VERSION (HINT)", all found as
+# "uavsec-dependencies: all found", and the configure stops there (scripts/build --check).
 
 option(UAVSEC_CHECK_DEPENDENCIES "Only report the missing dependencies, configure nothing" OFF)
 set(UAVSEC_MISSING_DEPENDENCIES "")
@@ -68,5 +68,10 @@ if(UAVSEC_CHECK_DEPENDENCIES)
   if(NOT UAVSEC_MISSING_DEPENDENCIES)
     message(STATUS "uavsec-dependencies: all found")
   endif()
-  return()
+  # The check configures nothing: it stops here with an error, so that no empty build system is
+  # generated that a later `cmake --build` would silently build nothing with, and the next
+  # configure of this directory is a real one (the compiler checks stay cached).
+  set(UAVSEC_CHECK_DEPENDENCIES OFF CACHE BOOL "" FORCE)
+  message(FATAL_ERROR "uavsec: dependency check only (UAVSEC_CHECK_DEPENDENCIES): nothing was "
+                      "configured; configure again to build")
 endif()

@@ -69,6 +69,11 @@ TEST(HelpCli, BareHelpIsTheOverview) {
   EXPECT_EQ(r.exit_code, 0);
   EXPECT_EQ(r.out, RunCli("--help").out);
   EXPECT_NE(r.out.find("help [COMMAND [ACTION]]"), std::string::npos);
+  for (const char* args : {"help help", "help --help", "help -h"}) {
+    const auto h = RunCli(args);
+    EXPECT_EQ(h.exit_code, 0) << args;
+    EXPECT_EQ(h.out, r.out) << args;
+  }
 }
 
 TEST(HelpCli, UnknownCommandsAndActionsAreOneLineErrors) {
