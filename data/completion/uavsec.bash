@@ -21,7 +21,7 @@ _uavsec() {
     help)
       if ((COMP_CWORD == 2)); then
         mapfile -t COMPREPLY < <(compgen -W "${_uavsec_commands/ help/}" -- "$cur")
-      elif ((COMP_CWORD == 3)); then
+      elif ((COMP_CWORD == 3)) && [[ ${COMP_WORDS[2]} =~ ^[a-z]+$ ]]; then
         local name="_uavsec_actions_${COMP_WORDS[2]}"
         mapfile -t COMPREPLY < <(compgen -W "${!name-}" -- "$cur")
       fi

@@ -54,6 +54,7 @@ check "uavsec plan --no-" "--no-benchmark-starts " "$(complete_line plan --no-)"
 check "uavsec plan --p_u_" "--p_u_avg_dbm --p_u_max_dbm " "$(complete_line plan --p_u_)"
 check "uavsec evaluate --precision f" "float " "$(complete_line evaluate x.h5 --precision f)"
 check "uavsec plan --algorithm N" "NJ/T NP/T " "$(complete_line plan --algorithm N)"
+check "uavsec help --x a" "" "$(complete_line help --x a 2>&1)"
 # Another command's options are not offered.
 check "uavsec plan --samp" "" "$(complete_line plan --samp)"
 # An argument is a path.
