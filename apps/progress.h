@@ -17,7 +17,7 @@
 namespace uavsec::cli {
 
 struct ProgressOptions {
-  bool quiet = false;  // no progress and no summary on stderr (warnings and errors remain)
+  bool quiet = false;  // no progress and no summary on stderr (errors and some warnings remain)
   // Seconds between progress lines when stderr is not a terminal (a log file, a Slurm output).
   double interval_s = 10.0;
 };

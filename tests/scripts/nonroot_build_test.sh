@@ -17,6 +17,10 @@ if [[ $(id -u) -eq 0 ]]; then
     echo "SKIP: running as root and there is no user 'nobody' to build as"
     exit 77
   fi
+  if ! command -v setpriv >/dev/null; then
+    echo "SKIP: running as root and setpriv (util-linux) is missing"
+    exit 77
+  fi
   as_user=(setpriv --reuid=nobody --regid="$(id -g nobody)" --clear-groups --)
 fi
 
