@@ -91,10 +91,12 @@ add_test(NAME cli_completion
                  ${PROJECT_SOURCE_DIR})
 
 # scripts/build as an unprivileged user: finds the dependencies without apt (CMake only), lists
-# what is missing; configures a copy of the tree.
-add_test(NAME nonroot_build
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/nonroot_build_test.sh ${PROJECT_SOURCE_DIR})
-set_tests_properties(nonroot_build PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
+# what is missing; configures a copy of the tree (Release build only: it tests no compiled code).
+if(NOT UAVSEC_ENABLE_SANITIZERS)
+  add_test(NAME nonroot_build
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/nonroot_build_test.sh ${PROJECT_SOURCE_DIR})
+  set_tests_properties(nonroot_build PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
+endif()
 
 # The README's format tables are the declared ones (uavsec info --formats).
 add_test(NAME InfoFormatsReadme
