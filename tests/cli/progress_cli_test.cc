@@ -12,6 +12,7 @@
 #include "support/h5_compare.h"
 #include "support/run_cli.h"
 #include "uavsec/io/hdf5_interface.h"
+#include "uavsec/sample/evaluate.h"
 
 namespace uavsec {
 namespace {
@@ -98,16 +99,18 @@ TEST_F(ProgressCli, PlanLogsStartIterationAndBestEeAndChangesNoNumber) {
 
 TEST_F(ProgressCli, FixedSampleEvaluationLogsSamplesRateAndEta) {
   ASSERT_EQ(plan_.exit_code, 0) << plan_.err;
-  const std::string err = EvaluateBoth("--samples-per-slot 300000", "fixed");
+  const std::string err = EvaluateBoth("--samples-per-slot 100000 --flights 100", "fixed");
   const auto lines = ProgressLines(err, "evaluate: ", " samples per slot in 120 slots");
-  // 300000 samples per slot are several chunks (kEvaluationChunkSamples): a line for each.
-  EXPECT_GE(lines.size(), 2u) << err;
+  // One round per chunk of kEvaluationChunkSamples, a line for each (no interval).
+  const std::int64_t rounds = (100000 + kEvaluationChunkSamples - 1) / kEvaluationChunkSamples;
+  EXPECT_GE(rounds, 3);
+  EXPECT_EQ(static_cast<std::int64_t>(lines.size()), rounds) << err;
   for (const std::string& line : lines) {
-    EXPECT_NE(line.find("/300000 samples per slot"), std::string::npos) << line;
+    EXPECT_NE(line.find("/100000 samples per slot"), std::string::npos) << line;
     EXPECT_NE(line.find(" samples/s, "), std::string::npos) << line;
     EXPECT_NE(line.find(", ETA "), std::string::npos) << line;
   }
-  EXPECT_NE(lines.back().find("300000/300000 samples per slot in 120 slots (100%)"),
+  EXPECT_NE(lines.back().find("100000/100000 samples per slot in 120 slots (100%)"),
             std::string::npos)
       << err;
   ExpectNoRepeatedLine(err);
@@ -118,7 +121,7 @@ TEST_F(ProgressCli, FixedSampleEvaluationLogsSamplesRateAndEta) {
 TEST_F(ProgressCli, PrecisionTargetEvaluationNeverRepeatsALine) {
   ASSERT_EQ(plan_.exit_code, 0) << plan_.err;
   const std::string err =
-      EvaluateBoth("--rel-stderr 0.002 --max-samples-per-slot 400000 --flights 100", "target");
+      EvaluateBoth("--rel-stderr 0.002 --max-samples-per-slot 200000 --flights 100", "target");
   const auto lines = ProgressLines(err, "evaluate: ", " slots at target, ");
   EXPECT_GE(lines.size(), 2u) << err;
   for (const std::string& line : lines) {
@@ -145,9 +148,9 @@ TEST_F(ProgressCli, LiveOnATerminal) {
     GTEST_SKIP() << "script(1) is not installed";
   }
   const std::string out = Path("tty.txt");
-  const std::string command = "script -qec '" + std::string(UAVSEC_CLI) + " evaluate " +
-                              Copy("tty.h5") + " --samples-per-slot 100000' /dev/null >" + out +
-                              " 2>&1 </dev/null";
+  const std::string command =
+      "script -qec '" + std::string(UAVSEC_CLI) + " evaluate " + Copy("tty.h5") +
+      " --samples-per-slot 100000 --flights 100' /dev/null >" + out + " 2>&1 </dev/null";
   ASSERT_EQ(std::system(command.c_str()), 0) << ReadWhole(out);
   const std::string text = ReadWhole(out);
   EXPECT_NE(text.find("\revaluate: "), std::string::npos) << text;
