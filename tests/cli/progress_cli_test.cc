@@ -131,6 +131,21 @@ TEST_F(ProgressCli, PrecisionTargetEvaluationNeverRepeatsALine) {
   ExpectNoRepeatedLine(err);
 }
 
+// A campaign logs a line per finished job without an interval: jobs done of the total, each
+// line new.
+TEST_F(ProgressCli, CampaignRunLogsJobsDoneAndEta) {
+  const auto r = RunCli("campaign run " + testing::SourcePath("tests/golden/golden.ini") +
+                        " --threads 2 --progress-interval 0 --out " + Path("campaign"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto lines = ProgressLines(r.err, "campaign: ", " jobs, last ");
+  EXPECT_GE(lines.size(), 2u) << r.err;
+  for (const std::string& line : lines) {
+    EXPECT_NE(line.find(" jobs/min, ETA "), std::string::npos) << line;
+  }
+  EXPECT_EQ(lines.back().rfind("campaign: 8/8 jobs, last ", 0), 0u) << r.err;
+  ExpectNoRepeatedLine(r.err);
+}
+
 // At the default interval (10 s) a run of a second logs no progress, only its summary.
 TEST_F(ProgressCli, AShortRunLogsOnlyItsSummary) {
   ASSERT_EQ(plan_.exit_code, 0) << plan_.err;
