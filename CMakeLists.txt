@@ -13,16 +13,10 @@ option(UAVSEC_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(UAVSEC_BUILD_BENCH "Build the benchmarks in bench/" ON)
 
 include(GNUInstallDirs)
+include(cmake/Dependencies.cmake)
 include(cmake/Warnings.cmake)
 include(cmake/Sanitizers.cmake)
 include(cmake/Version.cmake)
-
-find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-find_package(Ceres REQUIRED)
-find_package(HDF5 REQUIRED COMPONENTS C)
-find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
-find_package(OpenMP REQUIRED COMPONENTS CXX)
-find_package(nlohmann_json 3 REQUIRED)
 
 add_subdirectory(src)
 add_subdirectory(apps)
