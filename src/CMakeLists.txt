@@ -1,6 +1,8 @@
 add_library(uavsec
   uavsec/model/scenario.cc
   uavsec/model/expint.cc
+  uavsec/model/fading.cc
+  uavsec/model/fading_reference.cc
   uavsec/model/rates.cc
   uavsec/model/energy.cc
   uavsec/model/design.cc
@@ -38,10 +40,11 @@ target_include_directories(uavsec PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}
 target_compile_features(uavsec PUBLIC cxx_std_20)
 # Public headers use Eigen types only. Ceres (the trajectory solver; plan/exact_rates.h is the one
 # header with Jets, and it is internal), HDF5 (io/hdf5_interface.cc alone), OpenMP (parallel.h,
-# internal) and Boost.Program_options (io/ini.cc reads the INI files) stay private.
+# internal), Boost.Program_options (io/ini.cc reads the INI files) and Boost.Math (the quadrature
+# of model/fading_reference.cc) stay private.
 target_link_libraries(uavsec
   PUBLIC Eigen3::Eigen
-  PRIVATE Ceres::ceres OpenMP::OpenMP_CXX Boost::program_options hdf5::hdf5
+  PRIVATE Ceres::ceres OpenMP::OpenMP_CXX Boost::headers Boost::program_options hdf5::hdf5
           $<BUILD_INTERFACE:uavsec_warnings> $<BUILD_INTERFACE:uavsec_sanitizers>)
 # Instrumented objects need the sanitizer runtime in whatever links them.
 if(UAVSEC_SANITIZER)

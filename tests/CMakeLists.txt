@@ -49,6 +49,7 @@ endfunction()
 uavsec_test(model_test
   model/expint_test.cc
   model/rates_test.cc
+  model/fading_test.cc
   model/energy_test.cc
   model/scenario_test.cc
   model/feasibility_test.cc)

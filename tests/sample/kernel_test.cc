@@ -16,8 +16,8 @@ struct Rates {
 };
 
 // One sample computed the slow way, as random.h and kernel.h document it: Random123's own
-// Philox4x32-10 words, uniforms (w + 1) 2^-32, X = -ln u, Z = -ln u', rates in plain double
-// (this file is not compiled with -ffast-math).
+// Philox4x32-10 words, the words PaperDraws names, the Rayleigh gains of fading.h, rates in plain
+// double (this file is not compiled with -ffast-math).
 Rates ReferenceSample(const SlotSampler& p, const SampleStream& where, std::uint64_t sample) {
   const std::uint64_t batch = sample / kBatchSamples;
   const int within = static_cast<int>(sample % kBatchSamples);
@@ -27,9 +27,26 @@ Rates ReferenceSample(const SlotSampler& p, const SampleStream& where, std::uint
       PhiloxReference({static_cast<std::uint32_t>(pair), static_cast<std::uint32_t>(pair >> 32),
                        where.slot, where.stream},
                       KeyFromSeed(where.seed));
-  const double x = -std::log((static_cast<double>(w[2 * half]) + 1.0) * 0x1p-32);
-  const double z = -std::log((static_cast<double>(w[2 * half + 1]) + 1.0) * 0x1p-32);
+  const auto draw = [&](int link) {
+    return fading::Rayleigh::Gain<double>(
+        [&](int word) { return w[PaperDraws::WordOf(half, link, word)]; });
+  };
+  const double x = draw(PaperDraws::kRsi), z = draw(PaperDraws::kSourceEve);
   return {std::log2(1.0 + p.a / (p.b * x + p.c)), std::log2(1.0 + p.t * z)};
+}
+
+// The documented layout itself: X of the first half is -ln((w0 + 1) 2^-32), Z of the second half
+// -ln((w3 + 1) 2^-32), written out by hand.
+TEST(PaperDraws, WordsAreTheDocumentedOnes) {
+  const PhiloxCounter w = PhiloxReference({5, 0, 2, 9}, KeyFromSeed(1234));
+  const auto at = [&](int half, int link) {
+    return fading::Rayleigh::Gain<double>(
+        [&](int word) { return w[PaperDraws::WordOf(half, link, word)]; });
+  };
+  EXPECT_EQ(at(0, PaperDraws::kRsi), -std::log((static_cast<double>(w[0]) + 1.0) * 0x1p-32));
+  EXPECT_EQ(at(0, PaperDraws::kSourceEve), -std::log((static_cast<double>(w[1]) + 1.0) * 0x1p-32));
+  EXPECT_EQ(at(1, PaperDraws::kRsi), -std::log((static_cast<double>(w[2]) + 1.0) * 0x1p-32));
+  EXPECT_EQ(at(1, PaperDraws::kSourceEve), -std::log((static_cast<double>(w[3]) + 1.0) * 0x1p-32));
 }
 
 // Links from strong to no RSI (b = 0 takes the kernel's deterministic branch), E strong to weak.

@@ -29,8 +29,8 @@ double RateEveBound(const SlotLink& l);
 // Eq. (7) without [.]^+: the slot's bound on the secrecy rate.
 inline double SecrecyRateBound(const SlotLink& l) { return RateUavBound(l) - RateEveBound(l); }
 
-// Exact ergodic rates (bps/Hz), through e^x E1(x). With X ~ Exp(1) the RSI gain and Z ~ Exp(1) the
-// S-E fading:
+// Exact ergodic rates (bps/Hz) of the paper's model, from the Rayleigh model's closed forms
+// (fading.h), through e^x E1(x). With X ~ Exp(1) the RSI gain and Z ~ Exp(1) the S-E fading:
 //   E[log2(1 + a/(bX + c))] = [ln((a+c)/c) + g((a+c)/b) - g(c/b)] / ln 2,  g(x) = e^x E1(x);
 //   E[log2(1 + tZ)]        = g(1/t) / ln 2.
 double RateUavExact(const SlotLink& l);
@@ -48,7 +48,7 @@ struct ExactRateSlopes {
 ExactRateSlopes ExactRateDerivatives(const Scenario& s, const Eigen::Vector2d& q_m, double p_s_w,
                                      double p_u_w);
 
-// The same closed forms on bare arguments (used by the sampler's tests and by the planners).
+// The same closed forms on bare arguments, in bits (fading::Rayleigh's, over ln 2).
 double ErgodicRateRsi(double signal_w, double rsi_w, double noise_w);
 double ErgodicRateRayleigh(double snr);
 

@@ -4,6 +4,7 @@
 #include <array>
 #include <cstdint>
 
+#include "uavsec/model/fading.h"
 #include "uavsec/sample/isa.h"
 
 namespace uavsec {
@@ -15,10 +16,26 @@ namespace uavsec {
 //   counter = {pair index bits 0-31, pair index bits 32-63, slot, stream}
 // where `stream` names the design (the same for every algorithm of one scenario point, so their
 // evaluations see the same fading: common random numbers). Within a batch of kBatchPairs pairs,
-// sample s < kBatchPairs uses words 0 and 1 of pair s (X for the RSI, Z for the S-E fading) and
-// sample kBatchPairs + s uses words 2 and 3. No sample depends on which thread drew it.
+// sample h kBatchPairs + s (half h = 0, 1) uses the words of pair s that PaperDraws names. No
+// sample depends on which thread drew it.
 inline constexpr int kBatchPairs = 256;
-inline constexpr int kBatchSamples = 2 * kBatchPairs;
+inline constexpr int kSamplesPerPair = 2;
+inline constexpr int kBatchSamples = kSamplesPerPair * kBatchPairs;
+inline constexpr int kPhiloxWords = 4;
+
+// The draws of one sample under the paper's model, in the words of its pair: the S-U and U-E
+// links are LoS (no draws); the RSI gain X and the S-E gain Z are Rayleigh, one word each.
+struct PaperDraws {
+  static constexpr int kRsi = 0;                                      // first word of X
+  static constexpr int kSourceEve = kRsi + fading::Rayleigh::kWords;  // first word of Z
+  static constexpr int kWordsPerSample = kSourceEve + fading::Rayleigh::kWords;
+  // Word `link` + `word` of the sample in half `half` of a batch.
+  static constexpr int WordOf(int half, int link, int word = 0) {
+    return half * kWordsPerSample + link + word;
+  }
+};
+static_assert(kSamplesPerPair * PaperDraws::kWordsPerSample == kPhiloxWords,
+              "the paper's draws use every word of a pair");
 
 struct PhiloxKey {
   std::uint32_t k0, k1;
@@ -37,7 +54,7 @@ PhiloxCounter PhiloxReference(const PhiloxCounter& counter, PhiloxKey key);
 // PhiloxReference on every instruction set (tested): kAvx512 runs a hand-vectorized path, the
 // others the same rounds written for the auto-vectorizer. `isa` must be supported by the CPU.
 void PhiloxBatch(std::uint64_t first_pair, std::uint32_t slot, std::uint32_t stream, PhiloxKey key,
-                 std::uint32_t out[4][kBatchPairs], Isa isa = BestIsa());
+                 std::uint32_t out[kPhiloxWords][kBatchPairs], Isa isa = BestIsa());
 
 }  // namespace uavsec
 

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "uavsec/model/expint.h"
+#include "uavsec/model/fading.h"
 
 namespace uavsec {
 
@@ -30,20 +30,16 @@ double RateEveBound(const SlotLink& l) {
 }
 
 double ErgodicRateRsi(double signal_w, double rsi_w, double noise_w) {
-  if (signal_w <= 0.0) return 0.0;
-  const double a = signal_w, b = rsi_w, c = noise_w;
-  if (b <= 0.0) return std::log1p(a / c) / std::numbers::ln2;
-  return (std::log1p(a / c) + ScaledExpint1((a + c) / b) - ScaledExpint1(c / b)) /
-         std::numbers::ln2;
+  return fading::Rayleigh::RateOverInterferenceNats(signal_w, rsi_w, noise_w) / std::numbers::ln2;
 }
 
 double ErgodicRateRayleigh(double snr) {
-  if (snr <= 0.0) return 0.0;
-  return ScaledExpint1(1.0 / snr) / std::numbers::ln2;
+  return fading::Rayleigh::ErgodicRateNats(snr) / std::numbers::ln2;
 }
 
 ExactRateSlopes ExactRateDerivatives(const Scenario& s, const Eigen::Vector2d& q_m, double p_s_w,
                                      double p_u_w) {
+  using fading::Rayleigh;
   using std::numbers::ln2;
   const double h_su = LosGain(s, q_m, Eigen::Vector2d::Zero());
   const double h_ue = LosGain(s, q_m, s.eve_m);
@@ -51,16 +47,17 @@ ExactRateSlopes ExactRateDerivatives(const Scenario& s, const Eigen::Vector2d& q
   const double k = s.SourceEveGain() / (p_u_w * h_ue + c);  // t = k p_S
   const double t = k * p_s_w;
   ExactRateSlopes d{};
-  d.du_dps = b > 0.0 ? h_su * ScaledExpint1((a + c) / b) / (b * ln2) : h_su / ((c + a) * ln2);
+  d.du_dps =
+      b > 0.0 ? h_su * Rayleigh::InverseMean((a + c) / b) / (b * ln2) : h_su / ((c + a) * ln2);
   // r(y)/p_S = k r(y) y, which tends to k as p_S -> 0.
-  d.de_dps = t > 0.0 ? k * OneMinusXScaledExpint1(1.0 / t) / t / ln2 : k / ln2;
+  d.de_dps = t > 0.0 ? k * Rayleigh::FractionMean(1.0 / t) / t / ln2 : k / ln2;
   if (b > 0.0) {
     d.du_dpu = s.rsi_gain_w *
-               (OneMinusXScaledExpint1((a + c) / b) - OneMinusXScaledExpint1(c / b)) / (b * ln2);
+               (Rayleigh::FractionMean((a + c) / b) - Rayleigh::FractionMean(c / b)) / (b * ln2);
   } else {
     d.du_dpu = -s.rsi_gain_w * a / (c * (a + c) * ln2);
   }
-  d.de_dpu = t > 0.0 ? -OneMinusXScaledExpint1(1.0 / t) * h_ue / ((p_u_w * h_ue + c) * ln2) : 0.0;
+  d.de_dpu = t > 0.0 ? -Rayleigh::FractionMean(1.0 / t) * h_ue / ((p_u_w * h_ue + c) * ln2) : 0.0;
   return d;
 }
 

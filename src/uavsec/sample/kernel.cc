@@ -12,26 +12,25 @@ namespace uavsec {
 namespace {
 
 constexpr double kInvLn2 = 1.0 / std::numbers::ln2;
-constexpr double kTwoPowMinus32 = 0x1p-32;
 
-// Rates of the 2 * kBatchPairs samples of one batch. Uniforms on (0, 1] as (w + 1) 2^-32, so the
-// exponential variates -log(u) never take log(0).
+// Rates of the kBatchSamples samples of one batch under the paper's model (PaperDraws).
 template <typename Real>
-__attribute__((always_inline)) inline void BatchRates(const SlotSampler& p,
-                                                      const std::uint32_t w[4][kBatchPairs],
-                                                      Real* __restrict ru, Real* __restrict re) {
+__attribute__((always_inline)) inline void BatchRates(
+    const SlotSampler& p, const std::uint32_t w[kPhiloxWords][kBatchPairs], Real* __restrict ru,
+    Real* __restrict re) {
+  using fading::Rayleigh;
   const Real a = static_cast<Real>(p.a), b = static_cast<Real>(p.b), c = static_cast<Real>(p.c);
   const Real t = static_cast<Real>(p.t);
-  const Real scale = static_cast<Real>(kTwoPowMinus32), inv_ln2 = static_cast<Real>(kInvLn2);
-  for (int half = 0; half < 2; ++half) {
-    const std::uint32_t* __restrict wx = w[2 * half];
-    const std::uint32_t* __restrict wz = w[2 * half + 1];
+  const Real inv_ln2 = static_cast<Real>(kInvLn2);
+  for (int half = 0; half < kSamplesPerPair; ++half) {
+    const std::uint32_t* __restrict wx = w[PaperDraws::WordOf(half, PaperDraws::kRsi)];
+    const std::uint32_t* __restrict wz = w[PaperDraws::WordOf(half, PaperDraws::kSourceEve)];
     Real* __restrict u_out = ru + half * kBatchPairs;
     Real* __restrict e_out = re + half * kBatchPairs;
     if (b > Real(0)) {
       for (int k = 0; k < kBatchPairs; ++k) {
-        const Real x = -std::log((static_cast<Real>(wx[k]) + Real(1)) * scale);
-        const Real z = -std::log((static_cast<Real>(wz[k]) + Real(1)) * scale);
+        const Real x = Rayleigh::GainFromWord<Real>(wx[k]);
+        const Real z = Rayleigh::GainFromWord<Real>(wz[k]);
         u_out[k] = std::log1p(a / (b * x + c)) * inv_ln2;
         e_out[k] = std::log1p(t * z) * inv_ln2;
       }
@@ -39,7 +38,7 @@ __attribute__((always_inline)) inline void BatchRates(const SlotSampler& p,
       // No RSI: R_U is deterministic and must equal the bound exactly.
       const Real fixed = static_cast<Real>(p.rate_u_without_rsi);
       for (int k = 0; k < kBatchPairs; ++k) {
-        const Real z = -std::log((static_cast<Real>(wz[k]) + Real(1)) * scale);
+        const Real z = Rayleigh::GainFromWord<Real>(wz[k]);
         u_out[k] = fixed;
         e_out[k] = std::log1p(t * z) * inv_ln2;
       }
@@ -52,7 +51,7 @@ __attribute__((always_inline)) inline RateMoments SampleSlotBody(const SlotSampl
                                                                  const SampleStream& where,
                                                                  std::uint64_t first,
                                                                  std::uint64_t count, Isa isa) {
-  alignas(64) std::uint32_t words[4][kBatchPairs];
+  alignas(64) std::uint32_t words[kPhiloxWords][kBatchPairs];
   alignas(64) Real ru[kBatchSamples];
   alignas(64) Real re[kBatchSamples];
   const PhiloxKey key = KeyFromSeed(where.seed);
@@ -80,7 +79,7 @@ __attribute__((always_inline)) inline void InstantSecrecyBody(const SlotSampler&
                                                               const SampleStream& where,
                                                               std::uint64_t count, double* out,
                                                               Isa isa) {
-  alignas(64) std::uint32_t words[4][kBatchPairs];
+  alignas(64) std::uint32_t words[kPhiloxWords][kBatchPairs];
   alignas(64) double ru[kBatchSamples];
   alignas(64) double re[kBatchSamples];
   const PhiloxKey key = KeyFromSeed(where.seed);
@@ -130,7 +129,7 @@ SlotSampler MakeSlotSampler(const SlotLink& l) {
                      ref_u,
                      ref_e,
                      ref_u > ref_e ? ref_u - ref_e : 0.0,
-                     std::log1p(l.signal_u_w / l.noise_w) * kInvLn2};
+                     fading::LineOfSight::ErgodicRateNats(l.signal_u_w / l.noise_w) * kInvLn2};
 }
 
 void RateMoments::Add(const RateMoments& o) {

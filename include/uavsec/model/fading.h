@@ -1,0 +1,185 @@
+#ifndef UAVSEC_MODEL_FADING_H_
+#define UAVSEC_MODEL_FADING_H_
+
+// The small-scale fading models: per model, the power gain G (unit mean, so a link's mean gain
+// stays its path-loss gain), its Laplace transform E[exp(-x G)] for the references
+// (fading_reference.h), the exact ergodic rate where a closed form exists (templated, so Ceres
+// Jets flow through it; plan/exact_rates.h supplies the Jet derivative of e^x E1(x)), and the
+// sampling transform from Philox words. Each model names the words one draw consumes, in order;
+// which words of a Philox output feed which link is sample/random.h's PaperDraws.
+
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <numbers>
+#include <string>
+#include <variant>
+
+#include "uavsec/model/expint.h"
+
+namespace uavsec::fading {
+
+// A uniform on (0, 1] from one 32-bit Philox word, (w + 1) 2^-32, so log(u) is always finite.
+template <typename Real>
+inline Real UniformFromWord(std::uint32_t word) {
+  return (static_cast<Real>(word) + Real(1)) * static_cast<Real>(0x1p-32);
+}
+
+// An Exp(1) variate -ln u from one word.
+template <typename Real>
+inline Real ExponentialFromWord(std::uint32_t word) {
+  return -std::log(UniformFromWord<Real>(word));
+}
+
+// e^x E1(x) for T = double; plan/exact_rates.h specializes it for Ceres Jets.
+template <typename T>
+struct ScaledExpint1Of {
+  static T Eval(const T& x) { return ScaledExpint1(x); }
+};
+
+// Deterministic gain G = 1 (the paper's S-U and U-E links).
+struct LineOfSight {
+  static constexpr int kWords = 0;
+  int Words() const { return kWords; }
+  static constexpr double MeanGain() { return 1.0; }
+  template <typename Real, typename WordAt>
+  static Real Gain(const WordAt& /*word*/) {
+    return Real(1);
+  }
+  // ln E[exp(-x G)] = -x.
+  static long double LogLaplace(long double x) { return -x; }
+  // E ln(1 + snr G) = ln(1 + snr).
+  template <typename T>
+  static T ErgodicRateNats(const T& snr) {
+    using std::log1p;
+    return log1p(snr);
+  }
+};
+
+// G ~ Exp(1): Rayleigh amplitude (the paper's loop interference and S-E fading). Its closed
+// forms all go through the moments E[1/(x + G)] = e^x E1(x) and E[G/(x + G)] = 1 - x e^x E1(x).
+struct Rayleigh {
+  enum Word : int { kExponential = 0, kWords };  // -ln u of word 0
+  int Words() const { return kWords; }
+  static constexpr double MeanGain() { return 1.0; }
+  template <typename Real, typename WordAt>
+  static Real Gain(const WordAt& word) {
+    return GainFromWord<Real>(word(kExponential));
+  }
+  // The same from the one word itself (what the vectorized kernel calls).
+  template <typename Real>
+  static Real GainFromWord(std::uint32_t exponential_word) {
+    return ExponentialFromWord<Real>(exponential_word);
+  }
+  // ln E[exp(-x G)] = -ln(1 + x).
+  static long double LogLaplace(long double x) { return -std::log1p(x); }
+
+  // E[1/(x + G)] = e^x E1(x), x > 0.
+  template <typename T>
+  static T InverseMean(const T& x) {
+    return ScaledExpint1Of<T>::Eval(x);
+  }
+  // E[G/(x + G)] = 1 - x e^x E1(x), x > 0 (the elasticity t d/dt of E ln(1 + tG) at t = 1/x).
+  static double FractionMean(double x) { return OneMinusXScaledExpint1(x); }
+
+  // E ln(1 + snr G) = e^{1/snr} E1(1/snr); 0 at snr <= 0.
+  template <typename T>
+  static T ErgodicRateNats(const T& snr) {
+    if (snr <= T(0.0)) return T(0.0);
+    return InverseMean(T(1.0) / snr);
+  }
+  // E ln(1 + a / (b G + c)) with G this model's gain on the interference (a > 0 signal, b >= 0
+  // mean interference, c > 0 noise) = ln((a + c)/c) + e^x1 E1(x1) - e^x0 E1(x0),
+  // x1 = (a + c)/b, x0 = c/b; ln(1 + a/c) at b = 0, and 0 at a <= 0.
+  template <typename T>
+  static T RateOverInterferenceNats(const T& a, double b, double c) {
+    using std::log1p;
+    if (a <= T(0.0)) return T(0.0);
+    if (b <= 0.0) return log1p(a / c);
+    return LineOfSight::ErgodicRateNats(a / c) + InverseMean((a + c) / b) - InverseMean(c / b);
+  }
+  // What the fading interference costs against none, for b > 0:
+  // E ln(1 + a/(b G + c)) - ln(1 + a/c) = e^x1 E1(x1) - e^x0 E1(x0) <= 0. The planner's P&T-exact
+  // cost (plan/exact_rates.h) adds it to ln(1 + a/c); that grouping and the one above differ in
+  // the last bit, and each is kept so that the designs and evaluations stay bit for bit.
+  template <typename T>
+  static T InterferenceLossNats(const T& a, double b, double c) {
+    return InverseMean((a + c) / b) - InverseMean(c / b);
+  }
+};
+
+// Rician with K-factor k (linear; +inf is LoS): G = |sqrt(k/(k+1)) + CN(0, 1/(k+1))|^2, the
+// scattered part drawn as sqrt(-ln u) e^{2 pi i u'} (Box-Muller). K = 0 is Rayleigh in law.
+struct Rician {
+  enum Word : int { kScatterPower = 0, kScatterPhase, kWords };
+  double k;
+  static Rician FromDb(double k_db) { return Rician{std::pow(10.0, k_db / 10.0)}; }
+  int Words() const { return kWords; }
+  static constexpr double MeanGain() { return 1.0; }
+  template <typename Real, typename WordAt>
+  Real Gain(const WordAt& word) const {
+    if (std::isinf(k)) return Real(1);
+    const Real scatter = std::sqrt(ExponentialFromWord<Real>(word(kScatterPower)));
+    const Real phase =
+        static_cast<Real>(2.0 * std::numbers::pi) * UniformFromWord<Real>(word(kScatterPhase));
+    const Real in_phase = static_cast<Real>(std::sqrt(k)) + scatter * std::cos(phase);
+    const Real quadrature = scatter * std::sin(phase);
+    return (in_phase * in_phase + quadrature * quadrature) / static_cast<Real>(k + 1.0);
+  }
+  // ln E[exp(-x G)] = ln((k+1)/(k+1+x)) - k x/(k+1+x).
+  long double LogLaplace(long double x) const {
+    if (std::isinf(k)) return -x;
+    const long double k1 = static_cast<long double>(k) + 1.0L;
+    return -std::log1p(x / k1) - static_cast<long double>(k) * x / (k1 + x);
+  }
+};
+
+// Nakagami-m amplitude, G ~ Gamma(m, 1/m), for m a positive multiple of 1/2: the sum of floor(m)
+// exponentials and, for half-integer m, one Gamma(1/2) = -ln u cos^2(2 pi u') (a squared
+// Gaussian / 2), all over m. m = 1 is Rayleigh (the same draws, bit for bit).
+struct Nakagami {
+  double m;
+  // Words of one draw: [0, floor(m)) the exponentials, then (half-integer m) the last two.
+  int Exponentials() const { return static_cast<int>(std::floor(m)); }
+  bool HalfInteger() const { return m != std::floor(m); }
+  int HalfExponentialWord() const { return Exponentials(); }
+  int HalfPhaseWord() const { return Exponentials() + 1; }
+  int Words() const { return Exponentials() + (HalfInteger() ? 2 : 0); }
+  static constexpr double MeanGain() { return 1.0; }
+  template <typename Real, typename WordAt>
+  Real Gain(const WordAt& word) const {
+    Real sum = Real(0);
+    for (int i = 0; i < Exponentials(); ++i) sum += ExponentialFromWord<Real>(word(i));
+    if (HalfInteger()) {
+      const Real c = std::cos(static_cast<Real>(2.0 * std::numbers::pi) *
+                              UniformFromWord<Real>(word(HalfPhaseWord())));
+      sum += ExponentialFromWord<Real>(word(HalfExponentialWord())) * c * c;
+    }
+    return sum / static_cast<Real>(m);
+  }
+  // ln E[exp(-x G)] = -m ln(1 + x/m).
+  long double LogLaplace(long double x) const {
+    return -static_cast<long double>(m) * std::log1p(x / static_cast<long double>(m));
+  }
+};
+
+// One of the models, for code that picks a model at run time.
+using Model = std::variant<LineOfSight, Rayleigh, Rician, Nakagami>;
+
+// "LoS", "Rayleigh", "Rician K = 10 dB", "Nakagami m = 1.5".
+std::string Describe(const Model& model);
+
+// The model's words per draw.
+inline int Words(const Model& model) {
+  return std::visit([](const auto& f) { return f.Words(); }, model);
+}
+
+// One draw of G from words word(0), ..., word(Words(model) - 1) (scalar).
+template <typename WordAt>
+double Gain(const Model& model, const WordAt& word) {
+  return std::visit([&](const auto& f) { return f.template Gain<double>(word); }, model);
+}
+
+}  // namespace uavsec::fading
+
+#endif  // UAVSEC_MODEL_FADING_H_
