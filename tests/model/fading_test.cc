@@ -128,15 +128,16 @@ double Density(const Model& model, double g) {
 // int_0^inf f, as tanh-sinh on [0, 1] (where the mass of a unit-mean gain sits) plus exp-sinh on
 // [1, inf).
 template <typename F>
-double IntegrateHalfLine(const F& f) {
+double IntegrateHalfLine(const F& f, double tolerance = 1e-14) {
   boost::math::quadrature::tanh_sinh<double> head;
   boost::math::quadrature::exp_sinh<double> tail;
-  return head.integrate(f, 0.0, 1.0, 1e-14) + tail.integrate(f, 1.0, kInf, 1e-14);
+  return head.integrate(f, 0.0, 1.0, tolerance) + tail.integrate(f, 1.0, kInf, tolerance);
 }
 
 // E ln(1 + t G) = int_0^inf t / (1 + t g) P(G > g) dg (integration by parts).
-double RateNatsBySurvival(const Model& model, double t) {
-  return IntegrateHalfLine([&](double g) { return t / (1.0 + t * g) * Survival(model, g); });
+double RateNatsBySurvival(const Model& model, double t, double tolerance = 1e-14) {
+  return IntegrateHalfLine([&](double g) { return t / (1.0 + t * g) * Survival(model, g); },
+                           tolerance);
 }
 
 TEST(FadingReference, MatchesTheSurvivalFunctionIntegral) {
@@ -176,10 +177,15 @@ TEST(FadingReference, TwoFadingLinksMatchANestedQuadrature) {
       {Nakagami{1.5}, Rician::FromDb(3), 3e-13, 1e-14, 1e-14},
       {Rician::FromDb(0), Rician::FromDb(5), 1e-11, 2e-12, 1e-13},
   };
+  // Tolerances of 1e-12 on both levels (double-exponential quadrature is far more accurate than
+  // its error estimate once converged) keep this to about a second.
   for (const Case& k : cases) {
-    const double nested = IntegrateHalfLine([&](double y) {
-      return Density(k.interference, y) * RateNatsBySurvival(k.signal, k.a / (k.b * y + k.c));
-    });
+    const double nested = IntegrateHalfLine(
+        [&](double y) {
+          return Density(k.interference, y) *
+                 RateNatsBySurvival(k.signal, k.a / (k.b * y + k.c), 1e-12);
+        },
+        1e-12);
     ExpectClose(ErgodicRateReference(k.signal, k.a, k.interference, k.b, k.c),
                 nested / std::numbers::ln2, 1e-10,
                 Describe(k.signal) + " over " + Describe(k.interference));
