@@ -96,6 +96,20 @@ TEST(FadingReference, RejectsBadModelsAndPowers) {
   EXPECT_THROW(ErgodicRateReference(Rayleigh{}, 1.0, Rayleigh{}, -1.0, 1.0), std::invalid_argument);
   EXPECT_THROW(ErgodicRateReference(Rayleigh{}, 1.0, Rayleigh{}, 1.0, 0.0), std::invalid_argument);
   EXPECT_EQ(ErgodicRateReference(Rician{10.0}, 0.0), 0.0);
+  for (const Model& m : {Model(Rician::FromDb(-kInf)), Model(Rician::FromDb(kInf)),
+                         Model(Nakagami{0.5}), Model(Nakagami{7.5}), Model(LineOfSight{})}) {
+    EXPECT_NO_THROW(Validate(m)) << Describe(m);
+  }
+  for (const Model& m : {Model(Rician{std::nan("")}), Model(Nakagami{kInf}),
+                         Model(Nakagami{std::nan("")}), Model(Nakagami{1.25})}) {
+    EXPECT_THROW(Validate(m), std::invalid_argument) << Describe(m);
+  }
+  try {
+    Validate(Nakagami{0.75});
+    ADD_FAILURE() << "m = 0.75 accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("Nakagami m = 0.75"), std::string::npos) << e.what();
+  }
 }
 
 // ---- A second method: the survival function of G, and Nakagami's closed form ------------------

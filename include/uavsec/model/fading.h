@@ -166,6 +166,11 @@ struct Nakagami {
 // One of the models, for code that picks a model at run time.
 using Model = std::variant<LineOfSight, Rayleigh, Rician, Nakagami>;
 
+// Throws std::invalid_argument naming the parameter and its range unless Rician K >= 0 (linear,
+// +inf allowed) and Nakagami m is a finite positive multiple of 1/2. Every model's Gain, Words and
+// LogLaplace assume a valid model.
+void Validate(const Model& model);
+
 // "LoS", "Rayleigh", "Rician K = 10 dB", "Nakagami m = 1.5".
 std::string Describe(const Model& model);
 

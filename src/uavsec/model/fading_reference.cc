@@ -9,21 +9,6 @@
 namespace uavsec::fading {
 namespace {
 
-void Validate(const Model& model) {
-  std::visit(
-      [](const auto& f) {
-        using F = std::decay_t<decltype(f)>;
-        if constexpr (std::is_same_v<F, Rician>) {
-          if (!(f.k >= 0.0)) throw std::invalid_argument("Rician K must be >= 0 (linear)");
-        } else if constexpr (std::is_same_v<F, Nakagami>) {
-          if (!(f.m >= 0.5) || std::isinf(f.m) || 2.0 * f.m != std::floor(2.0 * f.m)) {
-            throw std::invalid_argument("Nakagami m must be 0.5, 1, 1.5, ...");
-          }
-        }
-      },
-      model);
-}
-
 long double LogLaplace(const Model& model, long double x) {
   return std::visit([x](const auto& f) { return f.LogLaplace(x); }, model);
 }
