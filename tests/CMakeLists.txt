@@ -13,6 +13,13 @@ function(uavsec_test name)
   cmake_parse_arguments(ARG "" "" "FILE_FIXTURE_SUITES;SHARED_FIXTURE_SUITES" ${ARGN})
   add_executable(${name} ${ARG_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE uavsec GTest::gtest_main uavsec_warnings uavsec_sanitizers)
+  # Test code is compiled for a short build, not for speed: the library and the CLI it checks keep
+  # the build's optimization. -O0 under the sanitizers, which see the most there.
+  if(UAVSEC_ENABLE_SANITIZERS)
+    target_compile_options(${name} PRIVATE -O0)
+  else()
+    target_compile_options(${name} PRIVATE -O1)
+  endif()
   # src/: the tests of the internal headers (plan/exact_rates.h, plan/trajectory_losses.h,
   # parallel.h).
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src)
