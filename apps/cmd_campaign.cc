@@ -2,12 +2,14 @@
 
 #include <cstdio>
 #include <iostream>
+#include <nlohmann/json.hpp>
 
 #include "cli.h"
 #include "uavsec/campaign/campaign.h"
 #include "uavsec/campaign/results.h"
 #include "uavsec/campaign/runner.h"
 #include "uavsec/campaign/runner_options.h"
+#include "uavsec/campaign/status.h"
 #include "uavsec/error.h"
 
 namespace uavsec::cli {
@@ -150,13 +152,121 @@ int Compare(const std::vector<std::string>& args) {
   return kExitOk;
 }
 
+std::string ShardLine(const ShardStatus& s) {
+  char buffer[256];
+  std::snprintf(buffer, sizeof buffer,
+                "%d jobs: %d done, %d failed, %d damaged, %d in flight, %d abandoned, %d missing",
+                s.jobs, s.done, s.failed, s.damaged, s.in_flight, s.abandoned, s.missing);
+  std::string line = buffer;
+  if (s.eta_s == 0) {
+    line += "; finished";
+  } else if (s.eta_s > 0) {
+    line += "; ETA " + Duration(s.eta_s) + " at its pace so far";
+  } else {
+    line += "; ETA unknown (no job published yet)";
+  }
+  if (!s.running.empty()) line += "; running: " + s.running;
+  return line;
+}
+
+nlohmann::ordered_json ShardJson(const ShardStatus& s) {
+  nlohmann::ordered_json j = {
+      {"shard", std::to_string(s.shard.index) + "/" + std::to_string(s.shard.count)},
+      {"jobs", s.jobs},
+      {"done", s.done},
+      {"failed", s.failed},
+      {"damaged", s.damaged},
+      {"in_flight", s.in_flight},
+      {"abandoned", s.abandoned},
+      {"missing", s.missing},
+      {"busy_s", s.busy_s}};
+  j["eta_s"] = s.eta_s >= 0 ? nlohmann::ordered_json(s.eta_s) : nlohmann::ordered_json();
+  j["running"] = s.running.empty() ? nlohmann::ordered_json() : nlohmann::ordered_json(s.running);
+  return j;
+}
+
+int Status(const std::vector<std::string>& args) {
+  po::options_description options("uavsec campaign status DIR [--json]");
+  options.add_options()("help,h", "print this help")("dir", po::value<std::string>(),
+                                                     "campaign directory (only read)")(
+      "json", "print the status as JSON");
+  po::positional_options_description positional;
+  positional.add("dir", 1);
+  po::variables_map vm;
+  if (!ParseCommand(args, options, positional, &vm)) return kExitOk;
+  if (!vm.count("dir")) throw InputError("usage: uavsec campaign status DIR [--json]");
+  const CampaignStatus s = ReadCampaignStatus(vm["dir"].as<std::string>());
+  if (vm.count("json")) {
+    nlohmann::ordered_json j = {{"format", "uavsec-campaign-status"},
+                                {"format_version", 1},
+                                {"dir", s.dir},
+                                {"name", s.name},
+                                {"hash", s.hash},
+                                {"n_jobs", s.n_jobs},
+                                {"total", ShardJson(s.total)},
+                                {"shards", nlohmann::ordered_json::array()},
+                                {"jobs_not_done", nlohmann::ordered_json::array()},
+                                {"abandoned_temporaries", s.abandoned_temporaries}};
+    for (const ShardStatus& shard : s.shards) j["shards"].push_back(ShardJson(shard));
+    for (const JobState& job : s.not_done) {
+      nlohmann::ordered_json row = {{"id", job.id},
+                                    {"algorithm", job.algorithm},
+                                    {"state", job.state},
+                                    {"reason", job.reason}};
+      row["pid"] = job.pid ? nlohmann::ordered_json(job.pid) : nlohmann::ordered_json();
+      j["jobs_not_done"].push_back(row);
+    }
+    std::cout << j.dump(2) << "\n";
+    return kExitOk;
+  }
+  std::printf("campaign '%s' (hash %s) in %s: %s\n", s.name.c_str(), s.hash.c_str(), s.dir.c_str(),
+              ShardLine(s.total).c_str());
+  if (s.shards.size() > 1 || !s.shards.front().running.empty()) {
+    for (const ShardStatus& shard : s.shards) {
+      std::printf("  shard %d/%d: %s\n", shard.shard.index, shard.shard.count,
+                  ShardLine(shard).c_str());
+    }
+  }
+  // Missing jobs as one list; every other job not done on a line of its own (the first 50).
+  std::string missing;
+  int n_missing = 0, n_listed = 0, n_unlisted = 0;
+  for (const JobState& job : s.not_done) {
+    if (job.state == "missing") {
+      if (++n_missing <= 20) missing.append(" ").append(std::to_string(job.id));
+      continue;
+    }
+    if (++n_listed > 50) {
+      ++n_unlisted;
+      continue;
+    }
+    std::string line = "  ";
+    line.append(job.state == "in_flight" ? "in flight" : job.state)
+        .append(": job ")
+        .append(std::to_string(job.id))
+        .append(" ");
+    line.append(job.algorithm);
+    if (job.pid) line.append(", process ").append(std::to_string(job.pid));
+    if (!job.reason.empty()) line.append(": ").append(job.reason);
+    std::printf("%s\n", line.c_str());
+  }
+  if (n_unlisted) std::printf("  ... %d more (see --json)\n", n_unlisted);
+  if (n_missing) std::printf("  missing:%s%s\n", missing.c_str(), n_missing > 20 ? " ..." : "");
+  if (s.abandoned_temporaries) {
+    std::printf("  %d temporaries of dead processes: a resumed run discards them\n",
+                s.abandoned_temporaries);
+  }
+  return kExitOk;
+}
+
 }  // namespace
 
 int CampaignCommand(const std::vector<std::string>& args) {
-  const std::string usage = "usage: uavsec campaign {run|merge|compare} ... (see --help of each)";
+  const std::string usage =
+      "usage: uavsec campaign {run|status|merge|compare} ... (see --help of each)";
   if (args.empty()) throw InputError(usage);
   const std::vector<std::string> rest(args.begin() + 1, args.end());
   if (args[0] == "run") return Run(rest);
+  if (args[0] == "status") return Status(rest);
   if (args[0] == "merge") return Merge(rest);
   if (args[0] == "compare") return Compare(rest);
   if (args[0] == "--help" || args[0] == "-h") {

@@ -17,6 +17,7 @@ add_library(uavsec
   uavsec/sample/evaluate.cc
   uavsec/campaign/campaign.cc
   uavsec/campaign/runner.cc
+  uavsec/campaign/status.cc
   uavsec/options.cc
   uavsec/campaign/job_record.cc
   uavsec/campaign/merge.cc

@@ -151,8 +151,27 @@ TEST(Scenario, EveryKeyAcceptsItsWholeRangeAndNothingOutside) {
 }
 
 TEST(Scenario, RangeTextShowsAnOpenLowerEnd) {
-  EXPECT_EQ(RangeText({"x", 1.0, 0.0, 1.0, true, ""}), "(0, 1]");
-  EXPECT_EQ(RangeText({"x", 1.0, -1e5, 1e10, false, ""}), "[-100000, 1e+10]");
+  EXPECT_EQ(RangeText({"x", 1.0, 0.0, 1.0, true, "", "1"}), "(0, 1]");
+  EXPECT_EQ(RangeText({"x", 1.0, -1e5, 1e10, false, "", "1"}), "[-100000, 1e+10]");
+}
+
+// A key's unit is the one its name's suffix spells (the naming rule), "1" without one.
+TEST(Scenario, EveryKeysUnitIsTheOneItsNameSpells) {
+  const std::vector<std::pair<std::string, std::string>> suffixes{
+      {"_mps", "m/s"}, {"_kgpm3", "kg/m^3"}, {"_m2", "m^2"}, {"_dbm", "dBm"}, {"_db", "dB"},
+      {"_hz", "Hz"},   {"_m", "m"},          {"_s", "s"},    {"_w", "W"}};
+  for (const ScenarioKey& key : kScenarioKeys) {
+    const std::string name(key.name);
+    std::string expected = "1";
+    for (const auto& [suffix, unit] : suffixes) {
+      if (name.size() > suffix.size() &&
+          name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0) {
+        expected = unit;
+        break;
+      }
+    }
+    EXPECT_EQ(key.unit, expected) << name;
+  }
 }
 
 // README.md's scenario table has one row per key of kScenarioKeys, in its order, with its

@@ -78,8 +78,10 @@ struct CampaignIdentity {
   std::string hash, name;
   int n_jobs = 0;
   std::vector<std::string> sweep_keys;  // in file order
-  std::int64_t samples_per_slot = 0;    // of every job's evaluation (0 if not stated)
-  std::string text;                     // the whole file
+  std::vector<std::string> algorithms;  // in file order (the fastest index of the job list)
+  int replications = 0;
+  std::int64_t samples_per_slot = 0;  // of every job's evaluation (0 if not stated)
+  std::string text;                   // the whole file
 };
 CampaignIdentity ReadCampaignIdentity(const std::string& dir);
 

@@ -191,6 +191,16 @@ bool WriteTextFileIfAbsent(const std::string& path, const std::string& text);
 
 // A tag of this host's name (8 hex digits) in temporary names: pids are checked on their host.
 std::string HostTag();
+// What a temporary's name (TempPath) says of its writer: the output it becomes, the writer's
+// host tag and PID, and whether that process is of this host and still alive (a PID of
+// another host cannot be checked: `local` is false and `alive` unknown, reported as true).
+struct TemporaryInfo {
+  std::string output, host_tag;
+  long pid = 0;
+  bool local = false, alive = true;
+};
+// nullopt for a name that is not a temporary's.
+std::optional<TemporaryInfo> ParseTemporaryName(const std::string& name);
 // The output a temporary named `name` (TempPath) belongs to, if its writer was a process of
 // this host that is gone; nullopt for any other name.
 std::optional<std::string> DeadLocalTemporaryOf(const std::string& name);

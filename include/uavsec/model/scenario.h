@@ -21,6 +21,7 @@ struct ScenarioKey {
   double max_value;
   bool min_open;  // the lower end is excluded: a quantity that must be positive
   std::string_view description;
+  std::string_view unit;  // of the value as written (the name's suffix); "1" for a pure number
 };
 
 // Every key of a scenario, in the order they are printed and stored.
@@ -28,35 +29,37 @@ struct ScenarioKey {
 inline constexpr double kMaxSlots = 1e6;
 
 inline constexpr std::array<ScenarioKey, 28> kScenarioKeys{{
-    {"q0_x_m", 50.0, -1e5, 1e5, false, "initial UAV position, x"},
-    {"q0_y_m", -800.0, -1e5, 1e5, false, "initial UAV position, y"},
-    {"qf_x_m", 50.0, -1e5, 1e5, false, "final UAV position, x"},
-    {"qf_y_m", 800.0, -1e5, 1e5, false, "final UAV position, y"},
-    {"eve_x_m", 200.0, -1e5, 1e5, false, "eavesdropper position, x (the source is at the origin)"},
-    {"eve_y_m", 0.0, -1e5, 1e5, false, "eavesdropper position, y"},
-    {"h_m", 100.0, 1.0, 1e4, false, "flight altitude H"},
-    {"v_max_mps", 40.0, 1.0, 200.0, false, "maximum horizontal speed Vmax"},
-    {"dt_s", 0.5, 0.01, 10.0, false, "slot length delta_t"},
-    {"t_s", 100.0, 0.0, 86400.0, true, "flight time T (a whole multiple of dt_s)"},
-    {"rho0_db", -60.0, -150.0, 0.0, false, "channel power gain at 1 m, rho0"},
-    {"p_s_avg_dbm", 20.0, -100.0, 60.0, false, "mean source power"},
-    {"p_s_max_dbm", 26.0, -100.0, 60.0, false, "peak source power"},
-    {"p_u_avg_dbm", 10.0, -100.0, 60.0, false, "mean UAV jamming power"},
-    {"p_u_max_dbm", 16.0, -100.0, 60.0, false, "peak UAV jamming power"},
-    {"bandwidth_hz", 1e6, 1.0, 1e10, false, "bandwidth B"},
-    {"noise_dbm", -110.0, -200.0, 0.0, false, "noise power sigma^2 at every receiver"},
+    {"q0_x_m", 50.0, -1e5, 1e5, false, "initial UAV position, x", "m"},
+    {"q0_y_m", -800.0, -1e5, 1e5, false, "initial UAV position, y", "m"},
+    {"qf_x_m", 50.0, -1e5, 1e5, false, "final UAV position, x", "m"},
+    {"qf_y_m", 800.0, -1e5, 1e5, false, "final UAV position, y", "m"},
+    {"eve_x_m", 200.0, -1e5, 1e5, false, "eavesdropper position, x (the source is at the origin)",
+     "m"},
+    {"eve_y_m", 0.0, -1e5, 1e5, false, "eavesdropper position, y", "m"},
+    {"h_m", 100.0, 1.0, 1e4, false, "flight altitude H", "m"},
+    {"v_max_mps", 40.0, 1.0, 200.0, false, "maximum horizontal speed Vmax", "m/s"},
+    {"dt_s", 0.5, 0.01, 10.0, false, "slot length delta_t", "s"},
+    {"t_s", 100.0, 0.0, 86400.0, true, "flight time T (a whole multiple of dt_s)", "s"},
+    {"rho0_db", -60.0, -150.0, 0.0, false, "channel power gain at 1 m, rho0", "dB"},
+    {"p_s_avg_dbm", 20.0, -100.0, 60.0, false, "mean source power", "dBm"},
+    {"p_s_max_dbm", 26.0, -100.0, 60.0, false, "peak source power", "dBm"},
+    {"p_u_avg_dbm", 10.0, -100.0, 60.0, false, "mean UAV jamming power", "dBm"},
+    {"p_u_max_dbm", 16.0, -100.0, 60.0, false, "peak UAV jamming power", "dBm"},
+    {"bandwidth_hz", 1e6, 1.0, 1e10, false, "bandwidth B", "Hz"},
+    {"noise_dbm", -110.0, -200.0, 0.0, false, "noise power sigma^2 at every receiver", "dBm"},
     {"sigma_rsi2_dbm", -80.0, -200.0, 0.0, false,
-     "loop interference level (mean RSI gain) sigma_RSI^2"},
-    {"kappa", 2.0, 2.0, 6.0, false, "S-E path-loss exponent (not stated in the paper; assumption)"},
-    {"epsilon", 1e-4, 1e-12, 0.5, false, "BCD stop: fractional increase of EE below this"},
-    {"p0_w", 79.856, 0.1, 1e5, false, "blade profile power P0"},
-    {"pi_w", 88.628, 0.1, 1e5, false, "induced power in hover Pi"},
-    {"u_tip_mps", 120.0, 10.0, 300.0, false, "rotor blade tip speed Utip"},
-    {"v0_mps", 4.03, 0.1, 50.0, false, "mean rotor induced velocity in hover v0"},
-    {"d0", 0.6, 0.0, 10.0, false, "fuselage drag ratio d0"},
-    {"rho_kgpm3", 1.225, 0.01, 2.0, false, "air density rho"},
-    {"solidity", 0.05, 0.0, 1.0, true, "rotor solidity s"},
-    {"rotor_area_m2", 0.503, 1e-4, 1e3, false, "rotor disc area A"},
+     "loop interference level (mean RSI gain) sigma_RSI^2", "dBm"},
+    {"kappa", 2.0, 2.0, 6.0, false, "S-E path-loss exponent (not stated in the paper; assumption)",
+     "1"},
+    {"epsilon", 1e-4, 1e-12, 0.5, false, "BCD stop: fractional increase of EE below this", "1"},
+    {"p0_w", 79.856, 0.1, 1e5, false, "blade profile power P0", "W"},
+    {"pi_w", 88.628, 0.1, 1e5, false, "induced power in hover Pi", "W"},
+    {"u_tip_mps", 120.0, 10.0, 300.0, false, "rotor blade tip speed Utip", "m/s"},
+    {"v0_mps", 4.03, 0.1, 50.0, false, "mean rotor induced velocity in hover v0", "m/s"},
+    {"d0", 0.6, 0.0, 10.0, false, "fuselage drag ratio d0", "1"},
+    {"rho_kgpm3", 1.225, 0.01, 2.0, false, "air density rho", "kg/m^3"},
+    {"solidity", 0.05, 0.0, 1.0, true, "rotor solidity s", "1"},
+    {"rotor_area_m2", 0.503, 1e-4, 1e3, false, "rotor disc area A", "m^2"},
 }};
 
 // Key values exactly as given (file units: dB, dBm, ...), keyed by name.

@@ -4,6 +4,7 @@
 #include <sys/file.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
@@ -466,12 +467,15 @@ CampaignIdentity ReadCampaignIdentity(const std::string& dir) {
       jobs *= static_cast<std::int64_t>(rest.size() - 1);
     } else if (head == "algorithms") {
       have_algorithms = true;
+      identity.algorithms = rest;
       jobs *= static_cast<std::int64_t>(rest.size());
     } else if (head == "samples_per_slot" && rest.size() == 1) {
       identity.samples_per_slot = std::strtoll(rest.front().c_str(), nullptr, 10);
     } else if (head == "replications" && rest.size() == 1) {
       have_replications = true;
-      jobs *= std::max(0l, std::strtol(rest.front().c_str(), nullptr, 10));
+      const long replications = std::strtol(rest.front().c_str(), nullptr, 10);
+      identity.replications = static_cast<int>(std::clamp(replications, 0l, 1'000'000l));
+      jobs *= std::max(0l, replications);
     }
     jobs = std::min<std::int64_t>(jobs, kMaxJobs + 1ll);
   }

@@ -928,15 +928,27 @@ std::string HostTag() {
   return tag;
 }
 
-std::optional<std::string> DeadLocalTemporaryOf(const std::string& name) {
+std::optional<TemporaryInfo> ParseTemporaryName(const std::string& name) {
   // <output>.<8 hex host tag>-<pid>-<n>.partial
   static const std::regex kTempName(R"((.+)\.([0-9a-f]{8})-(\d{1,10})-\d{1,6}\.partial)");
   std::smatch m;
-  if (!std::regex_match(name, m, kTempName) || m[2] != HostTag()) return std::nullopt;
-  const long pid = std::strtol(m[3].str().c_str(), nullptr, 10);
-  if (pid <= 0 || pid == ::getpid() || pid > std::numeric_limits<pid_t>::max()) return std::nullopt;
-  if (::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) return std::nullopt;
-  return m[1].str();
+  if (!std::regex_match(name, m, kTempName)) return std::nullopt;
+  TemporaryInfo t;
+  t.output = m[1].str();
+  t.host_tag = m[2].str();
+  t.pid = std::strtol(m[3].str().c_str(), nullptr, 10);
+  t.local = t.host_tag == HostTag();
+  // A PID no process can have is not taken for a dead writer's: its temporary is never removed.
+  if (t.local && t.pid > 0 && t.pid <= std::numeric_limits<pid_t>::max()) {
+    t.alive = ::kill(static_cast<pid_t>(t.pid), 0) == 0 || errno != ESRCH;
+  }
+  return t;
+}
+
+std::optional<std::string> DeadLocalTemporaryOf(const std::string& name) {
+  const std::optional<TemporaryInfo> t = ParseTemporaryName(name);
+  if (!t || !t->local || t->alive || t->pid == ::getpid()) return std::nullopt;
+  return t->output;
 }
 
 namespace {

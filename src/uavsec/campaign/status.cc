@@ -1,0 +1,231 @@
+#include "uavsec/campaign/status.h"
+
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <ctime>
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <regex>
+#include <set>
+#include <utility>
+
+#include "uavsec/error.h"
+#include "uavsec/io/hdf5_interface.h"
+
+namespace uavsec {
+namespace {
+
+namespace fs = std::filesystem;
+
+// "%Y-%m-%dT%H:%M:%SZ" (UtcTimestamp) as seconds since the epoch; nullopt if it is not one.
+std::optional<std::int64_t> ParseUtc(const std::string& text) {
+  std::tm t{};
+  char z = 0;
+  if (std::sscanf(text.c_str(), "%4d-%2d-%2dT%2d:%2d:%2d%c", &t.tm_year, &t.tm_mon, &t.tm_mday,
+                  &t.tm_hour, &t.tm_min, &t.tm_sec, &z) != 7 ||
+      z != 'Z') {
+    return std::nullopt;
+  }
+  t.tm_year -= 1900;
+  t.tm_mon -= 1;
+  return std::int64_t{::timegm(&t)};
+}
+
+// Total length of the union of half-open intervals.
+double UnionLength(std::vector<std::pair<std::int64_t, std::int64_t>> intervals) {
+  std::sort(intervals.begin(), intervals.end());
+  double total = 0;
+  std::int64_t start = 0, end = 0;
+  bool open = false;
+  for (const auto& [a, b] : intervals) {
+    if (open && a <= end) {
+      end = std::max(end, b);
+      continue;
+    }
+    if (open) total += static_cast<double>(end - start);
+    start = a;
+    end = b;
+    open = true;
+  }
+  if (open) total += static_cast<double>(end - start);
+  return total;
+}
+
+// Who holds the shard lock `path`: "" when nobody does (or it cannot be opened). Probes with a
+// shared non-blocking flock, released at once; a running shard holds an exclusive one.
+std::string LockHolder(const fs::path& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return "";
+  std::string holder;
+  if (::flock(fd, LOCK_SH | LOCK_NB) != 0 && errno == EWOULDBLOCK) {
+    char buffer[256] = {};
+    const ssize_t n = ::pread(fd, buffer, sizeof buffer - 1, 0);
+    holder.assign(buffer, n > 0 ? static_cast<size_t>(n) : 0);
+    while (!holder.empty() && (holder.back() == '\n' || holder.back() == ' ')) holder.pop_back();
+    if (holder.empty()) holder = "a process starting up";
+  }
+  ::close(fd);  // also releases a shared lock taken
+  return holder;
+}
+
+struct PublishedJob {
+  std::string state, reason;
+  std::optional<std::pair<std::int64_t, std::int64_t>> interval;
+};
+
+PublishedJob ReadPublished(const fs::path& path, const CampaignIdentity& identity, int id) {
+  PublishedJob p;
+  try {
+    const h5::Object f = h5::OpenFile(path.string(), false);
+    const std::string hash = h5::ReadStringAttribute(f, "campaign_hash");
+    const std::int64_t job_id = h5::ReadIntAttribute(f, "job_id");
+    const std::string status = h5::ReadStringAttribute(f, "status");
+    if (hash != identity.hash) {
+      p.state = "damaged";
+      p.reason = "belongs to another campaign (hash " + hash + ")";
+      return p;
+    }
+    if (job_id != id || (status != "ok" && status != "failed")) {
+      p.state = "damaged";
+      p.reason = "holds job_id " + std::to_string(job_id) + " with status '" + status + "'";
+      return p;
+    }
+    p.state = status == "ok" ? "done" : "failed";
+    if (status == "failed") p.reason = h5::ReadStringAttribute(f, "failure_reason");
+    if (h5::HasAttribute(f, "started_utc") && h5::HasAttribute(f, "finished_utc")) {
+      const auto a = ParseUtc(h5::ReadStringAttribute(f, "started_utc"));
+      const auto b = ParseUtc(h5::ReadStringAttribute(f, "finished_utc"));
+      // Whole seconds: a timestamp's second counts, so that sub-second jobs take time.
+      if (a && b && *b >= *a) p.interval = std::make_pair(*a, *b + 1);
+    }
+  } catch (const FileError& e) {
+    p.state = "damaged";
+    p.reason = std::string("does not open: ") + e.what();
+  }
+  return p;
+}
+
+}  // namespace
+
+CampaignStatus ReadCampaignStatus(const std::string& dir) {
+  const CampaignIdentity identity = ReadCampaignIdentity(dir);
+  CampaignStatus s;
+  s.dir = dir;
+  s.name = identity.name;
+  s.hash = identity.hash;
+  s.n_jobs = identity.n_jobs;
+  const int jobs_per_point =
+      std::max(1, identity.replications * static_cast<int>(identity.algorithms.size()));
+  const fs::path jobs_dir = fs::path(dir) / "jobs";
+
+  // The shardings runs have used, from their lock files; every shard of each is listed.
+  static const std::regex kLockName(R"(shard-(\d{1,7})-of-(\d{1,7})\.lock)");
+  std::set<int> counts;
+  std::map<std::pair<int, int>, std::string> holders;
+  std::error_code ec;
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    std::smatch m;
+    if (!std::regex_match(name, m, kLockName)) continue;
+    const int k = std::stoi(m[1]), count = std::stoi(m[2]);
+    if (count < 1 || k < 1 || k > count) continue;
+    counts.insert(count);
+    holders[{k, count}] = LockHolder(it->path());
+  }
+  if (ec) throw FileError("cannot list '" + dir + "': " + ec.message());
+  if (counts.empty()) counts.insert(1);
+
+  // Published files and temporaries under jobs/.
+  static const std::regex kJobName(R"(job-(\d{6,7})\.h5)");
+  std::set<int> published;
+  std::map<int, std::vector<h5::TemporaryInfo>> temporaries;
+  if (fs::exists(jobs_dir, ec)) {
+    for (fs::directory_iterator it(jobs_dir, ec), end; !ec && it != end; it.increment(ec)) {
+      const std::string name = it->path().filename().string();
+      std::smatch m;
+      if (std::regex_match(name, m, kJobName)) {
+        published.insert(std::stoi(m[1]));
+        continue;
+      }
+      const std::optional<h5::TemporaryInfo> t = h5::ParseTemporaryName(name);
+      if (!t || !std::regex_match(t->output, m, kJobName)) continue;
+      temporaries[std::stoi(m[1])].push_back(*t);
+      if (t->local && !t->alive) ++s.abandoned_temporaries;
+    }
+  }
+  if (ec) throw FileError("cannot list '" + jobs_dir.string() + "': " + ec.message());
+
+  for (int count : counts) {
+    for (int k = 1; k <= count; ++k) {
+      ShardStatus shard;
+      shard.shard = {k, count};
+      shard.running = holders.count({k, count}) ? holders[{k, count}] : "";
+      s.shards.push_back(shard);
+    }
+  }
+  std::vector<std::vector<std::pair<std::int64_t, std::int64_t>>> intervals(s.shards.size());
+  std::vector<std::pair<std::int64_t, std::int64_t>> all_intervals;
+  for (int id = 0; id < s.n_jobs; ++id) {
+    JobState job;
+    job.id = id;
+    if (!identity.algorithms.empty()) {
+      job.algorithm = identity.algorithms[id % identity.algorithms.size()];
+    }
+    std::optional<std::pair<std::int64_t, std::int64_t>> interval;
+    if (published.count(id)) {
+      PublishedJob p = ReadPublished(jobs_dir / JobFileName(id), identity, id);
+      job.state = p.state;
+      job.reason = p.reason;
+      interval = p.interval;
+    } else if (temporaries.count(id)) {
+      job.state = "abandoned";
+      for (const h5::TemporaryInfo& t : temporaries[id]) {
+        job.pid = t.pid;
+        if (t.alive) {
+          job.state = "in_flight";
+          if (!t.local) job.reason = "written on another host (tag " + t.host_tag + ")";
+          break;
+        }
+      }
+    } else {
+      job.state = "missing";
+    }
+    const int point = id / jobs_per_point;
+    auto count_in = [&](ShardStatus& shard) {
+      ++shard.jobs;
+      if (job.state == "done") ++shard.done;
+      if (job.state == "failed") ++shard.failed;
+      if (job.state == "damaged") ++shard.damaged;
+      if (job.state == "in_flight") ++shard.in_flight;
+      if (job.state == "abandoned") ++shard.abandoned;
+      if (job.state == "missing") ++shard.missing;
+    };
+    count_in(s.total);
+    if (interval) all_intervals.push_back(*interval);
+    for (size_t i = 0; i < s.shards.size(); ++i) {
+      if (!s.shards[i].shard.Owns(point)) continue;
+      count_in(s.shards[i]);
+      if (interval) intervals[i].push_back(*interval);
+    }
+    if (job.state != "done") s.not_done.push_back(job);
+  }
+  auto eta = [](ShardStatus& shard, const std::vector<std::pair<std::int64_t, std::int64_t>>& iv) {
+    shard.busy_s = UnionLength(iv);
+    const int remaining = shard.jobs - shard.Published();
+    if (remaining == 0) {
+      shard.eta_s = 0;
+    } else if (!iv.empty()) {
+      shard.eta_s = shard.busy_s / static_cast<double>(iv.size()) * remaining;
+    }
+  };
+  for (size_t i = 0; i < s.shards.size(); ++i) eta(s.shards[i], intervals[i]);
+  eta(s.total, all_intervals);
+  return s;
+}
+
+}  // namespace uavsec

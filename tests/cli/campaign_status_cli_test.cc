@@ -1,0 +1,195 @@
+// `uavsec campaign status`: job states read back against the job files themselves, after a
+// finished run, a run with failing jobs and a run killed with SIGKILL; and it changes nothing.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "support/run_cli.h"
+#include "uavsec/io/hdf5_interface.h"
+
+namespace uavsec {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using testing::RunCli;
+using testing::SourcePath;
+
+class CampaignStatusCli : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    root_ = new fs::path(fs::temp_directory_path() /
+                         ("uavsec_campaign_status_" + std::to_string(::getpid())));
+    fs::remove_all(*root_);
+    fs::create_directories(*root_);
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(*root_);
+    delete root_;
+  }
+  static std::string Smoke() { return SourcePath("data/campaigns/smoke.ini"); }
+  static std::string Dir(const std::string& name) { return (*root_ / name).string(); }
+
+  static json StatusJson(const std::string& dir) {
+    const auto r = RunCli("campaign status " + dir + " --json");
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return json::parse(r.out);
+  }
+
+  // Every file and directory under `dir`: type, size, mtime (ns) and contents.
+  static std::map<std::string, std::string> Snapshot(const std::string& dir) {
+    std::map<std::string, std::string> out;
+    auto add = [&](const fs::path& p) {
+      struct stat st = {};
+      EXPECT_EQ(::lstat(p.c_str(), &st), 0) << p;
+      std::ostringstream entry;
+      entry << st.st_mode << " " << st.st_size << " " << st.st_mtim.tv_sec << "."
+            << st.st_mtim.tv_nsec;
+      if (S_ISREG(st.st_mode)) entry << " " << testing::ReadWhole(p.string());
+      out[p.string()] = entry.str();
+    };
+    add(dir);
+    for (const auto& e : fs::recursive_directory_iterator(dir)) add(e.path());
+    return out;
+  }
+
+  // The states the job files themselves give: status attribute, or "missing"/"temporary".
+  static std::map<std::string, int> CountFromFiles(const std::string& dir, int n_jobs) {
+    std::map<std::string, int> out;
+    for (int id = 0; id < n_jobs; ++id) {
+      char name[32];
+      std::snprintf(name, sizeof name, "job-%06d.h5", id);
+      const fs::path path = fs::path(dir) / "jobs" / name;
+      if (fs::exists(path)) {
+        const std::string status =
+            h5::ReadStringAttribute(h5::OpenFile(path.string(), false), "status");
+        ++out[status == "ok" ? "done" : status];
+      } else {
+        bool temporary = false;
+        for (const auto& e : fs::directory_iterator(fs::path(dir) / "jobs")) {
+          temporary |= e.path().filename().string().rfind(std::string(name) + ".", 0) == 0;
+        }
+        ++out[temporary ? "temporary" : "missing"];
+      }
+    }
+    return out;
+  }
+
+  static fs::path* root_;
+};
+fs::path* CampaignStatusCli::root_ = nullptr;
+
+TEST_F(CampaignStatusCli, FinishedCampaignIsDoneAndNothingChanges) {
+  const std::string dir = Dir("finished");
+  ASSERT_EQ(RunCli("campaign run " + Smoke() + " --out " + dir + " --quiet").exit_code, 0);
+  const auto before = Snapshot(dir);
+  const json j = StatusJson(dir);
+  const auto text = RunCli("campaign status " + dir);
+  EXPECT_EQ(before, Snapshot(dir)) << "status changed the directory";
+  EXPECT_EQ(j["n_jobs"], 16);
+  EXPECT_EQ(j["name"], "smoke");
+  EXPECT_EQ(j["total"]["done"], 16);
+  EXPECT_EQ(j["total"]["eta_s"], 0.0);
+  EXPECT_GE(j["total"]["busy_s"].get<double>(), 1.0);
+  EXPECT_TRUE(j["jobs_not_done"].empty());
+  ASSERT_EQ(j["shards"].size(), 1u);
+  EXPECT_EQ(j["shards"][0]["shard"], "1/1");
+  EXPECT_TRUE(j["shards"][0]["running"].is_null()) << "the run has ended";
+  ASSERT_EQ(text.exit_code, 0) << text.err;
+  EXPECT_NE(text.out.find("16 jobs: 16 done, 0 failed"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("finished"), std::string::npos) << text.out;
+
+  // Not a campaign directory: a file error, and nothing created.
+  const auto bad = RunCli("campaign status " + Dir("nowhere"));
+  EXPECT_EQ(bad.exit_code, 3) << bad.err;
+  EXPECT_FALSE(fs::exists(Dir("nowhere")));
+  EXPECT_EQ(RunCli("campaign status").exit_code, 2);
+}
+
+TEST_F(CampaignStatusCli, FailedJobsAreReportedWithTheirRecordedReason) {
+  std::string text = testing::ReadWhole(Smoke());
+  text.replace(text.find("../scenarios/paper.ini"), 22, SourcePath("data/scenarios/paper.ini"));
+  text.replace(text.find("flights = 1000"), 14, "flights = 1000\nmax_iterations = 1");
+  const std::string ini = Dir("capped.ini"), dir = Dir("capped");
+  std::ofstream(ini) << text;
+  ASSERT_EQ(RunCli("campaign run " + ini + " --out " + dir + " --quiet").exit_code, 4);
+  const json j = StatusJson(dir);
+  const auto files = CountFromFiles(dir, 16);
+  ASSERT_GT(files.at("failed"), 0);
+  EXPECT_EQ(j["total"]["failed"], files.at("failed"));
+  EXPECT_EQ(j["total"]["done"], files.count("done") ? files.at("done") : 0);
+  EXPECT_EQ(j["total"]["eta_s"], 0.0) << "every job is published";
+  int failed_rows = 0;
+  for (const json& row : j["jobs_not_done"]) {
+    ASSERT_EQ(row["state"], "failed") << row;
+    ++failed_rows;
+    char name[32];
+    std::snprintf(name, sizeof name, "/jobs/job-%06d.h5", row["id"].get<int>());
+    const h5::Object f = h5::OpenFile(dir + name, false);
+    EXPECT_EQ(row["reason"], h5::ReadStringAttribute(f, "failure_reason"));
+    EXPECT_EQ(row["algorithm"], h5::ReadStringAttribute(f, "algorithm"));
+  }
+  EXPECT_EQ(failed_rows, files.at("failed"));
+  // Status exits 0 whatever the jobs' state: it could read the directory.
+  const auto r = RunCli("campaign status " + dir);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("did not converge"), std::string::npos) << r.out;
+}
+
+TEST_F(CampaignStatusCli, KilledRunShowsAbandonedAndMissingJobsUntilResumed) {
+  const std::string dir = Dir("killed");
+  // SIGKILL just before the 6th job's rename: 5 published, one temporary left by a dead process.
+  int status = 0;
+  ::waitpid(
+      testing::StartCli({"campaign", "run", Smoke(), "--out", dir, "--quiet", "--shard", "1/1"},
+                        "/dev/null", "", "before-rename:6"),
+      &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL);
+  // A live writer's temporary, as a running job leaves it: this process's PID in its name.
+  const fs::path live =
+      fs::path(dir) / "jobs" /
+      ("job-000015.h5." + h5::HostTag() + "-" + std::to_string(::getpid()) + "-1.partial");
+  std::ofstream(live.string()) << "being written";
+  const auto files = CountFromFiles(dir, 16);
+  ASSERT_EQ(files.at("temporary"), 2) << "one abandoned, one live";
+  const auto before = Snapshot(dir);
+  const json j = StatusJson(dir);
+  EXPECT_EQ(before, Snapshot(dir)) << "status changed the directory";
+  const json& t = j["total"];
+  EXPECT_EQ(t["done"].get<int>() + t["failed"].get<int>(), 5);
+  EXPECT_EQ(t["abandoned"], 1);
+  EXPECT_EQ(t["in_flight"], 1);
+  EXPECT_EQ(t["missing"], files.at("missing"));
+  EXPECT_EQ(t["missing"].get<int>() + 7, 16);
+  EXPECT_EQ(j["abandoned_temporaries"], 1);
+  EXPECT_GT(t["eta_s"].get<double>(), 0.0);
+  EXPECT_TRUE(j["shards"][0]["running"].is_null()) << "the killed run's lock is free";
+  for (const json& row : j["jobs_not_done"]) {
+    if (row["state"] == "in_flight") {
+      EXPECT_EQ(row["id"], 15);
+      EXPECT_EQ(row["pid"], ::getpid());
+    }
+    if (row["state"] == "abandoned") {
+      EXPECT_EQ(row["id"], 5);
+      EXPECT_GT(row["pid"].get<long>(), 0);
+      EXPECT_NE(row["pid"], ::getpid());
+    }
+  }
+  fs::remove(live);
+  ASSERT_EQ(RunCli("campaign run " + Smoke() + " --out " + dir + " --resume --quiet").exit_code, 0);
+  const json after = StatusJson(dir);
+  EXPECT_EQ(after["total"]["done"], 16);
+  EXPECT_EQ(after["abandoned_temporaries"], 0);
+  EXPECT_TRUE(after["jobs_not_done"].empty());
+}
+
+}  // namespace
+}  // namespace uavsec
