@@ -122,12 +122,83 @@ int Merge(const std::vector<std::string>& args) {
   return r.missing.empty() && r.failed == 0 ? kExitOk : kExitJobsFailed;
 }
 
+// The comparison as one JSON object: the CSV's columns per row, with their units.
+nlohmann::ordered_json ComparisonJson(const Comparison& c) {
+  using nlohmann::ordered_json;
+  ordered_json units = ordered_json::object();
+  for (const std::string& k : c.sweep_keys) {
+    for (const ScenarioKey& key : kScenarioKeys) {
+      if (key.name == k) units[k] = std::string(key.unit);
+    }
+  }
+  for (const char* column :
+       {"ee_reference_bits_per_j", "ee_reference_ci95", "ee_benchmark_bits_per_j",
+        "ee_benchmark_ci95", "diff_bits_per_j", "diff_ci95", "equivalence_margin_bits_per_j"}) {
+    units[column] = "bit/J";
+  }
+  for (const char* column : {"gain_rel", "gain_rel_ci95", "reference_own_over_best"}) {
+    units[column] = "1";
+  }
+  ordered_json rows = ordered_json::array();
+  for (const ComparisonRow& r : c.rows) {
+    ordered_json row = {{"point", r.point}};
+    for (size_t k = 0; k < c.sweep_keys.size(); ++k) row[c.sweep_keys[k]] = r.sweep[k];
+    row["reference"] = r.reference;
+    row["benchmark"] = r.benchmark;
+    row["replications"] = r.replications;
+    row["ee_reference_bits_per_j"] = r.ee_reference;
+    row["ee_reference_ci95"] = r.ee_reference_ci;
+    row["ee_benchmark_bits_per_j"] = r.ee_benchmark;
+    row["ee_benchmark_ci95"] = r.ee_benchmark_ci;
+    row["diff_bits_per_j"] = r.diff;
+    row["diff_ci95"] = r.diff_ci;
+    row["gain_rel"] = r.gain_rel;  // NaN (no benchmark secrecy) is written as null
+    row["gain_rel_ci95"] = r.gain_rel_ci;
+    row["significant"] = r.significant;
+    row["diff_method"] = r.diff_method;
+    row["diff_dof"] = r.diff_dof;
+    row["equivalence_margin_bits_per_j"] = r.margin;
+    row["verdict"] = r.verdict;
+    row["reference_winning_start"] = r.reference_winning_start;
+    row["reference_own_over_best"] = r.reference_own_over_best;
+    rows.push_back(row);
+  }
+  const AuditSummary& a = c.audit;
+  return {{"format", "uavsec-comparison"},
+          {"format_version", 1},
+          {"sweep_keys", c.sweep_keys},
+          {"equivalence_rel", c.equivalence_rel},
+          {"units", units},
+          {"rows", rows},
+          {"audit",
+           {{"designs", a.designs},
+            {"designs_bound_below_truth", a.designs_bound_below_truth},
+            {"slots", a.slots},
+            {"slots_violating", a.slots_violating},
+            {"min_z_u", a.min_z_u},
+            {"min_z_e", a.min_z_e},
+            {"max_gap_u_bps_per_hz", a.max_gap_u},
+            {"max_gap_e_bps_per_hz", a.max_gap_e},
+            {"min_truth_over_bound", a.min_truth_over_bound},
+            {"deterministic_slots_u", a.deterministic_slots_u},
+            {"deterministic_slots_e", a.deterministic_slots_e},
+            {"max_deterministic_residual", a.max_deterministic_residual},
+            {"designs_audit_not_applicable", a.designs_audit_not_applicable}}},
+          {"jobs_not_compared", c.jobs_not_compared}};
+}
+
 int Compare(const std::vector<std::string>& args) {
   po::options_description options(
-      "uavsec campaign compare results.h5 [--csv FILE] [--equivalence-rel R]");
-  options.add_options()("help,h", "print this help")(
-      "file", po::value<std::string>(), "merged campaign file")("csv", po::value<std::string>(),
-                                                                "also write the table as CSV")(
+      "uavsec campaign compare results.h5 [--json | --summary] [--csv FILE|-] [--where "
+      "KEY=VALUE]... "
+      "[--equivalence-rel R]");
+  options.add_options()("help,h", "print this help")("file", po::value<std::string>(),
+                                                     "merged campaign file")(
+      "csv", po::value<std::string>(), "also write the table as CSV ('-': to stdout, instead)")(
+      "json", "print the comparison as JSON (the CSV's columns, with units) instead of the table")(
+      "summary", "print one line per scenario point and reference instead of the table")(
+      "where", po::value<std::vector<std::string>>()->composing(),
+      "keep the rows with KEY=VALUE (repeatable): KEY a sweep key or 'algorithm'")(
       "equivalence-rel", po::value<double>()->default_value(kDefaultEquivalenceRel),
       "practical-equivalence margin relative to the benchmark's EE (>= 0): a difference whose "
       "95% CI lies within +-R x EE is 'equivalent'; the default 1e-3 is ten times the planner's "
@@ -137,7 +208,12 @@ int Compare(const std::vector<std::string>& args) {
   po::variables_map vm;
   if (!ParseCommand(args, options, positional, &vm)) return kExitOk;
   if (!vm.count("file")) throw InputError("usage: uavsec campaign compare results.h5");
-  if (vm.count("csv")) {
+  const bool json = vm.count("json") > 0, summary = vm.count("summary") > 0;
+  const bool csv_stdout = vm.count("csv") && vm["csv"].as<std::string>() == "-";
+  if (json + summary + csv_stdout > 1) {
+    throw InputError("--json, --summary and --csv - each print to stdout: give one of them");
+  }
+  if (vm.count("csv") && !csv_stdout) {
     h5::CheckOutputOutsideInputs("--csv", vm["csv"].as<std::string>(),
                                  {vm["file"].as<std::string>()});
   }
@@ -146,9 +222,21 @@ int Compare(const std::vector<std::string>& args) {
     throw InputError("--equivalence-rel = " + std::to_string(equivalence_rel) +
                      " must be in [0, 1)");
   }
-  const Comparison c = CompareMergedFile(vm["file"].as<std::string>(), equivalence_rel);
-  if (vm.count("csv")) h5::WriteTextFileAtomically(vm["csv"].as<std::string>(), c.Csv());
-  std::cout << c.Table();
+  const Comparison c = SelectRows(
+      CompareMergedFile(vm["file"].as<std::string>(), equivalence_rel),
+      vm.count("where") ? vm["where"].as<std::vector<std::string>>() : std::vector<std::string>{});
+  if (vm.count("csv") && !csv_stdout) {
+    h5::WriteTextFileAtomically(vm["csv"].as<std::string>(), c.Csv());
+  }
+  if (json) {
+    std::cout << ComparisonJson(c).dump(2) << "\n";
+  } else if (summary) {
+    std::cout << c.Summary();
+  } else if (csv_stdout) {
+    std::cout << c.Csv();
+  } else {
+    std::cout << c.Table();
+  }
   return kExitOk;
 }
 

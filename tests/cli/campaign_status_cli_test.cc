@@ -1,11 +1,13 @@
 // `uavsec campaign status`: job states read back against the job files themselves, after a
 // finished run, a run with failing jobs and a run killed with SIGKILL; and it changes nothing.
+// `campaign compare`'s machine-readable outputs against its table, parsed independently.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -189,6 +191,83 @@ TEST_F(CampaignStatusCli, KilledRunShowsAbandonedAndMissingJobsUntilResumed) {
   EXPECT_EQ(after["total"]["done"], 16);
   EXPECT_EQ(after["abandoned_temporaries"], 0);
   EXPECT_TRUE(after["jobs_not_done"].empty());
+}
+
+TEST_F(CampaignStatusCli, CompareJsonHasTheTablesNumbersAndWhereFilters) {
+  const std::string dir = Dir("compared"), merged = Dir("compared.h5");
+  ASSERT_EQ(RunCli("campaign run " + Smoke() + " --out " + dir + " --quiet").exit_code, 0);
+  ASSERT_EQ(RunCli("campaign merge " + dir + " --out " + merged + " --quiet").exit_code, 0);
+  const auto table = RunCli("campaign compare " + merged);
+  const auto js = RunCli("campaign compare " + merged + " --json");
+  ASSERT_EQ(table.exit_code, 0) << table.err;
+  ASSERT_EQ(js.exit_code, 0) << js.err;
+  const json j = json::parse(js.out);
+  EXPECT_EQ(j["units"]["t_s"], "s");
+  EXPECT_EQ(j["units"]["ee_reference_bits_per_j"], "bit/J");
+  // Table rows: t_s, reference, vs, reps, then value +- ci four times, sig, verdict, ...
+  std::istringstream lines(table.out);
+  std::string line;
+  std::getline(lines, line);  // header
+  size_t row = 0;
+  while (std::getline(lines, line) && !line.empty()) {
+    std::istringstream words(line);
+    double t_s, ee_ref, ee_ref_ci, ee_b, ee_b_ci, diff, diff_ci, gain, gain_ci;
+    std::string ref, bench, pm, sig, verdict;
+    int reps;
+    words >> t_s >> ref >> bench >> reps >> ee_ref >> pm >> ee_ref_ci >> ee_b >> pm >> ee_b_ci >>
+        diff >> pm >> diff_ci >> gain >> pm >> gain_ci >> sig >> verdict;
+    ASSERT_TRUE(words) << line;
+    ASSERT_LT(row, j["rows"].size());
+    const json& r = j["rows"][row++];
+    EXPECT_EQ(r["t_s"].get<double>(), t_s);
+    EXPECT_EQ(r["reference"], ref);
+    EXPECT_EQ(r["benchmark"], bench);
+    EXPECT_EQ(r["replications"], reps);
+    EXPECT_NEAR(r["ee_reference_bits_per_j"].get<double>(), ee_ref, 0.0051);
+    EXPECT_NEAR(r["ee_reference_ci95"].get<double>(), ee_ref_ci, 0.0051);
+    EXPECT_NEAR(r["ee_benchmark_bits_per_j"].get<double>(), ee_b, 0.0051);
+    EXPECT_NEAR(r["ee_benchmark_ci95"].get<double>(), ee_b_ci, 0.0051);
+    EXPECT_NEAR(r["diff_bits_per_j"].get<double>(), diff, 0.0051);
+    EXPECT_NEAR(r["diff_ci95"].get<double>(), diff_ci, 0.0051);
+    EXPECT_NEAR(100 * r["gain_rel"].get<double>(), gain, 0.0051);
+    EXPECT_NEAR(100 * r["gain_rel_ci95"].get<double>(), gain_ci, 0.0051);
+    EXPECT_EQ(r["significant"].get<bool>(), sig == "yes");
+    EXPECT_EQ(r["verdict"], verdict);
+  }
+  EXPECT_EQ(row, 6u) << "2 points x 3 benchmarks";
+  EXPECT_EQ(row, j["rows"].size());
+
+  // --csv - is the CSV file's text on stdout.
+  const auto to_stdout = RunCli("campaign compare " + merged + " --csv -");
+  ASSERT_EQ(RunCli("campaign compare " + merged + " --csv " + Dir("c.csv")).exit_code, 0);
+  EXPECT_EQ(to_stdout.out, testing::ReadWhole(Dir("c.csv")));
+  EXPECT_EQ(RunCli("campaign compare " + merged + " --csv - --json").exit_code, 2);
+
+  // --where keeps the matching rows; an unknown key or an unmatched value names what exists.
+  const json at12 =
+      json::parse(RunCli("campaign compare " + merged + " --json --where t_s=12").out);
+  ASSERT_EQ(at12["rows"].size(), 3u);
+  for (const json& r : at12["rows"]) EXPECT_EQ(r["t_s"].get<double>(), 12.0);
+  const json nj = json::parse(
+      RunCli("campaign compare " + merged + " --json --where 'algorithm=NJ/T' --where t_s=20").out);
+  ASSERT_EQ(nj["rows"].size(), 1u);
+  EXPECT_EQ(nj["rows"][0]["benchmark"], "NJ/T");
+  EXPECT_EQ(nj["rows"][0]["t_s"].get<double>(), 20.0);
+  auto bad = RunCli("campaign compare " + merged + " --where t_s=13");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("{12, 20}"), std::string::npos) << bad.err;
+  bad = RunCli("campaign compare " + merged + " --where h_m=100");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("algorithm, t_s"), std::string::npos) << bad.err;
+  bad = RunCli("campaign compare " + merged + " --where 'algorithm=NOPE'");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("P/BET"), std::string::npos) << bad.err;
+
+  // --summary: a header and one line per point (one reference).
+  const auto summary = RunCli("campaign compare " + merged + " --summary");
+  ASSERT_EQ(summary.exit_code, 0) << summary.err;
+  EXPECT_EQ(std::count(summary.out.begin(), summary.out.end(), '\n'), 3) << summary.out;
+  EXPECT_NE(summary.out.find("NJ/T"), std::string::npos) << summary.out;
 }
 
 }  // namespace

@@ -57,10 +57,18 @@ struct Comparison {
   std::vector<ComparisonRow> rows;
   AuditSummary audit;
   std::vector<int> jobs_not_compared;  // failed or not evaluated: in no row
-  // Presentation (report.cc): aligned text and CSV.
+  // Presentation (report.cc): aligned text, CSV, and one line per scenario point and reference
+  // (each benchmark's gain with its 95% CI and the verdict).
   std::string Table() const;
   std::string Csv() const;
+  std::string Summary() const;
 };
+
+// The rows that satisfy every `KEY=VALUE` of `where` (all of them when it is empty): KEY is a
+// sweep key (VALUE a number, matched to 1e-9 relative) or `algorithm` (VALUE an algorithm name,
+// matching rows where it is the reference or the benchmark). An unknown key, a malformed term or
+// a value that matches no row is an InputError naming the allowed keys or values.
+Comparison SelectRows(const Comparison& c, const std::vector<std::string>& where);
 
 // The registry's reference algorithms (P&T, P&T-exact), and whether `reference` is compared
 // against `benchmark` (AlgorithmInfo::compared_with: P&T against the benchmarks, P&T-exact

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <map>
 #include <set>
@@ -174,6 +176,54 @@ Comparison CompareMergedFile(const std::string& path, double equivalence_rel) {
     records.push_back(ReadJobRecord(h5::OpenGroup(jobs, name), keys));
   }
   return CompareJobs(records, keys, equivalence_rel);
+}
+
+Comparison SelectRows(const Comparison& c, const std::vector<std::string>& where) {
+  Comparison out = c;
+  for (const std::string& term : where) {
+    const auto eq = term.find('=');
+    std::string allowed = "algorithm";
+    for (const std::string& k : c.sweep_keys) allowed += ", " + k;
+    if (eq == std::string::npos || eq == 0 || eq + 1 == term.size()) {
+      throw InputError("--where = '" + term + "' must be KEY=VALUE with KEY one of " + allowed);
+    }
+    const std::string key = term.substr(0, eq), value = term.substr(eq + 1);
+    std::vector<ComparisonRow> kept;
+    std::set<std::string> values;  // the key's values among the rows, for the message
+    if (key == "algorithm") {
+      for (const ComparisonRow& r : out.rows) {
+        values.insert(r.reference);
+        values.insert(r.benchmark);
+        if (r.reference == value || r.benchmark == value) kept.push_back(r);
+      }
+    } else {
+      const auto k = std::find(c.sweep_keys.begin(), c.sweep_keys.end(), key);
+      if (k == c.sweep_keys.end()) {
+        throw InputError("--where key '" + key + "' is not one of " + allowed);
+      }
+      const size_t index = static_cast<size_t>(k - c.sweep_keys.begin());
+      char* end = nullptr;
+      const double v = std::strtod(value.c_str(), &end);
+      if (*end != '\0' || !std::isfinite(v)) {
+        throw InputError("--where " + key + " = '" + value + "' must be a number");
+      }
+      for (const ComparisonRow& r : out.rows) {
+        char text[32];
+        std::snprintf(text, sizeof text, "%.10g", r.sweep[index]);
+        values.insert(text);
+        if (std::abs(r.sweep[index] - v) <= 1e-9 * std::max(1.0, std::abs(v))) kept.push_back(r);
+      }
+    }
+    if (kept.empty()) {
+      std::string list;
+      for (const std::string& x : values) list += (list.empty() ? "" : ", ") + x;
+      throw InputError("--where " + key + " = " + value + " matches no row" +
+                       (list.empty() ? std::string(" (no rows left)")
+                                     : "; the rows have " + key + " in {" + list + "}"));
+    }
+    out.rows = std::move(kept);
+  }
+  return out;
 }
 
 }  // namespace uavsec

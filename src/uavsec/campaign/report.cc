@@ -95,6 +95,36 @@ std::string Comparison::Csv() const {
   return out.str();
 }
 
+std::string Comparison::Summary() const {
+  std::ostringstream out;
+  char cell[256];
+  for (const std::string& k : sweep_keys) {
+    std::snprintf(cell, sizeof cell, "%12s ", k.c_str());
+    out << cell;
+  }
+  std::snprintf(cell, sizeof cell, "%-10s %14s  %s\n", "reference", "EE (bit/J)",
+                "gain % (95% CI) and verdict against each benchmark");
+  out << cell;
+  for (size_t i = 0; i < rows.size();) {
+    const ComparisonRow& first = rows[i];
+    for (double v : first.sweep) {
+      std::snprintf(cell, sizeof cell, "%12.6g ", v);
+      out << cell;
+    }
+    std::snprintf(cell, sizeof cell, "%-10s %14.2f ", first.reference.c_str(), first.ee_reference);
+    out << cell;
+    for (; i < rows.size() && rows[i].point == first.point && rows[i].reference == first.reference;
+         ++i) {
+      const ComparisonRow& r = rows[i];
+      std::snprintf(cell, sizeof cell, " %s %+.2f +- %.2f %s;", r.benchmark.c_str(),
+                    100 * r.gain_rel, 100 * r.gain_rel_ci, r.verdict.c_str());
+      out << cell;
+    }
+    out << "\n";
+  }
+  return out.str();
+}
+
 void WriteComparison(const h5::Object& parent, const Comparison& c) {
   if (h5::Exists(parent, "comparison")) h5::DeleteLink(parent, "comparison");
   const h5::Object g = h5::CreateGroup(parent, "comparison");
