@@ -94,7 +94,8 @@ int Merge(const std::vector<std::string>& args) {
   po::options_description options("uavsec campaign merge DIR... --out results.h5");
   options.add_options()("help,h", "print this help")("dirs", po::value<std::vector<std::string>>(),
                                                      "campaign directories")(
-      "out", po::value<std::string>(), "merged file (HDF5)")("quiet,q", "no report on stderr");
+      "out", po::value<std::string>(), "merged file (HDF5)")(
+      "quiet,q", "no report on stderr (warnings are still printed)");
   po::positional_options_description positional;
   positional.add("dirs", -1);
   po::variables_map vm;
@@ -103,6 +104,7 @@ int Merge(const std::vector<std::string>& args) {
     throw InputError("usage: uavsec campaign merge DIR... --out FILE");
   const MergeReport r =
       MergeCampaign(vm["dirs"].as<std::vector<std::string>>(), vm["out"].as<std::string>());
+  for (const std::string& w : r.warnings) std::fprintf(stderr, "merge: warning: %s\n", w.c_str());
   if (!vm.count("quiet")) {
     for (const std::string& note : r.notes) std::fprintf(stderr, "merge: %s\n", note.c_str());
     std::fprintf(stderr,

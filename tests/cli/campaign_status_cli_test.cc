@@ -270,5 +270,34 @@ TEST_F(CampaignStatusCli, CompareJsonHasTheTablesNumbersAndWhereFilters) {
   EXPECT_NE(summary.out.find("NJ/T"), std::string::npos) << summary.out;
 }
 
+// Jobs of two builds (one job file's commit changed as another build would have written it): the
+// merge warns on stderr, even with --quiet, and records it; one build gives no warning.
+TEST_F(CampaignStatusCli, MergeWarnsWhenJobsComeFromDifferentBuilds) {
+  const std::string dir = Dir("builds");
+  ASSERT_EQ(RunCli("campaign run " + Smoke() + " --out " + dir + " --quiet").exit_code, 0);
+  auto r = RunCli("campaign merge " + dir + " --out " + Dir("one-build.h5"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.err.find("warning"), std::string::npos) << r.err;
+  {
+    const h5::Object f = h5::OpenFile(Dir("one-build.h5"), false);
+    EXPECT_EQ(h5::ReadStringAttribute(f, "provenance_warning"), "");
+    EXPECT_NE(h5::ReadStringAttribute(f, "job_builds").find(": 16 jobs"), std::string::npos);
+  }
+  {
+    const h5::Object job = h5::OpenFile(dir + "/jobs/job-000003.h5", true);
+    h5::WriteAttribute(job, "git_commit", std::string("0123abc"));
+  }
+  r = RunCli("campaign merge " + dir + " --out " + Dir("two-builds.h5") + " --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("merge: warning: the jobs come from 2 different uavsec builds"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("(commit 0123abc): 1 job"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(": 15 jobs"), std::string::npos) << r.err;
+  const h5::Object f = h5::OpenFile(Dir("two-builds.h5"), false);
+  EXPECT_NE(h5::ReadStringAttribute(f, "provenance_warning").find("2 different uavsec builds"),
+            std::string::npos);
+}
+
 }  // namespace
 }  // namespace uavsec

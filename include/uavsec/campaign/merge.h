@@ -14,6 +14,9 @@ struct MergeReport {
   int expected = 0, merged = 0, failed = 0, duplicates = 0;
   std::vector<int> missing;
   std::vector<std::string> notes;  // one line each: duplicates and failures
+  // One line each: jobs from more than one uavsec build (version or commit), also recorded in
+  // the merged file's `provenance_warning`.
+  std::vector<std::string> warnings;
 };
 
 // Combines the job files of one or more campaign directories (shards) into `out`, in job-id

@@ -223,10 +223,16 @@ MergeReport MergeCampaign(const std::vector<std::string>& dirs, const std::strin
   h5::WriteStringDataset(root, "sweep_keys", sweep_keys);
   WriteAlgorithmTable(root);
   std::vector<JobRecord> records;
+  // "uavsec VERSION (commit C)" -> jobs: results of different builds may differ.
+  std::map<std::string, int> builds;
   {
     const h5::Object jobs = h5::CreateGroup(root, "jobs");
     for (const auto& [id, path] : files) {
       const h5::Object f = h5::OpenFile(path, false);
+      const auto text = [&](const char* name) {
+        return h5::HasAttribute(f, name) ? h5::ReadStringAttribute(f, name) : "unknown";
+      };
+      ++builds["uavsec " + text("uavsec_version") + " (commit " + text("git_commit") + ")"];
       h5::CopyObject(f, ".", jobs, fs::path(JobFileName(id)).stem().string());
       records.push_back(ReadJobRecord(f, sweep_keys));
       if (records.back().status != "ok") {
@@ -242,6 +248,19 @@ MergeReport MergeCampaign(const std::vector<std::string>& dirs, const std::strin
   h5::WriteAttribute(root, "n_merged", static_cast<std::int64_t>(report.merged));
   h5::WriteAttribute(root, "n_missing", static_cast<std::int64_t>(missing.size()));
   h5::WriteAttribute(root, "n_failed", static_cast<std::int64_t>(report.failed));
+  std::string provenance;
+  for (const auto& [build, count] : builds) {
+    provenance += (provenance.empty() ? "" : "; ") + build + ": " + std::to_string(count) +
+                  (count == 1 ? " job" : " jobs");
+  }
+  h5::WriteAttribute(root, "job_builds", provenance);
+  if (builds.size() > 1) {
+    report.warnings.push_back("the jobs come from " + std::to_string(builds.size()) +
+                              " different uavsec builds (" + provenance +
+                              "): their results may not be comparable");
+  }
+  h5::WriteAttribute(root, "provenance_warning",
+                     report.warnings.empty() ? std::string() : report.warnings.front());
   {
     // Columns over the merged jobs in job-id order, for h5py / pandas.
     const h5::Object summary = h5::CreateGroup(root, "summary");

@@ -208,6 +208,13 @@ constexpr auto kCampaign = std::to_array<FormatEntry>({
     Attr("n_merged", "int64", "", "jobs merged"),
     Attr("n_missing", "int64", "", "jobs missing"),
     Attr("n_failed", "int64", "", "jobs merged with status `failed`"),
+    // Not required: files merged before they existed lack them.
+    Attr(
+        "job_builds", "string", "",
+        "the uavsec builds the jobs come from: `uavsec VERSION (commit C): N jobs`, `; `-separated",
+        false),
+    Attr("provenance_warning", "string", "",
+         "empty, or the warning that the jobs come from more than one build", false),
     Data("sweep_keys", "keys", "string", "", "the sweep's scenario keys"),
     Data("missing_jobs", "missing", "int64", "", "ids of the jobs missing"),
     Group("algorithms", "the algorithm registry the file was merged with, one row per algorithm"),
