@@ -128,11 +128,7 @@ int Merge(const std::vector<std::string>& args) {
 nlohmann::ordered_json ComparisonJson(const Comparison& c) {
   using nlohmann::ordered_json;
   ordered_json units = ordered_json::object();
-  for (const std::string& k : c.sweep_keys) {
-    for (const ScenarioKey& key : kScenarioKeys) {
-      if (key.name == k) units[k] = std::string(key.unit);
-    }
-  }
+  for (const std::string& k : c.sweep_keys) units[k] = std::string(SweepKeyUnit(k));
   for (const char* column :
        {"ee_reference_bits_per_j", "ee_reference_ci95", "ee_benchmark_bits_per_j",
         "ee_benchmark_ci95", "diff_bits_per_j", "diff_ci95", "equivalence_margin_bits_per_j"}) {

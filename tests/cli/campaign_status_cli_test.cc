@@ -204,6 +204,15 @@ TEST_F(CampaignStatusCli, CompareJsonHasTheTablesNumbersAndWhereFilters) {
   const json j = json::parse(js.out);
   EXPECT_EQ(j["units"]["t_s"], "s");
   EXPECT_EQ(j["units"]["ee_reference_bits_per_j"], "bit/J");
+  {
+    // The merged file's sweep-key columns carry the key's unit too.
+    const h5::Object f = h5::OpenFile(merged, false);
+    for (const char* group : {"summary", "comparison"}) {
+      EXPECT_EQ(h5::ReadStringAttribute(h5::OpenObject(h5::OpenGroup(f, group), "t_s"), "units"),
+                "s")
+          << group;
+    }
+  }
   // Table rows: t_s, reference, vs, reps, then value +- ci four times, sig, verdict, ...
   std::istringstream lines(table.out);
   std::string line;

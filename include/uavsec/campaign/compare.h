@@ -3,6 +3,7 @@
 
 #include <limits>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "uavsec/campaign/job_record.h"
@@ -75,6 +76,9 @@ Comparison SelectRows(const Comparison& c, const std::vector<std::string>& where
 // against P&T only).
 std::vector<std::string> ReferenceAlgorithms();
 bool IsComparedPair(const std::string& reference, const std::string& benchmark);
+
+// The unit of sweep key `key` (ScenarioKey::unit; "" for a name that is not a scenario key).
+std::string_view SweepKeyUnit(std::string_view key);
 
 // Compares every reference algorithm against the others it is paired with, point by point, from
 // the jobs of a merged file: every replication that has both algorithms evaluated counts.

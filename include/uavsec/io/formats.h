@@ -17,6 +17,8 @@ namespace uavsec::format {
 // The format version the tables describe (of the design, job and campaign files alike; the
 // writers' constants are checked against it at compile time).
 inline constexpr std::int64_t kDeclaredFormatVersion = 2;
+// The declared units of a sweep key's column: the key's own (ScenarioKey::unit).
+inline constexpr std::string_view kSweepKeyUnit = "the key's (`kScenarioKeys`)";
 
 struct FormatEntry {
   // Path below the table's group. Placeholders: "{scenario key}" stands for every key of

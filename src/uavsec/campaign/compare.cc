@@ -12,6 +12,7 @@
 
 #include "uavsec/campaign/merge.h"
 #include "uavsec/error.h"
+#include "uavsec/model/scenario.h"
 #include "uavsec/plan/algorithm.h"
 #include "uavsec/sample/statistics.h"
 
@@ -49,6 +50,13 @@ std::optional<BatchMeansEstimate> PairedBatchMeans(const JobRecord& x, const Job
 }
 
 }  // namespace
+
+std::string_view SweepKeyUnit(std::string_view key) {
+  for (const ScenarioKey& k : kScenarioKeys) {
+    if (k.name == key) return k.unit;
+  }
+  return "";
+}
 
 std::vector<std::string> ReferenceAlgorithms() {
   std::vector<std::string> out;

@@ -281,7 +281,7 @@ MergeReport MergeCampaign(const std::vector<std::string>& dirs, const std::strin
     for (size_t k = 0; k < sweep_keys.size(); ++k) {
       std::vector<double> v;
       for (const JobRecord& j : records) v.push_back(j.sweep[k]);
-      h5::WriteDataset(summary, sweep_keys[k], v, {n}, "");
+      h5::WriteDataset(summary, sweep_keys[k], v, {n}, std::string(SweepKeyUnit(sweep_keys[k])));
     }
     h5::WriteDataset(summary, "ee_bound_bits_per_j", Column(records, &JobRecord::ee_bound), {n},
                      "bit/J");

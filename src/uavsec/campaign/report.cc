@@ -144,7 +144,7 @@ void WriteComparison(const h5::Object& parent, const Comparison& c) {
   for (size_t k = 0; k < c.sweep_keys.size(); ++k) {
     std::vector<double> v;
     for (const ComparisonRow& r : c.rows) v.push_back(r.sweep[k]);
-    h5::WriteDataset(g, c.sweep_keys[k], v, {n}, "");
+    h5::WriteDataset(g, c.sweep_keys[k], v, {n}, std::string(SweepKeyUnit(c.sweep_keys[k])));
   }
   col("replications", &ComparisonRow::replications, "");
   col("ee_reference_bits_per_j", &ComparisonRow::ee_reference, "bit/J");

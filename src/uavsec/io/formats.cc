@@ -235,7 +235,8 @@ constexpr auto kCampaign = std::to_array<FormatEntry>({
     Data("summary/replication", "jobs", "int64", "", "replication"),
     Data("summary/algorithm", "jobs", "string", "", "algorithm"),
     Data("summary/status", "jobs", "string", "", "`ok` or `failed`"),
-    Data("summary/{sweep key}", "jobs", "double", "", "the sweep's value at the job's point"),
+    Data("summary/{sweep key}", "jobs", "double", kSweepKeyUnit,
+         "the sweep's value at the job's point"),
     Data("summary/ee_bound_bits_per_j", "jobs", "double", "bit/J", "objective (9)"),
     Data("summary/ee_exact_bits_per_j", "jobs", "double", "bit/J", "exact EE"),
     Data("summary/ee_ergodic_bits_per_j", "jobs", "double", "bit/J", "true ergodic EE (MC)"),
@@ -252,7 +253,7 @@ constexpr auto kComparison = std::to_array<FormatEntry>({
     Data("point", "rows", "int64", "", "scenario point"),
     Data("reference", "rows", "string", "", "the reference algorithm (`P&T`, `P&T-exact`)"),
     Data("benchmark", "rows", "string", "", "the algorithm it is compared against"),
-    Data("{sweep key}", "rows", "double", "", "the sweep's value at the point"),
+    Data("{sweep key}", "rows", "double", kSweepKeyUnit, "the sweep's value at the point"),
     Data("replications", "rows", "double", "", "replications with both evaluated"),
     Data("ee_reference_bits_per_j", "rows", "double", "bit/J", "reference's mean true EE"),
     Data("ee_reference_ci95", "rows", "double", "bit/J", "its 95% CI half-width"),
@@ -478,8 +479,15 @@ struct Checker {
           Problem(path + "/" + attribute, "is a dataset attribute no table declares");
         }
       }
-      if (units != e->units) {
-        Problem(path, "has units '" + units + "', declared '" + std::string(e->units) + "'");
+      std::string declared(e->units);
+      if (declared == kSweepKeyUnit) {
+        declared.clear();
+        for (const ScenarioKey& k : kScenarioKeys) {
+          if (k.name == name) declared = k.unit;
+        }
+      }
+      if (units != declared) {
+        Problem(path, "has units '" + units + "', declared '" + declared + "'");
       }
     }
   }
