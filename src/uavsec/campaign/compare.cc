@@ -197,11 +197,13 @@ Comparison SelectRows(const Comparison& c, const std::vector<std::string>& where
     }
     const std::string key = term.substr(0, eq), value = term.substr(eq + 1);
     std::vector<ComparisonRow> kept;
-    std::set<std::string> values;  // the key's values among the rows, for the message
+    std::set<std::string> values;  // the key's values in the whole comparison, for the message
     if (key == "algorithm") {
-      for (const ComparisonRow& r : out.rows) {
+      for (const ComparisonRow& r : c.rows) {
         values.insert(r.reference);
         values.insert(r.benchmark);
+      }
+      for (const ComparisonRow& r : out.rows) {
         if (r.reference == value || r.benchmark == value) kept.push_back(r);
       }
     } else {
@@ -215,19 +217,23 @@ Comparison SelectRows(const Comparison& c, const std::vector<std::string>& where
       if (*end != '\0' || !std::isfinite(v)) {
         throw InputError("--where " + key + " = '" + value + "' must be a number");
       }
-      for (const ComparisonRow& r : out.rows) {
+      for (const ComparisonRow& r : c.rows) {
         char text[32];
         std::snprintf(text, sizeof text, "%.10g", r.sweep[index]);
         values.insert(text);
+      }
+      for (const ComparisonRow& r : out.rows) {
         if (std::abs(r.sweep[index] - v) <= 1e-9 * std::max(1.0, std::abs(v))) kept.push_back(r);
       }
     }
     if (kept.empty()) {
       std::string list;
       for (const std::string& x : values) list += (list.empty() ? "" : ", ") + x;
+      const bool narrowed = out.rows.size() != c.rows.size();
       throw InputError("--where " + key + " = " + value + " matches no row" +
-                       (list.empty() ? std::string(" (no rows left)")
-                                     : "; the rows have " + key + " in {" + list + "}"));
+                       (narrowed ? " left by the --where terms before it" : "") +
+                       (list.empty() ? std::string(" (the comparison has no rows)")
+                                     : "; the comparison has " + key + " in {" + list + "}"));
     }
     out.rows = std::move(kept);
   }
