@@ -140,6 +140,30 @@ TEST_F(CampaignStatusCli, FailedJobsAreReportedWithTheirRecordedReason) {
     EXPECT_EQ(row["algorithm"], h5::ReadStringAttribute(f, "algorithm"));
   }
   EXPECT_EQ(failed_rows, files.at("failed"));
+  // The merged file's summary/ has each job's failure reason, termination and iterations.
+  ASSERT_EQ(RunCli("campaign merge " + dir + " --out " + Dir("capped.h5") + " --quiet").exit_code,
+            4);
+  {
+    const h5::Object summary = h5::OpenGroup(h5::OpenFile(Dir("capped.h5"), false), "summary");
+    const auto reasons = h5::ReadStringDataset(summary, "failure_reason");
+    const auto terminations = h5::ReadStringDataset(summary, "termination");
+    const h5::DoubleArray iterations = h5::ReadDoubleDataset(summary, "iterations");
+    const h5::DoubleArray ee = h5::ReadDoubleDataset(summary, "ee_ergodic_bits_per_j");
+    const h5::DoubleArray se = h5::ReadDoubleDataset(summary, "ee_ergodic_stderr");
+    const h5::DoubleArray low = h5::ReadDoubleDataset(summary, "ee_ergodic_ci95_low_bits_per_j");
+    const h5::DoubleArray high = h5::ReadDoubleDataset(summary, "ee_ergodic_ci95_high_bits_per_j");
+    ASSERT_EQ(reasons.size(), 16u);
+    for (int id = 0; id < 16; ++id) {
+      char name[32];
+      std::snprintf(name, sizeof name, "/jobs/job-%06d.h5", id);
+      const h5::Object f = h5::OpenFile(dir + name, false);
+      EXPECT_EQ(reasons[id], h5::ReadStringAttribute(f, "failure_reason")) << id;
+      EXPECT_EQ(terminations[id], h5::ReadStringAttribute(f, "termination")) << id;
+      EXPECT_EQ(iterations.data[id], static_cast<double>(h5::ReadIntAttribute(f, "iterations")));
+      EXPECT_NEAR(low.data[id], ee.data[id] - 1.959963984540054 * se.data[id], 1e-9 * ee.data[id]);
+      EXPECT_NEAR(high.data[id], ee.data[id] + 1.959963984540054 * se.data[id], 1e-9 * ee.data[id]);
+    }
+  }
   // Status exits 0 whatever the jobs' state: it could read the directory.
   const auto r = RunCli("campaign status " + dir);
   EXPECT_EQ(r.exit_code, 0) << r.err;

@@ -19,6 +19,8 @@ struct JobRecord {
   double ee_bound = 0, ee_exact = 0, ee_ergodic = 0, ee_ergodic_stderr = 0, energy_j = 0;
   double min_z_u = 0, min_z_e = 0, max_gap_u = 0, max_gap_e = 0;
   int slots = 0, slots_violating = 0, converged = 0;
+  int iterations = -1;      // BCD iterations of the kept start (-1: no plan)
+  std::string termination;  // of the plan (empty: no plan)
   // Batch means for paired comparisons and the samples per slot of each batch (evaluate.h); an
   // evaluation of format 1 stores one batch per full chunk.
   Eigen::VectorXd ee_batches, batch_samples;

@@ -110,6 +110,12 @@ JobRecord ReadJobRecord(const h5::Object& obj, const std::vector<std::string>& s
     r.sweep.push_back(h5::HasAttribute(obj, key) ? h5::ReadDoubleAttribute(obj, key)
                                                  : std::nan(""));
   }
+  if (h5::HasAttribute(obj, "iterations")) {
+    r.iterations = static_cast<int>(h5::ReadIntAttribute(obj, "iterations"));
+  }
+  if (h5::HasAttribute(obj, "termination")) {
+    r.termination = h5::ReadStringAttribute(obj, "termination");
+  }
   if (!h5::Exists(obj, "evaluation")) return r;
   r.evaluated = true;
   const h5::Object g = h5::OpenGroup(obj, "evaluation");

@@ -14,6 +14,7 @@
 #include "uavsec/io/design_file.h"
 #include "uavsec/io/formats.h"
 #include "uavsec/plan/algorithm.h"
+#include "uavsec/sample/statistics.h"
 
 namespace uavsec {
 namespace {
@@ -291,6 +292,20 @@ MergeReport MergeCampaign(const std::vector<std::string>& dirs, const std::strin
                      "bit/J");
     h5::WriteDataset(summary, "ee_ergodic_stderr", Column(records, &JobRecord::ee_ergodic_stderr),
                      {n}, "bit/J");
+    std::vector<double> low, high;
+    for (const JobRecord& j : records) {
+      low.push_back(j.ee_ergodic - kZ95 * j.ee_ergodic_stderr);
+      high.push_back(j.ee_ergodic + kZ95 * j.ee_ergodic_stderr);
+    }
+    h5::WriteDataset(summary, "ee_ergodic_ci95_low_bits_per_j", low, {n}, "bit/J");
+    h5::WriteDataset(summary, "ee_ergodic_ci95_high_bits_per_j", high, {n}, "bit/J");
+    std::vector<std::string> termination, failure_reason;
+    for (const JobRecord& j : records) {
+      termination.push_back(j.termination), failure_reason.push_back(j.failure_reason);
+    }
+    h5::WriteDataset(summary, "iterations", ints(&JobRecord::iterations), {n}, "");
+    h5::WriteStringDataset(summary, "termination", termination);
+    h5::WriteStringDataset(summary, "failure_reason", failure_reason);
     h5::WriteDataset(summary, "energy_j_total", Column(records, &JobRecord::energy_j), {n}, "J");
     h5::WriteDataset(summary, "min_z_u", Column(records, &JobRecord::min_z_u), {n}, "1");
     h5::WriteDataset(summary, "min_z_e", Column(records, &JobRecord::min_z_e), {n}, "1");
