@@ -1,5 +1,6 @@
 #include <cstdio>
 #include <iostream>
+#include <nlohmann/json.hpp>
 
 #include "cli.h"
 #include "progress.h"
@@ -7,6 +8,7 @@
 #include "uavsec/campaign/results.h"
 #include "uavsec/campaign/runner.h"
 #include "uavsec/campaign/runner_options.h"
+#include "uavsec/campaign/status.h"
 #include "uavsec/error.h"
 
 namespace uavsec::cli {
@@ -93,7 +95,8 @@ int Run(const std::vector<std::string>& args) {
 int Merge(const std::vector<std::string>& args) {
   po::options_description options("uavsec campaign merge DIR... --out results.h5");
   options.add_options()("help,h", "print this help")(
-      "out", po::value<std::string>(), "merged file (HDF5)")("quiet,q", "no report on stderr");
+      "out", po::value<std::string>(), "merged file (HDF5)")(
+      "quiet,q", "no report on stderr (warnings are still printed)");
   po::variables_map vm;
   if (!ParseCommand(args, options,
                     {{"dirs", "DIR...", "campaign directories (of one campaign's shards)", true}},
@@ -104,6 +107,7 @@ int Merge(const std::vector<std::string>& args) {
     throw InputError("usage: uavsec campaign merge DIR... --out FILE");
   const MergeReport r =
       MergeCampaign(vm["dirs"].as<std::vector<std::string>>(), vm["out"].as<std::string>());
+  for (const std::string& w : r.warnings) std::fprintf(stderr, "merge: warning: %s\n", w.c_str());
   if (!vm.count("quiet")) {
     for (const std::string& note : r.notes) std::fprintf(stderr, "merge: %s\n", note.c_str());
     std::fprintf(stderr,
@@ -123,11 +127,77 @@ int Merge(const std::vector<std::string>& args) {
   return r.missing.empty() && r.failed == 0 ? kExitOk : kExitJobsFailed;
 }
 
+// The comparison as one JSON object: the CSV's columns per row, with their units.
+nlohmann::ordered_json ComparisonJson(const Comparison& c) {
+  using nlohmann::ordered_json;
+  ordered_json units = ordered_json::object();
+  for (const std::string& k : c.sweep_keys) units[k] = std::string(SweepKeyUnit(k));
+  for (const char* column :
+       {"ee_reference_bits_per_j", "ee_reference_ci95", "ee_benchmark_bits_per_j",
+        "ee_benchmark_ci95", "diff_bits_per_j", "diff_ci95", "equivalence_margin_bits_per_j"}) {
+    units[column] = "bit/J";
+  }
+  for (const char* column : {"gain_rel", "gain_rel_ci95", "reference_own_over_best"}) {
+    units[column] = "1";
+  }
+  ordered_json rows = ordered_json::array();
+  for (const ComparisonRow& r : c.rows) {
+    ordered_json row = {{"point", r.point}};
+    for (size_t k = 0; k < c.sweep_keys.size(); ++k) row[c.sweep_keys[k]] = r.sweep[k];
+    row["reference"] = r.reference;
+    row["benchmark"] = r.benchmark;
+    row["replications"] = r.replications;
+    row["ee_reference_bits_per_j"] = r.ee_reference;
+    row["ee_reference_ci95"] = r.ee_reference_ci;
+    row["ee_benchmark_bits_per_j"] = r.ee_benchmark;
+    row["ee_benchmark_ci95"] = r.ee_benchmark_ci;
+    row["diff_bits_per_j"] = r.diff;
+    row["diff_ci95"] = r.diff_ci;
+    row["gain_rel"] = r.gain_rel;  // NaN (no benchmark secrecy) is written as null
+    row["gain_rel_ci95"] = r.gain_rel_ci;
+    row["significant"] = r.significant;
+    row["diff_method"] = r.diff_method;
+    row["diff_dof"] = r.diff_dof;
+    row["equivalence_margin_bits_per_j"] = r.margin;
+    row["verdict"] = r.verdict;
+    row["reference_winning_start"] = r.reference_winning_start;
+    row["reference_own_over_best"] = r.reference_own_over_best;
+    rows.push_back(row);
+  }
+  const AuditSummary& a = c.audit;
+  return {{"format", "uavsec-comparison"},
+          {"format_version", 1},
+          {"sweep_keys", c.sweep_keys},
+          {"equivalence_rel", c.equivalence_rel},
+          {"units", units},
+          {"rows", rows},
+          {"audit",
+           {{"designs", a.designs},
+            {"designs_bound_below_truth", a.designs_bound_below_truth},
+            {"slots", a.slots},
+            {"slots_violating", a.slots_violating},
+            {"min_z_u", a.min_z_u},
+            {"min_z_e", a.min_z_e},
+            {"max_gap_u_bps_per_hz", a.max_gap_u},
+            {"max_gap_e_bps_per_hz", a.max_gap_e},
+            {"min_truth_over_bound", a.min_truth_over_bound},
+            {"deterministic_slots_u", a.deterministic_slots_u},
+            {"deterministic_slots_e", a.deterministic_slots_e},
+            {"max_deterministic_residual", a.max_deterministic_residual},
+            {"designs_audit_not_applicable", a.designs_audit_not_applicable}}},
+          {"jobs_not_compared", c.jobs_not_compared}};
+}
+
 int Compare(const std::vector<std::string>& args) {
   po::options_description options(
-      "uavsec campaign compare results.h5 [--csv FILE] [--equivalence-rel R]");
-  options.add_options()("help,h", "print this help")("csv", po::value<std::string>(),
-                                                     "also write the table as CSV")(
+      "uavsec campaign compare results.h5 [--json | --summary] [--csv FILE|-] [--where "
+      "KEY=VALUE]... [--equivalence-rel R]");
+  options.add_options()("help,h", "print this help")(
+      "csv", po::value<std::string>(), "also write the table as CSV ('-': to stdout, instead)")(
+      "json", "print the comparison as JSON (the CSV's columns, with units) instead of the table")(
+      "summary", "print one line per scenario point and reference instead of the table")(
+      "where", po::value<std::vector<std::string>>()->composing(),
+      "keep the rows with KEY=VALUE (repeatable): KEY a sweep key or 'algorithm'")(
       "equivalence-rel", po::value<double>()->default_value(kDefaultEquivalenceRel),
       "practical-equivalence margin relative to the benchmark's EE (>= 0): a difference whose "
       "95% CI lies within +-R x EE is 'equivalent'; the default 1e-3 is ten times the planner's "
@@ -137,7 +207,12 @@ int Compare(const std::vector<std::string>& args) {
     return kExitOk;
   }
   if (!vm.count("file")) throw InputError("usage: uavsec campaign compare results.h5");
-  if (vm.count("csv")) {
+  const bool json = vm.count("json") > 0, summary = vm.count("summary") > 0;
+  const bool csv_stdout = vm.count("csv") && vm["csv"].as<std::string>() == "-";
+  if (json + summary + csv_stdout > 1) {
+    throw InputError("--json, --summary and --csv - each print to stdout: give one of them");
+  }
+  if (vm.count("csv") && !csv_stdout) {
     h5::CheckOutputOutsideInputs("--csv", vm["csv"].as<std::string>(),
                                  {vm["file"].as<std::string>()});
   }
@@ -146,19 +221,137 @@ int Compare(const std::vector<std::string>& args) {
     throw InputError("--equivalence-rel = " + std::to_string(equivalence_rel) +
                      " must be in [0, 1)");
   }
-  const Comparison c = CompareMergedFile(vm["file"].as<std::string>(), equivalence_rel);
-  if (vm.count("csv")) h5::WriteTextFileAtomically(vm["csv"].as<std::string>(), c.Csv());
-  std::cout << c.Table();
+  const Comparison c = SelectRows(
+      CompareMergedFile(vm["file"].as<std::string>(), equivalence_rel),
+      vm.count("where") ? vm["where"].as<std::vector<std::string>>() : std::vector<std::string>{});
+  if (vm.count("csv") && !csv_stdout) {
+    h5::WriteTextFileAtomically(vm["csv"].as<std::string>(), c.Csv());
+  }
+  if (json) {
+    std::cout << ComparisonJson(c).dump(2) << "\n";
+  } else if (summary) {
+    std::cout << c.Summary();
+  } else if (csv_stdout) {
+    std::cout << c.Csv();
+  } else {
+    std::cout << c.Table();
+  }
+  return kExitOk;
+}
+
+std::string ShardLine(const ShardStatus& s) {
+  char buffer[256];
+  std::snprintf(buffer, sizeof buffer,
+                "%d jobs: %d done, %d failed, %d damaged, %d in flight, %d abandoned, %d missing",
+                s.jobs, s.done, s.failed, s.damaged, s.in_flight, s.abandoned, s.missing);
+  std::string line = buffer;
+  if (s.eta_s == 0) {
+    line += "; finished";
+  } else if (s.eta_s > 0) {
+    line += "; ETA " + Duration(s.eta_s) + " at its pace so far";
+  } else {
+    line += "; ETA unknown (no job published yet)";
+  }
+  if (!s.running.empty()) line += "; running: " + s.running;
+  return line;
+}
+
+nlohmann::ordered_json ShardJson(const ShardStatus& s) {
+  nlohmann::ordered_json j = {
+      {"shard", std::to_string(s.shard.index) + "/" + std::to_string(s.shard.count)},
+      {"jobs", s.jobs},
+      {"done", s.done},
+      {"failed", s.failed},
+      {"damaged", s.damaged},
+      {"in_flight", s.in_flight},
+      {"abandoned", s.abandoned},
+      {"missing", s.missing},
+      {"busy_s", s.busy_s}};
+  j["eta_s"] = s.eta_s >= 0 ? nlohmann::ordered_json(s.eta_s) : nlohmann::ordered_json();
+  j["running"] = s.running.empty() ? nlohmann::ordered_json() : nlohmann::ordered_json(s.running);
+  return j;
+}
+
+int Status(const std::vector<std::string>& args) {
+  po::options_description options("uavsec campaign status DIR [--json]");
+  options.add_options()("help,h", "print this help")("json", "print the status as JSON");
+  po::variables_map vm;
+  if (!ParseCommand(args, options, {{"dir", "DIR", "campaign directory (only read)"}}, &vm)) {
+    return kExitOk;
+  }
+  if (!vm.count("dir")) throw InputError("usage: uavsec campaign status DIR [--json]");
+  const CampaignStatus s = ReadCampaignStatus(vm["dir"].as<std::string>());
+  if (vm.count("json")) {
+    nlohmann::ordered_json j = {{"format", "uavsec-campaign-status"},
+                                {"format_version", 1},
+                                {"dir", s.dir},
+                                {"name", s.name},
+                                {"hash", s.hash},
+                                {"n_jobs", s.n_jobs},
+                                {"total", ShardJson(s.total)},
+                                {"shards", nlohmann::ordered_json::array()},
+                                {"jobs_not_done", nlohmann::ordered_json::array()},
+                                {"abandoned_temporaries", s.abandoned_temporaries}};
+    for (const ShardStatus& shard : s.shards) j["shards"].push_back(ShardJson(shard));
+    for (const JobState& job : s.not_done) {
+      nlohmann::ordered_json row = {{"id", job.id},
+                                    {"algorithm", job.algorithm},
+                                    {"state", job.state},
+                                    {"reason", job.reason}};
+      row["pid"] = job.pid ? nlohmann::ordered_json(job.pid) : nlohmann::ordered_json();
+      j["jobs_not_done"].push_back(row);
+    }
+    std::cout << j.dump(2) << "\n";
+    return kExitOk;
+  }
+  std::printf("campaign '%s' (hash %s) in %s: %s\n", s.name.c_str(), s.hash.c_str(), s.dir.c_str(),
+              ShardLine(s.total).c_str());
+  if (s.shards.size() > 1 || !s.shards.front().running.empty()) {
+    for (const ShardStatus& shard : s.shards) {
+      std::printf("  shard %d/%d: %s\n", shard.shard.index, shard.shard.count,
+                  ShardLine(shard).c_str());
+    }
+  }
+  // Missing jobs as one list; every other job not done on a line of its own (the first 50).
+  std::string missing;
+  int n_missing = 0, n_listed = 0, n_unlisted = 0;
+  for (const JobState& job : s.not_done) {
+    if (job.state == "missing") {
+      if (++n_missing <= 20) missing.append(" ").append(std::to_string(job.id));
+      continue;
+    }
+    if (++n_listed > 50) {
+      ++n_unlisted;
+      continue;
+    }
+    std::string line = "  ";
+    line.append(job.state == "in_flight" ? "in flight" : job.state)
+        .append(": job ")
+        .append(std::to_string(job.id))
+        .append(" ");
+    line.append(job.algorithm);
+    if (job.pid) line.append(", process ").append(std::to_string(job.pid));
+    if (!job.reason.empty()) line.append(": ").append(job.reason);
+    std::printf("%s\n", line.c_str());
+  }
+  if (n_unlisted) std::printf("  ... %d more (see --json)\n", n_unlisted);
+  if (n_missing) std::printf("  missing:%s%s\n", missing.c_str(), n_missing > 20 ? " ..." : "");
+  if (s.abandoned_temporaries) {
+    std::printf("  %d temporaries of dead processes: a resumed run discards them\n",
+                s.abandoned_temporaries);
+  }
   return kExitOk;
 }
 
 }  // namespace
 
 int CampaignCommand(const std::vector<std::string>& args) {
-  const std::string usage = "usage: uavsec campaign {run|merge|compare} ... (see --help of each)";
+  const std::string usage =
+      "usage: uavsec campaign {run|status|merge|compare} ... (see --help of each)";
   if (args.empty()) throw InputError(usage);
   const std::vector<std::string> rest(args.begin() + 1, args.end());
   if (args[0] == "run") return Run(rest);
+  if (args[0] == "status") return Status(rest);
   if (args[0] == "merge") return Merge(rest);
   if (args[0] == "compare") return Compare(rest);
   if (args[0] == "--help" || args[0] == "-h") {

@@ -26,8 +26,11 @@ commands:
   evaluate design.h5 [--samples-per-slot N | --rel-stderr R] [--seed S] [--threads K]
                                            Monte Carlo truth of a design, added to its file
   campaign run FILE --out DIR [--resume] [--dry-run] [--shard K/M] [--threads K]
+  campaign status DIR [--json]
   campaign merge DIR... --out results.h5
-  campaign compare results.h5 [--csv FILE]  sweeps: plan + evaluate every job, merge, compare
+  campaign compare results.h5 [--json | --summary] [--csv FILE|-] [--where KEY=VALUE]...
+                                           sweeps: plan + evaluate every job, see their state,
+                                           merge, compare
   info FILE [--json | --check]             summarize or check any uavsec HDF5 file
   info --formats                           the declared file formats (Markdown)
   help [COMMAND [ACTION]]                  this help, or a command's (as COMMAND [ACTION] --help)

@@ -5,7 +5,7 @@
 
 _uavsec_commands="scenario plan evaluate campaign info help"
 _uavsec_actions_scenario="show"
-_uavsec_actions_campaign="run merge compare"
+_uavsec_actions_campaign="run status merge compare"
 
 _uavsec() {
   local cur=${COMP_WORDS[COMP_CWORD]} prev=${COMP_WORDS[COMP_CWORD - 1]}

@@ -2,7 +2,9 @@
 #define UAVSEC_CAMPAIGN_RUNNER_H_
 
 #include <functional>
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "uavsec/campaign/campaign.h"
@@ -57,6 +59,8 @@ struct RunReport {
 
 // The name of job `id`'s file under DIR/jobs.
 std::string JobFileName(int id);
+// The shard whose lock file is `name` (shard-K-of-M.lock, K and M of 1 to 7 digits), or nullopt.
+std::optional<Shard> ShardOfLockName(std::string_view name);
 
 // Runs (or, with dry_run, validates and estimates) this shard's jobs into `dir`. Creates `dir`
 // with its identity file on first use and refuses (InputError) a `dir` made by a different
@@ -78,8 +82,10 @@ struct CampaignIdentity {
   std::string hash, name;
   int n_jobs = 0;
   std::vector<std::string> sweep_keys;  // in file order
-  std::int64_t samples_per_slot = 0;    // of every job's evaluation (0 if not stated)
-  std::string text;                     // the whole file
+  std::vector<std::string> algorithms;  // in file order (the fastest index of the job list)
+  int replications = 0;
+  std::int64_t samples_per_slot = 0;  // of every job's evaluation (0 if not stated)
+  std::string text;                   // the whole file
 };
 CampaignIdentity ReadCampaignIdentity(const std::string& dir);
 

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <map>
 #include <set>
@@ -10,6 +12,7 @@
 
 #include "uavsec/campaign/merge.h"
 #include "uavsec/error.h"
+#include "uavsec/model/scenario.h"
 #include "uavsec/plan/algorithm.h"
 #include "uavsec/sample/statistics.h"
 
@@ -47,6 +50,13 @@ std::optional<BatchMeansEstimate> PairedBatchMeans(const JobRecord& x, const Job
 }
 
 }  // namespace
+
+std::string_view SweepKeyUnit(std::string_view key) {
+  for (const ScenarioKey& k : kScenarioKeys) {
+    if (k.name == key) return k.unit;
+  }
+  return "";
+}
 
 std::vector<std::string> ReferenceAlgorithms() {
   std::vector<std::string> out;
@@ -174,6 +184,60 @@ Comparison CompareMergedFile(const std::string& path, double equivalence_rel) {
     records.push_back(ReadJobRecord(h5::OpenGroup(jobs, name), keys));
   }
   return CompareJobs(records, keys, equivalence_rel);
+}
+
+Comparison SelectRows(const Comparison& c, const std::vector<std::string>& where) {
+  Comparison out = c;
+  for (const std::string& term : where) {
+    const auto eq = term.find('=');
+    std::string allowed = "algorithm";
+    for (const std::string& k : c.sweep_keys) allowed += ", " + k;
+    if (eq == std::string::npos || eq == 0 || eq + 1 == term.size()) {
+      throw InputError("--where = '" + term + "' must be KEY=VALUE with KEY one of " + allowed);
+    }
+    const std::string key = term.substr(0, eq), value = term.substr(eq + 1);
+    std::vector<ComparisonRow> kept;
+    std::set<std::string> values;  // the key's values in the whole comparison, for the message
+    if (key == "algorithm") {
+      for (const ComparisonRow& r : c.rows) {
+        values.insert(r.reference);
+        values.insert(r.benchmark);
+      }
+      for (const ComparisonRow& r : out.rows) {
+        if (r.reference == value || r.benchmark == value) kept.push_back(r);
+      }
+    } else {
+      const auto k = std::find(c.sweep_keys.begin(), c.sweep_keys.end(), key);
+      if (k == c.sweep_keys.end()) {
+        throw InputError("--where key '" + key + "' is not one of " + allowed);
+      }
+      const size_t index = static_cast<size_t>(k - c.sweep_keys.begin());
+      char* end = nullptr;
+      const double v = std::strtod(value.c_str(), &end);
+      if (*end != '\0' || !std::isfinite(v)) {
+        throw InputError("--where " + key + " = '" + value + "' must be a number");
+      }
+      for (const ComparisonRow& r : c.rows) {
+        char text[32];
+        std::snprintf(text, sizeof text, "%.10g", r.sweep[index]);
+        values.insert(text);
+      }
+      for (const ComparisonRow& r : out.rows) {
+        if (std::abs(r.sweep[index] - v) <= 1e-9 * std::max(1.0, std::abs(v))) kept.push_back(r);
+      }
+    }
+    if (kept.empty()) {
+      std::string list;
+      for (const std::string& x : values) list += (list.empty() ? "" : ", ") + x;
+      const bool narrowed = out.rows.size() != c.rows.size();
+      throw InputError("--where " + key + " = " + value + " matches no row" +
+                       (narrowed ? " left by the --where terms before it" : "") +
+                       (list.empty() ? std::string(" (the comparison has no rows)")
+                                     : "; the comparison has " + key + " in {" + list + "}"));
+    }
+    out.rows = std::move(kept);
+  }
+  return out;
 }
 
 }  // namespace uavsec

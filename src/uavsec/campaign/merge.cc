@@ -13,6 +13,7 @@
 #include "uavsec/io/design_file.h"
 #include "uavsec/io/formats.h"
 #include "uavsec/plan/algorithm.h"
+#include "uavsec/sample/statistics.h"
 #include "uavsec/text.h"
 
 namespace uavsec {
@@ -222,10 +223,16 @@ MergeReport MergeCampaign(const std::vector<std::string>& dirs, const std::strin
   h5::WriteStringDataset(root, "sweep_keys", sweep_keys);
   WriteAlgorithmTable(root);
   std::vector<JobRecord> records;
+  // "uavsec VERSION (commit C)" -> jobs: results of different builds may differ.
+  std::map<std::string, int> builds;
   {
     const h5::Object jobs = h5::CreateGroup(root, "jobs");
     for (const auto& [id, path] : files) {
       const h5::Object f = h5::OpenFile(path, false);
+      const auto text = [&](const char* name) {
+        return h5::HasAttribute(f, name) ? h5::ReadStringAttribute(f, name) : "unknown";
+      };
+      ++builds["uavsec " + text("uavsec_version") + " (commit " + text("git_commit") + ")"];
       h5::CopyObject(f, ".", jobs, fs::path(JobFileName(id)).stem().string());
       records.push_back(ReadJobRecord(f, sweep_keys));
       if (records.back().status != "ok") {
@@ -241,6 +248,19 @@ MergeReport MergeCampaign(const std::vector<std::string>& dirs, const std::strin
   h5::WriteAttribute(root, "n_merged", static_cast<std::int64_t>(report.merged));
   h5::WriteAttribute(root, "n_missing", static_cast<std::int64_t>(missing.size()));
   h5::WriteAttribute(root, "n_failed", static_cast<std::int64_t>(report.failed));
+  std::string provenance;
+  for (const auto& [build, count] : builds) {
+    provenance += (provenance.empty() ? "" : "; ") + build + ": " + std::to_string(count) +
+                  (count == 1 ? " job" : " jobs");
+  }
+  h5::WriteAttribute(root, "job_builds", provenance);
+  if (builds.size() > 1) {
+    report.warnings.push_back("the jobs come from " + std::to_string(builds.size()) +
+                              " different uavsec builds (" + provenance +
+                              "): their results may not be comparable");
+  }
+  h5::WriteAttribute(root, "provenance_warning",
+                     report.warnings.empty() ? std::string() : report.warnings.front());
   {
     // Columns over the merged jobs in job-id order, for h5py / pandas.
     const h5::Object summary = h5::CreateGroup(root, "summary");
@@ -261,7 +281,7 @@ MergeReport MergeCampaign(const std::vector<std::string>& dirs, const std::strin
     for (size_t k = 0; k < sweep_keys.size(); ++k) {
       std::vector<double> v;
       for (const JobRecord& j : records) v.push_back(j.sweep[k]);
-      h5::WriteDataset(summary, sweep_keys[k], v, {n}, "");
+      h5::WriteDataset(summary, sweep_keys[k], v, {n}, std::string(SweepKeyUnit(sweep_keys[k])));
     }
     h5::WriteDataset(summary, "ee_bound_bits_per_j", Column(records, &JobRecord::ee_bound), {n},
                      "bit/J");
@@ -271,6 +291,20 @@ MergeReport MergeCampaign(const std::vector<std::string>& dirs, const std::strin
                      "bit/J");
     h5::WriteDataset(summary, "ee_ergodic_stderr", Column(records, &JobRecord::ee_ergodic_stderr),
                      {n}, "bit/J");
+    std::vector<double> low, high;
+    for (const JobRecord& j : records) {
+      low.push_back(j.ee_ergodic - kZ95 * j.ee_ergodic_stderr);
+      high.push_back(j.ee_ergodic + kZ95 * j.ee_ergodic_stderr);
+    }
+    h5::WriteDataset(summary, "ee_ergodic_ci95_low_bits_per_j", low, {n}, "bit/J");
+    h5::WriteDataset(summary, "ee_ergodic_ci95_high_bits_per_j", high, {n}, "bit/J");
+    std::vector<std::string> termination, failure_reason;
+    for (const JobRecord& j : records) {
+      termination.push_back(j.termination), failure_reason.push_back(j.failure_reason);
+    }
+    h5::WriteDataset(summary, "iterations", ints(&JobRecord::iterations), {n}, "");
+    h5::WriteStringDataset(summary, "termination", termination);
+    h5::WriteStringDataset(summary, "failure_reason", failure_reason);
     h5::WriteDataset(summary, "energy_j_total", Column(records, &JobRecord::energy_j), {n}, "J");
     h5::WriteDataset(summary, "min_z_u", Column(records, &JobRecord::min_z_u), {n}, "1");
     h5::WriteDataset(summary, "min_z_e", Column(records, &JobRecord::min_z_e), {n}, "1");

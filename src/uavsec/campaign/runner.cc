@@ -4,6 +4,7 @@
 #include <sys/file.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
@@ -99,17 +100,6 @@ std::string HolderOf(int fd) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   return "another process";
-}
-
-// The shard whose lock file is `name`, shard-K-of-M.lock (K and M of 1 to 7 digits), or nullopt.
-std::optional<Shard> ShardOfLockName(std::string_view name) {
-  std::optional<std::int64_t> index, count;
-  if (!text::Consume(name, "shard-") || !(index = text::ConsumeDigits(name, 1, 7)) ||
-      !text::Consume(name, "-of-") || !(count = text::ConsumeDigits(name, 1, 7)) ||
-      name != ".lock") {
-    return std::nullopt;
-  }
-  return Shard{static_cast<int>(*index), static_cast<int>(*count)};
 }
 
 // Holds an exclusive flock on DIR/shard-K-of-M.lock while a shard runs, after checking that no
@@ -416,6 +406,16 @@ Shard ShardFromEnvironment() {
   return {static_cast<int>((task - first) / step + 1), static_cast<int>(count)};
 }
 
+std::optional<Shard> ShardOfLockName(std::string_view name) {
+  std::optional<std::int64_t> index, count;
+  if (!text::Consume(name, "shard-") || !(index = text::ConsumeDigits(name, 1, 7)) ||
+      !text::Consume(name, "-of-") || !(count = text::ConsumeDigits(name, 1, 7)) ||
+      name != ".lock") {
+    return std::nullopt;
+  }
+  return Shard{static_cast<int>(*index), static_cast<int>(*count)};
+}
+
 std::string JobFileName(int id) {
   char buffer[32];
   std::snprintf(buffer, sizeof buffer, "job-%06d.h5", id);
@@ -475,12 +475,15 @@ CampaignIdentity ReadCampaignIdentity(const std::string& dir) {
       jobs *= static_cast<std::int64_t>(rest.size() - 1);
     } else if (head == "algorithms") {
       have_algorithms = true;
+      identity.algorithms = rest;
       jobs *= static_cast<std::int64_t>(rest.size());
     } else if (head == "samples_per_slot" && rest.size() == 1) {
       identity.samples_per_slot = std::strtoll(rest.front().c_str(), nullptr, 10);
     } else if (head == "replications" && rest.size() == 1) {
       have_replications = true;
-      jobs *= std::max(0l, std::strtol(rest.front().c_str(), nullptr, 10));
+      const long replications = std::strtol(rest.front().c_str(), nullptr, 10);
+      identity.replications = static_cast<int>(std::clamp(replications, 0l, 1'000'000l));
+      jobs *= std::max(0l, replications);
     }
     jobs = std::min<std::int64_t>(jobs, kMaxJobs + 1ll);
   }

@@ -208,6 +208,13 @@ constexpr auto kCampaign = std::to_array<FormatEntry>({
     Attr("n_merged", "int64", "", "jobs merged"),
     Attr("n_missing", "int64", "", "jobs missing"),
     Attr("n_failed", "int64", "", "jobs merged with status `failed`"),
+    // Not required: files merged before they existed lack them.
+    Attr(
+        "job_builds", "string", "",
+        "the uavsec builds the jobs come from: `uavsec VERSION (commit C): N jobs`, `; `-separated",
+        false),
+    Attr("provenance_warning", "string", "",
+         "empty, or the warning that the jobs come from more than one build", false),
     Data("sweep_keys", "keys", "string", "", "the sweep's scenario keys"),
     Data("missing_jobs", "missing", "int64", "", "ids of the jobs missing"),
     Group("algorithms", "the algorithm registry the file was merged with, one row per algorithm"),
@@ -228,11 +235,23 @@ constexpr auto kCampaign = std::to_array<FormatEntry>({
     Data("summary/replication", "jobs", "int64", "", "replication"),
     Data("summary/algorithm", "jobs", "string", "", "algorithm"),
     Data("summary/status", "jobs", "string", "", "`ok` or `failed`"),
-    Data("summary/{sweep key}", "jobs", "double", "", "the sweep's value at the job's point"),
+    Data("summary/{sweep key}", "jobs", "double", kSweepKeyUnit,
+         "the sweep's value at the job's point"),
     Data("summary/ee_bound_bits_per_j", "jobs", "double", "bit/J", "objective (9)"),
     Data("summary/ee_exact_bits_per_j", "jobs", "double", "bit/J", "exact EE"),
     Data("summary/ee_ergodic_bits_per_j", "jobs", "double", "bit/J", "true ergodic EE (MC)"),
     Data("summary/ee_ergodic_stderr", "jobs", "double", "bit/J", "its standard error"),
+    // Not required: files merged before they existed lack them.
+    Data("summary/ee_ergodic_ci95_low_bits_per_j", "jobs", "double", "bit/J",
+         "95% CI of the ergodic EE, lower end (EE - 1.96 stderr)", false),
+    Data("summary/ee_ergodic_ci95_high_bits_per_j", "jobs", "double", "bit/J",
+         "95% CI of the ergodic EE, upper end (EE + 1.96 stderr)", false),
+    Data("summary/iterations", "jobs", "int64", "",
+         "BCD iterations of the kept start (-1: no plan)", false),
+    Data("summary/termination", "jobs", "string", "",
+         "how the plan ended (`converged`, ...; empty: no plan)", false),
+    Data("summary/failure_reason", "jobs", "string", "", "why the job failed (empty when ok)",
+         false),
     Data("summary/energy_j_total", "jobs", "double", "J", "propulsion energy"),
     Data("summary/min_z_u", "jobs", "double", "1", "bound audit, UAV"),
     Data("summary/min_z_e", "jobs", "double", "1", "bound audit, E"),
@@ -245,7 +264,7 @@ constexpr auto kComparison = std::to_array<FormatEntry>({
     Data("point", "rows", "int64", "", "scenario point"),
     Data("reference", "rows", "string", "", "the reference algorithm (`P&T`, `P&T-exact`)"),
     Data("benchmark", "rows", "string", "", "the algorithm it is compared against"),
-    Data("{sweep key}", "rows", "double", "", "the sweep's value at the point"),
+    Data("{sweep key}", "rows", "double", kSweepKeyUnit, "the sweep's value at the point"),
     Data("replications", "rows", "double", "", "replications with both evaluated"),
     Data("ee_reference_bits_per_j", "rows", "double", "bit/J", "reference's mean true EE"),
     Data("ee_reference_ci95", "rows", "double", "bit/J", "its 95% CI half-width"),
@@ -468,8 +487,15 @@ struct Checker {
           Problem(path + "/" + attribute, "is a dataset attribute no table declares");
         }
       }
-      if (units != e->units) {
-        Problem(path, "has units '" + units + "', declared '" + std::string(e->units) + "'");
+      std::string declared(e->units);
+      if (declared == kSweepKeyUnit) {
+        declared.clear();
+        for (const ScenarioKey& k : kScenarioKeys) {
+          if (k.name == name) declared = k.unit;
+        }
+      }
+      if (units != declared) {
+        Problem(path, "has units '" + units + "', declared '" + declared + "'");
       }
     }
   }

@@ -928,7 +928,7 @@ std::string HostTag() {
   return tag;
 }
 
-std::optional<std::string> DeadLocalTemporaryOf(const std::string& name) {
+std::optional<TemporaryInfo> ParseTemporaryName(const std::string& name) {
   // <output>.<8 hex host tag>-<pid>-<n>.partial, read from the end: the tag and the numbers hold
   // no '.' or '-', so the split is unique.
   std::string_view rest = name;
@@ -945,16 +945,29 @@ std::optional<std::string> DeadLocalTemporaryOf(const std::string& name) {
   const std::optional<std::int64_t> pid = text::ConsumeDigits(pid_text, 1, 10);
   if (!pid || !pid_text.empty()) return std::nullopt;
   rest = rest.substr(0, pid_dash);
-  // (.+) then "." and the 8 hex digits of the host tag.
-  if (rest.size() < 10 || rest[rest.size() - 9] != '.' ||
-      rest.substr(rest.size() - 8) != HostTag()) {
+  // (.+) then "." and the 8 lower-case hex digits of the host tag.
+  if (rest.size() < 10 || rest[rest.size() - 9] != '.') return std::nullopt;
+  const std::string_view tag = rest.substr(rest.size() - 8);
+  if (!std::all_of(tag.begin(), tag.end(),
+                   [](char c) { return (c >= '0' && c <= '9') || (c >= 'a' && c <= 'f'); })) {
     return std::nullopt;
   }
-  if (*pid <= 0 || *pid == ::getpid() || *pid > std::numeric_limits<pid_t>::max()) {
-    return std::nullopt;
+  TemporaryInfo t;
+  t.output = std::string(rest.substr(0, rest.size() - 9));
+  t.host_tag = std::string(tag);
+  t.pid = static_cast<long>(*pid);
+  t.local = t.host_tag == HostTag();
+  // A PID no process can have is not taken for a dead writer's: its temporary is never removed.
+  if (t.local && t.pid > 0 && t.pid <= std::numeric_limits<pid_t>::max()) {
+    t.alive = ::kill(static_cast<pid_t>(t.pid), 0) == 0 || errno != ESRCH;
   }
-  if (::kill(static_cast<pid_t>(*pid), 0) == 0 || errno != ESRCH) return std::nullopt;
-  return std::string(rest.substr(0, rest.size() - 9));
+  return t;
+}
+
+std::optional<std::string> DeadLocalTemporaryOf(const std::string& name) {
+  const std::optional<TemporaryInfo> t = ParseTemporaryName(name);
+  if (!t || !t->local || t->alive || t->pid == ::getpid()) return std::nullopt;
+  return t->output;
 }
 
 namespace {
