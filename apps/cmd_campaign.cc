@@ -94,8 +94,8 @@ int Run(const std::vector<std::string>& args) {
 
 int Merge(const std::vector<std::string>& args) {
   po::options_description options("uavsec campaign merge DIR... --out results.h5");
-  options.add_options()("help,h", "print this help")(
-      "out", po::value<std::string>(), "merged file (HDF5)")(
+  options.add_options()("help,h", "print this help")("out", po::value<std::string>(),
+                                                     "merged file (HDF5)")(
       "quiet,q", "no report on stderr (warnings are still printed)");
   po::variables_map vm;
   if (!ParseCommand(args, options,

@@ -19,10 +19,14 @@ TEST(Text, ConsumeDigitsTakesOnlyRunsOfTheAllowedLength) {
     std::string_view rest;
   };
   const Case cases[] = {
-      {"000012.h5", 6, 7, 12, ".h5"},       {"0000123.h5", 6, 7, 123, ".h5"},
-      {"00001.h5", 6, 7, std::nullopt, "00001.h5"}, {"12345678", 6, 7, std::nullopt, "12345678"},
-      {"7-of-9", 1, 7, 7, "-of-9"},          {"", 1, 7, std::nullopt, ""},
-      {"x1", 1, 7, std::nullopt, "x1"},      {"999999999999999999", 1, 18, 999999999999999999, ""},
+      {"000012.h5", 6, 7, 12, ".h5"},
+      {"0000123.h5", 6, 7, 123, ".h5"},
+      {"00001.h5", 6, 7, std::nullopt, "00001.h5"},
+      {"12345678", 6, 7, std::nullopt, "12345678"},
+      {"7-of-9", 1, 7, 7, "-of-9"},
+      {"", 1, 7, std::nullopt, ""},
+      {"x1", 1, 7, std::nullopt, "x1"},
+      {"999999999999999999", 1, 18, 999999999999999999, ""},
   };
   for (const Case& c : cases) {
     std::string_view s = c.in;
@@ -56,14 +60,14 @@ TEST(Text, OnlyTemporariesOfDeadLocalProcessesNameTheirOutput) {
   for (const std::string& name : {
            "job-000001.h5." + other_tag + "-" + pid + "-7.partial",  // another host
            "job-000001.h5." + tag + "-" + std::to_string(::getpid()) + "-7.partial",  // alive
-           "." + tag + "-" + pid + "-7.partial",                         // no output
-           "job-000001.h5." + tag + "-" + pid + "-1234567.partial",      // 7-digit counter
-           "job-000001.h5." + tag + "-" + pid + "-.partial",             // no counter
-           "job-000001.h5." + tag + "-12345678901-7.partial",            // 11-digit pid
-           "job-000001.h5." + tag + "-0-7.partial",                      // pid 0
-           "job-000001.h5." + tag + "-" + pid + "-7.partial.x",          // not the suffix
-           "job-000001.h5" + tag + "-" + pid + "-7.partial",             // no dot before the tag
-           "job-000001.h5." + tag + pid + "-7.partial",                  // no dash after it
+           "." + tag + "-" + pid + "-7.partial",                                      // no output
+           "job-000001.h5." + tag + "-" + pid + "-1234567.partial",  // 7-digit counter
+           "job-000001.h5." + tag + "-" + pid + "-.partial",         // no counter
+           "job-000001.h5." + tag + "-12345678901-7.partial",        // 11-digit pid
+           "job-000001.h5." + tag + "-0-7.partial",                  // pid 0
+           "job-000001.h5." + tag + "-" + pid + "-7.partial.x",      // not the suffix
+           "job-000001.h5" + tag + "-" + pid + "-7.partial",         // no dot before the tag
+           "job-000001.h5." + tag + pid + "-7.partial",              // no dash after it
        }) {
     EXPECT_EQ(h5::DeadLocalTemporaryOf(name), std::nullopt) << name;
   }

@@ -13,8 +13,8 @@
 #include <set>
 #include <utility>
 
-#include "uavsec/error.h"
 #include "uavsec/campaign/runner.h"
+#include "uavsec/error.h"
 #include "uavsec/io/hdf5_interface.h"
 #include "uavsec/text.h"
 
