@@ -3,8 +3,10 @@
 //    paper campaign's), each design planned alone (P&T re-plans its three benchmark starts);
 //  - grid_planned_once: the same designs as a campaign plans them, a point at a time with
 //    PlanEach (P&T starts from the point's benchmark designs);
-//  - pt_t160: P&T at T = 160 s, LIL -80 dBm (N = 320 slots);
-//  - trajectory_block, jamming_block: one trajectory / jamming block for N = 120 ... 320 slots,
+//  - pt_t160: P&T at T = 160 s, LIL -80 dBm (N = 320 slots); pt_t160_amax5 the same with the
+//    acceleration limit a_max_mps2 = 5 (target: within 2x of pt_t160);
+//  - trajectory_block, trajectory_block_amax5, jamming_block: one trajectory / jamming block for
+//    N = 120 ... 320 slots (the second with a_max_mps2 = 5),
 //    with the time per slot per inner iteration, to check that planning time per iteration grows
 //    no faster than linearly in N;
 // on 1 and 2 planner threads, repetitions interleaved in random order, medians at the end.
@@ -73,6 +75,15 @@ void PowerAndTrajectoryT160(benchmark::State& state) {
   }
 }
 
+void PowerAndTrajectoryT160Limited(benchmark::State& state) {
+  static const Scenario s = MakeScenario({{"t_s", 160.0}, {"a_max_mps2", 5.0}});
+  const int threads = static_cast<int>(state.range(0));
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(
+        PlanWith(s, Algorithm::kPowerAndTrajectory, threads).summary.iterations);
+  }
+}
+
 // The two iterative blocks of a BCD iteration, timed alone for N slots of the default 0.5 s
 // (T = N / 2 s) from the straight line with mean powers. Each inner iteration (a Ceres iteration
 // of the trajectory block, an SCA step of the jamming block) is a pass over all slots, so the
@@ -83,8 +94,8 @@ struct BlockInput {
   Trajectory q;
   Eigen::VectorXd p_s_w, p_u_w;
 };
-BlockInput MakeBlockInput(int n) {
-  BlockInput in{MakeScenario({{"t_s", 0.5 * n}}), {}, {}, {}};
+BlockInput MakeBlockInput(int n, double a_max_mps2 = 0.0) {
+  BlockInput in{MakeScenario({{"t_s", 0.5 * n}, {"a_max_mps2", a_max_mps2}}), {}, {}, {}};
   in.q = StraightLine(in.s);
   in.p_s_w = Eigen::VectorXd::Constant(n, in.s.source_power_avg_w);
   in.p_u_w = Eigen::VectorXd::Constant(n, in.s.jam_power_avg_w);
@@ -99,8 +110,8 @@ benchmark::Counter PerSlotIteration(int slots, int inner_iterations) {
       benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 
-void TrajectoryBlock(benchmark::State& state) {
-  const BlockInput in = MakeBlockInput(static_cast<int>(state.range(0)));
+void TrajectoryBlock(benchmark::State& state, double a_max_mps2) {
+  const BlockInput in = MakeBlockInput(static_cast<int>(state.range(0)), a_max_mps2);
   TrajectorySummary summary;
   for (auto _ : state) {
     summary = {};
@@ -159,8 +170,12 @@ int main(int argc, char** argv) {
                               "threads", {1, 2});
   bench::OneCallPerRepetition(benchmark::RegisterBenchmark("pt_t160", PowerAndTrajectoryT160),
                               "threads", {1, 2});
+  bench::OneCallPerRepetition(
+      benchmark::RegisterBenchmark("pt_t160_amax5", PowerAndTrajectoryT160Limited), "threads",
+      {1, 2});
   const std::vector<int> slots = {120, 160, 200, 240, 280, 320};
-  for (auto* b : {benchmark::RegisterBenchmark("trajectory_block", TrajectoryBlock),
+  for (auto* b : {benchmark::RegisterBenchmark("trajectory_block", TrajectoryBlock, 0.0),
+                  benchmark::RegisterBenchmark("trajectory_block_amax5", TrajectoryBlock, 5.0),
                   benchmark::RegisterBenchmark("jamming_block", JammingBlock)}) {
     b->ArgName("N")->UseRealTime()->Unit(benchmark::kMicrosecond);
     for (int n : slots) b->Arg(n);
@@ -185,7 +200,16 @@ int main(int argc, char** argv) {
   std::printf("P&T at T = 160 s, LIL -80 dBm: %.2f s on 1 thread, %.2f s on 2 (target < 2 s)\n",
               collector.Median("pt_t160/threads:1", "seconds"),
               collector.Median("pt_t160/threads:2", "seconds"));
-  for (const char* block : {"trajectory_block", "jamming_block"}) {
+  for (int threads : {1, 2}) {
+    const std::string suffix = "/threads:" + std::to_string(threads);
+    const double free = collector.Median("pt_t160" + suffix, "seconds");
+    const double limited = collector.Median("pt_t160_amax5" + suffix, "seconds");
+    std::printf(
+        "P&T at T = 160 s with a_max_mps2 = 5: %.2f s on %d thread(s), %.2fx the time without "
+        "the limit (target <= 2x)\n",
+        limited, threads, limited / free);
+  }
+  for (const char* block : {"trajectory_block", "trajectory_block_amax5", "jamming_block"}) {
     std::printf("%s, time per slot per inner iteration:", block);
     double lo = 1e300, hi = 0;
     for (int n : slots) {

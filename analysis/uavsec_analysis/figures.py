@@ -29,6 +29,7 @@ MAX_TRAJECTORY_ROWS = 4  # value combinations of Fig. 2 (each a full-path and a 
 
 # How a sweep key reads in a legend or panel title, and on an axis.
 _KEY_TEXT = {"t_s": ("T = {} s", "flight time T (s)"),
+             "a_max_mps2": ("a_max = {} m/s^2", "acceleration limit a_max (m/s^2; 0: none)"),
              "sigma_rsi2_dbm": ("LIL {} dBm", "loop-interference level sigma_RSI^2 (dBm)"),
              "kappa": ("kappa = {}", "S-E path-loss exponent kappa")}
 
@@ -266,7 +267,10 @@ def per_slot_data(campaign, field, figure="per-slot figure"):
             d = _find_job(campaign, a, **combo, **({"t_s": t_s} if "t_s" in campaign["summary"] else {}))
             if d is not None:
                 v = d["evaluation"][field] if field in d.get("evaluation", {}) else d[field]
-                lines[a] = (d["t_slot_s"], v)
+                t = d["t_slot_s"]
+                if len(v) == len(t) + 1:  # a value per point q[0..N] (accel_mps2), not per slot
+                    t = np.concatenate([[0.0], t])
+                lines[a] = (t, v)
         if lines:
             out.append((combo, lines))
     if not out:
@@ -280,7 +284,7 @@ def reference_speeds(campaign):
     return {"hover": 0.0, "minimum power": d["min_power_speed_mps"], "maximum range": d["max_range_speed_mps"]}
 
 
-def _plot_per_slot(campaign, out_dir, fields, ylabels, title, name, scale=1.0, speeds=False):
+def _plot_per_slot(campaign, out_dir, fields, ylabels, title, name, scale=1.0, speeds=False, limits=False):
     """A row per field, a column per value combination of the other sweep keys, a line per algorithm."""
     panels = [per_slot_data(campaign, f, name) for f in fields]
     t_s, columns = panels[0][0], len(panels[0][1])
@@ -294,6 +298,8 @@ def _plot_per_slot(campaign, out_dir, fields, ylabels, title, name, scale=1.0, s
             if speeds:
                 for (label, v), style in zip(reference_speeds(campaign).items(), [":", "--", "-."]):
                     ax.axhline(v, color="gray", ls=style, lw=1, label=f"{label} speed ({v:.1f} m/s)")
+            if limits and combo.get("a_max_mps2", 0) > 0:
+                ax.axhline(combo["a_max_mps2"], color="k", ls="--", lw=1, label="a_max")
             heading = f"{title}, {combo_text({'t_s': t_s, **combo})}" if r == 0 else ""
             _label_axes(ax, "time t (s)" if r == len(fields) - 1 else "", ylabel, heading, fontsize=7)
     _suptitle(fig, campaign)
@@ -308,6 +314,13 @@ def plot_energy(campaign, out_dir):
 def plot_speed(campaign, out_dir):
     return _plot_per_slot(campaign, out_dir, ["speed_mps"], ["speed (m/s)"], "Fig. 3(b): speed", "fig3b_speed",
                           speeds=True)
+
+
+def plot_accel(campaign, out_dir):
+    """Speed and acceleration versus time, a column per acceleration limit (and other sweep key)."""
+    return _plot_per_slot(campaign, out_dir, ["speed_mps", "accel_mps2"],
+                          ["speed (m/s)", "acceleration (m/s^2)"], "Speed and acceleration",
+                          "accel_speed", limits=True)
 
 
 def plot_powers(campaign, out_dir):
@@ -433,6 +446,8 @@ def figure_plan(campaign):
     plan = [("fig2_trajectories", lambda out: plot_trajectories(campaign, out)),
             ("fig3a_energy", lambda out: plot_energy(campaign, out)),
             ("fig3b_speed", lambda out: plot_speed(campaign, out))]
+    if "a_max_mps2" in campaign["sweep_keys"]:
+        plan.append(("accel_speed", lambda out: plot_accel(campaign, out)))
 
     def refuse(name, why):
         def draw(out):

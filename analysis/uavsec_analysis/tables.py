@@ -250,6 +250,25 @@ def exact_table(campaign):
                             lambda lil: f"gain over P&T, LIL {lil:g} dBm", _gain)
 
 
+def acceleration_table(campaign):
+    """True ergodic EE (bit/J) of every algorithm versus T and the acceleration limit, each limited
+    design also relative to the same algorithm and T without a limit (a_max_mps2 = 0)."""
+    limits = _values(campaign, "a_max_mps2")
+    algorithms = [a for a in ["P&T"] + _benchmarks(campaign) if a in _values(campaign, "algorithm")]
+    head = "| algorithm | T | " + " | ".join(
+        "no limit" if a == 0 else f"a_max = {a:g} m/s²" for a in limits) + " |"
+    lines = [head, "| --- | --- |" + " --- |" * len(limits)]
+    for alg in algorithms:
+        for t in _values(campaign, "t_s"):
+            free = _column(campaign, "ee_ergodic_bits_per_j", _one(campaign, algorithm=alg, t_s=t, a_max_mps2=0))
+            cells = []
+            for a in limits:
+                ee = _column(campaign, "ee_ergodic_bits_per_j", _one(campaign, algorithm=alg, t_s=t, a_max_mps2=a))
+                cells.append(f"{ee:.0f}" if a == 0 else f"{ee:.0f} ({_pct(ee / free - 1)})")
+            lines.append(f"| {alg} | {t:g} s | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
 # Table name -> (function, campaign file name under --results).
 TABLES = {
     "paper-claims": (claims_table, "paper.h5"),
@@ -258,6 +277,7 @@ TABLES = {
     "paper-own-starts": (own_starts_table, "paper.h5"),
     "kappa-gain": (kappa_table, "kappa.h5"),
     "exact-gain": (exact_table, "exact.h5"),
+    "acceleration-ee": (acceleration_table, "acceleration.h5"),
 }
 
 MARKED = re.compile(r"(<!-- table: (?P<name>[\w-]+) -->\n)(?P<body>.*?)(<!-- /table -->)", re.S)

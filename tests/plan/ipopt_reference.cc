@@ -20,8 +20,10 @@ struct Layout {
   int G(int k) const { return 2 * (n - 1) + n + k; }
   int M(int k) const { return 2 * (n - 1) + n + static_cast<int>(active.size()) + k; }
   int NumVars() const { return 2 * (n - 1) + n + 2 * static_cast<int>(active.size()); }
-  // Constraints: mobility[N], induced[N], g[active], m[active].
-  int NumCons() const { return 2 * n + 2 * static_cast<int>(active.size()); }
+  bool accel = false;  // the acceleration limit: one constraint per node 0..N after the rest
+  // Constraints: mobility[N], induced[N], g[active], m[active], then acceleration[N+1].
+  int AccelCon(int node) const { return 2 * n + 2 * static_cast<int>(active.size()) + node; }
+  int NumCons() const { return AccelCon(0) + (accel ? n + 1 : 0); }
 };
 
 struct Context {
@@ -30,6 +32,7 @@ struct Context {
   Layout layout;
   Eigen::Vector2d q0, qf, eve;
   double h2, dt, omega2, v0dt2, blade, parasite, p0, pi;
+  double accel2;                          // (a_max dt^2)^2
   std::vector<std::pair<int, int>> hess;  // lower-triangle structure
   std::map<std::pair<int, int>, int> hess_index;
 
@@ -47,6 +50,20 @@ struct Context {
     }
   }
 };
+
+// The second difference at `node` as coefficients of nodes, at rest beyond q0 and qF:
+// q[n+1] - 2 q[n] + q[n-1] inside, q[1] - q[0] and q[N-1] - q[N] at the ends.
+std::vector<std::pair<int, double>> SecondDifference(const Layout& l, int node) {
+  if (node == 0) return {{0, -1.0}, {1, 1.0}};
+  if (node == l.n) return {{l.n - 1, 1.0}, {l.n, -1.0}};
+  return {{node - 1, 1.0}, {node, -2.0}, {node + 1, 1.0}};
+}
+
+Eigen::Vector2d SecondDifferenceAt(const Context& c, const Number* x, int node) {
+  Eigen::Vector2d d = Eigen::Vector2d::Zero();
+  for (const auto& [j, w] : SecondDifference(c.layout, node)) d += w * c.Node(x, j);
+  return d;
+}
 
 // Adds a 2x2 block `h` at (node_a, node_b) (full matrix semantics) into the lower triangle.
 void AddBlock(const Context& c, Number* values, int a, int b, const Eigen::Matrix2d& h) {
@@ -137,6 +154,11 @@ Bool EvalG(Index, Number* x, Bool, Index, Number* g, UserDataPtr data) {
     g[2 * n + c.layout.active.size() + k] =
         c.h2 + (q - c.eve).squaredNorm() - x[c.layout.M(static_cast<int>(k))];  // (23)
   }
+  if (c.layout.accel) {
+    for (int node = 0; node <= n; ++node) {
+      g[c.layout.AccelCon(node)] = SecondDifferenceAt(c, x, node).squaredNorm() - c.accel2;
+    }
+  }
   return TRUE;
 }
 
@@ -175,6 +197,15 @@ void ForEachJacobianEntry(const Context& c, const Number* x, Emit emit) {
     emit(2 * n + a + k, c.layout.Q(node), 2.0 * (q.x() - c.eve.x()));
     emit(2 * n + a + k, c.layout.Q(node) + 1, 2.0 * (q.y() - c.eve.y()));
     emit(2 * n + a + k, c.layout.M(k), -1.0);
+  }
+  if (!c.layout.accel) return;
+  for (int node = 0; node <= n; ++node) {
+    const Eigen::Vector2d d = x ? SecondDifferenceAt(c, x, node) : Eigen::Vector2d::Zero();
+    for (const auto& [j, w] : SecondDifference(c.layout, node)) {
+      if (c.layout.Q(j) < 0) continue;
+      emit(c.layout.AccelCon(node), c.layout.Q(j), 2.0 * w * d.x());
+      emit(c.layout.AccelCon(node), c.layout.Q(j) + 1, 2.0 * w * d.y());
+    }
   }
 }
 
@@ -224,6 +255,17 @@ Bool EvalH(Index, Number* x, Bool, Number obj_factor, Index, Number* mult, Bool,
     const double w = 2.0 * (mult[2 * n + k] + mult[2 * n + a + k]);
     AddBlock(c, values, c.layout.active[k], c.layout.active[k], w * Eigen::Matrix2d::Identity());
   }
+  if (c.layout.accel) {
+    // |sum_j w_j q[j]|^2: the block (i, j) is 2 w_i w_j I (AddBlock keeps the lower triangle).
+    for (int node = 0; node <= n; ++node) {
+      const double y = mult[c.layout.AccelCon(node)];
+      for (const auto& [i, wi] : SecondDifference(c.layout, node)) {
+        for (const auto& [j, wj] : SecondDifference(c.layout, node)) {
+          AddBlock(c, values, i, j, 2.0 * y * wi * wj * Eigen::Matrix2d::Identity());
+        }
+      }
+    }
+  }
   return TRUE;
 }
 
@@ -243,6 +285,8 @@ double SolveDinkelbachWithIpopt(const TrajectorySurrogate& sur, double lambda,
   c.h2 = s.altitude_m * s.altitude_m;
   c.dt = s.slot_s;
   c.omega2 = s.MaxStepM() * s.MaxStepM();
+  c.layout.accel = s.HasAccelLimit();
+  c.accel2 = s.MaxAccelStepM() * s.MaxAccelStepM();
   c.v0dt2 = std::pow(s.uav.hover_induced_velocity_mps * s.slot_s, 2);
   c.blade = s.uav.blade_profile_power_w * 3.0 / (s.uav.tip_speed_mps * s.uav.tip_speed_mps);
   c.parasite = 0.5 * s.uav.fuselage_drag_ratio * s.uav.air_density_kgpm3 * s.uav.rotor_solidity *
@@ -257,6 +301,13 @@ double SolveDinkelbachWithIpopt(const TrajectorySurrogate& sur, double lambda,
           for (int col = 0; col < 2; ++col)
             if (L.Q(a) >= 0 && L.Q(b) >= 0) c.AddHess(L.Q(a) + r, L.Q(b) + col);
     c.AddHess(L.S(seg), L.S(seg));
+  }
+  for (int node = 0; L.accel && node <= L.n; ++node) {
+    for (const auto& [a, wa] : SecondDifference(L, node))
+      for (const auto& [b, wb] : SecondDifference(L, node))
+        for (int r = 0; r < 2; ++r)
+          for (int col = 0; col < 2; ++col)
+            if (L.Q(a) >= 0 && L.Q(b) >= 0) c.AddHess(L.Q(a) + r, L.Q(b) + col);
   }
   int jac_nnz = 0;
   ForEachJacobianEntry(c, nullptr, [&](int, int, double) { ++jac_nnz; });

@@ -22,6 +22,8 @@ struct Design {
 // B dt sum_n R[n] / sum_n E_p[n] (the paper's eq. (9) omits dt from the numerator).
 struct DesignMetrics {
   Eigen::VectorXd speed_mps;      // N
+  Eigen::VectorXd accel_mps2;     // N + 1: SlotAccelerations
+  double max_accel_mps2 = 0.0;    // the largest of them
   Eigen::VectorXd energy_j;       // N: eq. (8)
   Eigen::VectorXd secrecy_bound;  // N: eq. (7), with [.]^+ (bps/Hz)
   Eigen::VectorXd secrecy_exact;  // N: [E R_U - E R_E]^+ from the closed forms (bps/Hz)
@@ -37,11 +39,18 @@ DesignMetrics ComputeMetrics(const Scenario& s, const Design& d);
 // Speed of each slot, |q[n] - q[n-1]| / dt.
 Eigen::VectorXd SlotSpeeds(const Scenario& s, const Eigen::Matrix<double, Eigen::Dynamic, 2>& q_m);
 
+// |q[n+1] - 2 q[n] + q[n-1]| / dt^2 for n = 0..N, with q[-1] = q[0] and q[N+1] = q[N]: the
+// UAV starts and ends at rest, so the ends count the change from and to hover.
+Eigen::VectorXd SlotAccelerations(const Scenario& s,
+                                  const Eigen::Matrix<double, Eigen::Dynamic, 2>& q_m);
+
 // CheckFeasibility (model/feasibility.h) as one line: empty when feasible, else the first
 // violation and how many there are.
 std::string FeasibilityViolation(const Scenario& s, const Design& d, double rel_tol = 1e-9);
 
-// The constant-speed straight line q0 -> qF in N slots (feasible whenever T >= |qF-q0|/Vmax).
+// The straight line q0 -> qF in N slots, feasible whenever T >= MinDurationS(): at constant speed,
+// or with an acceleration limit at the speeds of MaxSlotStepsM(N) scaled to cover |qF - q0|
+// (ramps from and to rest; strictly inside both limits when T is above the minimum).
 Eigen::Matrix<double, Eigen::Dynamic, 2> StraightLine(const Scenario& s);
 
 }  // namespace uavsec

@@ -30,7 +30,8 @@ struct FeasibilityReport {
 // Checks constraints (1)-(4) of the paper with relative tolerance `rel_tol`: mobility
 // |q[n] - q[n-1]| <= Vmax dt (1), end points q[0] = q0 and q[N] = qF (2) to rel_tol times
 // max(1 m, |q0| + |qF|), peak and mean source (3) and jamming (4) powers, non-negative powers; and
-// that every value is finite and the shapes match N.
+// that every value is finite and the shapes match N; with a_max_mps2 > 0 also the acceleration
+// limit |q[n+1] - 2 q[n] + q[n-1]| <= a_max dt^2 for n = 0..N, at rest before q[0] and after q[N].
 FeasibilityReport CheckFeasibility(const Scenario& s, const Design& d, double rel_tol = 1e-9);
 
 }  // namespace uavsec

@@ -21,13 +21,16 @@ struct ScenarioKey {
   double max_value;
   bool min_open;  // the lower end is excluded: a quantity that must be positive
   std::string_view description;
+  // An extension of the paper's model, off at its default 0: left out of campaign hashes there,
+  // so campaigns that do not use it keep their identity.
+  bool off_at_default = false;
 };
 
 // Every key of a scenario, in the order they are printed and stored.
 // The most slots N = t_s / dt_s a scenario may have.
 inline constexpr double kMaxSlots = 1e6;
 
-inline constexpr std::array<ScenarioKey, 28> kScenarioKeys{{
+inline constexpr std::array<ScenarioKey, 29> kScenarioKeys{{
     {"q0_x_m", 50.0, -1e5, 1e5, false, "initial UAV position, x"},
     {"q0_y_m", -800.0, -1e5, 1e5, false, "initial UAV position, y"},
     {"qf_x_m", 50.0, -1e5, 1e5, false, "final UAV position, x"},
@@ -57,6 +60,10 @@ inline constexpr std::array<ScenarioKey, 28> kScenarioKeys{{
     {"rho_kgpm3", 1.225, 0.01, 2.0, false, "air density rho"},
     {"solidity", 0.05, 0.0, 1.0, true, "rotor solidity s"},
     {"rotor_area_m2", 0.503, 1e-4, 1e3, false, "rotor disc area A"},
+    {"a_max_mps2", 0.0, 0.0, 1e3, false,
+     "maximum horizontal acceleration |q[n+1] - 2 q[n] + q[n-1]| / dt^2, the UAV starting and "
+     "ending at rest (0: no limit, the paper's model)",
+     true},
 }};
 
 // Key values exactly as given (file units: dB, dBm, ...), keyed by name.
@@ -85,6 +92,7 @@ struct Scenario {
   Eigen::Vector2d eve_m;
   double altitude_m;
   double max_speed_mps;
+  double max_accel_mps2;  // 0: no acceleration limit
   double slot_s;
   double duration_s;
   int num_slots;  // N = T / dt
@@ -103,10 +111,18 @@ struct Scenario {
 
   // Mean S-E channel gain rho0 |wE|^-kappa (Rayleigh fading on top of it).
   double SourceEveGain() const;
-  // |qF - q0| / Vmax: the shortest feasible flight time.
+  // The shortest feasible flight time: |qF - q0| / Vmax, or with an acceleration limit the
+  // fewest whole slots whose ramp profile (MaxSlotStepsM) covers |qF - q0|.
   double MinDurationS() const;
   // Omega = Vmax dt: the longest segment in one slot.
   double MaxStepM() const { return max_speed_mps * slot_s; }
+  bool HasAccelLimit() const { return max_accel_mps2 > 0.0; }
+  // a_max dt^2: the largest second difference |q[n+1] - 2 q[n] + q[n-1]|.
+  double MaxAccelStepM() const { return max_accel_mps2 * slot_s * slot_s; }
+  // The longest step of each of `slots` slots from rest to rest: min(Vmax dt, a_max dt^2 min(n,
+  // slots + 1 - n)) for n = 1..slots (Vmax dt without a limit). Its sum is the longest distance
+  // a flight of that many slots can cover along a line.
+  Eigen::VectorXd MaxSlotStepsM(int slots) const;
 };
 
 // Validates `values` (missing keys take their defaults) and converts to SI. Throws InputError with

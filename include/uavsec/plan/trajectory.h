@@ -69,6 +69,12 @@ struct TrajectoryOptions {
   int max_ceres_iterations = 200;        // per augmented-Lagrangian stage
   int max_penalty_stages = 40;           // augmented-Lagrangian outer iterations
   double feasibility_tolerance = 1e-10;  // relative violation of |dq| <= Vmax dt before restoration
+  // With an acceleration limit: the relative violation of it accepted before restoration, the
+  // violation below which a stage that makes no progress ends the penalty stages, and Ceres'
+  // function and parameter tolerances (each looser: faster, a larger restoration blend).
+  double accel_feasibility_tolerance = 1e-6;
+  double accel_stall_tolerance = 1e-3;
+  double accel_solver_tolerance = 1e-10;
 };
 
 struct TrajectorySummary {
@@ -88,12 +94,16 @@ struct TrajectorySummary {
   double restoration_blend = 0.0;  // largest weight of the straight line mixed in for feasibility
 };
 
-// Minimizes lambda * Denominator(q) - Numerator(q) subject to mobility (1) and end points (2),
-// starting from `q_start`, on Ceres with an augmented Lagrangian for the mobility constraints.
+// Minimizes lambda * Denominator(q) - Numerator(q) subject to mobility (1), end points (2) and
+// the acceleration limit if the scenario sets one, starting from `q_start`, on Ceres with an
+// augmented Lagrangian for the mobility and acceleration constraints. `accel_multipliers`, if
+// given, holds the acceleration multipliers to start from and returns the final ones (empty when
+// the penalty stages ran out).
 // The result satisfies every constraint exactly (a final convex blend towards the straight line).
 Trajectory SolveDinkelbachSubproblem(const TrajectorySurrogate& surrogate, double lambda,
                                      const Trajectory& q_start, const TrajectoryOptions& options,
-                                     TrajectorySummary* summary = nullptr);
+                                     TrajectorySummary* summary = nullptr,
+                                     std::vector<double>* accel_multipliers = nullptr);
 
 // One SCA step of the trajectory block: maximizes the surrogate ratio (20) by Dinkelbach's method
 // from q^k. Never returns a trajectory with a smaller surrogate ratio than q^k's.
@@ -102,11 +112,14 @@ Trajectory OptimizeTrajectory(const Scenario& s, const Trajectory& q_k,
                               const TrajectoryOptions& options,
                               TrajectorySummary* summary = nullptr, bool exact_numerator = false);
 
-// Mixes in the straight line q0 -> qF just enough for every segment to satisfy |dq| <= Vmax dt.
-// Returns the weight used (0 when `q` was already feasible).
+// Mixes in the straight line q0 -> qF (StraightLine) just enough for every segment to satisfy
+// |dq| <= Vmax dt and, with a limit, every point the acceleration limit: both are norms of linear
+// maps of q, so the mix's norm is at most the mix of the norms. Returns the weight used (0 when
+// `q` was already feasible).
 double RestoreMobility(const Scenario& s, Trajectory* q);
 
-// True when T is the minimum flight time: the straight line at Vmax is the only feasible path.
+// True when T is the minimum flight time: the straight line at Vmax (with a limit: at the ramp
+// profile MaxSlotStepsM) is the only feasible path.
 bool IsMinimumTime(const Scenario& s);
 
 }  // namespace uavsec

@@ -195,7 +195,9 @@ std::string Campaign::CanonicalText() const {
   out << "uavsec-campaign 1\nuavsec " << kVersion << "\nname " << name << "\nbase";
   const Scenario resolved = MakeScenario(base);
   for (const ScenarioKey& key : kScenarioKeys) {
-    out << " " << key.name << "=" << Number(resolved.values.at(std::string(key.name)));
+    const double value = resolved.values.at(std::string(key.name));
+    if (key.off_at_default && value == key.default_value) continue;
+    out << " " << key.name << "=" << Number(value);
   }
   out << "\n";
   for (const Sweep& s : sweeps) {

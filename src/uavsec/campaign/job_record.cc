@@ -25,6 +25,7 @@ void CheckJobShapes(const h5::Object& job) {
   const auto slots = static_cast<std::uint64_t>(n);
   expect(job, "q_m", {slots + 1, 2});
   for (const char* name : {"p_s_w", "p_u_w", "speed_mps", "energy_j"}) expect(job, name, {slots});
+  if (h5::Exists(job, "accel_mps2")) expect(job, "accel_mps2", {slots + 1});
   if (!h5::Exists(job, "evaluation")) return;
   const h5::Object g = h5::OpenGroup(job, "evaluation");
   // Design-level datasets: flights, (format 2) one EE and one sample count per batch, and the

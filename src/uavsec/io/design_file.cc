@@ -92,6 +92,8 @@ void WriteDesignContents(const h5::Object& root, const Scenario& s, const std::s
   h5::WriteVector(root, "p_s_w", plan.design.p_s_w, "W");
   h5::WriteVector(root, "p_u_w", plan.design.p_u_w, "W");
   h5::WriteVector(root, "speed_mps", m.speed_mps, "m/s");
+  h5::WriteVector(root, "accel_mps2", m.accel_mps2, "m/s^2");
+  h5::WriteAttribute(root, "max_accel_mps2", m.max_accel_mps2);
   h5::WriteVector(root, "energy_j", m.energy_j, "J");
   h5::WriteVector(root, "secrecy_rate_bound_bps_hz", m.secrecy_bound, "bit/s/Hz");
   h5::WriteVector(root, "secrecy_rate_exact_bps_hz", m.secrecy_exact, "bit/s/Hz");

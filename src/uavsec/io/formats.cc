@@ -56,6 +56,11 @@ constexpr auto kDesign = std::to_array<FormatEntry>({
     Data("p_s_w", "N", "double", "W", "source power of slots 1..N"),
     Data("p_u_w", "N", "double", "W", "jamming power of slots 1..N"),
     Data("speed_mps", "N", "double", "m/s", "slot speed \\|q[n]-q[n-1]\\|/dt"),
+    Data("accel_mps2", "N+1", "double", "m/s^2",
+         "acceleration \\|q[n+1]-2q[n]+q[n-1]\\|/dt^2 at q[0..N], at rest before q[0] and after "
+         "q[N]",
+         kOptional),
+    Attr("max_accel_mps2", "double", "m/s^2", "the largest of accel_mps2", kOptional),
     Data("energy_j", "N", "double", "J", "propulsion energy (8) of each slot"),
     Data("secrecy_rate_bound_bps_hz", "N", "double", "bit/s/Hz", "eq. (7)"),
     Data("secrecy_rate_exact_bps_hz", "N", "double", "bit/s/Hz",

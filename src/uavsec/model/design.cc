@@ -15,10 +15,23 @@ Eigen::VectorXd SlotSpeeds(const Scenario& s, const Eigen::Matrix<double, Eigen:
   return speed;
 }
 
+Eigen::VectorXd SlotAccelerations(const Scenario& s,
+                                  const Eigen::Matrix<double, Eigen::Dynamic, 2>& q_m) {
+  const Eigen::Index n = q_m.rows() - 1;
+  Eigen::VectorXd accel(n + 1);
+  for (Eigen::Index i = 0; i <= n; ++i) {
+    const auto prev = q_m.row(i == 0 ? 0 : i - 1), next = q_m.row(i == n ? n : i + 1);
+    accel[i] = (next - 2.0 * q_m.row(i) + prev).norm() / (s.slot_s * s.slot_s);
+  }
+  return accel;
+}
+
 DesignMetrics ComputeMetrics(const Scenario& s, const Design& d) {
   const int n = d.NumSlots();
   DesignMetrics m;
   m.speed_mps = SlotSpeeds(s, d.q_m);
+  m.accel_mps2 = SlotAccelerations(s, d.q_m);
+  m.max_accel_mps2 = m.accel_mps2.maxCoeff();
   m.energy_j.resize(n);
   m.secrecy_bound.resize(n);
   m.secrecy_exact.resize(n);
@@ -46,9 +59,20 @@ std::string FeasibilityViolation(const Scenario& s, const Design& d, double rel_
 Eigen::Matrix<double, Eigen::Dynamic, 2> StraightLine(const Scenario& s) {
   const int n = s.num_slots;
   Eigen::Matrix<double, Eigen::Dynamic, 2> q(n + 1, 2);
-  for (int i = 0; i <= n; ++i) {
-    const double t = static_cast<double>(i) / n;
-    q.row(i) = ((1.0 - t) * s.q0_m + t * s.qf_m).transpose();
+  if (s.HasAccelLimit()) {
+    const Eigen::VectorXd steps = s.MaxSlotStepsM(n);
+    const double total = steps.sum();
+    double covered = 0.0;
+    for (int i = 0; i <= n; ++i) {
+      const double t = covered / total;
+      q.row(i) = ((1.0 - t) * s.q0_m + t * s.qf_m).transpose();
+      if (i < n) covered += steps[i];
+    }
+  } else {
+    for (int i = 0; i <= n; ++i) {
+      const double t = static_cast<double>(i) / n;
+      q.row(i) = ((1.0 - t) * s.q0_m + t * s.qf_m).transpose();
+    }
   }
   q.row(0) = s.q0_m.transpose();
   q.row(n) = s.qf_m.transpose();

@@ -48,6 +48,18 @@ FeasibilityReport CheckFeasibility(const Scenario& s, const Design& d, double re
       add("mobility (1), |q[n] - q[n-1]|", i + 1, step_m, step_limit_m, "m");
     }
   }
+  // The acceleration limit, from and to rest (SlotAccelerations), as the second difference (m).
+  if (s.HasAccelLimit()) {
+    const Eigen::VectorXd accel = SlotAccelerations(s, d.q_m);
+    const double dt2 = s.slot_s * s.slot_s, limit_m = s.MaxAccelStepM();
+    for (int i = 0; i <= n; ++i) {
+      if (!(accel[i] * dt2 <= limit_m * (1.0 + rel_tol))) {
+        add("acceleration, |q[n+1] - 2 q[n] + q[n-1]| (at rest beyond q[0] and q[N]), at n = " +
+                std::to_string(i),
+            0, accel[i] * dt2, limit_m, "m");
+      }
+    }
+  }
   if (!(df_m <= end_tol_m)) add("final point q[N] = qF (2), distance from qF", n, df_m, 0, "m");
   auto check_power = [&](const Eigen::VectorXd& p, double mean_limit_w, double peak_w,
                          const std::string& name) {

@@ -75,7 +75,29 @@ double ParseScenarioNumber(std::string_view key, std::string_view text) {
 
 double Scenario::SourceEveGain() const { return rho0 * std::pow(eve_m.norm(), -kappa); }
 
-double Scenario::MinDurationS() const { return (qf_m - q0_m).norm() / max_speed_mps; }
+Eigen::VectorXd Scenario::MaxSlotStepsM(int slots) const {
+  Eigen::VectorXd steps = Eigen::VectorXd::Constant(slots, MaxStepM());
+  if (!HasAccelLimit()) return steps;
+  for (int n = 1; n <= slots; ++n) {
+    steps[n - 1] = std::min(MaxStepM(), MaxAccelStepM() * std::min(n, slots + 1 - n));
+  }
+  return steps;
+}
+
+double Scenario::MinDurationS() const {
+  const double distance_m = (qf_m - q0_m).norm();
+  if (!HasAccelLimit()) return distance_m / max_speed_mps;
+  // The ramp profile's distance grows with the slot count: bisect on the count.
+  auto covers = [&](int slots) { return MaxSlotStepsM(slots).sum() >= distance_m; };
+  // Past 2^22 slots (four times kMaxSlots) the answer only says "too long" anyway.
+  int lo = 0, hi = 1;
+  while (!covers(hi) && hi < (1 << 22)) lo = hi, hi *= 2;
+  while (hi - lo > 1) {
+    const int mid = lo + (hi - lo) / 2;
+    (covers(mid) ? hi : lo) = mid;
+  }
+  return hi * slot_s;
+}
 
 Scenario MakeScenario(const ScenarioValues& given) {
   ScenarioValues values = DefaultScenarioValues();
@@ -106,6 +128,7 @@ Scenario MakeScenario(const ScenarioValues& given) {
   }
   s.altitude_m = get("h_m");
   s.max_speed_mps = get("v_max_mps");
+  s.max_accel_mps2 = get("a_max_mps2");
   s.slot_s = get("dt_s");
   s.duration_s = get("t_s");
   const double slots = s.duration_s / s.slot_s;
@@ -119,9 +142,16 @@ Scenario MakeScenario(const ScenarioValues& given) {
   s.num_slots = static_cast<int>(whole);
   // A flight time a hair below the minimum (rounding in the user's arithmetic) is not feasible:
   // only a relative 1e-12 slack is accepted, and the planner then flies the straight line.
-  if (s.duration_s < s.MinDurationS() * (1.0 - 1e-12)) {
+  if (!s.HasAccelLimit() && s.duration_s < s.MinDurationS() * (1.0 - 1e-12)) {
     Reject("t_s", s.duration_s,
            "must be >= |qF - q0| / Vmax = " + FormatNumber(s.MinDurationS()) + " s");
+  }
+  if (s.HasAccelLimit() &&
+      (s.qf_m - s.q0_m).norm() > s.MaxSlotStepsM(s.num_slots).sum() * (1.0 + 1e-12)) {
+    Reject("t_s", s.duration_s,
+           "is too short for |qF - q0| = " + FormatNumber((s.qf_m - s.q0_m).norm()) +
+               " m from rest to rest with a_max_mps2 = " + FormatNumber(s.max_accel_mps2) +
+               " and Vmax: must be >= " + FormatNumber(s.MinDurationS()) + " s");
   }
   s.rho0 = CheckedLinear("rho0_db", get("rho0_db"), DbToLinear(get("rho0_db")));
   auto watts = [&](std::string_view key) {

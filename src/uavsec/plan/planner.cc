@@ -20,22 +20,59 @@ namespace uavsec {
 namespace {
 
 // A path through waypoints flown at the given speeds, sampled at t = n dt; the last leg absorbs
-// the time that remains (its speed is what is left over, never more than requested).
+// the time that remains (its speed is what is left over, never more than requested). With an
+// acceleration limit every leg runs from rest to rest: it accelerates at a_max to its speed,
+// cruises and decelerates at a_max (a triangle when it is too short to reach the speed), so
+// every sampled second difference is at most a_max dt^2 and the joints need no turn at speed.
 struct Leg {
   Eigen::Vector2d to;
   double speed_mps;  // <= 0: hover at the current point for `hover_s`
   double hover_s = 0.0;
 };
 
+// The time a leg of `length_m` takes at cruise speed `speed_mps` (ramps if `accel_mps2` > 0).
+double LegTimeS(double length_m, double speed_mps, double accel_mps2) {
+  if (!(accel_mps2 > 0.0)) return length_m / speed_mps;
+  if (length_m >= speed_mps * speed_mps / accel_mps2) {
+    return length_m / speed_mps + speed_mps / accel_mps2;
+  }
+  return 2.0 * std::sqrt(length_m / accel_mps2);
+}
+
+// The distance covered `tau` seconds into that leg, which ends at `duration_s`.
+double LegDistanceM(double tau, double duration_s, double length_m, double speed_mps,
+                    double accel_mps2) {
+  tau = std::clamp(tau, 0.0, duration_s);
+  const double ramp_s = std::min(speed_mps / accel_mps2, 0.5 * duration_s);
+  if (tau <= ramp_s) return 0.5 * accel_mps2 * tau * tau;
+  const double left_s = duration_s - tau;
+  if (left_s <= ramp_s) return length_m - 0.5 * accel_mps2 * left_s * left_s;
+  return 0.5 * accel_mps2 * ramp_s * ramp_s + speed_mps * (tau - ramp_s);
+}
+
+// The duration of flying `legs` from q0.
+double PathTimeS(const Scenario& s, const std::vector<Leg>& legs) {
+  Eigen::Vector2d here = s.q0_m;
+  double t = 0.0;
+  for (const Leg& leg : legs) {
+    t += leg.speed_mps > 0.0 ? LegTimeS((leg.to - here).norm(), leg.speed_mps, s.max_accel_mps2)
+                             : leg.hover_s;
+    here = leg.to;
+  }
+  return t;
+}
+
 Trajectory SamplePath(const Scenario& s, const std::vector<Leg>& legs) {
   const int n = s.num_slots;
+  const bool ramps = s.HasAccelLimit();
   std::vector<double> t_end;
   std::vector<Eigen::Vector2d> from;
   Eigen::Vector2d here = s.q0_m;
   double t = 0.0;
   for (const Leg& leg : legs) {
     from.push_back(here);
-    t += leg.speed_mps > 0.0 ? (leg.to - here).norm() / leg.speed_mps : leg.hover_s;
+    t += leg.speed_mps > 0.0 ? LegTimeS((leg.to - here).norm(), leg.speed_mps, s.max_accel_mps2)
+                             : leg.hover_s;
     t_end.push_back(t);
     here = leg.to;
   }
@@ -46,7 +83,11 @@ Trajectory SamplePath(const Scenario& s, const std::vector<Leg>& legs) {
     while (k + 1 < legs.size() && ti > t_end[k]) ++k;
     const double t0 = k == 0 ? 0.0 : t_end[k - 1];
     const double span = t_end[k] - t0;
-    const double frac = span > 0.0 ? std::clamp((ti - t0) / span, 0.0, 1.0) : 1.0;
+    double frac = span > 0.0 ? std::clamp((ti - t0) / span, 0.0, 1.0) : 1.0;
+    const double length_m = (legs[k].to - from[k]).norm();
+    if (ramps && legs[k].speed_mps > 0.0 && span > 0.0 && length_m > 0.0) {
+      frac = LegDistanceM(ti - t0, span, length_m, legs[k].speed_mps, s.max_accel_mps2) / length_m;
+    }
     q.row(i) = ((1.0 - frac) * from[k] + frac * legs[k].to).transpose();
   }
   q.row(0) = s.q0_m.transpose();
@@ -150,14 +191,30 @@ Trajectory MakeInitialTrajectory(const Scenario& s, InitialTrajectory t) {
   // linearization of v^2 is flat and the trajectory block cannot leave it.
   const double transit_m = s.q0_m.norm() + s.qf_m.norm();
   const double v_transit = std::min(s.max_speed_mps, MaxRangeSpeedMps(s.uav));
-  const double loiter_s = s.duration_s - transit_m / v_transit;
+  const double a = s.max_accel_mps2;
+  const double loiter_s = s.HasAccelLimit() ? s.duration_s - LegTimeS(s.q0_m.norm(), v_transit, a) -
+                                                  LegTimeS(s.qf_m.norm(), v_transit, a)
+                                            : s.duration_s - transit_m / v_transit;
   if (loiter_s <= 4.0 * s.slot_s) return StraightLine(s);
   const double v_loiter = std::min(MinPowerSpeedMps(s.uav), s.max_speed_mps);
   const Eigen::Vector2d axis = s.eve_m.normalized();
   // Out and back along the axis: 4 * amplitude per cycle, as many cycles as fit at ~100 m.
   const double path_m = v_loiter * loiter_s;
   const int cycles = std::max(1, static_cast<int>(std::round(path_m / 400.0)));
-  const double amplitude = path_m / (4.0 * cycles);
+  double amplitude = path_m / (4.0 * cycles);
+  if (s.HasAccelLimit()) {
+    // Legs A, 2A, A per cycle, each from rest to rest: the largest A whose cycles fit (the
+    // cycle time grows with A).
+    auto cycles_s = [&](double amp) {
+      return cycles * (2.0 * LegTimeS(amp, v_loiter, a) + LegTimeS(2.0 * amp, v_loiter, a));
+    };
+    double lo = 0.0, hi = amplitude;
+    for (int i = 0; i < 100; ++i) {
+      const double mid = 0.5 * (lo + hi);
+      (cycles_s(mid) <= loiter_s ? lo : hi) = mid;
+    }
+    amplitude = lo;
+  }
   std::vector<Leg> legs{{Eigen::Vector2d::Zero(), v_transit}};
   for (int c = 0; c < cycles; ++c) {
     legs.push_back({amplitude * axis, v_loiter});
@@ -165,16 +222,28 @@ Trajectory MakeInitialTrajectory(const Scenario& s, InitialTrajectory t) {
     legs.push_back({Eigen::Vector2d::Zero(), v_loiter});
   }
   legs.push_back({s.qf_m, v_transit});
+  // The amplitude search leaves the cycles within the loiter time up to rounding.
+  if (s.HasAccelLimit() && PathTimeS(s, legs) > s.duration_s * (1.0 + 1e-9)) {
+    return StraightLine(s);
+  }
   return SamplePath(s, legs);
 }
 
 Trajectory BestEffortTrajectory(const Scenario& s) {
   const double path_m = s.q0_m.norm() + s.qf_m.norm();
-  if (path_m > s.max_speed_mps * s.duration_s) return StraightLine(s);
-  const double hover_s = s.duration_s - path_m / s.max_speed_mps;
-  return SamplePath(s, {{Eigen::Vector2d::Zero(), s.max_speed_mps},
-                        {Eigen::Vector2d::Zero(), 0.0, hover_s},
-                        {s.qf_m, s.max_speed_mps}});
+  if (!s.HasAccelLimit()) {
+    if (path_m > s.max_speed_mps * s.duration_s) return StraightLine(s);
+    const double hover_s = s.duration_s - path_m / s.max_speed_mps;
+    return SamplePath(s, {{Eigen::Vector2d::Zero(), s.max_speed_mps},
+                          {Eigen::Vector2d::Zero(), 0.0, hover_s},
+                          {s.qf_m, s.max_speed_mps}});
+  }
+  // To S and on to qF at Vmax, each leg with its ramps from and to rest (SamplePath).
+  const std::vector<Leg> legs{{Eigen::Vector2d::Zero(), s.max_speed_mps},
+                              {s.qf_m, s.max_speed_mps}};
+  const double hover_s = s.duration_s - PathTimeS(s, legs);
+  if (hover_s < 0.0) return StraightLine(s);
+  return SamplePath(s, {legs[0], {Eigen::Vector2d::Zero(), 0.0, hover_s}, legs[1]});
 }
 
 std::string TerminationName(Termination t) {

@@ -109,8 +109,46 @@ struct SegmentLinearizedSpeedResidual {
   const double inv_v0dt2, l_hi;
 };
 
+// The second difference q[n+1] - 2 q[n] + q[n-1] (m) of the acceleration limit.
+struct SecondDifferenceResidual {
+  template <typename T>
+  bool operator()(const T* q_prev, const T* q, const T* q_next, T* r) const {
+    r[0] = q_next[0] - 2.0 * q[0] + q_prev[0];
+    r[1] = q_next[1] - 2.0 * q[1] + q_prev[1];
+    return true;
+  }
+  static ceres::CostFunction* Create() {
+    return new ceres::AutoDiffCostFunction<SecondDifferenceResidual, 2, 2, 2, 2>(
+        new SecondDifferenceResidual);
+  }
+};
+
+// q_to - q_from: the second difference at an end point, where the UAV is at rest beyond it.
+struct EndStepResidual {
+  template <typename T>
+  bool operator()(const T* q_from, const T* q_to, T* r) const {
+    r[0] = q_to[0] - q_from[0];
+    r[1] = q_to[1] - q_from[1];
+    return true;
+  }
+  static ceres::CostFunction* Create() {
+    return new ceres::AutoDiffCostFunction<EndStepResidual, 2, 2, 2>(new EndStepResidual);
+  }
+};
+
 double MobilityViolation(const Scenario& s, const Trajectory& q, int segment) {
   return (q.row(segment + 1) - q.row(segment)).squaredNorm() / (s.MaxStepM() * s.MaxStepM()) - 1.0;
+}
+
+// |q[n+1] - 2 q[n] + q[n-1]| (m) for n = 0..N, at rest beyond the ends (SlotAccelerations).
+double SecondDifferenceM(const Trajectory& q, Eigen::Index i) {
+  const Eigen::Index n = q.rows() - 1;
+  return (q.row(i == n ? n : i + 1) - 2.0 * q.row(i) + q.row(i == 0 ? 0 : i - 1)).norm();
+}
+
+double AccelViolation(const Scenario& s, const Trajectory& q, int point) {
+  const double d = SecondDifferenceM(q, point) / s.MaxAccelStepM();
+  return d * d - 1.0;
 }
 
 }  // namespace
@@ -217,7 +255,13 @@ TrajectorySurrogate MakeTrajectorySurrogate(const Scenario& s, const Trajectory&
   return sur;
 }
 
-bool IsMinimumTime(const Scenario& s) { return s.duration_s <= s.MinDurationS() * (1.0 + 1e-12); }
+bool IsMinimumTime(const Scenario& s) {
+  if (s.HasAccelLimit()) {
+    // Only the ramp profile at its limits covers the distance.
+    return (s.qf_m - s.q0_m).norm() >= s.MaxSlotStepsM(s.num_slots).sum() * (1.0 - 1e-12);
+  }
+  return s.duration_s <= s.MinDurationS() * (1.0 + 1e-12);
+}
 
 double RestoreMobility(const Scenario& s, Trajectory* q) {
   const Trajectory line = StraightLine(s);
@@ -229,6 +273,15 @@ double RestoreMobility(const Scenario& s, Trajectory* q) {
     if (v > omega) {
       // |(1-t) dq + t dq_line| <= (1-t) v + t v_line <= omega for t >= (v - omega)/(v - v_line).
       blend = std::max(blend, v - v_line > 0.0 ? (v - omega) / (v - v_line) : 1.0);
+    }
+  }
+  if (s.HasAccelLimit()) {
+    // The same for each second difference: it is linear in q, and the line's is below the limit.
+    const double limit_m = s.MaxAccelStepM();
+    for (Eigen::Index i = 0; i < q->rows(); ++i) {
+      const double a = SecondDifferenceM(*q, i), a_line = SecondDifferenceM(line, i);
+      if (a > limit_m)
+        blend = std::max(blend, a - a_line > 0.0 ? (a - limit_m) / (a - a_line) : 1.0);
     }
   }
   if (blend <= 0.0) return 0.0;
@@ -245,14 +298,26 @@ double RestoreMobility(const Scenario& s, Trajectory* q) {
 
 Trajectory SolveDinkelbachSubproblem(const TrajectorySurrogate& sur, double lambda,
                                      const Trajectory& q_start, const TrajectoryOptions& options,
-                                     TrajectorySummary* summary) {
+                                     TrajectorySummary* summary,
+                                     std::vector<double>* accel_multipliers_io) {
   const Scenario& s = *sur.scenario;
   const int n = static_cast<int>(sur.slots.size());
   // Positions as one row-major array of N+1 two-vectors; the end points are constant blocks.
   std::vector<double> x(2 * (n + 1));
   for (int i = 0; i <= n; ++i) x[2 * i] = q_start(i, 0), x[2 * i + 1] = q_start(i, 1);
   std::vector<double> multipliers(n, 0.0);
+  std::vector<double> accel_multipliers(s.HasAccelLimit() ? n + 1 : 0, 0.0);
+  // The previous subproblem's multipliers (the active set changes little between Dinkelbach
+  // steps), when it ended within tolerance.
+  if (accel_multipliers_io && accel_multipliers_io->size() == accel_multipliers.size()) {
+    accel_multipliers = *accel_multipliers_io;
+  }
   SubproblemWeights weights{lambda, 10.0};
+  // The acceleration penalty on the scale of the mobility one in metres: a_max dt^2 is often far
+  // below Vmax dt, and a penalty as stiff per metre as it is makes every activation a kink that
+  // Levenberg-Marquardt crawls along.
+  SubproblemWeights accel_weights{lambda,
+                                  weights.penalty * std::pow(s.MaxAccelStepM() / s.MaxStepM(), 2)};
 
   ceres::Problem::Options problem_options;
   ceres::Problem problem(problem_options);
@@ -278,6 +343,21 @@ Trajectory SolveDinkelbachSubproblem(const TrajectorySurrogate& sur, double lamb
                              new SegmentInducedLoss(s, sur.segments[i], linearized.l_hi, &weights),
                              &x[2 * i], &x[2 * (i + 1)]);
   }
+  if (s.HasAccelLimit() && n >= 2) {
+    // At each end only the step to the first free point moves; for N = 1 nothing does.
+    const double limit_m = s.MaxAccelStepM();
+    problem.AddResidualBlock(EndStepResidual::Create(),
+                             new NormLimitLoss(limit_m, &accel_weights, &accel_multipliers[0]),
+                             &x[0], &x[2]);
+    for (int i = 1; i < n; ++i) {
+      problem.AddResidualBlock(SecondDifferenceResidual::Create(),
+                               new NormLimitLoss(limit_m, &accel_weights, &accel_multipliers[i]),
+                               &x[2 * (i - 1)], &x[2 * i], &x[2 * (i + 1)]);
+    }
+    problem.AddResidualBlock(EndStepResidual::Create(),
+                             new NormLimitLoss(limit_m, &accel_weights, &accel_multipliers[n]),
+                             &x[2 * n], &x[2 * (n - 1)]);
+  }
 
   ceres::Solver::Options solver;
   solver.minimizer_type = ceres::TRUST_REGION;
@@ -287,6 +367,13 @@ Trajectory SolveDinkelbachSubproblem(const TrajectorySurrogate& sur, double lamb
   solver.function_tolerance = 1e-14;
   solver.gradient_tolerance = 1e-14;
   solver.parameter_tolerance = 1e-13;
+  if (s.HasAccelLimit()) {
+    // The acceleration penalties switch on and off along whole ramps and turns: looser stops and
+    // non-monotonic steps keep Levenberg-Marquardt from crawling along those kinks.
+    solver.function_tolerance = options.accel_solver_tolerance;
+    solver.parameter_tolerance = options.accel_solver_tolerance;
+    solver.use_nonmonotonic_steps = true;
+  }
   solver.num_threads = 1;  // Ceres' threaded evaluation sums in scheduling order: not reproducible
   solver.logging_type = ceres::SILENT;
   solver.minimizer_progress_to_stdout = false;
@@ -324,13 +411,35 @@ Trajectory SolveDinkelbachSubproblem(const TrajectorySurrogate& sur, double lamb
       violation = std::max(violation, c);
       multipliers[i] = std::max(0.0, multipliers[i] + weights.penalty * c);
     }
+    double accel_violation = 0.0;
+    for (size_t i = 0; i < accel_multipliers.size(); ++i) {
+      const double c = AccelViolation(s, q, static_cast<int>(i));
+      accel_violation = std::max(accel_violation, c);
+      accel_multipliers[i] = std::max(0.0, accel_multipliers[i] + accel_weights.penalty * c);
+    }
+    violation = std::max(violation, accel_violation * options.feasibility_tolerance /
+                                        options.accel_feasibility_tolerance);
     if (violation <= options.feasibility_tolerance) {
       feasible = true;
       ++stage;
       break;
     }
-    if (violation > 0.25 * previous_violation) weights.penalty *= 10.0;
+    // Many second differences sit at the limit together; when a stage no longer reduces a small
+    // violation, more penalty only worsens the conditioning: the restoration blend takes over.
+    if (s.HasAccelLimit() && violation > 0.25 * previous_violation &&
+        accel_violation <= options.accel_stall_tolerance) {
+      feasible = true;
+      ++stage;
+      break;
+    }
+    if (violation > 0.25 * previous_violation) {
+      weights.penalty *= 10.0;
+      accel_weights.penalty *= 10.0;
+    }
     previous_violation = violation;
+  }
+  if (accel_multipliers_io) {
+    *accel_multipliers_io = feasible ? accel_multipliers : std::vector<double>();
   }
   Trajectory q = to_trajectory();
   const double blend = RestoreMobility(s, &q);
@@ -351,13 +460,15 @@ Trajectory OptimizeTrajectory(const Scenario& s, const Trajectory& q_k,
   Trajectory q = q_k;
   double lambda = sur.Numerator(q) / sur.Denominator(q);
   if (!(lambda > 0.0)) return q_k;  // no slot has a positive secrecy rate: nothing to trade
+  std::vector<double> accel_multipliers;
   for (int it = 0;; ++it) {
     if (it == options.max_dinkelbach_iterations) {
       if (summary) ++summary->dinkelbach_cap_hits;
       break;
     }
     if (summary) ++summary->dinkelbach_iterations;
-    const Trajectory candidate = SolveDinkelbachSubproblem(sur, lambda, q, options, summary);
+    const Trajectory candidate =
+        SolveDinkelbachSubproblem(sur, lambda, q, options, summary, &accel_multipliers);
     const double num = sur.Numerator(candidate), den = sur.Denominator(candidate);
     const double gap = num - lambda * den;  // F(lambda) of Dinkelbach's method, >= 0 at optimum
     const double next_lambda = num / den;

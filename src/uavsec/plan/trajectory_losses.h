@@ -52,6 +52,30 @@ class SegmentSpeedLoss : public ceres::LossFunction {
   const double blade_coeff_, parasite_coeff_, inv_vmax2_;
 };
 
+// rho(|r|^2) = mu max(0, |r|^2 / limit^2 - 1 + y/mu)^2: the augmented-Lagrangian term of a norm
+// constraint |r| <= limit scaled to c = |r|^2/limit^2 - 1 <= 0, r an affine residual (the second
+// difference of the acceleration limit). Ceres minimizes rho/2.
+class NormLimitLoss : public ceres::LossFunction {
+ public:
+  NormLimitLoss(double limit, const SubproblemWeights* w, const double* multiplier)
+      : weights_(w), y_(multiplier), inv_limit2_(1.0 / (limit * limit)) {}
+  void Evaluate(double r2, double rho[3]) const override {
+    const double mu = weights_->penalty;
+    const double shifted = r2 * inv_limit2_ - 1.0 + *y_ / mu;
+    rho[0] = rho[1] = rho[2] = 0.0;
+    if (shifted > 0.0) {
+      rho[0] = mu * shifted * shifted;
+      rho[1] = 2.0 * mu * shifted * inv_limit2_;
+      rho[2] = 2.0 * mu * inv_limit2_ * inv_limit2_;
+    }
+  }
+
+ private:
+  const SubproblemWeights* weights_;
+  const double* y_;
+  const double inv_limit2_;
+};
+
 // rho(r^2) = 2 lambda Pi s*(l_hi - r), r = l_hi - l the residual of
 // SegmentLinearizedSpeedResidual in trajectory.cc: lambda times the induced power of one segment.
 class SegmentInducedLoss : public ceres::LossFunction {
