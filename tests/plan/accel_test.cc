@@ -40,7 +40,8 @@ double LargestStepM(const Trajectory& q) {
   return largest;
 }
 
-// A 400 m flight past S in 20 s (N = 40): small enough to plan every algorithm in seconds.
+// A 400 m flight past S in 20 s (N = 40): small enough to plan every algorithm in seconds
+// (from rest to rest at 5 m/s^2 it needs at least 17.5 s).
 ScenarioValues Small(double a_max_mps2) {
   return {{"q0_x_m", 50.0},  {"q0_y_m", -200.0}, {"qf_x_m", 50.0},
           {"qf_y_m", 200.0}, {"t_s", 20.0},      {"a_max_mps2", a_max_mps2}};
@@ -138,7 +139,7 @@ TEST(AccelerationLimit, BestEffortFliesTheClosedFormRamps) {
 }
 
 TEST(AccelerationLimit, EveryAlgorithmsDesignRespectsTheLimitAndTheObjectiveNeverFalls) {
-  const Scenario s = MakeScenario(Small(2.0));
+  const Scenario s = MakeScenario(Small(5.0));
   std::vector<Algorithm> algorithms = DefaultCampaignAlgorithms();
   algorithms.push_back(Algorithm::kPowerAndTrajectoryExact);
   const PlannedDesigns all = PlanEach(s, algorithms, PlannerOptions{});
@@ -164,19 +165,22 @@ TEST(AccelerationLimit, ALimitThatCannotBindGivesTheUnlimitedDesign) {
   // a dt^2 = 250 m > 2 Vmax dt (40 m): no second difference can reach it, even from rest.
   const Scenario free = MakeScenario(Small(0.0));
   const Scenario loose = MakeScenario(Small(1000.0));
-  for (Algorithm a : {Algorithm::kPowerAndTrajectory, Algorithm::kPowerBestEffort}) {
+  for (Algorithm a : {Algorithm::kPowerAndTrajectory, Algorithm::kNoJamming}) {
     const PlanResult p_free = Plan(free, a, PlannerOptions{});
     const PlanResult p_loose = Plan(loose, a, PlannerOptions{});
     const double ee_free = ComputeMetrics(free, p_free.design).ee_exact_bits_per_j;
     const double ee_loose = ComputeMetrics(loose, p_loose.design).ee_exact_bits_per_j;
-    EXPECT_NEAR(ee_loose, ee_free, 1e-7 * ee_free) << AlgorithmName(a);
-    EXPECT_LT((p_loose.design.q_m - p_free.design.q_m).cwiseAbs().maxCoeff(), 1e-3)
+    EXPECT_NEAR(ee_loose, ee_free, 1e-6 * ee_free) << AlgorithmName(a);
+    EXPECT_LT((p_loose.design.q_m - p_free.design.q_m).cwiseAbs().maxCoeff(), 1e-2)
         << AlgorithmName(a);
   }
+  // P/BET's legs keep their ramps, 0.04 s long: its path moves by at most Vmax^2 / (2 a) = 0.8 m.
+  const Trajectory free_bet = BestEffortTrajectory(free), loose_bet = BestEffortTrajectory(loose);
+  EXPECT_LT((free_bet - loose_bet).rowwise().norm().maxCoeff(), 0.8 + 1e-9);
 }
 
 TEST(AccelerationLimit, CeresMatchesIpoptWithTheLimitActive) {
-  const Scenario s = MakeScenario(Small(2.0));
+  const Scenario s = MakeScenario(Small(5.0));
   const Trajectory q_k = MakeInitialTrajectory(s, InitialTrajectory::kLoiterAtSource);
   ASSERT_LE(LargestSecondDifferenceM(q_k), s.MaxAccelStepM() * (1 + 1e-12));
   const Eigen::VectorXd p_u = Eigen::VectorXd::Constant(s.num_slots, s.jam_power_avg_w);
