@@ -418,7 +418,8 @@ TEST_F(InputCli, DefaultedScenarioKeysAreReportedAndRecorded) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   std::string absent;
   for (const ScenarioKey& key : kScenarioKeys) {
-    if (key.name != "t_s" && key.name != "dt_s" && key.name != "kappa") {
+    // An extension of the model (a_max_mps2) absent from a file is off, not defaulted.
+    if (key.name != "t_s" && key.name != "dt_s" && key.name != "kappa" && !key.off_at_default) {
       absent += (absent.empty() ? "" : " ") + std::string(key.name);
     }
   }

@@ -28,7 +28,8 @@ void WriteProvenance(const h5::Object& root, const std::string& format, std::int
 // dB, dBm, ...), plus the derived n_slots.
 void WriteScenarioAttributes(const h5::Object& obj, const Scenario& s);
 // Reads every scenario key present as an attribute; absent keys take their defaults and are
-// listed in `defaulted` (if given). Throws InputError for out-of-range values.
+// listed in `defaulted` (if given; not the off_at_default ones). Throws InputError for
+// out-of-range values.
 Scenario ReadScenarioAttributes(const h5::Object& obj,
                                 std::vector<std::string>* defaulted = nullptr);
 

@@ -70,11 +70,14 @@ struct TrajectoryOptions {
   int max_penalty_stages = 40;           // augmented-Lagrangian outer iterations
   double feasibility_tolerance = 1e-10;  // relative violation of |dq| <= Vmax dt before restoration
   // With an acceleration limit: the relative violation of it accepted before restoration, the
-  // violation below which a stage that makes no progress ends the penalty stages, and Ceres'
-  // function and parameter tolerances (each looser: faster, a larger restoration blend).
+  // violation below which a stage that makes no progress ends the penalty stages (at any
+  // violation after accel_stall_stages), and Ceres' function and parameter tolerances (each
+  // looser: faster, a larger restoration blend).
   double accel_feasibility_tolerance = 1e-6;
   double accel_stall_tolerance = 1e-3;
+  int accel_stall_stages = 10;  // after this many stages any stalled violation goes to the blend
   double accel_solver_tolerance = 1e-10;
+  int accel_ceres_iteration_factor = 5;  // times max_ceres_iterations per stage, near-kink crawls
 };
 
 struct TrajectorySummary {

@@ -62,7 +62,8 @@ Scenario ReadScenarioAttributes(const h5::Object& obj, std::vector<std::string>*
     const std::string name(key.name);
     if (h5::HasAttribute(obj, name)) {
       values[name] = h5::ReadDoubleAttribute(obj, name);
-    } else if (defaulted) {
+    } else if (defaulted && !key.off_at_default) {
+      // An absent extension key (off_at_default) is simply off: nothing to warn about.
       defaulted->push_back(name);
     }
   }

@@ -373,6 +373,7 @@ Trajectory SolveDinkelbachSubproblem(const TrajectorySurrogate& sur, double lamb
     solver.function_tolerance = options.accel_solver_tolerance;
     solver.parameter_tolerance = options.accel_solver_tolerance;
     solver.use_nonmonotonic_steps = true;
+    solver.max_num_iterations = options.accel_ceres_iteration_factor * options.max_ceres_iterations;
   }
   solver.num_threads = 1;  // Ceres' threaded evaluation sums in scheduling order: not reproducible
   solver.logging_type = ceres::SILENT;
@@ -427,7 +428,8 @@ Trajectory SolveDinkelbachSubproblem(const TrajectorySurrogate& sur, double lamb
     // Many second differences sit at the limit together; when a stage no longer reduces a small
     // violation, more penalty only worsens the conditioning: the restoration blend takes over.
     if (s.HasAccelLimit() && violation > 0.25 * previous_violation &&
-        accel_violation <= options.accel_stall_tolerance) {
+        (accel_violation <= options.accel_stall_tolerance ||
+         stage + 1 >= options.accel_stall_stages)) {
       feasible = true;
       ++stage;
       break;
