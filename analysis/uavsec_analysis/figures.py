@@ -298,7 +298,7 @@ def _plot_per_slot(campaign, out_dir, fields, ylabels, title, name, scale=1.0, s
             if speeds:
                 for (label, v), style in zip(reference_speeds(campaign).items(), [":", "--", "-."]):
                     ax.axhline(v, color="gray", ls=style, lw=1, label=f"{label} speed ({v:.1f} m/s)")
-            if limits and combo.get("a_max_mps2", 0) > 0:
+            if limits and fields[r] == "accel_mps2" and combo.get("a_max_mps2", 0) > 0:
                 ax.axhline(combo["a_max_mps2"], color="k", ls="--", lw=1, label="a_max")
             heading = f"{title}, {combo_text({'t_s': t_s, **combo})}" if r == 0 else ""
             _label_axes(ax, "time t (s)" if r == len(fields) - 1 else "", ylabel, heading, fontsize=7)
