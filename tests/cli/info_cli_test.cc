@@ -89,8 +89,20 @@ TEST_F(InfoFiles, CheckNamesUndeclaredMissingAndMistypedObjects) {
       << r.err;
 }
 
-// --json on a merged file: values and shapes as the HDF5 library reads them, declared units and
-// descriptions, nested groups down to a job's evaluation.
+// A design written by uavsec 0.3.0, before the acceleration limit existed: it has no a_max_mps2
+// attribute, conforms, reads as unlimited and evaluates.
+TEST_F(InfoFiles, DesignsOlderThanAModelExtensionConformAndReadAsWithout) {
+  const std::string old = Path("design_0.3.0.h5");
+  fs::copy_file(SourcePath("tests/data/design_0.3.0.h5"), old, fs::copy_options::overwrite_existing);
+  EXPECT_FALSE(h5::HasAttribute(h5::OpenFile(old, false), "a_max_mps2"));
+  const auto check = RunCli("info --check " + old);
+  EXPECT_EQ(check.exit_code, 0) << check.out << check.err;
+  const auto info = RunCli("info " + old);
+  EXPECT_EQ(info.exit_code, 0) << info.err;
+  const auto evaluate = RunCli("evaluate " + old + " --samples-per-slot 1000 --flights 10 --quiet");
+  EXPECT_EQ(evaluate.exit_code, 0) << evaluate.err;
+}
+
 TEST_F(InfoFiles, CheckDoesNotJudgeOtherFormatVersions) {
   const auto r = RunCli("info --check " + SourcePath("tests/data/design_v1.h5"));
   EXPECT_EQ(r.exit_code, 3);

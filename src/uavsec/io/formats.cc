@@ -45,7 +45,8 @@ constexpr auto kProvenance = std::to_array<FormatEntry>({
 
 constexpr auto kDesign = std::to_array<FormatEntry>({
     Attr("{scenario key}", "double", "of its name",
-         "the resolved scenario: every key of `uavsec scenario show`"),
+         "the resolved scenario: every key of `uavsec scenario show` (an extension of the paper's "
+         "model off at its default 0, e.g. `a_max_mps2`, may be absent: files older than it)"),
     Attr("n_slots", "int64", "", "N = t_s / dt_s"),
     Attr("algorithm", "string", "", "`P&T`, `NJ/T`, `NP/T`, `P/BET` or `P&T-exact`"),
     Attr("initial_trajectory", "string", "", "the start kept"),
@@ -364,6 +365,12 @@ bool IsScenarioKey(std::string_view name) {
                      [&](const ScenarioKey& k) { return k.name == name; });
 }
 
+// A key extending the paper's model, off at its default: files written before it lack it.
+bool IsExtensionKey(std::string_view name) {
+  return std::any_of(kScenarioKeys.begin(), kScenarioKeys.end(),
+                     [&](const ScenarioKey& k) { return k.name == name && k.off_at_default; });
+}
+
 bool SegmentMatches(std::string_view pattern, std::string_view segment,
                     const std::vector<std::string>& sweep_keys) {
   if (pattern == "{scenario key}") return IsScenarioKey(segment);
@@ -537,6 +544,7 @@ struct Checker {
           for (const std::string& name : Expand(root, e.name, sweep_keys)) {
             const std::string path = head + name;
             if (!OpenPath(root, Parent(path))) continue;  // its group is missing (checked itself)
+            if (e.name.ends_with("{scenario key}") && IsExtensionKey(Split(path).back())) continue;
             if (!PathExists(root, path, e.kind == "attribute")) Problem(path, "is missing");
           }
         }
