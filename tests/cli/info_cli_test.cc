@@ -93,7 +93,8 @@ TEST_F(InfoFiles, CheckNamesUndeclaredMissingAndMistypedObjects) {
 // attribute, conforms, reads as unlimited and evaluates.
 TEST_F(InfoFiles, DesignsOlderThanAModelExtensionConformAndReadAsWithout) {
   const std::string old = Path("design_0.3.0.h5");
-  fs::copy_file(SourcePath("tests/data/design_0.3.0.h5"), old, fs::copy_options::overwrite_existing);
+  fs::copy_file(SourcePath("tests/data/design_0.3.0.h5"), old,
+                fs::copy_options::overwrite_existing);
   EXPECT_FALSE(h5::HasAttribute(h5::OpenFile(old, false), "a_max_mps2"));
   const auto check = RunCli("info --check " + old);
   EXPECT_EQ(check.exit_code, 0) << check.out << check.err;

@@ -158,8 +158,8 @@ TEST(Scenario, RangeTextShowsAnOpenLowerEnd) {
 // A key's unit is the one its name's suffix spells (the naming rule), "1" without one.
 TEST(Scenario, EveryKeysUnitIsTheOneItsNameSpells) {
   const std::vector<std::pair<std::string, std::string>> suffixes{
-      {"_mps2", "m/s^2"}, {"_mps", "m/s"}, {"_kgpm3", "kg/m^3"}, {"_m2", "m^2"}, {"_dbm", "dBm"}, {"_db", "dB"},
-      {"_hz", "Hz"},   {"_m", "m"},          {"_s", "s"},    {"_w", "W"}};
+      {"_mps2", "m/s^2"}, {"_mps", "m/s"}, {"_kgpm3", "kg/m^3"}, {"_m2", "m^2"}, {"_dbm", "dBm"},
+      {"_db", "dB"},      {"_hz", "Hz"},   {"_m", "m"},          {"_s", "s"},    {"_w", "W"}};
   for (const ScenarioKey& key : kScenarioKeys) {
     const std::string name(key.name);
     std::string expected = "1";
