@@ -245,7 +245,9 @@ std::string ShardLine(const ShardStatus& s) {
                 "%d jobs: %d done, %d failed, %d damaged, %d in flight, %d abandoned, %d missing",
                 s.jobs, s.done, s.failed, s.damaged, s.in_flight, s.abandoned, s.missing);
   std::string line = buffer;
-  if (s.eta_s == 0) {
+  if (s.eta_s == 0 && s.damaged > 0) {
+    line += "; nothing left to run, but merge and --resume refuse the damaged jobs";
+  } else if (s.eta_s == 0) {
     line += "; finished";
   } else if (s.eta_s > 0) {
     line += "; ETA " + Duration(s.eta_s) + " at its pace so far";

@@ -126,6 +126,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadCampaign{"[sweep]\nkappa = 2 1.5\n", "kappa"},
         BadCampaign{"[campaign]\nalgorithms = P&T XY\n", "XY"},
         BadCampaign{"[campaign]\nalgorithms = NJ/T P&T NJ/T\n", "lists NJ/T twice"},
+        BadCampaign{"[sweep]\nt_s = 60 100 1e2\n", "lists the value 1e2 twice (as 100)"},
+        BadCampaign{"[sweep]\nt_s = 60\nt_s = 80\n", "is set twice"},
         BadCampaign{"[campaign]\nreplications = 0\n", "replications"},
         BadCampaign{"[campaign]\nsamples_per_slot = 1\n", "samples_per_slot"},
         BadCampaign{"[campaign]\ncolour = red\n", "colour"},

@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -152,6 +153,7 @@ TEST_F(CampaignStatusCli, FailedJobsAreReportedWithTheirRecordedReason) {
     const h5::DoubleArray se = h5::ReadDoubleDataset(summary, "ee_ergodic_stderr");
     const h5::DoubleArray low = h5::ReadDoubleDataset(summary, "ee_ergodic_ci95_low_bits_per_j");
     const h5::DoubleArray high = h5::ReadDoubleDataset(summary, "ee_ergodic_ci95_high_bits_per_j");
+    const h5::DoubleArray solve_time = h5::ReadDoubleDataset(summary, "solve_time_s");
     ASSERT_EQ(reasons.size(), 16u);
     for (int id = 0; id < 16; ++id) {
       char name[32];
@@ -160,8 +162,23 @@ TEST_F(CampaignStatusCli, FailedJobsAreReportedWithTheirRecordedReason) {
       EXPECT_EQ(reasons[id], h5::ReadStringAttribute(f, "failure_reason")) << id;
       EXPECT_EQ(terminations[id], h5::ReadStringAttribute(f, "termination")) << id;
       EXPECT_EQ(iterations.data[id], static_cast<double>(h5::ReadIntAttribute(f, "iterations")));
-      EXPECT_NEAR(low.data[id], ee.data[id] - 1.959963984540054 * se.data[id], 1e-9 * ee.data[id]);
-      EXPECT_NEAR(high.data[id], ee.data[id] + 1.959963984540054 * se.data[id], 1e-9 * ee.data[id]);
+      // The CI and the planning time as the job file recorded them.
+      const bool evaluated = h5::Exists(f, "evaluation");
+      const double recorded_low =
+          evaluated ? h5::ReadDoubleAttribute(h5::OpenGroup(f, "evaluation"), "ee_ergodic_ci95_low")
+                    : std::nan("");
+      const double recorded_high =
+          evaluated
+              ? h5::ReadDoubleAttribute(h5::OpenGroup(f, "evaluation"), "ee_ergodic_ci95_high")
+              : std::nan("");
+      EXPECT_TRUE(low.data[id] == recorded_low || (std::isnan(low.data[id]) && !evaluated)) << id;
+      EXPECT_TRUE(high.data[id] == recorded_high || (std::isnan(high.data[id]) && !evaluated))
+          << id;
+      if (evaluated) {
+        EXPECT_LT(low.data[id], ee.data[id]) << id;
+        EXPECT_GT(high.data[id], ee.data[id]) << id;
+      }
+      EXPECT_EQ(solve_time.data[id], h5::ReadDoubleAttribute(f, "solve_time_s")) << id;
     }
   }
   // Status exits 0 whatever the jobs' state: it could read the directory.
@@ -322,14 +339,37 @@ TEST_F(CampaignStatusCli, MergeWarnsWhenJobsComeFromDifferentBuilds) {
   }
   r = RunCli("campaign merge " + dir + " --out " + Dir("two-builds.h5") + " --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.err.find("merge: warning: the jobs come from 2 different uavsec builds"),
+  EXPECT_NE(r.err.find("merge: warning: the job files come from 2 different uavsec builds"),
             std::string::npos)
       << r.err;
   EXPECT_NE(r.err.find("(commit 0123abc): 1 job"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find(": 15 jobs"), std::string::npos) << r.err;
-  const h5::Object f = h5::OpenFile(Dir("two-builds.h5"), false);
-  EXPECT_NE(h5::ReadStringAttribute(f, "provenance_warning").find("2 different uavsec builds"),
-            std::string::npos);
+  {
+    const h5::Object f = h5::OpenFile(Dir("two-builds.h5"), false);
+    EXPECT_NE(h5::ReadStringAttribute(f, "provenance_warning").find("2 different uavsec builds"),
+              std::string::npos);
+  }
+  // A second directory holding identical copies, one of them by the other build: whichever order
+  // the directories come in, the merge warns and keeps the same copies.
+  const std::string copy = Dir("builds-copy");
+  fs::copy(dir, copy, fs::copy_options::recursive);
+  {
+    const h5::Object job = h5::OpenFile(dir + "/jobs/job-000003.h5", true);
+    h5::WriteAttribute(
+        job, "git_commit",
+        h5::ReadStringAttribute(h5::OpenFile(dir + "/jobs/job-000004.h5", false), "git_commit"));
+  }
+  std::string kept[2];
+  for (int order = 0; order < 2; ++order) {
+    const std::string out = Dir("order-" + std::to_string(order) + ".h5");
+    r = RunCli("campaign merge " + (order ? copy + " " + dir : dir + " " + copy) + " --out " + out +
+               " --quiet");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.err.find("the job files come from 2 different uavsec builds"), std::string::npos)
+        << order << ": " << r.err;
+    kept[order] = h5::ReadStringAttribute(h5::OpenFile(out, false), "job_builds");
+  }
+  EXPECT_EQ(kept[0], kept[1]);
 }
 
 }  // namespace

@@ -195,6 +195,13 @@ TEST_F(IntegrityCli, SpecialFilesAndInputsAreNeverReplaced) {
   struct stat st = {};
   ASSERT_EQ(::stat(Path("fifo.h5").c_str(), &st), 0);
   EXPECT_TRUE(S_ISFIFO(st.st_mode));
+  // As an input it is refused at once: opening it must not wait for a writer.
+  r = RunCli("info " + Path("fifo.h5"));
+  EXPECT_EQ(r.exit_code, 3) << r.err;
+  EXPECT_NE(r.err.find("it is not a regular file"), std::string::npos) << r.err;
+  r = RunCli("evaluate " + Path("fifo.h5"));  // its output too: refused before it is read
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("it is not a regular file"), std::string::npos) << r.err;
 
   const std::string ini = Path("s.ini");
   std::ofstream(ini) << "t_s = 60\n";

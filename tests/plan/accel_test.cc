@@ -63,6 +63,15 @@ TEST(AccelerationLimit, MinimumFlightTimeIsTheDiscreteRampProfile) {
     EXPECT_NE(m.find("must be >= 59.5 s"), std::string::npos) << m;
     EXPECT_EQ(m.find('\n'), std::string::npos) << m;
   }
+  // A limit so small that no allowed T suffices (1600 m at 1e-9 m/s^2 from rest to rest take
+  // 2 sqrt(800 / 0.5e-9) = 2.5e6 s): the message says so instead of naming an impossible T.
+  try {
+    MakeScenario({{"a_max_mps2", 1e-9}, {"t_s", 100.0}});
+    ADD_FAILURE() << "a_max 1e-9 accepted";
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("no t_s up to its maximum 86400 s is long enough"), std::string::npos) << m;
+  }
   // Without the limit 40 s is enough, as in the paper.
   EXPECT_NO_THROW(MakeScenario({{"t_s", 40.0}}));
   EXPECT_THROW(MakeScenario({{"a_max_mps2", -1.0}}), InputError);

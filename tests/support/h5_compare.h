@@ -12,14 +12,15 @@ namespace uavsec::testing {
 
 // Asserts that every dataset below `a` exists below `b` with bit-identical contents and vice
 // versa (numbers compared exactly; string datasets as strings). Attributes are not compared:
-// they carry wall times and hosts. Returns the number of datasets compared.
+// they carry wall times and hosts; nor is summary/solve_time_s, the planning times. Returns the
+// number of datasets compared.
 inline int ExpectSameDatasets(const h5::Object& a, const h5::Object& b,
                               const std::string& where = "") {
   int compared = 0;
   const auto names = h5::ListChildren(a);
   EXPECT_EQ(names, h5::ListChildren(b)) << where;
   for (const std::string& name : names) {
-    if (!h5::Exists(b, name)) continue;
+    if (!h5::Exists(b, name) || name == "solve_time_s") continue;
     bool group = true;
     h5::Object ga, gb;
     try {

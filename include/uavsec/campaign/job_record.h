@@ -17,6 +17,10 @@ struct JobRecord {
   std::vector<double> sweep;  // values of the campaign's sweep keys at the point
   bool evaluated = false;
   double ee_bound = 0, ee_exact = 0, ee_ergodic = 0, ee_ergodic_stderr = 0, energy_j = 0;
+  // The evaluation's 95% CI of the ergodic EE as it recorded it (NaN: not evaluated).
+  double ee_ergodic_ci95_low = std::numeric_limits<double>::quiet_NaN();
+  double ee_ergodic_ci95_high = std::numeric_limits<double>::quiet_NaN();
+  double solve_time_s = std::numeric_limits<double>::quiet_NaN();  // NaN: not planned
   double min_z_u = 0, min_z_e = 0, max_gap_u = 0, max_gap_e = 0;
   int slots = 0, slots_violating = 0, converged = 0;
   int iterations = -1;      // BCD iterations of the kept start (-1: no plan)

@@ -101,8 +101,14 @@ Campaign ReadCampaignFile(const std::string& path) {
     } else if (section == "sweep") {
       if (!IsScenarioKey(key)) Bad(path, e.key, "is not a scenario key");
       Sweep sweep{key, {}};
-      for (const std::string& w : SplitWords(e.value))
-        sweep.values.push_back(ParseScenarioNumber(key, w));
+      for (const std::string& w : SplitWords(e.value)) {
+        const double value = ParseScenarioNumber(key, w);
+        // A value listed twice would plan and evaluate the same point twice, under two streams.
+        if (std::find(sweep.values.begin(), sweep.values.end(), value) != sweep.values.end()) {
+          Bad(path, e.key, "lists the value " + w + " twice (as " + Number(value) + ")");
+        }
+        sweep.values.push_back(value);
+      }
       if (sweep.values.empty()) Bad(path, e.key, "lists no value");
       for (const Sweep& other : c.sweeps) {
         if (other.key == key) Bad(path, e.key, "is swept twice");

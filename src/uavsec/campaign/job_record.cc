@@ -117,6 +117,9 @@ JobRecord ReadJobRecord(const h5::Object& obj, const std::vector<std::string>& s
   if (h5::HasAttribute(obj, "termination")) {
     r.termination = h5::ReadStringAttribute(obj, "termination");
   }
+  if (h5::HasAttribute(obj, "solve_time_s")) {
+    r.solve_time_s = h5::ReadDoubleAttribute(obj, "solve_time_s");
+  }
   if (!h5::Exists(obj, "evaluation")) return r;
   r.evaluated = true;
   const h5::Object g = h5::OpenGroup(obj, "evaluation");
@@ -135,6 +138,8 @@ JobRecord ReadJobRecord(const h5::Object& obj, const std::vector<std::string>& s
   }
   r.ee_ergodic = h5::ReadDoubleAttribute(g, "ee_ergodic_bits_per_j");
   r.ee_ergodic_stderr = h5::ReadDoubleAttribute(g, "ee_ergodic_stderr");
+  r.ee_ergodic_ci95_low = h5::ReadDoubleAttribute(g, "ee_ergodic_ci95_low");
+  r.ee_ergodic_ci95_high = h5::ReadDoubleAttribute(g, "ee_ergodic_ci95_high");
   r.min_z_u = h5::ReadDoubleAttribute(g, "min_z_u");
   r.min_z_e = h5::ReadDoubleAttribute(g, "min_z_e");
   r.slots_violating = static_cast<int>(h5::ReadIntAttribute(g, "slots_violating"));

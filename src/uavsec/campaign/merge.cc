@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <map>
+#include <set>
 
 #include "uavsec/campaign/compare.h"
 #include "uavsec/campaign/job_record.h"
@@ -13,7 +14,6 @@
 #include "uavsec/io/design_file.h"
 #include "uavsec/io/formats.h"
 #include "uavsec/plan/algorithm.h"
-#include "uavsec/sample/statistics.h"
 #include "uavsec/text.h"
 
 namespace uavsec {
@@ -58,6 +58,23 @@ std::vector<double> Column(const std::vector<JobRecord>& jobs, double JobRecord:
   std::vector<double> out;
   for (const JobRecord& j : jobs) out.push_back(j.*field);
   return out;
+}
+
+// "uavsec VERSION (commit C)": the build that wrote a job file.
+std::string BuildOf(const h5::Object& f) {
+  const auto text = [&](const char* name) {
+    return h5::HasAttribute(f, name) ? h5::ReadStringAttribute(f, name) : "unknown";
+  };
+  return "uavsec " + text("uavsec_version") + " (commit " + text("git_commit") + ")";
+}
+
+// Of identical copies of a job, the one kept is the one whose build, creation time and host sort
+// first: the merge does not depend on the order of the directories.
+std::string CopyOrder(const h5::Object& f) {
+  const auto text = [&](const char* name) {
+    return h5::HasAttribute(f, name) ? h5::ReadStringAttribute(f, name) : "";
+  };
+  return BuildOf(f) + "\n" + text("created_utc") + "\n" + text("host");
 }
 
 // How two copies of one job compare. The design (planner output) must be bit-identical. The
@@ -128,6 +145,7 @@ MergeReport MergeCampaign(const std::vector<std::string>& dirs, const std::strin
   const std::vector<std::string>& sweep_keys = identity.sweep_keys;
   // Job id -> file, refusing broken files and differing duplicates.
   std::map<int, std::string> files;
+  std::set<std::string> builds_read;  // of every job file read, duplicates included
   for (const std::string& dir : dirs) {
     const fs::path jobs_dir = fs::path(dir) / "jobs";
     std::vector<fs::path> paths;
@@ -175,6 +193,7 @@ MergeReport MergeCampaign(const std::vector<std::string>& dirs, const std::strin
                           "campaign's (re-evaluated by hand?)");
         }
       }
+      builds_read.insert(BuildOf(f));
       const auto [it, inserted] = files.emplace(id, path.string());
       if (!inserted) {
         const h5::Object first = h5::OpenFile(it->second, false);
@@ -187,6 +206,7 @@ MergeReport MergeCampaign(const std::vector<std::string>& dirs, const std::strin
         if (same == Sameness::kIdentical) {
           report.notes.push_back("job " + std::to_string(id) + " is in both '" + it->second +
                                  "' and '" + path.string() + "' (identical; kept once)");
+          if (CopyOrder(f) < CopyOrder(first)) it->second = path.string();
         } else {
           // Keep the copy whose kernel build sorts first, so the merge stays independent of the
           // order of the directories.
@@ -229,10 +249,7 @@ MergeReport MergeCampaign(const std::vector<std::string>& dirs, const std::strin
     const h5::Object jobs = h5::CreateGroup(root, "jobs");
     for (const auto& [id, path] : files) {
       const h5::Object f = h5::OpenFile(path, false);
-      const auto text = [&](const char* name) {
-        return h5::HasAttribute(f, name) ? h5::ReadStringAttribute(f, name) : "unknown";
-      };
-      ++builds["uavsec " + text("uavsec_version") + " (commit " + text("git_commit") + ")"];
+      ++builds[BuildOf(f)];
       h5::CopyObject(f, ".", jobs, fs::path(JobFileName(id)).stem().string());
       records.push_back(ReadJobRecord(f, sweep_keys));
       if (records.back().status != "ok") {
@@ -254,9 +271,9 @@ MergeReport MergeCampaign(const std::vector<std::string>& dirs, const std::strin
                   (count == 1 ? " job" : " jobs");
   }
   h5::WriteAttribute(root, "job_builds", provenance);
-  if (builds.size() > 1) {
-    report.warnings.push_back("the jobs come from " + std::to_string(builds.size()) +
-                              " different uavsec builds (" + provenance +
+  if (builds_read.size() > 1) {
+    report.warnings.push_back("the job files come from " + std::to_string(builds_read.size()) +
+                              " different uavsec builds (merged: " + provenance +
                               "): their results may not be comparable");
   }
   h5::WriteAttribute(root, "provenance_warning",
@@ -291,13 +308,11 @@ MergeReport MergeCampaign(const std::vector<std::string>& dirs, const std::strin
                      "bit/J");
     h5::WriteDataset(summary, "ee_ergodic_stderr", Column(records, &JobRecord::ee_ergodic_stderr),
                      {n}, "bit/J");
-    std::vector<double> low, high;
-    for (const JobRecord& j : records) {
-      low.push_back(j.ee_ergodic - kZ95 * j.ee_ergodic_stderr);
-      high.push_back(j.ee_ergodic + kZ95 * j.ee_ergodic_stderr);
-    }
-    h5::WriteDataset(summary, "ee_ergodic_ci95_low_bits_per_j", low, {n}, "bit/J");
-    h5::WriteDataset(summary, "ee_ergodic_ci95_high_bits_per_j", high, {n}, "bit/J");
+    h5::WriteDataset(summary, "ee_ergodic_ci95_low_bits_per_j",
+                     Column(records, &JobRecord::ee_ergodic_ci95_low), {n}, "bit/J");
+    h5::WriteDataset(summary, "ee_ergodic_ci95_high_bits_per_j",
+                     Column(records, &JobRecord::ee_ergodic_ci95_high), {n}, "bit/J");
+    h5::WriteDataset(summary, "solve_time_s", Column(records, &JobRecord::solve_time_s), {n}, "s");
     std::vector<std::string> termination, failure_reason;
     for (const JobRecord& j : records) {
       termination.push_back(j.termination), failure_reason.push_back(j.failure_reason);

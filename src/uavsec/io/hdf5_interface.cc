@@ -349,13 +349,20 @@ Object OpenFile(const std::string& path, bool writable, const std::string& shown
   SilenceThisThread();
   const std::string name = shown_as.empty() ? path : shown_as;
   {
-    const int fd = ::open(path.c_str(), writable ? O_RDWR : O_RDONLY);
+    // O_NONBLOCK: opening a FIFO must not wait for a writer; it is refused below.
+    const int fd = ::open(path.c_str(), (writable ? O_RDWR : O_RDONLY) | O_NONBLOCK | O_CLOEXEC);
     if (fd < 0) {
       const int error = errno;
       if (error == ENOENT) throw FileError("no such file '" + name + "'");
       throw FileError("cannot open '" + name + "': " + SystemReason(error));
     }
+    struct stat st {};
+    const bool regular = ::fstat(fd, &st) == 0 && S_ISREG(st.st_mode);
     ::close(fd);
+    if (!regular) {
+      throw FileError("cannot open '" + name +
+                      "': it is not a regular file (a directory, device, FIFO or socket)");
+    }
   }
   if (H5Fis_hdf5(path.c_str()) <= 0) {
     H5Eclear2(H5E_DEFAULT);

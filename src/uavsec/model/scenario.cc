@@ -1,8 +1,10 @@
 #include "uavsec/model/scenario.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <sstream>
 
 #include "uavsec/error.h"
@@ -96,7 +98,7 @@ double Scenario::MinDurationS() const {
     const int mid = lo + (hi - lo) / 2;
     (covers(mid) ? hi : lo) = mid;
   }
-  return hi * slot_s;
+  return covers(hi) ? hi * slot_s : std::numeric_limits<double>::infinity();
 }
 
 Scenario MakeScenario(const ScenarioValues& given) {
@@ -148,10 +150,18 @@ Scenario MakeScenario(const ScenarioValues& given) {
   }
   if (s.HasAccelLimit() &&
       (s.qf_m - s.q0_m).norm() > s.MaxSlotStepsM(s.num_slots).sum() * (1.0 + 1e-12)) {
+    const double min_s = s.MinDurationS();
+    const double t_max_s =
+        std::find_if(kScenarioKeys.begin(), kScenarioKeys.end(), [](const auto& k) {
+          return k.name == "t_s";
+        })->max_value;
     Reject("t_s", s.duration_s,
            "is too short for |qF - q0| = " + FormatNumber((s.qf_m - s.q0_m).norm()) +
                " m from rest to rest with a_max_mps2 = " + FormatNumber(s.max_accel_mps2) +
-               " and Vmax: must be >= " + FormatNumber(s.MinDurationS()) + " s");
+               " and Vmax: " +
+               (min_s <= t_max_s ? "must be >= " + FormatNumber(min_s) + " s"
+                                 : "no t_s up to its maximum " + FormatNumber(t_max_s) +
+                                       " s is long enough; raise a_max_mps2"));
   }
   s.rho0 = CheckedLinear("rho0_db", get("rho0_db"), DbToLinear(get("rho0_db")));
   auto watts = [&](std::string_view key) {
