@@ -22,7 +22,7 @@ endmacro()
 
 uavsec_dependency(Eigen3 3.3 "Debian libeigen3-dev, or Eigen3_DIR" NO_MODULE)
 uavsec_dependency(Ceres 2.1 "Debian libceres-dev, or Ceres_DIR")
-uavsec_dependency(HDF5 1.10 "Debian libhdf5-dev, or HDF5_ROOT" COMPONENTS C)
+uavsec_dependency(HDF5 1.10 "Debian libhdf5-dev, or HDF5_ROOT" COMPONENTS C HL)
 uavsec_dependency(Boost 1.74 "Debian libboost-program-options-dev, or Boost_ROOT"
                   COMPONENTS program_options)
 uavsec_dependency(OpenMP 4.5 "the compiler's OpenMP runtime, Debian libgomp1" COMPONENTS CXX)

@@ -45,7 +45,7 @@ target_compile_features(uavsec PUBLIC cxx_std_20)
 # of model/fading_reference.cc) stay private.
 target_link_libraries(uavsec
   PUBLIC Eigen3::Eigen
-  PRIVATE Ceres::ceres OpenMP::OpenMP_CXX Boost::headers Boost::program_options hdf5::hdf5
+  PRIVATE Ceres::ceres OpenMP::OpenMP_CXX Boost::headers Boost::program_options hdf5::hdf5 hdf5::hdf5_hl
           $<BUILD_INTERFACE:uavsec_warnings> $<BUILD_INTERFACE:uavsec_sanitizers>)
 # Instrumented objects need the sanitizer runtime in whatever links them.
 if(UAVSEC_SANITIZER)

@@ -104,6 +104,11 @@ Eigen::MatrixXd ReadMatrix(const Object& parent, const std::string& name, std::i
 void WriteStringDataset(const Object& parent, const std::string& name,
                         const std::vector<std::string>& data);
 
+// Makes the 1-D dataset `scale` of `group` its dimension scale (HDF5 DS API) and attaches it to
+// dimension 0 of every other dataset there, so that netCDF readers (xarray with h5netcdf) see
+// one named dimension; every other dataset must be 1-D of the scale's length.
+void AttachDimensionScale(const Object& group, const std::string& scale);
+
 struct DoubleArray {
   std::vector<double> data;
   std::vector<std::uint64_t> dims;
@@ -121,7 +126,8 @@ struct ChildInfo {
   std::vector<std::uint64_t> dims;    // of a dataset
 };
 ChildInfo DescribeChild(const Object& parent, const std::string& name);
-TypeClass AttributeType(const Object& obj, const std::string& name);
+// `scalar`: the attribute must hold one value (an error otherwise).
+TypeClass AttributeType(const Object& obj, const std::string& name, bool scalar = true);
 // A group or dataset, for reading its attributes.
 Object OpenObject(const Object& parent, const std::string& name);
 

@@ -310,6 +310,7 @@ MergeReport MergeCampaign(const std::vector<std::string>& dirs, const std::strin
     h5::WriteDataset(summary, "min_z_e", Column(records, &JobRecord::min_z_e), {n}, "1");
     h5::WriteDataset(summary, "converged", ints(&JobRecord::converged), {n}, "");
     h5::WriteDataset(summary, "slots_violating", ints(&JobRecord::slots_violating), {n}, "");
+    h5::AttachDimensionScale(summary, "job_id");
   }
   WriteComparison(root, CompareJobs(records, sweep_keys));
   file.Commit();

@@ -169,6 +169,11 @@ void WriteComparison(const h5::Object& parent, const Comparison& c) {
     h5::WriteStringDataset(g, "verdict", verdicts);
     h5::WriteStringDataset(g, "reference_winning_start", won);
   }
+  // A row number as the dimension scale: no column is unique per row.
+  std::vector<std::int64_t> row(n);
+  for (std::uint64_t i = 0; i < n; ++i) row[i] = static_cast<std::int64_t>(i);
+  h5::WriteDataset(g, "row", row, {n}, "");
+  h5::AttachDimensionScale(g, "row");
   h5::WriteAttribute(g, "equivalence_rel", c.equivalence_rel);
   h5::WriteAttribute(g, "jobs_not_compared", static_cast<std::int64_t>(c.jobs_not_compared.size()));
   const AuditSummary& a = c.audit;

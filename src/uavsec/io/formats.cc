@@ -31,6 +31,11 @@ constexpr FormatEntry Group(std::string_view name, std::string_view description,
   return {name, "group", "", "", "", description, required};
 }
 constexpr bool kOptional = false;
+// An optional attribute of more than one value (all others hold one).
+constexpr FormatEntry ListAttr(std::string_view name, std::string_view shape, std::string_view type,
+                               std::string_view description) {
+  return {name, "attribute", shape, type, "", description, kOptional};
+}
 
 // The first attributes of every file (WriteProvenance).
 constexpr auto kProvenance = std::to_array<FormatEntry>({
@@ -230,7 +235,7 @@ constexpr auto kCampaign = std::to_array<FormatEntry>({
     Group("jobs", "one group per merged job"),
     Group("jobs/job-NNNNNN", "a copy of the job file (the job file's tables)"),
     Group("summary", "columns over the merged jobs in job-id order"),
-    Data("summary/job_id", "jobs", "int64", "", "job id"),
+    Data("summary/job_id", "jobs", "int64", "", "job id; the dimension scale of the columns"),
     Data("summary/point", "jobs", "int64", "", "scenario point"),
     Data("summary/replication", "jobs", "int64", "", "replication"),
     Data("summary/algorithm", "jobs", "string", "", "algorithm"),
@@ -261,6 +266,9 @@ constexpr auto kCampaign = std::to_array<FormatEntry>({
 });
 
 constexpr auto kComparison = std::to_array<FormatEntry>({
+    // Not required: files merged before it existed lack it.
+    Data("row", "rows", "int64", "", "row number 0, 1, ...; the dimension scale of the columns",
+         false),
     Data("point", "rows", "int64", "", "scenario point"),
     Data("reference", "rows", "string", "", "the reference algorithm (`P&T`, `P&T-exact`)"),
     Data("benchmark", "rows", "string", "", "the algorithm it is compared against"),
@@ -305,6 +313,24 @@ constexpr auto kComparison = std::to_array<FormatEntry>({
     Attr("csv", "string", "", "the comparison as CSV (`--csv`)"),
 });
 
+// The HDF5 dimension scales (H5DS) of the column groups of a merged file, through which netCDF
+// readers (xarray with h5netcdf) see one dimension named after the scale. Not required: files
+// merged before they existed lack them.
+constexpr auto kDimensionScales = std::to_array<FormatEntry>({
+    Attr("summary/job_id/CLASS", "string", "",
+         "`DIMENSION_SCALE`: `job_id` is the dimension of `summary/`", kOptional),
+    Attr("summary/job_id/NAME", "string", "", "`job_id`, the dimension's name", kOptional),
+    ListAttr("summary/job_id/REFERENCE_LIST", "columns", "other", "the columns that use it"),
+    Attr("summary/{column}/DIMENSION_LIST", "other", "",
+         "every other column of `summary/`: its dimension scale, `job_id`", kOptional),
+    Attr("comparison/row/CLASS", "string", "",
+         "`DIMENSION_SCALE`: `row` is the dimension of `comparison/`", kOptional),
+    Attr("comparison/row/NAME", "string", "", "`row`, the dimension's name", kOptional),
+    ListAttr("comparison/row/REFERENCE_LIST", "columns", "other", "the columns that use it"),
+    Attr("comparison/{column}/DIMENSION_LIST", "other", "",
+         "every other column of `comparison/`: its dimension scale, `row`", kOptional),
+});
+
 }  // namespace
 
 const std::span<const FormatEntry> kDesignFormat(kDesign);
@@ -341,6 +367,7 @@ std::vector<Placed> Layout(std::string_view format) {
     out.push_back(std::move(p));
   }
   out.push_back({"comparison/", kComparison, ""});
+  out.push_back({"", kDimensionScales, ""});
   return out;
 }
 
@@ -366,6 +393,7 @@ bool SegmentMatches(std::string_view pattern, std::string_view segment,
     return std::find(sweep_keys.begin(), sweep_keys.end(), segment) != sweep_keys.end();
   }
   if (pattern == kJobGroup) return text::JobIdOf(segment, "").has_value();
+  if (pattern == "{column}") return true;
   return pattern == segment;
 }
 
@@ -483,6 +511,12 @@ struct Checker {
       for (const std::string& attribute : h5::ListAttributes(set)) {
         if (attribute == "units") {
           units = h5::ReadStringAttribute(set, "units");
+          continue;
+        }
+        const FormatEntry* a = Find(format, path + "/" + attribute, sweep_keys);
+        if (a && a->kind == "attribute") {
+          CheckType(path + "/" + attribute, *a,
+                    h5::AttributeType(set, attribute, a->shape == "scalar"));
         } else {
           Problem(path + "/" + attribute, "is a dataset attribute no table declares");
         }
@@ -588,6 +622,7 @@ std::string FormatsMarkdown() {
       {"Job file (`uavsec-job`): a design file with an `evaluation/` group, plus", kJob},
       {"Merged campaign file (`uavsec campaign merge`; `uavsec-campaign`)", kCampaign},
       {"`comparison/` group of a merged file (`uavsec campaign compare`)", kComparison},
+      {"Dimension scales of a merged file (HDF5 DS API: xarray, netCDF)", kDimensionScales},
   };
   std::ostringstream out;
   for (const auto& t : tables) {

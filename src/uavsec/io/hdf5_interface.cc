@@ -3,6 +3,7 @@
 #include <dirent.h>
 #include <fcntl.h>
 #include <hdf5.h>
+#include <hdf5_hl.h>
 #include <sys/stat.h>
 #include <sys/statvfs.h>
 #include <unistd.h>
@@ -564,6 +565,24 @@ void WriteStringDataset(const Object& parent, const std::string& name,
   }
 }
 
+void AttachDimensionScale(const Object& group, const std::string& scale) {
+  const ScopedId scale_set = OpenDataset(group, scale);
+  const std::vector<std::uint64_t> length = DatasetDims(scale_set.id, "'" + scale + "'");
+  if (length.size() != 1) Fail("'" + scale + "' of " + group.path() + " is not 1-D");
+  Check(H5DSset_scale(scale_set.id, scale.c_str()),
+        "cannot make '" + scale + "' of " + group.path() + " a dimension scale");
+  for (const std::string& name : ListChildren(group)) {
+    if (name == scale) continue;
+    const ScopedId set = OpenDataset(group, name);
+    if (DatasetDims(set.id, "'" + name + "'") != length) {
+      Fail("'" + name + "' of " + group.path() + " does not have the length of its scale '" +
+           scale + "'");
+    }
+    Check(H5DSattach_scale(set.id, scale_set.id, 0),
+          "cannot attach '" + scale + "' to '" + name + "' of " + group.path());
+  }
+}
+
 void WriteVector(const Object& parent, const std::string& name, std::span<const double> v,
                  const std::string& units) {
   WriteDataset(parent, name, std::vector<double>(v.begin(), v.end()), {v.size()}, units);
@@ -673,8 +692,12 @@ Object OpenObject(const Object& parent, const std::string& name) {
                 parent.path() + "/" + name);
 }
 
-TypeClass AttributeType(const Object& obj, const std::string& name) {
-  const ScopedId attr = OpenAttribute(obj, name);
+TypeClass AttributeType(const Object& obj, const std::string& name, bool scalar) {
+  const ScopedId attr =
+      scalar ? OpenAttribute(obj, name)
+             : ScopedId{Check(H5Aopen(obj.id(), name.c_str(), H5P_DEFAULT),
+                              "cannot open attribute '" + name + "' of " + obj.path()),
+                        H5Aclose};
   const ScopedId type{
       Check(H5Aget_type(attr.id), "cannot read attribute '" + name + "' of " + obj.path()),
       H5Tclose};
@@ -773,6 +796,14 @@ void VerifyAttributes(const Object& obj) {
     if (count > 0) {
       Check(H5Aread(attr.id, type.id, buffer.data()),
             "cannot read attribute '" + name + "' of " + obj.path());
+      // Variable-length data (a dimension scale's DIMENSION_LIST) is allocated by the read.
+      if (H5Tdetect_class(type.id, H5T_VLEN) > 0) {
+#if H5_VERSION_GE(1, 12, 0)
+        H5Treclaim(type.id, space.id, H5P_DEFAULT, buffer.data());
+#else
+        H5Dvlen_reclaim(type.id, space.id, H5P_DEFAULT, buffer.data());
+#endif
+      }
     }
   }
 }
