@@ -89,6 +89,35 @@ TEST_F(InfoFiles, CheckNamesUndeclaredMissingAndMistypedObjects) {
       << r.err;
 }
 
+// The dimension scales of a merged file's tables: their attributes are declared (and typed) only
+// on summary/ and comparison/ columns, and a scale refuses a column of another length.
+TEST_F(InfoFiles, CheckKnowsTheDimensionScalesOfTheTablesOnly) {
+  const std::string edited = Path("scales.h5");
+  fs::copy_file(Path("merged.h5"), edited, fs::copy_options::overwrite_existing);
+  {
+    const h5::Object f = h5::OpenFile(edited, true);
+    const h5::Object summary = h5::OpenGroup(f, "summary");
+    EXPECT_EQ(h5::AttributeType(h5::OpenObject(summary, "algorithm"), "DIMENSION_LIST"),
+              h5::TypeClass::kOther);
+    EXPECT_EQ(h5::AttributeType(h5::OpenObject(summary, "job_id"), "CLASS"),
+              h5::TypeClass::kString);
+    EXPECT_EQ(h5::AttributeType(h5::OpenObject(h5::OpenGroup(f, "comparison"), "row"),
+                                "REFERENCE_LIST", false),
+              h5::TypeClass::kOther);
+    h5::WriteAttribute(h5::OpenObject(summary, "status"), "DIMENSION_LIST", 1.0);
+    h5::WriteAttribute(h5::OpenObject(f, "missing_jobs"), "DIMENSION_LIST", 1.0);
+    h5::WriteDataset(summary, "short", std::vector<double>{1.0}, {1}, "");
+    EXPECT_THROW(h5::AttachDimensionScale(summary, "job_id"), FileError);
+  }
+  const auto r = RunCli("info --check " + edited);
+  EXPECT_EQ(r.exit_code, 3) << r.out << r.err;
+  for (const char* line : {"'summary/status/DIMENSION_LIST' is double, declared other",
+                           "'missing_jobs/DIMENSION_LIST' is a dataset attribute no table declares",
+                           "'summary/short' is a dataset no table declares"}) {
+    EXPECT_NE(r.out.find(line), std::string::npos) << line << "\n" << r.out;
+  }
+}
+
 // --json on a merged file: values and shapes as the HDF5 library reads them, declared units and
 // descriptions, nested groups down to a job's evaluation.
 TEST_F(InfoFiles, CheckDoesNotJudgeOtherFormatVersions) {
