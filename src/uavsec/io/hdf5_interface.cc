@@ -18,6 +18,8 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <limits>
 #include <memory>
 #include <optional>
@@ -775,6 +777,66 @@ namespace {
 
 // Reads all attributes of `obj` as raw bytes of their own type (no conversion can fail on data
 // that passed the checksums, so any failure is corruption).
+// Whether every object reference of a read variable-length attribute (`hvl_t` elements; a
+// DIMENSION_LIST) leads to a dimension scale: a flipped address is not one.
+bool ReferencesResolve(const Object& obj, const std::vector<char>& buffer) {
+  const size_t n = buffer.size() / sizeof(hvl_t);
+  for (size_t i = 0; i < n; ++i) {
+    hvl_t sequence;
+    std::memcpy(&sequence, buffer.data() + i * sizeof(hvl_t), sizeof(hvl_t));
+    for (size_t j = 0; j < sequence.len; ++j) {
+      hobj_ref_t ref;
+      std::memcpy(&ref, static_cast<const char*>(sequence.p) + j * sizeof(ref), sizeof(ref));
+      const hid_t target = H5Rdereference2(obj.id(), H5P_DEFAULT, H5R_OBJECT, &ref);
+      if (target < 0) return false;
+      const htri_t is_scale = H5Aexists(target, "CLASS");
+      H5Oclose(target);
+      if (is_scale <= 0) return false;
+    }
+  }
+  return true;
+}
+
+// HDF5 1.10 neither checksums global heap collections ("GCOL": the variable-length data of
+// DIMENSION_LIST attributes, of version-1 strings) nor bounds their objects when it reads them: a
+// corrupted object size makes it read out of bounds or loop forever. So every collection in the
+// file is walked first as the library walks it, and refused unless its objects tile it.
+void CheckGlobalHeaps(const Object& root) {
+  const hid_t file = H5Iget_file_id(root.id());
+  if (file < 0) FailCall("cannot find the file of " + root.path());
+  const ScopedId closer{file, H5Fclose};
+  const ssize_t name_length = H5Fget_name(file, nullptr, 0);
+  if (name_length < 0) FailCall("cannot find the file of " + root.path());
+  std::string path(static_cast<size_t>(name_length) + 1, '\0');
+  Check(H5Fget_name(file, path.data(), path.size()), "cannot find the file of " + root.path());
+  path.resize(static_cast<size_t>(name_length));
+  std::ifstream in(path, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) Fail("cannot read " + path);
+  auto le = [&](size_t at, int width) {
+    std::uint64_t v = 0;
+    for (int b = width - 1; b >= 0; --b) v = v << 8 | static_cast<unsigned char>(bytes[at + b]);
+    return v;
+  };
+  constexpr std::string_view kSignature("GCOL\x01\0\0\0", 8);
+  constexpr std::uint64_t kHeader = 16, kObjectHeader = 16, kMinimumSize = 4096;
+  const std::string corrupted = path + ": a global heap collection is corrupted";
+  for (size_t at = bytes.find(kSignature); at != std::string::npos;
+       at = bytes.find(kSignature, at + 1)) {
+    if (bytes.size() - at < kHeader) Fail(corrupted);
+    const std::uint64_t size = le(at + 8, 8);
+    if (size < kMinimumSize || size > bytes.size() - at) Fail(corrupted);
+    const std::uint64_t end = at + size;
+    for (std::uint64_t p = at + kHeader; p + kObjectHeader <= end;) {
+      const std::uint64_t index = le(p, 2), object = le(p + 8, 8);
+      if (object > size) Fail(corrupted);
+      const std::uint64_t need = index > 0 ? kObjectHeader + (object + 7) / 8 * 8 : object;
+      if (need == 0 || need > end - p) Fail(corrupted);
+      p += need;
+    }
+  }
+}
+
 void VerifyAttributes(const Object& obj) {
   for (const std::string& name : ListAttributes(obj)) {
     const ScopedId attr{Check(H5Aopen(obj.id(), name.c_str(), H5P_DEFAULT),
@@ -798,11 +860,16 @@ void VerifyAttributes(const Object& obj) {
             "cannot read attribute '" + name + "' of " + obj.path());
       // Variable-length data (a dimension scale's DIMENSION_LIST) is allocated by the read.
       if (H5Tdetect_class(type.id, H5T_VLEN) > 0) {
+        const bool dangling = H5Tget_class(type.id) == H5T_VLEN && !ReferencesResolve(obj, buffer);
 #if H5_VERSION_GE(1, 12, 0)
         H5Treclaim(type.id, space.id, H5P_DEFAULT, buffer.data());
 #else
         H5Dvlen_reclaim(type.id, space.id, H5P_DEFAULT, buffer.data());
 #endif
+        if (dangling) {
+          Fail("attribute '" + name + "' of " + obj.path() +
+               " refers to no dimension scale: the file is corrupted");
+        }
       }
     }
   }
@@ -846,7 +913,10 @@ void VerifyGroup(const Object& group, int depth) {
 
 }  // namespace
 
-void VerifyContents(const Object& root) { VerifyGroup(root, 0); }
+void VerifyContents(const Object& root) {
+  CheckGlobalHeaps(root);
+  VerifyGroup(root, 0);
+}
 
 // ---------------------------------------------------------------------------------------------
 // Files on disk: temporaries, publishing, signals.
