@@ -4,6 +4,8 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 
 #include "support/run_cli.h"
@@ -115,6 +117,27 @@ TEST_F(InfoFiles, CheckKnowsTheDimensionScalesOfTheTablesOnly) {
                            "'missing_jobs/DIMENSION_LIST' is a dataset attribute no table declares",
                            "'summary/short' is a dataset no table declares"}) {
     EXPECT_NE(r.out.find(line), std::string::npos) << line << "\n" << r.out;
+  }
+}
+
+// The DIMENSION_LIST data lives in a global heap collection, which HDF5 1.10 neither checksums
+// nor bounds: a first object grown past the collection made the library read out of bounds
+// (SIGSEGV); now every command that reads the file refuses it with exit 3.
+TEST_F(InfoFiles, CorruptedGlobalHeapIsRefusedNotACrash) {
+  std::string bytes;
+  {
+    std::ifstream in(Path("merged.h5"), std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  const size_t heap = bytes.find(std::string("GCOL\x01\0\0\0", 8));
+  ASSERT_NE(heap, std::string::npos) << "no global heap: are the dimension scales written?";
+  bytes[heap + 16 + 8 + 2] ^= 0x10;  // the first object's size (little endian) + 1 MiB
+  const std::string edited = Path("heap.h5");
+  std::ofstream(edited, std::ios::binary) << bytes;
+  for (const char* command : {"info ", "info --check ", "campaign compare "}) {
+    const auto r = RunCli(std::string(command) + edited);
+    EXPECT_EQ(r.exit_code, 3) << command << r.err;
+    EXPECT_NE(r.err.find("a global heap collection is corrupted"), std::string::npos) << r.err;
   }
 }
 
