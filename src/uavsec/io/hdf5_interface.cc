@@ -810,29 +810,46 @@ void CheckGlobalHeaps(const Object& root) {
   std::string path(static_cast<size_t>(name_length) + 1, '\0');
   Check(H5Fget_name(file, path.data(), path.size()), "cannot find the file of " + root.path());
   path.resize(static_cast<size_t>(name_length));
-  std::ifstream in(path, std::ios::binary);
-  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (in.bad()) Fail("cannot read " + path);
-  auto le = [&](size_t at, int width) {
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  if (!in) Fail("cannot read " + path);
+  const auto file_size = static_cast<std::uint64_t>(in.tellg());
+  const std::string corrupted = path + ": a global heap collection is corrupted";
+  auto read_at = [&](std::uint64_t at, std::uint64_t n) {
+    std::string b(n, '\0');
+    in.clear();
+    in.seekg(static_cast<std::streamoff>(at));
+    in.read(b.data(), static_cast<std::streamsize>(n));
+    if (static_cast<std::uint64_t>(in.gcount()) != n) Fail(corrupted);
+    return b;
+  };
+  auto le = [](const std::string& b, std::uint64_t at, int width) {
     std::uint64_t v = 0;
-    for (int b = width - 1; b >= 0; --b) v = v << 8 | static_cast<unsigned char>(bytes[at + b]);
+    for (int k = width - 1; k >= 0; --k) v = v << 8 | static_cast<unsigned char>(b[at + k]);
     return v;
   };
   constexpr std::string_view kSignature("GCOL\x01\0\0\0", 8);
   constexpr std::uint64_t kHeader = 16, kObjectHeader = 16, kMinimumSize = 4096;
-  const std::string corrupted = path + ": a global heap collection is corrupted";
-  for (size_t at = bytes.find(kSignature); at != std::string::npos;
-       at = bytes.find(kSignature, at + 1)) {
-    if (bytes.size() - at < kHeader) Fail(corrupted);
-    const std::uint64_t size = le(at + 8, 8);
-    if (size < kMinimumSize || size > bytes.size() - at) Fail(corrupted);
-    const std::uint64_t end = at + size;
-    for (std::uint64_t p = at + kHeader; p + kObjectHeader <= end;) {
-      const std::uint64_t index = le(p, 2), object = le(p + 8, 8);
+  auto check_collection = [&](std::uint64_t at) {
+    if (file_size - at < kHeader) Fail(corrupted);
+    const std::uint64_t size = le(read_at(at, kHeader), 8, 8);
+    if (size < kMinimumSize || size > file_size - at) Fail(corrupted);
+    const std::string heap = read_at(at, size);
+    for (std::uint64_t p = kHeader; p + kObjectHeader <= size;) {
+      const std::uint64_t index = le(heap, p, 2), object = le(heap, p + 8, 8);
       if (object > size) Fail(corrupted);
       const std::uint64_t need = index > 0 ? kObjectHeader + (object + 7) / 8 * 8 : object;
-      if (need == 0 || need > end - p) Fail(corrupted);
+      if (need == 0 || need > size - p) Fail(corrupted);
       p += need;
+    }
+  };
+  // In chunks overlapping by a signature's length less one, so that none is missed or seen twice.
+  constexpr std::uint64_t kChunk = std::uint64_t{1} << 20;
+  for (std::uint64_t at = 0; at < file_size; at += kChunk) {
+    const std::string chunk =
+        read_at(at, std::min<std::uint64_t>(kChunk + kSignature.size() - 1, file_size - at));
+    for (size_t hit = chunk.find(kSignature); hit != std::string::npos && hit < kChunk;
+         hit = chunk.find(kSignature, hit + 1)) {
+      check_collection(at + hit);
     }
   }
 }
