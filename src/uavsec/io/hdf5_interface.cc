@@ -775,10 +775,18 @@ std::vector<std::string> ReadStringDataset(const Object& parent, const std::stri
 
 namespace {
 
-// Reads all attributes of `obj` as raw bytes of their own type (no conversion can fail on data
-// that passed the checksums, so any failure is corruption).
-// Whether every object reference of a read variable-length attribute (`hvl_t` elements; a
-// DIMENSION_LIST) leads to a dimension scale: a flipped address is not one.
+// A variable-length sequence of object references (a DIMENSION_LIST's type).
+bool IsObjectReferenceList(hid_t type) {
+  if (H5Tget_class(type) != H5T_VLEN) return false;
+  const hid_t base = H5Tget_super(type);
+  if (base < 0) return false;
+  const bool out = H5Tget_class(base) == H5T_REFERENCE && H5Tget_size(base) == sizeof(hobj_ref_t);
+  H5Tclose(base);
+  return out;
+}
+
+// Whether every object reference of a read DIMENSION_LIST (`hvl_t` elements) leads to a
+// dimension scale: a flipped address does not.
 bool ReferencesResolve(const Object& obj, const std::vector<char>& buffer) {
   const size_t n = buffer.size() / sizeof(hvl_t);
   for (size_t i = 0; i < n; ++i) {
@@ -854,6 +862,8 @@ void CheckGlobalHeaps(const Object& root) {
   }
 }
 
+// Reads all attributes of `obj` as raw bytes of their own type (no conversion can fail on data
+// that passed the checksums, so any failure is corruption).
 void VerifyAttributes(const Object& obj) {
   for (const std::string& name : ListAttributes(obj)) {
     const ScopedId attr{Check(H5Aopen(obj.id(), name.c_str(), H5P_DEFAULT),
@@ -877,7 +887,7 @@ void VerifyAttributes(const Object& obj) {
             "cannot read attribute '" + name + "' of " + obj.path());
       // Variable-length data (a dimension scale's DIMENSION_LIST) is allocated by the read.
       if (H5Tdetect_class(type.id, H5T_VLEN) > 0) {
-        const bool dangling = H5Tget_class(type.id) == H5T_VLEN && !ReferencesResolve(obj, buffer);
+        const bool dangling = IsObjectReferenceList(type.id) && !ReferencesResolve(obj, buffer);
 #if H5_VERSION_GE(1, 12, 0)
         H5Treclaim(type.id, space.id, H5P_DEFAULT, buffer.data());
 #else
