@@ -840,7 +840,10 @@ void CheckGlobalHeaps(const Object& root) {
   auto check_collection = [&](std::uint64_t at) {
     if (file_size - at < kHeader) Fail(corrupted);
     const std::uint64_t size = le(read_at(at, kHeader), 8, 8);
-    if (size < kMinimumSize || size > file_size - at) Fail(corrupted);
+    // Past the end: not a collection (data that looks like a signature), or one the library
+    // refuses itself, as it reads only below the end of the file.
+    if (size > file_size - at) return;
+    if (size < kMinimumSize) Fail(corrupted);
     const std::string heap = read_at(at, size);
     for (std::uint64_t p = kHeader; p + kObjectHeader <= size;) {
       const std::uint64_t index = le(heap, p, 2), object = le(heap, p + 8, 8);
