@@ -4,6 +4,8 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 
 #include "support/run_cli.h"
@@ -104,6 +106,58 @@ TEST_F(InfoFiles, DesignsOlderThanAModelExtensionConformAndReadAsWithout) {
   EXPECT_EQ(evaluate.exit_code, 0) << evaluate.err;
 }
 
+// The dimension scales of a merged file's tables: their attributes are declared (and typed) only
+// on summary/ and comparison/ columns, and a scale refuses a column of another length.
+TEST_F(InfoFiles, CheckKnowsTheDimensionScalesOfTheTablesOnly) {
+  const std::string edited = Path("scales.h5");
+  fs::copy_file(Path("merged.h5"), edited, fs::copy_options::overwrite_existing);
+  {
+    const h5::Object f = h5::OpenFile(edited, true);
+    const h5::Object summary = h5::OpenGroup(f, "summary");
+    EXPECT_EQ(h5::AttributeType(h5::OpenObject(summary, "algorithm"), "DIMENSION_LIST"),
+              h5::TypeClass::kOther);
+    EXPECT_EQ(h5::AttributeType(h5::OpenObject(summary, "job_id"), "CLASS"),
+              h5::TypeClass::kString);
+    EXPECT_EQ(h5::AttributeType(h5::OpenObject(h5::OpenGroup(f, "comparison"), "row"),
+                                "REFERENCE_LIST", false),
+              h5::TypeClass::kOther);
+    h5::WriteAttribute(h5::OpenObject(summary, "status"), "DIMENSION_LIST", 1.0);
+    h5::WriteAttribute(h5::OpenObject(f, "missing_jobs"), "DIMENSION_LIST", 1.0);
+    h5::WriteDataset(summary, "short", std::vector<double>{1.0}, {1}, "");
+    EXPECT_THROW(h5::AttachDimensionScale(summary, "job_id"), FileError);
+  }
+  const auto r = RunCli("info --check " + edited);
+  EXPECT_EQ(r.exit_code, 3) << r.out << r.err;
+  for (const char* line : {"'summary/status/DIMENSION_LIST' is double, declared other",
+                           "'missing_jobs/DIMENSION_LIST' is a dataset attribute no table declares",
+                           "'summary/short' is a dataset no table declares"}) {
+    EXPECT_NE(r.out.find(line), std::string::npos) << line << "\n" << r.out;
+  }
+}
+
+// The DIMENSION_LIST data lives in a global heap collection, which HDF5 1.10 neither checksums
+// nor bounds: a first object grown past the collection made the library read out of bounds
+// (SIGSEGV); now every command that reads the file refuses it with exit 3.
+TEST_F(InfoFiles, CorruptedGlobalHeapIsRefusedNotACrash) {
+  std::string bytes;
+  {
+    std::ifstream in(Path("merged.h5"), std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  const size_t heap = bytes.find(std::string("GCOL\x01\0\0\0", 8));
+  ASSERT_NE(heap, std::string::npos) << "no global heap: are the dimension scales written?";
+  bytes[heap + 16 + 8 + 2] ^= 0x10;  // the first object's size (little endian) + 1 MiB
+  const std::string edited = Path("heap.h5");
+  std::ofstream(edited, std::ios::binary) << bytes;
+  for (const char* command : {"info ", "info --check ", "campaign compare "}) {
+    const auto r = RunCli(std::string(command) + edited);
+    EXPECT_EQ(r.exit_code, 3) << command << r.err;
+    EXPECT_NE(r.err.find("a global heap collection is corrupted"), std::string::npos) << r.err;
+  }
+}
+
+// --json on a merged file: values and shapes as the HDF5 library reads them, declared units and
+// descriptions, nested groups down to a job's evaluation.
 TEST_F(InfoFiles, CheckDoesNotJudgeOtherFormatVersions) {
   const auto r = RunCli("info --check " + SourcePath("tests/data/design_v1.h5"));
   EXPECT_EQ(r.exit_code, 3);
