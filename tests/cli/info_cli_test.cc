@@ -156,8 +156,7 @@ TEST_F(InfoFiles, CorruptedGlobalHeapIsRefusedNotACrash) {
   }
 }
 
-// --json on a merged file: values and shapes as the HDF5 library reads them, declared units and
-// descriptions, nested groups down to a job's evaluation.
+// A file of another format version is not judged by this version's tables.
 TEST_F(InfoFiles, CheckDoesNotJudgeOtherFormatVersions) {
   const auto r = RunCli("info --check " + SourcePath("tests/data/design_v1.h5"));
   EXPECT_EQ(r.exit_code, 3);
@@ -166,6 +165,8 @@ TEST_F(InfoFiles, CheckDoesNotJudgeOtherFormatVersions) {
       << r.out;
 }
 
+// --json on a merged file: values and shapes as the HDF5 library reads them, declared units and
+// descriptions, nested groups down to a job's evaluation.
 TEST_F(InfoFiles, JsonListsAMergedFileWithShapesTypesAndUnits) {
   const auto r = RunCli("info --json " + Path("merged.h5"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
