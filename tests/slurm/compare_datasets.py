@@ -1,6 +1,7 @@
 #!/usr/bin/python3
 """Exit 0 when two HDF5 files hold the same datasets, bit for bit (attributes are not compared:
-they carry wall times and hosts). Prints the first differences otherwise."""
+they carry wall times and hosts; nor is summary/solve_time_s, the planning times). Prints the first
+differences otherwise."""
 import sys
 
 import h5py
@@ -9,7 +10,8 @@ import numpy as np
 
 def datasets(f):
     out = {}
-    f.visititems(lambda name, obj: out.__setitem__(name, obj[()]) if isinstance(obj, h5py.Dataset) else None)
+    f.visititems(lambda name, obj: out.__setitem__(name, obj[()])
+                 if isinstance(obj, h5py.Dataset) and name != "summary/solve_time_s" else None)
     return out
 
 
