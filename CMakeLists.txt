@@ -17,6 +17,7 @@ include(cmake/Dependencies.cmake)
 include(cmake/Warnings.cmake)
 include(cmake/Sanitizers.cmake)
 include(cmake/Version.cmake)
+include(cmake/PrecompiledHeaders.cmake)
 
 add_subdirectory(src)
 add_subdirectory(apps)

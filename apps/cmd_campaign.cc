@@ -10,6 +10,7 @@
 #include "uavsec/campaign/runner_options.h"
 #include "uavsec/campaign/status.h"
 #include "uavsec/error.h"
+#include "uavsec/plan/algorithm.h"
 
 namespace uavsec::cli {
 namespace {
@@ -224,6 +225,20 @@ int Compare(const std::vector<std::string>& args) {
   const Comparison c = SelectRows(
       CompareMergedFile(vm["file"].as<std::string>(), equivalence_rel),
       vm.count("where") ? vm["where"].as<std::vector<std::string>>() : std::vector<std::string>{});
+  // An empty table is not a comparison: say what pairs would have been compared.
+  if (c.rows.empty()) {
+    std::string pairs;
+    for (const AlgorithmInfo& a : Algorithms()) {
+      if (a.compared_with.empty()) continue;
+      std::string with;
+      for (Algorithm b : a.compared_with) with += (with.empty() ? "" : ", ") + AlgorithmName(b);
+      pairs += (pairs.empty() ? "" : "; ") + a.name + " with " + with;
+    }
+    throw InputError("'" + vm["file"].as<std::string>() +
+                     "' has nothing to compare: no scenario point has evaluated jobs of a "
+                     "reference and a benchmark it is compared with (" +
+                     pairs + ")");
+  }
   if (vm.count("csv") && !csv_stdout) {
     h5::WriteTextFileAtomically(vm["csv"].as<std::string>(), c.Csv());
   }

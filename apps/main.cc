@@ -81,6 +81,8 @@ int Run(int argc, char** argv) {
                 << ")\n";
       return kExitInvalidInput;
     }
+    // help plan --help asks for the same page.
+    if (all.back() == "--help" || all.back() == "-h") all.pop_back();
     const bool has_actions = all[1] == "scenario" || all[1] == "campaign";
     if (all.size() > (has_actions ? 3u : 2u)) {
       std::cerr << "uavsec: error: help: too many words after '" << all[1]

@@ -60,6 +60,9 @@ if(NOT UAVSEC_RANDOM123_INCLUDE_DIR IN_LIST CMAKE_CXX_IMPLICIT_INCLUDE_DIRECTORI
 endif()
 
 # The Monte Carlo kernel alone uses -ffast-math, so GCC vectorizes its logarithms through libmvec.
-set_source_files_properties(uavsec/sample/kernel.cc PROPERTIES COMPILE_OPTIONS "-ffast-math;-O3")
-set_source_files_properties(uavsec/sample/random.cc PROPERTIES COMPILE_OPTIONS "-O3")
+set_source_files_properties(uavsec/sample/kernel.cc PROPERTIES COMPILE_OPTIONS "-ffast-math;-O3"
+                            SKIP_PRECOMPILE_HEADERS ON)
+set_source_files_properties(uavsec/sample/random.cc PROPERTIES COMPILE_OPTIONS "-O3"
+                            SKIP_PRECOMPILE_HEADERS ON)
+uavsec_precompile_headers(uavsec)
 target_link_libraries(uavsec PUBLIC m mvec)

@@ -13,6 +13,7 @@ function(uavsec_test name)
   cmake_parse_arguments(ARG "" "" "FILE_FIXTURE_SUITES;SHARED_FIXTURE_SUITES" ${ARGN})
   add_executable(${name} ${ARG_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE uavsec GTest::gtest_main uavsec_warnings uavsec_sanitizers)
+  uavsec_precompile_headers(${name} <gtest/gtest.h>)
   # Test code is compiled for a short build, not for speed: the library and the CLI it checks keep
   # the build's optimization. -O0 under the sanitizers, which see the most there.
   if(UAVSEC_ENABLE_SANITIZERS)
@@ -79,9 +80,8 @@ target_link_libraries(cli_test PRIVATE nlohmann_json::nlohmann_json)
 
 # The commands' progress reporter (apps/progress.cc), in process with a fake clock.
 uavsec_test(progress_test
-  cli/progress_test.cc
-  ${PROJECT_SOURCE_DIR}/apps/progress.cc)
-target_include_directories(progress_test PRIVATE ${PROJECT_SOURCE_DIR}/apps)
+  cli/progress_test.cc)
+target_link_libraries(progress_test PRIVATE uavsec_cli_support)
 
 # CLI smoke tests.
 add_test(NAME cli_help COMMAND uavsec_cli --help)
@@ -175,10 +175,8 @@ target_link_libraries(internal_test PRIVATE OpenMP::OpenMP_CXX)
 # The options tables through IsValid, campaign files and the commands' own flag code (compiled in
 # from apps/), in process.
 uavsec_test(options_test
-  options_test.cc
-  ${PROJECT_SOURCE_DIR}/apps/cli_common.cc)
-target_link_libraries(options_test PRIVATE Boost::program_options)
-target_include_directories(options_test PRIVATE ${PROJECT_SOURCE_DIR}/apps)
+  options_test.cc)
+target_link_libraries(options_test PRIVATE uavsec_cli_support)
 
 # A real one-node Slurm cluster runs the smoke campaign as a job array (Release build only: it
 # tests the integration, and the sanitizer build would only slow it down).

@@ -320,6 +320,30 @@ TEST_F(CampaignStatusCli, CompareJsonHasTheTablesNumbersAndWhereFilters) {
   EXPECT_NE(summary.out.find("NJ/T"), std::string::npos) << summary.out;
 }
 
+// A campaign of benchmarks only has no pair to compare: compare refuses in every output mode,
+// naming the pairs it would compare, and writes no CSV.
+TEST_F(CampaignStatusCli, CompareRefusesACampaignWithNothingToCompare) {
+  const std::string ini = Dir("benchmarks.ini"), dir = Dir("benchmarks"),
+                    merged = Dir("benchmarks.h5");
+  std::ofstream(ini) << "[campaign]\nname = benchmarks\nscenario = "
+                     << SourcePath("data/scenarios/paper.ini")
+                     << "\nalgorithms = NJ/T P/BET\nseed = 3\nsamples_per_slot = 4096\nflights = 0\n"
+                        "[scenario]\nq0_y_m = -200\nqf_y_m = 200\nt_s = 12\n";
+  ASSERT_EQ(RunCli("campaign run " + ini + " --out " + dir + " --quiet").exit_code, 0);
+  ASSERT_EQ(RunCli("campaign merge " + dir + " --out " + merged + " --quiet").exit_code, 0);
+  const std::string csv = Dir("c.csv");
+  for (const std::string& mode :
+       std::vector<std::string>{"", " --summary", " --json", " --csv -", " --csv " + csv}) {
+    const auto r = RunCli("campaign compare " + merged + mode);
+    EXPECT_EQ(r.exit_code, 2) << mode << ": " << r.err;
+    EXPECT_EQ(r.out, "") << mode;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << mode << ": " << r.err;
+    EXPECT_NE(r.err.find("has nothing to compare"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("P&T with NJ/T, NP/T, P/BET"), std::string::npos) << r.err;
+  }
+  EXPECT_FALSE(fs::exists(csv));
+}
+
 // Jobs of two builds (one job file's commit changed as another build would have written it): the
 // merge warns on stderr, even with --quiet, and records it; one build gives no warning.
 TEST_F(CampaignStatusCli, MergeWarnsWhenJobsComeFromDifferentBuilds) {

@@ -38,6 +38,12 @@ TEST(HelpCli, HelpCommandEqualsDashDashHelpAndNamesArguments) {
     ASSERT_EQ(dash.exit_code, 0) << c.command << ": " << dash.err;
     EXPECT_EQ(help.out, dash.out) << c.command;
     EXPECT_EQ(help.err, "");
+    // A trailing --help or -h asks for the same page.
+    for (const char* flag : {" --help", " -h"}) {
+      const auto twice = RunCli("help " + c.command + flag);
+      EXPECT_EQ(twice.exit_code, 0) << c.command << flag << ": " << twice.err;
+      EXPECT_EQ(twice.out, help.out) << c.command << flag;
+    }
     EXPECT_EQ(help.out.rfind("usage: uavsec " + c.command, 0), 0u) << help.out;
     EXPECT_NE(help.out.find("  -h [ --help ]"), std::string::npos) << help.out;
     if (!c.arguments.empty()) {

@@ -389,7 +389,7 @@ TEST_F(FullDiskCli, CampaignRunMergeCompareAndStandardOutputFailCleanly) {
   const std::string ini = Path("tiny.ini");
   std::ofstream(ini) << "[campaign]\nname = tiny\nscenario = "
                      << testing::SourcePath("data/scenarios/paper.ini")
-                     << "\nalgorithms = P/BET NJ/T\nseed = 3\nsamples_per_slot = 1000\nflights = "
+                     << "\nalgorithms = P&T P/BET\nseed = 3\nsamples_per_slot = 1000\nflights = "
                         "100\n[scenario]\nq0_y_m = -200\nqf_y_m = 200\n[sweep]\nt_s = 12\n";
   // A full disk at campaign start: no empty identity file; a later run on space resumes.
   Leave(0);

@@ -109,10 +109,8 @@ Campaign ReadCampaignFile(const std::string& path) {
         }
         sweep.values.push_back(value);
       }
+      // (A key set twice in [sweep] is refused by the INI reader.)
       if (sweep.values.empty()) Bad(path, e.key, "lists no value");
-      for (const Sweep& other : c.sweeps) {
-        if (other.key == key) Bad(path, e.key, "is swept twice");
-      }
       c.sweeps.push_back(sweep);
     } else {
       Bad(path, e.key, "is outside the sections [campaign], [scenario] and [sweep]");
