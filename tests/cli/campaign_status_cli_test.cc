@@ -325,10 +325,10 @@ TEST_F(CampaignStatusCli, CompareJsonHasTheTablesNumbersAndWhereFilters) {
 TEST_F(CampaignStatusCli, CompareRefusesACampaignWithNothingToCompare) {
   const std::string ini = Dir("benchmarks.ini"), dir = Dir("benchmarks"),
                     merged = Dir("benchmarks.h5");
-  std::ofstream(ini) << "[campaign]\nname = benchmarks\nscenario = "
-                     << SourcePath("data/scenarios/paper.ini")
-                     << "\nalgorithms = NJ/T P/BET\nseed = 3\nsamples_per_slot = 4096\nflights = 0\n"
-                        "[scenario]\nq0_y_m = -200\nqf_y_m = 200\nt_s = 12\n";
+  std::ofstream(ini)
+      << "[campaign]\nname = benchmarks\nscenario = " << SourcePath("data/scenarios/paper.ini")
+      << "\nalgorithms = NJ/T P/BET\nseed = 3\nsamples_per_slot = 4096\nflights = 0\n"
+         "[scenario]\nq0_y_m = -200\nqf_y_m = 200\nt_s = 12\n";
   ASSERT_EQ(RunCli("campaign run " + ini + " --out " + dir + " --quiet").exit_code, 0);
   ASSERT_EQ(RunCli("campaign merge " + dir + " --out " + merged + " --quiet").exit_code, 0);
   const std::string csv = Dir("c.csv");
