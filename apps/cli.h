@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "uavsec/model/scenario.h"
+#include "uavsec/model/truth.h"
 #include "uavsec/options.h"
 
 namespace uavsec::cli {
@@ -44,6 +45,12 @@ void ApplyOptionFlags(const po::variables_map& vm, const OptionTable<Options, N>
     SetOption(k, "--" + flag, IsSwitch(k) ? std::string() : vm[flag].as<std::string>(), o);
   }
 }
+
+// Adds one `--KEY VALUE` option per truth key (kTruthKeys; `uavsec evaluate`).
+void AddTruthOptions(po::options_description& options);
+// The truth keys given on the command line, each checked against its range (InputError naming
+// the key and the range).
+TruthValues TruthFromFlags(const po::variables_map& vm);
 
 // The resolved scenario: the built-in defaults, then `file` (if not empty), then overrides.
 Scenario ResolveScenario(const std::string& file, const po::variables_map& vm);

@@ -21,6 +21,26 @@ void AddScenarioOptions(po::options_description& options) {
   }
 }
 
+void AddTruthOptions(po::options_description& options) {
+  for (const TruthKey& key : kTruthKeys) {
+    const std::string help = std::string(key.description) + " (absent: " + std::string(key.absent) +
+                             ", range " + TruthRangeText(key) + ")";
+    options.add_options()(std::string(key.name).c_str(), po::value<std::string>(), help.c_str());
+  }
+}
+
+TruthValues TruthFromFlags(const po::variables_map& vm) {
+  TruthValues values;
+  for (const TruthKey& key : kTruthKeys) {
+    const std::string name(key.name);
+    if (!vm.count(name)) continue;
+    const double value = ParseOptionNumber("--" + name, vm[name].as<std::string>());
+    CheckTruthValue(name, value);
+    values[name] = value;
+  }
+  return values;
+}
+
 Scenario ResolveScenario(const std::string& file, const po::variables_map& vm) {
   ScenarioValues values = file.empty() ? ScenarioValues{} : ReadScenarioFile(file);
   std::vector<IniEntry> overrides;

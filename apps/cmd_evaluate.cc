@@ -1,3 +1,4 @@
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 
@@ -19,6 +20,10 @@ int EvaluateCommand(const std::vector<std::string>& args) {
                         "evaluate a design that violates constraints (1)-(4) anyway, recording "
                         "design_feasible = 0 and the violations");
   AddOptionFlags(options, kProgressKeys);
+  po::options_description truth_options(
+      "Truth model (the channel the evaluation draws from; absent = the paper's model)");
+  AddTruthOptions(truth_options);
+  options.add(truth_options);
   po::variables_map vm;
   if (!ParseCommand(args, options,
                     {{"design", "design.h5", "design file (the evaluation is added to it)"}},
@@ -28,6 +33,7 @@ int EvaluateCommand(const std::vector<std::string>& args) {
   if (!vm.count("design")) throw InputError("usage: uavsec evaluate design.h5 [options]");
   EvaluationOptions o;
   ApplyOptionFlags(vm, kEvaluationKeys, &o);
+  const TruthValues truth_values = TruthFromFlags(vm);
   const std::string path = vm["design"].as<std::string>();
   DesignEvaluationUpdate update(path);
   const DesignFile file = ReadDesignFile(update.copy_path(), path);
@@ -35,6 +41,7 @@ int EvaluateCommand(const std::vector<std::string>& args) {
   ApplyOptionFlags(vm, kProgressKeys, &progress_options);
   const bool quiet = progress_options.quiet;
   // A design outside constraints (1)-(4) "beats" every feasible one; it is refused unless asked.
+  const Truth truth = MakeTruth(truth_values, file.scenario);
   const FeasibilityReport feasibility = CheckFeasibility(file.scenario, file.design);
   if (!feasibility.Feasible()) {
     if (!vm.count("allow-infeasible")) {
@@ -67,7 +74,7 @@ int EvaluateCommand(const std::vector<std::string>& args) {
   }
   ProgressReporter reporter = ProgressReporter::ForStderr(progress_options.interval_s);
   if (!quiet) o.progress = EvaluationProgressCallback(&reporter);
-  const Evaluation ev = Evaluate(file.scenario, file.design, o);
+  const Evaluation ev = Evaluate(file.scenario, file.design, o, truth);
   reporter.Finish();
   update.Commit(ev, o, feasibility, file.defaulted);
   if (!quiet) {
@@ -78,13 +85,38 @@ int EvaluateCommand(const std::vector<std::string>& args) {
         "E %d); %.2f s\n",
         ev.ee_ergodic_bits_per_j, ev.ee_ergodic_ci95, ev.ee_bound_bits_per_j,
         ev.ee_exact_bits_per_j,
-        ev.bound_holds ? (ev.audit_applicable ? "hold" : "untested") : "VIOLATED", ev.min_z_u,
-        ev.min_z_e, ev.deterministic_slots_u, ev.deterministic_slots_e, ev.wall_time_s);
+        ev.bound_holds ? (ev.audit_applicable ? "hold" : "untested")
+                       : (ev.IsTruthModel() ? "fail under the truth model" : "VIOLATED"),
+        ev.min_z_u, ev.min_z_e, ev.deterministic_slots_u, ev.deterministic_slots_e, ev.wall_time_s);
   }
   if (!ev.audit_applicable) {
     std::fprintf(stderr, "evaluate: bound audit not applicable: %s\n", ev.audit_note.c_str());
   }
-  if (!ev.bound_holds) {
+  if (ev.IsTruthModel()) {
+    // Under a truth model a failing bound is what the evaluation measures, not a bug.
+    if (!quiet || !ev.finding_slots_u.empty() || !ev.finding_slots_e.empty()) {
+      std::fprintf(
+          stderr,
+          "evaluate: finding under the truth model (%s): bound (5) exceeds the true UAV rate in "
+          "%zu of %d slots, bound (6) falls below E's true rate in %zu (by more than 5 standard "
+          "errors); the bound EE %.2f %s the true EE %.2f by %.2f +- %.2f bit/J (95%% CI; (5) "
+          "alone %.2f +- %.2f, (6) alone %.2f +- %.2f)\n",
+          ev.truth_model.c_str(), ev.finding_slots_u.size(), static_cast<int>(ev.z_u.size()),
+          ev.finding_slots_e.size(), ev.ee_bound_bits_per_j,
+          ev.ee_bound_excess_bits_per_j >= 0.0 ? "overstates" : "understates",
+          ev.ee_ergodic_bits_per_j, std::abs(ev.ee_bound_excess_bits_per_j),
+          ev.ee_bound_excess_ci95, ev.ee_bound_excess_u_bits_per_j, ev.ee_bound_excess_u_ci95,
+          ev.ee_bound_excess_e_bits_per_j, ev.ee_bound_excess_e_ci95);
+    }
+    const double tolerance = DeterministicTolerance(o.precision);
+    if (ev.max_deterministic_residual_u > tolerance ||
+        ev.max_deterministic_residual_e > tolerance) {
+      std::fprintf(stderr,
+                   "evaluate: WARNING: a deterministic rate differs from its bound beyond rounding "
+                   "(UAV %.3g, E %.3g): this indicates a bug; please report it\n",
+                   ev.max_deterministic_residual_u, ev.max_deterministic_residual_e);
+    }
+  } else if (!ev.bound_holds) {
     std::fprintf(stderr,
                  "evaluate: WARNING: a Jensen bound is violated (by more than 5 standard errors, "
                  "or beyond rounding where the rate is deterministic) in %d slots: this "

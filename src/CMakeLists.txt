@@ -3,6 +3,7 @@ add_library(uavsec
   uavsec/model/expint.cc
   uavsec/model/fading.cc
   uavsec/model/fading_reference.cc
+  uavsec/model/truth.cc
   uavsec/model/rates.cc
   uavsec/model/energy.cc
   uavsec/model/design.cc
@@ -15,6 +16,7 @@ add_library(uavsec
   uavsec/sample/isa.cc
   uavsec/sample/random.cc
   uavsec/sample/kernel.cc
+  uavsec/sample/truth_kernel.cc
   uavsec/sample/statistics.cc
   uavsec/sample/evaluate.cc
   uavsec/campaign/campaign.cc
@@ -62,4 +64,5 @@ endif()
 # The Monte Carlo kernel alone uses -ffast-math, so GCC vectorizes its logarithms through libmvec.
 set_source_files_properties(uavsec/sample/kernel.cc PROPERTIES COMPILE_OPTIONS "-ffast-math;-O3")
 set_source_files_properties(uavsec/sample/random.cc PROPERTIES COMPILE_OPTIONS "-O3")
+set_source_files_properties(uavsec/sample/truth_kernel.cc PROPERTIES COMPILE_OPTIONS "-O3")
 target_link_libraries(uavsec PUBLIC m mvec)

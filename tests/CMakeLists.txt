@@ -59,7 +59,8 @@ uavsec_test(model_test
   model/fading_test.cc
   model/energy_test.cc
   model/scenario_test.cc
-  model/feasibility_test.cc)
+  model/feasibility_test.cc
+  model/truth_test.cc)
 
 uavsec_test(cli_test
   cli/scenario_cli_test.cc
@@ -153,7 +154,8 @@ uavsec_test(sample_test
   sample/evaluate_coverage_test.cc
   sample/evaluate_memory_test.cc
   sample/evaluate_audit_test.cc
-  sample/statistics_test.cc)
+  sample/statistics_test.cc
+  sample/truth_test.cc)
 
 # The kernel's logarithms are vectorized in every instruction-set build (reads the disassembly;
 # the sanitizer build instruments the kernel and is not the one whose code matters).

@@ -309,5 +309,71 @@ TEST_F(EvaluateCli, RefusesInfeasibleDesignsUnlessAllowed) {
   }
 }
 
+// A truth model: the fading drawn differs from the paper's, the bound failing is a finding
+// printed on stderr (exit 0), and the evaluation group records the truth keys and the findings;
+// the file conforms to the declared format.
+TEST_F(EvaluateCli, UnderATruthModelTheFailingBoundIsARecordedFinding) {
+  const auto r =
+      RunCli("evaluate " + design_ +
+             " --samples-per-slot 5000 --flights 100 --truth_su_k_db -10 --truth_se_m 2");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("finding under the truth model (S-U Rician K = -10 dB; S-E Nakagami m = 2)"),
+            std::string::npos)
+      << r.err;
+  EXPECT_EQ(r.err.find("indicates a bug"), std::string::npos) << r.err;
+  {
+    const h5::Object root = h5::OpenFile(design_, false);
+    const h5::Object g = h5::OpenGroup(root, "evaluation");
+    EXPECT_EQ(h5::ReadDoubleAttribute(g, "truth_su_k_db"), -10.0);
+    EXPECT_EQ(h5::ReadDoubleAttribute(g, "truth_se_m"), 2.0);
+    EXPECT_FALSE(h5::HasAttribute(g, "truth_kappa"));
+    EXPECT_EQ(h5::ReadStringAttribute(g, "truth_model"),
+              "S-U Rician K = -10 dB; S-E Nakagami m = 2");
+    // K = -10 dB: the S-U link fades nearly like Rayleigh, so (5) fails where the loop
+    // interference is weak; its part of the bound EE overstates the truth. (The whole bound EE
+    // need not: (6) is loose under Nakagami m = 2.)
+    const std::vector<std::int64_t> slots = h5::ReadIntDataset(g, "finding_slots_u");
+    EXPECT_GT(slots.size(), 10u);
+    for (std::int64_t n : slots) EXPECT_TRUE(n >= 1 && n <= 120) << n;
+    EXPECT_TRUE(h5::ReadIntDataset(g, "finding_slots_e").empty());
+    EXPECT_GT(h5::ReadDoubleAttribute(g, "ee_bound_excess_u_bits_per_j"),
+              h5::ReadDoubleAttribute(g, "ee_bound_excess_u_ci95"));
+    EXPECT_DOUBLE_EQ(h5::ReadDoubleAttribute(g, "ee_bound_excess_bits_per_j"),
+                     h5::ReadDoubleAttribute(g, "ee_bound_bits_per_j") -
+                         h5::ReadDoubleAttribute(g, "ee_ergodic_bits_per_j"));
+  }
+  const auto check = RunCli("info --check " + design_);
+  EXPECT_EQ(check.exit_code, 0) << check.out << check.err;
+  // Re-evaluating under the paper's model drops every truth object.
+  ASSERT_EQ(RunCli("evaluate " + design_ + " --samples-per-slot 5000 --quiet").exit_code, 0);
+  const h5::Object root = h5::OpenFile(design_, false);
+  const h5::Object g = h5::OpenGroup(root, "evaluation");
+  EXPECT_FALSE(h5::HasAttribute(g, "truth_model"));
+  EXPECT_FALSE(h5::HasAttribute(g, "truth_su_k_db"));
+  EXPECT_FALSE(h5::Exists(g, "finding_slots_u"));
+}
+
+TEST_F(EvaluateCli, BadTruthKeysAreRejectedInOneLineWithTheFileUntouched) {
+  const std::string before = ReadWhole(design_);
+  for (const auto& [args, message] : std::vector<std::pair<std::string, std::string>>{
+           {"--truth_su_k_db 60",
+            "truth key 'truth_su_k_db' = 60 is out of range: must be in "
+            "[-50, 50]"},
+           {"--truth_se_m 0.7",
+            "truth key 'truth_se_m' = 0.7 is out of range: must be in [0.5, "
+            "20] in steps of 0.5"},
+           {"--truth_se_m 2 --truth_se_k_db 3", "give at most one"},
+           {"--truth_kappa abc", "--truth_kappa = 'abc' is not a number"},
+           {"--truth_eve_radius_m 500", "truth_eve_radius_m"},
+           {"--truth_se_m 2 --precision float", "precision = float is not available"},
+       }) {
+    const auto r = RunCli("evaluate " + design_ + " --samples-per-slot 1000 " + args);
+    EXPECT_EQ(r.exit_code, 2) << args << ": " << r.err;
+    EXPECT_NE(r.err.find(message), std::string::npos) << args << ": " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  }
+  EXPECT_EQ(ReadWhole(design_), before);
+}
+
 }  // namespace
 }  // namespace uavsec

@@ -22,8 +22,8 @@ inline constexpr std::string_view kSweepKeyUnit = "the key's (`kScenarioKeys`)";
 
 struct FormatEntry {
   // Path below the table's group. Placeholders: "{scenario key}" stands for every key of
-  // kScenarioKeys, "{sweep key}" for every key of the campaign's sweep, "job-NNNNNN" for the
-  // job groups of a merged file.
+  // kScenarioKeys, "{truth key}" for every key of kTruthKeys, "{sweep key}" for every key of the
+  // campaign's sweep, "job-NNNNNN" for the job groups of a merged file.
   std::string_view name;
   std::string_view kind;   // "attribute", "dataset" or "group"
   std::string_view shape;  // "scalar" for attributes; datasets: "N", "N+1 x 2", "B", ...

@@ -5,9 +5,11 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "uavsec/model/design.h"
 #include "uavsec/model/scenario.h"
+#include "uavsec/model/truth.h"
 #include "uavsec/options.h"
 #include "uavsec/sample/isa.h"
 #include "uavsec/sample/kernel.h"
@@ -104,6 +106,26 @@ struct Evaluation {
   double flight_bits_mean = 0, flight_bits_sd = 0;
   double flight_bits_q01 = 0, flight_bits_q05 = 0, flight_bits_q50 = 0;
   double wall_time_s = 0;
+
+  // The truth model drawn from (model/truth.h): the keys that differ from the paper's model
+  // (empty: the paper's model, whose evaluation is bit for bit the one without a truth model) and
+  // Truth::Describe(). Under a truth model the exact rates are the truth's, by numerical
+  // integration (fading_reference.h), so gap_u, gap_e may be negative.
+  TruthValues truth_values;
+  std::string truth_model = "paper";
+  // The audit under a truth model, where a failing bound is a finding about the paper's model,
+  // not a bug (empty under the paper's model): the slots (1..N) of random rates whose bound (5)
+  // exceeds the true E R_U (z_u < kViolationZ), and whose bound (6) falls below the true E R_E
+  // (z_e < kViolationZ). Only when audit_applicable.
+  std::vector<std::int64_t> finding_slots_u, finding_slots_e;
+  // How far the bound EE, objective (9), is from the true ergodic EE, with 95% CI half-widths
+  // (the bound is a number, so the CI is ee_ergodic's, StudentT95 x the delta-method stderr):
+  // ee_bound - ee_ergodic (> 0: the bound EE overstates the true EE), and the part of each bound:
+  // ee_bound minus the EE with bound (5) alone, resp. (6) alone, replaced by the MC rate.
+  double ee_bound_excess_bits_per_j = 0, ee_bound_excess_ci95 = 0;
+  double ee_bound_excess_u_bits_per_j = 0, ee_bound_excess_u_ci95 = 0;
+  double ee_bound_excess_e_bits_per_j = 0, ee_bound_excess_e_ci95 = 0;
+  bool IsTruthModel() const { return !truth_values.empty(); }
 };
 
 // Samples per chunk: the unit of work, of the precision check and of the batch means.
@@ -189,6 +211,12 @@ inline constexpr OptionTable<EvaluationOptions, 9> kEvaluationKeys{{
 double DeterministicTolerance(Precision precision);
 
 Evaluation Evaluate(const Scenario& s, const Design& d, const EvaluationOptions& options);
+// The same under the truth model `truth` (MakeTruth against `s`): the design and the bounds are
+// those of `s`, the draws the truth's. A paper's truth (IsPaper()) gives the evaluation above bit
+// for bit; any other runs the truth kernel (truth_kernel.h), in double precision only (InputError
+// for --precision float).
+Evaluation Evaluate(const Scenario& s, const Design& d, const EvaluationOptions& options,
+                    const Truth& truth);
 
 }  // namespace uavsec
 

@@ -37,6 +37,45 @@ struct PaperDraws {
 static_assert(kSamplesPerPair * PaperDraws::kWordsPerSample == kPhiloxWords,
               "the paper's draws use every word of a pair");
 
+// The named random streams of a truth model (model/truth.h), after OpenMC's STREAM_*: every link
+// draws from a sub-stream of its own, its number in the top 16 bits of the 64-bit pair index
+// (the paper's draws above use stream 0, pair indices below 2^48), so the draws of one link do not
+// depend on which model the other links follow, and designs evaluated with the same seed and
+// stream see the same draws link by link (common random numbers).
+enum class TruthStream : std::uint64_t {
+  kSourceUav = 1,    // G_SU, the S-U power gain
+  kRsi = 2,          // X, the loop interference gain
+  kUavEve = 3,       // G_UE, the U-E jamming gain
+  kSourceEve = 4,    // Z, the S-E gain
+  kEvePosition = 5,  // E's true position, one draw per flight
+};
+inline constexpr int kTruthStreamShift = 48;
+
+// The word layout of a truth link. A link whose model takes W words per draw (fading.h: Words())
+// uses B = ceil(W / 4) Philox outputs per sample: samples come in batches of kBatchPairs, and
+// sample j of batch t takes block k (k < B) from the pair index
+//   (stream << 48) + (t B + k) kBatchPairs + j,   counter = {that index, slot, design stream},
+// word w of its draw being word w % 4 of block w / 4.
+struct TruthDraws {
+  static constexpr int kMaxBlocks = 6;  // Nakagami m <= 20: at most 21 words
+  static constexpr std::uint64_t kMaxSamples = 1'000'000'000'000;  // kEvaluationKeys' cap
+  static constexpr int Blocks(int words) { return (words + kPhiloxWords - 1) / kPhiloxWords; }
+  static constexpr std::uint64_t FirstPair(TruthStream stream, std::uint64_t batch, int blocks,
+                                           int block) {
+    return (static_cast<std::uint64_t>(stream) << kTruthStreamShift) +
+           (batch * static_cast<std::uint64_t>(blocks) + static_cast<std::uint64_t>(block)) *
+               kBatchPairs;
+  }
+  // E's position in flight (position draw) f: words 0 (radius) and 1 (angle) of pair index
+  // (kEvePosition << 48) + f, slot word 0.
+  static constexpr std::uint64_t PositionPair(std::uint64_t flight) {
+    return (static_cast<std::uint64_t>(TruthStream::kEvePosition) << kTruthStreamShift) + flight;
+  }
+};
+static_assert(TruthDraws::kMaxSamples / kBatchPairs * TruthDraws::kMaxBlocks * kBatchPairs <
+                  (std::uint64_t{1} << kTruthStreamShift),
+              "a link's pair indices stay below the next stream's");
+
 struct PhiloxKey {
   std::uint32_t k0, k1;
 };

@@ -105,6 +105,23 @@ void WriteEvaluationGroup(const h5::Object& parent, const Evaluation& ev,
   for (const std::string& key : defaulted_scenario_keys)
     defaulted += (defaulted.empty() ? "" : " ") + key;
   h5::WriteAttribute(g, "defaulted_scenario_keys", defaulted);
+  // The truth model: nothing under the paper's model (absent = the paper's; such files stay as
+  // they were before truth models), else its keys (kTruthKeys' names) and the audit's findings.
+  if (ev.IsTruthModel()) {
+    h5::WriteAttribute(g, "truth_model", ev.truth_model);
+    for (const auto& [key, value] : ev.truth_values) h5::WriteAttribute(g, key, value);
+    const auto slots = [&](const char* name, const std::vector<std::int64_t>& v) {
+      h5::WriteDataset(g, name, v, {v.size()}, "");
+    };
+    slots("finding_slots_u", ev.finding_slots_u);
+    slots("finding_slots_e", ev.finding_slots_e);
+    h5::WriteAttribute(g, "ee_bound_excess_bits_per_j", ev.ee_bound_excess_bits_per_j);
+    h5::WriteAttribute(g, "ee_bound_excess_ci95", ev.ee_bound_excess_ci95);
+    h5::WriteAttribute(g, "ee_bound_excess_u_bits_per_j", ev.ee_bound_excess_u_bits_per_j);
+    h5::WriteAttribute(g, "ee_bound_excess_u_ci95", ev.ee_bound_excess_u_ci95);
+    h5::WriteAttribute(g, "ee_bound_excess_e_bits_per_j", ev.ee_bound_excess_e_bits_per_j);
+    h5::WriteAttribute(g, "ee_bound_excess_e_ci95", ev.ee_bound_excess_e_ci95);
+  }
 }
 
 DesignEvaluationUpdate::DesignEvaluationUpdate(const std::string& path)

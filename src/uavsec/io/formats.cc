@@ -8,6 +8,7 @@
 #include "uavsec/io/design_file.h"
 #include "uavsec/io/evaluation_file.h"
 #include "uavsec/model/scenario.h"
+#include "uavsec/model/truth.h"
 #include "uavsec/text.h"
 
 namespace uavsec::format {
@@ -197,6 +198,31 @@ constexpr auto kEvaluation = std::to_array<FormatEntry>({
     Attr("n_violations", "int64", "", "how many constraints it violates"),
     Attr("defaulted_scenario_keys", "string", "",
          "scenario keys the design file did not set, space-separated"),
+    Attr("truth_model", "string", "",
+         "the truth model the fading was drawn from, e.g. `S-U Rician K = 10 dB`; absent: the "
+         "paper's model (and then none of the truth objects below is written)",
+         kOptional),
+    Attr("{truth key}", "double", "of its name",
+         "a key of the truth model (`uavsec evaluate --KEY`, see \"Truth models\") that differs "
+         "from the paper's model",
+         kOptional),
+    Data("finding_slots_u", "findings", "int64", "",
+         "truth model: slots (1..N) where bound (5) exceeds the true E R_U by more than 5 "
+         "standard errors (a finding, not a bug)",
+         kOptional),
+    Data("finding_slots_e", "findings", "int64", "",
+         "truth model: slots where bound (6) falls below the true E R_E by more than 5 standard "
+         "errors",
+         kOptional),
+    Attr("ee_bound_excess_bits_per_j", "double", "bit/J",
+         "truth model: bound EE - true ergodic EE (> 0: the bound EE overstates it)", kOptional),
+    Attr("ee_bound_excess_ci95", "double", "bit/J", "its 95% CI half-width", kOptional),
+    Attr("ee_bound_excess_u_bits_per_j", "double", "bit/J",
+         "truth model: bound EE - the EE with bound (5) alone replaced by the MC rate", kOptional),
+    Attr("ee_bound_excess_u_ci95", "double", "bit/J", "its 95% CI half-width", kOptional),
+    Attr("ee_bound_excess_e_bits_per_j", "double", "bit/J",
+         "truth model: bound EE - the EE with bound (6) alone replaced by the MC rate", kOptional),
+    Attr("ee_bound_excess_e_ci95", "double", "bit/J", "its 95% CI half-width", kOptional),
 });
 
 constexpr auto kJob = std::to_array<FormatEntry>({
@@ -405,6 +431,7 @@ bool IsExtensionKey(std::string_view name) {
 bool SegmentMatches(std::string_view pattern, std::string_view segment,
                     const std::vector<std::string>& sweep_keys) {
   if (pattern == "{scenario key}") return IsScenarioKey(segment);
+  if (pattern == "{truth key}") return IsTruthKey(segment);
   if (pattern == "{sweep key}") {
     return std::find(sweep_keys.begin(), sweep_keys.end(), segment) != sweep_keys.end();
   }
@@ -461,6 +488,8 @@ std::vector<std::string> Expand(const h5::Object& root, std::string_view pattern
       std::vector<std::string> names;
       if (segment == "{scenario key}") {
         for (const ScenarioKey& k : kScenarioKeys) names.emplace_back(k.name);
+      } else if (segment == "{truth key}") {
+        for (const TruthKey& k : kTruthKeys) names.emplace_back(k.name);
       } else if (segment == "{sweep key}") {
         names = sweep_keys;
       } else if (segment == kJobGroup) {

@@ -11,6 +11,7 @@
 #include "uavsec/error.h"
 #include "uavsec/model/rates.h"
 #include "uavsec/parallel.h"
+#include "uavsec/sample/truth_kernel.h"
 
 namespace uavsec {
 namespace {
@@ -37,6 +38,12 @@ bool UavRateVaries(const SlotSampler& p, Precision precision) {
 bool EveRateVaries(const SlotSampler& p, Precision precision) {
   return precision == Precision::kFloat ? Positive<float>(p.t) : Positive<double>(p.t);
 }
+
+// What the estimators need of a slot's sampler, on either path.
+struct SlotShifts {
+  double ref_u, ref_e, ref_s;  // the shifts of the sums (the exact rates)
+  bool u_varies, e_varies;     // whether R_U, R_E are random (else audited as rounding)
+};
 
 double RelativeResidual(double mc, double bound) {
   return std::abs(mc - bound) / std::max(std::abs(bound), 1e-300);
@@ -82,15 +89,48 @@ void SetIsaWord(EvaluationOptions* o, const std::string& what, const std::string
 }  // namespace evaluation_keys
 
 Evaluation Evaluate(const Scenario& s, const Design& d, const EvaluationOptions& options) {
+  return Evaluate(s, d, options, MakeTruth({}, s));
+}
+
+Evaluation Evaluate(const Scenario& s, const Design& d, const EvaluationOptions& options,
+                    const Truth& truth) {
   std::string error;
   if (!options.IsValid(&error)) throw InputError("evaluation options: " + error);
+  const bool truth_path = !truth.IsPaper();
+  if (truth_path && options.precision == Precision::kFloat) {
+    throw InputError("precision = float is not available under a truth model (" + truth.Describe() +
+                     "): its kernel computes in double");
+  }
+  if (truth.eve_radius_m > 0.0) {
+    throw InputError("truth_eve_radius_m is not implemented yet");
+  }
   const auto t0 = std::chrono::steady_clock::now();
   const int n = d.NumSlots();
+  // The paper's links (its bounds, and its draws on the paper's path) and, under a truth model,
+  // the world's: the truth's kappa at E's true position.
   std::vector<SlotLink> links(n);
-  std::vector<SlotSampler> samplers(n);
+  std::vector<SlotSampler> samplers(truth_path ? 0 : n);
+  std::vector<TruthSlotSampler> truth_samplers(truth_path ? n : 0);
+  std::vector<SlotShifts> shifts(n);
+  const Scenario world = TrueScenario(s, truth, s.eve_m);
   for (int i = 0; i < n; ++i) {
     links[i] = MakeSlotLink(s, d.q_m.row(i + 1).transpose(), d.p_s_w[i], d.p_u_w[i]);
-    samplers[i] = MakeSlotSampler(links[i]);
+    if (!truth_path) {
+      samplers[i] = MakeSlotSampler(links[i]);
+      const SlotSampler& p = samplers[i];
+      shifts[i] = {p.ref_u, p.ref_e, p.ref_s, UavRateVaries(p, options.precision),
+                   EveRateVaries(p, options.precision)};
+    }
+  }
+  if (truth_path) {
+    // The references are quadratures (about a millisecond each): in parallel, one slot each.
+    ParallelFor(n, options.threads, [&](int i) {
+      const SlotLink world_link =
+          MakeSlotLink(world, d.q_m.row(i + 1).transpose(), d.p_s_w[i], d.p_u_w[i]);
+      truth_samplers[i] = MakeTruthSlotSampler(world_link, truth);
+      const TruthSlotSampler& p = truth_samplers[i];
+      shifts[i] = {p.ref_u, p.ref_e, p.ref_s, p.u_varies, p.e_varies};
+    });
   }
   const bool adaptive = options.rel_stderr > 0.0;
   const std::int64_t target = adaptive ? options.max_samples_per_slot : options.samples_per_slot;
@@ -115,8 +155,11 @@ Evaluation Evaluate(const Scenario& s, const Design& d, const EvaluationOptions&
       if (done[i]) return;
       const SampleStream where{options.seed, options.stream, static_cast<std::uint32_t>(i)};
       const RateMoments chunk =
-          SampleSlot(samplers[i], where, static_cast<std::uint64_t>(first),
-                     static_cast<std::uint64_t>(count), options.precision, options.isa);
+          truth_path
+              ? SampleSlotTruth(truth_samplers[i], where, static_cast<std::uint64_t>(first),
+                                static_cast<std::uint64_t>(count), options.isa)
+              : SampleSlot(samplers[i], where, static_cast<std::uint64_t>(first),
+                           static_cast<std::uint64_t>(count), options.precision, options.isa);
       if (batches > 0) {
         const int b = BatchOfChunk(first / kChunkSamples, chunks);
         batch_diff[static_cast<size_t>(b) * n + i] += chunk.sum_u - chunk.sum_e;
@@ -126,7 +169,7 @@ Evaluation Evaluate(const Scenario& s, const Design& d, const EvaluationOptions&
     finished = 0;
     for (int i = 0; i < n; ++i) {
       if (!done[i] && adaptive) {
-        const SlotSampler& p = samplers[i];
+        const SlotShifts& p = shifts[i];
         const RateMoments& m = moments[i];
         const MeanError u = FromShiftedSums(p.ref_u, m.sum_u, m.sumsq_u, m.count);
         const MeanError e = FromShiftedSums(p.ref_e, m.sum_e, m.sumsq_e, m.count);
@@ -167,6 +210,8 @@ Evaluation Evaluate(const Scenario& s, const Design& d, const EvaluationOptions&
   }
   const DesignMetrics metrics = ComputeMetrics(s, d);
   double sum_ergodic = 0, var_ergodic = 0, sum_instant = 0, var_instant = 0, sum_exact = 0;
+  // Under a truth model: the EE with bound (5) alone, resp. (6) alone, replaced by the MC rate.
+  double sum_true_u = 0, var_true_u = 0, sum_true_e = 0, var_true_e = 0;
   ev.min_z_u = ev.min_z_e = std::numeric_limits<double>::infinity();
   std::int64_t min_samples = std::numeric_limits<std::int64_t>::max();
   for (int i = 0; i < n; ++i) min_samples = std::min(min_samples, moments[i].count);
@@ -178,7 +223,7 @@ Evaluation Evaluate(const Scenario& s, const Design& d, const EvaluationOptions&
   }
   const double tolerance = DeterministicTolerance(options.precision);
   for (int i = 0; i < n; ++i) {
-    const SlotSampler& p = samplers[i];
+    const SlotShifts& p = shifts[i];
     const RateMoments& m = moments[i];
     const MeanError u = FromShiftedSums(p.ref_u, m.sum_u, m.sumsq_u, m.count);
     const MeanError e = FromShiftedSums(p.ref_e, m.sum_e, m.sumsq_e, m.count);
@@ -209,12 +254,21 @@ Evaluation Evaluate(const Scenario& s, const Design& d, const EvaluationOptions&
       *max_residual = std::max(*max_residual, r);
       return r > tolerance;
     };
-    const bool violating_u =
-        audit(UavRateVaries(p, options.precision), ev.z_u[i], u.mean, ev.rate_u_bound[i],
-              &ev.min_z_u, &ev.deterministic_slots_u, &ev.max_deterministic_residual_u);
-    const bool violating_e =
-        audit(EveRateVaries(p, options.precision), ev.z_e[i], e.mean, ev.rate_e_bound[i],
-              &ev.min_z_e, &ev.deterministic_slots_e, &ev.max_deterministic_residual_e);
+    const bool violating_u = audit(p.u_varies, ev.z_u[i], u.mean, ev.rate_u_bound[i], &ev.min_z_u,
+                                   &ev.deterministic_slots_u, &ev.max_deterministic_residual_u);
+    const bool violating_e = audit(p.e_varies, ev.z_e[i], e.mean, ev.rate_e_bound[i], &ev.min_z_e,
+                                   &ev.deterministic_slots_e, &ev.max_deterministic_residual_e);
+    if (truth_path) {
+      // A random rate beyond its bound is a finding about the paper's model (a deterministic one
+      // beyond rounding stays a bug: the audit above counts it).
+      if (violating_u && p.u_varies) ev.finding_slots_u.push_back(i + 1);
+      if (violating_e && p.e_varies) ev.finding_slots_e.push_back(i + 1);
+      const double u_only = u.mean - ev.rate_e_bound[i], e_only = ev.rate_u_bound[i] - e.mean;
+      sum_true_u += std::max(0.0, u_only);
+      var_true_u += u_only > 0.0 ? u.stderr_ * u.stderr_ : 0.0;
+      sum_true_e += std::max(0.0, e_only);
+      var_true_e += e_only > 0.0 ? e.stderr_ * e.stderr_ : 0.0;
+    }
     const bool violating = violating_u || violating_e;
     ev.slots_violating += violating;
     sum_ergodic += ev.secrecy_ergodic_mc[i];
@@ -231,7 +285,7 @@ Evaluation Evaluate(const Scenario& s, const Design& d, const EvaluationOptions&
     double sum = 0.0;
     for (int i = 0; i < n; ++i) {
       if (ev.secrecy_ergodic_mc[i] <= 0.0) continue;
-      const SlotSampler& p = samplers[i];
+      const SlotShifts& p = shifts[i];
       sum += p.ref_u - p.ref_e + batch_diff[static_cast<size_t>(b) * n + i] / batch_samples[b];
     }
     ev.ee_batch_bits_per_j[b] = s.bandwidth_hz * s.slot_s * sum / metrics.energy_j_total;
@@ -245,6 +299,17 @@ Evaluation Evaluate(const Scenario& s, const Design& d, const EvaluationOptions&
   ev.ee_instant_stderr = bits_per_rate * std::sqrt(var_instant) / energy;
   ev.ee_exact_bits_per_j = bits_per_rate * sum_exact / energy;
   ev.ee_bound_bits_per_j = metrics.ee_bound_bits_per_j;
+  if (truth_path) {
+    ev.truth_values = truth.values;
+    ev.truth_model = truth.Describe();
+    const double t95 = StudentT95(static_cast<double>(min_samples - 1));
+    ev.ee_bound_excess_bits_per_j = ev.ee_bound_bits_per_j - ev.ee_ergodic_bits_per_j;
+    ev.ee_bound_excess_ci95 = ev.ee_ergodic_ci95;
+    ev.ee_bound_excess_u_bits_per_j = ev.ee_bound_bits_per_j - bits_per_rate * sum_true_u / energy;
+    ev.ee_bound_excess_u_ci95 = t95 * bits_per_rate * std::sqrt(var_true_u) / energy;
+    ev.ee_bound_excess_e_bits_per_j = ev.ee_bound_bits_per_j - bits_per_rate * sum_true_e / energy;
+    ev.ee_bound_excess_e_ci95 = t95 * bits_per_rate * std::sqrt(var_true_e) / energy;
+  }
 
   // Secrecy bits per flight with independent fading per slot: flight k takes sample k of every
   // slot. Slots are drawn a block at a time (in parallel) and summed in slot order, so memory is
@@ -258,10 +323,15 @@ Evaluation Evaluate(const Scenario& s, const Design& d, const EvaluationOptions&
       const int count = std::min(block, n - first);
       ParallelFor(count, options.threads, [&](int j) {
         const int i = first + j;
-        SampleInstantSecrecy(
-            samplers[i], SampleStream{options.seed, options.stream, static_cast<std::uint32_t>(i)},
-            static_cast<std::uint64_t>(flights), &per_slot[static_cast<size_t>(j) * flights],
-            options.isa);
+        const SampleStream where{options.seed, options.stream, static_cast<std::uint32_t>(i)};
+        double* out = &per_slot[static_cast<size_t>(j) * flights];
+        if (truth_path) {
+          SampleInstantSecrecyTruth(truth_samplers[i], where, static_cast<std::uint64_t>(flights),
+                                    out, options.isa);
+        } else {
+          SampleInstantSecrecy(samplers[i], where, static_cast<std::uint64_t>(flights), out,
+                               options.isa);
+        }
       });
       for (int j = 0; j < count; ++j) {
         for (std::int64_t k = 0; k < flights; ++k) {

@@ -1,0 +1,36 @@
+#ifndef UAVSEC_SAMPLE_TRUTH_KERNEL_H_
+#define UAVSEC_SAMPLE_TRUTH_KERNEL_H_
+
+#include <cstdint>
+
+#include "uavsec/model/truth.h"
+#include "uavsec/sample/kernel.h"
+
+namespace uavsec {
+
+// One slot's link under a truth model (model/truth.h), with G_SU, X, G_UE, Z the unit-mean gains of
+// the S-U link, the loop interference, the U-E link and the S-E link, each drawn from its own
+// named stream (random.h: TruthDraws):
+//   R_U = log2(1 + a G_SU / (b X + c)),   a = pS hSU, b = pU sigma_RSI^2, c = noise
+//   R_E = log2(1 + s Z / (j G_UE + c)),   s = pS rho0 |wE|^-kappa, j = pU hUE
+// at E's true position and the world's kappa (the SlotLink it is made from). The shifts of the
+// sums are the exact ergodic rates by numerical integration (fading_reference.h).
+struct TruthSlotSampler {
+  fading::Model source_uav, rsi, uav_eve, source_eve;
+  double a, b, c, s, j;
+  double ref_u, ref_e, ref_s;  // E R_U, E R_E, [E R_U - E R_E]^+
+  bool u_varies, e_varies;     // whether any draw enters R_U, R_E (else they are fixed numbers)
+};
+TruthSlotSampler MakeTruthSlotSampler(const SlotLink& world_link, const Truth& truth);
+
+// SampleSlot and SampleInstantSecrecy under a truth model: a scalar kernel over fading::Gain, in
+// double, in sample order (bit-identical on every instruction set: `isa` only picks the Philox
+// build). `first` must be a multiple of kBatchPairs.
+RateMoments SampleSlotTruth(const TruthSlotSampler& slot, const SampleStream& where,
+                            std::uint64_t first, std::uint64_t count, Isa isa = BestIsa());
+void SampleInstantSecrecyTruth(const TruthSlotSampler& slot, const SampleStream& where,
+                               std::uint64_t count, double* out, Isa isa = BestIsa());
+
+}  // namespace uavsec
+
+#endif  // UAVSEC_SAMPLE_TRUTH_KERNEL_H_

@@ -1,0 +1,48 @@
+#include "uavsec/model/truth.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "support/run_cli.h"
+
+namespace uavsec {
+namespace {
+
+std::string WithoutBackticks(std::string s) {
+  s.erase(std::remove(s.begin(), s.end(), '`'), s.end());
+  return s;
+}
+
+// README.md's truth table has one row per key of kTruthKeys, in its order, with its range and
+// what its absence means.
+TEST(Truth, ReadmeTableListsEveryKeyWithItsRange) {
+  std::istringstream readme(testing::ReadWhole(testing::SourcePath("README.md")));
+  std::string line;
+  while (std::getline(readme, line) && line != "| key | range | absent | meaning |") {
+  }
+  ASSERT_TRUE(readme) << "no truth table header in README.md";
+  std::getline(readme, line);  // | --- | ...
+  size_t row = 0;
+  for (; std::getline(readme, line) && line.rfind("| `", 0) == 0; ++row) {
+    ASSERT_LT(row, kTruthKeys.size()) << "extra row: " << line;
+    const TruthKey& key = kTruthKeys[row];
+    std::vector<std::string> cells;
+    for (size_t start = 1, bar; (bar = line.find('|', start)) != std::string::npos;
+         start = bar + 1) {
+      const std::string cell = line.substr(start, bar - start);
+      cells.push_back(cell.substr(1, cell.size() - 2));
+    }
+    ASSERT_EQ(cells.size(), 4u) << line;
+    EXPECT_EQ(cells[0], "`" + std::string(key.name) + "`") << line;
+    EXPECT_EQ(cells[1], TruthRangeText(key)) << line;
+    EXPECT_EQ(WithoutBackticks(cells[2]), key.absent) << line;
+  }
+  EXPECT_EQ(row, kTruthKeys.size());
+}
+
+}  // namespace
+}  // namespace uavsec

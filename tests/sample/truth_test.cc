@@ -1,0 +1,299 @@
+// Truth models (model/truth.h) in the evaluation: validation, the named streams, Monte Carlo
+// against the numerical-integration references (fading_reference.h, independent of the sampler),
+// thread-count bit identity and the audit under mismatch.
+#include "uavsec/model/truth.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "uavsec/error.h"
+#include "uavsec/model/fading_reference.h"
+#include "uavsec/model/rates.h"
+#include "uavsec/plan/planner.h"
+#include "uavsec/sample/evaluate.h"
+#include "uavsec/sample/statistics.h"
+#include "uavsec/sample/truth_kernel.h"
+
+namespace uavsec {
+namespace {
+
+// A design that flies from q0 to qF in a straight line with powers that vary along it, so that
+// slots differ (near and far from S and E, weak and strong jamming).
+Design Line(const Scenario& s) {
+  Design d{Trajectory(s.num_slots + 1, 2), Eigen::VectorXd(s.num_slots),
+           Eigen::VectorXd(s.num_slots)};
+  for (int i = 0; i <= s.num_slots; ++i) {
+    const double f = static_cast<double>(i) / s.num_slots;
+    d.q_m.row(i) = ((1 - f) * s.q0_m + f * s.qf_m).transpose();
+  }
+  for (int i = 0; i < s.num_slots; ++i) {
+    const double f = (i + 0.5) / s.num_slots;
+    d.p_s_w[i] = s.source_power_max_w * (0.2 + 0.8 * f);
+    d.p_u_w[i] = s.jam_power_max_w * (1.0 - 0.9 * f);
+  }
+  return d;
+}
+
+std::string ErrorOf(const TruthValues& values, const Scenario& s) {
+  try {
+    MakeTruth(values, s);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Truth, EveryKeyOutsideItsRangeIsRejectedNamingTheKeyAndTheRange) {
+  const Scenario s = MakeScenario({});
+  for (const TruthKey& k : kTruthKeys) {
+    for (double bad : {k.min_value - 1.0, k.max_value + 1.0, std::nan("")}) {
+      const std::string e = ErrorOf({{std::string(k.name), bad}}, s);
+      EXPECT_NE(e.find("'" + std::string(k.name) + "'"), std::string::npos) << e;
+      EXPECT_NE(e.find(TruthRangeText(k)), std::string::npos) << e;
+      EXPECT_EQ(e.find('\n'), std::string::npos) << e;
+    }
+    // Both ends are allowed (truth_eve_radius_m's upper end is limited by the scenario, below).
+    if (k.name != "truth_eve_radius_m") {
+      EXPECT_EQ(ErrorOf({{std::string(k.name), k.min_value}}, s), "");
+      EXPECT_EQ(ErrorOf({{std::string(k.name), k.max_value}}, s), "");
+    }
+  }
+  EXPECT_NE(ErrorOf({{"truth_se_m", 1.25}}, s).find("in steps of 0.5"), std::string::npos);
+  EXPECT_EQ(ErrorOf({{"truth_se_m", 2.5}}, s), "");
+  EXPECT_NE(ErrorOf({{"truth_se_m", 2.0}, {"truth_se_k_db", 3.0}}, s).find("at most one"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf({{"truth_nonsense", 1.0}}, s).find("unknown truth key 'truth_nonsense'"),
+            std::string::npos);
+  // The paper's E is 200 m from S: a disc beyond 199 m would put E within 1 m of it.
+  EXPECT_NE(ErrorOf({{"truth_eve_radius_m", 199.5}}, s).find("199"), std::string::npos);
+}
+
+TEST(Truth, KeysAtThePapersValuesAreThePapersModel) {
+  const Scenario s = MakeScenario({{"kappa", 2.5}});
+  EXPECT_TRUE(MakeTruth({}, s).IsPaper());
+  EXPECT_TRUE(MakeTruth({{"truth_kappa", 2.5}, {"truth_eve_radius_m", 0.0}}, s).IsPaper());
+  const Truth t = MakeTruth({{"truth_kappa", 3.0}, {"truth_su_k_db", 10.0}}, s);
+  EXPECT_FALSE(t.IsPaper());
+  EXPECT_EQ(t.kappa, 3.0);
+  EXPECT_EQ(t.Describe(), "S-U Rician K = 10 dB; kappa = 3");
+  EXPECT_NEAR(std::get<fading::Rician>(t.source_uav).k, 10.0, 1e-12);
+  EXPECT_TRUE(std::holds_alternative<fading::Rayleigh>(t.source_eve));
+}
+
+// The world's slot: the paper's scenario with the truth applied, one parked slot.
+TruthSlotSampler SlotUnder(const Truth& t, const Scenario& s, const Eigen::Vector2d& q, double p_s,
+                           double p_u) {
+  return MakeTruthSlotSampler(MakeSlotLink(TrueScenario(s, t, s.eve_m), q, p_s, p_u), t);
+}
+
+struct Grid {
+  double lil_dbm, p_s_dbm, p_u_dbm;
+  Eigen::Vector2d q;
+};
+
+// Every model and a few combinations, on a grid of slots (weak to strong RSI, low to peak powers,
+// the UAV near S, near E and far away): the Monte Carlo mean is within 4 standard errors of the
+// reference by numerical integration. The shift of the sums is that reference too, but the mean
+// is reference + sum / n, so a sampler of the wrong law moves it by its bias.
+TEST(TruthKernel, MonteCarloAgreesWithTheReferencesForEveryModelOnAGridOfSlots) {
+  const std::vector<TruthValues> models = {
+      {{"truth_su_k_db", -10.0}},
+      {{"truth_su_k_db", 0.0}},
+      {{"truth_su_k_db", 10.0}},
+      {{"truth_ue_k_db", 0.0}},
+      {{"truth_ue_k_db", 8.0}},
+      {{"truth_se_k_db", 0.0}},
+      {{"truth_se_k_db", 12.0}},
+      {{"truth_se_m", 0.5}},
+      {{"truth_se_m", 1.0}},
+      {{"truth_se_m", 1.5}},
+      {{"truth_se_m", 2.0}},
+      {{"truth_se_m", 4.5}},
+      {{"truth_rsi_k_db", 0.0}},
+      {{"truth_rsi_k_db", 10.0}},
+      {{"truth_kappa", 3.0}},
+      {{"truth_su_k_db", 5.0},
+       {"truth_ue_k_db", 5.0},
+       {"truth_se_m", 2.5},
+       {"truth_rsi_k_db", 3.0}},
+      {{"truth_su_k_db", 0.0}, {"truth_se_k_db", 6.0}, {"truth_kappa", 2.5}},
+  };
+  const std::vector<Grid> grid = {{-100, 20, 10, {80, 30}},
+                                  {-80, 26, 16, {190, 10}},
+                                  {-70, 0, 16, {50, -300}},
+                                  {-50, 26, -30, {0, 0}},
+                                  {-80, 10, 10, {400, 600}}};
+  int checked = 0;
+  double max_abs_z = 0;
+  std::uint32_t slot = 0;
+  for (const TruthValues& values : models) {
+    for (const Grid& g : grid) {
+      const Scenario s = MakeScenario(
+          {{"sigma_rsi2_dbm", g.lil_dbm}, {"p_s_max_dbm", 30.0}, {"p_u_max_dbm", 30.0}});
+      const Truth t = MakeTruth(values, s);
+      const TruthSlotSampler p = SlotUnder(t, s, g.q, DbmToWatts(g.p_s_dbm), DbmToWatts(g.p_u_dbm));
+      const RateMoments m = SampleSlotTruth(p, {77, 3, slot++}, 0, 1 << 17);
+      const MeanError u = FromShiftedSums(p.ref_u, m.sum_u, m.sumsq_u, m.count);
+      const MeanError e = FromShiftedSums(p.ref_e, m.sum_e, m.sumsq_e, m.count);
+      // The references, recomputed here from the slot's powers alone.
+      const double ref_u = fading::ErgodicRateReference(t.source_uav, p.a, t.rsi, p.b, p.c);
+      const double ref_e = fading::ErgodicRateReference(t.source_eve, p.s, t.uav_eve, p.j, p.c);
+      max_abs_z = std::max(
+          {max_abs_z, std::abs(u.mean - ref_u) / u.stderr_, std::abs(e.mean - ref_e) / e.stderr_});
+      EXPECT_NEAR(u.mean, ref_u, 4 * u.stderr_ + 1e-12 * ref_u) << t.Describe() << " " << slot;
+      EXPECT_NEAR(e.mean, ref_e, 4 * e.stderr_ + 1e-12 * ref_e) << t.Describe() << " " << slot;
+      EXPECT_GT(u.stderr_, 0.0);
+      EXPECT_GT(e.stderr_, 0.0);
+      checked += 2;
+    }
+  }
+  EXPECT_EQ(checked, 2 * 17 * 5);
+  RecordProperty("max_abs_z", std::to_string(max_abs_z));
+}
+
+// Nakagami m = 1 and Rician K -> -inf dB are Rayleigh: the truth kernel agrees with the paper's
+// closed form of E's rate (e^x E1(x)) on its own draws.
+TEST(TruthKernel, RayleighLimitsAgreeWithThePapersClosedForm) {
+  const Scenario s = MakeScenario({});
+  for (const TruthValues& values :
+       {TruthValues{{"truth_se_m", 1.0}}, TruthValues{{"truth_se_k_db", -50.0}}}) {
+    const Truth t = MakeTruth(values, s);
+    const Eigen::Vector2d q(150, 40);
+    const TruthSlotSampler p = SlotUnder(t, s, q, s.source_power_avg_w, s.jam_power_avg_w);
+    const double closed = RateEveExact(MakeSlotLink(s, q, s.source_power_avg_w, s.jam_power_avg_w));
+    EXPECT_NEAR(p.ref_e, closed, 1e-4 * closed) << t.Describe();  // K = -50 dB: 1e-5 of Rayleigh
+    const RateMoments m = SampleSlotTruth(p, {5, 0, 0}, 0, 1 << 17);
+    const MeanError e = FromShiftedSums(p.ref_e, m.sum_e, m.sumsq_e, m.count);
+    EXPECT_NEAR(e.mean, closed, 4 * e.stderr_ + 1e-4 * closed) << t.Describe();
+  }
+}
+
+bool SameBits(double x, double y) { return std::memcmp(&x, &y, sizeof x) == 0; }
+
+// Named streams: the S-E draws do not depend on the S-U model (and so R_E is bit for bit the same
+// under either), and the draws are the same on every instruction set.
+TEST(TruthKernel, EachLinkDrawsFromItsOwnStreamOnEveryInstructionSet) {
+  const Scenario s = MakeScenario({});
+  const Eigen::Vector2d q(120, -40);
+  const TruthSlotSampler a = SlotUnder(MakeTruth({{"truth_su_k_db", 10.0}, {"truth_se_m", 2.0}}, s),
+                                       s, q, s.source_power_avg_w, s.jam_power_avg_w);
+  const TruthSlotSampler b = SlotUnder(MakeTruth({{"truth_su_k_db", 0.0}, {"truth_se_m", 2.0}}, s),
+                                       s, q, s.source_power_avg_w, s.jam_power_avg_w);
+  const RateMoments ma = SampleSlotTruth(a, {9, 1, 4}, 512, 4096);
+  const RateMoments mb = SampleSlotTruth(b, {9, 1, 4}, 512, 4096);
+  EXPECT_TRUE(SameBits(ma.sum_e, mb.sum_e) && SameBits(ma.sumsq_e, mb.sumsq_e));
+  EXPECT_FALSE(SameBits(ma.sum_u, mb.sum_u));
+  for (Isa isa : {Isa::kBaseline, Isa::kAvx2, Isa::kAvx512}) {
+    if (!IsaSupported(isa)) continue;
+    const RateMoments m = SampleSlotTruth(a, {9, 1, 4}, 512, 4096, isa);
+    EXPECT_TRUE(SameBits(m.sum_u, ma.sum_u) && SameBits(m.sum_e, ma.sum_e)) << IsaName(isa);
+  }
+  // Samples [512, 4608) are the same whether drawn in one call or two.
+  RateMoments parts = SampleSlotTruth(a, {9, 1, 4}, 512, 2048);
+  parts.Add(SampleSlotTruth(a, {9, 1, 4}, 2560, 2048));
+  EXPECT_NEAR(parts.sum_u, ma.sum_u, 1e-12 * std::abs(ma.sumsq_u) + 1e-12);
+  EXPECT_EQ(parts.count, ma.count);
+}
+
+void ExpectBitIdentical(const Eigen::VectorXd& x, const Eigen::VectorXd& y, const char* what) {
+  ASSERT_EQ(x.size(), y.size()) << what;
+  EXPECT_EQ(std::memcmp(x.data(), y.data(), sizeof(double) * static_cast<size_t>(x.size())), 0)
+      << what;
+}
+
+TEST(TruthEvaluate, ResultsAreBitIdenticalForAnyThreadCount) {
+  const Scenario s = MakeScenario({{"t_s", 20.0}, {"q0_y_m", -300.0}, {"qf_y_m", 300.0}});
+  const Design d = Line(s);
+  const Truth t = MakeTruth(
+      {{"truth_su_k_db", 3.0}, {"truth_se_m", 1.5}, {"truth_rsi_k_db", 0.0}, {"truth_kappa", 2.2}},
+      s);
+  EvaluationOptions o;
+  o.samples_per_slot = 3 * kEvaluationChunkSamples + 1000;
+  o.flights = 300;
+  o.seed = 11;
+  Evaluation ev[2];
+  for (int k = 0; k < 2; ++k) {
+    o.threads = k + 1;
+    ev[k] = Evaluate(s, d, o, t);
+  }
+  ExpectBitIdentical(ev[0].rate_u_mc, ev[1].rate_u_mc, "rate_u_mc");
+  ExpectBitIdentical(ev[0].rate_e_stderr, ev[1].rate_e_stderr, "rate_e_stderr");
+  ExpectBitIdentical(ev[0].secrecy_instant_mc, ev[1].secrecy_instant_mc, "secrecy_instant_mc");
+  ExpectBitIdentical(ev[0].rate_u_exact, ev[1].rate_u_exact, "rate_u_exact");
+  ExpectBitIdentical(ev[0].flight_bits, ev[1].flight_bits, "flight_bits");
+  ExpectBitIdentical(ev[0].ee_batch_bits_per_j, ev[1].ee_batch_bits_per_j, "ee_batch");
+  EXPECT_TRUE(SameBits(ev[0].ee_ergodic_bits_per_j, ev[1].ee_ergodic_bits_per_j));
+  EXPECT_TRUE(SameBits(ev[0].ee_bound_excess_u_bits_per_j, ev[1].ee_bound_excess_u_bits_per_j));
+  EXPECT_EQ(ev[0].finding_slots_u, ev[1].finding_slots_u);
+  EXPECT_EQ(ev[0].truth_model,
+            "S-U Rician K = 3 dB; S-E Nakagami m = 1.5; RSI Rician K = 0 dB; "
+            "kappa = 2.2");
+  // The evaluation is the truth's, not the paper's: the exact rates differ from the closed forms.
+  const Evaluation paper = Evaluate(s, d, o);
+  EXPECT_NE(paper.rate_e_exact[0], ev[0].rate_e_exact[0]);
+  EXPECT_FALSE(paper.IsTruthModel());
+}
+
+// A truth model at the paper's values takes the paper's path: the same numbers bit for bit.
+TEST(TruthEvaluate, ThePapersTruthIsThePapersEvaluationBitForBit) {
+  const Scenario s = MakeScenario({{"t_s", 10.0}, {"q0_y_m", -150.0}, {"qf_y_m", 150.0}});
+  const Design d = Line(s);
+  EvaluationOptions o;
+  o.samples_per_slot = 5000;
+  o.flights = 100;
+  const Evaluation a = Evaluate(s, d, o);
+  const Evaluation b =
+      Evaluate(s, d, o, MakeTruth({{"truth_kappa", s.kappa}, {"truth_eve_radius_m", 0.0}}, s));
+  ExpectBitIdentical(a.rate_u_mc, b.rate_u_mc, "rate_u_mc");
+  ExpectBitIdentical(a.rate_e_mc, b.rate_e_mc, "rate_e_mc");
+  ExpectBitIdentical(a.flight_bits, b.flight_bits, "flight_bits");
+  EXPECT_FALSE(b.IsTruthModel());
+  EXPECT_TRUE(b.finding_slots_u.empty());
+}
+
+// Jensen turned around: with a Rayleigh-like S-U link (K = -20 dB) the UAV's true ergodic rate
+// lies below the LoS rate, so the paper's "lower bound" (5) exceeds it in every slot with signal,
+// a finding that the audit records slot by slot; the bound EE overstates the true EE, all of it
+// through (5). With a strong LoS (K = 40 dB) (5) holds again.
+TEST(TruthEvaluate, TheAuditRecordsWhereTheBoundFailsUnderTheTruth) {
+  const Scenario s = MakeScenario(
+      {{"t_s", 10.0}, {"q0_y_m", -150.0}, {"qf_y_m", 150.0}, {"sigma_rsi2_dbm", -120.0}});
+  const Design d = Line(s);
+  EvaluationOptions o;
+  o.samples_per_slot = 20'000;
+  o.flights = 0;
+  const Evaluation weak = Evaluate(s, d, o, MakeTruth({{"truth_su_k_db", -20.0}}, s));
+  ASSERT_TRUE(weak.IsTruthModel());
+  EXPECT_EQ(weak.finding_slots_u.size(), static_cast<size_t>(s.num_slots));
+  EXPECT_TRUE(weak.finding_slots_e.empty());
+  EXPECT_FALSE(weak.bound_holds);
+  for (int i = 0; i < s.num_slots; ++i) {
+    // The truth's exact rate (numerical integration) is below the bound, as Jensen says.
+    EXPECT_LT(weak.rate_u_exact[i], weak.rate_u_bound[i]);
+  }
+  EXPECT_GT(weak.ee_bound_excess_bits_per_j, 5 * weak.ee_bound_excess_ci95);
+  EXPECT_GT(weak.ee_bound_excess_u_bits_per_j, 5 * weak.ee_bound_excess_u_ci95);
+  // (6) holds, so replacing it by the truth only lowers E's rate and raises the EE.
+  EXPECT_LT(weak.ee_bound_excess_e_bits_per_j, 0.0);
+
+  const Evaluation strong = Evaluate(s, d, o, MakeTruth({{"truth_su_k_db", 40.0}}, s));
+  EXPECT_TRUE(strong.finding_slots_u.empty());
+  EXPECT_TRUE(strong.finding_slots_e.empty());
+  EXPECT_TRUE(strong.bound_holds);
+}
+
+TEST(TruthEvaluate, FloatPrecisionIsRefusedUnderATruthModel) {
+  const Scenario s = MakeScenario({{"t_s", 10.0}, {"q0_y_m", -150.0}, {"qf_y_m", 150.0}});
+  EvaluationOptions o;
+  o.precision = Precision::kFloat;
+  o.samples_per_slot = 1000;
+  EXPECT_THROW(Evaluate(s, Line(s), o, MakeTruth({{"truth_se_m", 2.0}}, s)), InputError);
+}
+
+}  // namespace
+}  // namespace uavsec
