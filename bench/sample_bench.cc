@@ -2,6 +2,8 @@
 //  - the naive baseline: std::mt19937_64 + std::exponential_distribution + std::log2 per sample;
 //  - the production kernel (batched Philox4x32-10 + vectorized logs), double and float, compiled
 //    for each instruction set this CPU has (the best one is what `evaluate` runs by default);
+//  - the truth-model kernel (sample/truth_kernel.h: scalar, over fading::Gain) on the paper's
+//    models and on Rician / Nakagami ones, against the vectorized Rayleigh kernel;
 //  - a whole evaluation of an N = 320 design at 1e6 samples per slot;
 // on 1 and 2 threads, in samples per second (one sample = one X and one Z draw and both rates).
 // Every case is repeated and the repetitions of all cases are interleaved in random order, so a
@@ -20,6 +22,7 @@
 #include "bench_support.h"
 #include "uavsec/plan/planner.h"
 #include "uavsec/sample/evaluate.h"
+#include "uavsec/sample/truth_kernel.h"
 
 namespace {
 
@@ -78,6 +81,40 @@ void Kernel(benchmark::State& state, Isa isa, Precision precision) {
   state.SetItemsProcessed(state.iterations() * kKernelSamples);
 }
 
+// The truth kernel on the same slot: `values` picks the models (empty: the paper's models, drawn
+// by the scalar truth kernel instead of the vectorized one).
+constexpr std::int64_t kTruthSamples = 1 << 22;
+void TruthKernel(benchmark::State& state, const uavsec::TruthValues& values) {
+  const Scenario s = MakeScenario({});
+  const Truth t = MakeTruth(values, s);
+  const TruthSlotSampler p =
+      MakeTruthSlotSampler(MakeSlotLink(s, {0, 0}, s.source_power_avg_w, s.jam_power_avg_w), t);
+  for (auto _ : state) {
+    double total = 0.0;
+    for (std::int64_t c = 0; c < kTruthSamples / kChunkSamples; ++c) {
+      const RateMoments m = SampleSlotTruth(
+          p, SampleStream{1, 0, 0}, static_cast<std::uint64_t>(c * kChunkSamples), kChunkSamples);
+      total += m.sum_u + m.sum_e;
+    }
+    benchmark::DoNotOptimize(total);
+  }
+  state.SetItemsProcessed(state.iterations() * kTruthSamples);
+}
+
+const std::vector<std::pair<std::string, uavsec::TruthValues>>& TruthCases() {
+  static const std::vector<std::pair<std::string, uavsec::TruthValues>> cases = {
+      {"truth/paper_models", {}},
+      {"truth/su_rician_10db", {{"truth_su_k_db", 10.0}}},
+      {"truth/se_nakagami_2", {{"truth_se_m", 2.0}}},
+      {"truth/all_four_fading",
+       {{"truth_su_k_db", 10.0},
+        {"truth_ue_k_db", 10.0},
+        {"truth_se_m", 2.5},
+        {"truth_rsi_k_db", 3.0}}},
+  };
+  return cases;
+}
+
 // NP/T jams in every slot, so every slot samples both links (the expensive case).
 void EvaluateDesign(benchmark::State& state) {
   static const Scenario s = MakeScenario({{"t_s", 160.0}});
@@ -111,6 +148,10 @@ int main(int argc, char** argv) {
           "threads", isa == BestIsa() ? std::vector<int>{1, 2} : std::vector<int>{1});
     }
   }
+  for (const auto& [name, values] : TruthCases()) {
+    bench::OneCallPerRepetition(benchmark::RegisterBenchmark(name.c_str(), TruthKernel, values),
+                                "threads", {1});
+  }
   bench::OneCallPerRepetition(benchmark::RegisterBenchmark("evaluate_n320_1e6", EvaluateDesign),
                               "threads", {1, 2});
 
@@ -132,6 +173,12 @@ int main(int argc, char** argv) {
         std::printf("%-26s %8d %12.3e %9.2fx\n", name.c_str(), threads, r, r / naive1);
       }
     }
+  }
+  for (const auto& [name, values] : TruthCases()) {
+    const double r = rate(name + "/threads:1");
+    if (std::isnan(r)) continue;
+    std::printf("%-26s %8d %12.3e %9.2fx  (%.3fx %s)\n", name.c_str(), 1, r, r / naive1,
+                r / rate(best + "/threads:1"), best.c_str());
   }
   std::printf("\n%s over naive, one thread: %.2fx (target >= 5x)\n", best.c_str(),
               rate(best + "/threads:1") / naive1);
