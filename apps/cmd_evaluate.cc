@@ -108,6 +108,15 @@ int EvaluateCommand(const std::vector<std::string>& args) {
           ev.ee_bound_excess_ci95, ev.ee_bound_excess_u_bits_per_j, ev.ee_bound_excess_u_ci95,
           ev.ee_bound_excess_e_bits_per_j, ev.ee_bound_excess_e_ci95);
     }
+    if (ev.eve_ee_bits_per_j.size() > 0 && !quiet) {
+      std::fprintf(stderr,
+                   "evaluate: over %lld positions of E: EE mean %.2f +- %.2f, 5%% quantile %.2f "
+                   "[%.2f, %.2f], median %.2f [%.2f, %.2f] bit/J (95%% CIs)\n",
+                   static_cast<long long>(ev.eve_ee_bits_per_j.size()), ev.eve_ee_mean_bits_per_j,
+                   ev.eve_ee_mean_ci95, ev.eve_ee_q05.estimate, ev.eve_ee_q05.low,
+                   ev.eve_ee_q05.high, ev.eve_ee_q50.estimate, ev.eve_ee_q50.low,
+                   ev.eve_ee_q50.high);
+    }
     const double tolerance = DeterministicTolerance(o.precision);
     if (ev.max_deterministic_residual_u > tolerance ||
         ev.max_deterministic_residual_e > tolerance) {

@@ -344,6 +344,22 @@ TEST_F(EvaluateCli, UnderATruthModelTheFailingBoundIsARecordedFinding) {
   }
   const auto check = RunCli("info --check " + design_);
   EXPECT_EQ(check.exit_code, 0) << check.out << check.err;
+  // An uncertain E: the EE per position and its distribution, recorded and conforming.
+  const auto e = RunCli("evaluate " + design_ +
+                        " --samples-per-slot 4096 --flights 0 --truth_eve_radius_m 80 "
+                        "--eve-positions 5");
+  ASSERT_EQ(e.exit_code, 0) << e.err;
+  EXPECT_NE(e.err.find("over 5 positions of E: EE mean"), std::string::npos) << e.err;
+  {
+    const h5::Object root = h5::OpenFile(design_, false);
+    const h5::Object g = h5::OpenGroup(root, "evaluation");
+    EXPECT_EQ(h5::ReadDoubleDataset(g, "eve_ee_bits_per_j").dims, std::vector<std::uint64_t>{5});
+    EXPECT_EQ(h5::ReadIntAttribute(g, "eve_positions"), 5);
+    EXPECT_LE(h5::ReadDoubleAttribute(g, "eve_ee_q05_ci95_low"),
+              h5::ReadDoubleAttribute(g, "eve_ee_q05_bits_per_j"));
+  }
+  const auto check_e = RunCli("info --check " + design_);
+  EXPECT_EQ(check_e.exit_code, 0) << check_e.out << check_e.err;
   // Re-evaluating under the paper's model drops every truth object.
   ASSERT_EQ(RunCli("evaluate " + design_ + " --samples-per-slot 5000 --quiet").exit_code, 0);
   const h5::Object root = h5::OpenFile(design_, false);
@@ -366,6 +382,7 @@ TEST_F(EvaluateCli, BadTruthKeysAreRejectedInOneLineWithTheFileUntouched) {
            {"--truth_kappa abc", "--truth_kappa = 'abc' is not a number"},
            {"--truth_eve_radius_m 500", "truth_eve_radius_m"},
            {"--truth_se_m 2 --precision float", "precision = float is not available"},
+           {"--truth_eve_radius_m 50 --eve-positions 1", "--eve-positions = 1 must be"},
        }) {
     const auto r = RunCli("evaluate " + design_ + " --samples-per-slot 1000 " + args);
     EXPECT_EQ(r.exit_code, 2) << args << ": " << r.err;

@@ -8,6 +8,7 @@
 #include <numeric>
 #include <random>
 #include <stdexcept>
+#include <vector>
 
 namespace uavsec {
 namespace {
@@ -78,6 +79,36 @@ TEST(Statistics, QuantileIsTheLowerEmpiricalQuantile) {
 }
 
 // Equal weights: the textbook batch-means estimator sd(batch means) / sqrt(B).
+// The order-statistic CI of a quantile covers the true quantile of a known distribution (uniform
+// on (0, 1): xi_q = q) at least 95% of the time, and is not needlessly wide; with too few values
+// for a tail its end is infinite.
+TEST(Statistics, OrderStatisticIntervalCoversTheQuantileOfAKnownDistribution) {
+  std::mt19937_64 rng(42);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  constexpr int kTrials = 4000;
+  for (const auto& [n, q] : {std::pair{100, 0.05}, std::pair{100, 0.5}, std::pair{40, 0.5}}) {
+    int covered = 0;
+    for (int t = 0; t < kTrials; ++t) {
+      std::vector<double> v(static_cast<size_t>(n));
+      for (double& x : v) x = u01(rng);
+      const QuantileInterval ci = OrderStatisticInterval(v, q);
+      EXPECT_LE(ci.low, ci.estimate);
+      EXPECT_LE(ci.estimate, ci.high);
+      covered += ci.low <= q && q < ci.high;
+    }
+    const double coverage = static_cast<double>(covered) / kTrials;
+    // Binomial noise of the coverage over 4000 trials: sd about 0.0035.
+    EXPECT_GE(coverage, 0.95 - 0.012) << n << " " << q;
+    EXPECT_LE(coverage, 0.99) << n << " " << q;
+  }
+  // 0.95^50 = 0.077 > 0.025: no rank gives the lower end of the 5% quantile's CI.
+  std::vector<double> v(50);
+  std::iota(v.begin(), v.end(), 1.0);
+  const QuantileInterval ci = OrderStatisticInterval(v, 0.05);
+  EXPECT_EQ(ci.low, -std::numeric_limits<double>::infinity());
+  EXPECT_TRUE(std::isfinite(ci.high));
+}
+
 TEST(Statistics, BatchMeansWithEqualWeightsIsTheTextbookEstimator) {
   const std::vector<double> m = {1.0, 2.0, 4.0, 5.0}, w(4, 10.0);
   const BatchMeansEstimate e = BatchMeans(m, w);

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "uavsec/error.h"
+#include "uavsec/model/design.h"
 #include "uavsec/model/fading_reference.h"
 #include "uavsec/model/rates.h"
 #include "uavsec/plan/planner.h"
@@ -209,10 +210,14 @@ void ExpectBitIdentical(const Eigen::VectorXd& x, const Eigen::VectorXd& y, cons
 TEST(TruthEvaluate, ResultsAreBitIdenticalForAnyThreadCount) {
   const Scenario s = MakeScenario({{"t_s", 20.0}, {"q0_y_m", -300.0}, {"qf_y_m", 300.0}});
   const Design d = Line(s);
-  const Truth t = MakeTruth(
-      {{"truth_su_k_db", 3.0}, {"truth_se_m", 1.5}, {"truth_rsi_k_db", 0.0}, {"truth_kappa", 2.2}},
-      s);
+  const Truth t = MakeTruth({{"truth_su_k_db", 3.0},
+                             {"truth_se_m", 1.5},
+                             {"truth_rsi_k_db", 0.0},
+                             {"truth_kappa", 2.2},
+                             {"truth_eve_radius_m", 60.0}},
+                            s);
   EvaluationOptions o;
+  o.eve_positions = 3;
   o.samples_per_slot = 3 * kEvaluationChunkSamples + 1000;
   o.flights = 300;
   o.seed = 11;
@@ -227,12 +232,15 @@ TEST(TruthEvaluate, ResultsAreBitIdenticalForAnyThreadCount) {
   ExpectBitIdentical(ev[0].rate_u_exact, ev[1].rate_u_exact, "rate_u_exact");
   ExpectBitIdentical(ev[0].flight_bits, ev[1].flight_bits, "flight_bits");
   ExpectBitIdentical(ev[0].ee_batch_bits_per_j, ev[1].ee_batch_bits_per_j, "ee_batch");
+  ExpectBitIdentical(ev[0].eve_ee_bits_per_j, ev[1].eve_ee_bits_per_j, "eve_ee_bits_per_j");
+  ExpectBitIdentical(ev[0].eve_x_m, ev[1].eve_x_m, "eve_x_m");
+  EXPECT_EQ(ev[0].eve_ee_bits_per_j.size(), 3);
   EXPECT_TRUE(SameBits(ev[0].ee_ergodic_bits_per_j, ev[1].ee_ergodic_bits_per_j));
   EXPECT_TRUE(SameBits(ev[0].ee_bound_excess_u_bits_per_j, ev[1].ee_bound_excess_u_bits_per_j));
   EXPECT_EQ(ev[0].finding_slots_u, ev[1].finding_slots_u);
   EXPECT_EQ(ev[0].truth_model,
-            "S-U Rician K = 3 dB; S-E Nakagami m = 1.5; RSI Rician K = 0 dB; "
-            "kappa = 2.2");
+            "S-U Rician K = 3 dB; S-E Nakagami m = 1.5; RSI Rician K = 0 dB; kappa = 2.2; E "
+            "within 60 m");
   // The evaluation is the truth's, not the paper's: the exact rates differ from the closed forms.
   const Evaluation paper = Evaluate(s, d, o);
   EXPECT_NE(paper.rate_e_exact[0], ev[0].rate_e_exact[0]);
@@ -293,6 +301,67 @@ TEST(TruthEvaluate, FloatPrecisionIsRefusedUnderATruthModel) {
   o.precision = Precision::kFloat;
   o.samples_per_slot = 1000;
   EXPECT_THROW(Evaluate(s, Line(s), o, MakeTruth({{"truth_se_m", 2.0}}, s)), InputError);
+}
+
+// E's position draws are uniform in the disc: inside it, r^2 / R^2 ~ U(0, 1) (mean 1/2, sd
+// 1/sqrt(12)), the angle uniform (a quarter in each quadrant), centred on the nominal position.
+TEST(TruthEvePosition, DrawsAreUniformInTheDisc) {
+  const Scenario s = MakeScenario({});
+  const Truth t = MakeTruth({{"truth_eve_radius_m", 150.0}}, s);
+  constexpr int kDraws = kMaxEvePositions;
+  double sum_r2 = 0, sum_x = 0, sum_y = 0;
+  int quadrant[4] = {0, 0, 0, 0};
+  for (int p = 0; p < kDraws; ++p) {
+    const Eigen::Vector2d d = DrawEvePosition(t, s.eve_m, 3, 7, p) - s.eve_m;
+    ASSERT_LE(d.norm(), 150.0 * (1 + 1e-15));
+    sum_r2 += d.squaredNorm() / (150.0 * 150.0);
+    sum_x += d.x(), sum_y += d.y();
+    ++quadrant[(d.x() >= 0 ? 0 : 1) + (d.y() >= 0 ? 0 : 2)];
+  }
+  const double n = kDraws;
+  EXPECT_NEAR(sum_r2 / n, 0.5, 4 / std::sqrt(12 * n));
+  EXPECT_NEAR(sum_x / n, 0.0, 4 * 75.0 / std::sqrt(n));  // sd of x: R / 2
+  EXPECT_NEAR(sum_y / n, 0.0, 4 * 75.0 / std::sqrt(n));
+  for (int c : quadrant) EXPECT_NEAR(c / n, 0.25, 4 * std::sqrt(0.25 * 0.75 / n));
+  // Another design stream, other positions (the stream names the realization).
+  EXPECT_NE(DrawEvePosition(t, s.eve_m, 3, 7, 0), DrawEvePosition(t, s.eve_m, 3, 8, 0));
+}
+
+// The EE conditional on each drawn position agrees with the exact one at that position, from the
+// references (numerical integration) of the world with E there.
+TEST(TruthEvePosition, ConditionalEeAgreesWithTheReferencesAtEachPosition) {
+  const Scenario s = MakeScenario({{"t_s", 20.0}, {"q0_y_m", -300.0}, {"qf_y_m", 300.0}});
+  const Design d = Line(s);
+  const Truth t = MakeTruth({{"truth_eve_radius_m", 120.0}, {"truth_se_m", 2.0}}, s);
+  EvaluationOptions o;
+  o.samples_per_slot = 2 * kEvaluationChunkSamples;
+  o.eve_positions = 6;
+  o.flights = 0;
+  o.threads = 2;
+  const Evaluation ev = Evaluate(s, d, o, t);
+  ASSERT_EQ(ev.eve_ee_bits_per_j.size(), 6);
+  const DesignMetrics metrics = ComputeMetrics(s, d);
+  for (int w = 0; w < 6; ++w) {
+    const Eigen::Vector2d at(ev.eve_x_m[w], ev.eve_y_m[w]);
+    EXPECT_LE((at - s.eve_m).norm(), 120.0 * (1 + 1e-15));
+    const Scenario world = TrueScenario(s, t, at);
+    double sum = 0;
+    for (int i = 0; i < s.num_slots; ++i) {
+      const SlotLink l = MakeSlotLink(world, d.q_m.row(i + 1).transpose(), d.p_s_w[i], d.p_u_w[i]);
+      const double ru =
+          fading::ErgodicRateReference(t.source_uav, l.signal_u_w, t.rsi, l.rsi_u_w, l.noise_w);
+      const double re =
+          fading::ErgodicRateReference(t.source_eve, l.signal_e_w, t.uav_eve, l.jam_e_w, l.noise_w);
+      sum += std::max(0.0, ru - re);
+    }
+    const double exact = s.bandwidth_hz * s.slot_s * sum / metrics.energy_j_total;
+    // E R_U is the main estimate's, E R_E(w) has R_E's spread: each adds at most the main EE's
+    // variance, so sqrt(2) of its stderr bounds the conditional EE's.
+    EXPECT_NEAR(ev.eve_ee_bits_per_j[w], exact, 4 * std::sqrt(2.0) * ev.ee_ergodic_stderr)
+        << "position " << w;
+  }
+  EXPECT_GE(ev.eve_ee_q50.estimate, ev.eve_ee_q05.estimate);
+  EXPECT_NEAR(ev.eve_ee_mean_bits_per_j, ev.eve_ee_bits_per_j.mean(), 1e-9);
 }
 
 }  // namespace

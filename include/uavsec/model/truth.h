@@ -47,7 +47,7 @@ inline constexpr std::array<TruthKey, 7> kTruthKeys{{
      "the scenario's kappa"},
     {"truth_eve_radius_m", "m", 0.0, 1e4, 0.0,
      "E's true position: uniform in a disc of this radius around eve_x_m, eve_y_m, drawn once "
-     "per flight (at most |wE| - 1 m)",
+     "per flight (at most |wE| - 1 m; --eve-positions draws)",
      "0: known"},
 }};
 

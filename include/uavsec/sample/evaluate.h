@@ -47,6 +47,9 @@ struct EvaluationOptions {
   // Flights drawn for the distribution of secrecy bits per flight (each slot's fading drawn
   // independently; flight k uses sample k of every slot); memory: see kMaxFlights.
   std::int64_t flights = 10'000;
+  // E's position draws under an uncertain E (truth_eve_radius_m > 0; unused otherwise): each costs
+  // E's rate sampled again in every slot (N x samples draws of the E links).
+  int eve_positions = 100;
   // Arithmetic of the kernel (kernel.h).
   Precision precision = Precision::kDouble;
   // Compiled variant of the kernel (isa.h); must be supported by this CPU.
@@ -125,6 +128,15 @@ struct Evaluation {
   double ee_bound_excess_bits_per_j = 0, ee_bound_excess_ci95 = 0;
   double ee_bound_excess_u_bits_per_j = 0, ee_bound_excess_u_ci95 = 0;
   double ee_bound_excess_e_bits_per_j = 0, ee_bound_excess_e_ci95 = 0;
+  // Under an uncertain E position (truth_eve_radius_m > 0; else empty): E's position draws (one
+  // per flight, eve_positions of them), the ergodic EE conditional on each,
+  // B dt sum_n [E R_U,n - E R_E,n(w)]^+ / E (E R_U,n the slot's estimate above, E R_E,n(w) from
+  // draws of its own at w), and that EE's distribution over positions: the mean with a Student t
+  // CI over positions, and the 5% and 50% quantiles with distribution-free order-statistic CIs
+  // (statistics.h: OrderStatisticInterval). The per-slot results above are at E's nominal position.
+  Eigen::VectorXd eve_x_m, eve_y_m, eve_ee_bits_per_j;
+  double eve_ee_mean_bits_per_j = 0, eve_ee_mean_ci95 = 0;
+  QuantileInterval eve_ee_q05, eve_ee_q50;
   bool IsTruthModel() const { return !truth_values.empty(); }
 };
 
@@ -153,7 +165,7 @@ void SetIsaWord(EvaluationOptions* o, const std::string& what, const std::string
 // Every option of EvaluationOptions: its flag of `uavsec evaluate`, its key in a campaign file's
 // [campaign] section (campaigns derive the seed and stream of each job, and run each job on one
 // thread), its range and help. The defaults are EvaluationOptions' own.
-inline constexpr OptionTable<EvaluationOptions, 9> kEvaluationKeys{{
+inline constexpr OptionTable<EvaluationOptions, 10> kEvaluationKeys{{
     {.name = "samples_per_slot",
      .flag = "samples-per-slot",
      .key = "samples_per_slot",
@@ -191,6 +203,11 @@ inline constexpr OptionTable<EvaluationOptions, 9> kEvaluationKeys{{
      .member = &EvaluationOptions::flights,
      .range = {0, static_cast<double>(kMaxFlights)},
      .help = "flights simulated for the distribution of secrecy bits per flight"},
+    {.name = "eve_positions",
+     .flag = "eve-positions",
+     .member = &EvaluationOptions::eve_positions,
+     .range = {2, static_cast<double>(kMaxEvePositions)},
+     .help = "E's positions drawn (one per flight) when --truth_eve_radius_m > 0"},
     {.name = "precision",
      .flag = "precision",
      .help = "double or float",

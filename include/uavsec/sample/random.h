@@ -50,6 +50,10 @@ enum class TruthStream : std::uint64_t {
   kEvePosition = 5,  // E's true position, one draw per flight
 };
 inline constexpr int kTruthStreamShift = 48;
+// Under an uncertain E position (truth_eve_radius_m) the E links of position draw p draw from
+// sub-streams of their own too: the 16-bit stream number is the link (bits 0-2) and p + 1 (bits
+// 3-15; 0 for E at its nominal position), so each position's fading is independent of the others'.
+inline constexpr int kMaxEvePositions = (1 << 13) - 1;
 
 // The word layout of a truth link. A link whose model takes W words per draw (fading.h: Words())
 // uses B = ceil(W / 4) Philox outputs per sample: samples come in batches of kBatchPairs, and
@@ -60,18 +64,24 @@ struct TruthDraws {
   static constexpr int kMaxBlocks = 6;  // Nakagami m <= 20: at most 21 words
   static constexpr std::uint64_t kMaxSamples = 1'000'000'000'000;  // kEvaluationKeys' cap
   static constexpr int Blocks(int words) { return (words + kPhiloxWords - 1) / kPhiloxWords; }
-  static constexpr std::uint64_t FirstPair(TruthStream stream, std::uint64_t batch, int blocks,
-                                           int block) {
-    return (static_cast<std::uint64_t>(stream) << kTruthStreamShift) +
+  // The 16-bit stream number of `link` for E's position draw `position` (-1: E's nominal one).
+  static constexpr std::uint64_t StreamNumber(TruthStream link, int position = -1) {
+    return static_cast<std::uint64_t>(link) + (static_cast<std::uint64_t>(position + 1) << 3);
+  }
+  static constexpr std::uint64_t FirstPair(std::uint64_t stream_number, std::uint64_t batch,
+                                           int blocks, int block) {
+    return (stream_number << kTruthStreamShift) +
            (batch * static_cast<std::uint64_t>(blocks) + static_cast<std::uint64_t>(block)) *
                kBatchPairs;
   }
-  // E's position in flight (position draw) f: words 0 (radius) and 1 (angle) of pair index
-  // (kEvePosition << 48) + f, slot word 0.
-  static constexpr std::uint64_t PositionPair(std::uint64_t flight) {
-    return (static_cast<std::uint64_t>(TruthStream::kEvePosition) << kTruthStreamShift) + flight;
+  // E's position draw p (one per flight): words 0 (radius) and 1 (angle) of the counter
+  // {(kEvePosition << 48) + p, slot word 0, design stream}.
+  static constexpr std::uint64_t PositionPair(std::uint64_t position) {
+    return (static_cast<std::uint64_t>(TruthStream::kEvePosition) << kTruthStreamShift) + position;
   }
 };
+static_assert(TruthDraws::StreamNumber(TruthStream::kEvePosition, kMaxEvePositions - 1) < (1 << 16),
+              "stream numbers fit the top 16 bits of the pair index");
 static_assert(TruthDraws::kMaxSamples / kBatchPairs * TruthDraws::kMaxBlocks * kBatchPairs <
                   (std::uint64_t{1} << kTruthStreamShift),
               "a link's pair indices stay below the next stream's");

@@ -43,6 +43,17 @@ double SampleSd(std::span<const double> v);  // with n - 1; 0 for fewer than 2 v
 // Lower empirical quantile: the value at index floor(q (n - 1)) of the sorted values; 0 when empty.
 double Quantile(std::vector<double> v, double q);
 
+// A distribution-free 95% CI of the q-quantile xi_q of the distribution n iid values come from,
+// by order statistics: with X_(1) <= ... <= X_(n) and B ~ Binomial(n, q),
+// P(X_(l) <= xi_q < X_(u)) = P(l <= B <= u - 1) for a continuous distribution, so
+//   l = the largest rank with P(B <= l - 1) <= 0.025,  u = the smallest with P(B <= u - 1) >= 0.975
+// give coverage >= 95% (exact binomial, no normal approximation). An end without such a rank (too
+// few values for that tail) is -inf / +inf. `estimate` is Quantile(v, q). Empty v: all 0.
+struct QuantileInterval {
+  double estimate = 0, low = 0, high = 0;
+};
+QuantileInterval OrderStatisticInterval(std::vector<double> v, double q);
+
 // Weighted batch means. Batch b holds w_b samples and has mean x_b; the overall mean is
 // x = sum w_b x_b / W (W = sum w_b). With sigma^2 the per-sample variance and independent batches,
 // E[sum w_b (x_b - x)^2] = (B - 1) sigma^2 exactly, so

@@ -20,14 +20,28 @@ struct TruthSlotSampler {
   double a, b, c, s, j;
   double ref_u, ref_e, ref_s;  // E R_U, E R_E, [E R_U - E R_E]^+
   bool u_varies, e_varies;     // whether any draw enters R_U, R_E (else they are fixed numbers)
+  // E's position draw whose sub-streams the E links draw from (random.h: kMaxEvePositions); -1
+  // for E at its nominal position.
+  int eve_position = -1;
 };
 TruthSlotSampler MakeTruthSlotSampler(const SlotLink& world_link, const Truth& truth);
+// The same without the references: for E's rate at position draw `eve_position` only, shifted by
+// bound (6) at that position (a shift near the mean; no quadrature per position).
+TruthSlotSampler MakeEveSlotSampler(const SlotLink& world_link, const Truth& truth,
+                                    int eve_position);
+// E's position draw p: uniform in the disc of radius truth.eve_radius_m around `nominal_m`
+// (radius R sqrt(u0), angle 2 pi u1 from TruthDraws::PositionPair(p)).
+Eigen::Vector2d DrawEvePosition(const Truth& truth, const Eigen::Vector2d& nominal_m,
+                                std::uint64_t seed, std::uint32_t stream, int position);
 
 // SampleSlot and SampleInstantSecrecy under a truth model: a scalar kernel over fading::Gain, in
 // double, in sample order (bit-identical on every instruction set: `isa` only picks the Philox
 // build). `first` must be a multiple of kBatchPairs.
 RateMoments SampleSlotTruth(const TruthSlotSampler& slot, const SampleStream& where,
                             std::uint64_t first, std::uint64_t count, Isa isa = BestIsa());
+// Sums of R_E only (sum_e, sumsq_e; the R_U and secrecy sums stay 0).
+RateMoments SampleEveRateTruth(const TruthSlotSampler& slot, const SampleStream& where,
+                               std::uint64_t first, std::uint64_t count, Isa isa = BestIsa());
 void SampleInstantSecrecyTruth(const TruthSlotSampler& slot, const SampleStream& where,
                                std::uint64_t count, double* out, Isa isa = BestIsa());
 

@@ -121,6 +121,24 @@ void WriteEvaluationGroup(const h5::Object& parent, const Evaluation& ev,
     h5::WriteAttribute(g, "ee_bound_excess_u_ci95", ev.ee_bound_excess_u_ci95);
     h5::WriteAttribute(g, "ee_bound_excess_e_bits_per_j", ev.ee_bound_excess_e_bits_per_j);
     h5::WriteAttribute(g, "ee_bound_excess_e_ci95", ev.ee_bound_excess_e_ci95);
+    if (ev.eve_ee_bits_per_j.size() > 0) {
+      h5::WriteVector(g, "eve_x_m", ev.eve_x_m, "m");
+      h5::WriteVector(g, "eve_y_m", ev.eve_y_m, "m");
+      h5::WriteVector(g, "eve_ee_bits_per_j", ev.eve_ee_bits_per_j, "bit/J");
+      h5::WriteAttribute(g, "eve_positions", ev.eve_ee_bits_per_j.size());
+      h5::WriteAttribute(g, "eve_ee_mean_bits_per_j", ev.eve_ee_mean_bits_per_j);
+      h5::WriteAttribute(g, "eve_ee_mean_ci95_low",
+                         ev.eve_ee_mean_bits_per_j - ev.eve_ee_mean_ci95);
+      h5::WriteAttribute(g, "eve_ee_mean_ci95_high",
+                         ev.eve_ee_mean_bits_per_j + ev.eve_ee_mean_ci95);
+      for (const auto& [name, q] :
+           {std::pair{"q05", ev.eve_ee_q05}, std::pair{"q50", ev.eve_ee_q50}}) {
+        const std::string base = std::string("eve_ee_") + name;
+        h5::WriteAttribute(g, base + "_bits_per_j", q.estimate);
+        h5::WriteAttribute(g, base + "_ci95_low", q.low);
+        h5::WriteAttribute(g, base + "_ci95_high", q.high);
+      }
+    }
   }
 }
 

@@ -101,9 +101,6 @@ Evaluation Evaluate(const Scenario& s, const Design& d, const EvaluationOptions&
     throw InputError("precision = float is not available under a truth model (" + truth.Describe() +
                      "): its kernel computes in double");
   }
-  if (truth.eve_radius_m > 0.0) {
-    throw InputError("truth_eve_radius_m is not implemented yet");
-  }
   const auto t0 = std::chrono::steady_clock::now();
   const int n = d.NumSlots();
   // The paper's links (its bounds, and its draws on the paper's path) and, under a truth model,
@@ -348,6 +345,41 @@ Evaluation Evaluate(const Scenario& s, const Design& d, const EvaluationOptions&
     ev.flight_bits_q01 = Quantile(bits, 0.01);
     ev.flight_bits_q05 = Quantile(bits, 0.05);
     ev.flight_bits_q50 = Quantile(bits, 0.50);
+  }
+  if (truth.eve_radius_m > 0.0) {
+    // E's rate at each position draw, in parallel over slots (each slot's sums in chunk order).
+    const int positions = options.eve_positions;
+    ev.eve_x_m.resize(positions), ev.eve_y_m.resize(positions);
+    ev.eve_ee_bits_per_j.resize(positions);
+    std::vector<double> rate_e(n);
+    for (int w = 0; w < positions; ++w) {
+      const Eigen::Vector2d at = DrawEvePosition(truth, s.eve_m, options.seed, options.stream, w);
+      ev.eve_x_m[w] = at.x(), ev.eve_y_m[w] = at.y();
+      const Scenario world_w = TrueScenario(s, truth, at);
+      ParallelFor(n, options.threads, [&](int i) {
+        const TruthSlotSampler p = MakeEveSlotSampler(
+            MakeSlotLink(world_w, d.q_m.row(i + 1).transpose(), d.p_s_w[i], d.p_u_w[i]), truth, w);
+        const SampleStream where{options.seed, options.stream, static_cast<std::uint32_t>(i)};
+        RateMoments m;
+        for (std::int64_t first = 0; first < moments[i].count; first += kChunkSamples) {
+          m.Add(SampleEveRateTruth(
+              p, where, static_cast<std::uint64_t>(first),
+              static_cast<std::uint64_t>(std::min(kChunkSamples, moments[i].count - first)),
+              options.isa));
+        }
+        rate_e[i] = FromShiftedSums(p.ref_e, m.sum_e, m.sumsq_e, m.count).mean;
+      });
+      double sum = 0.0;
+      for (int i = 0; i < n; ++i) sum += std::max(0.0, ev.rate_u_mc[i] - rate_e[i]);
+      ev.eve_ee_bits_per_j[w] = bits_per_rate * sum / energy;
+    }
+    const std::vector<double> ee(ev.eve_ee_bits_per_j.data(),
+                                 ev.eve_ee_bits_per_j.data() + positions);
+    ev.eve_ee_mean_bits_per_j = Mean(ee);
+    ev.eve_ee_mean_ci95 = StudentT95(static_cast<double>(positions - 1)) * SampleSd(ee) /
+                          std::sqrt(static_cast<double>(positions));
+    ev.eve_ee_q05 = OrderStatisticInterval(ee, 0.05);
+    ev.eve_ee_q50 = OrderStatisticInterval(ee, 0.50);
   }
   ev.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return ev;

@@ -46,6 +46,43 @@ double Quantile(std::vector<double> v, double q) {
   return v[k];
 }
 
+QuantileInterval OrderStatisticInterval(std::vector<double> v, double q) {
+  QuantileInterval out;
+  if (v.empty()) return out;
+  out.estimate = Quantile(v, q);
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  const double tail = 0.5 * (1.0 - kConfidenceLevel);
+  // cdf[k] = P(B <= k), summed from the pmf in logs (n up to millions without underflow of terms
+  // that matter).
+  std::vector<double> cdf(n + 1);
+  double sum = 0.0;
+  const double nd = static_cast<double>(n);
+  for (std::size_t k = 0; k <= n; ++k) {
+    const double kd = static_cast<double>(k);
+    const double log_pmf = std::lgamma(nd + 1.0) - std::lgamma(kd + 1.0) -
+                           std::lgamma(nd - kd + 1.0) + (k > 0 ? kd * std::log(q) : 0.0) +
+                           (k < n ? (nd - kd) * std::log1p(-q) : 0.0);
+    sum += std::exp(log_pmf);
+    cdf[k] = sum;
+  }
+  out.low = -std::numeric_limits<double>::infinity();
+  out.high = std::numeric_limits<double>::infinity();
+  for (std::size_t l = n; l >= 1; --l) {  // ranks are 1-based: X_(l) = v[l - 1]
+    if (cdf[l - 1] <= tail) {
+      out.low = v[l - 1];
+      break;
+    }
+  }
+  for (std::size_t u = 1; u <= n; ++u) {
+    if (cdf[u - 1] >= 1.0 - tail) {
+      out.high = v[u - 1];
+      break;
+    }
+  }
+  return out;
+}
+
 BatchMeansEstimate BatchMeans(std::span<const double> means, std::span<const double> weights) {
   if (means.size() != weights.size() || means.size() < 2) {
     throw std::invalid_argument("batch means need at least 2 batches with one weight each (got " +
