@@ -77,23 +77,36 @@ TEST_F(EvaluateCli, AddsTheEvaluationGroup) {
 
 // Every dataset of the evaluation group, bit for bit, for 1 and 2 threads.
 TEST_F(EvaluateCli, OneAndTwoThreadsGiveBitIdenticalFiles) {
-  const std::string a = Copy("a.h5"), b = Copy("b.h5");
-  ASSERT_EQ(RunCli("evaluate " + a + " --samples-per-slot 50000 --threads 1 --quiet").exit_code, 0);
-  ASSERT_EQ(RunCli("evaluate " + b + " --samples-per-slot 50000 --threads 2 --quiet").exit_code, 0);
-  const h5::Object fa = h5::OpenFile(a, false), fb = h5::OpenFile(b, false);
-  const h5::Object ga = h5::OpenGroup(fa, "evaluation"), gb = h5::OpenGroup(fb, "evaluation");
-  const auto names = h5::ListChildren(ga);
-  EXPECT_EQ(names, h5::ListChildren(gb));
-  EXPECT_GE(names.size(), 18u);
-  for (const std::string& name : names) {
-    EXPECT_EQ(h5::ReadDoubleDataset(ga, name).data, h5::ReadDoubleDataset(gb, name).data) << name;
-  }
-  for (const std::string& attr : h5::ListAttributes(ga)) {
-    if (attr == "wall_time_s" || attr == "threads") continue;
-    try {
-      EXPECT_EQ(h5::ReadDoubleAttribute(ga, attr), h5::ReadDoubleAttribute(gb, attr)) << attr;
-    } catch (const std::exception&) {
-      EXPECT_EQ(h5::ReadStringAttribute(ga, attr), h5::ReadStringAttribute(gb, attr)) << attr;
+  // The paper's model, and a truth model with every link fading and an uncertain E.
+  for (const std::string& truth :
+       {std::string(), std::string(" --truth_su_k_db 6 --truth_ue_k_db 3 --truth_se_m 1.5 "
+                                   "--truth_rsi_k_db 0 --truth_kappa 2.3 --truth_eve_radius_m 40 "
+                                   "--eve-positions 3 --flights 500")}) {
+    const std::string tag = truth.empty() ? "paper" : "truth";
+    const std::string a = Copy(tag + "_a.h5"), b = Copy(tag + "_b.h5");
+    // The scalar truth kernel is slower: fewer samples (still two chunks and batches).
+    const std::string common = std::string(" --samples-per-slot ") +
+                               (truth.empty() ? "50000" : "40000") + " --quiet" + truth;
+    ASSERT_EQ(RunCli("evaluate " + a + common + " --threads 1").exit_code, 0) << tag;
+    ASSERT_EQ(RunCli("evaluate " + b + common + " --threads 2").exit_code, 0) << tag;
+    const h5::Object fa = h5::OpenFile(a, false), fb = h5::OpenFile(b, false);
+    const h5::Object ga = h5::OpenGroup(fa, "evaluation"), gb = h5::OpenGroup(fb, "evaluation");
+    const auto names = h5::ListChildren(ga);
+    EXPECT_EQ(names, h5::ListChildren(gb));
+    EXPECT_GE(names.size(), truth.empty() ? 18u : 23u) << tag;
+    for (const std::string& name : names) {
+      EXPECT_EQ(h5::ReadDoubleDataset(ga, name).data, h5::ReadDoubleDataset(gb, name).data)
+          << tag << " " << name;
+    }
+    for (const std::string& attr : h5::ListAttributes(ga)) {
+      if (attr == "wall_time_s" || attr == "threads") continue;
+      try {
+        EXPECT_EQ(h5::ReadDoubleAttribute(ga, attr), h5::ReadDoubleAttribute(gb, attr))
+            << tag << " " << attr;
+      } catch (const std::exception&) {
+        EXPECT_EQ(h5::ReadStringAttribute(ga, attr), h5::ReadStringAttribute(gb, attr))
+            << tag << " " << attr;
+      }
     }
   }
 }
