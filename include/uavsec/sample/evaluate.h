@@ -133,7 +133,9 @@ struct Evaluation {
   // B dt sum_n [E R_U,n - E R_E,n(w)]^+ / E (E R_U,n the slot's estimate above, E R_E,n(w) from
   // draws of its own at w), and that EE's distribution over positions: the mean with a Student t
   // CI over positions, and the 5% and 50% quantiles with distribution-free order-statistic CIs
-  // (statistics.h: OrderStatisticInterval). The per-slot results above are at E's nominal position.
+  // (statistics.h: OrderStatisticInterval). The positions share one estimate of E R_U, whose error
+  // (about ee_ergodic_stderr) these CIs leave out. The per-slot results above are at E's nominal
+  // position.
   Eigen::VectorXd eve_x_m, eve_y_m, eve_ee_bits_per_j;
   double eve_ee_mean_bits_per_j = 0, eve_ee_mean_ci95 = 0;
   QuantileInterval eve_ee_q05, eve_ee_q50;
