@@ -77,23 +77,36 @@ TEST_F(EvaluateCli, AddsTheEvaluationGroup) {
 
 // Every dataset of the evaluation group, bit for bit, for 1 and 2 threads.
 TEST_F(EvaluateCli, OneAndTwoThreadsGiveBitIdenticalFiles) {
-  const std::string a = Copy("a.h5"), b = Copy("b.h5");
-  ASSERT_EQ(RunCli("evaluate " + a + " --samples-per-slot 50000 --threads 1 --quiet").exit_code, 0);
-  ASSERT_EQ(RunCli("evaluate " + b + " --samples-per-slot 50000 --threads 2 --quiet").exit_code, 0);
-  const h5::Object fa = h5::OpenFile(a, false), fb = h5::OpenFile(b, false);
-  const h5::Object ga = h5::OpenGroup(fa, "evaluation"), gb = h5::OpenGroup(fb, "evaluation");
-  const auto names = h5::ListChildren(ga);
-  EXPECT_EQ(names, h5::ListChildren(gb));
-  EXPECT_GE(names.size(), 18u);
-  for (const std::string& name : names) {
-    EXPECT_EQ(h5::ReadDoubleDataset(ga, name).data, h5::ReadDoubleDataset(gb, name).data) << name;
-  }
-  for (const std::string& attr : h5::ListAttributes(ga)) {
-    if (attr == "wall_time_s" || attr == "threads") continue;
-    try {
-      EXPECT_EQ(h5::ReadDoubleAttribute(ga, attr), h5::ReadDoubleAttribute(gb, attr)) << attr;
-    } catch (const std::exception&) {
-      EXPECT_EQ(h5::ReadStringAttribute(ga, attr), h5::ReadStringAttribute(gb, attr)) << attr;
+  // The paper's model, and a truth model with every link fading and an uncertain E.
+  for (const std::string& truth :
+       {std::string(), std::string(" --truth_su_k_db 6 --truth_ue_k_db 3 --truth_se_m 1.5 "
+                                   "--truth_rsi_k_db 0 --truth_kappa 2.3 --truth_eve_radius_m 40 "
+                                   "--eve-positions 3 --flights 500")}) {
+    const std::string tag = truth.empty() ? "paper" : "truth";
+    const std::string a = Copy(tag + "_a.h5"), b = Copy(tag + "_b.h5");
+    // The scalar truth kernel is slower: fewer samples (still two chunks and batches).
+    const std::string common = std::string(" --samples-per-slot ") +
+                               (truth.empty() ? "50000" : "40000") + " --quiet" + truth;
+    ASSERT_EQ(RunCli("evaluate " + a + common + " --threads 1").exit_code, 0) << tag;
+    ASSERT_EQ(RunCli("evaluate " + b + common + " --threads 2").exit_code, 0) << tag;
+    const h5::Object fa = h5::OpenFile(a, false), fb = h5::OpenFile(b, false);
+    const h5::Object ga = h5::OpenGroup(fa, "evaluation"), gb = h5::OpenGroup(fb, "evaluation");
+    const auto names = h5::ListChildren(ga);
+    EXPECT_EQ(names, h5::ListChildren(gb));
+    EXPECT_GE(names.size(), truth.empty() ? 18u : 23u) << tag;
+    for (const std::string& name : names) {
+      EXPECT_EQ(h5::ReadDoubleDataset(ga, name).data, h5::ReadDoubleDataset(gb, name).data)
+          << tag << " " << name;
+    }
+    for (const std::string& attr : h5::ListAttributes(ga)) {
+      if (attr == "wall_time_s" || attr == "threads") continue;
+      try {
+        EXPECT_EQ(h5::ReadDoubleAttribute(ga, attr), h5::ReadDoubleAttribute(gb, attr))
+            << tag << " " << attr;
+      } catch (const std::exception&) {
+        EXPECT_EQ(h5::ReadStringAttribute(ga, attr), h5::ReadStringAttribute(gb, attr))
+            << tag << " " << attr;
+      }
     }
   }
 }
@@ -307,6 +320,89 @@ TEST_F(EvaluateCli, RefusesInfeasibleDesignsUnlessAllowed) {
       EXPECT_NEAR(h5::ReadDoubleDataset(g, "violation_limit").data.front(), 0.01, 1e-15);
     }
   }
+}
+
+// A truth model: the fading drawn differs from the paper's, the bound failing is a finding
+// printed on stderr (exit 0), and the evaluation group records the truth keys and the findings;
+// the file conforms to the declared format.
+TEST_F(EvaluateCli, UnderATruthModelTheFailingBoundIsARecordedFinding) {
+  const auto r =
+      RunCli("evaluate " + design_ +
+             " --samples-per-slot 5000 --flights 100 --truth_su_k_db -10 --truth_se_m 2");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("finding under the truth model (S-U Rician K = -10 dB; S-E Nakagami m = 2)"),
+            std::string::npos)
+      << r.err;
+  EXPECT_EQ(r.err.find("indicates a bug"), std::string::npos) << r.err;
+  {
+    const h5::Object root = h5::OpenFile(design_, false);
+    const h5::Object g = h5::OpenGroup(root, "evaluation");
+    EXPECT_EQ(h5::ReadDoubleAttribute(g, "truth_su_k_db"), -10.0);
+    EXPECT_EQ(h5::ReadDoubleAttribute(g, "truth_se_m"), 2.0);
+    EXPECT_FALSE(h5::HasAttribute(g, "truth_kappa"));
+    EXPECT_EQ(h5::ReadStringAttribute(g, "truth_model"),
+              "S-U Rician K = -10 dB; S-E Nakagami m = 2");
+    // K = -10 dB: the S-U link fades nearly like Rayleigh, so (5) fails where the loop
+    // interference is weak; its part of the bound EE overstates the truth. (The whole bound EE
+    // need not: (6) is loose under Nakagami m = 2.)
+    const std::vector<std::int64_t> slots = h5::ReadIntDataset(g, "finding_slots_u");
+    EXPECT_GT(slots.size(), 10u);
+    for (std::int64_t n : slots) EXPECT_TRUE(n >= 1 && n <= 120) << n;
+    EXPECT_TRUE(h5::ReadIntDataset(g, "finding_slots_e").empty());
+    EXPECT_GT(h5::ReadDoubleAttribute(g, "ee_bound_excess_u_bits_per_j"),
+              h5::ReadDoubleAttribute(g, "ee_bound_excess_u_ci95"));
+    EXPECT_DOUBLE_EQ(h5::ReadDoubleAttribute(g, "ee_bound_excess_bits_per_j"),
+                     h5::ReadDoubleAttribute(g, "ee_bound_bits_per_j") -
+                         h5::ReadDoubleAttribute(g, "ee_ergodic_bits_per_j"));
+  }
+  const auto check = RunCli("info --check " + design_);
+  EXPECT_EQ(check.exit_code, 0) << check.out << check.err;
+  // An uncertain E: the EE per position and its distribution, recorded and conforming.
+  const auto e = RunCli("evaluate " + design_ +
+                        " --samples-per-slot 4096 --flights 0 --truth_eve_radius_m 80 "
+                        "--eve-positions 5");
+  ASSERT_EQ(e.exit_code, 0) << e.err;
+  EXPECT_NE(e.err.find("over 5 positions of E: EE mean"), std::string::npos) << e.err;
+  {
+    const h5::Object root = h5::OpenFile(design_, false);
+    const h5::Object g = h5::OpenGroup(root, "evaluation");
+    EXPECT_EQ(h5::ReadDoubleDataset(g, "eve_ee_bits_per_j").dims, std::vector<std::uint64_t>{5});
+    EXPECT_EQ(h5::ReadIntAttribute(g, "eve_positions"), 5);
+    EXPECT_LE(h5::ReadDoubleAttribute(g, "eve_ee_q05_ci95_low"),
+              h5::ReadDoubleAttribute(g, "eve_ee_q05_bits_per_j"));
+  }
+  const auto check_e = RunCli("info --check " + design_);
+  EXPECT_EQ(check_e.exit_code, 0) << check_e.out << check_e.err;
+  // Re-evaluating under the paper's model drops every truth object.
+  ASSERT_EQ(RunCli("evaluate " + design_ + " --samples-per-slot 5000 --quiet").exit_code, 0);
+  const h5::Object root = h5::OpenFile(design_, false);
+  const h5::Object g = h5::OpenGroup(root, "evaluation");
+  EXPECT_FALSE(h5::HasAttribute(g, "truth_model"));
+  EXPECT_FALSE(h5::HasAttribute(g, "truth_su_k_db"));
+  EXPECT_FALSE(h5::Exists(g, "finding_slots_u"));
+}
+
+TEST_F(EvaluateCli, BadTruthKeysAreRejectedInOneLineWithTheFileUntouched) {
+  const std::string before = ReadWhole(design_);
+  for (const auto& [args, message] : std::vector<std::pair<std::string, std::string>>{
+           {"--truth_su_k_db 60",
+            "truth key 'truth_su_k_db' = 60 is out of range: must be in "
+            "[-50, 50]"},
+           {"--truth_se_m 0.7",
+            "truth key 'truth_se_m' = 0.7 is out of range: must be in [0.5, "
+            "20] in steps of 0.5"},
+           {"--truth_se_m 2 --truth_se_k_db 3", "give at most one"},
+           {"--truth_kappa abc", "--truth_kappa = 'abc' is not a number"},
+           {"--truth_eve_radius_m 500", "truth_eve_radius_m"},
+           {"--truth_se_m 2 --precision float", "precision = float is not available"},
+           {"--truth_eve_radius_m 50 --eve-positions 1", "--eve-positions = 1 must be"},
+       }) {
+    const auto r = RunCli("evaluate " + design_ + " --samples-per-slot 1000 " + args);
+    EXPECT_EQ(r.exit_code, 2) << args << ": " << r.err;
+    EXPECT_NE(r.err.find(message), std::string::npos) << args << ": " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  }
+  EXPECT_EQ(ReadWhole(design_), before);
 }
 
 }  // namespace

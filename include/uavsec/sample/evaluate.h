@@ -5,9 +5,11 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "uavsec/model/design.h"
 #include "uavsec/model/scenario.h"
+#include "uavsec/model/truth.h"
 #include "uavsec/options.h"
 #include "uavsec/sample/isa.h"
 #include "uavsec/sample/kernel.h"
@@ -45,6 +47,9 @@ struct EvaluationOptions {
   // Flights drawn for the distribution of secrecy bits per flight (each slot's fading drawn
   // independently; flight k uses sample k of every slot); memory: see kMaxFlights.
   std::int64_t flights = 10'000;
+  // E's position draws under an uncertain E (truth_eve_radius_m > 0; unused otherwise): each costs
+  // E's rate sampled again in every slot (N x samples draws of the E links).
+  int eve_positions = 100;
   // Arithmetic of the kernel (kernel.h).
   Precision precision = Precision::kDouble;
   // Compiled variant of the kernel (isa.h); must be supported by this CPU.
@@ -104,6 +109,37 @@ struct Evaluation {
   double flight_bits_mean = 0, flight_bits_sd = 0;
   double flight_bits_q01 = 0, flight_bits_q05 = 0, flight_bits_q50 = 0;
   double wall_time_s = 0;
+
+  // The truth model drawn from (model/truth.h): the keys that differ from the paper's model
+  // (empty: the paper's model, whose evaluation is bit for bit the one without a truth model) and
+  // Truth::Describe(). Under a truth model the exact rates are the truth's, by numerical
+  // integration (fading_reference.h), so gap_u, gap_e may be negative.
+  TruthValues truth_values;
+  std::string truth_model = "paper";
+  // The audit under a truth model, where a failing bound is a finding about the paper's model,
+  // not a bug (empty under the paper's model): the slots (1..N) of random rates whose bound (5)
+  // exceeds the true E R_U (z_u < kViolationZ), and whose bound (6) falls below the true E R_E
+  // (z_e < kViolationZ). Only when audit_applicable.
+  std::vector<std::int64_t> finding_slots_u, finding_slots_e;
+  // How far the bound EE, objective (9), is from the true ergodic EE, with 95% CI half-widths
+  // (the bound is a number, so the CI is ee_ergodic's, StudentT95 x the delta-method stderr):
+  // ee_bound - ee_ergodic (> 0: the bound EE overstates the true EE), and the part of each bound:
+  // ee_bound minus the EE with bound (5) alone, resp. (6) alone, replaced by the MC rate.
+  double ee_bound_excess_bits_per_j = 0, ee_bound_excess_ci95 = 0;
+  double ee_bound_excess_u_bits_per_j = 0, ee_bound_excess_u_ci95 = 0;
+  double ee_bound_excess_e_bits_per_j = 0, ee_bound_excess_e_ci95 = 0;
+  // Under an uncertain E position (truth_eve_radius_m > 0; else empty): E's position draws (one
+  // per flight, eve_positions of them), the ergodic EE conditional on each,
+  // B dt sum_n [E R_U,n - E R_E,n(w)]^+ / E (E R_U,n the slot's estimate above, E R_E,n(w) from
+  // draws of its own at w), and that EE's distribution over positions: the mean with a Student t
+  // CI over positions, and the 5% and 50% quantiles with distribution-free order-statistic CIs
+  // (statistics.h: OrderStatisticInterval). The positions share one estimate of E R_U, whose error
+  // (about ee_ergodic_stderr) these CIs leave out. The per-slot results above are at E's nominal
+  // position.
+  Eigen::VectorXd eve_x_m, eve_y_m, eve_ee_bits_per_j;
+  double eve_ee_mean_bits_per_j = 0, eve_ee_mean_ci95 = 0;
+  QuantileInterval eve_ee_q05, eve_ee_q50;
+  bool IsTruthModel() const { return !truth_values.empty(); }
 };
 
 // Samples per chunk: the unit of work, of the precision check and of the batch means.
@@ -131,7 +167,7 @@ void SetIsaWord(EvaluationOptions* o, const std::string& what, const std::string
 // Every option of EvaluationOptions: its flag of `uavsec evaluate`, its key in a campaign file's
 // [campaign] section (campaigns derive the seed and stream of each job, and run each job on one
 // thread), its range and help. The defaults are EvaluationOptions' own.
-inline constexpr OptionTable<EvaluationOptions, 9> kEvaluationKeys{{
+inline constexpr OptionTable<EvaluationOptions, 10> kEvaluationKeys{{
     {.name = "samples_per_slot",
      .flag = "samples-per-slot",
      .key = "samples_per_slot",
@@ -169,6 +205,11 @@ inline constexpr OptionTable<EvaluationOptions, 9> kEvaluationKeys{{
      .member = &EvaluationOptions::flights,
      .range = {0, static_cast<double>(kMaxFlights)},
      .help = "flights simulated for the distribution of secrecy bits per flight"},
+    {.name = "eve_positions",
+     .flag = "eve-positions",
+     .member = &EvaluationOptions::eve_positions,
+     .range = {2, static_cast<double>(kMaxEvePositions)},
+     .help = "E's positions drawn (one per flight) when --truth_eve_radius_m > 0"},
     {.name = "precision",
      .flag = "precision",
      .help = "double or float",
@@ -189,6 +230,12 @@ inline constexpr OptionTable<EvaluationOptions, 9> kEvaluationKeys{{
 double DeterministicTolerance(Precision precision);
 
 Evaluation Evaluate(const Scenario& s, const Design& d, const EvaluationOptions& options);
+// The same under the truth model `truth` (MakeTruth against `s`): the design and the bounds are
+// those of `s`, the draws the truth's. A paper's truth (IsPaper()) gives the evaluation above bit
+// for bit; any other runs the truth kernel (truth_kernel.h), in double precision only (InputError
+// for --precision float).
+Evaluation Evaluate(const Scenario& s, const Design& d, const EvaluationOptions& options,
+                    const Truth& truth);
 
 }  // namespace uavsec
 

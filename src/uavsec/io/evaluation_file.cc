@@ -105,6 +105,41 @@ void WriteEvaluationGroup(const h5::Object& parent, const Evaluation& ev,
   for (const std::string& key : defaulted_scenario_keys)
     defaulted += (defaulted.empty() ? "" : " ") + key;
   h5::WriteAttribute(g, "defaulted_scenario_keys", defaulted);
+  // The truth model: nothing under the paper's model (absent = the paper's; such files stay as
+  // they were before truth models), else its keys (kTruthKeys' names) and the audit's findings.
+  if (ev.IsTruthModel()) {
+    h5::WriteAttribute(g, "truth_model", ev.truth_model);
+    for (const auto& [key, value] : ev.truth_values) h5::WriteAttribute(g, key, value);
+    const auto slots = [&](const char* name, const std::vector<std::int64_t>& v) {
+      h5::WriteDataset(g, name, v, {v.size()}, "");
+    };
+    slots("finding_slots_u", ev.finding_slots_u);
+    slots("finding_slots_e", ev.finding_slots_e);
+    h5::WriteAttribute(g, "ee_bound_excess_bits_per_j", ev.ee_bound_excess_bits_per_j);
+    h5::WriteAttribute(g, "ee_bound_excess_ci95", ev.ee_bound_excess_ci95);
+    h5::WriteAttribute(g, "ee_bound_excess_u_bits_per_j", ev.ee_bound_excess_u_bits_per_j);
+    h5::WriteAttribute(g, "ee_bound_excess_u_ci95", ev.ee_bound_excess_u_ci95);
+    h5::WriteAttribute(g, "ee_bound_excess_e_bits_per_j", ev.ee_bound_excess_e_bits_per_j);
+    h5::WriteAttribute(g, "ee_bound_excess_e_ci95", ev.ee_bound_excess_e_ci95);
+    if (ev.eve_ee_bits_per_j.size() > 0) {
+      h5::WriteVector(g, "eve_x_m", ev.eve_x_m, "m");
+      h5::WriteVector(g, "eve_y_m", ev.eve_y_m, "m");
+      h5::WriteVector(g, "eve_ee_bits_per_j", ev.eve_ee_bits_per_j, "bit/J");
+      h5::WriteAttribute(g, "eve_positions", ev.eve_ee_bits_per_j.size());
+      h5::WriteAttribute(g, "eve_ee_mean_bits_per_j", ev.eve_ee_mean_bits_per_j);
+      h5::WriteAttribute(g, "eve_ee_mean_ci95_low",
+                         ev.eve_ee_mean_bits_per_j - ev.eve_ee_mean_ci95);
+      h5::WriteAttribute(g, "eve_ee_mean_ci95_high",
+                         ev.eve_ee_mean_bits_per_j + ev.eve_ee_mean_ci95);
+      for (const auto& [name, q] :
+           {std::pair{"q05", ev.eve_ee_q05}, std::pair{"q50", ev.eve_ee_q50}}) {
+        const std::string base = std::string("eve_ee_") + name;
+        h5::WriteAttribute(g, base + "_bits_per_j", q.estimate);
+        h5::WriteAttribute(g, base + "_ci95_low", q.low);
+        h5::WriteAttribute(g, base + "_ci95_high", q.high);
+      }
+    }
+  }
 }
 
 DesignEvaluationUpdate::DesignEvaluationUpdate(const std::string& path)
