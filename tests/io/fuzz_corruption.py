@@ -79,7 +79,7 @@ class Fuzz:
         self.cli("evaluate", f"{w}/evaluated.h5", "--samples-per-slot", "1000", "--flights", "20",
                  "--quiet")
         with open(f"{w}/tiny.ini", "w") as f:
-            f.write("[campaign]\nname = fuzz\nalgorithms = P/BET NJ/T\nseed = 3\n"
+            f.write("[campaign]\nname = fuzz\nalgorithms = P&T P/BET\nseed = 3\n"
                     "samples_per_slot = 1000\nflights = 20\n"
                     "[scenario]\nq0_y_m = -200\nqf_y_m = 200\n[sweep]\nt_s = 12\n")
         self.cli("campaign", "run", f"{w}/tiny.ini", "--out", f"{w}/campaign", "--quiet")

@@ -34,7 +34,8 @@ inline CliResult RunCli(const std::string& args) {
   const std::string tag = std::to_string(::getpid()) + "_" + std::to_string(std::rand());
   const std::string out = (dir / ("uavsec_out_" + tag)).string();
   const std::string err = (dir / ("uavsec_err_" + tag)).string();
-  const std::string command = std::string(UAVSEC_CLI) + " " + args + " >" + out + " 2>" + err;
+  std::string command = UAVSEC_CLI;  // appended in place, as SourcePath below
+  command += " " + args + " >" + out + " 2>" + err;
   const int status = std::system(command.c_str());
   CliResult r{WIFEXITED(status) ? WEXITSTATUS(status) : -1, ReadWhole(out), ReadWhole(err)};
   std::filesystem::remove(out);
@@ -62,8 +63,13 @@ inline pid_t StartCli(const std::vector<std::string>& args,
   return child;
 }
 
+// Appended in place: GCC 12 reports a false -Warray-bounds on operator+ of a literal's string
+// here once inlined (at -O1).
 inline std::string SourcePath(const std::string& relative) {
-  return std::string(UAVSEC_SOURCE_DIR) + "/" + relative;
+  std::string path = UAVSEC_SOURCE_DIR;
+  path += '/';
+  path += relative;
+  return path;
 }
 
 }  // namespace uavsec::testing
