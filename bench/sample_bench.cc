@@ -2,8 +2,10 @@
 //  - the naive baseline: std::mt19937_64 + std::exponential_distribution + std::log2 per sample;
 //  - the production kernel (batched Philox4x32-10 + vectorized logs), double and float, compiled
 //    for each instruction set this CPU has (the best one is what `evaluate` runs by default);
-//  - the truth-model kernel (sample/truth_kernel.h: scalar, over fading::Gain) on the paper's
-//    models and on Rician / Nakagami ones, against the vectorized Rayleigh kernel;
+//  - the truth-model kernel (sample/truth_kernel.h, vectorized like the Rayleigh kernel) on the
+//    paper's models and on Rician / Nakagami ones, each against a naive sampler of the same model
+//    (std::mt19937_64 + std::normal_distribution for Rician, std::gamma_distribution for
+//    Nakagami, std::exponential_distribution for Rayleigh, std::log2), on one thread;
 //  - a whole evaluation of an N = 320 design at 1e6 samples per slot;
 // on 1 and 2 threads, in samples per second (one sample = one X and one Z draw and both rates).
 // Every case is repeated and the repetitions of all cases are interleaved in random order, so a
@@ -17,6 +19,7 @@
 #include <cstdio>
 #include <random>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include "bench_support.h"
@@ -82,13 +85,18 @@ void Kernel(benchmark::State& state, Isa isa, Precision precision) {
 }
 
 // The truth kernel on the same slot: `values` picks the models (empty: the paper's models, drawn
-// by the scalar truth kernel instead of the vectorized one).
-constexpr std::int64_t kTruthSamples = 1 << 22;
-void TruthKernel(benchmark::State& state, const uavsec::TruthValues& values) {
+// by the truth kernel instead of the Rayleigh one).
+constexpr std::int64_t kTruthSamples = 1 << 24;
+constexpr std::int64_t kNaiveTruthSamples = 1 << 22;
+
+TruthSlotSampler TypicalTruthSlot(const uavsec::TruthValues& values) {
   const Scenario s = MakeScenario({});
-  const Truth t = MakeTruth(values, s);
-  const TruthSlotSampler p =
-      MakeTruthSlotSampler(MakeSlotLink(s, {0, 0}, s.source_power_avg_w, s.jam_power_avg_w), t);
+  return MakeTruthSlotSampler(MakeSlotLink(s, {0, 0}, s.source_power_avg_w, s.jam_power_avg_w),
+                              MakeTruth(values, s));
+}
+
+void TruthKernel(benchmark::State& state, const uavsec::TruthValues& values) {
+  const TruthSlotSampler p = TypicalTruthSlot(values);
   for (auto _ : state) {
     double total = 0.0;
     for (std::int64_t c = 0; c < kTruthSamples / kChunkSamples; ++c) {
@@ -101,11 +109,70 @@ void TruthKernel(benchmark::State& state, const uavsec::TruthValues& values) {
   state.SetItemsProcessed(state.iterations() * kTruthSamples);
 }
 
+// One link's gain drawn the textbook way: LoS 1; Rayleigh Exp(1); Rician
+// |sqrt(k/(k+1)) + N(0, 1/(2(k+1))) + i N(0, 1/(2(k+1)))|^2; Nakagami Gamma(m, 1/m).
+class NaiveGain {
+ public:
+  explicit NaiveGain(const fading::Model& model) {
+    if (std::holds_alternative<fading::Rayleigh>(model)) {
+      kind_ = Kind::kRayleigh;
+    } else if (const auto* r = std::get_if<fading::Rician>(&model); r && std::isfinite(r->k)) {
+      kind_ = Kind::kRician;
+      los_ = std::sqrt(r->k / (r->k + 1.0));
+      normal_ = std::normal_distribution<double>(0.0, std::sqrt(0.5 / (r->k + 1.0)));
+    } else if (const auto* n = std::get_if<fading::Nakagami>(&model)) {
+      kind_ = Kind::kNakagami;
+      gamma_ = std::gamma_distribution<double>(n->m, 1.0 / n->m);
+    }
+  }
+  double operator()(std::mt19937_64& rng) {
+    switch (kind_) {
+      case Kind::kRayleigh:
+        return exponential_(rng);
+      case Kind::kRician: {
+        const double in_phase = los_ + normal_(rng), quadrature = normal_(rng);
+        return in_phase * in_phase + quadrature * quadrature;
+      }
+      case Kind::kNakagami:
+        return gamma_(rng);
+      case Kind::kLos:
+        break;
+    }
+    return 1.0;
+  }
+
+ private:
+  enum class Kind { kLos, kRayleigh, kRician, kNakagami } kind_ = Kind::kLos;
+  double los_ = 0.0;
+  std::exponential_distribution<double> exponential_{1.0};
+  std::normal_distribution<double> normal_;
+  std::gamma_distribution<double> gamma_;
+};
+
+// The naive sampler of the same truth model and slot as TruthKernel: both rates per sample.
+void NaiveTruth(benchmark::State& state, const uavsec::TruthValues& values) {
+  const TruthSlotSampler p = TypicalTruthSlot(values);
+  for (auto _ : state) {
+    std::mt19937_64 rng(1234);
+    NaiveGain g_su(p.source_uav), x(p.rsi), g_ue(p.uav_eve), z(p.source_eve);
+    double total = 0.0;
+    for (std::int64_t i = 0; i < kNaiveTruthSamples; ++i) {
+      const double ru = std::log2(1.0 + p.a * g_su(rng) / (p.b * x(rng) + p.c));
+      const double re = std::log2(1.0 + p.s * z(rng) / (p.j * g_ue(rng) + p.c));
+      total += ru + re;
+    }
+    benchmark::DoNotOptimize(total);
+  }
+  state.SetItemsProcessed(state.iterations() * kNaiveTruthSamples);
+}
+
 const std::vector<std::pair<std::string, uavsec::TruthValues>>& TruthCases() {
   static const std::vector<std::pair<std::string, uavsec::TruthValues>> cases = {
       {"truth/paper_models", {}},
       {"truth/su_rician_10db", {{"truth_su_k_db", 10.0}}},
       {"truth/se_nakagami_2", {{"truth_se_m", 2.0}}},
+      {"truth/se_nakagami_1.5", {{"truth_se_m", 1.5}}},
+      {"truth/rsi_rician_3db", {{"truth_rsi_k_db", 3.0}}},
       {"truth/all_four_fading",
        {{"truth_su_k_db", 10.0},
         {"truth_ue_k_db", 10.0},
@@ -151,6 +218,9 @@ int main(int argc, char** argv) {
   for (const auto& [name, values] : TruthCases()) {
     bench::OneCallPerRepetition(benchmark::RegisterBenchmark(name.c_str(), TruthKernel, values),
                                 "threads", {1});
+    bench::OneCallPerRepetition(
+        benchmark::RegisterBenchmark(("naive_" + name).c_str(), NaiveTruth, values), "threads",
+        {1});
   }
   bench::OneCallPerRepetition(benchmark::RegisterBenchmark("evaluate_n320_1e6", EvaluateDesign),
                               "threads", {1, 2});
@@ -174,12 +244,16 @@ int main(int argc, char** argv) {
       }
     }
   }
+  std::printf("\ntruth kernel against a naive sampler of the same model, one thread\n");
+  std::printf("%-26s %12s %12s %10s %s\n", "model", "kernel/s", "naive/s", "ratio",
+              "(kernel vs Rayleigh kernel)");
   for (const auto& [name, values] : TruthCases()) {
-    const double r = rate(name + "/threads:1");
+    const double r = rate(name + "/threads:1"), naive = rate("naive_" + name + "/threads:1");
     if (std::isnan(r)) continue;
-    std::printf("%-26s %8d %12.3e %9.2fx  (%.3fx %s)\n", name.c_str(), 1, r, r / naive1,
+    std::printf("%-26s %12.3e %12.3e %9.2fx  (%.3fx %s)\n", name.c_str(), r, naive, r / naive,
                 r / rate(best + "/threads:1"), best.c_str());
   }
+  std::printf("(target >= 4x for every fading model)\n");
   std::printf("\n%s over naive, one thread: %.2fx (target >= 5x)\n", best.c_str(),
               rate(best + "/threads:1") / naive1);
   std::printf("%s scaling 1 -> 2 threads: %.2fx median, %.2fx best (target >= 1.85x)\n",

@@ -61,8 +61,10 @@ if(NOT UAVSEC_RANDOM123_INCLUDE_DIR IN_LIST CMAKE_CXX_IMPLICIT_INCLUDE_DIRECTORI
                               "${UAVSEC_RANDOM123_INCLUDE_DIR}")
 endif()
 
-# The Monte Carlo kernel alone uses -ffast-math, so GCC vectorizes its logarithms through libmvec.
+# The Monte Carlo kernels alone (Rayleigh and truth) use -ffast-math, so GCC vectorizes their
+# logarithms (and the truth kernel's cosines) through libmvec.
 set_source_files_properties(uavsec/sample/kernel.cc PROPERTIES COMPILE_OPTIONS "-ffast-math;-O3")
 set_source_files_properties(uavsec/sample/random.cc PROPERTIES COMPILE_OPTIONS "-O3")
-set_source_files_properties(uavsec/sample/truth_kernel.cc PROPERTIES COMPILE_OPTIONS "-O3")
+set_source_files_properties(uavsec/sample/truth_kernel.cc PROPERTIES COMPILE_OPTIONS
+                            "-ffast-math;-O3")
 target_link_libraries(uavsec PUBLIC m mvec)

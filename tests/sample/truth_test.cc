@@ -176,9 +176,102 @@ TEST(TruthKernel, RayleighLimitsAgreeWithThePapersClosedForm) {
 
 bool SameBits(double x, double y) { return std::memcmp(&x, &y, sizeof x) == 0; }
 
+// One sample the slow way, as random.h's TruthDraws documents it: link `link` of sample i takes
+// word w of its draw from word w % 4 of Random123's Philox4x32-10 at pair index
+// (stream << 48) + ((i / 256) B + w / 4) 256 + i % 256, B = ceil(words / 4), through fading.h's
+// scalar transforms, rates in plain double (this file is not compiled with -ffast-math).
+struct TruthRates {
+  double u, e;
+};
+double ReferenceGain(const fading::Model& model, std::uint64_t stream_number, std::uint64_t i,
+                     const SampleStream& where) {
+  const int words = fading::Words(model);
+  const std::uint64_t blocks = static_cast<std::uint64_t>((words + 3) / 4);
+  return fading::Gain(model, [&](int w) {
+    const std::uint64_t pair = (stream_number << 48) +
+                               ((i / 256) * blocks + static_cast<std::uint64_t>(w / 4)) * 256 +
+                               i % 256;
+    return PhiloxReference({static_cast<std::uint32_t>(pair),
+                            static_cast<std::uint32_t>(pair >> 32), where.slot, where.stream},
+                           KeyFromSeed(where.seed))[static_cast<std::size_t>(w % 4)];
+  });
+}
+TruthRates ReferenceTruthSample(const TruthSlotSampler& p, const SampleStream& where,
+                                std::uint64_t i) {
+  const std::uint64_t eve = static_cast<std::uint64_t>(p.eve_position + 1) << 3;
+  const double g_su = ReferenceGain(p.source_uav, 1, i, where);
+  const double x = ReferenceGain(p.rsi, 2, i, where);
+  const double g_ue = ReferenceGain(p.uav_eve, 3 + eve, i, where);
+  const double z = ReferenceGain(p.source_eve, 4 + eve, i, where);
+  return {std::log2(1.0 + p.a * g_su / (p.b * x + p.c)),
+          std::log2(1.0 + p.s * z / (p.j * g_ue + p.c))};
+}
+
+// The vectorized kernel draws the documented samples on every instruction set: sample by sample
+// (instantaneous secrecy rates, and E's rate alone at a position draw) and in the summed moments
+// (from a batch other than the first, ending inside a batch), within a few ulp of libmvec's
+// against glibc's scalar functions, for every model on each link.
+TEST(TruthKernel, EverySampleIsTheDocumentedOneOnEveryInstructionSet) {
+  const Scenario s = MakeScenario({{"sigma_rsi2_dbm", -70.0}});
+  const std::vector<TruthValues> models = {
+      {{"truth_su_k_db", 10.0}},
+      {{"truth_se_m", 2.0}},
+      {{"truth_se_m", 0.5}},
+      {{"truth_se_m", 7.5}},
+      {{"truth_se_k_db", -3.0}},
+      {{"truth_su_k_db", 10.0},
+       {"truth_ue_k_db", 10.0},
+       {"truth_se_m", 2.5},
+       {"truth_rsi_k_db", 3.0}},
+  };
+  const SampleStream where{0x5eedull, 6, 13};
+  const std::uint64_t count = 3 * kBatchPairs + 17, first = 2 * kBatchPairs;
+  std::vector<double> out(count);
+  int isas = 0;
+  for (const TruthValues& values : models) {
+    const Truth t = MakeTruth(values, s);
+    const TruthSlotSampler p = SlotUnder(t, s, {120, -40}, s.source_power_max_w, s.jam_power_avg_w);
+    TruthSlotSampler at_position = p;
+    at_position.eve_position = 5;
+    long double su = 0, sse = 0, ss = 0, se_at = 0;
+    for (std::uint64_t i = first; i < first + count; ++i) {
+      const TruthRates r = ReferenceTruthSample(p, where, i);
+      su += static_cast<long double>(r.u - p.ref_u);
+      sse += static_cast<long double>((r.e - p.ref_e) * (r.e - p.ref_e));
+      ss += static_cast<long double>(std::max(r.u - r.e, 0.0) - p.ref_s);
+      se_at += static_cast<long double>(ReferenceTruthSample(at_position, where, i).e - p.ref_e);
+    }
+    const double n = static_cast<double>(count), scale = std::max(1.0, p.ref_u + p.ref_e);
+    isas = 0;
+    for (Isa isa : {Isa::kBaseline, Isa::kAvx2, Isa::kAvx512}) {
+      if (!IsaSupported(isa)) continue;
+      ++isas;
+      SampleInstantSecrecyTruth(p, where, count, out.data(), isa);
+      for (std::uint64_t i = 0; i < count; ++i) {
+        const TruthRates r = ReferenceTruthSample(p, where, i);
+        ASSERT_NEAR(out[i], std::max(r.u - r.e, 0.0),
+                    1e-12 * std::max(1.0, std::abs(r.u) + std::abs(r.e)))
+            << t.Describe() << " sample " << i << " on " << IsaName(isa);
+      }
+      const RateMoments m = SampleSlotTruth(p, where, first, count, isa);
+      ASSERT_EQ(m.count, static_cast<std::int64_t>(count));
+      EXPECT_NEAR(m.sum_u / n, static_cast<double>(su) / n, 1e-12 * scale) << IsaName(isa);
+      EXPECT_NEAR(m.sumsq_e / n, static_cast<double>(sse) / n, 1e-12 * scale * scale);
+      EXPECT_NEAR(m.sum_s / n, static_cast<double>(ss) / n, 1e-12 * scale) << IsaName(isa);
+      TruthSlotSampler shifted = at_position;
+      shifted.ref_e = p.ref_e;
+      const RateMoments e = SampleEveRateTruth(shifted, where, first, count, isa);
+      EXPECT_NEAR(e.sum_e / n, static_cast<double>(se_at) / n, 1e-12 * scale) << IsaName(isa);
+      EXPECT_EQ(e.sum_u, 0.0);
+    }
+  }
+  EXPECT_GE(isas, 1);
+}
+
 // Named streams: the S-E draws do not depend on the S-U model (and so R_E is bit for bit the same
-// under either), and the draws are the same on every instruction set.
-TEST(TruthKernel, EachLinkDrawsFromItsOwnStreamOnEveryInstructionSet) {
+// under either). A sample's value does not depend on where a call starts or ends (every batch is
+// computed whole), so results are bit-identical however the samples are split over calls.
+TEST(TruthKernel, EachLinkDrawsFromItsOwnStreamAndSamplesDoNotDependOnTheSplit) {
   const Scenario s = MakeScenario({});
   const Eigen::Vector2d q(120, -40);
   const TruthSlotSampler a = SlotUnder(MakeTruth({{"truth_su_k_db", 10.0}, {"truth_se_m", 2.0}}, s),
@@ -189,16 +282,16 @@ TEST(TruthKernel, EachLinkDrawsFromItsOwnStreamOnEveryInstructionSet) {
   const RateMoments mb = SampleSlotTruth(b, {9, 1, 4}, 512, 4096);
   EXPECT_TRUE(SameBits(ma.sum_e, mb.sum_e) && SameBits(ma.sumsq_e, mb.sumsq_e));
   EXPECT_FALSE(SameBits(ma.sum_u, mb.sum_u));
-  for (Isa isa : {Isa::kBaseline, Isa::kAvx2, Isa::kAvx512}) {
-    if (!IsaSupported(isa)) continue;
-    const RateMoments m = SampleSlotTruth(a, {9, 1, 4}, 512, 4096, isa);
-    EXPECT_TRUE(SameBits(m.sum_u, ma.sum_u) && SameBits(m.sum_e, ma.sum_e)) << IsaName(isa);
-  }
   // Samples [512, 4608) are the same whether drawn in one call or two.
   RateMoments parts = SampleSlotTruth(a, {9, 1, 4}, 512, 2048);
   parts.Add(SampleSlotTruth(a, {9, 1, 4}, 2560, 2048));
   EXPECT_NEAR(parts.sum_u, ma.sum_u, 1e-12 * std::abs(ma.sumsq_u) + 1e-12);
   EXPECT_EQ(parts.count, ma.count);
+  // The first 300 samples are the same bits whether the call ends inside their batch or later.
+  std::vector<double> short_run(300), long_run(1000);
+  SampleInstantSecrecyTruth(a, {9, 1, 4}, short_run.size(), short_run.data());
+  SampleInstantSecrecyTruth(a, {9, 1, 4}, long_run.size(), long_run.data());
+  EXPECT_EQ(std::memcmp(short_run.data(), long_run.data(), sizeof(double) * short_run.size()), 0);
 }
 
 void ExpectBitIdentical(const Eigen::VectorXd& x, const Eigen::VectorXd& y, const char* what) {

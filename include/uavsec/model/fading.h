@@ -109,22 +109,39 @@ struct Rayleigh {
 };
 
 // Rician with K-factor k (linear; +inf is LoS): G = |sqrt(k/(k+1)) + CN(0, 1/(k+1))|^2, the
-// scattered part drawn as sqrt(-ln u) e^{2 pi i u'} (Box-Muller). K = 0 is Rayleigh in law.
+// scattered part drawn as sqrt(E) e^{i phi}, E = -ln u, phi = 2 pi u' (Box-Muller). Expanded,
+// G = (k + E + 2 sqrt(k E) cos phi) / (k + 1): one logarithm, one square root and one cosine, the
+// form the vectorized truth kernel computes too (Finite()). K = 0 is Rayleigh, the same draws.
 struct Rician {
   enum Word : int { kScatterPower = 0, kScatterPhase, kWords };
   double k;
   static Rician FromDb(double k_db) { return Rician{std::pow(10.0, k_db / 10.0)}; }
   int Words() const { return kWords; }
   static constexpr double MeanGain() { return 1.0; }
+  // The transform at a finite k, its constants computed once per link.
+  template <typename Real>
+  struct FiniteTransform {
+    Real k, two_sqrt_k, inv_k1;
+    Real operator()(std::uint32_t power_word, std::uint32_t phase_word) const {
+      const Real scatter_power = ExponentialFromWord<Real>(power_word);
+      const Real phase =
+          static_cast<Real>(2.0 * std::numbers::pi) * UniformFromWord<Real>(phase_word);
+      const Real g =
+          (k + scatter_power + two_sqrt_k * std::sqrt(scatter_power) * std::cos(phase)) * inv_k1;
+      // G >= 0 exactly: (sqrt k - sqrt E)^2 <= k + E + 2 sqrt(k E) cos phi; rounding at the
+      // cancellation (E = k, phi = pi) may not take it below 0.
+      return g > Real(0) ? g : Real(0);
+    }
+  };
+  template <typename Real>
+  FiniteTransform<Real> Finite() const {
+    return {static_cast<Real>(k), static_cast<Real>(2.0 * std::sqrt(k)),
+            static_cast<Real>(1.0 / (k + 1.0))};
+  }
   template <typename Real, typename WordAt>
   Real Gain(const WordAt& word) const {
     if (std::isinf(k)) return Real(1);
-    const Real scatter = std::sqrt(ExponentialFromWord<Real>(word(kScatterPower)));
-    const Real phase =
-        static_cast<Real>(2.0 * std::numbers::pi) * UniformFromWord<Real>(word(kScatterPhase));
-    const Real in_phase = static_cast<Real>(std::sqrt(k)) + scatter * std::cos(phase);
-    const Real quadrature = scatter * std::sin(phase);
-    return (in_phase * in_phase + quadrature * quadrature) / static_cast<Real>(k + 1.0);
+    return Finite<Real>()(word(kScatterPower), word(kScatterPhase));
   }
   // ln E[exp(-x G)] = ln((k+1)/(k+1+x)) - k x/(k+1+x).
   long double LogLaplace(long double x) const {
@@ -136,7 +153,10 @@ struct Rician {
 
 // Nakagami-m amplitude, G ~ Gamma(m, 1/m), for m a positive multiple of 1/2: the sum of floor(m)
 // exponentials and, for half-integer m, one Gamma(1/2) = -ln u cos^2(2 pi u') (a squared
-// Gaussian / 2), all over m. m = 1 is Rayleigh (the same draws, bit for bit).
+// Gaussian / 2), all over m. The exponentials' sum is taken as -ln of their uniforms' product, one
+// logarithm per draw (the vectorized truth kernel's form too); the product of at most 20 uniforms
+// >= 2^-32 stays a normal double, so it is formed in double. m = 1 is Rayleigh, the same draws
+// bit for bit.
 struct Nakagami {
   double m;
   // Words of one draw: [0, floor(m)) the exponentials, then (half-integer m) the last two.
@@ -146,15 +166,19 @@ struct Nakagami {
   int HalfPhaseWord() const { return Exponentials() + 1; }
   int Words() const { return Exponentials() + (HalfInteger() ? 2 : 0); }
   static constexpr double MeanGain() { return 1.0; }
+  // The Gamma(1/2) part: -ln u cos^2(2 pi u').
+  template <typename Real>
+  static Real HalfGain(std::uint32_t exponential_word, std::uint32_t phase_word) {
+    const Real c =
+        std::cos(static_cast<Real>(2.0 * std::numbers::pi) * UniformFromWord<Real>(phase_word));
+    return ExponentialFromWord<Real>(exponential_word) * c * c;
+  }
   template <typename Real, typename WordAt>
   Real Gain(const WordAt& word) const {
-    Real sum = Real(0);
-    for (int i = 0; i < Exponentials(); ++i) sum += ExponentialFromWord<Real>(word(i));
-    if (HalfInteger()) {
-      const Real c = std::cos(static_cast<Real>(2.0 * std::numbers::pi) *
-                              UniformFromWord<Real>(word(HalfPhaseWord())));
-      sum += ExponentialFromWord<Real>(word(HalfExponentialWord())) * c * c;
-    }
+    double product = 1.0;
+    for (int i = 0; i < Exponentials(); ++i) product *= UniformFromWord<double>(word(i));
+    Real sum = static_cast<Real>(-std::log(product));
+    if (HalfInteger()) sum += HalfGain<Real>(word(HalfExponentialWord()), word(HalfPhaseWord()));
     return sum / static_cast<Real>(m);
   }
   // ln E[exp(-x G)] = -m ln(1 + x/m).

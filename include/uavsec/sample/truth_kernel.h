@@ -34,9 +34,12 @@ TruthSlotSampler MakeEveSlotSampler(const SlotLink& world_link, const Truth& tru
 Eigen::Vector2d DrawEvePosition(const Truth& truth, const Eigen::Vector2d& nominal_m,
                                 std::uint64_t seed, std::uint32_t stream, int position);
 
-// SampleSlot and SampleInstantSecrecy under a truth model: a scalar kernel over fading::Gain, in
-// double, in sample order (bit-identical on every instruction set: `isa` only picks the Philox
-// build). `first` must be a multiple of kBatchPairs.
+// SampleSlot and SampleInstantSecrecy under a truth model, in double: fading.h's transforms
+// vectorized over batches of kBatchPairs samples, compiled for each instruction set (`isa`, which
+// the CPU must support, picks the build). A sample's value does not depend on how the samples are
+// split over calls (every batch is computed whole), so results are bit-identical for any thread
+// count; across instruction sets they agree to a few ulp, as SampleSlot's do. `first` must be a
+// multiple of kBatchPairs.
 RateMoments SampleSlotTruth(const TruthSlotSampler& slot, const SampleStream& where,
                             std::uint64_t first, std::uint64_t count, Isa isa = BestIsa());
 // Sums of R_E only (sum_e, sumsq_e; the R_U and secrecy sums stay 0).

@@ -1,9 +1,16 @@
-// The Monte Carlo kernel under a truth model (kernel.h: TruthSlotSampler). Unlike kernel.cc this
-// file is compiled without -ffast-math: the gains go through fading.h's scalar transforms (Box-
-// Muller's cos/sin, the Nakagami sums), whose results must not depend on the instruction set.
+// The Monte Carlo kernel under a truth model (truth_kernel.h). Like kernel.cc (whose design it
+// follows) this file is compiled with -ffast-math, so that GCC vectorizes the transforms of
+// fading.h (logarithm, cosine, square root) and the rates' log1p through glibc's vector math
+// library (libmvec); the kernel body is inlined into one wrapper per instruction set (isa.h), each
+// compiled for its own. Every loop over a batch runs the full kBatchPairs samples (a partial last
+// batch is computed and then left out of the sums), so each sample takes the same vector code
+// path wherever it falls in a call: the results do not depend on how the samples are split over
+// calls or threads. Across instruction sets they agree to a few ulp (libmvec's widths differ), as
+// the Rayleigh kernel's do.
 #include "uavsec/sample/truth_kernel.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <numbers>
 
@@ -14,50 +21,202 @@ namespace {
 
 constexpr double kInvLn2 = 1.0 / std::numbers::ln2;
 
-// The gains of link `stream` for the kBatchPairs samples of batch `batch` (TruthDraws' layout).
-void LinkGains(const fading::Model& model, std::uint64_t stream, std::uint64_t batch,
-               const SampleStream& where, PhiloxKey key, Isa isa, double* gain) {
-  const int words = fading::Words(model);
-  if (words == 0) {  // LoS: G = 1, nothing drawn
-    std::fill(gain, gain + kBatchPairs, 1.0);
-    return;
+// -ffast-math assumes finite numbers (std::isinf folds to false), so an infinite K is told by its
+// exponent bits.
+bool IsFinite(double x) {
+  constexpr std::uint64_t kExponent = 0x7ff0000000000000ull;
+  return (std::bit_cast<std::uint64_t>(x) & kExponent) != kExponent;
+}
+
+// One link's fading model, resolved once per call into what the batch loops need.
+struct LinkPlan {
+  enum class Kind { kUnit, kExponential, kRician, kNakagami } kind = Kind::kUnit;
+  int blocks = 0;  // Philox outputs per sample (TruthDraws::Blocks)
+  fading::Rician::FiniteTransform<double> rician{};
+  int exponentials = 0;  // Nakagami: words whose uniforms multiply
+  bool half = false;     // Nakagami: half-integer m
+  int half_exponential_word = 0, half_phase_word = 0;
+  double m = 1.0;
+  std::uint64_t stream = 0;  // TruthDraws::StreamNumber
+};
+
+LinkPlan PlanLink(const fading::Model& model, std::uint64_t stream) {
+  LinkPlan plan;
+  plan.stream = stream;
+  plan.blocks = TruthDraws::Blocks(fading::Words(model));
+  if (std::holds_alternative<fading::Rayleigh>(model)) {
+    plan.kind = LinkPlan::Kind::kExponential;
+  } else if (const auto* r = std::get_if<fading::Rician>(&model); r && IsFinite(r->k)) {
+    plan.kind = LinkPlan::Kind::kRician;
+    plan.rician = r->Finite<double>();
+  } else if (const auto* n = std::get_if<fading::Nakagami>(&model)) {
+    plan.kind = LinkPlan::Kind::kNakagami;
+    plan.exponentials = n->Exponentials();
+    plan.half = n->HalfInteger();
+    plan.half_exponential_word = n->HalfExponentialWord();
+    plan.half_phase_word = n->HalfPhaseWord();
+    plan.m = n->m;
   }
-  const int blocks = TruthDraws::Blocks(words);
-  alignas(64) std::uint32_t w[TruthDraws::kMaxBlocks][kPhiloxWords][kBatchPairs];
-  for (int k = 0; k < blocks; ++k) {
-    PhiloxBatch(TruthDraws::FirstPair(stream, batch, blocks, k), where.slot, where.stream, key,
-                w[k], isa);
+  if (plan.kind == LinkPlan::Kind::kUnit) plan.blocks = 0;  // LoS (or K = +inf): nothing drawn
+  return plan;
+}
+
+using Words = std::uint32_t[TruthDraws::kMaxBlocks][kPhiloxWords][kBatchPairs];
+
+// The gains of one link for the kBatchPairs samples of batch `batch` (TruthDraws' layout: word i
+// of a draw is word i % 4 of block i / 4), each model's transform written as loops over the batch
+// for the vectorizer.
+__attribute__((always_inline)) inline void LinkGains(const LinkPlan& plan, std::uint64_t batch,
+                                                     const SampleStream& where, PhiloxKey key,
+                                                     Isa isa, Words& w, double* __restrict gain) {
+  for (int k = 0; k < plan.blocks; ++k) {
+    PhiloxBatch(TruthDraws::FirstPair(plan.stream, batch, plan.blocks, k), where.slot, where.stream,
+                key, w[k], isa);
   }
-  std::visit(
-      [&](const auto& f) {
-        for (int j = 0; j < kBatchPairs; ++j) {
-          gain[j] = f.template Gain<double>(
-              [&](int i) { return w[i / kPhiloxWords][i % kPhiloxWords][j]; });
+  const auto word = [&](int i) -> const std::uint32_t* {
+    return w[i / kPhiloxWords][i % kPhiloxWords];
+  };
+  switch (plan.kind) {
+    case LinkPlan::Kind::kUnit:
+      for (int j = 0; j < kBatchPairs; ++j) gain[j] = 1.0;
+      return;
+    case LinkPlan::Kind::kExponential: {
+      const std::uint32_t* __restrict w0 = word(fading::Rayleigh::kExponential);
+      for (int j = 0; j < kBatchPairs; ++j) gain[j] = fading::Rayleigh::GainFromWord<double>(w0[j]);
+      return;
+    }
+    case LinkPlan::Kind::kRician: {
+      const std::uint32_t* __restrict wp = word(fading::Rician::kScatterPower);
+      const std::uint32_t* __restrict wq = word(fading::Rician::kScatterPhase);
+      const fading::Rician::FiniteTransform<double> f = plan.rician;
+      for (int j = 0; j < kBatchPairs; ++j) gain[j] = f(wp[j], wq[j]);
+      return;
+    }
+    case LinkPlan::Kind::kNakagami: {
+      // fading::Nakagami::Gain: -ln of the uniforms' product, plus the Gamma(1/2) part, over m.
+      if (plan.exponentials > 0) {
+        const std::uint32_t* __restrict w0 = word(0);
+        for (int j = 0; j < kBatchPairs; ++j) gain[j] = fading::UniformFromWord<double>(w0[j]);
+        for (int i = 1; i < plan.exponentials; ++i) {
+          const std::uint32_t* __restrict wi = word(i);
+          for (int j = 0; j < kBatchPairs; ++j) gain[j] *= fading::UniformFromWord<double>(wi[j]);
         }
-      },
-      model);
+        for (int j = 0; j < kBatchPairs; ++j) gain[j] = -std::log(gain[j]);
+      } else {
+        for (int j = 0; j < kBatchPairs; ++j) gain[j] = 0.0;
+      }
+      if (plan.half) {
+        const std::uint32_t* __restrict we = word(plan.half_exponential_word);
+        const std::uint32_t* __restrict wq = word(plan.half_phase_word);
+        for (int j = 0; j < kBatchPairs; ++j) {
+          gain[j] += fading::Nakagami::HalfGain<double>(we[j], wq[j]);
+        }
+      }
+      const double m = plan.m;
+      for (int j = 0; j < kBatchPairs; ++j) gain[j] /= m;
+      return;
+    }
+  }
+}
+
+struct Plans {
+  LinkPlan source_uav, rsi, uav_eve, source_eve;
+};
+Plans PlanLinks(const TruthSlotSampler& p) {
+  return {
+      PlanLink(p.source_uav, TruthDraws::StreamNumber(TruthStream::kSourceUav)),
+      PlanLink(p.rsi, TruthDraws::StreamNumber(TruthStream::kRsi)),
+      PlanLink(p.uav_eve, TruthDraws::StreamNumber(TruthStream::kUavEve, p.eve_position)),
+      PlanLink(p.source_eve, TruthDraws::StreamNumber(TruthStream::kSourceEve, p.eve_position))};
 }
 
 // R_E (and R_U unless `eve_only`) of the kBatchPairs samples of batch `batch`.
-void BatchRatesTruth(const TruthSlotSampler& p, const SampleStream& where, std::uint64_t batch,
-                     Isa isa, double* ru, double* re, bool eve_only = false) {
+__attribute__((always_inline)) inline void BatchRatesTruth(
+    const TruthSlotSampler& p, const Plans& plans, const SampleStream& where, std::uint64_t batch,
+    Isa isa, double* __restrict ru, double* __restrict re, bool eve_only) {
   const PhiloxKey key = KeyFromSeed(where.seed);
-  alignas(64) double g_su[kBatchPairs], x[kBatchPairs], g_ue[kBatchPairs], z[kBatchPairs];
-  const auto stream = [&](TruthStream link, int position = -1) {
-    return TruthDraws::StreamNumber(link, position);
-  };
-  LinkGains(p.uav_eve, stream(TruthStream::kUavEve, p.eve_position), batch, where, key, isa, g_ue);
-  LinkGains(p.source_eve, stream(TruthStream::kSourceEve, p.eve_position), batch, where, key, isa,
-            z);
-  for (int k = 0; k < kBatchPairs; ++k) {
-    re[k] = std::log1p(p.s * z[k] / (p.j * g_ue[k] + p.c)) * kInvLn2;
-  }
+  alignas(64) Words w;
+  alignas(64) double g[kBatchPairs], h[kBatchPairs];
+  const double s = p.s, j = p.j, a = p.a, b = p.b, c = p.c;
+  LinkGains(plans.uav_eve, batch, where, key, isa, w, h);
+  LinkGains(plans.source_eve, batch, where, key, isa, w, g);
+  for (int k = 0; k < kBatchPairs; ++k) re[k] = std::log1p(s * g[k] / (j * h[k] + c)) * kInvLn2;
   if (eve_only) return;
-  LinkGains(p.source_uav, stream(TruthStream::kSourceUav), batch, where, key, isa, g_su);
-  LinkGains(p.rsi, stream(TruthStream::kRsi), batch, where, key, isa, x);
-  for (int k = 0; k < kBatchPairs; ++k) {
-    ru[k] = std::log1p(p.a * g_su[k] / (p.b * x[k] + p.c)) * kInvLn2;
+  LinkGains(plans.source_uav, batch, where, key, isa, w, g);
+  LinkGains(plans.rsi, batch, where, key, isa, w, h);
+  for (int k = 0; k < kBatchPairs; ++k) ru[k] = std::log1p(a * g[k] / (b * h[k] + c)) * kInvLn2;
+}
+
+// Sums of the rates over samples [first, first + count) (R_E only if `eve_only`).
+__attribute__((always_inline)) inline RateMoments MomentsBody(const TruthSlotSampler& p,
+                                                              const SampleStream& where,
+                                                              std::uint64_t first,
+                                                              std::uint64_t count, bool eve_only,
+                                                              Isa isa) {
+  const Plans plans = PlanLinks(p);
+  alignas(64) double ru[kBatchPairs], re[kBatchPairs];
+  RateMoments m;
+  for (std::uint64_t done = 0; done < count; done += kBatchPairs) {
+    BatchRatesTruth(p, plans, where, (first + done) / kBatchPairs, isa, ru, re, eve_only);
+    const int n = static_cast<int>(std::min<std::uint64_t>(kBatchPairs, count - done));
+    double su = 0, ssu = 0, se = 0, sse = 0, ss = 0, sss = 0;
+    if (eve_only) {
+      for (int i = 0; i < n; ++i) {
+        const double e = re[i] - p.ref_e;
+        se += e, sse += e * e;
+      }
+    } else {
+      for (int i = 0; i < n; ++i) {
+        const double u = ru[i] - p.ref_u, e = re[i] - p.ref_e;
+        const double sec = (ru[i] > re[i] ? ru[i] - re[i] : 0.0) - p.ref_s;
+        su += u, ssu += u * u, se += e, sse += e * e, ss += sec, sss += sec * sec;
+      }
+    }
+    m.sum_u += su, m.sumsq_u += ssu, m.sum_e += se, m.sumsq_e += sse, m.sum_s += ss,
+        m.sumsq_s += sss;
+    m.count += n;
   }
+  return m;
+}
+
+__attribute__((always_inline)) inline void InstantSecrecyBody(const TruthSlotSampler& p,
+                                                              const SampleStream& where,
+                                                              std::uint64_t count, double* out,
+                                                              Isa isa) {
+  const Plans plans = PlanLinks(p);
+  alignas(64) double ru[kBatchPairs], re[kBatchPairs];
+  for (std::uint64_t done = 0; done < count; done += kBatchPairs) {
+    BatchRatesTruth(p, plans, where, done / kBatchPairs, isa, ru, re, /*eve_only=*/false);
+    const int n = static_cast<int>(std::min<std::uint64_t>(kBatchPairs, count - done));
+    for (int i = 0; i < n; ++i) out[done + i] = ru[i] > re[i] ? ru[i] - re[i] : 0.0;
+  }
+}
+
+// body(isa), compiled for `isa` (kernel.cc's OnIsa; named apart so that kernel_vectorized.sh
+// checks each file's wrappers for their own vector functions).
+template <typename Body>
+decltype(auto) TruthOnBaseline(const Body& body) {
+  return body(Isa::kBaseline);
+}
+template <typename Body>
+__attribute__((target("avx2,fma"))) decltype(auto) TruthOnAvx2(const Body& body) {
+  return body(Isa::kAvx2);
+}
+template <typename Body>
+__attribute__((target("avx512f"))) decltype(auto) TruthOnAvx512(const Body& body) {
+  return body(Isa::kAvx512);
+}
+template <typename Body>
+decltype(auto) TruthOnIsa(Isa isa, const Body& body) {
+  switch (isa) {
+    case Isa::kAvx512:
+      return TruthOnAvx512(body);
+    case Isa::kAvx2:
+      return TruthOnAvx2(body);
+    case Isa::kBaseline:
+      break;
+  }
+  return TruthOnBaseline(body);
 }
 
 }  // namespace
@@ -110,50 +269,25 @@ Eigen::Vector2d DrawEvePosition(const Truth& truth, const Eigen::Vector2d& nomin
 
 RateMoments SampleEveRateTruth(const TruthSlotSampler& p, const SampleStream& where,
                                std::uint64_t first, std::uint64_t count, Isa isa) {
-  alignas(64) double ru[kBatchPairs], re[kBatchPairs];
-  RateMoments m;
-  for (std::uint64_t done = 0; done < count; done += kBatchPairs) {
-    BatchRatesTruth(p, where, (first + done) / kBatchPairs, isa, ru, re, /*eve_only=*/true);
-    const int n = static_cast<int>(std::min<std::uint64_t>(kBatchPairs, count - done));
-    double se = 0, sse = 0;
-    for (int i = 0; i < n; ++i) {
-      const double e = re[i] - p.ref_e;
-      se += e, sse += e * e;
-    }
-    m.sum_e += se, m.sumsq_e += sse;
-    m.count += n;
-  }
-  return m;
+  return TruthOnIsa(
+      isa, [&](Isa on) __attribute__((always_inline)) {
+        return MomentsBody(p, where, first, count, /*eve_only=*/true, on);
+      });
 }
 
 RateMoments SampleSlotTruth(const TruthSlotSampler& p, const SampleStream& where,
                             std::uint64_t first, std::uint64_t count, Isa isa) {
-  alignas(64) double ru[kBatchPairs], re[kBatchPairs];
-  RateMoments m;
-  for (std::uint64_t done = 0; done < count; done += kBatchPairs) {
-    BatchRatesTruth(p, where, (first + done) / kBatchPairs, isa, ru, re);
-    const int n = static_cast<int>(std::min<std::uint64_t>(kBatchPairs, count - done));
-    double su = 0, ssu = 0, se = 0, sse = 0, ss = 0, sss = 0;
-    for (int i = 0; i < n; ++i) {
-      const double u = ru[i] - p.ref_u, e = re[i] - p.ref_e;
-      const double s = (ru[i] > re[i] ? ru[i] - re[i] : 0.0) - p.ref_s;
-      su += u, ssu += u * u, se += e, sse += e * e, ss += s, sss += s * s;
-    }
-    m.sum_u += su, m.sumsq_u += ssu, m.sum_e += se, m.sumsq_e += sse, m.sum_s += ss,
-        m.sumsq_s += sss;
-    m.count += n;
-  }
-  return m;
+  return TruthOnIsa(
+      isa, [&](Isa on) __attribute__((always_inline)) {
+        return MomentsBody(p, where, first, count, /*eve_only=*/false, on);
+      });
 }
 
 void SampleInstantSecrecyTruth(const TruthSlotSampler& p, const SampleStream& where,
                                std::uint64_t count, double* out, Isa isa) {
-  alignas(64) double ru[kBatchPairs], re[kBatchPairs];
-  for (std::uint64_t done = 0; done < count; done += kBatchPairs) {
-    BatchRatesTruth(p, where, done / kBatchPairs, isa, ru, re);
-    const int n = static_cast<int>(std::min<std::uint64_t>(kBatchPairs, count - done));
-    for (int i = 0; i < n; ++i) out[done + i] = ru[i] > re[i] ? ru[i] - re[i] : 0.0;
-  }
+  TruthOnIsa(
+      isa, [&](Isa on)
+               __attribute__((always_inline)) { InstantSecrecyBody(p, where, count, out, on); });
 }
 
 }  // namespace uavsec
