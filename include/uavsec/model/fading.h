@@ -129,7 +129,7 @@ struct Rician {
       const Real g =
           (k + scatter_power + two_sqrt_k * std::sqrt(scatter_power) * std::cos(phase)) * inv_k1;
       // G >= 0 exactly: (sqrt k - sqrt E)^2 <= k + E + 2 sqrt(k E) cos phi; rounding at the
-      // cancellation (E = k, phi = pi) may not take it below 0.
+      // cancellation (E = k, phi = pi) must not take it below 0.
       return g > Real(0) ? g : Real(0);
     }
   };
