@@ -115,7 +115,9 @@ fs::path* CampaignIntegrity::root_ = nullptr;
 
 TEST_F(CampaignIntegrity, OutputsNeverOverwriteInputs) {
   const std::string dir = Dir("run");
-  ASSERT_EQ(RunCli("campaign run " + Tiny() + " --out " + dir + " --quiet").exit_code, 0);
+  // A reference and a benchmark, so that compare has a table to write.
+  const std::string campaign = Campaign("pair", "P&T P/BET", 1, "65536", "12");
+  ASSERT_EQ(RunCli("campaign run " + campaign + " --out " + dir + " --quiet").exit_code, 0);
   // A sibling whose name extends the directory's is outside it.
   ASSERT_EQ(RunCli("campaign merge " + dir + " --out " + dir + ".h5 --quiet").exit_code, 0);
   const std::string job = dir + "/jobs/job-000001.h5", identity = dir + "/campaign.txt";
