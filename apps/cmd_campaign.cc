@@ -73,10 +73,17 @@ int Run(const std::vector<std::string>& args) {
   for (const std::string& w : r.warnings)
     std::fprintf(stderr, "campaign: warning: %s\n", w.c_str());
   if (o.dry_run) {
+    // Without truth models the line is as it always was.
+    const std::string points = c.HasTruth()
+                                   ? std::to_string(c.NumScenarioPoints()) +
+                                         " scenario points (each planned "
+                                         "once) x " +
+                                         std::to_string(c.NumTruthModels()) + " truth models"
+                                   : std::to_string(c.NumPoints()) + " points";
     std::printf(
-        "campaign '%s' (hash %s): %d points x %d replications x %zu algorithms = %d jobs; "
+        "campaign '%s' (hash %s): %s x %d replications x %zu algorithms = %d jobs; "
         "shard %d/%d runs %d of them; estimated %s on %d thread(s)\n",
-        c.name.c_str(), c.Hash().c_str(), c.NumPoints(), c.replications, c.algorithms.size(),
+        c.name.c_str(), c.Hash().c_str(), points.c_str(), c.replications, c.algorithms.size(),
         r.total_jobs, o.shard.index, o.shard.count, r.shard_jobs, Duration(r.estimate_s).c_str(),
         o.threads);
     return kExitOk;
@@ -165,6 +172,17 @@ nlohmann::ordered_json ComparisonJson(const Comparison& c) {
     rows.push_back(row);
   }
   const AuditSummary& a = c.audit;
+  ordered_json findings = ordered_json::array();
+  for (const TruthFindings& f : c.findings) {
+    findings.push_back({{"truth_model", f.truth_model},
+                        {"designs", f.designs},
+                        {"designs_with_findings", f.designs_with_findings},
+                        {"slots", f.slots},
+                        {"finding_slots_u", f.finding_slots_u},
+                        {"finding_slots_e", f.finding_slots_e},
+                        {"mean_ee_bound_excess_bits_per_j", f.mean_ee_bound_excess},
+                        {"max_ee_bound_excess_bits_per_j", f.max_ee_bound_excess}});
+  }
   return {{"format", "uavsec-comparison"},
           {"format_version", 1},
           {"sweep_keys", c.sweep_keys},
@@ -185,6 +203,7 @@ nlohmann::ordered_json ComparisonJson(const Comparison& c) {
             {"deterministic_slots_e", a.deterministic_slots_e},
             {"max_deterministic_residual", a.max_deterministic_residual},
             {"designs_audit_not_applicable", a.designs_audit_not_applicable}}},
+          {"truth_findings", findings},
           {"jobs_not_compared", c.jobs_not_compared}};
 }
 

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "uavsec/model/scenario.h"
+#include "uavsec/model/truth.h"
 #include "uavsec/options.h"
 #include "uavsec/plan/planner.h"
 #include "uavsec/plan/planner_options.h"
@@ -35,13 +36,32 @@ struct Campaign {
   std::string kernel_isa = "auto";
   // The planner option campaigns set (kPlannerKeys' file keys); every job plans with it.
   int max_iterations = PlannerOptions{}.max_iterations;
+  // The truth models every design is evaluated under (model/truth.h), in job-list order: the
+  // [truth] section's keys, with the truth keys of [sweep] swept over them, as a product of the
+  // truth sweeps (truth_sweep = product, the default) or one sweep at a time with the other keys
+  // at their [truth] values (truth_sweep = union; a model met twice is kept once). A key that is
+  // absent from a model is the paper's (the sweep word "paper", or the key's own word for it:
+  // "LoS", "Rayleigh"). Empty when the file has neither: one model, the paper's, and the campaign
+  // (hash, job list, job files) is exactly what it was before truth models.
+  std::vector<TruthValues> truth_models;
+  std::string truth_sweep = "product";
+  // The truth keys given in any model (kTruthKeys order): sweep columns of merge and compare,
+  // NaN where a model leaves the key absent.
+  std::vector<std::string> truth_keys;
 
   // Canonical text of everything that determines the results (not threads, not paths), and its
   // FNV-1a 64-bit hash: two campaign files with the same hash produce the same job files.
   std::string CanonicalText() const;
   std::string Hash() const;
-  int NumPoints() const;
+  // Scenario points (the product of the scenario sweeps: each is planned once per algorithm),
+  // truth models (at least 1) and points = scenario points x truth models (what compare pairs in).
+  int NumScenarioPoints() const;
+  int NumTruthModels() const {
+    return truth_models.empty() ? 1 : static_cast<int>(truth_models.size());
+  }
+  int NumPoints() const { return NumScenarioPoints() * NumTruthModels(); }
   int NumJobs() const { return NumPoints() * replications * static_cast<int>(algorithms.size()); }
+  bool HasTruth() const { return !truth_models.empty(); }
   // Whether `a` is one of the campaign's algorithms (has jobs of its own).
   bool Runs(Algorithm a) const;
 };
@@ -74,19 +94,27 @@ std::string HashText(const std::string& text);
 // more than kMaxJobs jobs is an InputError.
 Campaign ReadCampaignFile(const std::string& path);
 
-// One job: one scenario point x replication x algorithm; plan, then evaluate.
+// One job: one scenario point x truth model x replication x algorithm; plan (once per scenario
+// point and algorithm), then evaluate under the truth model.
 struct Job {
   int id;           // position in the job list
-  int point;        // index of the scenario point (also the common-random-number stream)
+  int point;        // scenario_point x truth models + truth_model: what compare pairs within
   int replication;  // 0-based
   Algorithm algorithm;
   ScenarioValues values;      // the point's scenario
-  std::vector<double> sweep;  // the point's value of each sweep key
+  std::vector<double> sweep;  // the point's value of each sweep key, then of each truth key
   std::uint64_t seed;         // Monte Carlo seed of the replication
+  // The scenario point (also the common-random-number stream, the same under every truth model,
+  // so that a paper truth model's jobs are those of a campaign without truth models) and the
+  // truth model (index into Campaign::truth_models; 0 without), and its keys.
+  int scenario_point = 0;
+  int truth_model = 0;
+  TruthValues truth;
 };
 
-// The job list in its documented order: points in lexicographic order of the sweep values
-// (first sweep key slowest, last fastest), then replications, then algorithms in file order.
+// The job list in its documented order: scenario points in lexicographic order of the scenario
+// sweep values (first sweep key slowest, last fastest), then truth models, then replications,
+// then algorithms in file order.
 std::vector<Job> MakeJobs(const Campaign& c);
 
 // The Monte Carlo seed of replication r, derived from the campaign seed (SplitMix64).

@@ -47,6 +47,17 @@ struct AuditSummary {
   int designs_audit_not_applicable = 0;  // too few samples for the z test (evaluate.h)
 };
 
+// The audit's findings under one truth model (evaluation/truth_model), over its designs: under a
+// truth model a failing bound is a finding about the paper's model, never a bug (AuditSummary
+// counts the paper's model's designs only).
+struct TruthFindings {
+  std::string truth_model;  // Truth::Describe()
+  int designs = 0, designs_with_findings = 0, slots = 0;
+  int finding_slots_u = 0, finding_slots_e = 0;  // bound (5) above, (6) below the truth
+  double mean_ee_bound_excess = 0;               // bit/J, ee_bound - ee_ergodic over designs
+  double max_ee_bound_excess = 0;
+};
+
 // Default practical-equivalence margin, relative to the benchmark's EE: ten times the planner's
 // stopping threshold epsilon = 1e-4 on the fractional EE increase, i.e. differences the planner
 // itself does not resolve (different starts move a design's EE by more than this).
@@ -56,8 +67,9 @@ struct Comparison {
   std::vector<std::string> sweep_keys;
   double equivalence_rel = kDefaultEquivalenceRel;
   std::vector<ComparisonRow> rows;
-  AuditSummary audit;
-  std::vector<int> jobs_not_compared;  // failed or not evaluated: in no row
+  AuditSummary audit;                   // designs evaluated under the paper's model
+  std::vector<TruthFindings> findings;  // per truth model, in job order (none without)
+  std::vector<int> jobs_not_compared;   // failed or not evaluated: in no row
   // Presentation (report.cc): aligned text, CSV, and one line per scenario point and reference
   // (each benchmark's gain with its 95% CI and the verdict).
   std::string Table() const;
@@ -66,7 +78,8 @@ struct Comparison {
 };
 
 // The rows that satisfy every `KEY=VALUE` of `where` (all of them when it is empty): KEY is a
-// sweep key (VALUE a number, matched to 1e-9 relative) or `algorithm` (VALUE an algorithm name,
+// sweep key (VALUE a number, matched to 1e-9 relative, or `paper` for a truth key a model leaves
+// absent, NaN in the rows) or `algorithm` (VALUE an algorithm name,
 // matching rows where it is the reference or the benchmark). An unknown key, a malformed term or
 // a value that matches no row is an InputError naming the allowed keys or values.
 Comparison SelectRows(const Comparison& c, const std::vector<std::string>& where);
@@ -77,7 +90,7 @@ Comparison SelectRows(const Comparison& c, const std::vector<std::string>& where
 std::vector<std::string> ReferenceAlgorithms();
 bool IsComparedPair(const std::string& reference, const std::string& benchmark);
 
-// The unit of sweep key `key` (ScenarioKey::unit; "" for a name that is not a scenario key).
+// The unit of sweep key `key` (ScenarioKey::unit or TruthKey::unit; "" for another name).
 std::string_view SweepKeyUnit(std::string_view key);
 
 // Compares every reference algorithm against the others it is paired with, point by point, from

@@ -35,6 +35,13 @@ struct JobRecord {
   // for other algorithms), and the best own start's bound EE over the design's.
   std::string winning_start_kind;
   double own_start_over_best = std::numeric_limits<double>::quiet_NaN();
+  // The truth model evaluated under (evaluation/truth_model; "paper" when absent) and, under any
+  // other, the audit's findings: the number of finding slots of bound (5) and (6), and by how
+  // much the bound EE overstates the true EE (evaluate.h).
+  std::string truth_model = "paper";
+  int finding_slots_u = 0, finding_slots_e = 0;
+  double ee_bound_excess = 0;
+  bool IsTruthModel() const { return truth_model != "paper"; }
 };
 // Throws FileError unless a job file's contents are what its writer made: a feasible design whose
 // stored EEs and energy follow from it, an evaluation group for a job with status ok, and an

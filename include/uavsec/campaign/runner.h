@@ -11,8 +11,8 @@
 
 namespace uavsec {
 
-// A fixed slice of the scenario points: point p, with all its jobs (every algorithm and
-// replication, so that each design is planned once), belongs to shard K of M when
+// A fixed slice of the scenario points: scenario point p, with all its jobs (every truth model,
+// algorithm and replication, so that each design is planned once), belongs to shard K of M when
 // p mod M == K - 1.
 struct Shard {
   int index = 1;  // K, 1-based
@@ -85,6 +85,7 @@ struct CampaignIdentity {
   std::vector<std::string> algorithms;  // in file order (the fastest index of the job list)
   int replications = 0;
   std::int64_t samples_per_slot = 0;  // of every job's evaluation (0 if not stated)
+  int truth_models = 1;               // per scenario point (Campaign::NumTruthModels())
   std::string text;                   // the whole file
 };
 CampaignIdentity ReadCampaignIdentity(const std::string& dir);

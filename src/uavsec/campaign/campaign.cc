@@ -1,9 +1,13 @@
 #include "uavsec/campaign/campaign.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cinttypes>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
+#include <optional>
 #include <sstream>
 
 #include "uavsec/error.h"
@@ -44,6 +48,88 @@ std::string Number(double x) {
   return buffer;
 }
 
+// A truth key's value as written in [truth] or [sweep]: a number in its range, or nullopt for
+// "paper" or the key's own single word for the paper's model ("LoS", "Rayleigh"): the key absent.
+std::optional<double> ParseTruthWord(const std::string& key, const std::string& word,
+                                     const std::string& where) {
+  const TruthKey& k = FindTruthKey(key);
+  const auto same = [](std::string_view a, std::string_view b) {
+    return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) {
+             return std::tolower(static_cast<unsigned char>(x)) ==
+                    std::tolower(static_cast<unsigned char>(y));
+           });
+  };
+  const bool one_word = k.absent.find(' ') == std::string_view::npos;
+  if (same(word, "paper") || (one_word && same(word, k.absent))) return std::nullopt;
+  char* end = nullptr;
+  const double value = std::strtod(word.c_str(), &end);
+  const std::string paper_words =
+      std::string("paper") + (one_word ? ", " + std::string(k.absent) : "");
+  if (word.empty() || *end != '\0') {
+    throw InputError(where + ": truth key '" + key + "' = '" + word + "' is not a number in " +
+                     TruthRangeText(k) + " or " + paper_words + " (the paper's model)");
+  }
+  try {
+    CheckTruthValue(key, value);
+  } catch (const InputError& e) {
+    throw InputError(where + ": " + e.what());
+  }
+  return value;
+}
+
+// "truth_su_k_db=10 truth_kappa=2.5" ("paper" for no key), as the canonical text and messages
+// write a truth model.
+std::string TruthText(const TruthValues& t) {
+  if (t.empty()) return "paper";
+  std::string out;
+  for (const auto& [key, value] : t) out += (out.empty() ? "" : " ") + key + "=" + Number(value);
+  return out;
+}
+
+struct TruthSweep {
+  std::string key;
+  std::vector<std::optional<double>> values;
+};
+
+// Campaign::truth_models from the [truth] values and the truth sweeps (see campaign.h).
+std::vector<TruthValues> TruthModels(const TruthValues& base, const std::vector<TruthSweep>& sweeps,
+                                     const std::string& mode) {
+  const auto with = [](TruthValues t, const std::string& key, std::optional<double> v) {
+    if (v) {
+      t[key] = *v;
+    } else {
+      t.erase(key);
+    }
+    return t;
+  };
+  std::vector<TruthValues> models;
+  if (sweeps.empty()) {
+    models.push_back(base);
+  } else if (mode == "union") {
+    for (const TruthSweep& sweep : sweeps) {
+      for (const std::optional<double>& v : sweep.values) {
+        TruthValues t = with(base, sweep.key, v);
+        if (std::find(models.begin(), models.end(), t) == models.end()) models.push_back(t);
+      }
+    }
+  } else {
+    size_t n = 1;
+    for (const TruthSweep& sweep : sweeps) n *= sweep.values.size();
+    for (size_t i = 0; i < n; ++i) {
+      TruthValues t = base;
+      size_t rest = i;
+      for (size_t k = sweeps.size(); k-- > 0;) {
+        t = with(t, sweeps[k].key, sweeps[k].values[rest % sweeps[k].values.size()]);
+        rest /= sweeps[k].values.size();
+      }
+      models.push_back(t);
+    }
+  }
+  // One paper model alone is no truth model at all: the campaign stays what it was without.
+  if (models.size() == 1 && models.front().empty()) models.clear();
+  return models;
+}
+
 }  // namespace
 
 std::uint64_t ReplicationSeed(std::uint64_t campaign_seed, int replication) {
@@ -63,6 +149,8 @@ Campaign ReadCampaignFile(const std::string& path) {
   std::string scenario_file;
   std::vector<IniEntry> overrides;
   bool have_algorithms = false;
+  TruthValues truth_base;
+  std::vector<TruthSweep> truth_sweeps;
   for (const IniEntry& e : entries) {
     const auto dot = e.key.find('.');
     const std::string section = dot == std::string::npos ? "" : e.key.substr(0, dot);
@@ -74,6 +162,11 @@ Campaign ReadCampaignFile(const std::string& path) {
         c.name = e.value;
       } else if (key == "scenario") {
         scenario_file = e.value;
+      } else if (key == "truth_sweep") {
+        if (e.value != "product" && e.value != "union") {
+          throw InputError(what + " = '" + e.value + "' must be product or union");
+        }
+        c.truth_sweep = e.value;
       } else if (key == "algorithms") {
         c.algorithms.clear();
         for (const std::string& a : SplitWords(e.value)) {
@@ -98,8 +191,37 @@ Campaign ReadCampaignFile(const std::string& path) {
       }
     } else if (section == "scenario") {
       overrides.push_back({key, e.value});
+    } else if (section == "truth") {
+      const std::string where = "campaign '" + path + "' [truth]";
+      if (!IsTruthKey(key)) {
+        std::string keys;
+        for (const TruthKey& k : kTruthKeys)
+          keys += (keys.empty() ? "" : ", ") + std::string(k.name);
+        throw InputError(where + ": '" + key + "' is not a truth key (truth keys: " + keys + ")");
+      }
+      const std::optional<double> value = ParseTruthWord(key, e.value, where);
+      if (value) {
+        truth_base[key] = *value;
+      } else {
+        truth_base.erase(key);
+      }
+    } else if (section == "sweep" && IsTruthKey(key)) {
+      TruthSweep sweep{key, {}};
+      const std::string where = "campaign '" + path + "' [sweep]";
+      for (const std::string& w : SplitWords(e.value)) {
+        const std::optional<double> value = ParseTruthWord(key, w, where);
+        if (std::find(sweep.values.begin(), sweep.values.end(), value) != sweep.values.end()) {
+          Bad(path, e.key, "lists the value " + w + " twice");
+        }
+        sweep.values.push_back(value);
+      }
+      if (sweep.values.empty()) Bad(path, e.key, "lists no value");
+      for (const TruthSweep& other : truth_sweeps) {
+        if (other.key == key) Bad(path, e.key, "is swept twice");
+      }
+      truth_sweeps.push_back(sweep);
     } else if (section == "sweep") {
-      if (!IsScenarioKey(key)) Bad(path, e.key, "is not a scenario key");
+      if (!IsScenarioKey(key)) Bad(path, e.key, "is not a scenario key or a truth key");
       Sweep sweep{key, {}};
       for (const std::string& w : SplitWords(e.value)) {
         const double value = ParseScenarioNumber(key, w);
@@ -115,15 +237,42 @@ Campaign ReadCampaignFile(const std::string& path) {
       }
       c.sweeps.push_back(sweep);
     } else {
-      Bad(path, e.key, "is outside the sections [campaign], [scenario] and [sweep]");
+      Bad(path, e.key, "is outside the sections [campaign], [scenario], [truth] and [sweep]");
     }
+  }
+  // Each truth sweep's size caps the model count (the product may exceed memory).
+  std::int64_t truth_count = 1;
+  for (const TruthSweep& sweep : truth_sweeps) {
+    truth_count =
+        c.truth_sweep == "union"
+            ? truth_count + static_cast<std::int64_t>(sweep.values.size())
+            : std::min<std::int64_t>(truth_count * static_cast<std::int64_t>(sweep.values.size()),
+                                     kMaxJobs + 1ll);
+  }
+  if (truth_count > kMaxJobs) {
+    throw InputError("campaign '" + path + "': the truth sweeps give more than " +
+                     std::to_string(kMaxJobs) + " truth models");
+  }
+  c.truth_models = TruthModels(truth_base, truth_sweeps, c.truth_sweep);
+  for (const TruthKey& k : kTruthKeys) {
+    const std::string name(k.name);
+    if (std::any_of(c.truth_models.begin(), c.truth_models.end(),
+                    [&](const TruthValues& t) { return t.contains(name); })) {
+      c.truth_keys.push_back(name);
+    }
+  }
+  if (c.HasTruth() && c.evaluation.precision != Precision::kDouble) {
+    throw InputError("campaign '" + path +
+                     "': truth models evaluate in double precision only (precision = double)");
   }
   if (!have_algorithms) c.algorithms = DefaultCampaignAlgorithms();
   c.max_iterations = planner.max_iterations;
   // Counted with a cap, so a sweep product beyond int (or memory) is refused before anything
   // sizes a job list by it.
-  std::int64_t jobs = c.replications * static_cast<std::int64_t>(c.algorithms.size());
-  std::string product;
+  std::int64_t jobs = c.replications * static_cast<std::int64_t>(c.algorithms.size()) *
+                      static_cast<std::int64_t>(c.NumTruthModels());
+  std::string product =
+      c.HasTruth() ? std::to_string(c.NumTruthModels()) + " truth models x " : std::string();
   for (const Sweep& sweep : c.sweeps) {
     jobs = std::min<std::int64_t>(jobs * static_cast<std::int64_t>(sweep.values.size()),
                                   kMaxJobs + 1ll);
@@ -144,18 +293,24 @@ Campaign ReadCampaignFile(const std::string& path) {
        ParseScenarioEntries(overrides, "campaign '" + path + "' [scenario]")) {
     c.base[key] = value;
   }
-  // Validate every point before any work.
+  // Validate every point, and every truth model against it, before any work.
   for (const Job& job : MakeJobs(c)) {
     if (job.replication != 0 || job.algorithm != c.algorithms.front()) continue;
     try {
-      MakeScenario(job.values);
+      const Scenario s = MakeScenario(job.values);
+      try {
+        MakeTruth(job.truth, s);
+      } catch (const InputError& e) {
+        throw InputError("truth model " + std::to_string(job.truth_model) + " (" +
+                         TruthText(job.truth) + "): " + e.what());
+      }
     } catch (const InputError& e) {
       std::string where;
       for (size_t k = 0; k < c.sweeps.size(); ++k) {
         where += (k ? ", " : "") + c.sweeps[k].key + " = " + Number(job.sweep[k]);
       }
-      throw InputError("campaign '" + path + "' point " + std::to_string(job.point) + " (" + where +
-                       "): " + e.what());
+      throw InputError("campaign '" + path + "' point " + std::to_string(job.scenario_point) +
+                       " (" + where + "): " + e.what());
     }
   }
   return c;
@@ -165,7 +320,7 @@ bool Campaign::Runs(Algorithm a) const {
   return std::find(algorithms.begin(), algorithms.end(), a) != algorithms.end();
 }
 
-int Campaign::NumPoints() const {
+int Campaign::NumScenarioPoints() const {
   int points = 1;
   for (const Sweep& s : sweeps) points *= static_cast<int>(s.values.size());
   return points;
@@ -173,11 +328,12 @@ int Campaign::NumPoints() const {
 
 std::vector<Job> MakeJobs(const Campaign& c) {
   std::vector<Job> jobs;
-  const int points = c.NumPoints();
+  const int points = c.NumScenarioPoints();
+  const int models = c.NumTruthModels();
   jobs.reserve(static_cast<size_t>(c.NumJobs()));
   for (int point = 0; point < points; ++point) {
     ScenarioValues values = c.base;
-    std::vector<double> sweep(c.sweeps.size());
+    std::vector<double> sweep(c.sweeps.size() + c.truth_keys.size());
     int rest = point;
     for (int k = static_cast<int>(c.sweeps.size()) - 1; k >= 0; --k) {
       const int size = static_cast<int>(c.sweeps[k].values.size());
@@ -185,10 +341,17 @@ std::vector<Job> MakeJobs(const Campaign& c) {
       values[c.sweeps[k].key] = sweep[k];
       rest /= size;
     }
-    for (int r = 0; r < c.replications; ++r) {
-      for (Algorithm a : c.algorithms) {
-        jobs.push_back(Job{static_cast<int>(jobs.size()), point, r, a, values, sweep,
-                           ReplicationSeed(c.seed, r)});
+    for (int t = 0; t < models; ++t) {
+      const TruthValues truth = c.HasTruth() ? c.truth_models[t] : TruthValues{};
+      for (size_t k = 0; k < c.truth_keys.size(); ++k) {
+        const auto it = truth.find(c.truth_keys[k]);
+        sweep[c.sweeps.size() + k] = it == truth.end() ? std::nan("") : it->second;
+      }
+      for (int r = 0; r < c.replications; ++r) {
+        for (Algorithm a : c.algorithms) {
+          jobs.push_back(Job{static_cast<int>(jobs.size()), point * models + t, r, a, values, sweep,
+                             ReplicationSeed(c.seed, r), point, t, truth});
+        }
       }
     }
   }
@@ -210,6 +373,14 @@ std::string Campaign::CanonicalText() const {
     out << "sweep " << s.key;
     for (double v : s.values) out << " " << Number(v);
     out << "\n";
+  }
+  // Only a campaign with truth models has these lines: the others' hashes stay as they were.
+  if (HasTruth()) {
+    out << "truth_keys";
+    for (const std::string& k : truth_keys) out << " " << k;
+    out << "\n";
+    for (const TruthValues& t : truth_models) out << "truth_model " << TruthText(t) << "\n";
+    out << "eve_positions " << evaluation.eve_positions << "\n";
   }
   out << "algorithms";
   for (Algorithm a : algorithms) out << " " << AlgorithmName(a);

@@ -13,6 +13,7 @@
 #include "uavsec/campaign/merge.h"
 #include "uavsec/error.h"
 #include "uavsec/model/scenario.h"
+#include "uavsec/model/truth.h"
 #include "uavsec/plan/algorithm.h"
 #include "uavsec/sample/statistics.h"
 
@@ -53,6 +54,9 @@ std::optional<BatchMeansEstimate> PairedBatchMeans(const JobRecord& x, const Job
 
 std::string_view SweepKeyUnit(std::string_view key) {
   for (const ScenarioKey& k : kScenarioKeys) {
+    if (k.name == key) return k.unit;
+  }
+  for (const TruthKey& k : kTruthKeys) {
     if (k.name == key) return k.unit;
   }
   return "";
@@ -99,7 +103,26 @@ Comparison CompareJobs(const std::vector<JobRecord>& jobs,
     }
   }
   for (const JobRecord& j : jobs) {
-    if (!j.evaluated) continue;
+    if (!j.evaluated || !j.IsTruthModel()) continue;
+    auto f = std::find_if(c.findings.begin(), c.findings.end(),
+                          [&](const TruthFindings& x) { return x.truth_model == j.truth_model; });
+    if (f == c.findings.end()) {
+      c.findings.push_back({.truth_model = j.truth_model});
+      f = c.findings.end() - 1;
+      f->max_ee_bound_excess = -std::numeric_limits<double>::infinity();
+    }
+    ++f->designs;
+    f->designs_with_findings += j.finding_slots_u + j.finding_slots_e > 0;
+    f->slots += j.slots;
+    f->finding_slots_u += j.finding_slots_u;
+    f->finding_slots_e += j.finding_slots_e;
+    f->mean_ee_bound_excess += j.ee_bound_excess;
+    f->max_ee_bound_excess = std::max(f->max_ee_bound_excess, j.ee_bound_excess);
+  }
+  for (TruthFindings& f : c.findings) f.mean_ee_bound_excess /= f.designs;
+  for (const JobRecord& j : jobs) {
+    // Under a truth model a failing bound is a finding (above), not a bug.
+    if (!j.evaluated || j.IsTruthModel()) continue;
     AuditSummary& a = c.audit;
     if (a.designs == 0) {
       a.min_z_u = a.min_z_e = std::numeric_limits<double>::infinity();
@@ -213,9 +236,11 @@ Comparison SelectRows(const Comparison& c, const std::vector<std::string>& where
       }
       const size_t index = static_cast<size_t>(k - c.sweep_keys.begin());
       char* end = nullptr;
-      const double v = std::strtod(value.c_str(), &end);
-      if (*end != '\0' || !std::isfinite(v)) {
-        throw InputError("--where " + key + " = '" + value + "' must be a number");
+      const bool paper = value == "paper" && IsTruthKey(key);
+      const double v = paper ? 0.0 : std::strtod(value.c_str(), &end);
+      if (!paper && (*end != '\0' || !std::isfinite(v))) {
+        throw InputError("--where " + key + " = '" + value + "' must be a number" +
+                         (IsTruthKey(key) ? " or paper" : ""));
       }
       for (const ComparisonRow& r : c.rows) {
         char text[32];
@@ -223,7 +248,10 @@ Comparison SelectRows(const Comparison& c, const std::vector<std::string>& where
         values.insert(text);
       }
       for (const ComparisonRow& r : out.rows) {
-        if (std::abs(r.sweep[index] - v) <= 1e-9 * std::max(1.0, std::abs(v))) kept.push_back(r);
+        const bool match = paper
+                               ? std::isnan(r.sweep[index])
+                               : std::abs(r.sweep[index] - v) <= 1e-9 * std::max(1.0, std::abs(v));
+        if (match) kept.push_back(r);
       }
     }
     if (kept.empty()) {

@@ -30,10 +30,37 @@ void CheckJobShapes(const h5::Object& job) {
   const h5::Object g = h5::OpenGroup(job, "evaluation");
   // Design-level datasets: flights, (format 2) one EE and one sample count per batch, and the
   // violations of an infeasible design (CheckJobContents refuses such a job).
-  const std::set<std::string> design_level = {"flight_bits", "ee_chunk_bits_per_j",
-                                              "ee_batch_bits_per_j", "batch_samples"};
+  // Under a truth model also the finding slots (numbers 1..N, checked below) and, under an
+  // uncertain E, one value per E position.
+  const std::set<std::string> design_level = {"flight_bits",
+                                              "ee_chunk_bits_per_j",
+                                              "ee_batch_bits_per_j",
+                                              "batch_samples",
+                                              "finding_slots_u",
+                                              "finding_slots_e",
+                                              "eve_x_m",
+                                              "eve_y_m",
+                                              "eve_ee_bits_per_j"};
   for (const std::string& name : h5::ListChildren(g)) {
     if (!design_level.count(name) && name.rfind("violation_", 0) != 0) expect(g, name, {slots});
+  }
+  for (const char* name : {"finding_slots_u", "finding_slots_e"}) {
+    if (!h5::Exists(g, name)) continue;
+    const std::vector<std::int64_t> v = h5::ReadIntDataset(g, name);
+    if (v.size() > slots ||
+        std::any_of(v.begin(), v.end(), [&](std::int64_t k) { return k < 1 || k > n; })) {
+      throw FileError("dataset '" + std::string(name) + "' of " + g.path() +
+                      " is not a list of slots in [1, " + std::to_string(n) + "]");
+    }
+  }
+  if (h5::Exists(g, "eve_ee_bits_per_j")) {
+    const auto positions = h5::ReadDoubleDataset(g, "eve_ee_bits_per_j").dims;
+    for (const char* name : {"eve_x_m", "eve_y_m"}) {
+      if (positions.size() != 1 || h5::ReadDoubleDataset(g, name).dims != positions) {
+        throw FileError("dataset '" + std::string(name) + "' of " + g.path() +
+                        " is not one value per E position");
+      }
+    }
   }
   if (h5::Exists(g, "batch_samples")) {
     const auto batches = h5::ReadDoubleDataset(g, "batch_samples").dims;
@@ -156,6 +183,12 @@ JobRecord ReadJobRecord(const h5::Object& obj, const std::vector<std::string>& s
     r.ee_batches = h5::ReadVector(g, "ee_chunk_bits_per_j");
     r.batch_samples = Eigen::VectorXd::Constant(
         r.ee_batches.size(), static_cast<double>(h5::ReadIntAttribute(g, "chunk_samples")));
+  }
+  if (h5::HasAttribute(g, "truth_model")) {
+    r.truth_model = h5::ReadStringAttribute(g, "truth_model");
+    r.finding_slots_u = static_cast<int>(h5::ReadIntDataset(g, "finding_slots_u").size());
+    r.finding_slots_e = static_cast<int>(h5::ReadIntDataset(g, "finding_slots_e").size());
+    r.ee_bound_excess = h5::ReadDoubleAttribute(g, "ee_bound_excess_bits_per_j");
   }
   if (h5::HasAttribute(g, "deterministic_slots_u")) {
     r.deterministic_slots_u = static_cast<int>(h5::ReadIntAttribute(g, "deterministic_slots_u"));

@@ -185,7 +185,9 @@ MergeReport MergeCampaign(const std::vector<std::string>& dirs, const std::strin
         // Every job of a campaign is evaluated alike, on its point's stream: a file evaluated
         // again by hand would pair unlike with unlike.
         const h5::Object g = h5::OpenGroup(f, "evaluation");
-        if (h5::ReadIntAttribute(g, "stream") != h5::ReadIntAttribute(f, "point") ||
+        // The stream is the scenario point's, the same under every truth model.
+        const char* point = h5::HasAttribute(f, "scenario_point") ? "scenario_point" : "point";
+        if (h5::ReadIntAttribute(g, "stream") != h5::ReadIntAttribute(f, point) ||
             (identity.samples_per_slot > 0 &&
              h5::ReadIntAttribute(g, "samples_per_slot") != identity.samples_per_slot)) {
           throw FileError("job file '" + path.string() +

@@ -53,6 +53,17 @@ std::string Comparison::Table() const {
       a.min_z_e, a.deterministic_slots_u, a.deterministic_slots_e, a.max_deterministic_residual,
       a.max_gap_u, a.max_gap_e, a.min_truth_over_bound);
   out << line;
+  for (const TruthFindings& f : findings) {
+    // Under a truth model a bound that fails is what the campaign measures, not a bug.
+    std::snprintf(line, sizeof line,
+                  "truth findings (%s): %d designs, %d with findings; of %d slots, bound (5) above "
+                  "the true UAV rate in %d, bound (6) below the true E rate in %d; bound EE - "
+                  "true EE mean %.4g, max %.4g bit/J\n",
+                  f.truth_model.c_str(), f.designs, f.designs_with_findings, f.slots,
+                  f.finding_slots_u, f.finding_slots_e, f.mean_ee_bound_excess,
+                  f.max_ee_bound_excess);
+    out << line;
+  }
   if (!jobs_not_compared.empty()) {
     std::string ids;
     for (size_t i = 0; i < jobs_not_compared.size() && i < 20; ++i) {

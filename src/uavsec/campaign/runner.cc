@@ -190,7 +190,7 @@ int DiscardTemporaries(const fs::path& jobs_dir, const Shard& shard, const std::
     const std::optional<int> job_id = output ? text::JobIdOf(*output, ".h5") : std::nullopt;
     if (!job_id) continue;
     const int id = *job_id;
-    if (id >= static_cast<int>(jobs.size()) || !shard.Owns(jobs[id].point)) continue;
+    if (id >= static_cast<int>(jobs.size()) || !shard.Owns(jobs[id].scenario_point)) continue;
     std::error_code removed;
     fs::remove(it->path(), removed);
     if (removed) {
@@ -236,11 +236,23 @@ std::string CheckPublishedJob(const Campaign& c, const Job& job, const fs::path&
       const h5::Object g = h5::OpenGroup(f, "evaluation");
       const EvaluationOptions& eo = c.evaluation;
       if (h5::ReadUint64Attribute(g, "seed") != job.seed ||
-          h5::ReadIntAttribute(g, "stream") != job.point ||
+          h5::ReadIntAttribute(g, "stream") != job.scenario_point ||
           h5::ReadIntAttribute(g, "samples_per_slot") != eo.samples_per_slot) {
         throw FileError(where +
                         "was evaluated with another seed, stream or sample count than "
                         "this campaign's");
+      }
+      // Under this job's truth model: the evaluation group records the keys that differ from
+      // the paper's model (evaluation_file.cc), no more and no fewer.
+      const TruthValues truth = MakeTruth(job.truth, MakeScenario(job.values)).values;
+      for (const TruthKey& k : kTruthKeys) {
+        const std::string name(k.name);
+        const bool recorded = h5::HasAttribute(g, name);
+        if (recorded != truth.contains(name) ||
+            (recorded && h5::ReadDoubleAttribute(g, name) != truth.at(name))) {
+          throw FileError(where + "was evaluated under another truth model than this job's (" +
+                          name + ")");
+        }
       }
     }
   } catch (const FileError& e) {
@@ -253,6 +265,7 @@ std::string Describe(const Campaign& c, const Job& job) {
   std::ostringstream out;
   out << "job " << job.id << " " << AlgorithmName(job.algorithm);
   for (size_t k = 0; k < c.sweeps.size(); ++k) out << " " << c.sweeps[k].key << "=" << job.sweep[k];
+  if (c.HasTruth()) out << " truth model " << job.truth_model;
   if (c.replications > 1) out << " rep " << job.replication;
   return out.str();
 }
@@ -312,12 +325,16 @@ std::string PublishJob(const Campaign& c, const Job& job, const std::string& pat
       }
       EvaluationOptions eo = c.evaluation;
       eo.seed = job.seed;
-      eo.stream = static_cast<std::uint32_t>(job.point);
+      // Common random numbers: every algorithm, and every truth model, of a scenario point and
+      // replication draws from the same seed and stream.
+      eo.stream = static_cast<std::uint32_t>(job.scenario_point);
       eo.threads = 1;
-      const Evaluation ev = Evaluate(s, plan.design, eo);
+      const Evaluation ev = Evaluate(s, plan.design, eo, MakeTruth(job.truth, s));
       WriteDesignContents(root, s, AlgorithmName(job.algorithm), plan);
       WriteEvaluationGroup(root, ev, eo, CheckFeasibility(s, plan.design));
-      if (!ev.bound_holds && reason.empty()) {
+      // Under a truth model a failing bound is a finding (evaluation/finding_slots_u, _e), not a
+      // bug: the job is ok.
+      if (!ev.IsTruthModel() && !ev.bound_holds && reason.empty()) {
         reason = "a Jensen bound is violated (see evaluation/)";
       }
     } catch (const std::exception& e) {
@@ -328,6 +345,13 @@ std::string PublishJob(const Campaign& c, const Job& job, const std::string& pat
   h5::WriteAttribute(root, "job_id", static_cast<std::int64_t>(job.id));
   h5::WriteAttribute(root, "point", static_cast<std::int64_t>(job.point));
   h5::WriteAttribute(root, "replication", static_cast<std::int64_t>(job.replication));
+  if (c.HasTruth()) {
+    // The truth model as the campaign gave it (the sweep columns of merge and compare; an
+    // absent key is the paper's), next to the resolved one in evaluation/.
+    h5::WriteAttribute(root, "scenario_point", static_cast<std::int64_t>(job.scenario_point));
+    h5::WriteAttribute(root, "truth_model_index", static_cast<std::int64_t>(job.truth_model));
+    for (const auto& [key, value] : job.truth) h5::WriteAttribute(root, key, value);
+  }
   h5::WriteAttribute(root, "campaign_name", c.name);
   h5::WriteAttribute(root, "campaign_hash", c.Hash());
   h5::WriteAttribute(root, "status", std::string(reason.empty() ? "ok" : "failed"));
@@ -337,6 +361,10 @@ std::string PublishJob(const Campaign& c, const Job& job, const std::string& pat
   file.Commit();
   return reason;
 }
+
+// Throughput of the Rayleigh kernel over the scalar truth kernel's (sample_bench: scalar truth
+// kernel against the vectorized Rayleigh kernel, rounded up); for the estimate only.
+constexpr double kTruthKernelSlowdown = 8.0;
 
 // Predicted seconds of one job from the planning benchmark and the kernel's throughput on one
 // core of this machine kind (see README); a rough guide, not a promise.
@@ -351,9 +379,18 @@ double EstimateJobSeconds(const Campaign& c, const Job& job) {
     }
     return ms;
   };
-  const double ms_per_slot = job.replication == 0 ? planning_ms(planning_ms, job.algorithm) : 0.0;
-  const double samples =
+  const double ms_per_slot =
+      job.replication == 0 && job.truth_model == 0 ? planning_ms(planning_ms, job.algorithm) : 0.0;
+  double samples =
       c.evaluation.rel_stderr > 0 ? 1e6 : static_cast<double>(c.evaluation.samples_per_slot);
+  if (!job.truth.empty()) {
+    // The scalar truth kernel runs at about 1/kTruthKernelSlowdown of the Rayleigh kernel's
+    // throughput, and an uncertain E draws E's links again, with as many samples, at each of its
+    // eve_positions positions (counted as half a draw each: E's links only).
+    const Truth truth = MakeTruth(job.truth, s);
+    if (!truth.IsPaper()) samples *= kTruthKernelSlowdown;
+    if (truth.eve_radius_m > 0) samples *= 1.0 + 0.5 * c.evaluation.eve_positions;
+  }
   return s.num_slots * (ms_per_slot * 1e-3 + samples / 1e8);
 }
 
@@ -457,6 +494,8 @@ CampaignIdentity ReadCampaignIdentity(const std::string& dir) {
   // The job count and name follow from the canonical text (see Campaign::CanonicalText).
   std::int64_t jobs = 1;
   bool have_algorithms = false, have_replications = false, have_name = false;
+  std::vector<std::string> truth_keys;
+  std::int64_t truth_models = 0;
   std::istringstream lines(canonical);
   for (std::string line; std::getline(lines, line);) {
     std::istringstream words(line);
@@ -473,6 +512,10 @@ CampaignIdentity ReadCampaignIdentity(const std::string& dir) {
     } else if (head == "sweep" && !rest.empty()) {
       identity.sweep_keys.push_back(rest.front());
       jobs *= static_cast<std::int64_t>(rest.size() - 1);
+    } else if (head == "truth_keys") {
+      truth_keys = rest;  // sweep columns after the scenario sweeps' (campaign.h)
+    } else if (head == "truth_model") {
+      ++truth_models;
     } else if (head == "algorithms") {
       have_algorithms = true;
       identity.algorithms = rest;
@@ -487,6 +530,9 @@ CampaignIdentity ReadCampaignIdentity(const std::string& dir) {
     }
     jobs = std::min<std::int64_t>(jobs, kMaxJobs + 1ll);
   }
+  jobs = std::min<std::int64_t>(jobs * std::max<std::int64_t>(1, truth_models), kMaxJobs + 1ll);
+  identity.sweep_keys.insert(identity.sweep_keys.end(), truth_keys.begin(), truth_keys.end());
+  identity.truth_models = static_cast<int>(std::clamp<std::int64_t>(truth_models, 1, kMaxJobs));
   if (!have_name || !have_algorithms || !have_replications || jobs < 1 || jobs > kMaxJobs) {
     throw FileError(damaged + "its text does not describe a campaign of 1 to " +
                     std::to_string(kMaxJobs) + " jobs");
@@ -506,7 +552,7 @@ RunReport RunCampaign(const Campaign& c, const std::string& dir, const RunOption
   report.total_jobs = static_cast<int>(jobs.size());
   std::vector<const Job*> mine;
   for (const Job& job : jobs) {
-    if (options.shard.Owns(job.point)) mine.push_back(&job);
+    if (options.shard.Owns(job.scenario_point)) mine.push_back(&job);
   }
   report.shard_jobs = static_cast<int>(mine.size());
   if (options.dry_run) {
@@ -514,14 +560,14 @@ RunReport RunCampaign(const Campaign& c, const std::string& dir, const RunOption
     std::set<int> points;
     for (const Job* job : mine) {
       report.estimate_s += EstimateJobSeconds(c, *job);
-      points.insert(job->point);
+      points.insert(job->scenario_point);
     }
     const int parallel = points.size() == 1 ? report.shard_jobs : static_cast<int>(points.size());
     report.estimate_s /= std::max(1, std::min(options.threads, parallel));
     return report;
   }
   PrepareDirectory(c, dir);
-  const ShardLock lock(dir, options.shard, c.NumPoints(), &report.warnings);
+  const ShardLock lock(dir, options.shard, c.NumScenarioPoints(), &report.warnings);
   const fs::path jobs_dir = fs::path(dir) / "jobs";
   report.discarded_temporaries = DiscardTemporaries(jobs_dir, options.shard, jobs);
   // The shard's work, a point at a time: each of its designs is planned once and serves the
@@ -532,7 +578,10 @@ RunReport RunCampaign(const Campaign& c, const std::string& dir, const RunOption
   };
   std::vector<PointWork> work;
   for (const Job* job : mine) {
-    if (work.empty() || work.back().point != job->point) work.push_back({job->point, {}});
+    // A scenario point's jobs of every truth model are one unit of work: planned once.
+    if (work.empty() || work.back().point != job->scenario_point) {
+      work.push_back({job->scenario_point, {}});
+    }
     const fs::path path = jobs_dir / JobFileName(job->id);
     std::error_code ec;
     const bool published = fs::exists(path, ec);

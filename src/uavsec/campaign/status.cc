@@ -120,8 +120,10 @@ CampaignStatus ReadCampaignStatus(const std::string& dir) {
   s.name = identity.name;
   s.hash = identity.hash;
   s.n_jobs = identity.n_jobs;
+  // Shards own scenario points, each with its jobs of every truth model.
   const int jobs_per_point =
-      std::max(1, identity.replications * static_cast<int>(identity.algorithms.size()));
+      std::max(1, identity.replications * static_cast<int>(identity.algorithms.size()) *
+                      identity.truth_models);
   const fs::path jobs_dir = fs::path(dir) / "jobs";
 
   // The shardings runs have used, from their lock files; every shard of each is listed.

@@ -247,8 +247,20 @@ constexpr auto kEvaluation = std::to_array<FormatEntry>({
 
 constexpr auto kJob = std::to_array<FormatEntry>({
     Attr("job_id", "int64", "", "position in the campaign's job list"),
-    Attr("point", "int64", "", "scenario point (also the evaluation stream)"),
+    Attr("point", "int64", "",
+         "point: scenario point x truth models + truth model (without truth models the scenario "
+         "point, also the evaluation stream)"),
     Attr("replication", "int64", "", "replication (its seed follows from the campaign seed)"),
+    Attr("scenario_point", "int64", "",
+         "campaigns with truth models: the scenario point (planned once; the evaluation stream)",
+         kOptional),
+    Attr("truth_model_index", "int64", "",
+         "campaigns with truth models: the truth model's position in the campaign's list",
+         kOptional),
+    Attr("{truth key}", "double", "of its name",
+         "campaigns with truth models: a key of the job's truth model as the campaign gave it "
+         "(absent: the paper's)",
+         kOptional),
     Attr("campaign_name", "string", "", "the campaign's name"),
     Attr("campaign_hash", "string", "", "the campaign's hash"),
     Attr("status", "string", "", "`ok` or `failed`"),
@@ -272,7 +284,8 @@ constexpr auto kCampaign = std::to_array<FormatEntry>({
         false),
     Attr("provenance_warning", "string", "",
          "empty, or the warning that the jobs come from more than one build", false),
-    Data("sweep_keys", "keys", "string", "", "the sweep's scenario keys"),
+    Data("sweep_keys", "keys", "string", "",
+         "the sweep's scenario keys, then the truth keys of the campaign's truth models"),
     Data("missing_jobs", "missing", "int64", "", "ids of the jobs missing"),
     Group("algorithms", "the algorithm registry the file was merged with, one row per algorithm"),
     Data("algorithms/name", "algorithms", "string", "", "algorithm name"),
@@ -292,8 +305,9 @@ constexpr auto kCampaign = std::to_array<FormatEntry>({
     Data("summary/replication", "jobs", "int64", "", "replication"),
     Data("summary/algorithm", "jobs", "string", "", "algorithm"),
     Data("summary/status", "jobs", "string", "", "`ok` or `failed`"),
-    Data("summary/{sweep key}", "jobs", "double", kSweepKeyUnit,
-         "the sweep's value at the job's point"),
+    Data(
+        "summary/{sweep key}", "jobs", "double", kSweepKeyUnit,
+        "the sweep's value at the job's point (a truth key: NaN where the model leaves it absent)"),
     Data("summary/ee_bound_bits_per_j", "jobs", "double", "bit/J", "objective (9)"),
     Data("summary/ee_exact_bits_per_j", "jobs", "double", "bit/J", "exact EE"),
     Data("summary/ee_ergodic_bits_per_j", "jobs", "double", "bit/J", "true ergodic EE (MC)"),
