@@ -197,6 +197,24 @@ TEST_F(CampaignTruthCli, ComparePairsWithinAScenarioPointAndTruthModel) {
   ASSERT_EQ(table.exit_code, 0) << table.err;
   EXPECT_NE(table.out.find("truth findings (S-U Rician K = 5 dB): 8 designs"), std::string::npos)
       << table.out;
+  // The merged file's comparison/ has them too, counted from the job files themselves.
+  const h5::Object tf = h5::OpenGroup(h5::OpenGroup(root, "comparison"), "truth_findings");
+  EXPECT_EQ(h5::ReadStringDataset(tf, "truth_model"),
+            (std::vector<std::string>{"S-U Rician K = 5 dB", "kappa = 3"}));
+  std::int64_t slots_u = 0;
+  for (int point = 0; point < 2; ++point) {
+    for (int rep = 0; rep < 2; ++rep) {
+      for (int a = 0; a < 2; ++a) {
+        slots_u += static_cast<std::int64_t>(
+            h5::ReadIntDataset(
+                h5::OpenGroup(Job("truth", TruthJob(point, 1, rep, a)), "evaluation"),
+                "finding_slots_u")
+                .size());
+      }
+    }
+  }
+  EXPECT_EQ(h5::ReadIntDataset(tf, "finding_slots_u").front(), slots_u);
+  EXPECT_EQ(j["truth_findings"][0]["finding_slots_u"], slots_u);
   // --where selects a truth model; "paper" the rows where the key is absent.
   const auto where = RunCli("campaign compare " + Dir("truth.h5") +
                             " --json --where truth_su_k_db=paper --where truth_kappa=paper");
@@ -213,6 +231,15 @@ TEST_F(CampaignTruthCli, ShardsAndResumeMergeToTheSingleRun) {
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_NE(r.err.find("16 jobs: 16 run"), std::string::npos) << r.err;
   }
+  // status counts a shard's jobs by scenario point, every truth model with it.
+  const auto st = RunCli("campaign status " + Dir("shard1") + " --json");
+  ASSERT_EQ(st.exit_code, 0) << st.err;
+  const nlohmann::json status = nlohmann::json::parse(st.out);
+  ASSERT_EQ(status["shards"].size(), 2u);
+  EXPECT_EQ(status["shards"][0]["jobs"], 16);
+  EXPECT_EQ(status["shards"][0]["done"], 16);
+  EXPECT_EQ(status["shards"][1]["jobs"], 16);
+  EXPECT_EQ(status["shards"][1]["missing"], 16);
   const auto m = RunCli("campaign merge " + Dir("shard2") + " " + Dir("shard1") + " --out " +
                         Dir("shards.h5") + " --quiet");
   ASSERT_EQ(m.exit_code, 0) << m.err;

@@ -207,6 +207,31 @@ void WriteComparison(const h5::Object& parent, const Comparison& c) {
                      static_cast<std::int64_t>(a.designs_audit_not_applicable));
   h5::WriteAttribute(g, "table", c.Table());
   h5::WriteAttribute(g, "csv", c.Csv());
+  if (c.findings.empty()) return;  // no truth model: the group is as it was
+  // The audit's findings per truth model (apart from the bound audit above, which is over the
+  // designs evaluated under the paper's model only).
+  const h5::Object t = h5::CreateGroup(g, "truth_findings");
+  const std::uint64_t m = c.findings.size();
+  std::vector<std::string> names;
+  for (const TruthFindings& f : c.findings) names.push_back(f.truth_model);
+  h5::WriteStringDataset(t, "truth_model", names);
+  auto ints = [&](const char* name, int TruthFindings::*field) {
+    std::vector<std::int64_t> v;
+    for (const TruthFindings& f : c.findings) v.push_back(f.*field);
+    h5::WriteDataset(t, name, v, {m}, "");
+  };
+  auto doubles = [&](const char* name, double TruthFindings::*field) {
+    std::vector<double> v;
+    for (const TruthFindings& f : c.findings) v.push_back(f.*field);
+    h5::WriteDataset(t, name, v, {m}, "bit/J");
+  };
+  ints("designs", &TruthFindings::designs);
+  ints("designs_with_findings", &TruthFindings::designs_with_findings);
+  ints("slots", &TruthFindings::slots);
+  ints("finding_slots_u", &TruthFindings::finding_slots_u);
+  ints("finding_slots_e", &TruthFindings::finding_slots_e);
+  doubles("mean_ee_bound_excess_bits_per_j", &TruthFindings::mean_ee_bound_excess);
+  doubles("max_ee_bound_excess_bits_per_j", &TruthFindings::max_ee_bound_excess);
 }
 
 }  // namespace uavsec

@@ -362,9 +362,12 @@ std::string PublishJob(const Campaign& c, const Job& job, const std::string& pat
   return reason;
 }
 
-// Throughput of the Rayleigh kernel over the scalar truth kernel's (sample_bench: scalar truth
-// kernel against the vectorized Rayleigh kernel, rounded up); for the estimate only.
-constexpr double kTruthKernelSlowdown = 8.0;
+// Wall time of a truth model's evaluation over the paper's, per sample, and of each E position
+// under an uncertain E (E's links sampled again), measured with `uavsec evaluate` on one thread
+// (24 slots x 1e6 samples: paper 0.85 s, S-U Rician 10.7 s, truth_kappa 5.2 s, 10 E positions
+// +35 s); for the estimate only.
+constexpr double kTruthKernelSlowdown = 12.0;
+constexpr double kEvePositionSlowdown = 4.2;
 
 // Predicted seconds of one job from the planning benchmark and the kernel's throughput on one
 // core of this machine kind (see README); a rough guide, not a promise.
@@ -384,12 +387,12 @@ double EstimateJobSeconds(const Campaign& c, const Job& job) {
   double samples =
       c.evaluation.rel_stderr > 0 ? 1e6 : static_cast<double>(c.evaluation.samples_per_slot);
   if (!job.truth.empty()) {
-    // The scalar truth kernel runs at about 1/kTruthKernelSlowdown of the Rayleigh kernel's
-    // throughput, and an uncertain E draws E's links again, with as many samples, at each of its
-    // eve_positions positions (counted as half a draw each: E's links only).
+    // The scalar truth kernel, and E's links sampled again at each of eve_positions positions.
     const Truth truth = MakeTruth(job.truth, s);
-    if (!truth.IsPaper()) samples *= kTruthKernelSlowdown;
-    if (truth.eve_radius_m > 0) samples *= 1.0 + 0.5 * c.evaluation.eve_positions;
+    const double per_sample =
+        (truth.IsPaper() ? 1.0 : kTruthKernelSlowdown) +
+        (truth.eve_radius_m > 0 ? kEvePositionSlowdown * c.evaluation.eve_positions : 0.0);
+    samples *= per_sample;
   }
   return s.num_slots * (ms_per_slot * 1e-3 + samples / 1e8);
 }
