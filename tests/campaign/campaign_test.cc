@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <utility>
@@ -260,6 +261,76 @@ TEST(Campaign, RunsJobsInParallelOnAThreadSafeHdf5) {
   EXPECT_EQ(r.ran, 4);
   EXPECT_EQ(r.threads, 2);
   EXPECT_TRUE(r.warnings.empty()) << r.warnings.front();
+}
+
+}  // namespace
+}  // namespace uavsec
+
+namespace uavsec {
+namespace {
+
+std::string TruthCampaignText(const std::string& extra) {
+  return "[campaign]\nname = t\nscenario = " + testing::SourcePath("data/scenarios/paper.ini") +
+         "\nalgorithms = P&T NJ/T\nreplications = 2\n" + extra;
+}
+
+// truth_sweep = product: the truth sweeps' product (first key slowest) over the [truth] values,
+// after the scenario points in the job order; an absent key is NaN in the job's sweep values.
+TEST(CampaignTruth, ProductSweepOrdersJobsByScenarioPointThenTruthModel) {
+  const Campaign c = ReadCampaignFile(WriteCampaign(
+      "truth_product", TruthCampaignText("[truth]\ntruth_rsi_k_db = 3\n[sweep]\nt_s = 40 60\n"
+                                         "truth_su_k_db = LoS 5\ntruth_kappa = 2.5 3\n")));
+  const std::vector<TruthValues> expected = {
+      {{"truth_rsi_k_db", 3}, {"truth_kappa", 2.5}},
+      {{"truth_rsi_k_db", 3}, {"truth_kappa", 3}},
+      {{"truth_rsi_k_db", 3}, {"truth_su_k_db", 5}, {"truth_kappa", 2.5}},
+      {{"truth_rsi_k_db", 3}, {"truth_su_k_db", 5}, {"truth_kappa", 3}}};
+  EXPECT_EQ(c.truth_models, expected);
+  // kTruthKeys order, after the scenario sweep.
+  EXPECT_EQ(c.truth_keys,
+            (std::vector<std::string>{"truth_su_k_db", "truth_rsi_k_db", "truth_kappa"}));
+  EXPECT_EQ(c.NumScenarioPoints(), 2);
+  EXPECT_EQ(c.NumJobs(), 2 * 4 * 2 * 2);
+  const std::vector<Job> jobs = MakeJobs(c);
+  ASSERT_EQ(jobs.size(), 32u);
+  for (const Job& j : jobs) {
+    // id = ((scenario point x 4 + truth model) x 2 + replication) x 2 + algorithm.
+    EXPECT_EQ(j.id, ((j.scenario_point * 4 + j.truth_model) * 2 + j.replication) * 2 +
+                        (j.algorithm == c.algorithms[0] ? 0 : 1));
+    EXPECT_EQ(j.point, j.scenario_point * 4 + j.truth_model);
+    EXPECT_EQ(j.truth, expected[static_cast<size_t>(j.truth_model)]);
+    ASSERT_EQ(j.sweep.size(), 4u);
+    EXPECT_EQ(j.sweep[0], j.scenario_point == 0 ? 40.0 : 60.0);
+    EXPECT_EQ(std::isnan(j.sweep[1]), j.truth_model < 2);
+    EXPECT_EQ(j.sweep[2], 3.0);
+    EXPECT_EQ(j.sweep[3], j.truth_model % 2 == 0 ? 2.5 : 3.0);
+  }
+  // Replication r's seed is the same under every truth model (common random numbers).
+  EXPECT_EQ(jobs[0].seed, jobs[4].seed);
+  EXPECT_NE(jobs[0].seed, jobs[2].seed);
+}
+
+// truth_sweep = union: one sweep at a time, the others at their [truth] values; a model met twice
+// is kept once. A [truth] of the paper's model alone is the campaign without it (same hash).
+TEST(CampaignTruth, UnionSweepAndThePaperModelAlone) {
+  const Campaign u = ReadCampaignFile(WriteCampaign(
+      "truth_union", TruthCampaignText("truth_sweep = union\n[sweep]\ntruth_su_k_db = paper 5\n"
+                                       "truth_ue_k_db = 7 LoS\n")));
+  const std::vector<TruthValues> expected = {{}, {{"truth_su_k_db", 5}}, {{"truth_ue_k_db", 7}}};
+  EXPECT_EQ(u.truth_models, expected);
+  const Campaign plain = ReadCampaignFile(WriteCampaign("truth_plain", TruthCampaignText("")));
+  const Campaign paper = ReadCampaignFile(
+      WriteCampaign("truth_paper",
+                    TruthCampaignText("[truth]\ntruth_su_k_db = LoS\ntruth_se_k_db = rayleigh\n")));
+  EXPECT_FALSE(paper.HasTruth());
+  EXPECT_EQ(paper.Hash(), plain.Hash());
+  EXPECT_NE(u.Hash(), plain.Hash());
+  // The shipped robustness campaign: 5 + 4 + 3 models, one scenario point, 60 jobs.
+  const Campaign r = ReadCampaignFile(testing::SourcePath("data/campaigns/robustness.ini"));
+  EXPECT_EQ(r.NumTruthModels(), 12);
+  EXPECT_EQ(r.NumScenarioPoints(), 1);
+  EXPECT_EQ(r.NumJobs(), 60);
+  EXPECT_TRUE(r.truth_models.front().empty());  // K = LoS: the paper's model
 }
 
 }  // namespace
