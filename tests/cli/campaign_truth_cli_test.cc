@@ -261,6 +261,30 @@ TEST_F(CampaignTruthCli, ShardsAndResumeMergeToTheSingleRun) {
   EXPECT_GT(testing::ExpectSameDatasets(a, h5::OpenFile(Dir("resumed.h5"), false)), 32 * 20);
 }
 
+// A job file evaluated again by hand under another truth model, with the campaign's seed, stream
+// and sample count, is refused by the merge (it would pair unlike with unlike).
+TEST_F(CampaignTruthCli, MergeRefusesAJobEvaluatedUnderAnotherTruthModel) {
+  for (const auto& [model, flag] : std::vector<std::pair<int, std::string>>{
+           {1, "--truth_su_k_db 10"}, {0, "--truth_kappa 3"}, {2, "--truth_rsi_k_db 0"}}) {
+    const std::string dir = Dir("handmade" + std::to_string(model));
+    fs::copy(Dir("truth"), dir, fs::copy_options::recursive);
+    char name[32];
+    std::snprintf(name, sizeof name, "job-%06d.h5", TruthJob(0, model, 0, 0));
+    const std::string path = (fs::path(dir) / "jobs" / name).string();
+    std::uint64_t seed = 0;
+    {
+      const h5::Object f = h5::OpenFile(path, false);
+      seed = h5::ReadUint64Attribute(h5::OpenGroup(f, "evaluation"), "seed");
+    }
+    const auto e = RunCli("evaluate " + path + " --seed " + std::to_string(seed) +
+                          " --stream 0 --samples-per-slot 8192 --flights 100 " + flag);
+    ASSERT_EQ(e.exit_code, 0) << e.err;
+    const auto m = RunCli("campaign merge " + dir + " --out " + dir + ".h5");
+    EXPECT_NE(m.exit_code, 0) << flag;
+    EXPECT_NE(m.err.find("was evaluated under another truth model"), std::string::npos) << m.err;
+  }
+}
+
 // (e) A bad [truth] key or value is a one-line error naming the key, its section and its range,
 // before any work; the dry run counts scenario points and truth models.
 TEST_F(CampaignTruthCli, BadTruthKeysAreOneLineErrors) {

@@ -194,6 +194,25 @@ MergeReport MergeCampaign(const std::vector<std::string>& dirs, const std::strin
                           "' was evaluated with another stream or sample count than its "
                           "campaign's (re-evaluated by hand?)");
         }
+        // And under its own truth model: the keys the job gives at its root (none outside
+        // campaigns with truth models), resolved as MakeTruth does (truth_eve_radius_m = 0 and
+        // truth_kappa = the scenario's kappa are the paper's), are those its evaluation records.
+        for (const TruthKey& k : kTruthKeys) {
+          const std::string name(k.name);
+          const bool given = h5::HasAttribute(f, name);
+          const double value = given ? h5::ReadDoubleAttribute(f, name) : 0.0;
+          const bool paper_value =
+              given && ((name == "truth_eve_radius_m" && value == 0.0) ||
+                        (name == "truth_kappa" && value == h5::ReadDoubleAttribute(f, "kappa")));
+          const bool expected = given && !paper_value;
+          const bool recorded = h5::HasAttribute(g, name);
+          if (recorded != expected || (recorded && h5::ReadDoubleAttribute(g, name) != value)) {
+            throw FileError("job file '" + path.string() +
+                            "' was evaluated under another truth model than its campaign's "
+                            "(re-evaluated by hand?): " +
+                            name);
+          }
+        }
       }
       builds_read.insert(BuildOf(f));
       const auto [it, inserted] = files.emplace(id, path.string());
