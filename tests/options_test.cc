@@ -235,10 +235,11 @@ TEST(Options, CampaignFilesHaveOnlyTheirKeys) {
   for (const char* key : {"stream", "threads", "precision", "isa", "start_from_benchmarks"}) {
     const std::string path = WriteCampaign(std::string("[campaign]\n") + key + " = 1\n");
     const std::string message = InputErrorOf([&] { ReadCampaignFile(path); });
-    EXPECT_EQ(message, "campaign '" + path + "': campaign key '" + key +
-                           "' in [campaign] is unknown (campaign keys: name, scenario, "
-                           "algorithms, replications, seed, samples_per_slot, rel_stderr, "
-                           "max_samples_per_slot, flights, kernel_isa, max_iterations)");
+    EXPECT_EQ(message,
+              "campaign '" + path + "': campaign key '" + key +
+                  "' in [campaign] is unknown (campaign keys: name, scenario, "
+                  "algorithms, truth_sweep, replications, seed, samples_per_slot, rel_stderr, "
+                  "max_samples_per_slot, flights, kernel_isa, max_iterations)");
   }
 }
 

@@ -30,7 +30,7 @@ std::vector<std::string> SplitWords(const std::string& text) {
 
 // Every key of [campaign], in the order the unknown-key message lists them.
 std::string CampaignKeyList() {
-  std::string list = "name, scenario, algorithms";
+  std::string list = "name, scenario, algorithms, truth_sweep";
   auto add = [&list](const auto& table) {
     for (const auto& k : table) {
       if (!k.key.empty()) list += ", " + std::string(k.key);
