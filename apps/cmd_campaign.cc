@@ -183,28 +183,30 @@ nlohmann::ordered_json ComparisonJson(const Comparison& c) {
                         {"mean_ee_bound_excess_bits_per_j", f.mean_ee_bound_excess},
                         {"max_ee_bound_excess_bits_per_j", f.max_ee_bound_excess}});
   }
-  return {{"format", "uavsec-comparison"},
-          {"format_version", 1},
-          {"sweep_keys", c.sweep_keys},
-          {"equivalence_rel", c.equivalence_rel},
-          {"units", units},
-          {"rows", rows},
-          {"audit",
-           {{"designs", a.designs},
-            {"designs_bound_below_truth", a.designs_bound_below_truth},
-            {"slots", a.slots},
-            {"slots_violating", a.slots_violating},
-            {"min_z_u", a.min_z_u},
-            {"min_z_e", a.min_z_e},
-            {"max_gap_u_bps_per_hz", a.max_gap_u},
-            {"max_gap_e_bps_per_hz", a.max_gap_e},
-            {"min_truth_over_bound", a.min_truth_over_bound},
-            {"deterministic_slots_u", a.deterministic_slots_u},
-            {"deterministic_slots_e", a.deterministic_slots_e},
-            {"max_deterministic_residual", a.max_deterministic_residual},
-            {"designs_audit_not_applicable", a.designs_audit_not_applicable}}},
-          {"truth_findings", findings},
-          {"jobs_not_compared", c.jobs_not_compared}};
+  ordered_json out = {{"format", "uavsec-comparison"},
+                      {"format_version", 1},
+                      {"sweep_keys", c.sweep_keys},
+                      {"equivalence_rel", c.equivalence_rel},
+                      {"units", units},
+                      {"rows", rows},
+                      {"audit",
+                       {{"designs", a.designs},
+                        {"designs_bound_below_truth", a.designs_bound_below_truth},
+                        {"slots", a.slots},
+                        {"slots_violating", a.slots_violating},
+                        {"min_z_u", a.min_z_u},
+                        {"min_z_e", a.min_z_e},
+                        {"max_gap_u_bps_per_hz", a.max_gap_u},
+                        {"max_gap_e_bps_per_hz", a.max_gap_e},
+                        {"min_truth_over_bound", a.min_truth_over_bound},
+                        {"deterministic_slots_u", a.deterministic_slots_u},
+                        {"deterministic_slots_e", a.deterministic_slots_e},
+                        {"max_deterministic_residual", a.max_deterministic_residual},
+                        {"designs_audit_not_applicable", a.designs_audit_not_applicable}}},
+                      {"jobs_not_compared", c.jobs_not_compared}};
+  // Only with truth models: a campaign without them prints what it printed before.
+  if (!c.findings.empty()) out["truth_findings"] = findings;
+  return out;
 }
 
 int Compare(const std::vector<std::string>& args) {
