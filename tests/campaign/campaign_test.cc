@@ -89,10 +89,13 @@ TEST(Campaign, HashNamesTheResultsNotThePaths) {
 // 06af7bd, uavsec 0.2.0). The program version is part of the canonical text (a new release never
 // resumes an older one's run), so the text is hashed as version 0.2.0 would write it.
 TEST(Campaign, HashesOfTheShippedCampaignsAreUnchanged) {
-  const std::vector<std::pair<std::string, std::string>> shipped = {{"paper", "6ac5651da723657e"},
-                                                                    {"smoke", "836c54b0b41aa1fe"},
-                                                                    {"exact", "d3f45d6372bdfb7b"},
-                                                                    {"kappa", "ed3f440ea4444ed1"}};
+  const std::vector<std::pair<std::string, std::string>> shipped = {
+      {"paper", "6ac5651da723657e"},
+      {"smoke", "836c54b0b41aa1fe"},
+      {"exact", "d3f45d6372bdfb7b"},
+      {"kappa", "ed3f440ea4444ed1"},
+      // Pinned when it was added (branch truthcamp): its truth models enter the canonical text.
+      {"robustness", "e34d20a166cf53e0"}};
   for (const auto& [name, hash] : shipped) {
     const Campaign c = ReadCampaignFile(testing::SourcePath("data/campaigns/" + name + ".ini"));
     std::string text = c.CanonicalText();
