@@ -74,10 +74,17 @@ int Run(const std::vector<std::string>& args) {
   for (const std::string& w : r.warnings)
     std::fprintf(stderr, "campaign: warning: %s\n", w.c_str());
   if (o.dry_run) {
+    // Without truth models the line is as it always was.
+    const std::string points = c.HasTruth()
+                                   ? std::to_string(c.NumScenarioPoints()) +
+                                         " scenario points (each planned "
+                                         "once) x " +
+                                         std::to_string(c.NumTruthModels()) + " truth models"
+                                   : std::to_string(c.NumPoints()) + " points";
     std::printf(
-        "campaign '%s' (hash %s): %d points x %d replications x %zu algorithms = %d jobs; "
+        "campaign '%s' (hash %s): %s x %d replications x %zu algorithms = %d jobs; "
         "shard %d/%d runs %d of them; estimated %s on %d thread(s)\n",
-        c.name.c_str(), c.Hash().c_str(), c.NumPoints(), c.replications, c.algorithms.size(),
+        c.name.c_str(), c.Hash().c_str(), points.c_str(), c.replications, c.algorithms.size(),
         r.total_jobs, o.shard.index, o.shard.count, r.shard_jobs, Duration(r.estimate_s).c_str(),
         o.threads);
     return kExitOk;
@@ -166,27 +173,41 @@ nlohmann::ordered_json ComparisonJson(const Comparison& c) {
     rows.push_back(row);
   }
   const AuditSummary& a = c.audit;
-  return {{"format", "uavsec-comparison"},
-          {"format_version", 1},
-          {"sweep_keys", c.sweep_keys},
-          {"equivalence_rel", c.equivalence_rel},
-          {"units", units},
-          {"rows", rows},
-          {"audit",
-           {{"designs", a.designs},
-            {"designs_bound_below_truth", a.designs_bound_below_truth},
-            {"slots", a.slots},
-            {"slots_violating", a.slots_violating},
-            {"min_z_u", a.min_z_u},
-            {"min_z_e", a.min_z_e},
-            {"max_gap_u_bps_per_hz", a.max_gap_u},
-            {"max_gap_e_bps_per_hz", a.max_gap_e},
-            {"min_truth_over_bound", a.min_truth_over_bound},
-            {"deterministic_slots_u", a.deterministic_slots_u},
-            {"deterministic_slots_e", a.deterministic_slots_e},
-            {"max_deterministic_residual", a.max_deterministic_residual},
-            {"designs_audit_not_applicable", a.designs_audit_not_applicable}}},
-          {"jobs_not_compared", c.jobs_not_compared}};
+  ordered_json findings = ordered_json::array();
+  for (const TruthFindings& f : c.findings) {
+    findings.push_back({{"truth_model", f.truth_model},
+                        {"designs", f.designs},
+                        {"designs_with_findings", f.designs_with_findings},
+                        {"slots", f.slots},
+                        {"finding_slots_u", f.finding_slots_u},
+                        {"finding_slots_e", f.finding_slots_e},
+                        {"mean_ee_bound_excess_bits_per_j", f.mean_ee_bound_excess},
+                        {"max_ee_bound_excess_bits_per_j", f.max_ee_bound_excess}});
+  }
+  ordered_json out = {{"format", "uavsec-comparison"},
+                      {"format_version", 1},
+                      {"sweep_keys", c.sweep_keys},
+                      {"equivalence_rel", c.equivalence_rel},
+                      {"units", units},
+                      {"rows", rows},
+                      {"audit",
+                       {{"designs", a.designs},
+                        {"designs_bound_below_truth", a.designs_bound_below_truth},
+                        {"slots", a.slots},
+                        {"slots_violating", a.slots_violating},
+                        {"min_z_u", a.min_z_u},
+                        {"min_z_e", a.min_z_e},
+                        {"max_gap_u_bps_per_hz", a.max_gap_u},
+                        {"max_gap_e_bps_per_hz", a.max_gap_e},
+                        {"min_truth_over_bound", a.min_truth_over_bound},
+                        {"deterministic_slots_u", a.deterministic_slots_u},
+                        {"deterministic_slots_e", a.deterministic_slots_e},
+                        {"max_deterministic_residual", a.max_deterministic_residual},
+                        {"designs_audit_not_applicable", a.designs_audit_not_applicable}}},
+                      {"jobs_not_compared", c.jobs_not_compared}};
+  // Only with truth models: a campaign without them prints what it printed before.
+  if (!c.findings.empty()) out["truth_findings"] = findings;
+  return out;
 }
 
 int Compare(const std::vector<std::string>& args) {

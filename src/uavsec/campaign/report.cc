@@ -53,6 +53,17 @@ std::string Comparison::Table() const {
       a.min_z_e, a.deterministic_slots_u, a.deterministic_slots_e, a.max_deterministic_residual,
       a.max_gap_u, a.max_gap_e, a.min_truth_over_bound);
   out << line;
+  for (const TruthFindings& f : findings) {
+    // Under a truth model a bound that fails is what the campaign measures, not a bug.
+    std::snprintf(line, sizeof line,
+                  "truth findings (%s): %d designs, %d with findings; of %d slots, bound (5) above "
+                  "the true UAV rate in %d, bound (6) below the true E rate in %d; bound EE - "
+                  "true EE mean %.4g, max %.4g bit/J\n",
+                  f.truth_model.c_str(), f.designs, f.designs_with_findings, f.slots,
+                  f.finding_slots_u, f.finding_slots_e, f.mean_ee_bound_excess,
+                  f.max_ee_bound_excess);
+    out << line;
+  }
   if (!jobs_not_compared.empty()) {
     std::string ids;
     for (size_t i = 0; i < jobs_not_compared.size() && i < 20; ++i) {
@@ -196,6 +207,31 @@ void WriteComparison(const h5::Object& parent, const Comparison& c) {
                      static_cast<std::int64_t>(a.designs_audit_not_applicable));
   h5::WriteAttribute(g, "table", c.Table());
   h5::WriteAttribute(g, "csv", c.Csv());
+  if (c.findings.empty()) return;  // no truth model: the group is as it was
+  // The audit's findings per truth model (apart from the bound audit above, which is over the
+  // designs evaluated under the paper's model only).
+  const h5::Object t = h5::CreateGroup(g, "truth_findings");
+  const std::uint64_t m = c.findings.size();
+  std::vector<std::string> names;
+  for (const TruthFindings& f : c.findings) names.push_back(f.truth_model);
+  h5::WriteStringDataset(t, "truth_model", names);
+  auto ints = [&](const char* name, int TruthFindings::*field) {
+    std::vector<std::int64_t> v;
+    for (const TruthFindings& f : c.findings) v.push_back(f.*field);
+    h5::WriteDataset(t, name, v, {m}, "");
+  };
+  auto doubles = [&](const char* name, double TruthFindings::*field) {
+    std::vector<double> v;
+    for (const TruthFindings& f : c.findings) v.push_back(f.*field);
+    h5::WriteDataset(t, name, v, {m}, "bit/J");
+  };
+  ints("designs", &TruthFindings::designs);
+  ints("designs_with_findings", &TruthFindings::designs_with_findings);
+  ints("slots", &TruthFindings::slots);
+  ints("finding_slots_u", &TruthFindings::finding_slots_u);
+  ints("finding_slots_e", &TruthFindings::finding_slots_e);
+  doubles("mean_ee_bound_excess_bits_per_j", &TruthFindings::mean_ee_bound_excess);
+  doubles("max_ee_bound_excess_bits_per_j", &TruthFindings::max_ee_bound_excess);
 }
 
 }  // namespace uavsec
