@@ -144,6 +144,31 @@ TEST_F(CampaignTruthCli, PaperTruthModelJobsAreThoseOfTheCampaignWithoutTruth) {
                                     "ee_ergodic_bits_per_j"));
 }
 
+// Under an uncertain E the table's EEs are at E's nominal position: compare says so and where
+// the EE over E's positions is; a campaign without one says nothing of it.
+TEST_F(CampaignTruthCli, CompareSaysTheEesAreAtTheNominalEveUnderAnUncertainEve) {
+  const std::string text =
+      "[campaign]\nname = eve\nscenario = " + SourcePath("data/scenarios/paper.ini") +
+      "\nalgorithms = P&T NJ/T\nseed = 7\nsamples_per_slot = 4096\n"
+      "flights = 0\n[truth]\ntruth_eve_radius_m = 25\n[scenario]\nq0_x_m = 50\n"
+      "q0_y_m = -200\nqf_x_m = 50\nqf_y_m = 200\nt_s = 12\n";
+  Write("eve.ini", text);
+  ASSERT_EQ(
+      RunCli("campaign run " + Dir("eve.ini") + " --out " + Dir("eve") + " --quiet").exit_code, 0);
+  ASSERT_EQ(
+      RunCli("campaign merge " + Dir("eve") + " --out " + Dir("eve.h5") + " --quiet").exit_code, 0);
+  const auto r = RunCli("campaign compare " + Dir("eve.h5"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("(E within 25 m: the EEs of the table and of the bound audit are at E's "
+                       "nominal position; the EE over E's positions is each job's "
+                       "evaluation/eve_ee_mean_bits_per_j"),
+            std::string::npos)
+      << r.out;
+  const auto plain = RunCli("campaign compare " + Dir("truth.h5"));
+  ASSERT_EQ(plain.exit_code, 0) << plain.err;
+  EXPECT_EQ(plain.out.find("nominal position"), std::string::npos) << plain.out;
+}
+
 // (c) compare pairs P&T with NJ/T within one scenario point and truth model: each row's means are
 // those of its own jobs (recomputed here from summary/), the truth keys are sweep columns with
 // units, truth findings are reported per truth model and never in the bound audit.

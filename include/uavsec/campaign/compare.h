@@ -56,6 +56,7 @@ struct TruthFindings {
   int finding_slots_u = 0, finding_slots_e = 0;  // bound (5) above, (6) below the truth
   double mean_ee_bound_excess = 0;               // bit/J, ee_bound - ee_ergodic over designs
   double max_ee_bound_excess = 0;
+  bool eve_uncertain = false;  // the rows' EEs are at E's nominal position (job_record.h)
 };
 
 // Default practical-equivalence margin, relative to the benchmark's EE: ten times the planner's

@@ -41,6 +41,9 @@ struct JobRecord {
   std::string truth_model = "paper";
   int finding_slots_u = 0, finding_slots_e = 0;
   double ee_bound_excess = 0;
+  // E's position uncertain (truth_eve_radius_m > 0): ee_ergodic is at E's nominal position; the
+  // EE over E's positions is evaluation/eve_ee_*.
+  bool eve_uncertain = false;
   bool IsTruthModel() const { return truth_model != "paper"; }
 };
 // Throws FileError unless a job file's contents are what its writer made: a feasible design whose

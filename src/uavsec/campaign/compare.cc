@@ -107,7 +107,7 @@ Comparison CompareJobs(const std::vector<JobRecord>& jobs,
     auto f = std::find_if(c.findings.begin(), c.findings.end(),
                           [&](const TruthFindings& x) { return x.truth_model == j.truth_model; });
     if (f == c.findings.end()) {
-      c.findings.push_back({.truth_model = j.truth_model});
+      c.findings.push_back({.truth_model = j.truth_model, .eve_uncertain = j.eve_uncertain});
       f = c.findings.end() - 1;
       f->max_ee_bound_excess = -std::numeric_limits<double>::infinity();
     }

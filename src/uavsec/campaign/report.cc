@@ -63,6 +63,12 @@ std::string Comparison::Table() const {
                   f.finding_slots_u, f.finding_slots_e, f.mean_ee_bound_excess,
                   f.max_ee_bound_excess);
     out << line;
+    if (f.eve_uncertain) {
+      out << "  (" << f.truth_model
+          << ": the EEs of the table and of the bound audit are at E's nominal position; the EE "
+             "over E's positions is each job's evaluation/eve_ee_mean_bits_per_j, its 5% and 50% "
+             "quantiles and their CIs)\n";
+    }
   }
   if (!jobs_not_compared.empty()) {
     std::string ids;
