@@ -186,5 +186,100 @@ TEST(Compare, TableCsvAndAuditCarryTheVerdictsAndTheRealMargins) {
   EXPECT_NE(csv.find(",1,batch means,2,0.002,2,better,,nan\n"), std::string::npos) << csv;
 }
 
+// Under an uncertain E (truth_eve_radius_m > 0) a job of replication r, algorithm a at E's
+// position draw w has the EE `ee(r, w)` there; positions (x, y) are common to the algorithms.
+JobRecord EveJob(int replication, const std::string& algorithm, const std::vector<double>& ee) {
+  JobRecord j = Job(replication, algorithm, /*ee at E's nominal position=*/5000.0, 0.5, {1, 2});
+  j.truth_model = "E within 25 m";
+  j.eve_uncertain = true;
+  j.sweep = {25.0};
+  const auto n = static_cast<Eigen::Index>(ee.size());
+  j.eve_ee = Eigen::Map<const Eigen::VectorXd>(ee.data(), n);
+  j.eve_x_m = Eigen::VectorXd::LinSpaced(n, 190.0, 210.0) * (1.0 + replication);
+  j.eve_y_m = Eigen::VectorXd::LinSpaced(n, -5.0, 5.0);
+  return j;
+}
+
+// The EEs of a row are the means over replications and E's positions, not the EE at E's nominal
+// position (5000 in every job here), and the difference pairs position by position: Student t
+// over the 2 x 3 = 6 pairs. Differences 10, 12, 14 and 16, 18, 20 bit/J: mean 15, sd sqrt(14),
+// t_{0.975, 5} = 2.570581836 (tables).
+TEST(Compare, UnderAnUncertainEveTheRowsPairPositionByPosition) {
+  const std::vector<JobRecord> jobs = {
+      EveJob(0, "P&T", {1010, 1112, 1314}), EveJob(0, "NJ/T", {1000, 1100, 1300}),
+      EveJob(1, "P&T", {1016, 1118, 1320}), EveJob(1, "NJ/T", {1000, 1100, 1300})};
+  const Comparison c = CompareJobs(jobs, {"truth_eve_radius_m"});
+  ASSERT_EQ(c.rows.size(), 1u);
+  const ComparisonRow& r = c.rows[0];
+  EXPECT_EQ(r.diff_method, "positions");
+  EXPECT_EQ(r.replications, 2);
+  EXPECT_EQ(r.diff_dof, 5.0);
+  EXPECT_DOUBLE_EQ(r.ee_benchmark, 1133.0 + 1.0 / 3.0);
+  EXPECT_DOUBLE_EQ(r.ee_reference, 1133.0 + 1.0 / 3.0 + 15.0);
+  EXPECT_DOUBLE_EQ(r.diff, 15.0);
+  EXPECT_NEAR(r.diff_ci, 2.570581836 * std::sqrt(14.0 / 6.0), 1e-8);
+  EXPECT_NEAR(r.gain_rel, 15.0 / r.ee_benchmark, 1e-15);
+  EXPECT_NEAR(r.gain_rel_ci, r.diff_ci / r.ee_benchmark, 1e-15);
+  // Spread over replications of the position means: 1145.33 and 1151.33 -> 3 sqrt(2).
+  EXPECT_NEAR(r.ee_reference_sd_seeds, 3.0 * std::sqrt(2.0), 1e-9);
+  EXPECT_EQ(r.ee_benchmark_sd_seeds, 0.0);
+  EXPECT_EQ(r.verdict, "better");
+  const std::string table = c.Table();
+  EXPECT_NE(table.find("the table's EEs are the means over E's drawn positions"), std::string::npos)
+      << table;
+  EXPECT_NE(c.Csv().find(",positions,5,"), std::string::npos) << c.Csv();
+}
+
+// Positions that differ between the algorithms (common random numbers broken: jobs of another
+// campaign, or edited) cannot be paired: a FileError naming the jobs, not a table.
+TEST(Compare, UnderAnUncertainEveMismatchedPositionsAreRefused) {
+  std::vector<JobRecord> jobs = {EveJob(0, "P&T", {1010, 1112, 1314}),
+                                 EveJob(0, "NJ/T", {1000, 1100, 1300})};
+  jobs[1].eve_y_m[2] += 1e-9;
+  try {
+    CompareJobs(jobs, {});
+    ADD_FAILURE() << "mismatched positions were paired";
+  } catch (const FileError& e) {
+    EXPECT_NE(std::string(e.what()).find("jobs 0 (P&T) and 1 (NJ/T) of point 0, replication 0 "
+                                         "drew E's positions differently"),
+              std::string::npos)
+        << e.what();
+  }
+  jobs[1] = EveJob(0, "NJ/T", {1000, 1100});  // fewer positions
+  EXPECT_THROW(CompareJobs(jobs, {}), FileError);
+  jobs[1] = Job(0, "NJ/T", 5000.0, 0.5, {1, 2});  // no position draws at all
+  EXPECT_THROW(CompareJobs(jobs, {}), FileError);
+}
+
+// A truth key the row's model leaves absent (NaN) is an empty cell in the table, the summary and
+// the CSV, never "nan", with a legend naming the paper's value for each such key; --where KEY=paper
+// selects it.
+TEST(Compare, AbsentTruthKeysAreEmptyCells) {
+  const double nan = std::nan("");
+  std::vector<JobRecord> jobs = {Job(0, "P&T", 1050.0, 0.5, {1049.0, 1051.0}),
+                                 Job(0, "NJ/T", 1000.0, 0.5, {999.0, 1001.0})};
+  for (JobRecord& j : jobs) j.sweep = {nan, 0.0};
+  const Comparison c = CompareJobs(jobs, {"truth_su_k_db", "truth_eve_radius_m"});
+  ASSERT_EQ(c.rows.size(), 1u);
+  const std::string table = c.Table(), csv = c.Csv(), summary = c.Summary();
+  EXPECT_EQ(table.find("nan "), std::string::npos) << table;
+  EXPECT_NE(table.find(std::string(15, ' ') + " " + std::string(14, ' ') + "0 P&T"),
+            std::string::npos)
+      << table;
+  EXPECT_NE(table.find("an empty truth key cell: the paper's model (truth_su_k_db: LoS)\n"),
+            std::string::npos)
+      << table;
+  EXPECT_NE(csv.find("\n0,,0,P&T,NJ/T,"), std::string::npos) << csv;
+  EXPECT_EQ(summary.find("nan"), std::string::npos) << summary;
+  EXPECT_EQ(SelectRows(c, {"truth_su_k_db=paper"}).rows.size(), 1u);
+  EXPECT_EQ(SelectRows(c, {"truth_eve_radius_m=0"}).rows.size(), 1u);
+  try {
+    SelectRows(c, {"truth_su_k_db=5"});
+    ADD_FAILURE();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("{paper}"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace uavsec

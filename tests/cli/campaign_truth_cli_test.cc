@@ -144,14 +144,17 @@ TEST_F(CampaignTruthCli, PaperTruthModelJobsAreThoseOfTheCampaignWithoutTruth) {
                                     "ee_ergodic_bits_per_j"));
 }
 
-// Under an uncertain E the table's EEs are at E's nominal position: compare says so and where
-// the EE over E's positions is; a campaign without one says nothing of it.
-TEST_F(CampaignTruthCli, CompareSaysTheEesAreAtTheNominalEveUnderAnUncertainEve) {
+// Under an uncertain E the table's EEs are over E's drawn positions, paired position by position:
+// recomputed here from the job files' evaluation/eve_ee_bits_per_j (the EE conditional on each
+// position), whose positions are the same for both algorithms (common random numbers). Radius 0
+// (the paper's model) is paired as before and its radius is 0, not NaN. A campaign without an
+// uncertain E says nothing of positions.
+TEST_F(CampaignTruthCli, CompareUnderAnUncertainEvePairsOverEsPositions) {
   const std::string text =
       "[campaign]\nname = eve\nscenario = " + SourcePath("data/scenarios/paper.ini") +
-      "\nalgorithms = P&T NJ/T\nseed = 7\nsamples_per_slot = 4096\n"
-      "flights = 0\n[truth]\ntruth_eve_radius_m = 25\n[scenario]\nq0_x_m = 50\n"
-      "q0_y_m = -200\nqf_x_m = 50\nqf_y_m = 200\nt_s = 12\n";
+      "\nalgorithms = P&T NJ/T\nreplications = 2\nseed = 7\nsamples_per_slot = 4096\n"
+      "flights = 0\n[scenario]\nq0_x_m = 50\nq0_y_m = -200\nqf_x_m = 50\nqf_y_m = 200\n"
+      "t_s = 12\n[sweep]\ntruth_eve_radius_m = 0 25\n";
   Write("eve.ini", text);
   ASSERT_EQ(
       RunCli("campaign run " + Dir("eve.ini") + " --out " + Dir("eve") + " --quiet").exit_code, 0);
@@ -159,14 +162,68 @@ TEST_F(CampaignTruthCli, CompareSaysTheEesAreAtTheNominalEveUnderAnUncertainEve)
       RunCli("campaign merge " + Dir("eve") + " --out " + Dir("eve.h5") + " --quiet").exit_code, 0);
   const auto r = RunCli("campaign compare " + Dir("eve.h5"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.out.find("(E within 25 m: the EEs of the table and of the bound audit are at E's "
-                       "nominal position; the EE over E's positions is each job's "
-                       "evaluation/eve_ee_mean_bits_per_j"),
+  EXPECT_NE(r.out.find("(E within 25 m: the table's EEs are the means over E's drawn positions of "
+                       "the EE conditional on each position (evaluation/eve_ee_bits_per_j)"),
             std::string::npos)
       << r.out;
+  const auto js = RunCli("campaign compare " + Dir("eve.h5") + " --json");
+  ASSERT_EQ(js.exit_code, 0) << js.err;
+  const nlohmann::json j = nlohmann::json::parse(js.out);
+  ASSERT_EQ(j["rows"].size(), 2u);
+  // Job order: truth model (radius 0, 25), replication, algorithm (P&T, NJ/T).
+  const auto job = [&](int model, int rep, int a) {
+    char name[32];
+    std::snprintf(name, sizeof name, "job-%06d.h5", (model * 2 + rep) * 2 + a);
+    return h5::OpenGroup(h5::OpenFile((fs::path(Dir("eve")) / "jobs" / name).string(), false),
+                         "evaluation");
+  };
+  std::vector<double> diffs;
+  double ref = 0, bench = 0, nominal_ref = 0;
+  for (int rep = 0; rep < 2; ++rep) {
+    const h5::Object x = job(1, rep, 0), y = job(1, rep, 1);
+    for (const char* name : {"eve_x_m", "eve_y_m"}) {
+      EXPECT_TRUE(h5::ReadDoubleDataset(x, name).data == h5::ReadDoubleDataset(y, name).data)
+          << name << " of replication " << rep;
+    }
+    const auto ex = h5::ReadDoubleDataset(x, "eve_ee_bits_per_j").data;
+    const auto ey = h5::ReadDoubleDataset(y, "eve_ee_bits_per_j").data;
+    ASSERT_EQ(ex.size(), 100u);  // the default --eve-positions
+    ASSERT_EQ(ey.size(), ex.size());
+    for (size_t w = 0; w < ex.size(); ++w) {
+      diffs.push_back(ex[w] - ey[w]);
+      ref += ex[w], bench += ey[w];
+    }
+    nominal_ref += h5::ReadDoubleAttribute(x, "ee_ergodic_bits_per_j") / 2;
+  }
+  const double n = static_cast<double>(diffs.size());
+  ref /= n, bench /= n;
+  double mean = 0, ss = 0;
+  for (double d : diffs) mean += d / n;
+  for (double d : diffs) ss += (d - mean) * (d - mean);
+  // t_{0.975, 199} = 1.971956544 (tables).
+  const double ci = 1.971956544 * std::sqrt(ss / (n - 1) / n);
+  for (const auto& row : j["rows"]) {
+    if (row["truth_eve_radius_m"].get<double>() == 0.0) {
+      EXPECT_EQ(row["diff_method"], "replications");
+      EXPECT_EQ(row["diff_dof"], 1);
+      continue;
+    }
+    EXPECT_EQ(row["truth_eve_radius_m"].get<double>(), 25.0);
+    EXPECT_EQ(row["diff_method"], "positions");
+    EXPECT_EQ(row["diff_dof"], 199);
+    EXPECT_EQ(row["replications"], 2);
+    EXPECT_NEAR(row["ee_reference_bits_per_j"].get<double>(), ref, 1e-9 * ref);
+    EXPECT_NEAR(row["ee_benchmark_bits_per_j"].get<double>(), bench, 1e-9 * bench);
+    EXPECT_NEAR(row["diff_bits_per_j"].get<double>(), mean, 1e-9 * ref);
+    EXPECT_NEAR(row["diff_ci95"].get<double>(), ci, 1e-8 * ci);
+    EXPECT_NEAR(row["gain_rel"].get<double>(), mean / bench, 1e-9);
+    // Not the EE at E's nominal position.
+    EXPECT_GT(std::abs(row["ee_reference_bits_per_j"].get<double>() - nominal_ref),
+              1e-6 * nominal_ref);
+  }
   const auto plain = RunCli("campaign compare " + Dir("truth.h5"));
   ASSERT_EQ(plain.exit_code, 0) << plain.err;
-  EXPECT_EQ(plain.out.find("nominal position"), std::string::npos) << plain.out;
+  EXPECT_EQ(plain.out.find("positions"), std::string::npos) << plain.out;
 }
 
 // (c) compare pairs P&T with NJ/T within one scenario point and truth model: each row's means are

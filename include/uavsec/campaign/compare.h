@@ -16,13 +16,20 @@ struct ComparisonRow {
   std::vector<double> sweep;
   std::string reference, benchmark;
   int replications = 0;
-  double ee_reference = 0, ee_reference_ci = 0;  // mean over replications, 95% half-width
+  // Mean over replications, 95% half-width. Under an uncertain E (truth_eve_radius_m > 0): the
+  // mean over replications and E's drawn positions of the EE conditional on each position
+  // (evaluation/eve_ee_bits_per_j), not ee_ergodic at E's nominal position.
+  double ee_reference = 0, ee_reference_ci = 0;
   double ee_benchmark = 0, ee_benchmark_ci = 0;
   double diff = 0, diff_ci = 0;  // paired (common random numbers)
   double gain_rel = 0, gain_rel_ci = 0;
   // How diff_ci was obtained, PairedMethodName (statistics.h): "batch means" (one replication,
   // diff_dof = batches - 1), "independent" (one replication without a common batch layout) or
-  // "replications" (diff_dof = replications - 1).
+  // "replications" (diff_dof = replications - 1) or, under an uncertain E, "positions": paired
+  // position by position (every algorithm's job of a point, truth model and replication draws the
+  // same positions), Student t over all replications x positions pairs (diff_dof = pairs - 1);
+  // the positions share one estimate of the UAV's rates, whose error this CI leaves out
+  // (evaluate.h).
   std::string diff_method;
   double diff_dof = 0;
   bool significant = false;  // Monte Carlo only: the CI of the difference excludes 0
@@ -56,7 +63,9 @@ struct TruthFindings {
   int finding_slots_u = 0, finding_slots_e = 0;  // bound (5) above, (6) below the truth
   double mean_ee_bound_excess = 0;               // bit/J, ee_bound - ee_ergodic over designs
   double max_ee_bound_excess = 0;
-  bool eve_uncertain = false;  // the rows' EEs are at E's nominal position (job_record.h)
+  // E's position uncertain: the rows' EEs are over E's positions, the findings above at E's
+  // nominal position (job_record.h).
+  bool eve_uncertain = false;
 };
 
 // Default practical-equivalence margin, relative to the benchmark's EE: ten times the planner's
@@ -72,7 +81,11 @@ struct Comparison {
   std::vector<TruthFindings> findings;  // per truth model, in job order (none without)
   std::vector<int> jobs_not_compared;   // failed or not evaluated: in no row
   // Presentation (report.cc): aligned text, CSV, and one line per scenario point and reference
-  // (each benchmark's gain with its 95% CI and the verdict).
+  // (each benchmark's gain with its 95% CI and the verdict). A truth key the row's truth model
+  // leaves absent (the paper's model: NaN in `sweep`) is an empty cell in the text and the CSV
+  // (null in the JSON of `campaign compare --json`), never "nan". Not 0 for truth_eve_radius_m:
+  // a union truth sweep has both the model without the key and the one with radius 0 (runs
+  // apart, the same numbers), and the rows must stay distinct.
   std::string Table() const;
   std::string Csv() const;
   std::string Summary() const;

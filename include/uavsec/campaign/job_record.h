@@ -42,8 +42,10 @@ struct JobRecord {
   int finding_slots_u = 0, finding_slots_e = 0;
   double ee_bound_excess = 0;
   // E's position uncertain (truth_eve_radius_m > 0): ee_ergodic is at E's nominal position; the
-  // EE over E's positions is evaluation/eve_ee_*.
+  // EE over E's positions is evaluation/eve_ee_*: E's drawn positions and the EE conditional on
+  // each (empty otherwise).
   bool eve_uncertain = false;
+  Eigen::VectorXd eve_x_m, eve_y_m, eve_ee;
   bool IsTruthModel() const { return truth_model != "paper"; }
 };
 // Throws FileError unless a job file's contents are what its writer made: a feasible design whose

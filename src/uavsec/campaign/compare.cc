@@ -9,6 +9,8 @@
 #include <set>
 #include <span>
 #include <tuple>
+#include <utility>
+#include <vector>
 
 #include "uavsec/campaign/merge.h"
 #include "uavsec/error.h"
@@ -48,6 +50,40 @@ std::optional<BatchMeansEstimate> PairedBatchMeans(const JobRecord& x, const Job
   };
   return uavsec::PairedBatchMeans(span(x.ee_batches), span(x.batch_samples), span(y.ee_batches),
                                   span(y.batch_samples));
+}
+
+// Under an uncertain E (truth_eve_radius_m > 0) the pairs of one replication are E's drawn
+// positions: jobs `x` and `y` of one scenario point, truth model and replication draw the same
+// positions (DrawEvePosition depends on the seed, the stream = the scenario point, the truth and
+// the nominal position, never on the design) and, at each, the same fading (common random
+// numbers), so EE_x(w) - EE_y(w) pairs position by position. Appends one pair per position to
+// `pairs` and returns the two position means; a FileError when the jobs' positions differ (the
+// pairing would be void: jobs of another campaign or edited files).
+std::pair<double, double> AppendPositionPairs(const JobRecord& x, const JobRecord& y,
+                                              std::vector<PairedReplication>* pairs) {
+  const auto where = [&] {
+    return "jobs " + std::to_string(x.id) + " (" + x.algorithm + ") and " + std::to_string(y.id) +
+           " (" + y.algorithm + ") of point " + std::to_string(x.point) + ", replication " +
+           std::to_string(x.replication);
+  };
+  if (!x.eve_uncertain || !y.eve_uncertain) {
+    throw FileError(where() +
+                    " do not both hold E's position draws (evaluation/eve_ee_bits_per_j)"
+                    ": they were evaluated under different truth models");
+  }
+  if (x.eve_ee.size() < 2 || x.eve_x_m.size() != x.eve_ee.size() ||
+      x.eve_y_m.size() != x.eve_ee.size() || y.eve_x_m.size() != x.eve_x_m.size() ||
+      y.eve_y_m.size() != x.eve_y_m.size() || y.eve_ee.size() != x.eve_ee.size() ||
+      x.eve_x_m != y.eve_x_m || x.eve_y_m != y.eve_y_m) {
+    throw FileError(where() + " drew E's positions differently (evaluation/eve_x_m, eve_y_m): " +
+                    "common random numbers are broken and the EEs over E's positions cannot be "
+                    "paired");
+  }
+  for (Eigen::Index w = 0; w < x.eve_ee.size(); ++w) {
+    // One position is one paired draw; PairedDifference uses the stderrs only for a single pair.
+    pairs->push_back({x.eve_ee[w], 0.0, y.eve_ee[w], 0.0, std::nullopt});
+  }
+  return {x.eve_ee.mean(), y.eve_ee.mean()};
 }
 
 }  // namespace
@@ -152,6 +188,7 @@ Comparison CompareJobs(const std::vector<JobRecord>& jobs,
       for (const std::string& benchmark : algorithms) {
         if (!IsComparedPair(reference, benchmark)) continue;
         std::vector<PairedReplication> pairs;
+        std::vector<double> x_means, y_means;  // per replication, over E's positions
         const JobRecord* any = nullptr;
         for (int r : replications) {
           const auto a = by_key.find({point, r, reference});
@@ -159,6 +196,11 @@ Comparison CompareJobs(const std::vector<JobRecord>& jobs,
           if (a == by_key.end() || b == by_key.end()) continue;
           any = a->second;
           const JobRecord &x = *a->second, &y = *b->second;
+          if (x.eve_uncertain || y.eve_uncertain) {
+            const auto [mx, my] = AppendPositionPairs(x, y, &pairs);
+            x_means.push_back(mx), y_means.push_back(my);
+            continue;
+          }
           pairs.push_back({x.ee_ergodic, x.ee_ergodic_stderr, y.ee_ergodic, y.ee_ergodic_stderr,
                            PairedBatchMeans(x, y)});
         }
@@ -169,14 +211,22 @@ Comparison CompareJobs(const std::vector<JobRecord>& jobs,
         row.sweep = any->sweep;
         row.reference = reference;
         row.benchmark = benchmark;
-        row.replications = p.replications;
         row.ee_reference = p.x, row.ee_reference_ci = p.x_ci;
         row.ee_benchmark = p.y, row.ee_benchmark_ci = p.y_ci;
         row.diff = p.diff, row.diff_ci = p.diff_ci;
-        row.diff_method = PairedMethodName(p.method);
         row.diff_dof = p.dof;
-        row.ee_reference_sd_seeds = p.sd_x;
-        row.ee_benchmark_sd_seeds = p.sd_y;
+        if (any->eve_uncertain) {
+          // Student t over every (replication, position) pair: positions are iid draws.
+          row.replications = static_cast<int>(x_means.size());
+          row.diff_method = "positions";
+          row.ee_reference_sd_seeds = SampleSd(x_means);
+          row.ee_benchmark_sd_seeds = SampleSd(y_means);
+        } else {
+          row.replications = p.replications;
+          row.diff_method = PairedMethodName(p.method);
+          row.ee_reference_sd_seeds = p.sd_x;
+          row.ee_benchmark_sd_seeds = p.sd_y;
+        }
         // Relative to a benchmark with no secrecy at all a gain is undefined (NaN), not 0.
         const double nan = std::numeric_limits<double>::quiet_NaN();
         row.gain_rel = row.ee_benchmark > 0 ? row.diff / row.ee_benchmark : nan;
@@ -245,7 +295,7 @@ Comparison SelectRows(const Comparison& c, const std::vector<std::string>& where
       for (const ComparisonRow& r : c.rows) {
         char text[32];
         std::snprintf(text, sizeof text, "%.10g", r.sweep[index]);
-        values.insert(text);
+        values.insert(std::isnan(r.sweep[index]) ? "paper" : text);
       }
       for (const ComparisonRow& r : out.rows) {
         const bool match = paper

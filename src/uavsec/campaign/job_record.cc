@@ -190,6 +190,11 @@ JobRecord ReadJobRecord(const h5::Object& obj, const std::vector<std::string>& s
     r.finding_slots_e = static_cast<int>(h5::ReadIntDataset(g, "finding_slots_e").size());
     r.ee_bound_excess = h5::ReadDoubleAttribute(g, "ee_bound_excess_bits_per_j");
     r.eve_uncertain = h5::HasAttribute(g, "eve_ee_mean_bits_per_j");
+    if (r.eve_uncertain) {
+      r.eve_x_m = h5::ReadVector(g, "eve_x_m");
+      r.eve_y_m = h5::ReadVector(g, "eve_y_m");
+      r.eve_ee = h5::ReadVector(g, "eve_ee_bits_per_j");
+    }
   }
   if (h5::HasAttribute(g, "deterministic_slots_u")) {
     r.deterministic_slots_u = static_cast<int>(h5::ReadIntAttribute(g, "deterministic_slots_u"));

@@ -1,12 +1,46 @@
 #include "uavsec/campaign/report.h"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <sstream>
 
+#include "uavsec/model/truth.h"
 #include "uavsec/sample/evaluate.h"
 #include "uavsec/sample/statistics.h"
 
 namespace uavsec {
+namespace {
+
+// A sweep value as a table cell of `width`: empty for a truth key the row's model leaves absent
+// (NaN: the paper's model, as the campaign file writes it, e.g. "LoS").
+std::string SweepCell(double v, int width) {
+  char cell[64];
+  if (std::isnan(v)) {
+    std::snprintf(cell, sizeof cell, "%*s ", width, "");
+  } else {
+    std::snprintf(cell, sizeof cell, "%*.6g ", width, v);
+  }
+  return cell;
+}
+
+// "truth_su_k_db: LoS; truth_kappa: the scenario's kappa" for the sweep keys whose value is
+// absent (NaN) in some row; empty when none is.
+std::string AbsentKeys(const std::vector<std::string>& keys,
+                       const std::vector<ComparisonRow>& rows) {
+  std::string out;
+  for (size_t k = 0; k < keys.size(); ++k) {
+    if (!IsTruthKey(keys[k]) || std::none_of(rows.begin(), rows.end(), [&](const ComparisonRow& r) {
+          return k < r.sweep.size() && std::isnan(r.sweep[k]);
+        })) {
+      continue;
+    }
+    out += (out.empty() ? "" : "; ") + keys[k] + ": " + std::string(FindTruthKey(keys[k]).absent);
+  }
+  return out;
+}
+
+}  // namespace
 
 std::string Comparison::Table() const {
   std::ostringstream out;
@@ -21,10 +55,7 @@ std::string Comparison::Table() const {
                 "diff (bit/J, 95%)", "gain % (95%)", "sig", "verdict", "ref start", "own/best");
   out << head << line;
   for (const ComparisonRow& r : rows) {
-    for (double v : r.sweep) {
-      std::snprintf(line, sizeof line, "%15.6g ", v);
-      out << line;
-    }
+    for (double v : r.sweep) out << SweepCell(v, 15);
     std::snprintf(
         line, sizeof line,
         "%-10s %-6s %4d %12.2f +- %7.2f %12.2f +- %7.2f %10.2f +- %7.2f %8.2f +- %6.2f %4s %-12s "
@@ -42,6 +73,9 @@ std::string Comparison::Table() const {
                 "m = %.3g x EE bench. sig: the CI excludes 0 (Monte Carlo noise only).\n",
                 equivalence_rel);
   out << line;
+  if (const std::string absent = AbsentKeys(sweep_keys, rows); !absent.empty()) {
+    out << "an empty truth key cell: the paper's model (" << absent << ")\n";
+  }
   const AuditSummary& a = audit;
   std::snprintf(
       line, sizeof line,
@@ -65,9 +99,10 @@ std::string Comparison::Table() const {
     out << line;
     if (f.eve_uncertain) {
       out << "  (" << f.truth_model
-          << ": the EEs of the table and of the bound audit are at E's nominal position; the EE "
-             "over E's positions is each job's evaluation/eve_ee_mean_bits_per_j, its 5% and 50% "
-             "quantiles and their CIs)\n";
+          << ": the table's EEs are the means over E's drawn positions of the EE conditional on "
+             "each position (evaluation/eve_ee_bits_per_j), the diffs paired position by "
+             "position (diff method 'positions': every algorithm draws the same positions); "
+             "these findings are at E's nominal position)\n";
     }
   }
   if (!jobs_not_compared.empty()) {
@@ -101,7 +136,10 @@ std::string Comparison::Csv() const {
   out.precision(10);
   for (const ComparisonRow& r : rows) {
     out << r.point;
-    for (double v : r.sweep) out << "," << v;
+    for (double v : r.sweep) {
+      out << ",";
+      if (!std::isnan(v)) out << v;  // absent truth key (the paper's model): empty
+    }
     out << "," << r.reference << "," << r.benchmark << "," << r.replications << ","
         << r.ee_reference << "," << r.ee_reference_ci << "," << r.ee_benchmark << ","
         << r.ee_benchmark_ci << "," << r.diff << "," << r.diff_ci << "," << r.gain_rel << ","
@@ -124,10 +162,7 @@ std::string Comparison::Summary() const {
   out << cell;
   for (size_t i = 0; i < rows.size();) {
     const ComparisonRow& first = rows[i];
-    for (double v : first.sweep) {
-      std::snprintf(cell, sizeof cell, "%12.6g ", v);
-      out << cell;
-    }
+    for (double v : first.sweep) out << SweepCell(v, 12);
     std::snprintf(cell, sizeof cell, "%-10s %14.2f ", first.reference.c_str(), first.ee_reference);
     out << cell;
     for (; i < rows.size() && rows[i].point == first.point && rows[i].reference == first.reference;
