@@ -73,6 +73,17 @@ def paper_geometry(tmp_path_factory):
                                                                    "P&T NJ/T NP/T"))[0]
 
 
+@pytest.fixture(scope="session")
+def truth_sweep(tmp_path_factory):
+    """Shaped like data/campaigns/robustness.ini, tiny: P&T and NJ/T at T = 12 s, 4096 samples per
+    slot, evaluated under S-U K in {LoS, 0} dB, E radius in {0, 25} m and truth_kappa in {2, 3}
+    (truth_sweep = union: 6 truth models, 12 jobs)."""
+    text = campaign_ini("truth-sweep", "truth_su_k_db = LoS 0\ntruth_eve_radius_m = 0 25\ntruth_kappa = 2 3",
+                        TINY_HOP + "t_s = 12\n", "P&T NJ/T")
+    text = text.replace("samples_per_slot = 65536", "samples_per_slot = 4096\ntruth_sweep = union")
+    return run_campaign(tmp_path_factory, "truth", text)[0]
+
+
 @pytest.fixture
 def raw():
     """Opens HDF5 files directly with h5py (the independent side of every comparison)."""

@@ -263,7 +263,7 @@ def test_three_key_sweep_draws_a_panel_per_lil_and_kappa(three_keys, tmp_path):
     paths, messages = figures.make_all(three_keys, str(tmp_path), formats=("png",))
     assert messages == []
     assert [os.path.basename(p) for p in paths] == [f"{n}.png" for n in SMOKE_FIGURES]
-    assert_valid(paths)
+    assert_valid(paths, formats=("png",))
 
 
 def test_too_many_panels_are_refused_naming_the_keys(three_keys):
@@ -351,3 +351,86 @@ def test_no_figure_drawn_exits_2(tmp_path):
     assert made.stdout == ""
     assert f"make_figures: error: no figure could be drawn from {path}" in made.stderr
     assert "skipped fig2_trajectories: the campaign has no ok P&T, NJ/T or NP/T job" in made.stderr
+
+
+# ---- robustness: true EE versus each truth key (a union truth sweep) ------------------------
+
+TRUTH_KEYS = ["truth_su_k_db", "truth_eve_radius_m", "truth_kappa"]
+
+
+def test_truth_sweep_plans_a_figure_per_truth_key(truth_sweep):
+    campaign = reader.read_campaign(truth_sweep)
+    try:
+        names = [n for n, _ in figures.figure_plan(campaign)]
+    finally:
+        campaign["file"].close()
+    assert [n for n in names if n.startswith("ee_versus_")] == [f"ee_versus_{k}" for k in TRUTH_KEYS]
+    assert "gain_versus_truth_su_k_db" not in names  # it would join truth models of other sweeps
+
+
+def test_truth_figure_lines_are_the_jobs_of_each_truth_sweep(truth_sweep, raw):
+    """Each line, read independently from the job groups: the jobs whose other truth keys are
+    absent (the job root carries a truth key only when its model sets it), x the key's value (the
+    paper's model: LoS right of the largest K, radius 0, the scenario's kappa 2; the explicit paper
+    value wins over the absent key), the true EE (under an uncertain E the mean over positions and
+    the 5% quantile, recomputed from eve_ee_bits_per_j), the bound EE and the finding counts."""
+    f = raw(truth_sweep)
+    campaign = reader.read_campaign(truth_sweep)
+    try:
+        for key in TRUTH_KEYS:
+            data = figures.truth_ee_data(campaign, key)
+            assert sorted(data) == ["NJ/T", "P&T"]
+            for algorithm, d in data.items():
+                jobs = [(g, a) for g, a in raw_jobs(f) if a["algorithm"] == algorithm and a["status"] == "ok"
+                        and all(k not in a for k in TRUTH_KEYS if k != key)]
+                expected = {}
+                for g, a in jobs:
+                    if key in a:
+                        expected[float(a[key])] = g
+                    else:
+                        absent = {"truth_su_k_db": 0.0 + 0.25 * 10.0, "truth_eve_radius_m": 0.0,
+                                  "truth_kappa": 2.0}[key]
+                        expected.setdefault(absent, g)
+                xs = sorted(expected)
+                assert d["x"].tolist() == xs
+                if key == "truth_su_k_db":
+                    assert d["x_label"] == ["0", "LoS"] and xs == [0.0, 2.5]
+                for i, x in enumerate(xs):
+                    g = expected[x]
+                    ev = g["evaluation"]
+                    assert d["ee_bound"][i] == g.attrs["ee_bound_bits_per_j"]
+                    for n in ("finding_slots_u", "finding_slots_e"):
+                        assert d[n][i] == (len(ev[n]) if n in ev else 0)
+                    if "eve_ee_bits_per_j" in ev:
+                        assert key == "truth_eve_radius_m" and x == 25.0
+                        ee = ev["eve_ee_bits_per_j"][()]
+                        assert len(ee) == 100
+                        assert d["ee"][i] == pytest.approx(np.mean(ee), rel=1e-12)
+                        half = 1.9842169515 * np.std(ee, ddof=1) / np.sqrt(len(ee))  # t_{0.975, 99}
+                        assert d["ci_high"][i] - d["ee"][i] == pytest.approx(half, rel=1e-8)
+                        assert d["q05"][i] == np.sort(ee)[int(np.floor(0.05 * 99))]
+                        assert d["q05_low"][i] <= d["q05"][i] <= d["q05_high"][i]
+                        assert d["eve_uncertain"][i]
+                    else:
+                        mc = ev.attrs["ee_ergodic_bits_per_j"]
+                        assert d["ee"][i] == mc
+                        assert d["ci_high"][i] - mc == pytest.approx(1.959963985 * ev.attrs["ee_ergodic_stderr"])
+                        assert np.isnan(d["q05"][i]) and not d["eve_uncertain"][i]
+        # The paper's model is the same numbers wherever it sits (one seed and stream).
+        k = figures.truth_ee_data(campaign, "truth_su_k_db")["P&T"]
+        r = figures.truth_ee_data(campaign, "truth_eve_radius_m")["P&T"]
+        assert k["ee"][-1] == r["ee"][0]
+        # Jensen: under S-U Rician K = 0 dB bound (5) is above the true UAV rate somewhere.
+        assert k["finding_slots_u"][0] > 0 and k["finding_slots_u"][-1] == 0
+    finally:
+        campaign["file"].close()
+
+
+def test_truth_figure_is_drawn(truth_sweep, tmp_path):
+    campaign = reader.read_campaign(truth_sweep)
+    try:
+        paths = figures.plot_truth_ee(campaign, figures.Output(str(tmp_path), ("png",)), "truth_eve_radius_m")
+    finally:
+        campaign["file"].close()
+    assert paths == [str(tmp_path / "ee_versus_truth_eve_radius_m.png")]
+    assert_valid(paths, formats=("png",))

@@ -105,3 +105,56 @@ class TestTables:
                 assert float(ratio) == pytest.approx(expected, abs=5e-6)
                 won = g.attrs["winning_start_kind"]
                 assert kind == "(" + (won.decode() if isinstance(won, bytes) else won) + ")"
+
+
+def test_robustness_tables_are_the_jobs_of_each_truth_sweep(truth_sweep, raw):
+    """Each cell of the robustness tables, recomputed from the job groups with h5py: the true EE
+    (under an uncertain E the mean and 5% quantile of eve_ee_bits_per_j), * where finding slots
+    exist, and the bound-EE excess with its CI and the finding slot counts."""
+    import numpy as np
+
+    f = raw(truth_sweep)
+    campaign = reader.read_campaign(truth_sweep)
+    try:
+        ee_lines = tables.robustness_ee_table(campaign).splitlines()
+        bound_lines = tables.robustness_bound_table(campaign).splitlines()
+    finally:
+        campaign["file"].close()
+    assert ee_lines[0] == "| truth model | P&T | NJ/T |"
+    keys = {"S-U K": "truth_su_k_db", "E radius": "truth_eve_radius_m", "truth_kappa": "truth_kappa"}
+
+    def jobs(label, algorithm):
+        """The job of the row's truth model: its own key at the value, every other key absent."""
+        name = next(n for n in keys if label.startswith(n))
+        key, value = keys[name], label[len(name) + 1:].split()[0]
+        found = []
+        for g in f["jobs"].values():
+            a = {k: (v.decode() if isinstance(v, bytes) else v) for k, v in g.attrs.items()}
+            if a["algorithm"] != algorithm or any(k in a for k in keys.values() if k != key):
+                continue
+            if (key not in a) if value == "LoS" else (key in a and a[key] == float(value)):
+                found.append(g)
+        assert len(found) == 1, (label, algorithm)
+        return found[0]
+
+    labels = [line.split(" | ")[0][2:] for line in ee_lines[2:]]
+    assert labels == ["S-U K 0 dB", "S-U K LoS", "E radius 0 m", "E radius 25 m", "truth_kappa 2", "truth_kappa 3"]
+    for ee_line, bound_line, label in zip(ee_lines[2:], bound_lines[2:], labels):
+        for col, algorithm in enumerate(["P&T", "NJ/T"]):
+            ev = jobs(label, algorithm)["evaluation"]
+            slots = [len(ev[n]) if n in ev else 0 for n in ("finding_slots_u", "finding_slots_e")]
+            if "eve_ee_bits_per_j" in ev:
+                ee = ev["eve_ee_bits_per_j"][()]
+                half = 1.9842169515 * np.std(ee, ddof=1) / np.sqrt(len(ee))  # t_{0.975, 99}
+                want = f"{np.mean(ee):.0f} ± {half:.0f} (5%: {np.sort(ee)[4]:.0f})"
+            else:
+                mc = ev.attrs["ee_ergodic_bits_per_j"]
+                want = f"{mc:.0f} ± {1.959963985 * ev.attrs['ee_ergodic_stderr']:.0f}"
+            if sum(slots) > 0:
+                want += " *"
+            assert ee_line.strip("| ").split(" | ")[1 + col] == want, label
+            bound = jobs(label, algorithm).attrs["ee_bound_bits_per_j"]
+            excess = bound - ev.attrs["ee_ergodic_bits_per_j"]  # at E's nominal position
+            cell = bound_line.strip("| ").split(" | ")[1 + col]
+            assert cell.startswith(f"{excess:+.0f} ± ") and cell.endswith(f" [{slots[0]}/{slots[1]}]"), label
+    assert "*" in ee_lines[2]  # K = 0 dB: bound (5) fails somewhere (Jensen turned around)

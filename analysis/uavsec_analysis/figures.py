@@ -437,6 +437,128 @@ def plot_gains(campaign, out_dir, x, reference="P&T"):
     return _save(fig, out_dir, name if reference == "P&T" else "exact_" + name)
 
 
+# ---- robustness (issue 14): true EE versus a truth key, with the bound EE and its failures ----
+
+# The truth keys the robustness figures draw, the axis text and how the paper's model (the key
+# absent, NaN in summary/) sits on the axis: at a value (0 m, the scenario's kappa), or at a
+# position of its own with a tick label ("LoS" right of the largest K: K -> +inf dB is LoS).
+TRUTH_FIGURE_KEYS = {
+    "truth_su_k_db": ("S-U Rician K-factor (dB)", "LoS"),
+    "truth_eve_radius_m": ("radius of E's position uncertainty (m)", 0.0),
+    "truth_kappa": ("S-E path-loss exponent of the world, truth_kappa", "kappa"),
+}
+
+
+def truth_figure_keys(campaign):
+    """The truth keys of TRUTH_FIGURE_KEYS the campaign sweeps (a column of summary/)."""
+    return [k for k in TRUTH_FIGURE_KEYS if k in campaign["sweep_keys"]]
+
+
+def _absent_x(campaign, key, finite):
+    """(x, tick label) of the paper's model on the axis of `key`; finite: the swept values."""
+    where = TRUTH_FIGURE_KEYS[key][1]
+    if where == "LoS":
+        span = (max(finite) - min(finite)) if len(finite) > 1 else 10.0
+        return (max(finite) if finite else 0.0) + 0.25 * span, "LoS"
+    if where == "kappa":
+        return float(_first_design(campaign)["kappa"]), None
+    return float(where), None
+
+
+def truth_ee_data(campaign, key):
+    """{algorithm: {'x', 'x_label', 'job_id', 'ee', 'ci_low', 'ci_high', 'ee_bound', 'q05', 'q05_low',
+    'q05_high', 'finding_slots_u', 'finding_slots_e', 'eve_uncertain'}} over the truth models of
+    the sweep of `key` (replication 0): the rows whose other truth keys are absent, ordered by x.
+
+    'ee' is the true ergodic EE with its 95% CI; under an uncertain E (truth_eve_radius_m > 0) the
+    mean over E's drawn positions of the EE conditional on each (evaluation/eve_ee_mean_bits_per_j)
+    with its CI, and 'q05' the 5% quantile over positions with its CI (NaN where E is known).
+    'ee_bound' is the bound EE (9) the planner optimized; 'finding_slots_u'/'_e' count the slots
+    where bound (5) exceeds, (6) falls below the truth. The paper's model (key absent) is at
+    _absent_x; when the sweep also has the key's paper value itself (radius 0, kappa = the
+    scenario's), the explicit row is kept."""
+    figure = f"ee_versus_{key}"
+    s = campaign["summary"]
+    if key not in s:
+        raise CannotDraw(f"{figure}: the campaign does not sweep {key}")
+    others = [k for k in sweep_keys(campaign) if k != key]
+    keep = (s["status"] == "ok") & (s["replication"] == 0 if "replication" in s else True)
+    for k in others:
+        if k.startswith("truth_"):
+            keep &= np.isnan(s[k].astype(float))
+        else:
+            raise CannotDraw(f"{figure}: the campaign also sweeps {k}; plot a sub-campaign")
+    finite = sorted({float(v) for v in s[key][keep] if not np.isnan(v)})
+    absent_x, absent_label = _absent_x(campaign, key, finite)
+    out = {}
+    for a in reader.algorithm_names(campaign):
+        rows = np.flatnonzero(keep & (s["algorithm"] == a))
+        by_x = {}
+        for i in rows:
+            v = float(s[key][i])
+            x = absent_x if np.isnan(v) else v
+            if x in by_x and np.isnan(v):
+                continue  # the explicit paper value (radius 0, kappa 2) already there
+            by_x[x] = (i, absent_label if np.isnan(v) else None)
+        if not by_x:
+            continue
+        cols = {c: [] for c in ("x", "x_label", "job_id", "ee", "ci_low", "ci_high", "ee_bound", "q05", "q05_low",
+                                "q05_high", "finding_slots_u", "finding_slots_e", "eve_uncertain")}
+        for x in sorted(by_x):
+            i, label = by_x[x]
+            ev = campaign["file"]["jobs"][f"job-{int(s['job_id'][i]):06d}"]["evaluation"]
+            attrs = ev.attrs
+            uncertain = "eve_ee_mean_bits_per_j" in attrs
+            if uncertain:
+                ee = float(attrs["eve_ee_mean_bits_per_j"])
+                low, high = float(attrs["eve_ee_mean_ci95_low"]), float(attrs["eve_ee_mean_ci95_high"])
+                q = [float(attrs[f"eve_ee_q05{n}"]) for n in ("_bits_per_j", "_ci95_low", "_ci95_high")]
+            else:
+                ee = float(s["ee_ergodic_bits_per_j"][i])
+                half = reader.Z95 * float(s["ee_ergodic_stderr"][i])
+                low, high, q = ee - half, ee + half, [np.nan] * 3
+            slots = [len(ev[n]) if n in ev else 0 for n in ("finding_slots_u", "finding_slots_e")]
+            for c, v in zip(cols, (x, label or _fmt(x), int(s["job_id"][i]), ee, low, high, float(s["ee_bound_bits_per_j"][i]),
+                                   *q, *slots, uncertain)):
+                cols[c].append(v)
+        out[a] = {c: (v if c == "x_label" else np.array(v)) for c, v in cols.items()}
+    if not out:
+        raise CannotDraw(f"{figure}: no ok job of the {key} sweep (with the other truth keys absent)")
+    return out
+
+
+def plot_truth_ee(campaign, out_dir, key):
+    """True EE versus a truth key, a line per algorithm with its 95% CI, the bound EE (9) dashed,
+    the truth models where bound (5) or (6) fails circled in red; under an uncertain E the mean
+    over E's positions and, dotted, the 5% quantile over positions with its CI."""
+    data = truth_ee_data(campaign, key)
+    fig, ax = plt.subplots(figsize=(7.4, 5.0))
+    ticks = {}
+    failed_labelled = False
+    for a, d in data.items():
+        color, marker = algorithm_style(campaign, a)
+        ax.errorbar(d["x"], d["ee"], yerr=[d["ee"] - d["ci_low"], d["ci_high"] - d["ee"]], color=color,
+                    marker=marker, ms=4, capsize=2, label=f"{a}: true EE (95% CI)")
+        ax.plot(d["x"], d["ee_bound"], color=color, ls="--", lw=1, label=f"{a}: bound EE (9)")
+        fails = (d["finding_slots_u"] + d["finding_slots_e"]) > 0
+        if fails.any():
+            ax.plot(d["x"][fails], d["ee_bound"][fails], "o", mfc="none", mec="red", ms=9, mew=1.4,
+                    label=None if failed_labelled else "bound (5) or (6) fails (findings > 0)")
+            failed_labelled = True
+        if d["eve_uncertain"].any():
+            u = d["eve_uncertain"]
+            ax.errorbar(d["x"][u], d["q05"][u], yerr=[d["q05"][u] - d["q05_low"][u], d["q05_high"][u] - d["q05"][u]],
+                        color=color, ls=":", marker=marker, mfc="none", ms=4, capsize=2,
+                        label=f"{a}: 5% quantile over E's positions (95% CI)")
+        ticks.update(zip(d["x"].tolist(), d["x_label"]))
+    ax.set_xticks(list(ticks), list(ticks.values()))
+    title = f"True EE versus {key}" + (" (uncertain E: mean over E's positions)" if key == "truth_eve_radius_m"
+                                       else "")
+    _label_axes(ax, TRUTH_FIGURE_KEYS[key][0], "energy efficiency (bit/J)", title, fontsize=6)
+    _suptitle(fig, campaign)
+    return _save(fig, out_dir, f"ee_versus_{key}")
+
+
 # ---- every figure --------------------------------------------------------------------------
 
 def figure_plan(campaign):
@@ -455,6 +577,14 @@ def figure_plan(campaign):
         return draw
 
     keys = ", ".join(campaign["sweep_keys"]) or "none"
+    # A truth sweep: each truth key's figure; the per-x EE and gain figures would join truth models
+    # of different sweeps (or refuse), so the truth figures replace them.
+    truth = truth_figure_keys(campaign)
+    for key in truth:
+        plan.append((f"ee_versus_{key}", lambda out, key=key: plot_truth_ee(campaign, out, key)))
+    if truth and x in truth:
+        return plan + [("powers", lambda out: plot_powers(campaign, out)),
+                       ("jensen_tightness", lambda out: plot_tightness(campaign, out))]
     if x is None:
         plan.append(("fig3c_ee_versus_t", refuse("fig3c_ee_versus_t", "the campaign sweeps no key (needs t_s)")))
     else:

@@ -269,6 +269,74 @@ def acceleration_table(campaign):
     return "\n".join(lines)
 
 
+def _truth_rows(campaign):
+    """[(truth model label, {algorithm: truth_ee_data line}, index)] over each truth key's sweep of
+    a robustness campaign (figures.truth_ee_data: the paper's model appears in each sweep)."""
+    from . import figures  # the line data the robustness figures draw (needs matplotlib)
+
+    names = {"truth_su_k_db": ("S-U K", " dB"), "truth_eve_radius_m": ("E radius", " m"),
+             "truth_kappa": ("truth_kappa", "")}
+    rows = []
+    for key in figures.truth_figure_keys(campaign):
+        data = figures.truth_ee_data(campaign, key)
+        name, unit = names[key]
+        labels = next(iter(data.values()))["x_label"]
+        for i, label in enumerate(labels):
+            # Every algorithm's line has the same x (one truth model per x, each evaluated for all).
+            rows.append((f"{name} {label}{'' if label == 'LoS' else unit}", data, i))
+    return rows
+
+
+def _robustness_algorithms(campaign):
+    present = set(_values(campaign, "algorithm"))
+    return [a for a in ["P&T", "P&T-exact"] + _benchmarks(campaign) if a in present]
+
+
+def robustness_ee_table(campaign):
+    """True EE (bit/J, 95% CI) of P&T, P&T-exact and the benchmarks per truth model of a robustness
+    campaign; under an uncertain E the mean over E's positions and, in brackets, the 5% quantile
+    over positions; * where bound (5) or (6) fails somewhere (finding slots > 0)."""
+    algorithms = _robustness_algorithms(campaign)
+    lines = ["| truth model | " + " | ".join(algorithms) + " |", "| --- |" + " --- |" * len(algorithms)]
+    for label, data, i in _truth_rows(campaign):
+        cells = []
+        for a in algorithms:
+            d = data[a]
+            half = max(d["ee"][i] - d["ci_low"][i], d["ci_high"][i] - d["ee"][i])
+            cell = f"{d['ee'][i]:.0f} ± {half:.0f}"
+            if d["eve_uncertain"][i]:
+                cell += f" (5%: {d['q05'][i]:.0f})"
+            if d["finding_slots_u"][i] + d["finding_slots_e"][i] > 0:
+                cell += " *"
+            cells.append(cell)
+        lines.append(f"| {label} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def robustness_bound_table(campaign):
+    """Bound EE (9) minus the true EE (bit/J, 95% CI; > 0: the bound overstates the truth) per truth
+    model and algorithm, with the finding slots of bound (5) and (6) (at E's nominal position)."""
+    algorithms = _robustness_algorithms(campaign)
+    s = campaign["summary"]
+    lines = ["| truth model | " + " | ".join(algorithms) + " |", "| --- |" + " --- |" * len(algorithms)]
+    for label, data, i in _truth_rows(campaign):
+        cells = []
+        for a in algorithms:
+            job = int(data[a]["job_id"][i])
+            ev = campaign["file"]["jobs"][f"job-{job:06d}"]["evaluation"]
+            if "ee_bound_excess_bits_per_j" not in ev.attrs:  # the paper's model: a bug if it failed
+                row = np.flatnonzero(s["job_id"] == job)[0]
+                excess = float(s["ee_bound_bits_per_j"][row] - s["ee_ergodic_bits_per_j"][row])
+                half = reader.Z95 * float(s["ee_ergodic_stderr"][row])
+            else:
+                excess = float(ev.attrs["ee_bound_excess_bits_per_j"])
+                half = float(ev.attrs["ee_bound_excess_ci95"])
+            slots = [len(ev[n]) if n in ev else 0 for n in ("finding_slots_u", "finding_slots_e")]
+            cells.append(f"{excess:+.0f} ± {half:.0f} [{slots[0]}/{slots[1]}]")
+        lines.append(f"| {label} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
 # Table name -> (function, campaign file name under --results).
 TABLES = {
     "paper-claims": (claims_table, "paper.h5"),
@@ -278,6 +346,8 @@ TABLES = {
     "kappa-gain": (kappa_table, "kappa.h5"),
     "exact-gain": (exact_table, "exact.h5"),
     "acceleration-ee": (acceleration_table, "acceleration.h5"),
+    "robustness-ee": (robustness_ee_table, "robustness.h5"),
+    "robustness-bound": (robustness_bound_table, "robustness.h5"),
 }
 
 MARKED = re.compile(r"(<!-- table: (?P<name>[\w-]+) -->\n)(?P<body>.*?)(<!-- /table -->)", re.S)
