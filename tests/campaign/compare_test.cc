@@ -266,8 +266,10 @@ TEST(Compare, AbsentTruthKeysAreEmptyCells) {
   EXPECT_NE(table.find(std::string(15, ' ') + " " + std::string(14, ' ') + "0 P&T"),
             std::string::npos)
       << table;
-  EXPECT_NE(table.find("an empty truth key cell: the paper's model (truth_su_k_db: LoS)\n"),
-            std::string::npos)
+  EXPECT_NE(
+      table.find(
+          "an empty truth key cell: the key is absent, the paper's model: truth_su_k_db (LoS)\n"),
+      std::string::npos)
       << table;
   EXPECT_NE(csv.find("\n0,,0,P&T,NJ/T,"), std::string::npos) << csv;
   EXPECT_EQ(summary.find("nan"), std::string::npos) << summary;

@@ -24,7 +24,7 @@ std::string SweepCell(double v, int width) {
   return cell;
 }
 
-// "truth_su_k_db: LoS; truth_kappa: the scenario's kappa" for the sweep keys whose value is
+// "truth_su_k_db (LoS), truth_kappa (the scenario's kappa)" for the sweep keys whose value is
 // absent (NaN) in some row; empty when none is.
 std::string AbsentKeys(const std::vector<std::string>& keys,
                        const std::vector<ComparisonRow>& rows) {
@@ -35,7 +35,8 @@ std::string AbsentKeys(const std::vector<std::string>& keys,
         })) {
       continue;
     }
-    out += (out.empty() ? "" : "; ") + keys[k] + ": " + std::string(FindTruthKey(keys[k]).absent);
+    out += (out.empty() ? "" : ", ") + keys[k] + " (" + std::string(FindTruthKey(keys[k]).absent) +
+           ")";
   }
   return out;
 }
@@ -74,7 +75,7 @@ std::string Comparison::Table() const {
                 equivalence_rel);
   out << line;
   if (const std::string absent = AbsentKeys(sweep_keys, rows); !absent.empty()) {
-    out << "an empty truth key cell: the paper's model (" << absent << ")\n";
+    out << "an empty truth key cell: the key is absent, the paper's model: " << absent << "\n";
   }
   const AuditSummary& a = audit;
   std::snprintf(
