@@ -363,11 +363,18 @@ std::string PublishJob(const Campaign& c, const Job& job, const std::string& pat
 }
 
 // Wall time of a truth model's evaluation over the paper's, per sample, and of each E position
-// under an uncertain E (E's links sampled again), measured with `uavsec evaluate` on one thread
-// (24 slots x 1e6 samples: paper 0.85 s, S-U Rician 10.7 s, truth_kappa 5.2 s, 10 E positions
-// +35 s); for the estimate only.
-constexpr double kTruthKernelSlowdown = 12.0;
-constexpr double kEvePositionSlowdown = 4.2;
+// under an uncertain E (E's links sampled again), measured with the vectorized truth kernel by
+// `uavsec evaluate` on one thread at nice 19 on a loaded 2-core VM, on robustness.ini's P&T design
+// (200 slots x 1e6 samples, two rounds interleaved): paper 3.6 s, S-U Rician K = 0 or 20 dB
+// 9.1 s (2.5x), truth_kappa = 3 6.2 s (1.7x), 10 E positions +31.5 s (0.87x the paper's each).
+// The Rician factor stands for every truth model (the largest). With these, robustness.ini is
+// estimated at 49 min on 1 thread (24.6 min on 2; 3.8 h before); its run on 2 threads at nice 19
+// on that VM took about 50 min, the same factor of about 2 as the paper kernel itself there
+// (1.8e-8 s per sample against the 1e-8 assumed below). Fixed per-slot and per-position costs
+// (the Rician exact rates by quadrature) weigh more at few samples: a reduced run (65536
+// samples per slot, 1 thread) took 9.2 min against an estimate of 3.2 min. For the estimate only.
+constexpr double kTruthKernelSlowdown = 2.5;
+constexpr double kEvePositionSlowdown = 0.9;
 
 // Predicted seconds of one job from the planning benchmark and the kernel's throughput on one
 // core of this machine kind (see README); a rough guide, not a promise.
@@ -387,7 +394,7 @@ double EstimateJobSeconds(const Campaign& c, const Job& job) {
   double samples =
       c.evaluation.rel_stderr > 0 ? 1e6 : static_cast<double>(c.evaluation.samples_per_slot);
   if (!job.truth.empty()) {
-    // The scalar truth kernel, and E's links sampled again at each of eve_positions positions.
+    // The truth kernel, and E's links sampled again at each of eve_positions positions.
     const Truth truth = MakeTruth(job.truth, s);
     const double per_sample =
         (truth.IsPaper() ? 1.0 : kTruthKernelSlowdown) +
