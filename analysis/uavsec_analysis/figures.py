@@ -532,7 +532,7 @@ def plot_truth_ee(campaign, out_dir, key):
     the truth models where bound (5) or (6) fails circled in red; under an uncertain E the mean
     over E's positions and, dotted, the 5% quantile over positions with its CI."""
     data = truth_ee_data(campaign, key)
-    fig, ax = plt.subplots(figsize=(7.4, 5.0))
+    fig, ax = plt.subplots(figsize=(10.4, 5.0))
     ticks = {}
     failed_labelled = False
     for a, d in data.items():
@@ -554,7 +554,9 @@ def plot_truth_ee(campaign, out_dir, key):
     ax.set_xticks(list(ticks), list(ticks.values()))
     title = f"True EE versus {key}" + (" (uncertain E: mean over E's positions)" if key == "truth_eve_radius_m"
                                        else "")
-    _label_axes(ax, TRUTH_FIGURE_KEYS[key][0], "energy efficiency (bit/J)", title, fontsize=6)
+    # The legend beside the axes: a line per algorithm and quantity would hide the data.
+    _label_axes(ax, TRUTH_FIGURE_KEYS[key][0], "energy efficiency (bit/J)", title, fontsize=6.5,
+                loc="center left", bbox_to_anchor=(1.01, 0.5))
     _suptitle(fig, campaign)
     return _save(fig, out_dir, f"ee_versus_{key}")
 
