@@ -158,3 +158,21 @@ def test_robustness_tables_are_the_jobs_of_each_truth_sweep(truth_sweep, raw):
             cell = bound_line.strip("| ").split(" | ")[1 + col]
             assert cell.startswith(f"{excess:+.0f} ± ") and cell.endswith(f" [{slots[0]}/{slots[1]}]"), label
     assert "*" in ee_lines[2]  # K = 0 dB: bound (5) fails somewhere (Jensen turned around)
+
+
+def test_robustness_table_cells_stay_with_their_truth_model_when_a_job_is_missing(truth_sweep):
+    """A failed job (here marked failed in the read summary) is a dash in its own cell; the
+    algorithm's other cells keep their truth models."""
+    campaign = reader.read_campaign(truth_sweep)
+    try:
+        whole = tables.robustness_ee_table(campaign).splitlines()
+        s = campaign["summary"]
+        victim = next(i for i in range(len(s["job_id"])) if s["algorithm"][i] == "NJ/T"
+                      and s["truth_su_k_db"][i] == 0.0)
+        s["status"] = s["status"].copy()
+        s["status"][victim] = "failed"
+        holed = tables.robustness_ee_table(campaign).splitlines()
+    finally:
+        campaign["file"].close()
+    assert holed[2] == whole[2].rsplit(" | ", 1)[0] + " | – |"  # S-U K 0 dB: NJ/T is the last column
+    assert holed[3:] == whole[3:]

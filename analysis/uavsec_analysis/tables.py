@@ -280,10 +280,11 @@ def _truth_rows(campaign):
     for key in figures.truth_figure_keys(campaign):
         data = figures.truth_ee_data(campaign, key)
         name, unit = names[key]
-        labels = next(iter(data.values()))["x_label"]
-        for i, label in enumerate(labels):
-            # Every algorithm's line has the same x (one truth model per x, each evaluated for all).
-            rows.append((f"{name} {label}{'' if label == 'LoS' else unit}", data, i))
+        labels = {x: label for d in data.values() for x, label in zip(d["x"].tolist(), d["x_label"])}
+        for x, label in sorted(labels.items()):
+            # Each algorithm's index at this x (None: its job failed or is missing).
+            at = {a: (d["x"].tolist().index(x) if x in d["x"].tolist() else None) for a, d in data.items()}
+            rows.append((f"{name} {label}{'' if label == 'LoS' else unit}", data, at))
     return rows
 
 
@@ -298,9 +299,13 @@ def robustness_ee_table(campaign):
     over positions; * where bound (5) or (6) fails somewhere (finding slots > 0)."""
     algorithms = _robustness_algorithms(campaign)
     lines = ["| truth model | " + " | ".join(algorithms) + " |", "| --- |" + " --- |" * len(algorithms)]
-    for label, data, i in _truth_rows(campaign):
+    for label, data, at in _truth_rows(campaign):
         cells = []
         for a in algorithms:
+            i = at.get(a)
+            if i is None:
+                cells.append("–")  # no ok job of this algorithm under this truth model
+                continue
             d = data[a]
             half = max(d["ee"][i] - d["ci_low"][i], d["ci_high"][i] - d["ee"][i])
             cell = f"{d['ee'][i]:.0f} ± {half:.0f}"
@@ -319,9 +324,13 @@ def robustness_bound_table(campaign):
     algorithms = _robustness_algorithms(campaign)
     s = campaign["summary"]
     lines = ["| truth model | " + " | ".join(algorithms) + " |", "| --- |" + " --- |" * len(algorithms)]
-    for label, data, i in _truth_rows(campaign):
+    for label, data, at in _truth_rows(campaign):
         cells = []
         for a in algorithms:
+            i = at.get(a)
+            if i is None:
+                cells.append("–")
+                continue
             job = int(data[a]["job_id"][i])
             ev = campaign["file"]["jobs"][f"job-{job:06d}"]["evaluation"]
             if "ee_bound_excess_bits_per_j" not in ev.attrs:  # the paper's model: a bug if it failed
