@@ -4,6 +4,7 @@ the summary table the figures read); no line holds jobs of different values of a
 every ok job of replication 0 appears exactly once. Files are checked as valid PNG/PDF; no pixel tests.
 """
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -355,7 +356,7 @@ def test_no_figure_drawn_exits_2(tmp_path):
 
 # ---- robustness: true EE versus each truth key (a union truth sweep) ------------------------
 
-TRUTH_KEYS = ["truth_su_k_db", "truth_eve_radius_m", "truth_kappa"]
+TRUTH_KEYS = ["truth_su_k_db", "truth_kappa", "truth_eve_radius_m"]  # kTruthKeys' order
 
 
 def test_truth_sweep_plans_a_figure_per_truth_key(truth_sweep):
@@ -434,3 +435,17 @@ def test_truth_figure_is_drawn(truth_sweep, tmp_path):
         campaign["file"].close()
     assert paths == [str(tmp_path / "ee_versus_truth_eve_radius_m.png")]
     assert_valid(paths, formats=("png",))
+
+
+def test_the_paper_model_has_its_own_place_on_every_truth_axis():
+    """Absent K of a LoS link: right of the largest K; of a Rayleigh link: left of the smallest;
+    Nakagami m absent is m = 1 (Rayleigh) and radius absent is 0."""
+    assert figures._absent_x(None, "truth_su_k_db", [0.0, 5.0, 10.0, 20.0]) == (25.0, "LoS")
+    assert figures._absent_x(None, "truth_ue_k_db", [3.0]) == (5.5, "LoS")
+    assert figures._absent_x(None, "truth_rsi_k_db", [0.0, 10.0]) == (-2.5, "Rayleigh")
+    assert figures._absent_x(None, "truth_se_k_db", [0.0, 10.0]) == (-2.5, "Rayleigh")
+    assert figures._absent_x(None, "truth_se_m", [2.0, 4.0]) == (1.0, None)
+    assert figures._absent_x(None, "truth_eve_radius_m", [25.0]) == (0.0, None)
+    with open(os.path.join(os.path.dirname(ANALYSIS), "include", "uavsec", "model", "truth.h")) as f:
+        header = f.read()
+    assert sorted(figures.TRUTH_FIGURE_KEYS) == sorted(set(re.findall(r'\{"(truth_\w+)"', header)))

@@ -138,7 +138,7 @@ def test_robustness_tables_are_the_jobs_of_each_truth_sweep(truth_sweep, raw):
         return found[0]
 
     labels = [line.split(" | ")[0][2:] for line in ee_lines[2:]]
-    assert labels == ["S-U K 0 dB", "S-U K LoS", "E radius 0 m", "E radius 25 m", "truth_kappa 2", "truth_kappa 3"]
+    assert labels == ["S-U K 0 dB", "S-U K LoS", "truth_kappa 2", "truth_kappa 3", "E radius 0 m", "E radius 25 m"]
     for ee_line, bound_line, label in zip(ee_lines[2:], bound_lines[2:], labels):
         for col, algorithm in enumerate(["P&T", "NJ/T"]):
             ev = jobs(label, algorithm)["evaluation"]

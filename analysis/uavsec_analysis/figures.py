@@ -442,10 +442,16 @@ def plot_gains(campaign, out_dir, x, reference="P&T"):
 # The truth keys the robustness figures draw, the axis text and how the paper's model (the key
 # absent, NaN in summary/) sits on the axis: at a value (0 m, the scenario's kappa), or at a
 # position of its own with a tick label ("LoS" right of the largest K: K -> +inf dB is LoS).
+# Every key of kTruthKeys (include/uavsec/model/truth.h): Rician K -> -inf dB is Rayleigh (left
+# of the smallest K), Nakagami m = 1 is Rayleigh.
 TRUTH_FIGURE_KEYS = {
     "truth_su_k_db": ("S-U Rician K-factor (dB)", "LoS"),
-    "truth_eve_radius_m": ("radius of E's position uncertainty (m)", 0.0),
+    "truth_ue_k_db": ("U-E Rician K-factor (dB)", "LoS"),
+    "truth_se_k_db": ("S-E Rician K-factor (dB)", "Rayleigh"),
+    "truth_se_m": ("S-E Nakagami m", 1.0),
+    "truth_rsi_k_db": ("loop-interference Rician K-factor (dB)", "Rayleigh"),
     "truth_kappa": ("S-E path-loss exponent of the world, truth_kappa", "kappa"),
+    "truth_eve_radius_m": ("radius of E's position uncertainty (m)", 0.0),
 }
 
 
@@ -457,9 +463,11 @@ def truth_figure_keys(campaign):
 def _absent_x(campaign, key, finite):
     """(x, tick label) of the paper's model on the axis of `key`; finite: the swept values."""
     where = TRUTH_FIGURE_KEYS[key][1]
+    span = (max(finite) - min(finite)) if len(finite) > 1 else 10.0
     if where == "LoS":
-        span = (max(finite) - min(finite)) if len(finite) > 1 else 10.0
         return (max(finite) if finite else 0.0) + 0.25 * span, "LoS"
+    if where == "Rayleigh":
+        return (min(finite) if finite else 0.0) - 0.25 * span, "Rayleigh"
     if where == "kappa":
         return float(_first_design(campaign)["kappa"]), None
     return float(where), None
@@ -584,7 +592,7 @@ def figure_plan(campaign):
     truth = truth_figure_keys(campaign)
     for key in truth:
         plan.append((f"ee_versus_{key}", lambda out, key=key: plot_truth_ee(campaign, out, key)))
-    if truth and x in truth:
+    if x in truth:
         return plan + [("powers", lambda out: plot_powers(campaign, out)),
                        ("jensen_tightness", lambda out: plot_tightness(campaign, out))]
     if x is None:

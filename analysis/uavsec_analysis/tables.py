@@ -274,8 +274,10 @@ def _truth_rows(campaign):
     a robustness campaign (figures.truth_ee_data: the paper's model appears in each sweep)."""
     from . import figures  # the line data the robustness figures draw (needs matplotlib)
 
-    names = {"truth_su_k_db": ("S-U K", " dB"), "truth_eve_radius_m": ("E radius", " m"),
-             "truth_kappa": ("truth_kappa", "")}
+    names = {"truth_su_k_db": ("S-U K", " dB"), "truth_ue_k_db": ("U-E K", " dB"),
+             "truth_se_k_db": ("S-E K", " dB"), "truth_se_m": ("S-E Nakagami m", ""),
+             "truth_rsi_k_db": ("loop-interference K", " dB"), "truth_kappa": ("truth_kappa", ""),
+             "truth_eve_radius_m": ("E radius", " m")}
     rows = []
     for key in figures.truth_figure_keys(campaign):
         data = figures.truth_ee_data(campaign, key)
@@ -284,7 +286,7 @@ def _truth_rows(campaign):
         for x, label in sorted(labels.items()):
             # Each algorithm's index at this x (None: its job failed or is missing).
             at = {a: (d["x"].tolist().index(x) if x in d["x"].tolist() else None) for a, d in data.items()}
-            rows.append((f"{name} {label}{'' if label == 'LoS' else unit}", data, at))
+            rows.append((f"{name} {label}{'' if label in ('LoS', 'Rayleigh') else unit}", data, at))
     return rows
 
 
