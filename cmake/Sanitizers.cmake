@@ -9,12 +9,19 @@ endif()
 if(NOT UAVSEC_SANITIZER MATCHES "^(|address,undefined|thread)$")
   message(FATAL_ERROR "UAVSEC_SANITIZER must be empty, address,undefined or thread, not '${UAVSEC_SANITIZER}'")
 endif()
+# A gcov line-coverage build (scripts/select-sanitizer-tests): instrumented like the sanitizer
+# builds, so it has their test list.
+option(UAVSEC_COVERAGE "Build with gcov line coverage, with the sanitizer builds' test list" OFF)
 # Every instrumented build skips the tests that run in the Release build only (tests/).
-if(UAVSEC_SANITIZER)
+if(UAVSEC_SANITIZER OR UAVSEC_COVERAGE)
   set(UAVSEC_ENABLE_SANITIZERS ON)
 endif()
 
 add_library(uavsec_sanitizers INTERFACE)
+if(UAVSEC_COVERAGE)
+  target_compile_options(uavsec_sanitizers INTERFACE --coverage)
+  target_link_options(uavsec_sanitizers INTERFACE --coverage)
+endif()
 if(UAVSEC_SANITIZER)
   target_compile_options(uavsec_sanitizers INTERFACE -fsanitize=${UAVSEC_SANITIZER} -fno-omit-frame-pointer)
   if(UAVSEC_SANITIZER STREQUAL "address,undefined")

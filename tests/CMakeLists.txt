@@ -10,10 +10,22 @@ include(GoogleTest)
 # SHARED_FIXTURE_SUITES (a cheap fixture its tests share in memory) runs as one CTest test instead,
 # in one process, passing only if gtest reports a passed test and no failure.
 function(uavsec_test name)
-  cmake_parse_arguments(ARG "" "" "FILE_FIXTURE_SUITES;SHARED_FIXTURE_SUITES" ${ARGN})
+  cmake_parse_arguments(ARG "OPENMP" "" "FILE_FIXTURE_SUITES;SHARED_FIXTURE_SUITES" ${ARGN})
   add_executable(${name} ${ARG_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE uavsec GTest::gtest_main uavsec_warnings uavsec_sanitizers)
-  uavsec_precompile_headers(${name} <gtest/gtest.h>)
+  # One precompiled header for the test executables, built by the first: they compile with the
+  # same flags, except OPENMP ones (OpenMP in the test code), whose _OPENMP changes Eigen's headers.
+  get_property(pch_owner GLOBAL PROPERTY UAVSEC_TEST_PCH_OWNER)
+  if(ARG_OPENMP)
+    target_link_libraries(${name} PRIVATE OpenMP::OpenMP_CXX)
+    uavsec_precompile_headers(${name} <gtest/gtest.h>)
+  elseif(NOT UAVSEC_PRECOMPILE_HEADERS)
+  elseif(pch_owner)
+    target_precompile_headers(${name} REUSE_FROM ${pch_owner})
+  else()
+    uavsec_precompile_headers(${name} <gtest/gtest.h>)
+    set_property(GLOBAL PROPERTY UAVSEC_TEST_PCH_OWNER ${name})
+  endif()
   # Test code is compiled for a short build, not for speed: the library and the CLI it checks keep
   # the build's optimization. -O0 under the sanitizers, which see the most there.
   if(UAVSEC_ENABLE_SANITIZERS)
@@ -109,6 +121,11 @@ if(NOT UAVSEC_ENABLE_SANITIZERS)
   set_tests_properties(nonroot_build PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
 endif()
 
+# The sanitizer run's skip list (scripts/select-sanitizer-tests) names tests this build has.
+add_test(NAME sanitizer_skip_list
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/support/sanitizer_skip_test.sh ${PROJECT_SOURCE_DIR}
+                 ${PROJECT_BINARY_DIR})
+
 # The README's format tables are the declared ones (uavsec info --formats).
 add_test(NAME InfoFormatsReadme
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/io/readme_formats_test.sh $<TARGET_FILE:uavsec_cli>
@@ -172,8 +189,8 @@ uavsec_test(campaign_test
 # The internal headers of src/uavsec/ itself (parallel.h, text.h).
 uavsec_test(internal_test
   parallel_test.cc
-  text_test.cc)
-target_link_libraries(internal_test PRIVATE OpenMP::OpenMP_CXX)
+  text_test.cc
+  OPENMP)
 
 # The options tables through IsValid, campaign files and the commands' own flag code (compiled in
 # from apps/), in process.

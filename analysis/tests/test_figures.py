@@ -309,9 +309,21 @@ def test_a_campaign_without_sweep_skips_the_versus_figures(paper_geometry, tmp_p
     skipped = ["make_figures: skipped fig3c_ee_versus_t: the campaign sweeps no key (needs t_s)",
                "make_figures: skipped gain_versus_t: the campaign sweeps no key (needs t_s)"]
     assert made.stderr.splitlines() == skipped
-    strict = run_make_figures(paper_geometry, "--out", str(tmp_path / "strict"), "--format", "png", "--strict")
+    # --strict on one figure drawn and the two skipped: the same messages, exit 2.
+    strict = run_make_figures(paper_geometry, "--out", str(tmp_path / "strict"), "--format", "png", "--strict",
+                              "--only", "gain_versus_t", "fig3a_energy", "fig3c_ee_versus_t")
     assert strict.returncode == 2
     assert strict.stderr.splitlines() == skipped + ["make_figures: error: --strict and some figures were skipped"]
+    assert strict.stdout.split() == [str(tmp_path / "strict" / "fig3a_energy.png")]  # in the plan's order
+
+
+def test_only_a_figure_the_campaign_has_not_is_an_error_naming_its_figures(paper_geometry, tmp_path):
+    made = run_make_figures(paper_geometry, "--out", str(tmp_path / "out"), "--only", "fig3b_speed", "fig9")
+    assert made.returncode == 2
+    assert made.stderr.strip() == (
+        "make_figures: error: --only: no figure fig9 for this campaign (its figures: fig2_trajectories, "
+        "fig3a_energy, fig3b_speed, fig3c_ee_versus_t, powers, jensen_tightness, gain_versus_t)")
+    assert not os.path.exists(tmp_path / "out")
 
 
 # ---- failed jobs ---------------------------------------------------------------------------

@@ -47,10 +47,10 @@ def test_the_installed_package_is_imported_from_the_venv(installed):
 
 def test_the_installed_commands_draw_and_check(installed, tmp_path):
     figures = subprocess.run([str(installed / "bin" / "uavsec-figures"), FIXTURE, "--out", str(tmp_path),
-                              "--format", "png"], capture_output=True, text=True)
+                              "--format", "png", "--only", "fig3c_ee_versus_t"], capture_output=True, text=True)
     assert figures.returncode == 0, figures.stderr
     assert figures.stderr == ""
-    assert len(figures.stdout.split()) == 7
+    assert figures.stdout.split() == [str(tmp_path / "fig3c_ee_versus_t.png")]
     for p in figures.stdout.split():
         with open(p, "rb") as f:
             assert f.read(8) == b"\x89PNG\r\n\x1a\n"

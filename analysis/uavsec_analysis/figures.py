@@ -626,16 +626,28 @@ def lost_jobs_message(campaign):
             "and says so in its title")
 
 
-def make_all(path, out_dir, formats=("png", "pdf")):
-    """Draws every figure the campaign allows; returns (paths written, messages about figures skipped
-    and jobs not drawn)."""
+class UnknownFigure(ValueError):
+    """--only named a figure the campaign's plan does not have."""
+
+
+def make_all(path, out_dir, formats=("png", "pdf"), only=None):
+    """Draws every figure the campaign allows, or those of `only` (names from its figure_plan);
+    returns (paths written, messages about figures skipped and jobs not drawn)."""
     campaign = reader.read_campaign(path)
     out = Output(out_dir, formats)
     paths, messages = [], []
     try:
+        plan = figure_plan(campaign)
+        if only:
+            names = [name for name, _ in plan]
+            unknown = [n for n in only if n not in names]
+            if unknown:
+                raise UnknownFigure(f"--only: no figure {', '.join(unknown)} for this campaign "
+                                    f"(its figures: {', '.join(names)})")
+            plan = [(name, draw) for name, draw in plan if name in only]
         if lost_jobs_message(campaign):
             messages.append(lost_jobs_message(campaign))
-        for name, draw in figure_plan(campaign):
+        for name, draw in plan:
             try:
                 paths += draw(out)
             except CannotDraw as e:
@@ -647,22 +659,28 @@ def make_all(path, out_dir, formats=("png", "pdf")):
 
 
 def main(argv=None):
-    """make_figures RESULTS --out DIR. Exit 0 when at least one figure was drawn (each skipped
-    figure is named on stderr with the reason; --strict makes any skip exit 2), 2 when none could
-    be drawn, 3 when the file is not a merged uavsec campaign."""
+    """make_figures RESULTS --out DIR [--only FIGURE...]. Exit 0 when at least one figure was drawn
+    (each skipped figure is named on stderr with the reason; --strict makes any skip exit 2), 2 when
+    none could be drawn or --only names a figure the campaign has not, 3 when the file is not a
+    merged uavsec campaign."""
     parser = argparse.ArgumentParser(prog="make_figures",
                                      description="Draws the paper's figures and more from a merged campaign file.")
     parser.add_argument("results", help="merged campaign file (uavsec campaign merge)")
     parser.add_argument("--out", default="figures", help="output directory (default: figures)")
     parser.add_argument("--format", nargs="+", default=["png", "pdf"], choices=["png", "pdf", "svg"],
                         help="file formats (default: png pdf)")
+    parser.add_argument("--only", nargs="+", metavar="FIGURE",
+                        help="draw only these figures (names as in the output files, without extension)")
     parser.add_argument("--strict", action="store_true", help="exit 2 if any figure had to be skipped")
     args = parser.parse_args(argv)
     try:
-        paths, messages = make_all(args.results, args.out, args.format)
+        paths, messages = make_all(args.results, args.out, args.format, args.only)
     except reader.FormatError as e:
         print(f"make_figures: error: {e}", file=sys.stderr)
         return 3
+    except UnknownFigure as e:
+        print(f"make_figures: error: {e}", file=sys.stderr)
+        return 2
     for m in messages:
         print(f"make_figures: {m}", file=sys.stderr)
     for p in paths:

@@ -39,7 +39,13 @@ class CampaignStatusCli : public ::testing::Test {
     delete root_;
   }
   static std::string Smoke() { return SourcePath("data/campaigns/smoke.ini"); }
-  static std::string Dir(const std::string& name) { return (*root_ / name).string(); }
+  // Under the running test's own directory: the tests use the same names (c.csv, ...), and one
+  // process may run them all.
+  static std::string Dir(const std::string& name) {
+    const fs::path dir = *root_ / ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    fs::create_directories(dir);
+    return (dir / name).string();
+  }
 
   static json StatusJson(const std::string& dir) {
     const auto r = RunCli("campaign status " + dir + " --json");
