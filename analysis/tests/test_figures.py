@@ -449,6 +449,34 @@ def test_truth_figure_is_drawn(truth_sweep, tmp_path):
     assert_valid(paths, formats=("png",))
 
 
+def test_truth_sweep_per_design_figures_draw_the_paper_model_jobs(truth_sweep, raw):
+    """The designs are the same under every truth model: the trajectory and per-slot figures draw
+    one panel, from the jobs evaluated under the paper's model (every truth key absent), read here
+    with h5py from the job groups."""
+    f = raw(truth_sweep)
+    paper = [(g, a) for g, a in raw_jobs(f) if a["status"] == "ok" and a["replication"] == 0
+             and not any(k.startswith("truth_") and k != "truth_model" for k in g["evaluation"].attrs)]
+    assert paper, "the campaign has paper-model jobs"
+    campaign = reader.read_campaign(truth_sweep)
+    try:
+        (combo, by_algorithm), = figures.trajectories_data(campaign)
+        t_s, per_slot = figures.per_slot_data(campaign, "p_u_w")
+        truth = figures.design_truth(campaign)
+    finally:
+        campaign["file"].close()
+    assert combo == {}
+    assert all(v != v for v in truth.values()) and set(truth) == set(sweep(f))  # all absent (NaN)
+    for g, a in paper:
+        if a["algorithm"] in by_algorithm:
+            np.testing.assert_array_equal(list(by_algorithm[a["algorithm"]].values())[0], g["q_m"][()])
+    (panel, lines), = per_slot
+    assert panel == {}
+    for g, a in paper:
+        np.testing.assert_array_equal(lines[a["algorithm"]][1], g["p_u_w"][()])
+    plan = [n for n, _ in figures.figure_plan(reader.read_campaign(truth_sweep))]
+    assert plan[:3] == ["fig2_trajectories", "fig3a_energy", "fig3b_speed"]
+
+
 def test_the_paper_model_has_its_own_place_on_every_truth_axis():
     """Absent K of a LoS link: right of the largest K; of a Rayleigh link: left of the smallest;
     Nakagami m absent is m = 1 (Rayleigh) and radius absent is 0."""

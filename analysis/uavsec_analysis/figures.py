@@ -81,10 +81,28 @@ def sweep_keys(campaign, table="summary"):
     return list(campaign["sweep_keys"])
 
 
+_NAN = float("nan")  # an absent truth key (the paper's model) in summary/: one object, so sets keep one
+
+
+def _is_nan(value):
+    return isinstance(value, float) and value != value
+
+
+def _canonical(value):
+    value = value.item() if hasattr(value, "item") else value
+    return _NAN if _is_nan(value) else value
+
+
+def _order(combo):
+    """Sort key of a tuple of sweep values: an absent truth key (NaN) first."""
+    return tuple((0, 0.0) if _is_nan(v) else (1, v) for v in combo)
+
+
 def _mask(cols, equal):
     mask = np.ones(len(next(iter(cols.values()))), dtype=bool)
     for key, value in equal.items():
-        mask &= cols[key] == value  # exact: sweep values are copied, never computed
+        # exact: sweep values are copied, never computed; NaN (an absent truth key) equals NaN
+        mask &= np.isnan(cols[key]) if _is_nan(value) else cols[key] == value
     return mask
 
 
@@ -101,7 +119,8 @@ def values(campaign, key):
     """The values a sweep key takes among the ok jobs, sorted; [fixed value] for a key not swept."""
     s = campaign["summary"]
     if key in s:
-        return sorted(set(s[key][s["status"] == "ok"].tolist()))
+        return [v for (v,) in sorted({(_canonical(v),) for v in s[key][s["status"] == "ok"].tolist()},
+                                     key=_order)]
     return [_first_design(campaign)[key]]
 
 
@@ -111,9 +130,21 @@ def combinations(campaign, keys, table="summary"):
     if not keys:
         return [{}]
     rows = np.flatnonzero(cols["status"] == "ok") if "status" in cols else np.arange(len(cols[keys[0]]))
-    combos = sorted({tuple(cols[k][i].item() if hasattr(cols[k][i], "item") else cols[k][i] for k in keys)
-                     for i in rows})
+    combos = sorted({tuple(_canonical(cols[k][i]) for k in keys) for i in rows}, key=_order)
     return [dict(zip(keys, c)) for c in combos]
+
+
+def design_keys(campaign):
+    """The sweep keys other than t_s that change the designs: truth keys change only how a design is
+    evaluated (each design is planned once per scenario point)."""
+    return [k for k in sweep_keys(campaign) if k != "t_s" and not k.startswith("truth_")]
+
+
+def design_truth(campaign):
+    """The truth model whose jobs the per-design figures (trajectories, per slot) draw: the paper's
+    model (every truth key absent) when the campaign has it, else the first truth model in order."""
+    keys = [k for k in sweep_keys(campaign) if k.startswith("truth_")]
+    return combinations(campaign, keys)[0] if keys else {}
 
 
 def _panels(campaign, figure, other_keys, table="summary", limit=MAX_PANELS):
@@ -179,16 +210,18 @@ def _save(fig, out, name):
 # ---- Fig. 2: trajectories, full path and zoomed to S and E ----------------------------------
 
 def trajectories_data(campaign):
-    """[(combo of the sweep keys other than t_s, {algorithm: {t_s: q_m (N+1 x 2)}})] for P&T,
-    NJ/T and NP/T: a row of panels per combination, a line per T."""
-    others = [k for k in sweep_keys(campaign) if k != "t_s"]
-    combos = _panels(campaign, "fig2_trajectories", others, limit=MAX_TRAJECTORY_ROWS)
+    """[(combo of the sweep keys other than t_s and the truth keys, {algorithm: {t_s: q_m (N+1 x 2)}})]
+    for P&T, NJ/T and NP/T: a row of panels per combination, a line per T (under a truth sweep, the
+    jobs of design_truth: the designs are the same under every truth model)."""
+    combos = _panels(campaign, "fig2_trajectories", design_keys(campaign), limit=MAX_TRAJECTORY_ROWS)
+    truth = design_truth(campaign)
     out = []
     for combo in combos:
         by_algorithm = {}
         for a in reader.algorithm_names(campaign, trajectory_block=True):
             for t in values(campaign, "t_s"):
-                d = _find_job(campaign, a, **combo, **({"t_s": t} if "t_s" in campaign["summary"] else {}))
+                d = _find_job(campaign, a, **combo, **truth,
+                              **({"t_s": t} if "t_s" in campaign["summary"] else {}))
                 if d is not None:
                     by_algorithm.setdefault(a, {})[t] = d["q_m"]
         if by_algorithm:
@@ -256,15 +289,18 @@ def per_slot_t(campaign):
 
 
 def per_slot_data(campaign, field, figure="per-slot figure"):
-    """(T, [(combo of the sweep keys other than t_s, {algorithm: (time_s, values)})]) of a per-slot
-    dataset (of the design or its evaluation) at one T: a panel per combination, a line per algorithm."""
+    """(T, [(combo of the sweep keys other than t_s and the truth keys, {algorithm: (time_s, values)})])
+    of a per-slot dataset (of the design or its evaluation) at one T: a panel per combination, a line
+    per algorithm; under a truth sweep the jobs of design_truth (an evaluation's per-slot values are
+    those of that truth model)."""
     t_s = per_slot_t(campaign)
-    others = [k for k in sweep_keys(campaign) if k != "t_s"]
+    truth = design_truth(campaign)
     out = []
-    for combo in _panels(campaign, figure, others):
+    for combo in _panels(campaign, figure, design_keys(campaign)):
         lines = {}
         for a in reader.algorithm_names(campaign):
-            d = _find_job(campaign, a, **combo, **({"t_s": t_s} if "t_s" in campaign["summary"] else {}))
+            d = _find_job(campaign, a, **combo, **truth,
+                          **({"t_s": t_s} if "t_s" in campaign["summary"] else {}))
             if d is not None:
                 v = d["evaluation"][field] if field in d.get("evaluation", {}) else d[field]
                 t = d["t_slot_s"]

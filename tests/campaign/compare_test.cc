@@ -201,9 +201,11 @@ JobRecord EveJob(int replication, const std::string& algorithm, const std::vecto
 }
 
 // The EEs of a row are the means over replications and E's positions, not the EE at E's nominal
-// position (5000 in every job here), and the difference pairs position by position: Student t
-// over the 2 x 3 = 6 pairs. Differences 10, 12, 14 and 16, 18, 20 bit/J: mean 15, sd sqrt(14),
-// t_{0.975, 5} = 2.570581836 (tables).
+// position (5000 in every job here). The positions of one replication share its Monte Carlo
+// error, so with replications the units are their position means: differences 12 and 18 bit/J,
+// mean 15, sd 3 sqrt(2), Student t with 1 dof (12.7062047362, tables). With one replication the
+// pairs are the positions (10, 12, 14: sd 2) plus the Monte Carlo error at E's nominal position
+// (none here: both jobs have the same batches), t with 2 dof (4.30265272975).
 TEST(Compare, UnderAnUncertainEveTheRowsPairPositionByPosition) {
   const std::vector<JobRecord> jobs = {
       EveJob(0, "P&T", {1010, 1112, 1314}), EveJob(0, "NJ/T", {1000, 1100, 1300}),
@@ -211,23 +213,33 @@ TEST(Compare, UnderAnUncertainEveTheRowsPairPositionByPosition) {
   const Comparison c = CompareJobs(jobs, {"truth_eve_radius_m"});
   ASSERT_EQ(c.rows.size(), 1u);
   const ComparisonRow& r = c.rows[0];
-  EXPECT_EQ(r.diff_method, "positions");
+  EXPECT_EQ(r.diff_method, "replications");
   EXPECT_EQ(r.replications, 2);
-  EXPECT_EQ(r.diff_dof, 5.0);
+  EXPECT_EQ(r.diff_dof, 1.0);
   EXPECT_DOUBLE_EQ(r.ee_benchmark, 1133.0 + 1.0 / 3.0);
   EXPECT_DOUBLE_EQ(r.ee_reference, 1133.0 + 1.0 / 3.0 + 15.0);
   EXPECT_DOUBLE_EQ(r.diff, 15.0);
-  EXPECT_NEAR(r.diff_ci, 2.570581836 * std::sqrt(14.0 / 6.0), 1e-8);
+  EXPECT_NEAR(r.diff_ci, 12.7062047362 * 3.0, 1e-8);
   EXPECT_NEAR(r.gain_rel, 15.0 / r.ee_benchmark, 1e-15);
-  EXPECT_NEAR(r.gain_rel_ci, r.diff_ci / r.ee_benchmark, 1e-15);
+  // The benchmark's position mean is the same in both replications: nothing to add to the gain's
+  // CI.
+  EXPECT_NEAR(r.gain_rel_ci, r.diff_ci / r.ee_benchmark, 1e-12);
   // Spread over replications of the position means: 1145.33 and 1151.33 -> 3 sqrt(2).
   EXPECT_NEAR(r.ee_reference_sd_seeds, 3.0 * std::sqrt(2.0), 1e-9);
   EXPECT_EQ(r.ee_benchmark_sd_seeds, 0.0);
-  EXPECT_EQ(r.verdict, "better");
+  EXPECT_EQ(r.verdict, "inconclusive");
   const std::string table = c.Table();
   EXPECT_NE(table.find("the table's EEs are the means over E's drawn positions"), std::string::npos)
       << table;
-  EXPECT_NE(c.Csv().find(",positions,5,"), std::string::npos) << c.Csv();
+  EXPECT_NE(c.Csv().find(",replications,1,"), std::string::npos) << c.Csv();
+
+  const std::vector<JobRecord> one(jobs.begin(), jobs.begin() + 2);
+  const ComparisonRow q = CompareJobs(one, {"truth_eve_radius_m"}).rows.at(0);
+  EXPECT_EQ(q.diff_method, "positions");
+  EXPECT_EQ(q.diff_dof, 2.0);
+  EXPECT_DOUBLE_EQ(q.diff, 12.0);
+  EXPECT_NEAR(q.diff_ci, 4.30265272975 * 2.0 / std::sqrt(3.0), 1e-9);
+  EXPECT_EQ(q.verdict, "better");
 }
 
 // Positions that differ between the algorithms (common random numbers broken: jobs of another

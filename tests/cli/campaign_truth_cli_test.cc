@@ -177,7 +177,7 @@ TEST_F(CampaignTruthCli, CompareUnderAnUncertainEvePairsOverEsPositions) {
     return h5::OpenGroup(h5::OpenFile((fs::path(Dir("eve")) / "jobs" / name).string(), false),
                          "evaluation");
   };
-  std::vector<double> diffs;
+  std::vector<double> diffs, rep_diff, rep_bench;  // per replication: position means
   double ref = 0, bench = 0, nominal_ref = 0;
   for (int rep = 0; rep < 2; ++rep) {
     const h5::Object x = job(1, rep, 0), y = job(1, rep, 1);
@@ -189,19 +189,27 @@ TEST_F(CampaignTruthCli, CompareUnderAnUncertainEvePairsOverEsPositions) {
     const auto ey = h5::ReadDoubleDataset(y, "eve_ee_bits_per_j").data;
     ASSERT_EQ(ex.size(), 100u);  // the default --eve-positions
     ASSERT_EQ(ey.size(), ex.size());
+    double d_sum = 0, y_sum = 0;
     for (size_t w = 0; w < ex.size(); ++w) {
       diffs.push_back(ex[w] - ey[w]);
       ref += ex[w], bench += ey[w];
+      d_sum += ex[w] - ey[w], y_sum += ey[w];
     }
+    rep_diff.push_back(d_sum / static_cast<double>(ex.size()));
+    rep_bench.push_back(y_sum / static_cast<double>(ex.size()));
     nominal_ref += h5::ReadDoubleAttribute(x, "ee_ergodic_bits_per_j") / 2;
   }
   const double n = static_cast<double>(diffs.size());
   ref /= n, bench /= n;
-  double mean = 0, ss = 0;
+  double mean = 0;
   for (double d : diffs) mean += d / n;
-  for (double d : diffs) ss += (d - mean) * (d - mean);
-  // t_{0.975, 199} = 1.971956544 (tables).
-  const double ci = 1.971956544 * std::sqrt(ss / (n - 1) / n);
+  // The positions of one replication share its Monte Carlo error: Student t over the two
+  // replications' position means, t_{0.975, 1} = 12.7062047362 (tables); sd of two values
+  // = |a - b| / sqrt 2. The gain's CI by the delta method: z_r = d_r - gain y_r.
+  const double ci = 12.7062047362 * std::abs(rep_diff[0] - rep_diff[1]) / 2.0;
+  const double gain = mean / bench;
+  const double z0 = rep_diff[0] - gain * rep_bench[0], z1 = rep_diff[1] - gain * rep_bench[1];
+  const double gain_ci = 12.7062047362 * std::abs(z0 - z1) / 2.0 / bench;
   for (const auto& row : j["rows"]) {
     if (row["truth_eve_radius_m"].get<double>() == 0.0) {
       EXPECT_EQ(row["diff_method"], "replications");
@@ -209,9 +217,10 @@ TEST_F(CampaignTruthCli, CompareUnderAnUncertainEvePairsOverEsPositions) {
       continue;
     }
     EXPECT_EQ(row["truth_eve_radius_m"].get<double>(), 25.0);
-    EXPECT_EQ(row["diff_method"], "positions");
-    EXPECT_EQ(row["diff_dof"], 199);
+    EXPECT_EQ(row["diff_method"], "replications");
+    EXPECT_EQ(row["diff_dof"], 1);
     EXPECT_EQ(row["replications"], 2);
+    EXPECT_NEAR(row["gain_rel_ci95"].get<double>(), gain_ci, 1e-8 * gain_ci);
     EXPECT_NEAR(row["ee_reference_bits_per_j"].get<double>(), ref, 1e-9 * ref);
     EXPECT_NEAR(row["ee_benchmark_bits_per_j"].get<double>(), bench, 1e-9 * bench);
     EXPECT_NEAR(row["diff_bits_per_j"].get<double>(), mean, 1e-9 * ref);
@@ -224,6 +233,30 @@ TEST_F(CampaignTruthCli, CompareUnderAnUncertainEvePairsOverEsPositions) {
   const auto plain = RunCli("campaign compare " + Dir("truth.h5"));
   ASSERT_EQ(plain.exit_code, 0) << plain.err;
   EXPECT_EQ(plain.out.find("positions"), std::string::npos) << plain.out;
+
+  // A position's EE edited to NaN or below 0 (the mean recorded beside it no longer follows) is
+  // refused by merge, never averaged into the table.
+  for (const double edited : {std::nan(""), -1e6}) {
+    fs::remove_all(Dir("eve-edited"));
+    fs::copy(Dir("eve"), Dir("eve-edited"), fs::copy_options::recursive);
+    {
+      const h5::Object f =
+          h5::OpenFile((fs::path(Dir("eve-edited")) / "jobs" / "job-000004.h5").string(), true);
+      const h5::Object g = h5::OpenGroup(f, "evaluation");
+      std::vector<double> ee = h5::ReadDoubleDataset(g, "eve_ee_bits_per_j").data;
+      ee[3] = edited;
+      h5::DeleteLink(g, "eve_ee_bits_per_j");
+      h5::WriteDataset(g, "eve_ee_bits_per_j", ee, {ee.size()}, "bit/J");
+    }
+    const auto m = RunCli("campaign merge " + Dir("eve-edited") + " --out " + Dir("eve-edited.h5") +
+                          " --quiet");
+    EXPECT_EQ(m.exit_code, 3) << m.err;
+    EXPECT_NE(m.err.find("are not finite positions with non-negative EEs whose mean is "
+                         "eve_ee_mean_bits_per_j"),
+              std::string::npos)
+        << m.err;
+    EXPECT_FALSE(fs::exists(Dir("eve-edited.h5")));
+  }
 }
 
 // (c) compare pairs P&T with NJ/T within one scenario point and truth model: each row's means are

@@ -4,6 +4,7 @@
 
 #include <boost/math/distributions/normal.hpp>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <numeric>
 #include <random>
@@ -235,6 +236,79 @@ TEST(Statistics, PairedDifferenceOverReplications) {
   EXPECT_NEAR(p.sd_x, 1.0, 1e-14);                  // {10, 12, 11}
   EXPECT_NEAR(p.x_ci, 2.4841377117503311, 1e-14);   // t_{0.975, 2} / sqrt(3): sd 1
   EXPECT_NEAR(p.sd_y, std::sqrt(7.0 / 12), 1e-14);  // {9, 10, 10.5}
+}
+
+// One replication under an uncertain E. With every position alike the intervals are the Monte
+// Carlo ones at the nominal position (batch means: Student t with their dof); with no Monte
+// Carlo error they are Student t over the positions.
+TEST(Statistics, PositionsDifferenceOfOneReplicationCountsPositionsAndMonteCarlo) {
+  const std::vector<double> x_same = {1010, 1010, 1010}, y_same = {1000, 1000, 1000};
+  const BatchMeansEstimate paired{2.0, 1.0, 1};
+  const std::vector<PositionReplication> alike = {{x_same, y_same, 3.0, 2.0, paired}};
+  const PositionsInterval a = PositionsDifference(alike);
+  EXPECT_EQ(a.method, PairedMethod::kPositions);
+  EXPECT_DOUBLE_EQ(a.diff, 10.0);
+  EXPECT_NEAR(a.diff_ci, 12.7062047362, 1e-8);  // t_{0.975, 1} x 1
+  EXPECT_NEAR(a.x_ci, 12.7062047362 * 3.0, 1e-7);
+  EXPECT_EQ(a.dof, 1.0);
+  const std::vector<double> x = {1010, 1112, 1314}, y = {1000, 1100, 1300};  // d = 10, 12, 14
+  const std::vector<PositionReplication> spread = {{x, y, 0.0, 0.0, BatchMeansEstimate{0, 0, 1}}};
+  const PositionsInterval b = PositionsDifference(spread);
+  EXPECT_NEAR(b.diff_ci, 4.30265272975 * 2.0 / std::sqrt(3.0), 1e-9);  // t_{0.975, 2} sd / sqrt 3
+  EXPECT_EQ(b.dof, 2.0);
+  EXPECT_DOUBLE_EQ(b.ratio, 12.0 / (3400.0 / 3.0));
+  const std::vector<PositionReplication> unequal = {
+      {x, std::span<const double>(y.data(), 2), 0, 0, {}}};
+  EXPECT_THROW(PositionsDifference(unequal), std::invalid_argument);
+}
+
+// With replications the units are the replications' position means (the positions of one share
+// its Monte Carlo error): the same as PairedDifference of those means.
+TEST(Statistics, PositionsDifferenceOverReplicationsIsOverTheirMeans) {
+  const std::vector<double> x0 = {1010, 1112, 1314}, y0 = {1000, 1100, 1300};
+  const std::vector<double> x1 = {1016, 1118, 1320}, y1 = {1000, 1100, 1300};
+  const std::vector<PositionReplication> reps = {{x0, y0, 9.0, 9.0, {}}, {x1, y1, 9.0, 9.0, {}}};
+  const PositionsInterval p = PositionsDifference(reps);
+  const std::vector<PairedReplication> means = {{3436.0 / 3, 0, 3400.0 / 3, 0, {}},
+                                                {3454.0 / 3, 0, 3400.0 / 3, 0, {}}};
+  const PairedInterval q = PairedDifference(means);
+  EXPECT_EQ(p.method, PairedMethod::kReplications);
+  EXPECT_DOUBLE_EQ(p.diff, q.diff);
+  EXPECT_DOUBLE_EQ(p.diff_ci, q.diff_ci);
+  EXPECT_DOUBLE_EQ(p.x_ci, q.x_ci);
+  EXPECT_EQ(p.dof, 1.0);
+  // The benchmark is the same in both: the ratio's CI is the difference's over it.
+  EXPECT_NEAR(p.ratio_ci, q.diff_ci / q.y, 1e-12);
+}
+
+// The relative difference's CI covers the true ratio E[d] / E[y] 95% of the time over simulated
+// campaigns where the benchmark's EE spreads over positions and the difference moves against it
+// (as the reviewer's radius-50 m case: correlation near -1); dividing the difference's CI by the
+// benchmark mean, which ignores that spread, covers far less.
+TEST(Statistics, PositionsRatioIntervalCoversTheTrueRatio) {
+  std::mt19937_64 rng(20261217);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  const int trials = 2000, positions = 100;
+  const double true_ratio = 4000.0 / 5000.0;  // E[d] = 4000, E[y] = 5000: an 80% gain
+  int covered = 0, covered_naive = 0;
+  for (int t = 0; t < trials; ++t) {
+    std::vector<double> x(positions), y(positions);
+    for (int p = 0; p < positions; ++p) {
+      const double u = normal(rng);
+      y[p] = 5000.0 + 1000.0 * u;                                // E's position moves the benchmark
+      const double d = 4000.0 - 500.0 * u + 20.0 * normal(rng);  // and the gain against it
+      x[p] = y[p] + d;
+    }
+    const std::vector<PositionReplication> one = {{x, y, 0.0, 0.0, BatchMeansEstimate{0, 0, 1}}};
+    const PositionsInterval r = PositionsDifference(one);
+    covered += std::abs(r.ratio - true_ratio) <= r.ratio_ci;
+    covered_naive += std::abs(r.ratio - true_ratio) <= r.diff_ci / r.y;
+  }
+  std::printf("ratio CI coverage %d of %d, the difference's CI over the mean %d\n", covered, trials,
+              covered_naive);
+  EXPECT_GE(covered, 0.93 * trials);
+  EXPECT_LE(covered, 0.97 * trials);
+  EXPECT_LT(covered_naive, 0.8 * trials) << covered_naive;
 }
 
 TEST(Statistics, SignificantNeedsTheDifferenceBeyondTheIntervalAndRounding) {

@@ -97,9 +97,12 @@ struct PairedReplication {
 //                  batches - 1 degrees of freedom;
 //   kIndependent   one replication without a common batch layout: the two stderrs combined as if
 //                  independent (conservative under common random numbers), normal quantile;
-//   kReplications  Student t across replications (replications - 1 degrees of freedom).
-enum class PairedMethod { kBatchMeans, kIndependent, kReplications };
-const char* PairedMethodName(PairedMethod m);  // "batch means", "independent", "replications"
+//   kReplications  Student t across replications (replications - 1 degrees of freedom);
+//   kPositions     one replication under an uncertain E: over E's drawn positions plus the
+//                  Monte Carlo error they share (PositionsDifference).
+enum class PairedMethod { kBatchMeans, kIndependent, kReplications, kPositions };
+// "batch means", "independent", "replications", "positions"
+const char* PairedMethodName(PairedMethod m);
 
 // Means and 95% CI half-widths of x, y and of the paired difference x - y over replications.
 // With one replication the CIs of x and y are kZ95 x their stderrs; with more, Student t over the
@@ -112,6 +115,26 @@ struct PairedInterval {
   double dof = 0;  // of diff_ci; +infinity for kIndependent
 };
 PairedInterval PairedDifference(std::span<const PairedReplication> replications);
+
+// Two designs under an uncertain eavesdropper: in each replication, their EEs at the same P drawn
+// positions of E (common random numbers), and the Monte Carlo standard errors at E's nominal
+// position (x_stderr, y_stderr, and `paired` for their difference), which stand for the Monte
+// Carlo error the positions of one replication share (they share the UAV's rate estimate).
+struct PositionReplication {
+  std::span<const double> x, y;
+  double x_stderr = 0, y_stderr = 0;
+  std::optional<BatchMeansEstimate> paired;
+};
+// The means over replications and positions, their difference, and the relative difference
+// diff / y (`ratio`) with its CI by the delta method, which counts the spread of y over
+// positions. With 2 or more replications the units are the replications' position means: Student
+// t with replications - 1 degrees of freedom (method kReplications). With one, the variance over
+// positions / P plus the shared Monte Carlo variance, Student t with Welch-Satterthwaite degrees
+// of freedom (method kPositions).
+struct PositionsInterval : PairedInterval {
+  double ratio = 0, ratio_ci = 0;
+};
+PositionsInterval PositionsDifference(std::span<const PositionReplication> replications);
 
 // Whether a difference is significant: its CI excludes 0 and it exceeds `rounding` (a difference
 // below it is rounding between (nearly) identical estimates).

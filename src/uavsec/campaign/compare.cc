@@ -56,11 +56,10 @@ std::optional<BatchMeansEstimate> PairedBatchMeans(const JobRecord& x, const Job
 // positions: jobs `x` and `y` of one scenario point, truth model and replication draw the same
 // positions (DrawEvePosition depends on the seed, the stream = the scenario point, the truth and
 // the nominal position, never on the design) and, at each, the same fading (common random
-// numbers), so EE_x(w) - EE_y(w) pairs position by position. Appends one pair per position to
-// `pairs` and returns the two position means; a FileError when the jobs' positions differ (the
-// pairing would be void: jobs of another campaign or edited files).
-std::pair<double, double> AppendPositionPairs(const JobRecord& x, const JobRecord& y,
-                                              std::vector<PairedReplication>* pairs) {
+// numbers), so EE_x(w) - EE_y(w) pairs position by position. The Monte Carlo error the positions
+// share is that at E's nominal position (PositionsDifference). A FileError when the jobs'
+// positions differ (the pairing would be void: jobs of another campaign or edited files).
+PositionReplication PositionPairs(const JobRecord& x, const JobRecord& y) {
   const auto where = [&] {
     return "jobs " + std::to_string(x.id) + " (" + x.algorithm + ") and " + std::to_string(y.id) +
            " (" + y.algorithm + ") of point " + std::to_string(x.point) + ", replication " +
@@ -79,11 +78,11 @@ std::pair<double, double> AppendPositionPairs(const JobRecord& x, const JobRecor
                     "common random numbers are broken and the EEs over E's positions cannot be "
                     "paired");
   }
-  for (Eigen::Index w = 0; w < x.eve_ee.size(); ++w) {
-    // One position is one paired draw; PairedDifference uses the stderrs only for a single pair.
-    pairs->push_back({x.eve_ee[w], 0.0, y.eve_ee[w], 0.0, std::nullopt});
-  }
-  return {x.eve_ee.mean(), y.eve_ee.mean()};
+  const auto span = [](const Eigen::VectorXd& v) {
+    return std::span<const double>(v.data(), static_cast<size_t>(v.size()));
+  };
+  return {span(x.eve_ee), span(y.eve_ee), x.ee_ergodic_stderr, y.ee_ergodic_stderr,
+          PairedBatchMeans(x, y)};
 }
 
 }  // namespace
@@ -188,7 +187,7 @@ Comparison CompareJobs(const std::vector<JobRecord>& jobs,
       for (const std::string& benchmark : algorithms) {
         if (!IsComparedPair(reference, benchmark)) continue;
         std::vector<PairedReplication> pairs;
-        std::vector<double> x_means, y_means;  // per replication, over E's positions
+        std::vector<PositionReplication> positions;  // under an uncertain E
         const JobRecord* any = nullptr;
         for (int r : replications) {
           const auto a = by_key.find({point, r, reference});
@@ -197,15 +196,20 @@ Comparison CompareJobs(const std::vector<JobRecord>& jobs,
           any = a->second;
           const JobRecord &x = *a->second, &y = *b->second;
           if (x.eve_uncertain || y.eve_uncertain) {
-            const auto [mx, my] = AppendPositionPairs(x, y, &pairs);
-            x_means.push_back(mx), y_means.push_back(my);
+            positions.push_back(PositionPairs(x, y));
             continue;
           }
           pairs.push_back({x.ee_ergodic, x.ee_ergodic_stderr, y.ee_ergodic, y.ee_ergodic_stderr,
                            PairedBatchMeans(x, y)});
         }
         if (!any) continue;
-        const PairedInterval p = PairedDifference(pairs);
+        if (!positions.empty() && !pairs.empty()) {
+          throw FileError("point " + std::to_string(point) + ": " + reference + " and " +
+                          benchmark + " jobs mix known and uncertain eavesdroppers");
+        }
+        const PositionsInterval p = positions.empty()
+                                        ? PositionsInterval{PairedDifference(pairs), 0.0, 0.0}
+                                        : PositionsDifference(positions);
         ComparisonRow row;
         row.point = point;
         row.sweep = any->sweep;
@@ -215,22 +219,19 @@ Comparison CompareJobs(const std::vector<JobRecord>& jobs,
         row.ee_benchmark = p.y, row.ee_benchmark_ci = p.y_ci;
         row.diff = p.diff, row.diff_ci = p.diff_ci;
         row.diff_dof = p.dof;
-        if (any->eve_uncertain) {
-          // Student t over every (replication, position) pair: positions are iid draws.
-          row.replications = static_cast<int>(x_means.size());
-          row.diff_method = "positions";
-          row.ee_reference_sd_seeds = SampleSd(x_means);
-          row.ee_benchmark_sd_seeds = SampleSd(y_means);
-        } else {
-          row.replications = p.replications;
-          row.diff_method = PairedMethodName(p.method);
-          row.ee_reference_sd_seeds = p.sd_x;
-          row.ee_benchmark_sd_seeds = p.sd_y;
-        }
+        row.replications = p.replications;
+        row.diff_method = PairedMethodName(p.method);
+        row.ee_reference_sd_seeds = p.sd_x;
+        row.ee_benchmark_sd_seeds = p.sd_y;
         // Relative to a benchmark with no secrecy at all a gain is undefined (NaN), not 0.
         const double nan = std::numeric_limits<double>::quiet_NaN();
         row.gain_rel = row.ee_benchmark > 0 ? row.diff / row.ee_benchmark : nan;
         row.gain_rel_ci = row.ee_benchmark > 0 ? row.diff_ci / row.ee_benchmark : nan;
+        if (!positions.empty()) {
+          // Over E's positions the benchmark's EE spreads as much as the difference, and against
+          // it: the gain's CI counts both (delta method).
+          row.gain_rel = p.ratio, row.gain_rel_ci = p.ratio_ci;
+        }
         // A difference below 1e-9 of the EE is rounding between (nearly) identical designs.
         row.significant = Significant(row.diff, row.diff_ci, 1e-9 * std::abs(row.ee_benchmark));
         row.margin = equivalence_rel * std::abs(row.ee_benchmark);

@@ -194,6 +194,16 @@ JobRecord ReadJobRecord(const h5::Object& obj, const std::vector<std::string>& s
       r.eve_x_m = h5::ReadVector(g, "eve_x_m");
       r.eve_y_m = h5::ReadVector(g, "eve_y_m");
       r.eve_ee = h5::ReadVector(g, "eve_ee_bits_per_j");
+      // Each position's EE is a finite non-negative number, and their mean is the one recorded
+      // (an edited or corrupted value would otherwise go into compare's means unnoticed).
+      const double mean = h5::ReadDoubleAttribute(g, "eve_ee_mean_bits_per_j");
+      if (!r.eve_ee.allFinite() || (r.eve_ee.array() < 0).any() || !r.eve_x_m.allFinite() ||
+          !r.eve_y_m.allFinite() || r.eve_ee.size() == 0 ||
+          !(std::abs(r.eve_ee.mean() - mean) <= 1e-9 * std::abs(mean) + 1e-9)) {
+        throw FileError("datasets 'eve_ee_bits_per_j', 'eve_x_m' and 'eve_y_m' of " + g.path() +
+                        " are not finite positions with non-negative EEs whose mean is "
+                        "eve_ee_mean_bits_per_j");
+      }
     }
   }
   if (h5::HasAttribute(g, "deterministic_slots_u")) {

@@ -102,8 +102,10 @@ std::string Comparison::Table() const {
       out << "  (" << f.truth_model
           << ": the table's EEs are the means over E's drawn positions of the EE conditional on "
              "each position (evaluation/eve_ee_bits_per_j), the diffs paired position by "
-             "position (diff method 'positions': every algorithm draws the same positions); "
-             "these findings are at E's nominal position)\n";
+             "position (every algorithm draws the same positions); the CIs are Student t over "
+             "the replications' position means, or, with one replication (diff method "
+             "'positions'), over the positions plus the Monte Carlo error they share; these "
+             "findings are at E's nominal position)\n";
     }
   }
   if (!jobs_not_compared.empty()) {

@@ -127,6 +127,8 @@ const char* PairedMethodName(PairedMethod m) {
       return "batch means";
     case PairedMethod::kIndependent:
       return "independent";
+    case PairedMethod::kPositions:
+      return "positions";
     case PairedMethod::kReplications:
       break;
   }
@@ -167,6 +169,79 @@ PairedInterval PairedDifference(std::span<const PairedReplication> replications)
   p.diff_ci = t * SampleSd(diffs) / root_n;
   p.method = PairedMethod::kReplications;
   p.dof = static_cast<double>(diffs.size() - 1);
+  return p;
+}
+
+namespace {
+
+// Welch-Satterthwaite degrees of freedom of a + b, variances with dof_a and dof_b (either may be
+// infinite).
+double SatterthwaiteDof(double a, double dof_a, double b, double dof_b) {
+  const double denominator = a * a / dof_a + b * b / dof_b;
+  return denominator > 0 ? (a + b) * (a + b) / denominator
+                         : std::numeric_limits<double>::infinity();
+}
+
+// Half-width of the 95% CI of a mean over `n` positions with sample variance `var` plus a shared
+// Monte Carlo variance `mc` of `mc_dof` degrees of freedom; `dof` receives the combined dof.
+double PositionsHalfWidth(double var, double n, double mc, double mc_dof, double* dof = nullptr) {
+  const double over_positions = var / n;
+  const double v = SatterthwaiteDof(over_positions, n - 1, mc, mc_dof);
+  if (dof) *dof = v;
+  return StudentT95(v) * std::sqrt(over_positions + mc);
+}
+
+double SampleVariance(std::span<const double> v) { return SampleSd(v) * SampleSd(v); }
+
+}  // namespace
+
+PositionsInterval PositionsDifference(std::span<const PositionReplication> replications) {
+  if (replications.empty()) {
+    throw std::invalid_argument("a paired difference needs at least 1 replication");
+  }
+  for (const PositionReplication& r : replications) {
+    if (r.x.size() < 2 || r.x.size() != r.y.size()) {
+      throw std::invalid_argument("a difference over positions needs the same 2 or more positions");
+    }
+  }
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  PositionsInterval p;
+  if (replications.size() >= 2) {
+    // Replications are independent; the positions of one share its Monte Carlo error.
+    std::vector<PairedReplication> means;
+    for (const PositionReplication& r : replications)
+      means.push_back({Mean(r.x), 0, Mean(r.y), 0, {}});
+    static_cast<PairedInterval&>(p) = PairedDifference(means);
+    const double g = p.diff / p.y;
+    std::vector<double> z;  // linearized ratio (delta method)
+    for (const PairedReplication& m : means) z.push_back((m.x - m.y) - g * m.y);
+    p.ratio = p.y > 0 ? g : nan;
+    p.ratio_ci =
+        p.y > 0 ? StudentT95(p.dof) * SampleSd(z) / (std::sqrt(static_cast<double>(z.size())) * p.y)
+                : nan;
+    return p;
+  }
+  const PositionReplication& r = replications.front();
+  const double n = static_cast<double>(r.x.size());
+  std::vector<double> d, z;
+  for (size_t i = 0; i < r.x.size(); ++i) d.push_back(r.x[i] - r.y[i]);
+  p.replications = 1;
+  p.method = PairedMethod::kPositions;
+  p.x = Mean(r.x), p.y = Mean(r.y), p.diff = Mean(d);
+  const double mc_x = r.x_stderr * r.x_stderr, mc_y = r.y_stderr * r.y_stderr;
+  const double mc_d = r.paired ? r.paired->stderr_ * r.paired->stderr_ : mc_x + mc_y;
+  const double mc_dof = r.paired ? r.paired->dof : std::numeric_limits<double>::infinity();
+  p.x_ci = PositionsHalfWidth(SampleVariance(r.x), n, mc_x, mc_dof);
+  p.y_ci = PositionsHalfWidth(SampleVariance(r.y), n, mc_y, mc_dof);
+  p.diff_ci = PositionsHalfWidth(SampleVariance(d), n, mc_d, mc_dof, &p.dof);
+  if (p.y > 0) {
+    const double g = p.diff / p.y;
+    for (size_t i = 0; i < r.x.size(); ++i) z.push_back(d[i] - g * r.y[i]);
+    p.ratio = g;
+    p.ratio_ci = PositionsHalfWidth(SampleVariance(z), n, mc_d + g * g * mc_y, mc_dof) / p.y;
+  } else {
+    p.ratio = p.ratio_ci = nan;
+  }
   return p;
 }
 
