@@ -248,8 +248,8 @@ TEST(Statistics, PositionsDifferenceOfOneReplicationCountsPositionsAndMonteCarlo
   const PositionsInterval a = PositionsDifference(alike);
   EXPECT_EQ(a.method, PairedMethod::kPositions);
   EXPECT_DOUBLE_EQ(a.diff, 10.0);
-  EXPECT_NEAR(a.diff_ci, 12.7062047362, 1e-8);  // t_{0.975, 1} x 1
-  EXPECT_NEAR(a.x_ci, 12.7062047362 * 3.0, 1e-7);
+  EXPECT_NEAR(a.diff_ci, 12.7062047362, 1e-8);     // t_{0.975, 1} x 1
+  EXPECT_NEAR(a.x_ci, 1.95996398454 * 3.0, 1e-9);  // its own stderr: from every sample, normal
   EXPECT_EQ(a.dof, 1.0);
   const std::vector<double> x = {1010, 1112, 1314}, y = {1000, 1100, 1300};  // d = 10, 12, 14
   const std::vector<PositionReplication> spread = {{x, y, 0.0, 0.0, BatchMeansEstimate{0, 0, 1}}};

@@ -135,6 +135,10 @@ struct PositionsInterval : PairedInterval {
   double ratio = 0, ratio_ci = 0;
 };
 PositionsInterval PositionsDifference(std::span<const PositionReplication> replications);
+// Half-width of the 95% CI of the mean of one evaluation's EEs over E's drawn positions, which
+// share a Monte Carlo error of standard error `mc_stderr` (`mc_dof` degrees of freedom): the
+// variance over positions / P plus mc_stderr^2, Student t with Welch-Satterthwaite dof.
+double PositionsMeanCi95(std::span<const double> values, double mc_stderr, double mc_dof);
 
 // Whether a difference is significant: its CI excludes 0 and it exceeds `rounding` (a difference
 // below it is rounding between (nearly) identical estimates).

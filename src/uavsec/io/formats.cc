@@ -232,7 +232,9 @@ constexpr auto kEvaluation = std::to_array<FormatEntry>({
     Attr("eve_positions", "int64", "", "how many positions were drawn", kOptional),
     Attr("eve_ee_mean_bits_per_j", "double", "bit/J", "mean of the EE over positions", kOptional),
     Attr("eve_ee_mean_ci95_low", "double", "bit/J",
-         "its 95% CI (Student t over positions), lower end", kOptional),
+         "its 95% CI (the spread over positions plus the Monte Carlo error they share, as at "
+         "E's nominal position; Student t, Welch-Satterthwaite dof), lower end",
+         kOptional),
     Attr("eve_ee_mean_ci95_high", "double", "bit/J", "upper end", kOptional),
     Attr("eve_ee_q05_bits_per_j", "double", "bit/J", "5% quantile of the EE over positions",
          kOptional),

@@ -376,8 +376,11 @@ Evaluation Evaluate(const Scenario& s, const Design& d, const EvaluationOptions&
     const std::vector<double> ee(ev.eve_ee_bits_per_j.data(),
                                  ev.eve_ee_bits_per_j.data() + positions);
     ev.eve_ee_mean_bits_per_j = Mean(ee);
-    ev.eve_ee_mean_ci95 = StudentT95(static_cast<double>(positions - 1)) * SampleSd(ee) /
-                          std::sqrt(static_cast<double>(positions));
+    // The positions share the UAV's rate estimate (and each its Monte Carlo error): the CI counts
+    // that error, as the nominal position's (from every sample's variance: normal), beside the
+    // spread over positions.
+    ev.eve_ee_mean_ci95 =
+        PositionsMeanCi95(ee, ev.ee_ergodic_stderr, std::numeric_limits<double>::infinity());
     ev.eve_ee_q05 = OrderStatisticInterval(ee, 0.05);
     ev.eve_ee_q50 = OrderStatisticInterval(ee, 0.50);
   }

@@ -195,6 +195,11 @@ double SampleVariance(std::span<const double> v) { return SampleSd(v) * SampleSd
 
 }  // namespace
 
+double PositionsMeanCi95(std::span<const double> values, double mc_stderr, double mc_dof) {
+  return PositionsHalfWidth(SampleVariance(values), static_cast<double>(values.size()),
+                            mc_stderr * mc_stderr, mc_dof);
+}
+
 PositionsInterval PositionsDifference(std::span<const PositionReplication> replications) {
   if (replications.empty()) {
     throw std::invalid_argument("a paired difference needs at least 1 replication");
@@ -231,8 +236,11 @@ PositionsInterval PositionsDifference(std::span<const PositionReplication> repli
   const double mc_x = r.x_stderr * r.x_stderr, mc_y = r.y_stderr * r.y_stderr;
   const double mc_d = r.paired ? r.paired->stderr_ * r.paired->stderr_ : mc_x + mc_y;
   const double mc_dof = r.paired ? r.paired->dof : std::numeric_limits<double>::infinity();
-  p.x_ci = PositionsHalfWidth(SampleVariance(r.x), n, mc_x, mc_dof);
-  p.y_ci = PositionsHalfWidth(SampleVariance(r.y), n, mc_y, mc_dof);
+  // The designs' own stderrs come from every sample's variance (normal); the difference's from
+  // batch means (mc_dof).
+  const double normal = std::numeric_limits<double>::infinity();
+  p.x_ci = PositionsMeanCi95(r.x, r.x_stderr, normal);
+  p.y_ci = PositionsMeanCi95(r.y, r.y_stderr, normal);
   p.diff_ci = PositionsHalfWidth(SampleVariance(d), n, mc_d, mc_dof, &p.dof);
   if (p.y > 0) {
     const double g = p.diff / p.y;
