@@ -241,6 +241,19 @@ TEST(Statistics, PairedDifferenceOverReplications) {
 // One replication under an uncertain E. With every position alike the intervals are the Monte
 // Carlo ones at the nominal position (batch means: Student t with their dof); with no Monte
 // Carlo error they are Student t over the positions.
+TEST(Statistics, PositionsMeanCiAddsTheSharedMonteCarloErrorToTheSpread) {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  const std::vector<double> ee = {1, 2, 3, 4};  // variance 5/3 over P = 4 positions
+  // No shared error: Student t over the positions, t_{0.975, 3} sd / sqrt(4) (scipy).
+  EXPECT_NEAR(PositionsMeanCi95(ee, 0.0, kInf), 2.054260256760879, 1e-9);
+  // Both: sqrt(5/12 + 0.25) with Welch-Satterthwaite dof (5/12 + 1/4)^2 / ((5/12)^2 / 3) = 7.68,
+  // t_{0.975, 7.68} from scipy; narrower than t_3 alone because the dof grow.
+  EXPECT_NEAR(PositionsMeanCi95(ee, 0.5, kInf), 1.8965879046968537, 1e-9);
+  // No spread: the shared error alone, normal.
+  const std::vector<double> same = {7, 7, 7};
+  EXPECT_NEAR(PositionsMeanCi95(same, 0.5, kInf), 1.95996398454 * 0.5, 1e-9);
+}
+
 TEST(Statistics, PositionsDifferenceOfOneReplicationCountsPositionsAndMonteCarlo) {
   const std::vector<double> x_same = {1010, 1010, 1010}, y_same = {1000, 1000, 1000};
   const BatchMeansEstimate paired{2.0, 1.0, 1};
