@@ -182,7 +182,8 @@ nlohmann::ordered_json ComparisonJson(const Comparison& c) {
                         {"finding_slots_u", f.finding_slots_u},
                         {"finding_slots_e", f.finding_slots_e},
                         {"mean_ee_bound_excess_bits_per_j", f.mean_ee_bound_excess},
-                        {"max_ee_bound_excess_bits_per_j", f.max_ee_bound_excess}});
+                        {"max_ee_bound_excess_bits_per_j", f.max_ee_bound_excess},
+                        {"eve_uncertain", f.eve_uncertain}});
   }
   ordered_json out = {{"format", "uavsec-comparison"},
                       {"format_version", 1},

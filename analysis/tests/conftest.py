@@ -46,6 +46,18 @@ def run_campaign(tmp_path_factory, name, ini_text=None, ini_path=None):
     return results, run_dir
 
 
+def positions_mean_ci95(ee, mc_stderr):
+    """Independent recomputation of evaluation/eve_ee_mean_ci95's half-width: the spread of the EE
+    over E's P positions / P plus the Monte Carlo variance they share, scipy's Student t at the
+    Welch-Satterthwaite dof."""
+    import numpy as np
+    import scipy.stats
+
+    spread, mc = np.var(ee, ddof=1) / len(ee), mc_stderr ** 2
+    dof = (spread + mc) ** 2 / (spread ** 2 / (len(ee) - 1))
+    return scipy.stats.t.ppf(0.975, dof) * np.sqrt(spread + mc)
+
+
 @pytest.fixture(scope="session")
 def smoke(tmp_path_factory):
     """data/campaigns/smoke.ini (T sweep, 2 replications, flight sampling) written by this build."""
@@ -82,6 +94,16 @@ def truth_sweep(tmp_path_factory):
                         TINY_HOP + "t_s = 12\n", "P&T NJ/T")
     text = text.replace("samples_per_slot = 65536", "samples_per_slot = 4096\ntruth_sweep = union")
     return run_campaign(tmp_path_factory, "truth", text)[0]
+
+
+@pytest.fixture(scope="session")
+def truth_product(tmp_path_factory):
+    """A product truth sweep with a key fixed in [truth]: NJ/T at T = 12 s under S-U K in
+    {LoS, 0} dB x truth_kappa in {2, 3}, every job with loop-interference K = 10 dB (4 jobs)."""
+    text = campaign_ini("truth-product", "truth_su_k_db = LoS 0\ntruth_kappa = 2 3",
+                        TINY_HOP + "t_s = 12\n\n[truth]\ntruth_rsi_k_db = 10\n", "NJ/T")
+    return run_campaign(tmp_path_factory, "truth-product", text.replace("samples_per_slot = 65536",
+                                                                        "samples_per_slot = 4096"))[0]
 
 
 @pytest.fixture

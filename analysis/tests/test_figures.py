@@ -13,7 +13,7 @@ import h5py
 import numpy as np
 import pytest
 
-from conftest import ANALYSIS, FIXTURE
+from conftest import ANALYSIS, FIXTURE, positions_mean_ci95
 from uavsec_analysis import figures, reader
 
 MAKE_FIGURES = os.path.join(ANALYSIS, "make_figures.py")
@@ -419,7 +419,7 @@ def test_truth_figure_lines_are_the_jobs_of_each_truth_sweep(truth_sweep, raw):
                         ee = ev["eve_ee_bits_per_j"][()]
                         assert len(ee) == 100
                         assert d["ee"][i] == pytest.approx(np.mean(ee), rel=1e-12)
-                        half = 1.9842169515 * np.std(ee, ddof=1) / np.sqrt(len(ee))  # t_{0.975, 99}
+                        half = positions_mean_ci95(ee, ev.attrs["ee_ergodic_stderr"])
                         assert d["ci_high"][i] - d["ee"][i] == pytest.approx(half, rel=1e-8)
                         assert d["q05"][i] == np.sort(ee)[int(np.floor(0.05 * 99))]
                         assert d["q05_low"][i] <= d["q05"][i] <= d["q05_high"][i]
@@ -489,3 +489,28 @@ def test_the_paper_model_has_its_own_place_on_every_truth_axis():
     with open(os.path.join(os.path.dirname(ANALYSIS), "include", "uavsec", "model", "truth.h")) as f:
         header = f.read()
     assert sorted(figures.TRUTH_FIGURE_KEYS) == sorted(set(re.findall(r'\{"(truth_\w+)"', header)))
+
+
+def test_truth_figure_of_a_product_sweep_holds_the_other_truth_keys_at_their_first_value(truth_product, raw):
+    """Without the paper's model in a sweep (product sweep, a key fixed in [truth]), each truth
+    key's line holds the other truth keys at their first value, says so, and is those jobs."""
+    f = raw(truth_product)
+    campaign = reader.read_campaign(truth_product)
+    try:
+        k_line = figures.truth_ee_data(campaign, "truth_su_k_db")["NJ/T"]
+        kappa_line = figures.truth_ee_data(campaign, "truth_kappa")["NJ/T"]
+    finally:
+        campaign["file"].close()
+    assert k_line["fixed"] == {"truth_rsi_k_db": 10.0, "truth_kappa": 2.0}
+    assert kappa_line["fixed"] == {"truth_rsi_k_db": 10.0}
+    # The kappa line: S-U K absent (LoS, the paper's model, is in its sweep).
+    for line, key, held in ((k_line, "truth_su_k_db", {"truth_kappa": 2.0}),
+                            (kappa_line, "truth_kappa", {"truth_su_k_db": None})):
+        want = []
+        for g in f["jobs"].values():
+            a = g.attrs
+            if a["truth_rsi_k_db"] == 10.0 and all((k not in a) if v is None else (a[k] == v)
+                                                   for k, v in held.items()):
+                want.append((a[key] if key in a else np.inf, int(a["job_id"])))
+        assert [j for _, j in sorted(want)] == line["job_id"].tolist(), key
+    assert k_line["x_label"][-1] == "LoS"

@@ -14,7 +14,7 @@ import sys
 import h5py
 import pytest
 
-from conftest import ANALYSIS, FIXTURE
+from conftest import ANALYSIS, FIXTURE, positions_mean_ci95
 from uavsec_analysis import reader, tables
 
 
@@ -145,7 +145,7 @@ def test_robustness_tables_are_the_jobs_of_each_truth_sweep(truth_sweep, raw):
             slots = [len(ev[n]) if n in ev else 0 for n in ("finding_slots_u", "finding_slots_e")]
             if "eve_ee_bits_per_j" in ev:
                 ee = ev["eve_ee_bits_per_j"][()]
-                half = 1.9842169515 * np.std(ee, ddof=1) / np.sqrt(len(ee))  # t_{0.975, 99}
+                half = positions_mean_ci95(ee, ev.attrs["ee_ergodic_stderr"])
                 want = f"{np.mean(ee):.0f} ± {half:.0f} (5%: {np.sort(ee)[4]:.0f})"
             else:
                 mc = ev.attrs["ee_ergodic_bits_per_j"]
@@ -176,3 +176,27 @@ def test_robustness_table_cells_stay_with_their_truth_model_when_a_job_is_missin
         campaign["file"].close()
     assert holed[2] == whole[2].rsplit(" | ", 1)[0] + " | – |"  # S-U K 0 dB: NJ/T is the last column
     assert holed[3:] == whole[3:]
+
+
+def test_robustness_rows_of_a_product_sweep_name_the_truth_keys_they_hold(truth_product):
+    campaign = reader.read_campaign(truth_product)
+    try:
+        labels = [line.split(" | ")[0][2:] for line in tables.robustness_ee_table(campaign).splitlines()[2:]]
+    finally:
+        campaign["file"].close()
+    assert labels == ["S-U K 0 dB (truth_rsi_k_db = 10, truth_kappa = 2)",
+                      "S-U K LoS (truth_rsi_k_db = 10, truth_kappa = 2)",
+                      "loop-interference K 10 dB (truth_kappa = 2)",
+                      "truth_kappa 2 (truth_rsi_k_db = 10)", "truth_kappa 3 (truth_rsi_k_db = 10)"]
+
+
+def test_robustness_tables_of_a_campaign_without_truth_keys_are_an_error(tmp_path):
+    """Not header-only tables with exit 0: exit 3 naming why."""
+    shutil.copy(FIXTURE, tmp_path / "robustness.h5")
+    readme = tmp_path / "README.md"
+    readme.write_text("<!-- table: robustness-ee -->\n<!-- /table -->\n")
+    r = subprocess.run([sys.executable, os.path.join(ANALYSIS, "tables.py"), "--results", str(tmp_path),
+                        "--readme", str(readme)], capture_output=True, text=True)
+    assert r.returncode == 3
+    assert "sweeps no truth key" in r.stderr
+    assert readme.read_text() == "<!-- table: robustness-ee -->\n<!-- /table -->\n"

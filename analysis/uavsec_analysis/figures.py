@@ -511,8 +511,11 @@ def _absent_x(campaign, key, finite):
 
 def truth_ee_data(campaign, key):
     """{algorithm: {'x', 'x_label', 'job_id', 'ee', 'ci_low', 'ci_high', 'ee_bound', 'q05', 'q05_low',
-    'q05_high', 'finding_slots_u', 'finding_slots_e', 'eve_uncertain'}} over the truth models of
-    the sweep of `key` (replication 0): the rows whose other truth keys are absent, ordered by x.
+    'q05_high', 'finding_slots_u', 'finding_slots_e', 'eve_uncertain', 'fixed'}} over the truth
+    models of the sweep of `key` (replication 0; compare averages every replication), ordered by
+    x: the rows whose other truth keys are absent (the paper's model) where the campaign has that,
+    else at their first value ('fixed': those keys and values; a product sweep, a key fixed in
+    [truth]).
 
     'ee' is the true ergodic EE with its 95% CI; under an uncertain E (truth_eve_radius_m > 0) the
     mean over E's drawn positions of the EE conditional on each (evaluation/eve_ee_mean_bits_per_j)
@@ -527,11 +530,15 @@ def truth_ee_data(campaign, key):
         raise CannotDraw(f"{figure}: the campaign does not sweep {key}")
     others = [k for k in sweep_keys(campaign) if k != key]
     keep = (s["status"] == "ok") & (s["replication"] == 0 if "replication" in s else True)
+    fixed = {}  # the other truth keys' values on this line (NaN: absent, the paper's model)
     for k in others:
-        if k.startswith("truth_"):
-            keep &= np.isnan(s[k].astype(float))
-        else:
+        if not k.startswith("truth_"):
             raise CannotDraw(f"{figure}: the campaign also sweeps {k}; plot a sub-campaign")
+        v = s[k].astype(float)
+        # The paper's model where the campaign has it (a union sweep), else the key's first value
+        # (a product sweep, or a key fixed in [truth]).
+        fixed[k] = np.nan if (len(v[keep]) == 0 or np.isnan(v[keep]).any()) else float(v[keep][0])
+        keep &= np.isnan(v) if np.isnan(fixed[k]) else (v == fixed[k])
     finite = sorted({float(v) for v in s[key][keep] if not np.isnan(v)})
     absent_x, absent_label = _absent_x(campaign, key, finite)
     out = {}
@@ -566,9 +573,16 @@ def truth_ee_data(campaign, key):
                                    *q, *slots, uncertain)):
                 cols[c].append(v)
         out[a] = {c: (v if c == "x_label" else np.array(v)) for c, v in cols.items()}
+        out[a]["fixed"] = {k: v for k, v in fixed.items() if not np.isnan(v)}
     if not out:
-        raise CannotDraw(f"{figure}: no ok job of the {key} sweep (with the other truth keys absent)")
+        held = ", ".join("absent" if np.isnan(v) else f"{k} = {v:g}" for k, v in fixed.items()) or "none"
+        raise CannotDraw(f"{figure}: no ok job of the {key} sweep (other truth keys: {held})")
     return out
+
+
+def fixed_text(fixed):
+    """'truth_kappa = 3, ...' for the other truth keys a line holds at a value (not absent)."""
+    return ", ".join(f"{k} = {v:g}" for k, v in fixed.items())
 
 
 def plot_truth_ee(campaign, out_dir, key):
@@ -598,6 +612,9 @@ def plot_truth_ee(campaign, out_dir, key):
     ax.set_xticks(list(ticks), list(ticks.values()))
     title = f"True EE versus {key}" + (" (uncertain E: mean over E's positions)" if key == "truth_eve_radius_m"
                                        else "")
+    held = fixed_text(next(iter(data.values()))["fixed"])
+    if held:
+        title += f", {held}"
     # The legend beside the axes: a line per algorithm and quantity would hide the data.
     _label_axes(ax, TRUTH_FIGURE_KEYS[key][0], "energy efficiency (bit/J)", title, fontsize=6.5,
                 loc="center left", bbox_to_anchor=(1.01, 0.5))

@@ -278,15 +278,21 @@ def _truth_rows(campaign):
              "truth_se_k_db": ("S-E K", " dB"), "truth_se_m": ("S-E Nakagami m", ""),
              "truth_rsi_k_db": ("loop-interference K", " dB"), "truth_kappa": ("truth_kappa", ""),
              "truth_eve_radius_m": ("E radius", " m")}
+    keys = figures.truth_figure_keys(campaign)
+    if not keys:
+        raise ValueError("the campaign sweeps no truth key (a robustness table needs one of "
+                         f"{', '.join(figures.TRUTH_FIGURE_KEYS)})")
     rows = []
-    for key in figures.truth_figure_keys(campaign):
-        data = figures.truth_ee_data(campaign, key)
+    for key in keys:
+        data = figures.truth_ee_data(campaign, key)  # CannotDraw is a ValueError: exit 3
         name, unit = names[key]
+        held = figures.fixed_text(next(iter(data.values()))["fixed"])
         labels = {x: label for d in data.values() for x, label in zip(d["x"].tolist(), d["x_label"])}
         for x, label in sorted(labels.items()):
             # Each algorithm's index at this x (None: its job failed or is missing).
             at = {a: (d["x"].tolist().index(x) if x in d["x"].tolist() else None) for a, d in data.items()}
-            rows.append((f"{name} {label}{'' if label in ('LoS', 'Rayleigh') else unit}", data, at))
+            text = f"{name} {label}{'' if label in ('LoS', 'Rayleigh') else unit}" + (f" ({held})" if held else "")
+            rows.append((text, data, at))
     return rows
 
 

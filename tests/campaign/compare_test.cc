@@ -229,8 +229,15 @@ TEST(Compare, UnderAnUncertainEveTheRowsPairPositionByPosition) {
   EXPECT_EQ(r.ee_benchmark_sd_seeds, 0.0);
   EXPECT_EQ(r.verdict, "inconclusive");
   const std::string table = c.Table();
-  EXPECT_NE(table.find("the table's EEs are the means over E's drawn positions"), std::string::npos)
+  EXPECT_NE(table.find("the EEs are the means over E's drawn positions"), std::string::npos)
       << table;
+  EXPECT_NE(table.find("sig: the CI excludes 0 (Monte Carlo noise; under an uncertain E also the "
+                       "spread over E's positions)"),
+            std::string::npos)
+      << table;
+  // The summary says it too.
+  EXPECT_NE(c.Summary().find("the EEs are the means over E's drawn positions"), std::string::npos)
+      << c.Summary();
   EXPECT_NE(c.Csv().find(",replications,1,"), std::string::npos) << c.Csv();
 
   const std::vector<JobRecord> one(jobs.begin(), jobs.begin() + 2);
@@ -275,7 +282,7 @@ TEST(Compare, AbsentTruthKeysAreEmptyCells) {
   ASSERT_EQ(c.rows.size(), 1u);
   const std::string table = c.Table(), csv = c.Csv(), summary = c.Summary();
   EXPECT_EQ(table.find("nan "), std::string::npos) << table;
-  EXPECT_NE(table.find(std::string(15, ' ') + " " + std::string(14, ' ') + "0 P&T"),
+  EXPECT_NE(table.find(std::string(15, ' ') + " " + std::string(17, ' ') + "0 P&T"),
             std::string::npos)
       << table;
   EXPECT_NE(
@@ -285,7 +292,28 @@ TEST(Compare, AbsentTruthKeysAreEmptyCells) {
       << table;
   EXPECT_NE(csv.find("\n0,,0,P&T,NJ/T,"), std::string::npos) << csv;
   EXPECT_EQ(summary.find("nan"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("an empty truth key cell"), std::string::npos) << summary;
+  // Each sweep key's column is as wide as its name: the radius (18 characters) ends right above
+  // its value in the table and the summary.
+  const auto column_end = [](const std::string& text, const std::string& what, size_t line) {
+    size_t start = 0;
+    for (size_t i = 0; i < line; ++i) start = text.find('\n', start) + 1;
+    return text.find(what, start) + what.size() - start;
+  };
+  EXPECT_EQ(column_end(table, "truth_eve_radius_m", 0), column_end(table, "0 P&T", 1) - 4) << table;
+  EXPECT_EQ(column_end(summary, "truth_eve_radius_m", 0), column_end(summary, "0 P&T", 1) - 4)
+      << summary;
   EXPECT_EQ(SelectRows(c, {"truth_su_k_db=paper"}).rows.size(), 1u);
+  // The key's own word for the paper's model, as a campaign file writes it, in any case.
+  EXPECT_EQ(SelectRows(c, {"truth_su_k_db=LoS"}).rows.size(), 1u);
+  EXPECT_EQ(SelectRows(c, {"truth_su_k_db=los"}).rows.size(), 1u);
+  try {
+    SelectRows(c, {"truth_su_k_db=Rayleigh"});
+    ADD_FAILURE();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("must be a number or paper, LoS"), std::string::npos)
+        << e.what();
+  }
   EXPECT_EQ(SelectRows(c, {"truth_eve_radius_m=0"}).rows.size(), 1u);
   try {
     SelectRows(c, {"truth_su_k_db=5"});

@@ -162,7 +162,7 @@ TEST_F(CampaignTruthCli, CompareUnderAnUncertainEvePairsOverEsPositions) {
       RunCli("campaign merge " + Dir("eve") + " --out " + Dir("eve.h5") + " --quiet").exit_code, 0);
   const auto r = RunCli("campaign compare " + Dir("eve.h5"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.out.find("(E within 25 m: the table's EEs are the means over E's drawn positions of "
+  EXPECT_NE(r.out.find("under E within 25 m: the EEs are the means over E's drawn positions of "
                        "the EE conditional on each position (evaluation/eve_ee_bits_per_j)"),
             std::string::npos)
       << r.out;
@@ -170,6 +170,8 @@ TEST_F(CampaignTruthCli, CompareUnderAnUncertainEvePairsOverEsPositions) {
   ASSERT_EQ(js.exit_code, 0) << js.err;
   const nlohmann::json j = nlohmann::json::parse(js.out);
   ASSERT_EQ(j["rows"].size(), 2u);
+  ASSERT_EQ(j["truth_findings"].size(), 1u);
+  EXPECT_EQ(j["truth_findings"][0]["eve_uncertain"], true);
   // Job order: truth model (radius 0, 25), replication, algorithm (P&T, NJ/T).
   const auto job = [&](int model, int rep, int a) {
     char name[32];
@@ -335,6 +337,20 @@ TEST_F(CampaignTruthCli, ComparePairsWithinAScenarioPointAndTruthModel) {
                             " --json --where truth_su_k_db=paper --where truth_kappa=paper");
   ASSERT_EQ(where.exit_code, 0) << where.err;
   EXPECT_EQ(nlohmann::json::parse(where.out)["rows"].size(), 2u);
+  // The truth findings follow --where: those of the kept rows' truth models only.
+  EXPECT_FALSE(nlohmann::json::parse(where.out).contains("truth_findings")) << where.out;
+  const auto k5 = RunCli("campaign compare " + Dir("truth.h5") + " --json --where truth_su_k_db=5");
+  ASSERT_EQ(k5.exit_code, 0) << k5.err;
+  const nlohmann::json f5 = nlohmann::json::parse(k5.out)["truth_findings"];
+  ASSERT_EQ(f5.size(), 1u) << k5.out;
+  EXPECT_EQ(f5[0]["truth_model"], "S-U Rician K = 5 dB");
+  EXPECT_EQ(f5[0]["eve_uncertain"], false);
+  EXPECT_EQ(f5[0]["finding_slots_u"], slots_u);
+  const auto t5 = RunCli("campaign compare " + Dir("truth.h5") + " --where truth_su_k_db=5");
+  ASSERT_EQ(t5.exit_code, 0) << t5.err;
+  EXPECT_EQ(t5.out.find("truth findings (kappa = 3)"), std::string::npos) << t5.out;
+  EXPECT_NE(t5.out.find("--where: the bound audit below counts every design"), std::string::npos)
+      << t5.out;
 }
 
 // (d) Shards (of the scenario points) and a resumed run merge to the single run.

@@ -27,12 +27,11 @@ struct ComparisonRow {
   // diff_dof = batches - 1), "independent" (one replication without a common batch layout) or
   // "replications" (diff_dof = replications - 1) or, under an uncertain E, "positions": paired
   // position by position (every algorithm's job of a point, truth model and replication draws the
-  // same positions), Student t over all replications x positions pairs (diff_dof = pairs - 1);
-  // the positions share one estimate of the UAV's rates, whose error this CI leaves out
-  // (evaluate.h).
+  // same positions) with one replication: over the positions plus the Monte Carlo error they
+  // share (Welch-Satterthwaite diff_dof); with more, "replications" over their position means.
   std::string diff_method;
   double diff_dof = 0;
-  bool significant = false;  // Monte Carlo only: the CI of the difference excludes 0
+  bool significant = false;  // the CI of the difference excludes 0
   // Practical equivalence (statistics.h, Classify): margin = equivalence_rel x |ee_benchmark|.
   double margin = 0;
   std::string verdict;  // better, worse, equivalent or inconclusive
@@ -41,6 +40,7 @@ struct ComparisonRow {
   // when not recorded), and the smallest best-own-start / kept bound EE over replications.
   std::string reference_winning_start;
   double reference_own_over_best = std::numeric_limits<double>::quiet_NaN();
+  std::string truth_model;  // Truth::Describe() of the row's jobs ("paper": the paper's model)
 };
 
 // The bound audit over all evaluated designs. min_z_u, min_z_e are over the slots whose rates are
@@ -80,6 +80,9 @@ struct Comparison {
   AuditSummary audit;                   // designs evaluated under the paper's model
   std::vector<TruthFindings> findings;  // per truth model, in job order (none without)
   std::vector<int> jobs_not_compared;   // failed or not evaluated: in no row
+  // SelectRows kept some rows: `findings` are those of the kept rows' truth models (each still
+  // over every design of the file under it), `audit` is the whole file's.
+  bool selected = false;
   // Presentation (report.cc): aligned text, CSV, and one line per scenario point and reference
   // (each benchmark's gain with its 95% CI and the verdict). A truth key the row's truth model
   // leaves absent (the paper's model: NaN in `sweep`) is an empty cell in the text and the CSV

@@ -58,6 +58,12 @@ bool IsTruthKey(std::string_view name);
 const TruthKey& FindTruthKey(std::string_view name);  // InputError for an unknown name
 // "[-50, 50]" or "[0.5, 20] in steps of 0.5".
 std::string TruthRangeText(const TruthKey& key);
+// Whether `word` names the paper's model for `key` (the key absent), as campaign files, sweeps
+// and compare's --where write it: "paper", or the key's own single word ("LoS", "Rayleigh"),
+// in any case.
+bool IsPaperWord(const TruthKey& key, std::string_view word);
+// The words IsPaperWord accepts, for messages: "paper" or "paper, LoS".
+std::string PaperWordsText(const TruthKey& key);
 
 // Checks one value: InputError "truth key 'NAME' = VALUE is out of range: must be in [...]".
 void CheckTruthValue(std::string_view name, double value);

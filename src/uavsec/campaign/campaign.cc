@@ -53,21 +53,12 @@ std::string Number(double x) {
 std::optional<double> ParseTruthWord(const std::string& key, const std::string& word,
                                      const std::string& where) {
   const TruthKey& k = FindTruthKey(key);
-  const auto same = [](std::string_view a, std::string_view b) {
-    return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) {
-             return std::tolower(static_cast<unsigned char>(x)) ==
-                    std::tolower(static_cast<unsigned char>(y));
-           });
-  };
-  const bool one_word = k.absent.find(' ') == std::string_view::npos;
-  if (same(word, "paper") || (one_word && same(word, k.absent))) return std::nullopt;
+  if (IsPaperWord(k, word)) return std::nullopt;
   char* end = nullptr;
   const double value = std::strtod(word.c_str(), &end);
-  const std::string paper_words =
-      std::string("paper") + (one_word ? ", " + std::string(k.absent) : "");
   if (word.empty() || *end != '\0') {
     throw InputError(where + ": truth key '" + key + "' = '" + word + "' is not a number in " +
-                     TruthRangeText(k) + " or " + paper_words + " (the paper's model)");
+                     TruthRangeText(k) + " or " + PaperWordsText(k) + " (the paper's model)");
   }
   try {
     CheckTruthValue(key, value);

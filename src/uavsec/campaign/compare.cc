@@ -213,6 +213,7 @@ Comparison CompareJobs(const std::vector<JobRecord>& jobs,
         ComparisonRow row;
         row.point = point;
         row.sweep = any->sweep;
+        row.truth_model = any->truth_model;
         row.reference = reference;
         row.benchmark = benchmark;
         row.ee_reference = p.x, row.ee_reference_ci = p.x_ci;
@@ -287,11 +288,11 @@ Comparison SelectRows(const Comparison& c, const std::vector<std::string>& where
       }
       const size_t index = static_cast<size_t>(k - c.sweep_keys.begin());
       char* end = nullptr;
-      const bool paper = value == "paper" && IsTruthKey(key);
+      const bool paper = IsTruthKey(key) && IsPaperWord(FindTruthKey(key), value);
       const double v = paper ? 0.0 : std::strtod(value.c_str(), &end);
       if (!paper && (*end != '\0' || !std::isfinite(v))) {
         throw InputError("--where " + key + " = '" + value + "' must be a number" +
-                         (IsTruthKey(key) ? " or paper" : ""));
+                         (IsTruthKey(key) ? " or " + PaperWordsText(FindTruthKey(key)) : ""));
       }
       for (const ComparisonRow& r : c.rows) {
         char text[32];
@@ -315,6 +316,13 @@ Comparison SelectRows(const Comparison& c, const std::vector<std::string>& where
                                      : "; the comparison has " + key + " in {" + list + "}"));
     }
     out.rows = std::move(kept);
+  }
+  if (!where.empty()) {
+    out.selected = true;
+    std::erase_if(out.findings, [&](const TruthFindings& f) {
+      return std::none_of(out.rows.begin(), out.rows.end(),
+                          [&](const ComparisonRow& r) { return r.truth_model == f.truth_model; });
+    });
   }
   return out;
 }

@@ -41,22 +41,70 @@ std::string AbsentKeys(const std::vector<std::string>& keys,
   return out;
 }
 
+// A sweep key's column: as wide as its name, at least `min`.
+int KeyWidth(const std::string& key, int min) {
+  return std::max(min, static_cast<int>(key.size()));
+}
+
+std::string SweepHead(const std::vector<std::string>& keys, int min) {
+  std::string head;
+  char cell[64];
+  for (const std::string& k : keys) {
+    std::snprintf(cell, sizeof cell, "%*s ", KeyWidth(k, min), k.c_str());
+    head += cell;
+  }
+  return head;
+}
+
+std::string SweepCells(const std::vector<std::string>& keys, const std::vector<double>& sweep,
+                       int min) {
+  std::string cells;
+  for (size_t k = 0; k < sweep.size(); ++k) cells += SweepCell(sweep[k], KeyWidth(keys[k], min));
+  return cells;
+}
+
+// What the table's cells mean beyond their headers: the absent truth keys, which EEs are over
+// E's positions, and what --where left out of the audit and findings.
+std::string Legend(const Comparison& c) {
+  std::string out;
+  if (const std::string absent = AbsentKeys(c.sweep_keys, c.rows); !absent.empty()) {
+    out += "an empty truth key cell: the key is absent, the paper's model: " + absent + "\n";
+  }
+  for (const TruthFindings& f : c.findings) {
+    if (!f.eve_uncertain) continue;
+    out += "under " + f.truth_model +
+           ": the EEs are the means over E's drawn positions of the EE conditional on each "
+           "position (evaluation/eve_ee_bits_per_j), the diffs and gains paired position by "
+           "position (every algorithm draws the same positions); the CIs are Student t over the "
+           "replications' position means, or, with one replication (diff method 'positions'), "
+           "over the positions plus the Monte Carlo error they share\n";
+  }
+  if (c.selected) {
+    out +=
+        "--where: the bound audit below counts every design of the file under the paper's "
+        "model, the truth findings every design under each kept row's truth model, at every "
+        "scenario point\n";
+  }
+  return out;
+}
+
+bool AnyEveUncertain(const Comparison& c) {
+  return std::any_of(c.findings.begin(), c.findings.end(),
+                     [](const TruthFindings& f) { return f.eve_uncertain; });
+}
+
 }  // namespace
 
 std::string Comparison::Table() const {
   std::ostringstream out;
   char line[512];
-  std::string head;
-  for (const std::string& k : sweep_keys) {
-    std::snprintf(line, sizeof line, "%15s ", k.c_str());
-    head += line;
-  }
+  const std::string head = SweepHead(sweep_keys, 15);
   std::snprintf(line, sizeof line, "%-10s %-6s %4s %22s %22s %20s %17s %4s %-12s %9s %8s\n",
                 "reference", "vs", "reps", "EE ref (bit/J, 95%)", "EE bench (bit/J, 95%)",
                 "diff (bit/J, 95%)", "gain % (95%)", "sig", "verdict", "ref start", "own/best");
   out << head << line;
   for (const ComparisonRow& r : rows) {
-    for (double v : r.sweep) out << SweepCell(v, 15);
+    out << SweepCells(sweep_keys, r.sweep, 15);
     std::snprintf(
         line, sizeof line,
         "%-10s %-6s %4d %12.2f +- %7.2f %12.2f +- %7.2f %10.2f +- %7.2f %8.2f +- %6.2f %4s %-12s "
@@ -71,12 +119,11 @@ std::string Comparison::Table() const {
   std::snprintf(line, sizeof line,
                 "\nverdict: the 95%% CI of the difference lies above +m (better), below -m "
                 "(worse), within [-m, +m] (equivalent), or none of these (inconclusive); "
-                "m = %.3g x EE bench. sig: the CI excludes 0 (Monte Carlo noise only).\n",
-                equivalence_rel);
-  out << line;
-  if (const std::string absent = AbsentKeys(sweep_keys, rows); !absent.empty()) {
-    out << "an empty truth key cell: the key is absent, the paper's model: " << absent << "\n";
-  }
+                "m = %.3g x EE bench. sig: the CI excludes 0 (Monte Carlo noise%s).\n",
+                equivalence_rel,
+                AnyEveUncertain(*this) ? "; under an uncertain E also the spread over E's positions"
+                                       : " only");
+  out << line << Legend(*this);
   const AuditSummary& a = audit;
   std::snprintf(
       line, sizeof line,
@@ -98,15 +145,8 @@ std::string Comparison::Table() const {
                   f.finding_slots_u, f.finding_slots_e, f.mean_ee_bound_excess,
                   f.max_ee_bound_excess);
     out << line;
-    if (f.eve_uncertain) {
-      out << "  (" << f.truth_model
-          << ": the table's EEs are the means over E's drawn positions of the EE conditional on "
-             "each position (evaluation/eve_ee_bits_per_j), the diffs paired position by "
-             "position (every algorithm draws the same positions); the CIs are Student t over "
-             "the replications' position means, or, with one replication (diff method "
-             "'positions'), over the positions plus the Monte Carlo error they share; these "
-             "findings are at E's nominal position)\n";
-    }
+    if (f.eve_uncertain)
+      out << "  (" << f.truth_model << ": these findings are at E's nominal position)\n";
   }
   if (!jobs_not_compared.empty()) {
     std::string ids;
@@ -156,16 +196,13 @@ std::string Comparison::Csv() const {
 std::string Comparison::Summary() const {
   std::ostringstream out;
   char cell[256];
-  for (const std::string& k : sweep_keys) {
-    std::snprintf(cell, sizeof cell, "%12s ", k.c_str());
-    out << cell;
-  }
+  out << SweepHead(sweep_keys, 12);
   std::snprintf(cell, sizeof cell, "%-10s %14s  %s\n", "reference", "EE (bit/J)",
                 "gain % (95% CI) and verdict against each benchmark");
   out << cell;
   for (size_t i = 0; i < rows.size();) {
     const ComparisonRow& first = rows[i];
-    for (double v : first.sweep) out << SweepCell(v, 12);
+    out << SweepCells(sweep_keys, first.sweep, 12);
     std::snprintf(cell, sizeof cell, "%-10s %14.2f ", first.reference.c_str(), first.ee_reference);
     out << cell;
     for (; i < rows.size() && rows[i].point == first.point && rows[i].reference == first.reference;
@@ -177,6 +214,7 @@ std::string Comparison::Summary() const {
     }
     out << "\n";
   }
+  out << Legend(*this);
   return out.str();
 }
 

@@ -1,5 +1,7 @@
 #include "uavsec/model/truth.h"
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <sstream>
 
@@ -37,6 +39,24 @@ std::string TruthRangeText(const TruthKey& key) {
   out << "[" << key.min_value << ", " << key.max_value << "]";
   if (key.step > 0.0) out << " in steps of " << key.step;
   return out.str();
+}
+
+namespace {
+bool OneWord(const TruthKey& key) { return key.absent.find(' ') == std::string_view::npos; }
+}  // namespace
+
+bool IsPaperWord(const TruthKey& key, std::string_view word) {
+  const auto same = [](std::string_view a, std::string_view b) {
+    return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) {
+             return std::tolower(static_cast<unsigned char>(x)) ==
+                    std::tolower(static_cast<unsigned char>(y));
+           });
+  };
+  return same(word, "paper") || (OneWord(key) && same(word, key.absent));
+}
+
+std::string PaperWordsText(const TruthKey& key) {
+  return std::string("paper") + (OneWord(key) ? ", " + std::string(key.absent) : "");
 }
 
 void CheckTruthValue(std::string_view name, double value) {
