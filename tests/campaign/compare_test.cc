@@ -249,6 +249,29 @@ TEST(Compare, UnderAnUncertainEveTheRowsPairPositionByPosition) {
   EXPECT_EQ(q.verdict, "better");
 }
 
+// The truth findings under an uncertain E count the positions whose EE falls below the design's
+// bound EE by more than 5 standard errors (the EE at E's nominal position has stderr 0.5 here:
+// 2.5 bit/J), and leave out failed jobs, which are in no row either.
+TEST(Compare, UnderAnUncertainEveTheFindingsCountPositionsBelowTheBoundEe) {
+  std::vector<JobRecord> jobs = {EveJob(0, "P&T", {1010, 1112, 1314}),
+                                 EveJob(0, "NJ/T", {1000, 1100, 1300}),
+                                 EveJob(1, "NJ/T", {1000, 1100, 1300})};
+  for (JobRecord& j : jobs) j.ee_bound = 1102.5;
+  jobs[2].status = "failed";
+  const Comparison c = CompareJobs(jobs, {"truth_eve_radius_m"});
+  ASSERT_EQ(c.findings.size(), 1u);
+  const TruthFindings& f = c.findings[0];
+  EXPECT_TRUE(f.eve_uncertain);
+  EXPECT_EQ(f.designs, 2);
+  EXPECT_EQ(f.positions, 6);
+  // 1010 and 1000 lie more than 2.5 below 1102.5; 1100 lies 2.5 below (not more); 1112 above.
+  EXPECT_EQ(f.positions_below_bound, 2);
+  EXPECT_NE(c.Table().find("over E's 6 drawn positions, the EE at the position is below the bound "
+                           "EE (9) in 2"),
+            std::string::npos)
+      << c.Table();
+}
+
 // Positions that differ between the algorithms (common random numbers broken: jobs of another
 // campaign, or edited) cannot be paired: a FileError naming the jobs, not a table.
 TEST(Compare, UnderAnUncertainEveMismatchedPositionsAreRefused) {

@@ -181,6 +181,7 @@ TEST_F(CampaignTruthCli, CompareUnderAnUncertainEvePairsOverEsPositions) {
   };
   std::vector<double> diffs, rep_diff, rep_bench;  // per replication: position means
   double ref = 0, bench = 0, nominal_ref = 0;
+  int below_bound = 0;
   for (int rep = 0; rep < 2; ++rep) {
     const h5::Object x = job(1, rep, 0), y = job(1, rep, 1);
     for (const char* name : {"eve_x_m", "eve_y_m"}) {
@@ -197,10 +198,20 @@ TEST_F(CampaignTruthCli, CompareUnderAnUncertainEvePairsOverEsPositions) {
       ref += ex[w], bench += ey[w];
       d_sum += ex[w] - ey[w], y_sum += ey[w];
     }
+    // The findings' positions below the bound EE, counted here from the job files.
+    for (const h5::Object* e : {&x, &y}) {
+      const double bound = h5::ReadDoubleAttribute(*e, "ee_bound_bits_per_j");
+      const double se = h5::ReadDoubleAttribute(*e, "ee_ergodic_stderr");
+      for (double ee : h5::ReadDoubleDataset(*e, "eve_ee_bits_per_j").data) {
+        below_bound += bound - ee > 5.0 * se;
+      }
+    }
     rep_diff.push_back(d_sum / static_cast<double>(ex.size()));
     rep_bench.push_back(y_sum / static_cast<double>(ex.size()));
     nominal_ref += h5::ReadDoubleAttribute(x, "ee_ergodic_bits_per_j") / 2;
   }
+  EXPECT_EQ(j["truth_findings"][0]["positions"], 400);  // 2 replications x 2 designs x 100
+  EXPECT_EQ(j["truth_findings"][0]["positions_below_bound"], below_bound);
   const double n = static_cast<double>(diffs.size());
   ref /= n, bench /= n;
   double mean = 0;

@@ -64,8 +64,11 @@ struct TruthFindings {
   double mean_ee_bound_excess = 0;               // bit/J, ee_bound - ee_ergodic over designs
   double max_ee_bound_excess = 0;
   // E's position uncertain: the rows' EEs are over E's positions, the findings above at E's
-  // nominal position (job_record.h).
+  // nominal position (job_record.h); over E's drawn positions of those designs, how many have an
+  // EE (conditional on the position) below the design's bound EE (9) by more than kAuditSigmas x
+  // ee_ergodic_stderr: there the objective the planner maximized overstates the truth.
   bool eve_uncertain = false;
+  int positions = 0, positions_below_bound = 0;
 };
 
 // Default practical-equivalence margin, relative to the benchmark's EE: ten times the planner's
@@ -106,9 +109,6 @@ Comparison SelectRows(const Comparison& c, const std::vector<std::string>& where
 // against P&T only).
 std::vector<std::string> ReferenceAlgorithms();
 bool IsComparedPair(const std::string& reference, const std::string& benchmark);
-
-// The unit of sweep key `key` (ScenarioKey::unit or TruthKey::unit; "" for another name).
-std::string_view SweepKeyUnit(std::string_view key);
 
 // Compares every reference algorithm against the others it is paired with, point by point, from
 // the jobs of a merged file: every replication that has both algorithms evaluated counts.

@@ -18,7 +18,7 @@ namespace uavsec::format {
 // writers' constants are checked against it at compile time).
 inline constexpr std::int64_t kDeclaredFormatVersion = 2;
 // The declared units of a sweep key's column: the key's own (ScenarioKey::unit).
-inline constexpr std::string_view kSweepKeyUnit = "the key's (`kScenarioKeys`)";
+inline constexpr std::string_view kSweepKeyUnit = "the key's (`kScenarioKeys`, `kTruthKeys`)";
 
 struct FormatEntry {
   // Path below the table's group. Placeholders: "{scenario key}" stands for every key of

@@ -65,6 +65,9 @@ bool IsPaperWord(const TruthKey& key, std::string_view word);
 // The words IsPaperWord accepts, for messages: "paper" or "paper, LoS".
 std::string PaperWordsText(const TruthKey& key);
 
+// The unit of sweep key `key`: ScenarioKey::unit or TruthKey::unit ("" for another name).
+std::string_view SweepKeyUnit(std::string_view key);
+
 // Checks one value: InputError "truth key 'NAME' = VALUE is out of range: must be in [...]".
 void CheckTruthValue(std::string_view name, double value);
 

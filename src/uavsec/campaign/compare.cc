@@ -87,16 +87,6 @@ PositionReplication PositionPairs(const JobRecord& x, const JobRecord& y) {
 
 }  // namespace
 
-std::string_view SweepKeyUnit(std::string_view key) {
-  for (const ScenarioKey& k : kScenarioKeys) {
-    if (k.name == key) return k.unit;
-  }
-  for (const TruthKey& k : kTruthKeys) {
-    if (k.name == key) return k.unit;
-  }
-  return "";
-}
-
 std::vector<std::string> ReferenceAlgorithms() {
   std::vector<std::string> out;
   for (const AlgorithmInfo& a : Algorithms()) {
@@ -138,7 +128,8 @@ Comparison CompareJobs(const std::vector<JobRecord>& jobs,
     }
   }
   for (const JobRecord& j : jobs) {
-    if (!j.evaluated || !j.IsTruthModel()) continue;
+    // Failed jobs are in no row: nor in the findings.
+    if (j.status != "ok" || !j.evaluated || !j.IsTruthModel()) continue;
     auto f = std::find_if(c.findings.begin(), c.findings.end(),
                           [&](const TruthFindings& x) { return x.truth_model == j.truth_model; });
     if (f == c.findings.end()) {
@@ -153,6 +144,10 @@ Comparison CompareJobs(const std::vector<JobRecord>& jobs,
     f->finding_slots_e += j.finding_slots_e;
     f->mean_ee_bound_excess += j.ee_bound_excess;
     f->max_ee_bound_excess = std::max(f->max_ee_bound_excess, j.ee_bound_excess);
+    f->positions += static_cast<int>(j.eve_ee.size());
+    for (double ee : j.eve_ee) {
+      f->positions_below_bound += j.ee_bound - ee > kAuditSigmas * j.ee_ergodic_stderr;
+    }
   }
   for (TruthFindings& f : c.findings) f.mean_ee_bound_excess /= f.designs;
   for (const JobRecord& j : jobs) {

@@ -13,6 +13,7 @@
 #include "uavsec/error.h"
 #include "uavsec/io/design_file.h"
 #include "uavsec/io/formats.h"
+#include "uavsec/model/truth.h"
 #include "uavsec/plan/algorithm.h"
 #include "uavsec/text.h"
 

@@ -125,16 +125,22 @@ std::string Comparison::Table() const {
                                        : " only");
   out << line << Legend(*this);
   const AuditSummary& a = audit;
-  std::snprintf(
-      line, sizeof line,
-      "bound audit: %d designs, %d with the bound EE below the true ergodic EE; %d slots "
-      "checked, %d violating (z < %.0f); over random slots min z_u %.2f, min z_e %.2f; "
-      "deterministic slots UAV %d, E %d, largest rounding residual %.3g; max gap UAV %.4g, E %.4g "
-      "bps/Hz; true/bound EE >= %.4f\n",
-      a.designs, a.designs_bound_below_truth, a.slots, a.slots_violating, kViolationZ, a.min_z_u,
-      a.min_z_e, a.deterministic_slots_u, a.deterministic_slots_e, a.max_deterministic_residual,
-      a.max_gap_u, a.max_gap_e, a.min_truth_over_bound);
-  out << line;
+  if (a.designs == 0) {
+    out << "bound audit: no design was evaluated under the paper's model (every job is under a "
+           "truth model: see the truth findings)\n";
+  } else {
+    std::snprintf(
+        line, sizeof line,
+        "bound audit: %d designs, %d with the bound EE below the true ergodic EE; %d slots "
+        "checked, %d violating (z < %.0f); over random slots min z_u %.2f, min z_e %.2f; "
+        "deterministic slots UAV %d, E %d, largest rounding residual %.3g; max gap UAV %.4g, E "
+        "%.4g "
+        "bps/Hz; true/bound EE >= %.4f\n",
+        a.designs, a.designs_bound_below_truth, a.slots, a.slots_violating, kViolationZ, a.min_z_u,
+        a.min_z_e, a.deterministic_slots_u, a.deterministic_slots_e, a.max_deterministic_residual,
+        a.max_gap_u, a.max_gap_e, a.min_truth_over_bound);
+    out << line;
+  }
   for (const TruthFindings& f : findings) {
     // Under a truth model a bound that fails is what the campaign measures, not a bug.
     std::snprintf(line, sizeof line,
@@ -145,8 +151,13 @@ std::string Comparison::Table() const {
                   f.finding_slots_u, f.finding_slots_e, f.mean_ee_bound_excess,
                   f.max_ee_bound_excess);
     out << line;
-    if (f.eve_uncertain)
-      out << "  (" << f.truth_model << ": these findings are at E's nominal position)\n";
+    if (f.eve_uncertain) {
+      std::snprintf(line, sizeof line,
+                    "  (%s: these findings are at E's nominal position; over E's %d drawn "
+                    "positions, the EE at the position is below the bound EE (9) in %d)\n",
+                    f.truth_model.c_str(), f.positions, f.positions_below_bound);
+      out << line;
+    }
   }
   if (!jobs_not_compared.empty()) {
     std::string ids;
@@ -314,6 +325,11 @@ void WriteComparison(const h5::Object& parent, const Comparison& c) {
   ints("finding_slots_e", &TruthFindings::finding_slots_e);
   doubles("mean_ee_bound_excess_bits_per_j", &TruthFindings::mean_ee_bound_excess);
   doubles("max_ee_bound_excess_bits_per_j", &TruthFindings::max_ee_bound_excess);
+  std::vector<std::int64_t> uncertain;
+  for (const TruthFindings& f : c.findings) uncertain.push_back(f.eve_uncertain);
+  h5::WriteDataset(t, "eve_uncertain", uncertain, {m}, "");
+  ints("positions", &TruthFindings::positions);
+  ints("positions_below_bound", &TruthFindings::positions_below_bound);
 }
 
 }  // namespace uavsec

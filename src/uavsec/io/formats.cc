@@ -388,6 +388,14 @@ constexpr auto kComparison = std::to_array<FormatEntry>({
          "mean over designs of bound EE - true EE (> 0: the bound overstates)", kOptional),
     Data("truth_findings/max_ee_bound_excess_bits_per_j", "truth models", "double", "bit/J",
          "its largest value", kOptional),
+    Data("truth_findings/eve_uncertain", "truth models", "int64", "",
+         "1: E's position uncertain (the findings above at its nominal position)", kOptional),
+    Data("truth_findings/positions", "truth models", "int64", "",
+         "E's drawn positions over those designs (0 when E is known)", kOptional),
+    Data("truth_findings/positions_below_bound", "truth models", "int64", "",
+         "of them, positions whose EE is below the design's bound EE (9) by more than 5 "
+         "standard errors (ee_ergodic_stderr)",
+         kOptional),
     Attr("equivalence_rel", "double", "1",
          "practical-equivalence margin relative to the benchmark"),
     Attr("jobs_not_compared", "int64", "", "jobs failed or not evaluated"),
@@ -627,12 +635,7 @@ struct Checker {
         }
       }
       std::string declared(e->units);
-      if (declared == kSweepKeyUnit) {
-        declared.clear();
-        for (const ScenarioKey& k : kScenarioKeys) {
-          if (k.name == name) declared = k.unit;
-        }
-      }
+      if (declared == kSweepKeyUnit) declared = SweepKeyUnit(name);
       if (units != declared) {
         Problem(path, "has units '" + units + "', declared '" + declared + "'");
       }

@@ -59,6 +59,16 @@ std::string PaperWordsText(const TruthKey& key) {
   return std::string("paper") + (OneWord(key) ? ", " + std::string(key.absent) : "");
 }
 
+std::string_view SweepKeyUnit(std::string_view key) {
+  for (const ScenarioKey& k : kScenarioKeys) {
+    if (k.name == key) return k.unit;
+  }
+  for (const TruthKey& k : kTruthKeys) {
+    if (k.name == key) return k.unit;
+  }
+  return "";
+}
+
 void CheckTruthValue(std::string_view name, double value) {
   const TruthKey& key = FindTruthKey(name);
   const bool in_range = value >= key.min_value && value <= key.max_value;
