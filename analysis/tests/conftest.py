@@ -106,6 +106,16 @@ def truth_product(tmp_path_factory):
                                                                         "samples_per_slot = 4096"))[0]
 
 
+@pytest.fixture(scope="session")
+def scenario_and_eve(tmp_path_factory):
+    """A scenario key and an uncertain E swept together: NJ/T at T = 12 s, LIL in {-80, -70} dBm x
+    E radius in {0, 50} m (4 jobs)."""
+    text = campaign_ini("scenario-and-eve", "sigma_rsi2_dbm = -80 -70\ntruth_eve_radius_m = 0 50",
+                        TINY_HOP + "t_s = 12\n", "NJ/T")
+    return run_campaign(tmp_path_factory, "scenario-and-eve", text.replace("samples_per_slot = 65536",
+                                                                           "samples_per_slot = 4096"))[0]
+
+
 @pytest.fixture
 def raw():
     """Opens HDF5 files directly with h5py (the independent side of every comparison)."""

@@ -514,3 +514,38 @@ def test_truth_figure_of_a_product_sweep_holds_the_other_truth_keys_at_their_fir
                 want.append((a[key] if key in a else np.inf, int(a["job_id"])))
         assert [j for _, j in sorted(want)] == line["job_id"].tolist(), key
     assert k_line["x_label"][-1] == "LoS"
+    # The key fixed in [truth] is a column of one model: no figure of its own.
+    campaign = reader.read_campaign(truth_product)
+    try:
+        assert figures.truth_figure_keys(campaign) == ["truth_su_k_db", "truth_kappa"]
+    finally:
+        campaign["file"].close()
+
+
+def test_ee_figure_under_an_uncertain_eve_draws_the_mean_over_its_positions(scenario_and_eve, raw):
+    """The per-x EE figure's panel of an uncertain E draws what compare reports, the mean over E's
+    positions (evaluation/eve_ee_mean_bits_per_j) with its CI, not the EE at E's nominal position."""
+    f = raw(scenario_and_eve)
+    campaign = reader.read_campaign(scenario_and_eve)
+    try:
+        data = figures.ee_versus_data(campaign, "sigma_rsi2_dbm")
+    finally:
+        campaign["file"].close()
+    assert [combo for combo, _ in data] == [{"truth_eve_radius_m": 0.0}, {"truth_eve_radius_m": 50.0}]
+    for combo, lines in data:
+        d = lines["NJ/T"]
+        for i, lil in enumerate(d["x"]):
+            job = next(g for g in f["jobs"].values() if g.attrs["sigma_rsi2_dbm"] == lil
+                       and g.attrs.get("truth_eve_radius_m", 0.0) == combo["truth_eve_radius_m"])
+            ev = job["evaluation"].attrs
+            if combo["truth_eve_radius_m"] > 0:
+                assert d["eve_uncertain"][i]
+                assert d["ee_ergodic"][i] == ev["eve_ee_mean_bits_per_j"]
+                assert d["ci95"][i] == pytest.approx(ev["eve_ee_mean_ci95_high"] - ev["eve_ee_mean_bits_per_j"],
+                                                     rel=1e-12)
+                assert d["ee_ergodic"][i] != ev["ee_ergodic_bits_per_j"]
+            else:
+                assert not d["eve_uncertain"][i]
+                assert d["ee_ergodic"][i] == ev["ee_ergodic_bits_per_j"]
+    # A truth key a panel leaves absent is named so, never "nan".
+    assert figures.combo_text({"truth_su_k_db": np.nan}) == "truth_su_k_db absent (the paper's model)"

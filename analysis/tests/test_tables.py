@@ -186,7 +186,6 @@ def test_robustness_rows_of_a_product_sweep_name_the_truth_keys_they_hold(truth_
         campaign["file"].close()
     assert labels == ["S-U K 0 dB (truth_rsi_k_db = 10, truth_kappa = 2)",
                       "S-U K LoS (truth_rsi_k_db = 10, truth_kappa = 2)",
-                      "loop-interference K 10 dB (truth_kappa = 2)",
                       "truth_kappa 2 (truth_rsi_k_db = 10)", "truth_kappa 3 (truth_rsi_k_db = 10)"]
 
 

@@ -49,6 +49,8 @@ def _fmt(value):
 
 
 def key_text(key, value):
+    if key.startswith("truth_") and _is_nan(value):
+        return f"{key} absent (the paper's model)"
     return _KEY_TEXT.get(key, (key + " = {}", key))[0].format(_fmt(value))
 
 
@@ -403,14 +405,28 @@ def ee_versus_data(campaign, x):
             if len(rows) == 0:
                 continue
             order = _line(s, rows, x, figure, a, combo)
+            true = [true_ee(campaign, i) for i in order]  # under an uncertain E: over E's positions
             lines[a] = {"x": s[x][order], "ee_bound": s["ee_bound_bits_per_j"][order],
-                        "ee_ergodic": s["ee_ergodic_bits_per_j"][order],
-                        "ci95": reader.Z95 * s["ee_ergodic_stderr"][order]}
+                        "ee_ergodic": np.array([t[0] for t in true]),
+                        "ci95": np.array([t[1] for t in true]),
+                        "eve_uncertain": np.array([t[2] for t in true])}
         if lines:
             out.append((combo, lines))
     if not out:
         raise CannotDraw(f"{figure}: the campaign has no ok job")
     return out
+
+
+def true_ee(campaign, i):
+    """(EE, 95% CI half-width, eve_uncertain) of summary row i: the true ergodic EE or, under an
+    uncertain E, the mean over E's drawn positions of the EE conditional on each
+    (evaluation/eve_ee_mean_bits_per_j), as campaign compare reports it."""
+    s = campaign["summary"]
+    attrs = campaign["file"]["jobs"][f"job-{int(s['job_id'][i]):06d}"]["evaluation"].attrs
+    if "eve_ee_mean_bits_per_j" in attrs:
+        ee = float(attrs["eve_ee_mean_bits_per_j"])
+        return ee, float(attrs["eve_ee_mean_ci95_high"]) - ee, True
+    return float(s["ee_ergodic_bits_per_j"][i]), reader.Z95 * float(s["ee_ergodic_stderr"][i]), False
 
 
 def _figure_name(kind, x):
@@ -423,8 +439,9 @@ def plot_ee_versus(campaign, out_dir, x):
     for ax, (combo, lines) in zip(axes[0], data):
         for a, d in lines.items():
             color, marker = algorithm_style(campaign, a)
+            what = "mean over E's positions" if d["eve_uncertain"].any() else "true ergodic EE"
             ax.errorbar(d["x"], d["ee_ergodic"], yerr=d["ci95"], color=color, marker=marker, ms=4,
-                        capsize=2, label=f"{a}: true ergodic EE (MC, 95% CI)")
+                        capsize=2, label=f"{a}: {what} (MC, 95% CI)")
             ax.plot(d["x"], d["ee_bound"], color=color, ls="--", lw=1, label=f"{a}: bound EE (9)")
         heading = ("Fig. 3(c): EE versus T" if x == "t_s" else f"EE versus {x}") + (f", {combo_text(combo)}"
                                                                                    if combo else "")
@@ -492,8 +509,15 @@ TRUTH_FIGURE_KEYS = {
 
 
 def truth_figure_keys(campaign):
-    """The truth keys of TRUTH_FIGURE_KEYS the campaign sweeps (a column of summary/)."""
-    return [k for k in TRUTH_FIGURE_KEYS if k in campaign["sweep_keys"]]
+    """The truth keys of TRUTH_FIGURE_KEYS the campaign sweeps: a column of summary/ with at least
+    two models (values, or a value and the key absent); a key fixed in [truth] is a column of one."""
+    s = campaign["summary"]
+
+    def models(key):
+        v = s[key].astype(float)
+        return len(set(v[~np.isnan(v)].tolist())) + bool(np.isnan(v).any())
+
+    return [k for k in TRUTH_FIGURE_KEYS if k in campaign["sweep_keys"] and models(k) >= 2]
 
 
 def _absent_x(campaign, key, finite):
@@ -559,15 +583,10 @@ def truth_ee_data(campaign, key):
             i, label = by_x[x]
             ev = campaign["file"]["jobs"][f"job-{int(s['job_id'][i]):06d}"]["evaluation"]
             attrs = ev.attrs
-            uncertain = "eve_ee_mean_bits_per_j" in attrs
-            if uncertain:
-                ee = float(attrs["eve_ee_mean_bits_per_j"])
-                low, high = float(attrs["eve_ee_mean_ci95_low"]), float(attrs["eve_ee_mean_ci95_high"])
-                q = [float(attrs[f"eve_ee_q05{n}"]) for n in ("_bits_per_j", "_ci95_low", "_ci95_high")]
-            else:
-                ee = float(s["ee_ergodic_bits_per_j"][i])
-                half = reader.Z95 * float(s["ee_ergodic_stderr"][i])
-                low, high, q = ee - half, ee + half, [np.nan] * 3
+            ee, half, uncertain = true_ee(campaign, i)
+            low, high = ee - half, ee + half
+            q = ([float(attrs[f"eve_ee_q05{n}"]) for n in ("_bits_per_j", "_ci95_low", "_ci95_high")]
+                 if uncertain else [np.nan] * 3)
             slots = [len(ev[n]) if n in ev else 0 for n in ("finding_slots_u", "finding_slots_e")]
             for c, v in zip(cols, (x, label or _fmt(x), int(s["job_id"][i]), ee, low, high, float(s["ee_bound_bits_per_j"][i]),
                                    *q, *slots, uncertain)):
