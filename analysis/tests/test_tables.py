@@ -152,6 +152,10 @@ def test_robustness_tables_are_the_jobs_of_each_truth_sweep(truth_sweep, raw):
                 want = f"{mc:.0f} ± {1.959963985 * ev.attrs['ee_ergodic_stderr']:.0f}"
             if sum(slots) > 0:
                 want += " *"
+            if "eve_ee_bits_per_j" in ev:
+                bound = jobs(label, algorithm).attrs["ee_bound_bits_per_j"]
+                if np.any(bound - ev["eve_ee_bits_per_j"][()] > 5 * ev.attrs["ee_ergodic_stderr"]):
+                    want += " †"
             assert ee_line.strip("| ").split(" | ")[1 + col] == want, label
             bound = jobs(label, algorithm).attrs["ee_bound_bits_per_j"]
             excess = bound - ev.attrs["ee_ergodic_bits_per_j"]  # at E's nominal position
@@ -199,3 +203,27 @@ def test_robustness_tables_of_a_campaign_without_truth_keys_are_an_error(tmp_pat
     assert r.returncode == 3
     assert "sweeps no truth key" in r.stderr
     assert readme.read_text() == "<!-- table: robustness-ee -->\n<!-- /table -->\n"
+
+
+def test_robustness_table_marks_positions_below_the_bound_ee(truth_sweep, tmp_path):
+    """† where the EE at some of E's positions falls below the bound EE (9) by more than 5
+    standard errors: none in the fixture, then one position edited down to 0 bit/J."""
+    path = tmp_path / "robustness.h5"
+    shutil.copy(truth_sweep, path)
+    campaign = reader.read_campaign(str(path))
+    try:
+        assert "†" not in tables.robustness_ee_table(campaign)
+    finally:
+        campaign["file"].close()
+    with h5py.File(path, "r+") as f:
+        job = next(g for g in f["jobs"].values() if "eve_ee_bits_per_j" in g["evaluation"]
+                   and g.attrs["algorithm"] in ("P&T", b"P&T"))
+        job["evaluation"]["eve_ee_bits_per_j"][3] = 0.0
+    campaign = reader.read_campaign(str(path))
+    try:
+        lines = tables.robustness_ee_table(campaign).splitlines()
+    finally:
+        campaign["file"].close()
+    marked = [line for line in lines if "†" in line]
+    assert len(marked) == 1 and marked[0].startswith("| E radius 25 m | ")
+    assert marked[0].split(" | ")[1].endswith(" †")  # the P&T cell, the first algorithm

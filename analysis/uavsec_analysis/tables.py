@@ -301,10 +301,20 @@ def _robustness_algorithms(campaign):
     return [a for a in ["P&T", "P&T-exact"] + _benchmarks(campaign) if a in present]
 
 
+def _positions_below_bound(campaign, job_id):
+    """E's drawn positions of a job whose EE falls below the design's bound EE (9) by more than 5
+    standard errors (as campaign compare's truth findings count them)."""
+    g = campaign["file"]["jobs"][f"job-{job_id:06d}"]
+    ev = g["evaluation"]
+    gap = g.attrs["ee_bound_bits_per_j"] - ev["eve_ee_bits_per_j"][()]
+    return int(np.count_nonzero(gap > 5.0 * ev.attrs["ee_ergodic_stderr"]))
+
+
 def robustness_ee_table(campaign):
     """True EE (bit/J, 95% CI) of P&T, P&T-exact and the benchmarks per truth model of a robustness
     campaign; under an uncertain E the mean over E's positions and, in brackets, the 5% quantile
-    over positions; * where bound (5) or (6) fails somewhere (finding slots > 0)."""
+    over positions; * where bound (5) or (6) fails somewhere (finding slots > 0); † where the EE at
+    some of E's positions falls below the bound EE (9)."""
     algorithms = _robustness_algorithms(campaign)
     lines = ["| truth model | " + " | ".join(algorithms) + " |", "| --- |" + " --- |" * len(algorithms)]
     for label, data, at in _truth_rows(campaign):
@@ -321,6 +331,8 @@ def robustness_ee_table(campaign):
                 cell += f" (5%: {d['q05'][i]:.0f})"
             if d["finding_slots_u"][i] + d["finding_slots_e"][i] > 0:
                 cell += " *"
+            if d["eve_uncertain"][i] and _positions_below_bound(campaign, int(d["job_id"][i])) > 0:
+                cell += " †"
             cells.append(cell)
         lines.append(f"| {label} | " + " | ".join(cells) + " |")
     return "\n".join(lines)
