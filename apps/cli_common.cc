@@ -23,8 +23,9 @@ void AddScenarioOptions(po::options_description& options) {
 
 void AddTruthOptions(po::options_description& options) {
   for (const TruthKey& key : kTruthKeys) {
-    const std::string help = std::string(key.description) + " (absent: " + std::string(key.absent) +
-                             ", range " + TruthRangeText(key) + ")";
+    const std::string help = std::string(key.description) + " (absent or " + PaperWordsText(key) +
+                             ": " + std::string(key.absent) + "; range " + TruthRangeText(key) +
+                             ")";
     options.add_options()(std::string(key.name).c_str(), po::value<std::string>(), help.c_str());
   }
 }
@@ -34,9 +35,9 @@ TruthValues TruthFromFlags(const po::variables_map& vm) {
   for (const TruthKey& key : kTruthKeys) {
     const std::string name(key.name);
     if (!vm.count(name)) continue;
-    const double value = ParseOptionNumber("--" + name, vm[name].as<std::string>());
-    CheckTruthValue(name, value);
-    values[name] = value;
+    const std::optional<double> value =
+        ParseTruthWord(name, vm[name].as<std::string>(), "--" + name);
+    if (value) values[name] = *value;  // a paper word: the key absent
   }
   return values;
 }

@@ -375,11 +375,24 @@ TEST_F(EvaluateCli, UnderATruthModelTheFailingBoundIsARecordedFinding) {
   EXPECT_EQ(check_e.exit_code, 0) << check_e.out << check_e.err;
   // Re-evaluating under the paper's model drops every truth object.
   ASSERT_EQ(RunCli("evaluate " + design_ + " --samples-per-slot 5000 --quiet").exit_code, 0);
+  double paper_ee = 0;
+  {
+    const h5::Object root = h5::OpenFile(design_, false);
+    const h5::Object g = h5::OpenGroup(root, "evaluation");
+    EXPECT_FALSE(h5::HasAttribute(g, "truth_model"));
+    EXPECT_FALSE(h5::HasAttribute(g, "truth_su_k_db"));
+    EXPECT_FALSE(h5::Exists(g, "finding_slots_u"));
+    paper_ee = h5::ReadDoubleAttribute(g, "ee_ergodic_bits_per_j");
+  }
+  // The paper words of campaign files name the paper's model on the command line too.
+  ASSERT_EQ(RunCli("evaluate " + design_ +
+                   " --samples-per-slot 5000 --quiet --truth_su_k_db LoS --truth_se_m paper")
+                .exit_code,
+            0);
   const h5::Object root = h5::OpenFile(design_, false);
   const h5::Object g = h5::OpenGroup(root, "evaluation");
   EXPECT_FALSE(h5::HasAttribute(g, "truth_model"));
-  EXPECT_FALSE(h5::HasAttribute(g, "truth_su_k_db"));
-  EXPECT_FALSE(h5::Exists(g, "finding_slots_u"));
+  EXPECT_EQ(h5::ReadDoubleAttribute(g, "ee_ergodic_bits_per_j"), paper_ee);
 }
 
 TEST_F(EvaluateCli, BadTruthKeysAreRejectedInOneLineWithTheFileUntouched) {
@@ -392,7 +405,13 @@ TEST_F(EvaluateCli, BadTruthKeysAreRejectedInOneLineWithTheFileUntouched) {
             "truth key 'truth_se_m' = 0.7 is out of range: must be in [0.5, "
             "20] in steps of 0.5"},
            {"--truth_se_m 2 --truth_se_k_db 3", "give at most one"},
-           {"--truth_kappa abc", "--truth_kappa = 'abc' is not a number"},
+           {"--truth_kappa abc",
+            "--truth_kappa: truth key 'truth_kappa' = 'abc' is not a number in [2, 6] or paper "
+            "(the paper's model)"},
+           {"--truth_su_k_db nan",
+            "truth key 'truth_su_k_db' = nan is out of range: must be in "
+            "[-50, 50]"},
+           {"--truth_su_k_db Rayleigh", "is not a number in [-50, 50] or paper, LoS"},
            {"--truth_eve_radius_m 500", "truth_eve_radius_m"},
            {"--truth_se_m 2 --precision float", "precision = float is not available"},
            {"--truth_eve_radius_m 50 --eve-positions 1", "--eve-positions = 1 must be"},

@@ -8,6 +8,7 @@
 
 #include <array>
 #include <map>
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -64,6 +65,12 @@ std::string TruthRangeText(const TruthKey& key);
 bool IsPaperWord(const TruthKey& key, std::string_view word);
 // The words IsPaperWord accepts, for messages: "paper" or "paper, LoS".
 std::string PaperWordsText(const TruthKey& key);
+
+// A truth key's value as written in a campaign's [truth] or [sweep] or on the command line: a
+// number in the key's range, or nullopt for a paper word (the key absent). InputError prefixed
+// with `where`, naming the range and the paper words.
+std::optional<double> ParseTruthWord(const std::string& key, const std::string& word,
+                                     const std::string& where);
 
 // The unit of sweep key `key`: ScenarioKey::unit or TruthKey::unit ("" for another name).
 std::string_view SweepKeyUnit(std::string_view key);

@@ -48,26 +48,6 @@ std::string Number(double x) {
   return buffer;
 }
 
-// A truth key's value as written in [truth] or [sweep]: a number in its range, or nullopt for
-// "paper" or the key's own single word for the paper's model ("LoS", "Rayleigh"): the key absent.
-std::optional<double> ParseTruthWord(const std::string& key, const std::string& word,
-                                     const std::string& where) {
-  const TruthKey& k = FindTruthKey(key);
-  if (IsPaperWord(k, word)) return std::nullopt;
-  char* end = nullptr;
-  const double value = std::strtod(word.c_str(), &end);
-  if (word.empty() || *end != '\0') {
-    throw InputError(where + ": truth key '" + key + "' = '" + word + "' is not a number in " +
-                     TruthRangeText(k) + " or " + PaperWordsText(k) + " (the paper's model)");
-  }
-  try {
-    CheckTruthValue(key, value);
-  } catch (const InputError& e) {
-    throw InputError(where + ": " + e.what());
-  }
-  return value;
-}
-
 // "truth_su_k_db=10 truth_kappa=2.5" ("paper" for no key), as the canonical text and messages
 // write a truth model.
 std::string TruthText(const TruthValues& t) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdlib>
 #include <sstream>
 
 #include "uavsec/error.h"
@@ -57,6 +58,27 @@ bool IsPaperWord(const TruthKey& key, std::string_view word) {
 
 std::string PaperWordsText(const TruthKey& key) {
   return std::string("paper") + (OneWord(key) ? ", " + std::string(key.absent) : "");
+}
+
+// A truth key's value as written in a campaign's [truth] or [sweep] or on the command line: a
+// number in its range, or nullopt for a paper word (IsPaperWord): the key absent. InputError
+// prefixed with `where`, naming the range and the paper words.
+std::optional<double> ParseTruthWord(const std::string& key, const std::string& word,
+                                     const std::string& where) {
+  const TruthKey& k = FindTruthKey(key);
+  if (IsPaperWord(k, word)) return std::nullopt;
+  char* end = nullptr;
+  const double value = std::strtod(word.c_str(), &end);
+  if (word.empty() || *end != '\0') {
+    throw InputError(where + ": truth key '" + key + "' = '" + word + "' is not a number in " +
+                     TruthRangeText(k) + " or " + PaperWordsText(k) + " (the paper's model)");
+  }
+  try {
+    CheckTruthValue(key, value);
+  } catch (const InputError& e) {
+    throw InputError(where + ": " + e.what());
+  }
+  return value;
 }
 
 std::string_view SweepKeyUnit(std::string_view key) {
