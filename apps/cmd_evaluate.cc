@@ -42,6 +42,11 @@ int EvaluateCommand(const std::vector<std::string>& args) {
   const bool quiet = progress_options.quiet;
   // A design outside constraints (1)-(4) "beats" every feasible one; it is refused unless asked.
   const Truth truth = MakeTruth(truth_values, file.scenario);
+  if (vm.count("eve-positions") && truth.eve_radius_m == 0.0) {
+    throw InputError(
+        "--eve-positions draws E's positions only under --truth_eve_radius_m > 0 "
+        "(absent or 0: E's position is known)");
+  }
   const FeasibilityReport feasibility = CheckFeasibility(file.scenario, file.design);
   if (!feasibility.Feasible()) {
     if (!vm.count("allow-infeasible")) {

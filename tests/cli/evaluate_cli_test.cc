@@ -415,6 +415,9 @@ TEST_F(EvaluateCli, BadTruthKeysAreRejectedInOneLineWithTheFileUntouched) {
            {"--truth_eve_radius_m 500", "truth_eve_radius_m"},
            {"--truth_se_m 2 --precision float", "precision = float is not available"},
            {"--truth_eve_radius_m 50 --eve-positions 1", "--eve-positions = 1 must be"},
+           {"--eve-positions 5",
+            "--eve-positions draws E's positions only under "
+            "--truth_eve_radius_m > 0"},
        }) {
     const auto r = RunCli("evaluate " + design_ + " --samples-per-slot 1000 " + args);
     EXPECT_EQ(r.exit_code, 2) << args << ": " << r.err;
