@@ -212,7 +212,7 @@ nlohmann::ordered_json ComparisonJson(const Comparison& c) {
                         {"designs_audit_not_applicable", a.designs_audit_not_applicable}}},
                       {"jobs_not_compared", c.jobs_not_compared}};
   // Only with truth models: a campaign without them prints what it printed before.
-  if (!c.findings.empty()) out["truth_findings"] = findings;
+  if (c.truth_models) out["truth_findings"] = findings;  // [] when --where kept none
   return out;
 }
 

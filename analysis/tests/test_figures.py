@@ -549,3 +549,13 @@ def test_ee_figure_under_an_uncertain_eve_draws_the_mean_over_its_positions(scen
                 assert d["ee_ergodic"][i] == ev["ee_ergodic_bits_per_j"]
     # A truth key a panel leaves absent is named so, never "nan".
     assert figures.combo_text({"truth_su_k_db": np.nan}) == "truth_su_k_db absent (the paper's model)"
+
+
+def test_a_truth_key_fixed_in_truth_is_no_x_axis():
+    """A campaign whose only sweep-key column is a truth key fixed in [truth] (one model) has no
+    x axis: no one-point 'EE versus' figure; a key with two models is one."""
+    fixed = {"sweep_keys": ["truth_eve_radius_m"], "summary": {"truth_eve_radius_m": np.array([50.0, 50.0])}}
+    assert figures.x_key(fixed) is None
+    assert figures.truth_figure_keys(fixed) == []
+    swept = {"sweep_keys": ["truth_eve_radius_m"], "summary": {"truth_eve_radius_m": np.array([np.nan, 50.0])}}
+    assert figures.x_key(swept) == "truth_eve_radius_m"

@@ -182,15 +182,24 @@ def test_robustness_table_cells_stay_with_their_truth_model_when_a_job_is_missin
     assert holed[3:] == whole[3:]
 
 
-def test_robustness_rows_of_a_product_sweep_name_the_truth_keys_they_hold(truth_product):
+def test_robustness_rows_of_a_product_sweep_name_the_truth_keys_they_hold(truth_product, raw):
     campaign = reader.read_campaign(truth_product)
     try:
-        labels = [line.split(" | ")[0][2:] for line in tables.robustness_ee_table(campaign).splitlines()[2:]]
+        lines = tables.robustness_ee_table(campaign).splitlines()[2:]
     finally:
         campaign["file"].close()
+    labels = [line.split(" | ")[0][2:] for line in lines]
+    # The off-axis cell is its own job's (K = 0 dB, kappa = 3), recomputed with h5py.
+    job = next(g for g in raw(truth_product)["jobs"].values()
+               if g.attrs.get("truth_su_k_db") == 0.0 and g.attrs.get("truth_kappa") == 3.0)
+    ev = job["evaluation"].attrs
+    assert lines[-1].split(" | ")[1].startswith(
+        f"{ev['ee_ergodic_bits_per_j']:.0f} ± {1.959963985 * ev['ee_ergodic_stderr']:.0f}")
     assert labels == ["S-U K 0 dB (truth_rsi_k_db = 10, truth_kappa = 2)",
                       "S-U K LoS (truth_rsi_k_db = 10, truth_kappa = 2)",
-                      "truth_kappa 2 (truth_rsi_k_db = 10)", "truth_kappa 3 (truth_rsi_k_db = 10)"]
+                      "truth_kappa 2 (truth_rsi_k_db = 10)", "truth_kappa 3 (truth_rsi_k_db = 10)",
+                      # the product's model on neither key's line
+                      "S-U K 0 dB, truth_kappa 3 (truth_rsi_k_db = 10)"]
 
 
 def test_robustness_tables_of_a_campaign_without_truth_keys_are_an_error(tmp_path):

@@ -376,8 +376,10 @@ def plot_tightness(campaign, out_dir):
 
 def x_key(campaign):
     """The x axis of the EE and gain figures: t_s when swept (the paper's Fig. 3(c)), else the first
-    sweep key; None for a campaign without sweep."""
-    keys = sweep_keys(campaign)
+    sweep key that has two values or more (a truth key fixed in [truth] is a column of one); None
+    for a campaign without sweep."""
+    truth = truth_figure_keys(campaign)
+    keys = [k for k in sweep_keys(campaign) if not k.startswith("truth_") or k in truth]
     return "t_s" if "t_s" in keys else (keys[0] if keys else None)
 
 
@@ -533,6 +535,22 @@ def _absent_x(campaign, key, finite):
     return float(where), None
 
 
+TRUTH_POINT_FIELDS = ("job_id", "ee", "ci_low", "ci_high", "ee_bound", "q05", "q05_low", "q05_high",
+                      "finding_slots_u", "finding_slots_e", "eve_uncertain")
+
+
+def truth_point(campaign, i):
+    """{TRUTH_POINT_FIELDS} of summary row i (truth_ee_data's docstring says what each is)."""
+    s = campaign["summary"]
+    ev = campaign["file"]["jobs"][f"job-{int(s['job_id'][i]):06d}"]["evaluation"]
+    ee, half, uncertain = true_ee(campaign, i)
+    q = ([float(ev.attrs[f"eve_ee_q05{n}"]) for n in ("_bits_per_j", "_ci95_low", "_ci95_high")]
+         if uncertain else [np.nan] * 3)
+    slots = [len(ev[n]) if n in ev else 0 for n in ("finding_slots_u", "finding_slots_e")]
+    return dict(zip(TRUTH_POINT_FIELDS, (int(s["job_id"][i]), ee, ee - half, ee + half,
+                                         float(s["ee_bound_bits_per_j"][i]), *q, *slots, uncertain)))
+
+
 def truth_ee_data(campaign, key):
     """{algorithm: {'x', 'x_label', 'job_id', 'ee', 'ci_low', 'ci_high', 'ee_bound', 'q05', 'q05_low',
     'q05_high', 'finding_slots_u', 'finding_slots_e', 'eve_uncertain', 'fixed'}} over the truth
@@ -577,19 +595,12 @@ def truth_ee_data(campaign, key):
             by_x[x] = (i, absent_label if np.isnan(v) else None)
         if not by_x:
             continue
-        cols = {c: [] for c in ("x", "x_label", "job_id", "ee", "ci_low", "ci_high", "ee_bound", "q05", "q05_low",
-                                "q05_high", "finding_slots_u", "finding_slots_e", "eve_uncertain")}
+        cols = {c: [] for c in ("x", "x_label") + TRUTH_POINT_FIELDS}
         for x in sorted(by_x):
             i, label = by_x[x]
-            ev = campaign["file"]["jobs"][f"job-{int(s['job_id'][i]):06d}"]["evaluation"]
-            attrs = ev.attrs
-            ee, half, uncertain = true_ee(campaign, i)
-            low, high = ee - half, ee + half
-            q = ([float(attrs[f"eve_ee_q05{n}"]) for n in ("_bits_per_j", "_ci95_low", "_ci95_high")]
-                 if uncertain else [np.nan] * 3)
-            slots = [len(ev[n]) if n in ev else 0 for n in ("finding_slots_u", "finding_slots_e")]
-            for c, v in zip(cols, (x, label or _fmt(x), int(s["job_id"][i]), ee, low, high, float(s["ee_bound_bits_per_j"][i]),
-                                   *q, *slots, uncertain)):
+            cols["x"].append(x)
+            cols["x_label"].append(label or _fmt(x))
+            for c, v in truth_point(campaign, i).items():
                 cols[c].append(v)
         out[a] = {c: (v if c == "x_label" else np.array(v)) for c, v in cols.items()}
         out[a]["fixed"] = {k: v for k, v in fixed.items() if not np.isnan(v)}
@@ -616,7 +627,8 @@ def plot_truth_ee(campaign, out_dir, key):
         color, marker = algorithm_style(campaign, a)
         ax.errorbar(d["x"], d["ee"], yerr=[d["ee"] - d["ci_low"], d["ci_high"] - d["ee"]], color=color,
                     marker=marker, ms=4, capsize=2, label=f"{a}: true EE (95% CI)")
-        ax.plot(d["x"], d["ee_bound"], color=color, ls="--", lw=1, label=f"{a}: bound EE (9)")
+        ax.plot(d["x"], d["ee_bound"], color=color, ls="--", lw=1, marker="_", ms=10,  # seen at one x too
+                label=f"{a}: bound EE (9)")
         fails = (d["finding_slots_u"] + d["finding_slots_e"]) > 0
         if fails.any():
             ax.plot(d["x"][fails], d["ee_bound"][fails], "o", mfc="none", mec="red", ms=9, mew=1.4,

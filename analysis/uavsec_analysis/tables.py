@@ -293,6 +293,27 @@ def _truth_rows(campaign):
             at = {a: (d["x"].tolist().index(x) if x in d["x"].tolist() else None) for a, d in data.items()}
             text = f"{name} {label}{'' if label in ('LoS', 'Rayleigh') else unit}" + (f" ({held})" if held else "")
             rows.append((text, data, at))
+    # Truth models on no key's line (a product sweep's off-axis models): a row each, named by
+    # every truth key it sets.
+    s = campaign["summary"]
+    shown = {int(j) for _, data, _ in rows for d in data.values() for j in d["job_id"]}
+    ok = (s["status"] == "ok") & (s["replication"] == 0 if "replication" in s else True)
+    off = {}
+    for i in np.flatnonzero(ok):
+        if int(s["job_id"][i]) in shown:
+            continue
+        model = tuple(float(s[k][i]) for k in keys)
+        off.setdefault(tuple(-np.inf if np.isnan(v) else v for v in model), {})[str(s["algorithm"][i])] = i
+    # A truth key of one model (fixed in [truth]) is on no line: named beside each off-axis row.
+    fixed = figures.fixed_text({k: float(s[k][0]) for k in campaign["sweep_keys"]
+                                if k in figures.TRUTH_FIGURE_KEYS and k not in keys and not np.isnan(s[k][0])})
+    for model in sorted(off):
+        parts = [f"{names[k][0]} {v:g}{names[k][1]}" for k, v in zip(keys, model) if v != -np.inf]
+        if fixed:
+            parts[-1] += f" ({fixed})"
+        data = {a: {c: np.array([v]) for c, v in figures.truth_point(campaign, i).items()}
+                for a, i in off[model].items()}
+        rows.append((", ".join(parts), data, {a: 0 for a in data}))
     return rows
 
 

@@ -266,6 +266,7 @@ TEST(Compare, UnderAnUncertainEveTheFindingsCountPositionsBelowTheBoundEe) {
   EXPECT_EQ(f.positions, 6);
   // 1010 and 1000 lie more than 2.5 below 1102.5; 1100 lies 2.5 below (not more); 1112 above.
   EXPECT_EQ(f.positions_below_bound, 2);
+  EXPECT_EQ(f.designs_with_findings, 2);  // no finding slot: by their positions alone
   EXPECT_NE(c.Table().find("over E's 6 drawn positions, the EE at the position is below the bound "
                            "EE (9) in 2"),
             std::string::npos)

@@ -349,7 +349,8 @@ TEST_F(CampaignTruthCli, ComparePairsWithinAScenarioPointAndTruthModel) {
   ASSERT_EQ(where.exit_code, 0) << where.err;
   EXPECT_EQ(nlohmann::json::parse(where.out)["rows"].size(), 2u);
   // The truth findings follow --where: those of the kept rows' truth models only.
-  EXPECT_FALSE(nlohmann::json::parse(where.out).contains("truth_findings")) << where.out;
+  EXPECT_EQ(nlohmann::json::parse(where.out)["truth_findings"], nlohmann::json::array())
+      << where.out;
   const auto k5 = RunCli("campaign compare " + Dir("truth.h5") + " --json --where truth_su_k_db=5");
   ASSERT_EQ(k5.exit_code, 0) << k5.err;
   const nlohmann::json f5 = nlohmann::json::parse(k5.out)["truth_findings"];

@@ -86,6 +86,7 @@ struct Comparison {
   // SelectRows kept some rows: `findings` are those of the kept rows' truth models (each still
   // over every design of the file under it), `audit` is the whole file's.
   bool selected = false;
+  bool truth_models = false;  // some job is under a truth model (findings may be filtered away)
   // Presentation (report.cc): aligned text, CSV, and one line per scenario point and reference
   // (each benchmark's gain with its 95% CI and the verdict). A truth key the row's truth model
   // leaves absent (the paper's model: NaN in `sweep`) is an empty cell in the text and the CSV

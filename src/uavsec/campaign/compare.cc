@@ -138,17 +138,18 @@ Comparison CompareJobs(const std::vector<JobRecord>& jobs,
       f->max_ee_bound_excess = -std::numeric_limits<double>::infinity();
     }
     ++f->designs;
-    f->designs_with_findings += j.finding_slots_u + j.finding_slots_e > 0;
     f->slots += j.slots;
     f->finding_slots_u += j.finding_slots_u;
     f->finding_slots_e += j.finding_slots_e;
     f->mean_ee_bound_excess += j.ee_bound_excess;
     f->max_ee_bound_excess = std::max(f->max_ee_bound_excess, j.ee_bound_excess);
     f->positions += static_cast<int>(j.eve_ee.size());
-    for (double ee : j.eve_ee) {
-      f->positions_below_bound += j.ee_bound - ee > kAuditSigmas * j.ee_ergodic_stderr;
-    }
+    int below = 0;
+    for (double ee : j.eve_ee) below += j.ee_bound - ee > kAuditSigmas * j.ee_ergodic_stderr;
+    f->positions_below_bound += below;
+    f->designs_with_findings += j.finding_slots_u + j.finding_slots_e + below > 0;
   }
+  c.truth_models = !c.findings.empty();
   for (TruthFindings& f : c.findings) f.mean_ee_bound_excess /= f.designs;
   for (const JobRecord& j : jobs) {
     // Under a truth model a failing bound is a finding (above), not a bug.

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <sstream>
 
 #include "uavsec/model/truth.h"
@@ -65,7 +66,7 @@ std::string SweepCells(const std::vector<std::string>& keys, const std::vector<d
 
 // What the table's cells mean beyond their headers: the absent truth keys, which EEs are over
 // E's positions, and what --where left out of the audit and findings.
-std::string Legend(const Comparison& c) {
+std::string Legend(const Comparison& c, bool with_audit) {
   std::string out;
   if (const std::string absent = AbsentKeys(c.sweep_keys, c.rows); !absent.empty()) {
     out += "an empty truth key cell: the key is absent, the paper's model: " + absent + "\n";
@@ -79,7 +80,7 @@ std::string Legend(const Comparison& c) {
            "replications' position means, or, with one replication (diff method 'positions'), "
            "over the positions plus the Monte Carlo error they share\n";
   }
-  if (c.selected) {
+  if (c.selected && with_audit) {
     out +=
         "--where: the bound audit below counts every design of the file under the paper's "
         "model, the truth findings every design under each kept row's truth model, at every "
@@ -123,7 +124,7 @@ std::string Comparison::Table() const {
                 equivalence_rel,
                 AnyEveUncertain(*this) ? "; under an uncertain E also the spread over E's positions"
                                        : " only");
-  out << line << Legend(*this);
+  out << line << Legend(*this, true);
   const AuditSummary& a = audit;
   if (a.designs == 0) {
     out << "bound audit: no design was evaluated under the paper's model (every job is under a "
@@ -225,7 +226,7 @@ std::string Comparison::Summary() const {
     }
     out << "\n";
   }
-  out << Legend(*this);
+  out << Legend(*this, false);
   return out.str();
 }
 
@@ -286,16 +287,20 @@ void WriteComparison(const h5::Object& parent, const Comparison& c) {
                      static_cast<std::int64_t>(a.designs_bound_below_truth));
   h5::WriteAttribute(g, "audit_slots", static_cast<std::int64_t>(a.slots));
   h5::WriteAttribute(g, "audit_slots_violating", static_cast<std::int64_t>(a.slots_violating));
-  h5::WriteAttribute(g, "audit_min_z_u", a.min_z_u);
-  h5::WriteAttribute(g, "audit_min_z_e", a.min_z_e);
-  h5::WriteAttribute(g, "audit_max_gap_u", a.max_gap_u);
-  h5::WriteAttribute(g, "audit_max_gap_e", a.max_gap_e);
-  h5::WriteAttribute(g, "audit_min_truth_over_bound", a.min_truth_over_bound);
+  // No paper-model design: the extremes are undefined (NaN), not 0.
+  const auto audited = [&](double v) {
+    return a.designs > 0 ? v : std::numeric_limits<double>::quiet_NaN();
+  };
+  h5::WriteAttribute(g, "audit_min_z_u", audited(a.min_z_u));
+  h5::WriteAttribute(g, "audit_min_z_e", audited(a.min_z_e));
+  h5::WriteAttribute(g, "audit_max_gap_u", audited(a.max_gap_u));
+  h5::WriteAttribute(g, "audit_max_gap_e", audited(a.max_gap_e));
+  h5::WriteAttribute(g, "audit_min_truth_over_bound", audited(a.min_truth_over_bound));
   h5::WriteAttribute(g, "audit_deterministic_slots_u",
                      static_cast<std::int64_t>(a.deterministic_slots_u));
   h5::WriteAttribute(g, "audit_deterministic_slots_e",
                      static_cast<std::int64_t>(a.deterministic_slots_e));
-  h5::WriteAttribute(g, "audit_max_deterministic_residual", a.max_deterministic_residual);
+  h5::WriteAttribute(g, "audit_max_deterministic_residual", audited(a.max_deterministic_residual));
   h5::WriteAttribute(g, "audit_designs_not_applicable",
                      static_cast<std::int64_t>(a.designs_audit_not_applicable));
   h5::WriteAttribute(g, "table", c.Table());
