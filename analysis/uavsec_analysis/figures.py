@@ -627,8 +627,8 @@ def plot_truth_ee(campaign, out_dir, key):
         color, marker = algorithm_style(campaign, a)
         ax.errorbar(d["x"], d["ee"], yerr=[d["ee"] - d["ci_low"], d["ci_high"] - d["ee"]], color=color,
                     marker=marker, ms=4, capsize=2, label=f"{a}: true EE (95% CI)")
-        ax.plot(d["x"], d["ee_bound"], color=color, ls="--", lw=1, marker="_", ms=10,  # seen at one x too
-                label=f"{a}: bound EE (9)")
+        ax.plot(d["x"], d["ee_bound"], color=color, ls="--", lw=1, label=f"{a}: bound EE (9)",
+                marker="_" if len(d["x"]) == 1 else None, ms=10)  # one x: a dash, not nothing
         fails = (d["finding_slots_u"] + d["finding_slots_e"]) > 0
         if fails.any():
             ax.plot(d["x"][fails], d["ee_bound"][fails], "o", mfc="none", mec="red", ms=9, mew=1.4,
