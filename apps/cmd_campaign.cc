@@ -174,8 +174,6 @@ nlohmann::ordered_json ComparisonJson(const Comparison& c) {
     rows.push_back(row);
   }
   const AuditSummary& a = c.audit;
-  // No paper-model design: the audit's extremes are undefined (null), not 0.
-  const auto audited = [&](double v) { return a.designs > 0 ? ordered_json(v) : ordered_json(); };
   ordered_json findings = ordered_json::array();
   for (const TruthFindings& f : c.findings) {
     findings.push_back({{"truth_model", f.truth_model},
@@ -201,14 +199,14 @@ nlohmann::ordered_json ComparisonJson(const Comparison& c) {
                         {"designs_bound_below_truth", a.designs_bound_below_truth},
                         {"slots", a.slots},
                         {"slots_violating", a.slots_violating},
-                        {"min_z_u", audited(a.min_z_u)},
-                        {"min_z_e", audited(a.min_z_e)},
-                        {"max_gap_u_bps_per_hz", audited(a.max_gap_u)},
-                        {"max_gap_e_bps_per_hz", audited(a.max_gap_e)},
-                        {"min_truth_over_bound", audited(a.min_truth_over_bound)},
+                        {"min_z_u", a.min_z_u},
+                        {"min_z_e", a.min_z_e},
+                        {"max_gap_u_bps_per_hz", a.max_gap_u},
+                        {"max_gap_e_bps_per_hz", a.max_gap_e},
+                        {"min_truth_over_bound", a.min_truth_over_bound},
                         {"deterministic_slots_u", a.deterministic_slots_u},
                         {"deterministic_slots_e", a.deterministic_slots_e},
-                        {"max_deterministic_residual", audited(a.max_deterministic_residual)},
+                        {"max_deterministic_residual", a.max_deterministic_residual},
                         {"designs_audit_not_applicable", a.designs_audit_not_applicable}}},
                       {"jobs_not_compared", c.jobs_not_compared}};
   // Only with truth models: a campaign without them prints what it printed before.

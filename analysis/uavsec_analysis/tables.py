@@ -297,9 +297,8 @@ def _truth_rows(campaign):
     # every truth key it sets.
     s = campaign["summary"]
     shown = {int(j) for _, data, _ in rows for d in data.values() for j in d["job_id"]}
-    ok = (s["status"] == "ok") & (s["replication"] == 0 if "replication" in s else True)
     off = {}
-    for i in np.flatnonzero(ok):
+    for i in figures._rows(campaign):  # ok jobs of replication 0, as on the lines
         if int(s["job_id"][i]) in shown:
             continue
         model = tuple(float(s[k][i]) for k in keys)
@@ -331,60 +330,55 @@ def _positions_below_bound(campaign, job_id):
     return int(np.count_nonzero(gap > 5.0 * ev.attrs["ee_ergodic_stderr"]))
 
 
+def _robustness_table(campaign, cell):
+    """A robustness table: a row per truth model (_truth_rows), a column per algorithm, each cell
+    cell(line data, index) or a dash where the algorithm has no ok job under that model."""
+    algorithms = _robustness_algorithms(campaign)
+    lines = ["| truth model | " + " | ".join(algorithms) + " |", "| --- |" + " --- |" * len(algorithms)]
+    for label, data, at in _truth_rows(campaign):
+        cells = ["–" if at.get(a) is None else cell(data[a], at[a]) for a in algorithms]
+        lines.append(f"| {label} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
 def robustness_ee_table(campaign):
     """True EE (bit/J, 95% CI) of P&T, P&T-exact and the benchmarks per truth model of a robustness
     campaign; under an uncertain E the mean over E's positions and, in brackets, the 5% quantile
     over positions; * where bound (5) or (6) fails somewhere (finding slots > 0); † where the EE at
     some of E's positions falls below the bound EE (9)."""
-    algorithms = _robustness_algorithms(campaign)
-    lines = ["| truth model | " + " | ".join(algorithms) + " |", "| --- |" + " --- |" * len(algorithms)]
-    for label, data, at in _truth_rows(campaign):
-        cells = []
-        for a in algorithms:
-            i = at.get(a)
-            if i is None:
-                cells.append("–")  # no ok job of this algorithm under this truth model
-                continue
-            d = data[a]
-            half = max(d["ee"][i] - d["ci_low"][i], d["ci_high"][i] - d["ee"][i])
-            cell = f"{d['ee'][i]:.0f} ± {half:.0f}"
-            if d["eve_uncertain"][i]:
-                cell += f" (5%: {d['q05'][i]:.0f})"
-            if d["finding_slots_u"][i] + d["finding_slots_e"][i] > 0:
-                cell += " *"
-            if d["eve_uncertain"][i] and _positions_below_bound(campaign, int(d["job_id"][i])) > 0:
-                cell += " †"
-            cells.append(cell)
-        lines.append(f"| {label} | " + " | ".join(cells) + " |")
-    return "\n".join(lines)
+    def cell(d, i):
+        half = max(d["ee"][i] - d["ci_low"][i], d["ci_high"][i] - d["ee"][i])
+        text = f"{d['ee'][i]:.0f} ± {half:.0f}"
+        if d["eve_uncertain"][i]:
+            text += f" (5%: {d['q05'][i]:.0f})"
+        if d["finding_slots_u"][i] + d["finding_slots_e"][i] > 0:
+            text += " *"
+        if d["eve_uncertain"][i] and _positions_below_bound(campaign, int(d["job_id"][i])) > 0:
+            text += " †"
+        return text
+
+    return _robustness_table(campaign, cell)
 
 
 def robustness_bound_table(campaign):
     """Bound EE (9) minus the true EE (bit/J, 95% CI; > 0: the bound overstates the truth) per truth
     model and algorithm, with the finding slots of bound (5) and (6) (at E's nominal position)."""
-    algorithms = _robustness_algorithms(campaign)
     s = campaign["summary"]
-    lines = ["| truth model | " + " | ".join(algorithms) + " |", "| --- |" + " --- |" * len(algorithms)]
-    for label, data, at in _truth_rows(campaign):
-        cells = []
-        for a in algorithms:
-            i = at.get(a)
-            if i is None:
-                cells.append("–")
-                continue
-            job = int(data[a]["job_id"][i])
-            ev = campaign["file"]["jobs"][f"job-{job:06d}"]["evaluation"]
-            if "ee_bound_excess_bits_per_j" not in ev.attrs:  # the paper's model: a bug if it failed
-                row = np.flatnonzero(s["job_id"] == job)[0]
-                excess = float(s["ee_bound_bits_per_j"][row] - s["ee_ergodic_bits_per_j"][row])
-                half = reader.Z95 * float(s["ee_ergodic_stderr"][row])
-            else:
-                excess = float(ev.attrs["ee_bound_excess_bits_per_j"])
-                half = float(ev.attrs["ee_bound_excess_ci95"])
-            slots = [len(ev[n]) if n in ev else 0 for n in ("finding_slots_u", "finding_slots_e")]
-            cells.append(f"{excess:+.0f} ± {half:.0f} [{slots[0]}/{slots[1]}]")
-        lines.append(f"| {label} | " + " | ".join(cells) + " |")
-    return "\n".join(lines)
+
+    def cell(d, i):
+        job = int(d["job_id"][i])
+        ev = campaign["file"]["jobs"][f"job-{job:06d}"]["evaluation"]
+        if "ee_bound_excess_bits_per_j" not in ev.attrs:  # the paper's model: a bug if it failed
+            row = np.flatnonzero(s["job_id"] == job)[0]
+            excess = float(s["ee_bound_bits_per_j"][row] - s["ee_ergodic_bits_per_j"][row])
+            half = reader.Z95 * float(s["ee_ergodic_stderr"][row])
+        else:
+            excess = float(ev.attrs["ee_bound_excess_bits_per_j"])
+            half = float(ev.attrs["ee_bound_excess_ci95"])
+        slots = [len(ev[n]) if n in ev else 0 for n in ("finding_slots_u", "finding_slots_e")]
+        return f"{excess:+.0f} ± {half:.0f} [{slots[0]}/{slots[1]}]"
+
+    return _robustness_table(campaign, cell)
 
 
 # Table name -> (function, campaign file name under --results).

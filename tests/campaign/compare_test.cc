@@ -267,6 +267,11 @@ TEST(Compare, UnderAnUncertainEveTheFindingsCountPositionsBelowTheBoundEe) {
   // 1010 and 1000 lie more than 2.5 below 1102.5; 1100 lies 2.5 below (not more); 1112 above.
   EXPECT_EQ(f.positions_below_bound, 2);
   EXPECT_EQ(f.designs_with_findings, 2);  // no finding slot: by their positions alone
+  // Every job is under a truth model: the bound audit is empty, its extremes undefined (NaN).
+  EXPECT_EQ(c.audit.designs, 0);
+  EXPECT_TRUE(std::isnan(c.audit.min_z_u) && std::isnan(c.audit.min_truth_over_bound));
+  EXPECT_NE(c.Table().find("bound audit: no design was evaluated under the paper's model"),
+            std::string::npos);
   EXPECT_NE(c.Table().find("over E's 6 drawn positions, the EE at the position is below the bound "
                            "EE (9) in 2"),
             std::string::npos)

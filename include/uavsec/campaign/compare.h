@@ -46,6 +46,8 @@ struct ComparisonRow {
 // The bound audit over all evaluated designs. min_z_u, min_z_e are over the slots whose rates are
 // random, of the designs whose audit applied (+inf if none); the deterministic slots are counted
 // apart with their largest relative rounding residual |MC - bound| / |bound|.
+// The bound audit over the paper-model designs; with none (designs = 0) its extremes are NaN
+// (null in JSON).
 struct AuditSummary {
   int designs = 0, designs_bound_below_truth = 0, slots = 0, slots_violating = 0;
   double min_z_u = 0, min_z_e = 0, max_gap_u = 0, max_gap_e = 0, min_truth_over_bound = 0;

@@ -177,6 +177,12 @@ Comparison CompareJobs(const std::vector<JobRecord>& jobs,
     if (j.ee_bound > 0)
       a.min_truth_over_bound = std::min(a.min_truth_over_bound, j.ee_ergodic / j.ee_bound);
   }
+  if (c.audit.designs == 0) {  // no paper-model design: the extremes are undefined, not 0
+    AuditSummary& a = c.audit;
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    a.min_z_u = a.min_z_e = a.max_gap_u = a.max_gap_e = a.min_truth_over_bound = nan;
+    a.max_deterministic_residual = nan;
+  }
   for (const std::string& reference : ReferenceAlgorithms()) {
     if (std::find(algorithms.begin(), algorithms.end(), reference) == algorithms.end()) continue;
     for (const auto& [point, replications] : replications_of) {

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <limits>
 #include <sstream>
 
 #include "uavsec/model/truth.h"
@@ -287,20 +286,16 @@ void WriteComparison(const h5::Object& parent, const Comparison& c) {
                      static_cast<std::int64_t>(a.designs_bound_below_truth));
   h5::WriteAttribute(g, "audit_slots", static_cast<std::int64_t>(a.slots));
   h5::WriteAttribute(g, "audit_slots_violating", static_cast<std::int64_t>(a.slots_violating));
-  // No paper-model design: the extremes are undefined (NaN), not 0.
-  const auto audited = [&](double v) {
-    return a.designs > 0 ? v : std::numeric_limits<double>::quiet_NaN();
-  };
-  h5::WriteAttribute(g, "audit_min_z_u", audited(a.min_z_u));
-  h5::WriteAttribute(g, "audit_min_z_e", audited(a.min_z_e));
-  h5::WriteAttribute(g, "audit_max_gap_u", audited(a.max_gap_u));
-  h5::WriteAttribute(g, "audit_max_gap_e", audited(a.max_gap_e));
-  h5::WriteAttribute(g, "audit_min_truth_over_bound", audited(a.min_truth_over_bound));
+  h5::WriteAttribute(g, "audit_min_z_u", a.min_z_u);
+  h5::WriteAttribute(g, "audit_min_z_e", a.min_z_e);
+  h5::WriteAttribute(g, "audit_max_gap_u", a.max_gap_u);
+  h5::WriteAttribute(g, "audit_max_gap_e", a.max_gap_e);
+  h5::WriteAttribute(g, "audit_min_truth_over_bound", a.min_truth_over_bound);
   h5::WriteAttribute(g, "audit_deterministic_slots_u",
                      static_cast<std::int64_t>(a.deterministic_slots_u));
   h5::WriteAttribute(g, "audit_deterministic_slots_e",
                      static_cast<std::int64_t>(a.deterministic_slots_e));
-  h5::WriteAttribute(g, "audit_max_deterministic_residual", audited(a.max_deterministic_residual));
+  h5::WriteAttribute(g, "audit_max_deterministic_residual", a.max_deterministic_residual);
   h5::WriteAttribute(g, "audit_designs_not_applicable",
                      static_cast<std::int64_t>(a.designs_audit_not_applicable));
   h5::WriteAttribute(g, "table", c.Table());
