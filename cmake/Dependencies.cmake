@@ -22,7 +22,36 @@ endmacro()
 
 uavsec_dependency(Eigen3 3.3 "Debian libeigen3-dev, or Eigen3_DIR" NO_MODULE)
 uavsec_dependency(Ceres 2.1 "Debian libceres-dev, or Ceres_DIR")
-uavsec_dependency(HDF5 1.10 "Debian libhdf5-dev, or HDF5_ROOT" COMPONENTS C HL)
+# HDF5 links statically into uavsec's programs where its static archives exist
+# (UAVSEC_STATIC_HDF5): Debian's shared libhdf5 loads libcurl and some 25 libraries behind it, for
+# a network file driver uavsec never uses, and that halves the start-up speed of every CLI run
+# (28.9 vs 14.2 ms a start, measured side by side). The test suite starts the CLI thousands of
+# times. The installed package links the shared HDF5 that its find_dependency finds.
+option(UAVSEC_STATIC_HDF5 "Link HDF5 statically into uavsec's programs if its static archives exist" ON)
+# FindHDF5 caches the archive or shared library it found; searched again, they follow the option.
+unset(HDF5_C_LIBRARY_hdf5 CACHE)
+unset(HDF5_C_LIBRARY_hdf5_hl CACHE)
+if(UAVSEC_STATIC_HDF5 AND NOT UAVSEC_CHECK_DEPENDENCIES)
+  set(HDF5_USE_STATIC_LIBRARIES ON)
+  find_package(HDF5 1.10 QUIET COMPONENTS C HL)
+  if(NOT HDF5_FOUND)
+    message(STATUS "uavsec: no static HDF5 archives; linking the shared HDF5")
+    unset(HDF5_USE_STATIC_LIBRARIES)
+  endif()
+endif()
+if(NOT HDF5_FOUND)
+  uavsec_dependency(HDF5 1.10 "Debian libhdf5-dev, or HDF5_ROOT" COMPONENTS C HL)
+endif()
+# What uavsec links for HDF5: the static archives with the libraries they need (--as-needed drops
+# those of the parts not linked, libcurl among them), else FindHDF5's shared targets.
+add_library(uavsec_hdf5 INTERFACE)
+if(HDF5_USE_STATIC_LIBRARIES)
+  target_include_directories(uavsec_hdf5 SYSTEM INTERFACE ${HDF5_INCLUDE_DIRS})
+  target_link_libraries(uavsec_hdf5 INTERFACE ${HDF5_HL_LIBRARIES} ${HDF5_LIBRARIES})
+  target_link_options(uavsec_hdf5 INTERFACE LINKER:--as-needed)
+elseif(HDF5_FOUND)
+  target_link_libraries(uavsec_hdf5 INTERFACE hdf5::hdf5 hdf5::hdf5_hl)
+endif()
 uavsec_dependency(Boost 1.74 "Debian libboost-program-options-dev, or Boost_ROOT"
                   COMPONENTS program_options)
 uavsec_dependency(OpenMP 4.5 "the compiler's OpenMP runtime, Debian libgomp1" COMPONENTS CXX)

@@ -47,12 +47,15 @@ target_compile_features(uavsec PUBLIC cxx_std_20)
 # of model/fading_reference.cc) stay private.
 target_link_libraries(uavsec
   PUBLIC Eigen3::Eigen
-  PRIVATE Ceres::ceres OpenMP::OpenMP_CXX Boost::headers Boost::program_options hdf5::hdf5 hdf5::hdf5_hl
+  PRIVATE Ceres::ceres OpenMP::OpenMP_CXX Boost::headers Boost::program_options $<BUILD_INTERFACE:uavsec_hdf5>
           $<BUILD_INTERFACE:uavsec_warnings> $<BUILD_INTERFACE:uavsec_sanitizers>)
 # Instrumented objects need the sanitizer runtime in whatever links them.
 if(UAVSEC_SANITIZER)
   target_link_options(uavsec INTERFACE $<BUILD_INTERFACE:-fsanitize=${UAVSEC_SANITIZER}>)
 endif()
+# The installed static library links the shared HDF5 of the package's find_dependency.
+target_link_libraries(uavsec INTERFACE $<INSTALL_INTERFACE:$<LINK_ONLY:hdf5::hdf5>>
+                                       $<INSTALL_INTERFACE:$<LINK_ONLY:hdf5::hdf5_hl>>)
 
 # Random123 (headers only) serves the generator alone; a system directory is searched anyway (and
 # -I/usr/include would break the C++ library's #include_next).

@@ -6,7 +6,7 @@ include(GoogleTest)
 # time. A suite S named in FILE_FIXTURE_SUITES has its expensive work (e.g. a planned grid) done
 # once per run instead: the test suite SSetup, one CTest test S_setup (FIXTURES_SETUP), writes it
 # to files in the directory UAVSEC_FIXTURE_DIR names, and every test of S (FIXTURES_REQUIRED)
-# reads them there. S_setup passes only if gtest reports a passed test and no failure. A suite in
+# reads them there, or copies them to change them (tests/support/file_fixture.h). S_setup passes only if gtest reports a passed test and no failure. A suite in
 # SHARED_FIXTURE_SUITES (a cheap fixture its tests share in memory) runs as one CTest test instead,
 # in one process, passing only if gtest reports a passed test and no failure.
 function(uavsec_test name)
@@ -89,6 +89,7 @@ uavsec_test(cli_test
   cli/info_cli_test.cc
   cli/progress_cli_test.cc
   cli/help_cli_test.cc
+  FILE_FIXTURE_SUITES CampaignCli CampaignTruthCli
   SHARED_FIXTURE_SUITES InfoFiles ProgressCli)
 target_link_libraries(cli_test PRIVATE nlohmann_json::nlohmann_json)
 

@@ -12,6 +12,7 @@
 #include <sstream>
 #include <thread>
 
+#include "support/file_fixture.h"
 #include "support/h5_compare.h"
 #include "support/run_cli.h"
 #include "uavsec/io/hdf5_interface.h"
@@ -23,6 +24,22 @@ namespace fs = std::filesystem;
 using testing::RunCli;
 using testing::SourcePath;
 
+// The uninterrupted reference run of the smoke campaign, and its merge, into `dir`.
+void RunTheReference(const fs::path& dir) {
+  const std::string reference = (dir / "reference").string();
+  const auto r = RunCli("campaign run " + SourcePath("data/campaigns/smoke.ini") + " --out " +
+                        reference + " --threads 2 --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto m = RunCli("campaign merge " + reference + " --out " + reference + ".h5 --quiet");
+  ASSERT_EQ(m.exit_code, 0) << m.err;
+}
+
+// The CTest fixture of CampaignCli (run once before its tests).
+TEST(CampaignCliSetup, RunsAndMergesTheReference) {
+  if (!testing::FixtureDir()) GTEST_SKIP() << "UAVSEC_FIXTURE_DIR is set by CTest";
+  testing::PrepareFixture(RunTheReference);
+}
+
 class CampaignCli : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
@@ -30,12 +47,7 @@ class CampaignCli : public ::testing::Test {
                          ("uavsec_campaign_cli_" + std::to_string(::getpid())));
     fs::remove_all(*root_);
     fs::create_directories(*root_);
-    const auto r =
-        RunCli("campaign run " + Smoke() + " --out " + Dir("reference") + " --threads 2 --quiet");
-    ASSERT_EQ(r.exit_code, 0) << r.err;
-    const auto m =
-        RunCli("campaign merge " + Dir("reference") + " --out " + Dir("reference.h5") + " --quiet");
-    ASSERT_EQ(m.exit_code, 0) << m.err;
+    testing::PrepareFromFixture(*root_, RunTheReference);
   }
   static void TearDownTestSuite() {
     fs::remove_all(*root_);

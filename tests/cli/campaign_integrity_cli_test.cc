@@ -83,9 +83,15 @@ class CampaignIntegrity : public ::testing::Test {
   }
   // Two points (T = 20 and 24 s), jobs of about a sixth of a second of sampling each (40-48 slots
   // x 1e6 samples) and two durable publications: long enough to stop a run while it holds its
-  // shard.
+  // shard. The sanitizers sample about 8x slower (no vector logarithms under instrumentation), so
+  // an eighth of the samples keeps a job as long there.
   static std::string Slow(const std::string& algorithms, int replications) {
-    return Campaign("slow", algorithms, replications, "1000000", "20 24");
+#if defined(__SANITIZE_ADDRESS__)
+    const char* samples_per_slot = "125000";
+#else
+    const char* samples_per_slot = "1000000";
+#endif
+    return Campaign("slow", algorithms, replications, samples_per_slot, "20 24");
   }
 
   static pid_t Start(const std::vector<std::string>& args) { return testing::StartCli(args); }

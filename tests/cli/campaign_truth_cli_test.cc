@@ -13,6 +13,7 @@
 #include <set>
 #include <tuple>
 
+#include "support/file_fixture.h"
 #include "support/h5_compare.h"
 #include "support/run_cli.h"
 #include "uavsec/io/hdf5_interface.h"
@@ -40,6 +41,26 @@ std::string CampaignText(const std::string& extra) {
 const char* kTruthSweep =
     "truth_sweep = union\n[sweep]\ntruth_su_k_db = LoS 5\ntruth_kappa = 2 3\n";
 
+// The two campaigns every test reads, run and merged into `dir`.
+void RunTheCampaigns(const fs::path& dir) {
+  std::ofstream(dir / "plain.ini") << CampaignText("");
+  std::ofstream(dir / "truth.ini") << CampaignText(kTruthSweep);
+  for (const std::string name : {"plain", "truth"}) {
+    const auto r = RunCli("campaign run " + (dir / (name + ".ini")).string() + " --out " +
+                          (dir / name).string() + " --threads 2 --quiet");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto m = RunCli("campaign merge " + (dir / name).string() + " --out " +
+                          (dir / (name + ".h5")).string() + " --quiet");
+    ASSERT_EQ(m.exit_code, 0) << m.err;
+  }
+}
+
+// The CTest fixture of CampaignTruthCli (run once before its tests).
+TEST(CampaignTruthCliSetup, RunsAndMergesTheCampaigns) {
+  if (!testing::FixtureDir()) GTEST_SKIP() << "UAVSEC_FIXTURE_DIR is set by CTest";
+  testing::PrepareFixture(RunTheCampaigns);
+}
+
 class CampaignTruthCli : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
@@ -47,16 +68,7 @@ class CampaignTruthCli : public ::testing::Test {
                          ("uavsec_campaign_truth_cli_" + std::to_string(::getpid())));
     fs::remove_all(*root_);
     fs::create_directories(*root_);
-    Write("plain.ini", CampaignText(""));
-    Write("truth.ini", CampaignText(kTruthSweep));
-    for (const char* name : {"plain", "truth"}) {
-      const auto r = RunCli("campaign run " + Dir(std::string(name) + ".ini") + " --out " +
-                            Dir(name) + " --threads 2 --quiet");
-      ASSERT_EQ(r.exit_code, 0) << r.err;
-      const auto m = RunCli("campaign merge " + Dir(name) + " --out " +
-                            Dir(std::string(name) + ".h5") + " --quiet");
-      ASSERT_EQ(m.exit_code, 0) << m.err;
-    }
+    testing::PrepareFromFixture(*root_, RunTheCampaigns);
   }
   static void TearDownTestSuite() {
     fs::remove_all(*root_);

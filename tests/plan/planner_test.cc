@@ -17,6 +17,7 @@
 #include <utility>
 #include <vector>
 
+#include "support/file_fixture.h"
 #include "support/plan_file.h"
 #include "uavsec/io/design_file.h"
 #include "uavsec/model/energy.h"
@@ -56,9 +57,7 @@ std::string PaperGridFile(const std::string& dir, const Key& k) {
          std::to_string(static_cast<int>(k.algorithm)) + ".h5";
 }
 
-// CTest's fixture directory for this suite's files (tests/CMakeLists.txt), or null when the
-// binary runs outside CTest.
-const char* FixtureDir() { return std::getenv("UAVSEC_FIXTURE_DIR"); }
+using testing::FixtureDir;
 
 // The CTest fixture of PaperGrid (FIXTURES_SETUP, run once before its tests): plans the grid a
 // point at a time (PlanEach: each design once, the designs of planning each alone), two points at
