@@ -2,8 +2,13 @@
 
 #include <gtest/gtest.h>
 
+#include <bit>
+#include <cmath>
+#include <cstdint>
 #include <random>
+#include <vector>
 
+#include "uavsec/plan/jamming_allocation.h"
 #include "uavsec/plan/planner.h"
 
 namespace uavsec {
@@ -114,6 +119,54 @@ TEST_F(PowerTest, JammingScaMatchesGridSearchOnOneSlot) {
         OptimizeJammingPower(one, g, p_s, Eigen::VectorXd::Zero(one.num_slots));
     EXPECT_NEAR(j.Rate(p[i]), grid_best, 1e-6) << "slot " << i;
   }
+}
+
+// The jamming block's allocation at a trial multiplier, four slots at a time (AVX2) and one at a
+// time: the same bits for every slot, over slots drawn across the paper's range and beyond, with
+// the multipliers that put slots at 0, at p_max and in between (the edges included).
+TEST(JammingAllocation, VectorizedGivesTheBitsOfOneSlotAtATime) {
+  if (!JammingAllocationVectorizes()) GTEST_SKIP() << "this CPU has no AVX2";
+  std::mt19937_64 rng(20261217);
+  auto log_uniform = [&](double lo, double hi) {
+    return std::exp(std::uniform_real_distribution<double>(std::log(lo), std::log(hi))(rng));
+  };
+  const double p_max = 4.0;
+  int interior = 0, at_zero = 0, at_max = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const int n = 1 + trial % 37;  // remainders of 4 too
+    std::vector<JammingSlot> slots;
+    std::vector<JammingStep> steps;
+    for (int i = 0; i < n; ++i) {
+      const JammingSlot j{log_uniform(1e-2, 1e6), log_uniform(1e-3, 1e4), log_uniform(1e-6, 1e2),
+                          log_uniform(1e-4, 1e5)};
+      slots.push_back(j);
+      steps.push_back(MakeJammingStep(j, trial % 3 == 0 ? 0.0 : log_uniform(1e-4, p_max), p_max));
+    }
+    for (const double lambda :
+         {0.0, log_uniform(1e-6, 1e-2), log_uniform(1e-2, 1e2), log_uniform(1e2, 1e6),
+          steps[0].slope_zero - steps[0].tangents, steps[0].slope_max - steps[0].tangents}) {
+      std::vector<double> vectorized(n), scalar(n);
+      AllocateJamming(slots, steps, lambda, p_max, true, vectorized.data());
+      AllocateJamming(slots, steps, lambda, p_max, false, scalar.data());
+      for (int i = 0; i < n; ++i) {
+        ASSERT_EQ(std::bit_cast<std::uint64_t>(vectorized[i]),
+                  std::bit_cast<std::uint64_t>(scalar[i]))
+            << "trial " << trial << " slot " << i << " lambda " << lambda << ": " << vectorized[i]
+            << " vs " << scalar[i];
+        if (scalar[i] == 0.0) {
+          ++at_zero;
+        } else if (scalar[i] == p_max) {
+          ++at_max;
+        } else {
+          ++interior;
+        }
+      }
+    }
+  }
+  // Every branch of the solver was exercised, Newton's loop most.
+  EXPECT_GT(at_zero, 100);
+  EXPECT_GT(at_max, 100);
+  EXPECT_GT(interior, 1000);
 }
 
 }  // namespace

@@ -64,7 +64,7 @@ inline constexpr int kMaxJammingScaIterations = 200;
 Eigen::VectorXd OptimizeJammingPower(const Scenario& s, const SlotGains& g,
                                      const Eigen::VectorXd& p_s_w,
                                      const Eigen::VectorXd& p_u_start_w,
-                                     JammingSummary* summary = nullptr);
+                                     JammingSummary* summary = nullptr, bool vectorized = true);
 
 }  // namespace uavsec
 

@@ -141,7 +141,7 @@ StartResult RunBcd(const Scenario& s, const AlgorithmInfo& algorithm, const Desi
       }
       if (optimize_jamming) {
         JammingSummary js;
-        p_u = OptimizeJammingPower(s, gains, p_s, p_u, &js);
+        p_u = OptimizeJammingPower(s, gains, p_s, p_u, &js, options.vectorize_jamming);
         r.summary.jamming_sca_iterations += js.sca_iterations;
         diag.jamming_sca_cap_hits += js.sca_cap_hits;
         diag.multiplier_cap_hits += js.multiplier_cap_hits;

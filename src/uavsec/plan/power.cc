@@ -1,10 +1,13 @@
 #include "uavsec/plan/power.h"
 
+#include <immintrin.h>
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
 
 #include "uavsec/model/rates.h"
+#include "uavsec/plan/jamming_allocation.h"
 #include "uavsec/plan/multiplier.h"
 
 namespace uavsec {
@@ -12,19 +15,8 @@ namespace {
 
 using std::numbers::ln2;
 
-// The parts of one slot's jamming subproblem that do not depend on the multiplier lambda,
-// computed once per SCA step rather than at every trial multiplier (the same operations in the
-// same order, so the allocation is bit for bit the same): the tangent slopes at pk, and the
-// surrogate's derivative plus k at both ends of [0, p_max].
-struct JammingStep {
-  double tangents, slope_zero, slope_max;
-};
-JammingStep MakeJammingStep(const JammingSlot& j, double pk, double p_max) {
-  auto slope = [&](double p) {
-    return j.beta0 / (j.beta0 * p + 1.0 + j.c) + j.e / (j.e * p + 1.0);
-  };
-  return {j.beta0 / (j.beta0 * pk + 1.0) + j.e / (j.e * pk + 1.0 + j.d), slope(0.0), slope(p_max)};
-}
+// Newton's method on one slot's jamming subproblem stops after at most this many steps.
+constexpr int kJammingNewtonIterations = 200;
 
 // Maximizes Surrogate(p; pk) - lambda p / ln2 over [0, p_max]: the surrogate's derivative,
 // (b0/(b0 p + 1 + c) + e/(e p + 1) - k) / ln 2, is convex and decreasing in p, so Newton's method
@@ -35,7 +27,7 @@ double MaximizeJammingSlot(const JammingSlot& j, const JammingStep& step, double
   if (step.slope_zero - k <= 0.0) return 0.0;
   if (step.slope_max - k >= 0.0) return p_max;
   double p = 0.0;
-  for (int i = 0; i < 200; ++i) {
+  for (int i = 0; i < kJammingNewtonIterations; ++i) {
     const double u = j.beta0 * p + 1.0 + j.c, w = j.e * p + 1.0;
     const double f = j.beta0 / u + j.e / w - k;
     const double df = -j.beta0 * j.beta0 / (u * u) - j.e * j.e / (w * w);
@@ -46,7 +38,70 @@ double MaximizeJammingSlot(const JammingSlot& j, const JammingStep& step, double
   return p;
 }
 
+// MaximizeJammingSlot for slots i..i+3, lane by lane the same operations (AVX2 without FMA, so
+// nothing is contracted): a lane leaves Newton's loop where the scalar loop would break.
+__attribute__((target("avx2"))) void MaximizeFourJammingSlots(const JammingSlot* j,
+                                                              const JammingStep* st, double lambda,
+                                                              double p_max, double* x) {
+  // Slot fields lane by lane: beta0, c, e, tangents, slope_zero, slope_max.
+  alignas(32) double in[6][4];
+  for (int l = 0; l < 4; ++l) {
+    in[0][l] = j[l].beta0, in[1][l] = j[l].c, in[2][l] = j[l].e;
+    in[3][l] = st[l].tangents, in[4][l] = st[l].slope_zero, in[5][l] = st[l].slope_max;
+  }
+  const __m256d b0 = _mm256_load_pd(in[0]), c = _mm256_load_pd(in[1]), e = _mm256_load_pd(in[2]);
+  const __m256d k = _mm256_add_pd(_mm256_load_pd(in[3]), _mm256_set1_pd(lambda));
+  const __m256d zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0);
+  const __m256d p_max_v = _mm256_set1_pd(p_max);
+  const __m256d at_zero = _mm256_cmp_pd(_mm256_sub_pd(_mm256_load_pd(in[4]), k), zero, _CMP_LE_OQ);
+  const __m256d at_max = _mm256_cmp_pd(_mm256_sub_pd(_mm256_load_pd(in[5]), k), zero, _CMP_GE_OQ);
+  __m256d active =
+      _mm256_andnot_pd(_mm256_or_pd(at_zero, at_max), _mm256_castsi256_pd(_mm256_set1_epi64x(-1)));
+  // -b0 * b0 and e * e, as the scalar expressions evaluate them.
+  const __m256d minus_b0_b0 = _mm256_mul_pd(_mm256_xor_pd(b0, _mm256_set1_pd(-0.0)), b0);
+  const __m256d e_e = _mm256_mul_pd(e, e);
+  __m256d p = zero;
+  for (int i = 0; i < kJammingNewtonIterations && _mm256_movemask_pd(active) != 0; ++i) {
+    const __m256d u = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(b0, p), one), c);
+    const __m256d w = _mm256_add_pd(_mm256_mul_pd(e, p), one);
+    const __m256d f = _mm256_sub_pd(_mm256_add_pd(_mm256_div_pd(b0, u), _mm256_div_pd(e, w)), k);
+    const __m256d df = _mm256_sub_pd(_mm256_div_pd(minus_b0_b0, _mm256_mul_pd(u, u)),
+                                     _mm256_div_pd(e_e, _mm256_mul_pd(w, w)));
+    // std::min(a, p_max) is (p_max < a) ? p_max : a, which is _mm256_min_pd(p_max, a).
+    const __m256d next = _mm256_min_pd(p_max_v, _mm256_sub_pd(p, _mm256_div_pd(f, df)));
+    active = _mm256_and_pd(active, _mm256_cmp_pd(next, p, _CMP_GT_OQ));
+    p = _mm256_blendv_pd(p, next, active);
+  }
+  p = _mm256_blendv_pd(p, zero, at_zero);
+  p = _mm256_blendv_pd(p, p_max_v, at_max);
+  _mm256_storeu_pd(x, p);
+}
+
 }  // namespace
+
+JammingStep MakeJammingStep(const JammingSlot& j, double pk, double p_max) {
+  auto slope = [&](double p) {
+    return j.beta0 / (j.beta0 * p + 1.0 + j.c) + j.e / (j.e * p + 1.0);
+  };
+  return {j.beta0 / (j.beta0 * pk + 1.0) + j.e / (j.e * pk + 1.0 + j.d), slope(0.0), slope(p_max)};
+}
+
+bool JammingAllocationVectorizes() {
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+  return avx2;
+}
+
+void AllocateJamming(const std::vector<JammingSlot>& slots, const std::vector<JammingStep>& steps,
+                     double lambda, double p_max, bool vectorized, double* x) {
+  const size_t n = slots.size();
+  size_t i = 0;
+  if (vectorized && JammingAllocationVectorizes()) {
+    for (; i + 4 <= n; i += 4) {
+      MaximizeFourJammingSlots(&slots[i], &steps[i], lambda, p_max, &x[i]);
+    }
+  }
+  for (; i < n; ++i) x[i] = MaximizeJammingSlot(slots[i], steps[i], lambda, p_max);
+}
 
 SlotGains ComputeSlotGains(const Scenario& s, const Eigen::Matrix<double, Eigen::Dynamic, 2>& q_m) {
   const Eigen::Index n = q_m.rows() - 1;
@@ -141,7 +196,7 @@ struct JammingRun {
 };
 
 JammingRun RunJammingSca(const Scenario& s, const std::vector<JammingSlot>& slots,
-                         Eigen::VectorXd p) {
+                         Eigen::VectorXd p, bool vectorized) {
   const Eigen::Index n = p.size();
   auto objective = [&](const Eigen::VectorXd& x) {
     double sum = 0.0;
@@ -165,9 +220,7 @@ JammingRun RunJammingSca(const Scenario& s, const std::vector<JammingSlot>& slot
     }
     auto allocate = [&](double lambda) {
       Eigen::VectorXd x(n);
-      for (Eigen::Index i = 0; i < n; ++i) {
-        x[i] = MaximizeJammingSlot(slots[i], steps[i], lambda, s.jam_power_max_w);
-      }
+      AllocateJamming(slots, steps, lambda, s.jam_power_max_w, vectorized, x.data());
       return x;
     };
     MultiplierBracket bracket =
@@ -198,15 +251,16 @@ JammingRun RunJammingSca(const Scenario& s, const std::vector<JammingSlot>& slot
 
 Eigen::VectorXd OptimizeJammingPower(const Scenario& s, const SlotGains& g,
                                      const Eigen::VectorXd& p_s_w,
-                                     const Eigen::VectorXd& p_u_start_w, JammingSummary* summary) {
+                                     const Eigen::VectorXd& p_u_start_w, JammingSummary* summary,
+                                     bool vectorized) {
   const Eigen::Index n = p_s_w.size();
   std::vector<JammingSlot> slots;
   slots.reserve(n);
   for (Eigen::Index i = 0; i < n; ++i) {
     slots.push_back(MakeJammingSlot(s, g.source_uav[i], g.uav_eve[i], p_s_w[i]));
   }
-  const JammingRun from_start = RunJammingSca(s, slots, p_u_start_w);
-  const JammingRun from_zero = RunJammingSca(s, slots, Eigen::VectorXd::Zero(n));
+  const JammingRun from_start = RunJammingSca(s, slots, p_u_start_w, vectorized);
+  const JammingRun from_zero = RunJammingSca(s, slots, Eigen::VectorXd::Zero(n), vectorized);
   const bool zero_wins = from_zero.objective > from_start.objective;
   const JammingRun& best = zero_wins ? from_zero : from_start;
   if (summary) {
