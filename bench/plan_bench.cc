@@ -3,8 +3,9 @@
 //    paper campaign's), each design planned alone (P&T re-plans its three benchmark starts);
 //  - grid_planned_once: the same designs as a campaign plans them, a point at a time with
 //    PlanEach (P&T starts from the point's benchmark designs);
-//  - grid_0_2_0: the same designs as a campaign of uavsec 0.2.0 planned them, each alone and the
-//    jamming block one slot at a time (vectorize_jamming = false), the same bits as today's;
+//  - grid_alone_scalar: the same designs planned as campaigns did when issue 13 was filed, each
+//    alone and the jamming block one slot at a time (vectorize_jamming = false), the same bits;
+//    a conservative stand-in for that code (06af7bd), which also lacked 813b697's hoisting;
 //  - pt_t160: P&T at T = 160 s, LIL -80 dBm (N = 320 slots); pt_t160_amax5 the same with the
 //    acceleration limit a_max_mps2 = 5 (target: within 2x of pt_t160);
 //  - trajectory_block, trajectory_block_amax5, jamming_block: one trajectory / jamming block for
@@ -57,7 +58,7 @@ void Grid(benchmark::State& state) {
   }
 }
 
-void GridAsVersion020(benchmark::State& state) {
+void GridAloneScalar(benchmark::State& state) {
   static const std::vector<Scenario> grid = GridScenarios();
   PlannerOptions options;
   options.threads = static_cast<int>(state.range(0));
@@ -184,7 +185,7 @@ int main(int argc, char** argv) {
   bench::OneCallPerRepetition(benchmark::RegisterBenchmark("grid", Grid), "threads", {1, 2});
   bench::OneCallPerRepetition(benchmark::RegisterBenchmark("grid_planned_once", GridPlannedOnce),
                               "threads", {1, 2});
-  bench::OneCallPerRepetition(benchmark::RegisterBenchmark("grid_0_2_0", GridAsVersion020),
+  bench::OneCallPerRepetition(benchmark::RegisterBenchmark("grid_alone_scalar", GridAloneScalar),
                               "threads", {1, 2});
   bench::OneCallPerRepetition(benchmark::RegisterBenchmark("pt_t160", PowerAndTrajectoryT160),
                               "threads", {1, 2});
@@ -210,11 +211,12 @@ int main(int argc, char** argv) {
     const std::string suffix = "/threads:" + std::to_string(threads);
     const double alone = collector.Median("grid" + suffix, "seconds");
     const double once = collector.Median("grid_planned_once" + suffix, "seconds");
-    const double v020 = collector.Median("grid_0_2_0" + suffix, "seconds");
+    const double before = collector.Median("grid_alone_scalar" + suffix, "seconds");
     std::printf(
         "the same 56 designs planned once per point: %.2f s on %d thread(s), %.0f%% less than "
-        "each alone, %.0f%% less than as 0.2.0 planned them (%.2f s; target >= 30%%)\n",
-        once, threads, 100.0 * (1.0 - once / alone), 100.0 * (1.0 - once / v020), v020);
+        "each alone, %.0f%% less than each alone with the jamming block a slot at a time, as "
+        "when issue 13 was filed (%.2f s; target >= 30%%)\n",
+        once, threads, 100.0 * (1.0 - once / alone), 100.0 * (1.0 - once / before), before);
   }
   std::printf("P&T at T = 160 s, LIL -80 dBm: %.2f s on 1 thread, %.2f s on 2 (target < 2 s)\n",
               collector.Median("pt_t160/threads:1", "seconds"),

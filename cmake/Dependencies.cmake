@@ -23,15 +23,26 @@ endmacro()
 uavsec_dependency(Eigen3 3.3 "Debian libeigen3-dev, or Eigen3_DIR" NO_MODULE)
 uavsec_dependency(Ceres 2.1 "Debian libceres-dev, or Ceres_DIR")
 # HDF5 links statically into uavsec's programs where its static archives exist
-# (UAVSEC_STATIC_HDF5): Debian's shared libhdf5 loads libcurl and some 25 libraries behind it, for
-# a network file driver uavsec never uses, and that halves the start-up speed of every CLI run
-# (28.9 vs 14.2 ms a start, measured side by side). The test suite starts the CLI thousands of
-# times. The installed package links the shared HDF5 that its find_dependency finds.
+# (UAVSEC_STATIC_HDF5, for a static libuavsec: Debian's archives are not position-independent):
+# Debian's shared libhdf5 loads libcurl and some 30 libraries behind it, for a network file driver
+# uavsec never uses, and that halves the start-up speed of every CLI run (28.9 vs 14.2 ms a start,
+# measured side by side). The test suite starts the CLI thousands of times. The installed package
+# links the shared HDF5 that its find_dependency finds.
 option(UAVSEC_STATIC_HDF5 "Link HDF5 statically into uavsec's programs if its static archives exist" ON)
-# FindHDF5 caches the archive or shared library it found; searched again, they follow the option.
-unset(HDF5_C_LIBRARY_hdf5 CACHE)
-unset(HDF5_C_LIBRARY_hdf5_hl CACHE)
-if(UAVSEC_STATIC_HDF5 AND NOT UAVSEC_CHECK_DEPENDENCIES)
+set(uavsec_want_static_hdf5 OFF)
+if(UAVSEC_STATIC_HDF5 AND NOT BUILD_SHARED_LIBS AND NOT UAVSEC_CHECK_DEPENDENCIES)
+  set(uavsec_want_static_hdf5 ON)
+endif()
+# FindHDF5 caches the archive or shared library it found: one of the other kind is searched again.
+foreach(lib hdf5 hdf5_hl)
+  if(DEFINED CACHE{HDF5_C_LIBRARY_${lib}})
+    string(REGEX MATCH "\\.a$" cached_archive "${HDF5_C_LIBRARY_${lib}}")
+    if((cached_archive AND NOT uavsec_want_static_hdf5) OR (NOT cached_archive AND uavsec_want_static_hdf5))
+      unset(HDF5_C_LIBRARY_${lib} CACHE)
+    endif()
+  endif()
+endforeach()
+if(uavsec_want_static_hdf5)
   set(HDF5_USE_STATIC_LIBRARIES ON)
   find_package(HDF5 1.10 QUIET COMPONENTS C HL)
   if(NOT HDF5_FOUND)

@@ -53,9 +53,13 @@ target_link_libraries(uavsec
 if(UAVSEC_SANITIZER)
   target_link_options(uavsec INTERFACE $<BUILD_INTERFACE:-fsanitize=${UAVSEC_SANITIZER}>)
 endif()
-# The installed static library links the shared HDF5 of the package's find_dependency.
-target_link_libraries(uavsec INTERFACE $<INSTALL_INTERFACE:$<LINK_ONLY:hdf5::hdf5>>
-                                       $<INSTALL_INTERFACE:$<LINK_ONLY:hdf5::hdf5_hl>>)
+# The installed static library links the shared HDF5 of the package's find_dependency (a shared
+# libuavsec has it inside).
+get_target_property(uavsec_type uavsec TYPE)
+if(uavsec_type STREQUAL "STATIC_LIBRARY")
+  target_link_libraries(uavsec INTERFACE $<INSTALL_INTERFACE:$<LINK_ONLY:hdf5::hdf5>>
+                                         $<INSTALL_INTERFACE:$<LINK_ONLY:hdf5::hdf5_hl>>)
+endif()
 
 # Random123 (headers only) serves the generator alone; a system directory is searched anyway (and
 # -I/usr/include would break the C++ library's #include_next).

@@ -137,8 +137,10 @@ TEST(JammingAllocation, VectorizedGivesTheBitsOfOneSlotAtATime) {
     std::vector<JammingSlot> slots;
     std::vector<JammingStep> steps;
     for (int i = 0; i < n; ++i) {
-      const JammingSlot j{log_uniform(1e-2, 1e6), log_uniform(1e-3, 1e4), log_uniform(1e-6, 1e2),
-                          log_uniform(1e-4, 1e5)};
+      JammingSlot j{log_uniform(1e-2, 1e6), log_uniform(1e-3, 1e4), log_uniform(1e-6, 1e2),
+                    log_uniform(1e-4, 1e5)};
+      // Flat slopes (strong noise, weak links): both edge tests of the solver hold at once.
+      if (trial % 5 == 4 && i % 2 == 0) j = {1e-20, 0.0, log_uniform(1e-30, 1e-20), 1e-20};
       slots.push_back(j);
       steps.push_back(MakeJammingStep(j, trial % 3 == 0 ? 0.0 : log_uniform(1e-4, p_max), p_max));
     }

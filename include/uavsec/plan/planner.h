@@ -58,7 +58,7 @@ struct PlannerOptions {
   bool start_from_benchmarks = true;
   int threads = 1;  // results do not depend on it
   // The jamming block solves four slots at a time where the CPU has AVX2; the results are the
-  // same bits either way (plan_bench times the planning of 0.2.0, one slot at a time, with false).
+  // same bits either way (plan_bench times the planning before it, one slot at a time, with false).
   bool vectorize_jamming = true;
   TrajectoryOptions trajectory;
   // Called after every BCD iteration of every start, from the start's worker thread (also for

@@ -72,8 +72,9 @@ __attribute__((target("avx2"))) void MaximizeFourJammingSlots(const JammingSlot*
     active = _mm256_and_pd(active, _mm256_cmp_pd(next, p, _CMP_GT_OQ));
     p = _mm256_blendv_pd(p, next, active);
   }
-  p = _mm256_blendv_pd(p, zero, at_zero);
+  // Both edge tests can hold (flat slopes): the scalar form returns 0 first.
   p = _mm256_blendv_pd(p, p_max_v, at_max);
+  p = _mm256_blendv_pd(p, zero, at_zero);
   _mm256_storeu_pd(x, p);
 }
 
