@@ -37,7 +37,7 @@ void RunTheReference(const fs::path& dir) {
 // The CTest fixture of CampaignCli (run once before its tests).
 TEST(CampaignCliSetup, RunsAndMergesTheReference) {
   if (!testing::FixtureDir()) GTEST_SKIP() << "UAVSEC_FIXTURE_DIR is set by CTest";
-  testing::PrepareFixture(RunTheReference);
+  RunTheReference(testing::FreshFixtureDir());
 }
 
 class CampaignCli : public ::testing::Test {

@@ -58,7 +58,7 @@ void RunTheCampaigns(const fs::path& dir) {
 // The CTest fixture of CampaignTruthCli (run once before its tests).
 TEST(CampaignTruthCliSetup, RunsAndMergesTheCampaigns) {
   if (!testing::FixtureDir()) GTEST_SKIP() << "UAVSEC_FIXTURE_DIR is set by CTest";
-  testing::PrepareFixture(RunTheCampaigns);
+  RunTheCampaigns(testing::FreshFixtureDir());
 }
 
 class CampaignTruthCli : public ::testing::Test {

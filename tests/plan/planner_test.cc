@@ -64,9 +64,7 @@ using testing::FixtureDir;
 // a time, into design files, and checks that each reads back as the plan made.
 TEST(PaperGridSetup, PlansTheGridIntoDesignFiles) {
   if (!FixtureDir()) GTEST_SKIP() << "UAVSEC_FIXTURE_DIR is set by CTest";
-  const std::string dir = FixtureDir();
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
+  const std::string dir = testing::FreshFixtureDir().string();
   const std::vector<Key> keys = PaperGridKeys();
   std::vector<std::pair<double, double>> points;  // (LIL, T), in key order
   for (const Key& k : keys) {

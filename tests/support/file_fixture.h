@@ -24,12 +24,12 @@ inline void PrepareFromFixture(const std::filesystem::path& dir,
   }
 }
 
-// The body of a suite's setup test: runs `prepare` into a fresh fixture directory.
-inline void PrepareFixture(const std::function<void(const std::filesystem::path&)>& prepare) {
+// For a suite's setup test: the fixture directory, emptied, for the suite's files.
+inline std::filesystem::path FreshFixtureDir() {
   const std::filesystem::path dir = FixtureDir();
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
-  prepare(dir);
+  return dir;
 }
 
 }  // namespace uavsec::testing
