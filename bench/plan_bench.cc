@@ -11,11 +11,13 @@
 //  - trajectory_block, trajectory_block_amax5, jamming_block: one trajectory / jamming block for
 //    N = 120 ... 320 slots (the second with a_max_mps2 = 5),
 //    with the time per slot per inner iteration, to check that planning time per iteration grows
-//    no faster than linearly in N;
+//    no faster than linearly in N (and, for the trajectory blocks, a fit of it to the numbers of
+//    Ceres iterations and solves);
 // on 1 and 2 planner threads, repetitions interleaved in random order, medians at the end.
 //   build/bench/plan_bench [--designs] [Google Benchmark flags]
 // --designs first prints one line per design of the grid (EE, iteration counts, wall time).
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <string>
@@ -136,6 +138,7 @@ void TrajectoryBlock(benchmark::State& state, double a_max_mps2) {
         OptimizeTrajectory(in.s, in.q, in.p_s_w, in.p_u_w, TrajectoryOptions{}, &summary));
   }
   state.counters["ceres_iterations"] = summary.ceres_iterations;
+  state.counters["ceres_solves"] = summary.penalty_stages;  // one Ceres solve per stage
   state.counters["s_per_slot_iteration"] =
       PerSlotIteration(in.s.num_slots, summary.ceres_iterations);
 }
@@ -240,6 +243,32 @@ int main(int argc, char** argv) {
       std::printf(" N = %d: %.3f us;", n, per);
     }
     std::printf(" max / min %.2f (1 = linear in N)\n", hi / lo);
+  }
+  // The block's iteration and solve counts vary with N (T = N/2 is a different flight), and a
+  // Ceres solve has a setup cost of its own, so the ratio above mixes both. Fitting each block's
+  // time per slot as a x (iterations) + b x (solves) over N separates them: when planning is
+  // linear in N, a and b are constants and the fit leaves small residuals.
+  for (const char* block : {"trajectory_block", "trajectory_block_amax5"}) {
+    double sxx = 0, sxz = 0, szz = 0, sxy = 0, szy = 0;
+    std::vector<double> x, z, y;
+    for (int n : slots) {
+      const std::string name = std::string(block) + "/N:" + std::to_string(n);
+      x.push_back(collector.Median(name, "ceres_iterations"));
+      z.push_back(collector.Median(name, "ceres_solves"));
+      y.push_back(collector.Median(name, "seconds") / n);
+      sxx += x.back() * x.back(), sxz += x.back() * z.back(), szz += z.back() * z.back();
+      sxy += x.back() * y.back(), szy += z.back() * y.back();
+    }
+    const double det = sxx * szz - sxz * sxz;
+    const double a = (sxy * szz - szy * sxz) / det, b = (szy * sxx - sxy * sxz) / det;
+    double worst = 0;
+    for (size_t i = 0; i < y.size(); ++i) {
+      worst = std::max(worst, std::abs(a * x[i] + b * z[i] - y[i]) / y[i]);
+    }
+    std::printf(
+        "%s, time per slot = a x Ceres iterations + b x Ceres solves: a = %.3f us, b = %.3f us; "
+        "largest residual over N %.1f%% (small = linear in N)\n",
+        block, 1e6 * a, 1e6 * b, 100 * worst);
   }
   benchmark::Shutdown();
   return 0;
