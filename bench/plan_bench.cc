@@ -236,13 +236,18 @@ int main(int argc, char** argv) {
   for (const char* block : {"trajectory_block", "trajectory_block_amax5", "jamming_block"}) {
     std::printf("%s, time per slot per inner iteration:", block);
     double lo = 1e300, hi = 0;
+    int measured = 0;
     for (int n : slots) {
       const double per = 1e6 * collector.Median(std::string(block) + "/N:" + std::to_string(n),
                                                 "s_per_slot_iteration");
-      lo = std::min(lo, per), hi = std::max(hi, per);
+      if (std::isfinite(per)) lo = std::min(lo, per), hi = std::max(hi, per), ++measured;
       std::printf(" N = %d: %.3f us;", n, per);
     }
-    std::printf(" max / min %.2f (1 = linear in N)\n", hi / lo);
+    if (measured == static_cast<int>(slots.size())) {
+      std::printf(" max / min %.2f (1 = linear in N)\n", hi / lo);
+    } else {
+      std::printf(" max / min not given (%d of %zu N measured)\n", measured, slots.size());
+    }
   }
   // The block's iteration and solve counts vary with N (T = N/2 is a different flight), and a
   // Ceres solve has a setup cost of its own, so the ratio above mixes both. Fitting each block's
@@ -261,6 +266,7 @@ int main(int argc, char** argv) {
     }
     const double det = sxx * szz - sxz * sxz;
     const double a = (sxy * szz - szy * sxz) / det, b = (szy * sxx - sxy * sxz) / det;
+    if (!std::isfinite(a) || !std::isfinite(b)) continue;  // a case filtered out (NaN) or no fit
     double worst = 0;
     for (size_t i = 0; i < y.size(); ++i) {
       worst = std::max(worst, std::abs(a * x[i] + b * z[i] - y[i]) / y[i]);
