@@ -266,15 +266,23 @@ int main(int argc, char** argv) {
     }
     const double det = sxx * szz - sxz * sxz;
     const double a = (sxy * szz - szy * sxz) / det, b = (szy * sxx - sxy * sxz) / det;
-    if (!std::isfinite(a) || !std::isfinite(b)) continue;  // a case filtered out (NaN) or no fit
+    if (!std::isfinite(a) || !std::isfinite(b)) {  // a case filtered out (NaN), or no fit
+      std::printf(
+          "%s, fit to Ceres iterations and solves: not given (not every N measured, or "
+          "the counts do not separate the two)\n",
+          block);
+      continue;
+    }
     double worst = 0;
     for (size_t i = 0; i < y.size(); ++i) {
       worst = std::max(worst, std::abs(a * x[i] + b * z[i] - y[i]) / y[i]);
     }
+    // A negative cost is noise (a disturbed repetition, or counts that barely vary with N).
     std::printf(
         "%s, time per slot = a x Ceres iterations + b x Ceres solves: a = %.3f us, b = %.3f us; "
-        "largest residual over N %.1f%% (small = linear in N)\n",
-        block, 1e6 * a, 1e6 * b, 100 * worst);
+        "largest residual over N %.1f%% (small = linear in N)%s\n",
+        block, 1e6 * a, 1e6 * b, 100 * worst,
+        a < 0 || b < 0 ? "; a negative cost: the timings are too noisy for this fit" : "");
   }
   benchmark::Shutdown();
   return 0;
