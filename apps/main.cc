@@ -1,11 +1,18 @@
 // uavsec: plan, evaluate and compare energy-efficient full-duplex UAV secrecy links.
+#include <fcntl.h>
+#include <poll.h>
+#include <sys/resource.h>
+#include <unistd.h>
+
 #include <cctype>
 #include <cerrno>
+#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <exception>
 #include <iostream>
 #include <map>
+#include <new>
 #include <string>
 #include <vector>
 
@@ -39,28 +46,75 @@ commands:
 exit codes: 0 ok, 1 internal error, 2 invalid input, 3 file error, 4 some campaign jobs failed
 )";
 
+// Whether descriptor 1 was closed when the process started.
+bool g_stdout_was_closed = false;
+
+// Before anything opens a file: a closed descriptor 0-2 would be taken by the first file opened
+// (a shard's lock file would receive the progress lines), so each is opened on /dev/null, and a
+// closed standard output on a pipe without reader, so that writing a result there fails as on a
+// closed pipe. SIGPIPE and SIGXFSZ are ignored: a closed pipe and a file size limit are write
+// errors (EPIPE, EFBIG) that the writers report, not deaths that leave temporaries behind.
+void PrepareProcess() {
+  bool closed[3] = {};
+  for (int fd = 0; fd < 3; ++fd) {
+    closed[fd] = ::fcntl(fd, F_GETFD) == -1 && errno == EBADF;
+    if (closed[fd]) ::open("/dev/null", O_RDWR);  // the lowest free descriptor: `fd`
+  }
+  int pipe_fds[2];
+  if (closed[1] && ::pipe(pipe_fds) == 0) {
+    ::dup2(pipe_fds[1], 1);
+    ::close(pipe_fds[0]);
+    ::close(pipe_fds[1]);
+  }
+  g_stdout_was_closed = closed[1];
+  std::signal(SIGPIPE, SIG_IGN);
+  std::signal(SIGXFSZ, SIG_IGN);
+}
+
+// Whether standard output is a pipe whose reader has closed it (a write there failed with EPIPE
+// before the final check, which cannot see that errno any more).
+bool ReaderIsGone() {
+  struct pollfd p = {1, POLLOUT, 0};
+  return ::poll(&p, 1, 0) == 1 && (p.revents & POLLERR) != 0;
+}
+
 // Output lost on a full disk or a closed pipe is an error, not a success: the buffered standard
-// output is written out and checked before the exit status is decided.
+// output is written out and checked before the exit status is decided. A command that wrote
+// nothing there has lost nothing.
 int CheckStandardOutput(int status) {
   errno = 0;
   bool failed = std::fflush(stdout) != 0;
   int error = errno;
   std::cout.flush();
   failed = failed || !std::cout || std::ferror(stdout);
+  const bool reader_gone = failed && ReaderIsGone();
   if (std::fclose(stdout) != 0 && !failed) failed = true, error = errno;
   if (!failed) return status;
-  std::string reason = error != 0 ? std::strerror(error) : "write error";
+  std::string reason = g_stdout_was_closed ? "it is closed"
+                       : error != 0        ? std::strerror(error)
+                       : reader_gone       ? "broken pipe"
+                                           : "write error";
   reason[0] = static_cast<char>(std::tolower(static_cast<unsigned char>(reason[0])));
   std::cerr << "uavsec: error: cannot write standard output: " << reason << "\n";
   return status == uavsec::kExitOk || status == uavsec::kExitJobsFailed ? uavsec::kExitFile
                                                                         : status;
 }
 
+// The address-space limit, for the out-of-memory message.
+std::string MemoryLimit() {
+  struct rlimit limit = {};
+  if (::getrlimit(RLIMIT_AS, &limit) != 0 || limit.rlim_cur == RLIM_INFINITY) return "";
+  return " (the memory limit, ulimit -v, is " + std::to_string(limit.rlim_cur / 1024) + " KiB)";
+}
+
 int Run(int argc, char** argv);
 
 }  // namespace
 
-int main(int argc, char** argv) { uavsec::h5::Exit(CheckStandardOutput(Run(argc, argv))); }
+int main(int argc, char** argv) {
+  PrepareProcess();
+  uavsec::h5::Exit(CheckStandardOutput(Run(argc, argv)));
+}
 
 namespace {
 
@@ -118,6 +172,13 @@ int Run(int argc, char** argv) {
     return kExitInvalidInput;
   } catch (const FileError& e) {
     std::cerr << "uavsec: error: " << e.what() << "\n";
+    return kExitFile;
+  } catch (const ResourceError& e) {
+    std::cerr << "uavsec: error: " << e.what() << "\n";
+    return kExitFile;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "uavsec: error: out of memory" << MemoryLimit()
+              << ": ask for fewer slots (t_s / dt_s), samples, flights or threads\n";
     return kExitFile;
   } catch (const std::exception& e) {
     std::cerr << "uavsec: internal error: " << e.what() << "\n";

@@ -57,17 +57,20 @@ TEST(Text, OnlyTemporariesOfDeadLocalProcessesNameTheirOutput) {
             "job-000001.h5");
   // Outputs may hold dots and dashes themselves.
   EXPECT_EQ(h5::DeadLocalTemporaryOf("a.b-c." + tag + "-" + pid + "-123456.partial"), "a.b-c");
+  // The random part has up to 18 digits.
+  EXPECT_EQ(h5::DeadLocalTemporaryOf("x.h5." + tag + "-" + pid + "-123456789012345678.partial"),
+            "x.h5");
   for (const std::string& name : {
            "job-000001.h5." + other_tag + "-" + pid + "-7.partial",  // another host
            "job-000001.h5." + tag + "-" + std::to_string(::getpid()) + "-7.partial",  // alive
            "." + tag + "-" + pid + "-7.partial",                                      // no output
-           "job-000001.h5." + tag + "-" + pid + "-1234567.partial",  // 7-digit counter
-           "job-000001.h5." + tag + "-" + pid + "-.partial",         // no counter
-           "job-000001.h5." + tag + "-12345678901-7.partial",        // 11-digit pid
-           "job-000001.h5." + tag + "-0-7.partial",                  // pid 0
-           "job-000001.h5." + tag + "-" + pid + "-7.partial.x",      // not the suffix
-           "job-000001.h5" + tag + "-" + pid + "-7.partial",         // no dot before the tag
-           "job-000001.h5." + tag + pid + "-7.partial",              // no dash after it
+           "job-000001.h5." + tag + "-" + pid + "-1234567890123456789.partial",       // 19 digits
+           "job-000001.h5." + tag + "-" + pid + "-.partial",                          // no counter
+           "job-000001.h5." + tag + "-12345678901-7.partial",    // 11-digit pid
+           "job-000001.h5." + tag + "-0-7.partial",              // pid 0
+           "job-000001.h5." + tag + "-" + pid + "-7.partial.x",  // not the suffix
+           "job-000001.h5" + tag + "-" + pid + "-7.partial",     // no dot before the tag
+           "job-000001.h5." + tag + pid + "-7.partial",          // no dash after it
        }) {
     EXPECT_EQ(h5::DeadLocalTemporaryOf(name), std::nullopt) << name;
   }

@@ -19,6 +19,14 @@ class FileError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// A limit of the environment the work cannot run within: too small a stack (ulimit -s), threads
+// that cannot be started (ulimit -v, ulimit -u). Front ends map it to kExitFile, as they map
+// std::bad_alloc: neither is the user's input nor a bug.
+class ResourceError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 // Exit codes of the command-line programs (documented in README.md).
 inline constexpr int kExitOk = 0;
 inline constexpr int kExitInternal = 1;

@@ -12,8 +12,15 @@ namespace uavsec {
 // thread (dynamic schedule). An exception leaving an OpenMP region calls std::terminate, so the
 // first exception any iteration throws is captured, the iterations not yet started are skipped,
 // and it is rethrown on the calling thread after the loop.
+// Throws ResourceError unless the stack limit (ulimit -s) and `threads` threads with OpenMP's
+// stack can be had, and InputError for an OMP_STACKSIZE below what uavsec needs: libgomp would
+// end the process with exit 1 where its threads cannot start, and a thread with too small a
+// stack dies of SIGSEGV. Checked once per higher thread count.
+void RequireThreads(int threads);
+
 template <typename Index, typename Body>
 void ParallelFor(Index n, int threads, Body&& body) {
+  RequireThreads(threads);
   std::exception_ptr first;
   std::mutex mutex;
   std::atomic<bool> failed{false};

@@ -158,12 +158,24 @@ class TempPath {
   // Publishes only if nothing exists at final_path() (a hard link; rename where the file system
   // has none); returns whether it did. The temporary is removed either way.
   bool PublishIfAbsent();
+  // Creates the temporary (O_CREAT | O_EXCL | O_NOFOLLOW) and returns its descriptor, taking a
+  // new name while something holds it (a file, or a symbolic link planted to redirect the
+  // write), which is never opened; errors name shown_as().
+  int OpenExclusive();
+  // Takes new names while something exists at path().
+  void AvoidTakenName();
+  static constexpr int kNameAttempts = 8;
 
  private:
+  void TakeNewName();
   std::string shown_as_, final_path_, temp_path_;
   int slot_ = -1;  // in the signal handler's table
   bool published_ = false;
 };
+
+// Creates the HDF5 file at `temp`'s name exclusively (H5F_ACC_EXCL), taking new names while
+// something holds it (TempPath::RetryIfNameTaken); the Object is named temp.shown_as().
+Object CreateExclusively(TempPath& temp);
 
 // Writes a file under a temporary name in the same directory and publishes it with
 // fsync + rename + fsync(directory): readers see either no file or the complete one, and a
@@ -211,13 +223,13 @@ std::optional<TemporaryInfo> ParseTemporaryName(const std::string& name);
 // this host that is gone; nullopt for any other name.
 std::optional<std::string> DeadLocalTemporaryOf(const std::string& name);
 
-// Byte-for-byte copy of `source` to the existing temporary `temp` (errors name `source`);
-// returns the identity of what was copied, for Unchanged().
+// Byte-for-byte copy of `source` to the temporary `temp`, created exclusively (errors name
+// `source`); returns the identity of what was copied, for Unchanged().
 struct FileIdentity {
   std::uint64_t device = 0, inode = 0, size = 0, mtime_ns = 0, content_hash = 0;
   bool operator==(const FileIdentity&) const = default;
 };
-FileIdentity CopyFileContents(const std::string& source, const std::string& temp);
+FileIdentity CopyFileContents(const std::string& source, TempPath& temp);
 // The identity of the file now at `path` (content hash included).
 FileIdentity IdentityOf(const std::string& path);
 
@@ -236,7 +248,8 @@ void CheckOutputOutsideInputs(const std::string& option, const std::string& out,
                               const std::vector<std::string>& inputs);
 
 // Throws FileError "no space left on device" naming `path` unless its file system has at least
-// `bytes` available (for writers that cannot survive a full disk midway).
+// `bytes` available, and "file too large" unless the file size limit (ulimit -f) allows them
+// (for writers that cannot survive a failed write midway).
 void RequireFreeSpace(const std::string& path, std::uint64_t bytes);
 
 // Ends the process with `status`. After a failed file close libhdf5's own shutdown can crash, so

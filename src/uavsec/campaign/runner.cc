@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <map>
 #include <mutex>
+#include <new>
 #include <optional>
 #include <set>
 #include <sstream>
@@ -261,6 +262,12 @@ std::string CheckPublishedJob(const Campaign& c, const Job& job, const fs::path&
   return status;
 }
 
+// Memory and thread limits are the environment's, not a property of a job: they stop the run
+// (exit 3) instead of being recorded as the job's failure.
+void RethrowIfEnvironmentError(const std::exception& e) {
+  if (dynamic_cast<const std::bad_alloc*>(&e) || dynamic_cast<const ResourceError*>(&e)) throw;
+}
+
 std::string Describe(const Campaign& c, const Job& job) {
   std::ostringstream out;
   out << "job " << job.id << " " << AlgorithmName(job.algorithm);
@@ -301,6 +308,7 @@ std::map<Algorithm, PointPlan> PlanPoint(const Campaign& c, const Scenario& s,
       p.plan = Plan(s, a, options, planned);
       planned.emplace(a, *p.plan);
     } catch (const std::exception& e) {
+      RethrowIfEnvironmentError(e);
       p.error = std::string("error: ") + e.what();
     }
   }
@@ -338,6 +346,7 @@ std::string PublishJob(const Campaign& c, const Job& job, const std::string& pat
         reason = "a Jensen bound is violated (see evaluation/)";
       }
     } catch (const std::exception& e) {
+      RethrowIfEnvironmentError(e);
       reason = std::string("error: ") + e.what();
       h5::WriteAttribute(root, "algorithm", AlgorithmName(job.algorithm));
     }
@@ -637,6 +646,7 @@ RunReport RunCampaign(const Campaign& c, const std::string& dir, const RunOption
       planner.threads = inner_threads;
       plans = PlanPoint(c, s, w.pending, planner);
     } catch (const std::exception& e) {
+      RethrowIfEnvironmentError(e);
       for (const Job* job : w.pending)
         plans[job->algorithm].error = std::string("error: ") + e.what();
     }
@@ -647,6 +657,7 @@ RunReport RunCampaign(const Campaign& c, const std::string& dir, const RunOption
         reason = PublishJob(c, *job, (jobs_dir / JobFileName(job->id)).string(), started, s,
                             plans.at(job->algorithm));
       } catch (const std::exception& e) {
+        RethrowIfEnvironmentError(e);
         throw FileError(Describe(c, *job) + ": " + e.what());
       }
       const std::lock_guard<std::mutex> guard(mutex);

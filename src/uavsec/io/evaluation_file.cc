@@ -143,7 +143,7 @@ void WriteEvaluationGroup(const h5::Object& parent, const Evaluation& ev,
 }
 
 DesignEvaluationUpdate::DesignEvaluationUpdate(const std::string& path)
-    : temp_(path), copied_(h5::CopyFileContents(temp_.final_path(), temp_.path())) {}
+    : temp_(path), copied_(h5::CopyFileContents(temp_.final_path(), temp_)) {}
 
 void DesignEvaluationUpdate::Commit(const Evaluation& ev, const EvaluationOptions& options,
                                     const FeasibilityReport& feasibility,

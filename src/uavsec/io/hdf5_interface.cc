@@ -4,6 +4,7 @@
 #include <fcntl.h>
 #include <hdf5.h>
 #include <hdf5_hl.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/statvfs.h>
 #include <unistd.h>
@@ -990,8 +991,9 @@ std::string ResolveOutput(const std::string& path) {
   return target.string();
 }
 
-// ".<host>-<pid>-<6 digits>.partial": the longest suffix a temporary adds to the output's name.
-constexpr size_t kTempSuffixMaxLength = 1 + 8 + 1 + 10 + 1 + 6 + 8;
+// ".<host>-<pid>-<18 digits>.partial": the longest suffix a temporary adds to the output's name.
+constexpr int kTempRandomDigits = 18;
+constexpr size_t kTempSuffixMaxLength = 1 + 8 + 1 + 10 + 1 + kTempRandomDigits + 8;
 
 // Temporaries registered for removal by the signal handler: fixed buffers, no allocation.
 constexpr int kMaxTemps = 64;
@@ -1040,7 +1042,7 @@ void UnregisterTemp(int slot) {
   if (slot >= 0) g_temp_used[slot].store(0);
 }
 
-// Removes `<output>.<this host>-<pid>-<n>.partial` whose process is gone (a killed run).
+// Removes `<output>.<this host>-<pid>-<random>.partial` whose process is gone (a killed run).
 void RemoveStaleTemps(const std::string& final_path) {
   fs::path dir = fs::path(final_path).parent_path();
   if (dir.empty()) dir = ".";
@@ -1067,15 +1069,15 @@ std::string HostTag() {
 }
 
 std::optional<TemporaryInfo> ParseTemporaryName(const std::string& name) {
-  // <output>.<8 hex host tag>-<pid>-<n>.partial, read from the end: the tag and the numbers hold
-  // no '.' or '-', so the split is unique.
+  // <output>.<8 hex host tag>-<pid>-<random>.partial, read from the end: the tag and the numbers
+  // hold no '.' or '-', so the split is unique.
   std::string_view rest = name;
   if (!rest.ends_with(kTempSuffix)) return std::nullopt;
   rest.remove_suffix(std::string_view(kTempSuffix).size());
   const std::size_t counter_dash = rest.rfind('-');
   if (counter_dash == std::string_view::npos) return std::nullopt;
   std::string_view counter = rest.substr(counter_dash + 1);
-  if (!text::ConsumeDigits(counter, 1, 6) || !counter.empty()) return std::nullopt;
+  if (!text::ConsumeDigits(counter, 1, kTempRandomDigits) || !counter.empty()) return std::nullopt;
   rest = rest.substr(0, counter_dash);
   const std::size_t pid_dash = rest.rfind('-');
   if (pid_dash == std::string_view::npos) return std::nullopt;
@@ -1146,6 +1148,13 @@ void Exit(int status) {
 }
 
 void RequireFreeSpace(const std::string& path, std::uint64_t bytes) {
+  struct rlimit file_size = {};
+  if (::getrlimit(RLIMIT_FSIZE, &file_size) == 0 && file_size.rlim_cur != RLIM_INFINITY &&
+      file_size.rlim_cur < bytes) {
+    throw FileError("cannot write '" + path + "': file too large (it needs about " +
+                    std::to_string(bytes / 1024) + " KiB; the file size limit, ulimit -f, is " +
+                    std::to_string(file_size.rlim_cur / 1024) + " KiB)");
+  }
   fs::path dir = fs::path(ResolveOutput(path)).parent_path();
   if (dir.empty()) dir = ".";
   struct statvfs st = {};
@@ -1200,10 +1209,42 @@ TempPath::TempPath(const std::string& final_path)
     : shown_as_(final_path), final_path_(ResolveOutput(final_path)) {
   CheckWritableDestination(final_path);
   RemoveStaleTemps(final_path_);
+  TakeNewName();
+}
+
+// About 60 random bits: a name nobody can plant a file or symbolic link at in advance.
+void TempPath::TakeNewName() {
+  UnregisterTemp(slot_);
   std::random_device device;
+  const std::uint64_t random =
+      ((std::uint64_t{device()} << 32) ^ device()) % 1'000'000'000'000'000'000ull;
   temp_path_ = final_path_ + "." + HostTag() + "-" + std::to_string(::getpid()) + "-" +
-               std::to_string(device() % 1000000) + kTempSuffix;
+               std::to_string(random) + kTempSuffix;
   slot_ = RegisterTemp(temp_path_);
+}
+
+void TempPath::AvoidTakenName() {
+  struct stat st = {};
+  for (int attempt = 1; ::lstat(temp_path_.c_str(), &st) == 0; ++attempt) {
+    if (attempt == kNameAttempts) {
+      throw FileError("cannot write '" + shown_as_ + "': " + std::to_string(kNameAttempts) +
+                      " random temporary names beside it are taken");
+    }
+    TakeNewName();
+  }
+}
+
+int TempPath::OpenExclusive() {
+  for (int attempt = 1;; ++attempt) {
+    const int fd =
+        ::open(temp_path_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
+    if (fd >= 0) return fd;
+    const int error = errno;
+    if (error != EEXIST || attempt == kNameAttempts) {
+      throw FileError("cannot write '" + shown_as_ + "': " + SystemReason(error));
+    }
+    TakeNewName();
+  }
 }
 
 TempPath::~TempPath() {
@@ -1247,13 +1288,20 @@ bool TempPath::PublishIfAbsent() {
   return true;
 }
 
-AtomicFile::AtomicFile(const std::string& final_path) : temp_(final_path) {
+Object CreateExclusively(TempPath& temp) {
   SilenceThisThread();
   const ScopedId fapl = FileAccess(), fcpl = FileCreation();
-  file_ = Object(Check(H5Fcreate(temp_.path().c_str(), H5F_ACC_TRUNC, fcpl.id, fapl.id),
-                       "cannot create '" + temp_.path() + "'"),
-                 final_path);
+  // A failed H5Fcreate may leave its file behind, which the TempPath removes: a taken name is
+  // therefore avoided beforehand, and H5F_ACC_EXCL (open with O_CREAT | O_EXCL, which never
+  // follows a symbolic link) refuses one planted in between.
+  temp.AvoidTakenName();
+  return Object(Check(H5Fcreate(temp.path().c_str(), H5F_ACC_EXCL, fcpl.id, fapl.id),
+                      "cannot create '" + temp.path() + "'"),
+                temp.shown_as());
 }
+
+AtomicFile::AtomicFile(const std::string& final_path)
+    : temp_(final_path), file_(CreateExclusively(temp_)) {}
 
 AtomicFile::~AtomicFile() { file_.Close(); }
 
@@ -1329,8 +1377,7 @@ FileIdentity IdentityOfOpen(int fd) {
 
 void WriteTextFileAtomically(const std::string& path, const std::string& text) {
   TempPath temp(path);
-  const int fd = ::open(temp.path().c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
-  if (fd < 0) throw FileError("cannot write '" + path + "': " + SystemReason(errno));
+  const int fd = temp.OpenExclusive();
   WriteAllTo(fd, text.data(), text.size(), path);
   CloseChecked(fd, path);
   temp.Publish();
@@ -1375,25 +1422,25 @@ std::string ReadTextFile(const std::string& path, const std::string& what,
 
 bool WriteTextFileIfAbsent(const std::string& path, const std::string& text) {
   TempPath temp(path);
-  const int fd = ::open(temp.path().c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
-  if (fd < 0) throw FileError("cannot write '" + path + "': " + SystemReason(errno));
+  const int fd = temp.OpenExclusive();
   WriteAllTo(fd, text.data(), text.size(), path);
   CloseChecked(fd, path);
   return temp.PublishIfAbsent();
 }
 
-FileIdentity CopyFileContents(const std::string& source, const std::string& temp) {
+FileIdentity CopyFileContents(const std::string& source, TempPath& temp) {
   const int in = ::open(source.c_str(), O_RDONLY | O_CLOEXEC);
   if (in < 0) {
     throw FileError(errno == ENOENT ? "no such file '" + source + "'"
                                     : "cannot read '" + source + "': " + SystemReason(errno));
   }
   FileIdentity id = IdentityOfOpen(in);
-  const int out = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (out < 0) {
-    const int error = errno;
+  int out = -1;
+  try {
+    out = temp.OpenExclusive();
+  } catch (...) {
     ::close(in);
-    throw FileError("cannot write a copy of '" + source + "': " + SystemReason(error));
+    throw;
   }
   std::uint64_t hash = kFnvBasis;
   std::vector<char> buffer(1 << 16);
