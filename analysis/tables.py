@@ -1,8 +1,8 @@
 #!/usr/bin/python3
-"""The README's result tables from merged campaign files.
+"""The result tables of docs/results.md from merged campaign files.
 
-    analysis/tables.py --results results/ --readme README.md          # rewrite the tables in place
-    analysis/tables.py --results results/ --readme README.md --check  # exit 1 if any table differs
+    analysis/tables.py --results results/ --doc docs/results.md          # rewrite the tables in place
+    analysis/tables.py --results results/ --doc docs/results.md --check  # exit 1 if any table differs
 
 The command of the uavsec_analysis package (installed: `uavsec-tables`), runnable from a checkout.
 """

@@ -127,9 +127,9 @@ add_test(NAME sanitizer_skip_list
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/support/sanitizer_skip_test.sh ${PROJECT_SOURCE_DIR}
                  ${PROJECT_BINARY_DIR})
 
-# The README's format tables are the declared ones (uavsec info --formats).
-add_test(NAME InfoFormatsReadme
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/io/readme_formats_test.sh $<TARGET_FILE:uavsec_cli>
+# docs/formats.md's format tables are the declared ones (uavsec info --formats).
+add_test(NAME InfoFormatsDoc
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/io/formats_doc_test.sh $<TARGET_FILE:uavsec_cli>
                  ${PROJECT_SOURCE_DIR})
 
 # Random bit flips and truncations of every kind of uavsec file: each command refuses (exit 3) or
@@ -211,8 +211,8 @@ if(NOT UAVSEC_ENABLE_SANITIZERS)
 endif()
 
 # The Python analysis (analysis/uavsec_analysis) under pytest: the figures and the reader on the
-# committed fixture and on campaigns this build runs (Release build only), the README's tables, and
-# the package installed into a virtual environment.
+# committed fixture and on campaigns this build runs (Release build only), the tables of
+# docs/results.md, and the package installed into a virtual environment.
 if(NOT UAVSEC_ENABLE_SANITIZERS)
   set(UAVSEC_PYTEST /usr/bin/python3 -m pytest -q -p no:cacheprovider)
   set(UAVSEC_PYTEST_ENV "UAVSEC_CLI=$<TARGET_FILE:uavsec_cli>;MPLBACKEND=Agg;PYTHONDONTWRITEBYTECODE=1")

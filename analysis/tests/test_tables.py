@@ -1,8 +1,8 @@
-"""Tests of the README's tables (uavsec_analysis.tables) on the committed fixture, a tiny campaign
-shaped like the paper's (LIL x T sweep; data/tiny.ini).
+"""Tests of the tables of docs/results.md (uavsec_analysis.tables) on the committed fixture, a tiny
+campaign shaped like the paper's (LIL x T sweep; data/tiny.ini).
 
 The numbers in every table are checked against the job groups read directly with h5py (not the
-summary columns the tables read), and the README round trip: render, --check passes, a changed
+summary columns the tables read), and the page round trip: render, --check passes, a changed
 number fails --check.
 """
 import os
@@ -14,7 +14,7 @@ import sys
 import h5py
 import pytest
 
-from conftest import ANALYSIS, FIXTURE, positions_mean_ci95
+from conftest import ANALYSIS, FIXTURE, SOURCE, positions_mean_ci95
 from uavsec_analysis import reader, tables
 
 
@@ -212,6 +212,18 @@ def test_robustness_tables_of_a_campaign_without_truth_keys_are_an_error(tmp_pat
     assert r.returncode == 3
     assert "sweeps no truth key" in r.stderr
     assert readme.read_text() == "<!-- table: robustness-ee -->\n<!-- /table -->\n"
+
+
+def test_results_page_holds_every_table(tmp_path):
+    """docs/results.md is the page tables.py rewrites by default, and it marks every table the tool
+    makes: run where only a copy of the page exists, without campaign files, the tool leaves each
+    table as it is and names it."""
+    (tmp_path / "docs").mkdir()
+    shutil.copy(os.path.join(SOURCE, "docs", "results.md"), tmp_path / "docs")
+    r = subprocess.run([sys.executable, os.path.join(ANALYSIS, "tables.py"), "--results", str(tmp_path / "none"),
+                        "--check"], cwd=tmp_path, capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert sorted(re.findall(r"^tables: left as is: ([\w-]+) ", r.stderr, re.M)) == sorted(tables.TABLES)
 
 
 def test_robustness_table_marks_positions_below_the_bound_ee(truth_sweep, tmp_path):

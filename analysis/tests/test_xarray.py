@@ -17,7 +17,7 @@ pytest.importorskip("h5netcdf")
 # The dimension of each table group: its scale dataset.
 TABLES = {"summary": ("job_id", reader.summary_frame), "comparison": ("row", reader.comparison_frame)}
 
-# Units of the sweep keys of these campaigns (kScenarioKeys, README's scenario table).
+# Units of the sweep keys of these campaigns (kScenarioKeys, docs/model.md's scenario table).
 SWEEP_UNITS = {"t_s": "s", "sigma_rsi2_dbm": "dBm"}
 
 

@@ -1,4 +1,4 @@
-"""Analysis of uavsec's HDF5 files: the reader, the figures and the README's tables.
+"""Analysis of uavsec's HDF5 files: the reader, the figures and the tables of docs/results.md.
 
     from uavsec_analysis import reader
     df = reader.summary_frame("results/paper.h5")   # one row per job, as a pandas DataFrame

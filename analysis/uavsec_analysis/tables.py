@@ -1,10 +1,10 @@
-"""The README's result tables, computed from merged campaign files, so that they can be regenerated
-and cannot drift from the campaigns they report.
+"""The result tables of docs/results.md, computed from merged campaign files, so that they can be
+regenerated and cannot drift from the campaigns they report.
 
-    analysis/tables.py --results results/ --readme README.md          # rewrite the tables in place
-    analysis/tables.py --results results/ --readme README.md --check  # exit 1 if any table differs
+    analysis/tables.py --results results/ --doc docs/results.md          # rewrite the tables in place
+    analysis/tables.py --results results/ --doc docs/results.md --check  # exit 1 if any table differs
 
-Each table in README.md sits between `<!-- table: NAME -->` and `<!-- /table -->`; NAME says which
+Each table in the page sits between `<!-- table: NAME -->` and `<!-- /table -->`; NAME says which
 function makes it and from which campaign file (`results/<campaign>.h5`, as `scripts/run` and
 `campaign merge` write them). A table whose campaign file is absent is left as it is (and named).
 """
@@ -397,15 +397,15 @@ TABLES = {
 MARKED = re.compile(r"(<!-- table: (?P<name>[\w-]+) -->\n)(?P<body>.*?)(<!-- /table -->)", re.S)
 
 
-def render(readme_text, results_dir):
-    """README text with every marked table recomputed; also the names of tables left as they were."""
+def render(text, results_dir):
+    """The page's text with every marked table recomputed; also the names of tables left as they were."""
     skipped = []
     cache = {}
 
     def replace(match):
         name = match.group("name")
         if name not in TABLES:
-            raise ValueError(f"README names an unknown table '{name}' (known: {', '.join(TABLES)})")
+            raise ValueError(f"the page names an unknown table '{name}' (known: {', '.join(TABLES)})")
         make, file = TABLES[name]
         path = os.path.join(results_dir, file)
         if not os.path.exists(path):
@@ -416,7 +416,7 @@ def render(readme_text, results_dir):
         body = make(cache[path])
         return match.group(1) + f"<!-- from {file} by analysis/tables.py -->\n" + body + "\n" + match.group(4)
 
-    text = MARKED.sub(replace, readme_text)
+    text = MARKED.sub(replace, text)
     for c in cache.values():
         c["file"].close()
     return text, skipped
@@ -425,10 +425,12 @@ def render(readme_text, results_dir):
 def main(argv=None):
     parser = argparse.ArgumentParser(prog="tables", description=__doc__.splitlines()[0])
     parser.add_argument("--results", default="results", help="folder of merged campaign files")
-    parser.add_argument("--readme", default="README.md")
+    # --readme: its former name, still accepted.
+    parser.add_argument("--doc", "--readme", dest="doc", default=os.path.join("docs", "results.md"),
+                        help="the Markdown page whose marked tables to rewrite (default: docs/results.md)")
     parser.add_argument("--check", action="store_true", help="do not write; exit 1 if a table differs")
     args = parser.parse_args(argv)
-    with open(args.readme) as f:
+    with open(args.doc) as f:
         old = f.read()
     try:
         new, skipped = render(old, args.results)
@@ -439,11 +441,11 @@ def main(argv=None):
         print(f"tables: left as is: {s}", file=sys.stderr)
     if args.check:
         if new != old:
-            print(f"tables: {args.readme} differs from its campaigns; run without --check", file=sys.stderr)
+            print(f"tables: {args.doc} differs from its campaigns; run without --check", file=sys.stderr)
             return 1
         return 0
     if new != old:
-        with open(args.readme, "w") as f:
+        with open(args.doc, "w") as f:
             f.write(new)
     return 0
 

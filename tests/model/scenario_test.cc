@@ -174,17 +174,17 @@ TEST(Scenario, EveryKeysUnitIsTheOneItsNameSpells) {
   }
 }
 
-// README.md's scenario table has one row per key of kScenarioKeys, in its order, with its
+// docs/model.md's scenario table has one row per key of kScenarioKeys, in its order, with its
 // default and range: the documentation cannot drift from the code.
-TEST(Scenario, ReadmeTableListsEveryKeyWithItsDefaultAndRange) {
-  std::istringstream readme(testing::ReadWhole(testing::SourcePath("README.md")));
+TEST(Scenario, DocumentedTableListsEveryKeyWithItsDefaultAndRange) {
+  std::istringstream page(testing::ReadWhole(testing::SourcePath("docs/model.md")));
   std::string line;
-  while (std::getline(readme, line) && line != "| key | default | range | meaning |") {
+  while (std::getline(page, line) && line != "| key | default | range | meaning |") {
   }
-  ASSERT_TRUE(readme) << "no scenario table header in README.md";
-  std::getline(readme, line);  // | --- | ...
+  ASSERT_TRUE(page) << "no scenario table header in docs/model.md";
+  std::getline(page, line);  // | --- | ...
   size_t row = 0;
-  for (; std::getline(readme, line) && line.rfind("| `", 0) == 0; ++row) {
+  for (; std::getline(page, line) && line.rfind("| `", 0) == 0; ++row) {
     ASSERT_LT(row, kScenarioKeys.size()) << "extra row: " << line;
     const ScenarioKey& key = kScenarioKeys[row];
     std::vector<std::string> cells;

@@ -17,17 +17,17 @@ std::string WithoutBackticks(std::string s) {
   return s;
 }
 
-// README.md's truth table has one row per key of kTruthKeys, in its order, with its range and
-// what its absence means.
-TEST(Truth, ReadmeTableListsEveryKeyWithItsRange) {
-  std::istringstream readme(testing::ReadWhole(testing::SourcePath("README.md")));
+// docs/evaluation.md's truth table has one row per key of kTruthKeys, in its order, with its
+// range and what its absence means.
+TEST(Truth, DocumentedTableListsEveryKeyWithItsRange) {
+  std::istringstream page(testing::ReadWhole(testing::SourcePath("docs/evaluation.md")));
   std::string line;
-  while (std::getline(readme, line) && line != "| key | range | absent | meaning |") {
+  while (std::getline(page, line) && line != "| key | range | absent | meaning |") {
   }
-  ASSERT_TRUE(readme) << "no truth table header in README.md";
-  std::getline(readme, line);  // | --- | ...
+  ASSERT_TRUE(page) << "no truth table header in docs/evaluation.md";
+  std::getline(page, line);  // | --- | ...
   size_t row = 0;
-  for (; std::getline(readme, line) && line.rfind("| `", 0) == 0; ++row) {
+  for (; std::getline(page, line) && line.rfind("| `", 0) == 0; ++row) {
     ASSERT_LT(row, kTruthKeys.size()) << "extra row: " << line;
     const TruthKey& key = kTruthKeys[row];
     std::vector<std::string> cells;

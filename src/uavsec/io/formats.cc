@@ -203,7 +203,7 @@ constexpr auto kEvaluation = std::to_array<FormatEntry>({
          "paper's model (and then none of the truth objects below is written)",
          kOptional),
     Attr("{truth key}", "double", "of its name",
-         "a key of the truth model (`uavsec evaluate --KEY`, see \"Truth models\") that differs "
+         "a key of the truth model (`uavsec evaluate --KEY`, see docs/evaluation.md) that differs "
          "from the paper's model",
          kOptional),
     Data("finding_slots_u", "findings", "int64", "",
