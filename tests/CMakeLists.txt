@@ -132,6 +132,10 @@ add_test(NAME InfoFormatsDoc
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/io/formats_doc_test.sh $<TARGET_FILE:uavsec_cli>
                  ${PROJECT_SOURCE_DIR})
 
+# Every relative link and cited repository path of README.md and docs/*.md exists.
+add_test(NAME docs_links
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/docs/docs_links_test.py ${PROJECT_SOURCE_DIR})
+
 # Random bit flips and truncations of every kind of uavsec file: each command refuses (exit 3) or
 # gives exactly the intact file's result. The sanitizer build runs fewer flips. The trials are
 # split over shards (FuzzCorruption/0, ...), separate tests that CTest runs in parallel; together
