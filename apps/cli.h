@@ -61,7 +61,7 @@ po::variables_map Parse(const std::vector<std::string>& args,
                         const po::positional_options_description& positional = {});
 
 // A positional argument of a command: its option key in the variables map, the name the help
-// and the README give it, and its help.
+// and docs/cli.md give it, and its help.
 struct Argument {
   std::string key;   // "file"
   std::string name;  // "FILE", "design.h5", "DIR..."

@@ -159,7 +159,8 @@ int InfoCommand(const std::vector<std::string>& args) {
       "json", "print the file's attributes and datasets (shapes, types, units) as JSON")(
       "check", "check the file against its declared format; exit 3 on any difference")(
       "formats",
-      "print the declared file formats as Markdown tables (the README's); with --json as JSON");
+      "print the declared file formats as Markdown tables (those of docs/formats.md); with --json "
+      "as JSON");
   po::variables_map vm;
   if (!ParseCommand(args, options, {{"file", "FILE", "a uavsec HDF5 file"}}, &vm)) return kExitOk;
   if (vm.count("formats")) {

@@ -1,7 +1,7 @@
 # Every dependency of the build with its minimum version, found the standard CMake way, so that
 # a prefix or module install is found through CMAKE_PREFIX_PATH, <Package>_DIR or <Package>_ROOT
-# (README: Building without root). With -DUAVSEC_CHECK_DEPENDENCIES=ON nothing is required:
-# each one missing is printed as "uavsec-missing: NAME >= VERSION (HINT)", all found as
+# (docs/install.md: Building without root). With -DUAVSEC_CHECK_DEPENDENCIES=ON nothing is
+# required: each one missing is printed as "uavsec-missing: NAME >= VERSION (HINT)", all found as
 # "uavsec-dependencies: all found", and the configure stops there (scripts/build --check).
 
 option(UAVSEC_CHECK_DEPENDENCIES "Only report the missing dependencies, configure nothing" OFF)

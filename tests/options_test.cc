@@ -1,7 +1,7 @@
 // The options tables (options.h) through every surface in process: IsValid on the structs, the
 // command-line flags (apps/cli_common.cc's Parse and cli.h's flag templates, as the commands use
 // them) and campaign files (ReadCampaignFile). The expected ranges are written out here from the
-// documented limits (README, --help), not read from the tables.
+// documented limits (--help, docs/campaigns.md), not read from the tables.
 #include "uavsec/options.h"
 
 #include <gtest/gtest.h>
@@ -173,7 +173,7 @@ TEST(Options, EmptyCampaignFileAndDefaultFlagsGiveTheSameOptions) {
     EXPECT_EQ(o->precision, defaults.precision);
     EXPECT_EQ(o->isa, defaults.isa);
   }
-  // The documented defaults (README, campaign section and evaluate's usage).
+  // The documented defaults (evaluate's usage).
   EXPECT_EQ(defaults.samples_per_slot, 1'000'000);
   EXPECT_EQ(defaults.flights, 10'000);
   EXPECT_EQ(defaults.rel_stderr, 0.0);

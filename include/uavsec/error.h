@@ -19,7 +19,7 @@ class FileError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// Exit codes of the command-line programs (documented in README.md).
+// Exit codes of the command-line programs (documented in docs/cli.md).
 inline constexpr int kExitOk = 0;
 inline constexpr int kExitInternal = 1;
 inline constexpr int kExitInvalidInput = 2;

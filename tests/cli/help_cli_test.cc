@@ -1,5 +1,5 @@
 // `uavsec help COMMAND [ACTION]` and `uavsec COMMAND [ACTION] --help`: the same text, positional
-// arguments under the names the README gives them, clear errors for what does not exist.
+// arguments under the names docs/cli.md gives them, clear errors for what does not exist.
 #include <gtest/gtest.h>
 
 #include <algorithm>

@@ -303,7 +303,7 @@ TEST_F(InputCli, EvaluateAndCampaignRunEvaluateWithTheSameDefaults) {
   for (const char* name : {"precision", "kernel_isa"}) {
     EXPECT_EQ(h5::ReadStringAttribute(ge, name), h5::ReadStringAttribute(gc, name)) << name;
   }
-  // README: 1e6 samples per slot, 10,000 flights, no precision target, double precision.
+  // evaluate --help: 1e6 samples per slot, 10,000 flights, no precision target, double precision.
   EXPECT_EQ(h5::ReadIntAttribute(ge, "samples_per_slot"), 1'000'000);
   EXPECT_EQ(h5::ReadIntAttribute(ge, "flights_requested"), 10'000);
   EXPECT_EQ(h5::ReadDoubleAttribute(ge, "rel_stderr_target"), 0.0);

@@ -232,7 +232,7 @@ TEST(Planner, OwnStartsReachTheBestOfAllStartsOnTheRestOfTheGridAndOffPaper) {
   }
   // E near S (42 m away): only a jamming UAV over S hears more than E; every own start but the
   // best-effort path with mean jamming ends at EE 0 there. (At T = 120 s with E at (30, -30) m
-  // the own starts reach 0.989 of the NP/T design as a start: see the README.)
+  // the own starts reach 0.989 of the NP/T design as a start: see docs/planner.md.)
   cases.push_back({{"dt_s", 1.0}, {"t_s", 80.0}, {"eve_x_m", 30.0}, {"eve_y_m", 30.0}});
   PlannerOptions options;
   options.threads = 2;

@@ -21,7 +21,7 @@ struct Sweep {
 };
 
 // A campaign file, resolved: the base scenario (file + overrides), the sweeps, the algorithms,
-// the Monte Carlo settings and the replications. See data/campaigns/ and README.md.
+// the Monte Carlo settings and the replications. See data/campaigns/ and docs/campaigns.md.
 struct Campaign {
   std::string name;
   std::string source_path;  // the campaign file

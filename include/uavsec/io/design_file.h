@@ -38,11 +38,11 @@ void WriteDesignContents(const h5::Object& root, const Scenario& s, const std::s
                          const PlanResult& plan);
 
 // The plan's termination, block diagnostics and (group `starts/`) every start it ran with its
-// bound and exact EE, iterations and termination, and which won (see README "Design files").
+// bound and exact EE, iterations and termination, and which won (see docs/planner.md).
 void WritePlanDiagnostics(const h5::Object& root, const PlanSummary& summary);
 
 // Writes the design file of `uavsec plan` atomically: a failed or killed run leaves no file at
-// `path`. The schema is documented in README.md ("Design files").
+// `path`. The schema is documented in docs/formats.md.
 void WriteDesignFile(const std::string& path, const Scenario& s, const std::string& algorithm,
                      const PlanResult& plan);
 

@@ -10,7 +10,7 @@
 #include "uavsec/io/hdf5_interface.h"
 
 // The declared layout of every uavsec file kind: one table per kind, one row per object. `uavsec
-// info` describes files by these tables, `uavsec info --formats` prints them (the README's format
+// info` describes files by these tables, `uavsec info --formats` prints them (docs/formats.md's
 // tables are that output), and CheckConformance holds a file against them.
 namespace uavsec::format {
 
@@ -57,7 +57,7 @@ const FormatEntry* Find(std::string_view format, std::string_view path,
 // the file conforms. A file of another format version gets one line saying so.
 std::vector<std::string> CheckConformance(const h5::Object& root);
 
-// The tables as Markdown, one per table (the README's section on file formats).
+// The tables as Markdown, one per table (docs/formats.md's tables).
 std::string FormatsMarkdown();
 
 }  // namespace uavsec::format

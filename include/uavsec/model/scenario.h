@@ -138,7 +138,7 @@ double ParseScenarioNumber(std::string_view key, std::string_view text);
 // True if `key` is a scenario key.
 bool IsScenarioKey(std::string_view key);
 
-// The allowed range of `key` as text, "[1, 200]" or "(0, 1]" (messages, --help, README).
+// The allowed range of `key` as text, "[1, 200]" or "(0, 1]" (messages, --help, docs/model.md).
 std::string RangeText(const ScenarioKey& key);
 
 inline double DbToLinear(double db) { return std::pow(10.0, db / 10.0); }

@@ -363,22 +363,15 @@ std::string PublishJob(const Campaign& c, const Job& job, const std::string& pat
 }
 
 // Wall time of a truth model's evaluation over the paper's, per sample, and of each E position
-// under an uncertain E (E's links sampled again), measured with the vectorized truth kernel by
-// `uavsec evaluate` on one thread at nice 19 on a loaded 2-core VM, on robustness.ini's P&T design
-// (200 slots x 1e6 samples, two rounds interleaved): paper 3.6 s, S-U Rician K = 0 or 20 dB
-// 9.1 s (2.5x), truth_kappa = 3 6.2 s (1.7x), 10 E positions +31.5 s (0.87x the paper's each).
-// The Rician factor stands for every truth model (the largest). With these robustness.ini is
-// estimated at 49 min on 1 thread (3.8 h with the scalar kernel's 12 and 4.2), an uncertain-E
-// job at 3.1 min against 5.3 min measured above: the factors are relative, and the paper kernel
-// itself ran at 1.8e-8 s per sample on that loaded VM against the 1e-8 assumed below. Fixed
-// per-slot and per-position costs (the Rician exact rates by quadrature) weigh more at few
-// samples: a reduced run (65536 samples per slot, 1 thread, nice 19) took 9.2 min against an
-// estimate of 3.2 min. For the estimate only.
+// under an uncertain E (E's links sampled again, a little under one paper evaluation each), as
+// measured with the vectorized truth kernel (CHANGELOG.md has the timings). The Rician factor, the
+// largest, stands for every truth model. For the estimate only: fixed per-slot and per-position
+// costs (the Rician exact rates by quadrature) make runs with few samples slower than estimated.
 constexpr double kTruthKernelSlowdown = 2.5;
 constexpr double kEvePositionSlowdown = 0.9;
 
 // Predicted seconds of one job from the planning benchmark and the kernel's throughput on one
-// core of this machine kind (see README); a rough guide, not a promise.
+// core of this machine kind (bench/plan_bench, bench/sample_bench); a rough guide, not a promise.
 // A design is planned once per point (replication 0's job carries it), with the prerequisites that
 // are not the campaign's own jobs.
 double EstimateJobSeconds(const Campaign& c, const Job& job) {
