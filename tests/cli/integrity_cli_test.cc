@@ -112,6 +112,51 @@ TEST_F(IntegrityCli, EvaluateOfAnUnchangedDesignSucceeds) {
   EXPECT_TRUE(Temporaries(dir_).empty());
 }
 
+// Values kept in another file (HDF5 external storage, a virtual dataset, an external link; made
+// with h5py) are beyond the checksums and beyond evaluate's copy of the design: the other file
+// could change while evaluate runs, and its result describe numbers the design no longer holds.
+// Every reader refuses them, naming the dataset.
+TEST_F(IntegrityCli, DataKeptInAnotherFileIsRefused) {
+  const std::string design = Path("design.h5"), source = Path("source.h5"), raw = Path("q.raw");
+  Plan(design);
+  // q_m's values, copied to source.h5 and taken out of the design.
+  const std::vector<std::string> take_q_m = {
+      "f = h5py.File('" + design + "', 'r+')", "q = f['q_m'][...]", "del f['q_m']",
+      "s = h5py.File('" + source + "', 'w')",  "s['q_m'] = q",      "s.close()"};
+  const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
+      {{"q.tofile('" + raw + "')",
+        "f.create_dataset('q_m', shape=q.shape, dtype='<f8', external=[('" + raw +
+            "', 0, q.nbytes)])"},
+       "dataset 'q_m' of " + design + " keeps its values in another file (external storage)"},
+      {{"layout = h5py.VirtualLayout(shape=q.shape, dtype='<f8')",
+        "layout[...] = h5py.VirtualSource('" + source + "', 'q_m', shape=q.shape)",
+        "f.create_virtual_dataset('q_m', layout)"},
+       "dataset 'q_m' of " + design + " keeps its values in another file (a virtual dataset)"},
+      {{"f['q_m'] = h5py.ExternalLink('" + source + "', 'q_m')"},
+       "'q_m' in " + design + " is a link to another file"},
+  };
+  const std::string planned = ReadWhole(design);
+  for (const auto& [edit, says] : cases) {
+    std::ofstream(design, std::ios::binary | std::ios::trunc) << planned;
+    std::vector<std::string> program = take_q_m;
+    program.insert(program.end(), edit.begin(), edit.end());
+    program.push_back("f.close()");
+    const auto python = testing::RunH5py(program);
+    ASSERT_EQ(python.exit_code, 0) << python.err;
+    const std::string edited = ReadWhole(design);
+    for (const std::string& command :
+         {"info " + design, "info --check " + design,
+          "evaluate " + design + " --samples-per-slot 1000 --flights 10 --quiet"}) {
+      const auto r = RunCli(command);
+      EXPECT_EQ(r.exit_code, 3) << command << ": " << r.err;
+      EXPECT_NE(r.err.find(says), std::string::npos) << command << ": " << r.err;
+      EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    }
+    EXPECT_EQ(ReadWhole(design), edited);
+    EXPECT_TRUE(Temporaries(dir_).empty());
+  }
+}
+
 TEST_F(IntegrityCli, SigintAndSigtermRemoveTheTemporaryAndKillTheProcess) {
   for (int sig : {SIGINT, SIGTERM}) {
     const std::string design = Path("design" + std::to_string(sig) + ".h5");

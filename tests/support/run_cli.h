@@ -28,18 +28,41 @@ inline std::string ReadWhole(const std::string& path) {
   return s.str();
 }
 
-// Runs the uavsec binary with `args` (a shell-quoted string) and captures its streams.
-inline CliResult RunCli(const std::string& args) {
+// Runs the shell command `command` and captures its streams.
+inline CliResult RunCommand(const std::string& command) {
   const auto dir = std::filesystem::temp_directory_path();
   const std::string tag = std::to_string(::getpid()) + "_" + std::to_string(std::rand());
   const std::string out = (dir / ("uavsec_out_" + tag)).string();
   const std::string err = (dir / ("uavsec_err_" + tag)).string();
-  std::string command = UAVSEC_CLI;  // appended in place, as SourcePath below
-  command += " " + args + " >" + out + " 2>" + err;
-  const int status = std::system(command.c_str());
+  const std::string redirected = command + " >" + out + " 2>" + err;
+  const int status = std::system(redirected.c_str());
   CliResult r{WIFEXITED(status) ? WEXITSTATUS(status) : -1, ReadWhole(out), ReadWhole(err)};
   std::filesystem::remove(out);
   std::filesystem::remove(err);
+  return r;
+}
+
+// Runs the uavsec binary with `args` (a shell-quoted string) and captures its streams.
+inline CliResult RunCli(const std::string& args) {
+  std::string command = UAVSEC_CLI;  // appended in place, as SourcePath below
+  command += " " + args;
+  return RunCommand(command);
+}
+
+// Runs a Python program, one line per entry, with the system's python3 and h5py and numpy
+// imported (scripts/install-deps): for edits uavsec's own HDF5 interface cannot make, as a
+// user's h5py makes them (checksums intact).
+inline CliResult RunH5py(const std::vector<std::string>& lines) {
+  const std::string path = (std::filesystem::temp_directory_path() /
+                            ("uavsec_h5py_" + std::to_string(::getpid()) + ".py"))
+                               .string();
+  {
+    std::ofstream script(path);
+    script << "import h5py\nimport numpy as np\n";
+    for (const std::string& line : lines) script << line << "\n";
+  }
+  const CliResult r = RunCommand("/usr/bin/python3 " + path);
+  std::filesystem::remove(path);
   return r;
 }
 

@@ -181,6 +181,19 @@ void WriteAttributeRaw(const Object& obj, const std::string& name, hid_t mem_typ
         "cannot write attribute '" + name + "' of " + obj.path());
 }
 
+// An external (or user-defined) link leads into another file, which could change while uavsec
+// reads it and which evaluate's copy of the file does not hold; hard and soft links stay inside.
+void RequireLinkInFile(const Object& parent, const std::string& name) {
+  if (name == ".") return;
+  H5L_info_t info;
+  Check(H5Lget_info(parent.id(), name.c_str(), &info, H5P_DEFAULT),
+        "cannot look up '" + name + "' in " + parent.path());
+  if (info.type != H5L_TYPE_HARD && info.type != H5L_TYPE_SOFT) {
+    Fail("'" + name + "' in " + parent.path() +
+         " is a link to another file: uavsec reads only objects the file itself holds");
+  }
+}
+
 // Opens a scalar attribute (one element: reading more would overrun the caller's buffer).
 ScopedId OpenAttribute(const Object& obj, const std::string& name) {
   const htri_t exists = H5Aexists(obj.id(), name.c_str());
@@ -247,11 +260,28 @@ void WriteNumericDataset(const Object& parent, const std::string& name, const st
   WriteUnits(parent, name, units);
 }
 
+// A dataset whose values live in another file (external storage, a virtual dataset) could
+// change while uavsec reads it, unseen by the checksums and by evaluate's copy of the file.
+void RequireDataInFile(const Object& parent, const std::string& name, hid_t set) {
+  const ScopedId dcpl{
+      Check(H5Dget_create_plist(set), "cannot read dataset '" + name + "' of " + parent.path()),
+      H5Pclose};
+  const char* kind = H5Pget_layout(dcpl.id) == H5D_VIRTUAL ? "a virtual dataset"
+                     : H5Pget_external_count(dcpl.id) != 0 ? "external storage"
+                                                           : nullptr;
+  if (kind) {
+    Fail("dataset '" + name + "' of " + parent.path() + " keeps its values in another file (" +
+         kind + "): uavsec reads only data the file itself holds");
+  }
+}
+
 ScopedId OpenDataset(const Object& parent, const std::string& name) {
   if (!Exists(parent, name)) Fail(parent.path() + " has no dataset '" + name + "'");
-  return ScopedId{Check(H5Dopen2(parent.id(), name.c_str(), H5P_DEFAULT),
-                        "cannot open dataset '" + name + "' in " + parent.path()),
-                  H5Dclose};
+  ScopedId set{Check(H5Dopen2(parent.id(), name.c_str(), H5P_DEFAULT),
+                     "cannot open dataset '" + name + "' in " + parent.path()),
+               H5Dclose};
+  RequireDataInFile(parent, name, set.id);
+  return set;
 }
 
 std::vector<std::uint64_t> DatasetDims(hid_t set, const std::string& what) {
@@ -419,6 +449,7 @@ Object OpenGroup(const Object& parent, const std::string& name) {
 bool Exists(const Object& parent, const std::string& name) {
   const htri_t exists = H5Lexists(parent.id(), name.c_str(), H5P_DEFAULT);
   if (exists < 0) FailCall("cannot look up '" + name + "' in " + parent.path());
+  if (exists > 0) RequireLinkInFile(parent, name);
   return exists > 0;
 }
 
@@ -675,6 +706,7 @@ const char* TypeName(TypeClass t) {
 }
 
 ChildInfo DescribeChild(const Object& parent, const std::string& name) {
+  RequireLinkInFile(parent, name);
   H5O_info_t info;
   Check(H5Oget_info_by_name2(parent.id(), name.c_str(), &info, H5O_INFO_BASIC, H5P_DEFAULT),
         "cannot read '" + name + "' in " + parent.path());
@@ -696,6 +728,7 @@ ChildInfo DescribeChild(const Object& parent, const std::string& name) {
 }
 
 Object OpenObject(const Object& parent, const std::string& name) {
+  RequireLinkInFile(parent, name);
   return Object(Check(H5Oopen(parent.id(), name.c_str(), H5P_DEFAULT),
                       "cannot open '" + name + "' in " + parent.path()),
                 parent.path() + "/" + name);
@@ -931,6 +964,7 @@ void VerifyGroup(const Object& group, int depth) {
   if (depth > 16) Fail(group.path() + " is nested too deeply: the file is corrupted");
   VerifyAttributes(group);
   for (const std::string& child : ListChildren(group)) {
+    RequireLinkInFile(group, child);
     H5O_info_t info;
     Check(H5Oget_info_by_name2(group.id(), child.c_str(), &info, H5O_INFO_BASIC, H5P_DEFAULT),
           "cannot read '" + child + "' in " + group.path());
