@@ -60,6 +60,11 @@ int EvaluateCommand(const std::vector<std::string>& args) {
                          "; the rates of a negative power are undefined, even with "
                          "--allow-infeasible");
       }
+      if (!std::isfinite(v.value)) {
+        throw InputError("'" + path + "': " + v.Describe() +
+                         ": beyond the largest double, it cannot be recorded, even with "
+                         "--allow-infeasible");
+      }
     }
     if (!quiet) {
       std::fprintf(stderr,

@@ -322,6 +322,46 @@ TEST_F(EvaluateCli, RefusesInfeasibleDesignsUnlessAllowed) {
   }
 }
 
+// A point 1e300 m east (q[50] of NP/T at T = 60 s): --allow-infeasible records the steps to and
+// from it as they are, |q[50] - q[49]| and |q[51] - q[50]| (std::hypot of the file's
+// coordinates), not inf. Points +-1.7e308 m apart are a step beyond the largest double: refused.
+TEST_F(EvaluateCli, AFarOffPointIsRecordedWithItsFiniteViolation) {
+  std::vector<double> q;
+  const std::string far = Corrupt(design_, (dir_ / "far.h5").string(), [&](const h5::Object& f) {
+    h5::DoubleArray a = h5::ReadDoubleDataset(f, "q_m");
+    a.data[100] += 1e300;  // row-major N+1 x 2: x of row 50
+    q = a.data;
+    h5::WriteDataset(f, "q_m", a.data, a.dims, "m");
+  });
+  auto r = RunCli("evaluate " + far + " --samples-per-slot 1000 --allow-infeasible --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const h5::Object root = h5::OpenFile(far, false);
+  const h5::Object g = h5::OpenGroup(root, "evaluation");
+  EXPECT_EQ(h5::ReadIntAttribute(g, "design_feasible"), 0);
+  EXPECT_EQ(h5::ReadIntDataset(g, "violation_slot"), (std::vector<std::int64_t>{50, 51}));
+  const std::vector<double> value = h5::ReadDoubleDataset(g, "violation_value").data;
+  ASSERT_EQ(value.size(), 2u);
+  EXPECT_DOUBLE_EQ(value[0], std::hypot(q[100] - q[98], q[101] - q[99]));
+  EXPECT_DOUBLE_EQ(value[1], std::hypot(q[102] - q[100], q[103] - q[101]));
+  EXPECT_GT(value[0], 0.99e300);
+
+  const std::string beyond =
+      Corrupt(design_, (dir_ / "beyond.h5").string(), [](const h5::Object& f) {
+        h5::DoubleArray a = h5::ReadDoubleDataset(f, "q_m");
+        a.data[100] = 1.7e308, a.data[102] = -1.7e308;  // |q[51] - q[50]| > 3.4e308
+        h5::WriteDataset(f, "q_m", a.data, a.dims, "m");
+      });
+  const std::string before = ReadWhole(beyond);
+  r = RunCli("evaluate " + beyond + " --samples-per-slot 1000 --allow-infeasible --quiet");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("mobility (1), |q[n] - q[n-1]| in slot 51: inf m > 20 m: beyond the "
+                       "largest double"),
+            std::string::npos)
+      << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_EQ(ReadWhole(beyond), before);
+}
+
 // A truth model: the fading drawn differs from the paper's, the bound failing is a finding
 // printed on stderr (exit 0), and the evaluation group records the truth keys and the findings;
 // the file conforms to the declared format.

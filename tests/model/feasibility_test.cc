@@ -57,6 +57,31 @@ TEST(Feasibility, AKilometreJumpViolatesMobilityOnBothItsSegments) {
   }
 }
 
+// A point 1e300 m away violates by about 1e300 m, not by inf: squaring its distance would
+// overflow, and an infeasible design evaluated anyway records these values.
+TEST(Feasibility, AFarOffPointViolatesByFiniteAmounts) {
+  const Scenario s = MakeScenario({{"a_max_mps2", 2.0}});
+  Design d = MeanPowerLine(s);
+  d.q_m(50, 0) = 1e300;  // x = 50 m elsewhere: 1e300 - 50 rounds to 1e300
+  const FeasibilityReport r = CheckFeasibility(s, d);
+  ASSERT_FALSE(r.Feasible());
+  int mobility = 0, acceleration = 0;
+  for (const ConstraintViolation& v : r.violations) {
+    EXPECT_TRUE(std::isfinite(v.value)) << v.Describe();
+    if (v.constraint == "mobility (1), |q[n] - q[n-1]|") {
+      ++mobility;
+      EXPECT_EQ(v.value, 1e300) << v.Describe();  // |(1e300 - 50, 8)| m
+    }
+    // |q[51] - 2 q[50] + q[49]|: x = 50 - 2e300 + 50, y = 0.
+    if (v.constraint.ends_with("at n = 50")) {
+      ++acceleration;
+      EXPECT_DOUBLE_EQ(v.value, 2e300) << v.Describe();
+    }
+  }
+  EXPECT_EQ(mobility, 2) << r.Summary();
+  EXPECT_EQ(acceleration, 1) << r.Summary();
+}
+
 TEST(Feasibility, AWrongEndPointIsNamedWithItsDistance) {
   const Scenario s = MakeScenario({});
   Design d = MeanPowerLine(s);

@@ -2,6 +2,7 @@
 #define UAVSEC_MODEL_DESIGN_H_
 
 #include <Eigen/Core>
+#include <cmath>
 #include <string>
 
 #include "uavsec/model/scenario.h"
@@ -35,6 +36,10 @@ struct DesignMetrics {
 };
 
 DesignMetrics ComputeMetrics(const Scenario& s, const Design& d);
+
+// The length (m) of a horizontal displacement, by std::hypot: finite where the squares of
+// norm() overflow (a point of a hand-edited design 1e300 m away), NaN for NaN coordinates.
+inline double LengthM(const Eigen::RowVector2d& v) { return std::hypot(v[0], v[1]); }
 
 // Speed of each slot, |q[n] - q[n-1]| / dt.
 Eigen::VectorXd SlotSpeeds(const Scenario& s, const Eigen::Matrix<double, Eigen::Dynamic, 2>& q_m);

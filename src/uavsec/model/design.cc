@@ -21,7 +21,7 @@ Eigen::VectorXd SlotAccelerations(const Scenario& s,
   Eigen::VectorXd accel(n + 1);
   for (Eigen::Index i = 0; i <= n; ++i) {
     const auto prev = q_m.row(i == 0 ? 0 : i - 1), next = q_m.row(i == n ? n : i + 1);
-    accel[i] = (next - 2.0 * q_m.row(i) + prev).norm() / (s.slot_s * s.slot_s);
+    accel[i] = LengthM(next - 2.0 * q_m.row(i) + prev) / (s.slot_s * s.slot_s);
   }
   return accel;
 }

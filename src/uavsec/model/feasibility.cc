@@ -35,15 +35,16 @@ FeasibilityReport CheckFeasibility(const Scenario& s, const Design& d, double re
         "slots");
     return r;
   }
-  // (2), as the distance from the prescribed point (m).
+  // (2), as the distance from the prescribed point (m). Lengths of the design are LengthM's: a
+  // point 1e300 m away violates by 1e300 m, not by inf.
   const double end_tol_m = rel_tol * std::max(1.0, s.q0_m.norm() + s.qf_m.norm());
-  const double d0_m = (d.q_m.row(0).transpose() - s.q0_m).norm();
-  const double df_m = (d.q_m.row(n).transpose() - s.qf_m).norm();
+  const double d0_m = LengthM(d.q_m.row(0) - s.q0_m.transpose());
+  const double df_m = LengthM(d.q_m.row(n) - s.qf_m.transpose());
   if (!(d0_m <= end_tol_m)) add("initial point q[0] = q0 (2), distance from q0", 0, d0_m, 0, "m");
   // (1): |q[n] - q[n-1]| <= Vmax dt.
   const double step_limit_m = s.MaxStepM();
   for (int i = 0; i < n; ++i) {
-    const double step_m = (d.q_m.row(i + 1) - d.q_m.row(i)).norm();
+    const double step_m = LengthM(d.q_m.row(i + 1) - d.q_m.row(i));
     if (!(step_m <= step_limit_m * (1.0 + rel_tol))) {
       add("mobility (1), |q[n] - q[n-1]|", i + 1, step_m, step_limit_m, "m");
     }
