@@ -176,6 +176,7 @@ int InfoCommand(const std::vector<std::string>& args) {
   if (!h5::HasAttribute(root, "format")) {
     throw FileError("'" + path + "' is an HDF5 file but not a uavsec file (no 'format' attribute)");
   }
+  format::RequireKnownFormatVersion(root);  // the tables that describe it are of these versions
   if (vm.count("check")) {
     const std::vector<std::string> problems = format::CheckConformance(root);
     for (const std::string& p : problems) std::printf("%s: %s\n", path.c_str(), p.c_str());

@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <numeric>
 #include <set>
 #include <thread>
 
@@ -115,6 +116,31 @@ class CampaignIntegrity : public ::testing::Test {
     return out;
   }
 
+  // An edit of a job file of a finished campaign (in a copy of `dir` named after it), and what
+  // `campaign run` (resuming) and `campaign merge` say when they refuse it.
+  struct JobDamage {
+    std::string name, run_says, merge_says;
+    std::function<void(const fs::path& jobs)> apply;
+  };
+  // Each damage on its own copy of `dir` (the tiny campaign, Tiny()): resume and merge refuse it
+  // with exit 3, and merge leaves no file.
+  static void ExpectResumeAndMergeRefuse(const std::string& dir,
+                                         const std::vector<JobDamage>& damages) {
+    for (const JobDamage& d : damages) {
+      const std::string copy = dir + "_" + d.name;
+      fs::copy(dir, copy, fs::copy_options::recursive);
+      d.apply(fs::path(copy) / "jobs");
+      auto r = RunCli("campaign run " + Tiny() + " --out " + copy + " --quiet");
+      EXPECT_EQ(r.exit_code, 3) << d.name << ": " << r.err;
+      EXPECT_NE(r.err.find(d.run_says), std::string::npos) << d.name << ": " << r.err;
+      EXPECT_NE(r.err.find("job-00000"), std::string::npos) << r.err;
+      r = RunCli("campaign merge " + copy + " --out " + copy + ".h5");
+      EXPECT_EQ(r.exit_code, 3) << d.name << ": " << r.err;
+      EXPECT_NE(r.err.find(d.merge_says), std::string::npos) << d.name << ": " << r.err;
+      EXPECT_FALSE(fs::exists(copy + ".h5")) << d.name;
+    }
+  }
+
   static fs::path* root_;
 };
 fs::path* CampaignIntegrity::root_ = nullptr;
@@ -216,57 +242,168 @@ TEST_F(CampaignIntegrity, ResumeRefusesForeignOrDamagedJobFiles) {
   const std::string dir = Dir("mine"), other = Dir("theirs");
   ASSERT_EQ(RunCli("campaign run " + Tiny() + " --out " + dir + " --quiet").exit_code, 0);
   ASSERT_EQ(RunCli("campaign run " + Tiny(8) + " --out " + other + " --quiet").exit_code, 0);
-  struct Damage {
-    std::string name, run_says, merge_says;
-    std::function<void(const fs::path& jobs)> apply;
+  ExpectResumeAndMergeRefuse(
+      dir, {
+               {"foreign", "belongs to another campaign", "belongs to another campaign",
+                [&](const fs::path& jobs) {
+                  fs::copy_file(fs::path(other) / "jobs" / "job-000001.h5", jobs / "job-000001.h5",
+                                fs::copy_options::overwrite_existing);
+                }},
+               {"renamed", "is damaged (job_id 1", "is damaged: it holds job id 1",
+                [](const fs::path& jobs) {
+                  fs::rename(jobs / "job-000001.h5", jobs / "job-000000.h5");
+                }},
+               {"truncated", "is truncated or corrupted", "is truncated or corrupted",
+                [](const fs::path& jobs) {
+                  fs::resize_file(jobs / "job-000001.h5",
+                                  fs::file_size(jobs / "job-000001.h5") / 2);
+                }},
+               // Edits through the HDF5 library keep every checksum valid; the contents must still
+               // follow from the job's own design and samples.
+               {"unevaluated", "status ok without its evaluation group",
+                "status ok without its evaluation group",
+                [](const fs::path& jobs) {
+                  const h5::Object f = h5::OpenFile((jobs / "job-000001.h5").string(), true);
+                  h5::DeleteLink(f, "evaluation");
+                }},
+               {"edited", "ee_ergodic_bits_per_j does not follow from its per-slot rates",
+                "ee_ergodic_bits_per_j does not follow from its per-slot rates",
+                [](const fs::path& jobs) {
+                  const h5::Object f = h5::OpenFile((jobs / "job-000001.h5").string(), true);
+                  const h5::Object g = h5::OpenGroup(f, "evaluation");
+                  h5::WriteAttribute(g, "ee_ergodic_bits_per_j", 1e9);
+                }},
+               {"re-evaluated", "evaluated with another seed, stream or sample count",
+                "evaluated with another seed, stream or sample count",
+                [](const fs::path& jobs) {
+                  const auto r = RunCli("evaluate " + (jobs / "job-000001.h5").string() +
+                                        " --samples-per-slot 2000 --stream 0 --seed 7 --quiet");
+                  ASSERT_EQ(r.exit_code, 0) << r.err;
+                }},
+           });
+}
+
+// Job files edited through HDF5 (uavsec's interface or h5py: checksums intact) in ways the
+// checks of ResumeRefusesForeignOrDamagedJobFiles did not see: format versions outside 1 to 2,
+// an evaluation again with another seed (stream and sample count the campaign's), per-slot
+// rates cut to 4 slots with the EE made to follow from them (EE = B dt sum of the secrecy
+// rates / E), an ok job without its design, a design whose values are in another file.
+TEST_F(CampaignIntegrity, JobFilesEditedThroughHdf5AreRefusedByResumeAndMerge) {
+  const std::string dir = Dir("edited");
+  ASSERT_EQ(RunCli("campaign run " + Tiny() + " --out " + dir + " --quiet").exit_code, 0);
+  const auto job = [](const fs::path& jobs) { return (jobs / "job-000001.h5").string(); };
+  const auto version = [&](const std::string& group, std::int64_t v) {
+    return [=](const fs::path& jobs) {
+      const h5::Object f = h5::OpenFile(job(jobs), true);
+      h5::WriteAttribute(h5::OpenObject(f, group), "format_version", v);
+    };
   };
-  const std::vector<Damage> damages = {
-      {"foreign", "belongs to another campaign", "belongs to another campaign",
-       [&](const fs::path& jobs) {
-         fs::copy_file(fs::path(other) / "jobs" / "job-000001.h5", jobs / "job-000001.h5",
-                       fs::copy_options::overwrite_existing);
-       }},
-      {"renamed", "is damaged (job_id 1", "is damaged: it holds job id 1",
-       [](const fs::path& jobs) { fs::rename(jobs / "job-000001.h5", jobs / "job-000000.h5"); }},
-      {"truncated", "is truncated or corrupted", "is truncated or corrupted",
-       [](const fs::path& jobs) {
-         fs::resize_file(jobs / "job-000001.h5", fs::file_size(jobs / "job-000001.h5") / 2);
-       }},
-      // Edits through the HDF5 library keep every checksum valid; the contents must still
-      // follow from the job's own design and samples.
-      {"unevaluated", "status ok without its evaluation group",
-       "status ok without its evaluation group",
-       [](const fs::path& jobs) {
-         const h5::Object f = h5::OpenFile((jobs / "job-000001.h5").string(), true);
-         h5::DeleteLink(f, "evaluation");
-       }},
-      {"edited", "ee_ergodic_bits_per_j does not follow from its per-slot rates",
-       "ee_ergodic_bits_per_j does not follow from its per-slot rates",
-       [](const fs::path& jobs) {
-         const h5::Object f = h5::OpenFile((jobs / "job-000001.h5").string(), true);
-         const h5::Object g = h5::OpenGroup(f, "evaluation");
-         h5::WriteAttribute(g, "ee_ergodic_bits_per_j", 1e9);
-       }},
-      {"re-evaluated", "evaluated with another seed, stream or sample count",
-       "evaluated with another stream or sample count",
-       [](const fs::path& jobs) {
-         const auto r = RunCli("evaluate " + (jobs / "job-000001.h5").string() +
-                               " --samples-per-slot 2000 --stream 0 --seed 7 --quiet");
+  std::vector<JobDamage> damages;
+  for (std::int64_t v : {-1, 0, 99}) {
+    const std::string says = "job-000001.h5' has format version " + std::to_string(v) +
+                             "; this uavsec reads versions 1 to 2";
+    damages.push_back({"version" + std::to_string(v), says, says, version(".", v)});
+  }
+  const std::string evaluation_says =
+      "job-000001.h5/evaluation' has format version 99; this uavsec reads versions 1 to 2";
+  damages.push_back({"evaluation99", evaluation_says, evaluation_says, version("evaluation", 99)});
+  damages.push_back(
+      {"reseeded", "evaluated with another seed, stream or sample count",
+       "evaluated with another seed, stream or sample count", [&](const fs::path& jobs) {
+         const auto r = RunCli("evaluate " + job(jobs) +
+                               " --samples-per-slot 65536 --stream 0 --seed 8 --quiet");
          ASSERT_EQ(r.exit_code, 0) << r.err;
-       }},
+       }});
+  damages.push_back({"shortened", "does not have the shape of", "does not have the shape of",
+                     [&](const fs::path& jobs) {
+                       const h5::Object f = h5::OpenFile(job(jobs), true);
+                       const h5::Object g = h5::OpenGroup(f, "evaluation");
+                       std::vector<double> secrecy;
+                       for (const char* name : {"rate_u_mc", "rate_e_mc", "secrecy_ergodic_mc"}) {
+                         std::vector<double> v = h5::ReadDoubleDataset(g, name).data;
+                         v.resize(4);
+                         h5::WriteDataset(g, name, v, {4}, "bit/s/Hz");
+                         secrecy = v;  // the last: secrecy_ergodic_mc
+                       }
+                       const double bits = h5::ReadDoubleAttribute(f, "bandwidth_hz") *
+                                           h5::ReadDoubleAttribute(f, "dt_s") *
+                                           std::accumulate(secrecy.begin(), secrecy.end(), 0.0);
+                       h5::WriteAttribute(g, "ee_ergodic_bits_per_j",
+                                          bits / h5::ReadDoubleAttribute(f, "energy_j_total"));
+                     }});
+  damages.push_back({"designless", "status ok or an evaluation without its design",
+                     "status ok or an evaluation without its design", [&](const fs::path& jobs) {
+                       const h5::Object f = h5::OpenFile(job(jobs), true);
+                       for (const char* name : {"q_m", "p_s_w", "p_u_w"}) h5::DeleteLink(f, name);
+                     }});
+  damages.push_back(
+      {"external", "keeps its values in another file (external storage)",
+       "keeps its values in another file (external storage)", [&](const fs::path& jobs) {
+         const std::string raw = (jobs / "q.raw").string();
+         const auto r =
+             testing::RunH5py({"f = h5py.File('" + job(jobs) + "', 'r+')", "q = f['q_m'][...]",
+                               "del f['q_m']", "q.tofile('" + raw + "')",
+                               "f.create_dataset('q_m', shape=q.shape, dtype='<f8', external=[('" +
+                                   raw + "', 0, q.nbytes)])",
+                               "f.close()"});
+         ASSERT_EQ(r.exit_code, 0) << r.err;
+       }});
+  ExpectResumeAndMergeRefuse(dir, damages);
+}
+
+// compare reads a merged file's jobs as merge reads job files (CheckCampaignJob): an edit
+// through HDF5 (checksums intact) that merge would refuse in a job file is refused in the merged
+// file too, exit 3 with nothing written: an EE scaled by 1.5, another seed, format versions
+// outside 1 to 2, an ok job without its design, a hash that is not the identity's.
+TEST_F(CampaignIntegrity, CompareChecksTheJobsOfAMergedFileAsMergeDoes) {
+  const std::string dir = Dir("compared"), merged = dir + ".h5";
+  const std::string campaign = Campaign("compared", "P&T P/BET", 1, "65536", "12");
+  ASSERT_EQ(RunCli("campaign run " + campaign + " --out " + dir + " --quiet").exit_code, 0);
+  ASSERT_EQ(RunCli("campaign merge " + dir + " --out " + merged + " --quiet").exit_code, 0);
+  const std::string csv = Dir("compared.csv");
+  ASSERT_EQ(RunCli("campaign compare " + merged + " --csv " + csv).exit_code, 0);
+  ASSERT_TRUE(fs::remove(csv));
+  const auto at = [](const h5::Object& f, const std::string& group) {
+    return h5::OpenObject(f, group);
   };
-  for (const Damage& d : damages) {
-    const std::string copy = Dir("mine_" + d.name);
-    fs::copy(dir, copy, fs::copy_options::recursive);
-    d.apply(fs::path(copy) / "jobs");
-    auto r = RunCli("campaign run " + Tiny() + " --out " + copy + " --quiet");
-    EXPECT_EQ(r.exit_code, 3) << d.name << ": " << r.err;
-    EXPECT_NE(r.err.find(d.run_says), std::string::npos) << d.name << ": " << r.err;
-    EXPECT_NE(r.err.find("job-00000"), std::string::npos) << r.err;
-    r = RunCli("campaign merge " + copy + " --out " + copy + ".h5");
-    EXPECT_EQ(r.exit_code, 3) << d.name << ": " << r.err;
-    EXPECT_NE(r.err.find(d.merge_says), std::string::npos) << d.name << ": " << r.err;
-    EXPECT_FALSE(fs::exists(copy + ".h5")) << d.name;
+  const std::vector<std::pair<std::string, std::function<void(const h5::Object&)>>> edits = {
+      {"evaluation/ee_ergodic_bits_per_j does not follow from its per-slot rates",
+       [&](const h5::Object& f) {
+         const h5::Object g = at(f, "jobs/job-000000/evaluation");
+         h5::WriteAttribute(g, "ee_ergodic_bits_per_j",
+                            1.5 * h5::ReadDoubleAttribute(g, "ee_ergodic_bits_per_j"));
+       }},
+      {"was evaluated with another seed, stream or sample count",
+       [&](const h5::Object& f) {
+         h5::WriteAttribute(at(f, "jobs/job-000001/evaluation"), "seed", std::uint64_t{8});
+       }},
+      {"jobs/job-000001' has format version 99; this uavsec reads versions 1 to 2",
+       [&](const h5::Object& f) {
+         h5::WriteAttribute(at(f, "jobs/job-000001"), "format_version", std::int64_t{99});
+       }},
+      {"jobs/job-000000/evaluation' has format version 0; this uavsec reads versions 1 to 2",
+       [&](const h5::Object& f) {
+         h5::WriteAttribute(at(f, "jobs/job-000000/evaluation"), "format_version", std::int64_t{0});
+       }},
+      {"status ok or an evaluation without its design (q_m)",
+       [&](const h5::Object& f) {
+         for (const char* name : {"q_m", "p_s_w", "p_u_w"}) {
+           h5::DeleteLink(at(f, "jobs/job-000000"), name);
+         }
+       }},
+      {"its campaign_hash or sweep_keys are not those of its campaign_identity",
+       [&](const h5::Object& f) { h5::WriteAttribute(f, "campaign_hash", std::string("0")); }},
+  };
+  for (const auto& [says, edit] : edits) {
+    const std::string edited = Dir("compared_edited.h5");
+    fs::copy_file(merged, edited, fs::copy_options::overwrite_existing);
+    edit(h5::OpenFile(edited, true));
+    const auto r = RunCli("campaign compare " + edited + " --csv " + csv);
+    EXPECT_EQ(r.exit_code, 3) << says << ": " << r.err;
+    EXPECT_NE(r.err.find(says), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_EQ(r.out, "");
+    EXPECT_FALSE(fs::exists(csv)) << says;
   }
 }
 

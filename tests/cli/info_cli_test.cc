@@ -165,6 +165,47 @@ TEST_F(InfoFiles, CheckDoesNotJudgeOtherFormatVersions) {
       << r.out;
 }
 
+// A format version outside 1 to 2 (uavsec 0.2 wrote version 1) is a file of a newer uavsec or an
+// edit: refused (exit 3), the version found and those known named, by --check wherever it is,
+// by every listing when it is the file's own, and by the readers of each kind (evaluate,
+// compare).
+TEST_F(InfoFiles, UnknownFormatVersionsAreRefused) {
+  struct Case {
+    std::string file, group, readers;  // readers: the commands besides info that read the file
+    std::int64_t version;
+  };
+  const std::string design = Path("evaluated.h5"), merged = Path("merged.h5");
+  const std::string evaluate = "evaluate --samples-per-slot 1000 --quiet ";
+  const std::vector<Case> cases = {
+      {design, ".", evaluate, -1},
+      {design, ".", evaluate, 0},
+      {design, ".", evaluate, 99},
+      {design, "evaluation", "", 99},
+      {merged, ".", "campaign compare ", 99},
+      {merged, "jobs/job-000003", "campaign compare ", 0},
+      {merged, "jobs/job-000003/evaluation", "campaign compare ", 99},
+  };
+  for (const Case& c : cases) {
+    const std::string edited = Path("version.h5");
+    fs::copy_file(c.file, edited, fs::copy_options::overwrite_existing);
+    {
+      const h5::Object f = h5::OpenFile(edited, true);
+      h5::WriteAttribute(h5::OpenObject(f, c.group), "format_version", c.version);
+    }
+    const std::string at = c.group == "." ? edited : edited + "/" + c.group;
+    const std::string says = "'" + at + "' has format version " + std::to_string(c.version) +
+                             "; this uavsec reads versions 1 to 2";
+    std::vector<std::string> commands = {"info --check "};
+    if (c.group == ".") commands.insert(commands.end(), {"info ", "info --json "});
+    if (!c.readers.empty()) commands.push_back(c.readers);
+    for (const std::string& command : commands) {
+      const auto r = RunCli(command + edited);
+      EXPECT_EQ(r.exit_code, 3) << command << c.group << " " << c.version << ": " << r.err;
+      EXPECT_NE(r.err.find(says), std::string::npos) << command << ": " << r.err;
+    }
+  }
+}
+
 // --json on a merged file: values and shapes as the HDF5 library reads them, declared units and
 // descriptions, nested groups down to a job's evaluation.
 TEST_F(InfoFiles, JsonListsAMergedFileWithShapesTypesAndUnits) {

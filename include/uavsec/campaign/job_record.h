@@ -48,10 +48,13 @@ struct JobRecord {
   Eigen::VectorXd eve_x_m, eve_y_m, eve_ee;
   bool IsTruthModel() const { return truth_model != "paper"; }
 };
-// Throws FileError unless a job file's contents are what its writer made: a feasible design whose
-// stored EEs and energy follow from it, an evaluation group for a job with status ok, and an
+// Throws FileError unless a job's contents (a job file's root or a merged file's job group,
+// already verified: h5::VerifyContents) are what its writer made: known format versions of the
+// job and its evaluation, the shapes of CheckJobShapes, a feasible design whose stored EEs and
+// energy follow from it, a design and an evaluation group for a job with status ok, and an
 // ergodic EE that follows from its per-slot rates. Catches edits that keep the checksums.
-void CheckJobContents(const h5::Object& f, const std::string& path);
+// `where` names the job in messages ("job file 'jobs/job-000001.h5'").
+void CheckJobContents(const h5::Object& job, const std::string& where);
 // Shapes of a job's datasets against its own n_slots (a job that failed before planning has
 // none): q_m N+1 x 2, every per-slot dataset N. Throws FileError.
 void CheckJobShapes(const h5::Object& job);

@@ -5,6 +5,9 @@
 #include <string>
 #include <vector>
 
+#include "uavsec/campaign/runner.h"
+#include "uavsec/io/hdf5_interface.h"
+
 namespace uavsec {
 
 inline constexpr const char* kCampaignFormat = "uavsec-campaign";
@@ -18,6 +21,15 @@ struct MergeReport {
   // the merged file's `provenance_warning`.
   std::vector<std::string> warnings;
 };
+
+// Throws FileError unless `job` (a job file's root, or a merged file's job group, already
+// verified: h5::VerifyContents; `where` names it in messages) is job `name` ("job-000001") of
+// campaign `identity` as the campaign wrote it: of its hash, holding the job id its name gives,
+// with contents that follow from its design (CheckJobContents), evaluated with its replication's
+// seed, its scenario point's stream, the campaign's sample count and its own truth model. What
+// merge checks of every job file and compare of every job of a merged file.
+void CheckCampaignJob(const h5::Object& job, const std::string& where,
+                      const CampaignIdentity& identity, const std::string& name);
 
 // Combines the job files of one or more campaign directories (shards) into `out`, in job-id
 // order: per-job groups jobs/job-NNNNNN (copies of the job files), summary/ columns and the

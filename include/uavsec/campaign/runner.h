@@ -84,11 +84,15 @@ struct CampaignIdentity {
   std::vector<std::string> sweep_keys;  // in file order
   std::vector<std::string> algorithms;  // in file order (the fastest index of the job list)
   int replications = 0;
+  std::optional<std::uint64_t> seed;  // the campaign seed (ReplicationSeed), if stated
   std::int64_t samples_per_slot = 0;  // of every job's evaluation (0 if not stated)
   int truth_models = 1;               // per scenario point (Campaign::NumTruthModels())
   std::string text;                   // the whole file
 };
 CampaignIdentity ReadCampaignIdentity(const std::string& dir);
+// The same from the identity's text (a merged file's campaign_identity); `shown_as` names it in
+// messages ("'results.h5' (campaign_identity)").
+CampaignIdentity ParseCampaignIdentity(const std::string& text, const std::string& shown_as);
 
 }  // namespace uavsec
 

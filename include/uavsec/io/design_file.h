@@ -59,6 +59,9 @@ struct DesignFile {
 // included, are CheckFeasibility's (model/feasibility.h), which every reader applies.
 // `shown_as` names the file in messages (default: `path`).
 DesignFile ReadDesignFile(const std::string& path, const std::string& shown_as = "");
+// The same for a design already open and verified: a file's root or a merged file's job group
+// (named in messages by its path).
+DesignFile ReadDesign(const h5::Object& root);
 
 }  // namespace uavsec
 

@@ -17,6 +17,9 @@ namespace uavsec::format {
 // The format version the tables describe (of the design, job and campaign files alike; the
 // writers' constants are checked against it at compile time).
 inline constexpr std::int64_t kDeclaredFormatVersion = 2;
+// The oldest format version uavsec still reads (uavsec 0.2: variable-length strings, no
+// checksums); files of version 1 are read, not checked against the tables.
+inline constexpr std::int64_t kOldestFormatVersion = 1;
 // The declared units of a sweep key's column: the key's own (ScenarioKey::unit).
 inline constexpr std::string_view kSweepKeyUnit = "the key's (`kScenarioKeys`, `kTruthKeys`)";
 
@@ -56,6 +59,12 @@ const FormatEntry* Find(std::string_view format, std::string_view path,
 // rank, slot shape or `units` attribute that differs from its entry: one line each, empty when
 // the file conforms. A file of another format version gets one line saying so.
 std::vector<std::string> CheckConformance(const h5::Object& root);
+
+// Throws FileError unless `obj` (a file's root, a merged file's job group, an evaluation group)
+// has a `format_version` from kOldestFormatVersion to kDeclaredFormatVersion: a file of a newer
+// uavsec, or one edited by hand, would be misread. The message names the version found and the
+// versions known.
+void RequireKnownFormatVersion(const h5::Object& obj);
 
 // The tables as Markdown, one per table (the README's section on file formats).
 std::string FormatsMarkdown();

@@ -14,6 +14,7 @@
 
 #include "uavsec/campaign/merge.h"
 #include "uavsec/error.h"
+#include "uavsec/io/formats.h"
 #include "uavsec/model/scenario.h"
 #include "uavsec/model/truth.h"
 #include "uavsec/plan/algorithm.h"
@@ -247,6 +248,24 @@ Comparison CompareJobs(const std::vector<JobRecord>& jobs,
   return c;
 }
 
+namespace {
+
+// The campaign a merged file holds, from its own record of it (campaign_identity), refused when
+// the file's hash or sweep keys contradict it.
+CampaignIdentity MergedIdentity(const h5::Object& root) {
+  const std::string where = "'" + root.path() + "'";
+  CampaignIdentity identity = ParseCampaignIdentity(
+      h5::ReadStringAttribute(root, "campaign_identity"), where + " (campaign_identity)");
+  if (h5::ReadStringAttribute(root, "campaign_hash") != identity.hash ||
+      h5::ReadStringDataset(root, "sweep_keys") != identity.sweep_keys) {
+    throw FileError(where + " is damaged or edited: its campaign_hash or sweep_keys are not " +
+                    "those of its campaign_identity");
+  }
+  return identity;
+}
+
+}  // namespace
+
 Comparison CompareMergedFile(const std::string& path, double equivalence_rel) {
   const h5::Object root = h5::OpenFile(path, false);
   h5::VerifyContents(root);
@@ -254,13 +273,17 @@ Comparison CompareMergedFile(const std::string& path, double equivalence_rel) {
       h5::ReadStringAttribute(root, "format") != kCampaignFormat) {
     throw FileError("'" + path + "' is not a merged uavsec campaign file (uavsec campaign merge)");
   }
-  const std::vector<std::string> keys = h5::ReadStringDataset(root, "sweep_keys");
+  format::RequireKnownFormatVersion(root);
+  const CampaignIdentity identity = MergedIdentity(root);
   const h5::Object jobs = h5::OpenGroup(root, "jobs");
   std::vector<JobRecord> records;
   for (const std::string& name : h5::ListChildren(jobs)) {
-    records.push_back(ReadJobRecord(h5::OpenGroup(jobs, name), keys));
+    const h5::Object job = h5::OpenGroup(jobs, name);
+    // Checked as merge checks a job file: an edit through HDF5 keeps the checksums.
+    CheckCampaignJob(job, "job '" + job.path() + "'", identity, name);
+    records.push_back(ReadJobRecord(job, identity.sweep_keys));
   }
-  return CompareJobs(records, keys, equivalence_rel);
+  return CompareJobs(records, identity.sweep_keys, equivalence_rel);
 }
 
 Comparison SelectRows(const Comparison& c, const std::vector<std::string>& where) {

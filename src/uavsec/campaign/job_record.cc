@@ -6,6 +6,7 @@
 
 #include "uavsec/error.h"
 #include "uavsec/io/design_file.h"
+#include "uavsec/io/formats.h"
 #include "uavsec/model/design.h"
 #include "uavsec/model/feasibility.h"
 #include "uavsec/sample/statistics.h"
@@ -73,43 +74,48 @@ void CheckJobShapes(const h5::Object& job) {
   }
 }
 
-void CheckJobContents(const h5::Object& f, const std::string& path) {
-  if (!h5::Exists(f, "q_m")) return;  // a job that failed before planning
-  const std::string where = "job file '" + path + "' ";
-  DesignFile d;
+namespace {
+
+// A stored value against its recomputation: equal but for the rounding of another summation
+// order. Checksums cannot tell an edit made through the HDF5 library; this can.
+bool AgreesToRounding(double stored, double recomputed) {
+  return std::abs(stored - recomputed) <= 1e-12 * std::max(std::abs(recomputed), 1e-300);
+}
+
+// The design's feasibility and the EEs and energy the job stores beside it (DesignMetrics).
+DesignMetrics CheckDesignOfJob(const h5::Object& job, const std::string& where,
+                               DesignFile* design) {
   try {
-    d = ReadDesignFile(path);
+    *design = ReadDesign(job);
   } catch (const InputError& e) {
-    throw FileError(where + "holds an unreadable design: " + e.what());
+    throw FileError(where + " holds an unreadable design: " + e.what());
   }
   // Every job's design passed the planner's feasibility check when it was written, so a
   // violation of constraints (1)-(4) here means the file was corrupted or edited.
-  const FeasibilityReport report = CheckFeasibility(d.scenario, d.design);
+  const FeasibilityReport report = CheckFeasibility(design->scenario, design->design);
   if (!report.Feasible()) {
     throw FileError(where +
-                    "holds an infeasible design (corrupted or edited): " + report.Summary());
+                    " holds an infeasible design (corrupted or edited): " + report.Summary());
   }
-  // The stored results must follow from the file's own design and samples: checksums cannot
-  // tell an edit made through the HDF5 library.
-  const auto agree = [](double stored, double recomputed) {
-    return std::abs(stored - recomputed) <= 1e-12 * std::max(std::abs(recomputed), 1e-300);
-  };
+  const DesignMetrics m = ComputeMetrics(design->scenario, design->design);
+  for (const auto& [name, value] :
+       {std::pair<const char*, double>{"ee_bound_bits_per_j", m.ee_bound_bits_per_j},
+        {"ee_exact_bits_per_j", m.ee_exact_bits_per_j},
+        {"energy_j_total", m.energy_j_total}}) {
+    if (!AgreesToRounding(h5::ReadDoubleAttribute(job, name), value)) {
+      throw FileError(where + " is damaged or edited: " + name +
+                      " does not follow from its design");
+    }
+  }
+  return m;
+}
+
+// The ergodic EE from the per-slot rates of the evaluation `g` of `design`.
+void CheckEvaluationOfJob(const h5::Object& g, const std::string& where, const DesignFile& design,
+                          const DesignMetrics& m) {
   const auto require = [&](bool ok, const std::string& what) {
-    if (!ok) throw FileError(where + "is damaged or edited: " + what);
+    if (!ok) throw FileError(where + " is damaged or edited: " + what);
   };
-  const DesignMetrics m = ComputeMetrics(d.scenario, d.design);
-  require(agree(h5::ReadDoubleAttribute(f, "ee_bound_bits_per_j"), m.ee_bound_bits_per_j),
-          "ee_bound_bits_per_j does not follow from its design");
-  require(agree(h5::ReadDoubleAttribute(f, "ee_exact_bits_per_j"), m.ee_exact_bits_per_j),
-          "ee_exact_bits_per_j does not follow from its design");
-  require(agree(h5::ReadDoubleAttribute(f, "energy_j_total"), m.energy_j_total),
-          "energy_j_total does not follow from its design");
-  const bool ok = h5::ReadStringAttribute(f, "status") == "ok";
-  if (!h5::Exists(f, "evaluation")) {
-    require(!ok, "status ok without its evaluation group");
-    return;
-  }
-  const h5::Object g = h5::OpenGroup(f, "evaluation");
   const auto u = h5::ReadDoubleDataset(g, "rate_u_mc").data;
   const auto e = h5::ReadDoubleDataset(g, "rate_e_mc").data;
   const auto secrecy = h5::ReadDoubleDataset(g, "secrecy_ergodic_mc").data;
@@ -120,9 +126,36 @@ void CheckJobContents(const h5::Object& f, const std::string& path) {
                                                           " is not [rate_u_mc - rate_e_mc]^+");
     sum += secrecy[i];
   }
-  const double ee = d.scenario.bandwidth_hz * d.scenario.slot_s * sum / m.energy_j_total;
-  require(agree(h5::ReadDoubleAttribute(g, "ee_ergodic_bits_per_j"), ee),
+  const double ee = design.scenario.bandwidth_hz * design.scenario.slot_s * sum / m.energy_j_total;
+  require(AgreesToRounding(h5::ReadDoubleAttribute(g, "ee_ergodic_bits_per_j"), ee),
           "evaluation/ee_ergodic_bits_per_j does not follow from its per-slot rates");
+}
+
+}  // namespace
+
+void CheckJobContents(const h5::Object& job, const std::string& where) {
+  format::RequireKnownFormatVersion(job);
+  CheckJobShapes(job);  // the per-slot datasets below have N entries each
+  const bool ok = h5::ReadStringAttribute(job, "status") == "ok";
+  const bool evaluated = h5::Exists(job, "evaluation");
+  if (evaluated) format::RequireKnownFormatVersion(h5::OpenGroup(job, "evaluation"));
+  if (!h5::Exists(job, "q_m")) {  // a job that failed before planning
+    if (ok || evaluated) {
+      throw FileError(where +
+                      " is damaged or edited: status ok or an evaluation without its "
+                      "design (q_m)");
+    }
+    return;
+  }
+  DesignFile design;
+  const DesignMetrics m = CheckDesignOfJob(job, where, &design);
+  if (!evaluated) {
+    if (ok) {
+      throw FileError(where + " is damaged or edited: status ok without its evaluation group");
+    }
+    return;
+  }
+  CheckEvaluationOfJob(h5::OpenGroup(job, "evaluation"), where, design, m);
 }
 
 JobRecord ReadJobRecord(const h5::Object& obj, const std::vector<std::string>& sweep_keys) {

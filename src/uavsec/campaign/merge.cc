@@ -124,7 +124,62 @@ Sameness CompareCopies(const h5::Object& a, const h5::Object& b) {
   return result;
 }
 
+// The evaluation `g` of `job` was made as its campaign evaluates every job: with its
+// replication's seed, on its scenario point's stream, with the campaign's sample count and under
+// the job's own truth model. A file evaluated again by hand would pair unlike with unlike.
+void CheckEvaluatedAsCampaign(const h5::Object& job, const h5::Object& g, const std::string& where,
+                              const CampaignIdentity& identity) {
+  const char* point = h5::HasAttribute(job, "scenario_point") ? "scenario_point" : "point";
+  const auto replication = static_cast<int>(h5::ReadIntAttribute(job, "replication"));
+  if (h5::ReadIntAttribute(g, "stream") != h5::ReadIntAttribute(job, point) ||
+      (identity.seed &&
+       h5::ReadUint64Attribute(g, "seed") != ReplicationSeed(*identity.seed, replication)) ||
+      (identity.samples_per_slot > 0 &&
+       h5::ReadIntAttribute(g, "samples_per_slot") != identity.samples_per_slot)) {
+    throw FileError(where +
+                    " was evaluated with another seed, stream or sample count than its "
+                    "campaign's (re-evaluated by hand?)");
+  }
+  // The truth keys the job gives at its root (none outside campaigns with truth models),
+  // resolved as MakeTruth does (truth_eve_radius_m = 0 and truth_kappa = the scenario's kappa
+  // are the paper's), are those its evaluation records.
+  for (const TruthKey& k : kTruthKeys) {
+    const std::string name(k.name);
+    const bool given = h5::HasAttribute(job, name);
+    const double value = given ? h5::ReadDoubleAttribute(job, name) : 0.0;
+    const bool paper_value =
+        given && ((name == "truth_eve_radius_m" && value == 0.0) ||
+                  (name == "truth_kappa" && value == h5::ReadDoubleAttribute(job, "kappa")));
+    const bool expected = given && !paper_value;
+    const bool recorded = h5::HasAttribute(g, name);
+    if (recorded != expected || (recorded && h5::ReadDoubleAttribute(g, name) != value)) {
+      throw FileError(where +
+                      " was evaluated under another truth model than its campaign's "
+                      "(re-evaluated by hand?): " +
+                      name);
+    }
+  }
+}
+
 }  // namespace
+
+void CheckCampaignJob(const h5::Object& job, const std::string& where,
+                      const CampaignIdentity& identity, const std::string& name) {
+  const std::string hash = h5::ReadStringAttribute(job, "campaign_hash");
+  if (hash != identity.hash) {
+    throw FileError(where + " belongs to another campaign (hash " + hash + ", this campaign " +
+                    identity.hash + ")");
+  }
+  const std::int64_t id = h5::ReadIntAttribute(job, "job_id");
+  if (id < 0 || id >= identity.n_jobs || name + ".h5" != JobFileName(static_cast<int>(id))) {
+    throw FileError(where + " is damaged: it holds job id " + std::to_string(id) + " of [0, " +
+                    std::to_string(identity.n_jobs) + ")");
+  }
+  CheckJobContents(job, where);
+  if (h5::Exists(job, "evaluation")) {
+    CheckEvaluatedAsCampaign(job, h5::OpenGroup(job, "evaluation"), where, identity);
+  }
+}
 
 MergeReport MergeCampaign(const std::vector<std::string>& dirs, const std::string& out) {
   if (dirs.empty()) throw InputError("campaign merge needs at least one directory");
@@ -161,60 +216,14 @@ MergeReport MergeCampaign(const std::vector<std::string>& dirs, const std::strin
     std::sort(paths.begin(), paths.end());
     for (const fs::path& path : paths) {
       h5::Object f;
-      std::int64_t id = -1;
-      std::string job_hash;
       try {
         f = h5::OpenFile(path.string(), false);
         h5::VerifyContents(f);  // checksums of every dataset and attribute
-        CheckJobShapes(f);
-        id = h5::ReadIntAttribute(f, "job_id");
-        job_hash = h5::ReadStringAttribute(f, "campaign_hash");
       } catch (const FileError& e) {
         throw FileError("job file '" + path.string() + "' is truncated or corrupted: " + e.what());
       }
-      if (job_hash != hash) {
-        throw FileError("job file '" + path.string() + "' belongs to another campaign (hash " +
-                        job_hash + ", '" + dir + "' is campaign " + hash + ")");
-      }
-      if (path.filename().string() != JobFileName(static_cast<int>(id)) || id < 0 ||
-          id >= report.expected) {
-        throw FileError("job file '" + path.string() + "' is damaged: it holds job id " +
-                        std::to_string(id) + " of [0, " + std::to_string(report.expected) + ")");
-      }
-      CheckJobContents(f, path.string());
-      if (h5::Exists(f, "evaluation")) {
-        // Every job of a campaign is evaluated alike, on its point's stream: a file evaluated
-        // again by hand would pair unlike with unlike.
-        const h5::Object g = h5::OpenGroup(f, "evaluation");
-        // The stream is the scenario point's, the same under every truth model.
-        const char* point = h5::HasAttribute(f, "scenario_point") ? "scenario_point" : "point";
-        if (h5::ReadIntAttribute(g, "stream") != h5::ReadIntAttribute(f, point) ||
-            (identity.samples_per_slot > 0 &&
-             h5::ReadIntAttribute(g, "samples_per_slot") != identity.samples_per_slot)) {
-          throw FileError("job file '" + path.string() +
-                          "' was evaluated with another stream or sample count than its "
-                          "campaign's (re-evaluated by hand?)");
-        }
-        // And under its own truth model: the keys the job gives at its root (none outside
-        // campaigns with truth models), resolved as MakeTruth does (truth_eve_radius_m = 0 and
-        // truth_kappa = the scenario's kappa are the paper's), are those its evaluation records.
-        for (const TruthKey& k : kTruthKeys) {
-          const std::string name(k.name);
-          const bool given = h5::HasAttribute(f, name);
-          const double value = given ? h5::ReadDoubleAttribute(f, name) : 0.0;
-          const bool paper_value =
-              given && ((name == "truth_eve_radius_m" && value == 0.0) ||
-                        (name == "truth_kappa" && value == h5::ReadDoubleAttribute(f, "kappa")));
-          const bool expected = given && !paper_value;
-          const bool recorded = h5::HasAttribute(g, name);
-          if (recorded != expected || (recorded && h5::ReadDoubleAttribute(g, name) != value)) {
-            throw FileError("job file '" + path.string() +
-                            "' was evaluated under another truth model than its campaign's "
-                            "(re-evaluated by hand?): " +
-                            name);
-          }
-        }
-      }
+      CheckCampaignJob(f, "job file '" + path.string() + "'", identity, path.stem().string());
+      const auto id = static_cast<int>(h5::ReadIntAttribute(f, "job_id"));
       builds_read.insert(BuildOf(f));
       const auto [it, inserted] = files.emplace(id, path.string());
       if (!inserted) {

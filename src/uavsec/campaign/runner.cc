@@ -212,6 +212,7 @@ std::string CheckPublishedJob(const Campaign& c, const Job& job, const fs::path&
   std::int64_t id = -1;
   try {
     f = h5::OpenFile(path.string(), false);
+    h5::VerifyContents(f);  // checksums of every dataset and attribute
     hash = h5::ReadStringAttribute(f, "campaign_hash");
     id = h5::ReadIntAttribute(f, "job_id");
     status = h5::ReadStringAttribute(f, "status");
@@ -229,7 +230,7 @@ std::string CheckPublishedJob(const Campaign& c, const Job& job, const fs::path&
                     "'): remove it to run the job again");
   }
   try {
-    CheckJobContents(f, path.string());
+    CheckJobContents(f, "job file '" + path.string() + "'");
     if (status == "ok") {
       // Evaluated as this campaign evaluates this job (a later `uavsec evaluate` of the file
       // would change what the comparison pairs).
@@ -476,8 +477,13 @@ CampaignIdentity ReadCampaignIdentity(const std::string& dir) {
   if (!fs::exists(path, ec)) {
     throw FileError("'" + dir + "' is not a campaign directory (no " + kIdentityFile + ")");
   }
-  std::istringstream in(h5::ReadTextFile(path.string(), "campaign identity"));
-  const std::string damaged = "'" + path.string() + "' is damaged or edited: ";
+  return ParseCampaignIdentity(h5::ReadTextFile(path.string(), "campaign identity"),
+                               "'" + path.string() + "'");
+}
+
+CampaignIdentity ParseCampaignIdentity(const std::string& text, const std::string& shown_as) {
+  std::istringstream in(text);
+  const std::string damaged = shown_as + " is damaged or edited: ";
   CampaignIdentity identity;
   std::map<std::string, std::string> fields;
   std::string canonical;
@@ -531,6 +537,8 @@ CampaignIdentity ReadCampaignIdentity(const std::string& dir) {
       have_algorithms = true;
       identity.algorithms = rest;
       jobs *= static_cast<std::int64_t>(rest.size());
+    } else if (head == "seed" && rest.size() == 1) {
+      identity.seed = std::strtoull(rest.front().c_str(), nullptr, 10);
     } else if (head == "samples_per_slot" && rest.size() == 1) {
       identity.samples_per_slot = std::strtoll(rest.front().c_str(), nullptr, 10);
     } else if (head == "replications" && rest.size() == 1) {

@@ -7,6 +7,7 @@
 #include <ctime>
 
 #include "uavsec/error.h"
+#include "uavsec/io/formats.h"
 #include "uavsec/model/energy.h"
 #include "uavsec/version.h"
 
@@ -169,20 +170,20 @@ void WritePlanDiagnostics(const h5::Object& root, const PlanSummary& summary) {
 }
 
 DesignFile ReadDesignFile(const std::string& file_path, const std::string& shown_as) {
-  const std::string& path = shown_as.empty() ? file_path : shown_as;
-  const h5::Object root = h5::OpenFile(file_path, /*writable=*/false, path);
+  const h5::Object root =
+      h5::OpenFile(file_path, /*writable=*/false, shown_as.empty() ? file_path : shown_as);
   h5::VerifyContents(root);
+  return ReadDesign(root);
+}
+
+DesignFile ReadDesign(const h5::Object& root) {
+  const std::string& path = root.path();
   if (h5::HasAttribute(root, "format")) {
     const std::string format = h5::ReadStringAttribute(root, "format");
     if (format != kDesignFormat && format != kJobFormat) {
       throw FileError("'" + path + "' is a '" + format + "' file, not a uavsec design");
     }
-    if (h5::HasAttribute(root, "format_version") &&
-        h5::ReadIntAttribute(root, "format_version") > kDesignFormatVersion) {
-      throw FileError("'" + path + "' has design format version " +
-                      std::to_string(h5::ReadIntAttribute(root, "format_version")) +
-                      "; this uavsec reads up to " + std::to_string(kDesignFormatVersion));
-    }
+    format::RequireKnownFormatVersion(root);
   }
   for (const char* name : {"q_m", "p_s_w", "p_u_w"}) {
     if (!h5::Exists(root, name)) {

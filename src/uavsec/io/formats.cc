@@ -5,6 +5,7 @@
 #include <optional>
 #include <sstream>
 
+#include "uavsec/error.h"
 #include "uavsec/io/design_file.h"
 #include "uavsec/io/evaluation_file.h"
 #include "uavsec/model/scenario.h"
@@ -596,6 +597,17 @@ struct Checker {
 
   void Walk(const h5::Object& group, const std::string& prefix, std::int64_t n_slots) {
     if (h5::HasAttribute(group, "n_slots")) n_slots = h5::ReadIntAttribute(group, "n_slots");
+    // A job's or an evaluation's group of another version than the file's (the root's is
+    // checked before the walk).
+    if (!prefix.empty() && h5::HasAttribute(group, "format_version")) {
+      RequireKnownFormatVersion(group);
+      const std::int64_t version = h5::ReadIntAttribute(group, "format_version");
+      if (version != kDeclaredFormatVersion) {
+        Problem(prefix + "format_version", "is " + std::to_string(version) +
+                                               "; the declared tables are of version " +
+                                               std::to_string(kDeclaredFormatVersion));
+      }
+    }
     for (const std::string& name : h5::ListAttributes(group)) {
       const std::string path = prefix + name;
       const FormatEntry* e = Find(format, path, sweep_keys);
@@ -702,12 +714,24 @@ const FormatEntry* Find(std::string_view format, std::string_view path,
   return nullptr;
 }
 
+void RequireKnownFormatVersion(const h5::Object& obj) {
+  const std::string known = "; this uavsec reads versions " + std::to_string(kOldestFormatVersion) +
+                            " to " + std::to_string(kDeclaredFormatVersion);
+  if (!h5::HasAttribute(obj, "format_version")) {
+    throw FileError("'" + obj.path() + "' has no format_version" + known);
+  }
+  const std::int64_t version = h5::ReadIntAttribute(obj, "format_version");
+  if (version < kOldestFormatVersion || version > kDeclaredFormatVersion) {
+    throw FileError("'" + obj.path() + "' has format version " + std::to_string(version) + known);
+  }
+}
+
 std::vector<std::string> CheckConformance(const h5::Object& root) {
   if (!h5::HasAttribute(root, "format")) return {"the file has no 'format' attribute"};
   Checker c{h5::ReadStringAttribute(root, "format"), {}, {}};
   if (Layout(c.format).empty()) return {"unknown format '" + c.format + "'"};
-  const std::int64_t version =
-      h5::HasAttribute(root, "format_version") ? h5::ReadIntAttribute(root, "format_version") : -1;
+  RequireKnownFormatVersion(root);
+  const std::int64_t version = h5::ReadIntAttribute(root, "format_version");
   if (version != kDeclaredFormatVersion) {
     return {"is of format version " + std::to_string(version) + "; the declared tables are of " +
             "version " + std::to_string(kDeclaredFormatVersion) +
