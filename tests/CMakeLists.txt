@@ -83,6 +83,7 @@ uavsec_test(cli_test
   cli/campaign_integrity_cli_test.cc
   cli/campaign_status_cli_test.cc
   cli/campaign_truth_cli_test.cc
+  cli/campaign_base_cli_test.cc
   cli/integrity_cli_test.cc
   cli/input_cli_test.cc
   cli/golden_cli_test.cc

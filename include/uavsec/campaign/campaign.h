@@ -91,7 +91,8 @@ std::string HashText(const std::string& text);
 // Reads and validates a campaign file (INI, Boost.Program_options format). The base scenario
 // path is relative to the campaign file. Every point of the sweep is validated as a scenario
 // before this returns: a bad point is an InputError naming the key and the point, and a campaign of
-// more than kMaxJobs jobs is an InputError.
+// more than kMaxJobs jobs is an InputError. The base scenario is not validated on its own: a swept
+// key's base value is used by no job.
 Campaign ReadCampaignFile(const std::string& path);
 
 // One job: one scenario point x truth model x replication x algorithm; plan (once per scenario

@@ -128,6 +128,10 @@ struct Scenario {
   Eigen::VectorXd MaxSlotStepsM(int slots) const;
 };
 
+// `given` with every key it lacks at its default, unvalidated: a campaign's base scenario may be
+// invalid where every job's swept values replace it.
+ScenarioValues WithDefaults(const ScenarioValues& given);
+
 // Validates `values` (missing keys take their defaults) and converts to SI. Throws InputError with
 // a one-line message naming the key, its value and the allowed range.
 Scenario MakeScenario(const ScenarioValues& values);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <charconv>
 #include <cinttypes>
 #include <cmath>
 #include <cstdio>
@@ -46,6 +47,13 @@ std::string Number(double x) {
   char buffer[32];
   std::snprintf(buffer, sizeof buffer, "%.17g", x);
   return buffer;
+}
+
+// The shortest text that reads back as `x`: a swept value in a message as the file gives it
+// ("0.4", where Number writes 0.40000000000000002).
+std::string ShortNumber(double x) {
+  char buffer[32];
+  return std::string(buffer, std::to_chars(buffer, buffer + sizeof buffer, x).ptr);
 }
 
 // "truth_su_k_db=10 truth_kappa=2.5" ("paper" for no key), as the canonical text and messages
@@ -276,7 +284,7 @@ Campaign ReadCampaignFile(const std::string& path) {
     } catch (const InputError& e) {
       std::string where;
       for (size_t k = 0; k < c.sweeps.size(); ++k) {
-        where += (k ? ", " : "") + c.sweeps[k].key + " = " + Number(job.sweep[k]);
+        where += (k ? ", " : "") + c.sweeps[k].key + " = " + ShortNumber(job.sweep[k]);
       }
       throw InputError("campaign '" + path + "' point " + std::to_string(job.scenario_point) +
                        " (" + where + "): " + e.what());
@@ -331,9 +339,11 @@ std::string Campaign::CanonicalText() const {
   std::ostringstream out;
   // The program version is part of the identity: a newer uavsec never resumes an older one's run.
   out << "uavsec-campaign 1\nuavsec " << kVersion << "\nname " << name << "\nbase";
-  const Scenario resolved = MakeScenario(base);
+  // Not validated: only the jobs' scenarios are (ReadCampaignFile), the base may be invalid where
+  // a sweep replaces it.
+  const ScenarioValues resolved = WithDefaults(base);
   for (const ScenarioKey& key : kScenarioKeys) {
-    const double value = resolved.values.at(std::string(key.name));
+    const double value = resolved.find(key.name)->second;
     if (key.off_at_default && value == key.default_value) continue;
     out << " " << key.name << "=" << Number(value);
   }

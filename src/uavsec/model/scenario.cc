@@ -101,13 +101,18 @@ double Scenario::MinDurationS() const {
   return covers(hi) ? hi * slot_s : std::numeric_limits<double>::infinity();
 }
 
-Scenario MakeScenario(const ScenarioValues& given) {
+ScenarioValues WithDefaults(const ScenarioValues& given) {
   ScenarioValues values = DefaultScenarioValues();
+  for (const auto& [key, value] : given) values[key] = value;
+  return values;
+}
+
+Scenario MakeScenario(const ScenarioValues& given) {
   for (const auto& [key, value] : given) {
     if (!IsScenarioKey(key)) throw InputError("unknown scenario key '" + key + "'");
     if (!std::isfinite(value)) Reject(key, value, "must be a finite number");
-    values[key] = value;
   }
+  const ScenarioValues values = WithDefaults(given);
   for (const ScenarioKey& key : kScenarioKeys) {
     const double v = values.find(key.name)->second;
     if (!(key.min_open ? v > key.min_value : v >= key.min_value) || !(v <= key.max_value)) {
