@@ -23,6 +23,7 @@ add_library(uavsec
   uavsec/campaign/runner.cc
   uavsec/campaign/status.cc
   uavsec/options.cc
+  uavsec/printable.cc
   uavsec/campaign/job_record.cc
   uavsec/campaign/merge.cc
   uavsec/campaign/compare.cc

@@ -188,7 +188,7 @@ uavsec_test(campaign_test
   campaign/campaign_test.cc
   campaign/compare_test.cc)
 
-# The internal headers of src/uavsec/ itself (parallel.h, text.h).
+# The internal headers of src/uavsec/ itself (parallel.h, text.h), and printable.h.
 uavsec_test(internal_test
   parallel_test.cc
   text_test.cc

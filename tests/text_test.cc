@@ -6,7 +6,9 @@
 
 #include <string>
 
+#include "uavsec/error.h"
 #include "uavsec/io/hdf5_interface.h"
+#include "uavsec/printable.h"
 
 namespace uavsec {
 namespace {
@@ -71,6 +73,50 @@ TEST(Text, OnlyTemporariesOfDeadLocalProcessesNameTheirOutput) {
        }) {
     EXPECT_EQ(h5::DeadLocalTemporaryOf(name), std::nullopt) << name;
   }
+}
+
+// Well-formed UTF-8 is Unicode's Table 3-7; an ill-formed byte is escaped on its own, as Python's
+// bytes.decode("utf-8", "backslashreplace") does (the expectations agree with it).
+TEST(Printable, EscapesControlsAndInvalidUtf8AndNothingElse) {
+  using namespace std::string_literals;
+  struct Case {
+    std::string in, printable, valid_utf8;
+  };
+  const Case cases[] = {
+      {"plain ASCII, a\\b", "plain ASCII, a\\b", "plain ASCII, a\\b"},
+      {"a\tb\nc\r", "a\\x09b\\x0ac\\x0d", "a\tb\nc\r"},
+      {"4\0"s
+       "2",
+       "4\\x002",
+       "4\0"s
+       "2"},
+      {"\x1b[31m\x7f", "\\x1b[31m\\x7f", "\x1b[31m\x7f"},
+      {"caf\xc3\xa9 \xe2\x82\xac \xf0\x9f\x98\x80", "caf\xc3\xa9 \xe2\x82\xac \xf0\x9f\x98\x80",
+       "caf\xc3\xa9 \xe2\x82\xac \xf0\x9f\x98\x80"},                   // 2, 3 and 4 bytes
+      {"caf\xe9", "caf\\xe9", "caf\\xe9"},                             // Latin-1
+      {"\xc2\x9b\xc2\xa0", "\\xc2\\x9b\xc2\xa0", "\xc2\x9b\xc2\xa0"},  // C1 CSI; NBSP is no control
+      {"\xc0\xaf", "\\xc0\\xaf", "\\xc0\\xaf"},                        // overlong '/'
+      {"\xed\xa0\x80", "\\xed\\xa0\\x80", "\\xed\\xa0\\x80"},          // a surrogate
+      {"\xf4\x90\x80\x80", "\\xf4\\x90\\x80\\x80", "\\xf4\\x90\\x80\\x80"},  // above U+10FFFF
+      {"\xe2\x82", "\\xe2\\x82", "\\xe2\\x82"},                              // cut short
+      {"\x80x", "\\x80x", "\\x80x"},  // a lone continuation byte
+  };
+  for (const Case& c : cases) {
+    EXPECT_EQ(text::Printable(c.in), c.printable) << c.in;
+    EXPECT_EQ(text::ValidUtf8(c.in), c.valid_utf8) << c.in;
+    // A message built from escaped parts is not escaped again.
+    EXPECT_EQ(text::Printable(c.printable), c.printable) << c.in;
+  }
+}
+
+TEST(Printable, ErrorMessagesAreOneWholeLine) {
+  using namespace std::string_literals;
+  const InputError input(
+      "key 't_s' = '4\0"s
+      "2' in 'a\nb.ini'");
+  EXPECT_EQ(std::string(input.what()), "key 't_s' = '4\\x002' in 'a\\x0ab.ini'");
+  const FileError file("cannot read 'caf\xe9.ini'");
+  EXPECT_EQ(std::string(file.what()), "cannot read 'caf\\xe9.ini'");
 }
 
 }  // namespace

@@ -4,19 +4,24 @@
 #include <stdexcept>
 #include <string>
 
+#include "uavsec/printable.h"
+
 namespace uavsec {
+
+// The messages of both errors are made one line (text::Printable): a file name or a value quoted in
+// one cannot break the line or end what() early with a NUL byte, and what() is valid UTF-8.
 
 // Bad user input: a key, a value or a file that cannot be accepted. The message is one line that
 // names the parameter and the allowed range. Front ends map it to kExitInvalidInput.
 class InputError : public std::runtime_error {
  public:
-  using std::runtime_error::runtime_error;
+  explicit InputError(const std::string& message) : std::runtime_error(text::Printable(message)) {}
 };
 
 // A file that is missing, unreadable, truncated or not of the expected uavsec format.
 class FileError : public std::runtime_error {
  public:
-  using std::runtime_error::runtime_error;
+  explicit FileError(const std::string& message) : std::runtime_error(text::Printable(message)) {}
 };
 
 // Exit codes of the command-line programs (documented in README.md).

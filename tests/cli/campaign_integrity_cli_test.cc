@@ -320,7 +320,7 @@ TEST_F(CampaignIntegrity, DamagedCampaignDirectoriesAreFileErrors) {
       {"edited", edited("# sweep t_s 12", "# sweep t_s 13"), "is not that of its text", true},
       {"n_jobs", edited("n_jobs = 2", "n_jobs = 99999999999"),
        "n_jobs = 99999999999, its text gives 2", true},
-      {"garbage", "\x01\x02 binary\n", "line '\x01\x02 binary' is not KEY = VALUE", true},
+      {"garbage", "\x01\x02 binary\n", "line '\\x01\\x02 binary' is not KEY = VALUE", true},
       {"no_jobs", text, "has no jobs/ directory", false},
   };
   for (const Damage& d : damages) {
