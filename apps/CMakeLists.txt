@@ -2,8 +2,8 @@
 # in-process tests (options_test, progress_test) link the objects the CLI runs.
 add_library(uavsec_cli_support STATIC cli_common.cc progress.cc)
 target_include_directories(uavsec_cli_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(uavsec_cli_support PUBLIC uavsec Boost::program_options
-                      PRIVATE nlohmann_json::nlohmann_json uavsec_warnings uavsec_sanitizers)
+target_link_libraries(uavsec_cli_support PUBLIC uavsec Boost::program_options nlohmann_json::nlohmann_json
+                      PRIVATE uavsec_warnings uavsec_sanitizers)
 # One precompiled header for the support library and the commands, which compile with the same
 # flags (OpenMP, which the library uses, only links).
 uavsec_precompile_headers(uavsec_cli_support <boost/program_options.hpp> <nlohmann/json.hpp>)

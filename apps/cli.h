@@ -3,6 +3,7 @@
 
 #include <boost/program_options.hpp>
 #include <cstddef>
+#include <nlohmann/json_fwd.hpp>
 #include <string>
 #include <vector>
 
@@ -80,6 +81,11 @@ bool ParseCommand(const std::vector<std::string>& args, const po::options_descri
 // "usage: CAPTION", the positional arguments by name with their help, then the other options.
 std::string HelpText(const po::options_description& options,
                      const std::vector<Argument>& arguments);
+
+// `j` as JSON text (dump(indent)), every string and member name made valid UTF-8 first
+// (text::ValidUtf8): names and values from files and the command line may hold any bytes, and
+// dump() throws on invalid UTF-8. Every JSON output goes through it.
+std::string JsonText(const nlohmann::ordered_json& j, int indent);
 
 // Sub-commands. Each returns the process exit code.
 int ScenarioCommand(const std::vector<std::string>& args);

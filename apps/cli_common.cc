@@ -3,11 +3,13 @@
 #include <cstdio>
 #include <iostream>
 #include <limits>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "cli.h"
 #include "uavsec/error.h"
 #include "uavsec/io/ini.h"
+#include "uavsec/printable.h"
 
 namespace uavsec::cli {
 
@@ -71,6 +73,30 @@ po::variables_map Parse(const std::vector<std::string>& args,
     throw InputError(e.what());
   }
   return vm;
+}
+
+namespace {
+
+nlohmann::ordered_json WithValidUtf8(const nlohmann::ordered_json& j) {
+  using nlohmann::ordered_json;
+  if (j.is_string()) return text::ValidUtf8(j.get_ref<const std::string&>());
+  if (j.is_array()) {
+    ordered_json out = ordered_json::array();
+    for (const ordered_json& item : j) out.push_back(WithValidUtf8(item));
+    return out;
+  }
+  if (j.is_object()) {
+    ordered_json out = ordered_json::object();
+    for (const auto& [name, item] : j.items()) out[text::ValidUtf8(name)] = WithValidUtf8(item);
+    return out;
+  }
+  return j;
+}
+
+}  // namespace
+
+std::string JsonText(const nlohmann::ordered_json& j, int indent) {
+  return WithValidUtf8(j).dump(indent);
 }
 
 namespace {

@@ -12,6 +12,7 @@
 #include "uavsec/error.h"
 #include "uavsec/model/truth.h"
 #include "uavsec/plan/algorithm.h"
+#include "uavsec/printable.h"
 
 namespace uavsec::cli {
 namespace {
@@ -73,7 +74,7 @@ int Run(const std::vector<std::string>& args) {
   const RunReport r = RunCampaign(c, dir, o);
   reporter.Finish();
   for (const std::string& w : r.warnings)
-    std::fprintf(stderr, "campaign: warning: %s\n", w.c_str());
+    std::fprintf(stderr, "campaign: warning: %s\n", text::Printable(w).c_str());
   if (o.dry_run) {
     // Without truth models the line is as it always was.
     const std::string points = c.HasTruth()
@@ -95,9 +96,12 @@ int Run(const std::vector<std::string>& args) {
                  "campaign '%s': shard %d/%d, %d jobs: %d run, %d already done (%d temporaries "
                  "discarded), %d failed, in %s -> %s\n",
                  c.name.c_str(), o.shard.index, o.shard.count, r.shard_jobs, r.ran, r.skipped,
-                 r.discarded_temporaries, r.failed, Duration(r.wall_s).c_str(), dir.c_str());
+                 r.discarded_temporaries, r.failed, Duration(r.wall_s).c_str(),
+                 text::Printable(dir).c_str());
   }
-  for (const std::string& f : r.failures) std::fprintf(stderr, "campaign: failed: %s\n", f.c_str());
+  for (const std::string& f : r.failures) {
+    std::fprintf(stderr, "campaign: failed: %s\n", text::Printable(f).c_str());
+  }
   return r.failed ? kExitJobsFailed : kExitOk;
 }
 
@@ -116,13 +120,17 @@ int Merge(const std::vector<std::string>& args) {
     throw InputError("usage: uavsec campaign merge DIR... --out FILE");
   const MergeReport r =
       MergeCampaign(vm["dirs"].as<std::vector<std::string>>(), vm["out"].as<std::string>());
-  for (const std::string& w : r.warnings) std::fprintf(stderr, "merge: warning: %s\n", w.c_str());
+  for (const std::string& w : r.warnings) {
+    std::fprintf(stderr, "merge: warning: %s\n", text::Printable(w).c_str());
+  }
   if (!vm.count("quiet")) {
-    for (const std::string& note : r.notes) std::fprintf(stderr, "merge: %s\n", note.c_str());
+    for (const std::string& note : r.notes) {
+      std::fprintf(stderr, "merge: %s\n", text::Printable(note).c_str());
+    }
     std::fprintf(stderr,
                  "merge: %d of %d jobs merged, %zu missing, %d duplicates, %d failed -> %s\n",
                  r.merged, r.expected, r.missing.size(), r.duplicates, r.failed,
-                 vm["out"].as<std::string>().c_str());
+                 text::Printable(vm["out"].as<std::string>()).c_str());
     if (!r.missing.empty()) {
       std::string list;
       for (size_t i = 0; i < r.missing.size() && i < 20; ++i) {
@@ -268,7 +276,7 @@ int Compare(const std::vector<std::string>& args) {
     h5::WriteTextFileAtomically(vm["csv"].as<std::string>(), c.Csv());
   }
   if (json) {
-    std::cout << ComparisonJson(c).dump(2) << "\n";
+    std::cout << JsonText(ComparisonJson(c), 2) << "\n";
   } else if (summary) {
     std::cout << c.Summary();
   } else if (csv_stdout) {
@@ -294,7 +302,7 @@ std::string ShardLine(const ShardStatus& s) {
   } else {
     line += "; ETA unknown (no job published yet)";
   }
-  if (!s.running.empty()) line += "; running: " + s.running;
+  if (!s.running.empty()) line += "; running: " + text::Printable(s.running);
   return line;
 }
 
@@ -343,10 +351,11 @@ int Status(const std::vector<std::string>& args) {
       row["pid"] = job.pid ? nlohmann::ordered_json(job.pid) : nlohmann::ordered_json();
       j["jobs_not_done"].push_back(row);
     }
-    std::cout << j.dump(2) << "\n";
+    std::cout << JsonText(j, 2) << "\n";
     return kExitOk;
   }
-  std::printf("campaign '%s' (hash %s) in %s: %s\n", s.name.c_str(), s.hash.c_str(), s.dir.c_str(),
+  std::printf("campaign '%s' (hash %s) in %s: %s\n", text::Printable(s.name).c_str(),
+              text::Printable(s.hash).c_str(), text::Printable(s.dir).c_str(),
               ShardLine(s.total).c_str());
   if (s.shards.size() > 1 || !s.shards.front().running.empty()) {
     for (const ShardStatus& shard : s.shards) {
@@ -371,9 +380,9 @@ int Status(const std::vector<std::string>& args) {
         .append(": job ")
         .append(std::to_string(job.id))
         .append(" ");
-    line.append(job.algorithm);
+    line.append(text::Printable(job.algorithm));
     if (job.pid) line.append(", process ").append(std::to_string(job.pid));
-    if (!job.reason.empty()) line.append(": ").append(job.reason);
+    if (!job.reason.empty()) line.append(": ").append(text::Printable(job.reason));
     std::printf("%s\n", line.c_str());
   }
   if (n_unlisted) std::printf("  ... %d more (see --json)\n", n_unlisted);

@@ -7,6 +7,7 @@
 #include "uavsec/error.h"
 #include "uavsec/io/design_file.h"
 #include "uavsec/io/evaluation_file.h"
+#include "uavsec/printable.h"
 #include "uavsec/sample/evaluate.h"
 
 namespace uavsec::cli {
@@ -75,7 +76,7 @@ int EvaluateCommand(const std::vector<std::string>& args) {
     std::fprintf(stderr,
                  "evaluate: warning: '%s' does not set %zu scenario keys, which take their "
                  "defaults (recorded in evaluation/defaulted_scenario_keys):%s\n",
-                 path.c_str(), file.defaulted.size(), keys.c_str());
+                 text::Printable(path).c_str(), file.defaulted.size(), keys.c_str());
   }
   ProgressReporter reporter = ProgressReporter::ForStderr(progress_options.interval_s);
   if (!quiet) o.progress = EvaluationProgressCallback(&reporter);

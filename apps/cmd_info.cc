@@ -8,6 +8,7 @@
 #include "uavsec/error.h"
 #include "uavsec/io/formats.h"
 #include "uavsec/io/hdf5_interface.h"
+#include "uavsec/printable.h"
 
 namespace uavsec::cli {
 namespace {
@@ -69,7 +70,10 @@ std::string ShapeText(const h5::ChildInfo& info) {
 
 void PrintAttributes(const h5::Object& obj, const std::string& indent) {
   for (const std::string& name : h5::ListAttributes(obj)) {
-    std::printf("%s%-28s %s\n", indent.c_str(), name.c_str(), AttributeText(obj, name).c_str());
+    // One line per attribute: a multi-line value (a table, an identity text) shows its newlines
+    // as \x0a.
+    std::printf("%s%-28s %s\n", indent.c_str(), text::Printable(name).c_str(),
+                text::Printable(AttributeText(obj, name)).c_str());
   }
 }
 
@@ -77,14 +81,15 @@ void PrintTree(const h5::Object& group, const std::string& indent, int depth) {
   for (const std::string& child : h5::ListChildren(group)) {
     const h5::ChildInfo info = h5::DescribeChild(group, child);
     if (info.is_group) {
-      std::printf("%s%s/\n", indent.c_str(), child.c_str());
+      std::printf("%s%s/\n", indent.c_str(), text::Printable(child).c_str());
       if (depth < 3) {
         const h5::Object g = h5::OpenGroup(group, child);
         PrintAttributes(g, indent + "    ");
         PrintTree(g, indent + "  ", depth + 1);
       }
     } else {
-      std::printf("%s%-28s [%s]\n", indent.c_str(), child.c_str(), ShapeText(info).c_str());
+      std::printf("%s%-28s [%s]\n", indent.c_str(), text::Printable(child).c_str(),
+                  ShapeText(info).c_str());
     }
   }
 }
@@ -130,7 +135,7 @@ std::string FormatsJson() {
       "{\"format_version\": " + std::to_string(format::kDeclaredFormatVersion) + ", \"files\": {";
   const char* kind_separator = "\n";
   for (const char* kind : {"uavsec-design", "uavsec-job", "uavsec-campaign"}) {
-    out += kind_separator + ordered_json(kind).dump() + ": [";
+    out += kind_separator + JsonText(kind, -1) + ": [";
     kind_separator = ",\n";
     const char* row_separator = "\n";
     for (const format::Part& part : format::PartsOf(kind)) {
@@ -142,7 +147,7 @@ std::string FormatsJson() {
                                   {"units", e.units},
                                   {"description", e.description},
                                   {"required", e.required}};
-        out += row_separator + row.dump();
+        out += row_separator + JsonText(row, -1);
         row_separator = ",\n";
       }
     }
@@ -171,6 +176,7 @@ int InfoCommand(const std::vector<std::string>& args) {
     throw InputError("--json and --check: give one of them");
   }
   const std::string path = vm["file"].as<std::string>();
+  const std::string shown = text::Printable(path);
   const h5::Object root = h5::OpenFile(path, /*writable=*/false);
   h5::VerifyContents(root);
   if (!h5::HasAttribute(root, "format")) {
@@ -178,14 +184,16 @@ int InfoCommand(const std::vector<std::string>& args) {
   }
   if (vm.count("check")) {
     const std::vector<std::string> problems = format::CheckConformance(root);
-    for (const std::string& p : problems) std::printf("%s: %s\n", path.c_str(), p.c_str());
+    for (const std::string& p : problems) {
+      std::printf("%s: %s\n", shown.c_str(), text::Printable(p).c_str());
+    }
     if (!problems.empty()) {
       throw FileError("'" + path + "' does not conform to its declared format (" +
                       std::to_string(problems.size()) +
                       (problems.size() == 1 ? " line" : " lines") + " above)");
     }
-    std::printf("%s: conforms to %s\n", path.c_str(),
-                h5::ReadStringAttribute(root, "format").c_str());
+    std::printf("%s: conforms to %s\n", shown.c_str(),
+                text::Printable(h5::ReadStringAttribute(root, "format")).c_str());
     return kExitOk;
   }
   if (vm.count("json")) {
@@ -197,10 +205,10 @@ int InfoCommand(const std::vector<std::string>& args) {
     out["file"] = path;
     out["format"] = w.format;
     out.update(w.Group(root, ""));
-    std::cout << out.dump(2) << "\n";
+    std::cout << JsonText(out, 2) << "\n";
     return kExitOk;
   }
-  std::printf("%s\n", path.c_str());
+  std::printf("%s\n", shown.c_str());
   PrintAttributes(root, "  ");
   PrintTree(root, "  ", 0);
   return kExitOk;

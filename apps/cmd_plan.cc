@@ -8,6 +8,7 @@
 #include "uavsec/io/hdf5_interface.h"
 #include "uavsec/plan/planner.h"
 #include "uavsec/plan/planner_options.h"
+#include "uavsec/printable.h"
 
 namespace uavsec::cli {
 
@@ -51,7 +52,7 @@ int PlanCommand(const std::vector<std::string>& args) {
                  "plan: %s T=%g s: EE %.2f bit/J after %d iterations (%s) in %.2f s -> %s\n",
                  AlgorithmName(algorithm).c_str(), s.duration_s, ee, summary.iterations,
                  TerminationName(summary.termination).c_str(), summary.solve_time_s,
-                 vm["out"].as<std::string>().c_str());
+                 text::Printable(vm["out"].as<std::string>()).c_str());
     std::fprintf(stderr, "plan: termination: %s\n", summary.termination_message.c_str());
     if (summary.starts.size() > 1) {
       const StartRecord& winner = summary.Winner();

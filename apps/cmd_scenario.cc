@@ -4,6 +4,7 @@
 #include "cli.h"
 #include "uavsec/error.h"
 #include "uavsec/model/energy.h"
+#include "uavsec/printable.h"
 
 namespace uavsec::cli {
 
@@ -28,7 +29,8 @@ int ScenarioCommand(const std::vector<std::string>& args) {
   const std::string file = vm.count("file") ? vm["file"].as<std::string>() : "";
   const Scenario s = ResolveScenario(file, vm);
 
-  std::printf("# scenario: %s\n", file.empty() ? "built-in (paper, Section IV)" : file.c_str());
+  std::printf("# scenario: %s\n",
+              file.empty() ? "built-in (paper, Section IV)" : text::Printable(file).c_str());
   for (const ScenarioKey& key : kScenarioKeys) {
     std::printf("%-16s = %-12.10g # %s\n", std::string(key.name).c_str(),
                 s.values.at(std::string(key.name)), std::string(key.description).c_str());

@@ -90,6 +90,7 @@ uavsec_test(cli_test
   cli/info_cli_test.cc
   cli/progress_cli_test.cc
   cli/help_cli_test.cc
+  cli/odd_text_cli_test.cc
   FILE_FIXTURE_SUITES CampaignCli CampaignTruthCli
   SHARED_FIXTURE_SUITES InfoFiles ProgressCli)
 target_link_libraries(cli_test PRIVATE nlohmann_json::nlohmann_json)

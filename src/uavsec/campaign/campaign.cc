@@ -13,6 +13,7 @@
 
 #include "uavsec/error.h"
 #include "uavsec/io/ini.h"
+#include "uavsec/printable.h"
 #include "uavsec/version.h"
 
 namespace uavsec {
@@ -123,7 +124,9 @@ Campaign ReadCampaignFile(const std::string& path) {
   const std::vector<IniEntry> entries = ReadIniFile(path);
   Campaign c;
   c.source_path = path;
-  c.name = std::filesystem::path(path).stem().string();
+  // The name is one line of valid UTF-8 (text::Printable) wherever it goes: the identity file's
+  // "name = " line, the files' campaign_name attributes, status and JSON.
+  c.name = text::Printable(std::filesystem::path(path).stem().string());
   PlannerOptions planner;
   std::string scenario_file;
   std::vector<IniEntry> overrides;
@@ -138,7 +141,7 @@ Campaign ReadCampaignFile(const std::string& path) {
       const std::string what =
           "campaign '" + path + "': campaign key '" + key + "' in [" + section + "]";
       if (key == "name") {
-        c.name = e.value;
+        c.name = text::Printable(e.value);
       } else if (key == "scenario") {
         scenario_file = e.value;
       } else if (key == "truth_sweep") {
