@@ -13,6 +13,7 @@
 #include "uavsec/error.h"
 #include "uavsec/io/hdf5_interface.h"
 #include "uavsec/plan/algorithm.h"
+#include "uavsec/printable.h"
 #include "uavsec/version.h"
 
 namespace {
@@ -77,15 +78,15 @@ int Run(int argc, char** argv) {
     std::string names;
     for (const auto& [name, run] : commands) names += (names.empty() ? "" : ", ") + name;
     if (!commands.count(all[1])) {
-      std::cerr << "uavsec: error: help: unknown command '" << all[1] << "' (commands: " << names
-                << ")\n";
+      std::cerr << "uavsec: error: help: unknown command '" << text::Printable(all[1])
+                << "' (commands: " << names << ")\n";
       return kExitInvalidInput;
     }
     // help plan --help asks for the same page.
     if (all.back() == "--help" || all.back() == "-h") all.pop_back();
     const bool has_actions = all[1] == "scenario" || all[1] == "campaign";
     if (all.size() > (has_actions ? 3u : 2u)) {
-      std::cerr << "uavsec: error: help: too many words after '" << all[1]
+      std::cerr << "uavsec: error: help: too many words after '" << text::Printable(all[1])
                 << "' (usage: uavsec help COMMAND [ACTION])\n";
       return kExitInvalidInput;
     }
@@ -108,7 +109,8 @@ int Run(int argc, char** argv) {
   }
   const auto command = commands.find(all[0]);
   if (command == commands.end()) {
-    std::cerr << "uavsec: error: unknown command '" << all[0] << "' (see uavsec --help)\n";
+    std::cerr << "uavsec: error: unknown command '" << text::Printable(all[0])
+              << "' (see uavsec --help)\n";
     return kExitInvalidInput;
   }
   try {
@@ -120,7 +122,8 @@ int Run(int argc, char** argv) {
     std::cerr << "uavsec: error: " << e.what() << "\n";
     return kExitFile;
   } catch (const std::exception& e) {
-    std::cerr << "uavsec: internal error: " << e.what() << "\n";
+    // Ours are one line already (error.h); others (std::filesystem, Boost) may quote a path.
+    std::cerr << "uavsec: internal error: " << text::Printable(e.what()) << "\n";
     return kExitInternal;
   }
 }
