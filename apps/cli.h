@@ -85,7 +85,7 @@ std::string HelpText(const po::options_description& options,
 // `j` as JSON text (dump(indent)), every string and member name made valid UTF-8 first
 // (text::ValidUtf8): names and values from files and the command line may hold any bytes, and
 // dump() throws on invalid UTF-8. Every JSON output goes through it.
-std::string JsonText(const nlohmann::ordered_json& j, int indent);
+std::string JsonText(nlohmann::ordered_json j, int indent);
 
 // Sub-commands. Each returns the process exit code.
 int ScenarioCommand(const std::vector<std::string>& args);

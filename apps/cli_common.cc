@@ -77,26 +77,32 @@ po::variables_map Parse(const std::vector<std::string>& args,
 
 namespace {
 
-nlohmann::ordered_json WithValidUtf8(const nlohmann::ordered_json& j) {
-  using nlohmann::ordered_json;
-  if (j.is_string()) return text::ValidUtf8(j.get_ref<const std::string&>());
-  if (j.is_array()) {
-    ordered_json out = ordered_json::array();
-    for (const ordered_json& item : j) out.push_back(WithValidUtf8(item));
-    return out;
+// In place: a merged file's info lists one member per job, and an ordered_json object finds a
+// member by a linear search, so only an object with a name to change is rebuilt.
+void MakeValidUtf8(nlohmann::ordered_json& j) {
+  if (j.is_string()) {
+    std::string& s = j.get_ref<std::string&>();
+    s = text::ValidUtf8(s);
+  } else if (j.is_array()) {
+    for (nlohmann::ordered_json& item : j) MakeValidUtf8(item);
+  } else if (j.is_object()) {
+    bool renamed = false;
+    for (auto& [name, item] : j.items()) {
+      MakeValidUtf8(item);
+      renamed = renamed || text::ValidUtf8(name) != name;
+    }
+    if (!renamed) return;
+    nlohmann::ordered_json out = nlohmann::ordered_json::object();
+    for (auto& [name, item] : j.items()) out[text::ValidUtf8(name)] = std::move(item);
+    j = std::move(out);
   }
-  if (j.is_object()) {
-    ordered_json out = ordered_json::object();
-    for (const auto& [name, item] : j.items()) out[text::ValidUtf8(name)] = WithValidUtf8(item);
-    return out;
-  }
-  return j;
 }
 
 }  // namespace
 
-std::string JsonText(const nlohmann::ordered_json& j, int indent) {
-  return WithValidUtf8(j).dump(indent);
+std::string JsonText(nlohmann::ordered_json j, int indent) {
+  MakeValidUtf8(j);
+  return j.dump(indent);
 }
 
 namespace {

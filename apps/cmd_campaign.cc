@@ -351,7 +351,7 @@ int Status(const std::vector<std::string>& args) {
       row["pid"] = job.pid ? nlohmann::ordered_json(job.pid) : nlohmann::ordered_json();
       j["jobs_not_done"].push_back(row);
     }
-    std::cout << JsonText(j, 2) << "\n";
+    std::cout << JsonText(std::move(j), 2) << "\n";
     return kExitOk;
   }
   std::printf("campaign '%s' (hash %s) in %s: %s\n", text::Printable(s.name).c_str(),

@@ -205,7 +205,7 @@ int InfoCommand(const std::vector<std::string>& args) {
     out["file"] = path;
     out["format"] = w.format;
     out.update(w.Group(root, ""));
-    std::cout << JsonText(out, 2) << "\n";
+    std::cout << JsonText(std::move(out), 2) << "\n";
     return kExitOk;
   }
   std::printf("%s\n", shown.c_str());

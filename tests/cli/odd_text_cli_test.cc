@@ -83,15 +83,21 @@ TEST_F(OddTextCli, InfoOfAnOddlyNamedFileIsValidJsonAndOneLineOfText) {
   for (const OddName& name : OddNames()) {
     const std::string path = Path(name.raw + ".h5");
     fs::copy_file(design, path);
+    // An attribute named and valued so, as a file from elsewhere may have one.
+    h5::WriteAttribute(h5::OpenFile(path, true), "note " + name.raw, name.raw);
     auto r = RunCli("info --json " + Quote(path));
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const json j = json::parse(r.out);  // throws on invalid UTF-8 or a raw control character
     EXPECT_EQ(j["file"], Path(name.json + ".h5"));
     EXPECT_EQ(j["format"], "uavsec-design");
+    EXPECT_EQ(j["attributes"]["note " + name.json], name.json) << r.out;
+    EXPECT_EQ(j["attributes"]["t_s"], 2.0);
 
     r = RunCli("info " + Quote(path));
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_EQ(r.out.substr(0, r.out.find('\n')), Path(name.text + ".h5"));
+    EXPECT_NE(r.out.find("\n  note " + name.text + " "), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find(" " + name.text + "\n"), std::string::npos) << r.out;
     EXPECT_EQ(r.out.find('\x1b'), std::string::npos) << r.out;
   }
 }
