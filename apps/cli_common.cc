@@ -3,11 +3,13 @@
 #include <cstdio>
 #include <iostream>
 #include <limits>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "cli.h"
 #include "uavsec/error.h"
 #include "uavsec/io/ini.h"
+#include "uavsec/printable.h"
 
 namespace uavsec::cli {
 
@@ -71,6 +73,36 @@ po::variables_map Parse(const std::vector<std::string>& args,
     throw InputError(e.what());
   }
   return vm;
+}
+
+namespace {
+
+// In place: a merged file's info lists one member per job, and an ordered_json object finds a
+// member by a linear search, so only an object with a name to change is rebuilt.
+void MakeValidUtf8(nlohmann::ordered_json& j) {
+  if (j.is_string()) {
+    std::string& s = j.get_ref<std::string&>();
+    s = text::ValidUtf8(s);
+  } else if (j.is_array()) {
+    for (nlohmann::ordered_json& item : j) MakeValidUtf8(item);
+  } else if (j.is_object()) {
+    bool renamed = false;
+    for (auto& [name, item] : j.items()) {
+      MakeValidUtf8(item);
+      renamed = renamed || text::ValidUtf8(name) != name;
+    }
+    if (!renamed) return;
+    nlohmann::ordered_json out = nlohmann::ordered_json::object();
+    for (auto& [name, item] : j.items()) out[text::ValidUtf8(name)] = std::move(item);
+    j = std::move(out);
+  }
+}
+
+}  // namespace
+
+std::string JsonText(nlohmann::ordered_json j, int indent) {
+  MakeValidUtf8(j);
+  return j.dump(indent);
 }
 
 namespace {

@@ -24,6 +24,7 @@ add_library(uavsec
   uavsec/campaign/status.cc
   uavsec/options.cc
   uavsec/parallel.cc
+  uavsec/printable.cc
   uavsec/campaign/job_record.cc
   uavsec/campaign/merge.cc
   uavsec/campaign/compare.cc

@@ -83,6 +83,7 @@ uavsec_test(cli_test
   cli/campaign_integrity_cli_test.cc
   cli/campaign_status_cli_test.cc
   cli/campaign_truth_cli_test.cc
+  cli/campaign_base_cli_test.cc
   cli/integrity_cli_test.cc
   cli/environment_cli_test.cc
   cli/input_cli_test.cc
@@ -90,6 +91,7 @@ uavsec_test(cli_test
   cli/info_cli_test.cc
   cli/progress_cli_test.cc
   cli/help_cli_test.cc
+  cli/odd_text_cli_test.cc
   FILE_FIXTURE_SUITES CampaignCli CampaignTruthCli
   SHARED_FIXTURE_SUITES InfoFiles ProgressCli)
 target_link_libraries(cli_test PRIVATE nlohmann_json::nlohmann_json)
@@ -192,7 +194,7 @@ uavsec_test(campaign_test
   campaign/campaign_test.cc
   campaign/compare_test.cc)
 
-# The internal headers of src/uavsec/ itself (parallel.h, text.h).
+# The internal headers of src/uavsec/ itself (parallel.h, text.h), and printable.h.
 uavsec_test(internal_test
   parallel_test.cc
   text_test.cc
