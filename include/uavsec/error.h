@@ -8,8 +8,8 @@
 
 namespace uavsec {
 
-// The messages of both errors are made one line (text::Printable): a file name or a value quoted in
-// one cannot break the line or end what() early with a NUL byte, and what() is valid UTF-8.
+// The messages of these errors are made one line (text::Printable): a file name or a value quoted
+// in one cannot break the line or end what() early with a NUL byte, and what() is valid UTF-8.
 
 // Bad user input: a key, a value or a file that cannot be accepted. The message is one line that
 // names the parameter and the allowed range. Front ends map it to kExitInvalidInput.
@@ -29,7 +29,8 @@ class FileError : public std::runtime_error {
 // std::bad_alloc: neither is the user's input nor a bug.
 class ResourceError : public std::runtime_error {
  public:
-  using std::runtime_error::runtime_error;
+  explicit ResourceError(const std::string& message)
+      : std::runtime_error(text::Printable(message)) {}
 };
 
 // Exit codes of the command-line programs (documented in docs/cli.md).
