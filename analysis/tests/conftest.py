@@ -46,15 +46,26 @@ def run_campaign(tmp_path_factory, name, ini_text=None, ini_path=None):
     return results, run_dir
 
 
-def positions_mean_ci95(ee, mc_stderr):
+def ee_ci95(evaluation):
+    """Independent recomputation of an evaluation's ee_ergodic CI half-width: scipy's Student t on
+    the fewest samples of a slot - 1 degrees of freedom, times the stderr."""
+    import scipy.stats
+
+    dof = evaluation["samples"][()].min() - 1
+    return scipy.stats.t.ppf(0.975, dof) * evaluation.attrs["ee_ergodic_stderr"]
+
+
+def positions_mean_ci95(evaluation):
     """Independent recomputation of evaluation/eve_ee_mean_ci95's half-width: the spread of the EE
-    over E's P positions / P plus the Monte Carlo variance they share, scipy's Student t at the
-    Welch-Satterthwaite dof."""
+    over E's P positions / P plus the Monte Carlo variance they share (ee_ergodic_stderr^2 on the
+    fewest samples of a slot - 1 dof), scipy's Student t at the Welch-Satterthwaite dof."""
     import numpy as np
     import scipy.stats
 
-    spread, mc = np.var(ee, ddof=1) / len(ee), mc_stderr ** 2
-    dof = (spread + mc) ** 2 / (spread ** 2 / (len(ee) - 1))
+    ee = evaluation["eve_ee_bits_per_j"][()]
+    spread, mc = np.var(ee, ddof=1) / len(ee), evaluation.attrs["ee_ergodic_stderr"] ** 2
+    mc_dof = evaluation["samples"][()].min() - 1
+    dof = (spread + mc) ** 2 / (spread ** 2 / (len(ee) - 1) + mc ** 2 / mc_dof)
     return scipy.stats.t.ppf(0.975, dof) * np.sqrt(spread + mc)
 
 

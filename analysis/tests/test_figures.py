@@ -13,7 +13,7 @@ import h5py
 import numpy as np
 import pytest
 
-from conftest import ANALYSIS, FIXTURE, positions_mean_ci95
+from conftest import ANALYSIS, FIXTURE, ee_ci95, positions_mean_ci95
 from uavsec_analysis import figures, reader
 
 MAKE_FIGURES = os.path.join(ANALYSIS, "make_figures.py")
@@ -72,7 +72,7 @@ def check_ee_lines(campaign, f, x):
                 job = raw_job(f, algorithm, **combo, **{x: xv})
                 assert d["ee_bound"][i] == job.attrs["ee_bound_bits_per_j"]
                 assert d["ee_ergodic"][i] == job["evaluation"].attrs["ee_ergodic_bits_per_j"]
-                assert d["ci95"][i] == reader.Z95 * job["evaluation"].attrs["ee_ergodic_stderr"]
+                assert d["ci95"][i] == pytest.approx(ee_ci95(job["evaluation"]), rel=1e-8)
                 drawn += 1
     assert drawn == len(ok_jobs_of_replication_0(f))
     return data
@@ -419,7 +419,7 @@ def test_truth_figure_lines_are_the_jobs_of_each_truth_sweep(truth_sweep, raw):
                         ee = ev["eve_ee_bits_per_j"][()]
                         assert len(ee) == 100
                         assert d["ee"][i] == pytest.approx(np.mean(ee), rel=1e-12)
-                        half = positions_mean_ci95(ee, ev.attrs["ee_ergodic_stderr"])
+                        half = positions_mean_ci95(ev)
                         assert d["ci_high"][i] - d["ee"][i] == pytest.approx(half, rel=1e-8)
                         assert d["q05"][i] == np.sort(ee)[int(np.floor(0.05 * 99))]
                         assert d["q05_low"][i] <= d["q05"][i] <= d["q05_high"][i]
@@ -427,7 +427,7 @@ def test_truth_figure_lines_are_the_jobs_of_each_truth_sweep(truth_sweep, raw):
                     else:
                         mc = ev.attrs["ee_ergodic_bits_per_j"]
                         assert d["ee"][i] == mc
-                        assert d["ci_high"][i] - mc == pytest.approx(1.959963985 * ev.attrs["ee_ergodic_stderr"])
+                        assert d["ci_high"][i] - mc == pytest.approx(ee_ci95(ev), rel=1e-8)
                         assert np.isnan(d["q05"][i]) and not d["eve_uncertain"][i]
         # The paper's model is the same numbers wherever it sits (one seed and stream).
         k = figures.truth_ee_data(campaign, "truth_su_k_db")["P&T"]

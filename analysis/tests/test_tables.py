@@ -14,7 +14,7 @@ import sys
 import h5py
 import pytest
 
-from conftest import ANALYSIS, FIXTURE, positions_mean_ci95
+from conftest import ANALYSIS, FIXTURE, ee_ci95, positions_mean_ci95
 from uavsec_analysis import reader, tables
 
 
@@ -47,9 +47,9 @@ class TestTables:
             lil, algorithm = float(cells[0].split()[0]), cells[1]
             for t, cell in zip([12.0, 20.0], cells[2:]):
                 ee, ci = (float(x) for x in cell.split("±"))
-                ev = self.job(algorithm, t, lil)["evaluation"].attrs
-                assert ee == pytest.approx(ev["ee_ergodic_bits_per_j"], abs=0.5)
-                assert ci > 0
+                ev = self.job(algorithm, t, lil)["evaluation"]
+                assert ee == pytest.approx(ev.attrs["ee_ergodic_bits_per_j"], abs=0.5)
+                assert ci == pytest.approx(ee_ci95(ev), abs=0.05)
 
     def test_bound_gap_is_one_minus_bound_over_truth(self):
         lines = tables.bound_gap_table(self.campaign).splitlines()
@@ -145,11 +145,11 @@ def test_robustness_tables_are_the_jobs_of_each_truth_sweep(truth_sweep, raw):
             slots = [len(ev[n]) if n in ev else 0 for n in ("finding_slots_u", "finding_slots_e")]
             if "eve_ee_bits_per_j" in ev:
                 ee = ev["eve_ee_bits_per_j"][()]
-                half = positions_mean_ci95(ee, ev.attrs["ee_ergodic_stderr"])
+                half = positions_mean_ci95(ev)
                 want = f"{np.mean(ee):.0f} ± {half:.0f} (5%: {np.sort(ee)[4]:.0f})"
             else:
                 mc = ev.attrs["ee_ergodic_bits_per_j"]
-                want = f"{mc:.0f} ± {1.959963985 * ev.attrs['ee_ergodic_stderr']:.0f}"
+                want = f"{mc:.0f} ± {ee_ci95(ev):.0f}"
             if sum(slots) > 0:
                 want += " *"
             if "eve_ee_bits_per_j" in ev:
@@ -192,9 +192,8 @@ def test_robustness_rows_of_a_product_sweep_name_the_truth_keys_they_hold(truth_
     # The off-axis cell is its own job's (K = 0 dB, kappa = 3), recomputed with h5py.
     job = next(g for g in raw(truth_product)["jobs"].values()
                if g.attrs.get("truth_su_k_db") == 0.0 and g.attrs.get("truth_kappa") == 3.0)
-    ev = job["evaluation"].attrs
-    assert lines[-1].split(" | ")[1].startswith(
-        f"{ev['ee_ergodic_bits_per_j']:.0f} ± {1.959963985 * ev['ee_ergodic_stderr']:.0f}")
+    ev = job["evaluation"]
+    assert lines[-1].split(" | ")[1].startswith(f"{ev.attrs['ee_ergodic_bits_per_j']:.0f} ± {ee_ci95(ev):.0f}")
     assert labels == ["S-U K 0 dB (truth_rsi_k_db = 10, truth_kappa = 2)",
                       "S-U K LoS (truth_rsi_k_db = 10, truth_kappa = 2)",
                       "truth_kappa 2 (truth_rsi_k_db = 10)", "truth_kappa 3 (truth_rsi_k_db = 10)",

@@ -428,7 +428,7 @@ def true_ee(campaign, i):
     if "eve_ee_mean_bits_per_j" in attrs:
         ee = float(attrs["eve_ee_mean_bits_per_j"])
         return ee, float(attrs["eve_ee_mean_ci95_high"]) - ee, True
-    return float(s["ee_ergodic_bits_per_j"][i]), reader.Z95 * float(s["ee_ergodic_stderr"][i]), False
+    return float(s["ee_ergodic_bits_per_j"][i]), reader.ee_ergodic_ci95(campaign, i), False
 
 
 def _figure_name(kind, x):

@@ -31,9 +31,6 @@ def declared(fmt, path):
     not expanded), or None."""
     return next((e for e in DECLARED["files"].get(fmt, []) if e["path"] == path), None)
 
-# Two-sided 95% normal quantile, the C++ kZ95 (include/uavsec/sample/statistics.h): the CI of one
-# design's ergodic EE is Z95 x its stderr.
-Z95 = 1.959963984540054
 
 
 class FormatError(ValueError):
@@ -136,6 +133,18 @@ def _algorithm_table(group):
 def algorithm_names(campaign, **flags):
     """The registry's algorithm names, in its order; flags (e.g. trajectory_block=True) filter."""
     return [a["name"] for a in campaign["algorithms"] if all(a[k] == v for k, v in flags.items())]
+
+
+def ee_ergodic_ci95(campaign, i):
+    """Half-width of the 95% CI of summary row i's true ergodic EE as its evaluation recorded it
+    (Student t on samples per slot - 1, the C++ HalfWidth95: the analysis never builds a CI of its
+    own): the summary's column, or evaluation/ee_ergodic_ci95_high of the job in files merged
+    before the column existed."""
+    s = campaign["summary"]
+    if "ee_ergodic_ci95_high_bits_per_j" in s:
+        return float(s["ee_ergodic_ci95_high_bits_per_j"][i] - s["ee_ergodic_bits_per_j"][i])
+    attrs = campaign["file"]["jobs"][f"job-{int(s['job_id'][i]):06d}"]["evaluation"].attrs
+    return float(attrs["ee_ergodic_ci95_high"] - attrs["ee_ergodic_bits_per_j"])
 
 
 def read_campaign(path):

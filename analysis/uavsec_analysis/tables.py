@@ -93,17 +93,10 @@ def ee_table(campaign):
             for t in ts:
                 i = _one(campaign, algorithm=a, t_s=t, sigma_rsi2_dbm=lil)
                 ee = _column(campaign, "ee_ergodic_bits_per_j", i)
-                ci = _ci95(campaign, i)
+                ci = reader.ee_ergodic_ci95(campaign, i)
                 cells.append(f"{ee:.0f} ± {ci:.1f}")
             lines.append(f"| {lil:g} dBm | {a} | " + " | ".join(cells) + " |")
     return "\n".join(lines)
-
-
-def _ci95(campaign, i):
-    s = campaign["summary"]
-    if "ee_ergodic_ci95_high" in s:
-        return float(s["ee_ergodic_ci95_high"][i] - s["ee_ergodic_bits_per_j"][i])
-    return reader.Z95 * float(s["ee_ergodic_stderr"][i])
 
 
 def bound_gap_table(campaign):
@@ -371,7 +364,7 @@ def robustness_bound_table(campaign):
         if "ee_bound_excess_bits_per_j" not in ev.attrs:  # the paper's model: a bug if it failed
             row = np.flatnonzero(s["job_id"] == job)[0]
             excess = float(s["ee_bound_bits_per_j"][row] - s["ee_ergodic_bits_per_j"][row])
-            half = reader.Z95 * float(s["ee_ergodic_stderr"][row])
+            half = reader.ee_ergodic_ci95(campaign, row)
         else:
             excess = float(ev.attrs["ee_bound_excess_bits_per_j"])
             half = float(ev.attrs["ee_bound_excess_ci95"])

@@ -7,8 +7,11 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <numbers>
 #include <sstream>
 #include <thread>
 
@@ -419,6 +422,65 @@ TEST_F(CampaignCli, CompareGivesVerdictsWithTheEquivalenceMargin) {
     EXPECT_NE(e.err.find("--equivalence-rel"), std::string::npos) << e.err;
     EXPECT_NE(e.err.find("must be in [0, 1)"), std::string::npos) << e.err;
   }
+}
+
+// One batch per design (samples_per_slot = 2: one chunk): compare's CI of a design's EE is its
+// evaluation's, Student t on samples per slot - 1 = 1 degree of freedom, t_{0.975, 1} =
+// tan(0.475 pi) = 12.706 times the stderr (with the normal quantile it was 0.154 of that); so is
+// merge's summary. Without batch means the difference's CI is Student t at the
+// Welch-Satterthwaite dof of the two stderrs, in [1, 2], so t between t_{0.975, 2} and t_{0.975,
+// 1}.
+TEST(CompareCli, ADesignsCiAtOneBatchIsItsEvaluations) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("uavsec_one_batch_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string ini = (dir / "one.ini").string(), run = (dir / "run").string();
+  std::ofstream(ini) << "[campaign]\nname = one-batch\nscenario = "
+                     << SourcePath("data/scenarios/paper.ini")
+                     << "\nalgorithms = P&T NJ/T NP/T\nseed = 3\nsamples_per_slot = 2\n"
+                        "flights = 0\n\n[scenario]\nq0_x_m = 50\nq0_y_m = -200\nqf_x_m = 50\n"
+                        "qf_y_m = 200\n\n[sweep]\nt_s = 12\n";
+  ASSERT_EQ(RunCli("campaign run " + ini + " --out " + run + " --quiet").exit_code, 0);
+  ASSERT_EQ(RunCli("campaign merge " + run + " --out " + run + ".h5 --quiet").exit_code, 0);
+  const h5::Object f = h5::OpenFile(run + ".h5", false);
+  std::map<std::string, std::pair<double, double>> evaluated;  // algorithm: stderr, CI half-width
+  const h5::Object jobs = h5::OpenGroup(f, "jobs");
+  for (const std::string& name : h5::ListChildren(jobs)) {
+    const h5::Object job = h5::OpenGroup(jobs, name), g = h5::OpenGroup(job, "evaluation");
+    const double ee = h5::ReadDoubleAttribute(g, "ee_ergodic_bits_per_j");
+    evaluated[h5::ReadStringAttribute(job, "algorithm")] = {
+        h5::ReadDoubleAttribute(g, "ee_ergodic_stderr"),
+        h5::ReadDoubleAttribute(g, "ee_ergodic_ci95_high") - ee};
+  }
+  const double t1 = std::tan(0.475 * std::numbers::pi), t2 = 4.3026527297494639;
+  for (const auto& [algorithm, e] : evaluated) {
+    EXPECT_NEAR(e.second, t1 * e.first, 1e-9 * e.second) << algorithm;
+  }
+  const h5::Object c = h5::OpenGroup(f, "comparison");
+  const auto benchmarks = h5::ReadStringDataset(c, "benchmark");
+  const auto methods = h5::ReadStringDataset(c, "diff_method");
+  const auto column = [&](const char* name) { return h5::ReadDoubleDataset(c, name).data; };
+  const auto ref_ci = column("ee_reference_ci95"), bench_ci = column("ee_benchmark_ci95");
+  const auto diff_ci = column("diff_ci95"), dof = column("diff_dof");
+  ASSERT_EQ(benchmarks.size(), 2u);
+  for (size_t i = 0; i < benchmarks.size(); ++i) {
+    const auto& [x_se, x_ci] = evaluated.at("P&T");
+    const auto& [y_se, y_ci] = evaluated.at(benchmarks[i]);
+    EXPECT_NEAR(ref_ci[i], x_ci, 1e-12 * x_ci) << benchmarks[i];
+    EXPECT_NEAR(bench_ci[i], y_ci, 1e-12 * y_ci) << benchmarks[i];
+    EXPECT_EQ(methods[i], "independent");
+    EXPECT_GE(dof[i], 1.0);
+    EXPECT_LE(dof[i], 2.0);
+    EXPECT_GE(diff_ci[i], t2 * std::hypot(x_se, y_se) * (1 - 1e-12));
+    EXPECT_LE(diff_ci[i], t1 * std::hypot(x_se, y_se) * (1 + 1e-12));
+  }
+  const h5::Object summary = h5::OpenGroup(f, "summary");
+  const auto high = h5::ReadDoubleDataset(summary, "ee_ergodic_ci95_high_bits_per_j").data;
+  const auto ee = h5::ReadDoubleDataset(summary, "ee_ergodic_bits_per_j").data;
+  const auto se = h5::ReadDoubleDataset(summary, "ee_ergodic_stderr").data;
+  for (size_t i = 0; i < ee.size(); ++i) EXPECT_NEAR(high[i] - ee[i], t1 * se[i], 1e-9 * se[i]);
+  fs::remove_all(dir);
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <numbers>
 #include <numeric>
 #include <random>
 #include <stdexcept>
@@ -214,6 +215,45 @@ TEST(Statistics, PairedDifferenceOfOneReplication) {
   EXPECT_TRUE(std::isinf(q.dof));
   EXPECT_NEAR(q.diff_ci, 1.959963984540054 * 0.5, 1e-15);  // hypot(0.3, 0.4) = 0.5
   EXPECT_THROW(PairedDifference({}), std::invalid_argument);
+}
+
+// Every interval is HalfWidth95: Student t at the caller's dof times the stderr. References as
+// above (mpmath; dof 1 and 2 also the closed forms tan(0.475 pi), 0.95 / sqrt(0.04875)).
+TEST(Statistics, HalfWidth95IsStudentTAtTheGivenDofTimesTheStderr) {
+  EXPECT_NEAR(HalfWidth95(2.0, 1), 2.0 * std::tan(0.475 * std::numbers::pi), 1e-13);
+  EXPECT_NEAR(HalfWidth95(0.5, 2), 0.5 * 0.95 / std::sqrt(2 * 0.975 * 0.025), 1e-14);
+  EXPECT_NEAR(HalfWidth95(3.0, 3), 3.0 * 3.1824463052837096, 1e-13);
+  EXPECT_EQ(HalfWidth95(3.0, std::numeric_limits<double>::infinity()), 3.0 * kZ95);
+  EXPECT_EQ(HalfWidth95(0.0, 7), 0.0);
+  // Welch-Satterthwaite: (a + b)^2 / (a^2 / dof_a + b^2 / dof_b), the single dof when the other
+  // variance is 0, infinite when both are.
+  EXPECT_NEAR(SatterthwaiteDof(0.25, 1, 0.0625, 3), 1.5306122448979592, 1e-15);
+  EXPECT_EQ(SatterthwaiteDof(0.25, 4, 0.0, 9), 4.0);
+  EXPECT_TRUE(std::isinf(SatterthwaiteDof(0.0, 4, 0.0, 9)));
+}
+
+// One replication: each design's CI is Student t at its own stderr's dof (an evaluation's
+// samples per slot - 1), as its evaluation's is; without a common batch layout the difference's
+// is Student t at the Welch-Satterthwaite dof of the two. With 2 samples per slot (dof 1) the
+// normal quantile would make it 0.154 of the evaluation's.
+TEST(Statistics, OneReplicationCisUseEachStderrsDof) {
+  const std::vector<PairedReplication> one = {{10.0, 0.5, 9.0, 0.25, std::nullopt, 1.0, 3.0}};
+  const PairedInterval p = PairedDifference(one);
+  EXPECT_NEAR(p.x_ci, 0.5 * std::tan(0.475 * std::numbers::pi), 1e-14);  // t_{0.975, 1} x 0.5
+  EXPECT_NEAR(p.y_ci, 0.25 * 3.1824463052837096, 1e-14);                 // t_{0.975, 3} x 0.25
+  EXPECT_EQ(p.method, PairedMethod::kIndependent);
+  // dof (0.25 + 0.0625)^2 / (0.25^2 / 1 + 0.0625^2 / 3) = 1.5306..., t = 5.8509933417046 (mpmath).
+  EXPECT_NEAR(p.dof, 1.5306122448979592, 1e-14);
+  EXPECT_NEAR(p.diff_ci, 5.8509933417046499 * std::hypot(0.5, 0.25), 1e-9);
+  // Under an uncertain E, positions alike: each design's CI is its Monte Carlo one at its dof.
+  const std::vector<double> x = {1010, 1010, 1010}, y = {1000, 1000, 1000};
+  PositionReplication r{x, y, 2.0, 1.0, std::nullopt, 1.0, 1.0};
+  const PositionsInterval q = PositionsDifference(std::vector<PositionReplication>{r});
+  EXPECT_NEAR(q.x_ci, 2.0 * std::tan(0.475 * std::numbers::pi), 1e-12);
+  EXPECT_NEAR(q.y_ci, 1.0 * std::tan(0.475 * std::numbers::pi), 1e-12);
+  // Their difference without batch means: dof (4 + 1)^2 / (16 + 1) = 1.4706, t = 6.18811494077.
+  EXPECT_NEAR(q.dof, 25.0 / 17.0, 1e-14);
+  EXPECT_NEAR(q.diff_ci, 6.1881149407692548 * std::sqrt(5.0), 1e-9);
 }
 
 // Several replications: Student t over the replications; per-replication stderrs and batch means

@@ -17,6 +17,8 @@ struct JobRecord {
   std::vector<double> sweep;  // values of the campaign's sweep keys at the point
   bool evaluated = false;
   double ee_bound = 0, ee_exact = 0, ee_ergodic = 0, ee_ergodic_stderr = 0, energy_j = 0;
+  // Degrees of freedom of ee_ergodic_stderr (ErgodicEeDof of evaluation/samples).
+  double ee_ergodic_dof = std::numeric_limits<double>::infinity();
   // The evaluation's 95% CI of the ergodic EE as it recorded it (NaN: not evaluated).
   double ee_ergodic_ci95_low = std::numeric_limits<double>::quiet_NaN();
   double ee_ergodic_ci95_high = std::numeric_limits<double>::quiet_NaN();

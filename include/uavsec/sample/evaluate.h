@@ -86,8 +86,8 @@ struct Evaluation {
   Eigen::VectorXd ee_batch_bits_per_j, batch_samples;
 
   double ee_ergodic_bits_per_j = 0, ee_ergodic_stderr = 0;  // B dt sum [R_U - R_E]^+ / E, MC
-  // Half-width of the 95% CI of ee_ergodic_bits_per_j: StudentT95(min samples per slot - 1) x
-  // the stderr (delta method over the slots' independent per-sample estimates).
+  // Half-width of the 95% CI of ee_ergodic_bits_per_j: HalfWidth95 of the stderr (delta method
+  // over the slots' independent per-sample estimates) on ErgodicEeDof(samples) dof.
   double ee_ergodic_ci95 = 0;
   double ee_instant_bits_per_j = 0, ee_instant_stderr = 0;  // B dt sum E[.]^+ / E, MC
   double ee_exact_bits_per_j = 0;                           // closed form
@@ -122,7 +122,7 @@ struct Evaluation {
   // (z_e < kViolationZ). Only when audit_applicable.
   std::vector<std::int64_t> finding_slots_u, finding_slots_e;
   // How far the bound EE, objective (9), is from the true ergodic EE, with 95% CI half-widths
-  // (the bound is a number, so the CI is ee_ergodic's, StudentT95 x the delta-method stderr):
+  // (the bound is a number, so the CI is ee_ergodic's, HalfWidth95 on ErgodicEeDof):
   // ee_bound - ee_ergodic (> 0: the bound EE overstates the true EE), and the part of each bound:
   // ee_bound minus the EE with bound (5) alone, resp. (6) alone, replaced by the MC rate.
   double ee_bound_excess_bits_per_j = 0, ee_bound_excess_ci95 = 0;
@@ -131,11 +131,11 @@ struct Evaluation {
   // Under an uncertain E position (truth_eve_radius_m > 0; else empty): E's position draws (one
   // per flight, eve_positions of them), the ergodic EE conditional on each,
   // B dt sum_n [E R_U,n - E R_E,n(w)]^+ / E (E R_U,n the slot's estimate above, E R_E,n(w) from
-  // draws of its own at w), and that EE's distribution over positions: the mean with a Student t
-  // CI over positions, and the 5% and 50% quantiles with distribution-free order-statistic CIs
-  // (statistics.h: OrderStatisticInterval). The positions share one estimate of E R_U, whose error
-  // (about ee_ergodic_stderr) these CIs leave out. The per-slot results above are at E's nominal
-  // position.
+  // draws of its own at w), and that EE's distribution over positions: the mean with a CI over
+  // positions that adds the Monte Carlo error they share (one estimate of E R_U: about
+  // ee_ergodic_stderr, on ErgodicEeDof; PositionsMeanCi95), and the 5% and 50% quantiles with
+  // distribution-free order-statistic CIs (statistics.h: OrderStatisticInterval), which leave that
+  // shared error out. The per-slot results above are at E's nominal position.
   Eigen::VectorXd eve_x_m, eve_y_m, eve_ee_bits_per_j;
   double eve_ee_mean_bits_per_j = 0, eve_ee_mean_ci95 = 0;
   QuantileInterval eve_ee_q05, eve_ee_q50;
@@ -228,6 +228,10 @@ inline constexpr OptionTable<EvaluationOptions, 10> kEvaluationKeys{{
 // place of the arithmetic the kernel used (the fixed rate is rounded once to float in float
 // precision, and the sums add a few ulps).
 double DeterministicTolerance(Precision precision);
+
+// Degrees of freedom of ee_ergodic_stderr: the fewest samples of any slot - 1 (each slot's
+// variance comes from its own samples; the fewest give the widest t). +inf when empty.
+double ErgodicEeDof(const Eigen::VectorXd& samples_per_slot);
 
 Evaluation Evaluate(const Scenario& s, const Design& d, const EvaluationOptions& options);
 // The same under the truth model `truth` (MakeTruth against `s`): the design and the bounds are

@@ -2,6 +2,7 @@
 #define UAVSEC_SAMPLE_STATISTICS_H_
 
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <span>
 #include <string>
@@ -27,6 +28,16 @@ inline constexpr double kViolationZ = -kAuditSigmas;
 // t_{0.975, dof}: 12.706 at 1, kZ95 as dof -> infinity. +infinity for dof < 1 (no spread can be
 // estimated: the interval is unbounded).
 double StudentT95(double dof);
+
+// Half-width of the 95% CI of an estimate with standard error `stderr_` on `dof` degrees of
+// freedom: StudentT95(dof) x stderr_. The one rule of every interval uavsec reports (evaluate,
+// compare, merge's summary through the evaluations, E's positions): callers give the dof of their
+// stderr (samples - 1, batches - 1, replications - 1, Welch-Satterthwaite), never a quantile.
+double HalfWidth95(double stderr_, double dof);
+
+// Welch-Satterthwaite degrees of freedom of the sum of two variance estimates `a` and `b` with
+// `dof_a` and `dof_b` degrees of freedom (either may be infinite; +infinity when both are 0).
+double SatterthwaiteDof(double a, double dof_a, double b, double dof_b);
 
 struct MeanError {
   double mean = 0, stderr_ = 0;  // `stderr` is a macro
@@ -84,19 +95,22 @@ std::optional<BatchMeansEstimate> PairedBatchMeans(std::span<const double> x_mea
                                                    std::span<const double> y_means,
                                                    std::span<const double> y_weights);
 
-// One replication of a paired comparison: the two estimates, their standard errors (of about
-// `samples` - 1 degrees of freedom each, so the normal quantile) and, when available, the paired
-// batch-means estimate of their difference.
+// One replication of a paired comparison: the two estimates, their standard errors and, when
+// available, the paired batch-means estimate of their difference; x_dof, y_dof are the degrees of
+// freedom of the stderrs (a design's EE: ErgodicEeDof, samples per slot - 1).
 struct PairedReplication {
   double x = 0, x_stderr = 0, y = 0, y_stderr = 0;
   std::optional<BatchMeansEstimate> paired;
+  double x_dof = std::numeric_limits<double>::infinity();
+  double y_dof = std::numeric_limits<double>::infinity();
 };
 
 // How the CI of a paired difference was obtained:
 //   kBatchMeans    one replication, paired through common random numbers: Student t with
 //                  batches - 1 degrees of freedom;
 //   kIndependent   one replication without a common batch layout: the two stderrs combined as if
-//                  independent (conservative under common random numbers), normal quantile;
+//                  independent (conservative under common random numbers), Student t with
+//                  Welch-Satterthwaite degrees of freedom;
 //   kReplications  Student t across replications (replications - 1 degrees of freedom);
 //   kPositions     one replication under an uncertain E: over E's drawn positions plus the
 //                  Monte Carlo error they share (PositionsDifference).
@@ -105,8 +119,9 @@ enum class PairedMethod { kBatchMeans, kIndependent, kReplications, kPositions }
 const char* PairedMethodName(PairedMethod m);
 
 // Means and 95% CI half-widths of x, y and of the paired difference x - y over replications.
-// With one replication the CIs of x and y are kZ95 x their stderrs; with more, Student t over the
-// replications (sd_x, sd_y: the spread over replications, 0 for one). Needs >= 1 replication.
+// With one replication the CIs of x and y are HalfWidth95 of their stderrs and dofs (so a design's
+// CI is its evaluation's); with more, Student t over the replications (sd_x, sd_y: the spread
+// over replications, 0 for one). Needs >= 1 replication.
 struct PairedInterval {
   int replications = 0;
   double x = 0, x_ci = 0, y = 0, y_ci = 0, diff = 0, diff_ci = 0;
@@ -124,6 +139,8 @@ struct PositionReplication {
   std::span<const double> x, y;
   double x_stderr = 0, y_stderr = 0;
   std::optional<BatchMeansEstimate> paired;
+  double x_dof = std::numeric_limits<double>::infinity();  // of x_stderr, y_stderr
+  double y_dof = std::numeric_limits<double>::infinity();
 };
 // The means over replications and positions, their difference, and the relative difference
 // diff / y (`ratio`) with its CI by the delta method, which counts the spread of y over

@@ -81,8 +81,13 @@ PositionReplication PositionPairs(const JobRecord& x, const JobRecord& y) {
   const auto span = [](const Eigen::VectorXd& v) {
     return std::span<const double>(v.data(), static_cast<size_t>(v.size()));
   };
-  return {span(x.eve_ee), span(y.eve_ee), x.ee_ergodic_stderr, y.ee_ergodic_stderr,
-          PairedBatchMeans(x, y)};
+  return {.x = span(x.eve_ee),
+          .y = span(y.eve_ee),
+          .x_stderr = x.ee_ergodic_stderr,
+          .y_stderr = y.ee_ergodic_stderr,
+          .paired = PairedBatchMeans(x, y),
+          .x_dof = x.ee_ergodic_dof,
+          .y_dof = y.ee_ergodic_dof};
 }
 
 }  // namespace
@@ -202,7 +207,7 @@ Comparison CompareJobs(const std::vector<JobRecord>& jobs,
             continue;
           }
           pairs.push_back({x.ee_ergodic, x.ee_ergodic_stderr, y.ee_ergodic, y.ee_ergodic_stderr,
-                           PairedBatchMeans(x, y)});
+                           PairedBatchMeans(x, y), x.ee_ergodic_dof, y.ee_ergodic_dof});
         }
         if (!any) continue;
         if (!positions.empty() && !pairs.empty()) {

@@ -8,6 +8,7 @@
 #include "uavsec/io/design_file.h"
 #include "uavsec/model/design.h"
 #include "uavsec/model/feasibility.h"
+#include "uavsec/sample/evaluate.h"
 #include "uavsec/sample/statistics.h"
 
 namespace uavsec {
@@ -165,6 +166,7 @@ JobRecord ReadJobRecord(const h5::Object& obj, const std::vector<std::string>& s
   }
   r.ee_ergodic = h5::ReadDoubleAttribute(g, "ee_ergodic_bits_per_j");
   r.ee_ergodic_stderr = h5::ReadDoubleAttribute(g, "ee_ergodic_stderr");
+  r.ee_ergodic_dof = ErgodicEeDof(h5::ReadVector(g, "samples"));
   r.ee_ergodic_ci95_low = h5::ReadDoubleAttribute(g, "ee_ergodic_ci95_low");
   r.ee_ergodic_ci95_high = h5::ReadDoubleAttribute(g, "ee_ergodic_ci95_high");
   r.min_z_u = h5::ReadDoubleAttribute(g, "min_z_u");

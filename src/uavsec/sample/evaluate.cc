@@ -57,6 +57,11 @@ double DeterministicTolerance(Precision precision) {
                      : std::numeric_limits<double>::epsilon());
 }
 
+double ErgodicEeDof(const Eigen::VectorXd& samples_per_slot) {
+  return samples_per_slot.size() > 0 ? samples_per_slot.minCoeff() - 1.0
+                                     : std::numeric_limits<double>::infinity();
+}
+
 bool EvaluationOptions::IsValid(std::string* error) const {
   if (!OptionsInRange(kEvaluationKeys, *this, error)) return false;
   if (!IsaSupported(isa)) {
@@ -291,7 +296,8 @@ Evaluation Evaluate(const Scenario& s, const Design& d, const EvaluationOptions&
   const double energy = metrics.energy_j_total;
   ev.ee_ergodic_bits_per_j = bits_per_rate * sum_ergodic / energy;
   ev.ee_ergodic_stderr = bits_per_rate * std::sqrt(var_ergodic) / energy;
-  ev.ee_ergodic_ci95 = StudentT95(static_cast<double>(min_samples - 1)) * ev.ee_ergodic_stderr;
+  const double ee_dof = ErgodicEeDof(ev.samples);
+  ev.ee_ergodic_ci95 = HalfWidth95(ev.ee_ergodic_stderr, ee_dof);
   ev.ee_instant_bits_per_j = bits_per_rate * sum_instant / energy;
   ev.ee_instant_stderr = bits_per_rate * std::sqrt(var_instant) / energy;
   ev.ee_exact_bits_per_j = bits_per_rate * sum_exact / energy;
@@ -299,13 +305,12 @@ Evaluation Evaluate(const Scenario& s, const Design& d, const EvaluationOptions&
   if (truth_path) {
     ev.truth_values = truth.values;
     ev.truth_model = truth.Describe();
-    const double t95 = StudentT95(static_cast<double>(min_samples - 1));
     ev.ee_bound_excess_bits_per_j = ev.ee_bound_bits_per_j - ev.ee_ergodic_bits_per_j;
     ev.ee_bound_excess_ci95 = ev.ee_ergodic_ci95;
     ev.ee_bound_excess_u_bits_per_j = ev.ee_bound_bits_per_j - bits_per_rate * sum_true_u / energy;
-    ev.ee_bound_excess_u_ci95 = t95 * bits_per_rate * std::sqrt(var_true_u) / energy;
+    ev.ee_bound_excess_u_ci95 = HalfWidth95(bits_per_rate * std::sqrt(var_true_u) / energy, ee_dof);
     ev.ee_bound_excess_e_bits_per_j = ev.ee_bound_bits_per_j - bits_per_rate * sum_true_e / energy;
-    ev.ee_bound_excess_e_ci95 = t95 * bits_per_rate * std::sqrt(var_true_e) / energy;
+    ev.ee_bound_excess_e_ci95 = HalfWidth95(bits_per_rate * std::sqrt(var_true_e) / energy, ee_dof);
   }
 
   // Secrecy bits per flight with independent fading per slot: flight k takes sample k of every
@@ -377,10 +382,8 @@ Evaluation Evaluate(const Scenario& s, const Design& d, const EvaluationOptions&
                                  ev.eve_ee_bits_per_j.data() + positions);
     ev.eve_ee_mean_bits_per_j = Mean(ee);
     // The positions share the UAV's rate estimate (and each its Monte Carlo error): the CI counts
-    // that error, as the nominal position's (from every sample's variance: normal), beside the
-    // spread over positions.
-    ev.eve_ee_mean_ci95 =
-        PositionsMeanCi95(ee, ev.ee_ergodic_stderr, std::numeric_limits<double>::infinity());
+    // that error, as the nominal position's (on its dof), beside the spread over positions.
+    ev.eve_ee_mean_ci95 = PositionsMeanCi95(ee, ev.ee_ergodic_stderr, ee_dof);
     ev.eve_ee_q05 = OrderStatisticInterval(ee, 0.05);
     ev.eve_ee_q50 = OrderStatisticInterval(ee, 0.50);
   }

@@ -17,6 +17,14 @@ double StudentT95(double dof) {
   return boost::math::quantile(boost::math::students_t_distribution<double>(dof), upper);
 }
 
+double HalfWidth95(double stderr_, double dof) { return StudentT95(dof) * stderr_; }
+
+double SatterthwaiteDof(double a, double dof_a, double b, double dof_b) {
+  const double denominator = a * a / dof_a + b * b / dof_b;
+  return denominator > 0 ? (a + b) * (a + b) / denominator
+                         : std::numeric_limits<double>::infinity();
+}
+
 MeanError FromShiftedSums(double ref, double sum, double sumsq, std::int64_t n) {
   if (n < 1) return {ref, 0.0};
   const double nd = static_cast<double>(n);
@@ -149,38 +157,29 @@ PairedInterval PairedDifference(std::span<const PairedReplication> replications)
   p.sd_x = SampleSd(x), p.sd_y = SampleSd(y);
   if (diffs.size() == 1) {
     const PairedReplication& r = replications.front();
-    p.x_ci = kZ95 * r.x_stderr;
-    p.y_ci = kZ95 * r.y_stderr;
+    p.x_ci = HalfWidth95(r.x_stderr, r.x_dof);
+    p.y_ci = HalfWidth95(r.y_stderr, r.y_dof);
     if (r.paired) {
       p.method = PairedMethod::kBatchMeans;
       p.dof = r.paired->dof;
-      p.diff_ci = StudentT95(p.dof) * r.paired->stderr_;
+      p.diff_ci = HalfWidth95(r.paired->stderr_, p.dof);
     } else {
       p.method = PairedMethod::kIndependent;
-      p.dof = std::numeric_limits<double>::infinity();
-      p.diff_ci = kZ95 * std::hypot(r.x_stderr, r.y_stderr);
+      p.dof = SatterthwaiteDof(r.x_stderr * r.x_stderr, r.x_dof, r.y_stderr * r.y_stderr, r.y_dof);
+      p.diff_ci = HalfWidth95(std::hypot(r.x_stderr, r.y_stderr), p.dof);
     }
     return p;
   }
-  const double t = StudentT95(static_cast<double>(diffs.size() - 1));
   const double root_n = std::sqrt(static_cast<double>(diffs.size()));
-  p.x_ci = t * p.sd_x / root_n;
-  p.y_ci = t * p.sd_y / root_n;
-  p.diff_ci = t * SampleSd(diffs) / root_n;
   p.method = PairedMethod::kReplications;
   p.dof = static_cast<double>(diffs.size() - 1);
+  p.x_ci = HalfWidth95(p.sd_x / root_n, p.dof);
+  p.y_ci = HalfWidth95(p.sd_y / root_n, p.dof);
+  p.diff_ci = HalfWidth95(SampleSd(diffs) / root_n, p.dof);
   return p;
 }
 
 namespace {
-
-// Welch-Satterthwaite degrees of freedom of a + b, variances with dof_a and dof_b (either may be
-// infinite).
-double SatterthwaiteDof(double a, double dof_a, double b, double dof_b) {
-  const double denominator = a * a / dof_a + b * b / dof_b;
-  return denominator > 0 ? (a + b) * (a + b) / denominator
-                         : std::numeric_limits<double>::infinity();
-}
 
 // Half-width of the 95% CI of a mean over `n` positions with sample variance `var` plus a shared
 // Monte Carlo variance `mc` of `mc_dof` degrees of freedom; `dof` receives the combined dof.
@@ -188,7 +187,7 @@ double PositionsHalfWidth(double var, double n, double mc, double mc_dof, double
   const double over_positions = var / n;
   const double v = SatterthwaiteDof(over_positions, n - 1, mc, mc_dof);
   if (dof) *dof = v;
-  return StudentT95(v) * std::sqrt(over_positions + mc);
+  return HalfWidth95(std::sqrt(over_positions + mc), v);
 }
 
 double SampleVariance(std::span<const double> v) { return SampleSd(v) * SampleSd(v); }
@@ -222,7 +221,7 @@ PositionsInterval PositionsDifference(std::span<const PositionReplication> repli
     for (const PairedReplication& m : means) z.push_back((m.x - m.y) - g * m.y);
     p.ratio = p.y > 0 ? g : nan;
     p.ratio_ci =
-        p.y > 0 ? StudentT95(p.dof) * SampleSd(z) / (std::sqrt(static_cast<double>(z.size())) * p.y)
+        p.y > 0 ? HalfWidth95(SampleSd(z) / std::sqrt(static_cast<double>(z.size())), p.dof) / p.y
                 : nan;
     return p;
   }
@@ -235,12 +234,11 @@ PositionsInterval PositionsDifference(std::span<const PositionReplication> repli
   p.x = Mean(r.x), p.y = Mean(r.y), p.diff = Mean(d);
   const double mc_x = r.x_stderr * r.x_stderr, mc_y = r.y_stderr * r.y_stderr;
   const double mc_d = r.paired ? r.paired->stderr_ * r.paired->stderr_ : mc_x + mc_y;
-  const double mc_dof = r.paired ? r.paired->dof : std::numeric_limits<double>::infinity();
-  // The designs' own stderrs come from every sample's variance (normal); the difference's from
-  // batch means (mc_dof).
-  const double normal = std::numeric_limits<double>::infinity();
-  p.x_ci = PositionsMeanCi95(r.x, r.x_stderr, normal);
-  p.y_ci = PositionsMeanCi95(r.y, r.y_stderr, normal);
+  const double mc_dof = r.paired ? r.paired->dof : SatterthwaiteDof(mc_x, r.x_dof, mc_y, r.y_dof);
+  // The designs' own stderrs come from every sample's variance (their evaluations' dof); the
+  // difference's from batch means (mc_dof).
+  p.x_ci = PositionsMeanCi95(r.x, r.x_stderr, r.x_dof);
+  p.y_ci = PositionsMeanCi95(r.y, r.y_stderr, r.y_dof);
   p.diff_ci = PositionsHalfWidth(SampleVariance(d), n, mc_d, mc_dof, &p.dof);
   if (p.y > 0) {
     const double g = p.diff / p.y;
