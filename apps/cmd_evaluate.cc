@@ -47,6 +47,7 @@ int EvaluateCommand(const std::vector<std::string>& args) {
         "--eve-positions draws E's positions only under --truth_eve_radius_m > 0 "
         "(absent or 0: E's position is known)");
   }
+  CheckPrecisionResolvesRates(file.scenario, file.design, o, "--precision");
   const FeasibilityReport feasibility = CheckFeasibility(file.scenario, file.design);
   if (!feasibility.Feasible()) {
     if (!vm.count("allow-infeasible")) {

@@ -223,6 +223,46 @@ TEST_F(EvaluateCli, BadInputIsRejectedAndTheFileLeftUntouched) {
   }
 }
 
+// --precision float where float cannot resolve the UAV's rate (noise -20 dBm: p_U sigma_RSI^2 /
+// noise = 1e-8, where float's spread of R_U is its rounding and the z test would call bound (5)
+// violated in most slots) is refused with exit 2 in one line naming --precision, before any work:
+// the design and its directory are as they were. Double evaluates that design with the bounds
+// holding, and float the paper's NP/T design.
+TEST_F(EvaluateCli, FloatIsRefusedWhereItCannotResolveTheRates) {
+  const std::string weak = (dir_ / "weak.h5").string();
+  ASSERT_EQ(
+      RunCli("plan --algorithm NP/T --t_s 60 --noise_dbm -20 --quiet --out " + weak).exit_code, 0);
+  const auto listing = [&] {
+    std::vector<std::string> names;
+    for (const auto& e : fs::directory_iterator(dir_))
+      names.push_back(e.path().filename().string());
+    std::sort(names.begin(), names.end());
+    return names;
+  };
+  const std::string before = ReadWhole(weak);
+  const std::vector<std::string> files = listing();
+  const auto r = RunCli("evaluate " + weak + " --precision float --samples-per-slot 100000");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_NE(r.err.find("--precision float cannot resolve the UAV's rate in slot 1 at 100000 "
+                       "samples per slot: its RSI-to-noise ratio"),
+            std::string::npos)
+      << r.err;
+  EXPECT_EQ(ReadWhole(weak), before);
+  EXPECT_EQ(listing(), files);
+  const auto bound_holds = [](const std::string& path) {
+    return h5::ReadIntAttribute(h5::OpenGroup(h5::OpenFile(path, false), "evaluation"),
+                                "bound_holds");
+  };
+  const auto d = RunCli("evaluate " + weak + " --samples-per-slot 100000 --quiet");
+  ASSERT_EQ(d.exit_code, 0) << d.err;
+  EXPECT_EQ(bound_holds(weak), 1);
+  const auto f = RunCli("evaluate " + design_ + " --precision float --samples-per-slot 100000");
+  ASSERT_EQ(f.exit_code, 0) << f.err;
+  EXPECT_EQ(f.err.find("indicates a bug"), std::string::npos) << f.err;
+  EXPECT_EQ(bound_holds(design_), 1);
+}
+
 // With 2 or 3 samples per slot the z test means nothing: evaluate says so, records it, and does
 // not claim that a bound is violated (a bug).
 TEST_F(EvaluateCli, TooFewSamplesMakeTheAuditNotApplicableInsteadOfAViolation) {

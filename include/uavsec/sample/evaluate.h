@@ -67,10 +67,13 @@ struct Evaluation {
   Eigen::VectorXd rate_e_mc, rate_e_stderr, rate_e_bound, rate_e_exact;
   Eigen::VectorXd secrecy_ergodic_mc, secrecy_ergodic_stderr;  // [R_U - R_E]^+ of the MC means
   Eigen::VectorXd secrecy_instant_mc, secrecy_instant_stderr;  // E [R_U - R_E]^+
-  // Bound audit, oriented so that a valid bound gives z >= 0 up to noise:
-  // z_u = (MC - bound) / stderr for the UAV's lower bound (5), z_e = (bound - MC) / stderr for
-  // E's upper bound (6). The stderr used has a floor of 1e-12 of the rate, so a deterministic slot
-  // (see below) has a finite z that only measures rounding; the audit's minima skip those slots.
+  // Bound audit, oriented so that a valid bound gives z >= 0 up to noise: z_u = D / stderr with
+  // D = MC - bound for the UAV's lower bound (5), z_e the same with D = bound - MC for E's upper
+  // bound (6), where D first loses the kernel's rounding allowance DeterministicTolerance x the
+  // rate's scale (R_U's value without RSI, its largest; R_E's bound (6), above its mean): |D|
+  // within it is rounding, z = 0. The stderr used has a floor of 1e-12 of the bound, so a
+  // deterministic slot (see below) has a finite z that only measures rounding; the audit's minima
+  // skip those slots.
   Eigen::VectorXd z_u, z_e;
   Eigen::VectorXd gap_u, gap_e;  // tightness: exact - bound (>= 0) and bound - exact (>= 0)
   Eigen::VectorXd samples;       // samples drawn per slot
@@ -226,12 +229,44 @@ inline constexpr OptionTable<EvaluationOptions, 10> kEvaluationKeys{{
 
 // Largest relative |MC - bound| of a deterministic rate that is rounding: 64 units in the last
 // place of the arithmetic the kernel used (the fixed rate is rounded once to float in float
-// precision, and the sums add a few ulps).
+// precision, and the sums add a few ulps). The z test allows as much rounding, relative to the
+// rate's scale (Evaluation::z_u).
 double DeterministicTolerance(Precision precision);
+
+// The audit's z of one rate (Evaluation::z_u): `difference` (oriented, >= 0 for a valid bound)
+// less the rounding allowance `rounding` (a difference within it is rounding: 0), over the
+// stderr floored at 1e-12 of the bound. A bound is violated when z < kViolationZ: beyond both the
+// Monte Carlo error and the rounding.
+double AuditZ(double difference, double stderr_, double bound, double rounding);
 
 // Degrees of freedom of ee_ergodic_stderr: the fewest samples of any slot - 1 (each slot's
 // variance comes from its own samples; the fewest give the widest t). +inf when empty.
 double ErgodicEeDof(const Eigen::VectorXd& samples_per_slot);
+
+// The RSI-to-noise ratios r = p_U sigma_RSI^2 / noise of the slots whose UAV rate float resolves
+// at `samples_per_slot`: the bias of float's mean of R_U (against double, same draws) stays within
+// a fifth of its standard error. Fitted to its measured bias over a/c from 1e-3 to 1e12 and r
+// from 1e-9 to 1e10 with a margin of 2 (at the edges the worst measured is a tenth;
+// EvaluateAudit.FloatWindowAgreesWithTheKernelsMeasuredBias):
+//   weak RSI: R_U's spread shrinks with r below float's rounding (6e-8 of the rate), the bias
+//     in standard errors grows as sqrt(n) / r: min = 2.6e-6 sqrt(n) max(1, R0 / 40 bit/s/Hz),
+//     R0 = log2(1 + a/c) (R_U without RSI);
+//   strong RSI: R_U changes at X ~ 1/r, below the 6e-8 to which float's uniforms resolve
+//     X = -ln u near 0; the bias saturates near 0.012 standard errors at 2^20 samples for
+//     r >= 1e7 and grows as sqrt(n): max = 2.8e14 / n beyond n = 6.9e7, else unbounded.
+// The paper's defaults (r ~ 10) are inside up to 1e12 samples per slot.
+struct FloatWindow {
+  double min, max;
+};
+FloatWindow FloatRsiToNoiseWindow(double samples_per_slot, double rate_without_rsi);
+
+// InputError naming `what` (the flag or key), the slot and the window when `options` asks for
+// float and a slot whose UAV rate is random lies outside FloatRsiToNoiseWindow at the most
+// samples a slot may draw (max_samples_per_slot under a precision target). Nothing for double.
+// E's rate is not checked: over the same links its float bias stayed below 6e-5 standard errors
+// at 65,536 samples (growing as sqrt(n): 0.2 at 1e12).
+void CheckPrecisionResolvesRates(const Scenario& s, const Design& d,
+                                 const EvaluationOptions& options, const std::string& what);
 
 Evaluation Evaluate(const Scenario& s, const Design& d, const EvaluationOptions& options);
 // The same under the truth model `truth` (MakeTruth against `s`): the design and the bounds are

@@ -131,9 +131,11 @@ constexpr auto kEvaluation = std::to_array<FormatEntry>({
     Data("secrecy_instant_stderr", "N", "double", "bit/s/Hz", "its standard error"),
     Data(
         "z_u", "N", "double", "1",
-        "(MC - bound)/stderr for the UAV: a valid bound gives z >= 0 up to noise; the stderr has a "
-        "floor of 1e-12 of the rate, so a deterministic slot's z only measures rounding"),
-    Data("z_e", "N", "double", "1", "(bound - MC)/stderr for E"),
+        "(MC - bound)/stderr for the UAV, the difference less the rounding allowance "
+        "`deterministic_tolerance` x the rate's scale (0 within it): a valid bound gives z >= 0 up "
+        "to noise; the stderr has a floor of 1e-12 of the rate, so a deterministic slot's z only "
+        "measures rounding"),
+    Data("z_e", "N", "double", "1", "(bound - MC)/stderr for E, the same way"),
     Data("gap_u", "N", "double", "bit/s/Hz", "tightness exact - bound (UAV), >= 0"),
     Data("gap_e", "N", "double", "bit/s/Hz", "tightness bound - exact (E), >= 0"),
     Data("samples", "N", "double", "1", "samples drawn per slot"),
@@ -171,7 +173,9 @@ constexpr auto kEvaluation = std::to_array<FormatEntry>({
     Attr("max_deterministic_residual_u", "double", "1",
          "their largest \\|MC - bound\\| / \\|bound\\|"),
     Attr("max_deterministic_residual_e", "double", "1", "the same for E"),
-    Attr("deterministic_tolerance", "double", "1", "a residual beyond it is a violation"),
+    Attr("deterministic_tolerance", "double", "1",
+         "a residual beyond it is a violation; relative to a rate's scale, the rounding z_u and "
+         "z_e allow"),
     Attr("audit_applicable", "int64", "", "whether the z test applied"),
     Attr("audit_note", "string", "", "why not (empty when it did)"),
     Attr("audit_min_samples", "int64", "", "samples per slot the z test needs"),

@@ -5,7 +5,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
+#include <string>
 #include <vector>
 
 #include "uavsec/error.h"
@@ -18,10 +20,15 @@ namespace {
 
 constexpr std::int64_t kChunkSamples = kEvaluationChunkSamples;
 
-double ZScore(double difference, double stderr_, double scale) {
-  if (difference == 0.0) return 0.0;  // deterministic slots (no power, no RSI) agree exactly
-  const double floor = 1e-12 * std::max(std::abs(scale), 1e-150);
-  return difference / std::sqrt(stderr_ * stderr_ + floor * floor);
+// The scales the kernel's rounding of each rate is relative to (evaluate.h: AuditZ): R_U's value
+// without RSI log2(1 + a/c), its largest; R_E's bound (6), above its mean.
+struct RateScales {
+  double scale_u, scale_e;
+};
+RateScales ScalesOf(const SlotLink& l) {
+  SlotLink without_rsi = l;
+  without_rsi.rsi_u_w = 0.0;
+  return {RateUavBound(without_rsi), RateEveBound(l)};
 }
 
 // Whether the kernel draws anything for R_U, R_E of this slot (kernel.cc: R_U is the fixed
@@ -57,9 +64,47 @@ double DeterministicTolerance(Precision precision) {
                      : std::numeric_limits<double>::epsilon());
 }
 
+double AuditZ(double difference, double stderr_, double bound, double rounding) {
+  const double beyond = std::max(0.0, std::abs(difference) - rounding);
+  if (beyond == 0.0) return 0.0;  // rounding, or a deterministic slot that agrees exactly
+  const double floor = 1e-12 * std::max(std::abs(bound), 1e-150);
+  return std::copysign(beyond, difference) / std::sqrt(stderr_ * stderr_ + floor * floor);
+}
+
 double ErgodicEeDof(const Eigen::VectorXd& samples_per_slot) {
   return samples_per_slot.size() > 0 ? samples_per_slot.minCoeff() - 1.0
                                      : std::numeric_limits<double>::infinity();
+}
+
+FloatWindow FloatRsiToNoiseWindow(double samples_per_slot, double rate_without_rsi) {
+  const double root_n = std::sqrt(samples_per_slot);
+  return {.min = 2.6e-6 * root_n * std::max(1.0, rate_without_rsi / 40.0),
+          .max = samples_per_slot <= 6.9e7 ? std::numeric_limits<double>::infinity()
+                                           : 2.8e14 / samples_per_slot};
+}
+
+void CheckPrecisionResolvesRates(const Scenario& s, const Design& d,
+                                 const EvaluationOptions& options, const std::string& what) {
+  if (options.precision != Precision::kFloat) return;
+  const double samples = static_cast<double>(options.rel_stderr > 0.0 ? options.max_samples_per_slot
+                                                                      : options.samples_per_slot);
+  for (int i = 0; i < d.NumSlots(); ++i) {
+    const SlotLink l = MakeSlotLink(s, d.q_m.row(i + 1).transpose(), d.p_s_w[i], d.p_u_w[i]);
+    if (!(l.signal_u_w > 0.0 && l.rsi_u_w > 0.0)) continue;  // R_U is not drawn
+    const double ratio = l.rsi_u_w / l.noise_w;
+    const FloatWindow w = FloatRsiToNoiseWindow(samples, ScalesOf(l).scale_u);
+    if (ratio >= w.min && ratio <= w.max) continue;
+    char text[400];
+    std::snprintf(text, sizeof text,
+                  " float cannot resolve the UAV's rate in slot %d at %.6g samples per slot: its "
+                  "RSI-to-noise ratio p_U sigma_RSI^2 / noise = %.3g is %s %.3g, where float's %s "
+                  "may bias R_U by more than a fifth of its standard error; use double",
+                  i + 1, samples, ratio, ratio < w.min ? "below" : "above",
+                  ratio < w.min ? w.min : w.max,
+                  ratio < w.min ? "rounding (6e-8 of the rate)"
+                                : "exponential draws (resolved to 6e-8 near 0)");
+    throw InputError(what + text);
+  }
 }
 
 bool EvaluationOptions::IsValid(std::string* error) const {
@@ -106,6 +151,7 @@ Evaluation Evaluate(const Scenario& s, const Design& d, const EvaluationOptions&
     throw InputError("precision = float is not available under a truth model (" + truth.Describe() +
                      "): its kernel computes in double");
   }
+  CheckPrecisionResolvesRates(s, d, options, "precision =");
   const auto t0 = std::chrono::steady_clock::now();
   const int n = d.NumSlots();
   // The paper's links (its bounds, and its draws on the paper's path) and, under a truth model,
@@ -239,8 +285,12 @@ Evaluation Evaluate(const Scenario& s, const Design& d, const EvaluationOptions&
     ev.secrecy_ergodic_mc[i] = std::max(0.0, u.mean - e.mean);
     ev.secrecy_ergodic_stderr[i] = diff_stderr;
     ev.secrecy_instant_mc[i] = inst.mean, ev.secrecy_instant_stderr[i] = inst.stderr_;
-    ev.z_u[i] = ZScore(u.mean - ev.rate_u_bound[i], u.stderr_, ev.rate_u_bound[i]);
-    ev.z_e[i] = ZScore(ev.rate_e_bound[i] - e.mean, e.stderr_, ev.rate_e_bound[i]);
+    // The kernel's rounding is relative to each rate's scale (at least its estimate).
+    const RateScales scales = ScalesOf(links[i]);
+    const double rounding_u = tolerance * std::max(scales.scale_u, std::abs(u.mean));
+    const double rounding_e = tolerance * std::max(scales.scale_e, std::abs(e.mean));
+    ev.z_u[i] = AuditZ(u.mean - ev.rate_u_bound[i], u.stderr_, ev.rate_u_bound[i], rounding_u);
+    ev.z_e[i] = AuditZ(ev.rate_e_bound[i] - e.mean, e.stderr_, ev.rate_e_bound[i], rounding_e);
     ev.gap_u[i] = ev.rate_u_exact[i] - ev.rate_u_bound[i];
     ev.gap_e[i] = ev.rate_e_bound[i] - ev.rate_e_exact[i];
     ev.samples[i] = static_cast<double>(m.count);
