@@ -138,11 +138,9 @@ def algorithm_names(campaign, **flags):
 def ee_ergodic_ci95(campaign, i):
     """Half-width of the 95% CI of summary row i's true ergodic EE as its evaluation recorded it
     (Student t on samples per slot - 1, the C++ HalfWidth95: the analysis never builds a CI of its
-    own): the summary's column, or evaluation/ee_ergodic_ci95_high of the job in files merged
-    before the column existed."""
+    own): the job's evaluation/ee_ergodic_ci95_high. The summary's column is the same in files
+    merged now; older merges wrote it with the normal quantile."""
     s = campaign["summary"]
-    if "ee_ergodic_ci95_high_bits_per_j" in s:
-        return float(s["ee_ergodic_ci95_high_bits_per_j"][i] - s["ee_ergodic_bits_per_j"][i])
     attrs = campaign["file"]["jobs"][f"job-{int(s['job_id'][i]):06d}"]["evaluation"].attrs
     return float(attrs["ee_ergodic_ci95_high"] - attrs["ee_ergodic_bits_per_j"])
 
