@@ -70,6 +70,7 @@ void PrepareProcess() {
   g_stdout_was_closed = closed[1];
   std::signal(SIGPIPE, SIG_IGN);
   std::signal(SIGXFSZ, SIG_IGN);
+  uavsec::h5::InstallSignalHandlers();
 }
 
 // Whether standard output is a pipe whose reader has closed it (a write there failed with EPIPE

@@ -5,15 +5,18 @@
 // signal, no temporary.
 #include <fcntl.h>
 #include <gtest/gtest.h>
+#include <signal.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "support/run_cli.h"
@@ -271,6 +274,52 @@ TEST_F(EnvironmentCli, AStackTooSmallForUavsecIsRefusedBeforeItsThreadsStart) {
   EXPECT_EQ(o.exit_code, 3);
   ExpectOneLineNaming(o, "the stack size limit (ulimit -s) is 64 KiB");
   EXPECT_EQ(Temporaries(), std::vector<std::string>{});
+}
+
+// A terminating signal a user or batch system sends removes the temporary; SIGXCPU (the CPU time
+// limit) is the environment's: exit 3 in one line.
+TEST_F(EnvironmentCli, EveryTerminatingSignalRemovesTheTemporary) {
+  const std::string design = Design();
+  const std::string before = ReadWhole(design);
+  for (int sig : {SIGHUP, SIGQUIT, SIGUSR1, SIGUSR2, SIGALRM, SIGVTALRM, SIGPROF, SIGXCPU}) {
+    const std::string err = Path("err.txt");
+    const pid_t child = testing::StartCli(
+        {"evaluate", design, "--samples-per-slot", "20000000", "--flights", "10", "--quiet"}, err);
+    bool started = false;
+    for (int i = 0; i < 6000 && !started; ++i) {
+      started = !Temporaries().empty();
+      if (!started) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    ASSERT_TRUE(started);
+    ::kill(child, sig);
+    int status = 0;
+    ::waitpid(child, &status, 0);
+    if (sig == SIGXCPU) {
+      EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 3) << "status " << status;
+      EXPECT_EQ(ReadWhole(err), "uavsec: error: the CPU time limit (ulimit -t) was reached\n");
+    } else {
+      EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == sig) << "status " << status;
+    }
+    EXPECT_EQ(Temporaries(), std::vector<std::string>{}) << "signal " << sig;
+    EXPECT_EQ(ReadWhole(design), before);
+  }
+}
+
+// Too low an open-file limit is named, never taken for a damaged file (which a user might delete).
+TEST_F(EnvironmentCli, TooFewFileDescriptorsAreNamedNotTakenForDamage) {
+  const std::string dir = Path("run");
+  ASSERT_EQ(RunCli("campaign run " + Campaign() + " --out " + dir + " --quiet").exit_code, 0);
+  ASSERT_EQ(RunCli("campaign merge " + dir + " --out " + Path("m.h5") + " --quiet").exit_code, 0);
+  const auto four_descriptors = [] { Limit(RLIMIT_NOFILE, 4); };
+  for (const std::vector<std::string>& args :
+       {std::vector<std::string>{"campaign", "merge", dir, "--out", Path("m2.h5"), "--quiet"},
+        {"info", Path("m.h5")}}) {
+    const Outcome o = RunWith(args, Stream::kFile, Stream::kFile, four_descriptors);
+    EXPECT_EQ(o.exit_code, 3) << args[0];
+    ExpectOneLineNaming(o, "too many open files (the open-file limit, ulimit -n, is 4)");
+    EXPECT_EQ(o.err.find("corrupted"), std::string::npos) << o.err;
+  }
+  EXPECT_FALSE(fs::exists(Path("m2.h5")));
 }
 
 // A symbolic link planted at a temporary's name is never opened: the writer takes another name.

@@ -143,7 +143,8 @@ inline constexpr const char* kTempSuffix = ".partial";
 // appended, in the directory of the file a symbolic link `final_path` points to (the target is
 // written, the link kept). Construction checks the destination (CheckWritableDestination),
 // removes stale temporaries of the same output left by dead processes of this host, and
-// registers the temporary so that SIGINT, SIGTERM and SIGHUP remove it before the process dies.
+// registers the temporary so that a terminating signal (InstallSignalHandlers) removes it before
+// the process dies.
 class TempPath {
  public:
   explicit TempPath(const std::string& final_path);
@@ -176,6 +177,12 @@ class TempPath {
 // Creates the HDF5 file at `temp`'s name exclusively (H5F_ACC_EXCL), taking new names while
 // something holds it (TempPath::RetryIfNameTaken); the Object is named temp.shown_as().
 Object CreateExclusively(TempPath& temp);
+
+// Installs, once, the handlers that remove the registered temporaries on the terminating signals
+// a user or a batch system sends (SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGUSR1/2, SIGALRM,
+// SIGVTALRM, SIGPROF), then die of the signal; on SIGXCPU (ulimit -t) they exit 3 with one line.
+// Signals the process inherited as ignored stay ignored. The first TempPath calls it too.
+void InstallSignalHandlers();
 
 // Writes a file under a temporary name in the same directory and publishes it with
 // fsync + rename + fsync(directory): readers see either no file or the complete one, and a

@@ -97,8 +97,25 @@ std::string LibraryReason() {
 
 [[noreturn]] void Fail(const std::string& what) { throw FileError("HDF5: " + what); }
 
+// Throws ResourceError when the process cannot open one more file (ulimit -n): an HDF5 call that
+// failed for it would otherwise read as a damaged file, which a user might delete.
+void RequireFreeDescriptor(const std::string& what) {
+  const int fd = ::open("/dev/null", O_RDONLY | O_CLOEXEC);
+  if (fd >= 0) {
+    ::close(fd);
+    return;
+  }
+  if (errno != EMFILE) return;
+  H5Eclear2(H5E_DEFAULT);
+  struct rlimit limit = {};
+  ::getrlimit(RLIMIT_NOFILE, &limit);
+  throw ResourceError(what + ": too many open files (the open-file limit, ulimit -n, is " +
+                      std::to_string(limit.rlim_cur) + ")");
+}
+
 // A failed HDF5 call: the message plus HDF5's own reason.
 [[noreturn]] void FailCall(const std::string& what) {
+  RequireFreeDescriptor(what);
   const std::string reason = LibraryReason();
   Fail(reason.empty() ? what : what + ": " + reason);
 }
@@ -388,6 +405,7 @@ Object OpenFile(const std::string& path, bool writable, const std::string& shown
     if (fd < 0) {
       const int error = errno;
       if (error == ENOENT) throw FileError("no such file '" + name + "'");
+      RequireFreeDescriptor("cannot open '" + name + "'");
       throw FileError("cannot open '" + name + "': " + SystemReason(error));
     }
     struct stat st {};
@@ -399,6 +417,7 @@ Object OpenFile(const std::string& path, bool writable, const std::string& shown
     }
   }
   if (H5Fis_hdf5(path.c_str()) <= 0) {
+    RequireFreeDescriptor("cannot open '" + name + "'");
     H5Eclear2(H5E_DEFAULT);
     throw FileError("'" + name + "' is not an HDF5 file (or it is truncated or corrupted)");
   }
@@ -860,7 +879,10 @@ void CheckGlobalHeaps(const Object& root) {
   Check(H5Fget_name(file, path.data(), path.size()), "cannot find the file of " + root.path());
   path.resize(static_cast<size_t>(name_length));
   std::ifstream in(path, std::ios::binary | std::ios::ate);
-  if (!in) Fail("cannot read " + path);
+  if (!in) {
+    RequireFreeDescriptor("cannot read " + path);
+    Fail("cannot read " + path);
+  }
   const auto file_size = static_cast<std::uint64_t>(in.tellg());
   const std::string corrupted = path + ": a global heap collection is corrupted";
   auto read_at = [&](std::uint64_t at, std::uint64_t n) {
@@ -1038,24 +1060,13 @@ extern "C" void RemoveTempsAndDie(int sig) {
   for (int i = 0; i < kMaxTemps; ++i) {
     if (g_temp_used[i].load() == 1) ::unlink(g_temp_paths[i]);
   }
+  if (sig == SIGXCPU) {  // the environment's limit, not a kill: a file error's exit, one line
+    static const char kMessage[] = "uavsec: error: the CPU time limit (ulimit -t) was reached\n";
+    [[maybe_unused]] const ssize_t n = ::write(2, kMessage, sizeof kMessage - 1);
+    ::_exit(kExitFile);
+  }
   std::signal(sig, SIG_DFL);  // re-raised with the default action: the status says "killed"
   ::raise(sig);
-}
-
-void InstallSignalHandlers() {
-  static const bool installed = [] {
-    for (int sig : {SIGINT, SIGTERM, SIGHUP}) {
-      struct sigaction old = {};
-      sigaction(sig, nullptr, &old);
-      if (old.sa_handler == SIG_IGN) continue;  // e.g. nohup: keep ignoring
-      struct sigaction action = {};
-      action.sa_handler = RemoveTempsAndDie;
-      sigemptyset(&action.sa_mask);
-      sigaction(sig, &action, nullptr);
-    }
-    return true;
-  }();
-  (void)installed;
 }
 
 int RegisterTemp(const std::string& path) {
@@ -1091,6 +1102,25 @@ void RemoveStaleTemps(const std::string& final_path) {
 }
 
 }  // namespace
+
+void InstallSignalHandlers() {
+  static const bool installed = [] {
+    // Every signal whose default action ends the process and that a user or a batch system
+    // sends (SIGKILL cannot be caught: a killed run's temporary is removed by the next run).
+    for (int sig : {SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGUSR1, SIGUSR2, SIGALRM, SIGVTALRM, SIGPROF,
+                    SIGXCPU}) {
+      struct sigaction old = {};
+      sigaction(sig, nullptr, &old);
+      if (old.sa_handler == SIG_IGN) continue;  // e.g. nohup: keep ignoring
+      struct sigaction action = {};
+      action.sa_handler = RemoveTempsAndDie;
+      sigemptyset(&action.sa_mask);
+      sigaction(sig, &action, nullptr);
+    }
+    return true;
+  }();
+  (void)installed;
+}
 
 std::string HostTag() {
   char host[256] = {};
