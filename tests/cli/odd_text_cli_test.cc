@@ -163,6 +163,24 @@ TEST_F(OddTextCli, CampaignOfAnOddlyNamedFileRunsReportsAndMerges) {
   }
 }
 
+// The escape is one to one for a campaign's name, which its hash covers: a name with an ESC byte
+// and one with the four characters "\x1b" are two campaigns, and one's directory refuses the other.
+TEST_F(OddTextCli, CampaignNamesThatPrintAlikeAreDifferentCampaigns) {
+  const std::string body =
+      "algorithms = NP/T\nsamples_per_slot = 1024\nflights = 0\n[scenario]\n" + std::string(kHop);
+  const std::string esc = Write("esc.ini", "[campaign]\nname = sm\x1bke\n" + body);
+  const std::string text = Write("text.ini", "[campaign]\nname = sm\\x1bke\n" + body);
+  const std::string out = Path("run");
+  auto r = RunCli("campaign run " + esc + " --quiet --out " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = RunCli("campaign run " + text + " --quiet --resume --out " + out);
+  EXPECT_NE(r.exit_code, 0) << "the other campaign's jobs were taken for its own";
+  ExpectOnePrintableLine(r.err);
+  r = RunCli("campaign status --json " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(json::parse(r.out)["name"], "sm\\x1bke");
+}
+
 // A NUL byte in an INI value is shown, not taken for the end of the message.
 TEST_F(OddTextCli, NulByteInAnIniValueIsShownInAOneLineError) {
   using namespace std::string_literals;

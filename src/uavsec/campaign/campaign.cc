@@ -110,6 +110,15 @@ std::vector<TruthValues> TruthModels(const TruthValues& base, const std::vector<
   return models;
 }
 
+// The campaign's name as its identity (and so its hash) holds it: one printable line
+// (text::Printable), with its backslashes written as \x5c first, so that the escape is one to one:
+// a name holding an ESC byte and one holding the four characters "\x1b" are different campaigns.
+std::string CampaignName(std::string_view raw) {
+  std::string escaped;
+  for (const char c : raw) escaped += c == '\\' ? std::string("\\x5c") : std::string(1, c);
+  return text::Printable(escaped);
+}
+
 }  // namespace
 
 std::uint64_t ReplicationSeed(std::uint64_t campaign_seed, int replication) {
@@ -124,9 +133,9 @@ Campaign ReadCampaignFile(const std::string& path) {
   const std::vector<IniEntry> entries = ReadIniFile(path);
   Campaign c;
   c.source_path = path;
-  // The name is one line of valid UTF-8 (text::Printable) wherever it goes: the identity file's
-  // "name = " line, the files' campaign_name attributes, status and JSON.
-  c.name = text::Printable(std::filesystem::path(path).stem().string());
+  // The name is one line of valid UTF-8 wherever it goes: the identity file's "name = " line, the
+  // files' campaign_name attributes, status and JSON.
+  c.name = CampaignName(std::filesystem::path(path).stem().string());
   PlannerOptions planner;
   std::string scenario_file;
   std::vector<IniEntry> overrides;
@@ -141,7 +150,7 @@ Campaign ReadCampaignFile(const std::string& path) {
       const std::string what =
           "campaign '" + path + "': campaign key '" + key + "' in [" + section + "]";
       if (key == "name") {
-        c.name = text::Printable(e.value);
+        c.name = CampaignName(e.value);
       } else if (key == "scenario") {
         scenario_file = e.value;
       } else if (key == "truth_sweep") {

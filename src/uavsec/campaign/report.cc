@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "uavsec/model/truth.h"
+#include "uavsec/printable.h"
 #include "uavsec/sample/evaluate.h"
 #include "uavsec/sample/statistics.h"
 
@@ -72,7 +73,7 @@ std::string Legend(const Comparison& c, bool with_audit) {
   }
   for (const TruthFindings& f : c.findings) {
     if (!f.eve_uncertain) continue;
-    out += "under " + f.truth_model +
+    out += "under " + text::Printable(f.truth_model) +
            ": the EEs are the means over E's drawn positions of the EE conditional on each "
            "position (evaluation/eve_ee_bits_per_j), the diffs and gains paired position by "
            "position (every algorithm draws the same positions); the CIs are Student t over the "
@@ -143,20 +144,21 @@ std::string Comparison::Table() const {
   }
   for (const TruthFindings& f : findings) {
     // Under a truth model a bound that fails is what the campaign measures, not a bug.
+    // The truth model's text comes from the file: of any length, and shown printable.
+    const std::string model = text::Printable(f.truth_model);
     std::snprintf(line, sizeof line,
-                  "truth findings (%s): %d designs, %d with findings; of %d slots, bound (5) above "
-                  "the true UAV rate in %d, bound (6) below the true E rate in %d; bound EE - "
-                  "true EE mean %.4g, max %.4g bit/J\n",
-                  f.truth_model.c_str(), f.designs, f.designs_with_findings, f.slots,
-                  f.finding_slots_u, f.finding_slots_e, f.mean_ee_bound_excess,
-                  f.max_ee_bound_excess);
-    out << line;
+                  "): %d designs, %d with findings; of %d slots, bound (5) above the true UAV "
+                  "rate in %d, bound (6) below the true E rate in %d; bound EE - true EE mean "
+                  "%.4g, max %.4g bit/J\n",
+                  f.designs, f.designs_with_findings, f.slots, f.finding_slots_u, f.finding_slots_e,
+                  f.mean_ee_bound_excess, f.max_ee_bound_excess);
+    out << "truth findings (" << model << line;
     if (f.eve_uncertain) {
       std::snprintf(line, sizeof line,
-                    "  (%s: these findings are at E's nominal position; over E's %d drawn "
+                    ": these findings are at E's nominal position; over E's %d drawn "
                     "positions, the EE at the position is below the bound EE (9) in %d)\n",
-                    f.truth_model.c_str(), f.positions, f.positions_below_bound);
-      out << line;
+                    f.positions, f.positions_below_bound);
+      out << "  (" << model << line;
     }
   }
   if (!jobs_not_compared.empty()) {
