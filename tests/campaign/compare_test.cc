@@ -7,6 +7,7 @@
 #include "uavsec/campaign/results.h"
 #include "uavsec/error.h"
 #include "uavsec/sample/evaluate.h"
+#include "uavsec/sample/statistics.h"
 
 namespace uavsec {
 namespace {
@@ -113,6 +114,75 @@ TEST(Compare, DesignsWithDifferentBatchLayoutsFallBackToIndependentErrors) {
 
 // Replication 1 missing for both algorithms does not hide replication 2: both 0 and 2 count, with
 // the Student t interval across them (1 degree of freedom), by hand.
+// The one row of a comparison of `jobs` (one point, P&T against NJ/T).
+ComparisonRow OnlyRow(const std::vector<JobRecord>& jobs) {
+  const Comparison c = CompareJobs(jobs, {});
+  EXPECT_EQ(c.rows.size(), 1u);
+  return c.rows.at(0);
+}
+
+// The gain g = EE_ref / EE_bench - 1 has its CI by the delta method with the covariance the
+// pairing implies, for every method: the benchmark's EE is uncertain too, and a CI of the
+// difference over EE_bench ignores it. Where EE_ref / EE_bench is the same in every pair the gain
+// is known exactly (a zero-width CI) while the difference still spreads.
+TEST(Compare, TheGainsCiIsZeroWhereEveryPairHasTheSameRatio) {
+  const std::vector<double> bench = {900, 1000, 1100, 1000}, ref = {990, 1100, 1210, 1100};
+  const ComparisonRow b =
+      OnlyRow({Job(0, "P&T", 1100.0, 0.5, ref), Job(0, "NJ/T", 1000.0, 0.5, bench)});
+  EXPECT_EQ(b.diff_method, "batch means");
+  EXPECT_NEAR(b.gain_rel, 0.1, 1e-15);
+  EXPECT_NEAR(b.gain_rel_ci, 0.0, 1e-15);
+  EXPECT_GT(b.diff_ci, 10.0);  // t_{0.975, 3} x sd{90, 100, 110, 100} / 2 = 12.99
+  // The verdict is the difference's: its CI lies above the margin of 1 bit/J.
+  EXPECT_EQ(b.verdict, "better");
+  EXPECT_TRUE(b.significant);
+
+  std::vector<JobRecord> jobs;  // replications whose EEs move together, ratio 1.25 in each
+  for (int r = 0; r < 3; ++r) {
+    const double ee = 900.0 + 125.0 * r * r;
+    jobs.push_back(Job(r, "P&T", 1.25 * ee, 0.5, {1.25 * ee, 1.25 * ee}));
+    jobs.push_back(Job(r, "NJ/T", ee, 0.5, {ee, ee}));
+  }
+  const ComparisonRow s = OnlyRow(jobs);
+  EXPECT_EQ(s.diff_method, "replications");
+  EXPECT_NEAR(s.gain_rel, 0.25, 1e-15);
+  EXPECT_NEAR(s.gain_rel_ci, 0.0, 1e-15);
+  EXPECT_GT(s.diff_ci, 100.0);
+}
+
+// The delta method on the paired means (ratio estimator, Cochran 1977 ch. 6):
+// Var(g) ~= Var(mean of z) / EE_bench^2 with z = x - (x_mean / y_mean) y per pair, Student t at
+// the difference's dof. References from numpy/scipy on the same pairs.
+TEST(Compare, TheGainsCiIsTheDeltaMethodOverTheBatchesOrReplications) {
+  const ComparisonRow b = OnlyRow({Job(0, "P&T", 1105.0, 0.5, {1100, 1090, 1120, 1110}),
+                                   Job(0, "NJ/T", 1000.0, 0.5, {1000, 990, 1010, 1000})});
+  EXPECT_EQ(b.diff_dof, 3.0);
+  EXPECT_NEAR(b.gain_rel, 0.105, 1e-15);
+  EXPECT_NEAR(b.gain_rel_ci, 0.008278694321807107, 1e-12);  // the difference's / EE: 0.009187
+
+  const std::vector<double> ref = {1012, 1130, 1090, 1150}, bench = {1000, 1100, 1080, 1120};
+  std::vector<JobRecord> jobs;
+  for (int r = 0; r < 4; ++r) {
+    jobs.push_back(Job(r, "P&T", ref[r], 0.5, {ref[r] - 1, ref[r] + 1}));
+    jobs.push_back(Job(r, "NJ/T", bench[r], 0.5, {bench[r] - 1, bench[r] + 1}));
+  }
+  const ComparisonRow s = OnlyRow(jobs);
+  EXPECT_EQ(s.diff_dof, 3.0);
+  EXPECT_NEAR(s.gain_rel, 0.019069767441860508, 1e-15);
+  EXPECT_NEAR(s.gain_rel_ci, 0.015247908666010172, 1e-12);  // the difference's / EE: 0.016282
+}
+
+// Without a common batch layout the two EEs are taken as independent: Var(g) ~= (s_x^2 +
+// R^2 s_y^2) / y^2 with R = x / y (first-order Taylor expansion of x / y), at the normal quantile
+// here (both stderrs on infinitely many dof).
+TEST(Compare, TheGainsCiOfIndependentEstimatesCountsTheBenchmarksStderr) {
+  const ComparisonRow r = OnlyRow(
+      {Job(0, "P&T", 1100.0, 3.0, {1100, 1100}), Job(0, "NJ/T", 1000.0, 4.0, {1000, 1000, 1000})});
+  EXPECT_EQ(r.diff_method, "independent");
+  EXPECT_NEAR(r.diff_ci, kZ95 * 5.0, 1e-12);
+  EXPECT_NEAR(r.gain_rel_ci, kZ95 * std::sqrt(9.0 + 1.21 * 16.0) / 1000.0, 1e-15);
+}
+
 TEST(Compare, ReplicationsAfterAGapAreCounted) {
   const std::vector<JobRecord> jobs = {
       Job(0, "P&T", 1010.0, 0.5, {1010.0, 1010.0}), Job(0, "NJ/T", 1000.0, 0.5, {1000.0, 1000.0}),

@@ -191,6 +191,74 @@ TEST(Statistics, PairedBatchMeansNeedOneLayout) {
                                 std::vector<double>{1.0}, std::vector<double>{1.0}));
 }
 
+// The delta method for x / y - 1 of weighted pairs: z = x - R y with R = sum w x / sum w y, the
+// batch-means stderr of z over the weighted mean of y. Reference (numpy, the formula by hand):
+// x = {5, 7, 6.5}, y = {4, 6.5, 6}, w = {2, 2, 4}: R = 52 / 46.8, stderr 0.040421495169740494.
+TEST(Statistics, RelativeDifferenceIsTheDeltaMethodOfTheRatioOfMeans) {
+  const std::vector<double> x = {5.0, 7.0, 6.5}, y = {4.0, 6.5, 6.0}, w = {2.0, 2.0, 4.0};
+  const BatchMeansEstimate g = RelativeDifference(x, y, w);
+  EXPECT_NEAR(g.mean, 52.0 / 46.8 - 1.0, 1e-15);
+  EXPECT_NEAR(g.stderr_, 0.040421495169740494, 1e-15);
+  EXPECT_EQ(g.dof, 2);
+  const auto paired = PairedBatchGain(x, w, y, w);
+  ASSERT_TRUE(paired.has_value());
+  EXPECT_EQ(paired->stderr_, g.stderr_);
+  EXPECT_FALSE(PairedBatchGain(x, w, y, std::vector<double>{2.0, 2.0, 3.0}));  // other layout
+  // A constant ratio is known exactly; a benchmark without secrecy has no gain.
+  const std::vector<double> y2 = {3.0, 5.0, 8.0}, x2 = {6.0, 10.0, 16.0};
+  EXPECT_NEAR(RelativeDifference(x2, y2, w).stderr_, 0.0, 1e-15);
+  EXPECT_TRUE(std::isnan(RelativeDifference(x, std::vector<double>{0, 0, 0}, w).stderr_));
+}
+
+// The gain's CI covers the true mu_x / mu_y - 1 95% of the time (93.5-96.5%) for paired normal
+// estimates whose difference moves against the benchmark (E[x] / E[y] = 1.8), over 4
+// replications (Student t, 3 dof) and over one replication's 16 unequal batches (15 dof); the
+// difference's CI over the benchmark's mean, which ignores the benchmark's own error, covers
+// far less.
+TEST(Statistics, TheGainsCiCoversTheTrueRatioForEveryPairing) {
+  std::mt19937_64 rng(20260125);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  const int trials = 4000;
+  const double true_gain = 0.8;
+  const auto draw = [&](double weight, double* x, double* y) {
+    const double u = normal(rng) / std::sqrt(weight);  // a batch of `weight` units
+    *y = 5000.0 + 1000.0 * u;
+    *x = *y + 4000.0 - 500.0 * u + 20.0 * normal(rng) / std::sqrt(weight);
+  };
+  for (const int batches : {0, 16}) {
+    int covered = 0, covered_naive = 0;
+    for (int t = 0; t < trials; ++t) {
+      PairedInterval p;
+      if (batches == 0) {
+        std::vector<PairedReplication> reps(4);
+        for (PairedReplication& r : reps) draw(1.0, &r.x, &r.y);
+        p = PairedDifference(reps);
+      } else {
+        std::vector<double> x(batches), y(batches), w(batches);
+        for (int b = 0; b < batches; ++b) {
+          w[b] = 2.0 + b % 2;
+          draw(w[b], &x[b], &y[b]);
+        }
+        PairedReplication r{.paired = PairedBatchMeans(x, w, y, w),
+                            .paired_gain = PairedBatchGain(x, w, y, w)};
+        r.x = r.paired_gain->mean + 1.0;  // the weighted means, as an evaluation's EE
+        double y_mean = 0;
+        for (int b = 0; b < batches; ++b) y_mean += w[b] * y[b] / 40.0;
+        r.y = y_mean, r.x *= y_mean;
+        p = PairedDifference(std::vector<PairedReplication>{r});
+        EXPECT_EQ(p.method, PairedMethod::kBatchMeans);
+      }
+      covered += std::abs(p.gain_rel - true_gain) <= p.gain_rel_ci;
+      covered_naive += std::abs(p.gain_rel - true_gain) <= p.diff_ci / p.y;
+    }
+    std::printf("batches %d: gain CI coverage %d of %d, the difference's CI over y %d\n", batches,
+                covered, trials, covered_naive);
+    EXPECT_GE(covered, 0.935 * trials) << batches;
+    EXPECT_LE(covered, 0.965 * trials) << batches;
+    EXPECT_LT(covered_naive, 0.8 * trials) << batches;
+  }
+}
+
 // One replication: the designs' own stderrs with the normal quantile, the difference's CI from
 // the paired batch means (Student t, batches - 1 dof) or, without them, from the two stderrs as
 // if independent.
@@ -248,7 +316,7 @@ TEST(Statistics, OneReplicationCisUseEachStderrsDof) {
   // Under an uncertain E, positions alike: each design's CI is its Monte Carlo one at its dof.
   const std::vector<double> x = {1010, 1010, 1010}, y = {1000, 1000, 1000};
   PositionReplication r{x, y, 2.0, 1.0, std::nullopt, 1.0, 1.0};
-  const PositionsInterval q = PositionsDifference(std::vector<PositionReplication>{r});
+  const PairedInterval q = PositionsDifference(std::vector<PositionReplication>{r});
   EXPECT_NEAR(q.x_ci, 2.0 * std::tan(0.475 * std::numbers::pi), 1e-12);
   EXPECT_NEAR(q.y_ci, 1.0 * std::tan(0.475 * std::numbers::pi), 1e-12);
   // Their difference without batch means: dof (4 + 1)^2 / (16 + 1) = 1.4706, t = 6.18811494077.
@@ -298,7 +366,7 @@ TEST(Statistics, PositionsDifferenceOfOneReplicationCountsPositionsAndMonteCarlo
   const std::vector<double> x_same = {1010, 1010, 1010}, y_same = {1000, 1000, 1000};
   const BatchMeansEstimate paired{2.0, 1.0, 1};
   const std::vector<PositionReplication> alike = {{x_same, y_same, 3.0, 2.0, paired}};
-  const PositionsInterval a = PositionsDifference(alike);
+  const PairedInterval a = PositionsDifference(alike);
   EXPECT_EQ(a.method, PairedMethod::kPositions);
   EXPECT_DOUBLE_EQ(a.diff, 10.0);
   EXPECT_NEAR(a.diff_ci, 12.7062047362, 1e-8);     // t_{0.975, 1} x 1
@@ -306,10 +374,10 @@ TEST(Statistics, PositionsDifferenceOfOneReplicationCountsPositionsAndMonteCarlo
   EXPECT_EQ(a.dof, 1.0);
   const std::vector<double> x = {1010, 1112, 1314}, y = {1000, 1100, 1300};  // d = 10, 12, 14
   const std::vector<PositionReplication> spread = {{x, y, 0.0, 0.0, BatchMeansEstimate{0, 0, 1}}};
-  const PositionsInterval b = PositionsDifference(spread);
+  const PairedInterval b = PositionsDifference(spread);
   EXPECT_NEAR(b.diff_ci, 4.30265272975 * 2.0 / std::sqrt(3.0), 1e-9);  // t_{0.975, 2} sd / sqrt 3
   EXPECT_EQ(b.dof, 2.0);
-  EXPECT_DOUBLE_EQ(b.ratio, 12.0 / (3400.0 / 3.0));
+  EXPECT_DOUBLE_EQ(b.gain_rel, 12.0 / (3400.0 / 3.0));
   const std::vector<PositionReplication> unequal = {
       {x, std::span<const double>(y.data(), 2), 0, 0, {}}};
   EXPECT_THROW(PositionsDifference(unequal), std::invalid_argument);
@@ -321,7 +389,7 @@ TEST(Statistics, PositionsDifferenceOverReplicationsIsOverTheirMeans) {
   const std::vector<double> x0 = {1010, 1112, 1314}, y0 = {1000, 1100, 1300};
   const std::vector<double> x1 = {1016, 1118, 1320}, y1 = {1000, 1100, 1300};
   const std::vector<PositionReplication> reps = {{x0, y0, 9.0, 9.0, {}}, {x1, y1, 9.0, 9.0, {}}};
-  const PositionsInterval p = PositionsDifference(reps);
+  const PairedInterval p = PositionsDifference(reps);
   const std::vector<PairedReplication> means = {{3436.0 / 3, 0, 3400.0 / 3, 0, {}},
                                                 {3454.0 / 3, 0, 3400.0 / 3, 0, {}}};
   const PairedInterval q = PairedDifference(means);
@@ -331,7 +399,7 @@ TEST(Statistics, PositionsDifferenceOverReplicationsIsOverTheirMeans) {
   EXPECT_DOUBLE_EQ(p.x_ci, q.x_ci);
   EXPECT_EQ(p.dof, 1.0);
   // The benchmark is the same in both: the ratio's CI is the difference's over it.
-  EXPECT_NEAR(p.ratio_ci, q.diff_ci / q.y, 1e-12);
+  EXPECT_NEAR(p.gain_rel_ci, q.diff_ci / q.y, 1e-12);
 }
 
 // The relative difference's CI covers the true ratio E[d] / E[y] 95% of the time over simulated
@@ -353,9 +421,9 @@ TEST(Statistics, PositionsRatioIntervalCoversTheTrueRatio) {
       x[p] = y[p] + d;
     }
     const std::vector<PositionReplication> one = {{x, y, 0.0, 0.0, BatchMeansEstimate{0, 0, 1}}};
-    const PositionsInterval r = PositionsDifference(one);
-    covered += std::abs(r.ratio - true_ratio) <= r.ratio_ci;
-    covered_naive += std::abs(r.ratio - true_ratio) <= r.diff_ci / r.y;
+    const PairedInterval r = PositionsDifference(one);
+    covered += std::abs(r.gain_rel - true_ratio) <= r.gain_rel_ci;
+    covered_naive += std::abs(r.gain_rel - true_ratio) <= r.diff_ci / r.y;
   }
   std::printf("ratio CI coverage %d of %d, the difference's CI over the mean %d\n", covered, trials,
               covered_naive);

@@ -95,14 +95,35 @@ std::optional<BatchMeansEstimate> PairedBatchMeans(std::span<const double> x_mea
                                                    std::span<const double> y_means,
                                                    std::span<const double> y_weights);
 
+// The relative difference g = x / y - 1 of the weighted means (x = sum w_i x_i / W, likewise y)
+// of n paired values (x_i, y_i) and its standard error by the delta method: the linearization of
+// the ratio estimator (Cochran, Sampling Techniques, 3rd ed., 1977, ch. 6). With R = x / y,
+//   g - (mu_x / mu_y - 1) ~= (x - R y) / mu_y,  so  Var(g) ~= Var(mean of z) / y^2,
+//   z_i = x_i - R y_i   (Var(z) = Var(x) - 2 R Cov(x, y) + R^2 Var(y): the pairing's covariance),
+// with Var(mean of z) the batch-means estimate of the z_i (BatchMeans; unit weights: the sample
+// variance of z over n), n - 1 degrees of freedom. Needs n >= 2 and equal sizes; mean and
+// stderr_ are NaN when y <= 0 (no gain is defined over a benchmark without secrecy).
+BatchMeansEstimate RelativeDifference(std::span<const double> x, std::span<const double> y,
+                                      std::span<const double> weights);
+
+// RelativeDifference of the batch means of two estimates that share one batch layout, as
+// PairedBatchMeans: the delta-method estimate of x / y - 1 under common random numbers; nullopt
+// when the layouts differ.
+std::optional<BatchMeansEstimate> PairedBatchGain(std::span<const double> x_means,
+                                                  std::span<const double> x_weights,
+                                                  std::span<const double> y_means,
+                                                  std::span<const double> y_weights);
+
 // One replication of a paired comparison: the two estimates, their standard errors and, when
-// available, the paired batch-means estimate of their difference; x_dof, y_dof are the degrees of
-// freedom of the stderrs (a design's EE: ErgodicEeDof, samples per slot - 1).
+// available, the paired batch-means estimates of their difference (`paired`) and of their relative
+// difference x / y - 1 (`paired_gain`, PairedBatchGain); x_dof, y_dof are the degrees of freedom
+// of the stderrs (a design's EE: ErgodicEeDof, samples per slot - 1).
 struct PairedReplication {
   double x = 0, x_stderr = 0, y = 0, y_stderr = 0;
   std::optional<BatchMeansEstimate> paired;
   double x_dof = std::numeric_limits<double>::infinity();
   double y_dof = std::numeric_limits<double>::infinity();
+  std::optional<BatchMeansEstimate> paired_gain = std::nullopt;
 };
 
 // How the CI of a paired difference was obtained:
@@ -118,13 +139,19 @@ enum class PairedMethod { kBatchMeans, kIndependent, kReplications, kPositions }
 // "batch means", "independent", "replications", "positions"
 const char* PairedMethodName(PairedMethod m);
 
-// Means and 95% CI half-widths of x, y and of the paired difference x - y over replications.
-// With one replication the CIs of x and y are HalfWidth95 of their stderrs and dofs (so a design's
-// CI is its evaluation's); with more, Student t over the replications (sd_x, sd_y: the spread
-// over replications, 0 for one). Needs >= 1 replication.
+// Means and 95% CI half-widths of x, y, of the paired difference x - y and of the relative
+// difference gain_rel = x / y - 1 over replications. With one replication the CIs of x and y are
+// HalfWidth95 of their stderrs and dofs (so a design's CI is its evaluation's); with more,
+// Student t over the replications (sd_x, sd_y: the spread over replications, 0 for one).
+// gain_rel_ci is the delta method with the covariance the pairing implies (RelativeDifference):
+// over the replications' pairs (kReplications), the batches' pairs (kBatchMeans, from
+// `paired_gain`; NaN without it), or, for kIndependent, Var = (x_stderr^2 + R^2 y_stderr^2) / y^2
+// (R = x / y) at the Welch-Satterthwaite dof of those two terms. gain_rel, gain_rel_ci are NaN
+// when y <= 0. Needs >= 1 replication.
 struct PairedInterval {
   int replications = 0;
   double x = 0, x_ci = 0, y = 0, y_ci = 0, diff = 0, diff_ci = 0;
+  double gain_rel = 0, gain_rel_ci = 0;
   double sd_x = 0, sd_y = 0;
   PairedMethod method = PairedMethod::kReplications;
   double dof = 0;  // of diff_ci; +infinity for kIndependent
@@ -143,15 +170,12 @@ struct PositionReplication {
   double y_dof = std::numeric_limits<double>::infinity();
 };
 // The means over replications and positions, their difference, and the relative difference
-// diff / y (`ratio`) with its CI by the delta method, which counts the spread of y over
-// positions. With 2 or more replications the units are the replications' position means: Student
-// t with replications - 1 degrees of freedom (method kReplications). With one, the variance over
+// diff / y (gain_rel) with its CI by the delta method (RelativeDifference), which counts the
+// spread of y over positions. With 2 or more replications the units are the replications'
+// position means: PairedDifference of them (method kReplications). With one, the variance over
 // positions / P plus the shared Monte Carlo variance, Student t with Welch-Satterthwaite degrees
 // of freedom (method kPositions).
-struct PositionsInterval : PairedInterval {
-  double ratio = 0, ratio_ci = 0;
-};
-PositionsInterval PositionsDifference(std::span<const PositionReplication> replications);
+PairedInterval PositionsDifference(std::span<const PositionReplication> replications);
 // Half-width of the 95% CI of the mean of one evaluation's EEs over E's drawn positions, which
 // share a Monte Carlo error of standard error `mc_stderr` (`mc_dof` degrees of freedom): the
 // variance over positions / P plus mc_stderr^2, Student t with Welch-Satterthwaite dof.

@@ -42,15 +42,30 @@ void DescribeWinningStarts(
   }
 }
 
+std::span<const double> Span(const Eigen::VectorXd& v) {
+  return {v.data(), static_cast<size_t>(v.size())};
+}
+
 // The paired standard error of x - y from their batch means, when both designs share one batch
 // layout; nullopt otherwise. Campaign jobs of one point and replication share seed and stream
 // (common random numbers), and the layout follows from the sample count.
 std::optional<BatchMeansEstimate> PairedBatchMeans(const JobRecord& x, const JobRecord& y) {
-  const auto span = [](const Eigen::VectorXd& v) {
-    return std::span<const double>(v.data(), static_cast<size_t>(v.size()));
-  };
-  return uavsec::PairedBatchMeans(span(x.ee_batches), span(x.batch_samples), span(y.ee_batches),
-                                  span(y.batch_samples));
+  return uavsec::PairedBatchMeans(Span(x.ee_batches), Span(x.batch_samples), Span(y.ee_batches),
+                                  Span(y.batch_samples));
+}
+
+// One replication's pair of known-E designs: their EEs, stderrs and paired batch means of the
+// difference and of the gain.
+PairedReplication Pair(const JobRecord& x, const JobRecord& y) {
+  return {.x = x.ee_ergodic,
+          .x_stderr = x.ee_ergodic_stderr,
+          .y = y.ee_ergodic,
+          .y_stderr = y.ee_ergodic_stderr,
+          .paired = PairedBatchMeans(x, y),
+          .x_dof = x.ee_ergodic_dof,
+          .y_dof = y.ee_ergodic_dof,
+          .paired_gain = PairedBatchGain(Span(x.ee_batches), Span(x.batch_samples),
+                                         Span(y.ee_batches), Span(y.batch_samples))};
 }
 
 // Under an uncertain E (truth_eve_radius_m > 0) the pairs of one replication are E's drawn
@@ -79,11 +94,8 @@ PositionReplication PositionPairs(const JobRecord& x, const JobRecord& y) {
                     "common random numbers are broken and the EEs over E's positions cannot be "
                     "paired");
   }
-  const auto span = [](const Eigen::VectorXd& v) {
-    return std::span<const double>(v.data(), static_cast<size_t>(v.size()));
-  };
-  return {.x = span(x.eve_ee),
-          .y = span(y.eve_ee),
+  return {.x = Span(x.eve_ee),
+          .y = Span(y.eve_ee),
           .x_stderr = x.ee_ergodic_stderr,
           .y_stderr = y.ee_ergodic_stderr,
           .paired = PairedBatchMeans(x, y),
@@ -207,17 +219,15 @@ Comparison CompareJobs(const std::vector<JobRecord>& jobs,
             positions.push_back(PositionPairs(x, y));
             continue;
           }
-          pairs.push_back({x.ee_ergodic, x.ee_ergodic_stderr, y.ee_ergodic, y.ee_ergodic_stderr,
-                           PairedBatchMeans(x, y), x.ee_ergodic_dof, y.ee_ergodic_dof});
+          pairs.push_back(Pair(x, y));
         }
         if (!any) continue;
         if (!positions.empty() && !pairs.empty()) {
           throw FileError("point " + std::to_string(point) + ": " + reference + " and " +
                           benchmark + " jobs mix known and uncertain eavesdroppers");
         }
-        const PositionsInterval p = positions.empty()
-                                        ? PositionsInterval{PairedDifference(pairs), 0.0, 0.0}
-                                        : PositionsDifference(positions);
+        const PairedInterval p =
+            positions.empty() ? PairedDifference(pairs) : PositionsDifference(positions);
         ComparisonRow row;
         row.point = point;
         row.sweep = any->sweep;
@@ -232,15 +242,10 @@ Comparison CompareJobs(const std::vector<JobRecord>& jobs,
         row.diff_method = PairedMethodName(p.method);
         row.ee_reference_sd_seeds = p.sd_x;
         row.ee_benchmark_sd_seeds = p.sd_y;
+        // The delta method with the pairing's covariance: the benchmark's EE is uncertain too.
         // Relative to a benchmark with no secrecy at all a gain is undefined (NaN), not 0.
-        const double nan = std::numeric_limits<double>::quiet_NaN();
-        row.gain_rel = row.ee_benchmark > 0 ? row.diff / row.ee_benchmark : nan;
-        row.gain_rel_ci = row.ee_benchmark > 0 ? row.diff_ci / row.ee_benchmark : nan;
-        if (!positions.empty()) {
-          // Over E's positions the benchmark's EE spreads as much as the difference, and against
-          // it: the gain's CI counts both (delta method).
-          row.gain_rel = p.ratio, row.gain_rel_ci = p.ratio_ci;
-        }
+        row.gain_rel = p.gain_rel, row.gain_rel_ci = p.gain_rel_ci;
+        // The verdicts are on the difference and its CI (the margin is in bit/J), not on the gain.
         // A difference below 1e-9 of the EE is rounding between (nearly) identical designs.
         row.significant = Significant(row.diff, row.diff_ci, 1e-9 * std::abs(row.ee_benchmark));
         row.margin = equivalence_rel * std::abs(row.ee_benchmark);

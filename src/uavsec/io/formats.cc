@@ -365,8 +365,8 @@ constexpr auto kComparison = std::to_array<FormatEntry>({
     Data("diff_dof", "rows", "double", "", "degrees of freedom of diff_ci95"),
     Data("gain_rel", "rows", "double", "1", "diff / benchmark EE (NaN when that is 0)"),
     Data("gain_rel_ci95", "rows", "double", "1",
-         "its 95% CI half-width (under an uncertain E by the delta method, with the benchmark's "
-         "spread over positions)"),
+         "its 95% CI half-width, by the delta method with the pairing's covariance (the "
+         "benchmark's EE is uncertain too; under an uncertain E its spread over positions)"),
     Data("significant", "rows", "double", "", "1 when the CI of the difference excludes 0"),
     Data("equivalence_margin_bits_per_j", "rows", "double", "bit/J",
          "m = equivalence_rel x \\|benchmark EE\\|"),

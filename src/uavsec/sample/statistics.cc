@@ -115,18 +115,58 @@ int BatchOfChunk(std::int64_t chunk, std::int64_t chunks) {
   return static_cast<int>(chunk * NumBatches(chunks) / chunks);
 }
 
+namespace {
+
+// Whether two estimates' batch means share one layout of at least 2 batches (the pairing needs it).
+bool SameBatchLayout(std::span<const double> x_means, std::span<const double> x_weights,
+                     std::span<const double> y_means, std::span<const double> y_weights) {
+  return x_means.size() >= 2 && x_means.size() == y_means.size() &&
+         x_weights.size() == x_means.size() &&
+         std::equal(x_weights.begin(), x_weights.end(), y_weights.begin(), y_weights.end());
+}
+
+double WeightedMean(std::span<const double> v, std::span<const double> weights) {
+  double sum = 0, w_total = 0;
+  for (size_t i = 0; i < v.size(); ++i) sum += weights[i] * v[i], w_total += weights[i];
+  return sum / w_total;
+}
+
+}  // namespace
+
 std::optional<BatchMeansEstimate> PairedBatchMeans(std::span<const double> x_means,
                                                    std::span<const double> x_weights,
                                                    std::span<const double> y_means,
                                                    std::span<const double> y_weights) {
-  if (x_means.size() < 2 || x_means.size() != y_means.size() ||
-      x_weights.size() != x_means.size() ||
-      !std::equal(x_weights.begin(), x_weights.end(), y_weights.begin(), y_weights.end())) {
-    return std::nullopt;
-  }
+  if (!SameBatchLayout(x_means, x_weights, y_means, y_weights)) return std::nullopt;
   std::vector<double> d(x_means.size());
   for (size_t b = 0; b < d.size(); ++b) d[b] = x_means[b] - y_means[b];
   return BatchMeans(d, x_weights);
+}
+
+BatchMeansEstimate RelativeDifference(std::span<const double> x, std::span<const double> y,
+                                      std::span<const double> weights) {
+  if (x.size() != y.size()) {
+    throw std::invalid_argument("a relative difference needs as many x as y values");
+  }
+  const double y_mean = WeightedMean(y, weights);
+  const int dof = static_cast<int>(x.size()) - 1;
+  if (!(y_mean > 0)) {
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    return {nan, nan, dof};
+  }
+  const double x_mean = WeightedMean(x, weights), ratio = x_mean / y_mean;
+  std::vector<double> z(x.size());  // the linearized ratio; its weighted mean is 0
+  for (size_t i = 0; i < z.size(); ++i) z[i] = x[i] - ratio * y[i];
+  const BatchMeansEstimate z_mean = BatchMeans(z, weights);
+  return {(x_mean - y_mean) / y_mean, z_mean.stderr_ / y_mean, z_mean.dof};  // not R - 1: digits
+}
+
+std::optional<BatchMeansEstimate> PairedBatchGain(std::span<const double> x_means,
+                                                  std::span<const double> x_weights,
+                                                  std::span<const double> y_means,
+                                                  std::span<const double> y_weights) {
+  if (!SameBatchLayout(x_means, x_weights, y_means, y_weights)) return std::nullopt;
+  return RelativeDifference(x_means, y_means, x_weights);
 }
 
 const char* PairedMethodName(PairedMethod m) {
@@ -143,6 +183,41 @@ const char* PairedMethodName(PairedMethod m) {
   return "replications";
 }
 
+namespace {
+
+constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
+
+// The gain's CI of one replication without batch means: the delta method with x and y
+// independent, Var(x / y) ~= (x_stderr^2 + R^2 y_stderr^2) / y^2, Welch-Satterthwaite dof of the
+// two terms (as the difference's, whose terms are x_stderr^2 and y_stderr^2).
+double IndependentGainCi(const PairedReplication& r) {
+  if (!(r.y > 0)) return kNan;
+  const double ratio = r.x / r.y;
+  const double var_x = r.x_stderr * r.x_stderr;
+  const double var_y = ratio * ratio * r.y_stderr * r.y_stderr;
+  const double dof = SatterthwaiteDof(var_x, r.x_dof, var_y, r.y_dof);
+  return HalfWidth95(std::sqrt(var_x + var_y), dof) / r.y;
+}
+
+// PairedDifference of one replication: its own estimates' stderrs and batch means.
+void OneReplication(const PairedReplication& r, PairedInterval* p) {
+  p->x_ci = HalfWidth95(r.x_stderr, r.x_dof);
+  p->y_ci = HalfWidth95(r.y_stderr, r.y_dof);
+  if (r.paired) {
+    p->method = PairedMethod::kBatchMeans;
+    p->dof = r.paired->dof;
+    p->diff_ci = HalfWidth95(r.paired->stderr_, p->dof);
+    p->gain_rel_ci = r.paired_gain ? HalfWidth95(r.paired_gain->stderr_, p->dof) : kNan;
+  } else {
+    p->method = PairedMethod::kIndependent;
+    p->dof = SatterthwaiteDof(r.x_stderr * r.x_stderr, r.x_dof, r.y_stderr * r.y_stderr, r.y_dof);
+    p->diff_ci = HalfWidth95(std::hypot(r.x_stderr, r.y_stderr), p->dof);
+    p->gain_rel_ci = IndependentGainCi(r);
+  }
+}
+
+}  // namespace
+
 PairedInterval PairedDifference(std::span<const PairedReplication> replications) {
   if (replications.empty()) {
     throw std::invalid_argument("a paired difference needs at least 1 replication");
@@ -154,20 +229,11 @@ PairedInterval PairedDifference(std::span<const PairedReplication> replications)
   PairedInterval p;
   p.replications = static_cast<int>(diffs.size());
   p.x = Mean(x), p.y = Mean(y), p.diff = Mean(diffs);
+  p.gain_rel = p.y > 0 ? p.diff / p.y : kNan;
   p.sd_x = SampleSd(x), p.sd_y = SampleSd(y);
   if (diffs.size() == 1) {
-    const PairedReplication& r = replications.front();
-    p.x_ci = HalfWidth95(r.x_stderr, r.x_dof);
-    p.y_ci = HalfWidth95(r.y_stderr, r.y_dof);
-    if (r.paired) {
-      p.method = PairedMethod::kBatchMeans;
-      p.dof = r.paired->dof;
-      p.diff_ci = HalfWidth95(r.paired->stderr_, p.dof);
-    } else {
-      p.method = PairedMethod::kIndependent;
-      p.dof = SatterthwaiteDof(r.x_stderr * r.x_stderr, r.x_dof, r.y_stderr * r.y_stderr, r.y_dof);
-      p.diff_ci = HalfWidth95(std::hypot(r.x_stderr, r.y_stderr), p.dof);
-    }
+    OneReplication(replications.front(), &p);
+    if (!(p.y > 0)) p.gain_rel_ci = kNan;
     return p;
   }
   const double root_n = std::sqrt(static_cast<double>(diffs.size()));
@@ -176,59 +242,34 @@ PairedInterval PairedDifference(std::span<const PairedReplication> replications)
   p.x_ci = HalfWidth95(p.sd_x / root_n, p.dof);
   p.y_ci = HalfWidth95(p.sd_y / root_n, p.dof);
   p.diff_ci = HalfWidth95(SampleSd(diffs) / root_n, p.dof);
+  const std::vector<double> unit(x.size(), 1.0);  // replications weigh alike
+  p.gain_rel_ci = HalfWidth95(RelativeDifference(x, y, unit).stderr_, p.dof);
   return p;
 }
 
 namespace {
 
-// Half-width of the 95% CI of a mean over `n` positions with sample variance `var` plus a shared
-// Monte Carlo variance `mc` of `mc_dof` degrees of freedom; `dof` receives the combined dof.
-double PositionsHalfWidth(double var, double n, double mc, double mc_dof, double* dof = nullptr) {
-  const double over_positions = var / n;
-  const double v = SatterthwaiteDof(over_positions, n - 1, mc, mc_dof);
+// Half-width of the 95% CI of a mean over positions whose variance is `over_positions` (the
+// sample variance / P, with P - 1 = `positions_dof` degrees of freedom) plus a shared Monte Carlo
+// variance `mc` of `mc_dof` degrees of freedom; `dof` receives the combined dof.
+double PositionsHalfWidth(double over_positions, double positions_dof, double mc, double mc_dof,
+                          double* dof = nullptr) {
+  const double v = SatterthwaiteDof(over_positions, positions_dof, mc, mc_dof);
   if (dof) *dof = v;
   return HalfWidth95(std::sqrt(over_positions + mc), v);
 }
 
-double SampleVariance(std::span<const double> v) { return SampleSd(v) * SampleSd(v); }
-
-}  // namespace
-
-double PositionsMeanCi95(std::span<const double> values, double mc_stderr, double mc_dof) {
-  return PositionsHalfWidth(SampleVariance(values), static_cast<double>(values.size()),
-                            mc_stderr * mc_stderr, mc_dof);
+double VarianceOfMean(std::span<const double> v) {
+  return SampleSd(v) * SampleSd(v) / static_cast<double>(v.size());
 }
 
-PositionsInterval PositionsDifference(std::span<const PositionReplication> replications) {
-  if (replications.empty()) {
-    throw std::invalid_argument("a paired difference needs at least 1 replication");
-  }
-  for (const PositionReplication& r : replications) {
-    if (r.x.size() < 2 || r.x.size() != r.y.size()) {
-      throw std::invalid_argument("a difference over positions needs the same 2 or more positions");
-    }
-  }
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  PositionsInterval p;
-  if (replications.size() >= 2) {
-    // Replications are independent; the positions of one share its Monte Carlo error.
-    std::vector<PairedReplication> means;
-    for (const PositionReplication& r : replications)
-      means.push_back({Mean(r.x), 0, Mean(r.y), 0, {}});
-    static_cast<PairedInterval&>(p) = PairedDifference(means);
-    const double g = p.diff / p.y;
-    std::vector<double> z;  // linearized ratio (delta method)
-    for (const PairedReplication& m : means) z.push_back((m.x - m.y) - g * m.y);
-    p.ratio = p.y > 0 ? g : nan;
-    p.ratio_ci =
-        p.y > 0 ? HalfWidth95(SampleSd(z) / std::sqrt(static_cast<double>(z.size())), p.dof) / p.y
-                : nan;
-    return p;
-  }
-  const PositionReplication& r = replications.front();
-  const double n = static_cast<double>(r.x.size());
-  std::vector<double> d, z;
+// PositionsDifference of one replication: pairs over its positions plus the Monte Carlo error
+// at E's nominal position, which they share.
+PairedInterval OverPositions(const PositionReplication& r) {
+  const double positions_dof = static_cast<double>(r.x.size()) - 1.0;
+  std::vector<double> d;
   for (size_t i = 0; i < r.x.size(); ++i) d.push_back(r.x[i] - r.y[i]);
+  PairedInterval p;
   p.replications = 1;
   p.method = PairedMethod::kPositions;
   p.x = Mean(r.x), p.y = Mean(r.y), p.diff = Mean(d);
@@ -239,16 +280,40 @@ PositionsInterval PositionsDifference(std::span<const PositionReplication> repli
   // difference's from batch means (mc_dof).
   p.x_ci = PositionsMeanCi95(r.x, r.x_stderr, r.x_dof);
   p.y_ci = PositionsMeanCi95(r.y, r.y_stderr, r.y_dof);
-  p.diff_ci = PositionsHalfWidth(SampleVariance(d), n, mc_d, mc_dof, &p.dof);
-  if (p.y > 0) {
-    const double g = p.diff / p.y;
-    for (size_t i = 0; i < r.x.size(); ++i) z.push_back(d[i] - g * r.y[i]);
-    p.ratio = g;
-    p.ratio_ci = PositionsHalfWidth(SampleVariance(z), n, mc_d + g * g * mc_y, mc_dof) / p.y;
-  } else {
-    p.ratio = p.ratio_ci = nan;
-  }
+  p.diff_ci = PositionsHalfWidth(VarianceOfMean(d), positions_dof, mc_d, mc_dof, &p.dof);
+  const std::vector<double> unit(r.x.size(), 1.0);  // positions weigh alike
+  const BatchMeansEstimate gain = RelativeDifference(r.x, r.y, unit);
+  p.gain_rel = p.y > 0 ? p.diff / p.y : kNan;
+  // The Monte Carlo error of the linearized ratio z = d - g y, in gain units (over y^2).
+  const double mc_gain = (mc_d + p.gain_rel * p.gain_rel * mc_y) / (p.y * p.y);
+  p.gain_rel_ci =
+      p.y > 0 ? PositionsHalfWidth(gain.stderr_ * gain.stderr_, positions_dof, mc_gain, mc_dof)
+              : kNan;
   return p;
+}
+
+}  // namespace
+
+double PositionsMeanCi95(std::span<const double> values, double mc_stderr, double mc_dof) {
+  return PositionsHalfWidth(VarianceOfMean(values), static_cast<double>(values.size()) - 1.0,
+                            mc_stderr * mc_stderr, mc_dof);
+}
+
+PairedInterval PositionsDifference(std::span<const PositionReplication> replications) {
+  if (replications.empty()) {
+    throw std::invalid_argument("a paired difference needs at least 1 replication");
+  }
+  for (const PositionReplication& r : replications) {
+    if (r.x.size() < 2 || r.x.size() != r.y.size()) {
+      throw std::invalid_argument("a difference over positions needs the same 2 or more positions");
+    }
+  }
+  if (replications.size() == 1) return OverPositions(replications.front());
+  // Replications are independent; the positions of one share its Monte Carlo error.
+  std::vector<PairedReplication> means;
+  for (const PositionReplication& r : replications)
+    means.push_back({Mean(r.x), 0, Mean(r.y), 0, {}});
+  return PairedDifference(means);
 }
 
 bool Significant(double diff, double half_width, double rounding) {
