@@ -65,9 +65,11 @@ Outcome RunWith(const std::vector<std::string>& args, Stream out, Stream err,
       ("uavsec_env_err_" + std::to_string(::getpid()) + "_" + std::to_string(std::rand()));
   const pid_t child = ::fork();
   if (child == 0) {
-    if (prepare) prepare();
     Arrange(2, err, err_file.string());
     Arrange(1, out, "/dev/null");
+    // What the test runner left open (ctest's pipes) would count against the limits set here.
+    for (int fd = 3; fd < 1024; ++fd) ::close(fd);
+    if (prepare) prepare();
     std::vector<char*> argv{const_cast<char*>(UAVSEC_CLI)};
     for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
     argv.push_back(nullptr);
