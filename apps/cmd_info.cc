@@ -5,7 +5,11 @@
 #include <nlohmann/json.hpp>
 
 #include "cli.h"
+#include "uavsec/campaign/compare.h"
+#include "uavsec/campaign/job_record.h"
+#include "uavsec/campaign/merge.h"
 #include "uavsec/error.h"
+#include "uavsec/io/design_file.h"
 #include "uavsec/io/formats.h"
 #include "uavsec/io/hdf5_interface.h"
 #include "uavsec/printable.h"
@@ -156,6 +160,20 @@ std::string FormatsJson() {
   return out + "\n}}\n";
 }
 
+// A job file's contents, and each job of a merged file, as merge and compare check them
+// (compare reads every job of a merged file through those checks): throws FileError.
+void CheckContentsOf(const h5::Object& root, const std::string& path) {
+  const std::string kind = h5::ReadStringAttribute(root, "format"), shown = "'" + path + "'";
+  if (kind == kJobFormat) CheckJobContents(root, shown);
+  if (kind == kCampaignFormat) CompareMergedFile(path);
+  if (kind != kDesignFormat) return;
+  if (h5::HasAttribute(root, "job_id")) {
+    throw FileError(shown + " is damaged or edited: a job (it has job_id) whose format is '" +
+                    kind + "', not '" + kJobFormat + "'");
+  }
+  CheckDesignAttributes(root, shown);
+}
+
 }  // namespace
 
 int InfoCommand(const std::vector<std::string>& args) {
@@ -185,7 +203,8 @@ int InfoCommand(const std::vector<std::string>& args) {
   }
   format::RequireKnownFormatVersion(root);  // the tables that describe it are of these versions
   if (vm.count("check")) {
-    const std::vector<std::string> problems = format::CheckConformance(root);
+    std::vector<std::string> problems = format::CheckConformance(root);
+    if (problems.empty()) CheckContentsOf(root, path);  // as the readers check them
     for (const std::string& p : problems) {
       std::printf("%s: %s\n", shown.c_str(), text::Printable(p).c_str());
     }

@@ -2,10 +2,13 @@
 #define UAVSEC_TEXT_H_
 
 // Matching of the fixed names uavsec gives its files (job files, shard locks, temporaries)
-// without std::regex, whose instantiation costs more compile time than the rest of a file.
+// without std::regex, whose instantiation costs more compile time than the rest of a file, and
+// numbers in messages.
 
+#include <charconv>
 #include <cstdint>
 #include <optional>
+#include <string>
 #include <string_view>
 
 namespace uavsec::text {
@@ -38,6 +41,13 @@ inline std::optional<int> JobIdOf(std::string_view name, std::string_view suffix
   const std::optional<std::int64_t> id = ConsumeDigits(name, 6, 7);
   if (!id || name != suffix) return std::nullopt;
   return static_cast<int>(*id);
+}
+
+// The shortest text that reads back as `x`: a value in a message as a file gives it ("0.4",
+// where %.17g writes 0.40000000000000002).
+inline std::string ShortNumber(double x) {
+  char buffer[32];
+  return std::string(buffer, std::to_chars(buffer, buffer + sizeof buffer, x).ptr);
 }
 
 }  // namespace uavsec::text

@@ -530,5 +530,179 @@ TEST_F(CampaignIntegrity, SlurmArraysMustNameTheShard) {
   }
 }
 
+// Issue 25 (hostile review): edits through HDF5 (checksums intact) that resume and merge used to
+// trust, each on its own copy of the tiny campaign (job 0 NJ/T, job 1 P/BET, one point T = 12 s).
+class CampaignEdits : public CampaignIntegrity {
+ protected:
+  static std::string Finished(const std::string& name) {
+    const std::string dir = Dir(name);
+    EXPECT_EQ(RunCli("campaign run " + Tiny() + " --out " + dir + " --quiet").exit_code, 0);
+    return dir;
+  }
+  static std::string Job(const fs::path& jobs, int id) {
+    return (jobs / ("job-00000" + std::to_string(id) + ".h5")).string();
+  }
+  // A job's attribute `name` (of its root, or of `group`) set to `value`.
+  template <typename T>
+  static std::function<void(const fs::path&)> Set(int id, const std::string& group,
+                                                  const std::string& name, T value) {
+    return [=](const fs::path& jobs) {
+      const h5::Object f = h5::OpenFile(Job(jobs, id), true);
+      h5::WriteAttribute(h5::OpenObject(f, group), name, value);
+    };
+  }
+  // h5py statements on job `id` opened as `f`.
+  static std::function<void(const fs::path&)> H5py(int id, const std::vector<std::string>& lines) {
+    return [=](const fs::path& jobs) {
+      std::vector<std::string> program{"f = h5py.File('" + Job(jobs, id) + "', 'r+')"};
+      program.insert(program.end(), lines.begin(), lines.end());
+      program.push_back("f.close()");
+      const auto r = testing::RunH5py(program);
+      ASSERT_EQ(r.exit_code, 0) << r.err;
+    };
+  }
+  static JobDamage Damage(const std::string& name, const std::string& says,
+                          std::function<void(const fs::path&)> apply) {
+    return {name, says, says, std::move(apply)};
+  }
+};
+
+// Finding 1: the job list (campaign.txt: algorithms fastest, then replications, points, the
+// sweep values) says what job N is; a job whose own algorithm, point, replication or swept value
+// differs was relabelled. Also status, and compare on a merged file.
+TEST_F(CampaignEdits, JobAttributesMustBeThoseOfItsJobId) {
+  const std::string dir = Finished("relabelled");
+  const auto swap = [](const fs::path& jobs) {
+    Set(0, ".", "algorithm", std::string("P/BET"))(jobs);
+    Set(1, ".", "algorithm", std::string("NJ/T"))(jobs);
+  };
+  ExpectResumeAndMergeRefuse(
+      dir, {Damage("swapped",
+                   "its algorithm is 'P/BET', job 0 of the campaign's job list has 'NJ/T'", swap),
+            Damage("point", "its point is 1, job 1 of the campaign's job list has 0",
+                   Set(1, ".", "point", std::int64_t{1})),
+            Damage("replication", "its replication is 3, job 1 of the campaign's job list has 0",
+                   Set(1, ".", "replication", std::int64_t{3})),
+            Damage("swept", "its t_s is 20, job 1 of the campaign's job list has 12",
+                   Set(1, ".", "t_s", 20.0))});
+  const std::string copy = dir + "_status";
+  fs::copy(dir, copy, fs::copy_options::recursive);
+  swap(fs::path(copy) / "jobs");
+  const auto r = RunCli("campaign status " + copy);
+  EXPECT_NE(r.out.find("2 damaged"), std::string::npos) << r.out << r.err;
+  const std::string merged = dir + ".h5";
+  ASSERT_EQ(RunCli("campaign merge " + dir + " --out " + merged + " --quiet").exit_code, 0);
+  {
+    const h5::Object f = h5::OpenFile(merged, true);
+    h5::WriteAttribute(h5::OpenObject(f, "jobs/job-000001"), "algorithm", std::string("NJ/T"));
+  }
+  const auto c = RunCli("campaign compare " + merged);
+  EXPECT_EQ(c.exit_code, 3) << c.err;
+  EXPECT_NE(c.err.find("its algorithm is 'NJ/T', job 1 of the campaign's job list has 'P/BET'"),
+            std::string::npos)
+      << c.err;
+}
+
+// Finding 2: the EE's stderr and CI follow from the per-slot stderrs (delta method: B dt
+// sqrt(sum over positive slots of hypot(stderr_u, stderr_e)^2) / E), a fixed count draws
+// samples_per_slot in every slot, and 65536 samples are one batch of 65536.
+TEST_F(CampaignEdits, EditedStatisticsAreRefused) {
+  ExpectResumeAndMergeRefuse(
+      Finished("statistics"),
+      {Damage("stderr",
+              "evaluation/ee_ergodic_stderr does not follow from its per-slot standard errors",
+              Set(1, "evaluation", "ee_ergodic_stderr", 1e-6)),
+       Damage("ci", "evaluation/ee_ergodic_ci95_low and _high are not its EE",
+              Set(1, "evaluation", "ee_ergodic_ci95_low", 0.0)),
+       Damage("samples", "evaluation/samples is not samples_per_slot = 65536 in every slot",
+              H5py(1, {"s = f['evaluation/samples'][...]", "s[0] = 1",
+                       "f['evaluation/samples'][...] = s"})),
+       Damage("batches", "evaluation/batch_samples is not the batch layout of 65536",
+              H5py(1, {"b = f['evaluation/batch_samples'][...]", "b[0] = 65535",
+                       "f['evaluation/batch_samples'][...] = b"}))});
+}
+
+// Finding 3: min_z_u is the smallest z_u of the random slots, slots_violating and bound_holds
+// follow from the z scores.
+TEST_F(CampaignEdits, AuditSummariesMustFollowFromTheZScores) {
+  ExpectResumeAndMergeRefuse(
+      Finished("audit"),
+      {Damage("min_z", "evaluation/min_z_u is not the smallest z_u of its random slots",
+              H5py(1, {"f['evaluation'].attrs['min_z_u'] = np.float64(-99)"})),
+       Damage("bound_holds", "evaluation/bound_holds is not whether slots_violating is 0",
+              Set(1, "evaluation", "bound_holds", std::int64_t{0})),
+       Damage("violating", "evaluation/slots_violating does not follow from its z scores",
+              Set(1, "evaluation", "slots_violating", std::int64_t{2}))});
+}
+
+// Finding 4: a job evaluated again by hand with its own seed, stream and sample count but
+// another precision or flight count is not the campaign's evaluation.
+TEST_F(CampaignEdits, ReEvaluationWithOtherSettingsIsRefused) {
+  const auto again = [](const std::string& flags) {
+    return [=](const fs::path& jobs) {
+      const std::uint64_t seed = h5::ReadUint64Attribute(
+          h5::OpenGroup(h5::OpenFile(Job(jobs, 1), false), "evaluation"), "seed");
+      const auto r = RunCli("evaluate " + Job(jobs, 1) + " --seed " + std::to_string(seed) +
+                            " --stream 0 --samples-per-slot 65536 --quiet " + flags);
+      ASSERT_EQ(r.exit_code, 0) << r.err;
+    };
+  };
+  ExpectResumeAndMergeRefuse(
+      Finished("reevaluated"),
+      {Damage("float", "evaluation/precision is float, the campaign's double",
+              again("--precision float")),
+       Damage("flights", "evaluation/flights_requested is 7, the campaign's",
+              again("--flights 7"))});
+}
+
+// Finding 5: info --check runs the readers' content checks on job and merged files, a job's
+// format is the job format, and a design's enumerated attributes hold known values.
+TEST_F(CampaignEdits, InfoCheckRunsTheReadersChecks) {
+  const std::string dir = Finished("info");
+  const fs::path jobs = fs::path(dir) / "jobs";
+  const auto check = [](const std::string& path, const std::string& says) {
+    const auto r = RunCli("info " + path + " --check");
+    EXPECT_EQ(r.exit_code, 3) << says << ": " << r.out << r.err;
+    EXPECT_NE(r.err.find(says), std::string::npos) << r.err;
+  };
+  const std::string scaled = Dir("info_scaled.h5"), relabelled = Dir("info_design.h5");
+  fs::copy_file(Job(jobs, 1), scaled);
+  {
+    const h5::Object g = h5::OpenGroup(h5::OpenFile(scaled, true), "evaluation");
+    h5::WriteAttribute(g, "ee_ergodic_bits_per_j",
+                       1.5 * h5::ReadDoubleAttribute(g, "ee_ergodic_bits_per_j"));
+  }
+  check(scaled, "evaluation/ee_ergodic_bits_per_j does not follow from its per-slot rates");
+  fs::copy_file(Job(jobs, 1), relabelled);
+  h5::WriteAttribute(h5::OpenFile(relabelled, true), "format", std::string("uavsec-design"));
+  check(relabelled, "info_design.h5");  // a job's attributes beside the design format's
+  const std::string merged = dir + ".h5";
+  ASSERT_EQ(RunCli("campaign merge " + dir + " --out " + merged + " --quiet").exit_code, 0);
+  h5::WriteAttribute(h5::OpenObject(h5::OpenFile(merged, true), "jobs/job-000000/evaluation"),
+                     "min_z_e", -99.0);
+  check(merged, "evaluation/min_z_e is not the smallest z_e of its random slots");
+  // Merge and resume refuse a job file whose format is the design format.
+  ExpectResumeAndMergeRefuse(dir,
+                             {Damage("format", "its format is 'uavsec-design', not 'uavsec-job'",
+                                     Set(1, ".", "format", std::string("uavsec-design")))});
+  const std::vector<std::pair<std::string, std::function<void(const h5::Object&)>>> designs = {
+      {"its algorithm 'Foo\nBar' is not a registered algorithm",
+       [](const h5::Object& f) { h5::WriteAttribute(f, "algorithm", std::string("Foo\nBar")); }},
+      {"its converged is 7, not 0 or 1",
+       [](const h5::Object& f) { h5::WriteAttribute(f, "converged", std::int64_t{7}); }},
+      {"its termination 'bogus' is not a termination name",
+       [](const h5::Object& f) { h5::WriteAttribute(f, "termination", std::string("bogus")); }},
+  };
+  for (const auto& [says, edit] : designs) {
+    const std::string design = Dir("info_edited_design.h5");
+    fs::copy_file(SourcePath("tests/data/design_0.3.0.h5"), design,
+                  fs::copy_options::overwrite_existing);
+    edit(h5::OpenFile(design, true));
+    const auto r = RunCli("info " + design + " --check");
+    EXPECT_EQ(r.exit_code, 3) << says << ": " << r.out << r.err;
+    EXPECT_NE(r.err.find(says.substr(0, 10)), std::string::npos) << r.err;
+  }
+}
+
 }  // namespace
 }  // namespace uavsec

@@ -51,12 +51,17 @@ struct JobRecord {
   bool IsTruthModel() const { return truth_model != "paper"; }
 };
 // Throws FileError unless a job's contents (a job file's root or a merged file's job group,
-// already verified: h5::VerifyContents) are what its writer made: known format versions of the
-// job and its evaluation, the shapes of CheckJobShapes, a feasible design whose stored EEs and
-// energy follow from it, a design and an evaluation group for a job with status ok, and an
-// ergodic EE that follows from its per-slot rates. Catches edits that keep the checksums.
+// already verified: h5::VerifyContents) are what its writer made: the job format and its known
+// versions (of the job and its evaluation), CheckDesignAttributes, the shapes of CheckJobShapes,
+// a feasible design whose stored EEs and energy follow from it, a design and an evaluation group
+// for a job with status ok, an ergodic EE, its stderr and CI that follow from the per-slot rates
+// and stderrs, a fixed count's samples and batch layout, and audit summaries that follow from the
+// per-slot z scores. Catches edits that keep the checksums.
 // `where` names the job in messages ("job file 'jobs/job-000001.h5'").
 void CheckJobContents(const h5::Object& job, const std::string& where);
+// Throws FileError unless the enumerated attributes of a design or job hold values its writer
+// writes: a registered algorithm, a termination name, converged 0 or 1 (the last two if present).
+void CheckDesignAttributes(const h5::Object& obj, const std::string& where);
 // Shapes of a job's datasets against its own n_slots (a job that failed before planning has
 // none): q_m N+1 x 2, every per-slot dataset N. Throws FileError.
 void CheckJobShapes(const h5::Object& job);

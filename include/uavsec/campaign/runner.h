@@ -82,12 +82,20 @@ struct CampaignIdentity {
   std::string hash, name;
   int n_jobs = 0;
   std::vector<std::string> sweep_keys;  // in file order
+  // The values of each scenario sweep (the first sweep_values.size() of sweep_keys; the truth
+  // keys follow them), in file order: the job list's scenario points are their product.
+  std::vector<std::vector<double>> sweep_values;
   std::vector<std::string> algorithms;  // in file order (the fastest index of the job list)
   int replications = 0;
   std::optional<std::uint64_t> seed;  // the campaign seed (ReplicationSeed), if stated
   std::int64_t samples_per_slot = 0;  // of every job's evaluation (0 if not stated)
-  int truth_models = 1;               // per scenario point (Campaign::NumTruthModels())
-  std::string text;                   // the whole file
+  // The other evaluation settings of every job (unset if not stated); kernel_isa is "auto"
+  // unless the campaign pins one.
+  std::optional<double> rel_stderr;
+  std::optional<std::int64_t> max_samples_per_slot, flights;
+  std::string kernel_isa = "auto";
+  int truth_models = 1;  // per scenario point (Campaign::NumTruthModels())
+  std::string text;      // the whole file
 };
 CampaignIdentity ReadCampaignIdentity(const std::string& dir);
 // The same from the identity's text (a merged file's campaign_identity); `shown_as` names it in

@@ -239,6 +239,10 @@ double DeterministicTolerance(Precision precision);
 // Monte Carlo error and the rounding.
 double AuditZ(double difference, double stderr_, double bound, double rounding);
 
+// The samples per slot of each batch of a fixed-count evaluation of `samples_per_slot` samples
+// (Evaluation::batch_samples): whole chunks, NumBatches of them, the last chunk possibly partial.
+std::vector<double> BatchSamples(std::int64_t samples_per_slot);
+
 // Degrees of freedom of ee_ergodic_stderr: the fewest samples of any slot - 1 (each slot's
 // variance comes from its own samples; the fewest give the widest t). +inf when empty.
 double ErgodicEeDof(const Eigen::VectorXd& samples_per_slot);

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cctype>
-#include <charconv>
 #include <cinttypes>
 #include <cmath>
 #include <cstdio>
@@ -14,6 +13,7 @@
 #include "uavsec/error.h"
 #include "uavsec/io/ini.h"
 #include "uavsec/printable.h"
+#include "uavsec/text.h"
 #include "uavsec/version.h"
 
 namespace uavsec {
@@ -48,13 +48,6 @@ std::string Number(double x) {
   char buffer[32];
   std::snprintf(buffer, sizeof buffer, "%.17g", x);
   return buffer;
-}
-
-// The shortest text that reads back as `x`: a swept value in a message as the file gives it
-// ("0.4", where Number writes 0.40000000000000002).
-std::string ShortNumber(double x) {
-  char buffer[32];
-  return std::string(buffer, std::to_chars(buffer, buffer + sizeof buffer, x).ptr);
 }
 
 // "truth_su_k_db=10 truth_kappa=2.5" ("paper" for no key), as the canonical text and messages
@@ -287,7 +280,7 @@ Campaign ReadCampaignFile(const std::string& path) {
     } catch (const InputError& e) {
       std::string where;
       for (size_t k = 0; k < c.sweeps.size(); ++k) {
-        where += (k ? ", " : "") + c.sweeps[k].key + " = " + ShortNumber(job.sweep[k]);
+        where += (k ? ", " : "") + c.sweeps[k].key + " = " + text::ShortNumber(job.sweep[k]);
       }
       throw InputError("campaign '" + path + "' point " + std::to_string(job.scenario_point) +
                        " (" + where + "): " + e.what());

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
+#include <limits>
 #include <set>
 
 #include "uavsec/error.h"
@@ -9,6 +11,8 @@
 #include "uavsec/io/formats.h"
 #include "uavsec/model/design.h"
 #include "uavsec/model/feasibility.h"
+#include "uavsec/plan/algorithm.h"
+#include "uavsec/plan/planner.h"
 #include "uavsec/sample/evaluate.h"
 #include "uavsec/sample/statistics.h"
 
@@ -111,10 +115,91 @@ DesignMetrics CheckDesignOfJob(const h5::Object& job, const std::string& where,
   return m;
 }
 
+using Require = std::function<void(bool ok, const std::string& what)>;
+
+// The EE's standard error and CI as Evaluate derives them (delta method): each slot's
+// [R_U - R_E]^+ stderr is hypot of the rates' stderrs, and the slots with a positive ergodic
+// secrecy rate add their variances.
+void CheckErgodicStderr(const h5::Object& g, const Require& require, double ee_per_rate) {
+  const auto stderr_u = h5::ReadDoubleDataset(g, "rate_u_stderr").data;
+  const auto stderr_e = h5::ReadDoubleDataset(g, "rate_e_stderr").data;
+  const auto secrecy = h5::ReadDoubleDataset(g, "secrecy_ergodic_mc").data;
+  const auto stderr_secrecy = h5::ReadDoubleDataset(g, "secrecy_ergodic_stderr").data;
+  double variance = 0.0;
+  for (size_t i = 0; i < secrecy.size(); ++i) {
+    require(stderr_secrecy[i] == std::hypot(stderr_u[i], stderr_e[i]),
+            "secrecy_ergodic_stderr of slot " + std::to_string(i + 1) +
+                " is not the hypot of rate_u_stderr and rate_e_stderr");
+    if (secrecy[i] > 0.0) variance += stderr_secrecy[i] * stderr_secrecy[i];
+  }
+  const double stderr_ = ee_per_rate * std::sqrt(variance);
+  require(AgreesToRounding(h5::ReadDoubleAttribute(g, "ee_ergodic_stderr"), stderr_),
+          "evaluation/ee_ergodic_stderr does not follow from its per-slot standard errors");
+  const double ee = h5::ReadDoubleAttribute(g, "ee_ergodic_bits_per_j");
+  const double half_width = HalfWidth95(stderr_, ErgodicEeDof(h5::ReadVector(g, "samples")));
+  require(AgreesToRounding(h5::ReadDoubleAttribute(g, "ee_ergodic_ci95_low"), ee - half_width) &&
+              AgreesToRounding(h5::ReadDoubleAttribute(g, "ee_ergodic_ci95_high"), ee + half_width),
+          "evaluation/ee_ergodic_ci95_low and _high are not its EE -+ the 95% half-width of its "
+          "stderr");
+}
+
+// A fixed-count evaluation (no precision target) drew samples_per_slot in every slot, cut into
+// the batches BatchSamples gives.
+void CheckSampleCounts(const h5::Object& g, const Require& require) {
+  if (h5::ReadDoubleAttribute(g, "rel_stderr_target") > 0.0) return;
+  const std::int64_t per_slot = h5::ReadIntAttribute(g, "samples_per_slot");
+  const Eigen::VectorXd samples = h5::ReadVector(g, "samples");
+  require((samples.array() == static_cast<double>(per_slot)).all(),
+          "evaluation/samples is not samples_per_slot = " + std::to_string(per_slot) +
+              " in every slot");
+  if (!h5::Exists(g, "batch_samples")) return;  // format 1: chunks, not batches
+  require(h5::ReadDoubleDataset(g, "batch_samples").data == BatchSamples(per_slot),
+          "evaluation/batch_samples is not the batch layout of " + std::to_string(per_slot) +
+              " samples per slot");
+}
+
+// The audit's summaries follow from its per-slot z scores (Evaluate): each minimum is over the
+// random slots (all of them when no slot is deterministic, some otherwise), a random slot
+// violates when the audit is applicable and a z is below kViolationZ, deterministic slots may
+// add violations of their own, and the bound holds when no slot violates.
+void CheckAudit(const h5::Object& g, const Require& require) {
+  const auto z_u = h5::ReadDoubleDataset(g, "z_u").data, z_e = h5::ReadDoubleDataset(g, "z_e").data;
+  const bool applicable =
+      !h5::HasAttribute(g, "audit_applicable") || h5::ReadIntAttribute(g, "audit_applicable") != 0;
+  bool all_random = true;
+  for (const auto& [link, z] : {std::pair{"u", &z_u}, std::pair{"e", &z_e}}) {
+    const std::string name = std::string("min_z_") + link,
+                      deterministic = std::string("deterministic_slots_") + link;
+    const bool random =
+        h5::HasAttribute(g, deterministic) && h5::ReadIntAttribute(g, deterministic) == 0;
+    all_random = all_random && random;
+    const double min_z = h5::ReadDoubleAttribute(g, name);
+    const double min_all = z->empty() ? std::numeric_limits<double>::infinity()
+                                      : *std::min_element(z->begin(), z->end());
+    const bool of_a_slot =
+        (std::isinf(min_z) && min_z > 0) || std::find(z->begin(), z->end(), min_z) != z->end();
+    require(random ? min_z == min_all : of_a_slot && min_z >= min_all,
+            "evaluation/" + name + " is not the smallest z_" + link + " of its random slots");
+  }
+  std::int64_t random_violating = 0;  // of the slots where every rate is random
+  for (size_t i = 0; i < z_u.size(); ++i) {
+    random_violating += applicable && (z_u[i] < kViolationZ || z_e[i] < kViolationZ);
+  }
+  const auto slots_violating = h5::ReadIntAttribute(g, "slots_violating");
+  const bool some_violate = applicable && (h5::ReadDoubleAttribute(g, "min_z_u") < kViolationZ ||
+                                           h5::ReadDoubleAttribute(g, "min_z_e") < kViolationZ);
+  require(all_random ? slots_violating == random_violating
+                     : slots_violating >= (some_violate ? 1 : 0) &&
+                           slots_violating <= static_cast<std::int64_t>(z_u.size()),
+          "evaluation/slots_violating does not follow from its z scores");
+  require(h5::ReadIntAttribute(g, "bound_holds") == (slots_violating == 0 ? 1 : 0),
+          "evaluation/bound_holds is not whether slots_violating is 0");
+}
+
 // The ergodic EE from the per-slot rates of the evaluation `g` of `design`.
 void CheckEvaluationOfJob(const h5::Object& g, const std::string& where, const DesignFile& design,
                           const DesignMetrics& m) {
-  const auto require = [&](bool ok, const std::string& what) {
+  const Require require = [&](bool ok, const std::string& what) {
     if (!ok) throw FileError(where + " is damaged or edited: " + what);
   };
   const auto u = h5::ReadDoubleDataset(g, "rate_u_mc").data;
@@ -127,15 +212,51 @@ void CheckEvaluationOfJob(const h5::Object& g, const std::string& where, const D
                                                           " is not [rate_u_mc - rate_e_mc]^+");
     sum += secrecy[i];
   }
-  const double ee = design.scenario.bandwidth_hz * design.scenario.slot_s * sum / m.energy_j_total;
+  const double bits_per_rate = design.scenario.bandwidth_hz * design.scenario.slot_s;
+  const double ee = bits_per_rate * sum / m.energy_j_total;
   require(AgreesToRounding(h5::ReadDoubleAttribute(g, "ee_ergodic_bits_per_j"), ee),
           "evaluation/ee_ergodic_bits_per_j does not follow from its per-slot rates");
+  CheckErgodicStderr(g, require, bits_per_rate / m.energy_j_total);
+  CheckSampleCounts(g, require);
+  CheckAudit(g, require);
 }
 
 }  // namespace
 
+void CheckDesignAttributes(const h5::Object& job, const std::string& where) {
+  const auto require = [&](bool ok, const std::string& what) {
+    if (!ok) throw FileError(where + " is damaged or edited: " + what);
+  };
+  const std::string algorithm = h5::ReadStringAttribute(job, "algorithm");
+  try {
+    ParseAlgorithm(algorithm);
+  } catch (const InputError&) {
+    require(false, "its algorithm '" + algorithm + "' is not a registered algorithm");
+  }
+  if (h5::HasAttribute(job, "termination")) {
+    const std::string termination = h5::ReadStringAttribute(job, "termination");
+    bool known = false;
+    for (Termination t : {Termination::kConverged, Termination::kMaxIterations,
+                          Termination::kStalled, Termination::kFailed}) {
+      known = known || termination == TerminationName(t);
+    }
+    require(known, "its termination '" + termination + "' is not a termination name");
+  }
+  if (h5::HasAttribute(job, "converged")) {
+    const std::int64_t converged = h5::ReadIntAttribute(job, "converged");
+    require(converged == 0 || converged == 1,
+            "its converged is " + std::to_string(converged) + ", not 0 or 1");
+  }
+}
+
 void CheckJobContents(const h5::Object& job, const std::string& where) {
   format::RequireKnownFormatVersion(job);
+  const std::string kind = h5::ReadStringAttribute(job, "format");
+  if (kind != kJobFormat) {
+    throw FileError(where + " is damaged or edited: its format is '" + kind + "', not '" +
+                    kJobFormat + "'");
+  }
+  CheckDesignAttributes(job, where);
   CheckJobShapes(job);  // the per-slot datasets below have N entries each
   const bool ok = h5::ReadStringAttribute(job, "status") == "ok";
   const bool evaluated = h5::Exists(job, "evaluation");

@@ -124,6 +124,44 @@ Sameness CompareCopies(const h5::Object& a, const h5::Object& b) {
   return result;
 }
 
+// An evaluation setting `name` of `g` against the campaign's `expected` (both as text).
+void RequireCampaignSetting(const std::string& where, const char* name, const std::string& found,
+                            const std::string& expected) {
+  if (found != expected) {
+    throw FileError(where +
+                    " was evaluated with other settings than its campaign's (re-evaluated "
+                    "by hand?): evaluation/" +
+                    name + " is " + found + ", the campaign's " + expected);
+  }
+}
+
+// The settings besides seed, stream and sample count that change an evaluation's numbers:
+// precision (campaigns evaluate in double), flights, the precision target and its cap, and a
+// pinned kernel build.
+void CheckEvaluationSettings(const h5::Object& g, const std::string& where,
+                             const CampaignIdentity& identity) {
+  RequireCampaignSetting(where, "precision", h5::ReadStringAttribute(g, "precision"), "double");
+  const auto integer = [&](const char* name) {
+    return std::to_string(h5::ReadIntAttribute(g, name));
+  };
+  if (identity.flights && h5::HasAttribute(g, "flights_requested")) {  // older jobs lack it
+    RequireCampaignSetting(where, "flights_requested", integer("flights_requested"),
+                           std::to_string(*identity.flights));
+  }
+  if (identity.max_samples_per_slot) {
+    RequireCampaignSetting(where, "max_samples_per_slot", integer("max_samples_per_slot"),
+                           std::to_string(*identity.max_samples_per_slot));
+  }
+  if (identity.rel_stderr) {
+    RequireCampaignSetting(where, "rel_stderr_target",
+                           text::ShortNumber(h5::ReadDoubleAttribute(g, "rel_stderr_target")),
+                           text::ShortNumber(*identity.rel_stderr));
+  }
+  if (identity.kernel_isa != "auto") {
+    RequireCampaignSetting(where, "kernel_isa", KernelIsaOf(g), identity.kernel_isa);
+  }
+}
+
 // The evaluation `g` of `job` was made as its campaign evaluates every job: with its
 // replication's seed, on its scenario point's stream, with the campaign's sample count and under
 // the job's own truth model. A file evaluated again by hand would pair unlike with unlike.
@@ -140,6 +178,7 @@ void CheckEvaluatedAsCampaign(const h5::Object& job, const h5::Object& g, const 
                     " was evaluated with another seed, stream or sample count than its "
                     "campaign's (re-evaluated by hand?)");
   }
+  CheckEvaluationSettings(g, where, identity);
   // The truth keys the job gives at its root (none outside campaigns with truth models),
   // resolved as MakeTruth does (truth_eve_radius_m = 0 and truth_kappa = the scenario's kappa
   // are the paper's), are those its evaluation records.
@@ -161,6 +200,52 @@ void CheckEvaluatedAsCampaign(const h5::Object& job, const h5::Object& g, const 
   }
 }
 
+// A job's attribute against the job list's value for it (`expected`): both printed as text.
+void RequireJobListValue(const std::string& where, int id, const std::string& attribute,
+                         const std::string& found, const std::string& expected) {
+  if (found != expected) {
+    throw FileError(where + " is damaged or edited: its " + attribute + " is " + found + ", job " +
+                    std::to_string(id) + " of the campaign's job list has " + expected);
+  }
+}
+
+// The attributes a job carries of its place in the job list (MakeJobs' order: scenario points,
+// the last sweep fastest, then truth models, replications, algorithms) are those of job `id`:
+// a job relabelled by hand would be compared as another algorithm, point or replication.
+void CheckJobListPlace(const h5::Object& job, const std::string& where,
+                       const CampaignIdentity& identity, int id) {
+  const int algorithms = static_cast<int>(identity.algorithms.size());
+  const int point = id / (algorithms * identity.replications);
+  const auto as_int = [&](const char* name) {
+    return std::to_string(h5::ReadIntAttribute(job, name));
+  };
+  // Appended, not operator+ of a literal: GCC 12 warns falsely on that once inlined.
+  const auto quoted = [](std::string text) {
+    text.insert(text.begin(), '\'');
+    text.push_back('\'');
+    return text;
+  };
+  RequireJobListValue(where, id, "algorithm", quoted(h5::ReadStringAttribute(job, "algorithm")),
+                      quoted(identity.algorithms[static_cast<size_t>(id % algorithms)]));
+  RequireJobListValue(where, id, "replication", as_int("replication"),
+                      std::to_string(id / algorithms % identity.replications));
+  RequireJobListValue(where, id, "point", as_int("point"), std::to_string(point));
+  int scenario_point = point / identity.truth_models;
+  if (h5::HasAttribute(job, "scenario_point")) {
+    RequireJobListValue(where, id, "scenario_point", as_int("scenario_point"),
+                        std::to_string(scenario_point));
+  }
+  for (size_t k = identity.sweep_values.size(); k-- > 0;) {
+    const std::vector<double>& values = identity.sweep_values[k];
+    const double expected = values[static_cast<size_t>(scenario_point) % values.size()];
+    scenario_point /= static_cast<int>(values.size());
+    const std::string& key = identity.sweep_keys[k];
+    if (!h5::HasAttribute(job, key)) continue;  // a job that failed before planning
+    RequireJobListValue(where, id, key, text::ShortNumber(h5::ReadDoubleAttribute(job, key)),
+                        text::ShortNumber(expected));
+  }
+}
+
 }  // namespace
 
 void CheckCampaignJob(const h5::Object& job, const std::string& where,
@@ -175,6 +260,7 @@ void CheckCampaignJob(const h5::Object& job, const std::string& where,
     throw FileError(where + " is damaged: it holds job id " + std::to_string(id) + " of [0, " +
                     std::to_string(identity.n_jobs) + ")");
   }
+  CheckJobListPlace(job, where, identity, static_cast<int>(id));
   CheckJobContents(job, where);
   if (h5::Exists(job, "evaluation")) {
     CheckEvaluatedAsCampaign(job, h5::OpenGroup(job, "evaluation"), where, identity);

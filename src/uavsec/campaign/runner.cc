@@ -19,6 +19,7 @@
 #include <sstream>
 #include <thread>
 
+#include "uavsec/campaign/merge.h"
 #include "uavsec/campaign/results.h"
 #include "uavsec/error.h"
 #include "uavsec/io/design_file.h"
@@ -205,8 +206,8 @@ int DiscardTemporaries(const fs::path& jobs_dir, const Shard& shard, const std::
 }
 
 // Checks a published job file before the run counts it as done; returns its status.
-std::string CheckPublishedJob(const Campaign& c, const Job& job, const fs::path& path,
-                              std::string* failure_reason) {
+std::string CheckPublishedJob(const Campaign& c, const CampaignIdentity& identity, const Job& job,
+                              const fs::path& path, std::string* failure_reason) {
   const std::string where = "job file '" + path.string() + "' ";
   h5::Object f;
   std::string hash, status;
@@ -231,19 +232,12 @@ std::string CheckPublishedJob(const Campaign& c, const Job& job, const fs::path&
                     "'): remove it to run the job again");
   }
   try {
-    CheckJobContents(f, "job file '" + path.string() + "'");
+    // What merge checks: its place in the job list, its contents, and an evaluation made as
+    // this campaign evaluates this job (a later `uavsec evaluate` of the file would change what
+    // the comparison pairs).
+    CheckCampaignJob(f, "job file '" + path.string() + "'", identity, path.stem().string());
     if (status == "ok") {
-      // Evaluated as this campaign evaluates this job (a later `uavsec evaluate` of the file
-      // would change what the comparison pairs).
       const h5::Object g = h5::OpenGroup(f, "evaluation");
-      const EvaluationOptions& eo = c.evaluation;
-      if (h5::ReadUint64Attribute(g, "seed") != job.seed ||
-          h5::ReadIntAttribute(g, "stream") != job.scenario_point ||
-          h5::ReadIntAttribute(g, "samples_per_slot") != eo.samples_per_slot) {
-        throw FileError(where +
-                        "was evaluated with another seed, stream or sample count than "
-                        "this campaign's");
-      }
       // Under this job's truth model: the evaluation group records the keys that differ from
       // the paper's model (evaluation_file.cc), no more and no fewer.
       const TruthValues truth = MakeTruth(job.truth, MakeScenario(job.values)).values;
@@ -530,6 +524,9 @@ CampaignIdentity ParseCampaignIdentity(const std::string& text, const std::strin
       }
     } else if (head == "sweep" && !rest.empty()) {
       identity.sweep_keys.push_back(rest.front());
+      std::vector<double>& values = identity.sweep_values.emplace_back();
+      for (size_t k = 1; k < rest.size(); ++k)
+        values.push_back(std::strtod(rest[k].c_str(), nullptr));
       jobs *= static_cast<std::int64_t>(rest.size() - 1);
     } else if (head == "truth_keys") {
       truth_keys = rest;  // sweep columns after the scenario sweeps' (campaign.h)
@@ -543,6 +540,14 @@ CampaignIdentity ParseCampaignIdentity(const std::string& text, const std::strin
       identity.seed = std::strtoull(rest.front().c_str(), nullptr, 10);
     } else if (head == "samples_per_slot" && rest.size() == 1) {
       identity.samples_per_slot = std::strtoll(rest.front().c_str(), nullptr, 10);
+    } else if (head == "rel_stderr" && rest.size() == 1) {
+      identity.rel_stderr = std::strtod(rest.front().c_str(), nullptr);
+    } else if (head == "max_samples_per_slot" && rest.size() == 1) {
+      identity.max_samples_per_slot = std::strtoll(rest.front().c_str(), nullptr, 10);
+    } else if (head == "flights" && rest.size() == 1) {
+      identity.flights = std::strtoll(rest.front().c_str(), nullptr, 10);
+    } else if (head == "kernel_isa" && rest.size() == 1) {
+      identity.kernel_isa = rest.front();
     } else if (head == "replications" && rest.size() == 1) {
       have_replications = true;
       const long replications = std::strtol(rest.front().c_str(), nullptr, 10);
@@ -598,6 +603,8 @@ RunReport RunCampaign(const Campaign& c, const std::string& dir, const RunOption
     std::vector<const Job*> pending;
   };
   std::vector<PointWork> work;
+  const CampaignIdentity identity =
+      ParseCampaignIdentity(IdentityText(c), "campaign '" + c.name + "'");
   for (const Job* job : mine) {
     // A scenario point's jobs of every truth model are one unit of work: planned once.
     if (work.empty() || work.back().point != job->scenario_point) {
@@ -613,7 +620,7 @@ RunReport RunCampaign(const Campaign& c, const std::string& dir, const RunOption
     }
     ++report.skipped;
     std::string reason;
-    if (CheckPublishedJob(c, *job, path, &reason) != "ok") {
+    if (CheckPublishedJob(c, identity, *job, path, &reason) != "ok") {
       ++report.failed;
       report.failures.push_back(Describe(c, *job) + ": " + reason);
     }

@@ -13,6 +13,7 @@
 #include <set>
 #include <utility>
 
+#include "uavsec/campaign/merge.h"
 #include "uavsec/campaign/runner.h"
 #include "uavsec/error.h"
 #include "uavsec/io/hdf5_interface.h"
@@ -94,6 +95,13 @@ PublishedJob ReadPublished(const fs::path& path, const CampaignIdentity& identit
     if (job_id != id || (status != "ok" && status != "failed")) {
       p.state = "damaged";
       p.reason = "holds job_id " + std::to_string(job_id) + " with status '" + status + "'";
+      return p;
+    }
+    try {
+      CheckCampaignJob(f, "it", identity, path.stem().string());  // what merge and resume check
+    } catch (const FileError& e) {
+      p.state = "damaged";
+      p.reason = e.what();
       return p;
     }
     p.state = status == "ok" ? "done" : "failed";

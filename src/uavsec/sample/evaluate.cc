@@ -71,6 +71,16 @@ double AuditZ(double difference, double stderr_, double bound, double rounding) 
   return std::copysign(beyond, difference) / std::sqrt(stderr_ * stderr_ + floor * floor);
 }
 
+std::vector<double> BatchSamples(std::int64_t samples_per_slot) {
+  const std::int64_t chunks = (samples_per_slot + kChunkSamples - 1) / kChunkSamples;
+  std::vector<double> samples(NumBatches(chunks), 0.0);
+  for (std::int64_t k = 0; k < chunks; ++k) {
+    samples[BatchOfChunk(k, chunks)] +=
+        static_cast<double>(std::min(kChunkSamples, samples_per_slot - k * kChunkSamples));
+  }
+  return samples;
+}
+
 double ErgodicEeDof(const Eigen::VectorXd& samples_per_slot) {
   return samples_per_slot.size() > 0 ? samples_per_slot.minCoeff() - 1.0
                                      : std::numeric_limits<double>::infinity();
@@ -188,13 +198,9 @@ Evaluation Evaluate(const Scenario& s, const Design& d, const EvaluationOptions&
   std::vector<RateMoments> moments(n);
   // Batch means (evaluate.h): per batch and slot, sum of (R_U - R_E) - (ref_u - ref_e).
   const std::int64_t chunks = adaptive ? 0 : (target + kChunkSamples - 1) / kChunkSamples;
-  const int batches = NumBatches(chunks);
+  const std::vector<double> batch_samples = adaptive ? std::vector<double>() : BatchSamples(target);
+  const int batches = static_cast<int>(batch_samples.size());
   std::vector<double> batch_diff(static_cast<size_t>(batches) * n, 0.0);
-  std::vector<double> batch_samples(batches, 0.0);
-  for (std::int64_t k = 0; k < chunks; ++k) {
-    batch_samples[BatchOfChunk(k, chunks)] +=
-        static_cast<double>(std::min(kChunkSamples, target - k * kChunkSamples));
-  }
   std::vector<char> done(n, 0);
   int finished = 0;
   for (std::int64_t first = 0; first < target && finished < n; first += kChunkSamples) {
