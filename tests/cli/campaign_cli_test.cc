@@ -173,9 +173,13 @@ TEST_F(CampaignCli, DuplicatesFromOtherKernelBuildsMergeUpToRounding) {
     for (double x : secrecy) sum_after += x;
     h5::DeleteLink(g, "secrecy_ergodic_mc");
     h5::WriteDataset(g, "secrecy_ergodic_mc", secrecy, {secrecy.size()}, "bps/Hz");
-    h5::WriteAttribute(
-        g, "ee_ergodic_bits_per_j",
-        h5::ReadDoubleAttribute(g, "ee_ergodic_bits_per_j") * sum_after / sum_before);
+    const double ee = h5::ReadDoubleAttribute(g, "ee_ergodic_bits_per_j");
+    h5::WriteAttribute(g, "ee_ergodic_bits_per_j", ee * sum_after / sum_before);
+    // Its CI moves with the EE (the stderrs, hence the half-width, are unchanged).
+    for (const char* bound : {"ee_ergodic_ci95_low", "ee_ergodic_ci95_high"}) {
+      h5::WriteAttribute(g, bound,
+                         h5::ReadDoubleAttribute(g, bound) - ee + ee * sum_after / sum_before);
+    }
     return rate[5];
   };
   const double changed = other_cpu("avx2_cpu", "avx2", 1e-14);
