@@ -4,9 +4,11 @@
 
 #include "cli.h"
 #include "progress.h"
+#include "uavsec/campaign/job_record.h"
 #include "uavsec/error.h"
 #include "uavsec/io/design_file.h"
 #include "uavsec/io/evaluation_file.h"
+#include "uavsec/io/hdf5_interface.h"
 #include "uavsec/printable.h"
 #include "uavsec/sample/evaluate.h"
 
@@ -74,6 +76,11 @@ int EvaluateCommand(const std::vector<std::string>& args) {
                    "design_feasible = 0\n",
                    feasibility.Summary().c_str());
     }
+  } else {
+    // A planner's design whose stored EEs or energy do not follow from it was edited: its file
+    // would hold a root that contradicts its evaluation. (An infeasible one is recorded as such.)
+    CheckStoredDesignMetrics(h5::OpenFile(update.copy_path(), false, path), file, "'" + path + "'",
+                             /*required=*/false);
   }
   // Even with --quiet: the result rests on values the file does not hold.
   if (!file.defaulted.empty()) {

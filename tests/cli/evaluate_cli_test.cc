@@ -286,6 +286,25 @@ TEST_F(EvaluateCli, TooFewSamplesMakeTheAuditNotApplicableInsteadOfAViolation) {
   EXPECT_EQ(h5::ReadStringAttribute(g, "audit_note"), "");
 }
 
+// A feasible design whose stored EEs or energy were edited (h5py: checksums intact) is refused
+// (exit 3, file unchanged): its evaluation would stand beside a root that contradicts it.
+TEST_F(EvaluateCli, RefusesADesignWhoseStoredEesDoNotFollowFromIt) {
+  for (const char* name : {"ee_bound_bits_per_j", "ee_exact_bits_per_j", "energy_j_total"}) {
+    const std::string edited = Copy(std::string(name) + ".h5");
+    const auto python = testing::RunH5py(
+        {"f = h5py.File('" + edited + "', 'r+')", "f.attrs['" + std::string(name) + "'] *= 1.5"});
+    ASSERT_EQ(python.exit_code, 0) << python.err;
+    const std::string before = testing::ReadWhole(edited);
+    const auto r = RunCli("evaluate " + edited + " --samples-per-slot 4096 --quiet");
+    EXPECT_EQ(r.exit_code, 3) << name;
+    EXPECT_NE(r.err.find(std::string(name) + " does not follow from its design"), std::string::npos)
+        << r.err;
+    EXPECT_EQ(testing::ReadWhole(edited), before);
+  }
+  ASSERT_EQ(RunCli("evaluate " + Copy("intact.h5") + " --samples-per-slot 4096 --quiet").exit_code,
+            0);
+}
+
 // Hand-edited designs outside constraints (1)-(4) of the paper (NP/T at T = 60 s: 120 slots of
 // 0.5 s, Vmax dt = 20 m, source peak 10^-0.4 W, jamming mean 0.01 W and peak 10^-1.4 W = 0.0398 W)
 // are refused with exit 2 naming the constraint and slot; --allow-infeasible evaluates them and

@@ -6,7 +6,9 @@
 #include <string>
 #include <vector>
 
+#include "uavsec/io/design_file.h"
 #include "uavsec/io/hdf5_interface.h"
+#include "uavsec/model/design.h"
 
 namespace uavsec {
 
@@ -59,6 +61,10 @@ struct JobRecord {
 // per-slot z scores. Catches edits that keep the checksums.
 // `where` names the job in messages ("job file 'jobs/job-000001.h5'").
 void CheckJobContents(const h5::Object& job, const std::string& where);
+// Throws FileError unless the EEs and energy `obj` (a design's or job's root) stores beside its
+// design follow from it to rounding (those present, unless `required`); returns them recomputed.
+DesignMetrics CheckStoredDesignMetrics(const h5::Object& obj, const DesignFile& design,
+                                       const std::string& where, bool required);
 // Throws FileError unless the enumerated attributes of a design or job hold values its writer
 // writes: a registered algorithm, a termination name, converged 0 or 1 (the last two if present).
 void CheckDesignAttributes(const h5::Object& obj, const std::string& where);

@@ -102,17 +102,7 @@ DesignMetrics CheckDesignOfJob(const h5::Object& job, const std::string& where,
     throw FileError(where +
                     " holds an infeasible design (corrupted or edited): " + report.Summary());
   }
-  const DesignMetrics m = ComputeMetrics(design->scenario, design->design);
-  for (const auto& [name, value] :
-       {std::pair<const char*, double>{"ee_bound_bits_per_j", m.ee_bound_bits_per_j},
-        {"ee_exact_bits_per_j", m.ee_exact_bits_per_j},
-        {"energy_j_total", m.energy_j_total}}) {
-    if (!AgreesToRounding(h5::ReadDoubleAttribute(job, name), value)) {
-      throw FileError(where + " is damaged or edited: " + name +
-                      " does not follow from its design");
-    }
-  }
-  return m;
+  return CheckStoredDesignMetrics(job, *design, where, /*required=*/true);
 }
 
 using Require = std::function<void(bool ok, const std::string& what)>;
@@ -222,6 +212,22 @@ void CheckEvaluationOfJob(const h5::Object& g, const std::string& where, const D
 }
 
 }  // namespace
+
+DesignMetrics CheckStoredDesignMetrics(const h5::Object& obj, const DesignFile& design,
+                                       const std::string& where, bool required) {
+  const DesignMetrics m = ComputeMetrics(design.scenario, design.design);
+  for (const auto& [name, value] :
+       {std::pair<const char*, double>{"ee_bound_bits_per_j", m.ee_bound_bits_per_j},
+        {"ee_exact_bits_per_j", m.ee_exact_bits_per_j},
+        {"energy_j_total", m.energy_j_total}}) {
+    if (!required && !h5::HasAttribute(obj, name)) continue;
+    if (!AgreesToRounding(h5::ReadDoubleAttribute(obj, name), value)) {
+      throw FileError(where + " is damaged or edited: " + name +
+                      " does not follow from its design");
+    }
+  }
+  return m;
+}
 
 void CheckDesignAttributes(const h5::Object& job, const std::string& where) {
   const auto require = [&](bool ok, const std::string& what) {
