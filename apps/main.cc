@@ -1,6 +1,7 @@
 // uavsec: plan, evaluate and compare energy-efficient full-duplex UAV secrecy links.
 #include <fcntl.h>
 #include <poll.h>
+#include <sys/mman.h>
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -50,6 +51,27 @@ exit codes: 0 ok, 1 internal error, 2 invalid input, 3 file error, 4 some campai
 // Whether descriptor 1 was closed when the process started.
 bool g_stdout_was_closed = false;
 
+// The address space a run needs beyond what the process holds at start: libhdf5 1.10 and Ceres
+// do not survive an allocation that fails inside them (SIGSEGV, SIGABRT), so a memory limit
+// (ulimit -v) that leaves less is refused at once, exit 3.
+constexpr std::size_t kHeadroomBytes = std::size_t{96} << 20;
+
+void RequireAddressSpaceHeadroom() {
+  struct rlimit limit = {};
+  if (::getrlimit(RLIMIT_AS, &limit) != 0 || limit.rlim_cur == RLIM_INFINITY) return;
+  void* probe = ::mmap(nullptr, kHeadroomBytes, PROT_READ | PROT_WRITE,
+                       MAP_PRIVATE | MAP_ANONYMOUS | MAP_NORESERVE, -1, 0);
+  if (probe != MAP_FAILED) {
+    ::munmap(probe, kHeadroomBytes);
+    return;
+  }
+  std::fprintf(stderr,
+               "uavsec: error: out of memory (the memory limit, ulimit -v, is %llu KiB): uavsec "
+               "needs %zu MiB of address space beyond what it holds at start\n",
+               static_cast<unsigned long long>(limit.rlim_cur / 1024), kHeadroomBytes >> 20);
+  std::exit(uavsec::kExitFile);
+}
+
 // Before anything opens a file: a closed descriptor 0-2 would be taken by the first file opened
 // (a shard's lock file would receive the progress lines), so each is opened on /dev/null, and a
 // closed standard output on a pipe without reader, so that writing a result there fails as on a
@@ -68,6 +90,7 @@ void PrepareProcess() {
     ::close(pipe_fds[1]);
   }
   g_stdout_was_closed = closed[1];
+  RequireAddressSpaceHeadroom();
   std::signal(SIGPIPE, SIG_IGN);
   std::signal(SIGXFSZ, SIG_IGN);
   uavsec::h5::InstallSignalHandlers();
@@ -148,7 +171,11 @@ int Run(int argc, char** argv) {
     all.erase(all.begin());
     all.push_back("--help");
   }
-  if (all.empty() || all[0] == "--help" || all[0] == "-h" || all[0] == "help") {
+  if (all.empty()) {
+    std::cerr << "uavsec: error: no command given (uavsec --help lists them)\n";
+    return kExitInvalidInput;
+  }
+  if (all[0] == "--help" || all[0] == "-h" || all[0] == "help") {
     if (all.size() > 2 && all[0] == "help") {
       std::cerr << "uavsec: error: help: too many words after 'help'\n";
       return kExitInvalidInput;
@@ -156,7 +183,7 @@ int Run(int argc, char** argv) {
     std::string usage = kUsage;
     usage.replace(usage.find("ALGORITHMS"), 10, uavsec::AlgorithmNameList());
     std::cout << usage;
-    return all.empty() ? kExitInvalidInput : kExitOk;
+    return kExitOk;
   }
   if (all[0] == "--version") {
     std::cout << "uavsec " << kVersion << " (" << kGitCommit << ")\n";

@@ -107,12 +107,15 @@ void RequireThreads(int threads) {
   static std::mutex mutex;
   static int proven = 0;  // libgomp keeps the threads it started for later regions
   const std::lock_guard<std::mutex> lock(mutex);
+  // The variables are checked at every thread count: a value refused with two threads is
+  // refused with one.
+  const std::optional<std::size_t> stack_bytes = OpenMpStackBytes();
   if (proven == 0) CheckStackLimit();
   if (threads <= std::max(proven, 1)) {
     proven = std::max(proven, 1);
     return;
   }
-  ProbeThreads(threads - 1, OpenMpStackBytes());
+  ProbeThreads(threads - 1, stack_bytes);
   proven = threads;
 }
 

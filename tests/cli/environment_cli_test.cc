@@ -149,6 +149,12 @@ TEST_F(EnvironmentCli, AResultOnStandardOutputLostInAClosedPipeIsExit3WithoutASi
   }
 }
 
+TEST_F(EnvironmentCli, NoCommandIsAnErrorLineOnStderr) {
+  const Outcome o = RunWith({}, Stream::kFile, Stream::kFile);
+  EXPECT_EQ(o.exit_code, 2);
+  ExpectOneLineNaming(o, "uavsec: error: no command given");
+}
+
 TEST_F(EnvironmentCli, ACampaignWhoseStreamsAreClosedPipesRunsEveryJob) {
   const std::string dir = Path("run");
   const Outcome o =
@@ -239,6 +245,31 @@ TEST_F(EnvironmentCli, MemoryExhaustionIsExit3NamingMemory) {
   EXPECT_EQ(Temporaries(), std::vector<std::string>{});
 }
 
+// libhdf5 and Ceres crash where an allocation fails inside them: a memory limit too close to what
+// the process holds at start is refused before any work (these limits crashed merge, evaluate and
+// plan --threads 2 with SIGSEGV or SIGABRT).
+TEST_F(EnvironmentCli, AMemoryLimitWithoutHeadroomIsRefusedAtStart) {
+  const std::string design = Design();
+  const std::string dir = Path("run");
+  ASSERT_EQ(RunCli("campaign run " + Campaign() + " --out " + dir + " --quiet").exit_code, 0);
+  for (const rlim_t kib : {34000, 39600, 53600}) {
+    for (const std::vector<std::string>& args :
+         {std::vector<std::string>{"campaign", "merge", dir, "--out", Path("m.h5"), "--quiet"},
+          {"evaluate", design, "--samples-per-slot", "65536", "--quiet"},
+          {"plan", "--algorithm", "P&T", "--t_s", "60", "--threads", "2", "--quiet", "--out",
+           Path("p.h5")}}) {
+      const Outcome o =
+          RunWith(args, Stream::kFile, Stream::kFile, [kib] { Limit(RLIMIT_AS, kib * 1024); });
+      EXPECT_EQ(o.exit_code, 3) << args[0] << " at " << kib << " KiB";
+      ExpectOneLineNaming(
+          o, "out of memory (the memory limit, ulimit -v, is " + std::to_string(kib) + " KiB)");
+    }
+  }
+  EXPECT_FALSE(fs::exists(Path("m.h5")));
+  EXPECT_FALSE(fs::exists(Path("p.h5")));
+  EXPECT_EQ(Temporaries(), std::vector<std::string>{});
+}
+
 TEST_F(EnvironmentCli, ThreadsThatCannotStartAreExit3NamingTheLimit) {
   // Threads of 16 GiB stack under an 8 GiB address space: libgomp would exit 1 for it.
   const std::string design = Design();
@@ -268,8 +299,13 @@ TEST_F(EnvironmentCli, AStackTooSmallForUavsecIsRefusedBeforeItsThreadsStart) {
         << o.err;
     EXPECT_EQ(o.signal, 0);
   }
+  // One thread is refused the same way.
   Outcome o =
-      RunWith(plan, Stream::kFile, Stream::kFile, [] { ::setenv("OMP_STACKSIZE", "1M", 1); });
+      RunWith({"plan", "--t_s", "60", "--algorithm", "NJ/T", "--quiet", "--out", Path("p.h5")},
+              Stream::kFile, Stream::kFile, [] { ::setenv("OMP_STACKSIZE", "1023K", 1); });
+  EXPECT_EQ(o.exit_code, 2);
+  ExpectOneLineNaming(o, "environment variable OMP_STACKSIZE = '1023K'");
+  o = RunWith(plan, Stream::kFile, Stream::kFile, [] { ::setenv("OMP_STACKSIZE", "1M", 1); });
   EXPECT_EQ(o.exit_code, 0) << o.err;
 
   o = RunWith(plan, Stream::kFile, Stream::kFile, [] { Limit(RLIMIT_STACK, 64 * 1024); });
