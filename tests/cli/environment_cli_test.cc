@@ -222,7 +222,8 @@ TEST_F(EnvironmentCli, AFileSizeLimitIsAFileErrorThatLeavesNoTemporary) {
   EXPECT_EQ(Temporaries(), std::vector<std::string>{});
 }
 
-// AddressSanitizer reserves terabytes of address space: an address-space limit stops it first.
+// Not under the sanitizers: AddressSanitizer reserves terabytes of address space (an address-space
+// limit stops it first), and their runtime needs file descriptors of its own.
 #if !defined(__SANITIZE_ADDRESS__)
 TEST_F(EnvironmentCli, MemoryExhaustionIsExit3NamingMemory) {
   const Outcome o = RunWith({"plan", "--t_s", "20000", "--dt_s", "0.02", "--algorithm", "NJ/T",
@@ -282,6 +283,23 @@ TEST_F(EnvironmentCli, ThreadsThatCannotStartAreExit3NamingTheLimit) {
   ExpectOneLineNaming(o, "cannot start 2 threads");
   EXPECT_EQ(Temporaries(), std::vector<std::string>{});
 }
+// Too low an open-file limit is named, never taken for a damaged file (which a user might delete).
+TEST_F(EnvironmentCli, TooFewFileDescriptorsAreNamedNotTakenForDamage) {
+  const std::string dir = Path("run");
+  ASSERT_EQ(RunCli("campaign run " + Campaign() + " --out " + dir + " --quiet").exit_code, 0);
+  ASSERT_EQ(RunCli("campaign merge " + dir + " --out " + Path("m.h5") + " --quiet").exit_code, 0);
+  const auto four_descriptors = [] { Limit(RLIMIT_NOFILE, 4); };
+  for (const std::vector<std::string>& args :
+       {std::vector<std::string>{"campaign", "merge", dir, "--out", Path("m2.h5"), "--quiet"},
+        {"info", Path("m.h5")}}) {
+    const Outcome o = RunWith(args, Stream::kFile, Stream::kFile, four_descriptors);
+    EXPECT_EQ(o.exit_code, 3) << args[0];
+    ExpectOneLineNaming(o, "too many open files (the open-file limit, ulimit -n, is 4)");
+    EXPECT_EQ(o.err.find("corrupted"), std::string::npos) << o.err;
+  }
+  EXPECT_FALSE(fs::exists(Path("m2.h5")));
+}
+
 #endif
 
 TEST_F(EnvironmentCli, AStackTooSmallForUavsecIsRefusedBeforeItsThreadsStart) {
@@ -341,23 +359,6 @@ TEST_F(EnvironmentCli, EveryTerminatingSignalRemovesTheTemporary) {
     EXPECT_EQ(Temporaries(), std::vector<std::string>{}) << "signal " << sig;
     EXPECT_EQ(ReadWhole(design), before);
   }
-}
-
-// Too low an open-file limit is named, never taken for a damaged file (which a user might delete).
-TEST_F(EnvironmentCli, TooFewFileDescriptorsAreNamedNotTakenForDamage) {
-  const std::string dir = Path("run");
-  ASSERT_EQ(RunCli("campaign run " + Campaign() + " --out " + dir + " --quiet").exit_code, 0);
-  ASSERT_EQ(RunCli("campaign merge " + dir + " --out " + Path("m.h5") + " --quiet").exit_code, 0);
-  const auto four_descriptors = [] { Limit(RLIMIT_NOFILE, 4); };
-  for (const std::vector<std::string>& args :
-       {std::vector<std::string>{"campaign", "merge", dir, "--out", Path("m2.h5"), "--quiet"},
-        {"info", Path("m.h5")}}) {
-    const Outcome o = RunWith(args, Stream::kFile, Stream::kFile, four_descriptors);
-    EXPECT_EQ(o.exit_code, 3) << args[0];
-    ExpectOneLineNaming(o, "too many open files (the open-file limit, ulimit -n, is 4)");
-    EXPECT_EQ(o.err.find("corrupted"), std::string::npos) << o.err;
-  }
-  EXPECT_FALSE(fs::exists(Path("m2.h5")));
 }
 
 // A symbolic link planted at a temporary's name is never opened: the writer takes another name.
