@@ -5,6 +5,7 @@
 
 #include <cctype>
 #include <cerrno>
+#include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <optional>
@@ -38,7 +39,7 @@ std::optional<std::size_t> ParseStackSize(std::string_view text) {
   if (digits == 0 || text.size() > digits + 1) return std::nullopt;
   const char unit = text.size() == digits ? 'k' : static_cast<char>(std::tolower(text.back()));
   const int shift = unit == 'b' ? 0 : unit == 'k' ? 10 : unit == 'm' ? 20 : unit == 'g' ? 30 : -1;
-  if (shift < 0) return std::nullopt;
+  if (shift < 0 || value > (SIZE_MAX >> shift)) return std::nullopt;  // beyond 64 bits
   return value << shift;
 }
 

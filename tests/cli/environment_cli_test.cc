@@ -306,7 +306,7 @@ TEST_F(EnvironmentCli, AStackTooSmallForUavsecIsRefusedBeforeItsThreadsStart) {
   const std::vector<std::string> plan = {"plan",  "--t_s",     "60", "--algorithm",
                                          "P&T",   "--threads", "2",  "--quiet",
                                          "--out", Path("p.h5")};
-  for (const char* value : {"64K", "512K", "abc", "1"}) {
+  for (const char* value : {"64K", "512K", "abc", "1", "17179869185G"}) {
     const Outcome o = RunWith(plan, Stream::kFile, Stream::kFile,
                               [value] { ::setenv("OMP_STACKSIZE", value, 1); });
     EXPECT_EQ(o.exit_code, 2) << value;
