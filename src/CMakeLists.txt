@@ -34,6 +34,7 @@ add_library(uavsec
   uavsec/io/design_file.cc
   uavsec/io/evaluation_file.cc
   uavsec/io/formats.cc
+  uavsec/io/sha256.cc
   ${UAVSEC_VERSION_SOURCE}
 )
 add_dependencies(uavsec uavsec_version)

@@ -190,6 +190,10 @@ if(NOT UAVSEC_ENABLE_SANITIZERS)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sample/kernel_vectorized.sh $<TARGET_FILE:uavsec>)
 endif()
 
+# io/ in process: SHA-256 against its standard's examples and sha256sum.
+uavsec_test(io_test
+  io/sha256_test.cc)
+
 uavsec_test(campaign_test
   campaign/campaign_test.cc
   campaign/compare_test.cc)
