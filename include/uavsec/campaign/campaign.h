@@ -42,7 +42,7 @@ struct Campaign {
   // at their [truth] values (truth_sweep = union; a model met twice is kept once). A key that is
   // absent from a model is the paper's (the sweep word "paper", or the key's own word for it:
   // "LoS", "Rayleigh"). Empty when the file has neither: one model, the paper's, and the campaign
-  // (hash, job list, job files) is exactly what it was before truth models.
+  // (hash, job list, job files) is that of a campaign file without truth models.
   std::vector<TruthValues> truth_models;
   std::string truth_sweep = "product";
   // The truth keys given in any model (kTruthKeys order): sweep columns of merge and compare,

@@ -98,7 +98,7 @@ std::vector<TruthValues> TruthModels(const TruthValues& base, const std::vector<
       models.push_back(t);
     }
   }
-  // One paper model alone is no truth model at all: the campaign stays what it was without.
+  // One paper model alone is no truth model at all: the campaign is the one without [truth].
   if (models.size() == 1 && models.front().empty()) models.clear();
   return models;
 }
@@ -112,121 +112,136 @@ std::string CampaignName(std::string_view raw) {
   return text::Printable(escaped);
 }
 
-}  // namespace
-
-std::uint64_t ReplicationSeed(std::uint64_t campaign_seed, int replication) {
-  std::uint64_t z =
-      campaign_seed + 0x9E3779B97F4A7C15ull * static_cast<std::uint64_t>(replication + 1);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
-}
-
-Campaign ReadCampaignFile(const std::string& path) {
-  const std::vector<IniEntry> entries = ReadIniFile(path);
-  Campaign c;
-  c.source_path = path;
-  // The name is one line of valid UTF-8 wherever it goes: the identity file's "name = " line, the
-  // files' campaign_name attributes, status and JSON.
-  c.name = CampaignName(std::filesystem::path(path).stem().string());
+// What a campaign file's sections give beyond the Campaign's own fields.
+struct CampaignSections {
   PlannerOptions planner;
   std::string scenario_file;
-  std::vector<IniEntry> overrides;
+  std::vector<IniEntry> overrides;  // [scenario]
   bool have_algorithms = false;
-  TruthValues truth_base;
+  TruthValues truth_base;  // [truth]
   std::vector<TruthSweep> truth_sweeps;
-  for (const IniEntry& e : entries) {
-    const auto dot = e.key.find('.');
-    const std::string section = dot == std::string::npos ? "" : e.key.substr(0, dot);
-    const std::string key = dot == std::string::npos ? e.key : e.key.substr(dot + 1);
-    if (section == "campaign") {
-      const std::string what =
-          "campaign '" + path + "': campaign key '" + key + "' in [" + section + "]";
-      if (key == "name") {
-        c.name = CampaignName(e.value);
-      } else if (key == "scenario") {
-        scenario_file = e.value;
-      } else if (key == "truth_sweep") {
-        if (e.value != "product" && e.value != "union") {
-          throw InputError(what + " = '" + e.value + "' must be product or union");
-        }
-        c.truth_sweep = e.value;
-      } else if (key == "algorithms") {
-        c.algorithms.clear();
-        for (const std::string& a : SplitWords(e.value)) {
-          const Algorithm algorithm = ParseAlgorithm(a);
-          if (c.Runs(algorithm)) {
-            throw InputError(what + " lists " + a + " twice");
-          }
-          c.algorithms.push_back(algorithm);
-        }
-        if (c.algorithms.empty()) throw InputError(what + " lists no algorithm");
-        have_algorithms = true;
-      } else if (const auto* ck = FindOptionKey(kCampaignKeys, key)) {
-        SetOption(*ck, what, e.value, &c);
-      } else if (const auto* ek = FindOptionKey(kEvaluationKeys, key)) {
-        SetOption(*ek, what, e.value, &c.evaluation);
-        // The word as written enters the identity: "auto" may resolve differently per machine.
-        if (key == "kernel_isa") c.kernel_isa = e.value;
-      } else if (const auto* pk = FindOptionKey(kPlannerKeys, key)) {
-        SetOption(*pk, what, e.value, &planner);
-      } else {
-        throw InputError(what + " is unknown (campaign keys: " + CampaignKeyList() + ")");
-      }
-    } else if (section == "scenario") {
-      overrides.push_back({key, e.value});
-    } else if (section == "truth") {
-      const std::string where = "campaign '" + path + "' [truth]";
-      if (!IsTruthKey(key)) {
-        std::string keys;
-        for (const TruthKey& k : kTruthKeys)
-          keys += (keys.empty() ? "" : ", ") + std::string(k.name);
-        throw InputError(where + ": '" + key + "' is not a truth key (truth keys: " + keys + ")");
-      }
-      const std::optional<double> value = ParseTruthWord(key, e.value, where);
-      if (value) {
-        truth_base[key] = *value;
-      } else {
-        truth_base.erase(key);
-      }
-    } else if (section == "sweep" && IsTruthKey(key)) {
-      TruthSweep sweep{key, {}};
-      const std::string where = "campaign '" + path + "' [sweep]";
-      for (const std::string& w : SplitWords(e.value)) {
-        const std::optional<double> value = ParseTruthWord(key, w, where);
-        if (std::find(sweep.values.begin(), sweep.values.end(), value) != sweep.values.end()) {
-          Bad(path, e.key, "lists the value " + w + " twice");
-        }
-        sweep.values.push_back(value);
-      }
-      if (sweep.values.empty()) Bad(path, e.key, "lists no value");
-      for (const TruthSweep& other : truth_sweeps) {
-        if (other.key == key) Bad(path, e.key, "is swept twice");
-      }
-      truth_sweeps.push_back(sweep);
-    } else if (section == "sweep") {
-      if (!IsScenarioKey(key)) Bad(path, e.key, "is not a scenario key or a truth key");
-      Sweep sweep{key, {}};
-      for (const std::string& w : SplitWords(e.value)) {
-        const double value = ParseScenarioNumber(key, w);
-        // A value listed twice would plan and evaluate the same point twice, under two streams.
-        if (std::find(sweep.values.begin(), sweep.values.end(), value) != sweep.values.end()) {
-          Bad(path, e.key, "lists the value " + w + " twice (as " + Number(value) + ")");
-        }
-        sweep.values.push_back(value);
-      }
-      // (A key set twice in [sweep] is refused by the INI reader.)
-      if (sweep.values.empty()) Bad(path, e.key, "lists no value");
-      c.sweeps.push_back(sweep);
-    } else {
-      Bad(path, e.key, "is outside the sections [campaign], [scenario], [truth] and [sweep]");
-    }
+};
+
+void ReadAlgorithms(const std::string& what, const std::string& value, Campaign* c) {
+  c->algorithms.clear();
+  for (const std::string& a : SplitWords(value)) {
+    const Algorithm algorithm = ParseAlgorithm(a);
+    if (c->Runs(algorithm)) throw InputError(what + " lists " + a + " twice");
+    c->algorithms.push_back(algorithm);
   }
+  if (c->algorithms.empty()) throw InputError(what + " lists no algorithm");
+}
+
+// One key of [campaign]: its own keys, then the campaign's, evaluation's and planner's options.
+void ReadCampaignKey(const std::string& path, const std::string& key, const std::string& value,
+                     Campaign* c, CampaignSections* sections) {
+  const std::string what = "campaign '" + path + "': campaign key '" + key + "' in [campaign]";
+  if (key == "name") {
+    c->name = CampaignName(value);
+  } else if (key == "scenario") {
+    sections->scenario_file = value;
+  } else if (key == "truth_sweep") {
+    if (value != "product" && value != "union") {
+      throw InputError(what + " = '" + value + "' must be product or union");
+    }
+    c->truth_sweep = value;
+  } else if (key == "algorithms") {
+    ReadAlgorithms(what, value, c);
+    sections->have_algorithms = true;
+  } else if (const auto* ck = FindOptionKey(kCampaignKeys, key)) {
+    SetOption(*ck, what, value, c);
+  } else if (const auto* ek = FindOptionKey(kEvaluationKeys, key)) {
+    SetOption(*ek, what, value, &c->evaluation);
+    // The word as written enters the identity: "auto" may resolve differently per machine.
+    if (key == "kernel_isa") c->kernel_isa = value;
+  } else if (const auto* pk = FindOptionKey(kPlannerKeys, key)) {
+    SetOption(*pk, what, value, &sections->planner);
+  } else {
+    throw InputError(what + " is unknown (campaign keys: " + CampaignKeyList() + ")");
+  }
+}
+
+// One key of [truth]: a truth key's value, or a paper word that removes it.
+void ReadTruthKey(const std::string& path, const std::string& key, const std::string& value,
+                  TruthValues* truth_base) {
+  const std::string where = "campaign '" + path + "' [truth]";
+  if (!IsTruthKey(key)) {
+    std::string keys;
+    for (const TruthKey& k : kTruthKeys) keys += (keys.empty() ? "" : ", ") + std::string(k.name);
+    throw InputError(where + ": '" + key + "' is not a truth key (truth keys: " + keys + ")");
+  }
+  const std::optional<double> parsed = ParseTruthWord(key, value, where);
+  if (parsed) {
+    (*truth_base)[key] = *parsed;
+  } else {
+    truth_base->erase(key);
+  }
+}
+
+// A truth key of [sweep] (`entry` as written, for messages): its values, each once.
+TruthSweep ReadTruthSweep(const std::string& path, const IniEntry& entry, const std::string& key,
+                          const std::vector<TruthSweep>& earlier) {
+  TruthSweep sweep{key, {}};
+  const std::string where = "campaign '" + path + "' [sweep]";
+  for (const std::string& w : SplitWords(entry.value)) {
+    const std::optional<double> value = ParseTruthWord(key, w, where);
+    if (std::find(sweep.values.begin(), sweep.values.end(), value) != sweep.values.end()) {
+      Bad(path, entry.key, "lists the value " + w + " twice");
+    }
+    sweep.values.push_back(value);
+  }
+  if (sweep.values.empty()) Bad(path, entry.key, "lists no value");
+  for (const TruthSweep& other : earlier) {
+    if (other.key == key) Bad(path, entry.key, "is swept twice");
+  }
+  return sweep;
+}
+
+// A scenario key of [sweep]: its values, each once.
+Sweep ReadScenarioSweep(const std::string& path, const IniEntry& entry, const std::string& key) {
+  if (!IsScenarioKey(key)) Bad(path, entry.key, "is not a scenario key or a truth key");
+  Sweep sweep{key, {}};
+  for (const std::string& w : SplitWords(entry.value)) {
+    const double value = ParseScenarioNumber(key, w);
+    // A value listed twice would plan and evaluate the same point twice, under two streams.
+    if (std::find(sweep.values.begin(), sweep.values.end(), value) != sweep.values.end()) {
+      Bad(path, entry.key, "lists the value " + w + " twice (as " + Number(value) + ")");
+    }
+    sweep.values.push_back(value);
+  }
+  // (A key set twice in [sweep] is refused by the INI reader.)
+  if (sweep.values.empty()) Bad(path, entry.key, "lists no value");
+  return sweep;
+}
+
+// One entry "section.key = value" of the file, by its section.
+void ReadEntry(const std::string& path, const IniEntry& e, Campaign* c,
+               CampaignSections* sections) {
+  const auto dot = e.key.find('.');
+  const std::string section = dot == std::string::npos ? "" : e.key.substr(0, dot);
+  const std::string key = dot == std::string::npos ? e.key : e.key.substr(dot + 1);
+  if (section == "campaign") {
+    ReadCampaignKey(path, key, e.value, c, sections);
+  } else if (section == "scenario") {
+    sections->overrides.push_back({key, e.value});
+  } else if (section == "truth") {
+    ReadTruthKey(path, key, e.value, &sections->truth_base);
+  } else if (section == "sweep" && IsTruthKey(key)) {
+    sections->truth_sweeps.push_back(ReadTruthSweep(path, e, key, sections->truth_sweeps));
+  } else if (section == "sweep") {
+    c->sweeps.push_back(ReadScenarioSweep(path, e, key));
+  } else {
+    Bad(path, e.key, "is outside the sections [campaign], [scenario], [truth] and [sweep]");
+  }
+}
+
+// Campaign::truth_models and truth_keys from [truth] and the truth sweeps.
+void SetTruthModels(const std::string& path, const CampaignSections& sections, Campaign* c) {
   // Each truth sweep's size caps the model count (the product may exceed memory).
   std::int64_t truth_count = 1;
-  for (const TruthSweep& sweep : truth_sweeps) {
+  for (const TruthSweep& sweep : sections.truth_sweeps) {
     truth_count =
-        c.truth_sweep == "union"
+        c->truth_sweep == "union"
             ? truth_count + static_cast<std::int64_t>(sweep.values.size())
             : std::min<std::int64_t>(truth_count * static_cast<std::int64_t>(sweep.values.size()),
                                      kMaxJobs + 1ll);
@@ -235,22 +250,23 @@ Campaign ReadCampaignFile(const std::string& path) {
     throw InputError("campaign '" + path + "': the truth sweeps give more than " +
                      std::to_string(kMaxJobs) + " truth models");
   }
-  c.truth_models = TruthModels(truth_base, truth_sweeps, c.truth_sweep);
+  c->truth_models = TruthModels(sections.truth_base, sections.truth_sweeps, c->truth_sweep);
   for (const TruthKey& k : kTruthKeys) {
     const std::string name(k.name);
-    if (std::any_of(c.truth_models.begin(), c.truth_models.end(),
+    if (std::any_of(c->truth_models.begin(), c->truth_models.end(),
                     [&](const TruthValues& t) { return t.contains(name); })) {
-      c.truth_keys.push_back(name);
+      c->truth_keys.push_back(name);
     }
   }
-  if (c.HasTruth() && c.evaluation.precision != Precision::kDouble) {
+  if (c->HasTruth() && c->evaluation.precision != Precision::kDouble) {
     throw InputError("campaign '" + path +
                      "': truth models evaluate in double precision only (precision = double)");
   }
-  if (!have_algorithms) c.algorithms = DefaultCampaignAlgorithms();
-  c.max_iterations = planner.max_iterations;
-  // Counted with a cap, so a sweep product beyond int (or memory) is refused before anything
-  // sizes a job list by it.
+}
+
+// Counted with a cap, so a sweep product beyond int (or memory) is refused before anything sizes
+// a job list by it.
+void CheckJobCount(const std::string& path, const Campaign& c) {
   std::int64_t jobs = c.replications * static_cast<std::int64_t>(c.algorithms.size()) *
                       static_cast<std::int64_t>(c.NumTruthModels());
   std::string product =
@@ -266,16 +282,23 @@ Campaign ReadCampaignFile(const std::string& path) {
                      " algorithms is more than " + std::to_string(kMaxJobs) +
                      " jobs, the most a campaign may have; split it into several campaigns");
   }
-  if (!scenario_file.empty()) {
-    std::filesystem::path p(scenario_file);
+}
+
+// Campaign::base: the scenario file (relative to the campaign file) with [scenario] over it.
+void SetBaseScenario(const std::string& path, const CampaignSections& sections, Campaign* c) {
+  if (!sections.scenario_file.empty()) {
+    std::filesystem::path p(sections.scenario_file);
     if (p.is_relative()) p = std::filesystem::path(path).parent_path() / p;
-    c.base = ReadScenarioFile(p.lexically_normal().string());
+    c->base = ReadScenarioFile(p.lexically_normal().string());
   }
   for (const auto& [key, value] :
-       ParseScenarioEntries(overrides, "campaign '" + path + "' [scenario]")) {
-    c.base[key] = value;
+       ParseScenarioEntries(sections.overrides, "campaign '" + path + "' [scenario]")) {
+    c->base[key] = value;
   }
-  // Validate every point, and every truth model against it, before any work.
+}
+
+// Validates every point, and every truth model against it, before any work.
+void CheckEveryPoint(const std::string& path, const Campaign& c) {
   for (const Job& job : MakeJobs(c)) {
     if (job.replication != 0 || job.algorithm != c.algorithms.front()) continue;
     try {
@@ -295,6 +318,33 @@ Campaign ReadCampaignFile(const std::string& path) {
                        " (" + where + "): " + e.what());
     }
   }
+}
+
+}  // namespace
+
+std::uint64_t ReplicationSeed(std::uint64_t campaign_seed, int replication) {
+  std::uint64_t z =
+      campaign_seed + 0x9E3779B97F4A7C15ull * static_cast<std::uint64_t>(replication + 1);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+Campaign ReadCampaignFile(const std::string& path) {
+  const std::vector<IniEntry> entries = ReadIniFile(path);
+  Campaign c;
+  c.source_path = path;
+  // The name is one line of valid UTF-8 wherever it goes: the identity file's "name = " line, the
+  // files' campaign_name attributes, status and JSON.
+  c.name = CampaignName(std::filesystem::path(path).stem().string());
+  CampaignSections sections;
+  for (const IniEntry& e : entries) ReadEntry(path, e, &c, &sections);
+  SetTruthModels(path, sections, &c);
+  if (!sections.have_algorithms) c.algorithms = DefaultCampaignAlgorithms();
+  c.max_iterations = sections.planner.max_iterations;
+  CheckJobCount(path, c);
+  SetBaseScenario(path, sections, &c);
+  CheckEveryPoint(path, c);
   return c;
 }
 
@@ -358,7 +408,7 @@ std::string Campaign::CanonicalText() const {
     for (double v : s.values) out << " " << Number(v);
     out << "\n";
   }
-  // Only a campaign with truth models has these lines: the others' hashes stay as they were.
+  // Only a campaign with truth models has these lines.
   if (HasTruth()) {
     out << "truth_keys";
     for (const std::string& k : truth_keys) out << " " << k;

@@ -366,11 +366,11 @@ std::string PublishJob(const Campaign& c, const Job& job, const std::string& pat
   return reason;
 }
 
-// Wall time of a truth model's evaluation over the paper's, per sample, and of each E position
-// under an uncertain E (E's links sampled again, a little under one paper evaluation each), as
-// measured with the vectorized truth kernel (CHANGELOG.md has the timings). The Rician factor, the
-// largest, stands for every truth model. For the estimate only: fixed per-slot and per-position
-// costs (the Rician exact rates by quadrature) make runs with few samples slower than estimated.
+// Wall time per sample of a truth model's evaluation over the paper's (its kernel draws four gains
+// per sample), and of each E position under an uncertain E (E's links sampled again, a little
+// under one paper evaluation each), from bench/sample_bench. The Rician factor, the largest,
+// stands for every truth model. For the estimate only: fixed per-slot and per-position costs (the
+// Rician exact rates by quadrature) make runs with few samples slower than estimated.
 constexpr double kTruthKernelSlowdown = 2.5;
 constexpr double kEvePositionSlowdown = 0.9;
 
@@ -400,6 +400,137 @@ double EstimateJobSeconds(const Campaign& c, const Job& job) {
     samples *= per_sample;
   }
   return s.num_slots * (ms_per_slot * 1e-3 + samples / 1e8);
+}
+
+// Predicted wall time of the shard's jobs `mine` on `threads` threads: points run in parallel, a
+// lone point's jobs do too.
+double EstimateShardSeconds(const Campaign& c, const std::vector<const Job*>& mine, int threads) {
+  double estimate_s = 0;
+  std::set<int> points;
+  for (const Job* job : mine) {
+    estimate_s += EstimateJobSeconds(c, *job);
+    points.insert(job->scenario_point);
+  }
+  const int parallel =
+      points.size() == 1 ? static_cast<int>(mine.size()) : static_cast<int>(points.size());
+  return estimate_s / std::max(1, std::min(threads, parallel));
+}
+
+// The shard's work, a point at a time: each of its designs is planned once and serves the
+// point's jobs of every replication and truth model (planning does not depend on the seed).
+struct PointWork {
+  int point;
+  std::vector<const Job*> pending;
+};
+
+// The points of `mine` with jobs still to run. A published job is skipped, after the checks
+// merge makes of it (a failed one counts as failed).
+std::vector<PointWork> PendingWork(const Campaign& c, const fs::path& jobs_dir,
+                                   const std::vector<const Job*>& mine, RunReport* report) {
+  std::vector<PointWork> work;
+  const CampaignIdentity identity =
+      ParseCampaignIdentity(IdentityText(c), "campaign '" + c.name + "'");
+  for (const Job* job : mine) {
+    if (work.empty() || work.back().point != job->scenario_point) {
+      work.push_back({job->scenario_point, {}});
+    }
+    const fs::path path = jobs_dir / JobFileName(job->id);
+    std::error_code ec;
+    const bool published = fs::exists(path, ec);
+    if (ec) throw FileError("cannot read '" + path.string() + "': " + ec.message());
+    if (!published) {
+      work.back().pending.push_back(job);
+      continue;
+    }
+    ++report->skipped;
+    std::string reason;
+    if (CheckPublishedJob(c, identity, *job, path, &reason) != "ok") {
+      ++report->failed;
+      report->failures.push_back(Describe(c, *job) + ": " + reason);
+    }
+  }
+  std::erase_if(work, [](const PointWork& w) { return w.pending.empty(); });
+  return work;
+}
+
+// The threads a run may use: one without a thread-safe HDF5 (with a warning).
+int RunThreads(int requested, std::vector<std::string>* warnings) {
+  const int threads = std::max(1, requested);
+  if (threads > 1 && !h5::LibraryIsThreadSafe()) {
+    warnings->push_back(
+        "this HDF5 library is not thread-safe: running one job at a time, "
+        "not " +
+        std::to_string(threads) + " (results are the same)");
+    return 1;
+  }
+  return threads;
+}
+
+// What the points of a shard's run share.
+struct ShardRun {
+  const Campaign& c;
+  const fs::path& jobs_dir;
+  const std::function<void(const RunProgress&)>& progress;
+  int inner_threads;  // per point: its planner's starts and its jobs
+  std::chrono::steady_clock::time_point t0;
+  std::mutex mutex = {};  // guards report and done
+  RunReport* report;
+  int done;  // jobs of the shard finished, run or skipped
+};
+
+// The plans of the point's pending jobs, planned on `threads` threads in scenario `*s`; a point
+// that cannot be planned gives each job the error instead.
+std::map<Algorithm, PointPlan> PlanWork(const Campaign& c, const PointWork& w, int threads,
+                                        Scenario* s) {
+  std::map<Algorithm, PointPlan> plans;
+  try {
+    *s = MakeScenario(w.pending.front()->values);
+    PlannerOptions planner;
+    planner.max_iterations = c.max_iterations;
+    planner.threads = threads;
+    plans = PlanPoint(c, *s, w.pending, planner);
+  } catch (const std::exception& e) {
+    RethrowIfEnvironmentError(e);
+    for (const Job* job : w.pending)
+      plans[job->algorithm].error = std::string("error: ") + e.what();
+  }
+  return plans;
+}
+
+// Counts job `job`, published with failure reason `reason` ("" when ok), and reports progress.
+void RecordJob(const Job& job, const std::string& reason, ShardRun* run) {
+  const std::lock_guard<std::mutex> guard(run->mutex);
+  RunReport& report = *run->report;
+  ++report.ran;
+  ++run->done;
+  if (!reason.empty()) {
+    ++report.failed;
+    report.failures.push_back(Describe(run->c, job) + ": " + reason);
+  }
+  if (run->progress) {
+    run->progress(
+        {run->done, report.shard_jobs, Describe(run->c, job),
+         std::chrono::duration<double>(std::chrono::steady_clock::now() - run->t0).count()});
+  }
+}
+
+// Plans one point and publishes its pending jobs, in parallel on the run's inner threads.
+void RunPoint(const PointWork& w, ShardRun* run) {
+  const std::string started = UtcTimestamp();
+  Scenario s;
+  const std::map<Algorithm, PointPlan> plans = PlanWork(run->c, w, run->inner_threads, &s);
+  ParallelFor(w.pending.size(), run->inner_threads, [&](size_t k) {
+    const Job& job = *w.pending[k];
+    std::string reason;
+    try {
+      reason = PublishJob(run->c, job, (run->jobs_dir / JobFileName(job.id)).string(), started, s,
+                          plans.at(job.algorithm));
+    } catch (const std::exception& e) {
+      RethrowIfEnvironmentError(e);
+      throw FileError(Describe(run->c, job) + ": " + e.what());
+    }
+    RecordJob(job, reason, run);
+  });
 }
 
 }  // namespace
@@ -582,106 +713,28 @@ RunReport RunCampaign(const Campaign& c, const std::string& dir, const RunOption
   }
   report.shard_jobs = static_cast<int>(mine.size());
   if (options.dry_run) {
-    // Points run in parallel; a lone point's jobs do too.
-    std::set<int> points;
-    for (const Job* job : mine) {
-      report.estimate_s += EstimateJobSeconds(c, *job);
-      points.insert(job->scenario_point);
-    }
-    const int parallel = points.size() == 1 ? report.shard_jobs : static_cast<int>(points.size());
-    report.estimate_s /= std::max(1, std::min(options.threads, parallel));
+    report.estimate_s = EstimateShardSeconds(c, mine, options.threads);
     return report;
   }
   PrepareDirectory(c, dir);
   const ShardLock lock(dir, options.shard, c.NumScenarioPoints(), &report.warnings);
   const fs::path jobs_dir = fs::path(dir) / "jobs";
   report.discarded_temporaries = DiscardTemporaries(jobs_dir, options.shard, jobs);
-  // The shard's work, a point at a time: each of its designs is planned once and serves the
-  // point's jobs of every replication (planning does not depend on the seed).
-  struct PointWork {
-    int point;
-    std::vector<const Job*> pending;
-  };
-  std::vector<PointWork> work;
-  const CampaignIdentity identity =
-      ParseCampaignIdentity(IdentityText(c), "campaign '" + c.name + "'");
-  for (const Job* job : mine) {
-    // A scenario point's jobs of every truth model are one unit of work: planned once.
-    if (work.empty() || work.back().point != job->scenario_point) {
-      work.push_back({job->scenario_point, {}});
-    }
-    const fs::path path = jobs_dir / JobFileName(job->id);
-    std::error_code ec;
-    const bool published = fs::exists(path, ec);
-    if (ec) throw FileError("cannot read '" + path.string() + "': " + ec.message());
-    if (!published) {
-      work.back().pending.push_back(job);
-      continue;
-    }
-    ++report.skipped;
-    std::string reason;
-    if (CheckPublishedJob(c, identity, *job, path, &reason) != "ok") {
-      ++report.failed;
-      report.failures.push_back(Describe(c, *job) + ": " + reason);
-    }
-  }
-  std::erase_if(work, [](const PointWork& w) { return w.pending.empty(); });
-  report.threads = std::max(1, options.threads);
-  if (report.threads > 1 && !h5::LibraryIsThreadSafe()) {
-    report.warnings.push_back(
-        "this HDF5 library is not thread-safe: running one job at a time, "
-        "not " +
-        std::to_string(report.threads) + " (results are the same)");
-    report.threads = 1;
-  }
+  const std::vector<PointWork> work = PendingWork(c, jobs_dir, mine, &report);
+  report.threads = RunThreads(options.threads, &report.warnings);
   // Points run in parallel, one thread each; a lone point gets every thread for its planner's
   // starts and its jobs instead (results do not depend on the thread count). Every evaluation
   // runs on one thread, so a job file is the same however many points were pending.
   const int point_threads = std::min<int>(report.threads, static_cast<int>(work.size()));
-  const int inner_threads = point_threads > 1 ? 1 : report.threads;
-  std::mutex mutex;
-  int done = report.skipped;
+  ShardRun run{.c = c,
+               .jobs_dir = jobs_dir,
+               .progress = options.progress,
+               .inner_threads = point_threads > 1 ? 1 : report.threads,
+               .t0 = t0,
+               .report = &report,
+               .done = report.skipped};
   // A job file that cannot be written stops the campaign: the first such error is rethrown.
-  ParallelFor(work.size(), point_threads, [&](size_t i) {
-    const PointWork& w = work[i];
-    const std::string started = UtcTimestamp();
-    Scenario s;
-    std::map<Algorithm, PointPlan> plans;
-    try {
-      s = MakeScenario(w.pending.front()->values);
-      PlannerOptions planner;
-      planner.max_iterations = c.max_iterations;
-      planner.threads = inner_threads;
-      plans = PlanPoint(c, s, w.pending, planner);
-    } catch (const std::exception& e) {
-      RethrowIfEnvironmentError(e);
-      for (const Job* job : w.pending)
-        plans[job->algorithm].error = std::string("error: ") + e.what();
-    }
-    ParallelFor(w.pending.size(), inner_threads, [&](size_t k) {
-      const Job* job = w.pending[k];
-      std::string reason;
-      try {
-        reason = PublishJob(c, *job, (jobs_dir / JobFileName(job->id)).string(), started, s,
-                            plans.at(job->algorithm));
-      } catch (const std::exception& e) {
-        RethrowIfEnvironmentError(e);
-        throw FileError(Describe(c, *job) + ": " + e.what());
-      }
-      const std::lock_guard<std::mutex> guard(mutex);
-      ++report.ran;
-      ++done;
-      if (!reason.empty()) {
-        ++report.failed;
-        report.failures.push_back(Describe(c, *job) + ": " + reason);
-      }
-      if (options.progress) {
-        options.progress(
-            {done, report.shard_jobs, Describe(c, *job),
-             std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()});
-      }
-    });
-  });
+  ParallelFor(work.size(), point_threads, [&](size_t i) { RunPoint(work[i], &run); });
   report.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return report;
 }

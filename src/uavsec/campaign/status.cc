@@ -119,6 +119,125 @@ PublishedJob ReadPublished(const fs::path& path, const CampaignIdentity& identit
   return p;
 }
 
+using Interval = std::pair<std::int64_t, std::int64_t>;  // [started, finished + 1) in seconds
+
+// The shardings runs have used, from their lock files, and who holds each lock.
+struct ShardLocks {
+  std::set<int> counts;                                // M of every K/M seen (1 if none)
+  std::map<std::pair<int, int>, std::string> holders;  // {K, M}: LockHolder
+};
+
+ShardLocks ReadShardLocks(const std::string& dir) {
+  ShardLocks locks;
+  std::error_code ec;
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    const std::optional<Shard> lock = ShardOfLockName(name);
+    if (!lock) continue;
+    const int k = lock->index, count = lock->count;
+    if (count < 1 || k < 1 || k > count) continue;
+    locks.counts.insert(count);
+    locks.holders[{k, count}] = LockHolder(it->path());
+  }
+  if (ec) throw FileError("cannot list '" + dir + "': " + ec.message());
+  if (locks.counts.empty()) locks.counts.insert(1);
+  return locks;
+}
+
+// Every shard of every sharding in `locks`, with the process running it.
+std::vector<ShardStatus> ListShards(const ShardLocks& locks) {
+  std::vector<ShardStatus> shards;
+  for (int count : locks.counts) {
+    for (int k = 1; k <= count; ++k) {
+      ShardStatus shard;
+      shard.shard = {k, count};
+      const auto holder = locks.holders.find({k, count});
+      shard.running = holder != locks.holders.end() ? holder->second : "";
+      shards.push_back(shard);
+    }
+  }
+  return shards;
+}
+
+// The published files and temporaries under jobs/, by job id.
+struct JobFiles {
+  std::set<int> published;
+  std::map<int, std::vector<h5::TemporaryInfo>> temporaries;
+  int abandoned_temporaries = 0;  // this host's, of dead writers
+};
+
+JobFiles ListJobFiles(const fs::path& jobs_dir) {
+  JobFiles files;
+  std::error_code ec;
+  if (fs::exists(jobs_dir, ec)) {
+    for (fs::directory_iterator it(jobs_dir, ec), end; !ec && it != end; it.increment(ec)) {
+      const std::string name = it->path().filename().string();
+      if (const std::optional<int> id = text::JobIdOf(name, ".h5")) {
+        files.published.insert(*id);
+        continue;
+      }
+      const std::optional<h5::TemporaryInfo> t = h5::ParseTemporaryName(name);
+      const std::optional<int> id = t ? text::JobIdOf(t->output, ".h5") : std::nullopt;
+      if (!id) continue;
+      files.temporaries[*id].push_back(*t);
+      if (t->local && !t->alive) ++files.abandoned_temporaries;
+    }
+  }
+  if (ec) throw FileError("cannot list '" + jobs_dir.string() + "': " + ec.message());
+  return files;
+}
+
+// Job `id`'s state from its files, and the interval it was worked on when it is published.
+JobState StateOfJob(int id, const CampaignIdentity& identity, const fs::path& jobs_dir,
+                    const JobFiles& files, std::optional<Interval>* interval) {
+  JobState job;
+  job.id = id;
+  if (!identity.algorithms.empty()) {
+    job.algorithm = identity.algorithms[id % identity.algorithms.size()];
+  }
+  const auto temporaries = files.temporaries.find(id);
+  if (files.published.count(id)) {
+    PublishedJob p = ReadPublished(jobs_dir / JobFileName(id), identity, id);
+    job.state = p.state;
+    job.reason = p.reason;
+    *interval = p.interval;
+  } else if (temporaries != files.temporaries.end()) {
+    job.state = "abandoned";
+    for (const h5::TemporaryInfo& t : temporaries->second) {
+      job.pid = t.pid;
+      if (t.alive) {
+        job.state = "in_flight";
+        if (!t.local) job.reason = "written on another host (tag " + t.host_tag + ")";
+        break;
+      }
+    }
+  } else {
+    job.state = "missing";
+  }
+  return job;
+}
+
+void CountJob(const JobState& job, ShardStatus* shard) {
+  ++shard->jobs;
+  if (job.state == "done") ++shard->done;
+  if (job.state == "failed") ++shard->failed;
+  if (job.state == "damaged") ++shard->damaged;
+  if (job.state == "in_flight") ++shard->in_flight;
+  if (job.state == "abandoned") ++shard->abandoned;
+  if (job.state == "missing") ++shard->missing;
+}
+
+// The shard's busy time and the ETA of its unpublished jobs at that pace (ShardStatus).
+void SetEta(const std::vector<Interval>& intervals, ShardStatus* shard) {
+  shard->busy_s = UnionLength(intervals);
+  const int remaining = shard->jobs - shard->Published();
+  if (remaining == 0) {
+    shard->eta_s = 0;
+  } else if (!intervals.empty()) {
+    shard->eta_s = shard->busy_s / static_cast<double>(intervals.size()) * remaining;
+  }
+}
+
 }  // namespace
 
 CampaignStatus ReadCampaignStatus(const std::string& dir) {
@@ -133,107 +252,27 @@ CampaignStatus ReadCampaignStatus(const std::string& dir) {
       std::max(1, identity.replications * static_cast<int>(identity.algorithms.size()) *
                       identity.truth_models);
   const fs::path jobs_dir = fs::path(dir) / "jobs";
-
-  // The shardings runs have used, from their lock files; every shard of each is listed.
-  std::set<int> counts;
-  std::map<std::pair<int, int>, std::string> holders;
-  std::error_code ec;
-  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
-    const std::string name = it->path().filename().string();
-    const std::optional<Shard> lock = ShardOfLockName(name);
-    if (!lock) continue;
-    const int k = lock->index, count = lock->count;
-    if (count < 1 || k < 1 || k > count) continue;
-    counts.insert(count);
-    holders[{k, count}] = LockHolder(it->path());
-  }
-  if (ec) throw FileError("cannot list '" + dir + "': " + ec.message());
-  if (counts.empty()) counts.insert(1);
-
-  // Published files and temporaries under jobs/.
-  std::set<int> published;
-  std::map<int, std::vector<h5::TemporaryInfo>> temporaries;
-  if (fs::exists(jobs_dir, ec)) {
-    for (fs::directory_iterator it(jobs_dir, ec), end; !ec && it != end; it.increment(ec)) {
-      const std::string name = it->path().filename().string();
-      if (const std::optional<int> id = text::JobIdOf(name, ".h5")) {
-        published.insert(*id);
-        continue;
-      }
-      const std::optional<h5::TemporaryInfo> t = h5::ParseTemporaryName(name);
-      const std::optional<int> id = t ? text::JobIdOf(t->output, ".h5") : std::nullopt;
-      if (!id) continue;
-      temporaries[*id].push_back(*t);
-      if (t->local && !t->alive) ++s.abandoned_temporaries;
-    }
-  }
-  if (ec) throw FileError("cannot list '" + jobs_dir.string() + "': " + ec.message());
-
-  for (int count : counts) {
-    for (int k = 1; k <= count; ++k) {
-      ShardStatus shard;
-      shard.shard = {k, count};
-      shard.running = holders.count({k, count}) ? holders[{k, count}] : "";
-      s.shards.push_back(shard);
-    }
-  }
-  std::vector<std::vector<std::pair<std::int64_t, std::int64_t>>> intervals(s.shards.size());
-  std::vector<std::pair<std::int64_t, std::int64_t>> all_intervals;
+  const ShardLocks locks = ReadShardLocks(dir);
+  const JobFiles files = ListJobFiles(jobs_dir);
+  s.abandoned_temporaries = files.abandoned_temporaries;
+  s.shards = ListShards(locks);
+  std::vector<std::vector<Interval>> intervals(s.shards.size());
+  std::vector<Interval> all_intervals;
   for (int id = 0; id < s.n_jobs; ++id) {
-    JobState job;
-    job.id = id;
-    if (!identity.algorithms.empty()) {
-      job.algorithm = identity.algorithms[id % identity.algorithms.size()];
-    }
-    std::optional<std::pair<std::int64_t, std::int64_t>> interval;
-    if (published.count(id)) {
-      PublishedJob p = ReadPublished(jobs_dir / JobFileName(id), identity, id);
-      job.state = p.state;
-      job.reason = p.reason;
-      interval = p.interval;
-    } else if (temporaries.count(id)) {
-      job.state = "abandoned";
-      for (const h5::TemporaryInfo& t : temporaries[id]) {
-        job.pid = t.pid;
-        if (t.alive) {
-          job.state = "in_flight";
-          if (!t.local) job.reason = "written on another host (tag " + t.host_tag + ")";
-          break;
-        }
-      }
-    } else {
-      job.state = "missing";
-    }
+    std::optional<Interval> interval;
+    const JobState job = StateOfJob(id, identity, jobs_dir, files, &interval);
     const int point = id / jobs_per_point;
-    auto count_in = [&](ShardStatus& shard) {
-      ++shard.jobs;
-      if (job.state == "done") ++shard.done;
-      if (job.state == "failed") ++shard.failed;
-      if (job.state == "damaged") ++shard.damaged;
-      if (job.state == "in_flight") ++shard.in_flight;
-      if (job.state == "abandoned") ++shard.abandoned;
-      if (job.state == "missing") ++shard.missing;
-    };
-    count_in(s.total);
+    CountJob(job, &s.total);
     if (interval) all_intervals.push_back(*interval);
     for (size_t i = 0; i < s.shards.size(); ++i) {
       if (!s.shards[i].shard.Owns(point)) continue;
-      count_in(s.shards[i]);
+      CountJob(job, &s.shards[i]);
       if (interval) intervals[i].push_back(*interval);
     }
     if (job.state != "done") s.not_done.push_back(job);
   }
-  auto eta = [](ShardStatus& shard, const std::vector<std::pair<std::int64_t, std::int64_t>>& iv) {
-    shard.busy_s = UnionLength(iv);
-    const int remaining = shard.jobs - shard.Published();
-    if (remaining == 0) {
-      shard.eta_s = 0;
-    } else if (!iv.empty()) {
-      shard.eta_s = shard.busy_s / static_cast<double>(iv.size()) * remaining;
-    }
-  };
-  for (size_t i = 0; i < s.shards.size(); ++i) eta(s.shards[i], intervals[i]);
-  eta(s.total, all_intervals);
+  for (size_t i = 0; i < s.shards.size(); ++i) SetEta(intervals[i], &s.shards[i]);
+  SetEta(all_intervals, &s.total);
   return s;
 }
 

@@ -20,6 +20,11 @@ namespace {
 
 constexpr std::int64_t kChunkSamples = kEvaluationChunkSamples;
 
+// Slot i's link (its state and powers) in scenario `s`.
+SlotLink LinkOf(const Scenario& s, const Design& d, int i) {
+  return MakeSlotLink(s, d.q_m.row(i + 1).transpose(), d.p_s_w[i], d.p_u_w[i]);
+}
+
 // The scales the kernel's rounding of each rate is relative to (evaluate.h: AuditZ): R_U's value
 // without RSI log2(1 + a/c), its largest; R_E's bound (6), above its mean.
 struct RateScales {
@@ -99,7 +104,7 @@ void CheckPrecisionResolvesRates(const Scenario& s, const Design& d,
   const double samples = static_cast<double>(options.rel_stderr > 0.0 ? options.max_samples_per_slot
                                                                       : options.samples_per_slot);
   for (int i = 0; i < d.NumSlots(); ++i) {
-    const SlotLink l = MakeSlotLink(s, d.q_m.row(i + 1).transpose(), d.p_s_w[i], d.p_u_w[i]);
+    const SlotLink l = LinkOf(s, d, i);
     if (!(l.signal_u_w > 0.0 && l.rsi_u_w > 0.0)) continue;  // R_U is not drawn
     const double ratio = l.rsi_u_w / l.noise_w;
     const FloatWindow w = FloatRsiToNoiseWindow(samples, ScalesOf(l).scale_u);
@@ -148,301 +153,494 @@ void SetIsaWord(EvaluationOptions* o, const std::string& what, const std::string
 
 }  // namespace evaluation_keys
 
+namespace {
+
+// What every phase of an evaluation reads.
+struct EvaluationInput {
+  const Scenario& s;
+  const Design& d;
+  const EvaluationOptions& options;
+  const Truth& truth;
+  std::vector<SlotLink> links;  // the paper's: its bounds, and its draws under the paper's model
+  int num_slots;
+  bool adaptive;                // a precision target (rel_stderr > 0)
+  std::int64_t target_samples;  // per slot: samples_per_slot, or a precision target's cap
+};
+
+SampleStream StreamOf(const EvaluationOptions& o, int i) {
+  return {o.seed, o.stream, static_cast<std::uint32_t>(i)};
+}
+
+// The options' ranges, and an arithmetic that the model's kernel has and that resolves the rates.
+void CheckInputs(const Scenario& s, const Design& d, const EvaluationOptions& options,
+                 const Truth& truth) {
+  std::string error;
+  if (!options.IsValid(&error)) throw InputError("evaluation options: " + error);
+  if (!truth.IsPaper() && options.precision == Precision::kFloat) {
+    throw InputError("precision = float is not available under a truth model (" + truth.Describe() +
+                     "): its kernel computes in double");
+  }
+  CheckPrecisionResolvesRates(s, d, options, "precision =");
+}
+
+EvaluationInput MakeInput(const Scenario& s, const Design& d, const EvaluationOptions& options,
+                          const Truth& truth) {
+  const bool adaptive = options.rel_stderr > 0.0;
+  EvaluationInput in{
+      .s = s,
+      .d = d,
+      .options = options,
+      .truth = truth,
+      .links = {},
+      .num_slots = d.NumSlots(),
+      .adaptive = adaptive,
+      .target_samples = adaptive ? options.max_samples_per_slot : options.samples_per_slot};
+  for (int i = 0; i < in.num_slots; ++i) in.links.push_back(LinkOf(s, d, i));
+  return in;
+}
+
+// The EE of a sum of slot rates (bit/s/Hz): bits_per_rate x rates / energy_j.
+struct EeScale {
+  double bits_per_rate;  // B dt: the bits of one slot at 1 bit/s/Hz
+  double energy_j;       // the design's total energy
+  double Of(double rates) const { return bits_per_rate * rates / energy_j; }
+};
+
+// The two models' kernels under one set of names, so that the phases below are written once over
+// them: the paper's (kernel.h) and a truth model's (truth_kernel.h, double only).
+SlotShifts ShiftsOf(const SlotSampler& p, Precision precision) {
+  return {p.ref_u, p.ref_e, p.ref_s, UavRateVaries(p, precision), EveRateVaries(p, precision)};
+}
+SlotShifts ShiftsOf(const TruthSlotSampler& p, Precision) {
+  return {p.ref_u, p.ref_e, p.ref_s, p.u_varies, p.e_varies};
+}
+RateMoments SampleChunk(const SlotSampler& p, const SampleStream& where, std::int64_t first,
+                        std::int64_t count, const EvaluationOptions& o) {
+  return SampleSlot(p, where, static_cast<std::uint64_t>(first), static_cast<std::uint64_t>(count),
+                    o.precision, o.isa);
+}
+RateMoments SampleChunk(const TruthSlotSampler& p, const SampleStream& where, std::int64_t first,
+                        std::int64_t count, const EvaluationOptions& o) {
+  return SampleSlotTruth(p, where, static_cast<std::uint64_t>(first),
+                         static_cast<std::uint64_t>(count), o.isa);
+}
+void SampleFlights(const SlotSampler& p, const SampleStream& where, std::int64_t flights,
+                   double* out, Isa isa) {
+  SampleInstantSecrecy(p, where, static_cast<std::uint64_t>(flights), out, isa);
+}
+void SampleFlights(const TruthSlotSampler& p, const SampleStream& where, std::int64_t flights,
+                   double* out, Isa isa) {
+  SampleInstantSecrecyTruth(p, where, static_cast<std::uint64_t>(flights), out, isa);
+}
+
+// Each slot's sampler under one model, and what the estimators need of it.
+template <typename Sampler>
+struct SlotModels {
+  std::vector<Sampler> samplers;
+  std::vector<SlotShifts> shifts;
+};
+
+// Phase 1, samplers. The paper's model draws on the paper's links.
+SlotModels<SlotSampler> PaperSamplers(const EvaluationInput& in) {
+  SlotModels<SlotSampler> m;
+  for (const SlotLink& link : in.links) {
+    m.samplers.push_back(MakeSlotSampler(link));
+    m.shifts.push_back(ShiftsOf(m.samplers.back(), in.options.precision));
+  }
+  return m;
+}
+
+// A truth model draws on the world's links: the truth's kappa at E's true position. Its
+// references are quadratures, so the slots are made in parallel.
+SlotModels<TruthSlotSampler> TruthSamplers(const EvaluationInput& in) {
+  const Scenario world = TrueScenario(in.s, in.truth, in.s.eve_m);
+  SlotModels<TruthSlotSampler> m{std::vector<TruthSlotSampler>(in.num_slots),
+                                 std::vector<SlotShifts>(in.num_slots)};
+  ParallelFor(in.num_slots, in.options.threads, [&](int i) {
+    m.samplers[i] = MakeTruthSlotSampler(LinkOf(world, in.d, i), in.truth);
+    m.shifts[i] = ShiftsOf(m.samplers[i], in.options.precision);
+  });
+  return m;
+}
+
+// Batch means (evaluate.h; fixed sample count only): per batch and slot, the sum of
+// (R_U - R_E) - (ref_u - ref_e) over the batch's draws.
+struct BatchSums {
+  int num_slots = 0;
+  std::int64_t chunks = 0;
+  std::vector<double> samples = {};  // per batch: samples per slot (BatchSamples)
+  std::vector<double> diff = {};     // entry b x N + slot
+
+  void Add(std::int64_t chunk_index, int slot, const RateMoments& chunk) {
+    if (samples.empty()) return;
+    const int b = BatchOfChunk(chunk_index, chunks);
+    diff[static_cast<size_t>(b) * num_slots + slot] += chunk.sum_u - chunk.sum_e;
+  }
+};
+
+BatchSums MakeBatchSums(const EvaluationInput& in) {
+  if (in.adaptive) return {.num_slots = in.num_slots};
+  BatchSums b{.num_slots = in.num_slots,
+              .chunks = (in.target_samples + kChunkSamples - 1) / kChunkSamples,
+              .samples = BatchSamples(in.target_samples)};
+  b.diff.assign(b.samples.size() * in.num_slots, 0.0);
+  return b;
+}
+
+// What the rounds drew.
+struct SlotSums {
+  std::vector<RateMoments> moments;  // per slot, its chunks summed in chunk order
+  BatchSums batches;
+};
+
+bool AtPrecisionTarget(const SlotShifts& p, const RateMoments& m, double rel_stderr) {
+  const MeanError u = FromShiftedSums(p.ref_u, m.sum_u, m.sumsq_u, m.count);
+  const MeanError e = FromShiftedSums(p.ref_e, m.sum_e, m.sumsq_e, m.count);
+  return u.stderr_ <= rel_stderr * std::abs(u.mean) && e.stderr_ <= rel_stderr * std::abs(e.mean);
+}
+
+// Marks the slots at their precision target (a precision target only) done; returns how many
+// slots are.
+int MarkFinished(const EvaluationInput& in, const std::vector<SlotShifts>& shifts,
+                 const std::vector<RateMoments>& moments, std::vector<char>* done) {
+  int finished = 0;
+  for (int i = 0; i < in.num_slots; ++i) {
+    char& slot_done = (*done)[i];
+    if (!slot_done && in.adaptive) {
+      slot_done = AtPrecisionTarget(shifts[i], moments[i], in.options.rel_stderr);
+    }
+    finished += slot_done;
+  }
+  return finished;
+}
+
+EvaluationProgress ProgressAfterRound(const EvaluationInput& in,
+                                      const std::vector<RateMoments>& moments,
+                                      const std::vector<char>& done, int finished,
+                                      std::int64_t per_slot) {
+  EvaluationProgress p;
+  p.precision_target = in.adaptive;
+  p.slots_total = in.num_slots;
+  if (!in.adaptive) {
+    p.slots_done = per_slot >= in.target_samples ? in.num_slots : 0;
+    p.samples_per_slot_done = per_slot;
+    p.samples_per_slot_target = in.target_samples;
+  } else {
+    p.slots_done = finished;
+  }
+  for (int i = 0; i < in.num_slots; ++i) {
+    p.samples_drawn += moments[i].count;
+    if (!done[i]) p.samples_left_max += in.target_samples - moments[i].count;
+  }
+  return p;
+}
+
+// Phase 2, rounds of one chunk per unfinished slot, in parallel over slots; every slot's chunks
+// are summed in chunk order, so the result does not depend on the number of threads.
+template <typename Sampler>
+SlotSums DrawRounds(const EvaluationInput& in, const SlotModels<Sampler>& models) {
+  const int n = in.num_slots;
+  SlotSums sums{std::vector<RateMoments>(n), MakeBatchSums(in)};
+  std::vector<char> done(n, 0);
+  int finished = 0;
+  for (std::int64_t first = 0; first < in.target_samples && finished < n; first += kChunkSamples) {
+    const std::int64_t count = std::min(kChunkSamples, in.target_samples - first);
+    ParallelFor(n, in.options.threads, [&](int i) {
+      if (done[i]) return;
+      const RateMoments chunk =
+          SampleChunk(models.samplers[i], StreamOf(in.options, i), first, count, in.options);
+      sums.batches.Add(first / kChunkSamples, i, chunk);
+      sums.moments[i].Add(chunk);
+    });
+    finished = MarkFinished(in, models.shifts, sums.moments, &done);
+    if (in.options.progress) {
+      in.options.progress(ProgressAfterRound(in, sums.moments, done, finished, first + count));
+    }
+  }
+  return sums;
+}
+
+// Phase 3a: each slot's Monte Carlo estimates beside its bounds and exact rates, and the audit's
+// z scores.
+void EstimateSlots(const EvaluationInput& in, const std::vector<SlotShifts>& shifts,
+                   const std::vector<RateMoments>& moments, Evaluation* ev) {
+  for (Eigen::VectorXd* v :
+       {&ev->rate_u_mc, &ev->rate_u_stderr, &ev->rate_u_bound, &ev->rate_u_exact, &ev->rate_e_mc,
+        &ev->rate_e_stderr, &ev->rate_e_bound, &ev->rate_e_exact, &ev->secrecy_ergodic_mc,
+        &ev->secrecy_ergodic_stderr, &ev->secrecy_instant_mc, &ev->secrecy_instant_stderr, &ev->z_u,
+        &ev->z_e, &ev->gap_u, &ev->gap_e, &ev->samples}) {
+    v->resize(in.num_slots);
+  }
+  const double tolerance = DeterministicTolerance(in.options.precision);
+  for (int i = 0; i < in.num_slots; ++i) {
+    const SlotShifts& p = shifts[i];
+    const RateMoments& m = moments[i];
+    const MeanError u = FromShiftedSums(p.ref_u, m.sum_u, m.sumsq_u, m.count);
+    const MeanError e = FromShiftedSums(p.ref_e, m.sum_e, m.sumsq_e, m.count);
+    const MeanError inst = FromShiftedSums(p.ref_s, m.sum_s, m.sumsq_s, m.count);
+    ev->rate_u_mc[i] = u.mean, ev->rate_u_stderr[i] = u.stderr_;
+    ev->rate_e_mc[i] = e.mean, ev->rate_e_stderr[i] = e.stderr_;
+    ev->rate_u_bound[i] = RateUavBound(in.links[i]), ev->rate_u_exact[i] = p.ref_u;
+    ev->rate_e_bound[i] = RateEveBound(in.links[i]), ev->rate_e_exact[i] = p.ref_e;
+    // X and Z are independent, so the two estimates are too.
+    ev->secrecy_ergodic_mc[i] = std::max(0.0, u.mean - e.mean);
+    ev->secrecy_ergodic_stderr[i] = std::hypot(u.stderr_, e.stderr_);
+    ev->secrecy_instant_mc[i] = inst.mean, ev->secrecy_instant_stderr[i] = inst.stderr_;
+    // The kernel's rounding is relative to each rate's scale (at least its estimate).
+    const RateScales scales = ScalesOf(in.links[i]);
+    const double rounding_u = tolerance * std::max(scales.scale_u, std::abs(u.mean));
+    const double rounding_e = tolerance * std::max(scales.scale_e, std::abs(e.mean));
+    ev->z_u[i] = AuditZ(u.mean - ev->rate_u_bound[i], u.stderr_, ev->rate_u_bound[i], rounding_u);
+    ev->z_e[i] = AuditZ(ev->rate_e_bound[i] - e.mean, e.stderr_, ev->rate_e_bound[i], rounding_e);
+    ev->gap_u[i] = ev->rate_u_exact[i] - ev->rate_u_bound[i];
+    ev->gap_e[i] = ev->rate_e_bound[i] - ev->rate_e_exact[i];
+    ev->samples[i] = static_cast<double>(m.count);
+  }
+}
+
+// The audit of one rate (R_U or R_E) over the slots: a random rate by its z score, a
+// deterministic one by its rounding residual.
+struct RateAudit {
+  bool applicable;   // whether the z test means anything (kAuditMinSamples)
+  double tolerance;  // DeterministicTolerance
+  double min_z = std::numeric_limits<double>::infinity();
+  int deterministic_slots = 0;
+  double max_residual = 0;
+  std::vector<std::int64_t> random_beyond = {};  // slots (1..N) of random rates beyond the bound
+
+  // Whether slot `i`'s rate, random when `varies`, violates its bound.
+  bool Violates(int i, bool varies, double z, double mc_mean, double bound) {
+    if (varies) {
+      min_z = std::min(min_z, z);
+      const bool beyond = applicable && z < kViolationZ;
+      if (beyond) random_beyond.push_back(i + 1);
+      return beyond;
+    }
+    ++deterministic_slots;
+    const double r = RelativeResidual(mc_mean, bound);
+    max_residual = std::max(max_residual, r);
+    return r > tolerance;
+  }
+};
+
+// The random slots beyond each bound: under a truth model, findings about the paper's model.
+struct BoundBreaches {
+  std::vector<std::int64_t> u, e;
+};
+
+// Phase 3b, the bound audit (Evaluation: min_z_u to slots_violating).
+BoundBreaches AuditSlots(const EvaluationInput& in, const std::vector<SlotShifts>& shifts,
+                         const std::vector<RateMoments>& moments, Evaluation* ev) {
+  std::int64_t min_samples = std::numeric_limits<std::int64_t>::max();
+  for (const RateMoments& m : moments) min_samples = std::min(min_samples, m.count);
+  ev->audit_applicable = min_samples >= kAuditMinSamples;
+  if (!ev->audit_applicable) {
+    ev->audit_note = "the z test needs at least " + std::to_string(kAuditMinSamples) +
+                     " samples per slot, this evaluation drew " + std::to_string(min_samples) +
+                     ": random slots were not tested";
+  }
+  const double tolerance = DeterministicTolerance(in.options.precision);
+  RateAudit u{.applicable = ev->audit_applicable, .tolerance = tolerance};
+  RateAudit e{.applicable = ev->audit_applicable, .tolerance = tolerance};
+  for (int i = 0; i < in.num_slots; ++i) {
+    const bool violating_u =
+        u.Violates(i, shifts[i].u_varies, ev->z_u[i], ev->rate_u_mc[i], ev->rate_u_bound[i]);
+    const bool violating_e =
+        e.Violates(i, shifts[i].e_varies, ev->z_e[i], ev->rate_e_mc[i], ev->rate_e_bound[i]);
+    ev->slots_violating += violating_u || violating_e;
+  }
+  ev->bound_holds = ev->slots_violating == 0;
+  ev->min_z_u = u.min_z, ev->min_z_e = e.min_z;
+  ev->deterministic_slots_u = u.deterministic_slots,
+  ev->deterministic_slots_e = e.deterministic_slots;
+  ev->max_deterministic_residual_u = u.max_residual;
+  ev->max_deterministic_residual_e = e.max_residual;
+  return {std::move(u.random_beyond), std::move(e.random_beyond)};
+}
+
+// Phase 3c: the design's EEs from its slots' estimates.
+void EstimateEe(const EeScale& scale, const std::vector<SlotShifts>& shifts, Evaluation* ev) {
+  double sum_ergodic = 0, var_ergodic = 0, sum_instant = 0, var_instant = 0, sum_exact = 0;
+  for (size_t i = 0; i < shifts.size(); ++i) {
+    const double diff_stderr = ev->secrecy_ergodic_stderr[i];
+    sum_ergodic += ev->secrecy_ergodic_mc[i];
+    // Delta method; a slot clipped at zero contributes its variance only where it is positive.
+    var_ergodic += ev->rate_u_mc[i] > ev->rate_e_mc[i] ? diff_stderr * diff_stderr : 0.0;
+    sum_instant += ev->secrecy_instant_mc[i];
+    var_instant += ev->secrecy_instant_stderr[i] * ev->secrecy_instant_stderr[i];
+    sum_exact += std::max(0.0, shifts[i].ref_u - shifts[i].ref_e);
+  }
+  ev->ee_ergodic_bits_per_j = scale.Of(sum_ergodic);
+  ev->ee_ergodic_stderr = scale.Of(std::sqrt(var_ergodic));
+  ev->ee_ergodic_ci95 = HalfWidth95(ev->ee_ergodic_stderr, ErgodicEeDof(ev->samples));
+  ev->ee_instant_bits_per_j = scale.Of(sum_instant);
+  ev->ee_instant_stderr = scale.Of(std::sqrt(var_instant));
+  ev->ee_exact_bits_per_j = scale.Of(sum_exact);
+}
+
+// Phase 4, batch means: the ergodic EE of each batch alone, linearized over the slots whose
+// ergodic secrecy rate is positive.
+void EstimateBatchEe(const EeScale& scale, const std::vector<SlotShifts>& shifts,
+                     const BatchSums& batches, Evaluation* ev) {
+  const int count = static_cast<int>(batches.samples.size());
+  ev->ee_batch_bits_per_j.resize(count);
+  ev->batch_samples = Eigen::Map<const Eigen::VectorXd>(batches.samples.data(), count);
+  for (int b = 0; b < count; ++b) {
+    double sum = 0.0;
+    for (int i = 0; i < batches.num_slots; ++i) {
+      if (ev->secrecy_ergodic_mc[i] <= 0.0) continue;
+      const SlotShifts& p = shifts[i];
+      sum += p.ref_u - p.ref_e +
+             batches.diff[static_cast<size_t>(b) * batches.num_slots + i] / batches.samples[b];
+    }
+    ev->ee_batch_bits_per_j[b] = scale.Of(sum);
+  }
+}
+
+// Under a truth model, where a failing bound is a finding about the paper's model: the model,
+// the findings, and how far the bound EE is from the true EE (Evaluation::ee_bound_excess_*).
+void RecordTruthFindings(const Truth& truth, BoundBreaches breaches, const EeScale& scale,
+                         Evaluation* ev) {
+  ev->truth_values = truth.values;
+  ev->truth_model = truth.Describe();
+  ev->finding_slots_u = std::move(breaches.u);
+  ev->finding_slots_e = std::move(breaches.e);
+  // The EE with bound (5) alone, resp. (6) alone, replaced by the MC rate.
+  double sum_true_u = 0, var_true_u = 0, sum_true_e = 0, var_true_e = 0;
+  for (Eigen::Index i = 0; i < ev->rate_u_mc.size(); ++i) {
+    const double u_only = ev->rate_u_mc[i] - ev->rate_e_bound[i];
+    const double e_only = ev->rate_u_bound[i] - ev->rate_e_mc[i];
+    sum_true_u += std::max(0.0, u_only);
+    var_true_u += u_only > 0.0 ? ev->rate_u_stderr[i] * ev->rate_u_stderr[i] : 0.0;
+    sum_true_e += std::max(0.0, e_only);
+    var_true_e += e_only > 0.0 ? ev->rate_e_stderr[i] * ev->rate_e_stderr[i] : 0.0;
+  }
+  const double dof = ErgodicEeDof(ev->samples);
+  ev->ee_bound_excess_bits_per_j = ev->ee_bound_bits_per_j - ev->ee_ergodic_bits_per_j;
+  ev->ee_bound_excess_ci95 = ev->ee_ergodic_ci95;
+  ev->ee_bound_excess_u_bits_per_j = ev->ee_bound_bits_per_j - scale.Of(sum_true_u);
+  ev->ee_bound_excess_u_ci95 = HalfWidth95(scale.Of(std::sqrt(var_true_u)), dof);
+  ev->ee_bound_excess_e_bits_per_j = ev->ee_bound_bits_per_j - scale.Of(sum_true_e);
+  ev->ee_bound_excess_e_ci95 = HalfWidth95(scale.Of(std::sqrt(var_true_e)), dof);
+}
+
+void SummarizeFlights(Evaluation* ev) {
+  const Eigen::VectorXd& f = ev->flight_bits;
+  const std::vector<double> bits(f.data(), f.data() + f.size());
+  ev->flight_bits_mean = f.mean();
+  ev->flight_bits_sd = f.size() > 1 ? std::sqrt((f.array() - ev->flight_bits_mean).square().sum() /
+                                                static_cast<double>(f.size() - 1))
+                                    : 0.0;
+  ev->flight_bits_q01 = Quantile(bits, 0.01);
+  ev->flight_bits_q05 = Quantile(bits, 0.05);
+  ev->flight_bits_q50 = Quantile(bits, 0.50);
+}
+
+// Phase 5, flights: secrecy bits per flight with independent fading per slot; flight k takes
+// sample k of every slot. Slots are drawn a block at a time (in parallel) and summed in slot
+// order, so memory is flights x (block + 1) doubles whatever N, and the sums do not depend on the
+// threads.
+template <typename Sampler>
+void SimulateFlights(const EvaluationInput& in, const std::vector<Sampler>& samplers,
+                     const EeScale& scale, Evaluation* ev) {
+  const std::int64_t flights = std::min<std::int64_t>(in.options.flights, in.target_samples);
+  ev->flight_bits = Eigen::VectorXd::Zero(flights);
+  if (flights <= 0) return;
+  const int block = std::min(in.num_slots, kFlightSlotBlock);
+  std::vector<double> per_slot(static_cast<size_t>(flights) * block);
+  for (int first = 0; first < in.num_slots; first += block) {
+    const int count = std::min(block, in.num_slots - first);
+    ParallelFor(count, in.options.threads, [&](int j) {
+      SampleFlights(samplers[first + j], StreamOf(in.options, first + j), flights,
+                    &per_slot[static_cast<size_t>(j) * flights], in.options.isa);
+    });
+    for (int j = 0; j < count; ++j) {
+      for (std::int64_t k = 0; k < flights; ++k) {
+        ev->flight_bits[k] += scale.bits_per_rate * per_slot[static_cast<size_t>(j) * flights + k];
+      }
+    }
+  }
+  SummarizeFlights(ev);
+}
+
+// E's rate in each slot at position draw `w` (at `at`), from draws of its own, in parallel over
+// slots (each slot's sums in chunk order), as many per slot as the slot drew at E's nominal
+// position.
+std::vector<double> EveRatesAt(const EvaluationInput& in, const std::vector<RateMoments>& moments,
+                               const Eigen::Vector2d& at, int w) {
+  const Scenario world = TrueScenario(in.s, in.truth, at);
+  std::vector<double> rate_e(in.num_slots);
+  ParallelFor(in.num_slots, in.options.threads, [&](int i) {
+    const TruthSlotSampler p = MakeEveSlotSampler(LinkOf(world, in.d, i), in.truth, w);
+    const std::int64_t samples = moments[i].count;
+    RateMoments m;
+    for (std::int64_t first = 0; first < samples; first += kChunkSamples) {
+      m.Add(SampleEveRateTruth(p, StreamOf(in.options, i), static_cast<std::uint64_t>(first),
+                               static_cast<std::uint64_t>(std::min(kChunkSamples, samples - first)),
+                               in.options.isa));
+    }
+    rate_e[i] = FromShiftedSums(p.ref_e, m.sum_e, m.sumsq_e, m.count).mean;
+  });
+  return rate_e;
+}
+
+// Phase 6, E's positions (an uncertain E): the ergodic EE at each position draw, and its
+// distribution over them.
+void EvaluateEvePositions(const EvaluationInput& in, const std::vector<RateMoments>& moments,
+                          const EeScale& scale, Evaluation* ev) {
+  const int positions = in.options.eve_positions;
+  ev->eve_x_m.resize(positions), ev->eve_y_m.resize(positions);
+  ev->eve_ee_bits_per_j.resize(positions);
+  for (int w = 0; w < positions; ++w) {
+    const Eigen::Vector2d at =
+        DrawEvePosition(in.truth, in.s.eve_m, in.options.seed, in.options.stream, w);
+    ev->eve_x_m[w] = at.x(), ev->eve_y_m[w] = at.y();
+    const std::vector<double> rate_e = EveRatesAt(in, moments, at, w);
+    double sum = 0.0;
+    for (int i = 0; i < in.num_slots; ++i) sum += std::max(0.0, ev->rate_u_mc[i] - rate_e[i]);
+    ev->eve_ee_bits_per_j[w] = scale.Of(sum);
+  }
+  const std::vector<double> ee(ev->eve_ee_bits_per_j.data(),
+                               ev->eve_ee_bits_per_j.data() + positions);
+  ev->eve_ee_mean_bits_per_j = Mean(ee);
+  // The positions share the UAV's rate estimate (and each its Monte Carlo error): the CI counts
+  // that error, as the nominal position's (on its dof), beside the spread over positions.
+  ev->eve_ee_mean_ci95 = PositionsMeanCi95(ee, ev->ee_ergodic_stderr, ErgodicEeDof(ev->samples));
+  ev->eve_ee_q05 = OrderStatisticInterval(ee, 0.05);
+  ev->eve_ee_q50 = OrderStatisticInterval(ee, 0.50);
+}
+
+// The phases, one path over either model's samplers.
+template <typename Sampler>
+Evaluation EvaluateWith(const EvaluationInput& in, const SlotModels<Sampler>& models) {
+  const SlotSums sums = DrawRounds(in, models);
+  Evaluation ev;
+  const DesignMetrics metrics = ComputeMetrics(in.s, in.d);
+  const EeScale scale{in.s.bandwidth_hz * in.s.slot_s, metrics.energy_j_total};
+  ev.ee_bound_bits_per_j = metrics.ee_bound_bits_per_j;
+  EstimateSlots(in, models.shifts, sums.moments, &ev);
+  BoundBreaches breaches = AuditSlots(in, models.shifts, sums.moments, &ev);
+  EstimateEe(scale, models.shifts, &ev);
+  EstimateBatchEe(scale, models.shifts, sums.batches, &ev);
+  if (!in.truth.IsPaper()) RecordTruthFindings(in.truth, std::move(breaches), scale, &ev);
+  SimulateFlights(in, models.samplers, scale, &ev);
+  if (in.truth.eve_radius_m > 0.0) EvaluateEvePositions(in, sums.moments, scale, &ev);
+  return ev;
+}
+
+}  // namespace
+
 Evaluation Evaluate(const Scenario& s, const Design& d, const EvaluationOptions& options) {
   return Evaluate(s, d, options, MakeTruth({}, s));
 }
 
 Evaluation Evaluate(const Scenario& s, const Design& d, const EvaluationOptions& options,
                     const Truth& truth) {
-  std::string error;
-  if (!options.IsValid(&error)) throw InputError("evaluation options: " + error);
-  const bool truth_path = !truth.IsPaper();
-  if (truth_path && options.precision == Precision::kFloat) {
-    throw InputError("precision = float is not available under a truth model (" + truth.Describe() +
-                     "): its kernel computes in double");
-  }
-  CheckPrecisionResolvesRates(s, d, options, "precision =");
+  CheckInputs(s, d, options, truth);
   const auto t0 = std::chrono::steady_clock::now();
-  const int n = d.NumSlots();
-  // The paper's links (its bounds, and its draws on the paper's path) and, under a truth model,
-  // the world's: the truth's kappa at E's true position.
-  std::vector<SlotLink> links(n);
-  std::vector<SlotSampler> samplers(truth_path ? 0 : n);
-  std::vector<TruthSlotSampler> truth_samplers(truth_path ? n : 0);
-  std::vector<SlotShifts> shifts(n);
-  const Scenario world = TrueScenario(s, truth, s.eve_m);
-  for (int i = 0; i < n; ++i) {
-    links[i] = MakeSlotLink(s, d.q_m.row(i + 1).transpose(), d.p_s_w[i], d.p_u_w[i]);
-    if (!truth_path) {
-      samplers[i] = MakeSlotSampler(links[i]);
-      const SlotSampler& p = samplers[i];
-      shifts[i] = {p.ref_u, p.ref_e, p.ref_s, UavRateVaries(p, options.precision),
-                   EveRateVaries(p, options.precision)};
-    }
-  }
-  if (truth_path) {
-    // The references are quadratures (about a millisecond each): in parallel, one slot each.
-    ParallelFor(n, options.threads, [&](int i) {
-      const SlotLink world_link =
-          MakeSlotLink(world, d.q_m.row(i + 1).transpose(), d.p_s_w[i], d.p_u_w[i]);
-      truth_samplers[i] = MakeTruthSlotSampler(world_link, truth);
-      const TruthSlotSampler& p = truth_samplers[i];
-      shifts[i] = {p.ref_u, p.ref_e, p.ref_s, p.u_varies, p.e_varies};
-    });
-  }
-  const bool adaptive = options.rel_stderr > 0.0;
-  const std::int64_t target = adaptive ? options.max_samples_per_slot : options.samples_per_slot;
-
-  // Rounds of one chunk per unfinished slot, in parallel over slots; every slot's chunks are
-  // summed in chunk order, so the result does not depend on the number of threads.
-  std::vector<RateMoments> moments(n);
-  // Batch means (evaluate.h): per batch and slot, sum of (R_U - R_E) - (ref_u - ref_e).
-  const std::int64_t chunks = adaptive ? 0 : (target + kChunkSamples - 1) / kChunkSamples;
-  const std::vector<double> batch_samples = adaptive ? std::vector<double>() : BatchSamples(target);
-  const int batches = static_cast<int>(batch_samples.size());
-  std::vector<double> batch_diff(static_cast<size_t>(batches) * n, 0.0);
-  std::vector<char> done(n, 0);
-  int finished = 0;
-  for (std::int64_t first = 0; first < target && finished < n; first += kChunkSamples) {
-    const std::int64_t count = std::min(kChunkSamples, target - first);
-    ParallelFor(n, options.threads, [&](int i) {
-      if (done[i]) return;
-      const SampleStream where{options.seed, options.stream, static_cast<std::uint32_t>(i)};
-      const RateMoments chunk =
-          truth_path
-              ? SampleSlotTruth(truth_samplers[i], where, static_cast<std::uint64_t>(first),
-                                static_cast<std::uint64_t>(count), options.isa)
-              : SampleSlot(samplers[i], where, static_cast<std::uint64_t>(first),
-                           static_cast<std::uint64_t>(count), options.precision, options.isa);
-      if (batches > 0) {
-        const int b = BatchOfChunk(first / kChunkSamples, chunks);
-        batch_diff[static_cast<size_t>(b) * n + i] += chunk.sum_u - chunk.sum_e;
-      }
-      moments[i].Add(chunk);
-    });
-    finished = 0;
-    for (int i = 0; i < n; ++i) {
-      if (!done[i] && adaptive) {
-        const SlotShifts& p = shifts[i];
-        const RateMoments& m = moments[i];
-        const MeanError u = FromShiftedSums(p.ref_u, m.sum_u, m.sumsq_u, m.count);
-        const MeanError e = FromShiftedSums(p.ref_e, m.sum_e, m.sumsq_e, m.count);
-        if (u.stderr_ <= options.rel_stderr * std::abs(u.mean) &&
-            e.stderr_ <= options.rel_stderr * std::abs(e.mean)) {
-          done[i] = 1;
-        }
-      }
-      finished += done[i];
-    }
-    if (options.progress) {
-      EvaluationProgress p;
-      p.precision_target = adaptive;
-      p.slots_total = n;
-      const std::int64_t per_slot = first + count;
-      if (!adaptive) {
-        p.slots_done = per_slot >= target ? n : 0;
-        p.samples_per_slot_done = per_slot;
-        p.samples_per_slot_target = target;
-      } else {
-        p.slots_done = finished;
-      }
-      for (int i = 0; i < n; ++i) {
-        p.samples_drawn += moments[i].count;
-        if (!done[i]) p.samples_left_max += target - moments[i].count;
-      }
-      options.progress(p);
-    }
-  }
-
-  Evaluation ev;
-  for (Eigen::VectorXd* v :
-       {&ev.rate_u_mc, &ev.rate_u_stderr, &ev.rate_u_bound, &ev.rate_u_exact, &ev.rate_e_mc,
-        &ev.rate_e_stderr, &ev.rate_e_bound, &ev.rate_e_exact, &ev.secrecy_ergodic_mc,
-        &ev.secrecy_ergodic_stderr, &ev.secrecy_instant_mc, &ev.secrecy_instant_stderr, &ev.z_u,
-        &ev.z_e, &ev.gap_u, &ev.gap_e, &ev.samples}) {
-    v->resize(n);
-  }
-  const DesignMetrics metrics = ComputeMetrics(s, d);
-  double sum_ergodic = 0, var_ergodic = 0, sum_instant = 0, var_instant = 0, sum_exact = 0;
-  // Under a truth model: the EE with bound (5) alone, resp. (6) alone, replaced by the MC rate.
-  double sum_true_u = 0, var_true_u = 0, sum_true_e = 0, var_true_e = 0;
-  ev.min_z_u = ev.min_z_e = std::numeric_limits<double>::infinity();
-  std::int64_t min_samples = std::numeric_limits<std::int64_t>::max();
-  for (int i = 0; i < n; ++i) min_samples = std::min(min_samples, moments[i].count);
-  ev.audit_applicable = min_samples >= kAuditMinSamples;
-  if (!ev.audit_applicable) {
-    ev.audit_note = "the z test needs at least " + std::to_string(kAuditMinSamples) +
-                    " samples per slot, this evaluation drew " + std::to_string(min_samples) +
-                    ": random slots were not tested";
-  }
-  const double tolerance = DeterministicTolerance(options.precision);
-  for (int i = 0; i < n; ++i) {
-    const SlotShifts& p = shifts[i];
-    const RateMoments& m = moments[i];
-    const MeanError u = FromShiftedSums(p.ref_u, m.sum_u, m.sumsq_u, m.count);
-    const MeanError e = FromShiftedSums(p.ref_e, m.sum_e, m.sumsq_e, m.count);
-    const MeanError inst = FromShiftedSums(p.ref_s, m.sum_s, m.sumsq_s, m.count);
-    ev.rate_u_mc[i] = u.mean, ev.rate_u_stderr[i] = u.stderr_;
-    ev.rate_e_mc[i] = e.mean, ev.rate_e_stderr[i] = e.stderr_;
-    ev.rate_u_bound[i] = RateUavBound(links[i]), ev.rate_u_exact[i] = p.ref_u;
-    ev.rate_e_bound[i] = RateEveBound(links[i]), ev.rate_e_exact[i] = p.ref_e;
-    // X and Z are independent, so the two estimates are too.
-    const double diff_stderr = std::hypot(u.stderr_, e.stderr_);
-    ev.secrecy_ergodic_mc[i] = std::max(0.0, u.mean - e.mean);
-    ev.secrecy_ergodic_stderr[i] = diff_stderr;
-    ev.secrecy_instant_mc[i] = inst.mean, ev.secrecy_instant_stderr[i] = inst.stderr_;
-    // The kernel's rounding is relative to each rate's scale (at least its estimate).
-    const RateScales scales = ScalesOf(links[i]);
-    const double rounding_u = tolerance * std::max(scales.scale_u, std::abs(u.mean));
-    const double rounding_e = tolerance * std::max(scales.scale_e, std::abs(e.mean));
-    ev.z_u[i] = AuditZ(u.mean - ev.rate_u_bound[i], u.stderr_, ev.rate_u_bound[i], rounding_u);
-    ev.z_e[i] = AuditZ(ev.rate_e_bound[i] - e.mean, e.stderr_, ev.rate_e_bound[i], rounding_e);
-    ev.gap_u[i] = ev.rate_u_exact[i] - ev.rate_u_bound[i];
-    ev.gap_e[i] = ev.rate_e_bound[i] - ev.rate_e_exact[i];
-    ev.samples[i] = static_cast<double>(m.count);
-    // A random rate is audited by its z score, a deterministic one by its rounding residual.
-    const auto audit = [&](bool varies, double z, double mc_mean, double bound, double* min_z,
-                           auto* deterministic_slots, double* max_residual) {
-      if (varies) {
-        *min_z = std::min(*min_z, z);
-        return ev.audit_applicable && z < kViolationZ;
-      }
-      ++*deterministic_slots;
-      const double r = RelativeResidual(mc_mean, bound);
-      *max_residual = std::max(*max_residual, r);
-      return r > tolerance;
-    };
-    const bool violating_u = audit(p.u_varies, ev.z_u[i], u.mean, ev.rate_u_bound[i], &ev.min_z_u,
-                                   &ev.deterministic_slots_u, &ev.max_deterministic_residual_u);
-    const bool violating_e = audit(p.e_varies, ev.z_e[i], e.mean, ev.rate_e_bound[i], &ev.min_z_e,
-                                   &ev.deterministic_slots_e, &ev.max_deterministic_residual_e);
-    if (truth_path) {
-      // A random rate beyond its bound is a finding about the paper's model (a deterministic one
-      // beyond rounding stays a bug: the audit above counts it).
-      if (violating_u && p.u_varies) ev.finding_slots_u.push_back(i + 1);
-      if (violating_e && p.e_varies) ev.finding_slots_e.push_back(i + 1);
-      const double u_only = u.mean - ev.rate_e_bound[i], e_only = ev.rate_u_bound[i] - e.mean;
-      sum_true_u += std::max(0.0, u_only);
-      var_true_u += u_only > 0.0 ? u.stderr_ * u.stderr_ : 0.0;
-      sum_true_e += std::max(0.0, e_only);
-      var_true_e += e_only > 0.0 ? e.stderr_ * e.stderr_ : 0.0;
-    }
-    const bool violating = violating_u || violating_e;
-    ev.slots_violating += violating;
-    sum_ergodic += ev.secrecy_ergodic_mc[i];
-    // Delta method; a slot clipped at zero contributes its variance only where it is positive.
-    var_ergodic += u.mean > e.mean ? diff_stderr * diff_stderr : 0.0;
-    sum_instant += inst.mean;
-    var_instant += inst.stderr_ * inst.stderr_;
-    sum_exact += std::max(0.0, p.ref_u - p.ref_e);
-  }
-  ev.bound_holds = ev.slots_violating == 0;
-  ev.ee_batch_bits_per_j.resize(batches);
-  ev.batch_samples = Eigen::Map<const Eigen::VectorXd>(batch_samples.data(), batches);
-  for (int b = 0; b < batches; ++b) {
-    double sum = 0.0;
-    for (int i = 0; i < n; ++i) {
-      if (ev.secrecy_ergodic_mc[i] <= 0.0) continue;
-      const SlotShifts& p = shifts[i];
-      sum += p.ref_u - p.ref_e + batch_diff[static_cast<size_t>(b) * n + i] / batch_samples[b];
-    }
-    ev.ee_batch_bits_per_j[b] = s.bandwidth_hz * s.slot_s * sum / metrics.energy_j_total;
-  }
-  const double bits_per_rate = s.bandwidth_hz * s.slot_s;
-  const double energy = metrics.energy_j_total;
-  ev.ee_ergodic_bits_per_j = bits_per_rate * sum_ergodic / energy;
-  ev.ee_ergodic_stderr = bits_per_rate * std::sqrt(var_ergodic) / energy;
-  const double ee_dof = ErgodicEeDof(ev.samples);
-  ev.ee_ergodic_ci95 = HalfWidth95(ev.ee_ergodic_stderr, ee_dof);
-  ev.ee_instant_bits_per_j = bits_per_rate * sum_instant / energy;
-  ev.ee_instant_stderr = bits_per_rate * std::sqrt(var_instant) / energy;
-  ev.ee_exact_bits_per_j = bits_per_rate * sum_exact / energy;
-  ev.ee_bound_bits_per_j = metrics.ee_bound_bits_per_j;
-  if (truth_path) {
-    ev.truth_values = truth.values;
-    ev.truth_model = truth.Describe();
-    ev.ee_bound_excess_bits_per_j = ev.ee_bound_bits_per_j - ev.ee_ergodic_bits_per_j;
-    ev.ee_bound_excess_ci95 = ev.ee_ergodic_ci95;
-    ev.ee_bound_excess_u_bits_per_j = ev.ee_bound_bits_per_j - bits_per_rate * sum_true_u / energy;
-    ev.ee_bound_excess_u_ci95 = HalfWidth95(bits_per_rate * std::sqrt(var_true_u) / energy, ee_dof);
-    ev.ee_bound_excess_e_bits_per_j = ev.ee_bound_bits_per_j - bits_per_rate * sum_true_e / energy;
-    ev.ee_bound_excess_e_ci95 = HalfWidth95(bits_per_rate * std::sqrt(var_true_e) / energy, ee_dof);
-  }
-
-  // Secrecy bits per flight with independent fading per slot: flight k takes sample k of every
-  // slot. Slots are drawn a block at a time (in parallel) and summed in slot order, so memory is
-  // flights x (block + 1) doubles whatever N, and the sums do not depend on the threads.
-  const std::int64_t flights = std::min<std::int64_t>(options.flights, target);
-  ev.flight_bits = Eigen::VectorXd::Zero(flights);
-  if (flights > 0) {
-    const int block = std::min(n, kFlightSlotBlock);
-    std::vector<double> per_slot(static_cast<size_t>(flights) * block);
-    for (int first = 0; first < n; first += block) {
-      const int count = std::min(block, n - first);
-      ParallelFor(count, options.threads, [&](int j) {
-        const int i = first + j;
-        const SampleStream where{options.seed, options.stream, static_cast<std::uint32_t>(i)};
-        double* out = &per_slot[static_cast<size_t>(j) * flights];
-        if (truth_path) {
-          SampleInstantSecrecyTruth(truth_samplers[i], where, static_cast<std::uint64_t>(flights),
-                                    out, options.isa);
-        } else {
-          SampleInstantSecrecy(samplers[i], where, static_cast<std::uint64_t>(flights), out,
-                               options.isa);
-        }
-      });
-      for (int j = 0; j < count; ++j) {
-        for (std::int64_t k = 0; k < flights; ++k) {
-          ev.flight_bits[k] += bits_per_rate * per_slot[static_cast<size_t>(j) * flights + k];
-        }
-      }
-    }
-    const std::vector<double> bits(ev.flight_bits.data(), ev.flight_bits.data() + flights);
-    ev.flight_bits_mean = ev.flight_bits.mean();
-    ev.flight_bits_sd =
-        flights > 1 ? std::sqrt((ev.flight_bits.array() - ev.flight_bits_mean).square().sum() /
-                                static_cast<double>(flights - 1))
-                    : 0.0;
-    ev.flight_bits_q01 = Quantile(bits, 0.01);
-    ev.flight_bits_q05 = Quantile(bits, 0.05);
-    ev.flight_bits_q50 = Quantile(bits, 0.50);
-  }
-  if (truth.eve_radius_m > 0.0) {
-    // E's rate at each position draw, in parallel over slots (each slot's sums in chunk order).
-    const int positions = options.eve_positions;
-    ev.eve_x_m.resize(positions), ev.eve_y_m.resize(positions);
-    ev.eve_ee_bits_per_j.resize(positions);
-    std::vector<double> rate_e(n);
-    for (int w = 0; w < positions; ++w) {
-      const Eigen::Vector2d at = DrawEvePosition(truth, s.eve_m, options.seed, options.stream, w);
-      ev.eve_x_m[w] = at.x(), ev.eve_y_m[w] = at.y();
-      const Scenario world_w = TrueScenario(s, truth, at);
-      ParallelFor(n, options.threads, [&](int i) {
-        const TruthSlotSampler p = MakeEveSlotSampler(
-            MakeSlotLink(world_w, d.q_m.row(i + 1).transpose(), d.p_s_w[i], d.p_u_w[i]), truth, w);
-        const SampleStream where{options.seed, options.stream, static_cast<std::uint32_t>(i)};
-        RateMoments m;
-        for (std::int64_t first = 0; first < moments[i].count; first += kChunkSamples) {
-          m.Add(SampleEveRateTruth(
-              p, where, static_cast<std::uint64_t>(first),
-              static_cast<std::uint64_t>(std::min(kChunkSamples, moments[i].count - first)),
-              options.isa));
-        }
-        rate_e[i] = FromShiftedSums(p.ref_e, m.sum_e, m.sumsq_e, m.count).mean;
-      });
-      double sum = 0.0;
-      for (int i = 0; i < n; ++i) sum += std::max(0.0, ev.rate_u_mc[i] - rate_e[i]);
-      ev.eve_ee_bits_per_j[w] = bits_per_rate * sum / energy;
-    }
-    const std::vector<double> ee(ev.eve_ee_bits_per_j.data(),
-                                 ev.eve_ee_bits_per_j.data() + positions);
-    ev.eve_ee_mean_bits_per_j = Mean(ee);
-    // The positions share the UAV's rate estimate (and each its Monte Carlo error): the CI counts
-    // that error, as the nominal position's (on its dof), beside the spread over positions.
-    ev.eve_ee_mean_ci95 = PositionsMeanCi95(ee, ev.ee_ergodic_stderr, ee_dof);
-    ev.eve_ee_q05 = OrderStatisticInterval(ee, 0.05);
-    ev.eve_ee_q50 = OrderStatisticInterval(ee, 0.50);
-  }
+  const EvaluationInput in = MakeInput(s, d, options, truth);
+  Evaluation ev =
+      truth.IsPaper() ? EvaluateWith(in, PaperSamplers(in)) : EvaluateWith(in, TruthSamplers(in));
   ev.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return ev;
 }
