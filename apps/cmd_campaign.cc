@@ -1,6 +1,9 @@
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <span>
+#include <variant>
 
 #include "cli.h"
 #include "progress.h"
@@ -10,6 +13,7 @@
 #include "uavsec/campaign/runner_options.h"
 #include "uavsec/campaign/status.h"
 #include "uavsec/error.h"
+#include "uavsec/io/formats.h"
 #include "uavsec/model/truth.h"
 #include "uavsec/plan/algorithm.h"
 #include "uavsec/printable.h"
@@ -144,81 +148,81 @@ int Merge(const std::vector<std::string>& args) {
   return r.missing.empty() && r.failed == 0 ? kExitOk : kExitJobsFailed;
 }
 
-// The comparison as one JSON object: the CSV's columns per row, with their units.
+nlohmann::ordered_json CellJson(const format::Cell& cell) {
+  // NaN (e.g. a gain without benchmark secrecy) is written as null.
+  return std::visit([](const auto& v) { return nlohmann::ordered_json(v); }, cell);
+}
+
+// Every column of `row` that is an object of the file, in the CSV's order (a sweep value: the
+// key's name, null for a truth key the model leaves absent).
+template <class Row>
+nlohmann::ordered_json RowJson(std::span<const format::Column<Row>> columns, const Row& row,
+                               const std::vector<std::string>& sweep_keys) {
+  nlohmann::ordered_json out = nlohmann::ordered_json::object();
+  for (const format::Column<Row>* c : format::CsvOrder(columns)) {
+    if (!c->in_file) continue;
+    if constexpr (requires { row.sweep; }) {
+      if (!c->get) {
+        for (size_t k = 0; k < sweep_keys.size(); ++k) out[sweep_keys[k]] = row.sweep[k];
+        continue;
+      }
+    }
+    out[std::string(format::Leaf(c->entry.name))] = CellJson(c->get(row));
+  }
+  return out;
+}
+
+// One JSON object of the columns of a record (the JSON key: `json`, else `name` without
+// `strip`).
+template <class Row>
+nlohmann::ordered_json RecordJson(std::span<const format::Column<Row>> columns, const Row& row,
+                                  std::string_view strip = "") {
+  nlohmann::ordered_json out = nlohmann::ordered_json::object();
+  for (const format::Column<Row>& c : columns) {
+    std::string_view name = format::Leaf(c.entry.name);
+    if (name.starts_with(strip)) name.remove_prefix(strip.size());
+    out[std::string(c.json.empty() ? name : c.json)] = CellJson(c.get(row));
+  }
+  return out;
+}
+
+// The comparison as one JSON object: the CSV's columns per row, with their units (grouped by
+// unit, in the order the units first appear).
 nlohmann::ordered_json ComparisonJson(const Comparison& c) {
   using nlohmann::ordered_json;
   ordered_json units = ordered_json::object();
   for (const std::string& k : c.sweep_keys) units[k] = std::string(SweepKeyUnit(k));
-  for (const char* column :
-       {"ee_reference_bits_per_j", "ee_reference_ci95", "ee_benchmark_bits_per_j",
-        "ee_benchmark_ci95", "diff_bits_per_j", "diff_ci95", "equivalence_margin_bits_per_j"}) {
-    units[column] = "bit/J";
-  }
-  for (const char* column : {"gain_rel", "gain_rel_ci95", "reference_own_over_best"}) {
-    units[column] = "1";
+  const auto columns = format::CsvOrder(format::kComparisonColumns);
+  std::vector<std::string_view> seen;
+  for (const format::Column<ComparisonRow>* unit : columns) {
+    const std::string_view u = unit->entry.units;
+    if (!unit->in_file || !unit->get || u.empty() || std::ranges::count(seen, u)) continue;
+    seen.push_back(u);
+    for (const format::Column<ComparisonRow>* column : columns) {
+      if (column->in_file && column->get && column->entry.units == u) {
+        units[std::string(format::Leaf(column->entry.name))] = std::string(u);
+      }
+    }
   }
   ordered_json rows = ordered_json::array();
   for (const ComparisonRow& r : c.rows) {
-    ordered_json row = {{"point", r.point}};
-    for (size_t k = 0; k < c.sweep_keys.size(); ++k) row[c.sweep_keys[k]] = r.sweep[k];
-    row["reference"] = r.reference;
-    row["benchmark"] = r.benchmark;
-    row["replications"] = r.replications;
-    row["ee_reference_bits_per_j"] = r.ee_reference;
-    row["ee_reference_ci95"] = r.ee_reference_ci;
-    row["ee_benchmark_bits_per_j"] = r.ee_benchmark;
-    row["ee_benchmark_ci95"] = r.ee_benchmark_ci;
-    row["diff_bits_per_j"] = r.diff;
-    row["diff_ci95"] = r.diff_ci;
-    row["gain_rel"] = r.gain_rel;  // NaN (no benchmark secrecy) is written as null
-    row["gain_rel_ci95"] = r.gain_rel_ci;
-    row["significant"] = r.significant;
-    row["diff_method"] = r.diff_method;
-    row["diff_dof"] = r.diff_dof;
-    row["equivalence_margin_bits_per_j"] = r.margin;
-    row["verdict"] = r.verdict;
-    row["reference_winning_start"] = r.reference_winning_start;
-    row["reference_own_over_best"] = r.reference_own_over_best;
-    rows.push_back(row);
+    rows.push_back(RowJson(format::kComparisonColumns, r, c.sweep_keys));
   }
-  const AuditSummary& a = c.audit;
   ordered_json findings = ordered_json::array();
   for (const TruthFindings& f : c.findings) {
-    findings.push_back({{"truth_model", f.truth_model},
-                        {"designs", f.designs},
-                        {"designs_with_findings", f.designs_with_findings},
-                        {"slots", f.slots},
-                        {"finding_slots_u", f.finding_slots_u},
-                        {"finding_slots_e", f.finding_slots_e},
-                        {"mean_ee_bound_excess_bits_per_j", f.mean_ee_bound_excess},
-                        {"max_ee_bound_excess_bits_per_j", f.max_ee_bound_excess},
-                        {"eve_uncertain", f.eve_uncertain},
-                        {"positions", f.positions},
-                        {"positions_below_bound", f.positions_below_bound}});
+    findings.push_back(RecordJson(format::kTruthFindingsColumns, f));
   }
   ordered_json out = {{"format", "uavsec-comparison"},
                       {"format_version", 1},
                       {"sweep_keys", c.sweep_keys},
-                      {"equivalence_rel", c.equivalence_rel},
+                      {std::string(format::kEquivalenceRel.name), c.equivalence_rel},
                       {"units", units},
                       {"rows", rows},
-                      {"audit",
-                       {{"designs", a.designs},
-                        {"designs_bound_below_truth", a.designs_bound_below_truth},
-                        {"slots", a.slots},
-                        {"slots_violating", a.slots_violating},
-                        {"min_z_u", a.min_z_u},
-                        {"min_z_e", a.min_z_e},
-                        {"max_gap_u_bps_per_hz", a.max_gap_u},
-                        {"max_gap_e_bps_per_hz", a.max_gap_e},
-                        {"min_truth_over_bound", a.min_truth_over_bound},
-                        {"deterministic_slots_u", a.deterministic_slots_u},
-                        {"deterministic_slots_e", a.deterministic_slots_e},
-                        {"max_deterministic_residual", a.max_deterministic_residual},
-                        {"designs_audit_not_applicable", a.designs_audit_not_applicable}}},
-                      {"jobs_not_compared", c.jobs_not_compared}};
+                      {"audit", RecordJson(format::kAuditAttributes, c.audit, "audit_")},
+                      {std::string(format::kJobsNotCompared.name), c.jobs_not_compared}};
   // Only with truth models: a campaign without them prints what it printed before.
-  if (c.truth_models) out["truth_findings"] = findings;  // [] when --where kept none
+  if (c.truth_models)
+    out[std::string(format::kTruthFindingsGroup.name)] = findings;  // [] if --where kept none
   return out;
 }
 

@@ -4,11 +4,11 @@
 
 #include "cli.h"
 #include "progress.h"
-#include "uavsec/campaign/job_record.h"
 #include "uavsec/error.h"
 #include "uavsec/io/design_file.h"
 #include "uavsec/io/evaluation_file.h"
 #include "uavsec/io/hdf5_interface.h"
+#include "uavsec/io/job_file.h"
 #include "uavsec/printable.h"
 #include "uavsec/sample/evaluate.h"
 

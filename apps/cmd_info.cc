@@ -6,12 +6,12 @@
 
 #include "cli.h"
 #include "uavsec/campaign/compare.h"
-#include "uavsec/campaign/job_record.h"
 #include "uavsec/campaign/merge.h"
 #include "uavsec/error.h"
 #include "uavsec/io/design_file.h"
 #include "uavsec/io/formats.h"
 #include "uavsec/io/hdf5_interface.h"
+#include "uavsec/io/job_file.h"
 #include "uavsec/printable.h"
 
 namespace uavsec::cli {

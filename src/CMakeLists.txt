@@ -25,7 +25,7 @@ add_library(uavsec
   uavsec/options.cc
   uavsec/parallel.cc
   uavsec/printable.cc
-  uavsec/campaign/job_record.cc
+  uavsec/io/job_file.cc
   uavsec/campaign/merge.cc
   uavsec/campaign/compare.cc
   uavsec/campaign/report.cc

@@ -6,72 +6,10 @@
 #include <string_view>
 #include <vector>
 
-#include "uavsec/campaign/job_record.h"
+#include "uavsec/io/comparison_file.h"
+#include "uavsec/io/job_file.h"
 
 namespace uavsec {
-
-// One row of the statistical comparison: P&T (or the reference) against a benchmark at a point.
-struct ComparisonRow {
-  int point = 0;
-  std::vector<double> sweep;
-  std::string reference, benchmark;
-  int replications = 0;
-  // Mean over replications, 95% half-width. Under an uncertain E (truth_eve_radius_m > 0): the
-  // mean over replications and E's drawn positions of the EE conditional on each position
-  // (evaluation/eve_ee_bits_per_j), not ee_ergodic at E's nominal position.
-  double ee_reference = 0, ee_reference_ci = 0;
-  double ee_benchmark = 0, ee_benchmark_ci = 0;
-  double diff = 0, diff_ci = 0;  // paired (common random numbers)
-  double gain_rel = 0, gain_rel_ci = 0;
-  // How diff_ci was obtained, PairedMethodName (statistics.h): "batch means" (one replication,
-  // diff_dof = batches - 1), "independent" (one replication without a common batch layout) or
-  // "replications" (diff_dof = replications - 1) or, under an uncertain E, "positions": paired
-  // position by position (every algorithm's job of a point, truth model and replication draws the
-  // same positions) with one replication: over the positions plus the Monte Carlo error they
-  // share (Welch-Satterthwaite diff_dof); with more, "replications" over their position means.
-  std::string diff_method;
-  double diff_dof = 0;
-  bool significant = false;  // the CI of the difference excludes 0
-  // Practical equivalence (statistics.h, Classify): margin = equivalence_rel x |ee_benchmark|.
-  double margin = 0;
-  std::string verdict;  // better, worse, equivalent or inconclusive
-  double ee_reference_sd_seeds = 0, ee_benchmark_sd_seeds = 0;  // spread over replications
-  // Which start won the reference's plan: "own", "benchmark" or "mixed" over replications (empty
-  // when not recorded), and the smallest best-own-start / kept bound EE over replications.
-  std::string reference_winning_start;
-  double reference_own_over_best = std::numeric_limits<double>::quiet_NaN();
-  std::string truth_model;  // Truth::Describe() of the row's jobs ("paper": the paper's model)
-};
-
-// The bound audit over all evaluated designs. min_z_u, min_z_e are over the slots whose rates are
-// random, of the designs whose audit applied (+inf if none); the deterministic slots are counted
-// apart with their largest relative rounding residual |MC - bound| / |bound|.
-// The bound audit over the paper-model designs; with none (designs = 0) its extremes are NaN
-// (null in JSON).
-struct AuditSummary {
-  int designs = 0, designs_bound_below_truth = 0, slots = 0, slots_violating = 0;
-  double min_z_u = 0, min_z_e = 0, max_gap_u = 0, max_gap_e = 0, min_truth_over_bound = 0;
-  int deterministic_slots_u = 0, deterministic_slots_e = 0;
-  double max_deterministic_residual = 0;
-  int designs_audit_not_applicable = 0;  // too few samples for the z test (evaluate.h)
-};
-
-// The audit's findings under one truth model (evaluation/truth_model), over its designs: under a
-// truth model a failing bound is a finding about the paper's model, never a bug (AuditSummary
-// counts the paper's model's designs only).
-struct TruthFindings {
-  std::string truth_model;  // Truth::Describe()
-  int designs = 0, designs_with_findings = 0, slots = 0;
-  int finding_slots_u = 0, finding_slots_e = 0;  // bound (5) above, (6) below the truth
-  double mean_ee_bound_excess = 0;               // bit/J, ee_bound - ee_ergodic over designs
-  double max_ee_bound_excess = 0;
-  // E's position uncertain: the rows' EEs are over E's positions, the findings above at E's
-  // nominal position (job_record.h); over E's drawn positions of those designs, how many have an
-  // EE (conditional on the position) below the design's bound EE (9) by more than kAuditSigmas x
-  // ee_ergodic_stderr: there the objective the planner maximized overstates the truth.
-  bool eve_uncertain = false;
-  int positions = 0, positions_below_bound = 0;
-};
 
 // Default practical-equivalence margin, relative to the benchmark's EE: ten times the planner's
 // stopping threshold epsilon = 1e-4 on the fractional EE increase, i.e. differences the planner

@@ -1,13 +1,17 @@
 #ifndef UAVSEC_IO_FORMATS_H_
 #define UAVSEC_IO_FORMATS_H_
 
+#include <algorithm>
 #include <cstdint>
 #include <span>
 #include <string>
 #include <string_view>
+#include <type_traits>
+#include <variant>
 #include <vector>
 
 #include "uavsec/io/hdf5_interface.h"
+#include "uavsec/model/truth.h"
 
 // The declared layout of every uavsec file kind: one table per kind, one row per object. `uavsec
 // info` describes files by these tables, `uavsec info --formats` prints them (docs/formats.md's
@@ -41,6 +45,100 @@ extern const std::span<const FormatEntry> kEvaluationFormat;  // the evaluation/
 extern const std::span<const FormatEntry> kJobFormat;         // a job file's own additions
 extern const std::span<const FormatEntry> kCampaignFormat;    // uavsec campaign merge
 extern const std::span<const FormatEntry> kComparisonFormat;  // the comparison/ group
+
+// One value of a column in one row: HDF5 stores it as the column's declared type, the CSV as
+// text (a bool as 1 or 0), the JSON as its own type.
+using Cell = std::variant<bool, std::int64_t, double, std::string>;
+
+// A column of a table of records (a merged file's summary/, comparison/): its declaration, where
+// its value lives in the record, and its place in the CSV. The HDF5 writer (WriteColumns), the
+// CSV and the JSON of `campaign compare` and `info --formats` all follow one table.
+template <class Row>
+struct Column {
+  FormatEntry entry;
+  // The value of the row (Of<&Row::member> for a member); nullptr for a column the writer of the
+  // group fills itself (`{sweep key}`: the row's `sweep`; a dimension scale).
+  Cell (*get)(const Row&) = nullptr;
+  int csv = 0;                 // position among the CSV's columns (1, 2, ...; 0: not in the CSV)
+  bool in_file = true;         // false: a column of the CSV only, declared elsewhere in the file
+  std::string_view json = "";  // the JSON's key when it is not the object's name
+};
+
+template <class Member>
+struct MemberPointer;
+template <class Class, class Value>
+struct MemberPointer<Value Class::*> {
+  using Of = Class;
+};
+
+// The getter of a column that is the member `member` of its row (integers as int64).
+template <auto member>
+Cell Of(const typename MemberPointer<decltype(member)>::Of& row) {
+  const auto& value = row.*member;
+  using Value = std::remove_cvref_t<decltype(value)>;
+  if constexpr (std::is_same_v<Value, bool> || std::is_same_v<Value, double> ||
+                std::is_same_v<Value, std::string>) {
+    return value;
+  } else {
+    return static_cast<std::int64_t>(value);
+  }
+}
+
+// The last segment of a declared path: the object's name in its group.
+std::string_view Leaf(std::string_view path);
+
+// The columns of `columns` in the CSV's order (those with a `csv` position).
+template <class Row>
+std::vector<const Column<Row>*> CsvOrder(std::span<const Column<Row>> columns) {
+  std::vector<const Column<Row>*> out;
+  for (const Column<Row>& c : columns) {
+    if (c.csv > 0) out.push_back(&c);
+  }
+  std::sort(out.begin(), out.end(), [](auto* a, auto* b) { return a->csv < b->csv; });
+  return out;
+}
+
+// Writes `cells` as the dataset `entry` declares (its leaf name, type and units) under `group`.
+void WriteCells(const h5::Object& group, const FormatEntry& entry, const std::vector<Cell>& cells);
+// Writes `cell` as the attribute `entry` declares.
+void WriteCell(const h5::Object& group, const FormatEntry& entry, const Cell& cell);
+
+// Every dataset column of `columns` over `rows` under `group`: one dataset per column, a
+// `{sweep key}` column expanded to one per key of `sweep_keys` (the rows' `sweep`, in the key's
+// units).
+template <class Row>
+void WriteColumns(const h5::Object& group, std::span<const Column<Row>> columns,
+                  const std::vector<Row>& rows, const std::vector<std::string>& sweep_keys = {}) {
+  for (const Column<Row>& c : columns) {
+    if (!c.in_file || c.entry.kind != "dataset") continue;
+    if (c.get) {
+      std::vector<Cell> cells;
+      for (const Row& r : rows) cells.push_back(c.get(r));
+      WriteCells(group, c.entry, cells);
+    } else if constexpr (requires(const Row& r) { r.sweep; }) {
+      if (Leaf(c.entry.name) != "{sweep key}") continue;
+      for (size_t k = 0; k < sweep_keys.size(); ++k) {
+        std::vector<double> v;
+        for (const Row& r : rows) v.push_back(r.sweep[k]);
+        h5::WriteDataset(group, sweep_keys[k], v, {v.size()},
+                         std::string(SweepKeyUnit(sweep_keys[k])));
+      }
+    }
+  }
+}
+
+// Every attribute column of `columns`, of the one record `row`, under `group`.
+template <class Row>
+void WriteAttributeColumns(const h5::Object& group, std::span<const Column<Row>> columns,
+                           const Row& row) {
+  for (const Column<Row>& c : columns) {
+    if (c.in_file && c.entry.kind == "attribute" && c.get) WriteCell(group, c.entry, c.get(row));
+  }
+}
+
+// Objects of comparison/ that its writer and the JSON of `campaign compare` name.
+extern const FormatEntry kEquivalenceRel, kJobsNotCompared, kComparisonTable, kComparisonCsv,
+    kTruthFindingsGroup;
 
 // A table placed at a group of a file kind ("" the root).
 struct Part {

@@ -248,6 +248,7 @@ Comparison CompareJobs(const std::vector<JobRecord>& jobs,
         // The verdicts are on the difference and its CI (the margin is in bit/J), not on the gain.
         // A difference below 1e-9 of the EE is rounding between (nearly) identical designs.
         row.significant = Significant(row.diff, row.diff_ci, 1e-9 * std::abs(row.ee_benchmark));
+        row.equivalence_rel = equivalence_rel;
         row.margin = equivalence_rel * std::abs(row.ee_benchmark);
         row.verdict = VerdictName(Classify(row.diff, row.diff_ci, row.margin));
         DescribeWinningStarts(by_key, point, reference, &row);

@@ -7,12 +7,12 @@
 #include <set>
 
 #include "uavsec/campaign/compare.h"
-#include "uavsec/campaign/job_record.h"
 #include "uavsec/campaign/report.h"
 #include "uavsec/campaign/runner.h"
 #include "uavsec/error.h"
 #include "uavsec/io/design_file.h"
 #include "uavsec/io/formats.h"
+#include "uavsec/io/job_file.h"
 #include "uavsec/model/truth.h"
 #include "uavsec/plan/algorithm.h"
 #include "uavsec/text.h"
@@ -54,12 +54,6 @@ namespace fs = std::filesystem;
 
 static_assert(kCampaignFormatVersion == format::kDeclaredFormatVersion,
               "io/formats.cc describes another campaign format version than the merge writes");
-
-std::vector<double> Column(const std::vector<JobRecord>& jobs, double JobRecord::*field) {
-  std::vector<double> out;
-  for (const JobRecord& j : jobs) out.push_back(j.*field);
-  return out;
-}
 
 // "uavsec VERSION (commit C)": the build that wrote a job file.
 std::string BuildOf(const h5::Object& f) {
@@ -398,51 +392,9 @@ MergeReport MergeCampaign(const std::vector<std::string>& dirs, const std::strin
   {
     // Columns over the merged jobs in job-id order, for h5py / pandas.
     const h5::Object summary = h5::CreateGroup(root, "summary");
-    const std::uint64_t n = records.size();
-    auto ints = [&](int JobRecord::*field) {
-      std::vector<std::int64_t> v;
-      for (const JobRecord& j : records) v.push_back(j.*field);
-      return v;
-    };
-    h5::WriteDataset(summary, "job_id", ints(&JobRecord::id), {n}, "");
-    h5::WriteDataset(summary, "point", ints(&JobRecord::point), {n}, "");
-    h5::WriteDataset(summary, "replication", ints(&JobRecord::replication), {n}, "");
-    std::vector<std::string> algorithms, status;
-    for (const JobRecord& j : records)
-      algorithms.push_back(j.algorithm), status.push_back(j.status);
-    h5::WriteStringDataset(summary, "algorithm", algorithms);
-    h5::WriteStringDataset(summary, "status", status);
-    for (size_t k = 0; k < sweep_keys.size(); ++k) {
-      std::vector<double> v;
-      for (const JobRecord& j : records) v.push_back(j.sweep[k]);
-      h5::WriteDataset(summary, sweep_keys[k], v, {n}, std::string(SweepKeyUnit(sweep_keys[k])));
-    }
-    h5::WriteDataset(summary, "ee_bound_bits_per_j", Column(records, &JobRecord::ee_bound), {n},
-                     "bit/J");
-    h5::WriteDataset(summary, "ee_exact_bits_per_j", Column(records, &JobRecord::ee_exact), {n},
-                     "bit/J");
-    h5::WriteDataset(summary, "ee_ergodic_bits_per_j", Column(records, &JobRecord::ee_ergodic), {n},
-                     "bit/J");
-    h5::WriteDataset(summary, "ee_ergodic_stderr", Column(records, &JobRecord::ee_ergodic_stderr),
-                     {n}, "bit/J");
-    h5::WriteDataset(summary, "ee_ergodic_ci95_low_bits_per_j",
-                     Column(records, &JobRecord::ee_ergodic_ci95_low), {n}, "bit/J");
-    h5::WriteDataset(summary, "ee_ergodic_ci95_high_bits_per_j",
-                     Column(records, &JobRecord::ee_ergodic_ci95_high), {n}, "bit/J");
-    h5::WriteDataset(summary, "solve_time_s", Column(records, &JobRecord::solve_time_s), {n}, "s");
-    std::vector<std::string> termination, failure_reason;
-    for (const JobRecord& j : records) {
-      termination.push_back(j.termination), failure_reason.push_back(j.failure_reason);
-    }
-    h5::WriteDataset(summary, "iterations", ints(&JobRecord::iterations), {n}, "");
-    h5::WriteStringDataset(summary, "termination", termination);
-    h5::WriteStringDataset(summary, "failure_reason", failure_reason);
-    h5::WriteDataset(summary, "energy_j_total", Column(records, &JobRecord::energy_j), {n}, "J");
-    h5::WriteDataset(summary, "min_z_u", Column(records, &JobRecord::min_z_u), {n}, "1");
-    h5::WriteDataset(summary, "min_z_e", Column(records, &JobRecord::min_z_e), {n}, "1");
-    h5::WriteDataset(summary, "converged", ints(&JobRecord::converged), {n}, "");
-    h5::WriteDataset(summary, "slots_violating", ints(&JobRecord::slots_violating), {n}, "");
-    h5::AttachDimensionScale(summary, "job_id");
+    format::WriteColumns(summary, format::kSummaryColumns, records, sweep_keys);
+    h5::AttachDimensionScale(summary,
+                             std::string(format::Leaf(format::kSummaryColumns.front().entry.name)));
   }
   WriteComparison(root, CompareJobs(records, sweep_keys));
   file.Commit();

@@ -4,7 +4,9 @@
 #include <cmath>
 #include <cstdio>
 #include <sstream>
+#include <variant>
 
+#include "uavsec/io/formats.h"
 #include "uavsec/model/truth.h"
 #include "uavsec/printable.h"
 #include "uavsec/sample/evaluate.h"
@@ -181,27 +183,35 @@ std::string Comparison::Table() const {
 }
 
 std::string Comparison::Csv() const {
+  const auto columns = format::CsvOrder(format::kComparisonColumns);
   std::ostringstream out;
-  out << "point";
-  for (const std::string& k : sweep_keys) out << "," << k;
-  out << ",reference,benchmark,replications,ee_reference_bits_per_j,ee_reference_ci95,"
-         "ee_benchmark_bits_per_j,ee_benchmark_ci95,diff_bits_per_j,diff_ci95,gain_rel,gain_rel_"
-         "ci95,"
-         "significant,diff_method,diff_dof,equivalence_rel,equivalence_margin_bits_per_j,"
-         "verdict,reference_winning_start,reference_own_over_best\n";
+  const char* separator = "";
+  for (const format::Column<ComparisonRow>* c : columns) {
+    if (c->get) {
+      out << separator << format::Leaf(c->entry.name);
+    } else {
+      for (const std::string& k : sweep_keys) out << separator << k, separator = ",";
+    }
+    separator = ",";
+  }
+  out << "\n";
   out.precision(10);
   for (const ComparisonRow& r : rows) {
-    out << r.point;
-    for (double v : r.sweep) {
-      out << ",";
-      if (!std::isnan(v)) out << v;  // absent truth key (the paper's model): empty
+    separator = "";
+    for (const format::Column<ComparisonRow>* c : columns) {
+      if (!c->get) {
+        for (double v : r.sweep) {
+          out << separator;
+          if (!std::isnan(v)) out << v;  // absent truth key (the paper's model): empty
+          separator = ",";
+        }
+        continue;
+      }
+      out << separator;
+      std::visit([&](const auto& v) { out << v; }, c->get(r));
+      separator = ",";
     }
-    out << "," << r.reference << "," << r.benchmark << "," << r.replications << ","
-        << r.ee_reference << "," << r.ee_reference_ci << "," << r.ee_benchmark << ","
-        << r.ee_benchmark_ci << "," << r.diff << "," << r.diff_ci << "," << r.gain_rel << ","
-        << r.gain_rel_ci << "," << (r.significant ? 1 : 0) << "," << r.diff_method << ","
-        << r.diff_dof << "," << equivalence_rel << "," << r.margin << "," << r.verdict << ","
-        << r.reference_winning_start << "," << r.reference_own_over_best << "\n";
+    out << "\n";
   }
   return out.str();
 }
@@ -234,104 +244,25 @@ std::string Comparison::Summary() const {
 void WriteComparison(const h5::Object& parent, const Comparison& c) {
   if (h5::Exists(parent, "comparison")) h5::DeleteLink(parent, "comparison");
   const h5::Object g = h5::CreateGroup(parent, "comparison");
-  const std::uint64_t n = c.rows.size();
-  auto col = [&](const char* name, auto field, const char* units) {
-    std::vector<double> v;
-    for (const ComparisonRow& r : c.rows) v.push_back(static_cast<double>(r.*field));
-    h5::WriteDataset(g, name, v, {n}, units);
-  };
-  std::vector<std::int64_t> points;
-  std::vector<std::string> refs, benches;
-  for (const ComparisonRow& r : c.rows)
-    points.push_back(r.point), refs.push_back(r.reference), benches.push_back(r.benchmark);
-  h5::WriteDataset(g, "point", points, {n}, "");
-  h5::WriteStringDataset(g, "reference", refs);
-  h5::WriteStringDataset(g, "benchmark", benches);
-  for (size_t k = 0; k < c.sweep_keys.size(); ++k) {
-    std::vector<double> v;
-    for (const ComparisonRow& r : c.rows) v.push_back(r.sweep[k]);
-    h5::WriteDataset(g, c.sweep_keys[k], v, {n}, std::string(SweepKeyUnit(c.sweep_keys[k])));
-  }
-  col("replications", &ComparisonRow::replications, "");
-  col("ee_reference_bits_per_j", &ComparisonRow::ee_reference, "bit/J");
-  col("ee_reference_ci95", &ComparisonRow::ee_reference_ci, "bit/J");
-  col("ee_benchmark_bits_per_j", &ComparisonRow::ee_benchmark, "bit/J");
-  col("ee_benchmark_ci95", &ComparisonRow::ee_benchmark_ci, "bit/J");
-  col("diff_bits_per_j", &ComparisonRow::diff, "bit/J");
-  col("diff_ci95", &ComparisonRow::diff_ci, "bit/J");
-  col("gain_rel", &ComparisonRow::gain_rel, "1");
-  col("gain_rel_ci95", &ComparisonRow::gain_rel_ci, "1");
-  col("significant", &ComparisonRow::significant, "");
-  col("diff_dof", &ComparisonRow::diff_dof, "");
-  col("equivalence_margin_bits_per_j", &ComparisonRow::margin, "bit/J");
-  col("reference_own_over_best", &ComparisonRow::reference_own_over_best, "1");
-  {
-    std::vector<std::string> methods, verdicts, won;
-    for (const ComparisonRow& r : c.rows) {
-      methods.push_back(r.diff_method), verdicts.push_back(r.verdict);
-      won.push_back(r.reference_winning_start);
-    }
-    h5::WriteStringDataset(g, "diff_method", methods);
-    h5::WriteStringDataset(g, "verdict", verdicts);
-    h5::WriteStringDataset(g, "reference_winning_start", won);
-  }
+  format::WriteColumns(g, format::kComparisonColumns, c.rows, c.sweep_keys);
   // A row number as the dimension scale: no column is unique per row.
+  const std::uint64_t n = c.rows.size();
   std::vector<std::int64_t> row(n);
   for (std::uint64_t i = 0; i < n; ++i) row[i] = static_cast<std::int64_t>(i);
-  h5::WriteDataset(g, "row", row, {n}, "");
-  h5::AttachDimensionScale(g, "row");
-  h5::WriteAttribute(g, "equivalence_rel", c.equivalence_rel);
-  h5::WriteAttribute(g, "jobs_not_compared", static_cast<std::int64_t>(c.jobs_not_compared.size()));
-  const AuditSummary& a = c.audit;
-  h5::WriteAttribute(g, "audit_designs", static_cast<std::int64_t>(a.designs));
-  h5::WriteAttribute(g, "audit_designs_bound_below_truth",
-                     static_cast<std::int64_t>(a.designs_bound_below_truth));
-  h5::WriteAttribute(g, "audit_slots", static_cast<std::int64_t>(a.slots));
-  h5::WriteAttribute(g, "audit_slots_violating", static_cast<std::int64_t>(a.slots_violating));
-  h5::WriteAttribute(g, "audit_min_z_u", a.min_z_u);
-  h5::WriteAttribute(g, "audit_min_z_e", a.min_z_e);
-  h5::WriteAttribute(g, "audit_max_gap_u", a.max_gap_u);
-  h5::WriteAttribute(g, "audit_max_gap_e", a.max_gap_e);
-  h5::WriteAttribute(g, "audit_min_truth_over_bound", a.min_truth_over_bound);
-  h5::WriteAttribute(g, "audit_deterministic_slots_u",
-                     static_cast<std::int64_t>(a.deterministic_slots_u));
-  h5::WriteAttribute(g, "audit_deterministic_slots_e",
-                     static_cast<std::int64_t>(a.deterministic_slots_e));
-  h5::WriteAttribute(g, "audit_max_deterministic_residual", a.max_deterministic_residual);
-  h5::WriteAttribute(g, "audit_designs_not_applicable",
-                     static_cast<std::int64_t>(a.designs_audit_not_applicable));
-  h5::WriteAttribute(g, "table", c.Table());
-  h5::WriteAttribute(g, "csv", c.Csv());
+  const std::string scale(format::kComparisonColumns.front().entry.name);
+  h5::WriteDataset(g, scale, row, {n}, "");
+  h5::AttachDimensionScale(g, scale);
+  format::WriteCell(g, format::kEquivalenceRel, c.equivalence_rel);
+  format::WriteCell(g, format::kJobsNotCompared,
+                    static_cast<std::int64_t>(c.jobs_not_compared.size()));
+  format::WriteAttributeColumns(g, format::kAuditAttributes, c.audit);
+  format::WriteCell(g, format::kComparisonTable, c.Table());
+  format::WriteCell(g, format::kComparisonCsv, c.Csv());
   if (c.findings.empty()) return;  // no truth model: the group is as it was
   // The audit's findings per truth model (apart from the bound audit above, which is over the
   // designs evaluated under the paper's model only).
-  const h5::Object t = h5::CreateGroup(g, "truth_findings");
-  const std::uint64_t m = c.findings.size();
-  std::vector<std::string> names;
-  for (const TruthFindings& f : c.findings) names.push_back(f.truth_model);
-  h5::WriteStringDataset(t, "truth_model", names);
-  auto ints = [&](const char* name, int TruthFindings::*field) {
-    std::vector<std::int64_t> v;
-    for (const TruthFindings& f : c.findings) v.push_back(f.*field);
-    h5::WriteDataset(t, name, v, {m}, "");
-  };
-  auto doubles = [&](const char* name, double TruthFindings::*field) {
-    std::vector<double> v;
-    for (const TruthFindings& f : c.findings) v.push_back(f.*field);
-    h5::WriteDataset(t, name, v, {m}, "bit/J");
-  };
-  ints("designs", &TruthFindings::designs);
-  ints("designs_with_findings", &TruthFindings::designs_with_findings);
-  ints("slots", &TruthFindings::slots);
-  ints("finding_slots_u", &TruthFindings::finding_slots_u);
-  ints("finding_slots_e", &TruthFindings::finding_slots_e);
-  doubles("mean_ee_bound_excess_bits_per_j", &TruthFindings::mean_ee_bound_excess);
-  doubles("max_ee_bound_excess_bits_per_j", &TruthFindings::max_ee_bound_excess);
-  std::vector<std::int64_t> uncertain;
-  for (const TruthFindings& f : c.findings) uncertain.push_back(f.eve_uncertain);
-  h5::WriteDataset(t, "eve_uncertain", uncertain, {m}, "");
-  ints("positions", &TruthFindings::positions);
-  ints("positions_below_bound", &TruthFindings::positions_below_bound);
+  const h5::Object t = h5::CreateGroup(g, std::string(format::kTruthFindingsGroup.name));
+  format::WriteColumns(t, format::kTruthFindingsColumns, c.findings);
 }
 
 }  // namespace uavsec

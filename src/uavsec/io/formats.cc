@@ -4,10 +4,13 @@
 #include <array>
 #include <optional>
 #include <sstream>
+#include <stdexcept>
 
 #include "uavsec/error.h"
+#include "uavsec/io/comparison_file.h"
 #include "uavsec/io/design_file.h"
 #include "uavsec/io/evaluation_file.h"
+#include "uavsec/io/job_file.h"
 #include "uavsec/model/scenario.h"
 #include "uavsec/model/truth.h"
 #include "uavsec/text.h"
@@ -276,7 +279,7 @@ constexpr auto kJob = std::to_array<FormatEntry>({
     Attr("finished_utc", "string", "", "when it finished"),
 });
 
-constexpr auto kCampaign = std::to_array<FormatEntry>({
+constexpr auto kCampaignRoot = std::to_array<FormatEntry>({
     Attr("campaign_name", "string", "", "the campaign's name"),
     Attr("campaign_hash", "string", "", "the campaign's hash"),
     Attr("campaign_identity", "string", "", "the campaign's canonical text (`campaign.txt`)"),
@@ -307,121 +310,229 @@ constexpr auto kCampaign = std::to_array<FormatEntry>({
     Group("jobs", "one group per merged job"),
     Group("jobs/job-NNNNNN", "a copy of the job file (the job file's tables)"),
     Group("summary", "columns over the merged jobs in job-id order"),
-    Data("summary/job_id", "jobs", "int64", "", "job id; the dimension scale of the columns"),
-    Data("summary/point", "jobs", "int64", "", "scenario point"),
-    Data("summary/replication", "jobs", "int64", "", "replication"),
-    Data("summary/algorithm", "jobs", "string", "", "algorithm"),
-    Data("summary/status", "jobs", "string", "", "`ok` or `failed`"),
-    Data(
-        "summary/{sweep key}", "jobs", "double", kSweepKeyUnit,
-        "the sweep's value at the job's point (a truth key: NaN where the model leaves it absent)"),
-    Data("summary/ee_bound_bits_per_j", "jobs", "double", "bit/J", "objective (9)"),
-    Data("summary/ee_exact_bits_per_j", "jobs", "double", "bit/J", "exact EE"),
-    Data("summary/ee_ergodic_bits_per_j", "jobs", "double", "bit/J", "true ergodic EE (MC)"),
-    Data("summary/ee_ergodic_stderr", "jobs", "double", "bit/J", "its standard error"),
+});
+
+using Job = JobRecord;
+constexpr bool kInFile = true;
+
+constexpr auto kSummary = std::to_array<Column<Job>>({
+    {Data("summary/job_id", "jobs", "int64", "", "job id; the dimension scale of the columns"),
+     Of<&Job::id>},
+    {Data("summary/point", "jobs", "int64", "", "scenario point"), Of<&Job::point>},
+    {Data("summary/replication", "jobs", "int64", "", "replication"), Of<&Job::replication>},
+    {Data("summary/algorithm", "jobs", "string", "", "algorithm"), Of<&Job::algorithm>},
+    {Data("summary/status", "jobs", "string", "", "`ok` or `failed`"), Of<&Job::status>},
+    {Data("summary/{sweep key}", "jobs", "double", kSweepKeyUnit,
+          "the sweep's value at the job's point (a truth key: NaN where the model leaves it "
+          "absent)")},
+    {Data("summary/ee_bound_bits_per_j", "jobs", "double", "bit/J", "objective (9)"),
+     Of<&Job::ee_bound>},
+    {Data("summary/ee_exact_bits_per_j", "jobs", "double", "bit/J", "exact EE"),
+     Of<&Job::ee_exact>},
+    {Data("summary/ee_ergodic_bits_per_j", "jobs", "double", "bit/J", "true ergodic EE (MC)"),
+     Of<&Job::ee_ergodic>},
+    {Data("summary/ee_ergodic_stderr", "jobs", "double", "bit/J", "its standard error"),
+     Of<&Job::ee_ergodic_stderr>},
     // Not required: files merged before they existed lack them.
-    Data("summary/ee_ergodic_ci95_low_bits_per_j", "jobs", "double", "bit/J",
-         "95% CI of the ergodic EE, lower end, as its evaluation recorded it (NaN: not evaluated)",
-         false),
-    Data("summary/ee_ergodic_ci95_high_bits_per_j", "jobs", "double", "bit/J",
-         "95% CI of the ergodic EE, upper end, as its evaluation recorded it", false),
-    Data("summary/solve_time_s", "jobs", "double", "s",
-         "the design's planning time (`solve_time_s`; NaN: not planned; differs between runs)",
-         false),
-    Data("summary/iterations", "jobs", "int64", "",
-         "BCD iterations of the kept start (-1: no plan)", false),
-    Data("summary/termination", "jobs", "string", "",
-         "how the plan ended (`converged`, ...; empty: no plan)", false),
-    Data("summary/failure_reason", "jobs", "string", "", "why the job failed (empty when ok)",
-         false),
-    Data("summary/energy_j_total", "jobs", "double", "J", "propulsion energy"),
-    Data("summary/min_z_u", "jobs", "double", "1", "bound audit, UAV"),
-    Data("summary/min_z_e", "jobs", "double", "1", "bound audit, E"),
-    Data("summary/converged", "jobs", "int64", "", "1 when the plan converged"),
-    Data("summary/slots_violating", "jobs", "int64", "", "slots violating a bound"),
+    {Data("summary/ee_ergodic_ci95_low_bits_per_j", "jobs", "double", "bit/J",
+          "95% CI of the ergodic EE, lower end, as its evaluation recorded it (NaN: not "
+          "evaluated)",
+          kOptional),
+     Of<&Job::ee_ergodic_ci95_low>},
+    {Data("summary/ee_ergodic_ci95_high_bits_per_j", "jobs", "double", "bit/J",
+          "95% CI of the ergodic EE, upper end, as its evaluation recorded it", kOptional),
+     Of<&Job::ee_ergodic_ci95_high>},
+    {Data("summary/solve_time_s", "jobs", "double", "s",
+          "the design's planning time (`solve_time_s`; NaN: not planned; differs between runs)",
+          kOptional),
+     Of<&Job::solve_time_s>},
+    {Data("summary/iterations", "jobs", "int64", "",
+          "BCD iterations of the kept start (-1: no plan)", kOptional),
+     Of<&Job::iterations>},
+    {Data("summary/termination", "jobs", "string", "",
+          "how the plan ended (`converged`, ...; empty: no plan)", kOptional),
+     Of<&Job::termination>},
+    {Data("summary/failure_reason", "jobs", "string", "", "why the job failed (empty when ok)",
+          kOptional),
+     Of<&Job::failure_reason>},
+    {Data("summary/energy_j_total", "jobs", "double", "J", "propulsion energy"),
+     Of<&Job::energy_j>},
+    {Data("summary/min_z_u", "jobs", "double", "1", "bound audit, UAV"), Of<&Job::min_z_u>},
+    {Data("summary/min_z_e", "jobs", "double", "1", "bound audit, E"), Of<&Job::min_z_e>},
+    {Data("summary/converged", "jobs", "int64", "", "1 when the plan converged"),
+     Of<&Job::converged>},
+    {Data("summary/slots_violating", "jobs", "int64", "", "slots violating a bound"),
+     Of<&Job::slots_violating>},
+});
+
+constexpr auto kCampaignTail = std::to_array<FormatEntry>({
     Group("comparison", "the statistical comparison (`uavsec campaign compare`)"),
 });
 
-constexpr auto kComparison = std::to_array<FormatEntry>({
+}  // namespace
+
+constexpr FormatEntry kEquivalenceRel = Attr(
+    "equivalence_rel", "double", "1", "practical-equivalence margin relative to the benchmark");
+constexpr FormatEntry kJobsNotCompared =
+    Attr("jobs_not_compared", "int64", "", "jobs failed or not evaluated");
+constexpr FormatEntry kComparisonTable =
+    Attr("table", "string", "", "the comparison as text (`uavsec campaign compare`)");
+constexpr FormatEntry kComparisonCsv = Attr("csv", "string", "", "the comparison as CSV (`--csv`)");
+constexpr FormatEntry kTruthFindingsGroup = Group(
+    "truth_findings",
+    "campaigns with truth models: the audit's findings per truth model (never bugs)", kOptional);
+
+namespace {
+
+using Row = ComparisonRow;
+
+constexpr auto kComparisonRows = std::to_array<Column<Row>>({
     // Not required: files merged before it existed lack it.
-    Data("row", "rows", "int64", "", "row number 0, 1, ...; the dimension scale of the columns",
-         false),
-    Data("point", "rows", "int64", "", "scenario point"),
-    Data("reference", "rows", "string", "", "the reference algorithm (`P&T`, `P&T-exact`)"),
-    Data("benchmark", "rows", "string", "", "the algorithm it is compared against"),
-    Data("{sweep key}", "rows", "double", kSweepKeyUnit, "the sweep's value at the point"),
-    Data("replications", "rows", "double", "", "replications with both evaluated"),
-    Data("ee_reference_bits_per_j", "rows", "double", "bit/J",
-         "reference's mean true EE (uncertain E: over E's positions)"),
-    Data("ee_reference_ci95", "rows", "double", "bit/J", "its 95% CI half-width"),
-    Data("ee_benchmark_bits_per_j", "rows", "double", "bit/J",
-         "benchmark's mean true EE (uncertain E: over E's positions)"),
-    Data("ee_benchmark_ci95", "rows", "double", "bit/J", "its 95% CI half-width"),
-    Data("diff_bits_per_j", "rows", "double", "bit/J", "paired difference reference - benchmark"),
-    Data("diff_ci95", "rows", "double", "bit/J", "its 95% CI half-width"),
-    Data("diff_method", "rows", "string", "",
-         "`batch means`, `independent`, `replications` or, with one replication under an "
-         "uncertain E, `positions`"),
-    Data("diff_dof", "rows", "double", "", "degrees of freedom of diff_ci95"),
-    Data("gain_rel", "rows", "double", "1", "diff / benchmark EE (NaN when that is 0)"),
-    Data("gain_rel_ci95", "rows", "double", "1",
-         "its 95% CI half-width, by the delta method with the pairing's covariance (the "
-         "benchmark's EE is uncertain too; under an uncertain E its spread over positions)"),
-    Data("significant", "rows", "double", "", "1 when the CI of the difference excludes 0"),
-    Data("equivalence_margin_bits_per_j", "rows", "double", "bit/J",
-         "m = equivalence_rel x \\|benchmark EE\\|"),
-    Data("verdict", "rows", "string", "", "`better`, `worse`, `equivalent` or `inconclusive`"),
-    Data("reference_winning_start", "rows", "string", "",
-         "which start won the reference's plan: `own`, `benchmark`, `mixed` or empty"),
-    Data("reference_own_over_best", "rows", "double", "1",
-         "smallest best-own-start / kept bound EE over replications"),
-    Group("truth_findings",
-          "campaigns with truth models: the audit's findings per truth model (never bugs)",
-          kOptional),
-    Data("truth_findings/truth_model", "truth models", "string", "",
-         "the truth model (evaluation/truth_model)", kOptional),
-    Data("truth_findings/designs", "truth models", "int64", "", "designs evaluated under it",
-         kOptional),
-    Data("truth_findings/designs_with_findings", "truth models", "int64", "",
-         "of them, designs with a finding slot or a position below the bound EE", kOptional),
-    Data("truth_findings/slots", "truth models", "int64", "", "slots of those designs", kOptional),
-    Data("truth_findings/finding_slots_u", "truth models", "int64", "",
-         "slots where bound (5) exceeds the true UAV rate (5 standard errors)", kOptional),
-    Data("truth_findings/finding_slots_e", "truth models", "int64", "",
-         "slots where bound (6) falls below the true E rate", kOptional),
-    Data("truth_findings/mean_ee_bound_excess_bits_per_j", "truth models", "double", "bit/J",
-         "mean over designs of bound EE - true EE (> 0: the bound overstates)", kOptional),
-    Data("truth_findings/max_ee_bound_excess_bits_per_j", "truth models", "double", "bit/J",
-         "its largest value", kOptional),
-    Data("truth_findings/eve_uncertain", "truth models", "int64", "",
-         "1: E's position uncertain (the findings above at its nominal position)", kOptional),
-    Data("truth_findings/positions", "truth models", "int64", "",
-         "E's drawn positions over those designs (0 when E is known)", kOptional),
-    Data("truth_findings/positions_below_bound", "truth models", "int64", "",
-         "of them, positions whose EE is below the design's bound EE (9) by more than 5 "
-         "standard errors (ee_ergodic_stderr)",
-         kOptional),
-    Attr("equivalence_rel", "double", "1",
-         "practical-equivalence margin relative to the benchmark"),
-    Attr("jobs_not_compared", "int64", "", "jobs failed or not evaluated"),
-    Attr("audit_designs", "int64", "",
-         "bound audit: designs evaluated under the paper's model (0: its extremes below are NaN)"),
-    Attr("audit_designs_bound_below_truth", "int64", "",
-         "designs whose bound EE is below the true EE + 5 standard errors"),
-    Attr("audit_slots", "int64", "", "slots checked"),
-    Attr("audit_slots_violating", "int64", "", "slots violating"),
-    Attr("audit_min_z_u", "double", "1", "smallest z_u over random slots"),
-    Attr("audit_min_z_e", "double", "1", "smallest z_e over random slots"),
-    Attr("audit_max_gap_u", "double", "bit/s/Hz", "largest gap_u"),
-    Attr("audit_max_gap_e", "double", "bit/s/Hz", "largest gap_e"),
-    Attr("audit_min_truth_over_bound", "double", "1", "smallest true / bound EE"),
-    Attr("audit_deterministic_slots_u", "int64", "", "deterministic slots, UAV"),
-    Attr("audit_deterministic_slots_e", "int64", "", "deterministic slots, E"),
-    Attr("audit_max_deterministic_residual", "double", "1", "their largest rounding residual"),
-    Attr("audit_designs_not_applicable", "int64", "", "designs too few samples for the z test"),
-    Attr("table", "string", "", "the comparison as text (`uavsec campaign compare`)"),
-    Attr("csv", "string", "", "the comparison as CSV (`--csv`)"),
+    {Data("row", "rows", "int64", "", "row number 0, 1, ...; the dimension scale of the columns",
+          kOptional)},
+    {Data("point", "rows", "int64", "", "scenario point"), Of<&Row::point>, 1},
+    {Data("reference", "rows", "string", "", "the reference algorithm (`P&T`, `P&T-exact`)"),
+     Of<&Row::reference>, 3},
+    {Data("benchmark", "rows", "string", "", "the algorithm it is compared against"),
+     Of<&Row::benchmark>, 4},
+    {Data("{sweep key}", "rows", "double", kSweepKeyUnit, "the sweep's value at the point"),
+     nullptr, 2},
+    {Data("replications", "rows", "double", "", "replications with both evaluated"),
+     Of<&Row::replications>, 5},
+    {Data("ee_reference_bits_per_j", "rows", "double", "bit/J",
+          "reference's mean true EE (uncertain E: over E's positions)"),
+     Of<&Row::ee_reference>, 6},
+    {Data("ee_reference_ci95", "rows", "double", "bit/J", "its 95% CI half-width"),
+     Of<&Row::ee_reference_ci>, 7},
+    {Data("ee_benchmark_bits_per_j", "rows", "double", "bit/J",
+          "benchmark's mean true EE (uncertain E: over E's positions)"),
+     Of<&Row::ee_benchmark>, 8},
+    {Data("ee_benchmark_ci95", "rows", "double", "bit/J", "its 95% CI half-width"),
+     Of<&Row::ee_benchmark_ci>, 9},
+    {Data("diff_bits_per_j", "rows", "double", "bit/J", "paired difference reference - benchmark"),
+     Of<&Row::diff>, 10},
+    {Data("diff_ci95", "rows", "double", "bit/J", "its 95% CI half-width"), Of<&Row::diff_ci>, 11},
+    {Data("diff_method", "rows", "string", "",
+          "`batch means`, `independent`, `replications` or, with one replication under an "
+          "uncertain E, `positions`"),
+     Of<&Row::diff_method>, 15},
+    {Data("diff_dof", "rows", "double", "", "degrees of freedom of diff_ci95"), Of<&Row::diff_dof>,
+     16},
+    {Data("gain_rel", "rows", "double", "1", "diff / benchmark EE (NaN when that is 0)"),
+     Of<&Row::gain_rel>, 12},
+    {Data("gain_rel_ci95", "rows", "double", "1",
+          "its 95% CI half-width, by the delta method with the pairing's covariance (the "
+          "benchmark's EE is uncertain too; under an uncertain E its spread over positions)"),
+     Of<&Row::gain_rel_ci>, 13},
+    {Data("significant", "rows", "double", "", "1 when the CI of the difference excludes 0"),
+     Of<&Row::significant>, 14},
+    {kEquivalenceRel, Of<&Row::equivalence_rel>, 17, !kInFile},
+    {Data("equivalence_margin_bits_per_j", "rows", "double", "bit/J",
+          "m = equivalence_rel x \\|benchmark EE\\|"),
+     Of<&Row::margin>, 18},
+    {Data("verdict", "rows", "string", "", "`better`, `worse`, `equivalent` or `inconclusive`"),
+     Of<&Row::verdict>, 19},
+    {Data("reference_winning_start", "rows", "string", "",
+          "which start won the reference's plan: `own`, `benchmark`, `mixed` or empty"),
+     Of<&Row::reference_winning_start>, 20},
+    {Data("reference_own_over_best", "rows", "double", "1",
+          "smallest best-own-start / kept bound EE over replications"),
+     Of<&Row::reference_own_over_best>, 21},
 });
+
+using Findings = TruthFindings;
+constexpr auto kTruthFindings = std::to_array<Column<Findings>>({
+    {Data("truth_findings/truth_model", "truth models", "string", "",
+          "the truth model (evaluation/truth_model)", kOptional),
+     Of<&Findings::truth_model>},
+    {Data("truth_findings/designs", "truth models", "int64", "", "designs evaluated under it",
+          kOptional),
+     Of<&Findings::designs>},
+    {Data("truth_findings/designs_with_findings", "truth models", "int64", "",
+          "of them, designs with a finding slot or a position below the bound EE", kOptional),
+     Of<&Findings::designs_with_findings>},
+    {Data("truth_findings/slots", "truth models", "int64", "", "slots of those designs", kOptional),
+     Of<&Findings::slots>},
+    {Data("truth_findings/finding_slots_u", "truth models", "int64", "",
+          "slots where bound (5) exceeds the true UAV rate (5 standard errors)", kOptional),
+     Of<&Findings::finding_slots_u>},
+    {Data("truth_findings/finding_slots_e", "truth models", "int64", "",
+          "slots where bound (6) falls below the true E rate", kOptional),
+     Of<&Findings::finding_slots_e>},
+    {Data("truth_findings/mean_ee_bound_excess_bits_per_j", "truth models", "double", "bit/J",
+          "mean over designs of bound EE - true EE (> 0: the bound overstates)", kOptional),
+     Of<&Findings::mean_ee_bound_excess>},
+    {Data("truth_findings/max_ee_bound_excess_bits_per_j", "truth models", "double", "bit/J",
+          "its largest value", kOptional),
+     Of<&Findings::max_ee_bound_excess>},
+    {Data("truth_findings/eve_uncertain", "truth models", "int64", "",
+          "1: E's position uncertain (the findings above at its nominal position)", kOptional),
+     Of<&Findings::eve_uncertain>},
+    {Data("truth_findings/positions", "truth models", "int64", "",
+          "E's drawn positions over those designs (0 when E is known)", kOptional),
+     Of<&Findings::positions>},
+    {Data("truth_findings/positions_below_bound", "truth models", "int64", "",
+          "of them, positions whose EE is below the design's bound EE (9) by more than 5 "
+          "standard errors (ee_ergodic_stderr)",
+          kOptional),
+     Of<&Findings::positions_below_bound>},
+});
+
+using Audit = AuditSummary;
+// The JSON's `audit` object names them without the `audit_` prefix (or by `json`).
+constexpr auto kAudit = std::to_array<Column<Audit>>({
+    {Attr("audit_designs", "int64", "",
+          "bound audit: designs evaluated under the paper's model (0: its extremes below are "
+          "NaN)"),
+     Of<&Audit::designs>},
+    {Attr("audit_designs_bound_below_truth", "int64", "",
+          "designs whose bound EE is below the true EE + 5 standard errors"),
+     Of<&Audit::designs_bound_below_truth>},
+    {Attr("audit_slots", "int64", "", "slots checked"), Of<&Audit::slots>},
+    {Attr("audit_slots_violating", "int64", "", "slots violating"), Of<&Audit::slots_violating>},
+    {Attr("audit_min_z_u", "double", "1", "smallest z_u over random slots"), Of<&Audit::min_z_u>},
+    {Attr("audit_min_z_e", "double", "1", "smallest z_e over random slots"), Of<&Audit::min_z_e>},
+    {Attr("audit_max_gap_u", "double", "bit/s/Hz", "largest gap_u"), Of<&Audit::max_gap_u>, 0,
+     kInFile, "max_gap_u_bps_per_hz"},
+    {Attr("audit_max_gap_e", "double", "bit/s/Hz", "largest gap_e"), Of<&Audit::max_gap_e>, 0,
+     kInFile, "max_gap_e_bps_per_hz"},
+    {Attr("audit_min_truth_over_bound", "double", "1", "smallest true / bound EE"),
+     Of<&Audit::min_truth_over_bound>},
+    {Attr("audit_deterministic_slots_u", "int64", "", "deterministic slots, UAV"),
+     Of<&Audit::deterministic_slots_u>},
+    {Attr("audit_deterministic_slots_e", "int64", "", "deterministic slots, E"),
+     Of<&Audit::deterministic_slots_e>},
+    {Attr("audit_max_deterministic_residual", "double", "1", "their largest rounding residual"),
+     Of<&Audit::max_deterministic_residual>},
+    {Attr("audit_designs_not_applicable", "int64", "", "designs too few samples for the z test"),
+     Of<&Audit::designs_audit_not_applicable>, 0, kInFile, "designs_audit_not_applicable"},
+});
+
+template <class Row>
+std::vector<FormatEntry> EntriesOf(std::span<const Column<Row>> columns) {
+  std::vector<FormatEntry> out;
+  for (const Column<Row>& c : columns) {
+    if (c.in_file) out.push_back(c.entry);
+  }
+  return out;
+}
+
+std::vector<FormatEntry> Concat(std::initializer_list<std::vector<FormatEntry>> parts) {
+  std::vector<FormatEntry> out;
+  for (const auto& part : parts) out.insert(out.end(), part.begin(), part.end());
+  return out;
+}
+
+const std::vector<FormatEntry> kCampaign = Concat({{kCampaignRoot.begin(), kCampaignRoot.end()},
+                                                   EntriesOf<Job>(kSummary),
+                                                   {kCampaignTail.begin(), kCampaignTail.end()}});
+
+const std::vector<FormatEntry> kComparison = Concat({EntriesOf<Row>(kComparisonRows),
+                                                     {kTruthFindingsGroup},
+                                                     EntriesOf<Findings>(kTruthFindings),
+                                                     {kEquivalenceRel, kJobsNotCompared},
+                                                     EntriesOf<Audit>(kAudit),
+                                                     {kComparisonTable, kComparisonCsv}});
 
 // The HDF5 dimension scales (H5DS) of the column groups of a merged file, through which netCDF
 // readers (xarray with h5netcdf) see one dimension named after the scale. Not required: files
@@ -448,6 +559,52 @@ const std::span<const FormatEntry> kEvaluationFormat(kEvaluation);
 const std::span<const FormatEntry> kJobFormat(kJob);
 const std::span<const FormatEntry> kCampaignFormat(kCampaign);
 const std::span<const FormatEntry> kComparisonFormat(kComparison);
+const std::span<const Column<JobRecord>> kSummaryColumns(kSummary);
+const std::span<const Column<ComparisonRow>> kComparisonColumns(kComparisonRows);
+const std::span<const Column<TruthFindings>> kTruthFindingsColumns(kTruthFindings);
+const std::span<const Column<AuditSummary>> kAuditAttributes(kAudit);
+
+std::string_view Leaf(std::string_view path) { return path.substr(path.rfind('/') + 1); }
+
+void WriteCells(const h5::Object& group, const FormatEntry& entry, const std::vector<Cell>& cells) {
+  const std::string name(Leaf(entry.name)), units(entry.units);
+  const std::vector<std::uint64_t> dims{cells.size()};
+  const auto number = [](const Cell& c) {
+    return std::visit(
+        [](const auto& v) -> double {
+          if constexpr (std::is_same_v<std::decay_t<decltype(v)>, std::string>) {
+            throw std::logic_error("a text cell in a numeric column");
+          } else {
+            return static_cast<double>(v);
+          }
+        },
+        c);
+  };
+  if (entry.type == "string") {
+    std::vector<std::string> v;
+    for (const Cell& c : cells) v.push_back(std::get<std::string>(c));
+    h5::WriteStringDataset(group, name, v);
+  } else if (entry.type == "int64") {
+    std::vector<std::int64_t> v;
+    for (const Cell& c : cells) v.push_back(static_cast<std::int64_t>(number(c)));
+    h5::WriteDataset(group, name, v, dims, units);
+  } else {
+    std::vector<double> v;
+    for (const Cell& c : cells) v.push_back(number(c));
+    h5::WriteDataset(group, name, v, dims, units);
+  }
+}
+
+void WriteCell(const h5::Object& group, const FormatEntry& entry, const Cell& cell) {
+  const std::string name(Leaf(entry.name));
+  if (entry.type == "string") {
+    h5::WriteAttribute(group, name, std::get<std::string>(cell));
+  } else if (entry.type == "int64") {
+    h5::WriteAttribute(group, name, std::get<std::int64_t>(cell));
+  } else {
+    h5::WriteAttribute(group, name, std::get<double>(cell));
+  }
+}
 
 namespace {
 

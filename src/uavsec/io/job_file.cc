@@ -1,4 +1,4 @@
-#include "uavsec/campaign/job_record.h"
+#include "uavsec/io/job_file.h"
 
 #include <algorithm>
 #include <cmath>

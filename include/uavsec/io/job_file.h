@@ -1,5 +1,5 @@
-#ifndef UAVSEC_CAMPAIGN_JOB_RECORD_H_
-#define UAVSEC_CAMPAIGN_JOB_RECORD_H_
+#ifndef UAVSEC_IO_JOB_FILE_H_
+#define UAVSEC_IO_JOB_FILE_H_
 
 #include <Eigen/Core>
 #include <limits>
@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "uavsec/io/design_file.h"
+#include "uavsec/io/formats.h"
 #include "uavsec/io/hdf5_interface.h"
 #include "uavsec/model/design.h"
 
@@ -73,6 +74,11 @@ void CheckDesignAttributes(const h5::Object& obj, const std::string& where);
 void CheckJobShapes(const h5::Object& job);
 JobRecord ReadJobRecord(const h5::Object& obj, const std::vector<std::string>& sweep_keys);
 
+namespace format {
+// The columns of a merged file's summary/, one row per merged job.
+extern const std::span<const Column<JobRecord>> kSummaryColumns;
+}  // namespace format
+
 }  // namespace uavsec
 
-#endif  // UAVSEC_CAMPAIGN_JOB_RECORD_H_
+#endif  // UAVSEC_IO_JOB_FILE_H_
