@@ -1,9 +1,11 @@
 #ifndef UAVSEC_IO_EVALUATION_FILE_H_
 #define UAVSEC_IO_EVALUATION_FILE_H_
 
+#include <span>
 #include <string>
 #include <vector>
 
+#include "uavsec/io/formats.h"
 #include "uavsec/io/hdf5_interface.h"
 #include "uavsec/model/feasibility.h"
 #include "uavsec/sample/evaluate.h"
@@ -14,6 +16,20 @@ namespace uavsec {
 // (ee_batch_bits_per_j, batch_samples) replace the per-chunk ee_chunk_bits_per_j; the audit
 // counts deterministic slots apart and records whether it was applicable.
 inline constexpr std::int64_t kEvaluationFormatVersion = 2;
+
+// What the evaluation/ group holds: the evaluation, its settings, the design's feasibility and
+// the scenario keys the design file did not set (space-separated).
+struct EvaluationRecord {
+  const Evaluation& ev;
+  const EvaluationOptions& options;
+  const FeasibilityReport& feasibility;
+  std::string defaulted_scenario_keys;
+};
+
+namespace format {
+// The objects of the evaluation/ group.
+extern const std::span<const Field<EvaluationRecord>> kEvaluationFields;
+}  // namespace format
 
 // Writes `ev` as the group "evaluation" under `parent` (replacing one that exists), with
 // `design_feasible` (1/0) and, for an infeasible design (evaluate --allow-infeasible), its

@@ -1,6 +1,7 @@
 #ifndef UAVSEC_IO_FORMATS_H_
 #define UAVSEC_IO_FORMATS_H_
 
+#include <Eigen/Core>
 #include <algorithm>
 #include <cstdint>
 #include <span>
@@ -133,6 +134,34 @@ void WriteAttributeColumns(const h5::Object& group, std::span<const Column<Row>>
                            const Row& row) {
   for (const Column<Row>& c : columns) {
     if (c.in_file && c.entry.kind == "attribute" && c.get) WriteCell(group, c.entry, c.get(row));
+  }
+}
+
+// The value of one object of a group: an attribute (the C++ type says the HDF5 type) or a
+// dataset.
+using Value =
+    std::variant<std::int64_t, std::uint64_t, double, std::string, Eigen::VectorXd,
+                 std::vector<std::int64_t>, std::vector<double>, std::vector<std::string>>;
+
+// An object of a group written from one record (the evaluation/ group): its declaration, its
+// value, and whether the record has it.
+template <class Record>
+struct Field {
+  FormatEntry entry;
+  // nullptr: objects the group's writer writes itself (`{truth key}`: one per key).
+  Value (*get)(const Record&) = nullptr;
+  bool (*present)(const Record&) = nullptr;  // nullptr: always
+};
+
+// Writes `value` as the object `entry` declares (its leaf name and units) under `group`.
+void WriteValue(const h5::Object& group, const FormatEntry& entry, const Value& value);
+
+// Every object of `fields` that `record` has, under `group`.
+template <class Record>
+void WriteFields(const h5::Object& group, std::span<const Field<Record>> fields,
+                 const Record& record) {
+  for (const Field<Record>& f : fields) {
+    if (f.get && (!f.present || f.present(record))) WriteValue(group, f.entry, f.get(record));
   }
 }
 

@@ -120,140 +120,356 @@ constexpr auto kDesign = std::to_array<FormatEntry>({
     Group("evaluation", "the Monte Carlo evaluation (`uavsec evaluate`)", kOptional),
 });
 
-constexpr auto kEvaluation = std::to_array<FormatEntry>({
-    Data("rate_u_mc", "N", "double", "bit/s/Hz", "UAV rate E R_U: Monte Carlo mean"),
-    Data("rate_u_stderr", "N", "double", "bit/s/Hz", "its standard error"),
-    Data("rate_u_bound", "N", "double", "bit/s/Hz", "bound (5)"),
-    Data("rate_u_exact", "N", "double", "bit/s/Hz", "closed form"),
-    Data("rate_e_mc", "N", "double", "bit/s/Hz", "eavesdropper rate E R_E: Monte Carlo mean"),
-    Data("rate_e_stderr", "N", "double", "bit/s/Hz", "its standard error"),
-    Data("rate_e_bound", "N", "double", "bit/s/Hz", "bound (6)"),
-    Data("rate_e_exact", "N", "double", "bit/s/Hz", "closed form"),
-    Data("secrecy_ergodic_mc", "N", "double", "bit/s/Hz", "[E R_U - E R_E]^+ from the MC means"),
-    Data("secrecy_ergodic_stderr", "N", "double", "bit/s/Hz", "its standard error"),
-    Data("secrecy_instant_mc", "N", "double", "bit/s/Hz", "E[R_U - R_E]^+"),
-    Data("secrecy_instant_stderr", "N", "double", "bit/s/Hz", "its standard error"),
-    Data(
-        "z_u", "N", "double", "1",
-        "(MC - bound)/stderr for the UAV, the difference less the rounding allowance "
-        "`deterministic_tolerance` x the rate's scale (0 within it): a valid bound gives z >= 0 up "
-        "to noise; the stderr has a floor of 1e-12 of the rate, so a deterministic slot's z only "
-        "measures rounding"),
-    Data("z_e", "N", "double", "1", "(bound - MC)/stderr for E, the same way"),
-    Data("gap_u", "N", "double", "bit/s/Hz", "tightness exact - bound (UAV), >= 0"),
-    Data("gap_e", "N", "double", "bit/s/Hz", "tightness bound - exact (E), >= 0"),
-    Data("samples", "N", "double", "1", "samples drawn per slot"),
-    Data("flight_bits", "flights", "double", "bit",
-         "secrecy bits of simulated flights (fading independent per slot)"),
-    Data("ee_batch_bits_per_j", "B <= 64", "double", "bit/J",
-         "EE from each batch alone (empty with `--rel-stderr`)"),
-    Data("batch_samples", "B <= 64", "double", "1", "samples per slot in each batch"),
-    Data("violation_constraint", "violations", "string", "",
-         "an infeasible design's violated constraints", kOptional),
-    Data("violation_slot", "violations", "int64", "", "their slots", kOptional),
-    Data("violation_value", "violations", "double", "", "their values", kOptional),
-    Data("violation_limit", "violations", "double", "", "their limits", kOptional),
-    Attr("format_version", "int64", "", "the evaluation group's format version"),
-    Attr("chunk_samples", "int64", "", "samples per chunk (the unit of work and of batches)"),
-    Attr("max_batches", "int64", "", "most batches per slot (64)"),
-    Attr("ee_ergodic_bits_per_j", "double", "bit/J",
-         "true ergodic EE, B dt sum [E R_U - E R_E]^+ / sum E_p"),
-    Attr("ee_ergodic_stderr", "double", "bit/J", "its standard error"),
-    Attr("ee_ergodic_ci95_low", "double", "bit/J", "its 95% CI, lower end"),
-    Attr("ee_ergodic_ci95_high", "double", "bit/J", "its 95% CI, upper end"),
-    Attr("ee_instant_bits_per_j", "double", "bit/J", "the same with E[R_U - R_E]^+"),
-    Attr("ee_instant_stderr", "double", "bit/J", "its standard error"),
-    Attr("ee_exact_bits_per_j", "double", "bit/J", "closed form"),
-    Attr("ee_bound_bits_per_j", "double", "bit/J", "objective (9)"),
-    Attr("ee_bound_gap_rel", "double", "1", "(MC - bound)/bound"),
-    Attr("bound_holds", "int64", "", "1 when no slot violates either bound"),
-    Attr("slots_violating", "int64", "", "slots violating a bound"),
-    Attr("min_z_u", "double", "1", "smallest z_u over random slots (+inf if none)"),
-    Attr("min_z_e", "double", "1", "smallest z_e over random slots (+inf if none)"),
-    Attr("violation_z", "double", "1",
-         "a z below it (-5 standard errors) is a violation, reported loudly on stderr"),
-    Attr("deterministic_slots_u", "int64", "", "slots whose R_U is deterministic"),
-    Attr("deterministic_slots_e", "int64", "", "slots whose R_E is deterministic"),
-    Attr("max_deterministic_residual_u", "double", "1",
-         "their largest \\|MC - bound\\| / \\|bound\\|"),
-    Attr("max_deterministic_residual_e", "double", "1", "the same for E"),
-    Attr("deterministic_tolerance", "double", "1",
-         "a residual beyond it is a violation; relative to a rate's scale, the rounding z_u and "
-         "z_e allow"),
-    Attr("audit_applicable", "int64", "", "whether the z test applied"),
-    Attr("audit_note", "string", "", "why not (empty when it did)"),
-    Attr("audit_min_samples", "int64", "", "samples per slot the z test needs"),
-    Attr("flights_requested", "int64", "", "flights asked for (`--flights`)"),
-    Attr("flights", "int64", "",
-         "flights simulated: at most `--flights`, 1e7 and the samples per slot (flight k takes "
-         "sample k of every slot)"),
-    Attr("flight_bits_mean", "double", "bit", "secrecy bits per flight: mean"),
-    Attr("flight_bits_sd", "double", "bit", "standard deviation"),
-    Attr("flight_bits_q01", "double", "bit", "1% quantile"),
-    Attr("flight_bits_q05", "double", "bit", "5% quantile"),
-    Attr("flight_bits_q50", "double", "bit", "median"),
-    Attr("samples_per_slot", "int64", "", "input: samples per slot (0 with a precision target)"),
-    Attr("rel_stderr_target", "double", "1", "input: precision target (0 for none)"),
-    Attr("max_samples_per_slot", "int64", "", "input: cap of the precision target"),
-    Attr("seed", "uint64", "", "input: the seed"),
-    Attr("stream", "int64", "", "input: the stream"),
-    Attr("rng", "string", "", "the generator and its counter layout"),
-    Attr("precision", "string", "", "`double` or `float`"),
-    Attr("kernel_isa", "string", "", "the kernel build that ran"),
-    Attr("threads", "int64", "", "threads used"),
-    Attr("wall_time_s", "double", "s", "wall time"),
-    Attr("design_feasible", "int64", "", "1 when the design meets constraints (1)-(4)"),
-    Attr("n_violations", "int64", "", "how many constraints it violates"),
-    Attr("defaulted_scenario_keys", "string", "",
-         "scenario keys the design file did not set, space-separated"),
-    Attr("truth_model", "string", "",
-         "the truth model the fading was drawn from, e.g. `S-U Rician K = 10 dB`; absent: the "
-         "paper's model (and then none of the truth objects below is written)",
-         kOptional),
-    Attr("{truth key}", "double", "of its name",
-         "a key of the truth model (`uavsec evaluate --KEY`, see docs/evaluation.md) that differs "
-         "from the paper's model",
-         kOptional),
-    Data("finding_slots_u", "findings", "int64", "",
-         "truth model: slots (1..N) where bound (5) exceeds the true E R_U by more than 5 "
-         "standard errors (a finding, not a bug)",
-         kOptional),
-    Data("finding_slots_e", "findings", "int64", "",
-         "truth model: slots where bound (6) falls below the true E R_E by more than 5 standard "
-         "errors",
-         kOptional),
-    Attr("ee_bound_excess_bits_per_j", "double", "bit/J",
-         "truth model: bound EE - true ergodic EE (> 0: the bound EE overstates it)", kOptional),
-    Attr("ee_bound_excess_ci95", "double", "bit/J", "its 95% CI half-width", kOptional),
-    Attr("ee_bound_excess_u_bits_per_j", "double", "bit/J",
-         "truth model: bound EE - the EE with bound (5) alone replaced by the MC rate", kOptional),
-    Attr("ee_bound_excess_u_ci95", "double", "bit/J", "its 95% CI half-width", kOptional),
-    Attr("ee_bound_excess_e_bits_per_j", "double", "bit/J",
-         "truth model: bound EE - the EE with bound (6) alone replaced by the MC rate", kOptional),
-    Attr("ee_bound_excess_e_ci95", "double", "bit/J", "its 95% CI half-width", kOptional),
-    Data("eve_x_m", "positions", "double", "m",
-         "truth_eve_radius_m > 0: E's position draws (one per flight), x", kOptional),
-    Data("eve_y_m", "positions", "double", "m", "the same, y", kOptional),
-    Data("eve_ee_bits_per_j", "positions", "double", "bit/J",
-         "ergodic EE conditional on each position (E R_U of the slots above, E R_E drawn at it)",
-         kOptional),
-    Attr("eve_positions", "int64", "", "how many positions were drawn", kOptional),
-    Attr("eve_ee_mean_bits_per_j", "double", "bit/J", "mean of the EE over positions", kOptional),
-    Attr("eve_ee_mean_ci95_low", "double", "bit/J",
-         "its 95% CI (the spread over positions plus the Monte Carlo error they share, as at "
-         "E's nominal position; Student t, Welch-Satterthwaite dof), lower end",
-         kOptional),
-    Attr("eve_ee_mean_ci95_high", "double", "bit/J", "upper end", kOptional),
-    Attr("eve_ee_q05_bits_per_j", "double", "bit/J", "5% quantile of the EE over positions",
-         kOptional),
-    Attr("eve_ee_q05_ci95_low", "double", "bit/J",
-         "its 95% CI (order statistics, exact binomial; -inf: too few positions), lower end",
-         kOptional),
-    Attr("eve_ee_q05_ci95_high", "double", "bit/J", "upper end", kOptional),
-    Attr("eve_ee_q50_bits_per_j", "double", "bit/J", "median of the EE over positions", kOptional),
-    Attr("eve_ee_q50_ci95_low", "double", "bit/J", "its 95% CI, lower end", kOptional),
-    Attr("eve_ee_q50_ci95_high", "double", "bit/J", "upper end", kOptional),
-});
+// Conditions of the evaluation's optional objects.
+bool Infeasible(const EvaluationRecord& r) { return !r.feasibility.Feasible(); }
+bool TruthModel(const EvaluationRecord& r) { return r.ev.IsTruthModel(); }
+bool EveUncertain(const EvaluationRecord& r) {
+  return r.ev.IsTruthModel() && r.ev.eve_ee_bits_per_j.size() > 0;
+}
+// One column of an infeasible design's violations.
+template <class Stored, class T>
+Value Violations(const EvaluationRecord& r, T ConstraintViolation::*member) {
+  std::vector<Stored> out;
+  for (const ConstraintViolation& v : r.feasibility.violations) out.push_back(v.*member);
+  return out;
+}
+
+using E = EvaluationRecord;
+constexpr auto
+    kEvaluationTable =
+        std::
+            to_array<Field<E>>(
+                {
+                    {Data("rate_u_mc", "N", "double", "bit/s/Hz",
+                          "UAV rate E R_U: Monte Carlo mean"),
+                     [](const E& r) -> Value { return r.ev.rate_u_mc; }},
+                    {Data("rate_u_stderr", "N", "double", "bit/s/Hz", "its standard error"),
+                     [](const E& r) -> Value { return r.ev.rate_u_stderr; }},
+                    {Data("rate_u_bound", "N", "double", "bit/s/Hz", "bound (5)"),
+                     [](const E& r) -> Value { return r.ev.rate_u_bound; }},
+                    {Data("rate_u_exact", "N", "double", "bit/s/Hz", "closed form"),
+                     [](const E& r) -> Value { return r.ev.rate_u_exact; }},
+                    {Data("rate_e_mc", "N", "double", "bit/s/Hz",
+                          "eavesdropper rate E R_E: Monte Carlo mean"),
+                     [](const E& r) -> Value { return r.ev.rate_e_mc; }},
+                    {Data("rate_e_stderr", "N", "double", "bit/s/Hz", "its standard error"),
+                     [](const E& r) -> Value { return r.ev.rate_e_stderr; }},
+                    {Data("rate_e_bound", "N", "double", "bit/s/Hz", "bound (6)"),
+                     [](const E& r) -> Value { return r.ev.rate_e_bound; }},
+                    {Data("rate_e_exact", "N", "double", "bit/s/Hz", "closed form"),
+                     [](const E& r) -> Value { return r.ev.rate_e_exact; }},
+                    {Data("secrecy_ergodic_mc", "N", "double",
+                          "bit/s/Hz", "[E R_U - E R_E]^+ from the MC means"),
+                     [](const E& r) -> Value { return r.ev.secrecy_ergodic_mc; }},
+                    {Data("secrecy_ergodic_stderr", "N", "double",
+                          "bit/s/Hz", "its standard error"),
+                     [](const E& r) -> Value { return r.ev.secrecy_ergodic_stderr; }},
+                    {Data("secrecy_instant_mc", "N", "double", "bit/s/Hz", "E[R_U - R_E]^+"),
+                     [](const E& r) -> Value { return r.ev.secrecy_instant_mc; }},
+                    {Data("secrecy_instant_stderr", "N", "double",
+                          "bit/s/Hz", "its standard error"),
+                     [](const E& r) -> Value { return r.ev.secrecy_instant_stderr; }},
+                    {Data("z_u", "N", "double", "1",
+                          "(MC - bound)/stderr for the UAV, the difference less the rounding "
+                          "allowance "
+                          "`deterministic_tolerance` x the rate's scale (0 within it): a valid "
+                          "bound gives z >= 0 up "
+                          "to noise; the stderr has a floor of 1e-12 of the rate, so a "
+                          "deterministic slot's z only "
+                          "measures rounding"),
+                     [](const E& r) -> Value { return r.ev.z_u; }},
+                    {Data("z_e", "N", "double", "1", "(bound - MC)/stderr for E, the same way"),
+                     [](const E& r) -> Value { return r.ev.z_e; }},
+                    {Data("gap_u", "N", "double",
+                          "bit/s/Hz", "tightness exact - bound (UAV), >= 0"),
+                     [](const E& r) -> Value { return r.ev.gap_u; }},
+                    {Data("gap_e", "N", "double", "bit/s/Hz", "tightness bound - exact (E), >= 0"),
+                     [](const E& r) -> Value { return r.ev.gap_e; }},
+                    {Data("samples", "N", "double", "1", "samples drawn per slot"),
+                     [](const E& r) -> Value { return r.ev.samples; }},
+                    {Data("flight_bits", "flights", "double",
+                          "bit", "secrecy bits of simulated flights (fading independent per slot)"),
+                     [](const E& r) -> Value { return r.ev.flight_bits; }},
+                    {Data("ee_batch_bits_per_j", "B <= 64", "double",
+                          "bit/J", "EE from each batch alone (empty with `--rel-stderr`)"),
+                     [](const E& r) -> Value { return r.ev.ee_batch_bits_per_j; }},
+                    {Data("batch_samples", "B <= 64", "double",
+                          "1", "samples per slot in each batch"),
+                     [](const E& r) -> Value { return r.ev.batch_samples; }},
+                    {Data("violation_constraint", "violations", "string",
+                          "", "an infeasible design's violated constraints", kOptional),
+                     [](const E& r) -> Value {
+                       return Violations<std::string>(r, &ConstraintViolation::constraint);
+                     },
+                     Infeasible},
+                    {Data("violation_slot", "violations", "int64", "", "their slots", kOptional),
+                     [](const E& r) -> Value {
+                       return Violations<std::int64_t>(r, &ConstraintViolation::slot);
+                     },
+                     Infeasible},
+                    {Data("violation_value", "violations", "double", "", "their values", kOptional),
+                     [](const E& r) -> Value {
+                       return Violations<double>(r, &ConstraintViolation::value);
+                     },
+                     Infeasible},
+                    {Data("violation_limit", "violations", "double", "", "their limits", kOptional),
+                     [](const E& r) -> Value {
+                       return Violations<double>(r, &ConstraintViolation::limit);
+                     },
+                     Infeasible},
+                    {Attr("format_version", "int64", "", "the evaluation group's format version"),
+                     [](const E&) -> Value { return kEvaluationFormatVersion; }},
+                    {Attr(
+                         "chunk_samples", "int64",
+                         "", "samples per chunk (the unit of work and of batches)"),
+                     [](const E&) -> Value {
+                       return static_cast<std::int64_t>(kEvaluationChunkSamples);
+                     }},
+                    {Attr("max_batches", "int64", "", "most batches per slot (64)"),
+                     [](const E&) -> Value { return static_cast<std::int64_t>(kMaxBatches); }},
+                    {Attr("ee_ergodic_bits_per_j", "double",
+                          "bit/J", "true ergodic EE, B dt sum [E R_U - E R_E]^+ / sum E_p"),
+                     [](const E& r) -> Value { return r.ev.ee_ergodic_bits_per_j; }},
+                    {Attr("ee_ergodic_stderr", "double", "bit/J", "its standard error"),
+                     [](const E& r) -> Value { return r.ev.ee_ergodic_stderr; }},
+                    {Attr("ee_ergodic_ci95_low", "double", "bit/J", "its 95% CI, lower end"),
+                     [](const E& r) -> Value {
+                       return r.ev.ee_ergodic_bits_per_j - r.ev.ee_ergodic_ci95;
+                     }},
+                    {Attr("ee_ergodic_ci95_high", "double", "bit/J", "its 95% CI, upper end"),
+                     [](const E& r) -> Value {
+                       return r.ev.ee_ergodic_bits_per_j + r.ev.ee_ergodic_ci95;
+                     }},
+                    {Attr("ee_instant_bits_per_j", "double",
+                          "bit/J", "the same with E[R_U - R_E]^+"),
+                     [](const E& r) -> Value { return r.ev.ee_instant_bits_per_j; }},
+                    {Attr("ee_instant_stderr", "double", "bit/J", "its standard error"),
+                     [](const E& r) -> Value { return r.ev.ee_instant_stderr; }},
+                    {Attr("ee_exact_bits_per_j", "double", "bit/J", "closed form"),
+                     [](const E& r) -> Value { return r.ev.ee_exact_bits_per_j; }},
+                    {Attr("ee_bound_bits_per_j", "double", "bit/J", "objective (9)"),
+                     [](const E& r) -> Value { return r.ev.ee_bound_bits_per_j; }},
+                    {Attr("ee_bound_gap_rel", "double", "1", "(MC - bound)/bound"),
+                     [](const E& r) -> Value {
+                       return (r.ev.ee_ergodic_bits_per_j - r.ev.ee_bound_bits_per_j) /
+                              std::max(r.ev.ee_bound_bits_per_j, 1e-300);
+                     }},
+                    {Attr("bound_holds", "int64", "", "1 when no slot violates either bound"),
+                     [](const E& r) -> Value {
+                       return static_cast<std::int64_t>(r.ev.bound_holds ? 1 : 0);
+                     }},
+                    {Attr("slots_violating", "int64", "", "slots violating a bound"),
+                     [](const E& r) -> Value {
+                       return static_cast<std::int64_t>(r.ev.slots_violating);
+                     }},
+                    {Attr("min_z_u", "double",
+                          "1", "smallest z_u over random slots (+inf if none)"),
+                     [](const E& r) -> Value { return r.ev.min_z_u; }},
+                    {Attr("min_z_e", "double",
+                          "1", "smallest z_e over random slots (+inf if none)"),
+                     [](const E& r) -> Value { return r.ev.min_z_e; }},
+                    {Attr("violation_z", "double", "1",
+                          "a z below it (-5 standard errors) is a violation, reported loudly on "
+                          "stderr"),
+                     [](const E&) -> Value { return kViolationZ; }},
+                    {Attr("deterministic_slots_u", "int64", "", "slots whose R_U is deterministic"),
+                     [](const E& r) -> Value {
+                       return static_cast<std::int64_t>(r.ev.deterministic_slots_u);
+                     }},
+                    {Attr("deterministic_slots_e", "int64", "", "slots whose R_E is deterministic"),
+                     [](const E& r) -> Value {
+                       return static_cast<std::int64_t>(r.ev.deterministic_slots_e);
+                     }},
+                    {Attr("max_deterministic_residual_u", "double",
+                          "1", "their largest \\|MC - bound\\| / \\|bound\\|"),
+                     [](const E& r) -> Value { return r.ev.max_deterministic_residual_u; }},
+                    {Attr("max_deterministic_residual_e", "double", "1", "the same for E"),
+                     [](const E& r) -> Value { return r.ev.max_deterministic_residual_e; }},
+                    {Attr("deterministic_tolerance", "double", "1",
+                          "a residual beyond it is a violation; relative to a rate's scale, the "
+                          "rounding z_u and "
+                          "z_e allow"),
+                     [](const E& r) -> Value {
+                       return DeterministicTolerance(r.options.precision);
+                     }},
+                    {Attr("audit_applicable", "int64", "", "whether the z test applied"),
+                     [](const E& r) -> Value {
+                       return static_cast<std::int64_t>(r.ev.audit_applicable ? 1 : 0);
+                     }},
+                    {Attr("audit_note", "string", "", "why not (empty when it did)"),
+                     [](const E& r) -> Value { return r.ev.audit_note; }},
+                    {Attr("audit_min_samples", "int64", "", "samples per slot the z test needs"),
+                     [](const E&) -> Value { return static_cast<std::int64_t>(kAuditMinSamples); }},
+                    {Attr("flights_requested", "int64", "", "flights asked for (`--flights`)"),
+                     [](const E& r) -> Value {
+                       return static_cast<std::int64_t>(r.options.flights);
+                     }},
+                    {Attr("flights", "int64", "",
+                          "flights simulated: at most `--flights`, 1e7 and the samples per slot "
+                          "(flight k takes "
+                          "sample k of every slot)"),
+                     [](const E& r) -> Value { return std::int64_t{r.ev.flight_bits.size()}; }},
+                    {Attr("flight_bits_mean", "double", "bit", "secrecy bits per flight: mean"),
+                     [](const E& r) -> Value { return r.ev.flight_bits_mean; }},
+                    {Attr("flight_bits_sd", "double", "bit", "standard deviation"),
+                     [](const E& r) -> Value { return r.ev.flight_bits_sd; }},
+                    {Attr("flight_bits_q01", "double", "bit", "1% quantile"),
+                     [](const E& r) -> Value { return r.ev.flight_bits_q01; }},
+                    {Attr("flight_bits_q05", "double", "bit", "5% quantile"),
+                     [](const E& r) -> Value { return r.ev.flight_bits_q05; }},
+                    {Attr("flight_bits_q50", "double", "bit", "median"),
+                     [](const E& r) -> Value { return r.ev.flight_bits_q50; }},
+                    {Attr("samples_per_slot",
+                          "int64", "", "input: samples per slot (0 with a precision target)"),
+                     [](const E& r) -> Value {
+                       return static_cast<std::int64_t>(r.options.samples_per_slot);
+                     }},
+                    {Attr("rel_stderr_target", "double",
+                          "1", "input: precision target (0 for none)"),
+                     [](const E& r) -> Value { return r.options.rel_stderr; }},
+                    {Attr("max_samples_per_slot",
+                          "int64", "", "input: cap of the precision target"),
+                     [](const E& r) -> Value {
+                       return static_cast<std::int64_t>(r.options.max_samples_per_slot);
+                     }},
+                    {Attr("seed", "uint64", "", "input: the seed"),
+                     [](const E& r) -> Value { return std::uint64_t{r.options.seed}; }},
+                    {Attr("stream", "int64", "", "input: the stream"),
+                     [](const E& r)
+                         -> Value { return static_cast<std::int64_t>(r.options.stream); }},
+                    {Attr("rng", "string", "", "the generator and its counter layout"),
+                     [](const E&) -> Value {
+                       return std::string(
+                           "Philox4x32-10; key = seed; counter = {sample pair (64 bit), slot, "
+                           "stream}; uniforms (w + 1) 2^-32");
+                     }},
+                    {Attr("precision", "string", "", "`double` or `float`"),
+                     [](const E& r) -> Value {
+                       return std::string(r.options.precision == Precision::kFloat ? "float"
+                                                                                   : "double");
+                     }},
+                    {Attr("kernel_isa", "string", "", "the kernel build that ran"),
+                     [](const E& r) -> Value { return std::string(IsaName(r.options.isa)); }},
+                    {Attr("threads", "int64", "", "threads used"),
+                     [](const E& r)
+                         -> Value { return static_cast<std::int64_t>(r.options.threads); }},
+                    {Attr("wall_time_s", "double", "s", "wall time"),
+                     [](const E& r) -> Value { return r.ev.wall_time_s; }},
+                    {Attr("design_feasible", "int64", "",
+                          "1 when the design meets constraints (1)-(4)"),
+                     [](const E& r) -> Value {
+                       return static_cast<std::int64_t>(r.feasibility.Feasible() ? 1 : 0);
+                     }},
+                    {Attr("n_violations", "int64", "", "how many constraints it violates"),
+                     [](const E& r) -> Value {
+                       return static_cast<std::int64_t>(r.feasibility.violations.size());
+                     }},
+                    {Attr("defaulted_scenario_keys", "string", "",
+                          "scenario keys the design file did not set, space-separated"),
+                     [](const E& r) -> Value { return r.defaulted_scenario_keys; }},
+                    {Attr("truth_model", "string", "",
+                          "the truth model the fading was drawn from, e.g. `S-U Rician K = 10 dB`; "
+                          "absent: the "
+                          "paper's model (and then none of the truth objects below is written)",
+                          kOptional),
+                     [](const E& r) -> Value { return r.ev.truth_model; }, TruthModel},
+                    {Attr("{truth key}", "double", "of its name",
+                          "a key of the truth model (`uavsec evaluate --KEY`, see "
+                          "docs/evaluation.md) that differs "
+                          "from the paper's model",
+                          kOptional),
+                     nullptr, TruthModel},
+                    {Data("finding_slots_u", "findings", "int64", "",
+                          "truth model: slots (1..N) where bound (5) exceeds the true E R_U by "
+                          "more than 5 "
+                          "standard errors (a finding, not a bug)",
+                          kOptional),
+                     [](const E& r) -> Value { return r.ev.finding_slots_u; }, TruthModel},
+                    {Data("finding_slots_e", "findings", "int64", "",
+                          "truth model: slots where bound (6) falls below the true E R_E by more "
+                          "than 5 standard "
+                          "errors",
+                          kOptional),
+                     [](const E& r) -> Value { return r.ev.finding_slots_e; }, TruthModel},
+                    {Attr("ee_bound_excess_bits_per_j", "double", "bit/J",
+                          "truth model: bound EE - true ergodic EE (> 0: the bound EE overstates "
+                          "it)",
+                          kOptional),
+                     [](const E& r) -> Value { return r.ev.ee_bound_excess_bits_per_j; },
+                     TruthModel},
+                    {Attr("ee_bound_excess_ci95", "double", "bit/J", "its 95% CI half-width",
+                          kOptional),
+                     [](const E& r) -> Value { return r.ev.ee_bound_excess_ci95; }, TruthModel},
+                    {Attr("ee_bound_excess_u_bits_per_j", "double", "bit/J",
+                          "truth model: bound EE - the EE with bound (5) alone replaced by the MC "
+                          "rate",
+                          kOptional),
+                     [](const E& r) -> Value { return r.ev.ee_bound_excess_u_bits_per_j; },
+                     TruthModel},
+                    {Attr("ee_bound_excess_u_ci95", "double", "bit/J", "its 95% CI half-width",
+                          kOptional),
+                     [](const E& r) -> Value { return r.ev.ee_bound_excess_u_ci95; }, TruthModel},
+                    {Attr("ee_bound_excess_e_bits_per_j", "double", "bit/J",
+                          "truth model: bound EE - the EE with bound (6) alone replaced by the MC "
+                          "rate",
+                          kOptional),
+                     [](const E& r) -> Value { return r.ev.ee_bound_excess_e_bits_per_j; },
+                     TruthModel},
+                    {Attr("ee_bound_excess_e_ci95", "double", "bit/J", "its 95% CI half-width",
+                          kOptional),
+                     [](const E& r) -> Value { return r.ev.ee_bound_excess_e_ci95; }, TruthModel},
+                    {Data("eve_x_m", "positions", "double", "m",
+                          "truth_eve_radius_m > 0: E's position draws (one per flight), x",
+                          kOptional),
+                     [](const E& r) -> Value { return r.ev.eve_x_m; }, EveUncertain},
+                    {Data("eve_y_m", "positions", "double", "m", "the same, y", kOptional),
+                     [](const E& r) -> Value { return r.ev.eve_y_m; }, EveUncertain},
+                    {Data("eve_ee_bits_per_j", "positions", "double", "bit/J",
+                          "ergodic EE conditional on each position (E R_U of the slots above, E "
+                          "R_E drawn at it)",
+                          kOptional),
+                     [](const E& r) -> Value { return r.ev.eve_ee_bits_per_j; }, EveUncertain},
+                    {Attr("eve_positions", "int64", "", "how many positions were drawn", kOptional),
+                     [](const E& r) -> Value {
+                       return std::int64_t{r.ev.eve_ee_bits_per_j.size()};
+                     },
+                     EveUncertain},
+                    {Attr("eve_ee_mean_bits_per_j", "double", "bit/J",
+                          "mean of the EE over positions", kOptional),
+                     [](const E& r) -> Value { return r.ev.eve_ee_mean_bits_per_j; }, EveUncertain},
+                    {Attr("eve_ee_mean_ci95_low", "double", "bit/J",
+                          "its 95% CI (the spread over positions plus the Monte Carlo error they "
+                          "share, as at "
+                          "E's nominal position; Student t, Welch-Satterthwaite dof), lower end",
+                          kOptional),
+                     [](const E& r) -> Value {
+                       return r.ev.eve_ee_mean_bits_per_j - r.ev.eve_ee_mean_ci95;
+                     },
+                     EveUncertain},
+                    {Attr("eve_ee_mean_ci95_high", "double", "bit/J", "upper end", kOptional),
+                     [](const E& r) -> Value {
+                       return r.ev.eve_ee_mean_bits_per_j + r.ev.eve_ee_mean_ci95;
+                     },
+                     EveUncertain},
+                    {Attr("eve_ee_q05_bits_per_j", "double", "bit/J",
+                          "5% quantile of the EE over positions", kOptional),
+                     [](const E& r) -> Value { return r.ev.eve_ee_q05.estimate; }, EveUncertain},
+                    {Attr("eve_ee_q05_ci95_low", "double", "bit/J",
+                          "its 95% CI (order statistics, exact binomial; -inf: too few positions), "
+                          "lower end",
+                          kOptional),
+                     [](const E& r) -> Value { return r.ev.eve_ee_q05.low; }, EveUncertain},
+                    {Attr("eve_ee_q05_ci95_high", "double", "bit/J", "upper end", kOptional),
+                     [](const E& r) -> Value { return r.ev.eve_ee_q05.high; }, EveUncertain},
+                    {Attr("eve_ee_q50_bits_per_j", "double", "bit/J",
+                          "median of the EE over positions", kOptional),
+                     [](const E& r) -> Value { return r.ev.eve_ee_q50.estimate; }, EveUncertain},
+                    {Attr("eve_ee_q50_ci95_low", "double", "bit/J", "its 95% CI, lower end",
+                          kOptional),
+                     [](const E& r) -> Value { return r.ev.eve_ee_q50.low; }, EveUncertain},
+                    {Attr("eve_ee_q50_ci95_high", "double", "bit/J", "upper end", kOptional),
+                     [](const E& r) -> Value { return r.ev.eve_ee_q50.high; }, EveUncertain},
+                });
 
 constexpr auto kJob = std::to_array<FormatEntry>({
     Attr("job_id", "int64", "", "position in the campaign's job list"),
@@ -517,11 +733,19 @@ std::vector<FormatEntry> EntriesOf(std::span<const Column<Row>> columns) {
   return out;
 }
 
+std::vector<FormatEntry> EntriesOf(std::span<const Field<EvaluationRecord>> fields) {
+  std::vector<FormatEntry> out;
+  for (const Field<EvaluationRecord>& f : fields) out.push_back(f.entry);
+  return out;
+}
+
 std::vector<FormatEntry> Concat(std::initializer_list<std::vector<FormatEntry>> parts) {
   std::vector<FormatEntry> out;
   for (const auto& part : parts) out.insert(out.end(), part.begin(), part.end());
   return out;
 }
+
+const std::vector<FormatEntry> kEvaluation = EntriesOf(kEvaluationTable);
 
 const std::vector<FormatEntry> kCampaign = Concat({{kCampaignRoot.begin(), kCampaignRoot.end()},
                                                    EntriesOf<Job>(kSummary),
@@ -559,6 +783,7 @@ const std::span<const FormatEntry> kEvaluationFormat(kEvaluation);
 const std::span<const FormatEntry> kJobFormat(kJob);
 const std::span<const FormatEntry> kCampaignFormat(kCampaign);
 const std::span<const FormatEntry> kComparisonFormat(kComparison);
+const std::span<const Field<EvaluationRecord>> kEvaluationFields(kEvaluationTable);
 const std::span<const Column<JobRecord>> kSummaryColumns(kSummary);
 const std::span<const Column<ComparisonRow>> kComparisonColumns(kComparisonRows);
 const std::span<const Column<TruthFindings>> kTruthFindingsColumns(kTruthFindings);
@@ -593,6 +818,25 @@ void WriteCells(const h5::Object& group, const FormatEntry& entry, const std::ve
     for (const Cell& c : cells) v.push_back(number(c));
     h5::WriteDataset(group, name, v, dims, units);
   }
+}
+
+void WriteValue(const h5::Object& group, const FormatEntry& entry, const Value& value) {
+  const std::string name(Leaf(entry.name)), units(entry.units);
+  std::visit(
+      [&](const auto& v) {
+        using V = std::decay_t<decltype(v)>;
+        if constexpr (std::is_same_v<V, Eigen::VectorXd>) {
+          h5::WriteVector(group, name, v, units);
+        } else if constexpr (std::is_same_v<V, std::vector<std::string>>) {
+          h5::WriteStringDataset(group, name, v);
+        } else if constexpr (std::is_same_v<V, std::vector<std::int64_t>> ||
+                             std::is_same_v<V, std::vector<double>>) {
+          h5::WriteDataset(group, name, v, {v.size()}, units);
+        } else {
+          h5::WriteAttribute(group, name, v);
+        }
+      },
+      value);
 }
 
 void WriteCell(const h5::Object& group, const FormatEntry& entry, const Cell& cell) {
