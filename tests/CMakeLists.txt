@@ -135,6 +135,13 @@ add_test(NAME InfoFormatsDoc
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/io/formats_doc_test.sh $<TARGET_FILE:uavsec_cli>
                  ${PROJECT_SOURCE_DIR})
 
+# Each declared output name is a string literal in one source file (issue 26); the names whose
+# readers and checks still type them are listed in output_names_pending.txt, which may only shrink.
+add_test(NAME OutputNames
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/structure/output_names.py
+                 $<TARGET_FILE:uavsec_cli> ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_CURRENT_SOURCE_DIR}/structure/output_names_pending.txt)
+
 # Every relative link and cited repository path of README.md and docs/*.md exists.
 add_test(NAME docs_links
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/docs/docs_links_test.py ${PROJECT_SOURCE_DIR})

@@ -122,6 +122,75 @@ bool IsComparedPair(const std::string& reference, const std::string& benchmark) 
   return false;
 }
 
+namespace {
+
+// The audit's findings per truth model over the evaluated jobs under one (in job order).
+std::vector<TruthFindings> FindingsPerTruthModel(const std::vector<JobRecord>& jobs) {
+  std::vector<TruthFindings> findings;
+  for (const JobRecord& j : jobs) {
+    // Failed jobs are in no row: nor in the findings.
+    if (j.status != "ok" || !j.evaluated || !j.IsTruthModel()) continue;
+    auto f = std::find_if(findings.begin(), findings.end(),
+                          [&](const TruthFindings& x) { return x.truth_model == j.truth_model; });
+    if (f == findings.end()) {
+      findings.push_back({.truth_model = j.truth_model, .eve_uncertain = j.eve_uncertain});
+      f = findings.end() - 1;
+      f->max_ee_bound_excess = -std::numeric_limits<double>::infinity();
+    }
+    ++f->designs;
+    f->slots += j.slots;
+    f->finding_slots_u += j.finding_slots_u;
+    f->finding_slots_e += j.finding_slots_e;
+    f->mean_ee_bound_excess += j.ee_bound_excess;
+    f->max_ee_bound_excess = std::max(f->max_ee_bound_excess, j.ee_bound_excess);
+    f->positions += static_cast<int>(j.eve_ee.size());
+    int below = 0;
+    for (double ee : j.eve_ee) below += j.ee_bound - ee > kAuditSigmas * j.ee_ergodic_stderr;
+    f->positions_below_bound += below;
+    f->designs_with_findings += j.finding_slots_u + j.finding_slots_e + below > 0;
+  }
+  for (TruthFindings& f : findings) f.mean_ee_bound_excess /= f.designs;
+  return findings;
+}
+
+// The bound audit over the jobs evaluated under the paper's model.
+AuditSummary AuditPaperDesigns(const std::vector<JobRecord>& jobs) {
+  AuditSummary a;
+  for (const JobRecord& j : jobs) {
+    // Under a truth model a failing bound is a finding (above), not a bug.
+    if (!j.evaluated || j.IsTruthModel()) continue;
+    if (a.designs == 0) {
+      a.min_z_u = a.min_z_e = std::numeric_limits<double>::infinity();
+      a.min_truth_over_bound = std::numeric_limits<double>::infinity();
+    }
+    ++a.designs;
+    a.designs_bound_below_truth += j.ee_bound <= j.ee_ergodic + kAuditSigmas * j.ee_ergodic_stderr;
+    a.slots += j.slots;
+    a.slots_violating += j.slots_violating;
+    if (j.audit_applicable) {  // too few samples: the z scores test nothing
+      a.min_z_u = std::min(a.min_z_u, j.min_z_u);
+      a.min_z_e = std::min(a.min_z_e, j.min_z_e);
+    }
+    a.max_gap_u = std::max(a.max_gap_u, j.max_gap_u);
+    a.max_gap_e = std::max(a.max_gap_e, j.max_gap_e);
+    a.deterministic_slots_u += j.deterministic_slots_u;
+    a.deterministic_slots_e += j.deterministic_slots_e;
+    a.max_deterministic_residual =
+        std::max(a.max_deterministic_residual, j.max_deterministic_residual);
+    a.designs_audit_not_applicable += !j.audit_applicable;
+    if (j.ee_bound > 0)
+      a.min_truth_over_bound = std::min(a.min_truth_over_bound, j.ee_ergodic / j.ee_bound);
+  }
+  if (a.designs == 0) {  // no paper-model design: the extremes are undefined, not 0
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    a.min_z_u = a.min_z_e = a.max_gap_u = a.max_gap_e = a.min_truth_over_bound = nan;
+    a.max_deterministic_residual = nan;
+  }
+  return a;
+}
+
+}  // namespace
+
 Comparison CompareJobs(const std::vector<JobRecord>& jobs,
                        const std::vector<std::string>& sweep_keys, double equivalence_rel) {
   if (!(equivalence_rel >= 0.0 && std::isfinite(equivalence_rel))) {
@@ -145,62 +214,9 @@ Comparison CompareJobs(const std::vector<JobRecord>& jobs,
       algorithms.push_back(j.algorithm);
     }
   }
-  for (const JobRecord& j : jobs) {
-    // Failed jobs are in no row: nor in the findings.
-    if (j.status != "ok" || !j.evaluated || !j.IsTruthModel()) continue;
-    auto f = std::find_if(c.findings.begin(), c.findings.end(),
-                          [&](const TruthFindings& x) { return x.truth_model == j.truth_model; });
-    if (f == c.findings.end()) {
-      c.findings.push_back({.truth_model = j.truth_model, .eve_uncertain = j.eve_uncertain});
-      f = c.findings.end() - 1;
-      f->max_ee_bound_excess = -std::numeric_limits<double>::infinity();
-    }
-    ++f->designs;
-    f->slots += j.slots;
-    f->finding_slots_u += j.finding_slots_u;
-    f->finding_slots_e += j.finding_slots_e;
-    f->mean_ee_bound_excess += j.ee_bound_excess;
-    f->max_ee_bound_excess = std::max(f->max_ee_bound_excess, j.ee_bound_excess);
-    f->positions += static_cast<int>(j.eve_ee.size());
-    int below = 0;
-    for (double ee : j.eve_ee) below += j.ee_bound - ee > kAuditSigmas * j.ee_ergodic_stderr;
-    f->positions_below_bound += below;
-    f->designs_with_findings += j.finding_slots_u + j.finding_slots_e + below > 0;
-  }
+  c.findings = FindingsPerTruthModel(jobs);
   c.truth_models = !c.findings.empty();
-  for (TruthFindings& f : c.findings) f.mean_ee_bound_excess /= f.designs;
-  for (const JobRecord& j : jobs) {
-    // Under a truth model a failing bound is a finding (above), not a bug.
-    if (!j.evaluated || j.IsTruthModel()) continue;
-    AuditSummary& a = c.audit;
-    if (a.designs == 0) {
-      a.min_z_u = a.min_z_e = std::numeric_limits<double>::infinity();
-      a.min_truth_over_bound = std::numeric_limits<double>::infinity();
-    }
-    ++a.designs;
-    a.designs_bound_below_truth += j.ee_bound <= j.ee_ergodic + kAuditSigmas * j.ee_ergodic_stderr;
-    a.slots += j.slots;
-    a.slots_violating += j.slots_violating;
-    if (j.audit_applicable) {  // too few samples: the z scores test nothing
-      a.min_z_u = std::min(a.min_z_u, j.min_z_u);
-      a.min_z_e = std::min(a.min_z_e, j.min_z_e);
-    }
-    a.max_gap_u = std::max(a.max_gap_u, j.max_gap_u);
-    a.max_gap_e = std::max(a.max_gap_e, j.max_gap_e);
-    a.deterministic_slots_u += j.deterministic_slots_u;
-    a.deterministic_slots_e += j.deterministic_slots_e;
-    a.max_deterministic_residual =
-        std::max(a.max_deterministic_residual, j.max_deterministic_residual);
-    a.designs_audit_not_applicable += !j.audit_applicable;
-    if (j.ee_bound > 0)
-      a.min_truth_over_bound = std::min(a.min_truth_over_bound, j.ee_ergodic / j.ee_bound);
-  }
-  if (c.audit.designs == 0) {  // no paper-model design: the extremes are undefined, not 0
-    AuditSummary& a = c.audit;
-    const double nan = std::numeric_limits<double>::quiet_NaN();
-    a.min_z_u = a.min_z_e = a.max_gap_u = a.max_gap_e = a.min_truth_over_bound = nan;
-    a.max_deterministic_residual = nan;
-  }
+  c.audit = AuditPaperDesigns(jobs);
   for (const std::string& reference : ReferenceAlgorithms()) {
     if (std::find(algorithms.begin(), algorithms.end(), reference) == algorithms.end()) continue;
     for (const auto& [point, replications] : replications_of) {

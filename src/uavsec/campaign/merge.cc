@@ -261,27 +261,30 @@ void CheckCampaignJob(const h5::Object& job, const std::string& where,
   }
 }
 
-MergeReport MergeCampaign(const std::vector<std::string>& dirs, const std::string& out) {
-  if (dirs.empty()) throw InputError("campaign merge needs at least one directory");
-  h5::CheckOutputOutsideInputs("--out", out, dirs);
-  h5::CheckWritableDestination(out);
-  MergeReport report;
+namespace {
+
+// The campaign of `dirs` (every shard's directory of one campaign), from their identity files.
+CampaignIdentity ReadShardsIdentity(const std::vector<std::string>& dirs) {
   CampaignIdentity identity;
   for (const std::string& dir : dirs) {
     CampaignIdentity other = ReadCampaignIdentity(dir);
     if (identity.hash.empty()) {
       identity = std::move(other);
-      report.expected = identity.n_jobs;
     } else if (other.hash != identity.hash) {
       throw InputError("'" + dir + "' holds a different campaign (hash " + other.hash + ") than '" +
                        dirs.front() + "' (hash " + identity.hash + ")");
     }
   }
-  const std::string& hash = identity.hash;
-  const std::vector<std::string>& sweep_keys = identity.sweep_keys;
-  // Job id -> file, refusing broken files and differing duplicates.
+  return identity;
+}
+
+// Job id -> file over the shards' jobs/ directories, refusing broken files and differing
+// duplicates (a duplicate kept once, noted in `report`); `builds_read` gets the build of every
+// job file read, duplicates included.
+std::map<int, std::string> CollectJobFiles(const std::vector<std::string>& dirs,
+                                           const CampaignIdentity& identity, MergeReport& report,
+                                           std::set<std::string>& builds_read) {
   std::map<int, std::string> files;
-  std::set<std::string> builds_read;  // of every job file read, duplicates included
   for (const std::string& dir : dirs) {
     const fs::path jobs_dir = fs::path(dir) / "jobs";
     std::vector<fs::path> paths;
@@ -332,6 +335,22 @@ MergeReport MergeCampaign(const std::vector<std::string>& dirs, const std::strin
       }
     }
   }
+  return files;
+}
+
+}  // namespace
+
+MergeReport MergeCampaign(const std::vector<std::string>& dirs, const std::string& out) {
+  if (dirs.empty()) throw InputError("campaign merge needs at least one directory");
+  h5::CheckOutputOutsideInputs("--out", out, dirs);
+  h5::CheckWritableDestination(out);
+  MergeReport report;
+  const CampaignIdentity identity = ReadShardsIdentity(dirs);
+  report.expected = identity.n_jobs;
+  const std::string& hash = identity.hash;
+  const std::vector<std::string>& sweep_keys = identity.sweep_keys;
+  std::set<std::string> builds_read;  // of every job file read, duplicates included
+  const std::map<int, std::string> files = CollectJobFiles(dirs, identity, report, builds_read);
   for (int id = 0; id < report.expected; ++id) {
     if (!files.count(id)) report.missing.push_back(id);
   }
