@@ -1,7 +1,8 @@
 # The commands' shared flag code and progress reporter, a library of their own so that the
 # in-process tests (options_test, progress_test) link the objects the CLI runs.
 add_library(uavsec_cli_support STATIC cli_common.cc progress.cc)
-target_include_directories(uavsec_cli_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# src/: the commands use the library's internal headers too (campaign/, h5/, durable/).
+target_include_directories(uavsec_cli_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(uavsec_cli_support PUBLIC uavsec Boost::program_options nlohmann_json::nlohmann_json
                       PRIVATE uavsec_warnings uavsec_sanitizers)
 # One precompiled header for the support library and the commands, which compile with the same

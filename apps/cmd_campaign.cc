@@ -12,6 +12,7 @@
 #include "uavsec/campaign/runner.h"
 #include "uavsec/campaign/runner_options.h"
 #include "uavsec/campaign/status.h"
+#include "uavsec/durable/files.h"
 #include "uavsec/error.h"
 #include "uavsec/io/formats.h"
 #include "uavsec/model/truth.h"
@@ -251,8 +252,8 @@ int Compare(const std::vector<std::string>& args) {
     throw InputError("--json, --summary and --csv - each print to stdout: give one of them");
   }
   if (vm.count("csv") && !csv_stdout) {
-    h5::CheckOutputOutsideInputs("--csv", vm["csv"].as<std::string>(),
-                                 {vm["file"].as<std::string>()});
+    durable::CheckOutputOutsideInputs("--csv", vm["csv"].as<std::string>(),
+                                      {vm["file"].as<std::string>()});
   }
   const double equivalence_rel = vm["equivalence-rel"].as<double>();
   if (!(equivalence_rel >= 0.0 && equivalence_rel < 1.0)) {
@@ -277,7 +278,7 @@ int Compare(const std::vector<std::string>& args) {
                      pairs + ")");
   }
   if (vm.count("csv") && !csv_stdout) {
-    h5::WriteTextFileAtomically(vm["csv"].as<std::string>(), c.Csv());
+    durable::WriteTextFileAtomically(vm["csv"].as<std::string>(), c.Csv());
   }
   if (json) {
     std::cout << JsonText(ComparisonJson(c), 2) << "\n";

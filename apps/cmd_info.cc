@@ -8,9 +8,10 @@
 #include "uavsec/campaign/compare.h"
 #include "uavsec/campaign/merge.h"
 #include "uavsec/error.h"
+#include "uavsec/h5/hdf5_interface.h"
+#include "uavsec/h5/verify.h"
 #include "uavsec/io/design_file.h"
 #include "uavsec/io/formats.h"
-#include "uavsec/io/hdf5_interface.h"
 #include "uavsec/io/job_file.h"
 #include "uavsec/printable.h"
 

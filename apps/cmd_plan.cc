@@ -3,9 +3,10 @@
 
 #include "cli.h"
 #include "progress.h"
+#include "uavsec/durable/files.h"
+#include "uavsec/durable/temporary.h"
 #include "uavsec/error.h"
 #include "uavsec/io/design_file.h"
-#include "uavsec/io/hdf5_interface.h"
 #include "uavsec/plan/planner.h"
 #include "uavsec/plan/planner_options.h"
 #include "uavsec/printable.h"
@@ -30,10 +31,10 @@ int PlanCommand(const std::vector<std::string>& args) {
   const Algorithm algorithm = ParseAlgorithm(vm["algorithm"].as<std::string>());
   const Scenario s = ResolveScenario(vm["scenario"].as<std::string>(), vm);
   if (!vm["scenario"].as<std::string>().empty()) {
-    h5::CheckOutputOutsideInputs("--out", vm["out"].as<std::string>(),
-                                 {vm["scenario"].as<std::string>()});
+    durable::CheckOutputOutsideInputs("--out", vm["out"].as<std::string>(),
+                                      {vm["scenario"].as<std::string>()});
   }
-  h5::CheckWritableDestination(vm["out"].as<std::string>());
+  durable::CheckWritableDestination(vm["out"].as<std::string>());
 
   PlannerOptions planner;
   ApplyOptionFlags(vm, kPlannerKeys, &planner);

@@ -18,8 +18,9 @@
 #include <vector>
 
 #include "cli.h"
+#include "uavsec/durable/temporary.h"
 #include "uavsec/error.h"
-#include "uavsec/io/hdf5_interface.h"
+#include "uavsec/h5/library.h"
 #include "uavsec/plan/algorithm.h"
 #include "uavsec/printable.h"
 #include "uavsec/version.h"
@@ -93,7 +94,7 @@ void PrepareProcess() {
   RequireAddressSpaceHeadroom();
   std::signal(SIGPIPE, SIG_IGN);
   std::signal(SIGXFSZ, SIG_IGN);
-  uavsec::h5::InstallSignalHandlers();
+  uavsec::durable::InstallSignalHandlers();
 }
 
 // Whether standard output is a pipe whose reader has closed it (a write there failed with EPIPE

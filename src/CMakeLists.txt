@@ -29,8 +29,15 @@ add_library(uavsec
   uavsec/campaign/merge.cc
   uavsec/campaign/compare.cc
   uavsec/campaign/report.cc
+  uavsec/durable/temporary.cc
+  uavsec/durable/files.cc
+  uavsec/durable/fault_injection.cc
+  uavsec/h5/internal.cc
+  uavsec/h5/hdf5_interface.cc
+  uavsec/h5/dataset.cc
+  uavsec/h5/verify.cc
+  uavsec/h5/atomic_file.cc
   uavsec/io/ini.cc
-  uavsec/io/hdf5_interface.cc
   uavsec/io/design_file.cc
   uavsec/io/evaluation_file.cc
   uavsec/io/formats.cc
@@ -38,14 +45,17 @@ add_library(uavsec
   ${UAVSEC_VERSION_SOURCE}
 )
 add_dependencies(uavsec uavsec_version)
-# Public headers in include/uavsec/, internal ones (plan/exact_rates.h, plan/trajectory_losses.h,
-# parallel.h) beside the sources.
+# Public headers in include/uavsec/ (all of them install: the library's API), internal ones
+# beside the sources (campaign/, durable/, h5/ but its hdf5_interface.h, io/job_file.h,
+# io/comparison_file.h, io/sha256.h, sample/truth_kernel.h, plan/exact_rates.h,
+# plan/trajectory_losses.h, parallel.h, text.h); the downstream test checks the installed list
+# (tests/downstream/public_headers.txt).
 target_include_directories(uavsec PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
                                          $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
                                   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_features(uavsec PUBLIC cxx_std_20)
 # Public headers use Eigen types only. Ceres (the trajectory solver; plan/exact_rates.h is the one
-# header with Jets, and it is internal), HDF5 (io/hdf5_interface.cc alone), OpenMP (parallel.h,
+# header with Jets, and it is internal), HDF5 (src/uavsec/h5/ alone), OpenMP (parallel.h,
 # internal), Boost.Program_options (io/ini.cc reads the INI files) and Boost.Math (the quadrature
 # of model/fading_reference.cc) stay private.
 target_link_libraries(uavsec

@@ -248,6 +248,10 @@ if(NOT UAVSEC_ENABLE_SANITIZERS)
   set_tests_properties(analysis_figures PROPERTIES COST 400 TIMEOUT 900)
 endif()
 
+# The layers of the file code (durable/, h5/, io/, campaign/) include only downward, and only h5/
+# includes hdf5.h.
+add_test(NAME source_layering COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layering_test.sh ${PROJECT_SOURCE_DIR})
+
 # The installed package: a project outside the tree finds it, plans and evaluates a design
 # (Release build only: installed sanitizer objects would need the sanitizer runtime downstream).
 if(NOT UAVSEC_ENABLE_SANITIZERS)

@@ -6,8 +6,8 @@
 
 #include <string>
 
+#include "uavsec/durable/temporary.h"
 #include "uavsec/error.h"
-#include "uavsec/io/hdf5_interface.h"
 #include "uavsec/printable.h"
 
 namespace uavsec {
@@ -53,15 +53,16 @@ TEST(Text, OnlyTemporariesOfDeadLocalProcessesNameTheirOutput) {
   const pid_t dead = ::fork();
   if (dead == 0) ::_exit(0);
   ::waitpid(dead, nullptr, 0);
-  const std::string tag = h5::HostTag(), pid = std::to_string(dead);
+  const std::string tag = durable::HostTag(), pid = std::to_string(dead);
   const std::string other_tag = tag == "00000000" ? "00000001" : "00000000";
-  EXPECT_EQ(h5::DeadLocalTemporaryOf("job-000001.h5." + tag + "-" + pid + "-7.partial"),
+  EXPECT_EQ(durable::DeadLocalTemporaryOf("job-000001.h5." + tag + "-" + pid + "-7.partial"),
             "job-000001.h5");
   // Outputs may hold dots and dashes themselves.
-  EXPECT_EQ(h5::DeadLocalTemporaryOf("a.b-c." + tag + "-" + pid + "-123456.partial"), "a.b-c");
+  EXPECT_EQ(durable::DeadLocalTemporaryOf("a.b-c." + tag + "-" + pid + "-123456.partial"), "a.b-c");
   // The random part has up to 18 digits.
-  EXPECT_EQ(h5::DeadLocalTemporaryOf("x.h5." + tag + "-" + pid + "-123456789012345678.partial"),
-            "x.h5");
+  EXPECT_EQ(
+      durable::DeadLocalTemporaryOf("x.h5." + tag + "-" + pid + "-123456789012345678.partial"),
+      "x.h5");
   for (const std::string& name : {
            "job-000001.h5." + other_tag + "-" + pid + "-7.partial",  // another host
            "job-000001.h5." + tag + "-" + std::to_string(::getpid()) + "-7.partial",  // alive
@@ -74,7 +75,7 @@ TEST(Text, OnlyTemporariesOfDeadLocalProcessesNameTheirOutput) {
            "job-000001.h5" + tag + "-" + pid + "-7.partial",     // no dot before the tag
            "job-000001.h5." + tag + pid + "-7.partial",          // no dash after it
        }) {
-    EXPECT_EQ(h5::DeadLocalTemporaryOf(name), std::nullopt) << name;
+    EXPECT_EQ(durable::DeadLocalTemporaryOf(name), std::nullopt) << name;
   }
 }
 

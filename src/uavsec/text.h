@@ -5,6 +5,7 @@
 // without std::regex, whose instantiation costs more compile time than the rest of a file, and
 // numbers in messages.
 
+#include <cctype>
 #include <charconv>
 #include <cstdint>
 #include <optional>
@@ -33,6 +34,13 @@ inline std::optional<std::int64_t> ConsumeDigits(std::string_view& s, std::size_
   if (n < min_digits) return std::nullopt;
   s.remove_prefix(n);
   return value;
+}
+
+// `s` with its first letter in lower case: a system's message inside a sentence ("No such file
+// or directory" -> "no such file or directory").
+inline std::string LowercaseFirst(std::string s) {
+  if (!s.empty()) s[0] = static_cast<char>(std::tolower(static_cast<unsigned char>(s[0])));
+  return s;
 }
 
 // The job id of a job's name, "job-" and 6 or 7 digits (then `suffix`, e.g. ".h5"), or nullopt.

@@ -11,7 +11,7 @@
 #include "support/run_cli.h"
 #include "uavsec/campaign/runner.h"
 #include "uavsec/error.h"
-#include "uavsec/io/hdf5_interface.h"
+#include "uavsec/h5/library.h"
 #include "uavsec/version.h"
 
 namespace uavsec {

@@ -11,7 +11,7 @@
 #include <string>
 
 #include "support/run_cli.h"
-#include "uavsec/io/hdf5_interface.h"
+#include "uavsec/h5/hdf5_interface.h"
 
 namespace uavsec {
 namespace {

@@ -18,7 +18,7 @@
 #include "support/file_fixture.h"
 #include "support/h5_compare.h"
 #include "support/run_cli.h"
-#include "uavsec/io/hdf5_interface.h"
+#include "uavsec/h5/hdf5_interface.h"
 
 namespace uavsec {
 namespace {

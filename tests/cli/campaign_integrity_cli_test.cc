@@ -18,7 +18,8 @@
 
 #include "support/h5_compare.h"
 #include "support/run_cli.h"
-#include "uavsec/io/hdf5_interface.h"
+#include "uavsec/durable/temporary.h"
+#include "uavsec/h5/hdf5_interface.h"
 
 namespace uavsec {
 namespace {
@@ -418,10 +419,10 @@ TEST_F(CampaignIntegrity, TemporariesOfLiveProcessesAreKept) {
   const fs::path jobs = fs::path(dir) / "jobs";
   // TempPath's names: <output>.<host tag>-<pid>-<n>.partial. Another host's pid says nothing
   // about whether its writer lives, so that temporary stays too.
-  const std::string here = "job-000000.h5." + h5::HostTag() + "-";
+  const std::string here = "job-000000.h5." + durable::HostTag() + "-";
   const fs::path live_temp = jobs / (here + std::to_string(::getpid()) + "-1.partial");
   const fs::path dead_temp = jobs / (here + std::to_string(dead) + "-2.partial");
-  const std::string other_host = h5::HostTag() == "00000000" ? "00000001" : "00000000";
+  const std::string other_host = durable::HostTag() == "00000000" ? "00000001" : "00000000";
   const fs::path remote_temp =
       jobs / ("job-000000.h5." + other_host + "-" + std::to_string(dead) + "-3.partial");
   std::ofstream(live_temp) << "in flight";

@@ -16,7 +16,8 @@
 #include <sstream>
 
 #include "support/run_cli.h"
-#include "uavsec/io/hdf5_interface.h"
+#include "uavsec/durable/temporary.h"
+#include "uavsec/h5/hdf5_interface.h"
 
 namespace uavsec {
 namespace {
@@ -205,7 +206,7 @@ TEST_F(CampaignStatusCli, KilledRunShowsAbandonedAndMissingJobsUntilResumed) {
   // A live writer's temporary, as a running job leaves it: this process's PID in its name.
   const fs::path live =
       fs::path(dir) / "jobs" /
-      ("job-000015.h5." + h5::HostTag() + "-" + std::to_string(::getpid()) + "-1.partial");
+      ("job-000015.h5." + durable::HostTag() + "-" + std::to_string(::getpid()) + "-1.partial");
   std::ofstream(live.string()) << "being written";
   const auto files = CountFromFiles(dir, 16);
   ASSERT_EQ(files.at("temporary"), 2) << "one abandoned, one live";

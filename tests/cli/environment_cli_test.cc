@@ -20,7 +20,9 @@
 #include <vector>
 
 #include "support/run_cli.h"
-#include "uavsec/io/hdf5_interface.h"
+#include "uavsec/durable/temporary.h"
+#include "uavsec/h5/atomic_file.h"
+#include "uavsec/h5/hdf5_interface.h"
 
 namespace uavsec {
 namespace {
@@ -367,7 +369,7 @@ TEST_F(EnvironmentCli, ALinkAtTheTemporarysNameIsNeverFollowed) {
   std::ofstream(victim) << "precious";
   for (bool hdf5 : {false, true}) {
     const std::string out = Path(hdf5 ? "out.h5" : "out.txt");
-    h5::TempPath temp(out);
+    durable::TempPath temp(out);
     const std::string planted = temp.path();
     fs::create_symlink(victim, planted);
     if (hdf5) {
@@ -392,9 +394,9 @@ TEST_F(EnvironmentCli, ALinkAtTheTemporarysNameIsNeverFollowed) {
 TEST_F(EnvironmentCli, TemporaryNamesAreUnpredictable) {
   std::vector<std::string> names;
   for (int i = 0; i < 2; ++i) {
-    const h5::TempPath temp(Path("out.h5"));
+    const durable::TempPath temp(Path("out.h5"));
     const std::string name = fs::path(temp.path()).filename().string();
-    const auto info = h5::ParseTemporaryName(name);
+    const auto info = durable::ParseTemporaryName(name);
     ASSERT_TRUE(info.has_value()) << name;
     const std::string random =
         name.substr(name.rfind('-') + 1, name.rfind(".partial") - name.rfind('-') - 1);

@@ -15,7 +15,7 @@
 #include <tuple>
 
 #include "support/run_cli.h"
-#include "uavsec/io/hdf5_interface.h"
+#include "uavsec/h5/hdf5_interface.h"
 #include "uavsec/sample/isa.h"
 
 namespace uavsec {

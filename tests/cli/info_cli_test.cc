@@ -10,8 +10,8 @@
 
 #include "support/run_cli.h"
 #include "uavsec/error.h"
+#include "uavsec/h5/hdf5_interface.h"
 #include "uavsec/io/formats.h"
-#include "uavsec/io/hdf5_interface.h"
 
 namespace uavsec {
 namespace {

@@ -14,7 +14,7 @@
 
 #include "support/run_cli.h"
 #include "uavsec/error.h"
-#include "uavsec/io/hdf5_interface.h"
+#include "uavsec/h5/hdf5_interface.h"
 #include "uavsec/model/scenario.h"
 #include "uavsec/plan/planner.h"
 

@@ -13,8 +13,8 @@
 #include <vector>
 
 #include "support/run_cli.h"
+#include "uavsec/h5/hdf5_interface.h"
 #include "uavsec/io/design_file.h"
-#include "uavsec/io/hdf5_interface.h"
 #include "uavsec/model/scenario.h"
 #include "uavsec/plan/planner.h"
 

@@ -11,7 +11,7 @@
 
 #include "support/h5_compare.h"
 #include "support/run_cli.h"
-#include "uavsec/io/hdf5_interface.h"
+#include "uavsec/h5/hdf5_interface.h"
 #include "uavsec/sample/evaluate.h"
 
 namespace uavsec {

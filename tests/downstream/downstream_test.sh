@@ -11,6 +11,23 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 
 cmake --install "$build_dir" --prefix "$tmp/prefix" >/dev/null
+# The installed headers are the declared public ones, and include no header that is not installed
+# (internals and test hooks stay in src/).
+installed=$(cd "$tmp/prefix/include" && find uavsec -type f | sort)
+declared=$(grep -v '^#' "$source_dir/tests/downstream/public_headers.txt" | sort)
+if [[ $installed != "$declared" ]]; then
+  echo "installed headers differ from tests/downstream/public_headers.txt:" >&2
+  diff <(echo "$declared") <(echo "$installed") >&2 || true
+  exit 1
+fi
+for header in $installed; do
+  for included in $(sed -n 's/^#include "\(uavsec\/[^"]*\)".*/\1/p' "$tmp/prefix/include/$header"); do
+    if [[ ! -f $tmp/prefix/include/$included ]]; then
+      echo "installed $header includes $included, which is not installed" >&2
+      exit 1
+    fi
+  done
+done
 cmake -S "$source_dir/tests/downstream" -B "$tmp/build" -DCMAKE_BUILD_TYPE=Release \
   -DCMAKE_PREFIX_PATH="$tmp/prefix" -DUAVSEC_VERSION="$version" >/dev/null
 cmake --build "$tmp/build" >/dev/null

@@ -6,7 +6,7 @@
 #include <cstring>
 #include <string>
 
-#include "uavsec/io/hdf5_interface.h"
+#include "uavsec/h5/hdf5_interface.h"
 
 namespace uavsec::testing {
 

@@ -4,8 +4,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "uavsec/h5/hdf5_interface.h"
 #include "uavsec/io/design_file.h"
-#include "uavsec/io/hdf5_interface.h"
 #include "uavsec/plan/planner.h"
 
 namespace uavsec::testing {

@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "uavsec/io/hdf5_interface.h"
+#include "uavsec/h5/hdf5_interface.h"
 #include "uavsec/model/design.h"
 #include "uavsec/model/scenario.h"
 #include "uavsec/plan/planner.h"

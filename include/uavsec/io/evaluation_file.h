@@ -1,12 +1,13 @@
 #ifndef UAVSEC_IO_EVALUATION_FILE_H_
 #define UAVSEC_IO_EVALUATION_FILE_H_
 
+#include <memory>
 #include <span>
 #include <string>
 #include <vector>
 
+#include "uavsec/h5/hdf5_interface.h"
 #include "uavsec/io/formats.h"
-#include "uavsec/io/hdf5_interface.h"
 #include "uavsec/model/feasibility.h"
 #include "uavsec/sample/evaluate.h"
 
@@ -50,14 +51,17 @@ void WriteEvaluationGroup(const h5::Object& parent, const Evaluation& ev,
 class DesignEvaluationUpdate {
  public:
   explicit DesignEvaluationUpdate(const std::string& path);
-  const std::string& copy_path() const { return temp_.path(); }
+  ~DesignEvaluationUpdate();
+  const std::string& copy_path() const;
   void Commit(const Evaluation& ev, const EvaluationOptions& options,
               const FeasibilityReport& feasibility,
               const std::vector<std::string>& defaulted_scenario_keys = {});
 
  private:
-  h5::TempPath temp_;
-  h5::FileIdentity copied_;
+  // The temporary copy and the identity of what was copied, behind a pointer: they are
+  // durable/'s types, which are not installed.
+  struct Copy;
+  std::unique_ptr<Copy> copy_;
 };
 
 }  // namespace uavsec

@@ -11,7 +11,7 @@
 #include <variant>
 #include <vector>
 
-#include "uavsec/io/hdf5_interface.h"
+#include "uavsec/h5/hdf5_interface.h"
 #include "uavsec/model/truth.h"
 
 // The declared layout of every uavsec file kind: one table per kind, one row per object. `uavsec

@@ -14,6 +14,7 @@
 
 #include "uavsec/campaign/merge.h"
 #include "uavsec/error.h"
+#include "uavsec/h5/verify.h"
 #include "uavsec/io/formats.h"
 #include "uavsec/model/scenario.h"
 #include "uavsec/model/truth.h"

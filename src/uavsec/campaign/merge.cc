@@ -9,7 +9,12 @@
 #include "uavsec/campaign/compare.h"
 #include "uavsec/campaign/report.h"
 #include "uavsec/campaign/runner.h"
+#include "uavsec/durable/files.h"
+#include "uavsec/durable/temporary.h"
 #include "uavsec/error.h"
+#include "uavsec/h5/atomic_file.h"
+#include "uavsec/h5/hdf5_interface.h"
+#include "uavsec/h5/verify.h"
 #include "uavsec/io/design_file.h"
 #include "uavsec/io/formats.h"
 #include "uavsec/io/job_file.h"
@@ -342,8 +347,8 @@ std::map<int, std::string> CollectJobFiles(const std::vector<std::string>& dirs,
 
 MergeReport MergeCampaign(const std::vector<std::string>& dirs, const std::string& out) {
   if (dirs.empty()) throw InputError("campaign merge needs at least one directory");
-  h5::CheckOutputOutsideInputs("--out", out, dirs);
-  h5::CheckWritableDestination(out);
+  durable::CheckOutputOutsideInputs("--out", out, dirs);
+  durable::CheckWritableDestination(out);
   MergeReport report;
   const CampaignIdentity identity = ReadShardsIdentity(dirs);
   report.expected = identity.n_jobs;
@@ -361,7 +366,7 @@ MergeReport MergeCampaign(const std::vector<std::string>& dirs, const std::strin
     std::error_code ec;
     job_bytes += fs::file_size(path, ec);
   }
-  h5::RequireFreeSpace(out, job_bytes + job_bytes / 4 + (1 << 20));
+  durable::RequireFreeSpace(out, job_bytes + job_bytes / 4 + (1 << 20));
 
   h5::AtomicFile file(out);
   const h5::Object& root = file.root();

@@ -21,10 +21,15 @@
 
 #include "uavsec/campaign/merge.h"
 #include "uavsec/campaign/results.h"
+#include "uavsec/durable/files.h"
+#include "uavsec/durable/temporary.h"
 #include "uavsec/error.h"
+#include "uavsec/h5/atomic_file.h"
+#include "uavsec/h5/hdf5_interface.h"
+#include "uavsec/h5/library.h"
+#include "uavsec/h5/verify.h"
 #include "uavsec/io/design_file.h"
 #include "uavsec/io/evaluation_file.h"
-#include "uavsec/io/hdf5_interface.h"
 #include "uavsec/parallel.h"
 #include "uavsec/text.h"
 
@@ -61,7 +66,7 @@ void PrepareDirectory(const Campaign& c, const std::string& dir) {
   const bool exists = fs::exists(identity, ec);
   if (ec) throw FileError("cannot read '" + identity.string() + "': " + ec.message());
   // Of two first runs into one new directory, one identity wins and the other checks against it.
-  if (!exists && h5::WriteTextFileIfAbsent(identity.string(), IdentityText(c))) return;
+  if (!exists && durable::WriteTextFileIfAbsent(identity.string(), IdentityText(c))) return;
   const CampaignIdentity existing = ReadCampaignIdentity(dir);
   if (existing.hash != c.Hash()) {
     throw InputError("'" + dir + "' holds results of a different campaign (hash " + existing.hash +
@@ -188,7 +193,7 @@ int DiscardTemporaries(const fs::path& jobs_dir, const Shard& shard, const std::
   int discarded = 0;
   std::error_code ec;
   for (fs::directory_iterator it(jobs_dir, ec), end; !ec && it != end; it.increment(ec)) {
-    const std::optional<std::string> output = h5::DeadLocalTemporaryOf(it->path().filename());
+    const std::optional<std::string> output = durable::DeadLocalTemporaryOf(it->path().filename());
     const std::optional<int> job_id = output ? text::JobIdOf(*output, ".h5") : std::nullopt;
     if (!job_id) continue;
     const int id = *job_id;
@@ -604,7 +609,7 @@ CampaignIdentity ReadCampaignIdentity(const std::string& dir) {
   if (!fs::exists(path, ec)) {
     throw FileError("'" + dir + "' is not a campaign directory (no " + kIdentityFile + ")");
   }
-  return ParseCampaignIdentity(h5::ReadTextFile(path.string(), "campaign identity"),
+  return ParseCampaignIdentity(durable::ReadTextFile(path.string(), "campaign identity"),
                                "'" + path.string() + "'");
 }
 

@@ -15,8 +15,9 @@
 
 #include "uavsec/campaign/merge.h"
 #include "uavsec/campaign/runner.h"
+#include "uavsec/durable/temporary.h"
 #include "uavsec/error.h"
-#include "uavsec/io/hdf5_interface.h"
+#include "uavsec/h5/hdf5_interface.h"
 #include "uavsec/text.h"
 
 namespace uavsec {
@@ -162,7 +163,7 @@ std::vector<ShardStatus> ListShards(const ShardLocks& locks) {
 // The published files and temporaries under jobs/, by job id.
 struct JobFiles {
   std::set<int> published;
-  std::map<int, std::vector<h5::TemporaryInfo>> temporaries;
+  std::map<int, std::vector<durable::TemporaryInfo>> temporaries;
   int abandoned_temporaries = 0;  // this host's, of dead writers
 };
 
@@ -176,7 +177,7 @@ JobFiles ListJobFiles(const fs::path& jobs_dir) {
         files.published.insert(*id);
         continue;
       }
-      const std::optional<h5::TemporaryInfo> t = h5::ParseTemporaryName(name);
+      const std::optional<durable::TemporaryInfo> t = durable::ParseTemporaryName(name);
       const std::optional<int> id = t ? text::JobIdOf(t->output, ".h5") : std::nullopt;
       if (!id) continue;
       files.temporaries[*id].push_back(*t);
@@ -203,7 +204,7 @@ JobState StateOfJob(int id, const CampaignIdentity& identity, const fs::path& jo
     *interval = p.interval;
   } else if (temporaries != files.temporaries.end()) {
     job.state = "abandoned";
-    for (const h5::TemporaryInfo& t : temporaries->second) {
+    for (const durable::TemporaryInfo& t : temporaries->second) {
       job.pid = t.pid;
       if (t.alive) {
         job.state = "in_flight";

@@ -7,6 +7,8 @@
 #include <ctime>
 
 #include "uavsec/error.h"
+#include "uavsec/h5/atomic_file.h"
+#include "uavsec/h5/verify.h"
 #include "uavsec/io/formats.h"
 #include "uavsec/model/energy.h"
 #include "uavsec/version.h"

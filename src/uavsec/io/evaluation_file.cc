@@ -2,7 +2,11 @@
 
 #include <filesystem>
 
+#include "uavsec/durable/fault_injection.h"
+#include "uavsec/durable/files.h"
+#include "uavsec/durable/temporary.h"
 #include "uavsec/error.h"
+#include "uavsec/h5/hdf5_interface.h"
 
 namespace uavsec {
 void WriteEvaluationGroup(const h5::Object& parent, const Evaluation& ev,
@@ -20,27 +24,38 @@ void WriteEvaluationGroup(const h5::Object& parent, const Evaluation& ev,
   for (const auto& [key, value] : ev.truth_values) h5::WriteAttribute(g, key, value);
 }
 
+struct DesignEvaluationUpdate::Copy {
+  explicit Copy(const std::string& path)
+      : temp(path), copied(durable::CopyFileContents(temp.final_path(), temp)) {}
+  durable::TempPath temp;
+  durable::FileIdentity copied;
+};
+
 DesignEvaluationUpdate::DesignEvaluationUpdate(const std::string& path)
-    : temp_(path), copied_(h5::CopyFileContents(temp_.final_path(), temp_)) {}
+    : copy_(std::make_unique<Copy>(path)) {}
+
+DesignEvaluationUpdate::~DesignEvaluationUpdate() = default;
+
+const std::string& DesignEvaluationUpdate::copy_path() const { return copy_->temp.path(); }
 
 void DesignEvaluationUpdate::Commit(const Evaluation& ev, const EvaluationOptions& options,
                                     const FeasibilityReport& feasibility,
                                     const std::vector<std::string>& defaulted_scenario_keys) {
-  h5::MaybeInjectFault("before-flush");
+  durable::MaybeInjectFault("before-flush");
   {
-    h5::Object root = h5::OpenFile(temp_.path(), /*writable=*/true, temp_.shown_as());
+    h5::Object root = h5::OpenFile(copy_->temp.path(), /*writable=*/true, copy_->temp.shown_as());
     WriteEvaluationGroup(root, ev, options, feasibility, defaulted_scenario_keys);
     h5::FlushFile(root);
     h5::CloseFile(root);
   }
   // A script that re-planned under the same name meanwhile: its design must not receive this
   // evaluation, and must not be replaced by the old one.
-  if (!(h5::IdentityOf(temp_.final_path()) == copied_)) {
-    throw FileError("'" + temp_.shown_as() +
+  if (!(durable::IdentityOf(copy_->temp.final_path()) == copy_->copied)) {
+    throw FileError("'" + copy_->temp.shown_as() +
                     "' changed while it was being evaluated; it is left "
                     "as it is now (evaluate it again)");
   }
-  temp_.Publish();
+  copy_->temp.Publish();
 }
 
 }  // namespace uavsec

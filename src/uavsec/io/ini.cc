@@ -6,13 +6,13 @@
 #include <set>
 #include <sstream>
 
+#include "uavsec/durable/files.h"
 #include "uavsec/error.h"
-#include "uavsec/io/hdf5_interface.h"
 
 namespace uavsec {
 
 std::vector<IniEntry> ReadIniFile(const std::string& path) {
-  std::istringstream in(h5::ReadTextFile(path, "file"));
+  std::istringstream in(durable::ReadTextFile(path, "file"));
   namespace po = boost::program_options;
   po::parsed_options parsed(nullptr);
   try {

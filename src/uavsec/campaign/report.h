@@ -2,7 +2,7 @@
 #define UAVSEC_CAMPAIGN_REPORT_H_
 
 #include "uavsec/campaign/compare.h"
-#include "uavsec/io/hdf5_interface.h"
+#include "uavsec/h5/hdf5_interface.h"
 
 namespace uavsec {
 

@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "uavsec/campaign/runner.h"
-#include "uavsec/io/hdf5_interface.h"
+#include "uavsec/h5/hdf5_interface.h"
 
 namespace uavsec {
 

@@ -6,9 +6,9 @@
 #include <string>
 #include <vector>
 
+#include "uavsec/h5/hdf5_interface.h"
 #include "uavsec/io/design_file.h"
 #include "uavsec/io/formats.h"
-#include "uavsec/io/hdf5_interface.h"
 #include "uavsec/model/design.h"
 
 namespace uavsec {
