@@ -12,6 +12,8 @@
 #include "uavsec/io/formats.h"
 #include "uavsec/io/hdf5_interface.h"
 #include "uavsec/io/job_file.h"
+#include "uavsec/model/truth.h"
+#include "uavsec/plan/algorithm.h"
 #include "uavsec/printable.h"
 
 namespace uavsec::cli {
@@ -132,8 +134,39 @@ struct JsonWriter {
   }
 };
 
+// The registries the Python analysis reads beside the formats: every algorithm and every truth
+// key, one object per line.
+std::string RegistriesJson() {
+  std::string out = ",\n\"algorithms\": [";
+  const char* separator = "\n";
+  for (const AlgorithmInfo& a : Algorithms()) {
+    std::vector<std::string> compared_with;
+    for (Algorithm b : a.compared_with) compared_with.push_back(AlgorithmName(b));
+    const ordered_json row = {
+        {"name", a.name},
+        {"description", a.description},
+        {"role", a.role == ComparisonRole::kReference ? "reference" : "benchmark"},
+        {"compared_with", compared_with},
+        {"in_default_campaign", a.in_default_campaign}};
+    out += separator + JsonText(row, -1);
+    separator = ",\n";
+  }
+  out += "\n],\n\"truth_keys\": [";
+  separator = "\n";
+  for (const TruthKey& k : kTruthKeys) {
+    const ordered_json row = {{"name", k.name},     {"unit", k.unit},
+                              {"min", k.min_value}, {"max", k.max_value},
+                              {"step", k.step},     {"description", k.description},
+                              {"absent", k.absent}, {"part", k.part}};
+    out += separator + JsonText(row, -1);
+    separator = ",\n";
+  }
+  return out + "\n]";
+}
+
 // Every file kind's objects with their full paths (what the Python reader reads,
-// analysis/uavsec_analysis/formats.json), one object per line so that diffs stay readable.
+// analysis/uavsec_analysis/formats.json), one object per line so that diffs stay readable, then
+// the registries (RegistriesJson).
 std::string FormatsJson() {
   std::string out =
       "{\"format_version\": " + std::to_string(format::kDeclaredFormatVersion) + ", \"files\": {";
@@ -157,7 +190,7 @@ std::string FormatsJson() {
     }
     out += "\n]";
   }
-  return out + "\n}}\n";
+  return out + "\n}" + RegistriesJson() + "}\n";
 }
 
 // A job file's contents, and each job of a merged file, as merge and compare check them

@@ -4,7 +4,6 @@ the summary table the figures read); no line holds jobs of different values of a
 every ok job of replication 0 appears exactly once. Files are checked as valid PNG/PDF; no pixel tests.
 """
 import os
-import re
 import shutil
 import subprocess
 import sys
@@ -486,9 +485,10 @@ def test_the_paper_model_has_its_own_place_on_every_truth_axis():
     assert figures._absent_x(None, "truth_se_k_db", [0.0, 10.0]) == (-2.5, "Rayleigh")
     assert figures._absent_x(None, "truth_se_m", [2.0, 4.0]) == (1.0, None)
     assert figures._absent_x(None, "truth_eve_radius_m", [25.0]) == (0.0, None)
-    with open(os.path.join(os.path.dirname(ANALYSIS), "include", "uavsec", "model", "truth.h")) as f:
-        header = f.read()
-    assert sorted(figures.TRUTH_FIGURE_KEYS) == sorted(set(re.findall(r'\{"(truth_\w+)"', header)))
+    # Every registered truth key (formats.json, from the registry) is drawn, with its unit.
+    assert list(figures.TRUTH_FIGURE_KEYS) == [k["name"] for k in reader.TRUTH_KEYS]
+    assert figures.TRUTH_FIGURE_KEYS["truth_su_k_db"][0] == "S-U Rician K-factor (dB)"
+    assert figures.TRUTH_FIGURE_KEYS["truth_se_m"][0] == "S-E Nakagami m"
 
 
 def test_truth_figure_of_a_product_sweep_holds_the_other_truth_keys_at_their_first_value(truth_product, raw):

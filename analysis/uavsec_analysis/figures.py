@@ -494,19 +494,25 @@ def plot_gains(campaign, out_dir, x, reference="P&T"):
 
 # ---- robustness (issue 14): true EE versus a truth key, with the bound EE and its failures ----
 
-# The truth keys the robustness figures draw, the axis text and how the paper's model (the key
-# absent, NaN in summary/) sits on the axis: at a value (0 m, the scenario's kappa), or at a
-# position of its own with a tick label ("LoS" right of the largest K: K -> +inf dB is LoS).
-# Every key of kTruthKeys (include/uavsec/model/truth.h): Rician K -> -inf dB is Rayleigh (left
-# of the smallest K), Nakagami m = 1 is Rayleigh.
-TRUTH_FIGURE_KEYS = {
-    "truth_su_k_db": ("S-U Rician K-factor (dB)", "LoS"),
-    "truth_ue_k_db": ("U-E Rician K-factor (dB)", "LoS"),
-    "truth_se_k_db": ("S-E Rician K-factor (dB)", "Rayleigh"),
+# How the robustness figures draw each truth key (reader.TRUTH_KEYS, the registry's): the axis
+# text and how the paper's model (the key absent, NaN in summary/) sits on the axis: at a value
+# (0 m, the scenario's kappa), or at a position of its own with a tick label ("LoS" right of the
+# largest K: K -> +inf dB is LoS). Rician K -> -inf dB is Rayleigh (left of the smallest K),
+# Nakagami m = 1 is Rayleigh. A key without its text here is a KeyError on import (a test checks
+# that every registered key has one).
+_TRUTH_AXES = {
+    "truth_su_k_db": ("S-U Rician K-factor", "LoS"),
+    "truth_ue_k_db": ("U-E Rician K-factor", "LoS"),
+    "truth_se_k_db": ("S-E Rician K-factor", "Rayleigh"),
     "truth_se_m": ("S-E Nakagami m", 1.0),
-    "truth_rsi_k_db": ("loop-interference Rician K-factor (dB)", "Rayleigh"),
+    "truth_rsi_k_db": ("loop-interference Rician K-factor", "Rayleigh"),
     "truth_kappa": ("S-E path-loss exponent of the world, truth_kappa", "kappa"),
-    "truth_eve_radius_m": ("radius of E's position uncertainty (m)", 0.0),
+    "truth_eve_radius_m": ("radius of E's position uncertainty", 0.0),
+}
+TRUTH_FIGURE_KEYS = {
+    k["name"]: (_TRUTH_AXES[k["name"]][0] + ("" if k["unit"] == "1" else f" ({k['unit']})"),
+                _TRUTH_AXES[k["name"]][1])
+    for k in reader.TRUTH_KEYS
 }
 
 

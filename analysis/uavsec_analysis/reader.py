@@ -18,6 +18,13 @@ import numpy as np
 with open(os.path.join(os.path.dirname(os.path.abspath(__file__)), "formats.json")) as _f:
     DECLARED = json.load(_f)
 
+# The registries, in the same file (generated with the formats, in registry order): every
+# algorithm {"name", "description", "role", "compared_with", "in_default_campaign"}
+# (src/uavsec/plan/algorithm.cc) and every truth key {"name", "unit", "min", "max", "step",
+# "description", "absent", "part"} (src/uavsec/model/truth.cc).
+ALGORITHMS = DECLARED["algorithms"]
+TRUTH_KEYS = DECLARED["truth_keys"]
+
 # The newest version of each format this reader understands (the declared one); every version
 # from 1 up to it reads.
 KNOWN_FORMATS = {fmt: DECLARED["format_version"] for fmt in DECLARED["files"]}

@@ -262,15 +262,19 @@ def acceleration_table(campaign):
     return "\n".join(lines)
 
 
+# The short name of each truth key (reader.TRUTH_KEYS) in a robustness table's rows.
+_TRUTH_ROW_NAMES = {"truth_su_k_db": "S-U K", "truth_ue_k_db": "U-E K", "truth_se_k_db": "S-E K",
+                    "truth_se_m": "S-E Nakagami m", "truth_rsi_k_db": "loop-interference K",
+                    "truth_kappa": "truth_kappa", "truth_eve_radius_m": "E radius"}
+
+
 def _truth_rows(campaign):
     """[(truth model label, {algorithm: truth_ee_data line}, index)] over each truth key's sweep of
     a robustness campaign (figures.truth_ee_data: the paper's model appears in each sweep)."""
     from . import figures  # the line data the robustness figures draw (needs matplotlib)
 
-    names = {"truth_su_k_db": ("S-U K", " dB"), "truth_ue_k_db": ("U-E K", " dB"),
-             "truth_se_k_db": ("S-E K", " dB"), "truth_se_m": ("S-E Nakagami m", ""),
-             "truth_rsi_k_db": ("loop-interference K", " dB"), "truth_kappa": ("truth_kappa", ""),
-             "truth_eve_radius_m": ("E radius", " m")}
+    names = {k["name"]: (_TRUTH_ROW_NAMES[k["name"]], "" if k["unit"] == "1" else " " + k["unit"])
+             for k in reader.TRUTH_KEYS}
     keys = figures.truth_figure_keys(campaign)
     if not keys:
         raise ValueError("the campaign sweeps no truth key (a robustness table needs one of "
@@ -311,7 +315,8 @@ def _truth_rows(campaign):
 
 def _robustness_algorithms(campaign):
     present = set(_values(campaign, "algorithm"))
-    return [a for a in ["P&T", "P&T-exact"] + _benchmarks(campaign) if a in present]
+    references = [a["name"] for a in campaign["algorithms"] if a["role"] == "reference"]
+    return [a for a in references + _benchmarks(campaign) if a in present]
 
 
 def _positions_below_bound(campaign, job_id):

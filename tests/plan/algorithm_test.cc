@@ -4,9 +4,12 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <map>
 #include <set>
 
+#include "support/run_cli.h"
 #include "uavsec/error.h"
+#include "uavsec/io/formats.h"
 #include "uavsec/plan/planner.h"
 
 namespace uavsec {
@@ -62,13 +65,14 @@ TEST(AlgorithmRegistry, RowsAreConsistent) {
     EXPECT_NE(AlgorithmNameList().find(a.name), std::string::npos) << a.name;
     EXPECT_FALSE(a.description.empty()) << a.name;
     EXPECT_GT(a.planning_ms_per_slot, 0.0) << a.name;
-    // An algorithm optimizes something, jams only if p_U may be positive, and a refinement
-    // refines exactly one design.
+    // An algorithm plans, optimizes something, jams only if p_U may be positive, and a
+    // refinement refines exactly one design.
+    EXPECT_NE(a.plan, nullptr) << a.name;
     EXPECT_TRUE(a.source_power_block || a.jamming_block || a.trajectory_block) << a.name;
     if (a.jamming_block) {
       EXPECT_TRUE(a.jams) << a.name;
     }
-    if (a.own_starts == OwnStarts::kRefinePrerequisites) {
+    if (a.plan == RefineExactly) {
       EXPECT_EQ(a.starts_from.size(), 1u);
     }
     EXPECT_EQ(a.role == ComparisonRole::kReference, !a.compared_with.empty()) << a.name;
@@ -86,6 +90,39 @@ TEST(AlgorithmRegistry, RowsAreConsistent) {
   EXPECT_EQ(DefaultCampaignAlgorithms(),
             (std::vector<Algorithm>{Algorithm::kPowerAndTrajectory, Algorithm::kNoJamming,
                                     Algorithm::kNoPowerControl, Algorithm::kPowerBestEffort}));
+}
+
+// The text between `open` and the next `close` after it in `text` ("" if there is none).
+std::string Between(const std::string& text, const std::string& open, const std::string& close) {
+  const size_t start = text.find(open);
+  if (start == std::string::npos) return "";
+  const size_t end = text.find(close, start + open.size());
+  return end == std::string::npos ? ""
+                                  : text.substr(start + open.size(), end - start - open.size());
+}
+
+// The lists of algorithm names written outside the registry follow it: the design format's
+// `algorithm` attribute, docs/cli.md's usage of `plan` and docs/campaigns.md's default list.
+TEST(AlgorithmRegistry, EveryWrittenListOfNamesIsTheRegistrys) {
+  std::string braced, quoted, defaults;
+  const std::vector<AlgorithmInfo>& all = Algorithms();
+  for (size_t i = 0; i < all.size(); ++i) {
+    braced += (i == 0 ? "" : ",") + all[i].name;
+    quoted += (i == 0 ? "" : i + 1 == all.size() ? " or " : ", ") + ("`" + all[i].name + "`");
+  }
+  for (Algorithm a : DefaultCampaignAlgorithms()) {
+    defaults += (defaults.empty() ? "" : " ") + AlgorithmName(a);
+  }
+  const format::FormatEntry* attribute = format::Find("uavsec-design", "algorithm", {});
+  ASSERT_NE(attribute, nullptr);
+  EXPECT_EQ(attribute->description, quoted) << "src/uavsec/io/formats.cc";
+  const std::string cli = testing::ReadWhole(testing::SourcePath("docs/cli.md"));
+  EXPECT_EQ(Between(Between(cli, "uavsec plan [", "\n"), "--algorithm {", "}"), braced)
+      << "docs/cli.md";
+  const std::string campaigns = testing::ReadWhole(testing::SourcePath("docs/campaigns.md"));
+  std::string listed = Between(campaigns, "\nalgorithms = ", "# default");
+  listed.erase(listed.find_last_not_of(' ') + 1);
+  EXPECT_EQ(listed, defaults) << "docs/campaigns.md";
 }
 
 TEST(AlgorithmRegistry, UnknownNamesListEveryAlgorithm) {
@@ -114,7 +151,7 @@ TEST(AlgorithmRegistry, PlanningOrderPutsPrerequisitesFirstAndKeepsTheRest) {
 TEST(AlgorithmRegistry, DesignsFollowTheBlocksOfTheirRow) {
   const Scenario s = MakeScenario({{"t_s", 60.0}});
   for (const AlgorithmInfo& a : Algorithms()) {
-    if (a.own_starts == OwnStarts::kRefinePrerequisites) continue;  // refines P&T (ExactPlanner)
+    if (a.plan == RefineExactly) continue;  // refines P&T (ExactPlanner)
     PlannerOptions o;
     o.start_from_benchmarks = false;
     const Design d = Plan(s, a.id, o).design;
@@ -139,6 +176,43 @@ TEST(AlgorithmRegistry, DesignsFollowTheBlocksOfTheirRow) {
     }
     if (a.trajectory_block) {
       EXPECT_NE(d.q_m, BestEffortTrajectory(s)) << a.name;
+    }
+  }
+}
+
+// Each row plans with its own starts (named as planner.h documents them, not as the code makes
+// them) and, with start_from_benchmarks, also from the designs of its starts_from.
+TEST(AlgorithmRegistry, EachRowPlansFromItsOwnStarts) {
+  const Scenario s = MakeScenario({{"t_s", 60.0}});
+  const std::map<Algorithm, std::vector<std::string>> own = {
+      {Algorithm::kPowerAndTrajectory,
+       {"straight-line", "straight-line-no-jamming-start", "loiter-at-source-no-jamming-start",
+        "best-effort-no-jamming-start", "best-effort"}},
+      {Algorithm::kNoJamming, {"straight-line", "loiter-at-source"}},
+      {Algorithm::kNoPowerControl, {"straight-line", "loiter-at-source"}},
+      {Algorithm::kPowerBestEffort, {"best-effort", "best-effort-no-jamming-start"}},
+      {Algorithm::kPowerAndTrajectoryExact, {"from-P&T"}},
+  };
+  for (const AlgorithmInfo& a : Algorithms()) {
+    for (bool from_benchmarks : {false, true}) {
+      PlannerOptions o;
+      o.start_from_benchmarks = from_benchmarks;
+      o.max_iterations = 1;
+      const PlanResult plan = Plan(s, a.id, o);
+      std::vector<std::string> names;
+      for (const StartRecord& r : plan.summary.starts) names.push_back(r.name);
+      std::vector<std::string> expected = own.at(a.id);
+      if (a.plan == RefineExactly) {
+        // The refinement lists the starts of the P&T plan it refines first.
+        std::vector<std::string> pt;
+        for (const StartRecord& r : Plan(s, Algorithm::kPowerAndTrajectory, o).summary.starts) {
+          pt.push_back(r.name);
+        }
+        expected.insert(expected.begin(), pt.begin(), pt.end());
+      } else if (from_benchmarks) {
+        for (Algorithm b : a.starts_from) expected.push_back("from-" + AlgorithmName(b));
+      }
+      EXPECT_EQ(names, expected) << a.name << (from_benchmarks ? " from benchmarks" : "");
     }
   }
 }

@@ -5,9 +5,15 @@
 // stays its path-loss gain), its Laplace transform E[exp(-x G)] for the references
 // (fading_reference.h), the exact ergodic rate where a closed form exists (templated, so Ceres
 // Jets flow through it; plan/exact_rates.h supplies the Jet derivative of e^x E1(x)), and the
-// sampling transform from Philox words. Each model names the words one draw consumes, in order;
-// which words of a Philox output feed which link is sample/random.h's PaperDraws.
+// sampling transform from Philox words, scalar (Gain) and over a batch of draws (BatchGains, what
+// the vectorized truth kernel calls: the same operations in the same order, so both give the
+// same bits). Each model names the words one draw consumes, in order; which words of a Philox
+// output feed which link is sample/random.h's PaperDraws and TruthDraws.
+//
+// Adding a model: a struct here with Words, MeanGain, Gain, BatchGains and LogLaplace, an
+// alternative of Model, its Validate and Describe cases (fading.cc), and its tests.
 
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -31,6 +37,18 @@ inline Real ExponentialFromWord(std::uint32_t word) {
   return -std::log(UniformFromWord<Real>(word));
 }
 
+// Whether x is finite, told by its exponent bits: the batch transforms are compiled with
+// -ffast-math (sample/truth_kernel.cc), under which std::isinf folds to false.
+inline bool IsFiniteBits(double x) {
+  constexpr std::uint64_t kExponent = 0x7ff0000000000000ull;
+  return (std::bit_cast<std::uint64_t>(x) & kExponent) != kExponent;
+}
+
+// BatchGains(word, gain) of every model: gain[j] for the draws j in [0, kBatch), word(i) pointing
+// to word i of each draw (word(i)[j]). Forced inline, so that each instruction-set build of the
+// truth kernel compiles the loops for its own vector width.
+#define UAVSEC_BATCH_GAINS [[gnu::always_inline]] inline
+
 // e^x E1(x) for T = double; plan/exact_rates.h specializes it for Ceres Jets.
 template <typename T>
 struct ScaledExpint1Of {
@@ -45,6 +63,10 @@ struct LineOfSight {
   template <typename Real, typename WordAt>
   static Real Gain(const WordAt& /*word*/) {
     return Real(1);
+  }
+  template <int kBatch, typename BatchWordAt>
+  UAVSEC_BATCH_GAINS static void BatchGains(const BatchWordAt& /*word*/, double* __restrict gain) {
+    for (int j = 0; j < kBatch; ++j) gain[j] = 1.0;
   }
   // ln E[exp(-x G)] = -x.
   static long double LogLaplace(long double x) { return -x; }
@@ -66,10 +88,15 @@ struct Rayleigh {
   static Real Gain(const WordAt& word) {
     return GainFromWord<Real>(word(kExponential));
   }
-  // The same from the one word itself (what the vectorized kernel calls).
+  // The same from the one word itself (what the vectorized kernels call).
   template <typename Real>
   static Real GainFromWord(std::uint32_t exponential_word) {
     return ExponentialFromWord<Real>(exponential_word);
+  }
+  template <int kBatch, typename BatchWordAt>
+  UAVSEC_BATCH_GAINS static void BatchGains(const BatchWordAt& word, double* __restrict gain) {
+    const std::uint32_t* __restrict w = word(kExponential);
+    for (int j = 0; j < kBatch; ++j) gain[j] = GainFromWord<double>(w[j]);
   }
   // ln E[exp(-x G)] = -ln(1 + x).
   static long double LogLaplace(long double x) { return -std::log1p(x); }
@@ -143,6 +170,14 @@ struct Rician {
     if (std::isinf(k)) return Real(1);
     return Finite<Real>()(word(kScatterPower), word(kScatterPhase));
   }
+  template <int kBatch, typename BatchWordAt>
+  UAVSEC_BATCH_GAINS void BatchGains(const BatchWordAt& word, double* __restrict gain) const {
+    if (!IsFiniteBits(k)) return LineOfSight::BatchGains<kBatch>(word, gain);
+    const std::uint32_t* __restrict power = word(kScatterPower);
+    const std::uint32_t* __restrict phase = word(kScatterPhase);
+    const FiniteTransform<double> f = Finite<double>();
+    for (int j = 0; j < kBatch; ++j) gain[j] = f(power[j], phase[j]);
+  }
   // ln E[exp(-x G)] = ln((k+1)/(k+1+x)) - k x/(k+1+x).
   long double LogLaplace(long double x) const {
     if (std::isinf(k)) return -x;
@@ -181,6 +216,28 @@ struct Nakagami {
     if (HalfInteger()) sum += HalfGain<Real>(word(HalfExponentialWord()), word(HalfPhaseWord()));
     return sum / static_cast<Real>(m);
   }
+  template <int kBatch, typename BatchWordAt>
+  UAVSEC_BATCH_GAINS void BatchGains(const BatchWordAt& word, double* __restrict gain) const {
+    const int exponentials = Exponentials();
+    if (exponentials > 0) {
+      const std::uint32_t* __restrict w0 = word(0);
+      for (int j = 0; j < kBatch; ++j) gain[j] = UniformFromWord<double>(w0[j]);
+      for (int i = 1; i < exponentials; ++i) {
+        const std::uint32_t* __restrict wi = word(i);
+        for (int j = 0; j < kBatch; ++j) gain[j] *= UniformFromWord<double>(wi[j]);
+      }
+      for (int j = 0; j < kBatch; ++j) gain[j] = -std::log(gain[j]);
+    } else {
+      for (int j = 0; j < kBatch; ++j) gain[j] = 0.0;
+    }
+    if (HalfInteger()) {
+      const std::uint32_t* __restrict exponential = word(HalfExponentialWord());
+      const std::uint32_t* __restrict phase = word(HalfPhaseWord());
+      for (int j = 0; j < kBatch; ++j) gain[j] += HalfGain<double>(exponential[j], phase[j]);
+    }
+    const double m_value = m;
+    for (int j = 0; j < kBatch; ++j) gain[j] /= m_value;
+  }
   // ln E[exp(-x G)] = -m ln(1 + x/m).
   long double LogLaplace(long double x) const {
     return -static_cast<long double>(m) * std::log1p(x / static_cast<long double>(m));
@@ -203,12 +260,15 @@ inline int Words(const Model& model) {
   return std::visit([](const auto& f) { return f.Words(); }, model);
 }
 
-// One draw of G from words word(0), ..., word(Words(model) - 1) (scalar).
+// One draw of G from words word(0), ..., word(Words(model) - 1) (scalar; the truth kernel
+// visits the model's BatchGains instead).
 template <typename WordAt>
 double Gain(const Model& model, const WordAt& word) {
   return std::visit([&](const auto& f) { return f.template Gain<double>(word); }, model);
 }
 
 }  // namespace uavsec::fading
+
+#undef UAVSEC_BATCH_GAINS
 
 #endif  // UAVSEC_MODEL_FADING_H_

@@ -17,6 +17,28 @@
 
 namespace uavsec {
 
+// Truth key values as given (dB, m, ...), keyed by name; only the keys that were given.
+using TruthValues = std::map<std::string, double, std::less<>>;
+
+// A resolved truth model.
+struct Truth {
+  // The keys that differ from the paper's model (truth_eve_radius_m = 0 and truth_kappa = the
+  // scenario's kappa are the paper's and are dropped): what the evaluation group records.
+  TruthValues values;
+  fading::Model source_uav = fading::LineOfSight{};
+  fading::Model uav_eve = fading::LineOfSight{};
+  fading::Model source_eve = fading::Rayleigh{};
+  fading::Model rsi = fading::Rayleigh{};
+  double kappa = 2.0;  // the world's S-E path-loss exponent
+  double eve_radius_m = 0.0;
+
+  // No key changes the paper's model: the evaluation takes the paper's path, bit for bit.
+  bool IsPaper() const { return values.empty(); }
+  // "paper" or, e.g., "S-U Rician K = 10 dB; S-E Nakagami m = 2; kappa = 2.5": each recorded
+  // key's TruthKey::describe, in kTruthKeys order.
+  std::string Describe() const;
+};
+
 // One truth key, as it appears on the command line (`uavsec evaluate --KEY VALUE`) and in the
 // evaluation group (an attribute of the same name). Values lie in [min_value, max_value] and, if
 // step > 0, are whole multiples of it.
@@ -28,32 +50,22 @@ struct TruthKey {
   double step;  // 0: any value in the range
   std::string_view description;
   std::string_view absent;  // the paper's model, used when the key is not given
+  // The part of the model the key sets; a truth model gives at most one key per part.
+  std::string_view part;
+  // The value that is the paper's model for scenario `s` (the key is then dropped, as if
+  // absent), or nullopt when only the key's absence is.
+  std::optional<double> (*paper_value)(const Scenario& s);
+  // Sets the key's part of `truth` to `value` (in range, not the paper value) for scenario `s`;
+  // InputError for a value the scenario rules out.
+  void (*apply)(double value, const Scenario& s, Truth* truth);
+  // The key's part of a truth model that records it, for Truth::Describe: "kappa = 2.5".
+  std::string (*describe)(const Truth& truth);
 };
 
-// Rician K-factors in dB over [-50, 50]: -50 dB is Rayleigh to 1e-5 in the mean of any rate and
-// +50 dB is LoS to about 1e-5 (the fading_reference tests check both limits). Nakagami m up to 20
-// keeps a draw at most 21 Philox words (sample/random.h: TruthDraws::kMaxBlocks).
-inline constexpr std::array<TruthKey, 7> kTruthKeys{{
-    {"truth_su_k_db", "dB", -50.0, 50.0, 0.0,
-     "Rician K-factor of the S-U link (mean power gain = the LoS gain)", "LoS"},
-    {"truth_ue_k_db", "dB", -50.0, 50.0, 0.0,
-     "Rician K-factor of the U-E jamming link (mean power gain = the LoS gain)", "LoS"},
-    {"truth_se_k_db", "dB", -50.0, 50.0, 0.0,
-     "Rician K-factor of the S-E link (not with truth_se_m)", "Rayleigh"},
-    {"truth_se_m", "1", 0.5, 20.0, 0.5,
-     "Nakagami-m of the S-E link, a multiple of 0.5 (not with truth_se_k_db)", "Rayleigh (m = 1)"},
-    {"truth_rsi_k_db", "dB", -50.0, 50.0, 0.0, "Rician K-factor of the loop interference",
-     "Rayleigh"},
-    {"truth_kappa", "1", 2.0, 6.0, 0.0, "S-E path-loss exponent of the world",
-     "the scenario's kappa"},
-    {"truth_eve_radius_m", "m", 0.0, 1e4, 0.0,
-     "E's true position: uniform in a disc of this radius around eve_x_m, eve_y_m, drawn once "
-     "per flight (at most |wE| - 1 m; --eve-positions draws)",
-     "0: known"},
-}};
-
-// Truth key values as given (dB, m, ...), keyed by name; only the keys that were given.
-using TruthValues = std::map<std::string, double, std::less<>>;
+// The truth keys (truth.cc). Adding one is a row there, the Truth member it sets and its use in
+// the evaluation (sample/), plus its tests; flags, attributes, sweeps, merge and the docs'
+// generated lists follow the row.
+extern const std::array<TruthKey, 7> kTruthKeys;
 
 bool IsTruthKey(std::string_view name);
 const TruthKey& FindTruthKey(std::string_view name);  // InputError for an unknown name
@@ -78,27 +90,10 @@ std::string_view SweepKeyUnit(std::string_view key);
 // Checks one value: InputError "truth key 'NAME' = VALUE is out of range: must be in [...]".
 void CheckTruthValue(std::string_view name, double value);
 
-// A resolved truth model.
-struct Truth {
-  // The keys that differ from the paper's model (truth_eve_radius_m = 0 and truth_kappa = the
-  // scenario's kappa are the paper's and are dropped): what the evaluation group records.
-  TruthValues values;
-  fading::Model source_uav = fading::LineOfSight{};
-  fading::Model uav_eve = fading::LineOfSight{};
-  fading::Model source_eve = fading::Rayleigh{};
-  fading::Model rsi = fading::Rayleigh{};
-  double kappa = 2.0;  // the world's S-E path-loss exponent
-  double eve_radius_m = 0.0;
-
-  // No key changes the paper's model: the evaluation takes the paper's path, bit for bit.
-  bool IsPaper() const { return values.empty(); }
-  // "paper" or, e.g., "S-U Rician K = 10 dB; S-E Nakagami m = 2; kappa = 2.5".
-  std::string Describe() const;
-};
-
-// Validates `values` (every key known and in its range, at most one of truth_se_k_db and
-// truth_se_m, the disc of truth_eve_radius_m at least 1 m from the source) against `s` and
-// resolves them. Throws InputError with a one-line message naming the key and its range.
+// Validates `values` (every key known and in its range, at most one key per part, e.g. not both
+// truth_se_k_db and truth_se_m, the disc of truth_eve_radius_m at least 1 m from the source)
+// against `s` and resolves them: every key at its paper value is dropped, every other one
+// applied. Throws InputError with a one-line message naming the key and its range.
 Truth MakeTruth(const TruthValues& values, const Scenario& s);
 
 // The scenario of the world for E at `eve_m`: `s` with the truth's kappa and that position (the

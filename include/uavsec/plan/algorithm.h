@@ -16,39 +16,37 @@ enum class Algorithm {
   kPowerAndTrajectoryExact,
 };
 
-// The initial designs an algorithm builds itself (PlannerOptions says which paths).
-enum class OwnStarts {
-  kMeanPowerPaths,       // PlannerOptions::starts with the mean powers (NJ/T, NP/T)
-  kPowerAndTrajectory,   // PlannerOptions::pt_own_starts (P&T)
-  kBestEffort,           // the best-effort path with mean and with zero jamming (P/BET)
-  kRefinePrerequisites,  // none: it refines the design of its prerequisite (P&T-exact)
-};
-
 // What an algorithm is in a comparison: a reference is compared against `compared_with`.
 enum class ComparisonRole { kReference, kBenchmark };
 
-// One row of the algorithm registry. Adding an algorithm is one row here plus its code.
+struct PlanRequest;  // planner.h
+struct PlanResult;   // planner.h
+
+// One row of the algorithm registry. Adding an algorithm is one row in algorithm.cc (and its
+// enumerator above) plus its planning function if none of planner.h's fits, and its tests;
+// the planner, help texts, campaigns, comparisons and the generated name lists follow the row.
 struct AlgorithmInfo {
   Algorithm id;
   std::string name;         // as on the command line and in every file
   std::string description;  // one line, for help texts
-  // The blocks BCD runs: source power by (10), jamming power by (14) (SCA), trajectory (SCA,
-  // Dinkelbach); `jams` is whether p_U may be positive at all (NJ/T: p_U = 0 throughout).
-  bool source_power_block;
-  bool jamming_block;
-  bool trajectory_block;
-  bool jams;
-  bool exact_objective;  // BCD on the exact ergodic EE instead of the bound EE (9)
-  OwnStarts own_starts;
+  // The blocks BCD runs (the paper's Algorithm 1): source power by (10), jamming power by (14)
+  // (SCA), trajectory (SCA, Dinkelbach); `jams` is whether p_U may be positive at all (NJ/T:
+  // p_U = 0 throughout).
+  bool source_power_block = false;
+  bool jamming_block = false;
+  bool trajectory_block = false;
+  bool jams = true;
+  // Plans the algorithm (planner.h): the registry's one dispatch.
+  PlanResult (*plan)(const PlanRequest& request) = nullptr;
   // Algorithms whose designs (for the same scenario and planner options) this one starts from:
   // planned first, once, and passed to Plan() (PlannedDesigns).
-  std::vector<Algorithm> starts_from;
-  ComparisonRole role;
-  std::vector<Algorithm> compared_with;  // a reference's benchmarks in `campaign compare`
-  bool in_default_campaign;              // run by campaigns that name no algorithms
+  std::vector<Algorithm> starts_from = {};
+  ComparisonRole role = ComparisonRole::kBenchmark;
+  std::vector<Algorithm> compared_with = {};  // a reference's benchmarks in `campaign compare`
+  bool in_default_campaign = false;           // run by campaigns that name no algorithms
   // Planning cost of its own BCD (prerequisites not included), ms per slot on one core of this
   // machine kind (bench/plan_bench --designs): dry-run estimates only.
-  double planning_ms_per_slot;
+  double planning_ms_per_slot = 0.0;
 };
 
 // The registry, in the order of help texts and default campaigns.

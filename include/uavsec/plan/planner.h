@@ -149,6 +149,31 @@ struct PlanResult {
 // Plans already made for one scenario with one set of planner options, by algorithm.
 using PlannedDesigns = std::map<Algorithm, PlanResult>;
 
+// What an algorithm's planning function (AlgorithmInfo::plan) is given.
+struct PlanRequest {
+  const Scenario& scenario;
+  const AlgorithmInfo& algorithm;
+  const PlannerOptions& options;  // valid
+  // Plans of the same scenario with the same options: the designs of algorithm.starts_from that
+  // are there are taken from it, the others planned.
+  const PlannedDesigns& planned;
+};
+
+// The planning functions of the registry's rows (Algorithms()), each for its kind of algorithm:
+// BCD over the row's blocks from every start, the best final bound EE kept, the starts being the
+// algorithm's own and (PlannerOptions::start_from_benchmarks) the designs of its starts_from.
+// P&T's own starts: PlannerOptions::pt_own_starts (the straight line with mean and with zero
+// jamming at the minimum flight time).
+PlanResult PlanFromPowerAndTrajectoryStarts(const PlanRequest& r);
+// NJ/T's and NP/T's: PlannerOptions::starts at the mean powers (the straight line at the
+// minimum flight time).
+PlanResult PlanFromMeanPowerStarts(const PlanRequest& r);
+// P/BET's: the best-effort path with mean and with zero jamming.
+PlanResult PlanFromBestEffortPath(const PlanRequest& r);
+// P&T-exact's: BCD on the exact ergodic EE (RefineExact) from the design of its one starts_from;
+// the refined plan lists that plan's starts first and converges only if that plan did.
+PlanResult RefineExactly(const PlanRequest& r);
+
 // Plans with every start and keeps the best. The designs the algorithm starts from
 // (AlgorithmInfo::starts_from) are taken from `planned`, which must hold plans of the same
 // scenario with the same options (progress and the testing hook aside); those missing are

@@ -174,18 +174,18 @@ void CheckEvaluatedAsCampaign(const h5::Object& job, const h5::Object& g, const 
   }
   CheckEvaluationSettings(g, where, identity);
   // The truth keys the job gives at its root (none outside campaigns with truth models),
-  // resolved as MakeTruth does (truth_eve_radius_m = 0 and truth_kappa = the scenario's kappa
-  // are the paper's), are those its evaluation records.
+  // resolved as the runner resolves them (MakeTruth), are those its evaluation records.
+  TruthValues given;
   for (const TruthKey& k : kTruthKeys) {
     const std::string name(k.name);
-    const bool given = h5::HasAttribute(job, name);
-    const double value = given ? h5::ReadDoubleAttribute(job, name) : 0.0;
-    const bool paper_value =
-        given && ((name == "truth_eve_radius_m" && value == 0.0) ||
-                  (name == "truth_kappa" && value == h5::ReadDoubleAttribute(job, "kappa")));
-    const bool expected = given && !paper_value;
+    if (h5::HasAttribute(job, name)) given.emplace(name, h5::ReadDoubleAttribute(job, name));
+  }
+  const TruthValues expected = MakeTruth(given, ReadScenarioAttributes(job)).values;
+  for (const TruthKey& k : kTruthKeys) {
+    const std::string name(k.name);
     const bool recorded = h5::HasAttribute(g, name);
-    if (recorded != expected || (recorded && h5::ReadDoubleAttribute(g, name) != value)) {
+    if (recorded != expected.contains(name) ||
+        (recorded && h5::ReadDoubleAttribute(g, name) != expected.at(name))) {
       throw FileError(where +
                       " was evaluated under another truth model than its campaign's "
                       "(re-evaluated by hand?): " +

@@ -4,6 +4,7 @@
 #include <cctype>
 #include <cmath>
 #include <cstdlib>
+#include <iterator>
 #include <sstream>
 
 #include "uavsec/error.h"
@@ -18,7 +19,115 @@ std::string Number(double x) {
   return out.str();
 }
 
+// The apply of a key that makes one link Rician with K in dB, and the describe of a key that sets
+// one link's fading model (after the link's name).
+template <fading::Model Truth::*kLink>
+void ApplyRicianDb(double k_db, const Scenario& /*s*/, Truth* t) {
+  t->*kLink = fading::Rician::FromDb(k_db);
+}
+template <fading::Model Truth::*kLink>
+std::string DescribeLink(const char* link, const Truth& t) {
+  return std::string(link) + " " + fading::Describe(t.*kLink);
+}
+
+std::optional<double> NoPaperValue(const Scenario& /*s*/) { return std::nullopt; }
+
 }  // namespace
+
+// Rician K-factors in dB over [-50, 50]: -50 dB is Rayleigh to 1e-5 in the mean of any rate and
+// +50 dB is LoS to about 1e-5 (the fading_reference tests check both limits). Nakagami m up to 20
+// keeps a draw at most 21 Philox words (sample/random.h: TruthDraws::kMaxBlocks).
+const std::array<TruthKey, 7> kTruthKeys{{
+    {.name = "truth_su_k_db",
+     .unit = "dB",
+     .min_value = -50.0,
+     .max_value = 50.0,
+     .step = 0.0,
+     .description = "Rician K-factor of the S-U link (mean power gain = the LoS gain)",
+     .absent = "LoS",
+     .part = "S-U fading",
+     .paper_value = NoPaperValue,
+     .apply = ApplyRicianDb<&Truth::source_uav>,
+     .describe = [](const Truth& t) { return DescribeLink<&Truth::source_uav>("S-U", t); }},
+    {.name = "truth_ue_k_db",
+     .unit = "dB",
+     .min_value = -50.0,
+     .max_value = 50.0,
+     .step = 0.0,
+     .description = "Rician K-factor of the U-E jamming link (mean power gain = the LoS gain)",
+     .absent = "LoS",
+     .part = "U-E fading",
+     .paper_value = NoPaperValue,
+     .apply = ApplyRicianDb<&Truth::uav_eve>,
+     .describe = [](const Truth& t) { return DescribeLink<&Truth::uav_eve>("U-E", t); }},
+    {.name = "truth_se_k_db",
+     .unit = "dB",
+     .min_value = -50.0,
+     .max_value = 50.0,
+     .step = 0.0,
+     .description = "Rician K-factor of the S-E link (not with truth_se_m)",
+     .absent = "Rayleigh",
+     .part = "S-E fading",
+     .paper_value = NoPaperValue,
+     .apply = ApplyRicianDb<&Truth::source_eve>,
+     .describe = [](const Truth& t) { return DescribeLink<&Truth::source_eve>("S-E", t); }},
+    {.name = "truth_se_m",
+     .unit = "1",
+     .min_value = 0.5,
+     .max_value = 20.0,
+     .step = 0.5,
+     .description = "Nakagami-m of the S-E link, a multiple of 0.5 (not with truth_se_k_db)",
+     .absent = "Rayleigh (m = 1)",
+     .part = "S-E fading",
+     .paper_value = NoPaperValue,
+     .apply = [](double m, const Scenario&, Truth* t) { t->source_eve = fading::Nakagami{m}; },
+     .describe = [](const Truth& t) { return DescribeLink<&Truth::source_eve>("S-E", t); }},
+    {.name = "truth_rsi_k_db",
+     .unit = "dB",
+     .min_value = -50.0,
+     .max_value = 50.0,
+     .step = 0.0,
+     .description = "Rician K-factor of the loop interference",
+     .absent = "Rayleigh",
+     .part = "RSI fading",
+     .paper_value = NoPaperValue,
+     .apply = ApplyRicianDb<&Truth::rsi>,
+     .describe = [](const Truth& t) { return DescribeLink<&Truth::rsi>("RSI", t); }},
+    {.name = "truth_kappa",
+     .unit = "1",
+     .min_value = 2.0,
+     .max_value = 6.0,
+     .step = 0.0,
+     .description = "S-E path-loss exponent of the world",
+     .absent = "the scenario's kappa",
+     .part = "S-E path loss",
+     .paper_value = [](const Scenario& s) -> std::optional<double> { return s.kappa; },
+     .apply = [](double kappa, const Scenario&, Truth* t) { t->kappa = kappa; },
+     .describe = [](const Truth& t) { return "kappa = " + Number(t.kappa); }},
+    {.name = "truth_eve_radius_m",
+     .unit = "m",
+     .min_value = 0.0,
+     .max_value = 1e4,
+     .step = 0.0,
+     .description = "E's true position: uniform in a disc of this radius around eve_x_m, "
+                    "eve_y_m, drawn once per flight (at most |wE| - 1 m; --eve-positions draws)",
+     .absent = "0: known",
+     .part = "E's position",
+     .paper_value = [](const Scenario&) -> std::optional<double> { return 0.0; },
+     .apply =
+         [](double radius_m, const Scenario& s, Truth* t) {
+           // rho0 is the gain at 1 m (scenario.cc): every position of the disc must be that far
+           // from S.
+           const double limit_m = s.eve_m.norm() - 1.0;
+           if (!(radius_m <= limit_m)) {
+             throw InputError("truth key 'truth_eve_radius_m' = " + Number(radius_m) +
+                              " is out of range: must be in [0, |wE| - 1 m = " + Number(limit_m) +
+                              "] (E must stay at least 1 m from the source)");
+           }
+           t->eve_radius_m = radius_m;
+         },
+     .describe = [](const Truth& t) { return "E within " + Number(t.eve_radius_m) + " m"; }},
+}};
 
 bool IsTruthKey(std::string_view name) {
   for (const TruthKey& k : kTruthKeys) {
@@ -104,53 +213,29 @@ void CheckTruthValue(std::string_view name, double value) {
 std::string Truth::Describe() const {
   if (IsPaper()) return "paper";
   std::string out;
-  const auto add = [&](const std::string& part) {
-    if (!out.empty()) out += "; ";
-    out += part;
-  };
-  const auto link = [&](const char* name, const fading::Model& m, const char* key) {
-    if (values.contains(key)) add(std::string(name) + " " + fading::Describe(m));
-  };
-  link("S-U", source_uav, "truth_su_k_db");
-  link("U-E", uav_eve, "truth_ue_k_db");
-  link("S-E", source_eve, "truth_se_k_db");
-  link("S-E", source_eve, "truth_se_m");
-  link("RSI", rsi, "truth_rsi_k_db");
-  if (values.contains("truth_kappa")) add("kappa = " + Number(kappa));
-  if (values.contains("truth_eve_radius_m")) add("E within " + Number(eve_radius_m) + " m");
+  for (const TruthKey& key : kTruthKeys) {
+    if (values.contains(key.name)) out += (out.empty() ? "" : "; ") + key.describe(*this);
+  }
   return out;
 }
 
 Truth MakeTruth(const TruthValues& given, const Scenario& s) {
   for (const auto& [name, value] : given) CheckTruthValue(name, value);
-  if (given.contains("truth_se_k_db") && given.contains("truth_se_m")) {
-    throw InputError(
-        "truth keys 'truth_se_k_db' and 'truth_se_m' both model the S-E fading: give "
-        "at most one");
+  for (auto a = given.begin(); a != given.end(); ++a) {
+    for (auto b = std::next(a); b != given.end(); ++b) {
+      const std::string_view part = FindTruthKey(a->first).part;
+      if (FindTruthKey(b->first).part == part) {
+        throw InputError("truth keys '" + a->first + "' and '" + b->first + "' both model the " +
+                         std::string(part) + ": give at most one");
+      }
+    }
   }
   Truth t;
   t.kappa = s.kappa;
   for (const auto& [name, value] : given) {
-    if (name == "truth_su_k_db") t.source_uav = fading::Rician::FromDb(value);
-    if (name == "truth_ue_k_db") t.uav_eve = fading::Rician::FromDb(value);
-    if (name == "truth_se_k_db") t.source_eve = fading::Rician::FromDb(value);
-    if (name == "truth_se_m") t.source_eve = fading::Nakagami{value};
-    if (name == "truth_rsi_k_db") t.rsi = fading::Rician::FromDb(value);
-    if (name == "truth_kappa") {
-      if (value == s.kappa) continue;  // the paper's own exponent
-      t.kappa = value;
-    }
-    if (name == "truth_eve_radius_m") {
-      if (value == 0.0) continue;  // E's position known
-      // rho0 is the gain at 1 m (scenario.cc): every position of the disc must be that far from S.
-      const double limit_m = s.eve_m.norm() - 1.0;
-      if (!(value <= limit_m)) {
-        throw InputError("truth key 'truth_eve_radius_m' = " + Number(value) +
-                         " is out of range: must be in [0, |wE| - 1 m = " + Number(limit_m) +
-                         "] (E must stay at least 1 m from the source)");
-      }
-      t.eve_radius_m = value;
-    }
+    const TruthKey& key = FindTruthKey(name);
+    if (key.paper_value(s) == value) continue;  // the paper's model, as if absent
+    key.apply(value, s, &t);
     t.values.emplace(name, value);
   }
   return t;

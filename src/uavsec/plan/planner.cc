@@ -393,108 +393,56 @@ PlanResult PrerequisitePlan(const Scenario& s, Algorithm p, const PlannerOptions
   return Plan(s, p, inner, planned);
 }
 
-PlanResult RefineFrom(const Scenario& s, const PlanResult& start, const PlannerOptions& options,
-                      std::chrono::steady_clock::time_point t0) {
-  PlanResult out = RefineExact(s, start.design, options);
-  // The refinement inherits how its start was made: the start plan's starts are listed first,
-  // the refinement's kind is that of the start that won, and a start plan that did not converge
-  // makes the refinement not converged either.
-  PlanSummary& r = out.summary;
-  StartRecord refined = r.starts.back();
-  refined.kind = start.summary.Winner().kind;
-  r.starts = start.summary.starts;
-  r.starts.push_back(refined);
-  if (start.summary.termination != Termination::kConverged &&
-      r.termination != Termination::kFailed) {
-    r.termination = start.summary.termination;
-    r.termination_message = "its P&T start ended " + TerminationName(r.termination) + " (" +
-                            start.summary.termination_message + "); the refinement " +
-                            r.termination_message;
-    r.starts.back().termination = r.termination;
-    r.starts.back().termination_message = r.termination_message;
-    r.converged = false;
+// The plans of `r.algorithm.starts_from`, in its order.
+std::vector<PlanResult> PrerequisitePlans(const PlanRequest& r) {
+  std::vector<PlanResult> out;
+  for (Algorithm p : r.algorithm.starts_from) {
+    out.push_back(PrerequisitePlan(r.scenario, p, r.options, r.planned));
   }
-  out.summary.jamming_sca_iterations += start.summary.jamming_sca_iterations;
-  out.summary.dinkelbach_iterations += start.summary.dinkelbach_iterations;
-  out.summary.ceres_iterations += start.summary.ceres_iterations;
-  out.summary.solve_time_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;
 }
 
-PlanResult PlanUnchecked(const Scenario& s, Algorithm id, const PlannerOptions& options,
-                         const PlannedDesigns& planned) {
-  std::string error;
-  if (!options.IsValid(&error)) throw InputError("planner options: " + error);
-  const AlgorithmInfo& algorithm = Info(id);
-  const bool refines = algorithm.own_starts == OwnStarts::kRefinePrerequisites;
-  if (refines && algorithm.starts_from.size() != 1) {
-    throw std::logic_error(algorithm.name + ": a refinement needs exactly one prerequisite");
+// Their solve times as they recorded them: a plan's solve time is its own planning plus this,
+// the time to plan it alone, however many of them were planned already.
+double SolveTimeS(const std::vector<PlanResult>& plans) {
+  double total_s = 0.0;
+  for (const PlanResult& p : plans) total_s += p.summary.solve_time_s;
+  return total_s;
+}
+
+struct Start {
+  Design design;
+  std::string name;
+  StartKind kind;
+};
+
+// Adds the start of path `q` at the algorithm's initial powers. From mean jamming the source step
+// can silence every slot when the RSI is strong (LIL -70 dBm), and BCD cannot leave that state;
+// from zero jamming (mean source power) it can.
+void AddOwnStart(const PlanRequest& r, const Trajectory& q, const std::string& name,
+                 bool mean_jamming, std::vector<Start>* starts) {
+  starts->push_back({StartFromTrajectory(r.scenario, r.algorithm, q), name, StartKind::kOwn});
+  if (!mean_jamming) {
+    starts->back().name += "-no-jamming-start";
+    starts->back().design.p_u_w.setZero();
   }
-  // The designs it starts from, first: its solve time is its own planning plus theirs as they
-  // recorded it, the time to plan it alone, however many of them were planned already.
-  std::vector<PlanResult> prerequisites;
-  if (refines || options.start_from_benchmarks) {
-    for (Algorithm p : algorithm.starts_from) {
-      prerequisites.push_back(PrerequisitePlan(s, p, options, planned));
-    }
-  }
-  double prerequisites_s = 0.0;
-  for (const PlanResult& p : prerequisites) prerequisites_s += p.summary.solve_time_s;
+}
+
+// BCD from each of `starts` and, with PlannerOptions::start_from_benchmarks, from the designs of
+// the algorithm's starts_from; keeps the best final EE among the starts that did not fail.
+PlanResult PlanFromStarts(const PlanRequest& r, std::vector<Start> starts) {
+  const std::vector<PlanResult> prerequisites =
+      r.options.start_from_benchmarks ? PrerequisitePlans(r) : std::vector<PlanResult>{};
   const auto t0 = std::chrono::steady_clock::now();
-  if (refines) {
-    PlanResult out = RefineFrom(s, prerequisites.front(), options, t0);
-    out.summary.solve_time_s += prerequisites_s;
-    return out;
-  }
-  struct Start {
-    Design design;
-    std::string name;
-    StartKind kind;
-  };
-  std::vector<Start> starts;
-  // From mean jamming the source step can silence every slot when the RSI is strong (LIL
-  // -70 dBm), and BCD cannot leave that state; from zero jamming (mean source power) it can.
-  auto add = [&](const Trajectory& q, const std::string& name, bool mean_jamming) {
-    starts.push_back({StartFromTrajectory(s, algorithm, q), name, StartKind::kOwn});
-    if (!mean_jamming) {
-      starts.back().name += "-no-jamming-start";
-      starts.back().design.p_u_w.setZero();
-    }
-  };
-  const std::string line = InitialTrajectoryName(InitialTrajectory::kStraightLine);
-  const bool pt_starts = algorithm.own_starts == OwnStarts::kPowerAndTrajectory;
-  if (algorithm.own_starts == OwnStarts::kBestEffort) {
-    add(BestEffortTrajectory(s), "best-effort", true);
-    add(BestEffortTrajectory(s), "best-effort", false);
-  } else if (IsMinimumTime(s)) {
-    add(StraightLine(s), line, true);
-    if (pt_starts) add(StraightLine(s), line, false);
-  } else if (pt_starts) {
-    // P&T's own starts (PlannerOptions::pt_own_starts): the straight line with mean jamming,
-    // which wins where jamming pays from the start; every benchmark path with zero jamming, for
-    // strong RSI; and the best-effort path (over S) with mean jamming, for E so close to S
-    // (tens of metres) that only a jamming UAV over S hears more than E: there every other own
-    // start ends at EE 0. tests/plan/planner_test.cc checks >= 0.99 of the best of all starts on
-    // the paper grid, ten drawn off-paper scenarios and two with E near S.
-    for (const PlannerOptions::OwnStart& o : options.pt_own_starts) {
-      const Trajectory q =
-          o.best_effort ? BestEffortTrajectory(s) : MakeInitialTrajectory(s, o.path);
-      add(q, o.best_effort ? "best-effort" : InitialTrajectoryName(o.path), o.mean_jamming);
-    }
-  } else {
-    for (InitialTrajectory t : options.starts) {
-      add(MakeInitialTrajectory(s, t), InitialTrajectoryName(t), true);
-    }
-  }
   for (size_t i = 0; i < prerequisites.size(); ++i) {
-    starts.push_back({prerequisites[i].design, "from-" + AlgorithmName(algorithm.starts_from[i]),
+    starts.push_back({prerequisites[i].design, "from-" + AlgorithmName(r.algorithm.starts_from[i]),
                       StartKind::kBenchmark});
   }
+  const Scenario& s = r.scenario;
   std::vector<StartResult> results(starts.size());
   // Each start is deterministic and independent, so the result does not depend on the threads.
-  ParallelFor(starts.size(), options.threads, [&](size_t i) {
-    results[i] = RunBcd(s, algorithm, starts[i].design, starts[i].name, options, t0);
+  ParallelFor(starts.size(), r.options.threads, [&](size_t i) {
+    results[i] = RunBcd(s, r.algorithm, starts[i].design, starts[i].name, r.options, t0);
   });
   // The best final EE among the starts that did not fail (the first start if all failed).
   size_t best = 0;
@@ -504,23 +452,108 @@ PlanResult PlanUnchecked(const Scenario& s, Algorithm id, const PlannerOptions& 
   }
   PlanResult out{results[best].design, results[best].summary};
   for (size_t i = 0; i < results.size(); ++i) {
-    const PlanSummary& r = results[i].summary;
+    const PlanSummary& summary = results[i].summary;
     const DesignMetrics m = ComputeMetrics(s, results[i].design);
     out.summary.starts.push_back({starts[i].name, starts[i].kind, m.ee_bound_bits_per_j,
-                                  m.ee_exact_bits_per_j, r.iterations, r.termination,
-                                  r.termination_message});
+                                  m.ee_exact_bits_per_j, summary.iterations, summary.termination,
+                                  summary.termination_message});
   }
   out.summary.solve_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() +
-      prerequisites_s;
+      SolveTimeS(prerequisites);
   return out;
+}
+
+const std::string& StraightLineName() {
+  static const std::string name = InitialTrajectoryName(InitialTrajectory::kStraightLine);
+  return name;
 }
 
 }  // namespace
 
+PlanResult PlanFromPowerAndTrajectoryStarts(const PlanRequest& r) {
+  const Scenario& s = r.scenario;
+  std::vector<Start> starts;
+  if (IsMinimumTime(s)) {
+    AddOwnStart(r, StraightLine(s), StraightLineName(), true, &starts);
+    AddOwnStart(r, StraightLine(s), StraightLineName(), false, &starts);
+    return PlanFromStarts(r, std::move(starts));
+  }
+  // P&T's own starts (PlannerOptions::pt_own_starts): the straight line with mean jamming, which
+  // wins where jamming pays from the start; every benchmark path with zero jamming, for strong
+  // RSI; and the best-effort path (over S) with mean jamming, for E so close to S (tens of
+  // metres) that only a jamming UAV over S hears more than E: there every other own start ends at
+  // EE 0. tests/plan/planner_test.cc checks >= 0.99 of the best of all starts on the paper grid,
+  // ten drawn off-paper scenarios and two with E near S.
+  for (const PlannerOptions::OwnStart& o : r.options.pt_own_starts) {
+    const Trajectory q = o.best_effort ? BestEffortTrajectory(s) : MakeInitialTrajectory(s, o.path);
+    AddOwnStart(r, q, o.best_effort ? "best-effort" : InitialTrajectoryName(o.path), o.mean_jamming,
+                &starts);
+  }
+  return PlanFromStarts(r, std::move(starts));
+}
+
+PlanResult PlanFromMeanPowerStarts(const PlanRequest& r) {
+  const Scenario& s = r.scenario;
+  std::vector<Start> starts;
+  if (IsMinimumTime(s)) {
+    AddOwnStart(r, StraightLine(s), StraightLineName(), true, &starts);
+  } else {
+    for (InitialTrajectory t : r.options.starts) {
+      AddOwnStart(r, MakeInitialTrajectory(s, t), InitialTrajectoryName(t), true, &starts);
+    }
+  }
+  return PlanFromStarts(r, std::move(starts));
+}
+
+PlanResult PlanFromBestEffortPath(const PlanRequest& r) {
+  std::vector<Start> starts;
+  AddOwnStart(r, BestEffortTrajectory(r.scenario), "best-effort", true, &starts);
+  AddOwnStart(r, BestEffortTrajectory(r.scenario), "best-effort", false, &starts);
+  return PlanFromStarts(r, std::move(starts));
+}
+
+PlanResult RefineExactly(const PlanRequest& r) {
+  if (r.algorithm.starts_from.size() != 1) {
+    throw std::logic_error(r.algorithm.name + ": a refinement needs exactly one prerequisite");
+  }
+  const std::vector<PlanResult> prerequisites = PrerequisitePlans(r);
+  const PlanResult& start = prerequisites.front();
+  const auto t0 = std::chrono::steady_clock::now();
+  PlanResult out = RefineExact(r.scenario, start.design, r.options);
+  // The refinement inherits how its start was made: the start plan's starts are listed first,
+  // the refinement's kind is that of the start that won, and a start plan that did not converge
+  // makes the refinement not converged either.
+  PlanSummary& summary = out.summary;
+  StartRecord refined = summary.starts.back();
+  refined.kind = start.summary.Winner().kind;
+  summary.starts = start.summary.starts;
+  summary.starts.push_back(refined);
+  if (start.summary.termination != Termination::kConverged &&
+      summary.termination != Termination::kFailed) {
+    summary.termination = start.summary.termination;
+    summary.termination_message = "its P&T start ended " + TerminationName(summary.termination) +
+                                  " (" + start.summary.termination_message + "); the refinement " +
+                                  summary.termination_message;
+    summary.starts.back().termination = summary.termination;
+    summary.starts.back().termination_message = summary.termination_message;
+    summary.converged = false;
+  }
+  summary.jamming_sca_iterations += start.summary.jamming_sca_iterations;
+  summary.dinkelbach_iterations += start.summary.dinkelbach_iterations;
+  summary.ceres_iterations += start.summary.ceres_iterations;
+  summary.solve_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() +
+      SolveTimeS(prerequisites);
+  return out;
+}
+
 PlanResult Plan(const Scenario& s, Algorithm algorithm, const PlannerOptions& options,
                 const PlannedDesigns& planned) {
-  PlanResult out = PlanUnchecked(s, algorithm, options, planned);
+  std::string error;
+  if (!options.IsValid(&error)) throw InputError("planner options: " + error);
+  const AlgorithmInfo& info = Info(algorithm);
+  PlanResult out = info.plan({s, info, options, planned});
   // Every block keeps its iterate feasible; a violation here is a planner bug, never a result.
   const FeasibilityReport report = CheckFeasibility(s, out.design);
   if (!report.Feasible()) {

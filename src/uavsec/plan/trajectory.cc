@@ -296,69 +296,87 @@ double RestoreMobility(const Scenario& s, Trajectory* q) {
   return blend;
 }
 
-Trajectory SolveDinkelbachSubproblem(const TrajectorySurrogate& sur, double lambda,
-                                     const Trajectory& q_start, const TrajectoryOptions& options,
-                                     TrajectorySummary* summary,
-                                     std::vector<double>* accel_multipliers_io) {
+namespace {
+
+// The unknowns and augmented-Lagrangian state of one Dinkelbach subproblem. The Ceres problem's
+// losses hold pointers into it, so it stays where it is made.
+struct SubproblemState {
+  // Positions as one row-major array of N+1 two-vectors; the end points are constant blocks.
+  std::vector<double> x;
+  std::vector<double> multipliers;        // mobility (1), one per segment
+  std::vector<double> accel_multipliers;  // acceleration, one per point (none without a limit)
+  SubproblemWeights weights;
+  SubproblemWeights accel_weights;
+
+  SubproblemState(const Scenario& s, double lambda, const Trajectory& q_start)
+      : x(2 * q_start.rows()),
+        multipliers(q_start.rows() - 1, 0.0),
+        accel_multipliers(s.HasAccelLimit() ? q_start.rows() : 0, 0.0),
+        weights{lambda, 10.0},
+        // The acceleration penalty on the scale of the mobility one in metres: a_max dt^2 is
+        // often far below Vmax dt, and a penalty as stiff per metre as it is makes every
+        // activation a kink that Levenberg-Marquardt crawls along.
+        accel_weights{lambda, weights.penalty * std::pow(s.MaxAccelStepM() / s.MaxStepM(), 2)} {
+    for (Eigen::Index i = 0; i < q_start.rows(); ++i) {
+      x[2 * i] = q_start(i, 0), x[2 * i + 1] = q_start(i, 1);
+    }
+  }
+
+  Trajectory Positions() const {
+    const int points = static_cast<int>(x.size() / 2);
+    Trajectory q(points, 2);
+    for (int i = 0; i < points; ++i) q(i, 0) = x[2 * i], q(i, 1) = x[2 * i + 1];
+    return q;
+  }
+};
+
+// The subproblem's residual blocks: each active slot's rate surrogate (or exact rate), each
+// segment's speed and induced-power terms, and the acceleration limits.
+void AddSubproblemCosts(const TrajectorySurrogate& sur, SubproblemState* st,
+                        ceres::Problem* problem) {
   const Scenario& s = *sur.scenario;
   const int n = static_cast<int>(sur.slots.size());
-  // Positions as one row-major array of N+1 two-vectors; the end points are constant blocks.
-  std::vector<double> x(2 * (n + 1));
-  for (int i = 0; i <= n; ++i) x[2 * i] = q_start(i, 0), x[2 * i + 1] = q_start(i, 1);
-  std::vector<double> multipliers(n, 0.0);
-  std::vector<double> accel_multipliers(s.HasAccelLimit() ? n + 1 : 0, 0.0);
-  // The previous subproblem's multipliers (the active set changes little between Dinkelbach
-  // steps), when it ended within tolerance.
-  if (accel_multipliers_io && accel_multipliers_io->size() == accel_multipliers.size()) {
-    accel_multipliers = *accel_multipliers_io;
-  }
-  SubproblemWeights weights{lambda, 10.0};
-  // The acceleration penalty on the scale of the mobility one in metres: a_max dt^2 is often far
-  // below Vmax dt, and a penalty as stiff per metre as it is makes every activation a kink that
-  // Levenberg-Marquardt crawls along.
-  SubproblemWeights accel_weights{lambda,
-                                  weights.penalty * std::pow(s.MaxAccelStepM() / s.MaxStepM(), 2)};
-
-  ceres::Problem::Options problem_options;
-  ceres::Problem problem(problem_options);
-  for (int i = 0; i <= n; ++i) problem.AddParameterBlock(&x[2 * i], 2);
-  problem.SetParameterBlockConstant(&x[0]);
-  problem.SetParameterBlockConstant(&x[2 * n]);
+  std::vector<double>& x = st->x;
+  for (int i = 0; i <= n; ++i) problem->AddParameterBlock(&x[2 * i], 2);
+  problem->SetParameterBlockConstant(&x[0]);
+  problem->SetParameterBlockConstant(&x[2 * n]);
   for (int i = 0; i < n; ++i) {
     const SlotSurrogate& slot = sur.slots[i];
     if (slot.active && i + 1 < n && sur.exact) {
-      problem.AddResidualBlock(
+      problem->AddResidualBlock(
           SlotExactRateCost::Create(s, sur.p_s_w[i], sur.p_u_w[i], sur.exact_bound[i]), nullptr,
           &x[2 * (i + 1)]);
     } else if (slot.active && i + 1 < n) {
-      problem.AddResidualBlock(
+      problem->AddResidualBlock(
           SlotRateSurrogateCost::Create(slot.RateLowerSlope(), slot.EveUpperSlope(), s.eve_m),
           nullptr, &x[2 * (i + 1)]);
     }
-    problem.AddResidualBlock(SegmentVelocityResidual::Create(s.slot_s),
-                             new SegmentSpeedLoss(s, &weights, &multipliers[i]), &x[2 * i],
-                             &x[2 * (i + 1)]);
+    problem->AddResidualBlock(SegmentVelocityResidual::Create(s.slot_s),
+                              new SegmentSpeedLoss(s, &st->weights, &st->multipliers[i]), &x[2 * i],
+                              &x[2 * (i + 1)]);
     const SegmentLinearizedSpeedResidual linearized(s, sur.segments[i]);
-    problem.AddResidualBlock(SegmentLinearizedSpeedResidual::Create(s, sur.segments[i]),
-                             new SegmentInducedLoss(s, sur.segments[i], linearized.l_hi, &weights),
-                             &x[2 * i], &x[2 * (i + 1)]);
+    problem->AddResidualBlock(
+        SegmentLinearizedSpeedResidual::Create(s, sur.segments[i]),
+        new SegmentInducedLoss(s, sur.segments[i], linearized.l_hi, &st->weights), &x[2 * i],
+        &x[2 * (i + 1)]);
   }
   if (s.HasAccelLimit() && n >= 2) {
     // At each end only the step to the first free point moves; for N = 1 nothing does.
     const double limit_m = s.MaxAccelStepM();
-    problem.AddResidualBlock(EndStepResidual::Create(),
-                             new NormLimitLoss(limit_m, &accel_weights, &accel_multipliers[0]),
-                             &x[0], &x[2]);
+    auto limit = [&](int i) {
+      return new NormLimitLoss(limit_m, &st->accel_weights, &st->accel_multipliers[i]);
+    };
+    problem->AddResidualBlock(EndStepResidual::Create(), limit(0), &x[0], &x[2]);
     for (int i = 1; i < n; ++i) {
-      problem.AddResidualBlock(SecondDifferenceResidual::Create(),
-                               new NormLimitLoss(limit_m, &accel_weights, &accel_multipliers[i]),
-                               &x[2 * (i - 1)], &x[2 * i], &x[2 * (i + 1)]);
+      problem->AddResidualBlock(SecondDifferenceResidual::Create(), limit(i), &x[2 * (i - 1)],
+                                &x[2 * i], &x[2 * (i + 1)]);
     }
-    problem.AddResidualBlock(EndStepResidual::Create(),
-                             new NormLimitLoss(limit_m, &accel_weights, &accel_multipliers[n]),
-                             &x[2 * n], &x[2 * (n - 1)]);
+    problem->AddResidualBlock(EndStepResidual::Create(), limit(n), &x[2 * n], &x[2 * (n - 1)]);
   }
+}
 
+ceres::Solver::Options SubproblemSolverOptions(const Scenario& s,
+                                               const TrajectoryOptions& options) {
   ceres::Solver::Options solver;
   solver.minimizer_type = ceres::TRUST_REGION;
   solver.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
@@ -378,48 +396,80 @@ Trajectory SolveDinkelbachSubproblem(const TrajectorySurrogate& sur, double lamb
   solver.num_threads = 1;  // Ceres' threaded evaluation sums in scheduling order: not reproducible
   solver.logging_type = ceres::SILENT;
   solver.minimizer_progress_to_stdout = false;
+  return solver;
+}
+
+void RecordCeresSolve(const ceres::Solver::Summary& ceres_summary, TrajectorySummary* summary) {
+  if (!summary) return;
+  summary->ceres_iterations += static_cast<int>(ceres_summary.iterations.size());
+  switch (ceres_summary.termination_type) {
+    case ceres::CONVERGENCE:
+    case ceres::USER_SUCCESS:
+      ++summary->ceres_convergence;
+      break;
+    case ceres::NO_CONVERGENCE:
+      ++summary->ceres_no_convergence;
+      break;
+    default:
+      ++summary->ceres_failure;
+  }
+}
+
+// How far a stage's solution is from feasible: the largest mobility violation (m) and the
+// largest acceleration violation (m).
+struct StageViolation {
+  double mobility_m = 0.0;
+  double accel_m = 0.0;
+};
+
+// The multiplier step of the augmented Lagrangian after a stage: lambda += penalty * violation,
+// kept >= 0.
+StageViolation UpdateMultipliers(const Scenario& s, SubproblemState* st) {
+  const Trajectory q = st->Positions();
+  StageViolation v;
+  for (size_t i = 0; i < st->multipliers.size(); ++i) {
+    const double c = MobilityViolation(s, q, static_cast<int>(i));
+    v.mobility_m = std::max(v.mobility_m, c);
+    st->multipliers[i] = std::max(0.0, st->multipliers[i] + st->weights.penalty * c);
+  }
+  for (size_t i = 0; i < st->accel_multipliers.size(); ++i) {
+    const double c = AccelViolation(s, q, static_cast<int>(i));
+    v.accel_m = std::max(v.accel_m, c);
+    st->accel_multipliers[i] =
+        std::max(0.0, st->accel_multipliers[i] + st->accel_weights.penalty * c);
+  }
+  return v;
+}
+
+}  // namespace
+
+Trajectory SolveDinkelbachSubproblem(const TrajectorySurrogate& sur, double lambda,
+                                     const Trajectory& q_start, const TrajectoryOptions& options,
+                                     TrajectorySummary* summary,
+                                     std::vector<double>* accel_multipliers_io) {
+  const Scenario& s = *sur.scenario;
+  SubproblemState st(s, lambda, q_start);
+  // The previous subproblem's multipliers (the active set changes little between Dinkelbach
+  // steps), when it ended within tolerance.
+  if (accel_multipliers_io && accel_multipliers_io->size() == st.accel_multipliers.size()) {
+    st.accel_multipliers = *accel_multipliers_io;
+  }
+  ceres::Problem::Options problem_options;
+  ceres::Problem problem(problem_options);
+  AddSubproblemCosts(sur, &st, &problem);
+  const ceres::Solver::Options solver = SubproblemSolverOptions(s, options);
   SilenceSolverLogging();
 
-  auto to_trajectory = [&] {
-    Trajectory q(n + 1, 2);
-    for (int i = 0; i <= n; ++i) q(i, 0) = x[2 * i], q(i, 1) = x[2 * i + 1];
-    return q;
-  };
   double previous_violation = std::numeric_limits<double>::infinity();
   int stage = 0;
   bool feasible = false;
   for (; stage < options.max_penalty_stages; ++stage) {
     ceres::Solver::Summary ceres_summary;
     ceres::Solve(solver, &problem, &ceres_summary);
-    if (summary) {
-      summary->ceres_iterations += static_cast<int>(ceres_summary.iterations.size());
-      switch (ceres_summary.termination_type) {
-        case ceres::CONVERGENCE:
-        case ceres::USER_SUCCESS:
-          ++summary->ceres_convergence;
-          break;
-        case ceres::NO_CONVERGENCE:
-          ++summary->ceres_no_convergence;
-          break;
-        default:
-          ++summary->ceres_failure;
-      }
-    }
-    const Trajectory q = to_trajectory();
-    double violation = 0.0;
-    for (int i = 0; i < n; ++i) {
-      const double c = MobilityViolation(s, q, i);
-      violation = std::max(violation, c);
-      multipliers[i] = std::max(0.0, multipliers[i] + weights.penalty * c);
-    }
-    double accel_violation = 0.0;
-    for (size_t i = 0; i < accel_multipliers.size(); ++i) {
-      const double c = AccelViolation(s, q, static_cast<int>(i));
-      accel_violation = std::max(accel_violation, c);
-      accel_multipliers[i] = std::max(0.0, accel_multipliers[i] + accel_weights.penalty * c);
-    }
-    violation = std::max(violation, accel_violation * options.feasibility_tolerance /
-                                        options.accel_feasibility_tolerance);
+    RecordCeresSolve(ceres_summary, summary);
+    const StageViolation v = UpdateMultipliers(s, &st);
+    const double violation = std::max(v.mobility_m, v.accel_m * options.feasibility_tolerance /
+                                                        options.accel_feasibility_tolerance);
     if (violation <= options.feasibility_tolerance) {
       feasible = true;
       ++stage;
@@ -428,22 +478,21 @@ Trajectory SolveDinkelbachSubproblem(const TrajectorySurrogate& sur, double lamb
     // Many second differences sit at the limit together; when a stage no longer reduces a small
     // violation, more penalty only worsens the conditioning: the restoration blend takes over.
     if (s.HasAccelLimit() && violation > 0.25 * previous_violation &&
-        (accel_violation <= options.accel_stall_tolerance ||
-         stage + 1 >= options.accel_stall_stages)) {
+        (v.accel_m <= options.accel_stall_tolerance || stage + 1 >= options.accel_stall_stages)) {
       feasible = true;
       ++stage;
       break;
     }
     if (violation > 0.25 * previous_violation) {
-      weights.penalty *= 10.0;
-      accel_weights.penalty *= 10.0;
+      st.weights.penalty *= 10.0;
+      st.accel_weights.penalty *= 10.0;
     }
     previous_violation = violation;
   }
   if (accel_multipliers_io) {
-    *accel_multipliers_io = feasible ? accel_multipliers : std::vector<double>();
+    *accel_multipliers_io = feasible ? st.accel_multipliers : std::vector<double>();
   }
-  Trajectory q = to_trajectory();
+  Trajectory q = st.Positions();
   const double blend = RestoreMobility(s, &q);
   if (summary) {
     summary->penalty_stages += stage;

@@ -10,7 +10,6 @@
 #include "uavsec/sample/truth_kernel.h"
 
 #include <algorithm>
-#include <bit>
 #include <cmath>
 #include <numbers>
 
@@ -21,51 +20,34 @@ namespace {
 
 constexpr double kInvLn2 = 1.0 / std::numbers::ln2;
 
-// -ffast-math assumes finite numbers (std::isinf folds to false), so an infinite K is told by its
-// exponent bits.
-bool IsFinite(double x) {
-  constexpr std::uint64_t kExponent = 0x7ff0000000000000ull;
-  return (std::bit_cast<std::uint64_t>(x) & kExponent) != kExponent;
-}
-
-// One link's fading model, resolved once per call into what the batch loops need.
+// One link: its fading model, the Philox outputs a sample takes and the stream they come from.
 struct LinkPlan {
-  enum class Kind { kUnit, kExponential, kRician, kNakagami } kind = Kind::kUnit;
-  int blocks = 0;  // Philox outputs per sample (TruthDraws::Blocks)
-  fading::Rician::FiniteTransform<double> rician{};
-  int exponentials = 0;  // Nakagami: words whose uniforms multiply
-  bool half = false;     // Nakagami: half-integer m
-  int half_exponential_word = 0, half_phase_word = 0;
-  double m = 1.0;
+  fading::Model model;
+  int blocks = 0;            // TruthDraws::Blocks of the model's words (0 for LoS)
   std::uint64_t stream = 0;  // TruthDraws::StreamNumber
 };
 
 LinkPlan PlanLink(const fading::Model& model, std::uint64_t stream) {
-  LinkPlan plan;
-  plan.stream = stream;
-  plan.blocks = TruthDraws::Blocks(fading::Words(model));
-  if (std::holds_alternative<fading::Rayleigh>(model)) {
-    plan.kind = LinkPlan::Kind::kExponential;
-  } else if (const auto* r = std::get_if<fading::Rician>(&model); r && IsFinite(r->k)) {
-    plan.kind = LinkPlan::Kind::kRician;
-    plan.rician = r->Finite<double>();
-  } else if (const auto* n = std::get_if<fading::Nakagami>(&model)) {
-    plan.kind = LinkPlan::Kind::kNakagami;
-    plan.exponentials = n->Exponentials();
-    plan.half = n->HalfInteger();
-    plan.half_exponential_word = n->HalfExponentialWord();
-    plan.half_phase_word = n->HalfPhaseWord();
-    plan.m = n->m;
-  }
-  if (plan.kind == LinkPlan::Kind::kUnit) plan.blocks = 0;  // LoS (or K = +inf): nothing drawn
-  return plan;
+  return {model, TruthDraws::Blocks(fading::Words(model)), stream};
+}
+
+// std::visit over the models with every alternative inlined into the caller, so that each
+// instruction-set wrapper compiles the batch loops for its own width (std::visit may call
+// through a table of function pointers, compiled for none).
+template <typename Visitor, typename... Models>
+__attribute__((always_inline)) inline void VisitInline(const std::variant<Models...>& model,
+                                                       const Visitor& visitor) {
+  const auto visit_if = [&](const auto* alternative) __attribute__((always_inline)) {
+    if (alternative) visitor(*alternative);
+  };
+  (visit_if(std::get_if<Models>(&model)), ...);
 }
 
 using Words = std::uint32_t[TruthDraws::kMaxBlocks][kPhiloxWords][kBatchPairs];
 
-// The gains of one link for the kBatchPairs samples of batch `batch` (TruthDraws' layout: word i
-// of a draw is word i % 4 of block i / 4), each model's transform written as loops over the batch
-// for the vectorizer.
+// The gains of one link for the kBatchPairs samples of batch `batch`: its Philox outputs
+// (TruthDraws' layout: word i of a draw is word i % 4 of block i / 4), then its model's
+// BatchGains.
 __attribute__((always_inline)) inline void LinkGains(const LinkPlan& plan, std::uint64_t batch,
                                                      const SampleStream& where, PhiloxKey key,
                                                      Isa isa, Words& w, double* __restrict gain) {
@@ -76,47 +58,10 @@ __attribute__((always_inline)) inline void LinkGains(const LinkPlan& plan, std::
   const auto word = [&](int i) -> const std::uint32_t* {
     return w[i / kPhiloxWords][i % kPhiloxWords];
   };
-  switch (plan.kind) {
-    case LinkPlan::Kind::kUnit:
-      for (int j = 0; j < kBatchPairs; ++j) gain[j] = 1.0;
-      return;
-    case LinkPlan::Kind::kExponential: {
-      const std::uint32_t* __restrict w0 = word(fading::Rayleigh::kExponential);
-      for (int j = 0; j < kBatchPairs; ++j) gain[j] = fading::Rayleigh::GainFromWord<double>(w0[j]);
-      return;
-    }
-    case LinkPlan::Kind::kRician: {
-      const std::uint32_t* __restrict wp = word(fading::Rician::kScatterPower);
-      const std::uint32_t* __restrict wq = word(fading::Rician::kScatterPhase);
-      const fading::Rician::FiniteTransform<double> f = plan.rician;
-      for (int j = 0; j < kBatchPairs; ++j) gain[j] = f(wp[j], wq[j]);
-      return;
-    }
-    case LinkPlan::Kind::kNakagami: {
-      // fading::Nakagami::Gain: -ln of the uniforms' product, plus the Gamma(1/2) part, over m.
-      if (plan.exponentials > 0) {
-        const std::uint32_t* __restrict w0 = word(0);
-        for (int j = 0; j < kBatchPairs; ++j) gain[j] = fading::UniformFromWord<double>(w0[j]);
-        for (int i = 1; i < plan.exponentials; ++i) {
-          const std::uint32_t* __restrict wi = word(i);
-          for (int j = 0; j < kBatchPairs; ++j) gain[j] *= fading::UniformFromWord<double>(wi[j]);
-        }
-        for (int j = 0; j < kBatchPairs; ++j) gain[j] = -std::log(gain[j]);
-      } else {
-        for (int j = 0; j < kBatchPairs; ++j) gain[j] = 0.0;
-      }
-      if (plan.half) {
-        const std::uint32_t* __restrict we = word(plan.half_exponential_word);
-        const std::uint32_t* __restrict wq = word(plan.half_phase_word);
-        for (int j = 0; j < kBatchPairs; ++j) {
-          gain[j] += fading::Nakagami::HalfGain<double>(we[j], wq[j]);
-        }
-      }
-      const double m = plan.m;
-      for (int j = 0; j < kBatchPairs; ++j) gain[j] /= m;
-      return;
-    }
-  }
+  VisitInline(
+      plan.model, [&](const auto& model) __attribute__((always_inline)) {
+        model.template BatchGains<kBatchPairs>(word, gain);
+      });
 }
 
 struct Plans {
