@@ -10,8 +10,8 @@
 // same bits). Each model names the words one draw consumes, in order; which words of a Philox
 // output feed which link is sample/random.h's PaperDraws and TruthDraws.
 //
-// Adding a model: a struct here with Words, MeanGain, Gain, BatchGains and LogLaplace, an
-// alternative of Model, its Validate and Describe cases (fading.cc), and its tests.
+// Adding a model: a struct here with Words, Describe, Validate, MeanGain, Gain, BatchGains and
+// LogLaplace, an alternative of Model, and its tests; the code that takes a Model visits it.
 
 #include <bit>
 #include <cmath>
@@ -59,6 +59,8 @@ struct ScaledExpint1Of {
 struct LineOfSight {
   static constexpr int kWords = 0;
   int Words() const { return kWords; }
+  static std::string Describe() { return "LoS"; }
+  static void Validate() {}
   static constexpr double MeanGain() { return 1.0; }
   template <typename Real, typename WordAt>
   static Real Gain(const WordAt& /*word*/) {
@@ -83,6 +85,8 @@ struct LineOfSight {
 struct Rayleigh {
   enum Word : int { kExponential = 0, kWords };  // -ln u of word 0
   int Words() const { return kWords; }
+  static std::string Describe() { return "Rayleigh"; }
+  static void Validate() {}
   static constexpr double MeanGain() { return 1.0; }
   template <typename Real, typename WordAt>
   static Real Gain(const WordAt& word) {
@@ -144,6 +148,8 @@ struct Rician {
   double k;
   static Rician FromDb(double k_db) { return Rician{std::pow(10.0, k_db / 10.0)}; }
   int Words() const { return kWords; }
+  std::string Describe() const;  // "Rician K = 10 dB"
+  void Validate() const;         // std::invalid_argument unless K >= 0 (linear, +inf allowed)
   static constexpr double MeanGain() { return 1.0; }
   // The transform at a finite k, its constants computed once per link.
   template <typename Real>
@@ -200,6 +206,8 @@ struct Nakagami {
   int HalfExponentialWord() const { return Exponentials(); }
   int HalfPhaseWord() const { return Exponentials() + 1; }
   int Words() const { return Exponentials() + (HalfInteger() ? 2 : 0); }
+  std::string Describe() const;  // "Nakagami m = 1.5"
+  void Validate() const;         // std::invalid_argument unless m is 0.5, 1, 1.5, ...
   static constexpr double MeanGain() { return 1.0; }
   // The Gamma(1/2) part: -ln u cos^2(2 pi u').
   template <typename Real>
@@ -247,12 +255,12 @@ struct Nakagami {
 // One of the models, for code that picks a model at run time.
 using Model = std::variant<LineOfSight, Rayleigh, Rician, Nakagami>;
 
-// Throws std::invalid_argument naming the parameter and its range unless Rician K >= 0 (linear,
-// +inf allowed) and Nakagami m is a finite positive multiple of 1/2. Every model's Gain, Words and
-// LogLaplace assume a valid model.
+// The model's Validate: throws std::invalid_argument naming the parameter and its range unless
+// Rician K >= 0 (linear, +inf allowed) and Nakagami m is a finite positive multiple of 1/2. Every
+// model's Gain, Words and LogLaplace assume a valid model.
 void Validate(const Model& model);
 
-// "LoS", "Rayleigh", "Rician K = 10 dB", "Nakagami m = 1.5".
+// The model's Describe: "LoS", "Rayleigh", "Rician K = 10 dB", "Nakagami m = 1.5".
 std::string Describe(const Model& model);
 
 // The model's words per draw.

@@ -6,9 +6,9 @@
 // fading, the scenario's kappa, E where the scenario puts it). Each key of kTruthKeys changes one
 // part of it; a key that is absent leaves that part as the paper has it. No I/O.
 
-#include <array>
 #include <map>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 
@@ -65,7 +65,7 @@ struct TruthKey {
 // The truth keys (truth.cc). Adding one is a row there, the Truth member it sets and its use in
 // the evaluation (sample/), plus its tests; flags, attributes, sweeps, merge and the docs'
 // generated lists follow the row.
-extern const std::array<TruthKey, 7> kTruthKeys;
+extern const std::span<const TruthKey> kTruthKeys;
 
 bool IsTruthKey(std::string_view name);
 const TruthKey& FindTruthKey(std::string_view name);  // InputError for an unknown name

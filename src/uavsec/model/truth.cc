@@ -37,7 +37,7 @@ std::optional<double> NoPaperValue(const Scenario& /*s*/) { return std::nullopt;
 // Rician K-factors in dB over [-50, 50]: -50 dB is Rayleigh to 1e-5 in the mean of any rate and
 // +50 dB is LoS to about 1e-5 (the fading_reference tests check both limits). Nakagami m up to 20
 // keeps a draw at most 21 Philox words (sample/random.h: TruthDraws::kMaxBlocks).
-const std::array<TruthKey, 7> kTruthKeys{{
+constexpr TruthKey kTruthKeyRows[] = {
     {.name = "truth_su_k_db",
      .unit = "dB",
      .min_value = -50.0,
@@ -127,7 +127,9 @@ const std::array<TruthKey, 7> kTruthKeys{{
            t->eve_radius_m = radius_m;
          },
      .describe = [](const Truth& t) { return "E within " + Number(t.eve_radius_m) + " m"; }},
-}};
+};
+
+constinit const std::span<const TruthKey> kTruthKeys = kTruthKeyRows;
 
 bool IsTruthKey(std::string_view name) {
   for (const TruthKey& k : kTruthKeys) {
