@@ -102,7 +102,8 @@ std::string Between(const std::string& text, const std::string& open, const std:
 }
 
 // The lists of algorithm names written outside the registry follow it: the design format's
-// `algorithm` attribute, docs/cli.md's usage of `plan` and docs/campaigns.md's default list.
+// `algorithm` attribute, the comparison's `reference` column, docs/cli.md's usage of `plan` and
+// docs/campaigns.md's default list.
 TEST(AlgorithmRegistry, EveryWrittenListOfNamesIsTheRegistrys) {
   std::string braced, quoted, defaults;
   const std::vector<AlgorithmInfo>& all = Algorithms();
@@ -116,6 +117,17 @@ TEST(AlgorithmRegistry, EveryWrittenListOfNamesIsTheRegistrys) {
   const format::FormatEntry* attribute = format::Find("uavsec-design", "algorithm", {});
   ASSERT_NE(attribute, nullptr);
   EXPECT_EQ(attribute->description, quoted) << "src/uavsec/io/formats.cc";
+  std::string references;
+  for (const AlgorithmInfo& a : all) {
+    if (a.role == ComparisonRole::kReference) {
+      references += (references.empty() ? "`" : ", `") + a.name + "`";
+    }
+  }
+  const format::FormatEntry* reference =
+      format::Find("uavsec-campaign", "comparison/reference", {});
+  ASSERT_NE(reference, nullptr);
+  EXPECT_EQ(reference->description, "the reference algorithm (" + references + ")")
+      << "src/uavsec/io/formats.cc";
   const std::string cli = testing::ReadWhole(testing::SourcePath("docs/cli.md"));
   EXPECT_EQ(Between(Between(cli, "uavsec plan [", "\n"), "--algorithm {", "}"), braced)
       << "docs/cli.md";
