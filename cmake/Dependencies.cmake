@@ -67,6 +67,19 @@ uavsec_dependency(Boost 1.74 "Debian libboost-program-options-dev, or Boost_ROOT
                   COMPONENTS program_options)
 uavsec_dependency(OpenMP 4.5 "the compiler's OpenMP runtime, Debian libgomp1" COMPONENTS CXX)
 uavsec_dependency(nlohmann_json 3.9 "Debian nlohmann-json3-dev, or nlohmann_json_DIR")
+# libmatio reads the MAT files of imported designs (io/design_import.cc alone), through its
+# pkg-config file.
+uavsec_dependency(PkgConfig 0.29 "Debian pkg-config")
+if(PkgConfig_FOUND)
+  if(UAVSEC_CHECK_DEPENDENCIES)
+    pkg_check_modules(MATIO QUIET IMPORTED_TARGET matio>=1.5.17)
+    if(NOT MATIO_FOUND)
+      list(APPEND UAVSEC_MISSING_DEPENDENCIES "matio >= 1.5.17 (Debian libmatio-dev, or PKG_CONFIG_PATH)")
+    endif()
+  else()
+    pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET GLOBAL matio>=1.5.17)
+  endif()
+endif()
 
 # Random123 is headers only.
 find_path(UAVSEC_RANDOM123_INCLUDE_DIR Random123/philox.h

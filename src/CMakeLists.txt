@@ -41,6 +41,7 @@ add_library(uavsec
   uavsec/io/design_file.cc
   uavsec/io/evaluation_file.cc
   uavsec/io/formats.cc
+  uavsec/io/design_import.cc
   uavsec/io/sha256.cc
   ${UAVSEC_VERSION_SOURCE}
 )
@@ -61,6 +62,7 @@ target_compile_features(uavsec PUBLIC cxx_std_20)
 target_link_libraries(uavsec
   PUBLIC Eigen3::Eigen
   PRIVATE Ceres::ceres OpenMP::OpenMP_CXX Boost::headers Boost::program_options $<BUILD_INTERFACE:uavsec_hdf5>
+          $<BUILD_INTERFACE:PkgConfig::MATIO>
           $<BUILD_INTERFACE:uavsec_warnings> $<BUILD_INTERFACE:uavsec_sanitizers>)
 # Instrumented objects need the sanitizer runtime in whatever links them.
 if(UAVSEC_SANITIZER)

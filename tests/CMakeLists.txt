@@ -197,9 +197,11 @@ if(NOT UAVSEC_ENABLE_SANITIZERS)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sample/kernel_vectorized.sh $<TARGET_FILE:uavsec>)
 endif()
 
-# io/ in process: SHA-256 against its standard's examples and sha256sum.
+# Imported designs: the readers of CSV, MAT (libmatio) and HDF5 files against files real writers
+# make (h5py, GNU Octave), and SHA-256 against its standard's examples and sha256sum.
 uavsec_test(io_test
-  io/sha256_test.cc)
+  io/sha256_test.cc
+  io/design_import_test.cc)
 
 uavsec_test(campaign_test
   campaign/campaign_test.cc

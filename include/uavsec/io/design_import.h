@@ -1,0 +1,54 @@
+#ifndef UAVSEC_IO_DESIGN_IMPORT_H_
+#define UAVSEC_IO_DESIGN_IMPORT_H_
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "uavsec/model/design.h"
+
+// Designs made outside uavsec (MATLAB/CVX, Octave, Python): a trajectory q and the slot powers
+// p_S, p_U in a CSV file, a MATLAB MAT file (versions 5/7 and 7.3, read by libmatio) or a plain
+// HDF5 file (h5py, MATLAB's h5write). The layout is docs/formats.md's "Imported designs".
+namespace uavsec {
+
+// The file kinds an imported design may come in; the kind follows the file's first bytes, not its
+// name.
+enum class ExternalFormat { kCsv, kMat5, kMat73, kHdf5 };
+std::string ExternalFormatName(ExternalFormat format);  // "CSV", "MAT 5/7", "MAT 7.3", "HDF5"
+ExternalFormat DetectExternalFormat(const std::string& path);
+
+// A numeric array as its writer shaped it: `rows` x `cols` (a vector is 1 x n or n x 1; a
+// one-dimensional HDF5 dataset is 1 x n), values row by row.
+struct NumericArray {
+  std::int64_t rows = 0, cols = 0;
+  std::vector<double> values;
+};
+
+// The design of arrays q ((N+1) x 2 or 2 x (N+1), metres) and p_s, p_u (N values, watts) for a
+// scenario of `n_slots` = N slots; either orientation of q, as MATLAB stores column major. When
+// both orientations fit (N = 1), the one whose first point is `q0` is taken. Throws InputError
+// naming the variable, its shape and the expected one, or the first value that is not finite.
+Design DesignFromArrays(const NumericArray& q, const NumericArray& p_s, const NumericArray& p_u,
+                        int n_slots, const Eigen::RowVector2d& q0, const std::string& shown_as);
+
+// The design of a CSV text: a header naming the columns x_m, y_m, p_s_w (or p_s_dbm), p_u_w (or
+// p_u_dbm) in any order, then row 0 (q[0], its power cells empty) and one row per slot n = 1..N
+// (q[n] and slot n's powers). Blank lines and `#` comments are skipped; in dBm, -inf is 0 W.
+// Throws InputError naming the line, the column and the value of the first malformed cell, or the
+// row count against the scenario's N.
+Design ParseDesignCsv(std::string_view text, int n_slots, const std::string& shown_as);
+
+// A design read from `path` in any of the ExternalFormats, its shapes and values checked as above
+// (constraints (1)-(4) are the caller's: CheckFeasibility).
+struct ExternalDesign {
+  ExternalFormat format = ExternalFormat::kCsv;
+  Design design;
+};
+ExternalDesign ReadExternalDesign(const std::string& path, int n_slots,
+                                  const Eigen::RowVector2d& q0);
+
+}  // namespace uavsec
+
+#endif  // UAVSEC_IO_DESIGN_IMPORT_H_

@@ -1,0 +1,287 @@
+#include "uavsec/io/design_import.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <string>
+
+#include "support/run_cli.h"
+#include "uavsec/error.h"
+
+namespace uavsec {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::RunCommand;
+using testing::RunH5py;
+
+// ---- CSV ----
+
+const Eigen::RowVector2d kQ0(0.0, 0.0);
+
+TEST(DesignCsv, ReadsRowsAsPointsAndSlotPowers) {
+  const Design d = ParseDesignCsv(
+      "# a comment, then the header\n"
+      "x_m,y_m,p_s_w,p_u_w\n"
+      "0,0,,\n"
+      "\n"
+      "3.5,-1,0.25,0.125\r\n"
+      "  7 , 2e1 , 1 , 0 \n",
+      2, "d.csv");
+  ASSERT_EQ(d.NumSlots(), 2);
+  EXPECT_EQ(d.q_m(1, 0), 3.5);
+  EXPECT_EQ(d.q_m(1, 1), -1.0);
+  EXPECT_EQ(d.q_m(2, 1), 20.0);
+  EXPECT_EQ(d.p_s_w[0], 0.25);
+  EXPECT_EQ(d.p_u_w[0], 0.125);
+  EXPECT_EQ(d.p_s_w[1], 1.0);
+  EXPECT_EQ(d.p_u_w[1], 0.0);
+}
+
+TEST(DesignCsv, ColumnsComeInAnyOrderAndPowersInDbm) {
+  const Design d = ParseDesignCsv(
+      "p_u_dbm,y_m,p_s_dbm,x_m\n"
+      ",0,,0\n"
+      "-inf,1,30,2\n"
+      "10,3,0,4\n",
+      2, "d.csv");
+  EXPECT_EQ(d.q_m(1, 0), 2.0);
+  EXPECT_EQ(d.q_m(1, 1), 1.0);
+  EXPECT_EQ(d.p_s_w[0], 1.0);  // 30 dBm
+  EXPECT_EQ(d.p_u_w[0], 0.0);  // -inf dBm
+  EXPECT_DOUBLE_EQ(d.p_s_w[1], 1e-3);
+  EXPECT_DOUBLE_EQ(d.p_u_w[1], 1e-2);
+}
+
+// The message of the InputError `text` raises.
+std::string CsvError(const std::string& text, int n_slots = 1) {
+  try {
+    ParseDesignCsv(text, n_slots, "d.csv");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST(DesignCsv, EachMalformedLineIsOneErrorNamingLineColumnAndValue) {
+  const std::string header = "x_m,y_m,p_s_w,p_u_w\n";
+  EXPECT_EQ(CsvError(header + "0,0,,\n1,abc,0.1,0.1\n"),
+            "d.csv:3: column y_m: 'abc' is not a number");
+  EXPECT_EQ(CsvError(header + "0,0,,\n1,2,0.1\n"),
+            "d.csv:3: 3 cells, expected 4 (one per header column)");
+  EXPECT_EQ(CsvError(header + "0,0,,\n1,2,nan,0.1\n"),
+            "d.csv:3: column p_s_w: 'nan' is not a finite number");
+  EXPECT_EQ(CsvError(header + "0,0,,\n1,2,1e999,0.1\n"),
+            "d.csv:3: column p_s_w: '1e999' is not a finite number");
+  EXPECT_EQ(CsvError(header + "0,0,,\n1,2,,0.1\n"),
+            "d.csv:3: column p_s_w: '' is empty (only row 0's power cells may be)");
+  EXPECT_EQ(CsvError(header + "0,0,0.1,\n1,2,0.1,0.1\n"),
+            "d.csv:2: column p_s_w: row 0 is the start q[0] and has no slot, so its power cells "
+            "must be empty");
+  EXPECT_EQ(CsvError("x_m,y_m,p_s_w,speed\n"),
+            "d.csv:1: unknown column 'speed' in the header; the columns x_m, y_m, p_s_w (or "
+            "p_s_dbm), p_u_w (or p_u_dbm)");
+  EXPECT_EQ(CsvError("x_m,y_m,p_s_w,p_s_dbm,p_u_w\n"),
+            "d.csv:1: the header names 'p_s_dbm' or its other unit twice");
+  EXPECT_EQ(CsvError("x_m,y_m,p_s_w\n"),
+            "d.csv:1: the header must name the columns x_m, y_m, p_s_w (or p_s_dbm), p_u_w (or "
+            "p_u_dbm)");
+  EXPECT_EQ(CsvError("# nothing\n"), "d.csv: no header line (x_m,y_m,p_s_w,p_u_w)");
+  EXPECT_EQ(CsvError(header + "0,0,,\n1,1,0.1,0.1\n", 3),
+            "d.csv: 2 rows after the header, expected N + 1 = 4 (row 0 the start q[0], then one "
+            "per slot; N = t_s / dt_s of the scenario)");
+  EXPECT_EQ(CsvError("p_s_dbm,p_u_dbm,x_m,y_m\n,,0,0\n+inf,0,1,1\n"),
+            "d.csv:3: column p_s_dbm: '+inf' is not a finite number");
+}
+
+// ---- arrays (MAT and HDF5 variables) ----
+
+NumericArray Array(std::int64_t rows, std::int64_t cols, std::vector<double> values) {
+  return {rows, cols, std::move(values)};
+}
+
+TEST(DesignArrays, EitherOrientationOfQGivesTheSameDesign) {
+  // q[0] = (0, 0), q[1] = (1, 2), q[2] = (3, 4).
+  const NumericArray rows = Array(3, 2, {0, 0, 1, 2, 3, 4});
+  const NumericArray cols = Array(2, 3, {0, 1, 3, 0, 2, 4});
+  const NumericArray p_s = Array(1, 2, {0.1, 0.2}), p_u = Array(2, 1, {0.3, 0.4});
+  const Design a = DesignFromArrays(rows, p_s, p_u, 2, kQ0, "f");
+  const Design b = DesignFromArrays(cols, p_s, p_u, 2, kQ0, "f");
+  EXPECT_EQ(a.q_m, b.q_m);
+  EXPECT_EQ(a.q_m(2, 0), 3.0);
+  EXPECT_EQ(a.q_m(1, 1), 2.0);
+  EXPECT_EQ(a.p_s_w[1], 0.2);
+  EXPECT_EQ(a.p_u_w[0], 0.3);
+}
+
+TEST(DesignArrays, ATwoByTwoQIsOrientedByItsFirstPoint) {
+  const NumericArray p = Array(1, 1, {0.1});
+  // Points (5, 6) -> (7, 8) written as columns [5 7; 6 8]: rows would start at (5, 7).
+  const Design d = DesignFromArrays(Array(2, 2, {5, 7, 6, 8}), p, p, 1, {5.0, 6.0}, "f");
+  EXPECT_EQ(d.q_m(0, 1), 6.0);
+  EXPECT_EQ(d.q_m(1, 0), 7.0);
+}
+
+std::string ArraysError(const NumericArray& q, const NumericArray& p_s, const NumericArray& p_u) {
+  try {
+    DesignFromArrays(q, p_s, p_u, 2, kQ0, "f.mat");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST(DesignArrays, WrongShapesAndValuesAreNamed) {
+  const NumericArray q = Array(3, 2, {0, 0, 1, 2, 3, 4});
+  const NumericArray p = Array(1, 2, {0.1, 0.2});
+  EXPECT_EQ(ArraysError(Array(2, 2, {0, 0, 1, 1}), p, p),
+            "f.mat: q is 2 x 2, expected 3 x 2 or 2 x 3 (q[0] .. q[N] in metres, N = t_s / dt_s "
+            "of the scenario)");
+  EXPECT_EQ(ArraysError(q, Array(1, 3, {1, 2, 3}), p),
+            "f.mat: p_s is 1 x 3, expected 2 values (a vector, one per slot: N = t_s / dt_s of "
+            "the scenario)");
+  EXPECT_EQ(ArraysError(q, p, Array(2, 2, {1, 2, 3, 4})),
+            "f.mat: p_u is 2 x 2, expected 2 values (a vector, one per slot: N = t_s / dt_s of "
+            "the scenario)");
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(ArraysError(Array(3, 2, {0, 0, 1, nan, 3, 4}), p, p),
+            "f.mat: q holds nan at element 4 (row by row): every value must be finite");
+}
+
+// ---- files: the format follows the content; real writers (h5py, Octave) ----
+
+class DesignFiles : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("uavsec_import_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
+  fs::path dir_;
+};
+
+// The design the files below hold: q[0..2] = (0,0), (1,2), (3,4); p_S = (0.1, 0.2), p_U = (0.3, 0).
+void ExpectTheDesign(const Design& d) {
+  ASSERT_EQ(d.NumSlots(), 2);
+  EXPECT_EQ(d.q_m(0, 0), 0.0);
+  EXPECT_EQ(d.q_m(1, 0), 1.0);
+  EXPECT_EQ(d.q_m(1, 1), 2.0);
+  EXPECT_EQ(d.q_m(2, 0), 3.0);
+  EXPECT_EQ(d.q_m(2, 1), 4.0);
+  EXPECT_EQ(d.p_s_w[0], 0.1);
+  EXPECT_EQ(d.p_s_w[1], 0.2);
+  EXPECT_EQ(d.p_u_w[0], 0.3);
+  EXPECT_EQ(d.p_u_w[1], 0.0);
+}
+
+TEST_F(DesignFiles, H5pyFilesOfEitherOrientationAreHdf5Designs) {
+  // What a numpy user writes: q as (N+1) x 2, and as MATLAB's h5write does, 2 x (N+1).
+  const auto r = RunH5py({
+      "for name, q in (('rows.h5', [[0, 0], [1, 2], [3, 4]]), ('cols.dat', [[0, 1, 3], [0, 2, "
+      "4]])):",
+      "    with h5py.File('" + Path("") + "' + name, 'w') as f:",
+      "        f['q'] = np.array(q, dtype=float)",
+      "        f['p_s'] = np.array([0.1, 0.2])",
+      "        f['p_u'] = np.array([[0.3], [0.0]])",
+  });
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const std::string name : {"rows.h5", "cols.dat"}) {
+    const ExternalDesign e = ReadExternalDesign(Path(name), 2, kQ0);
+    EXPECT_EQ(e.format, ExternalFormat::kHdf5) << name;
+    ExpectTheDesign(e.design);
+  }
+}
+
+TEST_F(DesignFiles, AMissingVariableOrAnotherFileIsOneError) {
+  ASSERT_EQ(RunH5py({"with h5py.File('" + Path("d.mat") + "', 'w') as f:",
+                     "    f['q'] = np.zeros((3, 2))", "    f['p_s'] = np.zeros(2)"})
+                .exit_code,
+            0);
+  try {
+    ReadExternalDesign(Path("d.mat"), 2, kQ0);
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), Path("d.mat") +
+                                         ": no dataset 'p_u' (an HDF5 file of an "
+                                         "imported design holds q, p_s and p_u)");
+  }
+  std::ofstream(Path("binary.csv")) << std::string("x_m\0,y", 6);
+  EXPECT_THROW(ReadExternalDesign(Path("binary.csv"), 2, kQ0), InputError);
+  EXPECT_THROW(ReadExternalDesign(Path("absent.csv"), 2, kQ0), FileError);
+}
+
+// A MAT 7.3 file as MATLAB writes one: HDF5 behind a 512-byte user block with the MAT header,
+// each variable a dataset of MATLAB_class 'double' whose HDF5 dimensions are MATLAB's reversed.
+TEST_F(DesignFiles, Mat73FilesAreReadByLibmatio) {
+  const auto r = RunH5py({
+      "path = '" + Path("d.mat") + "'",
+      "with h5py.File(path, 'w', userblock_size=512) as f:",
+      "    for name, v in (('q', [[0, 1, 3], [0, 2, 4]]), ('p_s', [[0.1, 0.2]]), ('p_u', [[0.3, "
+      "0.0]])):",
+      "        m = np.array(v, dtype=float)",
+      "        f[name] = m.T",  // MATLAB's column-major m, as HDF5 (C order) sees it
+      // As MATLAB writes it: a 6-byte null-terminated string type, "double" filling it.
+      "        t = h5py.h5t.C_S1.copy(); t.set_size(6); t.set_strpad(h5py.h5t.STR_NULLTERM)",
+      "        a = h5py.h5a.create(f[name].id, b'MATLAB_class', t, "
+      "h5py.h5s.create(h5py.h5s.SCALAR))",
+      "        a.write(np.array(b'double', dtype='S6'), mtype=t)",
+      "header = b'MATLAB 7.3 MAT-file, Platform: GLNXA64, Created on: Mon Dec 21 00:00:00 2026 "
+      "HDF5 schema 1.00 .'",
+      "block = header.ljust(116, b' ') + b'\\0' * 8 + b'\\x00\\x02' + b'IM'",
+      "with open(path, 'r+b') as f:",
+      "    f.write(block.ljust(512, b'\\0'))",
+  });
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const ExternalDesign e = ReadExternalDesign(Path("d.mat"), 2, kQ0);
+  EXPECT_EQ(e.format, ExternalFormat::kMat73);
+  ExpectTheDesign(e.design);
+}
+
+TEST_F(DesignFiles, OctaveWritesMatAndCsvFilesThroughTheRepositorysWriter) {
+  if (RunCommand("command -v octave-cli").exit_code != 0) {
+    GTEST_SKIP() << "GNU Octave is not installed (scripts/install-deps installs it): the "
+                    "MATLAB/Octave writer analysis/matlab/uavsec_write_design.m is not tested";
+  }
+  const std::string script = "addpath('" UAVSEC_SOURCE_DIR
+                             "/analysis/matlab'); "
+                             "q = [0 1 3; 0 2 4]; p_s = [0.1 0.2]; p_u = [0.3; 0]; "
+                             "uavsec_write_design('" +
+                             Path("d.mat") +
+                             "', q, p_s, p_u); "
+                             "uavsec_write_design('" +
+                             Path("d.csv") + "', q.', p_s, p_u);";
+  const auto r = RunCommand("octave-cli --no-gui --norc --quiet --eval \"" + script + "\"");
+  ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
+  const ExternalDesign mat = ReadExternalDesign(Path("d.mat"), 2, kQ0);
+  EXPECT_EQ(mat.format, ExternalFormat::kMat5);
+  ExpectTheDesign(mat.design);
+  const ExternalDesign csv = ReadExternalDesign(Path("d.csv"), 2, kQ0);
+  EXPECT_EQ(csv.format, ExternalFormat::kCsv);
+  ExpectTheDesign(csv.design);
+}
+
+TEST_F(DesignFiles, ThePythonWriterWritesWhatTheImporterReads) {
+  const auto r = RunCommand("cd " UAVSEC_SOURCE_DIR
+                            "/analysis && /usr/bin/python3 -c \""
+                            "from uavsec_analysis.designs import write_design; "
+                            "q = [[0, 0], [1, 2], [3, 4]]; "
+                            "write_design('" +
+                            Path("d.h5") +
+                            "', q, [0.1, 0.2], [0.3, 0]); "
+                            "write_design('" +
+                            Path("d.csv") + "', q, [0.1, 0.2], [0.3, 0])\"");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  ExpectTheDesign(ReadExternalDesign(Path("d.h5"), 2, kQ0).design);
+  ExpectTheDesign(ReadExternalDesign(Path("d.csv"), 2, kQ0).design);
+}
+
+}  // namespace
+}  // namespace uavsec
