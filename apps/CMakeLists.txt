@@ -9,7 +9,7 @@ target_link_libraries(uavsec_cli_support PUBLIC uavsec Boost::program_options nl
 # flags (OpenMP, which the library uses, only links).
 uavsec_precompile_headers(uavsec_cli_support <boost/program_options.hpp> <nlohmann/json.hpp>)
 
-add_executable(uavsec_cli main.cc cmd_scenario.cc cmd_plan.cc cmd_info.cc cmd_evaluate.cc cmd_campaign.cc)
+add_executable(uavsec_cli main.cc cmd_scenario.cc cmd_plan.cc cmd_info.cc cmd_evaluate.cc cmd_campaign.cc cmd_design.cc)
 set_target_properties(uavsec_cli PROPERTIES OUTPUT_NAME uavsec)
 target_link_libraries(uavsec_cli PRIVATE uavsec_cli_support uavsec Boost::program_options nlohmann_json::nlohmann_json uavsec_warnings uavsec_sanitizers)
 if(UAVSEC_PRECOMPILE_HEADERS)

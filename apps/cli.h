@@ -93,6 +93,7 @@ int PlanCommand(const std::vector<std::string>& args);
 int InfoCommand(const std::vector<std::string>& args);
 int EvaluateCommand(const std::vector<std::string>& args);
 int CampaignCommand(const std::vector<std::string>& args);
+int DesignCommand(const std::vector<std::string>& args);
 
 }  // namespace uavsec::cli
 

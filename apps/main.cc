@@ -35,6 +35,8 @@ commands:
                                            plan a design: ALGORITHMS
   evaluate design.h5 [--samples-per-slot N | --rel-stderr R] [--seed S] [--threads K]
                                            Monte Carlo truth of a design, added to its file
+  design import FILE --name LABEL --out design.h5 [--scenario FILE] [--KEY VALUE ...]
+                                           a design made elsewhere (CSV, MAT, HDF5) as a design file
   campaign run FILE --out DIR [--resume] [--dry-run] [--shard K/M] [--threads K]
   campaign status DIR [--json]
   campaign merge DIR... --out results.h5
@@ -150,7 +152,7 @@ int Run(int argc, char** argv) {
   const std::map<std::string, int (*)(const std::vector<std::string>&)> commands = {
       {"scenario", cli::ScenarioCommand}, {"plan", cli::PlanCommand},
       {"evaluate", cli::EvaluateCommand}, {"info", cli::InfoCommand},
-      {"campaign", cli::CampaignCommand},
+      {"campaign", cli::CampaignCommand}, {"design", cli::DesignCommand},
   };
   // help COMMAND [ACTION] is COMMAND [ACTION] --help.
   if (all.size() >= 2 && all[0] == "help" && all[1] != "help" && !all[1].starts_with("-")) {
@@ -163,7 +165,7 @@ int Run(int argc, char** argv) {
     }
     // help plan --help asks for the same page.
     if (all.back() == "--help" || all.back() == "-h") all.pop_back();
-    const bool has_actions = all[1] == "scenario" || all[1] == "campaign";
+    const bool has_actions = all[1] == "scenario" || all[1] == "campaign" || all[1] == "design";
     if (all.size() > (has_actions ? 3u : 2u)) {
       std::cerr << "uavsec: error: help: too many words after '" << text::Printable(all[1])
                 << "' (usage: uavsec help COMMAND [ACTION])\n";

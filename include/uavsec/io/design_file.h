@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "uavsec/h5/hdf5_interface.h"
+#include "uavsec/io/design_import.h"
 #include "uavsec/model/design.h"
 #include "uavsec/model/scenario.h"
 #include "uavsec/plan/planner.h"
@@ -45,6 +46,14 @@ void WritePlanDiagnostics(const h5::Object& root, const PlanSummary& summary);
 // `path`. The schema is documented in docs/formats.md.
 void WriteDesignFile(const std::string& path, const Scenario& s, const std::string& algorithm,
                      const PlanResult& plan);
+
+// Writes the design file of `uavsec design import` atomically: an ordinary design file (metrics
+// computed by uavsec, the label as its algorithm, termination `imported`) with the import's
+// provenance: origin `imported`, the source file's name, format and SHA-256, the importer's version
+// and, for a design imported with --allow-infeasible, its violations.
+void WriteImportedDesignFile(const std::string& path, const Scenario& s, const DesignImport& d);
+// The import's provenance attributes alone (a campaign job of an imported design).
+void WriteImportProvenance(const h5::Object& root, const DesignImport& d);
 
 // A design read back: any HDF5 file with q_m, p_s_w, p_u_w and scenario attributes.
 struct DesignFile {

@@ -7,6 +7,8 @@
 #include <vector>
 
 #include "uavsec/model/design.h"
+#include "uavsec/model/feasibility.h"
+#include "uavsec/model/scenario.h"
 
 // Designs made outside uavsec (MATLAB/CVX, Octave, Python): a trajectory q and the slot powers
 // p_S, p_U in a CSV file, a MATLAB MAT file (versions 5/7 and 7.3, read by libmatio) or a plain
@@ -48,6 +50,29 @@ struct ExternalDesign {
 };
 ExternalDesign ReadExternalDesign(const std::string& path, int n_slots,
                                   const Eigen::RowVector2d& q0);
+
+// A design imported for a scenario: what `uavsec design import` writes and campaigns' [designs]
+// evaluate, with where it came from.
+struct DesignImport {
+  std::string label;        // the design's name in every file (its `algorithm` attribute)
+  std::string source_file;  // as given
+  ExternalFormat format = ExternalFormat::kCsv;
+  std::string source_sha256;  // of the bytes read
+  Design design;
+  FeasibilityReport feasibility;  // constraints (1)-(4); violations only with allow_infeasible
+};
+
+// Throws InputError unless `label` can name a design: 1 to 64 bytes of printable UTF-8 text,
+// without leading or trailing blanks, and no algorithm's name (in any case): an imported design
+// is compared with uavsec's algorithms by name.
+void CheckDesignLabel(const std::string& label);
+
+// Reads `path` (ReadExternalDesign) for scenario `s` and checks it against constraints (1)-(4)
+// (plus the acceleration limit when set): a violation throws InputError naming the constraint and
+// the slot, unless `allow_infeasible`, which records them. Throws FileError if the file changes
+// while it is read (its SHA-256 before and after).
+DesignImport ImportDesign(const std::string& path, const Scenario& s, const std::string& label,
+                          bool allow_infeasible);
 
 }  // namespace uavsec
 

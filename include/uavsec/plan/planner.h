@@ -82,8 +82,9 @@ enum class Termination {
                    // met while a block ended abnormally (Ceres', a Dinkelbach or a multiplier
                    // search's iteration cap, the augmented Lagrangian's stage cap)
   kFailed,         // a block failed: Ceres reported FAILURE or the EE is not finite
+  kImported,       // not planned by uavsec: a design imported from another tool (uavsec design)
 };
-// "converged", "max_iterations", "stalled", "failed".
+// "converged", "max_iterations", "stalled", "failed", "imported".
 std::string TerminationName(Termination t);
 
 // What the blocks of one BCD run reported (summed over its iterations).

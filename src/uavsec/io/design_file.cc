@@ -85,6 +85,44 @@ void WriteDesignFile(const std::string& path, const Scenario& s, const std::stri
   file.Commit();
 }
 
+namespace {
+
+// The plan record of a design uavsec did not plan: no iterations, its bound EE the only history.
+PlanResult ImportedPlan(const Scenario& s, const DesignImport& d) {
+  PlanResult plan;
+  plan.design = d.design;
+  PlanSummary& summary = plan.summary;
+  summary.termination = Termination::kImported;
+  summary.termination_message =
+      "designed outside uavsec: " + ExternalFormatName(d.format) + " file '" + d.source_file + "'";
+  summary.converged = false;
+  summary.start = "imported";
+  summary.ee_history_bits_per_j = {ComputeMetrics(s, d.design).ee_bound_bits_per_j};
+  return plan;
+}
+
+}  // namespace
+
+void WriteImportProvenance(const h5::Object& root, const DesignImport& d) {
+  h5::WriteAttribute(root, "origin", std::string("imported"));
+  h5::WriteAttribute(root, "source_file", d.source_file);
+  h5::WriteAttribute(root, "source_format", ExternalFormatName(d.format));
+  h5::WriteAttribute(root, "source_sha256", d.source_sha256);
+  h5::WriteAttribute(root, "importer_version", std::string(kVersion) + " (" + kGitCommit + ")");
+  // Only with --allow-infeasible: what the design violates.
+  if (!d.feasibility.Feasible()) {
+    h5::WriteAttribute(root, "import_violations", d.feasibility.Summary());
+  }
+}
+
+void WriteImportedDesignFile(const std::string& path, const Scenario& s, const DesignImport& d) {
+  h5::AtomicFile file(path);
+  WriteProvenance(file.root(), kDesignFormat, kDesignFormatVersion);
+  WriteDesignContents(file.root(), s, d.label, ImportedPlan(s, d));
+  WriteImportProvenance(file.root(), d);
+  file.Commit();
+}
+
 void WriteDesignContents(const h5::Object& root, const Scenario& s, const std::string& algorithm,
                          const PlanResult& plan) {
   const DesignMetrics m = ComputeMetrics(s, plan.design);

@@ -15,6 +15,8 @@
 
 #include "uavsec/error.h"
 #include "uavsec/io/hdf5_interface.h"
+#include "uavsec/io/sha256.h"
+#include "uavsec/plan/algorithm.h"
 #include "uavsec/text.h"
 
 namespace uavsec {
@@ -360,6 +362,47 @@ ExternalDesign ReadExternalDesign(const std::string& path, int n_slots,
                                                  ? ReadHdf5File(path, shown_as)
                                                  : ReadMatFile(path, shown_as);
   out.design = DesignFromArrays(arrays[0], arrays[1], arrays[2], n_slots, q0, shown_as);
+  return out;
+}
+
+void CheckDesignLabel(const std::string& label) {
+  const std::string rule =
+      "1 to 64 bytes of printable text, not an algorithm's name (" + AlgorithmNameList() + ")";
+  if (label.empty() || label.size() > 64 || text::Printable(label) != label ||
+      label.find_first_of(" \t") == 0 || label.find_last_of(" \t") == label.size() - 1) {
+    throw InputError("--name '" + label + "' cannot name a design: " + rule);
+  }
+  const auto lower = [](std::string t) {
+    for (char& c : t) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    return t;
+  };
+  for (const AlgorithmInfo& a : Algorithms()) {
+    if (lower(a.name) == lower(label)) {
+      throw InputError("--name '" + label + "' is uavsec's algorithm " + a.name +
+                       ": an imported design needs a name of its own (" + rule + ")");
+    }
+  }
+}
+
+DesignImport ImportDesign(const std::string& path, const Scenario& s, const std::string& label,
+                          bool allow_infeasible) {
+  CheckDesignLabel(label);
+  DesignImport out;
+  out.label = label;
+  out.source_file = path;
+  out.source_sha256 = FileSha256(path, "design");
+  const ExternalDesign read = ReadExternalDesign(path, s.num_slots, s.q0_m.transpose());
+  if (FileSha256(path, "design") != out.source_sha256) {
+    throw FileError("design '" + path + "' changed while it was being imported");
+  }
+  out.format = read.format;
+  out.design = read.design;
+  out.feasibility = CheckFeasibility(s, out.design);
+  if (!out.feasibility.Feasible() && !allow_infeasible) {
+    throw InputError(text::Printable(path) +
+                     ": the design is infeasible: " + out.feasibility.Summary() +
+                     "; --allow-infeasible imports it anyway (recorded)");
+  }
   return out;
 }
 

@@ -243,7 +243,7 @@ void CheckDesignAttributes(const h5::Object& job, const std::string& where) {
     const std::string termination = h5::ReadStringAttribute(job, "termination");
     bool known = false;
     for (Termination t : {Termination::kConverged, Termination::kMaxIterations,
-                          Termination::kStalled, Termination::kFailed}) {
+                          Termination::kStalled, Termination::kFailed, Termination::kImported}) {
       known = known || termination == TerminationName(t);
     }
     require(known, "its termination '" + termination + "' is not a termination name");

@@ -256,6 +256,8 @@ std::string TerminationName(Termination t) {
       return "stalled";
     case Termination::kFailed:
       return "failed";
+    case Termination::kImported:
+      return "imported";
   }
   return "?";
 }
