@@ -6,6 +6,7 @@
 
 #include "uavsec/h5/hdf5_interface.h"
 #include "uavsec/io/design_import.h"
+#include "uavsec/io/formats.h"
 #include "uavsec/model/design.h"
 #include "uavsec/model/scenario.h"
 #include "uavsec/plan/planner.h"
@@ -54,6 +55,13 @@ void WriteDesignFile(const std::string& path, const Scenario& s, const std::stri
 void WriteImportedDesignFile(const std::string& path, const Scenario& s, const DesignImport& d);
 // The import's provenance attributes alone (a campaign job of an imported design).
 void WriteImportProvenance(const h5::Object& root, const DesignImport& d);
+// Whether the design under `root` was imported (its `origin` attribute); throws FileError if that
+// attribute holds anything but `imported`.
+bool IsImportedDesign(const h5::Object& root);
+namespace format {
+// Their declaration (io/formats.cc).
+extern const std::span<const Field<DesignImport>> kImportFields;
+}  // namespace format
 
 // A design read back: any HDF5 file with q_m, p_s_w, p_u_w and scenario attributes.
 struct DesignFile {

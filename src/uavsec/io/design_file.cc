@@ -104,15 +104,17 @@ PlanResult ImportedPlan(const Scenario& s, const DesignImport& d) {
 }  // namespace
 
 void WriteImportProvenance(const h5::Object& root, const DesignImport& d) {
-  h5::WriteAttribute(root, "origin", std::string("imported"));
-  h5::WriteAttribute(root, "source_file", d.source_file);
-  h5::WriteAttribute(root, "source_format", ExternalFormatName(d.format));
-  h5::WriteAttribute(root, "source_sha256", d.source_sha256);
-  h5::WriteAttribute(root, "importer_version", std::string(kVersion) + " (" + kGitCommit + ")");
-  // Only with --allow-infeasible: what the design violates.
-  if (!d.feasibility.Feasible()) {
-    h5::WriteAttribute(root, "import_violations", d.feasibility.Summary());
+  format::WriteFields(root, format::kImportFields, d);
+}
+
+bool IsImportedDesign(const h5::Object& root) {
+  const std::string origin(format::kImportFields.front().entry.name);  // the first field
+  if (!h5::HasAttribute(root, origin)) return false;
+  if (h5::ReadStringAttribute(root, origin) != "imported") {
+    throw FileError("'" + root.path() + "' is damaged or edited: its " + origin +
+                    " is not 'imported'");
   }
+  return true;
 }
 
 void WriteImportedDesignFile(const std::string& path, const Scenario& s, const DesignImport& d) {

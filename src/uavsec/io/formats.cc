@@ -14,6 +14,7 @@
 #include "uavsec/model/scenario.h"
 #include "uavsec/model/truth.h"
 #include "uavsec/text.h"
+#include "uavsec/version.h"
 
 namespace uavsec::format {
 namespace {
@@ -85,7 +86,8 @@ constexpr auto kDesign = std::to_array<FormatEntry>({
     Attr("secrecy_bits_exact", "double", "bit", "secrecy bits of the flight, closed forms"),
     Attr("iterations", "int64", "", "BCD iterations of the kept start"),
     Attr("converged", "int64", "", "1 only if `termination` is `converged`"),
-    Attr("termination", "string", "", "`converged`, `max_iterations`, `stalled` or `failed`"),
+    Attr("termination", "string", "",
+         "`converged`, `max_iterations`, `stalled` or `failed`; `imported` for an imported design"),
     Attr("termination_message", "string", "", "why the plan ended"),
     Attr("penalty_stages", "int64", "", "block diagnostics of the kept start"),
     Attr("ceres_convergence", "int64", "", "block diagnostics"),
@@ -98,12 +100,14 @@ constexpr auto kDesign = std::to_array<FormatEntry>({
     Attr("trajectory_steps_rejected", "int64", "", "block diagnostics"),
     Attr("max_restoration_blend", "double", "1",
          "largest straight-line weight mixed in to restore mobility (1)"),
-    Attr("winning_start", "string", "", "the start kept"),
-    Attr("winning_start_kind", "string", "", "whether it is P&T's `own` or a `benchmark` design"),
-    Attr("own_best_ee_bound_bits_per_j", "double", "bit/J", "best bound EE over own starts"),
+    Attr("winning_start", "string", "", "the start kept (planned designs)", kOptional),
+    Attr("winning_start_kind", "string", "",
+         "whether it is P&T's `own` or a `benchmark` design (planned designs)", kOptional),
+    Attr("own_best_ee_bound_bits_per_j", "double", "bit/J",
+         "best bound EE over own starts (planned designs)", kOptional),
     Attr("benchmark_start_best_ee_bound_bits_per_j", "double", "bit/J",
-         "best bound EE over benchmark designs as starts (0 if none)"),
-    Group("starts", "every start the plan ran, one row each"),
+         "best bound EE over benchmark designs as starts (0 if none; planned designs)", kOptional),
+    Group("starts", "every start the plan ran, one row each (planned designs)", kOptional),
     Data("starts/name", "starts", "string", "", "the start"),
     Data("starts/kind", "starts", "string", "", "`own` or `benchmark`"),
     Data("starts/ee_bound_bits_per_j", "starts", "double", "bit/J", "objective (9) it reached"),
@@ -133,6 +137,28 @@ Value Violations(const EvaluationRecord& r, T ConstraintViolation::*member) {
   for (const ConstraintViolation& v : r.feasibility.violations) out.push_back(v.*member);
   return out;
 }
+
+// The provenance of an imported design (`uavsec design import`), after what plan writes.
+using I = DesignImport;
+constexpr auto kImportTable = std::to_array<Field<I>>({
+    {Attr("origin", "string", "", "`imported`: made outside uavsec (`uavsec design import`)",
+          kOptional),
+     [](const I&) -> Value { return std::string("imported"); }},
+    {Attr("source_file", "string", "", "an imported design's file, as given", kOptional),
+     [](const I& d) -> Value { return d.source_file; }},
+    {Attr("source_format", "string", "", "its kind: `CSV`, `MAT 5/7`, `MAT 7.3` or `HDF5`",
+          kOptional),
+     [](const I& d) -> Value { return ExternalFormatName(d.format); }},
+    {Attr("source_sha256", "string", "", "the SHA-256 of the bytes imported", kOptional),
+     [](const I& d) -> Value { return d.source_sha256; }},
+    {Attr("importer_version", "string", "", "the uavsec version and commit that imported it",
+          kOptional),
+     [](const I&) -> Value { return std::string(kVersion) + " (" + kGitCommit + ")"; }},
+    {Attr("import_violations", "string", "",
+          "the constraints it violates (imported with `--allow-infeasible`)", kOptional),
+     [](const I& d) -> Value { return d.feasibility.Summary(); },
+     [](const I& d) { return !d.feasibility.Feasible(); }},
+});
 
 using E = EvaluationRecord;
 constexpr auto
@@ -733,9 +759,10 @@ std::vector<FormatEntry> EntriesOf(std::span<const Column<Row>> columns) {
   return out;
 }
 
-std::vector<FormatEntry> EntriesOf(std::span<const Field<EvaluationRecord>> fields) {
+template <class Record>
+std::vector<FormatEntry> EntriesOf(std::span<const Field<Record>> fields) {
   std::vector<FormatEntry> out;
-  for (const Field<EvaluationRecord>& f : fields) out.push_back(f.entry);
+  for (const Field<Record>& f : fields) out.push_back(f.entry);
   return out;
 }
 
@@ -745,7 +772,11 @@ std::vector<FormatEntry> Concat(std::initializer_list<std::vector<FormatEntry>> 
   return out;
 }
 
-const std::vector<FormatEntry> kEvaluation = EntriesOf(kEvaluationTable);
+const std::vector<FormatEntry> kEvaluation = EntriesOf<EvaluationRecord>(kEvaluationTable);
+
+// A design file: what plan writes, then the provenance of an imported design.
+const std::vector<FormatEntry> kDesignWithImport =
+    Concat({{kDesign.begin(), kDesign.end()}, EntriesOf<DesignImport>(kImportTable)});
 
 const std::vector<FormatEntry> kCampaign = Concat({{kCampaignRoot.begin(), kCampaignRoot.end()},
                                                    EntriesOf<Job>(kSummary),
@@ -778,12 +809,13 @@ constexpr auto kDimensionScales = std::to_array<FormatEntry>({
 
 }  // namespace
 
-const std::span<const FormatEntry> kDesignFormat(kDesign);
+const std::span<const FormatEntry> kDesignFormat(kDesignWithImport);
 const std::span<const FormatEntry> kEvaluationFormat(kEvaluation);
 const std::span<const FormatEntry> kJobFormat(kJob);
 const std::span<const FormatEntry> kCampaignFormat(kCampaign);
 const std::span<const FormatEntry> kComparisonFormat(kComparison);
 const std::span<const Field<EvaluationRecord>> kEvaluationFields(kEvaluationTable);
+const std::span<const Field<DesignImport>> kImportFields(kImportTable);
 const std::span<const Column<JobRecord>> kSummaryColumns(kSummary);
 const std::span<const Column<ComparisonRow>> kComparisonColumns(kComparisonRows);
 const std::span<const Column<TruthFindings>> kTruthFindingsColumns(kTruthFindings);
@@ -864,11 +896,11 @@ struct Placed {
 
 std::vector<Placed> Layout(std::string_view format) {
   if (format == "uavsec-design") {
-    return {{"", kProvenance, ""}, {"", kDesign, ""}, {"evaluation/", kEvaluation, ""}};
+    return {{"", kProvenance, ""}, {"", kDesignWithImport, ""}, {"evaluation/", kEvaluation, ""}};
   }
   std::vector<Placed> job = {{"", kProvenance, ""},
                              {"", kJob, ""},
-                             {"", kDesign, "q_m"},
+                             {"", kDesignWithImport, "q_m"},
                              {"evaluation/", kEvaluation, ""}};
   if (format == "uavsec-job") return job;
   if (format != "uavsec-campaign") return {};
@@ -1156,7 +1188,7 @@ std::string FormatsMarkdown() {
     std::span<const FormatEntry> entries;
   } tables[] = {
       {"Every file (first attributes)", kProvenance},
-      {"Design file (`uavsec plan`; `uavsec-design`)", kDesign},
+      {"Design file (`uavsec plan`, `uavsec design import`; `uavsec-design`)", kDesignWithImport},
       {"`evaluation/` group (`uavsec evaluate`; in design and job files)", kEvaluation},
       {"Job file (`uavsec-job`): a design file with an `evaluation/` group, plus", kJob},
       {"Merged campaign file (`uavsec campaign merge`; `uavsec-campaign`)", kCampaign},

@@ -8,6 +8,7 @@
 
 #include "uavsec/error.h"
 #include "uavsec/io/design_file.h"
+#include "uavsec/io/design_import.h"
 #include "uavsec/io/formats.h"
 #include "uavsec/model/design.h"
 #include "uavsec/model/feasibility.h"
@@ -234,19 +235,31 @@ void CheckDesignAttributes(const h5::Object& job, const std::string& where) {
     if (!ok) throw FileError(where + " is damaged or edited: " + what);
   };
   const std::string algorithm = h5::ReadStringAttribute(job, "algorithm");
-  try {
-    ParseAlgorithm(algorithm);
-  } catch (const InputError&) {
-    require(false, "its algorithm '" + algorithm + "' is not a registered algorithm");
+  // A design imported from another tool is named by its label; every other by an algorithm.
+  const bool imported = IsImportedDesign(job);
+  if (imported) {
+    try {
+      CheckDesignLabel(algorithm);
+    } catch (const InputError&) {
+      require(false, "its label '" + algorithm + "' cannot name an imported design");
+    }
+  } else {
+    try {
+      ParseAlgorithm(algorithm);
+    } catch (const InputError&) {
+      require(false, "its algorithm '" + algorithm + "' is not a registered algorithm");
+    }
   }
   if (h5::HasAttribute(job, "termination")) {
     const std::string termination = h5::ReadStringAttribute(job, "termination");
     bool known = false;
     for (Termination t : {Termination::kConverged, Termination::kMaxIterations,
-                          Termination::kStalled, Termination::kFailed, Termination::kImported}) {
+                          Termination::kStalled, Termination::kFailed}) {
       known = known || termination == TerminationName(t);
     }
-    require(known, "its termination '" + termination + "' is not a termination name");
+    require(imported ? termination == TerminationName(Termination::kImported) : known,
+            "its termination '" + termination + "' is not " +
+                (imported ? "'imported'" : "a termination name"));
   }
   if (h5::HasAttribute(job, "converged")) {
     const std::int64_t converged = h5::ReadIntAttribute(job, "converged");
