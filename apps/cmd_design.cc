@@ -2,10 +2,11 @@
 #include <iostream>
 
 #include "cli.h"
+#include "uavsec/durable/files.h"
+#include "uavsec/durable/temporary.h"
 #include "uavsec/error.h"
 #include "uavsec/io/design_file.h"
 #include "uavsec/io/design_import.h"
-#include "uavsec/io/hdf5_interface.h"
 #include "uavsec/model/design.h"
 #include "uavsec/printable.h"
 
@@ -43,8 +44,8 @@ int Import(const std::vector<std::string>& args) {
   const Scenario s = ResolveScenario(vm["scenario"].as<std::string>(), vm);
   std::vector<std::string> inputs = {file};
   if (!vm["scenario"].as<std::string>().empty()) inputs.push_back(vm["scenario"].as<std::string>());
-  h5::CheckOutputOutsideInputs("--out", out, inputs);
-  h5::CheckWritableDestination(out);
+  durable::CheckOutputOutsideInputs("--out", out, inputs);
+  durable::CheckWritableDestination(out);
 
   const DesignImport d =
       ImportDesign(file, s, vm["name"].as<std::string>(), vm.count("allow-infeasible") > 0);

@@ -73,7 +73,8 @@ endif()
 get_target_property(uavsec_type uavsec TYPE)
 if(uavsec_type STREQUAL "STATIC_LIBRARY")
   target_link_libraries(uavsec INTERFACE $<INSTALL_INTERFACE:$<LINK_ONLY:hdf5::hdf5>>
-                                         $<INSTALL_INTERFACE:$<LINK_ONLY:hdf5::hdf5_hl>>)
+                                         $<INSTALL_INTERFACE:$<LINK_ONLY:hdf5::hdf5_hl>>
+                                         $<INSTALL_INTERFACE:$<LINK_ONLY:matio>>)
 endif()
 
 # Random123 (headers only) serves the generator alone; a system directory is searched anyway (and

@@ -13,8 +13,10 @@
 #include <mutex>
 #include <optional>
 
+#include "uavsec/durable/files.h"
 #include "uavsec/error.h"
-#include "uavsec/io/hdf5_interface.h"
+#include "uavsec/h5/hdf5_interface.h"
+#include "uavsec/h5/verify.h"
 #include "uavsec/io/sha256.h"
 #include "uavsec/plan/algorithm.h"
 #include "uavsec/text.h"
@@ -351,7 +353,7 @@ ExternalDesign ReadExternalDesign(const std::string& path, int n_slots,
   ExternalDesign out;
   out.format = DetectExternalFormat(path);
   if (out.format == ExternalFormat::kCsv) {
-    const std::string text = h5::ReadTextFile(path, "design", std::uint64_t{1} << 28);
+    const std::string text = durable::ReadTextFile(path, "design", std::uint64_t{1} << 28);
     if (text.find('\0') != std::string::npos) {
       throw InputError(shown_as + ": neither a CSV text, a MAT file nor an HDF5 file");
     }
