@@ -176,13 +176,24 @@ nlohmann::ordered_json RowJson(std::span<const format::Column<Row>> columns, con
 // One JSON object of the columns of a record (the JSON key: `json`, else `name` without
 // `strip`).
 template <class Row>
-nlohmann::ordered_json RecordJson(std::span<const format::Column<Row>> columns, const Row& row,
-                                  std::string_view strip = "") {
+nlohmann::ordered_json RecordJson(std::span<const format::Column<Row>> columns, const Row& row) {
   nlohmann::ordered_json out = nlohmann::ordered_json::object();
   for (const format::Column<Row>& c : columns) {
-    std::string_view name = format::Leaf(c.entry.name);
-    if (name.starts_with(strip)) name.remove_prefix(strip.size());
+    const std::string_view name = format::Leaf(c.entry.name);
     out[std::string(c.json.empty() ? name : c.json)] = CellJson(c.get(row));
+  }
+  return out;
+}
+
+// The bound audit, each row named without the attribute's `audit_` prefix (or by its `json`).
+nlohmann::ordered_json AuditJson(const AuditSummary& audit) {
+  constexpr std::string_view kPrefix = "audit_";
+  nlohmann::ordered_json out = nlohmann::ordered_json::object();
+  for (size_t i = 0; i < format::kAuditAttributes.size(); ++i) {
+    const format::AuditColumn& row = format::kAuditAttributes[i];
+    std::string_view name = format::Leaf(row.entry.name);
+    if (name.starts_with(kPrefix)) name.remove_prefix(kPrefix.size());
+    out[std::string(row.json.empty() ? name : row.json)] = CellJson(format::AuditCell(audit, i));
   }
   return out;
 }
@@ -219,7 +230,7 @@ nlohmann::ordered_json ComparisonJson(const Comparison& c) {
                       {std::string(format::kEquivalenceRel.name), c.equivalence_rel},
                       {"units", units},
                       {"rows", rows},
-                      {"audit", RecordJson(format::kAuditAttributes, c.audit, "audit_")},
+                      {"audit", AuditJson(c.audit)},
                       {std::string(format::kJobsNotCompared.name), c.jobs_not_compared}};
   // Only with truth models: a campaign without them prints what it printed before.
   if (c.truth_models)

@@ -12,6 +12,9 @@
 namespace uavsec {
 namespace {
 
+// audit_applicable as stored: 0, the z test did not apply.
+constexpr std::int64_t kNo = 0;
+
 // An evaluated job whose batch means are `batches` (equal weights of 32768 samples).
 JobRecord Job(int replication, const std::string& algorithm, double ee, double stderr_,
               const std::vector<double>& batches) {
@@ -206,10 +209,10 @@ TEST(Compare, UndefinedGainsFailedJobsAndInapplicableAuditsAreNotHidden) {
   std::vector<JobRecord> jobs = {Job(0, "P&T", 800.0, 0.5, {799.0, 801.0}),
                                  Job(0, "NJ/T", 0.0, 0.0, {0.0, 0.0}),
                                  Job(0, "NP/T", 700.0, 0.5, {699.0, 701.0})};
-  jobs[0].min_z_u = 40.0, jobs[0].min_z_e = 50.0;
-  jobs[1].min_z_u = 45.0, jobs[1].min_z_e = 55.0;
-  jobs[2].min_z_u = -30.0, jobs[2].min_z_e = -20.0;  // 2 samples per slot: meaningless
-  jobs[2].audit_applicable = false;
+  jobs[0].evaluation = {{"min_z_u", 40.0}, {"min_z_e", 50.0}};
+  jobs[1].evaluation = {{"min_z_u", 45.0}, {"min_z_e", 55.0}};
+  // 2 samples per slot: meaningless.
+  jobs[2].evaluation = {{"min_z_u", -30.0}, {"min_z_e", -20.0}, {"audit_applicable", kNo}};
   JobRecord failed = Job(0, "P/BET", 0.0, 0.0, {});
   failed.id = 7, failed.status = "failed", failed.evaluated = false;
   jobs.push_back(failed);
@@ -219,8 +222,8 @@ TEST(Compare, UndefinedGainsFailedJobsAndInapplicableAuditsAreNotHidden) {
   EXPECT_TRUE(std::isnan(nj.gain_rel));
   EXPECT_TRUE(std::isnan(nj.gain_rel_ci));
   EXPECT_DOUBLE_EQ(nj.diff, 800.0);
-  EXPECT_EQ(c.audit.min_z_u, 40.0);
-  EXPECT_EQ(c.audit.min_z_e, 50.0);
+  EXPECT_EQ(c.audit[AuditRow::kMinZU], 40.0);
+  EXPECT_EQ(c.audit[AuditRow::kMinZE], 50.0);
   ASSERT_EQ(c.jobs_not_compared, std::vector<int>{7});
   EXPECT_NE(c.Table().find("not compared: 1 jobs failed or were not evaluated (job ids 7)"),
             std::string::npos)
@@ -230,18 +233,21 @@ TEST(Compare, UndefinedGainsFailedJobsAndInapplicableAuditsAreNotHidden) {
 TEST(Compare, TableCsvAndAuditCarryTheVerdictsAndTheRealMargins) {
   std::vector<JobRecord> jobs = {Job(0, "P&T", 1050.0, 0.5, {1049.0, 1051.0, 1050.0}),
                                  Job(0, "NJ/T", 1000.0, 0.5, {999.0, 1001.0, 1000.0})};
-  jobs[0].min_z_u = 3.5, jobs[0].min_z_e = 12.0;
-  jobs[1].min_z_u = 342.0, jobs[1].min_z_e = 417.0;
-  jobs[1].deterministic_slots_u = 80, jobs[1].deterministic_slots_e = 2;
-  jobs[1].max_deterministic_residual = 3e-16;
-  jobs[1].audit_applicable = false;
+  jobs[0].evaluation = {{"min_z_u", 3.5}, {"min_z_e", 12.0}};
+  jobs[1].evaluation = {{"min_z_u", 342.0},
+                        {"min_z_e", 417.0},
+                        {"deterministic_slots_u", std::int64_t{80}},
+                        {"deterministic_slots_e", std::int64_t{2}},
+                        {"max_deterministic_residual_u", 1e-16},
+                        {"max_deterministic_residual_e", 3e-16},
+                        {"audit_applicable", kNo}};
   const Comparison c = CompareJobs(jobs, {}, 2e-3);
-  EXPECT_EQ(c.audit.min_z_u, 3.5);
-  EXPECT_EQ(c.audit.min_z_e, 12.0);
-  EXPECT_EQ(c.audit.deterministic_slots_u, 80);
-  EXPECT_EQ(c.audit.deterministic_slots_e, 2);
-  EXPECT_EQ(c.audit.max_deterministic_residual, 3e-16);
-  EXPECT_EQ(c.audit.designs_audit_not_applicable, 1);
+  EXPECT_EQ(c.audit[AuditRow::kMinZU], 3.5);
+  EXPECT_EQ(c.audit[AuditRow::kMinZE], 12.0);
+  EXPECT_EQ(c.audit.Count(AuditRow::kDeterministicSlotsU), 80);
+  EXPECT_EQ(c.audit.Count(AuditRow::kDeterministicSlotsE), 2);
+  EXPECT_EQ(c.audit[AuditRow::kMaxDeterministicResidual], 3e-16);  // the larger of E's and U's
+  EXPECT_EQ(c.audit.Count(AuditRow::kDesignsNotApplicable), 1);
   const std::string table = c.Table(), csv = c.Csv();
   EXPECT_NE(table.find("verdict"), std::string::npos);
   EXPECT_NE(table.find("better"), std::string::npos);
@@ -338,8 +344,9 @@ TEST(Compare, UnderAnUncertainEveTheFindingsCountPositionsBelowTheBoundEe) {
   EXPECT_EQ(f.positions_below_bound, 2);
   EXPECT_EQ(f.designs_with_findings, 2);  // no finding slot: by their positions alone
   // Every job is under a truth model: the bound audit is empty, its extremes undefined (NaN).
-  EXPECT_EQ(c.audit.designs, 0);
-  EXPECT_TRUE(std::isnan(c.audit.min_z_u) && std::isnan(c.audit.min_truth_over_bound));
+  EXPECT_EQ(c.audit.Count(AuditRow::kDesigns), 0);
+  EXPECT_TRUE(std::isnan(c.audit[AuditRow::kMinZU]) &&
+              std::isnan(c.audit[AuditRow::kMinTruthOverBound]));
   EXPECT_NE(c.Table().find("bound audit: no design was evaluated under the paper's model"),
             std::string::npos);
   EXPECT_NE(c.Table().find("over E's 6 drawn positions, the EE at the position is below the bound "

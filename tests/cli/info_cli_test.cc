@@ -260,6 +260,33 @@ TEST(InfoFormats, FindExpandsPlaceholders) {
   EXPECT_EQ(Find("uavsec-other", "format", {}), nullptr);
 }
 
+// A record reads a group's attributes by its table: each declared one as its declared type,
+// nothing the table does not declare (an undeclared attribute, a dataset, a placeholder).
+TEST(Formats, ReadAttributesTakesEveryDeclaredAttributeAsItsType) {
+  const fs::path path = fs::temp_directory_path() / ("uavsec_values_" + std::to_string(::getpid()));
+  {
+    const h5::Object f = h5::CreateFile(path.string());
+    h5::WriteAttribute(f, "min_z_u", 1.5);
+    h5::WriteAttribute(f, "slots_violating", std::int64_t{3});
+    h5::WriteAttribute(f, "seed", std::uint64_t{18446744073709551615u});
+    h5::WriteAttribute(f, "truth_model", std::string("S-U Rician K = 10 dB"));
+    h5::WriteAttribute(f, "not_declared", 2.5);
+    h5::WriteAttribute(f, "{truth key}", 4.5);
+    h5::WriteVector(f, "rate_u_mc", Eigen::VectorXd::Ones(2), "bit/s/Hz");
+  }
+  const h5::Object f = h5::OpenFile(path.string(), false);
+  const format::Values v = format::ReadAttributes(f, format::kEvaluationFormat);
+  EXPECT_EQ(v.size(), 4u);
+  EXPECT_EQ(std::get<double>(v.at("min_z_u")), 1.5);
+  EXPECT_EQ(std::get<std::int64_t>(v.at("slots_violating")), 3);
+  EXPECT_EQ(std::get<std::uint64_t>(v.at("seed")), 18446744073709551615u);
+  EXPECT_EQ(std::get<std::string>(v.at("truth_model")), "S-U Rician K = 10 dB");
+  EXPECT_EQ(format::Number(v, "slots_violating"), 3.0);
+  EXPECT_EQ(format::Number(v, "min_z_e", -1.0), -1.0);  // absent
+  EXPECT_THROW(format::Number(v, "truth_model"), std::logic_error);
+  fs::remove(path);
+}
+
 // The typed helpers: a matrix is stored row-major whatever Eigen's layout, and reads check the
 // shape.
 TEST(Hdf5Typed, VectorsAndMatricesKeepTheirShapeAndLayout) {

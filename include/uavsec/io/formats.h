@@ -4,6 +4,8 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <cstdint>
+#include <functional>
+#include <map>
 #include <span>
 #include <string>
 #include <string_view>
@@ -164,6 +166,21 @@ void WriteFields(const h5::Object& group, std::span<const Field<Record>> fields,
     if (f.get && (!f.present || f.present(record))) WriteValue(group, f.entry, f.get(record));
   }
 }
+
+// The attributes of a group as read, by name: a record's view of the objects its table declares.
+using Values = std::map<std::string, Value, std::less<>>;
+// Every attribute of `entries` (those of a concrete name) that `group` has, as its declared type.
+Values ReadAttributes(const h5::Object& group, std::span<const FormatEntry> entries);
+// The number `values` holds as `name` (an integer as a double); `absent` when it holds none.
+double Number(const Values& values, std::string_view name, double absent = 0.0);
+
+// A string literal as a template argument (`Evaluated<"min_z_u">`).
+template <size_t n>
+struct Literal {
+  constexpr Literal(const char (&s)[n]) { std::copy_n(s, n, text); }
+  constexpr std::string_view view() const { return {text, n - 1}; }
+  char text[n];
+};
 
 // Objects of comparison/ that its writer and the JSON of `campaign compare` name.
 extern const FormatEntry kEquivalenceRel, kJobsNotCompared, kComparisonTable, kComparisonCsv,

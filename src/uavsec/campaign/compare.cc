@@ -154,38 +154,39 @@ std::vector<TruthFindings> FindingsPerTruthModel(const std::vector<JobRecord>& j
   return findings;
 }
 
-// The bound audit over the jobs evaluated under the paper's model.
+// The bound audit over the jobs evaluated under the paper's model: each row of its table
+// combines the values of those designs as the row declares.
 AuditSummary AuditPaperDesigns(const std::vector<JobRecord>& jobs) {
+  const auto rows = format::kAuditAttributes;
   AuditSummary a;
+  for (const format::AuditColumn& row : rows) {
+    a.values.push_back(row.over == format::Over::kMin ? std::numeric_limits<double>::infinity()
+                                                      : 0.0);
+  }
+  int designs = 0;
   for (const JobRecord& j : jobs) {
     // Under a truth model a failing bound is a finding (above), not a bug.
     if (!j.evaluated || j.IsTruthModel()) continue;
-    if (a.designs == 0) {
-      a.min_z_u = a.min_z_e = std::numeric_limits<double>::infinity();
-      a.min_truth_over_bound = std::numeric_limits<double>::infinity();
+    ++designs;
+    for (size_t i = 0; i < rows.size(); ++i) {
+      const double value = rows[i].of(j);
+      double& total = a.values[i];
+      switch (rows[i].over) {
+        case format::Over::kSum:
+          total += value;
+          break;
+        case format::Over::kMin:
+          total = std::min(total, value);
+          break;
+        case format::Over::kMax:
+          total = std::max(total, value);
+          break;
+      }
     }
-    ++a.designs;
-    a.designs_bound_below_truth += j.ee_bound <= j.ee_ergodic + kAuditSigmas * j.ee_ergodic_stderr;
-    a.slots += j.slots;
-    a.slots_violating += j.slots_violating;
-    if (j.audit_applicable) {  // too few samples: the z scores test nothing
-      a.min_z_u = std::min(a.min_z_u, j.min_z_u);
-      a.min_z_e = std::min(a.min_z_e, j.min_z_e);
-    }
-    a.max_gap_u = std::max(a.max_gap_u, j.max_gap_u);
-    a.max_gap_e = std::max(a.max_gap_e, j.max_gap_e);
-    a.deterministic_slots_u += j.deterministic_slots_u;
-    a.deterministic_slots_e += j.deterministic_slots_e;
-    a.max_deterministic_residual =
-        std::max(a.max_deterministic_residual, j.max_deterministic_residual);
-    a.designs_audit_not_applicable += !j.audit_applicable;
-    if (j.ee_bound > 0)
-      a.min_truth_over_bound = std::min(a.min_truth_over_bound, j.ee_ergodic / j.ee_bound);
   }
-  if (a.designs == 0) {  // no paper-model design: the extremes are undefined, not 0
-    const double nan = std::numeric_limits<double>::quiet_NaN();
-    a.min_z_u = a.min_z_e = a.max_gap_u = a.max_gap_e = a.min_truth_over_bound = nan;
-    a.max_deterministic_residual = nan;
+  for (size_t i = 0; i < rows.size() && designs == 0; ++i) {
+    // No paper-model design: the extremes are undefined, not 0.
+    if (rows[i].over != format::Over::kSum) a.values[i] = std::numeric_limits<double>::quiet_NaN();
   }
   return a;
 }

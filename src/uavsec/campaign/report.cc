@@ -128,7 +128,7 @@ std::string Comparison::Table() const {
                                        : " only");
   out << line << Legend(*this, true);
   const AuditSummary& a = audit;
-  if (a.designs == 0) {
+  if (a.Count(AuditRow::kDesigns) == 0) {
     out << "bound audit: no design was evaluated under the paper's model (every job is under a "
            "truth model: see the truth findings)\n";
   } else {
@@ -139,9 +139,11 @@ std::string Comparison::Table() const {
         "deterministic slots UAV %d, E %d, largest rounding residual %.3g; max gap UAV %.4g, E "
         "%.4g "
         "bps/Hz; true/bound EE >= %.4f\n",
-        a.designs, a.designs_bound_below_truth, a.slots, a.slots_violating, kViolationZ, a.min_z_u,
-        a.min_z_e, a.deterministic_slots_u, a.deterministic_slots_e, a.max_deterministic_residual,
-        a.max_gap_u, a.max_gap_e, a.min_truth_over_bound);
+        a.Count(AuditRow::kDesigns), a.Count(AuditRow::kDesignsBoundBelowTruth),
+        a.Count(AuditRow::kSlots), a.Count(AuditRow::kSlotsViolating), kViolationZ,
+        a[AuditRow::kMinZU], a[AuditRow::kMinZE], a.Count(AuditRow::kDeterministicSlotsU),
+        a.Count(AuditRow::kDeterministicSlotsE), a[AuditRow::kMaxDeterministicResidual],
+        a[AuditRow::kMaxGapU], a[AuditRow::kMaxGapE], a[AuditRow::kMinTruthOverBound]);
     out << line;
   }
   for (const TruthFindings& f : findings) {
@@ -172,11 +174,12 @@ std::string Comparison::Table() const {
     out << "not compared: " << jobs_not_compared.size()
         << " jobs failed or were not evaluated (job ids " << ids << ")\n";
   }
-  if (a.designs_audit_not_applicable > 0) {
+  if (a.Count(AuditRow::kDesignsNotApplicable) > 0) {
     std::snprintf(line, sizeof line,
                   "bound audit: %d designs had fewer than %lld samples per slot: their random "
                   "slots were not tested\n",
-                  a.designs_audit_not_applicable, static_cast<long long>(kAuditMinSamples));
+                  a.Count(AuditRow::kDesignsNotApplicable),
+                  static_cast<long long>(kAuditMinSamples));
     out << line;
   }
   return out.str();
@@ -255,7 +258,7 @@ void WriteComparison(const h5::Object& parent, const Comparison& c) {
   format::WriteCell(g, format::kEquivalenceRel, c.equivalence_rel);
   format::WriteCell(g, format::kJobsNotCompared,
                     static_cast<std::int64_t>(c.jobs_not_compared.size()));
-  format::WriteAttributeColumns(g, format::kAuditAttributes, c.audit);
+  format::WriteAudit(g, c.audit);
   format::WriteCell(g, format::kComparisonTable, c.Table());
   format::WriteCell(g, format::kComparisonCsv, c.Csv());
   if (c.findings.empty()) return;  // no truth model: the group is as it was

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "uavsec/io/formats.h"
+#include "uavsec/io/job_file.h"
 
 // The records of a merged file's comparison/ group (campaign/compare.h computes them) and their
 // declared columns: the HDF5 group, the CSV and the JSON of `campaign compare` follow them.
@@ -46,17 +47,31 @@ struct ComparisonRow {
   double equivalence_rel = 0;  // the comparison's margin relative to |ee_benchmark| (CSV column)
 };
 
-// The bound audit over all evaluated designs. min_z_u, min_z_e are over the slots whose rates are
-// random, of the designs whose audit applied (+inf if none); the deterministic slots are counted
-// apart with their largest relative rounding residual |MC - bound| / |bound|.
-// The bound audit over the paper-model designs; with none (designs = 0) its extremes are NaN
-// (null in JSON).
+// The rows of the bound audit (format::kAuditAttributes), in its order: what the text of
+// `campaign compare` prints by name. A row only in the file and the JSON needs no name here.
+enum class AuditRow {
+  kDesigns,
+  kDesignsBoundBelowTruth,
+  kSlots,
+  kSlotsViolating,
+  kMinZU,
+  kMinZE,
+  kMaxGapU,
+  kMaxGapE,
+  kMinTruthOverBound,
+  kDeterministicSlotsU,
+  kDeterministicSlotsE,
+  kMaxDeterministicResidual,
+  kDesignsNotApplicable,
+};
+
+// The bound audit over the designs evaluated under the paper's model: one value per row of
+// format::kAuditAttributes. With no such design (designs = 0) its extremes (the rows of a
+// minimum or maximum) are NaN (null in JSON).
 struct AuditSummary {
-  int designs = 0, designs_bound_below_truth = 0, slots = 0, slots_violating = 0;
-  double min_z_u = 0, min_z_e = 0, max_gap_u = 0, max_gap_e = 0, min_truth_over_bound = 0;
-  int deterministic_slots_u = 0, deterministic_slots_e = 0;
-  double max_deterministic_residual = 0;
-  int designs_audit_not_applicable = 0;  // too few samples for the z test (evaluate.h)
+  std::vector<double> values;
+  double operator[](AuditRow row) const { return values.at(static_cast<size_t>(row)); }
+  int Count(AuditRow row) const { return static_cast<int>((*this)[row]); }
 };
 
 // The audit's findings under one truth model (evaluation/truth_model), over its designs: under a
@@ -81,8 +96,21 @@ namespace format {
 extern const std::span<const Column<ComparisonRow>> kComparisonColumns;
 // The datasets of comparison/truth_findings/, one row per truth model.
 extern const std::span<const Column<TruthFindings>> kTruthFindingsColumns;
-// The bound audit's attributes of comparison/ (and the `audit` object of the JSON).
-extern const std::span<const Column<AuditSummary>> kAuditAttributes;
+// How a row of the bound audit combines the values of the designs.
+enum class Over { kSum, kMin, kMax };
+// A row of the bound audit: an attribute of comparison/ and a member of the JSON's `audit`
+// object (named without the `audit_` prefix, or `json`).
+struct AuditColumn {
+  FormatEntry entry;
+  double (*of)(const JobRecord&);  // the design's value (a minimum's: +inf where it has none)
+  Over over;
+  std::string_view json = "";
+};
+extern const std::span<const AuditColumn> kAuditAttributes;
+// The value of row `row` of `audit` as the row's declared type.
+Cell AuditCell(const AuditSummary& audit, size_t row);
+// Every row of `audit` as an attribute of `group`.
+void WriteAudit(const h5::Object& group, const AuditSummary& audit);
 }  // namespace format
 
 }  // namespace uavsec

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <limits>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
@@ -529,6 +530,21 @@ constexpr auto kCampaignRoot = std::to_array<FormatEntry>({
 });
 
 using Job = JobRecord;
+
+// The number the evaluation of `job` stores as `name` (0 for a job not evaluated).
+template <Literal name>
+double Evaluated(const Job& job) {
+  return Number(job.evaluation, name.view());
+}
+// A summary column of the evaluation's `name`.
+template <Literal name>
+Cell EvaluatedColumn(const Job& job) {
+  return Evaluated<name>(job);
+}
+// Whether the audit's z test applied to `job`'s evaluation (files before it: always).
+bool AuditApplies(const Job& job) { return Number(job.evaluation, "audit_applicable", 1.0) != 0; }
+constexpr double kNone = std::numeric_limits<double>::infinity();  // a minimum's "no value"
+
 constexpr bool kInFile = true;
 
 constexpr auto kSummary = std::to_array<Column<Job>>({
@@ -573,12 +589,13 @@ constexpr auto kSummary = std::to_array<Column<Job>>({
      Of<&Job::failure_reason>},
     {Data("summary/energy_j_total", "jobs", "double", "J", "propulsion energy"),
      Of<&Job::energy_j>},
-    {Data("summary/min_z_u", "jobs", "double", "1", "bound audit, UAV"), Of<&Job::min_z_u>},
-    {Data("summary/min_z_e", "jobs", "double", "1", "bound audit, E"), Of<&Job::min_z_e>},
+    {Data("summary/min_z_u", "jobs", "double", "1", "bound audit, UAV"),
+     EvaluatedColumn<"min_z_u">},
+    {Data("summary/min_z_e", "jobs", "double", "1", "bound audit, E"), EvaluatedColumn<"min_z_e">},
     {Data("summary/converged", "jobs", "int64", "", "1 when the plan converged"),
      Of<&Job::converged>},
     {Data("summary/slots_violating", "jobs", "int64", "", "slots violating a bound"),
-     Of<&Job::slots_violating>},
+     EvaluatedColumn<"slots_violating">},
 });
 
 constexpr auto kCampaignTail = std::to_array<FormatEntry>({
@@ -694,34 +711,46 @@ constexpr auto kTruthFindings = std::to_array<Column<Findings>>({
      Of<&Findings::positions_below_bound>},
 });
 
-using Audit = AuditSummary;
 // The JSON's `audit` object names them without the `audit_` prefix (or by `json`).
-constexpr auto kAudit = std::to_array<Column<Audit>>({
+constexpr auto kAudit = std::to_array<AuditColumn>({
     {Attr("audit_designs", "int64", "",
           "bound audit: designs evaluated under the paper's model (0: its extremes below are "
           "NaN)"),
-     Of<&Audit::designs>},
+     [](const Job&) { return 1.0; }, Over::kSum},
     {Attr("audit_designs_bound_below_truth", "int64", "",
           "designs whose bound EE is below the true EE + 5 standard errors"),
-     Of<&Audit::designs_bound_below_truth>},
-    {Attr("audit_slots", "int64", "", "slots checked"), Of<&Audit::slots>},
-    {Attr("audit_slots_violating", "int64", "", "slots violating"), Of<&Audit::slots_violating>},
-    {Attr("audit_min_z_u", "double", "1", "smallest z_u over random slots"), Of<&Audit::min_z_u>},
-    {Attr("audit_min_z_e", "double", "1", "smallest z_e over random slots"), Of<&Audit::min_z_e>},
-    {Attr("audit_max_gap_u", "double", "bit/s/Hz", "largest gap_u"), Of<&Audit::max_gap_u>, 0,
-     kInFile, "max_gap_u_bps_per_hz"},
-    {Attr("audit_max_gap_e", "double", "bit/s/Hz", "largest gap_e"), Of<&Audit::max_gap_e>, 0,
-     kInFile, "max_gap_e_bps_per_hz"},
+     [](const Job& j) -> double {
+       return j.ee_bound <= j.ee_ergodic + kAuditSigmas * j.ee_ergodic_stderr;
+     },
+     Over::kSum},
+    {Attr("audit_slots", "int64", "", "slots checked"),
+     [](const Job& j) -> double { return j.slots; }, Over::kSum},
+    {Attr("audit_slots_violating", "int64", "", "slots violating"), Evaluated<"slots_violating">,
+     Over::kSum},
+    // Too few samples: the z scores test nothing.
+    {Attr("audit_min_z_u", "double", "1", "smallest z_u over random slots"),
+     [](const Job& j) { return AuditApplies(j) ? Evaluated<"min_z_u">(j) : kNone; }, Over::kMin},
+    {Attr("audit_min_z_e", "double", "1", "smallest z_e over random slots"),
+     [](const Job& j) { return AuditApplies(j) ? Evaluated<"min_z_e">(j) : kNone; }, Over::kMin},
+    {Attr("audit_max_gap_u", "double", "bit/s/Hz", "largest gap_u"),
+     [](const Job& j) { return j.max_gap_u; }, Over::kMax, "max_gap_u_bps_per_hz"},
+    {Attr("audit_max_gap_e", "double", "bit/s/Hz", "largest gap_e"),
+     [](const Job& j) { return j.max_gap_e; }, Over::kMax, "max_gap_e_bps_per_hz"},
     {Attr("audit_min_truth_over_bound", "double", "1", "smallest true / bound EE"),
-     Of<&Audit::min_truth_over_bound>},
+     [](const Job& j) { return j.ee_bound > 0 ? j.ee_ergodic / j.ee_bound : kNone; }, Over::kMin},
     {Attr("audit_deterministic_slots_u", "int64", "", "deterministic slots, UAV"),
-     Of<&Audit::deterministic_slots_u>},
+     Evaluated<"deterministic_slots_u">, Over::kSum},
     {Attr("audit_deterministic_slots_e", "int64", "", "deterministic slots, E"),
-     Of<&Audit::deterministic_slots_e>},
+     Evaluated<"deterministic_slots_e">, Over::kSum},
     {Attr("audit_max_deterministic_residual", "double", "1", "their largest rounding residual"),
-     Of<&Audit::max_deterministic_residual>},
+     [](const Job& j) {
+       return std::max(Evaluated<"max_deterministic_residual_u">(j),
+                       Evaluated<"max_deterministic_residual_e">(j));
+     },
+     Over::kMax},
     {Attr("audit_designs_not_applicable", "int64", "", "designs too few samples for the z test"),
-     Of<&Audit::designs_audit_not_applicable>, 0, kInFile, "designs_audit_not_applicable"},
+     [](const Job& j) -> double { return !AuditApplies(j); }, Over::kSum,
+     "designs_audit_not_applicable"},
 });
 
 template <class Row>
@@ -736,6 +765,12 @@ std::vector<FormatEntry> EntriesOf(std::span<const Column<Row>> columns) {
 std::vector<FormatEntry> EntriesOf(std::span<const Field<EvaluationRecord>> fields) {
   std::vector<FormatEntry> out;
   for (const Field<EvaluationRecord>& f : fields) out.push_back(f.entry);
+  return out;
+}
+
+std::vector<FormatEntry> EntriesOf(std::span<const AuditColumn> rows) {
+  std::vector<FormatEntry> out;
+  for (const AuditColumn& r : rows) out.push_back(r.entry);
   return out;
 }
 
@@ -755,7 +790,7 @@ const std::vector<FormatEntry> kComparison = Concat({EntriesOf<Row>(kComparisonR
                                                      {kTruthFindingsGroup},
                                                      EntriesOf<Findings>(kTruthFindings),
                                                      {kEquivalenceRel, kJobsNotCompared},
-                                                     EntriesOf<Audit>(kAudit),
+                                                     EntriesOf(kAudit),
                                                      {kComparisonTable, kComparisonCsv}});
 
 // The HDF5 dimension scales (H5DS) of the column groups of a merged file, through which netCDF
@@ -787,7 +822,7 @@ const std::span<const Field<EvaluationRecord>> kEvaluationFields(kEvaluationTabl
 const std::span<const Column<JobRecord>> kSummaryColumns(kSummary);
 const std::span<const Column<ComparisonRow>> kComparisonColumns(kComparisonRows);
 const std::span<const Column<TruthFindings>> kTruthFindingsColumns(kTruthFindings);
-const std::span<const Column<AuditSummary>> kAuditAttributes(kAudit);
+const std::span<const AuditColumn> kAuditAttributes(kAudit);
 
 std::string_view Leaf(std::string_view path) { return path.substr(path.rfind('/') + 1); }
 
@@ -837,6 +872,51 @@ void WriteValue(const h5::Object& group, const FormatEntry& entry, const Value& 
         }
       },
       value);
+}
+
+Values ReadAttributes(const h5::Object& group, std::span<const FormatEntry> entries) {
+  Values out;
+  for (const FormatEntry& e : entries) {
+    const std::string name(e.name);
+    if (e.kind != "attribute" || name.find('{') != std::string::npos ||
+        !h5::HasAttribute(group, name)) {
+      continue;
+    }
+    if (e.type == "string") {
+      out[name] = h5::ReadStringAttribute(group, name);
+    } else if (e.type == "int64") {
+      out[name] = h5::ReadIntAttribute(group, name);
+    } else if (e.type == "uint64") {
+      out[name] = h5::ReadUint64Attribute(group, name);
+    } else {
+      out[name] = h5::ReadDoubleAttribute(group, name);
+    }
+  }
+  return out;
+}
+
+double Number(const Values& values, std::string_view name, double absent) {
+  const auto it = values.find(name);
+  if (it == values.end()) return absent;
+  return std::visit(
+      [](const auto& v) -> double {
+        if constexpr (std::is_arithmetic_v<std::decay_t<decltype(v)>>) {
+          return static_cast<double>(v);
+        } else {
+          throw std::logic_error("a number read from an object that is not one");
+        }
+      },
+      it->second);
+}
+
+Cell AuditCell(const AuditSummary& audit, size_t row) {
+  const double value = audit.values.at(row);
+  if (kAudit[row].entry.type == "int64") return static_cast<std::int64_t>(value);
+  return value;
+}
+
+void WriteAudit(const h5::Object& group, const AuditSummary& audit) {
+  for (size_t i = 0; i < kAudit.size(); ++i) WriteCell(group, kAudit[i].entry, AuditCell(audit, i));
 }
 
 void WriteCell(const h5::Object& group, const FormatEntry& entry, const Cell& cell) {

@@ -311,6 +311,7 @@ JobRecord ReadJobRecord(const h5::Object& obj, const std::vector<std::string>& s
   if (!h5::Exists(obj, "evaluation")) return r;
   r.evaluated = true;
   const h5::Object g = h5::OpenGroup(obj, "evaluation");
+  r.evaluation = format::ReadAttributes(g, format::kEvaluationFormat);
   r.ee_bound = h5::ReadDoubleAttribute(obj, "ee_bound_bits_per_j");
   r.ee_exact = h5::ReadDoubleAttribute(obj, "ee_exact_bits_per_j");
   r.energy_j = h5::ReadDoubleAttribute(obj, "energy_j_total");
@@ -329,9 +330,6 @@ JobRecord ReadJobRecord(const h5::Object& obj, const std::vector<std::string>& s
   r.ee_ergodic_dof = ErgodicEeDof(h5::ReadVector(g, "samples"));
   r.ee_ergodic_ci95_low = h5::ReadDoubleAttribute(g, "ee_ergodic_ci95_low");
   r.ee_ergodic_ci95_high = h5::ReadDoubleAttribute(g, "ee_ergodic_ci95_high");
-  r.min_z_u = h5::ReadDoubleAttribute(g, "min_z_u");
-  r.min_z_e = h5::ReadDoubleAttribute(g, "min_z_e");
-  r.slots_violating = static_cast<int>(h5::ReadIntAttribute(g, "slots_violating"));
   const auto gap_u = h5::ReadDoubleDataset(g, "gap_u").data,
              gap_e = h5::ReadDoubleDataset(g, "gap_e").data;
   r.slots = static_cast<int>(gap_u.size());
@@ -367,14 +365,6 @@ JobRecord ReadJobRecord(const h5::Object& obj, const std::vector<std::string>& s
                         "eve_ee_mean_bits_per_j");
       }
     }
-  }
-  if (h5::HasAttribute(g, "deterministic_slots_u")) {
-    r.deterministic_slots_u = static_cast<int>(h5::ReadIntAttribute(g, "deterministic_slots_u"));
-    r.deterministic_slots_e = static_cast<int>(h5::ReadIntAttribute(g, "deterministic_slots_e"));
-    r.max_deterministic_residual =
-        std::max(h5::ReadDoubleAttribute(g, "max_deterministic_residual_u"),
-                 h5::ReadDoubleAttribute(g, "max_deterministic_residual_e"));
-    r.audit_applicable = h5::ReadIntAttribute(g, "audit_applicable") != 0;
   }
   return r;
 }

@@ -26,16 +26,13 @@ struct JobRecord {
   double ee_ergodic_ci95_low = std::numeric_limits<double>::quiet_NaN();
   double ee_ergodic_ci95_high = std::numeric_limits<double>::quiet_NaN();
   double solve_time_s = std::numeric_limits<double>::quiet_NaN();  // NaN: not planned
-  double min_z_u = 0, min_z_e = 0, max_gap_u = 0, max_gap_e = 0;
-  int slots = 0, slots_violating = 0, converged = 0;
+  double max_gap_u = 0, max_gap_e = 0;
+  int slots = 0, converged = 0;
   int iterations = -1;      // BCD iterations of the kept start (-1: no plan)
   std::string termination;  // of the plan (empty: no plan)
   // Batch means for paired comparisons and the samples per slot of each batch (evaluate.h); an
   // evaluation of format 1 stores one batch per full chunk.
   Eigen::VectorXd ee_batches, batch_samples;
-  int deterministic_slots_u = 0, deterministic_slots_e = 0;
-  double max_deterministic_residual = 0;  // over both links
-  bool audit_applicable = true;
   // P&T: whether its own start or a benchmark design as a start won ("own", "benchmark"; empty
   // for other algorithms), and the best own start's bound EE over the design's.
   std::string winning_start_kind;
@@ -51,6 +48,9 @@ struct JobRecord {
   // each (empty otherwise).
   bool eve_uncertain = false;
   Eigen::VectorXd eve_x_m, eve_y_m, eve_ee;
+  // The evaluation group's attributes (format::kEvaluationFormat); empty: not evaluated. The
+  // summary columns and the bound audit that take an evaluation's value name it in their tables.
+  format::Values evaluation;
   bool IsTruthModel() const { return truth_model != "paper"; }
 };
 // Throws FileError unless a job's contents (a job file's root or a merged file's job group,
