@@ -287,6 +287,28 @@ TEST(Formats, ReadAttributesTakesEveryDeclaredAttributeAsItsType) {
   fs::remove(path);
 }
 
+// An object declared below a subgroup (a design's `starts/name`) is written there, the subgroup
+// made with its first object; a matrix keeps its shape.
+TEST(Formats, WriteValuePlacesAnObjectInTheSubgroupItsPathNames) {
+  const fs::path path = fs::temp_directory_path() / ("uavsec_place_" + std::to_string(::getpid()));
+  {
+    const h5::Object f = h5::CreateFile(path.string());
+    const format::FormatEntry name{"starts/name", "dataset", "starts", "string", "", ""};
+    const format::FormatEntry ee{"starts/ee", "dataset", "starts", "double", "bit/J", ""};
+    const format::FormatEntry q{"q_m", "dataset", "N+1 x 2", "double", "m", ""};
+    format::WriteValue(f, name, std::vector<std::string>{"a", "b"});
+    format::WriteValue(f, ee, std::vector<double>{1.0, 2.0});
+    format::WriteValue(f, q, Eigen::MatrixXd(Eigen::MatrixXd::Constant(3, 2, 4.0)));
+  }
+  const h5::Object f = h5::OpenFile(path.string(), false);
+  EXPECT_EQ(h5::ListChildren(f), (std::vector<std::string>{"q_m", "starts"}));
+  const h5::Object starts = h5::OpenGroup(f, "starts");
+  EXPECT_EQ(h5::ReadStringDataset(starts, "name"), (std::vector<std::string>{"a", "b"}));
+  EXPECT_EQ(h5::ReadDoubleDataset(starts, "ee").data, (std::vector<double>{1.0, 2.0}));
+  EXPECT_EQ(h5::ReadDoubleDataset(f, "q_m").dims, (std::vector<std::uint64_t>{3, 2}));
+  fs::remove(path);
+}
+
 // The typed helpers: a matrix is stored row-major whatever Eigen's layout, and reads check the
 // shape.
 TEST(Hdf5Typed, VectorsAndMatricesKeepTheirShapeAndLayout) {

@@ -1,10 +1,12 @@
 #ifndef UAVSEC_IO_DESIGN_FILE_H_
 #define UAVSEC_IO_DESIGN_FILE_H_
 
+#include <span>
 #include <string>
 #include <vector>
 
 #include "uavsec/h5/hdf5_interface.h"
+#include "uavsec/io/formats.h"
 #include "uavsec/model/design.h"
 #include "uavsec/model/scenario.h"
 #include "uavsec/plan/planner.h"
@@ -25,7 +27,7 @@ std::string UtcTimestamp();
 void WriteProvenance(const h5::Object& root, const std::string& format, std::int64_t version);
 
 // The resolved scenario as root attributes, one per key, named with their units (file units:
-// dB, dBm, ...), plus the derived n_slots.
+// dB, dBm, ...).
 void WriteScenarioAttributes(const h5::Object& obj, const Scenario& s);
 // Reads every scenario key present as an attribute; absent keys take their defaults and are
 // listed in `defaulted` (if given; not the off_at_default ones). Throws InputError for
@@ -33,13 +35,25 @@ void WriteScenarioAttributes(const h5::Object& obj, const Scenario& s);
 Scenario ReadScenarioAttributes(const h5::Object& obj,
                                 std::vector<std::string>* defaulted = nullptr);
 
-// Writes the design's datasets and attributes (everything but provenance) under `root`.
+// What a design file holds beside its provenance (format::kDesignFields): the plan of
+// `algorithm` for `scenario` and the design's metrics.
+struct DesignRecord {
+  const Scenario& scenario;
+  const std::string& algorithm;
+  const PlanResult& plan;
+  DesignMetrics metrics;
+};
+namespace format {
+// The objects of a design file (and of a job's design).
+extern const std::span<const Field<DesignRecord>> kDesignFields;
+}  // namespace format
+
+// Writes the design's datasets and attributes (everything but provenance) under `root`: the
+// scenario and the rows of format::kDesignFields, among them the plan's termination, block
+// diagnostics and (group `starts/`) every start it ran with its bound and exact EE, iterations
+// and termination, and which won (see docs/planner.md).
 void WriteDesignContents(const h5::Object& root, const Scenario& s, const std::string& algorithm,
                          const PlanResult& plan);
-
-// The plan's termination, block diagnostics and (group `starts/`) every start it ran with its
-// bound and exact EE, iterations and termination, and which won (see docs/planner.md).
-void WritePlanDiagnostics(const h5::Object& root, const PlanSummary& summary);
 
 // Writes the design file of `uavsec plan` atomically: a failed or killed run leaves no file at
 // `path`. The schema is documented in docs/formats.md.

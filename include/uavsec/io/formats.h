@@ -142,11 +142,11 @@ void WriteAttributeColumns(const h5::Object& group, std::span<const Column<Row>>
 // The value of one object of a group: an attribute (the C++ type says the HDF5 type) or a
 // dataset.
 using Value =
-    std::variant<std::int64_t, std::uint64_t, double, std::string, Eigen::VectorXd,
+    std::variant<std::int64_t, std::uint64_t, double, std::string, Eigen::VectorXd, Eigen::MatrixXd,
                  std::vector<std::int64_t>, std::vector<double>, std::vector<std::string>>;
 
-// An object of a group written from one record (the evaluation/ group): its declaration, its
-// value, and whether the record has it.
+// An object of a group written from one record (a design, the evaluation/ group): its
+// declaration, its value, and whether the record has it.
 template <class Record>
 struct Field {
   FormatEntry entry;
@@ -155,7 +155,8 @@ struct Field {
   bool (*present)(const Record&) = nullptr;  // nullptr: always
 };
 
-// Writes `value` as the object `entry` declares (its leaf name and units) under `group`.
+// Writes `value` as the object `entry` declares (its name and units) under `group`, in the
+// subgroup its path names (created with its first object).
 void WriteValue(const h5::Object& group, const FormatEntry& entry, const Value& value);
 
 // Every object of `fields` that `record` has, under `group`.

@@ -56,7 +56,6 @@ void WriteScenarioAttributes(const h5::Object& obj, const Scenario& s) {
   for (const ScenarioKey& key : kScenarioKeys) {
     h5::WriteAttribute(obj, std::string(key.name), s.values.at(std::string(key.name)));
   }
-  h5::WriteAttribute(obj, "n_slots", static_cast<std::int64_t>(s.num_slots));
 }
 
 Scenario ReadScenarioAttributes(const h5::Object& obj, std::vector<std::string>* defaulted) {
@@ -87,88 +86,9 @@ void WriteDesignFile(const std::string& path, const Scenario& s, const std::stri
 
 void WriteDesignContents(const h5::Object& root, const Scenario& s, const std::string& algorithm,
                          const PlanResult& plan) {
-  const DesignMetrics m = ComputeMetrics(s, plan.design);
-  const PlanSummary& summary = plan.summary;
   WriteScenarioAttributes(root, s);
-  h5::WriteAttribute(root, "algorithm", algorithm);
-  h5::WriteAttribute(root, "initial_trajectory", summary.start);
-  h5::WriteMatrix(root, "q_m", plan.design.q_m, "m");
-  h5::WriteVector(root, "p_s_w", plan.design.p_s_w, "W");
-  h5::WriteVector(root, "p_u_w", plan.design.p_u_w, "W");
-  h5::WriteVector(root, "speed_mps", m.speed_mps, "m/s");
-  h5::WriteVector(root, "accel_mps2", m.accel_mps2, "m/s^2");
-  h5::WriteAttribute(root, "max_accel_mps2", m.max_accel_mps2);
-  h5::WriteVector(root, "energy_j", m.energy_j, "J");
-  h5::WriteVector(root, "secrecy_rate_bound_bps_hz", m.secrecy_bound, "bit/s/Hz");
-  h5::WriteVector(root, "secrecy_rate_exact_bps_hz", m.secrecy_exact, "bit/s/Hz");
-  h5::WriteVector(root, "ee_history_bits_per_j", summary.ee_history_bits_per_j, "bit/J");
-  // Reference speeds of the propulsion model, for plots (Fig. 3(b)).
-  h5::WriteAttribute(root, "hover_power_w", HoverPowerW(s.uav));
-  h5::WriteAttribute(root, "min_power_speed_mps", MinPowerSpeedMps(s.uav));
-  h5::WriteAttribute(root, "max_range_speed_mps", MaxRangeSpeedMps(s.uav));
-  h5::WriteAttribute(root, "ee_bound_bits_per_j", m.ee_bound_bits_per_j);
-  h5::WriteAttribute(root, "ee_exact_bits_per_j", m.ee_exact_bits_per_j);
-  h5::WriteAttribute(root, "energy_j_total", m.energy_j_total);
-  h5::WriteAttribute(root, "secrecy_bits_bound", m.secrecy_bits_bound);
-  h5::WriteAttribute(root, "secrecy_bits_exact", m.secrecy_bits_exact);
-  h5::WriteAttribute(root, "iterations", static_cast<std::int64_t>(summary.iterations));
-  h5::WriteAttribute(root, "converged", static_cast<std::int64_t>(summary.converged ? 1 : 0));
-  h5::WriteAttribute(root, "solve_time_s", summary.solve_time_s);
-  h5::WriteAttribute(root, "jamming_sca_iterations",
-                     static_cast<std::int64_t>(summary.jamming_sca_iterations));
-  h5::WriteAttribute(root, "dinkelbach_iterations",
-                     static_cast<std::int64_t>(summary.dinkelbach_iterations));
-  h5::WriteAttribute(root, "ceres_iterations", static_cast<std::int64_t>(summary.ceres_iterations));
-  WritePlanDiagnostics(root, summary);
-}
-
-void WritePlanDiagnostics(const h5::Object& root, const PlanSummary& summary) {
-  auto write_int = [&](const char* name, int value) {
-    h5::WriteAttribute(root, name, static_cast<std::int64_t>(value));
-  };
-  h5::WriteAttribute(root, "termination", TerminationName(summary.termination));
-  h5::WriteAttribute(root, "termination_message", summary.termination_message);
-  const BlockDiagnostics& d = summary.diagnostics;
-  write_int("penalty_stages", summary.penalty_stages);
-  write_int("ceres_convergence", d.ceres_convergence);
-  write_int("ceres_no_convergence", d.ceres_no_convergence);
-  write_int("ceres_failure", d.ceres_failure);
-  write_int("jamming_sca_cap_hits", d.jamming_sca_cap_hits);
-  write_int("multiplier_cap_hits", d.multiplier_cap_hits);
-  write_int("penalty_stage_cap_hits", d.penalty_stage_cap_hits);
-  write_int("dinkelbach_cap_hits", d.dinkelbach_cap_hits);
-  write_int("trajectory_steps_rejected", d.trajectory_steps_rejected);
-  h5::WriteAttribute(root, "max_restoration_blend", d.max_restoration_blend);
-  if (summary.starts.empty()) return;
-  // Every start the plan ran, and which won: whether P&T's own algorithm or a benchmark's design
-  // as a start produced the result.
-  const StartRecord& winner = summary.Winner();
-  h5::WriteAttribute(root, "winning_start", winner.name);
-  h5::WriteAttribute(root, "winning_start_kind", StartKindName(winner.kind));
-  h5::WriteAttribute(root, "own_best_ee_bound_bits_per_j", summary.BestStartEe(StartKind::kOwn));
-  h5::WriteAttribute(root, "benchmark_start_best_ee_bound_bits_per_j",
-                     summary.BestStartEe(StartKind::kBenchmark));
-  const h5::Object group = h5::CreateGroup(root, "starts");
-  std::vector<std::string> name, kind, termination, message;
-  std::vector<double> ee_bound, ee_exact;
-  std::vector<std::int64_t> iterations;
-  for (const StartRecord& r : summary.starts) {
-    name.push_back(r.name);
-    kind.push_back(StartKindName(r.kind));
-    termination.push_back(TerminationName(r.termination));
-    message.push_back(r.termination_message);
-    ee_bound.push_back(r.ee_bound_bits_per_j);
-    ee_exact.push_back(r.ee_exact_bits_per_j);
-    iterations.push_back(r.iterations);
-  }
-  const std::vector<std::uint64_t> dims{summary.starts.size()};
-  h5::WriteStringDataset(group, "name", name);
-  h5::WriteStringDataset(group, "kind", kind);
-  h5::WriteStringDataset(group, "termination", termination);
-  h5::WriteStringDataset(group, "termination_message", message);
-  h5::WriteDataset(group, "ee_bound_bits_per_j", ee_bound, dims, "bit/J");
-  h5::WriteDataset(group, "ee_exact_bits_per_j", ee_exact, dims, "bit/J");
-  h5::WriteDataset(group, "iterations", iterations, dims, "");
+  format::WriteFields(root, format::kDesignFields,
+                      DesignRecord{s, algorithm, plan, ComputeMetrics(s, plan.design)});
 }
 
 DesignFile ReadDesignFile(const std::string& file_path, const std::string& shown_as) {

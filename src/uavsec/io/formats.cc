@@ -12,6 +12,7 @@
 #include "uavsec/io/design_file.h"
 #include "uavsec/io/evaluation_file.h"
 #include "uavsec/io/job_file.h"
+#include "uavsec/model/energy.h"
 #include "uavsec/model/scenario.h"
 #include "uavsec/model/truth.h"
 #include "uavsec/text.h"
@@ -54,71 +55,162 @@ constexpr auto kProvenance = std::to_array<FormatEntry>({
     Attr("host", "string", "", "provenance: the machine that wrote it"),
 });
 
-constexpr auto kDesign = std::to_array<FormatEntry>({
-    Attr("{scenario key}", "double", "of its name",
-         "the resolved scenario: every key of `uavsec scenario show` (an extension of the paper's "
-         "model off at its default 0, e.g. `a_max_mps2`, may be absent: files older than it)"),
-    Attr("n_slots", "int64", "", "N = t_s / dt_s"),
-    Attr("algorithm", "string", "", "`P&T`, `NJ/T`, `NP/T`, `P/BET` or `P&T-exact`"),
-    Attr("initial_trajectory", "string", "", "the start kept"),
-    Attr("hover_power_w", "double", "W", "propulsion power at hover"),
-    Attr("min_power_speed_mps", "double", "m/s", "speed of least propulsion power"),
-    Attr("max_range_speed_mps", "double", "m/s", "speed of least energy per metre"),
-    Data("q_m", "N+1 x 2", "double", "m", "trajectory; row 0 is q0, row N is qF"),
-    Data("p_s_w", "N", "double", "W", "source power of slots 1..N"),
-    Data("p_u_w", "N", "double", "W", "jamming power of slots 1..N"),
-    Data("speed_mps", "N", "double", "m/s", "slot speed \\|q[n]-q[n-1]\\|/dt"),
-    Data("accel_mps2", "N+1", "double", "m/s^2",
-         "acceleration \\|q[n+1]-2q[n]+q[n-1]\\|/dt^2 at q[0..N], at rest before q[0] and after "
-         "q[N]",
-         kOptional),
-    Attr("max_accel_mps2", "double", "m/s^2", "the largest of accel_mps2", kOptional),
-    Data("energy_j", "N", "double", "J", "propulsion energy (8) of each slot"),
-    Data("secrecy_rate_bound_bps_hz", "N", "double", "bit/s/Hz", "eq. (7)"),
-    Data("secrecy_rate_exact_bps_hz", "N", "double", "bit/s/Hz",
-         "[E R_U - E R_E]^+ from the closed forms"),
-    Data("ee_history_bits_per_j", "iterations+1", "double", "bit/J",
-         "objective (9) at the start and after every BCD iteration"),
-    Attr("ee_bound_bits_per_j", "double", "bit/J", "objective (9) with dt in the numerator"),
-    Attr("ee_exact_bits_per_j", "double", "bit/J", "the same with the exact ergodic rates"),
-    Attr("energy_j_total", "double", "J", "propulsion energy of the flight"),
-    Attr("secrecy_bits_bound", "double", "bit", "secrecy bits of the flight, bound (7)"),
-    Attr("secrecy_bits_exact", "double", "bit", "secrecy bits of the flight, closed forms"),
-    Attr("iterations", "int64", "", "BCD iterations of the kept start"),
-    Attr("converged", "int64", "", "1 only if `termination` is `converged`"),
-    Attr("termination", "string", "", "`converged`, `max_iterations`, `stalled` or `failed`"),
-    Attr("termination_message", "string", "", "why the plan ended"),
-    Attr("penalty_stages", "int64", "", "block diagnostics of the kept start"),
-    Attr("ceres_convergence", "int64", "", "block diagnostics"),
-    Attr("ceres_no_convergence", "int64", "", "block diagnostics"),
-    Attr("ceres_failure", "int64", "", "block diagnostics"),
-    Attr("jamming_sca_cap_hits", "int64", "", "block diagnostics"),
-    Attr("multiplier_cap_hits", "int64", "", "block diagnostics"),
-    Attr("penalty_stage_cap_hits", "int64", "", "block diagnostics"),
-    Attr("dinkelbach_cap_hits", "int64", "", "block diagnostics"),
-    Attr("trajectory_steps_rejected", "int64", "", "block diagnostics"),
-    Attr("max_restoration_blend", "double", "1",
-         "largest straight-line weight mixed in to restore mobility (1)"),
-    Attr("winning_start", "string", "", "the start kept"),
-    Attr("winning_start_kind", "string", "", "whether it is P&T's `own` or a `benchmark` design"),
-    Attr("own_best_ee_bound_bits_per_j", "double", "bit/J", "best bound EE over own starts"),
-    Attr("benchmark_start_best_ee_bound_bits_per_j", "double", "bit/J",
-         "best bound EE over benchmark designs as starts (0 if none)"),
-    Group("starts", "every start the plan ran, one row each"),
-    Data("starts/name", "starts", "string", "", "the start"),
-    Data("starts/kind", "starts", "string", "", "`own` or `benchmark`"),
-    Data("starts/ee_bound_bits_per_j", "starts", "double", "bit/J", "objective (9) it reached"),
-    Data("starts/ee_exact_bits_per_j", "starts", "double", "bit/J", "exact EE it reached"),
-    Data("starts/iterations", "starts", "int64", "", "its BCD iterations"),
-    Data("starts/termination", "starts", "string", "", "how it ended"),
-    Data("starts/termination_message", "starts", "string", "", "why"),
-    Attr("solve_time_s", "double", "s",
-         "cost of the plan: wall time to plan it alone (the recorded times of the designs it "
-         "starts from included)"),
-    Attr("jamming_sca_iterations", "int64", "", "cost of the plan"),
-    Attr("dinkelbach_iterations", "int64", "", "cost of the plan"),
-    Attr("ceres_iterations", "int64", "", "cost of the plan"),
-    Group("evaluation", "the Monte Carlo evaluation (`uavsec evaluate`)", kOptional),
+using D = DesignRecord;
+bool HasStarts(const D& r) { return !r.plan.summary.starts.empty(); }
+// A column of starts/: `of` of every start the plan ran.
+template <class T>
+Value OfStarts(const D& r, T (*of)(const StartRecord&)) {
+  std::vector<T> out;
+  for (const StartRecord& start : r.plan.summary.starts) out.push_back(of(start));
+  return out;
+}
+Value Count(int value) { return static_cast<std::int64_t>(value); }
+
+constexpr auto kDesignTable = std::to_array<Field<D>>({
+    {Attr("{scenario key}", "double", "of its name",
+          "the resolved scenario: every key of `uavsec scenario show` (an extension of the paper's "
+          "model off at its default 0, e.g. `a_max_mps2`, may be absent: files older than it)")},
+    {Attr("n_slots", "int64", "", "N = t_s / dt_s"),
+     [](const D& r) { return Count(r.scenario.num_slots); }},
+    {Attr("algorithm", "string", "", "`P&T`, `NJ/T`, `NP/T`, `P/BET` or `P&T-exact`"),
+     [](const D& r) -> Value { return r.algorithm; }},
+    {Attr("initial_trajectory", "string", "", "the start kept"),
+     [](const D& r) -> Value { return r.plan.summary.start; }},
+    {Attr("hover_power_w", "double", "W", "propulsion power at hover"),
+     [](const D& r) -> Value { return HoverPowerW(r.scenario.uav); }},
+    {Attr("min_power_speed_mps", "double", "m/s", "speed of least propulsion power"),
+     [](const D& r) -> Value { return MinPowerSpeedMps(r.scenario.uav); }},
+    {Attr("max_range_speed_mps", "double", "m/s", "speed of least energy per metre"),
+     [](const D& r) -> Value { return MaxRangeSpeedMps(r.scenario.uav); }},
+    {Data("q_m", "N+1 x 2", "double", "m", "trajectory; row 0 is q0, row N is qF"),
+     [](const D& r) -> Value { return Eigen::MatrixXd(r.plan.design.q_m); }},
+    {Data("p_s_w", "N", "double", "W", "source power of slots 1..N"),
+     [](const D& r) -> Value { return r.plan.design.p_s_w; }},
+    {Data("p_u_w", "N", "double", "W", "jamming power of slots 1..N"),
+     [](const D& r) -> Value { return r.plan.design.p_u_w; }},
+    {Data("speed_mps", "N", "double", "m/s", "slot speed \\|q[n]-q[n-1]\\|/dt"),
+     [](const D& r) -> Value { return r.metrics.speed_mps; }},
+    {Data("accel_mps2", "N+1", "double", "m/s^2",
+          "acceleration \\|q[n+1]-2q[n]+q[n-1]\\|/dt^2 at q[0..N], at rest before q[0] and after "
+          "q[N]",
+          kOptional),
+     [](const D& r) -> Value { return r.metrics.accel_mps2; }},
+    {Attr("max_accel_mps2", "double", "m/s^2", "the largest of accel_mps2", kOptional),
+     [](const D& r) -> Value { return r.metrics.max_accel_mps2; }},
+    {Data("energy_j", "N", "double", "J", "propulsion energy (8) of each slot"),
+     [](const D& r) -> Value { return r.metrics.energy_j; }},
+    {Data("secrecy_rate_bound_bps_hz", "N", "double", "bit/s/Hz", "eq. (7)"),
+     [](const D& r) -> Value { return r.metrics.secrecy_bound; }},
+    {Data("secrecy_rate_exact_bps_hz", "N", "double", "bit/s/Hz",
+          "[E R_U - E R_E]^+ from the closed forms"),
+     [](const D& r) -> Value { return r.metrics.secrecy_exact; }},
+    {Data("ee_history_bits_per_j", "iterations+1", "double", "bit/J",
+          "objective (9) at the start and after every BCD iteration"),
+     [](const D& r) -> Value {
+       const std::vector<double>& h = r.plan.summary.ee_history_bits_per_j;
+       return Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(h.data(), std::ssize(h)));
+     }},
+    {Attr("ee_bound_bits_per_j", "double", "bit/J", "objective (9) with dt in the numerator"),
+     [](const D& r) -> Value { return r.metrics.ee_bound_bits_per_j; }},
+    {Attr("ee_exact_bits_per_j", "double", "bit/J", "the same with the exact ergodic rates"),
+     [](const D& r) -> Value { return r.metrics.ee_exact_bits_per_j; }},
+    {Attr("energy_j_total", "double", "J", "propulsion energy of the flight"),
+     [](const D& r) -> Value { return r.metrics.energy_j_total; }},
+    {Attr("secrecy_bits_bound", "double", "bit", "secrecy bits of the flight, bound (7)"),
+     [](const D& r) -> Value { return r.metrics.secrecy_bits_bound; }},
+    {Attr("secrecy_bits_exact", "double", "bit", "secrecy bits of the flight, closed forms"),
+     [](const D& r) -> Value { return r.metrics.secrecy_bits_exact; }},
+    {Attr("iterations", "int64", "", "BCD iterations of the kept start"),
+     [](const D& r) { return Count(r.plan.summary.iterations); }},
+    {Attr("converged", "int64", "", "1 only if `termination` is `converged`"),
+     [](const D& r) { return Count(r.plan.summary.converged ? 1 : 0); }},
+    {Attr("termination", "string", "", "`converged`, `max_iterations`, `stalled` or `failed`"),
+     [](const D& r) -> Value { return TerminationName(r.plan.summary.termination); }},
+    {Attr("termination_message", "string", "", "why the plan ended"),
+     [](const D& r) -> Value { return r.plan.summary.termination_message; }},
+    {Attr("penalty_stages", "int64", "", "block diagnostics of the kept start"),
+     [](const D& r) { return Count(r.plan.summary.penalty_stages); }},
+    {Attr("ceres_convergence", "int64", "", "block diagnostics"),
+     [](const D& r) { return Count(r.plan.summary.diagnostics.ceres_convergence); }},
+    {Attr("ceres_no_convergence", "int64", "", "block diagnostics"),
+     [](const D& r) { return Count(r.plan.summary.diagnostics.ceres_no_convergence); }},
+    {Attr("ceres_failure", "int64", "", "block diagnostics"),
+     [](const D& r) { return Count(r.plan.summary.diagnostics.ceres_failure); }},
+    {Attr("jamming_sca_cap_hits", "int64", "", "block diagnostics"),
+     [](const D& r) { return Count(r.plan.summary.diagnostics.jamming_sca_cap_hits); }},
+    {Attr("multiplier_cap_hits", "int64", "", "block diagnostics"),
+     [](const D& r) { return Count(r.plan.summary.diagnostics.multiplier_cap_hits); }},
+    {Attr("penalty_stage_cap_hits", "int64", "", "block diagnostics"),
+     [](const D& r) { return Count(r.plan.summary.diagnostics.penalty_stage_cap_hits); }},
+    {Attr("dinkelbach_cap_hits", "int64", "", "block diagnostics"),
+     [](const D& r) { return Count(r.plan.summary.diagnostics.dinkelbach_cap_hits); }},
+    {Attr("trajectory_steps_rejected", "int64", "", "block diagnostics"),
+     [](const D& r) { return Count(r.plan.summary.diagnostics.trajectory_steps_rejected); }},
+    {Attr("max_restoration_blend", "double", "1",
+          "largest straight-line weight mixed in to restore mobility (1)"),
+     [](const D& r) -> Value { return r.plan.summary.diagnostics.max_restoration_blend; }},
+    // Every start the plan ran, and which won: whether P&T's own algorithm or a benchmark's
+    // design as a start produced the result.
+    {Attr("winning_start", "string", "", "the start kept"),
+     [](const D& r) -> Value { return r.plan.summary.Winner().name; }, HasStarts},
+    {Attr("winning_start_kind", "string", "", "whether it is P&T's `own` or a `benchmark` design"),
+     [](const D& r) -> Value { return StartKindName(r.plan.summary.Winner().kind); },
+     HasStarts},
+    {Attr("own_best_ee_bound_bits_per_j", "double", "bit/J", "best bound EE over own starts"),
+     [](const D& r) -> Value { return r.plan.summary.BestStartEe(StartKind::kOwn); }, HasStarts},
+    {Attr("benchmark_start_best_ee_bound_bits_per_j", "double", "bit/J",
+          "best bound EE over benchmark designs as starts (0 if none)"),
+     [](const D& r) -> Value { return r.plan.summary.BestStartEe(StartKind::kBenchmark); },
+     HasStarts},
+    {Group("starts", "every start the plan ran, one row each")},
+    {Data("starts/name", "starts", "string", "", "the start"),
+     [](const D& r) { return OfStarts<std::string>(r, [](const StartRecord& s) { return s.name; }); },
+     HasStarts},
+    {Data("starts/kind", "starts", "string", "", "`own` or `benchmark`"),
+     [](const D& r) {
+       return OfStarts<std::string>(
+           r, [](const StartRecord& s) { return StartKindName(s.kind); });
+     },
+     HasStarts},
+    {Data("starts/ee_bound_bits_per_j", "starts", "double", "bit/J", "objective (9) it reached"),
+     [](const D& r) {
+       return OfStarts<double>(r, [](const StartRecord& s) { return s.ee_bound_bits_per_j; });
+     },
+     HasStarts},
+    {Data("starts/ee_exact_bits_per_j", "starts", "double", "bit/J", "exact EE it reached"),
+     [](const D& r) {
+       return OfStarts<double>(r, [](const StartRecord& s) { return s.ee_exact_bits_per_j; });
+     },
+     HasStarts},
+    {Data("starts/iterations", "starts", "int64", "", "its BCD iterations"),
+     [](const D& r) {
+       return OfStarts<std::int64_t>(
+           r, [](const StartRecord& s) { return static_cast<std::int64_t>(s.iterations); });
+     },
+     HasStarts},
+    {Data("starts/termination", "starts", "string", "", "how it ended"),
+     [](const D& r) {
+       return OfStarts<std::string>(
+           r, [](const StartRecord& s) { return TerminationName(s.termination); });
+     },
+     HasStarts},
+    {Data("starts/termination_message", "starts", "string", "", "why"),
+     [](const D& r) {
+       return OfStarts<std::string>(r,
+                                    [](const StartRecord& s) { return s.termination_message; });
+     },
+     HasStarts},
+    {Attr("solve_time_s", "double", "s",
+          "cost of the plan: wall time to plan it alone (the recorded times of the designs it "
+          "starts from included)"),
+     [](const D& r) -> Value { return r.plan.summary.solve_time_s; }},
+    {Attr("jamming_sca_iterations", "int64", "", "cost of the plan"),
+     [](const D& r) { return Count(r.plan.summary.jamming_sca_iterations); }},
+    {Attr("dinkelbach_iterations", "int64", "", "cost of the plan"),
+     [](const D& r) { return Count(r.plan.summary.dinkelbach_iterations); }},
+    {Attr("ceres_iterations", "int64", "", "cost of the plan"),
+     [](const D& r) { return Count(r.plan.summary.ceres_iterations); }},
+    {Group("evaluation", "the Monte Carlo evaluation (`uavsec evaluate`)", kOptional)},
 });
 
 // Conditions of the evaluation's optional objects.
@@ -762,9 +854,10 @@ std::vector<FormatEntry> EntriesOf(std::span<const Column<Row>> columns) {
   return out;
 }
 
-std::vector<FormatEntry> EntriesOf(std::span<const Field<EvaluationRecord>> fields) {
+template <class Record>
+std::vector<FormatEntry> EntriesOf(std::span<const Field<Record>> fields) {
   std::vector<FormatEntry> out;
-  for (const Field<EvaluationRecord>& f : fields) out.push_back(f.entry);
+  for (const Field<Record>& f : fields) out.push_back(f.entry);
   return out;
 }
 
@@ -780,7 +873,8 @@ std::vector<FormatEntry> Concat(std::initializer_list<std::vector<FormatEntry>> 
   return out;
 }
 
-const std::vector<FormatEntry> kEvaluation = EntriesOf(kEvaluationTable);
+const std::vector<FormatEntry> kDesign = EntriesOf<D>(kDesignTable);
+const std::vector<FormatEntry> kEvaluation = EntriesOf<E>(kEvaluationTable);
 
 const std::vector<FormatEntry> kCampaign = Concat({{kCampaignRoot.begin(), kCampaignRoot.end()},
                                                    EntriesOf<Job>(kSummary),
@@ -814,6 +908,7 @@ constexpr auto kDimensionScales = std::to_array<FormatEntry>({
 }  // namespace
 
 const std::span<const FormatEntry> kDesignFormat(kDesign);
+const std::span<const Field<DesignRecord>> kDesignFields(kDesignTable);
 const std::span<const FormatEntry> kEvaluationFormat(kEvaluation);
 const std::span<const FormatEntry> kJobFormat(kJob);
 const std::span<const FormatEntry> kCampaignFormat(kCampaign);
@@ -855,23 +950,32 @@ void WriteCells(const h5::Object& group, const FormatEntry& entry, const std::ve
   }
 }
 
-void WriteValue(const h5::Object& group, const FormatEntry& entry, const Value& value) {
+void WriteValue(const h5::Object& parent, const FormatEntry& entry, const Value& value) {
   const std::string name(Leaf(entry.name)), units(entry.units);
-  std::visit(
-      [&](const auto& v) {
-        using V = std::decay_t<decltype(v)>;
-        if constexpr (std::is_same_v<V, Eigen::VectorXd>) {
-          h5::WriteVector(group, name, v, units);
-        } else if constexpr (std::is_same_v<V, std::vector<std::string>>) {
-          h5::WriteStringDataset(group, name, v);
-        } else if constexpr (std::is_same_v<V, std::vector<std::int64_t>> ||
-                             std::is_same_v<V, std::vector<double>>) {
-          h5::WriteDataset(group, name, v, {v.size()}, units);
-        } else {
-          h5::WriteAttribute(group, name, v);
-        }
-      },
-      value);
+  const auto write = [&](const h5::Object& group) {
+    std::visit(
+        [&](const auto& v) {
+          using V = std::decay_t<decltype(v)>;
+          if constexpr (std::is_same_v<V, Eigen::MatrixXd>) {
+            h5::WriteMatrix(group, name, v, units);
+          } else if constexpr (std::is_same_v<V, Eigen::VectorXd>) {
+            h5::WriteVector(group, name, v, units);
+          } else if constexpr (std::is_same_v<V, std::vector<std::string>>) {
+            h5::WriteStringDataset(group, name, v);
+          } else if constexpr (std::is_same_v<V, std::vector<std::int64_t>> ||
+                               std::is_same_v<V, std::vector<double>>) {
+            h5::WriteDataset(group, name, v, {v.size()}, units);
+          } else {
+            h5::WriteAttribute(group, name, v);
+          }
+        },
+        value);
+  };
+  const size_t slash = entry.name.rfind('/');
+  if (slash == std::string_view::npos) return write(parent);
+  const std::string subgroup(entry.name.substr(0, slash));
+  write(h5::Exists(parent, subgroup) ? h5::OpenGroup(parent, subgroup)
+                                     : h5::CreateGroup(parent, subgroup));
 }
 
 Values ReadAttributes(const h5::Object& group, std::span<const FormatEntry> entries) {
