@@ -137,6 +137,11 @@ add_test(NAME InfoFormatsDoc
 
 # Each declared output name is a string literal in one source file (issue 26); the names whose
 # readers and checks still type them are listed in output_names_pending.txt, which may only shrink.
+# No function of src/ or apps/ is longer than 100 lines (a brace-following scanner over the
+# clang-formatted sources).
+add_test(NAME function_length
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/structure/function_length.py
+                 ${PROJECT_SOURCE_DIR} 100)
 add_test(NAME OutputNames
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/structure/output_names.py
                  $<TARGET_FILE:uavsec_cli> ${PROJECT_SOURCE_DIR}
