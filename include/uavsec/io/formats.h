@@ -4,6 +4,8 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <cstdint>
+#include <functional>
+#include <map>
 #include <span>
 #include <string>
 #include <string_view>
@@ -140,11 +142,11 @@ void WriteAttributeColumns(const h5::Object& group, std::span<const Column<Row>>
 // The value of one object of a group: an attribute (the C++ type says the HDF5 type) or a
 // dataset.
 using Value =
-    std::variant<std::int64_t, std::uint64_t, double, std::string, Eigen::VectorXd,
+    std::variant<std::int64_t, std::uint64_t, double, std::string, Eigen::VectorXd, Eigen::MatrixXd,
                  std::vector<std::int64_t>, std::vector<double>, std::vector<std::string>>;
 
-// An object of a group written from one record (the evaluation/ group): its declaration, its
-// value, and whether the record has it.
+// An object of a group written from one record (a design, the evaluation/ group): its
+// declaration, its value, and whether the record has it.
 template <class Record>
 struct Field {
   FormatEntry entry;
@@ -153,7 +155,8 @@ struct Field {
   bool (*present)(const Record&) = nullptr;  // nullptr: always
 };
 
-// Writes `value` as the object `entry` declares (its leaf name and units) under `group`.
+// Writes `value` as the object `entry` declares (its name and units) under `group`, in the
+// subgroup its path names (created with its first object).
 void WriteValue(const h5::Object& group, const FormatEntry& entry, const Value& value);
 
 // Every object of `fields` that `record` has, under `group`.
@@ -164,6 +167,21 @@ void WriteFields(const h5::Object& group, std::span<const Field<Record>> fields,
     if (f.get && (!f.present || f.present(record))) WriteValue(group, f.entry, f.get(record));
   }
 }
+
+// The attributes of a group as read, by name: a record's view of the objects its table declares.
+using Values = std::map<std::string, Value, std::less<>>;
+// Every attribute of `entries` (those of a concrete name) that `group` has, as its declared type.
+Values ReadAttributes(const h5::Object& group, std::span<const FormatEntry> entries);
+// The number `values` holds as `name` (an integer as a double); `absent` when it holds none.
+double Number(const Values& values, std::string_view name, double absent = 0.0);
+
+// A string literal as a template argument (`Evaluated<"min_z_u">`).
+template <size_t n>
+struct Literal {
+  constexpr Literal(const char (&s)[n]) { std::copy_n(s, n, text); }
+  constexpr std::string_view view() const { return {text, n - 1}; }
+  char text[n];
+};
 
 // Objects of comparison/ that its writer and the JSON of `campaign compare` name.
 extern const FormatEntry kEquivalenceRel, kJobsNotCompared, kComparisonTable, kComparisonCsv,

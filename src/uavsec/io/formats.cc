@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <limits>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
@@ -11,6 +12,7 @@
 #include "uavsec/io/design_file.h"
 #include "uavsec/io/evaluation_file.h"
 #include "uavsec/io/job_file.h"
+#include "uavsec/model/energy.h"
 #include "uavsec/model/scenario.h"
 #include "uavsec/model/truth.h"
 #include "uavsec/text.h"
@@ -54,74 +56,166 @@ constexpr auto kProvenance = std::to_array<FormatEntry>({
     Attr("host", "string", "", "provenance: the machine that wrote it"),
 });
 
-constexpr auto kDesign = std::to_array<FormatEntry>({
-    Attr("{scenario key}", "double", "of its name",
-         "the resolved scenario: every key of `uavsec scenario show` (an extension of the paper's "
-         "model off at its default 0, e.g. `a_max_mps2`, may be absent: files older than it)"),
-    Attr("n_slots", "int64", "", "N = t_s / dt_s"),
-    Attr("algorithm", "string", "", "`P&T`, `NJ/T`, `NP/T`, `P/BET` or `P&T-exact`"),
-    Attr("initial_trajectory", "string", "", "the start kept"),
-    Attr("hover_power_w", "double", "W", "propulsion power at hover"),
-    Attr("min_power_speed_mps", "double", "m/s", "speed of least propulsion power"),
-    Attr("max_range_speed_mps", "double", "m/s", "speed of least energy per metre"),
-    Data("q_m", "N+1 x 2", "double", "m", "trajectory; row 0 is q0, row N is qF"),
-    Data("p_s_w", "N", "double", "W", "source power of slots 1..N"),
-    Data("p_u_w", "N", "double", "W", "jamming power of slots 1..N"),
-    Data("speed_mps", "N", "double", "m/s", "slot speed \\|q[n]-q[n-1]\\|/dt"),
-    Data("accel_mps2", "N+1", "double", "m/s^2",
-         "acceleration \\|q[n+1]-2q[n]+q[n-1]\\|/dt^2 at q[0..N], at rest before q[0] and after "
-         "q[N]",
-         kOptional),
-    Attr("max_accel_mps2", "double", "m/s^2", "the largest of accel_mps2", kOptional),
-    Data("energy_j", "N", "double", "J", "propulsion energy (8) of each slot"),
-    Data("secrecy_rate_bound_bps_hz", "N", "double", "bit/s/Hz", "eq. (7)"),
-    Data("secrecy_rate_exact_bps_hz", "N", "double", "bit/s/Hz",
-         "[E R_U - E R_E]^+ from the closed forms"),
-    Data("ee_history_bits_per_j", "iterations+1", "double", "bit/J",
-         "objective (9) at the start and after every BCD iteration"),
-    Attr("ee_bound_bits_per_j", "double", "bit/J", "objective (9) with dt in the numerator"),
-    Attr("ee_exact_bits_per_j", "double", "bit/J", "the same with the exact ergodic rates"),
-    Attr("energy_j_total", "double", "J", "propulsion energy of the flight"),
-    Attr("secrecy_bits_bound", "double", "bit", "secrecy bits of the flight, bound (7)"),
-    Attr("secrecy_bits_exact", "double", "bit", "secrecy bits of the flight, closed forms"),
-    Attr("iterations", "int64", "", "BCD iterations of the kept start"),
-    Attr("converged", "int64", "", "1 only if `termination` is `converged`"),
-    Attr("termination", "string", "",
-         "`converged`, `max_iterations`, `stalled` or `failed`; `imported` for an imported design"),
-    Attr("termination_message", "string", "", "why the plan ended"),
-    Attr("penalty_stages", "int64", "", "block diagnostics of the kept start"),
-    Attr("ceres_convergence", "int64", "", "block diagnostics"),
-    Attr("ceres_no_convergence", "int64", "", "block diagnostics"),
-    Attr("ceres_failure", "int64", "", "block diagnostics"),
-    Attr("jamming_sca_cap_hits", "int64", "", "block diagnostics"),
-    Attr("multiplier_cap_hits", "int64", "", "block diagnostics"),
-    Attr("penalty_stage_cap_hits", "int64", "", "block diagnostics"),
-    Attr("dinkelbach_cap_hits", "int64", "", "block diagnostics"),
-    Attr("trajectory_steps_rejected", "int64", "", "block diagnostics"),
-    Attr("max_restoration_blend", "double", "1",
-         "largest straight-line weight mixed in to restore mobility (1)"),
-    Attr("winning_start", "string", "", "the start kept (planned designs)", kOptional),
-    Attr("winning_start_kind", "string", "",
-         "whether it is P&T's `own` or a `benchmark` design (planned designs)", kOptional),
-    Attr("own_best_ee_bound_bits_per_j", "double", "bit/J",
-         "best bound EE over own starts (planned designs)", kOptional),
-    Attr("benchmark_start_best_ee_bound_bits_per_j", "double", "bit/J",
-         "best bound EE over benchmark designs as starts (0 if none; planned designs)", kOptional),
-    Group("starts", "every start the plan ran, one row each (planned designs)", kOptional),
-    Data("starts/name", "starts", "string", "", "the start"),
-    Data("starts/kind", "starts", "string", "", "`own` or `benchmark`"),
-    Data("starts/ee_bound_bits_per_j", "starts", "double", "bit/J", "objective (9) it reached"),
-    Data("starts/ee_exact_bits_per_j", "starts", "double", "bit/J", "exact EE it reached"),
-    Data("starts/iterations", "starts", "int64", "", "its BCD iterations"),
-    Data("starts/termination", "starts", "string", "", "how it ended"),
-    Data("starts/termination_message", "starts", "string", "", "why"),
-    Attr("solve_time_s", "double", "s",
-         "cost of the plan: wall time to plan it alone (the recorded times of the designs it "
-         "starts from included)"),
-    Attr("jamming_sca_iterations", "int64", "", "cost of the plan"),
-    Attr("dinkelbach_iterations", "int64", "", "cost of the plan"),
-    Attr("ceres_iterations", "int64", "", "cost of the plan"),
-    Group("evaluation", "the Monte Carlo evaluation (`uavsec evaluate`)", kOptional),
+using D = DesignRecord;
+bool HasStarts(const D& r) { return !r.plan.summary.starts.empty(); }
+// A column of starts/: `of` of every start the plan ran.
+template <class T>
+Value OfStarts(const D& r, T (*of)(const StartRecord&)) {
+  std::vector<T> out;
+  for (const StartRecord& start : r.plan.summary.starts) out.push_back(of(start));
+  return out;
+}
+Value Count(int value) { return static_cast<std::int64_t>(value); }
+
+constexpr auto kDesignTable = std::to_array<Field<D>>({
+    {Attr("{scenario key}", "double", "of its name",
+          "the resolved scenario: every key of `uavsec scenario show` (an extension of the paper's "
+          "model off at its default 0, e.g. `a_max_mps2`, may be absent: files older than it)")},
+    {Attr("n_slots", "int64", "", "N = t_s / dt_s"),
+     [](const D& r) { return Count(r.scenario.num_slots); }},
+    {Attr("algorithm", "string", "", "`P&T`, `NJ/T`, `NP/T`, `P/BET` or `P&T-exact`"),
+     [](const D& r) -> Value { return r.algorithm; }},
+    {Attr("initial_trajectory", "string", "", "the start kept"),
+     [](const D& r) -> Value { return r.plan.summary.start; }},
+    {Attr("hover_power_w", "double", "W", "propulsion power at hover"),
+     [](const D& r) -> Value { return HoverPowerW(r.scenario.uav); }},
+    {Attr("min_power_speed_mps", "double", "m/s", "speed of least propulsion power"),
+     [](const D& r) -> Value { return MinPowerSpeedMps(r.scenario.uav); }},
+    {Attr("max_range_speed_mps", "double", "m/s", "speed of least energy per metre"),
+     [](const D& r) -> Value { return MaxRangeSpeedMps(r.scenario.uav); }},
+    {Data("q_m", "N+1 x 2", "double", "m", "trajectory; row 0 is q0, row N is qF"),
+     [](const D& r) -> Value { return Eigen::MatrixXd(r.plan.design.q_m); }},
+    {Data("p_s_w", "N", "double", "W", "source power of slots 1..N"),
+     [](const D& r) -> Value { return r.plan.design.p_s_w; }},
+    {Data("p_u_w", "N", "double", "W", "jamming power of slots 1..N"),
+     [](const D& r) -> Value { return r.plan.design.p_u_w; }},
+    {Data("speed_mps", "N", "double", "m/s", "slot speed \\|q[n]-q[n-1]\\|/dt"),
+     [](const D& r) -> Value { return r.metrics.speed_mps; }},
+    {Data("accel_mps2", "N+1", "double", "m/s^2",
+          "acceleration \\|q[n+1]-2q[n]+q[n-1]\\|/dt^2 at q[0..N], at rest before q[0] and after "
+          "q[N]",
+          kOptional),
+     [](const D& r) -> Value { return r.metrics.accel_mps2; }},
+    {Attr("max_accel_mps2", "double", "m/s^2", "the largest of accel_mps2", kOptional),
+     [](const D& r) -> Value { return r.metrics.max_accel_mps2; }},
+    {Data("energy_j", "N", "double", "J", "propulsion energy (8) of each slot"),
+     [](const D& r) -> Value { return r.metrics.energy_j; }},
+    {Data("secrecy_rate_bound_bps_hz", "N", "double", "bit/s/Hz", "eq. (7)"),
+     [](const D& r) -> Value { return r.metrics.secrecy_bound; }},
+    {Data("secrecy_rate_exact_bps_hz", "N", "double", "bit/s/Hz",
+          "[E R_U - E R_E]^+ from the closed forms"),
+     [](const D& r) -> Value { return r.metrics.secrecy_exact; }},
+    {Data("ee_history_bits_per_j", "iterations+1", "double", "bit/J",
+          "objective (9) at the start and after every BCD iteration"),
+     [](const D& r) -> Value {
+       const std::vector<double>& h = r.plan.summary.ee_history_bits_per_j;
+       return Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(h.data(), std::ssize(h)));
+     }},
+    {Attr("ee_bound_bits_per_j", "double", "bit/J", "objective (9) with dt in the numerator"),
+     [](const D& r) -> Value { return r.metrics.ee_bound_bits_per_j; }},
+    {Attr("ee_exact_bits_per_j", "double", "bit/J", "the same with the exact ergodic rates"),
+     [](const D& r) -> Value { return r.metrics.ee_exact_bits_per_j; }},
+    {Attr("energy_j_total", "double", "J", "propulsion energy of the flight"),
+     [](const D& r) -> Value { return r.metrics.energy_j_total; }},
+    {Attr("secrecy_bits_bound", "double", "bit", "secrecy bits of the flight, bound (7)"),
+     [](const D& r) -> Value { return r.metrics.secrecy_bits_bound; }},
+    {Attr("secrecy_bits_exact", "double", "bit", "secrecy bits of the flight, closed forms"),
+     [](const D& r) -> Value { return r.metrics.secrecy_bits_exact; }},
+    {Attr("iterations", "int64", "", "BCD iterations of the kept start"),
+     [](const D& r) { return Count(r.plan.summary.iterations); }},
+    {Attr("converged", "int64", "", "1 only if `termination` is `converged`"),
+     [](const D& r) { return Count(r.plan.summary.converged ? 1 : 0); }},
+    {Attr("termination", "string", "",
+          "`converged`, `max_iterations`, `stalled` or `failed`; `imported` for an imported design"),
+     [](const D& r) -> Value { return TerminationName(r.plan.summary.termination); }},
+    {Attr("termination_message", "string", "", "why the plan ended"),
+     [](const D& r) -> Value { return r.plan.summary.termination_message; }},
+    {Attr("penalty_stages", "int64", "", "block diagnostics of the kept start"),
+     [](const D& r) { return Count(r.plan.summary.penalty_stages); }},
+    {Attr("ceres_convergence", "int64", "", "block diagnostics"),
+     [](const D& r) { return Count(r.plan.summary.diagnostics.ceres_convergence); }},
+    {Attr("ceres_no_convergence", "int64", "", "block diagnostics"),
+     [](const D& r) { return Count(r.plan.summary.diagnostics.ceres_no_convergence); }},
+    {Attr("ceres_failure", "int64", "", "block diagnostics"),
+     [](const D& r) { return Count(r.plan.summary.diagnostics.ceres_failure); }},
+    {Attr("jamming_sca_cap_hits", "int64", "", "block diagnostics"),
+     [](const D& r) { return Count(r.plan.summary.diagnostics.jamming_sca_cap_hits); }},
+    {Attr("multiplier_cap_hits", "int64", "", "block diagnostics"),
+     [](const D& r) { return Count(r.plan.summary.diagnostics.multiplier_cap_hits); }},
+    {Attr("penalty_stage_cap_hits", "int64", "", "block diagnostics"),
+     [](const D& r) { return Count(r.plan.summary.diagnostics.penalty_stage_cap_hits); }},
+    {Attr("dinkelbach_cap_hits", "int64", "", "block diagnostics"),
+     [](const D& r) { return Count(r.plan.summary.diagnostics.dinkelbach_cap_hits); }},
+    {Attr("trajectory_steps_rejected", "int64", "", "block diagnostics"),
+     [](const D& r) { return Count(r.plan.summary.diagnostics.trajectory_steps_rejected); }},
+    {Attr("max_restoration_blend", "double", "1",
+          "largest straight-line weight mixed in to restore mobility (1)"),
+     [](const D& r) -> Value { return r.plan.summary.diagnostics.max_restoration_blend; }},
+    // Every start the plan ran, and which won: whether P&T's own algorithm or a benchmark's
+    // design as a start produced the result.
+    {Attr("winning_start", "string", "", "the start kept (planned designs)", kOptional),
+     [](const D& r) -> Value { return r.plan.summary.Winner().name; }, HasStarts},
+    {Attr("winning_start_kind", "string", "",
+          "whether it is P&T's `own` or a `benchmark` design (planned designs)", kOptional),
+     [](const D& r) -> Value { return StartKindName(r.plan.summary.Winner().kind); },
+     HasStarts},
+    {Attr("own_best_ee_bound_bits_per_j", "double", "bit/J",
+          "best bound EE over own starts (planned designs)", kOptional),
+     [](const D& r) -> Value { return r.plan.summary.BestStartEe(StartKind::kOwn); }, HasStarts},
+    {Attr("benchmark_start_best_ee_bound_bits_per_j", "double", "bit/J",
+          "best bound EE over benchmark designs as starts (0 if none; planned designs)",
+          kOptional),
+     [](const D& r) -> Value { return r.plan.summary.BestStartEe(StartKind::kBenchmark); },
+     HasStarts},
+    {Group("starts", "every start the plan ran, one row each (planned designs)", kOptional)},
+    {Data("starts/name", "starts", "string", "", "the start"),
+     [](const D& r) { return OfStarts<std::string>(r, [](const StartRecord& s) { return s.name; }); },
+     HasStarts},
+    {Data("starts/kind", "starts", "string", "", "`own` or `benchmark`"),
+     [](const D& r) {
+       return OfStarts<std::string>(
+           r, [](const StartRecord& s) { return StartKindName(s.kind); });
+     },
+     HasStarts},
+    {Data("starts/ee_bound_bits_per_j", "starts", "double", "bit/J", "objective (9) it reached"),
+     [](const D& r) {
+       return OfStarts<double>(r, [](const StartRecord& s) { return s.ee_bound_bits_per_j; });
+     },
+     HasStarts},
+    {Data("starts/ee_exact_bits_per_j", "starts", "double", "bit/J", "exact EE it reached"),
+     [](const D& r) {
+       return OfStarts<double>(r, [](const StartRecord& s) { return s.ee_exact_bits_per_j; });
+     },
+     HasStarts},
+    {Data("starts/iterations", "starts", "int64", "", "its BCD iterations"),
+     [](const D& r) {
+       return OfStarts<std::int64_t>(
+           r, [](const StartRecord& s) { return static_cast<std::int64_t>(s.iterations); });
+     },
+     HasStarts},
+    {Data("starts/termination", "starts", "string", "", "how it ended"),
+     [](const D& r) {
+       return OfStarts<std::string>(
+           r, [](const StartRecord& s) { return TerminationName(s.termination); });
+     },
+     HasStarts},
+    {Data("starts/termination_message", "starts", "string", "", "why"),
+     [](const D& r) {
+       return OfStarts<std::string>(r,
+                                    [](const StartRecord& s) { return s.termination_message; });
+     },
+     HasStarts},
+    {Attr("solve_time_s", "double", "s",
+          "cost of the plan: wall time to plan it alone (the recorded times of the designs it "
+          "starts from included)"),
+     [](const D& r) -> Value { return r.plan.summary.solve_time_s; }},
+    {Attr("jamming_sca_iterations", "int64", "", "cost of the plan"),
+     [](const D& r) { return Count(r.plan.summary.jamming_sca_iterations); }},
+    {Attr("dinkelbach_iterations", "int64", "", "cost of the plan"),
+     [](const D& r) { return Count(r.plan.summary.dinkelbach_iterations); }},
+    {Attr("ceres_iterations", "int64", "", "cost of the plan"),
+     [](const D& r) { return Count(r.plan.summary.ceres_iterations); }},
+    {Group("evaluation", "the Monte Carlo evaluation (`uavsec evaluate`)", kOptional)},
 });
 
 // Conditions of the evaluation's optional objects.
@@ -555,6 +649,21 @@ constexpr auto kCampaignRoot = std::to_array<FormatEntry>({
 });
 
 using Job = JobRecord;
+
+// The number the evaluation of `job` stores as `name` (0 for a job not evaluated).
+template <Literal name>
+double Evaluated(const Job& job) {
+  return Number(job.evaluation, name.view());
+}
+// A summary column of the evaluation's `name`.
+template <Literal name>
+Cell EvaluatedColumn(const Job& job) {
+  return Evaluated<name>(job);
+}
+// Whether the audit's z test applied to `job`'s evaluation (files before it: always).
+bool AuditApplies(const Job& job) { return Number(job.evaluation, "audit_applicable", 1.0) != 0; }
+constexpr double kNone = std::numeric_limits<double>::infinity();  // a minimum's "no value"
+
 constexpr bool kInFile = true;
 
 constexpr auto kSummary = std::to_array<Column<Job>>({
@@ -599,12 +708,13 @@ constexpr auto kSummary = std::to_array<Column<Job>>({
      Of<&Job::failure_reason>},
     {Data("summary/energy_j_total", "jobs", "double", "J", "propulsion energy"),
      Of<&Job::energy_j>},
-    {Data("summary/min_z_u", "jobs", "double", "1", "bound audit, UAV"), Of<&Job::min_z_u>},
-    {Data("summary/min_z_e", "jobs", "double", "1", "bound audit, E"), Of<&Job::min_z_e>},
+    {Data("summary/min_z_u", "jobs", "double", "1", "bound audit, UAV"),
+     EvaluatedColumn<"min_z_u">},
+    {Data("summary/min_z_e", "jobs", "double", "1", "bound audit, E"), EvaluatedColumn<"min_z_e">},
     {Data("summary/converged", "jobs", "int64", "", "1 when the plan converged"),
      Of<&Job::converged>},
     {Data("summary/slots_violating", "jobs", "int64", "", "slots violating a bound"),
-     Of<&Job::slots_violating>},
+     EvaluatedColumn<"slots_violating">},
 });
 
 constexpr auto kCampaignTail = std::to_array<FormatEntry>({
@@ -720,34 +830,46 @@ constexpr auto kTruthFindings = std::to_array<Column<Findings>>({
      Of<&Findings::positions_below_bound>},
 });
 
-using Audit = AuditSummary;
 // The JSON's `audit` object names them without the `audit_` prefix (or by `json`).
-constexpr auto kAudit = std::to_array<Column<Audit>>({
+constexpr auto kAudit = std::to_array<AuditColumn>({
     {Attr("audit_designs", "int64", "",
           "bound audit: designs evaluated under the paper's model (0: its extremes below are "
           "NaN)"),
-     Of<&Audit::designs>},
+     [](const Job&) { return 1.0; }, Over::kSum},
     {Attr("audit_designs_bound_below_truth", "int64", "",
           "designs whose bound EE is below the true EE + 5 standard errors"),
-     Of<&Audit::designs_bound_below_truth>},
-    {Attr("audit_slots", "int64", "", "slots checked"), Of<&Audit::slots>},
-    {Attr("audit_slots_violating", "int64", "", "slots violating"), Of<&Audit::slots_violating>},
-    {Attr("audit_min_z_u", "double", "1", "smallest z_u over random slots"), Of<&Audit::min_z_u>},
-    {Attr("audit_min_z_e", "double", "1", "smallest z_e over random slots"), Of<&Audit::min_z_e>},
-    {Attr("audit_max_gap_u", "double", "bit/s/Hz", "largest gap_u"), Of<&Audit::max_gap_u>, 0,
-     kInFile, "max_gap_u_bps_per_hz"},
-    {Attr("audit_max_gap_e", "double", "bit/s/Hz", "largest gap_e"), Of<&Audit::max_gap_e>, 0,
-     kInFile, "max_gap_e_bps_per_hz"},
+     [](const Job& j) -> double {
+       return j.ee_bound <= j.ee_ergodic + kAuditSigmas * j.ee_ergodic_stderr;
+     },
+     Over::kSum},
+    {Attr("audit_slots", "int64", "", "slots checked"),
+     [](const Job& j) -> double { return j.slots; }, Over::kSum},
+    {Attr("audit_slots_violating", "int64", "", "slots violating"), Evaluated<"slots_violating">,
+     Over::kSum},
+    // Too few samples: the z scores test nothing.
+    {Attr("audit_min_z_u", "double", "1", "smallest z_u over random slots"),
+     [](const Job& j) { return AuditApplies(j) ? Evaluated<"min_z_u">(j) : kNone; }, Over::kMin},
+    {Attr("audit_min_z_e", "double", "1", "smallest z_e over random slots"),
+     [](const Job& j) { return AuditApplies(j) ? Evaluated<"min_z_e">(j) : kNone; }, Over::kMin},
+    {Attr("audit_max_gap_u", "double", "bit/s/Hz", "largest gap_u"),
+     [](const Job& j) { return j.max_gap_u; }, Over::kMax, "max_gap_u_bps_per_hz"},
+    {Attr("audit_max_gap_e", "double", "bit/s/Hz", "largest gap_e"),
+     [](const Job& j) { return j.max_gap_e; }, Over::kMax, "max_gap_e_bps_per_hz"},
     {Attr("audit_min_truth_over_bound", "double", "1", "smallest true / bound EE"),
-     Of<&Audit::min_truth_over_bound>},
+     [](const Job& j) { return j.ee_bound > 0 ? j.ee_ergodic / j.ee_bound : kNone; }, Over::kMin},
     {Attr("audit_deterministic_slots_u", "int64", "", "deterministic slots, UAV"),
-     Of<&Audit::deterministic_slots_u>},
+     Evaluated<"deterministic_slots_u">, Over::kSum},
     {Attr("audit_deterministic_slots_e", "int64", "", "deterministic slots, E"),
-     Of<&Audit::deterministic_slots_e>},
+     Evaluated<"deterministic_slots_e">, Over::kSum},
     {Attr("audit_max_deterministic_residual", "double", "1", "their largest rounding residual"),
-     Of<&Audit::max_deterministic_residual>},
+     [](const Job& j) {
+       return std::max(Evaluated<"max_deterministic_residual_u">(j),
+                       Evaluated<"max_deterministic_residual_e">(j));
+     },
+     Over::kMax},
     {Attr("audit_designs_not_applicable", "int64", "", "designs too few samples for the z test"),
-     Of<&Audit::designs_audit_not_applicable>, 0, kInFile, "designs_audit_not_applicable"},
+     [](const Job& j) -> double { return !AuditApplies(j); }, Over::kSum,
+     "designs_audit_not_applicable"},
 });
 
 template <class Row>
@@ -766,17 +888,22 @@ std::vector<FormatEntry> EntriesOf(std::span<const Field<Record>> fields) {
   return out;
 }
 
+std::vector<FormatEntry> EntriesOf(std::span<const AuditColumn> rows) {
+  std::vector<FormatEntry> out;
+  for (const AuditColumn& r : rows) out.push_back(r.entry);
+  return out;
+}
+
 std::vector<FormatEntry> Concat(std::initializer_list<std::vector<FormatEntry>> parts) {
   std::vector<FormatEntry> out;
   for (const auto& part : parts) out.insert(out.end(), part.begin(), part.end());
   return out;
 }
 
-const std::vector<FormatEntry> kEvaluation = EntriesOf<EvaluationRecord>(kEvaluationTable);
-
 // A design file: what plan writes, then the provenance of an imported design.
-const std::vector<FormatEntry> kDesignWithImport =
-    Concat({{kDesign.begin(), kDesign.end()}, EntriesOf<DesignImport>(kImportTable)});
+const std::vector<FormatEntry> kDesign =
+    Concat({EntriesOf<D>(kDesignTable), EntriesOf<DesignImport>(kImportTable)});
+const std::vector<FormatEntry> kEvaluation = EntriesOf<E>(kEvaluationTable);
 
 const std::vector<FormatEntry> kCampaign = Concat({{kCampaignRoot.begin(), kCampaignRoot.end()},
                                                    EntriesOf<Job>(kSummary),
@@ -786,7 +913,7 @@ const std::vector<FormatEntry> kComparison = Concat({EntriesOf<Row>(kComparisonR
                                                      {kTruthFindingsGroup},
                                                      EntriesOf<Findings>(kTruthFindings),
                                                      {kEquivalenceRel, kJobsNotCompared},
-                                                     EntriesOf<Audit>(kAudit),
+                                                     EntriesOf(kAudit),
                                                      {kComparisonTable, kComparisonCsv}});
 
 // The HDF5 dimension scales (H5DS) of the column groups of a merged file, through which netCDF
@@ -809,17 +936,18 @@ constexpr auto kDimensionScales = std::to_array<FormatEntry>({
 
 }  // namespace
 
-const std::span<const FormatEntry> kDesignFormat(kDesignWithImport);
+const std::span<const FormatEntry> kDesignFormat(kDesign);
+const std::span<const Field<DesignRecord>> kDesignFields(kDesignTable);
+const std::span<const Field<DesignImport>> kImportFields(kImportTable);
 const std::span<const FormatEntry> kEvaluationFormat(kEvaluation);
 const std::span<const FormatEntry> kJobFormat(kJob);
 const std::span<const FormatEntry> kCampaignFormat(kCampaign);
 const std::span<const FormatEntry> kComparisonFormat(kComparison);
 const std::span<const Field<EvaluationRecord>> kEvaluationFields(kEvaluationTable);
-const std::span<const Field<DesignImport>> kImportFields(kImportTable);
 const std::span<const Column<JobRecord>> kSummaryColumns(kSummary);
 const std::span<const Column<ComparisonRow>> kComparisonColumns(kComparisonRows);
 const std::span<const Column<TruthFindings>> kTruthFindingsColumns(kTruthFindings);
-const std::span<const Column<AuditSummary>> kAuditAttributes(kAudit);
+const std::span<const AuditColumn> kAuditAttributes(kAudit);
 
 std::string_view Leaf(std::string_view path) { return path.substr(path.rfind('/') + 1); }
 
@@ -852,23 +980,77 @@ void WriteCells(const h5::Object& group, const FormatEntry& entry, const std::ve
   }
 }
 
-void WriteValue(const h5::Object& group, const FormatEntry& entry, const Value& value) {
+void WriteValue(const h5::Object& parent, const FormatEntry& entry, const Value& value) {
   const std::string name(Leaf(entry.name)), units(entry.units);
-  std::visit(
-      [&](const auto& v) {
-        using V = std::decay_t<decltype(v)>;
-        if constexpr (std::is_same_v<V, Eigen::VectorXd>) {
-          h5::WriteVector(group, name, v, units);
-        } else if constexpr (std::is_same_v<V, std::vector<std::string>>) {
-          h5::WriteStringDataset(group, name, v);
-        } else if constexpr (std::is_same_v<V, std::vector<std::int64_t>> ||
-                             std::is_same_v<V, std::vector<double>>) {
-          h5::WriteDataset(group, name, v, {v.size()}, units);
+  const auto write = [&](const h5::Object& group) {
+    std::visit(
+        [&](const auto& v) {
+          using V = std::decay_t<decltype(v)>;
+          if constexpr (std::is_same_v<V, Eigen::MatrixXd>) {
+            h5::WriteMatrix(group, name, v, units);
+          } else if constexpr (std::is_same_v<V, Eigen::VectorXd>) {
+            h5::WriteVector(group, name, v, units);
+          } else if constexpr (std::is_same_v<V, std::vector<std::string>>) {
+            h5::WriteStringDataset(group, name, v);
+          } else if constexpr (std::is_same_v<V, std::vector<std::int64_t>> ||
+                               std::is_same_v<V, std::vector<double>>) {
+            h5::WriteDataset(group, name, v, {v.size()}, units);
+          } else {
+            h5::WriteAttribute(group, name, v);
+          }
+        },
+        value);
+  };
+  const size_t slash = entry.name.rfind('/');
+  if (slash == std::string_view::npos) return write(parent);
+  const std::string subgroup(entry.name.substr(0, slash));
+  write(h5::Exists(parent, subgroup) ? h5::OpenGroup(parent, subgroup)
+                                     : h5::CreateGroup(parent, subgroup));
+}
+
+Values ReadAttributes(const h5::Object& group, std::span<const FormatEntry> entries) {
+  Values out;
+  for (const FormatEntry& e : entries) {
+    const std::string name(e.name);
+    if (e.kind != "attribute" || name.find('{') != std::string::npos ||
+        !h5::HasAttribute(group, name)) {
+      continue;
+    }
+    if (e.type == "string") {
+      out[name] = h5::ReadStringAttribute(group, name);
+    } else if (e.type == "int64") {
+      out[name] = h5::ReadIntAttribute(group, name);
+    } else if (e.type == "uint64") {
+      out[name] = h5::ReadUint64Attribute(group, name);
+    } else {
+      out[name] = h5::ReadDoubleAttribute(group, name);
+    }
+  }
+  return out;
+}
+
+double Number(const Values& values, std::string_view name, double absent) {
+  const auto it = values.find(name);
+  if (it == values.end()) return absent;
+  return std::visit(
+      [](const auto& v) -> double {
+        if constexpr (std::is_arithmetic_v<std::decay_t<decltype(v)>>) {
+          return static_cast<double>(v);
         } else {
-          h5::WriteAttribute(group, name, v);
+          throw std::logic_error("a number read from an object that is not one");
         }
       },
-      value);
+      it->second);
+}
+
+Cell AuditCell(const AuditSummary& audit, size_t row) {
+  const double value = audit.values.at(row);
+  if (kAudit[row].entry.type == "int64") return static_cast<std::int64_t>(value);
+  return value;
+}
+
+void WriteAudit(const h5::Object& group, const AuditSummary& audit) {
+  for (size_t i = 0; i < kAudit.size(); ++i) WriteCell(group, kAudit[i].entry, AuditCell(audit, i));
 }
 
 void WriteCell(const h5::Object& group, const FormatEntry& entry, const Cell& cell) {
@@ -896,11 +1078,11 @@ struct Placed {
 
 std::vector<Placed> Layout(std::string_view format) {
   if (format == "uavsec-design") {
-    return {{"", kProvenance, ""}, {"", kDesignWithImport, ""}, {"evaluation/", kEvaluation, ""}};
+    return {{"", kProvenance, ""}, {"", kDesign, ""}, {"evaluation/", kEvaluation, ""}};
   }
   std::vector<Placed> job = {{"", kProvenance, ""},
                              {"", kJob, ""},
-                             {"", kDesignWithImport, "q_m"},
+                             {"", kDesign, "q_m"},
                              {"evaluation/", kEvaluation, ""}};
   if (format == "uavsec-job") return job;
   if (format != "uavsec-campaign") return {};
@@ -1188,7 +1370,7 @@ std::string FormatsMarkdown() {
     std::span<const FormatEntry> entries;
   } tables[] = {
       {"Every file (first attributes)", kProvenance},
-      {"Design file (`uavsec plan`, `uavsec design import`; `uavsec-design`)", kDesignWithImport},
+      {"Design file (`uavsec plan`, `uavsec design import`; `uavsec-design`)", kDesign},
       {"`evaluation/` group (`uavsec evaluate`; in design and job files)", kEvaluation},
       {"Job file (`uavsec-job`): a design file with an `evaluation/` group, plus", kJob},
       {"Merged campaign file (`uavsec campaign merge`; `uavsec-campaign`)", kCampaign},
