@@ -3,9 +3,10 @@
 # (tests/cli/completion_test.sh checks them against `uavsec --help` and `uavsec evaluate --help`);
 # each command's options and the algorithm names are read from the command's own help.
 
-_uavsec_commands="scenario plan evaluate campaign info help"
+_uavsec_commands="scenario plan evaluate campaign design info help"
 _uavsec_actions_scenario="show"
 _uavsec_actions_campaign="run status merge compare"
+_uavsec_actions_design="import"
 
 _uavsec() {
   local cur=${COMP_WORDS[COMP_CWORD]} prev=${COMP_WORDS[COMP_CWORD - 1]}
@@ -18,6 +19,7 @@ _uavsec() {
   case $command in
     scenario) actions=$_uavsec_actions_scenario ;;
     campaign) actions=$_uavsec_actions_campaign ;;
+    design) actions=$_uavsec_actions_design ;;
     help)
       if ((COMP_CWORD == 2)); then
         mapfile -t COMPREPLY < <(compgen -W "${_uavsec_commands/ help/}" -- "$cur")

@@ -85,8 +85,9 @@ TEST(HelpCli, BareHelpIsTheOverview) {
 TEST(HelpCli, UnknownCommandsAndActionsAreOneLineErrors) {
   for (const auto& [args, needle] : std::vector<std::pair<std::string, std::string>>{
            {"help bogus",
-            "unknown command 'bogus' (commands: campaign, evaluate, info, plan, "
+            "unknown command 'bogus' (commands: campaign, design, evaluate, info, plan, "
             "scenario)"},
+           {"help design bogus", "unknown design action 'bogus'"},
            {"help campaign bogus", "unknown campaign action 'bogus'"},
            {"help scenario bogus", "unknown scenario action 'bogus'"},
            {"help plan extra", "too many words after 'plan'"},
