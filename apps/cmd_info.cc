@@ -9,6 +9,7 @@
 #include "uavsec/campaign/merge.h"
 #include "uavsec/error.h"
 #include "uavsec/h5/hdf5_interface.h"
+#include "uavsec/h5/seal.h"
 #include "uavsec/h5/verify.h"
 #include "uavsec/io/design_file.h"
 #include "uavsec/io/formats.h"
@@ -265,6 +266,11 @@ int InfoCommand(const std::vector<std::string>& args) {
   }
   std::printf("%s\n", shown.c_str());
   PrintAttributes(root, "  ");
+  if (!h5::HasAttribute(root, seal::kSealAttribute)) {
+    std::printf("  (not sealed: a file of format version %lld carries no %s)\n",
+                static_cast<long long>(h5::ReadIntAttribute(root, "format_version")),
+                seal::kSealAttribute);
+  }
   PrintTree(root, "  ", 0);
   return kExitOk;
 }

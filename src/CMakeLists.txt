@@ -25,6 +25,7 @@ add_library(uavsec
   uavsec/options.cc
   uavsec/parallel.cc
   uavsec/printable.cc
+  uavsec/sha256.cc
   uavsec/io/job_file.cc
   uavsec/campaign/merge.cc
   uavsec/campaign/compare.cc
@@ -37,18 +38,19 @@ add_library(uavsec
   uavsec/h5/dataset.cc
   uavsec/h5/verify.cc
   uavsec/h5/atomic_file.cc
+  uavsec/h5/contents.cc
+  uavsec/h5/seal.cc
   uavsec/io/ini.cc
   uavsec/io/design_file.cc
   uavsec/io/evaluation_file.cc
   uavsec/io/formats.cc
   uavsec/io/design_import.cc
-  uavsec/io/sha256.cc
   ${UAVSEC_VERSION_SOURCE}
 )
 add_dependencies(uavsec uavsec_version)
 # Public headers in include/uavsec/ (all of them install: the library's API), internal ones
 # beside the sources (campaign/, durable/, h5/ but its hdf5_interface.h, io/job_file.h,
-# io/comparison_file.h, io/sha256.h, sample/truth_kernel.h, plan/exact_rates.h,
+# io/comparison_file.h, sha256.h, sample/truth_kernel.h, plan/exact_rates.h,
 # plan/trajectory_losses.h, parallel.h, text.h); the downstream test checks the installed list
 # (tests/downstream/public_headers.txt).
 target_include_directories(uavsec PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>

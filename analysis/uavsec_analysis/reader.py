@@ -1,7 +1,8 @@
 """Reads uavsec's HDF5 files (design, job and merged campaign files) into numpy arrays and pandas.
 
 Every file starts with a `format` and a `format_version` attribute; `open_file` refuses unknown
-formats and newer versions with a clear message. Strings always come back as `str`, whether the
+formats and newer versions with a clear message, and a file whose content seal (docs/formats.md)
+does not match: one edited after uavsec wrote it. Strings always come back as `str`, whether the
 file stores them as variable- or fixed-length HDF5 strings (h5py returns the latter as bytes).
 Datasets and attributes this reader does not know are kept (designs) or ignored (tables), so that
 files with more content than it expects still read.
@@ -11,6 +12,8 @@ import os
 
 import h5py
 import numpy as np
+
+from . import seal
 
 # Every file kind's declared objects (`uavsec info --formats --json`, generated from
 # src/uavsec/io/formats.cc; a test keeps the copy in sync): {"format_version": V, "files":
@@ -92,6 +95,11 @@ def open_file(path, expect=None):
     if expect is not None and fmt not in ((expect,) if isinstance(expect, str) else tuple(expect)):
         f.close()
         raise FormatError(f"{path}: a '{fmt}' file, expected {expect}")
+    try:
+        seal.verify(f, shown_as=path)
+    except seal.SealError as e:
+        f.close()
+        raise FormatError(str(e)) from e
     return f
 
 

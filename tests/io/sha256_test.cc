@@ -1,4 +1,4 @@
-#include "uavsec/io/sha256.h"
+#include "uavsec/sha256.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>

@@ -16,7 +16,7 @@ namespace uavsec {
 
 inline constexpr const char* kDesignFormat = "uavsec-design";
 // Bumped on any change a reader of an older version would misread.
-inline constexpr std::int64_t kDesignFormatVersion = 2;
+inline constexpr std::int64_t kDesignFormatVersion = 3;
 // A campaign job file: a design file plus its evaluation and a job record (see campaign/).
 inline constexpr const char* kJobFormat = "uavsec-job";
 

@@ -16,7 +16,7 @@ namespace uavsec {
 // 2: checksummed HDF5 1.10 format with Fletcher32 datasets and fixed-length strings; batch means
 // (ee_batch_bits_per_j, batch_samples) replace the per-chunk ee_chunk_bits_per_j; the audit
 // counts deterministic slots apart and records whether it was applicable.
-inline constexpr std::int64_t kEvaluationFormatVersion = 2;
+inline constexpr std::int64_t kEvaluationFormatVersion = 3;
 
 // What the evaluation/ group holds: the evaluation, its settings, the design's feasibility and
 // the scenario keys the design file did not set (space-separated).

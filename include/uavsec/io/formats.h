@@ -23,7 +23,7 @@ namespace uavsec::format {
 
 // The format version the tables describe (of the design, job and campaign files alike; the
 // writers' constants are checked against it at compile time).
-inline constexpr std::int64_t kDeclaredFormatVersion = 2;
+inline constexpr std::int64_t kDeclaredFormatVersion = 3;
 // The oldest format version uavsec still reads (uavsec 0.2: variable-length strings, no
 // checksums); files of version 1 are read, not checked against the tables.
 inline constexpr std::int64_t kOldestFormatVersion = 1;

@@ -11,7 +11,7 @@
 namespace uavsec {
 
 inline constexpr const char* kCampaignFormat = "uavsec-campaign";
-inline constexpr std::int64_t kCampaignFormatVersion = 2;
+inline constexpr std::int64_t kCampaignFormatVersion = 3;
 
 struct MergeReport {
   int expected = 0, merged = 0, failed = 0, duplicates = 0;

@@ -18,6 +18,7 @@
 #include "uavsec/durable/temporary.h"
 #include "uavsec/error.h"
 #include "uavsec/h5/hdf5_interface.h"
+#include "uavsec/h5/verify.h"
 #include "uavsec/text.h"
 
 namespace uavsec {
@@ -99,6 +100,7 @@ PublishedJob ReadPublished(const fs::path& path, const CampaignIdentity& identit
       return p;
     }
     try {
+      h5::VerifyContents(f);  // checksums and seals, as merge and resume
       CheckCampaignJob(f, "it", identity, path.stem().string());  // what merge and resume check
     } catch (const FileError& e) {
       p.state = "damaged";

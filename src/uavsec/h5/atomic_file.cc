@@ -3,6 +3,7 @@
 #include "uavsec/durable/fault_injection.h"
 #include "uavsec/durable/temporary.h"
 #include "uavsec/h5/internal.h"
+#include "uavsec/h5/seal.h"
 
 namespace uavsec::h5 {
 
@@ -24,6 +25,7 @@ AtomicFile::AtomicFile(const std::string& final_path)
 AtomicFile::~AtomicFile() { file_.Close(); }
 
 void AtomicFile::Commit() {
+  seal::SealFile(file_);
   durable::MaybeInjectFault("before-flush");
   FlushFile(file_);
   CloseFile(file_);

@@ -48,6 +48,8 @@ ScopedId OpenAttribute(const Object& obj, const std::string& name) {
   return attr;
 }
 
+}  // namespace
+
 TypeClass ClassOf(hid_t type) {
   switch (H5Tget_class(type)) {
     case H5T_FLOAT:
@@ -60,8 +62,6 @@ TypeClass ClassOf(hid_t type) {
       return TypeClass::kOther;
   }
 }
-
-}  // namespace
 
 Object::Object(Object&& other) noexcept : id_(other.id_), path_(std::move(other.path_)) {
   other.id_ = -1;

@@ -44,6 +44,8 @@ struct ScopedId {
 };
 
 // String types of attributes and datasets.
+// What the type of an attribute or dataset holds (TypeClass).
+TypeClass ClassOf(hid_t type);
 ScopedId FixedStringType(size_t size);
 ScopedId VariableStringType();
 

@@ -6,6 +6,7 @@
 #include <string_view>
 
 #include "uavsec/h5/internal.h"
+#include "uavsec/h5/seal.h"
 
 namespace uavsec::h5 {
 namespace {
@@ -185,6 +186,7 @@ void VerifyGroup(const Object& group, int depth) {
 void VerifyContents(const Object& root) {
   CheckGlobalHeaps(root);
   VerifyGroup(root, 0);
+  seal::VerifySeals(root);
 }
 
 }  // namespace uavsec::h5

@@ -17,8 +17,8 @@
 #include "uavsec/error.h"
 #include "uavsec/h5/hdf5_interface.h"
 #include "uavsec/h5/verify.h"
-#include "uavsec/io/sha256.h"
 #include "uavsec/plan/algorithm.h"
+#include "uavsec/sha256.h"
 #include "uavsec/text.h"
 
 namespace uavsec {

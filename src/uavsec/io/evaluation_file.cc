@@ -7,6 +7,7 @@
 #include "uavsec/durable/temporary.h"
 #include "uavsec/error.h"
 #include "uavsec/h5/hdf5_interface.h"
+#include "uavsec/h5/seal.h"
 
 namespace uavsec {
 void WriteEvaluationGroup(const h5::Object& parent, const Evaluation& ev,
@@ -45,6 +46,7 @@ void DesignEvaluationUpdate::Commit(const Evaluation& ev, const EvaluationOption
   {
     h5::Object root = h5::OpenFile(copy_->temp.path(), /*writable=*/true, copy_->temp.shown_as());
     WriteEvaluationGroup(root, ev, options, feasibility, defaulted_scenario_keys);
+    seal::SealFile(root);
     h5::FlushFile(root);
     h5::CloseFile(root);
   }

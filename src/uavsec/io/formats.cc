@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "uavsec/error.h"
+#include "uavsec/h5/seal.h"
 #include "uavsec/io/comparison_file.h"
 #include "uavsec/io/design_file.h"
 #include "uavsec/io/evaluation_file.h"
@@ -49,11 +50,14 @@ constexpr FormatEntry ListAttr(std::string_view name, std::string_view shape, st
 constexpr auto kProvenance = std::to_array<FormatEntry>({
     Attr("format", "string", "",
          "the file kind: `uavsec-design`, `uavsec-job` or `uavsec-campaign`"),
-    Attr("format_version", "int64", "", "2; bumped on any incompatible change"),
+    Attr("format_version", "int64", "", "3; bumped on any incompatible change"),
     Attr("uavsec_version", "string", "", "provenance: the program's version"),
     Attr("git_commit", "string", "", "provenance: the commit it was built from"),
     Attr("created_utc", "string", "", "provenance: when the file was written (ISO 8601, UTC)"),
     Attr("host", "string", "", "provenance: the machine that wrote it"),
+    Attr("content_sha256", "string", "",
+         "the content seal, on every group (version 3 on): SHA-256 of the group's contents, "
+         "written last; a reader refuses a group whose contents no longer match it"),
 });
 
 using D = DesignRecord;
@@ -1228,6 +1232,7 @@ struct Checker {
       }
     }
     for (const std::string& name : h5::ListAttributes(group)) {
+      if (name == seal::kSealAttribute) continue;  // declared once, with the provenance
       const std::string path = prefix + name;
       const FormatEntry* e = Find(format, path, sweep_keys);
       if (!e || e->kind != "attribute") {

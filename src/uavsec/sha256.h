@@ -1,5 +1,5 @@
-#ifndef UAVSEC_IO_SHA256_H_
-#define UAVSEC_IO_SHA256_H_
+#ifndef UAVSEC_SHA256_H_
+#define UAVSEC_SHA256_H_
 
 #include <string>
 #include <string_view>
@@ -16,4 +16,4 @@ std::string FileSha256(const std::string& path, const std::string& what);
 
 }  // namespace uavsec
 
-#endif  // UAVSEC_IO_SHA256_H_
+#endif  // UAVSEC_SHA256_H_
