@@ -245,6 +245,26 @@ void CheckJobListPlace(const h5::Object& job, const std::string& where,
   }
 }
 
+// A job's scenario is the campaign's base scenario with the job's sweep values (its sweep keys are
+// checked above): a job of another campaign given this one's campaign_hash differs in a key.
+void CheckBaseScenario(const h5::Object& job, const std::string& where,
+                       const CampaignIdentity& identity, int id) {
+  if (!h5::Exists(job, "q_m")) return;  // a job that failed before planning holds no scenario
+  for (const auto& [key, value] : identity.base_scenario) {
+    if (std::find(identity.sweep_keys.begin(), identity.sweep_keys.end(), key) !=
+        identity.sweep_keys.end()) {
+      continue;
+    }
+    const std::string found = h5::HasAttribute(job, key)
+                                  ? text::ShortNumber(h5::ReadDoubleAttribute(job, key))
+                                  : std::string("missing");
+    if (!h5::HasAttribute(job, key) || h5::ReadDoubleAttribute(job, key) != value) {
+      RequireJobListValue(where, id, key, found,
+                          text::ShortNumber(value) + " (campaign.txt's base)");
+    }
+  }
+}
+
 }  // namespace
 
 void CheckCampaignJob(const h5::Object& job, const std::string& where,
@@ -260,6 +280,7 @@ void CheckCampaignJob(const h5::Object& job, const std::string& where,
                     std::to_string(identity.n_jobs) + ")");
   }
   CheckJobListPlace(job, where, identity, static_cast<int>(id));
+  CheckBaseScenario(job, where, identity, static_cast<int>(id));
   CheckJobContents(job, where);
   if (h5::Exists(job, "evaluation")) {
     CheckEvaluatedAsCampaign(job, h5::OpenGroup(job, "evaluation"), where, identity);

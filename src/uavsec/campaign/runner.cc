@@ -664,6 +664,12 @@ CampaignIdentity ParseCampaignIdentity(const std::string& text, const std::strin
       for (size_t k = 1; k < rest.size(); ++k)
         values.push_back(std::strtod(rest[k].c_str(), nullptr));
       jobs *= static_cast<std::int64_t>(rest.size() - 1);
+    } else if (head == "base") {
+      for (const std::string& w : rest) {
+        const size_t eq = w.find('=');
+        identity.base_scenario.emplace_back(
+            w.substr(0, eq), std::strtod(w.c_str() + std::min(eq + 1, w.size()), nullptr));
+      }
     } else if (head == "truth_keys") {
       truth_keys = rest;  // sweep columns after the scenario sweeps' (campaign.h)
     } else if (head == "truth_model") {

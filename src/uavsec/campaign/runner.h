@@ -5,6 +5,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "uavsec/campaign/campaign.h"
@@ -86,6 +87,9 @@ struct CampaignIdentity {
   // keys follow them), in file order: the job list's scenario points are their product.
   std::vector<std::vector<double>> sweep_values;
   std::vector<std::string> algorithms;  // in file order (the fastest index of the job list)
+  // The base scenario (the `base` line: KEY=VALUE, 17 significant digits), in file order; each
+  // job's scenario is it with the job's sweep values.
+  std::vector<std::pair<std::string, double>> base_scenario;
   int replications = 0;
   std::optional<std::uint64_t> seed;  // the campaign seed (ReplicationSeed), if stated
   std::int64_t samples_per_slot = 0;  // of every job's evaluation (0 if not stated)
