@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from conftest import ANALYSIS, FIXTURE, ee_ci95, positions_mean_ci95
-from uavsec_analysis import figures, reader
+from uavsec_analysis import figures, reader, seal
 
 MAKE_FIGURES = os.path.join(ANALYSIS, "make_figures.py")
 
@@ -337,6 +337,7 @@ def _with_failed_jobs(tmp_path, job_ids):
             status[i] = "failed"
             f["jobs"][f"job-{j:06d}"].attrs["status"] = "failed"
         f.attrs["n_failed"] = len(job_ids)
+        seal.seal(f)
     return path
 
 
@@ -358,6 +359,7 @@ def test_no_figure_drawn_exits_2(tmp_path):
             dtype = f["comparison"][name].dtype
             del f["comparison"][name]
             f["comparison"].create_dataset(name, shape=(0,), dtype=dtype)
+        seal.seal(f)
     made = run_make_figures(path, "--out", str(tmp_path / "figures"), "--format", "png")
     assert made.returncode == 2
     assert made.stdout == ""

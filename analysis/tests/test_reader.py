@@ -9,7 +9,7 @@ import pandas as pd
 import pytest
 
 from conftest import FIXTURE
-from uavsec_analysis import figures, reader
+from uavsec_analysis import figures, reader, seal
 
 
 def text(v):
@@ -87,6 +87,7 @@ def test_fixed_length_strings_read_as_str(tmp_path, pad):
                 if isinstance(v, str):
                     g.attrs[k] = np.bytes_(v.encode())  # a fixed-length string attribute
         assert isinstance(f.attrs["format"], bytes)
+        seal.seal(f)  # the same contents as uavsec would seal them
     fixed, original = reader.read_campaign(path), reader.read_campaign(FIXTURE)
     try:
         for table in ("summary", "comparison"):
@@ -105,19 +106,25 @@ def test_fixed_length_strings_read_as_str(tmp_path, pad):
 
 
 @pytest.mark.parametrize("fmt", ["uavsec-design", "uavsec-job", "uavsec-campaign"])
-def test_versions_1_and_2_of_every_format_open_and_3_is_refused(tmp_path, fmt):
+def test_versions_1_to_3_of_every_format_open_and_4_is_refused(tmp_path, fmt):
     path = str(tmp_path / "f.h5")
-    for version in (1, 2):
+    for version in (1, 2, 3):
         with h5py.File(path, "w") as f:
             f.attrs["format"] = fmt
             f.attrs["format_version"] = version
+            if version == 3:
+                seal.seal(f)
         with reader.open_file(path) as f:
             assert int(f.attrs["format_version"]) == version
-    for version in (3, 0):
+    with h5py.File(path, "r+") as f:  # a version 3 file must be sealed; 1 and 2 need not be
+        del f.attrs[seal.SEAL_ATTRIBUTE]
+    with pytest.raises(reader.FormatError, match="group '/' has no content_sha256"):
+        reader.open_file(path)
+    for version in (4, 0):
         with h5py.File(path, "w") as f:
             f.attrs["format"] = fmt
             f.attrs["format_version"] = version
-        with pytest.raises(reader.FormatError, match=f"{fmt} version {version}; this reader knows versions 1 to 2"):
+        with pytest.raises(reader.FormatError, match=f"{fmt} version {version}; this reader knows versions 1 to 3"):
             reader.open_file(path)
 
 
@@ -135,6 +142,7 @@ def test_a_version_2_campaign_with_extra_content_reads(tmp_path):
         job.attrs["format_version"] = 2
         job["new_dataset"] = np.arange(5)
         job["evaluation"].create_group("new_evaluation_group")
+        seal.seal(f)
     campaign = reader.read_campaign(path)
     try:
         np.testing.assert_array_equal(campaign["summary"]["new_column"], np.arange(16.0))

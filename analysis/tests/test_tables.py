@@ -15,7 +15,7 @@ import h5py
 import pytest
 
 from conftest import ANALYSIS, FIXTURE, SOURCE, ee_ci95, positions_mean_ci95
-from uavsec_analysis import reader, tables
+from uavsec_analysis import reader, seal, tables
 
 
 class TestTables:
@@ -239,6 +239,7 @@ def test_robustness_table_marks_positions_below_the_bound_ee(truth_sweep, tmp_pa
         job = next(g for g in f["jobs"].values() if "eve_ee_bits_per_j" in g["evaluation"]
                    and g.attrs["algorithm"] in ("P&T", b"P&T"))
         job["evaluation"]["eve_ee_bits_per_j"][3] = 0.0
+        seal.seal(f)
     campaign = reader.read_campaign(str(path))
     try:
         lines = tables.robustness_ee_table(campaign).splitlines()

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from conftest import CLI, FIXTURE
-from uavsec_analysis import reader
+from uavsec_analysis import reader, seal
 
 xr = pytest.importorskip("xarray")
 pytest.importorskip("h5netcdf")
@@ -80,6 +80,7 @@ def test_merged_file_without_scales_still_reads_and_checks(tmp_path):
                 g[dim] = data
                 if units is not None:
                     g[dim].attrs["units"] = units
+        seal.seal(f)
     with pytest.raises(ValueError, match="phony_dims"):
         xr.open_dataset(path, group="summary", engine="h5netcdf").load()
     with xr.open_dataset(path, group="summary", engine="h5netcdf", phony_dims="sort") as ds:

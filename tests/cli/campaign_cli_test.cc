@@ -17,6 +17,7 @@
 
 #include "support/file_fixture.h"
 #include "support/h5_compare.h"
+#include "support/resealed_edit.h"
 #include "support/run_cli.h"
 #include "uavsec/h5/hdf5_interface.h"
 
@@ -158,7 +159,7 @@ TEST_F(CampaignCli, DuplicatesFromOtherKernelBuildsMergeUpToRounding) {
   auto other_cpu = [&](const std::string& name, const std::string& isa, double relative_change) {
     fs::copy(Dir("reference"), Dir(name), fs::copy_options::recursive);
     const std::string job = (fs::path(Dir(name)) / "jobs" / "job-000003.h5").string();
-    const h5::Object f = h5::OpenFile(job, true);
+    const testing::ResealedEdit f(job);
     const h5::Object g = h5::OpenGroup(f, "evaluation");
     h5::WriteAttribute(g, "kernel_isa", isa);
     std::vector<double> rate = h5::ReadDoubleDataset(g, "rate_u_mc").data;
@@ -262,7 +263,7 @@ TEST_F(CampaignCli, MergeRefusesJobsWithInfeasibleDesigns) {
     fs::copy(Dir("reference"), dir, fs::copy_options::recursive);
     const fs::path job = fs::path(dir) / "jobs" / "job-000000.h5";
     {
-      const h5::Object f = h5::OpenFile(job.string(), true);
+      const testing::ResealedEdit f(job.string());
       h5::DoubleArray a = h5::ReadDoubleDataset(f, c.dataset);
       a.data[c.index] = c.value;
       h5::DeleteLink(f, c.dataset);

@@ -17,9 +17,11 @@
 #include <thread>
 
 #include "support/h5_compare.h"
+#include "support/resealed_edit.h"
 #include "support/run_cli.h"
 #include "uavsec/durable/temporary.h"
 #include "uavsec/h5/hdf5_interface.h"
+#include "uavsec/io/formats.h"
 
 namespace uavsec {
 namespace {
@@ -264,13 +266,13 @@ TEST_F(CampaignIntegrity, ResumeRefusesForeignOrDamagedJobFiles) {
                {"unevaluated", "status ok without its evaluation group",
                 "status ok without its evaluation group",
                 [](const fs::path& jobs) {
-                  const h5::Object f = h5::OpenFile((jobs / "job-000001.h5").string(), true);
+                  const testing::ResealedEdit f((jobs / "job-000001.h5").string());
                   h5::DeleteLink(f, "evaluation");
                 }},
                {"edited", "ee_ergodic_bits_per_j does not follow from its per-slot rates",
                 "ee_ergodic_bits_per_j does not follow from its per-slot rates",
                 [](const fs::path& jobs) {
-                  const h5::Object f = h5::OpenFile((jobs / "job-000001.h5").string(), true);
+                  const testing::ResealedEdit f((jobs / "job-000001.h5").string());
                   const h5::Object g = h5::OpenGroup(f, "evaluation");
                   h5::WriteAttribute(g, "ee_ergodic_bits_per_j", 1e9);
                 }},
@@ -285,7 +287,7 @@ TEST_F(CampaignIntegrity, ResumeRefusesForeignOrDamagedJobFiles) {
 }
 
 // Job files edited through HDF5 (uavsec's interface or h5py: checksums intact) in ways the
-// checks of ResumeRefusesForeignOrDamagedJobFiles did not see: format versions outside 1 to 2,
+// checks of ResumeRefusesForeignOrDamagedJobFiles did not see: format versions outside 1 to 3,
 // an evaluation again with another seed (stream and sample count the campaign's), per-slot
 // rates cut to 4 slots with the EE made to follow from them (EE = B dt sum of the secrecy
 // rates / E), an ok job without its design, a design whose values are in another file.
@@ -295,18 +297,18 @@ TEST_F(CampaignIntegrity, JobFilesEditedThroughHdf5AreRefusedByResumeAndMerge) {
   const auto job = [](const fs::path& jobs) { return (jobs / "job-000001.h5").string(); };
   const auto version = [&](const std::string& group, std::int64_t v) {
     return [=](const fs::path& jobs) {
-      const h5::Object f = h5::OpenFile(job(jobs), true);
+      const testing::ResealedEdit f(job(jobs));
       h5::WriteAttribute(h5::OpenObject(f, group), "format_version", v);
     };
   };
   std::vector<JobDamage> damages;
   for (std::int64_t v : {-1, 0, 99}) {
     const std::string says = "job-000001.h5' has format version " + std::to_string(v) +
-                             "; this uavsec reads versions 1 to 2";
+                             "; this uavsec reads versions 1 to 3";
     damages.push_back({"version" + std::to_string(v), says, says, version(".", v)});
   }
   const std::string evaluation_says =
-      "job-000001.h5/evaluation' has format version 99; this uavsec reads versions 1 to 2";
+      "job-000001.h5/evaluation' has format version 99; this uavsec reads versions 1 to 3";
   damages.push_back({"evaluation99", evaluation_says, evaluation_says, version("evaluation", 99)});
   damages.push_back(
       {"reseeded", "evaluated with another seed, stream or sample count",
@@ -317,7 +319,7 @@ TEST_F(CampaignIntegrity, JobFilesEditedThroughHdf5AreRefusedByResumeAndMerge) {
        }});
   damages.push_back({"shortened", "does not have the shape of", "does not have the shape of",
                      [&](const fs::path& jobs) {
-                       const h5::Object f = h5::OpenFile(job(jobs), true);
+                       const testing::ResealedEdit f(job(jobs));
                        const h5::Object g = h5::OpenGroup(f, "evaluation");
                        std::vector<double> secrecy;
                        for (const char* name : {"rate_u_mc", "rate_e_mc", "secrecy_ergodic_mc"}) {
@@ -334,7 +336,7 @@ TEST_F(CampaignIntegrity, JobFilesEditedThroughHdf5AreRefusedByResumeAndMerge) {
                      }});
   damages.push_back({"designless", "status ok or an evaluation without its design",
                      "status ok or an evaluation without its design", [&](const fs::path& jobs) {
-                       const h5::Object f = h5::OpenFile(job(jobs), true);
+                       const testing::ResealedEdit f(job(jobs));
                        for (const char* name : {"q_m", "p_s_w", "p_u_w"}) h5::DeleteLink(f, name);
                      }});
   damages.push_back(
@@ -355,7 +357,7 @@ TEST_F(CampaignIntegrity, JobFilesEditedThroughHdf5AreRefusedByResumeAndMerge) {
 // compare reads a merged file's jobs as merge reads job files (CheckCampaignJob): an edit
 // through HDF5 (checksums intact) that merge would refuse in a job file is refused in the merged
 // file too, exit 3 with nothing written: an EE scaled by 1.5, another seed, format versions
-// outside 1 to 2, an ok job without its design, a hash that is not the identity's.
+// outside 1 to 3, an ok job without its design, a hash that is not the identity's.
 TEST_F(CampaignIntegrity, CompareChecksTheJobsOfAMergedFileAsMergeDoes) {
   const std::string dir = Dir("compared"), merged = dir + ".h5";
   const std::string campaign = Campaign("compared", "P&T P/BET", 1, "65536", "12");
@@ -378,11 +380,11 @@ TEST_F(CampaignIntegrity, CompareChecksTheJobsOfAMergedFileAsMergeDoes) {
        [&](const h5::Object& f) {
          h5::WriteAttribute(at(f, "jobs/job-000001/evaluation"), "seed", std::uint64_t{8});
        }},
-      {"jobs/job-000001' has format version 99; this uavsec reads versions 1 to 2",
+      {"jobs/job-000001' has format version 99; this uavsec reads versions 1 to 3",
        [&](const h5::Object& f) {
          h5::WriteAttribute(at(f, "jobs/job-000001"), "format_version", std::int64_t{99});
        }},
-      {"jobs/job-000000/evaluation' has format version 0; this uavsec reads versions 1 to 2",
+      {"jobs/job-000000/evaluation' has format version 0; this uavsec reads versions 1 to 3",
        [&](const h5::Object& f) {
          h5::WriteAttribute(at(f, "jobs/job-000000/evaluation"), "format_version", std::int64_t{0});
        }},
@@ -398,7 +400,7 @@ TEST_F(CampaignIntegrity, CompareChecksTheJobsOfAMergedFileAsMergeDoes) {
   for (const auto& [says, edit] : edits) {
     const std::string edited = Dir("compared_edited.h5");
     fs::copy_file(merged, edited, fs::copy_options::overwrite_existing);
-    edit(h5::OpenFile(edited, true));
+    edit(testing::ResealedEdit(edited));
     const auto r = RunCli("campaign compare " + edited + " --csv " + csv);
     EXPECT_EQ(r.exit_code, 3) << says << ": " << r.err;
     EXPECT_NE(r.err.find(says), std::string::npos) << r.err;
@@ -548,7 +550,7 @@ class CampaignEdits : public CampaignIntegrity {
   static std::function<void(const fs::path&)> Set(int id, const std::string& group,
                                                   const std::string& name, T value) {
     return [=](const fs::path& jobs) {
-      const h5::Object f = h5::OpenFile(Job(jobs, id), true);
+      const testing::ResealedEdit f(Job(jobs, id));
       h5::WriteAttribute(h5::OpenObject(f, group), name, value);
     };
   }
@@ -557,6 +559,7 @@ class CampaignEdits : public CampaignIntegrity {
     return [=](const fs::path& jobs) {
       std::vector<std::string> program{"f = h5py.File('" + Job(jobs, id) + "', 'r+')"};
       program.insert(program.end(), lines.begin(), lines.end());
+      program.push_back("seal.seal(f)");  // what the seal alone would refuse is tested elsewhere
       program.push_back("f.close()");
       const auto r = testing::RunH5py(program);
       ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -594,7 +597,7 @@ TEST_F(CampaignEdits, JobAttributesMustBeThoseOfItsJobId) {
   const std::string merged = dir + ".h5";
   ASSERT_EQ(RunCli("campaign merge " + dir + " --out " + merged + " --quiet").exit_code, 0);
   {
-    const h5::Object f = h5::OpenFile(merged, true);
+    const testing::ResealedEdit f(merged);
     h5::WriteAttribute(h5::OpenObject(f, "jobs/job-000001"), "algorithm", std::string("NJ/T"));
   }
   const auto c = RunCli("campaign compare " + merged);
@@ -669,18 +672,21 @@ TEST_F(CampaignEdits, InfoCheckRunsTheReadersChecks) {
   const std::string scaled = Dir("info_scaled.h5"), relabelled = Dir("info_design.h5");
   fs::copy_file(Job(jobs, 1), scaled);
   {
-    const h5::Object g = h5::OpenGroup(h5::OpenFile(scaled, true), "evaluation");
+    const testing::ResealedEdit f(scaled);
+    const h5::Object g = h5::OpenGroup(f, "evaluation");
     h5::WriteAttribute(g, "ee_ergodic_bits_per_j",
                        1.5 * h5::ReadDoubleAttribute(g, "ee_ergodic_bits_per_j"));
   }
   check(scaled, "evaluation/ee_ergodic_bits_per_j does not follow from its per-slot rates");
   fs::copy_file(Job(jobs, 1), relabelled);
-  h5::WriteAttribute(h5::OpenFile(relabelled, true), "format", std::string("uavsec-design"));
+  h5::WriteAttribute(testing::ResealedEdit(relabelled), "format", std::string("uavsec-design"));
   check(relabelled, "info_design.h5");  // a job's attributes beside the design format's
   const std::string merged = dir + ".h5";
   ASSERT_EQ(RunCli("campaign merge " + dir + " --out " + merged + " --quiet").exit_code, 0);
-  h5::WriteAttribute(h5::OpenObject(h5::OpenFile(merged, true), "jobs/job-000000/evaluation"),
-                     "min_z_e", -99.0);
+  {
+    const testing::ResealedEdit f(merged);
+    h5::WriteAttribute(h5::OpenObject(f, "jobs/job-000000/evaluation"), "min_z_e", -99.0);
+  }
   check(merged, "evaluation/min_z_e is not the smallest z_e of its random slots");
   // Merge and resume refuse a job file whose format is the design format.
   ExpectResumeAndMergeRefuse(dir,
@@ -698,7 +704,12 @@ TEST_F(CampaignEdits, InfoCheckRunsTheReadersChecks) {
     const std::string design = Dir("info_edited_design.h5");
     fs::copy_file(SourcePath("tests/data/design_0.3.0.h5"), design,
                   fs::copy_options::overwrite_existing);
-    edit(h5::OpenFile(design, true));
+    {
+      const testing::ResealedEdit f(design);
+      // A version 2 file is read, not checked against the tables: held as one of this version.
+      h5::WriteAttribute(f, "format_version", format::kDeclaredFormatVersion);
+      edit(f);
+    }
     const auto r = RunCli("info " + design + " --check");
     EXPECT_EQ(r.exit_code, 3) << says << ": " << r.out << r.err;
     EXPECT_NE(r.err.find(says.substr(0, 10)), std::string::npos) << r.err;

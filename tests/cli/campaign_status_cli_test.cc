@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "support/resealed_edit.h"
 #include "support/run_cli.h"
 #include "uavsec/durable/temporary.h"
 #include "uavsec/h5/hdf5_interface.h"
@@ -365,7 +366,7 @@ TEST_F(CampaignStatusCli, MergeWarnsWhenJobsComeFromDifferentBuilds) {
     EXPECT_NE(h5::ReadStringAttribute(f, "job_builds").find(": 16 jobs"), std::string::npos);
   }
   {
-    const h5::Object job = h5::OpenFile(dir + "/jobs/job-000003.h5", true);
+    const testing::ResealedEdit job(dir + "/jobs/job-000003.h5");
     h5::WriteAttribute(job, "git_commit", std::string("0123abc"));
   }
   r = RunCli("campaign merge " + dir + " --out " + Dir("two-builds.h5") + " --quiet");
@@ -385,7 +386,7 @@ TEST_F(CampaignStatusCli, MergeWarnsWhenJobsComeFromDifferentBuilds) {
   const std::string copy = Dir("builds-copy");
   fs::copy(dir, copy, fs::copy_options::recursive);
   {
-    const h5::Object job = h5::OpenFile(dir + "/jobs/job-000003.h5", true);
+    const testing::ResealedEdit job(dir + "/jobs/job-000003.h5");
     h5::WriteAttribute(
         job, "git_commit",
         h5::ReadStringAttribute(h5::OpenFile(dir + "/jobs/job-000004.h5", false), "git_commit"));

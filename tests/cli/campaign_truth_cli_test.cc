@@ -15,6 +15,7 @@
 
 #include "support/file_fixture.h"
 #include "support/h5_compare.h"
+#include "support/resealed_edit.h"
 #include "support/run_cli.h"
 #include "uavsec/h5/hdf5_interface.h"
 
@@ -265,8 +266,8 @@ TEST_F(CampaignTruthCli, CompareUnderAnUncertainEvePairsOverEsPositions) {
     fs::remove_all(Dir("eve-edited"));
     fs::copy(Dir("eve"), Dir("eve-edited"), fs::copy_options::recursive);
     {
-      const h5::Object f =
-          h5::OpenFile((fs::path(Dir("eve-edited")) / "jobs" / "job-000004.h5").string(), true);
+      const testing::ResealedEdit f(
+          (fs::path(Dir("eve-edited")) / "jobs" / "job-000004.h5").string());
       const h5::Object g = h5::OpenGroup(f, "evaluation");
       std::vector<double> ee = h5::ReadDoubleDataset(g, "eve_ee_bits_per_j").data;
       ee[3] = edited;

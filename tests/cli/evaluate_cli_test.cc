@@ -14,6 +14,7 @@
 #include <thread>
 #include <tuple>
 
+#include "support/resealed_edit.h"
 #include "support/run_cli.h"
 #include "uavsec/h5/hdf5_interface.h"
 #include "uavsec/sample/isa.h"
@@ -99,7 +100,8 @@ TEST_F(EvaluateCli, OneAndTwoThreadsGiveBitIdenticalFiles) {
           << tag << " " << name;
     }
     for (const std::string& attr : h5::ListAttributes(ga)) {
-      if (attr == "wall_time_s" || attr == "threads") continue;
+      // The seal covers wall_time_s (the datasets and the other attributes are compared).
+      if (attr == "wall_time_s" || attr == "threads" || attr == seal::kSealAttribute) continue;
       try {
         EXPECT_EQ(h5::ReadDoubleAttribute(ga, attr), h5::ReadDoubleAttribute(gb, attr))
             << tag << " " << attr;
@@ -162,7 +164,7 @@ TEST_F(EvaluateCli, AKilledEvaluationLeavesTheDesignFileUnchanged) {
 std::string Corrupt(const std::string& from, const std::string& to,
                     const std::function<void(const h5::Object&)>& edit) {
   fs::copy_file(from, to);
-  const h5::Object f = h5::OpenFile(to, true);
+  const testing::ResealedEdit f(to);
   edit(f);
   return to;
 }
@@ -291,8 +293,9 @@ TEST_F(EvaluateCli, TooFewSamplesMakeTheAuditNotApplicableInsteadOfAViolation) {
 TEST_F(EvaluateCli, RefusesADesignWhoseStoredEesDoNotFollowFromIt) {
   for (const char* name : {"ee_bound_bits_per_j", "ee_exact_bits_per_j", "energy_j_total"}) {
     const std::string edited = Copy(std::string(name) + ".h5");
-    const auto python = testing::RunH5py(
-        {"f = h5py.File('" + edited + "', 'r+')", "f.attrs['" + std::string(name) + "'] *= 1.5"});
+    const auto python =
+        testing::RunH5py({"f = h5py.File('" + edited + "', 'r+')",
+                          "f.attrs['" + std::string(name) + "'] *= 1.5", "seal.seal(f)"});
     ASSERT_EQ(python.exit_code, 0) << python.err;
     const std::string before = testing::ReadWhole(edited);
     const auto r = RunCli("evaluate " + edited + " --samples-per-slot 4096 --quiet");

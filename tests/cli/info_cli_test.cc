@@ -8,6 +8,7 @@
 #include <iterator>
 #include <nlohmann/json.hpp>
 
+#include "support/resealed_edit.h"
 #include "support/run_cli.h"
 #include "uavsec/error.h"
 #include "uavsec/h5/hdf5_interface.h"
@@ -71,7 +72,7 @@ TEST_F(InfoFiles, CheckNamesUndeclaredMissingAndMistypedObjects) {
   const std::string edited = Path("edited.h5");
   fs::copy_file(Path("evaluated.h5"), edited, fs::copy_options::overwrite_existing);
   {
-    const h5::Object f = h5::OpenFile(edited, true);
+    const testing::ResealedEdit f(edited);
     h5::WriteAttribute(f, "bogus", 1.0);
     h5::DeleteLink(f, "speed_mps");
     const std::vector<std::int64_t> n_slots_ints(24, 1);
@@ -92,11 +93,13 @@ TEST_F(InfoFiles, CheckNamesUndeclaredMissingAndMistypedObjects) {
 }
 
 // A design written by uavsec 0.3.0, before the acceleration limit existed: it has no a_max_mps2
-// attribute, conforms, reads as unlimited and evaluates.
+// attribute, conforms (held as a file of this format version: older ones are read, not checked),
+// reads as unlimited and evaluates.
 TEST_F(InfoFiles, DesignsOlderThanAModelExtensionConformAndReadAsWithout) {
   const std::string old = Path("design_0.3.0.h5");
   fs::copy_file(SourcePath("tests/data/design_0.3.0.h5"), old,
                 fs::copy_options::overwrite_existing);
+  h5::WriteAttribute(testing::ResealedEdit(old), "format_version", format::kDeclaredFormatVersion);
   EXPECT_FALSE(h5::HasAttribute(h5::OpenFile(old, false), "a_max_mps2"));
   const auto check = RunCli("info --check " + old);
   EXPECT_EQ(check.exit_code, 0) << check.out << check.err;
@@ -112,7 +115,7 @@ TEST_F(InfoFiles, CheckKnowsTheDimensionScalesOfTheTablesOnly) {
   const std::string edited = Path("scales.h5");
   fs::copy_file(Path("merged.h5"), edited, fs::copy_options::overwrite_existing);
   {
-    const h5::Object f = h5::OpenFile(edited, true);
+    const testing::ResealedEdit f(edited);
     const h5::Object summary = h5::OpenGroup(f, "summary");
     EXPECT_EQ(h5::AttributeType(h5::OpenObject(summary, "algorithm"), "DIMENSION_LIST"),
               h5::TypeClass::kOther);
@@ -160,12 +163,12 @@ TEST_F(InfoFiles, CorruptedGlobalHeapIsRefusedNotACrash) {
 TEST_F(InfoFiles, CheckDoesNotJudgeOtherFormatVersions) {
   const auto r = RunCli("info --check " + SourcePath("tests/data/design_v1.h5"));
   EXPECT_EQ(r.exit_code, 3);
-  EXPECT_NE(r.out.find("is of format version 1; the declared tables are of version 2"),
+  EXPECT_NE(r.out.find("is of format version 1; the declared tables are of version 3"),
             std::string::npos)
       << r.out;
 }
 
-// A format version outside 1 to 2 (uavsec 0.2 wrote version 1) is a file of a newer uavsec or an
+// A format version outside 1 to 3 (uavsec 0.2 wrote version 1) is a file of a newer uavsec or an
 // edit: refused (exit 3), the version found and those known named, by --check wherever it is,
 // by every listing when it is the file's own, and by the readers of each kind (evaluate,
 // compare).
@@ -189,12 +192,12 @@ TEST_F(InfoFiles, UnknownFormatVersionsAreRefused) {
     const std::string edited = Path("version.h5");
     fs::copy_file(c.file, edited, fs::copy_options::overwrite_existing);
     {
-      const h5::Object f = h5::OpenFile(edited, true);
+      const testing::ResealedEdit f(edited);
       h5::WriteAttribute(h5::OpenObject(f, c.group), "format_version", c.version);
     }
     const std::string at = c.group == "." ? edited : edited + "/" + c.group;
     const std::string says = "'" + at + "' has format version " + std::to_string(c.version) +
-                             "; this uavsec reads versions 1 to 2";
+                             "; this uavsec reads versions 1 to 3";
     std::vector<std::string> commands = {"info --check "};
     if (c.group == ".") commands.insert(commands.end(), {"info ", "info --json "});
     if (!c.readers.empty()) commands.push_back(c.readers);

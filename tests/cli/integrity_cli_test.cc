@@ -363,8 +363,12 @@ TEST_F(IntegrityCli, FormatVersion1FilesAreStillReadAndEvaluated) {
   r = RunCli("evaluate " + design + " --samples-per-slot 1000 --flights 10 --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   r = RunCli("info " + design);
-  EXPECT_NE(r.out.find("format_version               2\n"), std::string::npos)
-      << "the new evaluation group has format 2: " << r.out;
+  EXPECT_NE(r.out.find("format_version               3\n"), std::string::npos)
+      << "the new evaluation group has format 3: " << r.out;
+  // Sealed by the evaluation that rewrote it; read and verified again.
+  EXPECT_NE(r.out.find("content_sha256"), std::string::npos) << r.out;
+  EXPECT_EQ(
+      RunCli("evaluate " + design + " --samples-per-slot 1000 --flights 10 --quiet").exit_code, 0);
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "support/resealed_edit.h"
 #include "support/run_cli.h"
 #include "uavsec/h5/hdf5_interface.h"
 
@@ -84,7 +85,7 @@ TEST_F(OddTextCli, InfoOfAnOddlyNamedFileIsValidJsonAndOneLineOfText) {
     const std::string path = Path(name.raw + ".h5");
     fs::copy_file(design, path);
     // An attribute named and valued so, as a file from elsewhere may have one.
-    h5::WriteAttribute(h5::OpenFile(path, true), "note " + name.raw, name.raw);
+    h5::WriteAttribute(testing::ResealedEdit(path), "note " + name.raw, name.raw);
     auto r = RunCli("info --json " + Quote(path));
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const json j = json::parse(r.out);  // throws on invalid UTF-8 or a raw control character

@@ -28,7 +28,7 @@ import tempfile
 
 TIMEOUT_S = 20
 # Attributes that differ between two runs of the same command on the same input.
-VOLATILE = re.compile(r'^\s*ATTRIBUTE "(wall_time_s|created_utc)" \{')
+VOLATILE = re.compile(r'^\s*ATTRIBUTE "(wall_time_s|created_utc|content_sha256)" \{')
 
 
 def run(args, timeout=TIMEOUT_S):

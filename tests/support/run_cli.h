@@ -49,16 +49,20 @@ inline CliResult RunCli(const std::string& args) {
   return RunCommand(command);
 }
 
+inline std::string SourcePath(const std::string& relative);
+
 // Runs a Python program, one line per entry, with the system's python3 and h5py and numpy
 // imported (scripts/install-deps): for edits uavsec's own HDF5 interface cannot make, as a
-// user's h5py makes them (checksums intact).
+// user's h5py makes them (checksums intact). `seal` is analysis/uavsec_analysis/seal.py:
+// `seal.seal(f)` reseals an edited file, so that a reader's own checks behind the seal see it.
 inline CliResult RunH5py(const std::vector<std::string>& lines) {
   const std::string path = (std::filesystem::temp_directory_path() /
                             ("uavsec_h5py_" + std::to_string(::getpid()) + ".py"))
                                .string();
   {
     std::ofstream script(path);
-    script << "import h5py\nimport numpy as np\n";
+    script << "import sys\nimport h5py\nimport numpy as np\nsys.path.insert(0, '"
+           << SourcePath("analysis") << "')\nfrom uavsec_analysis import seal\n";
     for (const std::string& line : lines) script << line << "\n";
   }
   const CliResult r = RunCommand("/usr/bin/python3 " + path);
