@@ -613,6 +613,21 @@ CampaignIdentity ReadCampaignIdentity(const std::string& dir) {
                                "'" + path.string() + "'");
 }
 
+namespace {
+
+// The `base` line's KEY=VALUE words (Campaign::CanonicalText: 17 significant digits).
+std::vector<std::pair<std::string, double>> ParseBaseScenario(
+    const std::vector<std::string>& words) {
+  std::vector<std::pair<std::string, double>> out;
+  for (const std::string& w : words) {
+    const size_t eq = w.find('=');
+    out.emplace_back(w.substr(0, eq), std::strtod(w.c_str() + std::min(eq + 1, w.size()), nullptr));
+  }
+  return out;
+}
+
+}  // namespace
+
 CampaignIdentity ParseCampaignIdentity(const std::string& text, const std::string& shown_as) {
   std::istringstream in(text);
   const std::string damaged = shown_as + " is damaged or edited: ";
@@ -665,11 +680,7 @@ CampaignIdentity ParseCampaignIdentity(const std::string& text, const std::strin
         values.push_back(std::strtod(rest[k].c_str(), nullptr));
       jobs *= static_cast<std::int64_t>(rest.size() - 1);
     } else if (head == "base") {
-      for (const std::string& w : rest) {
-        const size_t eq = w.find('=');
-        identity.base_scenario.emplace_back(
-            w.substr(0, eq), std::strtod(w.c_str() + std::min(eq + 1, w.size()), nullptr));
-      }
+      identity.base_scenario = ParseBaseScenario(rest);
     } else if (head == "truth_keys") {
       truth_keys = rest;  // sweep columns after the scenario sweeps' (campaign.h)
     } else if (head == "truth_model") {
