@@ -55,7 +55,7 @@ constexpr auto kProvenance = std::to_array<FormatEntry>({
     Attr("git_commit", "string", "", "provenance: the commit it was built from"),
     Attr("created_utc", "string", "", "provenance: when the file was written (ISO 8601, UTC)"),
     Attr("host", "string", "", "provenance: the machine that wrote it"),
-    Attr("content_sha256", "string", "",
+    Attr(seal::kSealAttribute, "string", "",
          "the content seal, on every group (version 3 on): SHA-256 of the group's contents, "
          "written last; a reader refuses a group whose contents no longer match it"),
 });
