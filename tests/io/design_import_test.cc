@@ -11,6 +11,7 @@
 
 #include "support/run_cli.h"
 #include "uavsec/error.h"
+#include "uavsec/model/scenario.h"
 
 namespace uavsec {
 namespace {
@@ -216,6 +217,28 @@ TEST_F(DesignFiles, AMissingVariableOrAnotherFileIsOneError) {
   std::ofstream(Path("binary.csv")) << std::string("x_m\0,y", 6);
   EXPECT_THROW(ReadExternalDesign(Path("binary.csv"), 2, kQ0), InputError);
   EXPECT_THROW(ReadExternalDesign(Path("absent.csv"), 2, kQ0), FileError);
+}
+
+TEST_F(DesignFiles, DevicesAndHugeFilesAreRefusedBeforeTheyAreRead) {
+  // A link to /dev/zero would be read (and hashed) forever; a 1 GiB sparse file would be hashed.
+  fs::create_symlink("/dev/zero", Path("zero.csv"));
+  std::ofstream(Path("huge.h5")).close();
+  fs::resize_file(Path("huge.h5"), std::uintmax_t{1} << 30);
+  std::ofstream(Path("empty.csv")).close();
+  const Scenario s = MakeScenario({});
+  const auto message = [&](const std::string& name) {
+    try {
+      ImportDesign(Path(name), s, "X", false);
+    } catch (const std::exception& e) {
+      return std::string(e.what());
+    }
+    return std::string("(no error)");
+  };
+  EXPECT_EQ(message("zero.csv"), "design '" + Path("zero.csv") + "' is not a regular file");
+  EXPECT_EQ(message("huge.h5"), "design '" + Path("huge.h5") +
+                                    "' has 1073741824 bytes; a design file may have at most "
+                                    "268435456 (256 MiB)");
+  EXPECT_EQ(message("empty.csv"), Path("empty.csv") + ": no header line (x_m,y_m,p_s_w,p_u_w)");
 }
 
 // A MAT 7.3 file as MATLAB writes one: HDF5 behind a 512-byte user block with the MAT header,

@@ -7,6 +7,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <memory>
@@ -307,6 +308,28 @@ std::array<NumericArray, 3> ReadHdf5File(const std::string& path, const std::str
   return arrays;
 }
 
+// A design is a regular file of at most kMaxDesignBytes (a CSV of a million slots is about
+// 60 MB): a device, a FIFO or a huge file is refused before any byte is read or hashed.
+constexpr std::uintmax_t kMaxDesignBytes = std::uintmax_t{1} << 28;
+
+void RequireDesignFile(const std::string& path) {
+  std::error_code error;
+  const auto status = std::filesystem::status(path, error);
+  if (error || !std::filesystem::exists(status)) {
+    throw FileError("cannot read design '" + path +
+                    "': " + (error ? error.message() : std::string("no such file")));
+  }
+  if (!std::filesystem::is_regular_file(status)) {
+    throw InputError("design '" + path + "' is not a regular file");
+  }
+  const std::uintmax_t bytes = std::filesystem::file_size(path, error);
+  if (!error && bytes > kMaxDesignBytes) {
+    throw InputError("design '" + path + "' has " + std::to_string(bytes) +
+                     " bytes; a design file may have at most " + std::to_string(kMaxDesignBytes) +
+                     " (256 MiB)");
+  }
+}
+
 std::string ReadPrefix(const std::string& path, std::size_t bytes) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw FileError("cannot read design " + Quoted(path) + ": " + std::strerror(errno));
@@ -349,6 +372,7 @@ ExternalFormat DetectExternalFormat(const std::string& path) {
 
 ExternalDesign ReadExternalDesign(const std::string& path, int n_slots,
                                   const Eigen::RowVector2d& q0) {
+  RequireDesignFile(path);
   const std::string shown_as = text::Printable(path);
   ExternalDesign out;
   out.format = DetectExternalFormat(path);
@@ -392,6 +416,7 @@ DesignImport ImportDesign(const std::string& path, const Scenario& s, const std:
   DesignImport out;
   out.label = label;
   out.source_file = path;
+  RequireDesignFile(path);
   out.source_sha256 = FileSha256(path, "design");
   const ExternalDesign read = ReadExternalDesign(path, s.num_slots, s.q0_m.transpose());
   if (FileSha256(path, "design") != out.source_sha256) {
