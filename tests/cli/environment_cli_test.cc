@@ -255,7 +255,18 @@ TEST_F(EnvironmentCli, AMemoryLimitWithoutHeadroomIsRefusedAtStart) {
   const std::string design = Design();
   const std::string dir = Path("run");
   ASSERT_EQ(RunCli("campaign run " + Campaign() + " --out " + dir + " --quiet").exit_code, 0);
-  for (const rlim_t kib : {34000, 39600, 53600}) {
+  // The least limit under which the dynamic loader maps uavsec and its libraries at all (below
+  // it the loader fails, exit 127, before uavsec runs): it depends on the libraries linked, so it
+  // is found here, by bisection, and the limits tried lie 1 to 60 MiB above it, all within the
+  // 96 MiB of headroom uavsec requires.
+  rlim_t low = 1024, high = rlim_t{1} << 22;  // KiB
+  while (high - low > 64) {
+    const rlim_t mid = (low + high) / 2;
+    const Outcome o = RunWith({"--version"}, Stream::kFile, Stream::kFile,
+                              [mid] { Limit(RLIMIT_AS, mid * 1024); });
+    (o.exit_code == 127 || o.signal != 0 ? low : high) = mid;
+  }
+  for (const rlim_t kib : {high + 1024, high + 20 * 1024, high + 60 * 1024}) {
     for (const std::vector<std::string>& args :
          {std::vector<std::string>{"campaign", "merge", dir, "--out", Path("m.h5"), "--quiet"},
           {"evaluate", design, "--samples-per-slot", "65536", "--quiet"},
