@@ -1,6 +1,9 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <stdexcept>
+#include <string>
+#include <string_view>
 
 #include "cli.h"
 #include "progress.h"
@@ -30,6 +33,14 @@ po::options_description EvaluateOptions() {
   AddTruthOptions(truth_options);
   options.add(truth_options);
   return options;
+}
+
+// The flag of the evaluation option `name` (kEvaluationKeys).
+std::string EvaluationFlag(std::string_view name) {
+  for (const auto& k : kEvaluationKeys) {
+    if (k.name == name) return std::string(k.flag);
+  }
+  throw std::logic_error("no evaluation option " + std::string(name));
 }
 
 // A design outside constraints (1)-(4) "beats" every feasible one: it is refused unless
@@ -120,6 +131,13 @@ void PrintTruthFindings(const Evaluation& ev, Precision precision, bool quiet) {
 // attention (an audit that could not run, findings, bugs).
 void ReportEvaluation(const Evaluation& ev, Precision precision, bool quiet) {
   if (!quiet) PrintSummary(ev);
+  if (ev.slots_short_of_target > 0) {
+    std::fprintf(stderr,
+                 "evaluate: WARNING: %d of %d slots drew --max-samples-per-slot samples before "
+                 "reaching the --rel-stderr target: their standard errors exceed it (recorded in "
+                 "evaluation/slots_short_of_target)\n",
+                 ev.slots_short_of_target, static_cast<int>(ev.samples.size()));
+  }
   if (!ev.audit_applicable) {
     std::fprintf(stderr, "evaluate: bound audit not applicable: %s\n", ev.audit_note.c_str());
   }
@@ -147,6 +165,10 @@ int EvaluateCommand(const std::vector<std::string>& args) {
   if (!vm.count("design")) throw InputError("usage: uavsec evaluate design.h5 [options]");
   EvaluationOptions o;
   ApplyOptionFlags(vm, kEvaluationKeys, &o);
+  const std::string conflict =
+      SampleCountConflict([&](std::string_view name) { return vm.count(EvaluationFlag(name)) > 0; },
+                          [](std::string_view name) { return "--" + EvaluationFlag(name); });
+  if (!conflict.empty()) throw InputError(conflict);
   const TruthValues truth_values = TruthFromFlags(vm);
   const std::string path = vm["design"].as<std::string>();
   DesignEvaluationUpdate update(path);

@@ -140,8 +140,10 @@ TEST(Options, EveryCampaignKeyRangeIsEnforcedNamingTheKeyAndItsSection) {
       EXPECT_EQ(message.find("scenario key"), std::string::npos) << message;
     }
     for (const std::string& v : l.inside) {
+      // The cap is valid only beside the precision target it caps.
+      const std::string target = l.name == "max_samples_per_slot" ? "rel_stderr = 0.01\n" : "";
       const std::string path =
-          WriteCampaign("[campaign]\nalgorithms = P/BET\n" + l.name + " = " + v + "\n");
+          WriteCampaign("[campaign]\nalgorithms = P/BET\n" + target + l.name + " = " + v + "\n");
       EXPECT_EQ(InputErrorOf([&] { ReadCampaignFile(path); }), "") << l.name << " = " << v;
     }
   }
@@ -215,12 +217,13 @@ TEST(Options, GivenFlagsAndKeysSetTheirMember) {
   EXPECT_EQ(o.precision, Precision::kFloat);
   EXPECT_EQ(o.isa, Isa::kBaseline);
   const Campaign c = ReadCampaignFile(
-      WriteCampaign("[campaign]\nsamples_per_slot = 4096\nrel_stderr = 0.01\n"
-                    "max_samples_per_slot = 8192\nflights = 7\nkernel_isa = baseline\n"
+      WriteCampaign("[campaign]\nsamples_per_slot = 4096\nflights = 7\nkernel_isa = baseline\n"
                     "max_iterations = 12\nreplications = 3\nseed = 18446744073709551615\n"));
   EXPECT_EQ(c.evaluation.samples_per_slot, 4096);
-  EXPECT_EQ(c.evaluation.rel_stderr, 0.01);
-  EXPECT_EQ(c.evaluation.max_samples_per_slot, 8192);
+  const Campaign target = ReadCampaignFile(
+      WriteCampaign("[campaign]\nrel_stderr = 0.01\nmax_samples_per_slot = 8192\n"));
+  EXPECT_EQ(target.evaluation.rel_stderr, 0.01);
+  EXPECT_EQ(target.evaluation.max_samples_per_slot, 8192);
   EXPECT_EQ(c.evaluation.flights, 7);
   EXPECT_EQ(c.evaluation.isa, Isa::kBaseline);
   EXPECT_EQ(c.kernel_isa, "baseline");

@@ -1,5 +1,6 @@
 #include "uavsec/parallel.h"
 
+#include <omp.h>
 #include <pthread.h>
 #include <sys/resource.h>
 
@@ -118,6 +119,10 @@ void RequireThreads(int threads) {
   }
   ProbeThreads(threads - 1, stack_bytes);
   proven = threads;
+}
+
+int ThreadsGranted(int threads) {
+  return std::clamp(omp_get_thread_limit(), 1, std::max(1, threads));
 }
 
 }  // namespace uavsec

@@ -18,6 +18,9 @@ namespace uavsec {
 // stack dies of SIGSEGV. Checked once per higher thread count.
 void RequireThreads(int threads);
 
+// The threads a ParallelFor of `threads` gets: OMP_THREAD_LIMIT caps the team OpenMP forms.
+int ThreadsGranted(int threads);
+
 template <typename Index, typename Body>
 void ParallelFor(Index n, int threads, Body&& body) {
   RequireThreads(threads);

@@ -17,6 +17,7 @@
 #include <functional>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "support/run_cli.h"
@@ -314,6 +315,28 @@ TEST_F(EnvironmentCli, TooFewFileDescriptorsAreNamedNotTakenForDamage) {
 }
 
 #endif
+
+// OMP_THREAD_LIMIT caps the team of every parallel region (OpenMP 5.2, 2.6.1): the file records
+// the threads that ran, not the ones asked for.
+TEST_F(EnvironmentCli, TheThreadsRecordedAreThoseAThreadLimitGrants) {
+  const std::string design = Design();
+  for (const auto& [limit, recorded] : {std::pair<const char*, int>{"1", 1}, {"2", 2}, {"", 3}}) {
+    const Outcome o =
+        RunWith({"evaluate", design, "--samples-per-slot", "4096", "--threads", "3", "--quiet"},
+                Stream::kFile, Stream::kFile, [limit] {
+                  if (*limit) {
+                    ::setenv("OMP_THREAD_LIMIT", limit, 1);
+                  } else {
+                    ::unsetenv("OMP_THREAD_LIMIT");
+                  }
+                });
+    ASSERT_EQ(o.exit_code, 0) << o.err;
+    EXPECT_EQ(
+        h5::ReadIntAttribute(h5::OpenGroup(h5::OpenFile(design, false), "evaluation"), "threads"),
+        recorded)
+        << "OMP_THREAD_LIMIT=" << limit;
+  }
+}
 
 TEST_F(EnvironmentCli, AStackTooSmallForUavsecIsRefusedBeforeItsThreadsStart) {
   const std::vector<std::string> plan = {"plan",  "--t_s",     "60", "--algorithm",

@@ -288,6 +288,85 @@ TEST_F(EvaluateCli, TooFewSamplesMakeTheAuditNotApplicableInsteadOfAViolation) {
   EXPECT_EQ(h5::ReadStringAttribute(g, "audit_note"), "");
 }
 
+// Under a precision target the file records 0 as the fixed count and how many slots hit the cap
+// first, counted here from the file's own per-slot estimates; evaluate warns of them.
+TEST_F(EvaluateCli, APrecisionTargetRecordsTheSlotsThatMissedIt) {
+  const auto r = RunCli("evaluate " + design_ + " --rel-stderr 1e-3 --max-samples-per-slot 8192");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const h5::Object g = h5::OpenGroup(h5::OpenFile(design_, false), "evaluation");
+  const auto column = [&](const char* name) { return h5::ReadDoubleDataset(g, name).data; };
+  const std::vector<double> u = column("rate_u_mc"), u_se = column("rate_u_stderr"),
+                            e = column("rate_e_mc"), e_se = column("rate_e_stderr"),
+                            samples = column("samples");
+  int missed = 0;
+  for (size_t i = 0; i < u.size(); ++i) {
+    if (u_se[i] > 1e-3 * std::abs(u[i]) || e_se[i] > 1e-3 * std::abs(e[i])) {
+      ++missed;
+      EXPECT_EQ(samples[i], 8192.0) << "slot " << i + 1 << " stopped short of the cap";
+    }
+  }
+  ASSERT_GT(missed, 0) << "the cap is too high for this test";
+  EXPECT_EQ(h5::ReadIntAttribute(g, "slots_short_of_target"), missed);
+  EXPECT_EQ(h5::ReadIntAttribute(g, "samples_per_slot"), 0);
+  EXPECT_EQ(h5::ReadDoubleAttribute(g, "rel_stderr_target"), 1e-3);
+  EXPECT_NE(r.err.find("WARNING: " + std::to_string(missed) + " of " + std::to_string(u.size()) +
+                       " slots drew --max-samples-per-slot"),
+            std::string::npos)
+      << r.err;
+
+  const auto loose = RunCli("evaluate " + design_ + " --rel-stderr 0.5 --quiet");
+  ASSERT_EQ(loose.exit_code, 0) << loose.err;
+  EXPECT_EQ(h5::ReadIntAttribute(h5::OpenGroup(h5::OpenFile(design_, false), "evaluation"),
+                                 "slots_short_of_target"),
+            0);
+  EXPECT_EQ(loose.err, "");
+}
+
+// A campaign under a precision target merges and compares: its slots stop at counts of their
+// own, so its jobs have no batches to pair and its comparisons are of independent estimates.
+TEST_F(EvaluateCli, ACampaignUnderAPrecisionTargetMergesAndCompares) {
+  const std::string campaign = (dir_ / "target.ini").string();
+  std::ofstream(campaign) << "[campaign]\nalgorithms = P&T NJ/T\nrel_stderr = 0.01\n"
+                             "max_samples_per_slot = 20000\nflights = 0\n"
+                             "[scenario]\nq0_y_m = -20\nqf_y_m = 20\nt_s = 5\n";
+  const std::string out = (dir_ / "target").string(), merged = out + ".h5";
+  const auto run = RunCli("campaign run " + campaign + " --out " + out + " --quiet");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const auto merge = RunCli("campaign merge " + out + " --out " + merged + " --quiet");
+  ASSERT_EQ(merge.exit_code, 0) << merge.err;
+  const h5::Object job = h5::OpenGroup(h5::OpenFile(merged, false), "jobs/job-000000/evaluation");
+  EXPECT_EQ(h5::ReadIntAttribute(job, "samples_per_slot"), 0);
+  EXPECT_EQ(h5::ReadDoubleAttribute(job, "rel_stderr_target"), 0.01);
+  const auto compare = RunCli("campaign compare " + merged + " --json");
+  ASSERT_EQ(compare.exit_code, 0) << compare.err;
+  EXPECT_NE(compare.out.find("\"diff_method\": \"independent\""), std::string::npos) << compare.out;
+}
+
+// A fixed count and a precision target are alternatives, and the cap belongs to the target: on
+// the command line and in a campaign file alike (exit 2, nothing written).
+TEST_F(EvaluateCli, AFixedCountAndAPrecisionTargetAreAlternatives) {
+  const std::string before = ReadWhole(design_);
+  const auto both = RunCli("evaluate " + design_ + " --samples-per-slot 4096 --rel-stderr 0.01");
+  EXPECT_EQ(both.exit_code, 2);
+  EXPECT_EQ(both.err,
+            "uavsec: error: --samples-per-slot and --rel-stderr are alternatives (a fixed count "
+            "or a precision target): give one\n");
+  const auto cap = RunCli("evaluate " + design_ + " --max-samples-per-slot 4096");
+  EXPECT_EQ(cap.exit_code, 2);
+  EXPECT_EQ(cap.err,
+            "uavsec: error: --max-samples-per-slot caps a precision target: give it with "
+            "--rel-stderr\n");
+  EXPECT_EQ(ReadWhole(design_), before);
+  const std::string campaign = (dir_ / "both.ini").string();
+  std::ofstream(campaign) << "[campaign]\nsamples_per_slot = 4096\nrel_stderr = 0.01\n";
+  const auto run = RunCli("campaign run " + campaign + " --out " + (dir_ / "out").string());
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_EQ(run.err, "uavsec: error: campaign '" + campaign +
+                         "' [campaign]: samples_per_slot and rel_stderr are alternatives (a fixed "
+                         "count or a precision target): give one\n");
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
+}
+
 // A feasible design whose stored EEs or energy were edited (h5py: checksums intact) is refused
 // (exit 3, file unchanged): its evaluation would stand beside a root that contradicts it.
 TEST_F(EvaluateCli, RefusesADesignWhoseStoredEesDoNotFollowFromIt) {

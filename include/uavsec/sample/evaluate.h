@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "uavsec/model/design.h"
@@ -77,7 +78,10 @@ struct Evaluation {
   Eigen::VectorXd z_u, z_e;
   Eigen::VectorXd gap_u, gap_e;  // tightness: exact - bound (>= 0) and bound - exact (>= 0)
   Eigen::VectorXd samples;       // samples drawn per slot
-  Eigen::VectorXd flight_bits;   // secrecy bits of each simulated flight
+  int threads = 1;               // that ran (OMP_THREAD_LIMIT may grant fewer than options.threads)
+  // Under a precision target: the slots that drew max_samples_per_slot before reaching it.
+  int slots_short_of_target = 0;
+  Eigen::VectorXd flight_bits;  // secrecy bits of each simulated flight
   // Batch means for paired comparisons (statistics.h: BatchOfChunk): the samples of every slot
   // are cut into NumBatches(chunks) batches of whole chunks of kEvaluationChunkSamples (the last
   // one possibly partial); entry b is the ergodic EE estimated from batch b alone (linearized
@@ -226,6 +230,12 @@ inline constexpr OptionTable<EvaluationOptions, 10> kEvaluationKeys{{
      .get_word = evaluation_keys::IsaWord,
      .set_word = evaluation_keys::SetIsaWord},
 }};
+
+// A fixed sample count and a precision target are alternatives, and the cap belongs to the
+// target: the problem with the options given ("" if none). `given(name)` says whether the
+// option of that kEvaluationKeys name was set, `spelled(name)` how the user wrote it.
+std::string SampleCountConflict(const std::function<bool(std::string_view)>& given,
+                                const std::function<std::string(std::string_view)>& spelled);
 
 // Largest relative |MC - bound| of a deterministic rate that is rounding: 64 units in the last
 // place of the arithmetic the kernel used (the fixed rate is rounded once to float in float

@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <optional>
+#include <set>
 #include <sstream>
 
 #include "uavsec/error.h"
@@ -120,6 +121,7 @@ struct CampaignSections {
   bool have_algorithms = false;
   TruthValues truth_base;  // [truth]
   std::vector<TruthSweep> truth_sweeps;
+  std::set<std::string, std::less<>> evaluation_keys;  // of [campaign], as given
 };
 
 void ReadAlgorithms(const std::string& what, const std::string& value, Campaign* c) {
@@ -152,6 +154,7 @@ void ReadCampaignKey(const std::string& path, const std::string& key, const std:
     SetOption(*ck, what, value, c);
   } else if (const auto* ek = FindOptionKey(kEvaluationKeys, key)) {
     SetOption(*ek, what, value, &c->evaluation);
+    sections->evaluation_keys.insert(key);
     // The word as written enters the identity: "auto" may resolve differently per machine.
     if (key == "kernel_isa") c->kernel_isa = value;
   } else if (const auto* pk = FindOptionKey(kPlannerKeys, key)) {
@@ -339,6 +342,10 @@ Campaign ReadCampaignFile(const std::string& path) {
   c.name = CampaignName(std::filesystem::path(path).stem().string());
   CampaignSections sections;
   for (const IniEntry& e : entries) ReadEntry(path, e, &c, &sections);
+  const std::string conflict = SampleCountConflict(
+      [&](std::string_view key) { return sections.evaluation_keys.contains(key); },
+      [](std::string_view key) { return std::string(key); });
+  if (!conflict.empty()) throw InputError("campaign '" + path + "' [campaign]: " + conflict);
   SetTruthModels(path, sections, &c);
   if (!sections.have_algorithms) c.algorithms = DefaultCampaignAlgorithms();
   c.max_iterations = sections.planner.max_iterations;

@@ -161,6 +161,14 @@ void CheckEvaluationSettings(const h5::Object& g, const std::string& where,
   }
 }
 
+// A job's recorded samples per slot: the campaign's count, or 0 under its precision target
+// (files of format version 2 recorded the unused count there).
+bool SampleCountAsCampaign(std::int64_t recorded, const CampaignIdentity& identity) {
+  if (identity.samples_per_slot <= 0) return true;
+  if (identity.rel_stderr && *identity.rel_stderr > 0.0 && recorded == 0) return true;
+  return recorded == identity.samples_per_slot;
+}
+
 // The evaluation `g` of `job` was made as its campaign evaluates every job: with its
 // replication's seed, on its scenario point's stream, with the campaign's sample count and under
 // the job's own truth model. A file evaluated again by hand would pair unlike with unlike.
@@ -171,8 +179,7 @@ void CheckEvaluatedAsCampaign(const h5::Object& job, const h5::Object& g, const 
   if (h5::ReadIntAttribute(g, "stream") != h5::ReadIntAttribute(job, point) ||
       (identity.seed &&
        h5::ReadUint64Attribute(g, "seed") != ReplicationSeed(*identity.seed, replication)) ||
-      (identity.samples_per_slot > 0 &&
-       h5::ReadIntAttribute(g, "samples_per_slot") != identity.samples_per_slot)) {
+      !SampleCountAsCampaign(h5::ReadIntAttribute(g, "samples_per_slot"), identity)) {
     throw FileError(where +
                     " was evaluated with another seed, stream or sample count than its "
                     "campaign's (re-evaluated by hand?)");

@@ -446,7 +446,8 @@ constexpr auto
                     {Attr("samples_per_slot",
                           "int64", "", "input: samples per slot (0 with a precision target)"),
                      [](const E& r) -> Value {
-                       return static_cast<std::int64_t>(r.options.samples_per_slot);
+                       return r.options.rel_stderr > 0.0 ? std::int64_t{0}
+                                                         : r.options.samples_per_slot;
                      }},
                     {Attr("rel_stderr_target", "double",
                           "1", "input: precision target (0 for none)"),
@@ -456,6 +457,12 @@ constexpr auto
                      [](const E& r) -> Value {
                        return static_cast<std::int64_t>(r.options.max_samples_per_slot);
                      }},
+                    {Attr("slots_short_of_target", "int64", "",
+                          "slots that drew max_samples_per_slot before reaching the precision "
+                          "target (with a target)",
+                          kOptional),
+                     [](const E& r) -> Value { return Count(r.ev.slots_short_of_target); },
+                     [](const E& r) { return r.options.rel_stderr > 0.0; }},
                     {Attr("seed", "uint64", "", "input: the seed"),
                      [](const E& r) -> Value { return std::uint64_t{r.options.seed}; }},
                     {Attr("stream", "int64", "", "input: the stream"),
@@ -475,8 +482,7 @@ constexpr auto
                     {Attr("kernel_isa", "string", "", "the kernel build that ran"),
                      [](const E& r) -> Value { return std::string(IsaName(r.options.isa)); }},
                     {Attr("threads", "int64", "", "threads used"),
-                     [](const E& r)
-                         -> Value { return static_cast<std::int64_t>(r.options.threads); }},
+                     [](const E& r) -> Value { return Count(r.ev.threads); }},
                     {Attr("wall_time_s", "double", "s", "wall time"),
                      [](const E& r) -> Value { return r.ev.wall_time_s; }},
                     {Attr("design_feasible", "int64", "",

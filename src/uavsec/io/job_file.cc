@@ -71,7 +71,9 @@ void CheckJobShapes(const h5::Object& job) {
   }
   if (h5::Exists(g, "batch_samples")) {
     const auto batches = h5::ReadDoubleDataset(g, "batch_samples").dims;
-    if (batches.size() != 1 || batches[0] < 1 || batches[0] > kMaxBatches ||
+    // A precision target stops each slot at its own count: no batch spans every slot.
+    const std::uint64_t fewest = h5::ReadDoubleAttribute(g, "rel_stderr_target") > 0.0 ? 0 : 1;
+    if (batches.size() != 1 || batches[0] < fewest || batches[0] > kMaxBatches ||
         h5::ReadDoubleDataset(g, "ee_batch_bits_per_j").dims != batches) {
       throw FileError("datasets 'batch_samples' and 'ee_batch_bits_per_j' of " + g.path() +
                       " are not one value per batch for at most " + std::to_string(kMaxBatches) +

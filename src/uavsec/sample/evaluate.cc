@@ -132,6 +132,19 @@ bool EvaluationOptions::IsValid(std::string* error) const {
   return true;
 }
 
+std::string SampleCountConflict(const std::function<bool(std::string_view)>& given,
+                                const std::function<std::string(std::string_view)>& spelled) {
+  if (given("samples_per_slot") && given("rel_stderr")) {
+    return spelled("samples_per_slot") + " and " + spelled("rel_stderr") +
+           " are alternatives (a fixed count or a precision target): give one";
+  }
+  if (given("max_samples_per_slot") && !given("rel_stderr")) {
+    return spelled("max_samples_per_slot") + " caps a precision target: give it with " +
+           spelled("rel_stderr");
+  }
+  return "";
+}
+
 namespace evaluation_keys {
 
 std::string PrecisionWord(const EvaluationOptions& o) {
@@ -291,6 +304,7 @@ BatchSums MakeBatchSums(const EvaluationInput& in) {
 struct SlotSums {
   std::vector<RateMoments> moments;  // per slot, its chunks summed in chunk order
   BatchSums batches;
+  int slots_short_of_target = 0;  // a precision target's slots that reached the cap first
 };
 
 bool AtPrecisionTarget(const SlotShifts& p, const RateMoments& m, double rel_stderr) {
@@ -357,6 +371,7 @@ SlotSums DrawRounds(const EvaluationInput& in, const SlotModels<Sampler>& models
       in.options.progress(ProgressAfterRound(in, sums.moments, done, finished, first + count));
     }
   }
+  if (in.adaptive) sums.slots_short_of_target = n - finished;
   return sums;
 }
 
@@ -618,6 +633,7 @@ Evaluation EvaluateWith(const EvaluationInput& in, const SlotModels<Sampler>& mo
   const DesignMetrics metrics = ComputeMetrics(in.s, in.d);
   const EeScale scale{in.s.bandwidth_hz * in.s.slot_s, metrics.energy_j_total};
   ev.ee_bound_bits_per_j = metrics.ee_bound_bits_per_j;
+  ev.slots_short_of_target = sums.slots_short_of_target;
   EstimateSlots(in, models.shifts, sums.moments, &ev);
   BoundBreaches breaches = AuditSlots(in, models.shifts, sums.moments, &ev);
   EstimateEe(scale, models.shifts, &ev);
@@ -642,6 +658,7 @@ Evaluation Evaluate(const Scenario& s, const Design& d, const EvaluationOptions&
   Evaluation ev =
       truth.IsPaper() ? EvaluateWith(in, PaperSamplers(in)) : EvaluateWith(in, TruthSamplers(in));
   ev.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ev.threads = ThreadsGranted(options.threads);
   return ev;
 }
 
