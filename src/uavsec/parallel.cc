@@ -97,9 +97,16 @@ void ProbeThreads(int count, std::optional<std::size_t> stack_bytes) {
   if (error != 0) {
     std::string reason = std::strerror(error);
     reason[0] = static_cast<char>(std::tolower(static_cast<unsigned char>(reason[0])));
-    throw ResourceError("cannot start " + std::to_string(count + 1) + " threads: " + reason +
-                        " (the memory limit, ulimit -v, or the process limit, ulimit -u, is too "
-                        "low: use fewer --threads)");
+    // With OMP_STACKSIZE set, its stacks are the likely cause: no limit need be set at all.
+    const std::string cause =
+        stack_bytes ? "OMP_STACKSIZE = " + Kib(*stack_bytes) +
+                          " per thread is more than the memory there is, or the memory limit "
+                          "(ulimit -v) or the process limit (ulimit -u) is too low: use a "
+                          "smaller OMP_STACKSIZE or fewer --threads"
+                    : "the memory limit, ulimit -v, or the process limit, ulimit -u, is too "
+                      "low: use fewer --threads";
+    throw ResourceError("cannot start " + std::to_string(count + 1) + " threads: " + reason + " (" +
+                        cause + ")");
   }
 }
 

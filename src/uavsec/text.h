@@ -38,6 +38,12 @@ inline std::optional<std::int64_t> ConsumeDigits(std::string_view& s, std::size_
 
 // `s` with its first letter in lower case: a system's message inside a sentence ("No such file
 // or directory" -> "no such file or directory").
+// `s` without a leading UTF-8 byte order mark (Windows editors and Excel's "CSV UTF-8" write one).
+inline std::string_view WithoutBom(std::string_view s) {
+  Consume(s, "\xEF\xBB\xBF");
+  return s;
+}
+
 inline std::string LowercaseFirst(std::string s) {
   if (!s.empty()) s[0] = static_cast<char>(std::tolower(static_cast<unsigned char>(s[0])));
   return s;

@@ -208,6 +208,42 @@ TEST_F(IntegrityCli, TemporaryOfAKilledRunIsRemovedByTheNextRun) {
   EXPECT_TRUE(fs::exists(live));
 }
 
+// The reason names the path in the way, where the system's ("File exists", "Not a directory",
+// "Too many levels of symbolic links") does not say which.
+TEST_F(IntegrityCli, AnOutputInTheWayIsNamedWithItsReason) {
+  fs::create_symlink("missing", dir_ / "dangling");
+  std::ofstream(Path("c.ini")) << "[campaign]\nalgorithms = P/BET\n[scenario]\nt_s = 40\n"
+                                  "dt_s = 2\n";
+  auto r = RunCli("campaign run " + Path("c.ini") + " --out " + Path("dangling") + " --quiet");
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_EQ(r.err, "uavsec: error: cannot create campaign directory '" + Path("dangling") + "': '" +
+                       Path("dangling") + "' is a symbolic link to a missing directory\n");
+  fs::create_directories(dir_ / "run");
+  std::ofstream(Path("run/jobs")) << "x";
+  r = RunCli("campaign run " + Path("c.ini") + " --out " + Path("run") + " --quiet");
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_EQ(r.err, "uavsec: error: cannot create campaign directory '" + Path("run") + "': '" +
+                       Path("run") + "/jobs' is not a directory\n");
+  fs::create_symlink("loop.h5", dir_ / "loop.h5");
+  r = RunCli(std::string("plan ") + kTiny + " --algorithm P/BET --out " + Path("loop.h5"));
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_EQ(r.err, "uavsec: error: cannot write '" + Path("loop.h5") +
+                       "': it is a loop of symbolic links\n");
+}
+
+// An INI file saved by a Windows editor starts with a byte order mark: its first key still reads.
+TEST_F(IntegrityCli, AByteOrderMarkBeforeAnIniFilesFirstLineIsIgnored) {
+  std::ofstream(Path("bom.ini")) << "\xEF\xBB\xBFt_s = 40\ndt_s = 2\n";
+  std::ofstream(Path("plain.ini")) << "t_s = 40\ndt_s = 2\n";
+  const auto marked = RunCli("scenario show " + Path("bom.ini"));
+  ASSERT_EQ(marked.exit_code, 0) << marked.err;
+  const auto plain = RunCli("scenario show " + Path("plain.ini"));
+  // The first line names the file.
+  const auto body = [](const std::string& out) { return out.substr(out.find('\n')); };
+  EXPECT_EQ(body(marked.out), body(plain.out));
+  EXPECT_NE(plain.out.find("t_s              = 40 "), std::string::npos) << plain.out;
+}
+
 TEST_F(IntegrityCli, SymlinkedOutputIsWrittenThroughAndTheLinkKept) {
   fs::create_directories(dir_ / "real");
   fs::create_symlink("real/design.h5", dir_ / "link.h5");  // relative, to a missing file

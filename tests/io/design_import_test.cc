@@ -43,6 +43,17 @@ TEST(DesignCsv, ReadsRowsAsPointsAndSlotPowers) {
   EXPECT_EQ(d.p_u_w[1], 0.0);
 }
 
+// Excel's "CSV UTF-8" starts the file with a byte order mark: the header is still the header.
+TEST(DesignCsv, AByteOrderMarkBeforeTheHeaderIsIgnored) {
+  const std::string csv = "x_m,y_m,p_s_w,p_u_w\n0,0,,\n3.5,-1,0.25,0.125\n";
+  const Design plain = ParseDesignCsv(csv, 1, "d.csv");
+  const Design marked = ParseDesignCsv("\xEF\xBB\xBF" + csv, 1, "d.csv");
+  EXPECT_EQ(marked.q_m, plain.q_m);
+  EXPECT_EQ(marked.p_s_w, plain.p_s_w);
+  EXPECT_EQ(marked.p_u_w, plain.p_u_w);
+  EXPECT_EQ(marked.q_m(1, 0), 3.5);
+}
+
 TEST(DesignCsv, ColumnsComeInAnyOrderAndPowersInDbm) {
   const Design d = ParseDesignCsv(
       "p_u_dbm,y_m,p_s_dbm,x_m\n"

@@ -57,11 +57,28 @@ std::string IdentityText(const Campaign& c) {
   return out.str();
 }
 
+// Why dir/jobs could not be created, where the system's reason ("File exists", "Not a
+// directory") would not say which path is in the way.
+std::string CreateFailure(const std::string& dir, const std::error_code& ec) {
+  std::error_code ignored;
+  for (const fs::path& p : {fs::path(dir), fs::path(dir) / "jobs"}) {
+    const fs::file_status link = fs::symlink_status(p, ignored);
+    if (fs::is_symlink(link) && !fs::exists(p, ignored)) {
+      return "'" + p.string() + "' is a symbolic link to a missing directory";
+    }
+    if (fs::exists(p, ignored) && !fs::is_directory(p, ignored)) {
+      return "'" + p.string() + "' is not a directory";
+    }
+  }
+  return durable::SystemReason(ec.value());
+}
+
 // Creates dir/jobs and the identity file, or checks that an existing one is this campaign's.
 void PrepareDirectory(const Campaign& c, const std::string& dir) {
   std::error_code ec;
   fs::create_directories(fs::path(dir) / "jobs", ec);
-  if (ec) throw FileError("cannot create campaign directory '" + dir + "': " + ec.message());
+  if (ec)
+    throw FileError("cannot create campaign directory '" + dir + "': " + CreateFailure(dir, ec));
   const fs::path identity = fs::path(dir) / kIdentityFile;
   const bool exists = fs::exists(identity, ec);
   if (ec) throw FileError("cannot read '" + identity.string() + "': " + ec.message());
@@ -82,7 +99,7 @@ bool Overlap(const Shard& a, const Shard& b, int n_points) {
   return false;
 }
 
-std::string ErrnoText() { return std::strerror(errno); }
+std::string ErrnoText() { return durable::SystemReason(errno); }
 
 // flock() with a few retries: another run's overlap check holds a shared lock for an instant.
 bool TryLock(int fd, int operation) {
@@ -168,7 +185,7 @@ class ShardLock {
     }
     if (ec) {
       Release();
-      throw FileError("cannot list '" + dir + "': " + ec.message());
+      throw FileError("cannot list '" + dir + "': " + durable::SystemReason(ec.value()));
     }
   }
   ~ShardLock() { Release(); }
@@ -206,7 +223,10 @@ int DiscardTemporaries(const fs::path& jobs_dir, const Shard& shard, const std::
     }
     ++discarded;
   }
-  if (ec) throw FileError("cannot list '" + jobs_dir.string() + "': " + ec.message());
+  if (ec) {
+    throw FileError("cannot list '" + jobs_dir.string() +
+                    "': " + durable::SystemReason(ec.value()));
+  }
   return discarded;
 }
 

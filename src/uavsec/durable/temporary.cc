@@ -26,7 +26,16 @@ namespace uavsec::durable {
 
 namespace fs = std::filesystem;
 
-std::string SystemReason(int error) { return text::LowercaseFirst(std::strerror(error)); }
+std::string SystemReason(int error) {
+  // A process at its open-file limit sees it everywhere; naming the limit says what to raise.
+  if (error == EMFILE) {
+    struct rlimit limit = {};
+    ::getrlimit(RLIMIT_NOFILE, &limit);
+    return "too many open files (the open-file limit, ulimit -n, is " +
+           std::to_string(limit.rlim_cur) + ")";
+  }
+  return text::LowercaseFirst(std::strerror(error));
+}
 
 void SyncPath(const std::string& path) {
   const int fd = ::open(path.c_str(), O_RDONLY);
@@ -52,6 +61,9 @@ std::string ResolveOutput(const std::string& path) {
   std::error_code ec;
   if (!fs::is_symlink(fs::symlink_status(path, ec))) return path;
   const fs::path target = fs::canonical(path, ec);
+  if (ec == std::errc::too_many_symbolic_link_levels) {
+    throw FileError("cannot write '" + path + "': it is a loop of symbolic links");
+  }
   if (ec) {
     throw FileError("cannot write '" + path +
                     "': it is a symbolic link to a missing file (remove the link or create "

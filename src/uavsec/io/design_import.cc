@@ -157,6 +157,7 @@ double ParseCell(const std::string& cell, const std::string& column, bool dbm,
 }  // namespace
 
 Design ParseDesignCsv(std::string_view text, int n_slots, const std::string& shown_as) {
+  text = uavsec::text::WithoutBom(text);
   std::optional<CsvColumns> columns;
   std::vector<std::array<double, 4>> rows;  // x, y, p_s, p_u
   int line_number = 0;

@@ -8,11 +8,12 @@
 
 #include "uavsec/durable/files.h"
 #include "uavsec/error.h"
+#include "uavsec/text.h"
 
 namespace uavsec {
 
 std::vector<IniEntry> ReadIniFile(const std::string& path) {
-  std::istringstream in(durable::ReadTextFile(path, "file"));
+  std::istringstream in(std::string(text::WithoutBom(durable::ReadTextFile(path, "file"))));
   namespace po = boost::program_options;
   po::parsed_options parsed(nullptr);
   try {
