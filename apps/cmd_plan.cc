@@ -55,6 +55,15 @@ int PlanCommand(const std::vector<std::string>& args) {
                  TerminationName(summary.termination).c_str(), summary.solve_time_s,
                  text::Printable(vm["out"].as<std::string>()).c_str());
     std::fprintf(stderr, "plan: termination: %s\n", summary.termination_message.c_str());
+    if (summary.eve_disc) {
+      const EveDiscReport& e = *summary.eve_disc;
+      std::fprintf(stderr,
+                   "plan: E within %g m of (%g, %g) m: guaranteed worst-case bound EE %.2f bit/J; "
+                   "dense search: %.2f bit/J at (%.1f, %.1f) m; %.2f bit/J at the nominal E\n",
+                   s.eve_radius_m, s.eve_m.x(), s.eve_m.y(), e.ee_bound_worst_bits_per_j,
+                   e.ee_bound_at_worst_bits_per_j, e.worst_m.x(), e.worst_m.y(),
+                   BoundEnergyEfficiency(s, result.design));
+    }
     if (summary.starts.size() > 1) {
       const StartRecord& winner = summary.Winner();
       std::fprintf(stderr,

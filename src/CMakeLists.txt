@@ -8,6 +8,7 @@ add_library(uavsec
   uavsec/model/energy.cc
   uavsec/model/design.cc
   uavsec/model/feasibility.cc
+  uavsec/model/eve_disc.cc
   uavsec/plan/power.cc
   uavsec/plan/trajectory.cc
   uavsec/plan/algorithm.cc

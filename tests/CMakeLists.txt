@@ -181,6 +181,7 @@ uavsec_test(plan_test
   plan/ipopt_reference.cc
   plan/algorithm_test.cc
   plan/accel_test.cc
+  plan/robust_test.cc
   FILE_FIXTURE_SUITES PaperGrid)
 # Ceres: the loss-function tests include an internal header of plan/ that uses it.
 target_link_libraries(plan_test PRIVATE PkgConfig::IPOPT Ceres::ceres)

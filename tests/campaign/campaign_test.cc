@@ -82,6 +82,20 @@ TEST(Campaign, HashNamesTheResultsNotThePaths) {
   EXPECT_EQ(pinned.evaluation.isa, Isa::kBaseline);
 }
 
+// eve_radius_m = 0 (like every extension key at its default) leaves the campaign's identity;
+// a radius changes it.
+TEST(Campaign, AnEavesdropperRadiusOfZeroKeepsTheHash) {
+  const Campaign a = ReadCampaignFile(testing::SourcePath("data/campaigns/smoke.ini"));
+  std::string text = testing::ReadWhole(testing::SourcePath("data/campaigns/smoke.ini"));
+  text.replace(text.find("../scenarios/paper.ini"), 22,
+               testing::SourcePath("data/scenarios/paper.ini"));
+  std::string zero = text, radius = text;
+  zero.replace(zero.find("[scenario]\n"), 11, "[scenario]\neve_radius_m = 0\n");
+  radius.replace(radius.find("[scenario]\n"), 11, "[scenario]\neve_radius_m = 25\n");
+  EXPECT_EQ(ReadCampaignFile(WriteCampaign("radius0", zero)).Hash(), a.Hash());
+  EXPECT_NE(ReadCampaignFile(WriteCampaign("radius25", radius)).Hash(), a.Hash());
+}
+
 // The campaign hash is the identity of a campaign directory (campaign.txt): `campaign run`
 // resumes a directory only when the file's hash is the one it recorded, so any change of the
 // canonical text orphans every existing run. These are the hashes of the shipped campaigns as main

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -72,6 +73,56 @@ TEST(PlanCli, WritesTheDesignFileContract) {
   EXPECT_EQ(info.exit_code, 0) << info.err;
   EXPECT_NE(info.out.find("uavsec-design"), std::string::npos);
   EXPECT_NE(info.out.find("q_m"), std::string::npos);
+  fs::remove_all(dir);
+}
+
+// eve_radius_m: a robust design records the radius, its guarantee and the dense search's worst
+// position (inside the disc, never below the guarantee; the nominal E no better than the worst);
+// without a radius, or at 0, none of these is stored (the files of uavsec before the key). The
+// radius is range-checked and refused by P&T-exact, each in one line with exit 2; `scenario show`
+// prints the key.
+TEST(PlanCli, RecordsTheGuaranteeOverTheEavesdroppersDisc) {
+  const fs::path dir = TempDir("plan_robust");
+  const std::string hop = " --t_s 30 --dt_s 1 --q0_y_m -300 --qf_y_m 300 --quiet --out ";
+  const std::string robust = (dir / "robust.h5").string(), zero = (dir / "zero.h5").string();
+  auto r = RunCli("plan --algorithm NP/T --eve_radius_m 40" + hop + robust);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  {
+    const h5::Object root = h5::OpenFile(robust, false);
+    EXPECT_EQ(h5::ReadDoubleAttribute(root, "eve_radius_m"), 40.0);
+    const double worst = h5::ReadDoubleAttribute(root, "ee_bound_worst_bits_per_j");
+    const double at_worst = h5::ReadDoubleAttribute(root, "ee_bound_at_worst_bits_per_j");
+    EXPECT_GT(worst, 0.0);
+    EXPECT_GE(at_worst, worst);
+    EXPECT_GE(h5::ReadDoubleAttribute(root, "ee_bound_bits_per_j"), at_worst);
+    EXPECT_LE(std::hypot(h5::ReadDoubleAttribute(root, "eve_worst_x_m") - 200.0,
+                         h5::ReadDoubleAttribute(root, "eve_worst_y_m")),
+              40.0 * (1 + 1e-12));
+    EXPECT_EQ(ReadDesignFile(robust).scenario.eve_radius_m, 40.0);
+  }
+  ASSERT_EQ(RunCli("plan --algorithm NP/T --eve_radius_m 0" + hop + zero).exit_code, 0);
+  {
+    const h5::Object root = h5::OpenFile(zero, false);
+    for (const char* name : {"eve_radius_m", "ee_bound_worst_bits_per_j", "eve_worst_x_m",
+                             "eve_worst_y_m", "ee_bound_at_worst_bits_per_j"}) {
+      EXPECT_FALSE(h5::HasAttribute(root, name)) << name;
+    }
+  }
+  for (const auto& [args, message] : std::vector<std::pair<std::string, std::string>>{
+           {"NP/T --eve_radius_m 199.5",
+            "'eve_radius_m' = 199.5 is out of range: must be <= "
+            "|wE| - 1 = 199 m"},
+           {"NP/T --eve_radius_m -1", "'eve_radius_m' = -1 is out of range: must be in [0, "},
+           {"'P&T-exact' --eve_radius_m 10", "P&T-exact plans for a known eavesdropper"}}) {
+    r = RunCli("plan --algorithm " + args + hop + (dir / "x.h5").string());
+    EXPECT_EQ(r.exit_code, 2) << args << ": " << r.err;
+    EXPECT_NE(r.err.find(message), std::string::npos) << r.err;
+    EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << "one line: " << r.err;
+    EXPECT_FALSE(fs::exists(dir / "x.h5"));
+  }
+  const auto show = RunCli("scenario show --eve_radius_m 25");
+  ASSERT_EQ(show.exit_code, 0) << show.err;
+  EXPECT_NE(show.out.find("eve_radius_m     = 25 "), std::string::npos) << show.out;
   fs::remove_all(dir);
 }
 

@@ -93,6 +93,8 @@ INSTANTIATE_TEST_SUITE_P(
                       Rejection{"noise_dbm", -3500.0, "must be in [-200, 0]"},
                       Rejection{"v0_mps", 1e-300, "must be in [0.1, 50]"},
                       Rejection{"eve_x_m", 0.5, "at least 1 m from the source"},
+                      // |wE| = 200 m: a disc of 199.5 m reaches within 0.5 m of S.
+                      Rejection{"eve_radius_m", 199.5, "must be <= |wE| - 1 = 199 m"},
                       Rejection{"t_s", std::numeric_limits<double>::quiet_NaN(), "finite"},
                       Rejection{"h_m", std::numeric_limits<double>::infinity(), "finite"}),
     [](const ::testing::TestParamInfo<Rejection>& p) {
@@ -109,6 +111,8 @@ ScenarioValues AtEdge(const ScenarioKey& key, double value) {
   if (key.name == "p_s_max_dbm") v["p_s_avg_dbm"] = -100.0;
   if (key.name == "p_u_avg_dbm") v["p_u_max_dbm"] = 60.0;
   if (key.name == "p_u_max_dbm") v["p_u_avg_dbm"] = -100.0;
+  // The largest disc needs E far enough from S to keep it 1 m away.
+  if (key.name == "eve_radius_m") v["eve_x_m"] = 1e5, v["eve_y_m"] = 1e5;
   v[std::string(key.name)] = value;
   // At most kMaxSlots = 1e6 slots: the longest flight in slots of 0.1 s, the shortest slots over
   // 10,000 s (a whole multiple of the longest slot too).

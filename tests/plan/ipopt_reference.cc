@@ -108,7 +108,7 @@ Bool EvalF(Index, Number* x, Bool, Number* obj, UserDataPtr data) {
   const SlotSurrogate& last = slots[c.layout.n - 1];
   if (last.active) {
     f -= last.RateLower(c.h2 + c.qf.squaredNorm()) -
-         last.EveUpper(c.h2 + (c.qf - c.eve).squaredNorm());
+         last.EveUpper(c.h2 + last.eve_weight * (c.qf - c.eve).squaredNorm() + last.eve_offset_m2);
   }
   *obj = f;
   return TRUE;
@@ -151,8 +151,10 @@ Bool EvalG(Index, Number* x, Bool, Index, Number* g, UserDataPtr data) {
   for (size_t k = 0; k < c.layout.active.size(); ++k) {
     const Eigen::Vector2d q = c.Node(x, c.layout.active[k]);
     g[2 * n + k] = c.h2 + q.squaredNorm() - x[c.layout.G(static_cast<int>(k))];  // (22)
-    g[2 * n + c.layout.active.size() + k] =
-        c.h2 + (q - c.eve).squaredNorm() - x[c.layout.M(static_cast<int>(k))];  // (23)
+    const SlotSurrogate& sl = c.sur->slots[c.layout.active[k] - 1];
+    g[2 * n + c.layout.active.size() + k] = c.h2 + sl.eve_weight * (q - c.eve).squaredNorm() +
+                                            sl.eve_offset_m2 -
+                                            x[c.layout.M(static_cast<int>(k))];  // (23)
   }
   if (c.layout.accel) {
     for (int node = 0; node <= n; ++node) {
@@ -194,8 +196,9 @@ void ForEachJacobianEntry(const Context& c, const Number* x, Emit emit) {
     emit(2 * n + k, c.layout.Q(node), 2.0 * q.x());
     emit(2 * n + k, c.layout.Q(node) + 1, 2.0 * q.y());
     emit(2 * n + k, c.layout.G(k), -1.0);
-    emit(2 * n + a + k, c.layout.Q(node), 2.0 * (q.x() - c.eve.x()));
-    emit(2 * n + a + k, c.layout.Q(node) + 1, 2.0 * (q.y() - c.eve.y()));
+    const double w = c.sur->slots[node - 1].eve_weight;
+    emit(2 * n + a + k, c.layout.Q(node), 2.0 * w * (q.x() - c.eve.x()));
+    emit(2 * n + a + k, c.layout.Q(node) + 1, 2.0 * w * (q.y() - c.eve.y()));
     emit(2 * n + a + k, c.layout.M(k), -1.0);
   }
   if (!c.layout.accel) return;
@@ -252,7 +255,8 @@ Bool EvalH(Index, Number* x, Bool, Number obj_factor, Index, Number* mult, Bool,
   }
   const int a = static_cast<int>(c.layout.active.size());
   for (int k = 0; k < a; ++k) {
-    const double w = 2.0 * (mult[2 * n + k] + mult[2 * n + a + k]);
+    const double eve_weight = c.sur->slots[c.layout.active[k] - 1].eve_weight;
+    const double w = 2.0 * (mult[2 * n + k] + eve_weight * mult[2 * n + a + k]);
     AddBlock(c, values, c.layout.active[k], c.layout.active[k], w * Eigen::Matrix2d::Identity());
   }
   if (c.layout.accel) {
@@ -336,7 +340,9 @@ double SolveDinkelbachWithIpopt(const TrajectorySurrogate& sur, double lambda,
   for (size_t k = 0; k < L.active.size(); ++k) {
     const Eigen::Vector2d q = start.row(L.active[k]).transpose();
     x[L.G(static_cast<int>(k))] = c.h2 + q.squaredNorm() + 1.0;
-    x[L.M(static_cast<int>(k))] = c.h2 + (q - c.eve).squaredNorm() + 1.0;
+    const SlotSurrogate& sl = sur.slots[L.active[k] - 1];
+    x[L.M(static_cast<int>(k))] =
+        c.h2 + sl.eve_weight * (q - c.eve).squaredNorm() + sl.eve_offset_m2 + 1.0;
   }
   Number objective = 0.0;
   const ApplicationReturnStatus status =

@@ -120,6 +120,17 @@ TEST(DinkelbachSubproblem, CeresMatchesIpoptOnThePaperCase) {
   ExpectCeresMatchesIpopt(MakeScenario({{"t_s", 160.0}}));
 }
 
+// With E anywhere in a disc of 50 m: the worst-case surrogate (its slack m majorized per slot).
+TEST(DinkelbachSubproblem, CeresMatchesIpoptForTheWorstCaseOverEsDisc) {
+  ExpectCeresMatchesIpopt(MakeScenario({{"q0_x_m", 50.0},
+                                        {"q0_y_m", -200.0},
+                                        {"qf_x_m", 50.0},
+                                        {"qf_y_m", 200.0},
+                                        {"t_s", 20.0},
+                                        {"eve_radius_m", 50.0}}));
+  ExpectCeresMatchesIpopt(MakeScenario({{"t_s", 160.0}, {"eve_radius_m", 100.0}}));
+}
+
 TEST(DinkelbachSubproblem, CeresMatchesIpoptWhenMobilityIsActive) {
   // T = 44 s leaves 10% slack over the minimum time: most segments fly at Vmax.
   ExpectCeresMatchesIpopt(MakeScenario({{"t_s", 44.0}}));

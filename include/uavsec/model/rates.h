@@ -22,6 +22,20 @@ struct SlotLink {
 
 SlotLink MakeSlotLink(const Scenario& s, const Eigen::Vector2d& q_m, double p_s_w, double p_u_w);
 
+// E anywhere in the disc of radius r = eve_radius_m around wE: the gains of E's links at their
+// worst for secrecy, each over the whole disc. S-E is a ground-to-ground link, rho0 d^-kappa
+// (Section II), largest at the disc's point nearest S, d = |wE| - r (>= 1 m, MakeScenario);
+// the jamming gain rho0 / (H^2 + |q - e|^2) is smallest at the point farthest from q
+// horizontally, |q - e| = |q - wE| + r (triangle inequality). Both are the nominal gains at r = 0,
+// bit for bit.
+double WorstSourceEveGain(const Scenario& s);
+double WorstUavEveGain(const Scenario& s, const Eigen::Vector2d& q_m);
+// MakeSlotLink with those gains: E's bound rate (6) of this link is at least that of every E in
+// the disc (it grows with the S-E gain and falls with the jamming gain), so its secrecy rate
+// bound (7) is at most every position's.
+SlotLink MakeWorstSlotLink(const Scenario& s, const Eigen::Vector2d& q_m, double p_s_w,
+                           double p_u_w);
+
 // Eq. (5): Jensen lower bound of the UAV's ergodic rate, log2(1 + pS hSU / (pU sigma^2 + noise)).
 double RateUavBound(const SlotLink& l);
 // Eq. (6): Jensen upper bound of E's ergodic rate, log2(1 + pS rho0|wE|^-k / (pU hUE + noise)).

@@ -25,13 +25,17 @@ struct ScenarioKey {
   // An extension of the paper's model, off at its default 0: left out of campaign hashes there,
   // so campaigns that do not use it keep their identity.
   bool off_at_default = false;
+  // Written to design and job files at its default too. False for an extension added after
+  // format version 2 began: its default is then left out of the files, so that they stay the
+  // files of uavsec before it, bit for bit (readers take an absent key at its default).
+  bool stored_at_default = true;
 };
 
 // Every key of a scenario, in the order they are printed and stored.
 // The most slots N = t_s / dt_s a scenario may have.
 inline constexpr double kMaxSlots = 1e6;
 
-inline constexpr std::array<ScenarioKey, 29> kScenarioKeys{{
+inline constexpr std::array<ScenarioKey, 30> kScenarioKeys{{
     {"q0_x_m", 50.0, -1e5, 1e5, false, "initial UAV position, x", "m"},
     {"q0_y_m", -800.0, -1e5, 1e5, false, "initial UAV position, y", "m"},
     {"qf_x_m", 50.0, -1e5, 1e5, false, "final UAV position, x", "m"},
@@ -67,6 +71,10 @@ inline constexpr std::array<ScenarioKey, 29> kScenarioKeys{{
      "maximum horizontal acceleration |q[n+1] - 2 q[n] + q[n-1]| / dt^2, the UAV starting and "
      "ending at rest (0: no limit, the paper's model)",
      "m/s^2", true},
+    {"eve_radius_m", 0.0, 0.0, 1e5, false,
+     "radius of the disc around (eve_x_m, eve_y_m) where E is, one point for the whole flight; "
+     "P&T, NJ/T and NP/T maximize the worst case of (9) over it (0: E known, the paper's model)",
+     "m", true, false},
 }};
 
 // Key values exactly as given (file units: dB, dBm, ...), keyed by name.
@@ -93,6 +101,7 @@ struct Scenario {
   Eigen::Vector2d q0_m;
   Eigen::Vector2d qf_m;
   Eigen::Vector2d eve_m;
+  double eve_radius_m;  // 0: E known at eve_m; else anywhere within this distance of it
   double altitude_m;
   double max_speed_mps;
   double max_accel_mps2;  // 0: no acceleration limit
@@ -114,6 +123,7 @@ struct Scenario {
 
   // Mean S-E channel gain rho0 |wE|^-kappa (Rayleigh fading on top of it).
   double SourceEveGain() const;
+  bool HasEveUncertainty() const { return eve_radius_m > 0.0; }
   // The shortest feasible flight time: |qF - q0| / Vmax, or with an acceleration limit the
   // fewest whole slots whose ramp profile (MaxSlotStepsM) covers |qF - q0|.
   double MinDurationS() const;

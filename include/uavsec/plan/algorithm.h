@@ -19,6 +19,13 @@ enum class Algorithm {
 // What an algorithm is in a comparison: a reference is compared against `compared_with`.
 enum class ComparisonRole { kReference, kBenchmark };
 
+// What an algorithm does with an eavesdropper known only to lie in a disc (eve_radius_m > 0).
+enum class EveUncertaintyHandling {
+  kWorstCase,  // maximizes the safe worst case of (9) over the disc (eve_disc.h, docs/planner.md)
+  kNominal,    // plans for E at its nominal position, as without a radius
+  kRefused,    // refuses the radius (InputError)
+};
+
 struct PlanRequest;  // planner.h
 struct PlanResult;   // planner.h
 
@@ -41,6 +48,7 @@ struct AlgorithmInfo {
   // Algorithms whose designs (for the same scenario and planner options) this one starts from:
   // planned first, once, and passed to Plan() (PlannedDesigns).
   std::vector<Algorithm> starts_from = {};
+  EveUncertaintyHandling eve_uncertainty = EveUncertaintyHandling::kWorstCase;
   ComparisonRole role = ComparisonRole::kBenchmark;
   std::vector<Algorithm> compared_with = {};  // a reference's benchmarks in `campaign compare`
   bool in_default_campaign = false;           // run by campaigns that name no algorithms

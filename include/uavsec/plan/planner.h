@@ -4,10 +4,12 @@
 #include <chrono>
 #include <functional>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "uavsec/model/design.h"
+#include "uavsec/model/eve_disc.h"
 #include "uavsec/model/scenario.h"
 #include "uavsec/plan/algorithm.h"
 #include "uavsec/plan/trajectory.h"
@@ -136,6 +138,9 @@ struct PlanSummary {
   // Wall time of the whole plan (all starts), plus the recorded solve times of the designs it
   // started from (AlgorithmInfo::starts_from): the time to plan it alone.
   double solve_time_s = 0.0;
+  // With eve_radius_m > 0: the design's guaranteed worst case over E's disc and the dense
+  // search's worst position (AssessEveDisc), whatever the algorithm's EveUncertaintyHandling.
+  std::optional<EveDiscReport> eve_disc;
   // The best bound EE over the starts of one kind (0 when there is none).
   double BestStartEe(StartKind kind) const;
   // The winning start's record (the one named `start`).
@@ -180,7 +185,9 @@ PlanResult RefineExactly(const PlanRequest& r);
 // scenario with the same options (progress and the testing hook aside); those missing are
 // planned here. The returned design is checked against constraints (1)-(4) (CheckFeasibility,
 // 1e-9 relative); a violation is a planner bug and throws std::logic_error naming the constraint
-// and slot.
+// and slot. With eve_radius_m > 0 an algorithm of EveUncertaintyHandling::kRefused throws
+// InputError, and the design's guarantee is checked by a dense search of the disc
+// (AssessEveDisc, PlanSummary::eve_disc; a contradiction is a bug: std::logic_error).
 PlanResult Plan(const Scenario& s, Algorithm algorithm, const PlannerOptions& options = {},
                 const PlannedDesigns& planned = {});
 
@@ -204,6 +211,9 @@ void FinishBcdRun(PlanSummary* summary);
 
 // Objective (9) in physical bits per joule for a design.
 double BoundEnergyEfficiency(const Scenario& s, const Design& d);
+// The objective BCD maximizes: (9), or with eve_radius_m > 0 its safe worst case over E's disc
+// (WorstCaseBoundEnergyEfficiency).
+double PlanningEnergyEfficiency(const Scenario& s, const Design& d);
 
 }  // namespace uavsec
 

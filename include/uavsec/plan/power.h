@@ -9,10 +9,15 @@
 
 namespace uavsec {
 
-// LoS gains of every slot of a trajectory (slot n uses q[n]).
+// LoS gains of every slot of a trajectory (slot n uses q[n]). With eve_radius_m > 0 the power
+// blocks plan for the worst case over E's disc, slot by slot (MakeWorstSlotLink): h_UE[n] is the
+// jamming gain at the disc's point farthest from q[n] and the S-E gain (in (10), (11) and the
+// sums here) the one at its point nearest S. Problems (10) and (14) keep their form with these
+// gains, so (10) stays exactly solved and the tangents (12)-(13) stay global upper bounds, tight
+// at the expansion point: each block ascends on the safe worst-case objective as on (9).
 struct SlotGains {
   Eigen::VectorXd source_uav;  // h_SU[n]
-  Eigen::VectorXd uav_eve;     // h_UE[n]
+  Eigen::VectorXd uav_eve;     // h_UE[n]: WorstUavEveGain
 };
 SlotGains ComputeSlotGains(const Scenario& s, const Eigen::Matrix<double, Eigen::Dynamic, 2>& q_m);
 

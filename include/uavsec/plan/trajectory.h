@@ -20,7 +20,23 @@ struct SlotSurrogate {
   double g_k;        // H^2 + |q^k[n]|^2, m^2
   double d;          // d_n = pS gamma0 |wE|^-kappa
   double gamma0_pu;  // gamma0 pU[n], m^2
-  double m_k;        // H^2 + |q^k[n] - wE|^2, m^2
+  double m_k;        // H^2 + |q^k[n] - wE|^2, m^2 (robust: H^2 + (|q^k[n] - wE| + r)^2)
+  // With E anywhere in the disc of radius r = eve_radius_m > 0 the slot plans for E's worst case
+  // (MakeWorstSlotLink): d_n at the disc's point nearest S, d = |wE| - r, and the slack
+  // m >= H^2 + (|q - wE| + r)^2 at its point farthest from q. That is convex but not quadratic;
+  // since 2 r |x| <= (r/rho_k) |x|^2 + r rho_k for all x (AM-GM, equal at |x| = rho_k),
+  //   H^2 + (|q - wE| + r)^2 <= H^2 + (1 + r/rho_k) |q - wE|^2 + r^2 + r rho_k,
+  // rho_k = |q^k[n] - wE|: a quadratic majorizer, equal at q^k, which keeps the slot's cost the
+  // exact quadratic of the nominal case. (17) is non-decreasing in m (C^k[n] >= 0), so
+  //   R_E^worst[n](q) <= EveUpper(m_worst(q)) <= EveUpper(EveSlack(q)),
+  // equal at q^k: the numerator stays a global lower bound of sum_n [R_sec^worst[n]]^+ for fixed
+  // powers, tight at q^k, and Dinkelbach's ascent on (20) is an ascent of the worst case.
+  double eve_weight = 1.0;     // 1 + r/rho_k (1 at r = 0)
+  double eve_offset_m2 = 0.0;  // r^2 + r rho_k (0 at r = 0)
+  // H^2 + eve_weight |q - wE|^2 + eve_offset_m2: the slack m of (20) at q (tight at r = 0).
+  double EveSlack(double h2, const Eigen::Vector2d& q_minus_eve) const {
+    return h2 + eve_weight * q_minus_eve.squaredNorm() + eve_offset_m2;
+  }
   // (16): the convex log2(1 + f/g) replaced by its tangent in g at g_k (a lower bound).
   double RateLower(double g) const;
   // (17): the concave log2(1 + d m/(gamma0 pU + m)) replaced by its tangent at m_k (upper bound).

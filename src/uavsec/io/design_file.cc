@@ -54,7 +54,9 @@ void WriteProvenance(const h5::Object& root, const std::string& format, std::int
 
 void WriteScenarioAttributes(const h5::Object& obj, const Scenario& s) {
   for (const ScenarioKey& key : kScenarioKeys) {
-    h5::WriteAttribute(obj, std::string(key.name), s.values.at(std::string(key.name)));
+    const double value = s.values.at(std::string(key.name));
+    if (!key.stored_at_default && value == key.default_value) continue;
+    h5::WriteAttribute(obj, std::string(key.name), value);
   }
 }
 
@@ -97,6 +99,7 @@ PlanResult ImportedPlan(const Scenario& s, const DesignImport& d) {
   summary.converged = false;
   summary.start = "imported";
   summary.ee_history_bits_per_j = {ComputeMetrics(s, d.design).ee_bound_bits_per_j};
+  if (s.HasEveUncertainty()) summary.eve_disc = AssessEveDisc(s, d.design);
   return plan;
 }
 

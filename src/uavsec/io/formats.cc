@@ -58,6 +58,7 @@ constexpr auto kProvenance = std::to_array<FormatEntry>({
 
 using D = DesignRecord;
 bool HasStarts(const D& r) { return !r.plan.summary.starts.empty(); }
+bool HasEveDisc(const D& r) { return r.plan.summary.eve_disc.has_value(); }
 // A column of starts/: `of` of every start the plan ran.
 template <class T>
 Value OfStarts(const D& r, T (*of)(const StartRecord&)) {
@@ -106,7 +107,8 @@ constexpr auto kDesignTable = std::to_array<Field<D>>({
           "[E R_U - E R_E]^+ from the closed forms"),
      [](const D& r) -> Value { return r.metrics.secrecy_exact; }},
     {Data("ee_history_bits_per_j", "iterations+1", "double", "bit/J",
-          "objective (9) at the start and after every BCD iteration"),
+          "objective (9) at the start and after every BCD iteration (eve_radius_m > 0: its "
+          "guaranteed worst case, for P&T, NJ/T and NP/T)"),
      [](const D& r) -> Value {
        const std::vector<double>& h = r.plan.summary.ee_history_bits_per_j;
        return Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(h.data(), std::ssize(h)));
@@ -115,6 +117,25 @@ constexpr auto kDesignTable = std::to_array<Field<D>>({
      [](const D& r) -> Value { return r.metrics.ee_bound_bits_per_j; }},
     {Attr("ee_exact_bits_per_j", "double", "bit/J", "the same with the exact ergodic rates"),
      [](const D& r) -> Value { return r.metrics.ee_exact_bits_per_j; }},
+    // E in the disc of eve_radius_m > 0 (docs/planner.md): what the design guarantees over it and
+    // where an independent dense search of the disc finds its lowest bound EE.
+    {Attr("ee_bound_worst_bits_per_j", "double", "bit/J",
+          "eve_radius_m > 0: guaranteed worst case of (9) over E's disc (E's gains at their worst "
+          "slot by slot)",
+          kOptional),
+     [](const D& r) -> Value { return r.plan.summary.eve_disc->ee_bound_worst_bits_per_j; },
+     HasEveDisc},
+    {Attr("eve_worst_x_m", "double", "m",
+          "eve_radius_m > 0: x of the disc's worst position for (9) found by a dense search",
+          kOptional),
+     [](const D& r) -> Value { return r.plan.summary.eve_disc->worst_m.x(); }, HasEveDisc},
+    {Attr("eve_worst_y_m", "double", "m", "eve_radius_m > 0: its y", kOptional),
+     [](const D& r) -> Value { return r.plan.summary.eve_disc->worst_m.y(); }, HasEveDisc},
+    {Attr("ee_bound_at_worst_bits_per_j", "double", "bit/J",
+          "eve_radius_m > 0: (9) with E at that position (never below ee_bound_worst_bits_per_j)",
+          kOptional),
+     [](const D& r) -> Value { return r.plan.summary.eve_disc->ee_bound_at_worst_bits_per_j; },
+     HasEveDisc},
     {Attr("energy_j_total", "double", "J", "propulsion energy of the flight"),
      [](const D& r) -> Value { return r.metrics.energy_j_total; }},
     {Attr("secrecy_bits_bound", "double", "bit", "secrecy bits of the flight, bound (7)"),

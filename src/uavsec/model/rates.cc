@@ -21,6 +21,25 @@ SlotLink MakeSlotLink(const Scenario& s, const Eigen::Vector2d& q_m, double p_s_
   };
 }
 
+double WorstSourceEveGain(const Scenario& s) {
+  if (!s.HasEveUncertainty()) return s.SourceEveGain();
+  return s.rho0 * std::pow(s.eve_m.norm() - s.eve_radius_m, -s.kappa);
+}
+
+double WorstUavEveGain(const Scenario& s, const Eigen::Vector2d& q_m) {
+  if (!s.HasEveUncertainty()) return LosGain(s, q_m, s.eve_m);
+  const double farthest_m = (q_m - s.eve_m).norm() + s.eve_radius_m;
+  return s.rho0 / (s.altitude_m * s.altitude_m + farthest_m * farthest_m);
+}
+
+SlotLink MakeWorstSlotLink(const Scenario& s, const Eigen::Vector2d& q_m, double p_s_w,
+                           double p_u_w) {
+  SlotLink l = MakeSlotLink(s, q_m, p_s_w, p_u_w);
+  l.signal_e_w = p_s_w * WorstSourceEveGain(s);
+  l.jam_e_w = p_u_w * WorstUavEveGain(s, q_m);
+  return l;
+}
+
 double RateUavBound(const SlotLink& l) {
   return std::log1p(l.signal_u_w / (l.rsi_u_w + l.noise_w)) / std::numbers::ln2;
 }

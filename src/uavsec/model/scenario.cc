@@ -133,6 +133,13 @@ Scenario MakeScenario(const ScenarioValues& given) {
            "the eavesdropper must be at least 1 m from the source (|wE| = " +
                FormatNumber(s.eve_m.norm()) + " m; rho0 is the gain at 1 m)");
   }
+  // The disc of E's positions keeps E at least 1 m from S, as for the known E above.
+  s.eve_radius_m = get("eve_radius_m");
+  if (!(s.eve_m.norm() - s.eve_radius_m >= 1.0)) {
+    Reject("eve_radius_m", s.eve_radius_m,
+           "must be <= |wE| - 1 = " + FormatNumber(s.eve_m.norm() - 1.0) +
+               " m: the disc must keep the eavesdropper at least 1 m from the source");
+  }
   s.altitude_m = get("h_m");
   s.max_speed_mps = get("v_max_mps");
   s.max_accel_mps2 = get("a_max_mps2");

@@ -48,6 +48,9 @@ const std::vector<AlgorithmInfo>& Algorithms() {
        .source_power_block = true,
        .jamming_block = true,
        .plan = PlanFromBestEffortPath,
+       // A fixed heuristic path: its powers are planned for the nominal E (the design file
+       // still states what they guarantee over the disc), and it stays P&T's start.
+       .eve_uncertainty = EveUncertaintyHandling::kNominal,
        .in_default_campaign = true,
        .planning_ms_per_slot = 0.1},
       // Its blocks are RefineExact's, on the exact ergodic EE instead of the bound EE (9).
@@ -59,6 +62,8 @@ const std::vector<AlgorithmInfo>& Algorithms() {
        .trajectory_block = true,
        .plan = RefineExactly,
        .starts_from = {A::kPowerAndTrajectory},
+       // The exact ergodic EE of a known E: no worst case over a disc is defined for it.
+       .eve_uncertainty = EveUncertaintyHandling::kRefused,
        .role = ComparisonRole::kReference,
        .compared_with = {A::kPowerAndTrajectory},
        .planning_ms_per_slot = 2.0},

@@ -97,7 +97,7 @@ Trajectory SamplePath(const Scenario& s, const std::vector<Leg>& legs) {
 
 double EnergyEfficiency(const Scenario& s, const Trajectory& q, const Eigen::VectorXd& p_s,
                         const Eigen::VectorXd& p_u) {
-  return BoundEnergyEfficiency(s, Design{q, p_s, p_u});
+  return PlanningEnergyEfficiency(s, Design{q, p_s, p_u});
 }
 
 struct StartResult {
@@ -375,6 +375,10 @@ double BoundEnergyEfficiency(const Scenario& s, const Design& d) {
   return ComputeMetrics(s, d).ee_bound_bits_per_j;
 }
 
+double PlanningEnergyEfficiency(const Scenario& s, const Design& d) {
+  return s.HasEveUncertainty() ? WorstCaseBoundEnergyEfficiency(s, d) : BoundEnergyEfficiency(s, d);
+}
+
 namespace {
 
 // The plan of prerequisite `p` of an algorithm: from `planned`, else planned here.
@@ -508,7 +512,11 @@ PlanResult PlanFromMeanPowerStarts(const PlanRequest& r) {
   return PlanFromStarts(r, std::move(starts));
 }
 
-PlanResult PlanFromBestEffortPath(const PlanRequest& r) {
+PlanResult PlanFromBestEffortPath(const PlanRequest& request) {
+  // EveUncertaintyHandling::kNominal: the blocks plan for E at its nominal position.
+  Scenario nominal = request.scenario;
+  nominal.eve_radius_m = 0.0;
+  const PlanRequest r{nominal, request.algorithm, request.options, request.planned};
   std::vector<Start> starts;
   AddOwnStart(r, BestEffortTrajectory(r.scenario), "best-effort", true, &starts);
   AddOwnStart(r, BestEffortTrajectory(r.scenario), "best-effort", false, &starts);
@@ -555,12 +563,26 @@ PlanResult Plan(const Scenario& s, Algorithm algorithm, const PlannerOptions& op
   std::string error;
   if (!options.IsValid(&error)) throw InputError("planner options: " + error);
   const AlgorithmInfo& info = Info(algorithm);
+  if (s.HasEveUncertainty() && info.eve_uncertainty == EveUncertaintyHandling::kRefused) {
+    std::ostringstream radius;
+    radius << s.eve_radius_m;
+    throw InputError(info.name + " plans for a known eavesdropper: scenario key 'eve_radius_m' = " +
+                     radius.str() + " must be 0 (P&T, NJ/T and NP/T plan for its worst case)");
+  }
   PlanResult out = info.plan({s, info, options, planned});
   // Every block keeps its iterate feasible; a violation here is a planner bug, never a result.
   const FeasibilityReport report = CheckFeasibility(s, out.design);
   if (!report.Feasible()) {
     throw std::logic_error("planner bug: the " + AlgorithmName(algorithm) + " design (start '" +
                            out.summary.start + "') is infeasible: " + report.Summary());
+  }
+  if (s.HasEveUncertainty()) {
+    try {
+      out.summary.eve_disc = AssessEveDisc(s, out.design);
+    } catch (const std::logic_error& e) {
+      throw std::logic_error("planner bug: the " + AlgorithmName(algorithm) +
+                             " design: " + e.what());
+    }
   }
   return out;
 }

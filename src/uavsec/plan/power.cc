@@ -110,7 +110,7 @@ SlotGains ComputeSlotGains(const Scenario& s, const Eigen::Matrix<double, Eigen:
   for (Eigen::Index i = 0; i < n; ++i) {
     const Eigen::Vector2d q = q_m.row(i + 1).transpose();
     g.source_uav[i] = LosGain(s, q, Eigen::Vector2d::Zero());
-    g.uav_eve[i] = LosGain(s, q, s.eve_m);
+    g.uav_eve[i] = WorstUavEveGain(s, q);
   }
   return g;
 }
@@ -118,7 +118,7 @@ SlotGains ComputeSlotGains(const Scenario& s, const Eigen::Matrix<double, Eigen:
 double SignedSecrecySum(const Scenario& s, const SlotGains& g, const Eigen::VectorXd& p_s_w,
                         const Eigen::VectorXd& p_u_w) {
   double sum = 0.0;
-  const double h_se = s.SourceEveGain();
+  const double h_se = WorstSourceEveGain(s);
   for (Eigen::Index i = 0; i < p_s_w.size(); ++i) {
     const SlotLink l{p_s_w[i] * g.source_uav[i], p_u_w[i] * s.rsi_gain_w, p_s_w[i] * h_se,
                      p_u_w[i] * g.uav_eve[i], s.noise_w};
@@ -135,7 +135,7 @@ Eigen::VectorXd OptimizeSourcePower(const Scenario& s, const SlotGains& g,
   double lambda_max = 0.0;
   for (Eigen::Index i = 0; i < n; ++i) {
     a[i] = g.source_uav[i] / (p_u_w[i] * s.rsi_gain_w + s.noise_w);
-    b[i] = s.SourceEveGain() / (p_u_w[i] * g.uav_eve[i] + s.noise_w);
+    b[i] = WorstSourceEveGain(s) / (p_u_w[i] * g.uav_eve[i] + s.noise_w);
     lambda_max = std::max(lambda_max, a[i] - b[i]);
   }
   const double p_max = s.source_power_max_w;
@@ -181,7 +181,7 @@ double JammingSlot::Surrogate(double p, double pk) const {
 JammingSlot MakeJammingSlot(const Scenario& s, double h_su, double h_ue, double p_s_w) {
   return JammingSlot{.beta0 = s.rsi_gain_w / s.noise_w,
                      .c = p_s_w * h_su / s.noise_w,
-                     .d = p_s_w * s.SourceEveGain() / s.noise_w,
+                     .d = p_s_w * WorstSourceEveGain(s) / s.noise_w,
                      .e = h_ue / s.noise_w};
 }
 

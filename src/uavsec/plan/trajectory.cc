@@ -28,8 +28,8 @@ void SilenceSolverLogging() {
 }
 
 // -Numerator of (20) for one slot, up to a constant: the tangents (16)-(17) are linear in
-// g = H^2 + |q|^2 and m = H^2 + |q - wE|^2, so this is w_g |q|^2 + w_m |q - wE|^2 with
-// non-negative weights: four residuals, exactly quadratic.
+// g = H^2 + |q|^2 and m = H^2 + |q - wE|^2 (robust: SlotSurrogate::EveSlack, quadratic too), so
+// this is w_g |q|^2 + w_m |q - wE|^2 with non-negative weights: four residuals, exactly quadratic.
 struct SlotRateSurrogateCost {
   SlotRateSurrogateCost(double w_g, double w_m, Eigen::Vector2d eve)
       : sqrt_2w_g(std::sqrt(2.0 * w_g)), sqrt_2w_m(std::sqrt(2.0 * w_m)), eve_m(eve) {}
@@ -200,7 +200,7 @@ double TrajectorySurrogate::Numerator(const Trajectory& q) const {
       continue;
     }
     sum += slots[i].RateLower(h2 + qn.squaredNorm()) -
-           slots[i].EveUpper(h2 + (qn - s.eve_m).squaredNorm());
+           slots[i].EveUpper(slots[i].EveSlack(h2, qn - s.eve_m));
   }
   return sum;
 }
@@ -234,15 +234,25 @@ TrajectorySurrogate MakeTrajectorySurrogate(const Scenario& s, const Trajectory&
   const double h2 = s.altitude_m * s.altitude_m;
   for (int i = 0; i < n; ++i) {
     const Eigen::Vector2d qn = q_k.row(i + 1).transpose();
-    const SlotLink link = MakeSlotLink(s, qn, p_s_w[i], p_u_w[i]);
+    const SlotLink link = MakeWorstSlotLink(s, qn, p_s_w[i], p_u_w[i]);
     sur.slots.push_back(SlotSurrogate{
         .active = SecrecyRateBound(link) > 0.0,
         .f = gamma0 * p_s_w[i] / (beta0 * p_u_w[i] + 1.0),
         .g_k = h2 + qn.squaredNorm(),
-        .d = p_s_w[i] * gamma0 * std::pow(s.eve_m.norm(), -s.kappa),
+        .d = p_s_w[i] * gamma0 * std::pow(s.eve_m.norm() - s.eve_radius_m, -s.kappa),
         .gamma0_pu = gamma0 * p_u_w[i],
         .m_k = h2 + (qn - s.eve_m).squaredNorm(),
     });
+    if (s.HasEveUncertainty()) {
+      // The majorizer's rho_k kept above 1 mm: at rho_k -> 0 its weight diverges; any rho > 0
+      // still majorizes (AM-GM), only not tightly, and BCD rejects a step that does not ascend.
+      SlotSurrogate& slot = sur.slots.back();
+      const double rho_m = (qn - s.eve_m).norm(), r = s.eve_radius_m;
+      const double rho_k = std::max(rho_m, 1e-3);
+      slot.m_k = h2 + (rho_m + r) * (rho_m + r);
+      slot.eve_weight = 1.0 + r / rho_k;
+      slot.eve_offset_m2 = r * r + r * rho_k;
+    }
     if (exact_numerator) {
       sur.slots.back().active = RateUavExact(link) - RateEveExact(link) > 0.0;
       // E R_U is largest right above S and E R_E >= 0: a constant above the slot's exact rate.
@@ -348,7 +358,8 @@ void AddSubproblemCosts(const TrajectorySurrogate& sur, SubproblemState* st,
           &x[2 * (i + 1)]);
     } else if (slot.active && i + 1 < n) {
       problem->AddResidualBlock(
-          SlotRateSurrogateCost::Create(slot.RateLowerSlope(), slot.EveUpperSlope(), s.eve_m),
+          SlotRateSurrogateCost::Create(slot.RateLowerSlope(),
+                                        slot.EveUpperSlope() * slot.eve_weight, s.eve_m),
           nullptr, &x[2 * (i + 1)]);
     }
     problem->AddResidualBlock(SegmentVelocityResidual::Create(s.slot_s),
