@@ -107,8 +107,7 @@ constexpr auto kDesignTable = std::to_array<Field<D>>({
           "[E R_U - E R_E]^+ from the closed forms"),
      [](const D& r) -> Value { return r.metrics.secrecy_exact; }},
     {Data("ee_history_bits_per_j", "iterations+1", "double", "bit/J",
-          "objective (9) at the start and after every BCD iteration (eve_radius_m > 0: its "
-          "guaranteed worst case, for P&T, NJ/T and NP/T)"),
+          "objective (9) at the start and after every BCD iteration"),
      [](const D& r) -> Value {
        const std::vector<double>& h = r.plan.summary.ee_history_bits_per_j;
        return Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(h.data(), std::ssize(h)));
@@ -121,7 +120,7 @@ constexpr auto kDesignTable = std::to_array<Field<D>>({
     // where an independent dense search of the disc finds its lowest bound EE.
     {Attr("ee_bound_worst_bits_per_j", "double", "bit/J",
           "eve_radius_m > 0: guaranteed worst case of (9) over E's disc (E's gains at their worst "
-          "slot by slot)",
+          "slot by slot); P&T, NJ/T and NP/T maximize it, and their ee_history_bits_per_j holds it",
           kOptional),
      [](const D& r) -> Value { return r.plan.summary.eve_disc->ee_bound_worst_bits_per_j; },
      HasEveDisc},
