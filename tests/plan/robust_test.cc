@@ -139,6 +139,20 @@ TEST_F(RobustDesigns, TheGuaranteeHoldsAtEveryPositionOfABruteForceGrid) {
   }
 }
 
+// Without jamming only the S-E gain depends on E, and every slot's worst is the disc's point
+// nearest S: the guarantee is exact, the bound EE (9) with E there, and the dense search finds it.
+TEST_F(RobustDesigns, WithoutJammingTheGuaranteeIsTheBoundAtThePointNearestTheSource) {
+  const PlanResult& p = Of(Algorithm::kNoJamming);
+  ASSERT_EQ(p.design.p_u_w.maxCoeff(), 0.0);
+  const Eigen::Vector2d nearest = S().eve_m * (1.0 - S().eve_radius_m / S().eve_m.norm());
+  const EveDiscReport& e = *p.summary.eve_disc;
+  EXPECT_NEAR(e.ee_bound_worst_bits_per_j, BoundEeWithEveAt(S(), p.design, nearest),
+              1e-12 * e.ee_bound_worst_bits_per_j);
+  EXPECT_NEAR(e.ee_bound_at_worst_bits_per_j, e.ee_bound_worst_bits_per_j,
+              1e-9 * e.ee_bound_worst_bits_per_j);
+  EXPECT_LT((e.worst_m - nearest).norm(), 1e-3 * S().eve_radius_m);
+}
+
 // BCD ascends on the worst-case objective: the recorded history, which is that objective (the
 // final entry the design's guarantee), never falls; P&T, started from the robust benchmarks,
 // guarantees at least as much as each.
