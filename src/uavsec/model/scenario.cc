@@ -34,6 +34,22 @@ double CheckedLinear(std::string_view key, double value, double linear) {
   return linear;
 }
 
+// rho0 is the gain at 1 m: the path-loss model rho0 d^-kappa holds from there on (the UAV is
+// always at least h_m >= 1 m from the ground nodes). E, and every point of its disc, must be at
+// least 1 m from S.
+void CheckEavesdropperDistance(const Scenario& s) {
+  if (!(s.eve_m.norm() >= 1.0)) {
+    Reject("eve_x_m", s.eve_m.x(),
+           "the eavesdropper must be at least 1 m from the source (|wE| = " +
+               FormatNumber(s.eve_m.norm()) + " m; rho0 is the gain at 1 m)");
+  }
+  if (!(s.eve_m.norm() - s.eve_radius_m >= 1.0)) {
+    Reject("eve_radius_m", s.eve_radius_m,
+           "must be <= |wE| - 1 = " + FormatNumber(s.eve_m.norm() - 1.0) +
+               " m: the disc must keep the eavesdropper at least 1 m from the source");
+  }
+}
+
 }  // namespace
 
 ScenarioValues DefaultScenarioValues() {
@@ -126,20 +142,8 @@ Scenario MakeScenario(const ScenarioValues& given) {
   s.q0_m = {get("q0_x_m"), get("q0_y_m")};
   s.qf_m = {get("qf_x_m"), get("qf_y_m")};
   s.eve_m = {get("eve_x_m"), get("eve_y_m")};
-  // rho0 is the gain at 1 m: the path-loss model rho0 d^-kappa holds from there on (the UAV is
-  // always at least h_m >= 1 m from the ground nodes).
-  if (!(s.eve_m.norm() >= 1.0)) {
-    Reject("eve_x_m", s.eve_m.x(),
-           "the eavesdropper must be at least 1 m from the source (|wE| = " +
-               FormatNumber(s.eve_m.norm()) + " m; rho0 is the gain at 1 m)");
-  }
-  // The disc of E's positions keeps E at least 1 m from S, as for the known E above.
   s.eve_radius_m = get("eve_radius_m");
-  if (!(s.eve_m.norm() - s.eve_radius_m >= 1.0)) {
-    Reject("eve_radius_m", s.eve_radius_m,
-           "must be <= |wE| - 1 = " + FormatNumber(s.eve_m.norm() - 1.0) +
-               " m: the disc must keep the eavesdropper at least 1 m from the source");
-  }
+  CheckEavesdropperDistance(s);
   s.altitude_m = get("h_m");
   s.max_speed_mps = get("v_max_mps");
   s.max_accel_mps2 = get("a_max_mps2");
