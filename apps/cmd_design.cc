@@ -41,6 +41,7 @@ int Import(const std::vector<std::string>& args) {
   if (!vm.count("out")) throw InputError("missing --out FILE");
   const std::string file = vm["file"].as<std::string>(), out = vm["out"].as<std::string>();
   CheckDesignLabel(vm["name"].as<std::string>());
+  CheckDesignSource(file);  // what the input is comes before where the output may go
   const Scenario s = ResolveScenario(vm["scenario"].as<std::string>(), vm);
   std::vector<std::string> inputs = {file};
   if (!vm["scenario"].as<std::string>().empty()) inputs.push_back(vm["scenario"].as<std::string>());
@@ -51,7 +52,7 @@ int Import(const std::vector<std::string>& args) {
       ImportDesign(file, s, vm["name"].as<std::string>(), vm.count("allow-infeasible") > 0);
   WriteImportedDesignFile(out, s, d);
   if (!vm.count("quiet")) {
-    const DesignMetrics m = ComputeMetrics(s, d.design);
+    const DesignMetrics& m = d.metrics;
     std::fprintf(
         stderr,
         "design import: %s (%s, N = %d): bound EE %.2f bit/J, exact EE %.2f bit/J%s -> %s\n",

@@ -43,10 +43,22 @@ std::string EvaluationFlag(std::string_view name) {
   throw std::logic_error("no evaluation option " + std::string(name));
 }
 
+// A design whose violations, energy or EEs are not finite cannot be recorded (the rule of
+// `design import`, shared: UnrecordableReason).
+void RequireRecordable(const std::string& path, const DesignFile& file,
+                       const FeasibilityReport& feasibility) {
+  const std::string reason =
+      UnrecordableReason(feasibility, ComputeMetrics(file.scenario, file.design));
+  if (!reason.empty()) {
+    throw InputError("'" + path + "': " + reason +
+                     (feasibility.Feasible() ? "" : ", even with --allow-infeasible"));
+  }
+}
+
 // A design outside constraints (1)-(4) "beats" every feasible one: it is refused unless
 // `allow_infeasible`, and even then when its rates or violations cannot be recorded.
-void CheckInfeasible(const std::string& path, const FeasibilityReport& feasibility,
-                     bool allow_infeasible, bool quiet) {
+void CheckInfeasible(const std::string& path, const DesignFile& file,
+                     const FeasibilityReport& feasibility, bool allow_infeasible, bool quiet) {
   if (!allow_infeasible) {
     throw InputError("'" + path + "' is infeasible: " + feasibility.Summary() +
                      "; --allow-infeasible evaluates it anyway");
@@ -57,12 +69,8 @@ void CheckInfeasible(const std::string& path, const FeasibilityReport& feasibili
                        "; the rates of a negative power are undefined, even with "
                        "--allow-infeasible");
     }
-    if (!std::isfinite(v.value)) {
-      throw InputError("'" + path + "': " + v.Describe() +
-                       ": beyond the largest double, it cannot be recorded, even with "
-                       "--allow-infeasible");
-    }
   }
+  RequireRecordable(path, file, feasibility);
   if (!quiet) {
     std::fprintf(stderr,
                  "evaluate: WARNING: the design is infeasible (%s); recorded as "
@@ -185,8 +193,10 @@ int EvaluateCommand(const std::vector<std::string>& args) {
   CheckPrecisionResolvesRates(file.scenario, file.design, o, "--precision");
   const FeasibilityReport feasibility = CheckFeasibility(file.scenario, file.design);
   if (!feasibility.Feasible()) {
-    CheckInfeasible(path, feasibility, vm.count("allow-infeasible") > 0, quiet);
-  } else {
+    CheckInfeasible(path, file, feasibility, vm.count("allow-infeasible") > 0, quiet);
+  }
+  if (feasibility.Feasible()) {
+    RequireRecordable(path, file, feasibility);
     // A planner's design whose stored EEs or energy do not follow from it was edited: its file
     // would hold a root that contradicts its evaluation. (An infeasible one is recorded as such.)
     CheckStoredDesignMetrics(h5::OpenFile(update.copy_path(), false, path), file, "'" + path + "'",

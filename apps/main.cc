@@ -211,7 +211,10 @@ int Run(int argc, char** argv) {
     return kExitFile;
   } catch (const std::bad_alloc&) {
     std::cerr << "uavsec: error: out of memory" << MemoryLimit()
-              << ": ask for fewer slots (t_s / dt_s), samples, flights or threads\n";
+              << (all[0] == "design"
+                      ? ": the design file is too large for the memory available"
+                      : ": ask for fewer slots (t_s / dt_s), samples, flights or threads")
+              << "\n";
     return kExitFile;
   } catch (const std::exception& e) {
     // Ours are one line already (error.h); others (std::filesystem, Boost) may quote a path.

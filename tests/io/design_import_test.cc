@@ -69,6 +69,17 @@ TEST(DesignCsv, ColumnsComeInAnyOrderAndPowersInDbm) {
   EXPECT_DOUBLE_EQ(d.p_u_w[1], 1e-2);
 }
 
+// Subnormal numbers are finite numbers (strtod flags them ERANGE); the literals are the
+// compiler's reading of the same text.
+TEST(DesignCsv, SubnormalNumbersAreNumbers) {
+  const Design d =
+      ParseDesignCsv("x_m,y_m,p_s_w,p_u_w\n0,0,,\n1e-310,4e-324,2.5e-320,0\n", 1, "d.csv");
+  EXPECT_EQ(d.q_m(1, 0), 1e-310);
+  EXPECT_EQ(d.q_m(1, 1), 4e-324);
+  EXPECT_GT(d.q_m(1, 1), 0.0);
+  EXPECT_EQ(d.p_s_w[0], 2.5e-320);
+}
+
 // The message of the InputError `text` raises.
 std::string CsvError(const std::string& text, int n_slots = 1) {
   try {
@@ -82,13 +93,20 @@ std::string CsvError(const std::string& text, int n_slots = 1) {
 TEST(DesignCsv, EachMalformedLineIsOneErrorNamingLineColumnAndValue) {
   const std::string header = "x_m,y_m,p_s_w,p_u_w\n";
   EXPECT_EQ(CsvError(header + "0,0,,\n1,abc,0.1,0.1\n"),
-            "d.csv:3: column y_m: 'abc' is not a number");
+            "d.csv:3: column y_m = 'abc' is not a number");
   EXPECT_EQ(CsvError(header + "0,0,,\n1,2,0.1\n"),
             "d.csv:3: 3 cells, expected 4 (one per header column)");
   EXPECT_EQ(CsvError(header + "0,0,,\n1,2,nan,0.1\n"),
-            "d.csv:3: column p_s_w: 'nan' is not a finite number");
+            "d.csv:3: column p_s_w = 'nan' is not a number");
   EXPECT_EQ(CsvError(header + "0,0,,\n1,2,1e999,0.1\n"),
-            "d.csv:3: column p_s_w: '1e999' is not a finite number");
+            "d.csv:3: column p_s_w = '1e999' is not a number");
+  // As on the command line and in INI files (ParseOptionNumber): no hexadecimal, no '+'.
+  EXPECT_EQ(CsvError(header + "0,0,,\n0x32,2,0.1,0.1\n"),
+            "d.csv:3: column x_m = '0x32' is not a number");
+  EXPECT_EQ(CsvError(header + "0,0,,\n1,2,0.1,1e2000\n"),
+            "d.csv:3: column p_u_w = '1e2000' is not a number");
+  EXPECT_EQ(CsvError("x_m,y_m,p_s_dbm,p_u_w\n0,0,,\n1,2,4000,0\n"),
+            "d.csv:3: column p_s_dbm: '4000' dBm is beyond the largest double in watts");
   EXPECT_EQ(CsvError(header + "0,0,,\n1,2,,0.1\n"),
             "d.csv:3: column p_s_w: '' is empty (only row 0's power cells may be)");
   EXPECT_EQ(CsvError(header + "0,0,0.1,\n1,2,0.1,0.1\n"),
@@ -107,7 +125,7 @@ TEST(DesignCsv, EachMalformedLineIsOneErrorNamingLineColumnAndValue) {
             "d.csv: 2 rows after the header, expected N + 1 = 4 (row 0 the start q[0], then one "
             "per slot; N = t_s / dt_s of the scenario)");
   EXPECT_EQ(CsvError("p_s_dbm,p_u_dbm,x_m,y_m\n,,0,0\n+inf,0,1,1\n"),
-            "d.csv:3: column p_s_dbm: '+inf' is not a finite number");
+            "d.csv:3: column p_s_dbm = '+inf' is not a number");
 }
 
 // ---- arrays (MAT and HDF5 variables) ----
@@ -315,6 +333,82 @@ TEST_F(DesignFiles, ThePythonWriterWritesWhatTheImporterReads) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   ExpectTheDesign(ReadExternalDesign(Path("d.h5"), 2, kQ0).design);
   ExpectTheDesign(ReadExternalDesign(Path("d.csv"), 2, kQ0).design);
+}
+
+// What the input is comes first, in words that say it: a directory, "-", a link to nothing.
+TEST_F(DesignFiles, TheInputsKindIsNamed) {
+  fs::create_directories(Path("imp"));
+  fs::create_symlink(Path("gone.csv"), Path("dangling.csv"));
+  const auto message = [&](const std::string& path) {
+    try {
+      CheckDesignSource(path);
+    } catch (const std::exception& e) {
+      return std::string(e.what());
+    }
+    return std::string("(no error)");
+  };
+  EXPECT_EQ(message(Path("imp")),
+            "design '" + Path("imp") + "' is a directory; name a design file (CSV, MAT or HDF5)");
+  EXPECT_EQ(message("-"), "design '-': standard input is not supported, name a file");
+  EXPECT_EQ(message(Path("dangling.csv")), "cannot read design '" + Path("dangling.csv") +
+                                               "': a symbolic link to '" + Path("gone.csv") +
+                                               "', which does not exist");
+  EXPECT_THROW(CheckDesignSource(Path("imp")), InputError);
+  EXPECT_THROW(CheckDesignSource(Path("dangling.csv")), FileError);
+  // The CLI checks the input before it compares --out with it.
+  const auto r = RunCommand({"design", "import", Path("imp"), "--name", "Z", "--out",
+                             Path("imp") + "/z.h5"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("is a directory"), std::string::npos) << r.err;
+}
+
+// A NUL among the first 64 KiB: binary, refused before the rest (here 200 MiB) is read.
+TEST_F(DesignFiles, ABinaryFileIsNoCsvFromItsFirstBytes) {
+  {
+    std::ofstream out(Path("nul.csv"), std::ios::binary);
+    out << "x_m,y_m,p_s_w,p_u_w\n" << std::string(1024, '\0');
+  }
+  fs::resize_file(Path("nul.csv"), std::uintmax_t{200} << 20);  // the rest sparse: NULs
+  std::string message;
+  try {
+    ImportDesign(Path("nul.csv"), MakeScenario({}), "X", false);
+  } catch (const InputError& e) {
+    message = e.what();
+  }
+  EXPECT_EQ(message, Path("nul.csv") + ": neither a CSV text, a MAT file nor an HDF5 file");
+}
+
+// 1e300 m away, the speed is finite but its cube, the propulsion power (8), overflows a double:
+// the energy would be recorded as inf and the EE as 0. Refused even with --allow-infeasible.
+TEST_F(DesignFiles, AValueBeyondTheLargestDoubleIsRefusedEvenWhenInfeasibleIsAllowed) {
+  const Scenario s = MakeScenario({});
+  for (const std::string x : {"1e300", "1.7e308"}) {
+    std::ofstream out(Path("far.csv"));
+    out << "x_m,y_m,p_s_w,p_u_w\n" << s.q0_m[0] << "," << s.q0_m[1] << ",,\n";
+    for (int n = 1; n <= s.num_slots; ++n) {
+      out << (n == s.num_slots / 2 ? x : "0") << ",0,0,0\n";
+    }
+    out.close();
+    std::string message;
+    try {
+      ImportDesign(Path("far.csv"), s, "X", /*allow_infeasible=*/true);
+    } catch (const InputError& e) {
+      message = e.what();
+    }
+    EXPECT_NE(message.find("beyond the largest double: it cannot be recorded, even with "
+                           "--allow-infeasible"),
+              std::string::npos)
+        << x << ": " << message;
+  }
+}
+
+TEST(DesignLabel, ALabelNeedsAVisibleCharacter) {
+  for (const std::string label : {"\u200B", "\u00A0", "\u2009\u200D", " "}) {
+    EXPECT_THROW(CheckDesignLabel(label), InputError) << label;
+  }
+  for (const std::string label : {"CVX", "\u00E9", "a\u00A0b"}) {
+    EXPECT_NO_THROW(CheckDesignLabel(label)) << label;
+  }
 }
 
 }  // namespace

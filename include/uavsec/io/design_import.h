@@ -21,6 +21,11 @@ enum class ExternalFormat { kCsv, kMat5, kMat73, kHdf5 };
 std::string ExternalFormatName(ExternalFormat format);  // "CSV", "MAT 5/7", "MAT 7.3", "HDF5"
 ExternalFormat DetectExternalFormat(const std::string& path);
 
+// Throws unless `path` names a file a design can be read from: FileError for a missing file (a
+// symbolic link to a missing file says so), InputError for "-" (standard input), a directory,
+// another non-regular file or one above 256 MiB. Import checks this before anything else.
+void CheckDesignSource(const std::string& path);
+
 // A numeric array as its writer shaped it: `rows` x `cols` (a vector is 1 x n or n x 1; a
 // one-dimensional HDF5 dataset is 1 x n), values row by row.
 struct NumericArray {
@@ -60,6 +65,7 @@ struct DesignImport {
   std::string source_sha256;  // of the bytes read
   Design design;
   FeasibilityReport feasibility;  // constraints (1)-(4); violations only with allow_infeasible
+  DesignMetrics metrics;          // ComputeMetrics of `design`: every value finite
 };
 
 // Throws InputError unless `label` can name a design: 1 to 64 bytes of printable UTF-8 text,
@@ -69,8 +75,9 @@ void CheckDesignLabel(const std::string& label);
 
 // Reads `path` (ReadExternalDesign) for scenario `s` and checks it against constraints (1)-(4)
 // (plus the acceleration limit when set): a violation throws InputError naming the constraint and
-// the slot, unless `allow_infeasible`, which records them. Throws FileError if the file changes
-// while it is read (its SHA-256 before and after).
+// the slot, unless `allow_infeasible`, which records them; a value the file would record that is
+// not finite (UnrecordableReason) throws InputError even then. Throws FileError if a MAT or HDF5
+// file changes while it is read (its SHA-256 before and after; a CSV is read once).
 DesignImport ImportDesign(const std::string& path, const Scenario& s, const std::string& label,
                           bool allow_infeasible);
 

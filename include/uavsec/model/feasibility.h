@@ -34,6 +34,12 @@ struct FeasibilityReport {
 // limit |q[n+1] - 2 q[n] + q[n-1]| <= a_max dt^2 for n = 0..N, at rest before q[0] and after q[N].
 FeasibilityReport CheckFeasibility(const Scenario& s, const Design& d, double rel_tol = 1e-9);
 
+// "" when every value a design file records is finite: each violation's value, the propulsion
+// energy (8) and both EEs of `m` (ComputeMetrics); else why not, e.g. "mobility (1) in slot 3:
+// 1e+300 m > 30 m: the propulsion energy (8) is inf J, beyond the largest double: it cannot be
+// recorded". Import and evaluate refuse such a design even when infeasible ones are allowed.
+std::string UnrecordableReason(const FeasibilityReport& f, const DesignMetrics& m);
+
 }  // namespace uavsec
 
 #endif  // UAVSEC_MODEL_FEASIBILITY_H_

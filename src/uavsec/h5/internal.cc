@@ -62,6 +62,10 @@ std::string LibraryReason() {
     std::string what = innermost.substr(0, innermost.find_first_of(",:"));
     reason = what + ": " + text::LowercaseFirst(system);
   }
+  if (innermost.starts_with("truncated file")) {
+    // "truncated file: eof = ..., sblock->base_addr = ...": "sblock" is no lock.
+    return "the file is truncated (" + innermost + ")";
+  }
   if (innermost.find("lock") != std::string::npos) {
     reason +=
         " (on NFS or Lustre, where file locking may be unsupported, set "

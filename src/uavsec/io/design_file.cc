@@ -98,7 +98,7 @@ PlanResult ImportedPlan(const Scenario& s, const DesignImport& d) {
       "designed outside uavsec: " + ExternalFormatName(d.format) + " file '" + d.source_file + "'";
   summary.converged = false;
   summary.start = "imported";
-  summary.ee_history_bits_per_j = {ComputeMetrics(s, d.design).ee_bound_bits_per_j};
+  summary.ee_history_bits_per_j = {d.metrics.ee_bound_bits_per_j};
   if (s.HasEveUncertainty()) summary.eve_disc = AssessEveDisc(s, d.design);
   return plan;
 }

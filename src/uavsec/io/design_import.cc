@@ -1,5 +1,8 @@
 #include "uavsec/io/design_import.h"
 
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <matio.h>
 
 #include <algorithm>
@@ -15,9 +18,11 @@
 #include <optional>
 
 #include "uavsec/durable/files.h"
+#include "uavsec/durable/temporary.h"
 #include "uavsec/error.h"
 #include "uavsec/h5/hdf5_interface.h"
 #include "uavsec/h5/verify.h"
+#include "uavsec/options.h"
 #include "uavsec/plan/algorithm.h"
 #include "uavsec/sha256.h"
 #include "uavsec/text.h"
@@ -29,6 +34,11 @@ namespace {
 constexpr std::array<const char*, 3> kVariables = {"q", "p_s", "p_u"};
 
 std::string Quoted(const std::string& path) { return "'" + path + "'"; }
+
+std::string AsciiLower(std::string t) {
+  for (char& c : t) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return t;
+}
 
 std::string ShapeText(const NumericArray& a) {
   return std::to_string(a.rows) + " x " + std::to_string(a.cols);
@@ -139,19 +149,22 @@ CsvColumns ReadHeader(const std::vector<std::string>& names, const std::string& 
   return c;
 }
 
+// Numbers as on the command line and in INI files (ParseOptionNumber: decimal, finite,
+// subnormals included); in dBm, -inf is no power.
 double ParseCell(const std::string& cell, const std::string& column, bool dbm,
                  const std::string& where) {
-  const auto bad = [&](const std::string& why) {
-    return InputError(where + ": column " + column + ": " + Quoted(cell) + " " + why);
-  };
-  if (cell.empty()) throw bad("is empty (only row 0's power cells may be)");
-  errno = 0;
-  char* end = nullptr;
-  const double value = std::strtod(cell.c_str(), &end);
-  if (end != cell.c_str() + cell.size()) throw bad("is not a number");
-  if (dbm && value == -HUGE_VAL && errno == 0) return 0.0;  // -inf dBm: no power
-  if (!std::isfinite(value) || errno == ERANGE) throw bad("is not a finite number");
-  return dbm ? std::pow(10.0, (value - 30.0) / 10.0) : value;
+  if (cell.empty()) {
+    throw InputError(where + ": column " + column + ": '' is empty (only row 0's power cells may be)");
+  }
+  if (dbm && (AsciiLower(cell) == "-inf" || AsciiLower(cell) == "-infinity")) return 0.0;
+  const double value = ParseOptionNumber(where + ": column " + column, cell);
+  if (!dbm) return value;
+  const double watts = std::pow(10.0, (value - 30.0) / 10.0);
+  if (!std::isfinite(watts)) {
+    throw InputError(where + ": column " + column + ": '" + cell +
+                     "' dBm is beyond the largest double in watts");
+  }
+  return watts;
 }
 
 }  // namespace
@@ -313,31 +326,50 @@ std::array<NumericArray, 3> ReadHdf5File(const std::string& path, const std::str
 // 60 MB): a device, a FIFO or a huge file is refused before any byte is read or hashed.
 constexpr std::uintmax_t kMaxDesignBytes = std::uintmax_t{1} << 28;
 
-void RequireDesignFile(const std::string& path) {
-  std::error_code error;
-  const auto status = std::filesystem::status(path, error);
-  if (error || !std::filesystem::exists(status)) {
-    throw FileError("cannot read design '" + path +
-                    "': " + (error ? error.message() : std::string("no such file")));
-  }
-  if (!std::filesystem::is_regular_file(status)) {
-    throw InputError("design '" + path + "' is not a regular file");
-  }
-  const std::uintmax_t bytes = std::filesystem::file_size(path, error);
-  if (!error && bytes > kMaxDesignBytes) {
-    throw InputError("design '" + path + "' has " + std::to_string(bytes) +
-                     " bytes; a design file may have at most " + std::to_string(kMaxDesignBytes) +
-                     " (256 MiB)");
-  }
+// The first kSniffBytes tell a file's kind; a NUL among them, a binary file that is no CSV.
+constexpr std::size_t kSniffBytes = std::size_t{1} << 16;
+
+std::string CannotRead(const std::string& path, const std::string& why) {
+  return "cannot read design " + Quoted(text::Printable(path)) + ": " + why;
 }
 
 std::string ReadPrefix(const std::string& path, std::size_t bytes) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw FileError("cannot read design " + Quoted(path) + ": " + std::strerror(errno));
+  if (!in) throw FileError(CannotRead(path, durable::SystemReason(errno)));
   std::string prefix(bytes, '\0');
   in.read(prefix.data(), static_cast<std::streamsize>(bytes));
+  if (in.bad()) throw FileError(CannotRead(path, durable::SystemReason(errno)));
   prefix.resize(static_cast<std::size_t>(in.gcount()));
   return prefix;
+}
+
+ExternalFormat FormatOfPrefix(std::string_view prefix) {
+  // A MAT file opens with 116 bytes of text "MATLAB 5.0 MAT-file..." (7.3: "MATLAB 7.3", an HDF5
+  // file behind a 512-byte user block); HDF5's signature is at offset 0 or a power of two >= 512.
+  if (prefix.starts_with("MATLAB 7.3")) return ExternalFormat::kMat73;
+  if (prefix.starts_with("MATLAB ")) return ExternalFormat::kMat5;
+  static constexpr std::string_view kHdf5Signature("\x89HDF\r\n\x1a\n", 8);
+  for (std::size_t offset : {0, 512, 1024, 2048, 4096}) {
+    if (prefix.substr(std::min(offset, prefix.size()), 8) == kHdf5Signature) {
+      return ExternalFormat::kHdf5;
+    }
+  }
+  return ExternalFormat::kCsv;
+}
+
+void RequireCsvText(std::string_view bytes, const std::string& path) {
+  if (bytes.find('\0') != std::string_view::npos) {
+    throw InputError(text::Printable(path) + ": neither a CSV text, a MAT file nor an HDF5 file");
+  }
+}
+
+// The arrays of a MAT or HDF5 design (ReadMatFile, ReadHdf5File) as a design.
+Design DesignOfBinaryFile(const std::string& path, ExternalFormat format, int n_slots,
+                          const Eigen::RowVector2d& q0) {
+  const std::string shown_as = text::Printable(path);
+  const std::array<NumericArray, 3> arrays =
+      format == ExternalFormat::kHdf5 ? ReadHdf5File(path, shown_as) : ReadMatFile(path, shown_as);
+  return DesignFromArrays(arrays[0], arrays[1], arrays[2], n_slots, q0, shown_as);
 }
 
 }  // namespace
@@ -357,54 +389,109 @@ std::string ExternalFormatName(ExternalFormat format) {
 }
 
 ExternalFormat DetectExternalFormat(const std::string& path) {
-  // A MAT file opens with 116 bytes of text "MATLAB 5.0 MAT-file..." (7.3: "MATLAB 7.3", an HDF5
-  // file behind a 512-byte user block); HDF5's signature is at offset 0 or a power of two >= 512.
-  const std::string prefix = ReadPrefix(path, 4096 + 8);
-  if (prefix.starts_with("MATLAB 7.3")) return ExternalFormat::kMat73;
-  if (prefix.starts_with("MATLAB ")) return ExternalFormat::kMat5;
-  static constexpr std::string_view kHdf5Signature("\x89HDF\r\n\x1a\n", 8);
-  for (std::size_t offset : {0, 512, 1024, 2048, 4096}) {
-    if (prefix.compare(std::min(offset, prefix.size()), 8, kHdf5Signature) == 0) {
-      return ExternalFormat::kHdf5;
-    }
-  }
-  return ExternalFormat::kCsv;
+  return FormatOfPrefix(ReadPrefix(path, kSniffBytes));
 }
 
-ExternalDesign ReadExternalDesign(const std::string& path, int n_slots,
-                                  const Eigen::RowVector2d& q0) {
-  RequireDesignFile(path);
-  const std::string shown_as = text::Printable(path);
-  ExternalDesign out;
-  out.format = DetectExternalFormat(path);
-  if (out.format == ExternalFormat::kCsv) {
-    const std::string text = durable::ReadTextFile(path, "design", std::uint64_t{1} << 28);
-    if (text.find('\0') != std::string::npos) {
-      throw InputError(shown_as + ": neither a CSV text, a MAT file nor an HDF5 file");
+void CheckDesignSource(const std::string& path) {
+  if (path == "-") {
+    throw InputError("design '-': standard input is not supported, name a file");
+  }
+  struct stat st = {};
+  if (::stat(path.c_str(), &st) != 0) {
+    const int error = errno;
+    struct stat link = {};
+    if (error == ENOENT && ::lstat(path.c_str(), &link) == 0 && S_ISLNK(link.st_mode)) {
+      std::error_code ignored;
+      const std::string target = std::filesystem::read_symlink(path, ignored).string();
+      throw FileError(CannotRead(path, "a symbolic link to " + Quoted(text::Printable(target)) +
+                                           ", which does not exist"));
     }
-    out.design = ParseDesignCsv(text, n_slots, shown_as);
+    throw FileError(CannotRead(path, durable::SystemReason(error)));
+  }
+  if (S_ISDIR(st.st_mode)) {
+    throw InputError("design " + Quoted(text::Printable(path)) +
+                     " is a directory; name a design file (CSV, MAT or HDF5)");
+  }
+  if (!S_ISREG(st.st_mode)) {
+    throw InputError("design " + Quoted(text::Printable(path)) + " is not a regular file");
+  }
+  if (static_cast<std::uintmax_t>(st.st_size) > kMaxDesignBytes) {
+    throw InputError("design " + Quoted(text::Printable(path)) + " has " +
+                     std::to_string(st.st_size) + " bytes; a design file may have at most " +
+                     std::to_string(kMaxDesignBytes) + " (256 MiB)");
+  }
+}
+
+namespace {
+
+// ReadExternalDesign; with `sha256`, also the SHA-256 of the bytes read: a CSV is read once and
+// hashed, a MAT or HDF5 file (read by its library) is hashed before and after, and a change
+// between them throws FileError.
+ExternalDesign ReadDesignSource(const std::string& path, int n_slots, const Eigen::RowVector2d& q0,
+                                std::string* sha256) {
+  CheckDesignSource(path);
+  ExternalDesign out;
+  const std::string prefix = ReadPrefix(path, kSniffBytes);
+  out.format = FormatOfPrefix(prefix);
+  if (out.format == ExternalFormat::kCsv) {
+    RequireCsvText(prefix, path);  // before a large binary file is read whole
+    const std::string text = durable::ReadTextFile(path, "design", kMaxDesignBytes);
+    RequireCsvText(text, path);
+    if (sha256) *sha256 = Sha256Hex(text);
+    out.design = ParseDesignCsv(text, n_slots, text::Printable(path));
     return out;
   }
-  const std::array<NumericArray, 3> arrays = out.format == ExternalFormat::kHdf5
-                                                 ? ReadHdf5File(path, shown_as)
-                                                 : ReadMatFile(path, shown_as);
-  out.design = DesignFromArrays(arrays[0], arrays[1], arrays[2], n_slots, q0, shown_as);
+  if (sha256) *sha256 = FileSha256(path, "design");
+  out.design = DesignOfBinaryFile(path, out.format, n_slots, q0);
+  if (sha256 && FileSha256(path, "design") != *sha256) {
+    throw FileError("design " + Quoted(text::Printable(path)) +
+                    " changed while it was being imported");
+  }
   return out;
 }
 
+}  // namespace
+
+ExternalDesign ReadExternalDesign(const std::string& path, int n_slots,
+                                  const Eigen::RowVector2d& q0) {
+  return ReadDesignSource(path, n_slots, q0, nullptr);
+}
+
+namespace {
+
+// Whether valid UTF-8 `label` holds a visible character: one that is not a blank, nor a
+// no-break, zero-width or other invisible space or format character.
+bool HasVisibleCharacter(const std::string& label) {
+  for (std::size_t i = 0; i < label.size();) {
+    const auto byte = static_cast<unsigned char>(label[i]);
+    const std::size_t length = byte < 0x80 ? 1 : byte < 0xE0 ? 2 : byte < 0xF0 ? 3 : 4;
+    char32_t c = length == 1 ? byte : byte & (0x7F >> length);
+    for (std::size_t k = 1; k < length && i + k < label.size(); ++k) {
+      c = (c << 6) | (static_cast<unsigned char>(label[i + k]) & 0x3F);
+    }
+    i += length;
+    const bool invisible = c <= 0x20 || c == 0x7F || c == 0xA0 || c == 0xAD || c == 0x1680 ||
+                           c == 0x180E || (c >= 0x2000 && c <= 0x200F) ||
+                           (c >= 0x2028 && c <= 0x202F) || (c >= 0x205F && c <= 0x206F) ||
+                           c == 0x3000 || c == 0xFEFF;
+    if (!invisible) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
 void CheckDesignLabel(const std::string& label) {
   const std::string rule =
-      "1 to 64 bytes of printable text, not an algorithm's name (" + AlgorithmNameList() + ")";
+      "1 to 64 bytes of printable text with a visible character, not an algorithm's name (" +
+      AlgorithmNameList() + ")";
   if (label.empty() || label.size() > 64 || text::Printable(label) != label ||
+      !HasVisibleCharacter(label) ||
       label.find_first_of(" \t") == 0 || label.find_last_of(" \t") == label.size() - 1) {
     throw InputError("--name '" + label + "' cannot name a design: " + rule);
   }
-  const auto lower = [](std::string t) {
-    for (char& c : t) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    return t;
-  };
   for (const AlgorithmInfo& a : Algorithms()) {
-    if (lower(a.name) == lower(label)) {
+    if (AsciiLower(a.name) == AsciiLower(label)) {
       throw InputError("--name '" + label + "' is uavsec's algorithm " + a.name +
                        ": an imported design needs a name of its own (" + rule + ")");
     }
@@ -417,12 +504,8 @@ DesignImport ImportDesign(const std::string& path, const Scenario& s, const std:
   DesignImport out;
   out.label = label;
   out.source_file = path;
-  RequireDesignFile(path);
-  out.source_sha256 = FileSha256(path, "design");
-  const ExternalDesign read = ReadExternalDesign(path, s.num_slots, s.q0_m.transpose());
-  if (FileSha256(path, "design") != out.source_sha256) {
-    throw FileError("design '" + path + "' changed while it was being imported");
-  }
+  const ExternalDesign read =
+      ReadDesignSource(path, s.num_slots, s.q0_m.transpose(), &out.source_sha256);
   out.format = read.format;
   out.design = read.design;
   out.feasibility = CheckFeasibility(s, out.design);
@@ -430,6 +513,12 @@ DesignImport ImportDesign(const std::string& path, const Scenario& s, const std:
     throw InputError(text::Printable(path) +
                      ": the design is infeasible: " + out.feasibility.Summary() +
                      "; --allow-infeasible imports it anyway (recorded)");
+  }
+  out.metrics = ComputeMetrics(s, out.design);
+  const std::string unrecordable = UnrecordableReason(out.feasibility, out.metrics);
+  if (!unrecordable.empty()) {
+    throw InputError(text::Printable(path) + ": " + unrecordable +
+                     (allow_infeasible ? ", even with --allow-infeasible" : ""));
   }
   return out;
 }

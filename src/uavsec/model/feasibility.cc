@@ -1,7 +1,9 @@
 #include "uavsec/model/feasibility.h"
 
+#include <array>
 #include <cmath>
 #include <sstream>
+#include <tuple>
 
 namespace uavsec {
 
@@ -21,6 +23,36 @@ std::string FeasibilityReport::Summary() const {
     out += " (" + std::to_string(violations.size()) + " violations in all)";
   }
   return out;
+}
+
+std::string UnrecordableReason(const FeasibilityReport& f, const DesignMetrics& m) {
+  constexpr const char* kBeyond = ", beyond the largest double: it cannot be recorded";
+  for (const ConstraintViolation& v : f.violations) {
+    if (!std::isfinite(v.value)) return v.Describe() + kBeyond;
+  }
+  // The first value of `v` that is not finite, else 0 (maxCoeff need not see a NaN).
+  const auto first_not_finite = [](const Eigen::VectorXd& v) {
+    for (const double x : v) {
+      if (!std::isfinite(x)) return x;
+    }
+    return 0.0;
+  };
+  const std::array<std::tuple<const char*, double, const char*>, 5> recorded = {{
+      {"a speed", first_not_finite(m.speed_mps), "m/s"},
+      {"an acceleration", first_not_finite(m.accel_mps2), "m/s^2"},
+      {"the propulsion energy (8)", m.energy_j_total, "J"},
+      {"the bound EE (9)", m.ee_bound_bits_per_j, "bit/J"},
+      {"the exact EE", m.ee_exact_bits_per_j, "bit/J"},
+  }};
+  for (const auto& [name, value, units] : recorded) {
+    if (std::isfinite(value)) continue;
+    std::ostringstream out;
+    out.precision(10);
+    if (!f.Feasible()) out << f.violations.front().Describe() << ": ";
+    out << name << " is " << value << " " << units << kBeyond;
+    return out.str();
+  }
+  return "";
 }
 
 FeasibilityReport CheckFeasibility(const Scenario& s, const Design& d, double rel_tol) {
