@@ -463,14 +463,16 @@ TEST_F(EvaluateCli, RefusesInfeasibleDesignsUnlessAllowed) {
   }
 }
 
-// A point 1e300 m east (q[50] of NP/T at T = 60 s): --allow-infeasible records the steps to and
+// A point 1e100 m east (q[50] of NP/T at T = 60 s): --allow-infeasible records the steps to and
 // from it as they are, |q[50] - q[49]| and |q[51] - q[50]| (std::hypot of the file's
 // coordinates), not inf. Points +-1.7e308 m apart are a step beyond the largest double: refused.
+// So is a point 1e300 m east: its steps are finite, but the propulsion power (8) grows with the
+// cube of the speed, and (1e300)^3 overflows a double, so the energy would be recorded as inf.
 TEST_F(EvaluateCli, AFarOffPointIsRecordedWithItsFiniteViolation) {
   std::vector<double> q;
   const std::string far = Corrupt(design_, (dir_ / "far.h5").string(), [&](const h5::Object& f) {
     h5::DoubleArray a = h5::ReadDoubleDataset(f, "q_m");
-    a.data[100] += 1e300;  // row-major N+1 x 2: x of row 50
+    a.data[100] += 1e100;  // row-major N+1 x 2: x of row 50
     q = a.data;
     h5::WriteDataset(f, "q_m", a.data, a.dims, "m");
   });
@@ -484,7 +486,7 @@ TEST_F(EvaluateCli, AFarOffPointIsRecordedWithItsFiniteViolation) {
   ASSERT_EQ(value.size(), 2u);
   EXPECT_DOUBLE_EQ(value[0], std::hypot(q[100] - q[98], q[101] - q[99]));
   EXPECT_DOUBLE_EQ(value[1], std::hypot(q[102] - q[100], q[103] - q[101]));
-  EXPECT_GT(value[0], 0.99e300);
+  EXPECT_GT(value[0], 0.99e100);
 
   const std::string beyond =
       Corrupt(design_, (dir_ / "beyond.h5").string(), [](const h5::Object& f) {
@@ -501,6 +503,21 @@ TEST_F(EvaluateCli, AFarOffPointIsRecordedWithItsFiniteViolation) {
       << r.err;
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
   EXPECT_EQ(ReadWhole(beyond), before);
+
+  const std::string cubed = Corrupt(design_, (dir_ / "cubed.h5").string(), [](const h5::Object& f) {
+    h5::DoubleArray a = h5::ReadDoubleDataset(f, "q_m");
+    a.data[100] += 1e300;
+    h5::WriteDataset(f, "q_m", a.data, a.dims, "m");
+  });
+  const std::string cubed_before = ReadWhole(cubed);
+  r = RunCli("evaluate " + cubed + " --samples-per-slot 1000 --allow-infeasible --quiet");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("the propulsion energy (8) is inf J: beyond the largest double, it cannot "
+                       "be recorded, even with --allow-infeasible"),
+            std::string::npos)
+      << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_EQ(ReadWhole(cubed), cubed_before);
 }
 
 // A truth model: the fading drawn differs from the paper's, the bound failing is a finding

@@ -272,29 +272,80 @@ TEST_F(DesignFiles, DevicesAndHugeFilesAreRefusedBeforeTheyAreRead) {
 
 // A MAT 7.3 file as MATLAB writes one: HDF5 behind a 512-byte user block with the MAT header,
 // each variable a dataset of MATLAB_class 'double' whose HDF5 dimensions are MATLAB's reversed.
-TEST_F(DesignFiles, Mat73FilesAreReadByLibmatio) {
-  const auto r = RunH5py({
-      "path = '" + Path("d.mat") + "'",
-      "with h5py.File(path, 'w', userblock_size=512) as f:",
-      "    for name, v in (('q', [[0, 1, 3], [0, 2, 4]]), ('p_s', [[0.1, 0.2]]), ('p_u', [[0.3, "
-      "0.0]])):",
-      "        m = np.array(v, dtype=float)",
-      "        f[name] = m.T",  // MATLAB's column-major m, as HDF5 (C order) sees it
-      // As MATLAB writes it: a 6-byte null-terminated string type, "double" filling it.
-      "        t = h5py.h5t.C_S1.copy(); t.set_size(6); t.set_strpad(h5py.h5t.STR_NULLTERM)",
-      "        a = h5py.h5a.create(f[name].id, b'MATLAB_class', t, "
-      "h5py.h5s.create(h5py.h5s.SCALAR))",
-      "        a.write(np.array(b'double', dtype='S6'), mtype=t)",
-      "header = b'MATLAB 7.3 MAT-file, Platform: GLNXA64, Created on: Mon Dec 21 00:00:00 2026 "
-      "HDF5 schema 1.00 .'",
-      "block = header.ljust(116, b' ') + b'\\0' * 8 + b'\\x00\\x02' + b'IM'",
-      "with open(path, 'r+b') as f:",
-      "    f.write(block.ljust(512, b'\\0'))",
-  });
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  const ExternalDesign e = ReadExternalDesign(Path("d.mat"), 2, kQ0);
-  EXPECT_EQ(e.format, ExternalFormat::kMat73);
+// MATLAB pads the class name with a NUL terminator (NULLTERM); h5py's np.bytes_ (hdf5storage)
+// pads with NULs (NULLPAD), which libmatio does not take for a class: read through HDF5.
+TEST_F(DesignFiles, Mat73FilesAreReadWhicheverWayTheClassIsPadded) {
+  for (const std::string pad : {"STR_NULLTERM", "STR_NULLPAD"}) {
+    const auto r = RunH5py({
+        "path = '" + Path("d.mat") + "'",
+        "with h5py.File(path, 'w', userblock_size=512) as f:",
+        "    for name, v in (('q', [[0, 1, 3], [0, 2, 4]]), ('p_s', [[0.1, 0.2]]), ('p_u', [[0.3, "
+        "0.0]])):",
+        "        m = np.array(v, dtype=float)",
+        "        f[name] = m.T",  // MATLAB's column-major m, as HDF5 (C order) sees it
+        // A 6-byte string type, "double" filling it.
+        "        t = h5py.h5t.C_S1.copy(); t.set_size(6); t.set_strpad(h5py.h5t." + pad + ")",
+        "        a = h5py.h5a.create(f[name].id, b'MATLAB_class', t, "
+        "h5py.h5s.create(h5py.h5s.SCALAR))",
+        "        a.write(np.array(b'double', dtype='S6'), mtype=t)",
+        "header = b'MATLAB 7.3 MAT-file, Platform: GLNXA64, Created on: Mon Dec 21 00:00:00 2026 "
+        "HDF5 schema 1.00 .'",
+        "block = header.ljust(116, b' ') + b'\\0' * 8 + b'\\x00\\x02' + b'IM'",
+        "with open(path, 'r+b') as f:",
+        "    f.write(block.ljust(512, b'\\0'))",
+    });
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const ExternalDesign e = ReadExternalDesign(Path("d.mat"), 2, kQ0);
+    EXPECT_EQ(e.format, ExternalFormat::kMat73) << pad;
+    ExpectTheDesign(e.design);
+  }
+}
+
+// GNU Octave's own `save -hdf5` stores each variable as a group ("type", "value"), its matrix
+// transposed as MATLAB's: read by Octave itself, not by a copy of its layout.
+TEST_F(DesignFiles, OctaveHdf5FilesAreRead) {
+  if (RunCommand("command -v octave-cli").exit_code != 0) {
+    GTEST_SKIP() << "GNU Octave is not installed (scripts/install-deps installs it)";
+  }
+  const auto r = RunCommand(
+      "octave-cli --no-gui --norc --quiet --eval \"q = [0 1 3; 0 2 4]; p_s = [0.1 0.2]; "
+      "p_u = [0.3; 0]; save('-hdf5', '" +
+      Path("o.h5") + "', 'q', 'p_s', 'p_u')\"");
+  ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
+  const ExternalDesign e = ReadExternalDesign(Path("o.h5"), 2, kQ0);
+  EXPECT_EQ(e.format, ExternalFormat::kHdf5);
   ExpectTheDesign(e.design);
+}
+
+// An HDF5 input's faults in words that say them: a dangling soft link, a group that is no
+// variable, a truncated file (without the file-locking hint, which is for NFS).
+TEST_F(DesignFiles, Hdf5FaultsAreNamed) {
+  ASSERT_EQ(RunH5py({"for name in ('soft.h5', 'group.h5', 'cut.h5'):",
+                     "    with h5py.File('" + Path("") + "' + name, 'w') as f:",
+                     "        f['p_s'] = np.zeros(2); f['p_u'] = np.zeros(2)",
+                     "        f['pad'] = np.zeros(20000)",
+                     "        if name == 'soft.h5': f['q'] = h5py.SoftLink('/nowhere')",
+                     "        elif name == 'group.h5': f.create_group('q')",
+                     "        else: f['q'] = np.zeros((3, 2))",
+                     "import os",
+                     "os.truncate('" + Path("cut.h5") + "', 4096)"})
+                .exit_code,
+            0);
+  const auto message = [&](const std::string& name) {
+    try {
+      ReadExternalDesign(Path(name), 2, kQ0);
+    } catch (const std::exception& e) {
+      return std::string(e.what());
+    }
+    return std::string("(no error)");
+  };
+  EXPECT_EQ(message("soft.h5"),
+            Path("soft.h5") + ": 'q' is a soft link to an object the file does not hold");
+  EXPECT_NE(message("group.h5").find(": 'q' is a group, not a dataset"), std::string::npos)
+      << message("group.h5");
+  const std::string cut = message("cut.h5");
+  EXPECT_NE(cut.find("the file is truncated"), std::string::npos) << cut;
+  EXPECT_EQ(cut.find("LOCKING"), std::string::npos) << cut;
 }
 
 TEST_F(DesignFiles, OctaveWritesMatAndCsvFilesThroughTheRepositorysWriter) {
@@ -356,8 +407,8 @@ TEST_F(DesignFiles, TheInputsKindIsNamed) {
   EXPECT_THROW(CheckDesignSource(Path("imp")), InputError);
   EXPECT_THROW(CheckDesignSource(Path("dangling.csv")), FileError);
   // The CLI checks the input before it compares --out with it.
-  const auto r = RunCommand({"design", "import", Path("imp"), "--name", "Z", "--out",
-                             Path("imp") + "/z.h5"});
+  const auto r = testing::RunCli("design import " + Path("imp") + " --name Z --out " +
+                                 Path("imp") + "/z.h5");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("is a directory"), std::string::npos) << r.err;
 }
@@ -395,7 +446,7 @@ TEST_F(DesignFiles, AValueBeyondTheLargestDoubleIsRefusedEvenWhenInfeasibleIsAll
     } catch (const InputError& e) {
       message = e.what();
     }
-    EXPECT_NE(message.find("beyond the largest double: it cannot be recorded, even with "
+    EXPECT_NE(message.find("beyond the largest double, it cannot be recorded, even with "
                            "--allow-infeasible"),
               std::string::npos)
         << x << ": " << message;

@@ -52,6 +52,8 @@ void CloseFile(Object& file);
 Object CreateGroup(const Object& parent, const std::string& name);
 Object OpenGroup(const Object& parent, const std::string& name);
 bool Exists(const Object& parent, const std::string& name);  // a link (group or dataset)
+// Whether the link `name` (Exists) leads to an object: false for a dangling soft link.
+bool LinkResolves(const Object& parent, const std::string& name);
 void DeleteLink(const Object& parent, const std::string& name);
 std::vector<std::string> ListChildren(const Object& parent);
 

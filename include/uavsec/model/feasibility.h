@@ -35,9 +35,10 @@ struct FeasibilityReport {
 FeasibilityReport CheckFeasibility(const Scenario& s, const Design& d, double rel_tol = 1e-9);
 
 // "" when every value a design file records is finite: each violation's value, the propulsion
-// energy (8) and both EEs of `m` (ComputeMetrics); else why not, e.g. "mobility (1) in slot 3:
-// 1e+300 m > 30 m: the propulsion energy (8) is inf J, beyond the largest double: it cannot be
-// recorded". Import and evaluate refuse such a design even when infeasible ones are allowed.
+// energy (8), the speeds, accelerations and both EEs of `m` (ComputeMetrics); else why not, e.g.
+// "mobility (1) in slot 3: 1e+300 m > 20 m: the propulsion energy (8) is inf J: beyond the
+// largest double, it cannot be recorded". Import and evaluate refuse such a design even when
+// infeasible ones are allowed.
 std::string UnrecordableReason(const FeasibilityReport& f, const DesignMetrics& m);
 
 }  // namespace uavsec

@@ -218,6 +218,8 @@ std::vector<std::string> ReadStringDataset(const Object& parent, const std::stri
   }
   const std::uint64_t count = DatasetCount(parent, set.id, width, name);
   const ScopedId type = FixedStringType(width);
+  // HDF5 converts no string between character sets: read an ASCII one (GNU Octave) as ASCII.
+  H5Tset_cset(type.id, H5Tget_cset(file_type.id));
   std::string packed(count * width, '\0');
   if (count > 0) ReadAll(parent, set.id, type.id, packed.data(), name);
   for (std::uint64_t i = 0; i < count; ++i) {

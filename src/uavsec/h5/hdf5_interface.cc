@@ -174,6 +174,12 @@ bool Exists(const Object& parent, const std::string& name) {
   return exists > 0;
 }
 
+bool LinkResolves(const Object& parent, const std::string& name) {
+  const htri_t resolves = H5Oexists_by_name(parent.id(), name.c_str(), H5P_DEFAULT);
+  if (resolves < 0) H5Eclear2(H5E_DEFAULT);  // a dangling soft link fails the lookup itself
+  return resolves > 0;
+}
+
 void DeleteLink(const Object& parent, const std::string& name) {
   Check(H5Ldelete(parent.id(), name.c_str(), H5P_DEFAULT),
         "cannot delete '" + name + "' in " + parent.path());
@@ -277,6 +283,8 @@ std::string ReadStringAttribute(const Object& obj, const std::string& name) {
          " bytes, more than the file holds: it is corrupted");
   }
   const ScopedId type = FixedStringType(size);
+  // HDF5 converts no string between character sets: read an ASCII one (h5py, MATLAB) as ASCII.
+  H5Tset_cset(type.id, H5Tget_cset(file_type.id));
   std::string value(size, '\0');
   Check(H5Aread(attr.id, type.id, value.data()),
         "cannot read attribute '" + name + "' of " + obj.path());

@@ -300,23 +300,48 @@ std::array<NumericArray, 3> ReadMatFile(const std::string& path, const std::stri
 
 // ---- plain HDF5 ----
 
+// The dataset that holds variable `name`: itself, or in GNU Octave's `save -hdf5` layout the
+// dataset "value" of its group (whose "type" is "matrix" or "scalar").
+std::string VariableDataset(const h5::Object& file, const std::string& name,
+                            const std::string& shown_as) {
+  if (!h5::Exists(file, name)) {
+    throw InputError(shown_as + ": no dataset '" + name +
+                     "' (an HDF5 file of an imported design holds q, p_s and p_u)");
+  }
+  if (!h5::DescribeChild(file, name).is_group) return name;
+  const h5::Object group = h5::OpenGroup(file, name);
+  const std::vector<std::string> type = h5::Exists(group, "type") && h5::Exists(group, "value")
+                                            ? h5::ReadStringDataset(group, "type")
+                                            : std::vector<std::string>{};
+  if (type.size() != 1 || (type[0] != "matrix" && type[0] != "scalar")) {
+    throw InputError(shown_as + ": '" + name +
+                     "' is a group, not a dataset (GNU Octave's -hdf5 layout holds a real "
+                     "matrix as a group with 'type' 'matrix' and 'value'; save with "
+                     "save('-v7', ...) or '-v7.3')");
+  }
+  return name + "/value";
+}
+
 std::array<NumericArray, 3> ReadHdf5File(const std::string& path, const std::string& shown_as) {
   const h5::Object file = h5::OpenFile(path, /*writable=*/false, shown_as);
+  for (const char* name : kVariables) {  // before VerifyContents walks the file
+    if (h5::Exists(file, name) && !h5::LinkResolves(file, name)) {
+      throw InputError(shown_as + ": '" + name +
+                       "' is a soft link to an object the file does not hold");
+    }
+  }
   h5::VerifyContents(file);
   std::array<NumericArray, 3> arrays;
   for (std::size_t i = 0; i < kVariables.size(); ++i) {
-    if (!h5::Exists(file, kVariables[i])) {
-      throw InputError(shown_as + ": no dataset '" + kVariables[i] +
-                       "' (an HDF5 file of an "
-                       "imported design holds q, p_s and p_u)");
+    const std::string name = kVariables[i];
+    const h5::DoubleArray a = h5::ReadDoubleDataset(file, VariableDataset(file, name, shown_as));
+    if (a.dims.size() > 2) {
+      throw InputError(shown_as + ": dataset '" + name + "' has rank " +
+                       std::to_string(a.dims.size()) + ", expected 0, 1 or 2");
     }
-    const h5::DoubleArray a = h5::ReadDoubleDataset(file, kVariables[i]);
-    if (a.dims.empty() || a.dims.size() > 2) {
-      throw InputError(shown_as + ": dataset '" + std::string(kVariables[i]) + "' has rank " +
-                       std::to_string(a.dims.size()) + ", expected 1 or 2");
-    }
-    arrays[i].rows = a.dims.size() == 1 ? 1 : static_cast<std::int64_t>(a.dims[0]);
-    arrays[i].cols = static_cast<std::int64_t>(a.dims.back());
+    // Rank 0 (a scalar: Octave's p_s of one slot) is 1 x 1; rank 1 is a row.
+    arrays[i].rows = a.dims.size() == 2 ? static_cast<std::int64_t>(a.dims[0]) : 1;
+    arrays[i].cols = a.dims.empty() ? 1 : static_cast<std::int64_t>(a.dims.back());
     arrays[i].values = a.data;
   }
   return arrays;
@@ -363,12 +388,40 @@ void RequireCsvText(std::string_view bytes, const std::string& path) {
   }
 }
 
+// libmatio takes a MATLAB_class attribute padded with NULs (h5py's np.bytes_, NULLPAD) for no
+// class; HDF5 reads it as "double", and such a variable is a plain HDF5 dataset.
+bool Mat73ClassesAreDouble(const std::string& path, const std::string& shown_as) {
+  const h5::Object file = h5::OpenFile(path, /*writable=*/false, shown_as);
+  for (const char* name : kVariables) {
+    if (!h5::Exists(file, name) || !h5::LinkResolves(file, name) ||
+        h5::DescribeChild(file, name).is_group) {
+      return false;
+    }
+    const h5::Object variable = h5::OpenObject(file, name);
+    if (!h5::HasAttribute(variable, "MATLAB_class") ||
+        h5::AttributeType(variable, "MATLAB_class") != h5::TypeClass::kString ||
+        h5::ReadStringAttribute(variable, "MATLAB_class") != "double") {
+      return false;
+    }
+  }
+  return true;
+}
+
 // The arrays of a MAT or HDF5 design (ReadMatFile, ReadHdf5File) as a design.
 Design DesignOfBinaryFile(const std::string& path, ExternalFormat format, int n_slots,
                           const Eigen::RowVector2d& q0) {
   const std::string shown_as = text::Printable(path);
-  const std::array<NumericArray, 3> arrays =
-      format == ExternalFormat::kHdf5 ? ReadHdf5File(path, shown_as) : ReadMatFile(path, shown_as);
+  std::array<NumericArray, 3> arrays;
+  if (format == ExternalFormat::kHdf5) {
+    arrays = ReadHdf5File(path, shown_as);
+  } else {
+    try {
+      arrays = ReadMatFile(path, shown_as);
+    } catch (const InputError&) {
+      if (format != ExternalFormat::kMat73 || !Mat73ClassesAreDouble(path, shown_as)) throw;
+      arrays = ReadHdf5File(path, shown_as);
+    }
+  }
   return DesignFromArrays(arrays[0], arrays[1], arrays[2], n_slots, q0, shown_as);
 }
 

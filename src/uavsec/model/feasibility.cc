@@ -26,7 +26,7 @@ std::string FeasibilityReport::Summary() const {
 }
 
 std::string UnrecordableReason(const FeasibilityReport& f, const DesignMetrics& m) {
-  constexpr const char* kBeyond = ", beyond the largest double: it cannot be recorded";
+  constexpr const char* kBeyond = ": beyond the largest double, it cannot be recorded";
   for (const ConstraintViolation& v : f.violations) {
     if (!std::isfinite(v.value)) return v.Describe() + kBeyond;
   }
