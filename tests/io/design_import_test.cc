@@ -326,8 +326,7 @@ TEST_F(DesignFiles, Hdf5FaultsAreNamed) {
                      "        f['pad'] = np.zeros(20000)",
                      "        if name == 'soft.h5': f['q'] = h5py.SoftLink('/nowhere')",
                      "        elif name == 'group.h5': f.create_group('q')",
-                     "        else: f['q'] = np.zeros((3, 2))",
-                     "import os",
+                     "        else: f['q'] = np.zeros((3, 2))", "import os",
                      "os.truncate('" + Path("cut.h5") + "', 4096)"})
                 .exit_code,
             0);
@@ -407,8 +406,8 @@ TEST_F(DesignFiles, TheInputsKindIsNamed) {
   EXPECT_THROW(CheckDesignSource(Path("imp")), InputError);
   EXPECT_THROW(CheckDesignSource(Path("dangling.csv")), FileError);
   // The CLI checks the input before it compares --out with it.
-  const auto r = testing::RunCli("design import " + Path("imp") + " --name Z --out " +
-                                 Path("imp") + "/z.h5");
+  const auto r =
+      testing::RunCli("design import " + Path("imp") + " --name Z --out " + Path("imp") + "/z.h5");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("is a directory"), std::string::npos) << r.err;
 }

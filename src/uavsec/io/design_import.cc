@@ -1,9 +1,8 @@
 #include "uavsec/io/design_import.h"
 
+#include <matio.h>
 #include <sys/stat.h>
 #include <unistd.h>
-
-#include <matio.h>
 
 #include <algorithm>
 #include <array>
@@ -154,7 +153,8 @@ CsvColumns ReadHeader(const std::vector<std::string>& names, const std::string& 
 double ParseCell(const std::string& cell, const std::string& column, bool dbm,
                  const std::string& where) {
   if (cell.empty()) {
-    throw InputError(where + ": column " + column + ": '' is empty (only row 0's power cells may be)");
+    throw InputError(where + ": column " + column +
+                     ": '' is empty (only row 0's power cells may be)");
   }
   if (dbm && (AsciiLower(cell) == "-inf" || AsciiLower(cell) == "-infinity")) return 0.0;
   const double value = ParseOptionNumber(where + ": column " + column, cell);
@@ -539,8 +539,8 @@ void CheckDesignLabel(const std::string& label) {
       "1 to 64 bytes of printable text with a visible character, not an algorithm's name (" +
       AlgorithmNameList() + ")";
   if (label.empty() || label.size() > 64 || text::Printable(label) != label ||
-      !HasVisibleCharacter(label) ||
-      label.find_first_of(" \t") == 0 || label.find_last_of(" \t") == label.size() - 1) {
+      !HasVisibleCharacter(label) || label.find_first_of(" \t") == 0 ||
+      label.find_last_of(" \t") == label.size() - 1) {
     throw InputError("--name '" + label + "' cannot name a design: " + rule);
   }
   for (const AlgorithmInfo& a : Algorithms()) {
