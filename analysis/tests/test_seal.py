@@ -235,6 +235,10 @@ def merged_edits():
         "comparison verdict": set0("comparison/verdict", b"worse"),
         "comparison table": lambda f: string_attribute(f["comparison"], "table", "edited"),
         "n_missing": lambda f: f.attrs.__setitem__("n_missing", np.int64(2)),
+        # Bytes after a NUL: uavsec's reader ends the string there, others do not.
+        "summary algorithm past a NUL": set0("summary/algorithm", b"P&T\0X"),
+        "root string past a NUL": lambda f: string_attribute(f, "uavsec_version", "0.3.0\0evil"),
+        "variable-length string": lambda f: f.attrs.__setitem__("host", "edited"),
         "job inside": lambda f: f["jobs/job-000001"].attrs.__setitem__("p_u_avg_dbm", 12.0),
     }
 

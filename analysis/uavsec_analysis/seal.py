@@ -46,14 +46,17 @@ def _tag(type_id):
 _NUMBER_DTYPES = {"double": "<f8", "int64": "<i8", "uint64": "<u8"}
 
 
-def _until_nul(b):
-    return b.split(b"\0", 1)[0]
+def _without_padding(b):
+    return b.rstrip(b"\0")
 
 
-def _value(type_id, shape, read, read_variable):
+def _value(type_id, shape, read):
     """The canonical bytes of an attribute's or dataset's value. `read(array, memory_type)` fills
-    `array`; `read_variable()` returns a variable-length string value as h5py gives it."""
-    tag = _tag(type_id)
+    `array`."""
+    # uavsec writes fixed-length strings only; a variable-length one ends at its first NUL for
+    # uavsec's reader, so it is sealed as `other` and matches no seal uavsec wrote.
+    variable = type_id.get_class() == h5py.h5t.STRING and type_id.is_variable_str()
+    tag = "other" if variable else _tag(type_id)
     shape = tuple(shape or ())
     count = int(np.prod(shape)) if shape else 1
     out = _string(tag.encode()) + _word(len(shape)) + b"".join(_word(d) for d in shape)
@@ -64,33 +67,27 @@ def _value(type_id, shape, read, read_variable):
         return out + _word(count) + array.tobytes()
     if tag != "string":
         return out + _word(0)
-    if type_id.is_variable_str():
-        values = np.ravel(np.asarray(read_variable(), dtype=object)) if count > 0 else []
-        strings = [_until_nul(v if isinstance(v, bytes) else str(v).encode("utf-8")) for v in values]
-    else:
-        width = type_id.get_size()
-        memory = type_id.copy()
-        memory.set_strpad(h5py.h5t.STR_NULLPAD)
-        array = np.zeros(shape, dtype=f"S{width}")
-        if count > 0:
-            read(array, memory)
-        raw = array.tobytes()
-        strings = [_until_nul(raw[i * width:(i + 1) * width]) for i in range(count)]
+    width = type_id.get_size()
+    memory = type_id.copy()
+    memory.set_strpad(h5py.h5t.STR_NULLPAD)
+    array = np.zeros(shape, dtype=f"S{width}")
+    if count > 0:
+        read(array, memory)
+    raw = array.tobytes()
+    strings = [_without_padding(raw[i * width:(i + 1) * width]) for i in range(count)]
     return out + _word(len(strings)) + b"".join(_string(s) for s in strings)
 
 
 def _attribute_value(obj, name):
     attr = h5py.h5a.open(obj.id, name.encode())
     return _value(attr.get_type(), attr.shape,
-                  lambda array, memory: attr.read(array, mtype=memory),
-                  lambda: obj.attrs[name])
+                  lambda array, memory: attr.read(array, mtype=memory))
 
 
 def _dataset_value(dataset):
     dsid = dataset.id
     return _value(dsid.get_type(), dataset.shape,
-                  lambda array, memory: dsid.read(h5py.h5s.ALL, h5py.h5s.ALL, array, mtype=memory),
-                  lambda: dataset[()])
+                  lambda array, memory: dsid.read(h5py.h5s.ALL, h5py.h5s.ALL, array, mtype=memory))
 
 
 def _attributes(obj):

@@ -13,7 +13,8 @@ namespace uavsec::h5 {
 namespace {
 
 // The elements of an attribute or dataset of file type `type` read by `read(memory_type, out)`:
-// numbers converted to their class's little-endian 64-bit type, strings up to their first NUL.
+// numbers converted to their class's little-endian 64-bit type, strings without their trailing
+// NUL padding (every byte before it counts: "P&T\0X" is not "P&T").
 template <typename Read>
 RawContents ReadContents(const Object& obj, hid_t type, std::vector<std::uint64_t> dims,
                          std::uint64_t count, const std::string& what, Read read) {
@@ -26,13 +27,9 @@ RawContents ReadContents(const Object& obj, hid_t type, std::vector<std::uint64_
     out.numbers.resize(count * 8);
     if (count > 0) read(memory, out.numbers.data());
   } else if (out.type == TypeClass::kString && H5Tis_variable_str(type) > 0) {
-    const ScopedId memory{H5Tcopy(type), H5Tclose};  // its character set: no conversion
-    std::vector<char*> pointers(count, nullptr);
-    if (count > 0) read(memory.id, pointers.data());
-    for (char* p : pointers) {
-      out.strings.emplace_back(p ? p : "");
-      H5free_memory(p);
-    }
+    // uavsec writes fixed-length strings only; a variable-length one ends at its first NUL for
+    // this reader, so it is sealed as `other` and matches no seal uavsec wrote.
+    out.type = TypeClass::kOther;
   } else if (out.type == TypeClass::kString) {
     const size_t width = H5Tget_size(type);
     if (width == 0 || width > FileSizeOf(obj)) {
@@ -45,7 +42,9 @@ RawContents ReadContents(const Object& obj, hid_t type, std::vector<std::uint64_
     if (count > 0) read(memory.id, packed.data());
     for (std::uint64_t i = 0; i < count; ++i) {
       const std::string_view s(packed.data() + i * width, width);
-      out.strings.emplace_back(s.substr(0, std::min(s.find('\0'), s.size())));
+      const size_t last = s.find_last_not_of('\0');
+      out.strings.emplace_back(last == std::string_view::npos ? std::string_view()
+                                                              : s.substr(0, last + 1));
     }
   }
   return out;

@@ -13,7 +13,7 @@ namespace uavsec::h5 {
 
 // An attribute's or a dataset's type class, shape (empty: scalar) and elements: numbers as
 // little-endian 64-bit words (IEEE double, int64 or uint64 by class) in row-major order, strings
-// up to their first NUL; kOther holds none.
+// (fixed-length) without their trailing NUL padding; kOther holds none.
 struct RawContents {
   TypeClass type = TypeClass::kNone;
   std::vector<std::uint64_t> dims;
