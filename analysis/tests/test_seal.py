@@ -256,6 +256,21 @@ def test_an_edited_merged_file_is_refused_by_compare_and_info(golden, tmp_path, 
         reader.open_file(str(path))
 
 
+@pytest.mark.parametrize("edit", ["deleted job", "n_missing", "n_merged"])
+def test_a_resealed_merged_file_must_hold_the_jobs_its_counts_name(golden, tmp_path, edit):
+    """Beyond the seal (which a forger can recompute): compare and info --check count the jobs."""
+    path = tmp_path / "m.h5"
+    shutil.copy(golden / "g1.h5", path)
+    with h5py.File(path, "r+") as f:
+        if edit == "deleted job":
+            del f["jobs/job-000003"]
+        else:
+            f.attrs[edit] = np.int64(f.attrs[edit] + 2)
+        seal.seal(f)
+    for command in (("campaign", "compare", str(path), "--summary"), ("info", "--check", str(path))):
+        refused(run(*command), "missing_jobs are not the campaign's 8 jobs as n_merged and n_missing count them")
+
+
 def test_a_deleted_job_names_the_root_group(golden, tmp_path):
     path = tmp_path / "m.h5"
     shutil.copy(golden / "g1.h5", path)

@@ -243,7 +243,7 @@ TEST_F(CampaignCli, RefusesAnotherCampaignsDirectoryAndBrokenShards) {
   r = RunCli("campaign merge " + Dir("truncated") + " --out " + Dir("truncated.h5"));
   EXPECT_EQ(r.exit_code, 3);
   EXPECT_NE(r.err.find("job-000003.h5"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("truncated or corrupted"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("truncated, corrupted or edited"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(Dir("truncated.h5")));
 }
 

@@ -246,44 +246,50 @@ TEST_F(CampaignIntegrity, ResumeRefusesForeignOrDamagedJobFiles) {
   ASSERT_EQ(RunCli("campaign run " + Tiny() + " --out " + dir + " --quiet").exit_code, 0);
   ASSERT_EQ(RunCli("campaign run " + Tiny(8) + " --out " + other + " --quiet").exit_code, 0);
   ExpectResumeAndMergeRefuse(
-      dir, {
-               {"foreign", "belongs to another campaign", "belongs to another campaign",
-                [&](const fs::path& jobs) {
-                  fs::copy_file(fs::path(other) / "jobs" / "job-000001.h5", jobs / "job-000001.h5",
-                                fs::copy_options::overwrite_existing);
-                }},
-               {"renamed", "is damaged (job_id 1", "is damaged: it holds job id 1",
-                [](const fs::path& jobs) {
-                  fs::rename(jobs / "job-000001.h5", jobs / "job-000000.h5");
-                }},
-               {"truncated", "is truncated or corrupted", "is truncated or corrupted",
-                [](const fs::path& jobs) {
-                  fs::resize_file(jobs / "job-000001.h5",
-                                  fs::file_size(jobs / "job-000001.h5") / 2);
-                }},
-               // Edits through the HDF5 library keep every checksum valid; the contents must still
-               // follow from the job's own design and samples.
-               {"unevaluated", "status ok without its evaluation group",
-                "status ok without its evaluation group",
-                [](const fs::path& jobs) {
-                  const testing::ResealedEdit f((jobs / "job-000001.h5").string());
-                  h5::DeleteLink(f, "evaluation");
-                }},
-               {"edited", "ee_ergodic_bits_per_j does not follow from its per-slot rates",
-                "ee_ergodic_bits_per_j does not follow from its per-slot rates",
-                [](const fs::path& jobs) {
-                  const testing::ResealedEdit f((jobs / "job-000001.h5").string());
-                  const h5::Object g = h5::OpenGroup(f, "evaluation");
-                  h5::WriteAttribute(g, "ee_ergodic_bits_per_j", 1e9);
-                }},
-               {"re-evaluated", "evaluated with another seed, stream or sample count",
-                "evaluated with another seed, stream or sample count",
-                [](const fs::path& jobs) {
-                  const auto r = RunCli("evaluate " + (jobs / "job-000001.h5").string() +
-                                        " --samples-per-slot 2000 --stream 0 --seed 7 --quiet");
-                  ASSERT_EQ(r.exit_code, 0) << r.err;
-                }},
-           });
+      dir,
+      {
+          {"foreign", "belongs to another campaign", "belongs to another campaign",
+           [&](const fs::path& jobs) {
+             fs::copy_file(fs::path(other) / "jobs" / "job-000001.h5", jobs / "job-000001.h5",
+                           fs::copy_options::overwrite_existing);
+           }},
+          {"renamed", "is damaged (job_id 1", "is damaged: it holds job id 1",
+           [](const fs::path& jobs) {
+             fs::rename(jobs / "job-000001.h5", jobs / "job-000000.h5");
+           }},
+          {"truncated", "is truncated, corrupted or edited", "is truncated, corrupted or edited",
+           [](const fs::path& jobs) {
+             fs::resize_file(jobs / "job-000001.h5", fs::file_size(jobs / "job-000001.h5") / 2);
+           }},
+          {"unsealed", "is truncated, corrupted or edited ('",
+           "is truncated, corrupted or edited: '",
+           [](const fs::path& jobs) {
+             h5::WriteAttribute(h5::OpenFile((jobs / "job-000001.h5").string(), true),
+                                "failure_reason", std::string("edited"));
+           }},
+          // Edits through the HDF5 library keep every checksum valid; the contents must still
+          // follow from the job's own design and samples.
+          {"unevaluated", "status ok without its evaluation group",
+           "status ok without its evaluation group",
+           [](const fs::path& jobs) {
+             const testing::ResealedEdit f((jobs / "job-000001.h5").string());
+             h5::DeleteLink(f, "evaluation");
+           }},
+          {"edited", "ee_ergodic_bits_per_j does not follow from its per-slot rates",
+           "ee_ergodic_bits_per_j does not follow from its per-slot rates",
+           [](const fs::path& jobs) {
+             const testing::ResealedEdit f((jobs / "job-000001.h5").string());
+             const h5::Object g = h5::OpenGroup(f, "evaluation");
+             h5::WriteAttribute(g, "ee_ergodic_bits_per_j", 1e9);
+           }},
+          {"re-evaluated", "evaluated with another seed, stream or sample count",
+           "evaluated with another seed, stream or sample count",
+           [](const fs::path& jobs) {
+             const auto r = RunCli("evaluate " + (jobs / "job-000001.h5").string() +
+                                   " --samples-per-slot 2000 --stream 0 --seed 7 --quiet");
+             ASSERT_EQ(r.exit_code, 0) << r.err;
+           }},
+      });
 }
 
 // Job files edited through HDF5 (uavsec's interface or h5py: checksums intact) in ways the

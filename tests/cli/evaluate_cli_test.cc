@@ -324,19 +324,43 @@ TEST_F(EvaluateCli, APrecisionTargetRecordsTheSlotsThatMissedIt) {
 
 // A campaign under a precision target merges and compares: its slots stop at counts of their
 // own, so its jobs have no batches to pair and its comparisons are of independent estimates.
+// Slots short of the target (counted here from each job's per-slot estimates) are a summary
+// column and a warning of merge.
 TEST_F(EvaluateCli, ACampaignUnderAPrecisionTargetMergesAndCompares) {
   const std::string campaign = (dir_ / "target.ini").string();
-  std::ofstream(campaign) << "[campaign]\nalgorithms = P&T NJ/T\nrel_stderr = 0.01\n"
-                             "max_samples_per_slot = 20000\nflights = 0\n"
+  std::ofstream(campaign) << "[campaign]\nalgorithms = P&T NJ/T\nrel_stderr = 1e-3\n"
+                             "max_samples_per_slot = 8192\nflights = 0\n"
                              "[scenario]\nq0_y_m = -20\nqf_y_m = 20\nt_s = 5\n";
   const std::string out = (dir_ / "target").string(), merged = out + ".h5";
   const auto run = RunCli("campaign run " + campaign + " --out " + out + " --quiet");
   ASSERT_EQ(run.exit_code, 0) << run.err;
   const auto merge = RunCli("campaign merge " + out + " --out " + merged + " --quiet");
   ASSERT_EQ(merge.exit_code, 0) << merge.err;
-  const h5::Object job = h5::OpenGroup(h5::OpenFile(merged, false), "jobs/job-000000/evaluation");
-  EXPECT_EQ(h5::ReadIntAttribute(job, "samples_per_slot"), 0);
-  EXPECT_EQ(h5::ReadDoubleAttribute(job, "rel_stderr_target"), 0.01);
+  const h5::Object file = h5::OpenFile(merged, false);
+  const std::vector<std::int64_t> column =
+      h5::ReadIntDataset(h5::OpenGroup(file, "summary"), "slots_short_of_target");
+  ASSERT_EQ(column.size(), 2u);
+  std::int64_t total = 0;
+  for (int job = 0; job < 2; ++job) {
+    const h5::Object g =
+        h5::OpenGroup(file, "jobs/job-00000" + std::to_string(job) + "/evaluation");
+    EXPECT_EQ(h5::ReadIntAttribute(g, "samples_per_slot"), 0);
+    EXPECT_EQ(h5::ReadDoubleAttribute(g, "rel_stderr_target"), 1e-3);
+    const auto values = [&](const char* name) { return h5::ReadDoubleDataset(g, name).data; };
+    const std::vector<double> u = values("rate_u_mc"), u_se = values("rate_u_stderr"),
+                              e = values("rate_e_mc"), e_se = values("rate_e_stderr");
+    std::int64_t missed = 0;
+    for (size_t i = 0; i < u.size(); ++i) {
+      missed += u_se[i] > 1e-3 * std::abs(u[i]) || e_se[i] > 1e-3 * std::abs(e[i]);
+    }
+    EXPECT_EQ(column[job], missed) << "job " << job;
+    total += missed;
+  }
+  ASSERT_GT(total, 0) << "the cap is too high for this test";
+  EXPECT_NE(merge.err.find(std::to_string(total) + " slots of "), std::string::npos) << merge.err;
+  EXPECT_NE(merge.err.find("reached max_samples_per_slot before the precision target"),
+            std::string::npos)
+      << merge.err;
   const auto compare = RunCli("campaign compare " + merged + " --json");
   ASSERT_EQ(compare.exit_code, 0) << compare.err;
   EXPECT_NE(compare.out.find("\"diff_method\": \"independent\""), std::string::npos) << compare.out;

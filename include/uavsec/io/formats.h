@@ -183,6 +183,9 @@ struct Literal {
   char text[n];
 };
 
+// The evaluation's count of slots short of a precision target, which merge sums for its warning.
+extern const FormatEntry kSlotsShortOfTarget;
+
 // Objects of comparison/ that its writer and the JSON of `campaign compare` name.
 extern const FormatEntry kEquivalenceRel, kJobsNotCompared, kComparisonTable, kComparisonCsv,
     kTruthFindingsGroup;

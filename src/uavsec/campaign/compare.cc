@@ -6,8 +6,10 @@
 #include <cstdlib>
 #include <limits>
 #include <map>
+#include <optional>
 #include <set>
 #include <span>
+#include <string>
 #include <tuple>
 #include <utility>
 #include <vector>
@@ -20,6 +22,7 @@
 #include "uavsec/model/truth.h"
 #include "uavsec/plan/algorithm.h"
 #include "uavsec/sample/statistics.h"
+#include "uavsec/text.h"
 
 namespace uavsec {
 namespace {
@@ -293,6 +296,28 @@ CampaignIdentity MergedIdentity(const h5::Object& root) {
   return identity;
 }
 
+// The merged jobs and the missing ones are the campaign's jobs, each once, as the file's counts
+// say: a job deleted from a merged file would silently leave the comparison.
+void CheckJobCounts(const h5::Object& root, const std::vector<std::string>& names,
+                    const CampaignIdentity& identity) {
+  const std::vector<std::int64_t> missing = h5::ReadIntDataset(root, "missing_jobs");
+  std::set<std::int64_t> ids(missing.begin(), missing.end());
+  for (const std::string& name : names) {
+    if (const std::optional<int> id = text::JobIdOf(name, "")) ids.insert(*id);
+  }
+  const auto n_jobs = static_cast<std::int64_t>(identity.n_jobs);
+  if (h5::ReadIntAttribute(root, "n_merged") != static_cast<std::int64_t>(names.size()) ||
+      h5::ReadIntAttribute(root, "n_missing") != static_cast<std::int64_t>(missing.size()) ||
+      static_cast<std::int64_t>(ids.size()) != n_jobs ||
+      static_cast<std::int64_t>(names.size() + missing.size()) != n_jobs ||
+      (!ids.empty() && (*ids.begin() != 0 || *ids.rbegin() != n_jobs - 1))) {
+    throw FileError("'" + root.path() + "' is damaged or edited: its " +
+                    std::to_string(names.size()) + " jobs and " + std::to_string(missing.size()) +
+                    " missing_jobs are not the campaign's " + std::to_string(n_jobs) +
+                    " jobs as n_merged and n_missing count them");
+  }
+}
+
 }  // namespace
 
 Comparison CompareMergedFile(const std::string& path, double equivalence_rel) {
@@ -305,8 +330,10 @@ Comparison CompareMergedFile(const std::string& path, double equivalence_rel) {
   format::RequireKnownFormatVersion(root);
   const CampaignIdentity identity = MergedIdentity(root);
   const h5::Object jobs = h5::OpenGroup(root, "jobs");
+  const std::vector<std::string> names = h5::ListChildren(jobs);
+  CheckJobCounts(root, names, identity);
   std::vector<JobRecord> records;
-  for (const std::string& name : h5::ListChildren(jobs)) {
+  for (const std::string& name : names) {
     const h5::Object job = h5::OpenGroup(jobs, name);
     // Checked as merge checks a job file: an edit through HDF5 keeps the checksums.
     CheckCampaignJob(job, "job '" + job.path() + "'", identity, name);

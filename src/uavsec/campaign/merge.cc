@@ -169,6 +169,22 @@ bool SampleCountAsCampaign(std::int64_t recorded, const CampaignIdentity& identi
   return recorded == identity.samples_per_slot;
 }
 
+// Jobs whose slots reached max_samples_per_slot before the precision target: their standard
+// errors exceed it (summary/slots_short_of_target says which).
+void WarnOfMissedPrecisionTargets(const std::vector<JobRecord>& records, MergeReport* report) {
+  std::int64_t slots = 0, jobs = 0;
+  for (const JobRecord& r : records) {
+    const double short_slots = format::Number(r.evaluation, format::kSlotsShortOfTarget.name);
+    slots += static_cast<std::int64_t>(short_slots);
+    jobs += short_slots > 0;
+  }
+  if (slots == 0) return;
+  report->warnings.push_back(std::to_string(slots) + " slots of " + std::to_string(jobs) +
+                             " jobs reached max_samples_per_slot before the precision target: "
+                             "their standard errors exceed it (summary/" +
+                             std::string(format::kSlotsShortOfTarget.name) + ")");
+}
+
 // The evaluation `g` of `job` was made as its campaign evaluates every job: with its
 // replication's seed, on its scenario point's stream, with the campaign's sample count and under
 // the job's own truth model. A file evaluated again by hand would pair unlike with unlike.
@@ -328,7 +344,10 @@ std::map<int, std::string> CollectJobFiles(const std::vector<std::string>& dirs,
     for (fs::directory_iterator it(jobs_dir, ec), end; !ec && it != end; it.increment(ec)) {
       if (text::JobIdOf(it->path().filename().string(), ".h5")) paths.push_back(it->path());
     }
-    if (ec) throw FileError("cannot list '" + jobs_dir.string() + "': " + ec.message());
+    if (ec) {
+      throw FileError("cannot list '" + jobs_dir.string() +
+                      "': " + durable::SystemReason(ec.value()));
+    }
     std::sort(paths.begin(), paths.end());
     for (const fs::path& path : paths) {
       h5::Object f;
@@ -336,7 +355,8 @@ std::map<int, std::string> CollectJobFiles(const std::vector<std::string>& dirs,
         f = h5::OpenFile(path.string(), false);
         h5::VerifyContents(f);  // checksums of every dataset and attribute
       } catch (const FileError& e) {
-        throw FileError("job file '" + path.string() + "' is truncated or corrupted: " + e.what());
+        throw FileError("job file '" + path.string() +
+                        "' is truncated, corrupted or edited: " + e.what());
       }
       CheckCampaignJob(f, "job file '" + path.string() + "'", identity, path.stem().string());
       const auto id = static_cast<int>(h5::ReadIntAttribute(f, "job_id"));
@@ -441,6 +461,7 @@ MergeReport MergeCampaign(const std::vector<std::string>& dirs, const std::strin
   }
   h5::WriteAttribute(root, "provenance_warning",
                      report.warnings.empty() ? std::string() : report.warnings.front());
+  WarnOfMissedPrecisionTargets(records, &report);
   {
     // Columns over the merged jobs in job-id order, for h5py / pandas.
     const h5::Object summary = h5::CreateGroup(root, "summary");

@@ -245,7 +245,7 @@ std::string CheckPublishedJob(const Campaign& c, const CampaignIdentity& identit
     status = h5::ReadStringAttribute(f, "status");
     *failure_reason = h5::ReadStringAttribute(f, "failure_reason");
   } catch (const FileError& e) {
-    throw FileError(where + "is truncated or corrupted (" + e.what() +
+    throw FileError(where + "is truncated, corrupted or edited (" + e.what() +
                     "): remove it to run the job again");
   }
   if (hash != c.Hash()) {

@@ -278,6 +278,16 @@ constexpr auto kImportTable = std::to_array<Field<I>>({
      [](const I& d) { return !d.feasibility.Feasible(); }},
 });
 
+}  // namespace
+
+constexpr FormatEntry kSlotsShortOfTarget =
+    Attr("slots_short_of_target", "int64", "",
+         "slots that drew max_samples_per_slot before reaching the precision target (with a "
+         "target)",
+         kOptional);
+
+namespace {
+
 using E = EvaluationRecord;
 constexpr auto
     kEvaluationTable =
@@ -477,10 +487,7 @@ constexpr auto
                      [](const E& r) -> Value {
                        return static_cast<std::int64_t>(r.options.max_samples_per_slot);
                      }},
-                    {Attr("slots_short_of_target", "int64", "",
-                          "slots that drew max_samples_per_slot before reaching the precision "
-                          "target (with a target)",
-                          kOptional),
+                    {kSlotsShortOfTarget,
                      [](const E& r) -> Value { return Count(r.ev.slots_short_of_target); },
                      [](const E& r) { return r.options.rel_stderr > 0.0; }},
                     {Attr("seed", "uint64", "", "input: the seed"),
@@ -745,6 +752,10 @@ constexpr auto kSummary = std::to_array<Column<Job>>({
      Of<&Job::converged>},
     {Data("summary/slots_violating", "jobs", "int64", "", "slots violating a bound"),
      EvaluatedColumn<"slots_violating">},
+    {Data("summary/slots_short_of_target", "jobs", "int64", "",
+          "slots that reached max_samples_per_slot before the precision target (0 without one)",
+          kOptional),
+     EvaluatedColumn<"slots_short_of_target">},
 });
 
 constexpr auto kCampaignTail = std::to_array<FormatEntry>({
