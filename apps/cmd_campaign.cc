@@ -88,10 +88,16 @@ int Run(const std::vector<std::string>& args) {
                                          "once) x " +
                                          std::to_string(c.NumTruthModels()) + " truth models"
                                    : std::to_string(c.NumPoints()) + " points";
+    // Without [designs] the line is as it always was.
+    const std::string designs =
+        std::to_string(c.algorithms.size()) + " algorithms" +
+        (c.external_designs.empty()
+             ? ""
+             : " + " + std::to_string(c.external_designs.size()) + " external designs");
     std::printf(
-        "campaign '%s' (hash %s): %s x %d replications x %zu algorithms = %d jobs; "
+        "campaign '%s' (hash %s): %s x %d replications x %s = %d jobs; "
         "shard %d/%d runs %d of them; estimated %s on %d thread(s)\n",
-        c.name.c_str(), c.Hash().c_str(), points.c_str(), c.replications, c.algorithms.size(),
+        c.name.c_str(), c.Hash().c_str(), points.c_str(), c.replications, designs.c_str(),
         r.total_jobs, o.shard.index, o.shard.count, r.shard_jobs, Duration(r.estimate_s).c_str(),
         o.threads);
     return kExitOk;

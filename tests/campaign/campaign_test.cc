@@ -35,8 +35,8 @@ TEST(Campaign, SmokeFileResolvesToItsDocumentedJobList) {
   ASSERT_EQ(jobs.size(), 16u);
   // Order: points (t_s = 12, 20), then replications, then algorithms in file order.
   EXPECT_EQ(jobs[0].sweep[0], 12.0);
-  EXPECT_EQ(jobs[0].algorithm, Algorithm::kPowerAndTrajectory);
-  EXPECT_EQ(jobs[3].algorithm, Algorithm::kPowerBestEffort);
+  EXPECT_EQ(jobs[0].design, DesignSource(Algorithm::kPowerAndTrajectory));
+  EXPECT_EQ(jobs[3].design, DesignSource(Algorithm::kPowerBestEffort));
   EXPECT_EQ(jobs[4].replication, 1);
   EXPECT_EQ(jobs[8].sweep[0], 20.0);
   EXPECT_EQ(jobs[8].point, 1);
@@ -299,7 +299,7 @@ TEST(CampaignTruth, ProductSweepOrdersJobsByScenarioPointThenTruthModel) {
   for (const Job& j : jobs) {
     // id = ((scenario point x 4 + truth model) x 2 + replication) x 2 + algorithm.
     EXPECT_EQ(j.id, ((j.scenario_point * 4 + j.truth_model) * 2 + j.replication) * 2 +
-                        (j.algorithm == c.algorithms[0] ? 0 : 1));
+                        (j.design == DesignSource(c.algorithms[0]) ? 0 : 1));
     EXPECT_EQ(j.point, j.scenario_point * 4 + j.truth_model);
     EXPECT_EQ(j.truth, expected[static_cast<size_t>(j.truth_model)]);
     ASSERT_EQ(j.sweep.size(), 4u);

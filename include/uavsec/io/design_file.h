@@ -66,6 +66,9 @@ void WriteDesignFile(const std::string& path, const Scenario& s, const std::stri
 // provenance: origin `imported`, the source file's name, format and SHA-256, the importer's version
 // and, for a design imported with --allow-infeasible, its violations.
 void WriteImportedDesignFile(const std::string& path, const Scenario& s, const DesignImport& d);
+// The plan record of a design uavsec did not plan: termination `imported`, no iterations, its
+// bound EE the only history.
+PlanResult ImportedPlan(const Scenario& s, const DesignImport& d);
 // The import's provenance attributes alone (a campaign job of an imported design).
 void WriteImportProvenance(const h5::Object& root, const DesignImport& d);
 // Whether the design under `root` was imported (its `origin` attribute); throws FileError if that

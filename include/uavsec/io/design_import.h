@@ -64,8 +64,8 @@ struct DesignImport {
 
 // Throws InputError unless `label` can name a design: 1 to 64 bytes of printable UTF-8 text,
 // without leading or trailing blanks, and no algorithm's name (in any case): an imported design
-// is compared with uavsec's algorithms by name.
-void CheckDesignLabel(const std::string& label);
+// is compared with uavsec's algorithms by name. `shown_as` names the label in messages.
+void CheckDesignLabel(const std::string& label, const std::string& shown_as = "--name");
 
 // Reads `path` (ReadExternalDesign) for scenario `s` and checks it against constraints (1)-(4)
 // (plus the acceleration limit when set): a violation throws InputError naming the constraint and

@@ -103,6 +103,29 @@ std::vector<TruthValues> TruthModels(const TruthValues& base, const std::vector<
   return models;
 }
 
+// Scenario point `point`'s scenario, and its value of each scenario sweep key in `sweep` (the
+// first sweep key slowest, the last fastest).
+ScenarioValues PointScenario(const Campaign& c, int point, std::vector<double>* sweep) {
+  ScenarioValues values = c.base;
+  int rest = point;
+  for (int k = static_cast<int>(c.sweeps.size()) - 1; k >= 0; --k) {
+    const int size = static_cast<int>(c.sweeps[k].values.size());
+    (*sweep)[k] = c.sweeps[k].values[rest % size];
+    values[c.sweeps[k].key] = (*sweep)[k];
+    rest /= size;
+  }
+  return values;
+}
+
+// "t_s = 40, sigma_rsi2_dbm = -80": a point's sweep values in messages.
+std::string PointText(const Campaign& c, const std::vector<double>& sweep) {
+  std::string where;
+  for (size_t k = 0; k < c.sweeps.size(); ++k) {
+    where += (k ? ", " : "") + c.sweeps[k].key + " = " + text::ShortNumber(sweep[k]);
+  }
+  return where;
+}
+
 // The campaign's name as its identity (and so its hash) holds it: one printable line
 // (text::Printable), with its backslashes written as \x5c first, so that the escape is one to one:
 // a name holding an ESC byte and one holding the four characters "\x1b" are different campaigns.
@@ -121,6 +144,20 @@ struct CampaignSections {
   TruthValues truth_base;  // [truth]
   std::vector<TruthSweep> truth_sweeps;
 };
+
+// A [designs] entry's label: a design label (CheckDesignLabel: not an algorithm's name, in any
+// case) that is one word, as the identity's lines hold it. A label given twice is refused by the
+// INI reader.
+void ReadDesignsEntry(const std::string& path, const std::string& label, const std::string& value,
+                        Campaign* c) {
+  const std::string what = "campaign '" + path + "' [designs] label '" + label + "'";
+  if (label.find_first_of(" \t") != std::string::npos) {
+    throw InputError(what + " holds a blank: a label in a campaign is one word");
+  }
+  CheckDesignLabel(label, "campaign '" + path + "' [designs] label");
+  if (value.empty()) throw InputError(what + " has no path pattern");
+  c->external_designs.push_back({.label = label, .pattern = value, .imports = {}, .paths = {}});
+}
 
 void ReadAlgorithms(const std::string& what, const std::string& value, Campaign* c) {
   c->algorithms.clear();
@@ -230,8 +267,11 @@ void ReadEntry(const std::string& path, const IniEntry& e, Campaign* c,
     sections->truth_sweeps.push_back(ReadTruthSweep(path, e, key, sections->truth_sweeps));
   } else if (section == "sweep") {
     c->sweeps.push_back(ReadScenarioSweep(path, e, key));
+  } else if (section == "designs") {
+    ReadDesignsEntry(path, key, e.value, c);
   } else {
-    Bad(path, e.key, "is outside the sections [campaign], [scenario], [truth] and [sweep]");
+    Bad(path, e.key,
+        "is outside the sections [campaign], [scenario], [truth], [sweep] and [designs]");
   }
 }
 
@@ -267,7 +307,8 @@ void SetTruthModels(const std::string& path, const CampaignSections& sections, C
 // Counted with a cap, so a sweep product beyond int (or memory) is refused before anything sizes
 // a job list by it.
 void CheckJobCount(const std::string& path, const Campaign& c) {
-  std::int64_t jobs = c.replications * static_cast<std::int64_t>(c.algorithms.size()) *
+  const size_t designs = c.DesignSources().size();
+  std::int64_t jobs = c.replications * static_cast<std::int64_t>(designs) *
                       static_cast<std::int64_t>(c.NumTruthModels());
   std::string product =
       c.HasTruth() ? std::to_string(c.NumTruthModels()) + " truth models x " : std::string();
@@ -278,8 +319,8 @@ void CheckJobCount(const std::string& path, const Campaign& c) {
   }
   if (jobs > kMaxJobs) {
     throw InputError("campaign '" + path + "': " + product + std::to_string(c.replications) +
-                     " replications x " + std::to_string(c.algorithms.size()) +
-                     " algorithms is more than " + std::to_string(kMaxJobs) +
+                     " replications x " + std::to_string(designs) +
+                     (c.external_designs.empty() ? " algorithms" : " designs") + " is more than " + std::to_string(kMaxJobs) +
                      " jobs, the most a campaign may have; split it into several campaigns");
   }
 }
@@ -299,8 +340,9 @@ void SetBaseScenario(const std::string& path, const CampaignSections& sections, 
 
 // Validates every point, and every truth model against it, before any work.
 void CheckEveryPoint(const std::string& path, const Campaign& c) {
+  const DesignSource first = c.DesignSources().front();
   for (const Job& job : MakeJobs(c)) {
-    if (job.replication != 0 || job.algorithm != c.algorithms.front()) continue;
+    if (job.replication != 0 || job.design != first) continue;
     try {
       const Scenario s = MakeScenario(job.values);
       try {
@@ -310,12 +352,72 @@ void CheckEveryPoint(const std::string& path, const Campaign& c) {
                          TruthText(job.truth) + "): " + e.what());
       }
     } catch (const InputError& e) {
-      std::string where;
-      for (size_t k = 0; k < c.sweeps.size(); ++k) {
-        where += (k ? ", " : "") + c.sweeps[k].key + " = " + text::ShortNumber(job.sweep[k]);
-      }
       throw InputError("campaign '" + path + "' point " + std::to_string(job.scenario_point) +
-                       " (" + where + "): " + e.what());
+                       " (" + PointText(c, job.sweep) + "): " + e.what());
+    }
+  }
+}
+
+// The path of external design `d` at a point of sweep values `sweep`: its pattern with each
+// {KEY} replaced by the scenario sweep key's value (text::ShortNumber: t_s = 40 is "40").
+// Throws InputError for a brace without its pair or a KEY that is not a scenario sweep key.
+std::string ExpandPattern(const std::string& path, const Campaign& c, const ExternalDesignEntry& d,
+                          const std::vector<double>& sweep) {
+  std::string out;
+  const std::string& p = d.pattern;
+  for (size_t i = 0; i < p.size(); ++i) {
+    if (p[i] == '}') Bad(path, "designs." + d.label, "has a '}' without its '{' in '" + p + "'");
+    if (p[i] != '{') {
+      out += p[i];
+      continue;
+    }
+    const size_t close = p.find('}', i);
+    if (close == std::string::npos) {
+      Bad(path, "designs." + d.label, "has a '{' without its '}' in '" + p + "'");
+    }
+    const std::string key = p.substr(i + 1, close - i - 1);
+    const auto it = std::find_if(c.sweeps.begin(), c.sweeps.end(),
+                                 [&](const Sweep& sweep_key) { return sweep_key.key == key; });
+    if (it == c.sweeps.end()) {
+      std::string keys;
+      for (const Sweep& sweep_key : c.sweeps) keys += (keys.empty() ? "" : ", ") + sweep_key.key;
+      Bad(path, "designs." + d.label,
+          "names {" + key + "} in '" + p + "', which is not a scenario sweep key (" +
+              (keys.empty() ? std::string("[sweep] has none") : "sweep keys: " + keys) + ")");
+    }
+    const size_t k = static_cast<size_t>(it - c.sweeps.begin());
+    out += text::ShortNumber(sweep[k]);
+    i = close;
+  }
+  return out;
+}
+
+// Imports every external design for every scenario point, before any work: a pattern naming an
+// unknown key, a missing or unreadable file, a design of another slot count or endpoints, or an
+// infeasible one is an error naming the label and the point.
+void ImportExternalDesigns(const std::string& path, Campaign* c) {
+  const int points = c->NumScenarioPoints();
+  std::vector<double> sweep(c->sweeps.size());
+  for (const ExternalDesignEntry& d : c->external_designs) ExpandPattern(path, *c, d, sweep);
+  const std::filesystem::path dir = std::filesystem::path(path).parent_path();
+  for (ExternalDesignEntry& d : c->external_designs) {
+    for (int point = 0; point < points; ++point) {
+      const Scenario s = MakeScenario(PointScenario(*c, point, &sweep));
+      const std::string relative = ExpandPattern(path, *c, d, sweep);
+      std::filesystem::path file(relative);
+      if (file.is_relative()) file = dir / file;
+      const std::string where = "campaign '" + path + "' [designs] " + d.label + ", point " +
+                                std::to_string(point) +
+                                (c->sweeps.empty() ? "" : " (" + PointText(*c, sweep) + ")") + ": ";
+      try {
+        d.imports.push_back(ImportDesign(file.lexically_normal().string(), s, d.label, false));
+      } catch (const InputError& e) {
+        throw InputError(where + e.what());
+      } catch (const FileError& e) {
+        throw FileError(where + e.what());
+      }
+      d.imports.back().source_file = relative;
+      d.paths.push_back(file.lexically_normal().string());
     }
   }
 }
@@ -345,11 +447,25 @@ Campaign ReadCampaignFile(const std::string& path) {
   CheckJobCount(path, c);
   SetBaseScenario(path, sections, &c);
   CheckEveryPoint(path, c);
+  ImportExternalDesigns(path, &c);
   return c;
 }
 
 bool Campaign::Runs(Algorithm a) const {
   return std::find(algorithms.begin(), algorithms.end(), a) != algorithms.end();
+}
+
+std::vector<DesignSource> Campaign::DesignSources() const {
+  std::vector<DesignSource> out(algorithms.begin(), algorithms.end());
+  for (size_t i = 0; i < external_designs.size(); ++i) {
+    out.push_back(ExternalDesignId{static_cast<int>(i)});
+  }
+  return out;
+}
+
+std::string Campaign::DesignName(const DesignSource& d) const {
+  if (const Algorithm* a = std::get_if<Algorithm>(&d)) return AlgorithmName(*a);
+  return external_designs.at(static_cast<size_t>(std::get<ExternalDesignId>(d).index)).label;
 }
 
 int Campaign::NumScenarioPoints() const {
@@ -363,16 +479,10 @@ std::vector<Job> MakeJobs(const Campaign& c) {
   const int points = c.NumScenarioPoints();
   const int models = c.NumTruthModels();
   jobs.reserve(static_cast<size_t>(c.NumJobs()));
+  const std::vector<DesignSource> designs = c.DesignSources();
   for (int point = 0; point < points; ++point) {
-    ScenarioValues values = c.base;
     std::vector<double> sweep(c.sweeps.size() + c.truth_keys.size());
-    int rest = point;
-    for (int k = static_cast<int>(c.sweeps.size()) - 1; k >= 0; --k) {
-      const int size = static_cast<int>(c.sweeps[k].values.size());
-      sweep[k] = c.sweeps[k].values[rest % size];
-      values[c.sweeps[k].key] = sweep[k];
-      rest /= size;
-    }
+    const ScenarioValues values = PointScenario(c, point, &sweep);
     for (int t = 0; t < models; ++t) {
       const TruthValues truth = c.HasTruth() ? c.truth_models[t] : TruthValues{};
       for (size_t k = 0; k < c.truth_keys.size(); ++k) {
@@ -380,8 +490,8 @@ std::vector<Job> MakeJobs(const Campaign& c) {
         sweep[c.sweeps.size() + k] = it == truth.end() ? std::nan("") : it->second;
       }
       for (int r = 0; r < c.replications; ++r) {
-        for (Algorithm a : c.algorithms) {
-          jobs.push_back(Job{static_cast<int>(jobs.size()), point * models + t, r, a, values, sweep,
+        for (const DesignSource& d : designs) {
+          jobs.push_back(Job{static_cast<int>(jobs.size()), point * models + t, r, d, values, sweep,
                              ReplicationSeed(c.seed, r), point, t, truth});
         }
       }
@@ -418,6 +528,14 @@ std::string Campaign::CanonicalText() const {
   }
   out << "algorithms";
   for (Algorithm a : algorithms) out << " " << AlgorithmName(a);
+  // Only a campaign with [designs] has these lines: each label, and the SHA-256 of its file at
+  // each scenario point (not the path: the bytes evaluated are the identity).
+  for (const ExternalDesignEntry& d : external_designs) {
+    out << "\nexternal_design " << d.label;
+    for (size_t p = 0; p < d.imports.size(); ++p) {
+      out << "\nexternal_file " << d.label << " " << p << " " << d.imports[p].source_sha256;
+    }
+  }
   out << "\nreplications " << replications << "\nseed " << seed << "\nsamples_per_slot "
       << evaluation.samples_per_slot << "\nrel_stderr " << Number(evaluation.rel_stderr)
       << "\nmax_samples_per_slot " << evaluation.max_samples_per_slot << "\nflights "

@@ -1,10 +1,13 @@
 #ifndef UAVSEC_CAMPAIGN_CAMPAIGN_H_
 #define UAVSEC_CAMPAIGN_CAMPAIGN_H_
 
+#include <compare>
 #include <cstdint>
 #include <string>
+#include <variant>
 #include <vector>
 
+#include "uavsec/io/design_import.h"
 #include "uavsec/model/scenario.h"
 #include "uavsec/model/truth.h"
 #include "uavsec/options.h"
@@ -20,6 +23,28 @@ struct Sweep {
   std::vector<double> values;
 };
 
+// A design made outside uavsec, named in the campaign file's [designs] section: `label = pattern`,
+// the pattern a path (relative to the campaign file) with {KEY} for a scenario sweep key's value
+// at the point. The file of every scenario point is imported (ImportDesign, feasible only) when the
+// campaign file is read, before any work; its SHA-256 enters the campaign's identity.
+struct ExternalDesignEntry {
+  std::string label;    // its `algorithm` in every file and comparison
+  std::string pattern;  // as written
+  // One per scenario point: the import (source_file the pattern's path as written, relative to the
+  // campaign file, so job files do not depend on the working directory) and the path it was read
+  // from.
+  std::vector<DesignImport> imports;
+  std::vector<std::string> paths;
+};
+
+// What a job evaluates: the design of one of uavsec's algorithms, planned at the job's scenario
+// point, or the campaign's external design `index` (Campaign::external_designs), imported for it.
+struct ExternalDesignId {
+  int index = 0;
+  auto operator<=>(const ExternalDesignId&) const = default;
+};
+using DesignSource = std::variant<Algorithm, ExternalDesignId>;
+
 // A campaign file, resolved: the base scenario (file + overrides), the sweeps, the algorithms,
 // the Monte Carlo settings and the replications. See data/campaigns/ and docs/campaigns.md.
 struct Campaign {
@@ -28,6 +53,8 @@ struct Campaign {
   ScenarioValues base;      // base scenario file values with [scenario] overrides applied
   std::vector<Sweep> sweeps;
   std::vector<Algorithm> algorithms;
+  // [designs], in file order: after the algorithms in the job list, compared like benchmarks.
+  std::vector<ExternalDesignEntry> external_designs;
   int replications = 1;
   std::uint64_t seed = 1;
   EvaluationOptions evaluation;  // seed and stream are set per job
@@ -60,10 +87,17 @@ struct Campaign {
     return truth_models.empty() ? 1 : static_cast<int>(truth_models.size());
   }
   int NumPoints() const { return NumScenarioPoints() * NumTruthModels(); }
-  int NumJobs() const { return NumPoints() * replications * static_cast<int>(algorithms.size()); }
+  int NumJobs() const {
+    return NumPoints() * replications * static_cast<int>(DesignSources().size());
+  }
   bool HasTruth() const { return !truth_models.empty(); }
   // Whether `a` is one of the campaign's algorithms (has jobs of its own).
   bool Runs(Algorithm a) const;
+  // The designs of each point and replication, in job-list order: the algorithms, then the
+  // external designs.
+  std::vector<DesignSource> DesignSources() const;
+  // The design's name in files and comparisons: the algorithm's, or the external design's label.
+  std::string DesignName(const DesignSource& d) const;
 };
 
 // The numeric keys of a campaign file's [campaign] section that belong to the campaign itself;
@@ -95,13 +129,14 @@ std::string HashText(const std::string& text);
 // key's base value is used by no job.
 Campaign ReadCampaignFile(const std::string& path);
 
-// One job: one scenario point x truth model x replication x algorithm; plan (once per scenario
-// point and algorithm), then evaluate under the truth model.
+// One job: one scenario point x truth model x replication x design; plan (once per scenario
+// point and algorithm) or import (when the campaign file is read), then evaluate under the truth
+// model.
 struct Job {
   int id;           // position in the job list
   int point;        // scenario_point x truth models + truth_model: what compare pairs within
   int replication;  // 0-based
-  Algorithm algorithm;
+  DesignSource design;
   ScenarioValues values;      // the point's scenario
   std::vector<double> sweep;  // the point's value of each sweep key, then of each truth key
   std::uint64_t seed;         // Monte Carlo seed of the replication
@@ -115,7 +150,7 @@ struct Job {
 
 // The job list in its documented order: scenario points in lexicographic order of the scenario
 // sweep values (first sweep key slowest, last fastest), then truth models, then replications,
-// then algorithms in file order.
+// then algorithms in file order, then external designs in file order.
 std::vector<Job> MakeJobs(const Campaign& c);
 
 // The Monte Carlo seed of replication r, derived from the campaign seed (SplitMix64).

@@ -115,8 +115,14 @@ std::vector<std::string> ReferenceAlgorithms() {
 }
 
 bool IsComparedPair(const std::string& reference, const std::string& benchmark) {
-  for (const AlgorithmInfo& a : Algorithms()) {
+  const auto& registry = Algorithms();
+  // A name the registry does not hold is an imported design's label (the job checks allow no
+  // other).
+  const bool imported = std::none_of(registry.begin(), registry.end(),
+                                     [&](const AlgorithmInfo& a) { return a.name == benchmark; });
+  for (const AlgorithmInfo& a : registry) {
     if (a.name != reference) continue;
+    if (imported) return a.compared_with_imported;
     return std::any_of(a.compared_with.begin(), a.compared_with.end(),
                        [&](Algorithm b) { return AlgorithmName(b) == benchmark; });
   }

@@ -47,7 +47,8 @@ Comparison SelectRows(const Comparison& c, const std::vector<std::string>& where
 
 // The registry's reference algorithms (P&T, P&T-exact), and whether `reference` is compared
 // against `benchmark` (AlgorithmInfo::compared_with: P&T against the benchmarks, P&T-exact
-// against P&T only).
+// against P&T only; compared_with_imported: P&T against a campaign's imported designs, the names
+// the registry does not hold).
 std::vector<std::string> ReferenceAlgorithms();
 bool IsComparedPair(const std::string& reference, const std::string& benchmark);
 

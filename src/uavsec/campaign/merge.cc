@@ -245,6 +245,27 @@ void CheckJobListPlace(const h5::Object& job, const std::string& where,
   }
 }
 
+// An external design's job was evaluated from the file of the campaign's identity (its
+// external_file line): a job of an edited file is never mixed with the others.
+void CheckExternalSource(const h5::Object& job, const std::string& where,
+                         const CampaignIdentity& identity, int id) {
+  const std::string label = h5::ReadStringAttribute(job, "algorithm");
+  const int scenario_point =
+      id / static_cast<int>(identity.algorithms.size() * identity.replications) /
+      identity.truth_models;
+  const auto it = identity.external_sha256.find({label, scenario_point});
+  if (it == identity.external_sha256.end() || h5::ReadStringAttribute(job, "status") != "ok") {
+    return;
+  }
+  const std::string found = h5::HasAttribute(job, "source_sha256")
+                                ? h5::ReadStringAttribute(job, "source_sha256")
+                                : std::string("none");
+  if (found != it->second) {
+    throw FileError(where + " was evaluated from another file of external design " + label +
+                    " (source_sha256 " + found + ") than its campaign's (" + it->second + ")");
+  }
+}
+
 }  // namespace
 
 void CheckCampaignJob(const h5::Object& job, const std::string& where,
@@ -260,6 +281,7 @@ void CheckCampaignJob(const h5::Object& job, const std::string& where,
                     std::to_string(identity.n_jobs) + ")");
   }
   CheckJobListPlace(job, where, identity, static_cast<int>(id));
+  CheckExternalSource(job, where, identity, static_cast<int>(id));
   CheckJobContents(job, where);
   if (h5::Exists(job, "evaluation")) {
     CheckEvaluatedAsCampaign(job, h5::OpenGroup(job, "evaluation"), where, identity);
@@ -276,8 +298,17 @@ CampaignIdentity ReadShardsIdentity(const std::vector<std::string>& dirs) {
     if (identity.hash.empty()) {
       identity = std::move(other);
     } else if (other.hash != identity.hash) {
+      std::string why;
+      for (const auto& [key, sha256] : identity.external_sha256) {
+        const auto it = other.external_sha256.find(key);
+        if (why.empty() && it != other.external_sha256.end() && it->second != sha256) {
+          why = ": external design " + key.first + "'s file of scenario point " +
+                std::to_string(key.second) + " changed between the runs (SHA-256 " + sha256 +
+                " in '" + dirs.front() + "', " + it->second + " in '" + dir + "')";
+        }
+      }
       throw InputError("'" + dir + "' holds a different campaign (hash " + other.hash + ") than '" +
-                       dirs.front() + "' (hash " + identity.hash + ")");
+                       dirs.front() + "' (hash " + identity.hash + ")" + why);
     }
   }
   return identity;

@@ -69,6 +69,19 @@ void PrepareDirectory(const Campaign& c, const std::string& dir) {
   if (!exists && durable::WriteTextFileIfAbsent(identity.string(), IdentityText(c))) return;
   const CampaignIdentity existing = ReadCampaignIdentity(dir);
   if (existing.hash != c.Hash()) {
+    // An external design's file edited since the directory was started: name it.
+    for (const ExternalDesignEntry& d : c.external_designs) {
+      for (size_t p = 0; p < d.imports.size(); ++p) {
+        const auto it = existing.external_sha256.find({d.label, static_cast<int>(p)});
+        if (it == existing.external_sha256.end() || it->second == d.imports[p].source_sha256) {
+          continue;
+        }
+        throw InputError("external design " + d.label + "'s file '" + d.paths[p] +
+                         "' (scenario point " + std::to_string(p) + ") has changed since '" + dir +
+                         "' was started (SHA-256 " + d.imports[p].source_sha256 + ", was " +
+                         it->second + "): restore it, or use another --out directory");
+      }
+    }
     throw InputError("'" + dir + "' holds results of a different campaign (hash " + existing.hash +
                      ", this campaign " + c.Hash() + "): use another --out directory");
   }
@@ -270,17 +283,19 @@ void RethrowIfEnvironmentError(const std::exception& e) {
 
 std::string Describe(const Campaign& c, const Job& job) {
   std::ostringstream out;
-  out << "job " << job.id << " " << AlgorithmName(job.algorithm);
+  out << "job " << job.id << " " << c.DesignName(job.design);
   for (size_t k = 0; k < c.sweeps.size(); ++k) out << " " << c.sweeps[k].key << "=" << job.sweep[k];
   if (c.HasTruth()) out << " truth model " << job.truth_model;
   if (c.replications > 1) out << " rep " << job.replication;
   return out.str();
 }
 
-// The plan of one algorithm at one point, or why there is none.
+// The design of one job at one point (an algorithm's plan, or an external design's import), or
+// why there is none.
 struct PointPlan {
   std::optional<PlanResult> plan;
-  std::string error;  // "error: ..." when planning threw
+  const DesignImport* import = nullptr;  // an external design's: its provenance
+  std::string error;                     // "error: ..." when planning threw
 };
 
 // Plans the algorithms that the point's pending jobs need, each once and in PlanningOrder, every
@@ -288,9 +303,9 @@ struct PointPlan {
 // P&T): the designs of planning each job alone. A prerequisite whose jobs a killed run already
 // published is planned again rather than read back, so that a job file edited since can never
 // become another design's start.
-std::map<Algorithm, PointPlan> PlanPoint(const Campaign& c, const Scenario& s,
-                                         const std::vector<const Job*>& pending,
-                                         const PlannerOptions& options) {
+std::map<DesignSource, PointPlan> PlanPoint(const Campaign& c, const Scenario& s,
+                                            const std::vector<Algorithm>& pending,
+                                            const PlannerOptions& options) {
   std::vector<Algorithm> needed;
   auto add = [&](auto&& self, Algorithm a) -> void {
     if (std::find(needed.begin(), needed.end(), a) != needed.end()) return;
@@ -299,8 +314,8 @@ std::map<Algorithm, PointPlan> PlanPoint(const Campaign& c, const Scenario& s,
       if (c.Runs(p)) self(self, p);
     }
   };
-  for (const Job* job : pending) add(add, job->algorithm);
-  std::map<Algorithm, PointPlan> out;
+  for (Algorithm a : pending) add(add, a);
+  std::map<DesignSource, PointPlan> out;
   PlannedDesigns planned;
   for (Algorithm a : PlanningOrder(needed)) {
     PointPlan& p = out[a];
@@ -315,6 +330,27 @@ std::map<Algorithm, PointPlan> PlanPoint(const Campaign& c, const Scenario& s,
   return out;
 }
 
+// The designs of the point's pending jobs: the one place a job's design comes from. An
+// algorithm's is planned (PlanPoint); an external design's is its import for the scenario point,
+// made when the campaign file was read.
+std::map<DesignSource, PointPlan> PointDesigns(const Campaign& c, const Scenario& s,
+                                               const std::vector<const Job*>& pending,
+                                               const PlannerOptions& options) {
+  std::vector<Algorithm> algorithms;
+  for (const Job* job : pending) {
+    if (const Algorithm* a = std::get_if<Algorithm>(&job->design)) algorithms.push_back(*a);
+  }
+  std::map<DesignSource, PointPlan> out = PlanPoint(c, s, algorithms, options);
+  for (const Job* job : pending) {
+    if (const auto* e = std::get_if<ExternalDesignId>(&job->design)) {
+      const DesignImport& import = c.external_designs.at(static_cast<size_t>(e->index))
+                                       .imports.at(static_cast<size_t>(job->scenario_point));
+      out[job->design] = {.plan = ImportedPlan(s, import), .import = &import, .error = {}};
+    }
+  }
+  return out;
+}
+
 // Evaluates one job's plan and publishes its file. Returns the failure reason ("" if ok).
 std::string PublishJob(const Campaign& c, const Job& job, const std::string& path,
                        const std::string& started, const Scenario& s, const PointPlan& point_plan) {
@@ -322,12 +358,13 @@ std::string PublishJob(const Campaign& c, const Job& job, const std::string& pat
   h5::AtomicFile file(path);
   const h5::Object& root = file.root();
   WriteProvenance(root, kJobFormat, kDesignFormatVersion);
+  const std::string name = c.DesignName(job.design);
   if (!point_plan.plan) {
-    h5::WriteAttribute(root, "algorithm", AlgorithmName(job.algorithm));
+    h5::WriteAttribute(root, "algorithm", name);
   } else {
     try {
       const PlanResult& plan = *point_plan.plan;
-      if (!plan.summary.converged) {
+      if (!plan.summary.converged && !point_plan.import) {
         reason = "planner did not converge (" + TerminationName(plan.summary.termination) +
                  "): " + plan.summary.termination_message;
       }
@@ -338,7 +375,8 @@ std::string PublishJob(const Campaign& c, const Job& job, const std::string& pat
       eo.stream = static_cast<std::uint32_t>(job.scenario_point);
       eo.threads = 1;
       const Evaluation ev = Evaluate(s, plan.design, eo, MakeTruth(job.truth, s));
-      WriteDesignContents(root, s, AlgorithmName(job.algorithm), plan);
+      WriteDesignContents(root, s, name, plan);
+      if (point_plan.import) WriteImportProvenance(root, *point_plan.import);
       WriteEvaluationGroup(root, ev, eo, CheckFeasibility(s, plan.design));
       // Under a truth model a failing bound is a finding (evaluation/finding_slots_u, _e), not a
       // bug: the job is ok.
@@ -348,7 +386,7 @@ std::string PublishJob(const Campaign& c, const Job& job, const std::string& pat
     } catch (const std::exception& e) {
       RethrowIfEnvironmentError(e);
       reason = std::string("error: ") + e.what();
-      h5::WriteAttribute(root, "algorithm", AlgorithmName(job.algorithm));
+      h5::WriteAttribute(root, "algorithm", name);
     }
   }
   h5::WriteAttribute(root, "job_id", static_cast<std::int64_t>(job.id));
@@ -392,8 +430,10 @@ double EstimateJobSeconds(const Campaign& c, const Job& job) {
     }
     return ms;
   };
-  const double ms_per_slot =
-      job.replication == 0 && job.truth_model == 0 ? planning_ms(planning_ms, job.algorithm) : 0.0;
+  const Algorithm* algorithm = std::get_if<Algorithm>(&job.design);
+  const double ms_per_slot = algorithm && job.replication == 0 && job.truth_model == 0
+                                 ? planning_ms(planning_ms, *algorithm)
+                                 : 0.0;
   double samples =
       c.evaluation.rel_stderr > 0 ? 1e6 : static_cast<double>(c.evaluation.samples_per_slot);
   if (!job.truth.empty()) {
@@ -485,19 +525,19 @@ struct ShardRun {
 
 // The plans of the point's pending jobs, planned on `threads` threads in scenario `*s`; a point
 // that cannot be planned gives each job the error instead.
-std::map<Algorithm, PointPlan> PlanWork(const Campaign& c, const PointWork& w, int threads,
-                                        Scenario* s) {
-  std::map<Algorithm, PointPlan> plans;
+std::map<DesignSource, PointPlan> PlanWork(const Campaign& c, const PointWork& w, int threads,
+                                           Scenario* s) {
+  std::map<DesignSource, PointPlan> plans;
   try {
     *s = MakeScenario(w.pending.front()->values);
     PlannerOptions planner;
     planner.max_iterations = c.max_iterations;
     planner.threads = threads;
-    plans = PlanPoint(c, *s, w.pending, planner);
+    plans = PointDesigns(c, *s, w.pending, planner);
   } catch (const std::exception& e) {
     RethrowIfEnvironmentError(e);
     for (const Job* job : w.pending)
-      plans[job->algorithm].error = std::string("error: ") + e.what();
+      plans[job->design].error = std::string("error: ") + e.what();
   }
   return plans;
 }
@@ -523,13 +563,13 @@ void RecordJob(const Job& job, const std::string& reason, ShardRun* run) {
 void RunPoint(const PointWork& w, ShardRun* run) {
   const std::string started = UtcTimestamp();
   Scenario s;
-  const std::map<Algorithm, PointPlan> plans = PlanWork(run->c, w, run->inner_threads, &s);
+  const std::map<DesignSource, PointPlan> plans = PlanWork(run->c, w, run->inner_threads, &s);
   ParallelFor(w.pending.size(), run->inner_threads, [&](size_t k) {
     const Job& job = *w.pending[k];
     std::string reason;
     try {
       reason = PublishJob(run->c, job, (run->jobs_dir / JobFileName(job.id)).string(), started, s,
-                          plans.at(job.algorithm));
+                          plans.at(job.design));
     } catch (const std::exception& e) {
       RethrowIfEnvironmentError(e);
       throw FileError(Describe(run->c, job) + ": " + e.what());
@@ -670,8 +710,12 @@ CampaignIdentity ParseCampaignIdentity(const std::string& text, const std::strin
       ++truth_models;
     } else if (head == "algorithms") {
       have_algorithms = true;
-      identity.algorithms = rest;
-      jobs *= static_cast<std::int64_t>(rest.size());
+      identity.algorithms.insert(identity.algorithms.begin(), rest.begin(), rest.end());
+    } else if (head == "external_design" && rest.size() == 1) {
+      identity.algorithms.push_back(rest.front());  // after the algorithms (MakeJobs)
+      identity.external_labels.push_back(rest.front());
+    } else if (head == "external_file" && rest.size() == 3) {
+      identity.external_sha256[{rest[0], std::atoi(rest[1].c_str())}] = rest[2];
     } else if (head == "seed" && rest.size() == 1) {
       identity.seed = std::strtoull(rest.front().c_str(), nullptr, 10);
     } else if (head == "samples_per_slot" && rest.size() == 1) {
@@ -692,6 +736,8 @@ CampaignIdentity ParseCampaignIdentity(const std::string& text, const std::strin
     }
     jobs = std::min<std::int64_t>(jobs, kMaxJobs + 1ll);
   }
+  jobs = std::min<std::int64_t>(jobs * static_cast<std::int64_t>(identity.algorithms.size()),
+                                kMaxJobs + 1ll);
   jobs = std::min<std::int64_t>(jobs * std::max<std::int64_t>(1, truth_models), kMaxJobs + 1ll);
   identity.sweep_keys.insert(identity.sweep_keys.end(), truth_keys.begin(), truth_keys.end());
   identity.truth_models = static_cast<int>(std::clamp<std::int64_t>(truth_models, 1, kMaxJobs));

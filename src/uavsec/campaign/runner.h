@@ -2,9 +2,11 @@
 #define UAVSEC_CAMPAIGN_RUNNER_H_
 
 #include <functional>
+#include <map>
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "uavsec/campaign/campaign.h"
@@ -85,7 +87,13 @@ struct CampaignIdentity {
   // The values of each scenario sweep (the first sweep_values.size() of sweep_keys; the truth
   // keys follow them), in file order: the job list's scenario points are their product.
   std::vector<std::vector<double>> sweep_values;
-  std::vector<std::string> algorithms;  // in file order (the fastest index of the job list)
+  // The designs of each point and replication, in job-list order (the fastest index): the
+  // algorithms in file order, then the external designs' labels.
+  std::vector<std::string> algorithms;
+  // The external designs ([designs]) by label, and the SHA-256 of each one's file at each
+  // scenario point (label, scenario point).
+  std::vector<std::string> external_labels;
+  std::map<std::pair<std::string, int>, std::string> external_sha256;
   int replications = 0;
   std::optional<std::uint64_t> seed;  // the campaign seed (ReplicationSeed), if stated
   std::int64_t samples_per_slot = 0;  // of every job's evaluation (0 if not stated)

@@ -84,9 +84,6 @@ void WriteDesignFile(const std::string& path, const Scenario& s, const std::stri
   file.Commit();
 }
 
-namespace {
-
-// The plan record of a design uavsec did not plan: no iterations, its bound EE the only history.
 PlanResult ImportedPlan(const Scenario& s, const DesignImport& d) {
   PlanResult plan;
   plan.design = d.design;
@@ -99,8 +96,6 @@ PlanResult ImportedPlan(const Scenario& s, const DesignImport& d) {
   summary.ee_history_bits_per_j = {ComputeMetrics(s, d.design).ee_bound_bits_per_j};
   return plan;
 }
-
-}  // namespace
 
 void WriteImportProvenance(const h5::Object& root, const DesignImport& d) {
   format::WriteFields(root, format::kImportFields, d);

@@ -391,12 +391,12 @@ ExternalDesign ReadExternalDesign(const std::string& path, int n_slots,
   return out;
 }
 
-void CheckDesignLabel(const std::string& label) {
+void CheckDesignLabel(const std::string& label, const std::string& shown_as) {
   const std::string rule =
       "1 to 64 bytes of printable text, not an algorithm's name (" + AlgorithmNameList() + ")";
   if (label.empty() || label.size() > 64 || text::Printable(label) != label ||
       label.find_first_of(" \t") == 0 || label.find_last_of(" \t") == label.size() - 1) {
-    throw InputError("--name '" + label + "' cannot name a design: " + rule);
+    throw InputError(shown_as + " '" + label + "' cannot name a design: " + rule);
   }
   const auto lower = [](std::string t) {
     for (char& c : t) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
@@ -404,7 +404,7 @@ void CheckDesignLabel(const std::string& label) {
   };
   for (const AlgorithmInfo& a : Algorithms()) {
     if (lower(a.name) == lower(label)) {
-      throw InputError("--name '" + label + "' is uavsec's algorithm " + a.name +
+      throw InputError(shown_as + " '" + label + "' is uavsec's algorithm " + a.name +
                        ": an imported design needs a name of its own (" + rule + ")");
     }
   }

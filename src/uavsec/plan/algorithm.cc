@@ -24,6 +24,7 @@ const std::vector<AlgorithmInfo>& Algorithms() {
        .starts_from = {A::kNoJamming, A::kNoPowerControl, A::kPowerBestEffort},
        .role = ComparisonRole::kReference,
        .compared_with = {A::kNoJamming, A::kNoPowerControl, A::kPowerBestEffort},
+       .compared_with_imported = true,
        .in_default_campaign = true,
        .planning_ms_per_slot = 1.8},
       {.id = A::kNoJamming,
