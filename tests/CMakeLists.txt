@@ -84,6 +84,7 @@ uavsec_test(cli_test
   cli/campaign_status_cli_test.cc
   cli/campaign_truth_cli_test.cc
   cli/campaign_base_cli_test.cc
+  cli/campaign_designs_cli_test.cc
   cli/integrity_cli_test.cc
   cli/environment_cli_test.cc
   cli/input_cli_test.cc
@@ -92,7 +93,7 @@ uavsec_test(cli_test
   cli/progress_cli_test.cc
   cli/help_cli_test.cc
   cli/odd_text_cli_test.cc
-  FILE_FIXTURE_SUITES CampaignCli CampaignTruthCli
+  FILE_FIXTURE_SUITES CampaignCli CampaignTruthCli CampaignDesignsCli
   SHARED_FIXTURE_SUITES InfoFiles ProgressCli)
 target_link_libraries(cli_test PRIVATE nlohmann_json::nlohmann_json)
 
