@@ -4,10 +4,14 @@ figures of merit, and round trips through the Python writer.
 The bound EE (7)-(9), the exact ergodic EE (closed forms through E1) and the propulsion energy (8)
 are computed here from the paper's equations and its Section IV values with numpy and scipy, not
 by uavsec's code; the design is the fly-circle-fly heuristic of analysis/examples, not a plan.
+The worked example's campaign (analysis/examples/external.ini: P&T, NJ/T and the heuristic as an
+external design) runs end to end, with the design written by the Python writer and by GNU Octave.
 """
 import hashlib
+import json
 import math
 import os
+import shutil
 import subprocess
 import sys
 
@@ -130,3 +134,84 @@ def test_an_infeasible_design_is_refused_naming_the_constraint_and_slot(tmp_path
     assert not os.path.exists(tmp_path / "hot.h5")
     with h5py.File(import_design(tmp_path, source, "Hot", ["--allow-infeasible"]), "r") as f:
         assert "source power (3) peak in slot 7" in text(f.attrs["import_violations"])
+
+
+EXAMPLE = os.path.join(ANALYSIS, "examples", "external.ini")
+EXAMPLE_DESIGN = os.path.join(ANALYSIS, "examples", "designs", "circle_T100.csv")
+
+
+def run_example(tmp_path, ini):
+    """Runs, merges and compares the campaign `ini`: compare's table, its JSON, the Circle job."""
+    out = str(tmp_path / "external")
+    for args in (["campaign", "run", ini, "--out", out, "--quiet"],
+                 ["campaign", "merge", out, "--out", out + ".h5", "--quiet"]):
+        r = subprocess.run([CLI, *args], capture_output=True, text=True)
+        assert r.returncode == 0, r.stderr
+    table = subprocess.run([CLI, "campaign", "compare", out + ".h5"], capture_output=True, text=True)
+    as_json = subprocess.run([CLI, "campaign", "compare", out + ".h5", "--json"],
+                             capture_output=True, text=True)
+    assert table.returncode == 0 and as_json.returncode == 0, table.stderr + as_json.stderr
+    # Jobs 0 P&T, 1 NJ/T, 2 the external design (algorithms first, then [designs]).
+    return table.stdout, json.loads(as_json.stdout), os.path.join(out, "jobs", "job-000002.h5")
+
+
+def check_example(table, comparison, job, q, p_s, p_u):
+    """The verdict lines, and the Circle job's figures of merit against the paper's equations."""
+    verdicts = [line.split() for line in table.splitlines() if line.split()[1:3] in
+                (["P&T", "NJ/T"], ["P&T", "Circle"])]
+    assert len(verdicts) == 2, table
+    for words in verdicts:
+        assert words[-3] in ("better", "worse", "equivalent", "inconclusive"), table
+    rows = [r for r in comparison["rows"] if r["benchmark"] == "Circle"]
+    assert len(rows) == 1 and rows[0]["reference"] == "P&T" and rows[0]["gain_rel_ci95"] > 0
+    bound, exact, energy = figures_of_merit(q, p_s, p_u)
+    with h5py.File(job, "r") as f:
+        assert text(f.attrs["algorithm"]) == "Circle" and text(f.attrs["status"]) == "ok"
+        np.testing.assert_array_equal(f["q_m"][()], q)
+        np.testing.assert_array_equal(f["p_s_w"][()], p_s)
+        np.testing.assert_array_equal(f["p_u_w"][()], p_u)
+        assert f.attrs["ee_bound_bits_per_j"] == pytest.approx(bound, rel=1e-12)
+        assert f.attrs["ee_exact_bits_per_j"] == pytest.approx(exact, rel=1e-10)
+        assert f.attrs["energy_j_total"] == pytest.approx(energy, rel=1e-12)
+        # The Monte Carlo estimate of the true ergodic EE is the exact EE, to its 95% CI.
+        e = f["evaluation"].attrs
+        assert abs(e["ee_ergodic_bits_per_j"] - exact) < 1.96 * e["ee_ergodic_stderr"]
+    assert rows[0]["ee_benchmark_bits_per_j"] == pytest.approx(exact, rel=1e-3)
+    return rows[0]
+
+
+def test_the_worked_example_compares_the_circle_with_p_and_t(tmp_path):
+    q, p_s, p_u = circle_design(t_s=100.0)
+    # The committed design is circle_design.py's, through the Python writer, byte for byte.
+    fresh = str(tmp_path / "circle_T100.csv")
+    write_design(fresh, q, p_s, p_u)
+    assert open(fresh, "rb").read() == open(EXAMPLE_DESIGN, "rb").read()
+    check_example(*run_example(tmp_path, EXAMPLE), q, p_s, p_u)
+
+
+def test_the_worked_example_with_a_design_octave_wrote(tmp_path):
+    if shutil.which("octave-cli") is None:
+        pytest.skip("GNU Octave is not installed (scripts/install-deps installs it): the worked "
+                    "example with a design written by analysis/matlab/uavsec_write_design.m is "
+                    "not run")
+    q, p_s, p_u = circle_design(t_s=100.0)
+    for name, values in (("q", q), ("p_s", p_s), ("p_u", p_u)):
+        np.savetxt(tmp_path / f"{name}.txt", np.atleast_2d(values), fmt="%.17g")
+    (tmp_path / "designs").mkdir()
+    script = (f"addpath('{os.path.join(ANALYSIS, 'matlab')}'); cd('{tmp_path}'); "
+              "q = dlmread('q.txt'); p_s = dlmread('p_s.txt'); p_u = dlmread('p_u.txt'); "
+              "uavsec_write_design('designs/circle_T100.mat', q, p_s, p_u);")
+    r = subprocess.run(["octave-cli", "--no-gui", "--norc", "--quiet", "--eval", script],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr + r.stdout
+    ini = open(EXAMPLE).read().replace("../../data/scenarios/paper.ini", SCENARIO)
+    ini = ini.replace("designs/circle_T{t_s}.csv", "designs/circle_T{t_s}.mat")
+    (tmp_path / "external.ini").write_text(ini)
+    table, comparison, job = run_example(tmp_path, str(tmp_path / "external.ini"))
+    with h5py.File(job, "r") as f:
+        assert text(f.attrs["source_format"]) == "MAT 5/7"
+    row = check_example(table, comparison, job, q, p_s, p_u)
+    # The same design from either writer: the same evaluation, bit for bit.
+    python_row = check_example(*run_example(tmp_path / "python", EXAMPLE), q, p_s, p_u)
+    assert row["ee_benchmark_bits_per_j"] == python_row["ee_benchmark_bits_per_j"]
+    assert row["diff_bits_per_j"] == python_row["diff_bits_per_j"]

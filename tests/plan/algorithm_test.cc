@@ -102,7 +102,7 @@ std::string Between(const std::string& text, const std::string& open, const std:
 }
 
 // The lists of algorithm names written outside the registry follow it: the design format's
-// `algorithm` attribute, the comparison's `reference` column, docs/cli.md's usage of `plan` and
+// `algorithm` attribute (then the imported designs' labels), the comparison's `reference` column, docs/cli.md's usage of `plan` and
 // docs/campaigns.md's default list.
 TEST(AlgorithmRegistry, EveryWrittenListOfNamesIsTheRegistrys) {
   std::string braced, quoted, defaults;
@@ -116,7 +116,10 @@ TEST(AlgorithmRegistry, EveryWrittenListOfNamesIsTheRegistrys) {
   }
   const format::FormatEntry* attribute = format::Find("uavsec-design", "algorithm", {});
   ASSERT_NE(attribute, nullptr);
-  EXPECT_EQ(attribute->description, quoted) << "src/uavsec/io/formats.cc";
+  // The names, then the imported designs' labels, which are no algorithm's.
+  EXPECT_EQ(attribute->description.substr(0, quoted.size() + 1), quoted + ";")
+      << "src/uavsec/io/formats.cc";
+  EXPECT_NE(attribute->description.find("imported design's label"), std::string::npos);
   std::string references;
   for (const AlgorithmInfo& a : all) {
     if (a.role == ComparisonRole::kReference) {

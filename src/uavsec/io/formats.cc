@@ -73,7 +73,9 @@ constexpr auto kDesignTable = std::to_array<Field<D>>({
           "model off at its default 0, e.g. `a_max_mps2`, may be absent: files older than it)")},
     {Attr("n_slots", "int64", "", "N = t_s / dt_s"),
      [](const D& r) { return Count(r.scenario.num_slots); }},
-    {Attr("algorithm", "string", "", "`P&T`, `NJ/T`, `NP/T`, `P/BET` or `P&T-exact`"),
+    {Attr("algorithm", "string", "",
+          "`P&T`, `NJ/T`, `NP/T`, `P/BET` or `P&T-exact`; or an imported design's label "
+          "(`design import --name`, a campaign's `[designs]`)"),
      [](const D& r) -> Value { return r.algorithm; }},
     {Attr("initial_trajectory", "string", "", "the start kept"),
      [](const D& r) -> Value { return r.plan.summary.start; }},
@@ -238,7 +240,10 @@ constexpr auto kImportTable = std::to_array<Field<I>>({
     {Attr("origin", "string", "", "`imported`: made outside uavsec (`uavsec design import`)",
           kOptional),
      [](const I&) -> Value { return std::string("imported"); }},
-    {Attr("source_file", "string", "", "an imported design's file, as given", kOptional),
+    {Attr("source_file", "string", "",
+          "an imported design's file, as given (a campaign job's: its `[designs]` path, "
+          "relative to the campaign file)",
+          kOptional),
      [](const I& d) -> Value { return d.source_file; }},
     {Attr("source_format", "string", "", "its kind: `CSV`, `MAT 5/7`, `MAT 7.3` or `HDF5`",
           kOptional),
@@ -671,7 +676,8 @@ constexpr auto kSummary = std::to_array<Column<Job>>({
      Of<&Job::id>},
     {Data("summary/point", "jobs", "int64", "", "scenario point"), Of<&Job::point>},
     {Data("summary/replication", "jobs", "int64", "", "replication"), Of<&Job::replication>},
-    {Data("summary/algorithm", "jobs", "string", "", "algorithm"), Of<&Job::algorithm>},
+    {Data("summary/algorithm", "jobs", "string", "", "algorithm, or an imported design's label"),
+     Of<&Job::algorithm>},
     {Data("summary/status", "jobs", "string", "", "`ok` or `failed`"), Of<&Job::status>},
     {Data("summary/{sweep key}", "jobs", "double", kSweepKeyUnit,
           "the sweep's value at the job's point (a truth key: NaN where the model leaves it "
