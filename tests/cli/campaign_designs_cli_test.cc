@@ -136,7 +136,8 @@ void ExpectSameEvaluation(const std::string& x, const std::string& y) {
 TEST_F(CampaignDesignsCli, PandTsOwnDesignImportedIsEvaluatedBitForBitWithAGainOfZero) {
   // Jobs 0 (P&T) and 2 (Own-PT) of point 0, 3 and 5 of point 1.
   for (const auto& [pt, own, t_s] : {std::tuple{0, 2, 12}, std::tuple{3, 5, 20}}) {
-    const h5::Object fp = h5::OpenFile(Job("B", pt), false), fo = h5::OpenFile(Job("B", own), false);
+    const h5::Object fp = h5::OpenFile(Job("B", pt), false),
+                     fo = h5::OpenFile(Job("B", own), false);
     EXPECT_EQ(h5::ReadStringAttribute(fo, "algorithm"), "Own-PT");
     EXPECT_EQ(h5::ReadStringAttribute(fo, "origin"), "imported");
     EXPECT_EQ(h5::ReadStringAttribute(fo, "status"), "ok");
@@ -145,8 +146,7 @@ TEST_F(CampaignDesignsCli, PandTsOwnDesignImportedIsEvaluatedBitForBitWithAGainO
     const auto sum = testing::RunCommand("sha256sum " + Path(csv));
     EXPECT_EQ(h5::ReadStringAttribute(fo, "source_sha256"), sum.out.substr(0, 64));
     for (const char* name : {"q_m", "p_s_w", "p_u_w"}) {
-      EXPECT_EQ(h5::ReadDoubleDataset(fp, name).data, h5::ReadDoubleDataset(fo, name).data)
-          << name;
+      EXPECT_EQ(h5::ReadDoubleDataset(fp, name).data, h5::ReadDoubleDataset(fo, name).data) << name;
     }
     ExpectSameEvaluation(Job("B", pt), Job("B", own));
   }
@@ -272,23 +272,24 @@ TEST_F(CampaignDesignsCli, KilledRunsResumeToTheUninterruptedRun) {
 
 TEST_F(CampaignDesignsCli, ShardsMergeToTheSingleRunAndStatusNamesTheExternalJobs) {
   const std::string s1 = Path("shard1"), s2 = Path("shard2");
-  ASSERT_EQ(RunCli("campaign run " + Path("b.ini") + " --out " + s1 + " --shard 1/2 --quiet")
-                .exit_code,
-            0);
+  ASSERT_EQ(
+      RunCli("campaign run " + Path("b.ini") + " --out " + s1 + " --shard 1/2 --quiet").exit_code,
+      0);
   // Shard 1/2 ran point 0: point 1's jobs 3-5 are missing, Own-PT's among them.
   const auto s = RunCli("campaign status " + s1 + " --json");
   ASSERT_EQ(s.exit_code, 0) << s.err;
   std::vector<std::string> missing;
   const nlohmann::json status = nlohmann::json::parse(s.out);
   for (const auto& job : status["jobs_not_done"]) {
-    missing.push_back(std::to_string(job["id"].get<int>()) + " " + job["algorithm"].get<std::string>());
+    missing.push_back(std::to_string(job["id"].get<int>()) + " " +
+                      job["algorithm"].get<std::string>());
   }
   EXPECT_EQ(missing, (std::vector<std::string>{"3 P&T", "4 NJ/T", "5 Own-PT"}));
-  ASSERT_EQ(RunCli("campaign run " + Path("b.ini") + " --out " + s2 + " --shard 2/2 --quiet")
-                .exit_code,
-            0);
-  const auto m = RunCli("campaign merge " + s2 + " " + s1 + " --out " + Path("shards.h5") +
-                        " --quiet");
+  ASSERT_EQ(
+      RunCli("campaign run " + Path("b.ini") + " --out " + s2 + " --shard 2/2 --quiet").exit_code,
+      0);
+  const auto m =
+      RunCli("campaign merge " + s2 + " " + s1 + " --out " + Path("shards.h5") + " --quiet");
   ASSERT_EQ(m.exit_code, 0) << m.err;
   ExpectSameAsB(Path("shards.h5"));
 }

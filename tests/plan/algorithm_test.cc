@@ -102,8 +102,8 @@ std::string Between(const std::string& text, const std::string& open, const std:
 }
 
 // The lists of algorithm names written outside the registry follow it: the design format's
-// `algorithm` attribute (then the imported designs' labels), the comparison's `reference` column, docs/cli.md's usage of `plan` and
-// docs/campaigns.md's default list.
+// `algorithm` attribute (then the imported designs' labels), the comparison's `reference`
+// column, docs/cli.md's usage of `plan` and docs/campaigns.md's default list.
 TEST(AlgorithmRegistry, EveryWrittenListOfNamesIsTheRegistrys) {
   std::string braced, quoted, defaults;
   const std::vector<AlgorithmInfo>& all = Algorithms();

@@ -74,9 +74,14 @@ void WriteImportProvenance(const h5::Object& root, const DesignImport& d);
 // Whether the design under `root` was imported (its `origin` attribute); throws FileError if that
 // attribute holds anything but `imported`.
 bool IsImportedDesign(const h5::Object& root);
+// The SHA-256 an imported design records of its source file (`source_sha256`); "" when `root`
+// records none.
+std::string ImportedSourceSha256(const h5::Object& root);
 namespace format {
 // Their declaration (io/formats.cc).
 extern const std::span<const Field<DesignImport>> kImportFields;
+// Its row of the source file's SHA-256.
+extern const Field<DesignImport>& kImportSourceSha256;
 }  // namespace format
 
 // A design read back: any HDF5 file with q_m, p_s_w, p_u_w and scenario attributes.

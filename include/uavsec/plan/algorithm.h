@@ -45,7 +45,7 @@ struct AlgorithmInfo {
   std::vector<Algorithm> compared_with = {};  // a reference's benchmarks in `campaign compare`
   // Whether a reference is also compared against every imported design of a campaign ([designs]).
   bool compared_with_imported = false;
-  bool in_default_campaign = false;           // run by campaigns that name no algorithms
+  bool in_default_campaign = false;  // run by campaigns that name no algorithms
   // Planning cost of its own BCD (prerequisites not included), ms per slot on one core of this
   // machine kind (bench/plan_bench --designs): dry-run estimates only.
   double planning_ms_per_slot = 0.0;

@@ -26,6 +26,9 @@ std::vector<std::string> SplitWords(const std::string& text) {
   return words;
 }
 
+// The section of external designs.
+constexpr const char* kDesignsSection = "[designs]";
+
 [[noreturn]] void Bad(const std::string& path, const std::string& key, const std::string& why) {
   throw InputError("campaign '" + path + "': key '" + key + "' " + why);
 }
@@ -149,7 +152,7 @@ struct CampaignSections {
 // case) that is one word, as the identity's lines hold it. A label given twice is refused by the
 // INI reader.
 void ReadDesignsEntry(const std::string& path, const std::string& label, const std::string& value,
-                        Campaign* c) {
+                      Campaign* c) {
   const std::string what = "campaign '" + path + "' [designs] label '" + label + "'";
   if (label.find_first_of(" \t") != std::string::npos) {
     throw InputError(what + " holds a blank: a label in a campaign is one word");
@@ -267,7 +270,7 @@ void ReadEntry(const std::string& path, const IniEntry& e, Campaign* c,
     sections->truth_sweeps.push_back(ReadTruthSweep(path, e, key, sections->truth_sweeps));
   } else if (section == "sweep") {
     c->sweeps.push_back(ReadScenarioSweep(path, e, key));
-  } else if (section == "designs") {
+  } else if ("[" + section + "]" == kDesignsSection) {
     ReadDesignsEntry(path, key, e.value, c);
   } else {
     Bad(path, e.key,
@@ -320,7 +323,8 @@ void CheckJobCount(const std::string& path, const Campaign& c) {
   if (jobs > kMaxJobs) {
     throw InputError("campaign '" + path + "': " + product + std::to_string(c.replications) +
                      " replications x " + std::to_string(designs) +
-                     (c.external_designs.empty() ? " algorithms" : " designs") + " is more than " + std::to_string(kMaxJobs) +
+                     (c.external_designs.empty() ? " algorithms" : " designs") + " is more than " +
+                     std::to_string(kMaxJobs) +
                      " jobs, the most a campaign may have; split it into several campaigns");
   }
 }
@@ -366,14 +370,17 @@ std::string ExpandPattern(const std::string& path, const Campaign& c, const Exte
   std::string out;
   const std::string& p = d.pattern;
   for (size_t i = 0; i < p.size(); ++i) {
-    if (p[i] == '}') Bad(path, "designs." + d.label, "has a '}' without its '{' in '" + p + "'");
+    if (p[i] == '}')
+      Bad(path, std::string(kDesignsSection) + " " + d.label,
+          "has a '}' without its '{' in '" + p + "'");
     if (p[i] != '{') {
       out += p[i];
       continue;
     }
     const size_t close = p.find('}', i);
     if (close == std::string::npos) {
-      Bad(path, "designs." + d.label, "has a '{' without its '}' in '" + p + "'");
+      Bad(path, std::string(kDesignsSection) + " " + d.label,
+          "has a '{' without its '}' in '" + p + "'");
     }
     const std::string key = p.substr(i + 1, close - i - 1);
     const auto it = std::find_if(c.sweeps.begin(), c.sweeps.end(),
@@ -381,7 +388,7 @@ std::string ExpandPattern(const std::string& path, const Campaign& c, const Exte
     if (it == c.sweeps.end()) {
       std::string keys;
       for (const Sweep& sweep_key : c.sweeps) keys += (keys.empty() ? "" : ", ") + sweep_key.key;
-      Bad(path, "designs." + d.label,
+      Bad(path, std::string(kDesignsSection) + " " + d.label,
           "names {" + key + "} in '" + p + "', which is not a scenario sweep key (" +
               (keys.empty() ? std::string("[sweep] has none") : "sweep keys: " + keys) + ")");
     }

@@ -250,19 +250,18 @@ void CheckJobListPlace(const h5::Object& job, const std::string& where,
 void CheckExternalSource(const h5::Object& job, const std::string& where,
                          const CampaignIdentity& identity, int id) {
   const std::string label = h5::ReadStringAttribute(job, "algorithm");
-  const int scenario_point =
-      id / static_cast<int>(identity.algorithms.size() * identity.replications) /
-      identity.truth_models;
+  const int scenario_point = id /
+                             static_cast<int>(identity.algorithms.size() * identity.replications) /
+                             identity.truth_models;
   const auto it = identity.external_sha256.find({label, scenario_point});
   if (it == identity.external_sha256.end() || h5::ReadStringAttribute(job, "status") != "ok") {
     return;
   }
-  const std::string found = h5::HasAttribute(job, "source_sha256")
-                                ? h5::ReadStringAttribute(job, "source_sha256")
-                                : std::string("none");
+  const std::string found = ImportedSourceSha256(job);
   if (found != it->second) {
     throw FileError(where + " was evaluated from another file of external design " + label +
-                    " (source_sha256 " + found + ") than its campaign's (" + it->second + ")");
+                    " (SHA-256 " + (found.empty() ? std::string("none") : found) +
+                    ") than its campaign's (" + it->second + ")");
   }
 }
 

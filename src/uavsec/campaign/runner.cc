@@ -536,8 +536,7 @@ std::map<DesignSource, PointPlan> PlanWork(const Campaign& c, const PointWork& w
     plans = PointDesigns(c, *s, w.pending, planner);
   } catch (const std::exception& e) {
     RethrowIfEnvironmentError(e);
-    for (const Job* job : w.pending)
-      plans[job->design].error = std::string("error: ") + e.what();
+    for (const Job* job : w.pending) plans[job->design].error = std::string("error: ") + e.what();
   }
   return plans;
 }

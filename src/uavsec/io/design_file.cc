@@ -111,6 +111,11 @@ bool IsImportedDesign(const h5::Object& root) {
   return true;
 }
 
+std::string ImportedSourceSha256(const h5::Object& root) {
+  const std::string name(format::kImportSourceSha256.entry.name);
+  return h5::HasAttribute(root, name) ? h5::ReadStringAttribute(root, name) : std::string();
+}
+
 void WriteImportedDesignFile(const std::string& path, const Scenario& s, const DesignImport& d) {
   h5::AtomicFile file(path);
   WriteProvenance(file.root(), kDesignFormat, kDesignFormatVersion);

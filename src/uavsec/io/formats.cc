@@ -945,6 +945,9 @@ constexpr auto kDimensionScales = std::to_array<FormatEntry>({
 const std::span<const FormatEntry> kDesignFormat(kDesign);
 const std::span<const Field<DesignRecord>> kDesignFields(kDesignTable);
 const std::span<const Field<DesignImport>> kImportFields(kImportTable);
+// The field merge checks of an external design's campaign job.
+static_assert(kImportTable[3].entry.name == "source_sha256");
+const Field<DesignImport>& kImportSourceSha256 = kImportTable[3];
 const std::span<const FormatEntry> kEvaluationFormat(kEvaluation);
 const std::span<const FormatEntry> kJobFormat(kJob);
 const std::span<const FormatEntry> kCampaignFormat(kCampaign);
