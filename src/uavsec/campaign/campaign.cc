@@ -370,9 +370,10 @@ std::string ExpandPattern(const std::string& path, const Campaign& c, const Exte
   std::string out;
   const std::string& p = d.pattern;
   for (size_t i = 0; i < p.size(); ++i) {
-    if (p[i] == '}')
+    if (p[i] == '}') {
       Bad(path, std::string(kDesignsSection) + " " + d.label,
           "has a '}' without its '{' in '" + p + "'");
+    }
     if (p[i] != '{') {
       out += p[i];
       continue;
