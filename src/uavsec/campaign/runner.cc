@@ -652,6 +652,43 @@ CampaignIdentity ReadCampaignIdentity(const std::string& dir) {
                                "'" + path.string() + "'");
 }
 
+namespace {
+
+// The `base` line's KEY=VALUE words (Campaign::CanonicalText: 17 significant digits).
+std::vector<std::pair<std::string, double>> ParseBaseScenario(
+    const std::vector<std::string>& words) {
+  std::vector<std::pair<std::string, double>> out;
+  for (const std::string& w : words) {
+    const size_t eq = w.find('=');
+    out.emplace_back(w.substr(0, eq), std::strtod(w.c_str() + std::min(eq + 1, w.size()), nullptr));
+  }
+  return out;
+}
+
+// A canonical text's line of the evaluation settings ("seed 7", "flights 1000", ...) into
+// `identity`; false for any other line.
+bool ReadEvaluationLine(const std::string& head, const std::string& value,
+                        CampaignIdentity* identity) {
+  if (head == "seed") {
+    identity->seed = std::strtoull(value.c_str(), nullptr, 10);
+  } else if (head == "samples_per_slot") {
+    identity->samples_per_slot = std::strtoll(value.c_str(), nullptr, 10);
+  } else if (head == "rel_stderr") {
+    identity->rel_stderr = std::strtod(value.c_str(), nullptr);
+  } else if (head == "max_samples_per_slot") {
+    identity->max_samples_per_slot = std::strtoll(value.c_str(), nullptr, 10);
+  } else if (head == "flights") {
+    identity->flights = std::strtoll(value.c_str(), nullptr, 10);
+  } else if (head == "kernel_isa") {
+    identity->kernel_isa = value;
+  } else {
+    return false;
+  }
+  return true;
+}
+
+}  // namespace
+
 CampaignIdentity ParseCampaignIdentity(const std::string& text, const std::string& shown_as) {
   std::istringstream in(text);
   const std::string damaged = shown_as + " is damaged or edited: ";
@@ -703,6 +740,8 @@ CampaignIdentity ParseCampaignIdentity(const std::string& text, const std::strin
       for (size_t k = 1; k < rest.size(); ++k)
         values.push_back(std::strtod(rest[k].c_str(), nullptr));
       jobs *= static_cast<std::int64_t>(rest.size() - 1);
+    } else if (head == "base") {
+      identity.base_scenario = ParseBaseScenario(rest);
     } else if (head == "truth_keys") {
       truth_keys = rest;  // sweep columns after the scenario sweeps' (campaign.h)
     } else if (head == "truth_model") {
@@ -715,18 +754,8 @@ CampaignIdentity ParseCampaignIdentity(const std::string& text, const std::strin
       identity.external_labels.push_back(rest.front());
     } else if (head == "external_file" && rest.size() == 3) {
       identity.external_sha256[{rest[0], std::atoi(rest[1].c_str())}] = rest[2];
-    } else if (head == "seed" && rest.size() == 1) {
-      identity.seed = std::strtoull(rest.front().c_str(), nullptr, 10);
-    } else if (head == "samples_per_slot" && rest.size() == 1) {
-      identity.samples_per_slot = std::strtoll(rest.front().c_str(), nullptr, 10);
-    } else if (head == "rel_stderr" && rest.size() == 1) {
-      identity.rel_stderr = std::strtod(rest.front().c_str(), nullptr);
-    } else if (head == "max_samples_per_slot" && rest.size() == 1) {
-      identity.max_samples_per_slot = std::strtoll(rest.front().c_str(), nullptr, 10);
-    } else if (head == "flights" && rest.size() == 1) {
-      identity.flights = std::strtoll(rest.front().c_str(), nullptr, 10);
-    } else if (head == "kernel_isa" && rest.size() == 1) {
-      identity.kernel_isa = rest.front();
+    } else if (rest.size() == 1 && ReadEvaluationLine(head, rest.front(), &identity)) {
+      continue;  // an evaluation setting: no job count in it
     } else if (head == "replications" && rest.size() == 1) {
       have_replications = true;
       const long replications = std::strtol(rest.front().c_str(), nullptr, 10);

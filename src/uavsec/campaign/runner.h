@@ -94,6 +94,9 @@ struct CampaignIdentity {
   // scenario point (label, scenario point).
   std::vector<std::string> external_labels;
   std::map<std::pair<std::string, int>, std::string> external_sha256;
+  // The base scenario (the `base` line: KEY=VALUE, 17 significant digits), in file order; each
+  // job's scenario is it with the job's sweep values.
+  std::vector<std::pair<std::string, double>> base_scenario;
   int replications = 0;
   std::optional<std::uint64_t> seed;  // the campaign seed (ReplicationSeed), if stated
   std::int64_t samples_per_slot = 0;  // of every job's evaluation (0 if not stated)
