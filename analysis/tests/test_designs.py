@@ -75,6 +75,19 @@ def text(value):
     return value.decode() if isinstance(value, bytes) else str(value)
 
 
+def check_figures_of_merit(f, q, p_s, p_u):
+    """The design of file `f` is (q, p_s, p_u) bit for bit, with the paper's figures of merit;
+    returns its exact EE."""
+    bound, exact, energy = figures_of_merit(q, p_s, p_u)
+    np.testing.assert_array_equal(f["q_m"][()], q)
+    np.testing.assert_array_equal(f["p_s_w"][()], p_s)
+    np.testing.assert_array_equal(f["p_u_w"][()], p_u)
+    assert f.attrs["ee_bound_bits_per_j"] == pytest.approx(bound, rel=1e-12)
+    assert f.attrs["ee_exact_bits_per_j"] == pytest.approx(exact, rel=1e-10)
+    assert f.attrs["energy_j_total"] == pytest.approx(energy, rel=1e-12)
+    return exact
+
+
 def import_design(tmp_path, source, name="Circle", extra=()):
     out = str(tmp_path / (os.path.basename(source) + ".design.h5"))
     r = subprocess.run([CLI, "design", "import", source, "--name", name, "--scenario", SCENARIO,
@@ -88,19 +101,13 @@ def test_imported_figures_of_merit_are_the_papers(tmp_path, extension):
     q, p_s, p_u = circle_design(t_s=100.0)
     source = str(tmp_path / f"circle.{extension}")
     write_design(source, q, p_s, p_u)
-    bound, exact, energy = figures_of_merit(q, p_s, p_u)
     with h5py.File(import_design(tmp_path, source), "r") as f:
         assert text(f.attrs["algorithm"]) == "Circle"
         assert text(f.attrs["origin"]) == "imported"
         assert text(f.attrs["termination"]) == "imported"
         assert f.attrs["converged"] == 0
         assert text(f.attrs["source_sha256"]) == hashlib.sha256(open(source, "rb").read()).hexdigest()
-        np.testing.assert_array_equal(f["q_m"][()], q)
-        np.testing.assert_array_equal(f["p_s_w"][()], p_s)
-        np.testing.assert_array_equal(f["p_u_w"][()], p_u)
-        assert f.attrs["ee_bound_bits_per_j"] == pytest.approx(bound, rel=1e-12)
-        assert f.attrs["ee_exact_bits_per_j"] == pytest.approx(exact, rel=1e-10)
-        assert f.attrs["energy_j_total"] == pytest.approx(energy, rel=1e-12)
+        check_figures_of_merit(f, q, p_s, p_u)
 
 
 @pytest.mark.parametrize("extension", ["csv", "h5"])
@@ -164,15 +171,9 @@ def check_example(table, comparison, job, q, p_s, p_u):
         assert words[-3] in ("better", "worse", "equivalent", "inconclusive"), table
     rows = [r for r in comparison["rows"] if r["benchmark"] == "Circle"]
     assert len(rows) == 1 and rows[0]["reference"] == "P&T" and rows[0]["gain_rel_ci95"] > 0
-    bound, exact, energy = figures_of_merit(q, p_s, p_u)
     with h5py.File(job, "r") as f:
         assert text(f.attrs["algorithm"]) == "Circle" and text(f.attrs["status"]) == "ok"
-        np.testing.assert_array_equal(f["q_m"][()], q)
-        np.testing.assert_array_equal(f["p_s_w"][()], p_s)
-        np.testing.assert_array_equal(f["p_u_w"][()], p_u)
-        assert f.attrs["ee_bound_bits_per_j"] == pytest.approx(bound, rel=1e-12)
-        assert f.attrs["ee_exact_bits_per_j"] == pytest.approx(exact, rel=1e-10)
-        assert f.attrs["energy_j_total"] == pytest.approx(energy, rel=1e-12)
+        exact = check_figures_of_merit(f, q, p_s, p_u)
         # The Monte Carlo estimate of the true ergodic EE is the exact EE, to its 95% CI.
         e = f["evaluation"].attrs
         assert abs(e["ee_ergodic_bits_per_j"] - exact) < 1.96 * e["ee_ergodic_stderr"]
