@@ -19,6 +19,7 @@
 
 #include "support/file_fixture.h"
 #include "support/h5_compare.h"
+#include "support/resealed_edit.h"
 #include "support/run_cli.h"
 #include "uavsec/h5/hdf5_interface.h"
 
@@ -243,6 +244,22 @@ TEST_F(CampaignDesignsCli, AChangedFileChangesTheIdentityAndIsNeverMixed) {
   EXPECT_EQ(HashOf(b), hash);
   const auto again = RunCli("campaign run " + b + " --out " + Path("B"));
   EXPECT_EQ(again.exit_code, 0) << again.err;
+}
+
+TEST_F(CampaignDesignsCli, AJobOfAnotherFileIsRefusedByMergeAndResume) {
+  fs::copy(Path("B"), Path("B3"), fs::copy_options::recursive);
+  {
+    // Point 1's Own-PT job as if evaluated from another version of its file (resealed).
+    const testing::ResealedEdit f(Job("B3", 5));
+    h5::WriteAttribute(f, "source_sha256", std::string(64, '0'));
+  }
+  const std::string why = "was evaluated from another file of external design Own-PT";
+  const auto merged = RunCli("campaign merge " + Path("B3") + " --out " + Path("b3.h5"));
+  EXPECT_EQ(merged.exit_code, 3) << merged.err;
+  EXPECT_NE(merged.err.find(why), std::string::npos) << merged.err;
+  const auto resumed = RunCli("campaign run " + Path("b.ini") + " --out " + Path("B3"));
+  EXPECT_EQ(resumed.exit_code, 3) << resumed.err;
+  EXPECT_NE(resumed.err.find(why), std::string::npos) << resumed.err;
 }
 
 TEST_F(CampaignDesignsCli, KilledRunsResumeToTheUninterruptedRun) {
