@@ -207,6 +207,7 @@ TEST_F(CampaignDesignsCli, BadDesignsAreOneLineErrorsBeforeAnyWork) {
     EXPECT_EQ(r.exit_code, c.exit_code) << c.section << r.err;
     EXPECT_NE(r.err.find(c.names), std::string::npos) << c.section << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_EQ(r.err.find("--allow-infeasible"), std::string::npos) << "not a campaign's option";
     EXPECT_FALSE(fs::exists(out)) << c.section;
   }
 }

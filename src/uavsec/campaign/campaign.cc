@@ -420,15 +420,23 @@ void ImportExternalDesigns(const std::string& path, Campaign* c) {
       const std::string where = "campaign '" + path + "' [designs] " + d.label + ", point " +
                                 std::to_string(point) +
                                 (c->sweeps.empty() ? "" : " (" + PointText(*c, sweep) + ")") + ": ";
+      const std::string read_from = file.lexically_normal().string();
       try {
-        d.imports.push_back(ImportDesign(file.lexically_normal().string(), s, d.label, false));
+        // Infeasible designs are refused below, in the campaign's words (it has no
+        // --allow-infeasible).
+        d.imports.push_back(ImportDesign(read_from, s, d.label, /*allow_infeasible=*/true));
       } catch (const InputError& e) {
         throw InputError(where + e.what());
       } catch (const FileError& e) {
         throw FileError(where + e.what());
       }
+      if (!d.imports.back().feasibility.Feasible()) {
+        throw InputError(where + text::Printable(read_from) +
+                         ": the design is infeasible: " + d.imports.back().feasibility.Summary() +
+                         " (a campaign evaluates feasible designs only)");
+      }
       d.imports.back().source_file = relative;
-      d.paths.push_back(file.lexically_normal().string());
+      d.paths.push_back(read_from);
     }
   }
 }
