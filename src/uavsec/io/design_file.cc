@@ -86,9 +86,6 @@ void WriteDesignFile(const std::string& path, const Scenario& s, const std::stri
   file.Commit();
 }
 
-namespace {
-
-// The plan record of a design uavsec did not plan: no iterations, its bound EE the only history.
 PlanResult ImportedPlan(const Scenario& s, const DesignImport& d) {
   PlanResult plan;
   plan.design = d.design;
@@ -103,8 +100,6 @@ PlanResult ImportedPlan(const Scenario& s, const DesignImport& d) {
   return plan;
 }
 
-}  // namespace
-
 void WriteImportProvenance(const h5::Object& root, const DesignImport& d) {
   format::WriteFields(root, format::kImportFields, d);
 }
@@ -117,6 +112,11 @@ bool IsImportedDesign(const h5::Object& root) {
                     " is not 'imported'");
   }
   return true;
+}
+
+std::string ImportedSourceSha256(const h5::Object& root) {
+  const std::string name(format::kImportSourceSha256.entry.name);
+  return h5::HasAttribute(root, name) ? h5::ReadStringAttribute(root, name) : std::string();
 }
 
 void WriteImportedDesignFile(const std::string& path, const Scenario& s, const DesignImport& d) {
