@@ -235,6 +235,10 @@ def merged_edits():
         "comparison verdict": set0("comparison/verdict", b"worse"),
         "comparison table": lambda f: string_attribute(f["comparison"], "table", "edited"),
         "n_missing": lambda f: f.attrs.__setitem__("n_missing", np.int64(2)),
+        # Bytes after a NUL: uavsec's reader ends the string there, others do not.
+        "summary algorithm past a NUL": set0("summary/algorithm", b"P&T\0X"),
+        "root string past a NUL": lambda f: string_attribute(f, "uavsec_version", "0.3.0\0evil"),
+        "variable-length string": lambda f: f.attrs.__setitem__("host", "edited"),
         "job inside": lambda f: f["jobs/job-000001"].attrs.__setitem__("p_u_avg_dbm", 12.0),
     }
 
@@ -250,6 +254,21 @@ def test_an_edited_merged_file_is_refused_by_compare_and_info(golden, tmp_path, 
     refused(run("info", str(path)), CHANGED)
     with pytest.raises(reader.FormatError, match=CHANGED):
         reader.open_file(str(path))
+
+
+@pytest.mark.parametrize("edit", ["deleted job", "n_missing", "n_merged"])
+def test_a_resealed_merged_file_must_hold_the_jobs_its_counts_name(golden, tmp_path, edit):
+    """Beyond the seal (which a forger can recompute): compare and info --check count the jobs."""
+    path = tmp_path / "m.h5"
+    shutil.copy(golden / "g1.h5", path)
+    with h5py.File(path, "r+") as f:
+        if edit == "deleted job":
+            del f["jobs/job-000003"]
+        else:
+            f.attrs[edit] = np.int64(f.attrs[edit] + 2)
+        seal.seal(f)
+    for command in (("campaign", "compare", str(path), "--summary"), ("info", "--check", str(path))):
+        refused(run(*command), "missing_jobs are not the campaign's 8 jobs as n_merged and n_missing count them")
 
 
 def test_a_deleted_job_names_the_root_group(golden, tmp_path):

@@ -445,9 +445,7 @@ TEST_F(DesignFiles, AValueBeyondTheLargestDoubleIsRefusedEvenWhenInfeasibleIsAll
     } catch (const InputError& e) {
       message = e.what();
     }
-    EXPECT_NE(message.find("beyond the largest double, it cannot be recorded, even with "
-                           "--allow-infeasible"),
-              std::string::npos)
+    EXPECT_NE(message.find("beyond the largest double, it cannot be recorded"), std::string::npos)
         << x << ": " << message;
   }
 }

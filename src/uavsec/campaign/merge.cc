@@ -169,6 +169,22 @@ bool SampleCountAsCampaign(std::int64_t recorded, const CampaignIdentity& identi
   return recorded == identity.samples_per_slot;
 }
 
+// Jobs whose slots reached max_samples_per_slot before the precision target: their standard
+// errors exceed it (summary/slots_short_of_target says which).
+void WarnOfMissedPrecisionTargets(const std::vector<JobRecord>& records, MergeReport* report) {
+  std::int64_t slots = 0, jobs = 0;
+  for (const JobRecord& r : records) {
+    const double short_slots = format::Number(r.evaluation, format::kSlotsShortOfTarget.name);
+    slots += static_cast<std::int64_t>(short_slots);
+    jobs += short_slots > 0;
+  }
+  if (slots == 0) return;
+  report->warnings.push_back(std::to_string(slots) + " slots of " + std::to_string(jobs) +
+                             " jobs reached max_samples_per_slot before the precision target: "
+                             "their standard errors exceed it (summary/" +
+                             std::string(format::kSlotsShortOfTarget.name) + ")");
+}
+
 // The evaluation `g` of `job` was made as its campaign evaluates every job: with its
 // replication's seed, on its scenario point's stream, with the campaign's sample count and under
 // the job's own truth model. A file evaluated again by hand would pair unlike with unlike.
@@ -252,6 +268,26 @@ void CheckJobListPlace(const h5::Object& job, const std::string& where,
   }
 }
 
+// An external design's job was evaluated from the file of the campaign's identity (its
+// external_file line): a job of an edited file is never mixed with the others.
+void CheckExternalSource(const h5::Object& job, const std::string& where,
+                         const CampaignIdentity& identity, int id) {
+  const std::string label = h5::ReadStringAttribute(job, "algorithm");
+  const int scenario_point = id /
+                             static_cast<int>(identity.algorithms.size() * identity.replications) /
+                             identity.truth_models;
+  const auto it = identity.external_sha256.find({label, scenario_point});
+  if (it == identity.external_sha256.end() || h5::ReadStringAttribute(job, "status") != "ok") {
+    return;
+  }
+  const std::string found = ImportedSourceSha256(job);
+  if (found != it->second) {
+    throw FileError(where + " was evaluated from another file of external design " + label +
+                    " (SHA-256 " + (found.empty() ? std::string("none") : found) +
+                    ") than its campaign's (" + it->second + ")");
+  }
+}
+
 // A job's scenario is the campaign's base scenario with the job's sweep values (its sweep keys are
 // checked above): a job of another campaign given this one's campaign_hash differs in a key.
 void CheckBaseScenario(const h5::Object& job, const std::string& where,
@@ -287,6 +323,7 @@ void CheckCampaignJob(const h5::Object& job, const std::string& where,
                     std::to_string(identity.n_jobs) + ")");
   }
   CheckJobListPlace(job, where, identity, static_cast<int>(id));
+  CheckExternalSource(job, where, identity, static_cast<int>(id));
   CheckBaseScenario(job, where, identity, static_cast<int>(id));
   CheckJobContents(job, where);
   if (h5::Exists(job, "evaluation")) {
@@ -304,8 +341,17 @@ CampaignIdentity ReadShardsIdentity(const std::vector<std::string>& dirs) {
     if (identity.hash.empty()) {
       identity = std::move(other);
     } else if (other.hash != identity.hash) {
+      std::string why;
+      for (const auto& [key, sha256] : identity.external_sha256) {
+        const auto it = other.external_sha256.find(key);
+        if (why.empty() && it != other.external_sha256.end() && it->second != sha256) {
+          why = ": external design " + key.first + "'s file of scenario point " +
+                std::to_string(key.second) + " changed between the runs (SHA-256 " + sha256 +
+                " in '" + dirs.front() + "', " + it->second + " in '" + dir + "')";
+        }
+      }
       throw InputError("'" + dir + "' holds a different campaign (hash " + other.hash + ") than '" +
-                       dirs.front() + "' (hash " + identity.hash + ")");
+                       dirs.front() + "' (hash " + identity.hash + ")" + why);
     }
   }
   return identity;
@@ -328,7 +374,10 @@ std::map<int, std::string> CollectJobFiles(const std::vector<std::string>& dirs,
     for (fs::directory_iterator it(jobs_dir, ec), end; !ec && it != end; it.increment(ec)) {
       if (text::JobIdOf(it->path().filename().string(), ".h5")) paths.push_back(it->path());
     }
-    if (ec) throw FileError("cannot list '" + jobs_dir.string() + "': " + ec.message());
+    if (ec) {
+      throw FileError("cannot list '" + jobs_dir.string() +
+                      "': " + durable::SystemReason(ec.value()));
+    }
     std::sort(paths.begin(), paths.end());
     for (const fs::path& path : paths) {
       h5::Object f;
@@ -336,7 +385,8 @@ std::map<int, std::string> CollectJobFiles(const std::vector<std::string>& dirs,
         f = h5::OpenFile(path.string(), false);
         h5::VerifyContents(f);  // checksums of every dataset and attribute
       } catch (const FileError& e) {
-        throw FileError("job file '" + path.string() + "' is truncated or corrupted: " + e.what());
+        throw FileError("job file '" + path.string() +
+                        "' is truncated, corrupted or edited: " + e.what());
       }
       CheckCampaignJob(f, "job file '" + path.string() + "'", identity, path.stem().string());
       const auto id = static_cast<int>(h5::ReadIntAttribute(f, "job_id"));
@@ -441,6 +491,7 @@ MergeReport MergeCampaign(const std::vector<std::string>& dirs, const std::strin
   }
   h5::WriteAttribute(root, "provenance_warning",
                      report.warnings.empty() ? std::string() : report.warnings.front());
+  WarnOfMissedPrecisionTargets(records, &report);
   {
     // Columns over the merged jobs in job-id order, for h5py / pandas.
     const h5::Object summary = h5::CreateGroup(root, "summary");

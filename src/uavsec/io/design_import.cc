@@ -534,18 +534,18 @@ bool HasVisibleCharacter(const std::string& label) {
 
 }  // namespace
 
-void CheckDesignLabel(const std::string& label) {
+void CheckDesignLabel(const std::string& label, const std::string& shown_as) {
   const std::string rule =
       "1 to 64 bytes of printable text with a visible character, not an algorithm's name (" +
       AlgorithmNameList() + ")";
   if (label.empty() || label.size() > 64 || text::Printable(label) != label ||
       !HasVisibleCharacter(label) || label.find_first_of(" \t") == 0 ||
       label.find_last_of(" \t") == label.size() - 1) {
-    throw InputError("--name '" + label + "' cannot name a design: " + rule);
+    throw InputError(shown_as + " '" + label + "' cannot name a design: " + rule);
   }
   for (const AlgorithmInfo& a : Algorithms()) {
     if (AsciiLower(a.name) == AsciiLower(label)) {
-      throw InputError("--name '" + label + "' is uavsec's algorithm " + a.name +
+      throw InputError(shown_as + " '" + label + "' is uavsec's algorithm " + a.name +
                        ": an imported design needs a name of its own (" + rule + ")");
     }
   }
@@ -570,8 +570,8 @@ DesignImport ImportDesign(const std::string& path, const Scenario& s, const std:
   out.metrics = ComputeMetrics(s, out.design);
   const std::string unrecordable = UnrecordableReason(out.feasibility, out.metrics);
   if (!unrecordable.empty()) {
-    throw InputError(text::Printable(path) + ": " + unrecordable +
-                     (allow_infeasible ? ", even with --allow-infeasible" : ""));
+    // Whatever allow_infeasible says (so no flag is named: campaigns import designs too).
+    throw InputError(text::Printable(path) + ": " + unrecordable);
   }
   return out;
 }
