@@ -490,8 +490,8 @@ TEST_F(EvaluateCli, RefusesInfeasibleDesignsUnlessAllowed) {
 // A point 1e100 m east (q[50] of NP/T at T = 60 s): --allow-infeasible records the steps to and
 // from it as they are, |q[50] - q[49]| and |q[51] - q[50]| (std::hypot of the file's
 // coordinates), not inf. Points +-1.7e308 m apart are a step beyond the largest double: refused.
-// So is a point 1e300 m east: its steps are finite, but the propulsion power (8) grows with the
-// cube of the speed, and (1e300)^3 overflows a double, so the energy would be recorded as inf.
+// So is a point 1e150 m east: its steps and speeds are finite, but the propulsion power (8) grows
+// with the cube of the speed, and (1e150)^3 overflows a double: the energy would be inf.
 TEST_F(EvaluateCli, AFarOffPointIsRecordedWithItsFiniteViolation) {
   std::vector<double> q;
   const std::string far = Corrupt(design_, (dir_ / "far.h5").string(), [&](const h5::Object& f) {
@@ -530,7 +530,7 @@ TEST_F(EvaluateCli, AFarOffPointIsRecordedWithItsFiniteViolation) {
 
   const std::string cubed = Corrupt(design_, (dir_ / "cubed.h5").string(), [](const h5::Object& f) {
     h5::DoubleArray a = h5::ReadDoubleDataset(f, "q_m");
-    a.data[100] += 1e300;
+    a.data[100] += 1e150;
     h5::WriteDataset(f, "q_m", a.data, a.dims, "m");
   });
   const std::string cubed_before = ReadWhole(cubed);

@@ -428,11 +428,13 @@ TEST_F(DesignFiles, ABinaryFileIsNoCsvFromItsFirstBytes) {
   EXPECT_EQ(message, Path("nul.csv") + ": neither a CSV text, a MAT file nor an HDF5 file");
 }
 
-// 1e300 m away, the speed is finite but its cube, the propulsion power (8), overflows a double:
-// the energy would be recorded as inf and the EE as 0. Refused even with --allow-infeasible.
+// 1e150 m away, the step and the speed are finite but the propulsion power (8) grows with the
+// speed's cube, which overflows a double: the energy would be recorded as inf and the EE as 0.
+// Farther, the speed (1e300 m) or the step (1.7e308 m, -1.7e308 m) overflows. Refused even with
+// --allow-infeasible.
 TEST_F(DesignFiles, AValueBeyondTheLargestDoubleIsRefusedEvenWhenInfeasibleIsAllowed) {
   const Scenario s = MakeScenario({});
-  for (const std::string x : {"1e300", "1.7e308"}) {
+  for (const std::string x : {"1e150", "1e300", "1.7e308"}) {
     std::ofstream out(Path("far.csv"));
     out << "x_m,y_m,p_s_w,p_u_w\n" << s.q0_m[0] << "," << s.q0_m[1] << ",,\n";
     for (int n = 1; n <= s.num_slots; ++n) {
@@ -447,6 +449,9 @@ TEST_F(DesignFiles, AValueBeyondTheLargestDoubleIsRefusedEvenWhenInfeasibleIsAll
     }
     EXPECT_NE(message.find("beyond the largest double, it cannot be recorded"), std::string::npos)
         << x << ": " << message;
+    if (x == "1e150") {
+      EXPECT_NE(message.find("the propulsion energy (8) is inf J"), std::string::npos) << message;
+    }
   }
 }
 
