@@ -3,10 +3,10 @@
 #include <array>
 #include <cerrno>
 #include <cstdint>
-#include <cstring>
 #include <fstream>
 #include <vector>
 
+#include "uavsec/durable/temporary.h"
 #include "uavsec/error.h"
 
 namespace uavsec {
@@ -100,14 +100,18 @@ std::string Sha256Hex(std::string_view bytes) {
 
 std::string FileSha256(const std::string& path, const std::string& what) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw FileError("cannot read " + what + " '" + path + "': " + std::strerror(errno));
+  if (!in) {
+    throw FileError("cannot read " + what + " '" + path + "': " + durable::SystemReason(errno));
+  }
   Sha256 hash;
   std::vector<char> buffer(1 << 16);
   while (in) {
     in.read(buffer.data(), static_cast<std::streamsize>(buffer.size()));
     hash.Update(std::string_view(buffer.data(), static_cast<std::size_t>(in.gcount())));
   }
-  if (in.bad()) throw FileError("cannot read " + what + " '" + path + "': read error");
+  if (in.bad()) {
+    throw FileError("cannot read " + what + " '" + path + "': " + durable::SystemReason(errno));
+  }
   return hash.HexDigest();
 }
 

@@ -80,14 +80,19 @@ TEST(DesignCsv, SubnormalNumbersAreNumbers) {
   EXPECT_EQ(d.p_s_w[0], 2.5e-320);
 }
 
-// The message of the InputError `text` raises.
-std::string CsvError(const std::string& text, int n_slots = 1) {
+// The message of the `Error` that `call` throws, or "(no error)".
+template <typename Error = InputError, typename Call>
+std::string MessageOf(Call call) {
   try {
-    ParseDesignCsv(text, n_slots, "d.csv");
-  } catch (const InputError& e) {
+    call();
+  } catch (const Error& e) {
     return e.what();
   }
   return "(no error)";
+}
+
+std::string CsvError(const std::string& text, int n_slots = 1) {
+  return MessageOf([&] { ParseDesignCsv(text, n_slots, "d.csv"); });
 }
 
 TEST(DesignCsv, EachMalformedLineIsOneErrorNamingLineColumnAndValue) {
@@ -157,12 +162,7 @@ TEST(DesignArrays, ATwoByTwoQIsOrientedByItsFirstPoint) {
 }
 
 std::string ArraysError(const NumericArray& q, const NumericArray& p_s, const NumericArray& p_u) {
-  try {
-    DesignFromArrays(q, p_s, p_u, 2, kQ0, "f.mat");
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "(no error)";
+  return MessageOf([&] { DesignFromArrays(q, p_s, p_u, 2, kQ0, "f.mat"); });
 }
 
 TEST(DesignArrays, WrongShapesAndValuesAreNamed) {
@@ -256,12 +256,7 @@ TEST_F(DesignFiles, DevicesAndHugeFilesAreRefusedBeforeTheyAreRead) {
   std::ofstream(Path("empty.csv")).close();
   const Scenario s = MakeScenario({});
   const auto message = [&](const std::string& name) {
-    try {
-      ImportDesign(Path(name), s, "X", false);
-    } catch (const std::exception& e) {
-      return std::string(e.what());
-    }
-    return std::string("(no error)");
+    return MessageOf<std::exception>([&] { ImportDesign(Path(name), s, "X", false); });
   };
   EXPECT_EQ(message("zero.csv"), "design '" + Path("zero.csv") + "' is not a regular file");
   EXPECT_EQ(message("huge.h5"), "design '" + Path("huge.h5") +
@@ -331,12 +326,7 @@ TEST_F(DesignFiles, Hdf5FaultsAreNamed) {
                 .exit_code,
             0);
   const auto message = [&](const std::string& name) {
-    try {
-      ReadExternalDesign(Path(name), 2, kQ0);
-    } catch (const std::exception& e) {
-      return std::string(e.what());
-    }
-    return std::string("(no error)");
+    return MessageOf<std::exception>([&] { ReadExternalDesign(Path(name), 2, kQ0); });
   };
   EXPECT_EQ(message("soft.h5"),
             Path("soft.h5") + ": 'q' is a soft link to an object the file does not hold");
@@ -390,12 +380,7 @@ TEST_F(DesignFiles, TheInputsKindIsNamed) {
   fs::create_directories(Path("imp"));
   fs::create_symlink(Path("gone.csv"), Path("dangling.csv"));
   const auto message = [&](const std::string& path) {
-    try {
-      CheckDesignSource(path);
-    } catch (const std::exception& e) {
-      return std::string(e.what());
-    }
-    return std::string("(no error)");
+    return MessageOf<std::exception>([&] { CheckDesignSource(path); });
   };
   EXPECT_EQ(message(Path("imp")),
             "design '" + Path("imp") + "' is a directory; name a design file (CSV, MAT or HDF5)");
