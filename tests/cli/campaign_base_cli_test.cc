@@ -112,5 +112,22 @@ TEST_F(CampaignBaseCli, AnInvalidJobIsRefusedNamingItsSweepValuesAndTheRange) {
   }
 }
 
+// P&T-exact plans for a known eavesdropper: a point with a planning radius is refused when the
+// campaign is read, not recorded as a failed job after the others have run.
+TEST_F(CampaignBaseCli, AnAlgorithmThatCannotPlanAPointIsRefusedBeforeAnyWork) {
+  const std::string ini =
+      Write("exact.ini",
+            "[campaign]\nalgorithms = P&T P&T-exact\nsamples_per_slot = 1024\nflights = 0\n"
+            "[scenario]\nq0_y_m = -20\nqf_y_m = 20\nt_s = 2\n[sweep]\neve_radius_m = 0 25\n");
+  const std::string out = (dir_ / "exact").string();
+  const auto r = RunCli("campaign run " + ini + " --out " + out);
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  ExpectOneLine(r.err);
+  EXPECT_NE(r.err.find("point 1 (eve_radius_m = 25): P&T-exact plans for a known eavesdropper"),
+            std::string::npos)
+      << r.err;
+  EXPECT_FALSE(fs::exists(out));
+}
+
 }  // namespace
 }  // namespace uavsec

@@ -180,6 +180,10 @@ PlanResult PlanFromBestEffortPath(const PlanRequest& r);
 // the refined plan lists that plan's starts first and converges only if that plan did.
 PlanResult RefineExactly(const PlanRequest& r);
 
+// Throws InputError where `algorithm` cannot plan scenario `s` (with eve_radius_m > 0, an
+// algorithm of EveUncertaintyHandling::kRefused); campaigns check every job before any work.
+void RequirePlannable(const Scenario& s, Algorithm algorithm);
+
 // Plans with every start and keeps the best. The designs the algorithm starts from
 // (AlgorithmInfo::starts_from) are taken from `planned`, which must hold plans of the same
 // scenario with the same options (progress and the testing hook aside); those missing are

@@ -13,6 +13,7 @@
 
 #include "uavsec/error.h"
 #include "uavsec/io/ini.h"
+#include "uavsec/plan/planner.h"
 #include "uavsec/printable.h"
 #include "uavsec/text.h"
 #include "uavsec/version.h"
@@ -349,9 +350,11 @@ void SetBaseScenario(const std::string& path, const CampaignSections& sections, 
 void CheckEveryPoint(const std::string& path, const Campaign& c) {
   const DesignSource first = c.DesignSources().front();
   for (const Job& job : MakeJobs(c)) {
-    if (job.replication != 0 || job.design != first) continue;
+    if (job.replication != 0) continue;
     try {
       const Scenario s = MakeScenario(job.values);
+      if (const Algorithm* a = std::get_if<Algorithm>(&job.design)) RequirePlannable(s, *a);
+      if (job.design != first) continue;
       try {
         MakeTruth(job.truth, s);
       } catch (const InputError& e) {

@@ -558,10 +558,7 @@ PlanResult RefineExactly(const PlanRequest& r) {
   return out;
 }
 
-PlanResult Plan(const Scenario& s, Algorithm algorithm, const PlannerOptions& options,
-                const PlannedDesigns& planned) {
-  std::string error;
-  if (!options.IsValid(&error)) throw InputError("planner options: " + error);
+void RequirePlannable(const Scenario& s, Algorithm algorithm) {
   const AlgorithmInfo& info = Info(algorithm);
   if (s.HasEveUncertainty() && info.eve_uncertainty == EveUncertaintyHandling::kRefused) {
     std::ostringstream radius;
@@ -569,6 +566,14 @@ PlanResult Plan(const Scenario& s, Algorithm algorithm, const PlannerOptions& op
     throw InputError(info.name + " plans for a known eavesdropper: scenario key 'eve_radius_m' = " +
                      radius.str() + " must be 0 (P&T, NJ/T and NP/T plan for its worst case)");
   }
+}
+
+PlanResult Plan(const Scenario& s, Algorithm algorithm, const PlannerOptions& options,
+                const PlannedDesigns& planned) {
+  std::string error;
+  if (!options.IsValid(&error)) throw InputError("planner options: " + error);
+  RequirePlannable(s, algorithm);
+  const AlgorithmInfo& info = Info(algorithm);
   PlanResult out = info.plan({s, info, options, planned});
   // Every block keeps its iterate feasible; a violation here is a planner bug, never a result.
   const FeasibilityReport report = CheckFeasibility(s, out.design);
