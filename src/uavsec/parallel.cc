@@ -116,6 +116,9 @@ void RequireThreads(int threads) {
   static std::mutex mutex;
   static int proven = 0;  // libgomp keeps the threads it started for later regions
   const std::lock_guard<std::mutex> lock(mutex);
+  // --threads K means K threads: OMP_DYNAMIC would let libgomp give fewer on a loaded machine,
+  // and the file would record threads that did not run.
+  omp_set_dynamic(0);
   // The variables are checked at every thread count: a value refused with two threads is
   // refused with one.
   const std::optional<std::size_t> stack_bytes = OpenMpStackBytes();
@@ -129,6 +132,8 @@ void RequireThreads(int threads) {
 }
 
 int ThreadsGranted(int threads) {
+  // A region nested deeper than OMP_MAX_ACTIVE_LEVELS allows runs on its one thread.
+  if (omp_get_active_level() >= omp_get_max_active_levels()) return 1;
   return std::clamp(omp_get_thread_limit(), 1, std::max(1, threads));
 }
 

@@ -18,7 +18,8 @@ namespace uavsec {
 // stack dies of SIGSEGV. Checked once per higher thread count.
 void RequireThreads(int threads);
 
-// The threads a ParallelFor of `threads` gets: OMP_THREAD_LIMIT caps the team OpenMP forms.
+// The threads a ParallelFor of `threads` gets: OMP_THREAD_LIMIT caps the team OpenMP forms, and
+// a region nested beyond OMP_MAX_ACTIVE_LEVELS gets one (OMP_DYNAMIC is switched off).
 int ThreadsGranted(int threads);
 
 template <typename Index, typename Body>

@@ -316,25 +316,32 @@ TEST_F(EnvironmentCli, TooFewFileDescriptorsAreNamedNotTakenForDamage) {
 
 #endif
 
-// OMP_THREAD_LIMIT caps the team of every parallel region (OpenMP 5.2, 2.6.1): the file records
-// the threads that ran, not the ones asked for.
-TEST_F(EnvironmentCli, TheThreadsRecordedAreThoseAThreadLimitGrants) {
+// OMP_THREAD_LIMIT caps the team of every parallel region and OMP_MAX_ACTIVE_LEVELS = 0 makes it
+// one thread (OpenMP 5.2, 2.6.1); OMP_DYNAMIC is switched off. The file records the threads that
+// ran, not the ones asked for.
+TEST_F(EnvironmentCli, TheThreadsRecordedAreThoseOpenMpGrants) {
   const std::string design = Design();
-  for (const auto& [limit, recorded] : {std::pair<const char*, int>{"1", 1}, {"2", 2}, {"", 3}}) {
-    const Outcome o =
-        RunWith({"evaluate", design, "--samples-per-slot", "4096", "--threads", "3", "--quiet"},
-                Stream::kFile, Stream::kFile, [limit] {
-                  if (*limit) {
-                    ::setenv("OMP_THREAD_LIMIT", limit, 1);
-                  } else {
-                    ::unsetenv("OMP_THREAD_LIMIT");
-                  }
-                });
+  struct Case {
+    const char* variable;
+    const char* value;
+    int recorded;
+  };
+  for (const Case& c :
+       {Case{"OMP_THREAD_LIMIT", "1", 1}, Case{"OMP_THREAD_LIMIT", "2", 2},
+        Case{"OMP_MAX_ACTIVE_LEVELS", "0", 1}, Case{"OMP_DYNAMIC", "true", 3}, Case{"", "", 3}}) {
+    const Outcome o = RunWith(
+        {"evaluate", design, "--samples-per-slot", "4096", "--threads", "3", "--quiet"},
+        Stream::kFile, Stream::kFile, [c] {
+          for (const char* v : {"OMP_THREAD_LIMIT", "OMP_MAX_ACTIVE_LEVELS", "OMP_DYNAMIC"}) {
+            ::unsetenv(v);
+          }
+          if (*c.variable) ::setenv(c.variable, c.value, 1);
+        });
     ASSERT_EQ(o.exit_code, 0) << o.err;
     EXPECT_EQ(
         h5::ReadIntAttribute(h5::OpenGroup(h5::OpenFile(design, false), "evaluation"), "threads"),
-        recorded)
-        << "OMP_THREAD_LIMIT=" << limit;
+        c.recorded)
+        << c.variable << "=" << c.value;
   }
 }
 
