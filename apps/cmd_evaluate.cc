@@ -101,11 +101,21 @@ void PrintTruthFindings(const Evaluation& ev, Precision precision, bool quiet) {
   }
   if (ev.eve_ee_bits_per_j.size() > 0 && !quiet) {
     std::fprintf(stderr,
-                 "evaluate: over %lld positions of E: EE mean %.2f +- %.2f, 5%% quantile %.2f "
-                 "[%.2f, %.2f], median %.2f [%.2f, %.2f] bit/J (95%% CIs)\n",
+                 "evaluate: over %lld positions of E (exact EEs): mean %.2f +- %.2f, 5%% quantile "
+                 "%.2f [%.2f, %.2f], median %.2f [%.2f, %.2f] bit/J (95%% CIs); worst of the disc "
+                 "%.2f bit/J at (%.2f, %.2f) m; Monte Carlo audit at %d positions: max |z| %.2f\n",
                  static_cast<long long>(ev.eve_ee_bits_per_j.size()), ev.eve_ee_mean_bits_per_j,
                  ev.eve_ee_mean_ci95, ev.eve_ee_q05.estimate, ev.eve_ee_q05.low, ev.eve_ee_q05.high,
-                 ev.eve_ee_q50.estimate, ev.eve_ee_q50.low, ev.eve_ee_q50.high);
+                 ev.eve_ee_q50.estimate, ev.eve_ee_q50.low, ev.eve_ee_q50.high,
+                 ev.eve_ee_worst_bits_per_j, ev.eve_ee_worst_x_m, ev.eve_ee_worst_y_m,
+                 ev.eve_audit_positions, ev.eve_audit_max_abs_z);
+  }
+  if (!ev.eve_audit_holds) {
+    std::fprintf(stderr,
+                 "evaluate: WARNING: E's Monte Carlo rate differs from its exact value by more "
+                 "than 5 standard errors (max |z| %.2f) at an audited position: this indicates a "
+                 "bug; please report it\n",
+                 ev.eve_audit_max_abs_z);
   }
   const double tolerance = DeterministicTolerance(precision);
   if (ev.max_deterministic_residual_u > tolerance || ev.max_deterministic_residual_e > tolerance) {
@@ -155,10 +165,12 @@ int EvaluateCommand(const std::vector<std::string>& args) {
   ApplyOptionFlags(vm, kProgressKeys, &progress_options);
   const bool quiet = progress_options.quiet;
   const Truth truth = MakeTruth(truth_values, file.scenario);
-  if (vm.count("eve-positions") && truth.eve_radius_m == 0.0) {
-    throw InputError(
-        "--eve-positions draws E's positions only under --truth_eve_radius_m > 0 "
-        "(absent or 0: E's position is known)");
+  for (const char* flag : {"eve-positions", "eve-audit-positions"}) {
+    if (vm.count(flag) && truth.eve_radius_m == 0.0) {
+      throw InputError("--" + std::string(flag) +
+                       " draws E's positions only under --truth_eve_radius_m > 0 "
+                       "(absent or 0: E's position is known)");
+    }
   }
   CheckPrecisionResolvesRates(file.scenario, file.design, o, "--precision");
   const FeasibilityReport feasibility = CheckFeasibility(file.scenario, file.design);

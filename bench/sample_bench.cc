@@ -7,6 +7,8 @@
 //    (std::mt19937_64 + std::normal_distribution for Rician, std::gamma_distribution for
 //    Nakagami, std::exponential_distribution for Rayleigh, std::log2), on one thread;
 //  - a whole evaluation of an N = 320 design at 1e6 samples per slot;
+//  - an evaluation under an uncertain E (truth_eve_radius_m = 50, 100 positions) beside the same
+//    evaluation with E known, and the exact EE per position of E under each model of E's links;
 // on 1 and 2 threads, in samples per second (one sample = one X and one Z draw and both rates).
 // Every case is repeated and the repetitions of all cases are interleaved in random order, so a
 // burst of load from a neighbour on a shared machine spreads over all of them instead of landing
@@ -25,6 +27,7 @@
 #include "bench_support.h"
 #include "uavsec/plan/planner.h"
 #include "uavsec/sample/evaluate.h"
+#include "uavsec/sample/eve_positions.h"
 #include "uavsec/sample/truth_kernel.h"
 
 namespace {
@@ -197,6 +200,69 @@ void EvaluateDesign(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * d.NumSlots() * o.samples_per_slot);
 }
 
+// An uncertain E beside a known one (issue 28), side by side on the same design and sample
+// count: the evaluation without a radius, and under truth_eve_radius_m = 50 with 100 positions
+// (E's links otherwise the paper's: exact EEs by closed forms, one audited position).
+const Scenario& EveScenario() {
+  static const Scenario s = MakeScenario({{"t_s", 160.0}});
+  return s;
+}
+const Design& EveDesign() {
+  static const Design d = [] {
+    PlannerOptions o;
+    o.threads = 2;
+    return Plan(EveScenario(), Algorithm::kNoPowerControl, o).design;
+  }();
+  return d;
+}
+constexpr std::int64_t kEveSamples = 65'536;
+
+void EvaluateEve(benchmark::State& state, const uavsec::TruthValues& values) {
+  const Scenario& s = EveScenario();
+  const Design& d = EveDesign();
+  EvaluationOptions o;
+  o.samples_per_slot = kEveSamples;
+  o.threads = static_cast<int>(state.range(0));
+  const Truth truth = MakeTruth(values, s);
+  for (auto _ : state) benchmark::DoNotOptimize(Evaluate(s, d, o, truth).ee_ergodic_bits_per_j);
+  state.SetItemsProcessed(state.iterations() * d.NumSlots() * o.samples_per_slot);
+}
+
+// The exact EE at kExactPositions positions of E (ExactEveEe, one thread): the cost per position
+// under the paper's E links (closed forms) and under fading truth models of E's links
+// (quadrature).
+constexpr int kExactPositions = 200;
+void ExactPositions(benchmark::State& state, const uavsec::TruthValues& values) {
+  const Scenario& s = EveScenario();
+  const Design& d = EveDesign();
+  const Truth truth = MakeTruth(values, s);
+  std::vector<Eigen::Vector2d> positions;
+  for (int w = 0; w < kExactPositions; ++w) {
+    positions.push_back(DrawEvePosition(truth, s.eve_m, 1, 0, w));
+  }
+  const ExactEveEe exact(s, d, truth, std::vector<double>(d.NumSlots(), 1.0), 1.0, 1.0);
+  std::vector<double> ee;
+  for (auto _ : state) {
+    ee = exact.At(positions, 1);
+    benchmark::DoNotOptimize(ee.front());
+  }
+  state.SetItemsProcessed(state.iterations() * kExactPositions);
+  // The dense search's cost, in positions (outside the timing).
+  state.counters["search_positions"] =
+      FindWorstEvePosition(exact, s.eve_m, truth.eve_radius_m, positions, ee, 1)
+          .positions_evaluated;
+}
+
+const std::vector<std::pair<std::string, uavsec::TruthValues>>& EveCases() {
+  static const std::vector<std::pair<std::string, uavsec::TruthValues>> cases = {
+      {"paper_links", {{"truth_eve_radius_m", 50.0}}},
+      {"se_nakagami_2", {{"truth_eve_radius_m", 50.0}, {"truth_se_m", 2.0}}},
+      {"se_rician_10db", {{"truth_eve_radius_m", 50.0}, {"truth_se_k_db", 10.0}}},
+      {"ue_rician_10db", {{"truth_eve_radius_m", 50.0}, {"truth_ue_k_db", 10.0}}},
+  };
+  return cases;
+}
+
 std::string KernelName(Isa isa, Precision precision) {
   return std::string("kernel/") + IsaName(isa) +
          (precision == Precision::kDouble ? "/double" : "/float");
@@ -224,6 +290,18 @@ int main(int argc, char** argv) {
   }
   bench::OneCallPerRepetition(benchmark::RegisterBenchmark("evaluate_n320_1e6", EvaluateDesign),
                               "threads", {1, 2});
+  bench::OneCallPerRepetition(
+      benchmark::RegisterBenchmark("evaluate_eve_known", EvaluateEve, uavsec::TruthValues{}),
+      "threads", {2});
+  bench::OneCallPerRepetition(
+      benchmark::RegisterBenchmark("evaluate_eve_radius50_p100", EvaluateEve,
+                                   uavsec::TruthValues{{"truth_eve_radius_m", 50.0}}),
+      "threads", {2});
+  for (const auto& [name, values] : EveCases()) {
+    bench::OneCallPerRepetition(
+        benchmark::RegisterBenchmark(("exact_positions/" + name).c_str(), ExactPositions, values),
+        "threads", {1});
+  }
 
   bench::Collector collector;
   benchmark::RunSpecifiedBenchmarks(&collector);
@@ -266,6 +344,25 @@ int main(int argc, char** argv) {
       "(target < 1.5 s on 2)\n",
       collector.Median("evaluate_n320_1e6/threads:1", "seconds"),
       collector.Median("evaluate_n320_1e6/threads:2", "seconds"));
+  const double known_s = collector.Median("evaluate_eve_known/threads:2", "seconds");
+  std::printf(
+      "uncertain E (radius 50 m, 100 positions, exact) over known E, N = %d x %lld samples/slot, "
+      "2 threads: %.3f s / %.3f s = %.2fx (target <= 2x)\n",
+      EveDesign().NumSlots(), static_cast<long long>(kEveSamples),
+      collector.Median("evaluate_eve_radius50_p100/threads:2", "seconds"), known_s,
+      collector.Median("evaluate_eve_radius50_p100/threads:2", "seconds") / known_s);
+  std::printf("exact EE per position of E, N = %d slots, one thread:\n", EveDesign().NumSlots());
+  for (const auto& [name, values] : EveCases()) {
+    const double per_position =
+        collector.Median("exact_positions/" + name + "/threads:1", "seconds") / kExactPositions;
+    const double search =
+        collector.Median("exact_positions/" + name + "/threads:1", "search_positions");
+    std::printf(
+        "  %-16s %10.4f ms per position (%.3f us per slot); the dense search of the disc: "
+        "%.0f positions, %.3f s\n",
+        name.c_str(), 1e3 * per_position, 1e6 * per_position / EveDesign().NumSlots(), search,
+        search * per_position);
+  }
   benchmark::Shutdown();
   return 0;
 }

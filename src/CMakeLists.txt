@@ -18,6 +18,7 @@ add_library(uavsec
   uavsec/sample/kernel.cc
   uavsec/sample/truth_kernel.cc
   uavsec/sample/statistics.cc
+  uavsec/sample/eve_positions.cc
   uavsec/sample/evaluate.cc
   uavsec/campaign/campaign.cc
   uavsec/campaign/runner.cc

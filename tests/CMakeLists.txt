@@ -193,7 +193,8 @@ uavsec_test(sample_test
   sample/evaluate_memory_test.cc
   sample/evaluate_audit_test.cc
   sample/statistics_test.cc
-  sample/truth_test.cc)
+  sample/truth_test.cc
+  sample/eve_positions_test.cc)
 
 # The kernel's logarithms are vectorized in every instruction-set build (reads the disassembly;
 # the sanitizer build instruments the kernel and is not the one whose code matters).

@@ -420,7 +420,7 @@ TEST(TruthEvePosition, DrawsAreUniformInTheDisc) {
   EXPECT_NE(DrawEvePosition(t, s.eve_m, 3, 7, 0), DrawEvePosition(t, s.eve_m, 3, 8, 0));
 }
 
-// The EE conditional on each drawn position agrees with the exact one at that position, from the
+// The EE conditional on each drawn position is the exact one at that position, from the
 // references (numerical integration) of the world with E there.
 TEST(TruthEvePosition, ConditionalEeAgreesWithTheReferencesAtEachPosition) {
   const Scenario s = MakeScenario({{"t_s", 20.0}, {"q0_y_m", -300.0}, {"qf_y_m", 300.0}});
@@ -448,10 +448,8 @@ TEST(TruthEvePosition, ConditionalEeAgreesWithTheReferencesAtEachPosition) {
       sum += std::max(0.0, ru - re);
     }
     const double exact = s.bandwidth_hz * s.slot_s * sum / metrics.energy_j_total;
-    // E R_U is the main estimate's, E R_E(w) has R_E's spread: each adds at most the main EE's
-    // variance, so sqrt(2) of its stderr bounds the conditional EE's.
-    EXPECT_NEAR(ev.eve_ee_bits_per_j[w], exact, 4 * std::sqrt(2.0) * ev.ee_ergodic_stderr)
-        << "position " << w;
+    // Both quadratures are accurate to about 1e-13 (fading_reference.h).
+    EXPECT_NEAR(ev.eve_ee_bits_per_j[w], exact, 1e-10 * exact) << "position " << w;
   }
   EXPECT_GE(ev.eve_ee_q50.estimate, ev.eve_ee_q05.estimate);
   EXPECT_NEAR(ev.eve_ee_mean_bits_per_j, ev.eve_ee_bits_per_j.mean(), 1e-9);

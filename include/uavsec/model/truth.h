@@ -13,6 +13,7 @@
 #include <string_view>
 
 #include "uavsec/model/fading.h"
+#include "uavsec/model/rates.h"
 #include "uavsec/model/scenario.h"
 
 namespace uavsec {
@@ -34,6 +35,10 @@ struct Truth {
 
   // No key changes the paper's model: the evaluation takes the paper's path, bit for bit.
   bool IsPaper() const { return values.empty(); }
+  // No key but truth_eve_radius_m changes it: at E's nominal position the model is the paper's.
+  bool IsPaperAtNominal() const {
+    return values.size() == (values.contains("truth_eve_radius_m") ? 1u : 0u);
+  }
   // "paper" or, e.g., "S-U Rician K = 10 dB; S-E Nakagami m = 2; kappa = 2.5": each recorded
   // key's TruthKey::describe, in kTruthKeys order.
   std::string Describe() const;
@@ -95,6 +100,12 @@ void CheckTruthValue(std::string_view name, double value);
 // against `s` and resolves them: every key at its paper value is dropped, every other one
 // applied. Throws InputError with a one-line message naming the key and its range.
 Truth MakeTruth(const TruthValues& values, const Scenario& s);
+
+// E's exact ergodic rate E log2(1 + s Z / (j G_UE + c)) (bps/Hz) under `truth` on the world's link
+// `world_link` (TrueScenario's, E at its true position): the closed form RateEveExact where the
+// S-E link is Rayleigh and the U-E link LoS (the paper's), else the quadrature of
+// fading_reference.h (relative accuracy about 1e-13).
+double EveRateExact(const Truth& truth, const SlotLink& world_link);
 
 // The scenario of the world for E at `eve_m`: `s` with the truth's kappa and that position (the
 // planner's scenario stays `s`).

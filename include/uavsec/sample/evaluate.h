@@ -48,8 +48,12 @@ struct EvaluationOptions {
   // independently; flight k uses sample k of every slot); memory: see kMaxFlights.
   std::int64_t flights = 10'000;
   // E's position draws under an uncertain E (truth_eve_radius_m > 0; unused otherwise): each costs
-  // E's rate sampled again in every slot (N x samples draws of the E links).
+  // E's exact rate in every slot (N closed forms, or N quadratures under a fading truth model of
+  // E's links), no Monte Carlo; memory 3 doubles each.
   int eve_positions = 100;
+  // Of those, the first K are audited (truth_eve_radius_m > 0): E's rate sampled at each by Monte
+  // Carlo in every slot (N x samples draws of the E links) and checked against its exact value.
+  int eve_audit_positions = 1;
   // Arithmetic of the kernel (kernel.h).
   Precision precision = Precision::kDouble;
   // Compiled variant of the kernel (isa.h); must be supported by this CPU.
@@ -132,16 +136,28 @@ struct Evaluation {
   double ee_bound_excess_u_bits_per_j = 0, ee_bound_excess_u_ci95 = 0;
   double ee_bound_excess_e_bits_per_j = 0, ee_bound_excess_e_ci95 = 0;
   // Under an uncertain E position (truth_eve_radius_m > 0; else empty): E's position draws (one
-  // per flight, eve_positions of them), the ergodic EE conditional on each,
-  // B dt sum_n [E R_U,n - E R_E,n(w)]^+ / E (E R_U,n the slot's estimate above, E R_E,n(w) from
-  // draws of its own at w), and that EE's distribution over positions: the mean with a CI over
-  // positions that adds the Monte Carlo error they share (one estimate of E R_U: about
-  // ee_ergodic_stderr, on ErgodicEeDof; PositionsMeanCi95), and the 5% and 50% quantiles with
-  // distribution-free order-statistic CIs (statistics.h: OrderStatisticInterval), which leave that
-  // shared error out. The per-slot results above are at E's nominal position.
+  // per flight, eve_positions of them), the exact ergodic EE conditional on each,
+  // B dt sum_n [E R_U,n - E R_E,n(w)]^+ / E (E R_U,n the slot's exact rate rate_u_exact, E R_E,n(w)
+  // exact at w: model/truth.h EveRateExact), so it carries no Monte Carlo error; and that EE's
+  // distribution over positions: the mean with its CI from the position sample (Student t on
+  // P - 1 dof; PositionsMeanCi95 without a shared error), and the 5% and 50% quantiles with
+  // distribution-free order-statistic CIs (statistics.h: OrderStatisticInterval). The worst
+  // position is the lowest EE a dense search of the disc finds (eve_positions.h:
+  // FindWorstEvePosition), at most the lowest drawn one. The per-slot results above are at E's
+  // nominal position.
   Eigen::VectorXd eve_x_m, eve_y_m, eve_ee_bits_per_j;
   double eve_ee_mean_bits_per_j = 0, eve_ee_mean_ci95 = 0;
   QuantileInterval eve_ee_q05, eve_ee_q50;
+  double eve_ee_worst_bits_per_j = 0, eve_ee_worst_x_m = 0, eve_ee_worst_y_m = 0;
+  // The Monte Carlo audit of the exact per-position EEs: at each of the first
+  // eve_audit_positions drawn positions, E's rate in every slot drawn from sub-streams of its own
+  // (random.h) against its exact value; z = (MC - exact) / stderr (AuditZ), two-sided. The
+  // largest |z| over the audited positions and the slots where E's rate is random, and whether it
+  // stays within kAuditSigmas (when audit_applicable): a disagreement is a bug, as a violated bound
+  // under the paper's model.
+  int eve_audit_positions = 0;
+  double eve_audit_max_abs_z = 0;
+  bool eve_audit_holds = true;
   bool IsTruthModel() const { return !truth_values.empty(); }
 };
 
@@ -170,7 +186,10 @@ void SetIsaWord(EvaluationOptions* o, const std::string& what, const std::string
 // Every option of EvaluationOptions: its flag of `uavsec evaluate`, its key in a campaign file's
 // [campaign] section (campaigns derive the seed and stream of each job, and run each job on one
 // thread), its range and help. The defaults are EvaluationOptions' own.
-inline constexpr OptionTable<EvaluationOptions, 10> kEvaluationKeys{{
+// E's position draws at most (EvaluationOptions::eve_positions): 24 MB of positions and EEs.
+inline constexpr int kMaxEvePositionDraws = 1'000'000;
+
+inline constexpr OptionTable<EvaluationOptions, 11> kEvaluationKeys{{
     {.name = "samples_per_slot",
      .flag = "samples-per-slot",
      .key = "samples_per_slot",
@@ -211,8 +230,15 @@ inline constexpr OptionTable<EvaluationOptions, 10> kEvaluationKeys{{
     {.name = "eve_positions",
      .flag = "eve-positions",
      .member = &EvaluationOptions::eve_positions,
-     .range = {2, static_cast<double>(kMaxEvePositions)},
-     .help = "E's positions drawn (one per flight) when --truth_eve_radius_m > 0"},
+     .range = {2, static_cast<double>(kMaxEvePositionDraws)},
+     .help = "E's positions drawn (one per flight) when --truth_eve_radius_m > 0; the EE at each "
+             "is exact"},
+    {.name = "eve_audit_positions",
+     .flag = "eve-audit-positions",
+     .member = &EvaluationOptions::eve_audit_positions,
+     .range = {0, static_cast<double>(kMaxEvePositions)},
+     .help = "of those, how many are audited by Monte Carlo against their exact E rates (at most "
+             "--eve-positions)"},
     {.name = "precision",
      .flag = "precision",
      .help = "double or float",

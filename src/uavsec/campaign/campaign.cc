@@ -415,6 +415,14 @@ std::string Campaign::CanonicalText() const {
     out << "\n";
     for (const TruthValues& t : truth_models) out << "truth_model " << TruthText(t) << "\n";
     out << "eve_positions " << evaluation.eve_positions << "\n";
+    // Only with a radius: its evaluations' EEs over positions are exact since this line (results
+    // of older versions, drawn, do not merge with them).
+    const bool uncertain_eve =
+        std::any_of(truth_models.begin(), truth_models.end(), [](const TruthValues& t) {
+          const auto r = t.find("truth_eve_radius_m");
+          return r != t.end() && r->second > 0.0;
+        });
+    if (uncertain_eve) out << "eve_audit_positions " << evaluation.eve_audit_positions << "\n";
   }
   out << "algorithms";
   for (Algorithm a : algorithms) out << " " << AlgorithmName(a);

@@ -73,9 +73,10 @@ PairedReplication Pair(const JobRecord& x, const JobRecord& y) {
 // positions: jobs `x` and `y` of one scenario point, truth model and replication draw the same
 // positions (DrawEvePosition depends on the seed, the stream = the scenario point, the truth and
 // the nominal position, never on the design) and, at each, the same fading (common random
-// numbers), so EE_x(w) - EE_y(w) pairs position by position. The Monte Carlo error the positions
-// share is that at E's nominal position (PositionsDifference). A FileError when the jobs'
-// positions differ (the pairing would be void: jobs of another campaign or edited files).
+// numbers), so EE_x(w) - EE_y(w) pairs position by position. The EEs are exact (no Monte Carlo
+// error); in older files, whose EEs were drawn, the error the positions share is that at E's
+// nominal position (PositionsDifference). A FileError when the jobs' positions differ (the
+// pairing would be void: jobs of another campaign or edited files).
 PositionReplication PositionPairs(const JobRecord& x, const JobRecord& y) {
   const auto where = [&] {
     return "jobs " + std::to_string(x.id) + " (" + x.algorithm + ") and " + std::to_string(y.id) +
@@ -95,11 +96,12 @@ PositionReplication PositionPairs(const JobRecord& x, const JobRecord& y) {
                     "common random numbers are broken and the EEs over E's positions cannot be "
                     "paired");
   }
+  const bool drawn = x.eve_ee_shared_stderr > 0.0 || y.eve_ee_shared_stderr > 0.0;
   return {.x = Span(x.eve_ee),
           .y = Span(y.eve_ee),
-          .x_stderr = x.ee_ergodic_stderr,
-          .y_stderr = y.ee_ergodic_stderr,
-          .paired = PairedBatchMeans(x, y),
+          .x_stderr = x.eve_ee_shared_stderr,
+          .y_stderr = y.eve_ee_shared_stderr,
+          .paired = drawn ? PairedBatchMeans(x, y) : std::nullopt,
           .x_dof = x.ee_ergodic_dof,
           .y_dof = y.ee_ergodic_dof};
 }
@@ -146,7 +148,7 @@ std::vector<TruthFindings> FindingsPerTruthModel(const std::vector<JobRecord>& j
     f->max_ee_bound_excess = std::max(f->max_ee_bound_excess, j.ee_bound_excess);
     f->positions += static_cast<int>(j.eve_ee.size());
     int below = 0;
-    for (double ee : j.eve_ee) below += j.ee_bound - ee > kAuditSigmas * j.ee_ergodic_stderr;
+    for (double ee : j.eve_ee) below += j.ee_bound - ee > kAuditSigmas * j.eve_ee_shared_stderr;
     f->positions_below_bound += below;
     f->designs_with_findings += j.finding_slots_u + j.finding_slots_e + below > 0;
   }

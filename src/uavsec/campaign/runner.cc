@@ -345,6 +345,11 @@ std::string PublishJob(const Campaign& c, const Job& job, const std::string& pat
       if (!ev.IsTruthModel() && !ev.bound_holds && reason.empty()) {
         reason = "a Jensen bound is violated (see evaluation/)";
       }
+      if (!ev.eve_audit_holds && reason.empty()) {
+        reason =
+            "E's Monte Carlo rate disagrees with its exact value at an audited position "
+            "(evaluation/eve_audit_max_abs_z)";
+      }
     } catch (const std::exception& e) {
       RethrowIfEnvironmentError(e);
       reason = std::string("error: ") + e.what();
@@ -372,12 +377,12 @@ std::string PublishJob(const Campaign& c, const Job& job, const std::string& pat
 }
 
 // Wall time per sample of a truth model's evaluation over the paper's (its kernel draws four gains
-// per sample), and of each E position under an uncertain E (E's links sampled again, a little
-// under one paper evaluation each), from bench/sample_bench. The Rician factor, the largest,
-// stands for every truth model. For the estimate only: fixed per-slot and per-position costs (the
-// Rician exact rates by quadrature) make runs with few samples slower than estimated.
+// per sample), and of each audited E position under an uncertain E (E's links sampled again, about
+// half a paper evaluation each), from bench/sample_bench. The Rician factor, the largest, stands
+// for every truth model. For the estimate only: fixed per-slot and per-position costs (the exact
+// rates by quadrature, the positions' exact EEs) make runs with few samples slower than estimated.
 constexpr double kTruthKernelSlowdown = 2.5;
-constexpr double kEvePositionSlowdown = 0.9;
+constexpr double kEveAuditSlowdown = 0.5;
 
 // Predicted seconds of one job from the planning benchmark and the kernel's throughput on one
 // core of this machine kind (bench/plan_bench, bench/sample_bench); a rough guide, not a promise.
@@ -397,11 +402,11 @@ double EstimateJobSeconds(const Campaign& c, const Job& job) {
   double samples =
       c.evaluation.rel_stderr > 0 ? 1e6 : static_cast<double>(c.evaluation.samples_per_slot);
   if (!job.truth.empty()) {
-    // The truth kernel, and E's links sampled again at each of eve_positions positions.
+    // The truth kernel, and E's links sampled again at each of eve_audit_positions positions.
     const Truth truth = MakeTruth(job.truth, s);
     const double per_sample =
-        (truth.IsPaper() ? 1.0 : kTruthKernelSlowdown) +
-        (truth.eve_radius_m > 0 ? kEvePositionSlowdown * c.evaluation.eve_positions : 0.0);
+        (truth.IsPaperAtNominal() ? 1.0 : kTruthKernelSlowdown) +
+        (truth.eve_radius_m > 0 ? kEveAuditSlowdown * c.evaluation.eve_audit_positions : 0.0);
     samples *= per_sample;
   }
   return s.num_slots * (ms_per_slot * 1e-3 + samples / 1e8);

@@ -85,8 +85,9 @@ struct TruthFindings {
   double max_ee_bound_excess = 0;
   // E's position uncertain: the rows' EEs are over E's positions, the findings above at E's
   // nominal position (job_record.h); over E's drawn positions of those designs, how many have an
-  // EE (conditional on the position) below the design's bound EE (9) by more than kAuditSigmas x
-  // ee_ergodic_stderr: there the objective the planner maximized overstates the truth.
+  // EE (conditional on the position) below the design's bound EE (9) (by more than kAuditSigmas x
+  // JobRecord::eve_ee_shared_stderr, 0 for exact EEs): there the objective the planner maximized
+  // overstates the truth.
   bool eve_uncertain = false;
   int positions = 0, positions_below_bound = 0;
 };

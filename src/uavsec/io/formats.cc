@@ -545,8 +545,9 @@ constexpr auto
                     {Data("eve_y_m", "positions", "double", "m", "the same, y", kOptional),
                      [](const E& r) -> Value { return r.ev.eve_y_m; }, EveUncertain},
                     {Data("eve_ee_bits_per_j", "positions", "double", "bit/J",
-                          "ergodic EE conditional on each position (E R_U of the slots above, E "
-                          "R_E drawn at it)",
+                          "exact ergodic EE conditional on each position (E R_U and E R_E at it "
+                          "by closed form or quadrature; in files without "
+                          "eve_ee_worst_bits_per_j: E R_U of the slots above, E R_E drawn at it)",
                           kOptional),
                      [](const E& r) -> Value { return r.ev.eve_ee_bits_per_j; }, EveUncertain},
                     {Attr("eve_positions", "int64", "", "how many positions were drawn", kOptional),
@@ -558,9 +559,9 @@ constexpr auto
                           "mean of the EE over positions", kOptional),
                      [](const E& r) -> Value { return r.ev.eve_ee_mean_bits_per_j; }, EveUncertain},
                     {Attr("eve_ee_mean_ci95_low", "double", "bit/J",
-                          "its 95% CI (the spread over positions plus the Monte Carlo error they "
-                          "share, as at "
-                          "E's nominal position; Student t, Welch-Satterthwaite dof), lower end",
+                          "its 95% CI (the spread over positions, Student t; in files without "
+                          "eve_ee_worst_bits_per_j, whose EEs were drawn, plus the Monte Carlo "
+                          "error they share, Welch-Satterthwaite dof), lower end",
                           kOptional),
                      [](const E& r) -> Value {
                        return r.ev.eve_ee_mean_bits_per_j - r.ev.eve_ee_mean_ci95;
@@ -589,6 +590,37 @@ constexpr auto
                      [](const E& r) -> Value { return r.ev.eve_ee_q50.low; }, EveUncertain},
                     {Attr("eve_ee_q50_ci95_high", "double", "bit/J", "upper end", kOptional),
                      [](const E& r) -> Value { return r.ev.eve_ee_q50.high; }, EveUncertain},
+                    {Attr("eve_ee_worst_bits_per_j", "double", "bit/J",
+                          "lowest EE over the disc (a dense search: polar grid and compass "
+                          "search; at most the lowest drawn position's)",
+                          kOptional),
+                     [](const E& r) -> Value { return r.ev.eve_ee_worst_bits_per_j; },
+                     EveUncertain},
+                    {Attr("eve_ee_worst_x_m", "double", "m", "where: E's position, x", kOptional),
+                     [](const E& r) -> Value { return r.ev.eve_ee_worst_x_m; }, EveUncertain},
+                    {Attr("eve_ee_worst_y_m", "double", "m", "the same, y", kOptional),
+                     [](const E& r) -> Value { return r.ev.eve_ee_worst_y_m; }, EveUncertain},
+                    {Attr("eve_audit_positions", "int64", "",
+                          "positions (the first drawn) whose exact E rates were checked against "
+                          "Monte Carlo",
+                          kOptional),
+                     [](const E& r) -> Value {
+                       return static_cast<std::int64_t>(r.ev.eve_audit_positions);
+                     },
+                     EveUncertain},
+                    {Attr("eve_audit_max_abs_z", "double", "",
+                          "largest |MC - exact| / stderr of E's rate over those positions and the "
+                          "slots",
+                          kOptional),
+                     [](const E& r) -> Value { return r.ev.eve_audit_max_abs_z; }, EveUncertain},
+                    {Attr("eve_audit_holds", "int64", "",
+                          "1 when that |z| is at most 5 (or the audit is not applicable); 0 is a "
+                          "bug",
+                          kOptional),
+                     [](const E& r) -> Value {
+                       return static_cast<std::int64_t>(r.ev.eve_audit_holds ? 1 : 0);
+                     },
+                     EveUncertain},
                 });
 
 constexpr auto kJob = std::to_array<FormatEntry>({
@@ -824,8 +856,8 @@ constexpr auto kTruthFindings = std::to_array<Column<Findings>>({
           "E's drawn positions over those designs (0 when E is known)", kOptional),
      Of<&Findings::positions>},
     {Data("truth_findings/positions_below_bound", "truth models", "int64", "",
-          "of them, positions whose EE is below the design's bound EE (9) by more than 5 "
-          "standard errors (ee_ergodic_stderr)",
+          "of them, positions whose exact EE is below the design's bound EE (9) (drawn EEs of "
+          "older files: by more than 5 standard errors, ee_ergodic_stderr)",
           kOptional),
      Of<&Findings::positions_below_bound>},
 });

@@ -48,6 +48,9 @@ struct JobRecord {
   // each (empty otherwise).
   bool eve_uncertain = false;
   Eigen::VectorXd eve_x_m, eve_y_m, eve_ee;
+  // The Monte Carlo error the positions' EEs share: 0 where they are exact (files with
+  // eve_ee_worst_bits_per_j), else that at E's nominal position (ee_ergodic_stderr, older files).
+  double eve_ee_shared_stderr = 0;
   // The evaluation group's attributes (format::kEvaluationFormat); empty: not evaluated. The
   // summary columns and the bound audit that take an evaluation's value name it in their tables.
   format::Values evaluation;

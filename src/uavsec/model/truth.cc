@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "uavsec/error.h"
+#include "uavsec/model/fading_reference.h"
 
 namespace uavsec {
 namespace {
@@ -241,6 +242,15 @@ Truth MakeTruth(const TruthValues& given, const Scenario& s) {
     t.values.emplace(name, value);
   }
   return t;
+}
+
+double EveRateExact(const Truth& truth, const SlotLink& l) {
+  if (std::holds_alternative<fading::Rayleigh>(truth.source_eve) &&
+      std::holds_alternative<fading::LineOfSight>(truth.uav_eve)) {
+    return RateEveExact(l);
+  }
+  return fading::ErgodicRateReference(truth.source_eve, l.signal_e_w, truth.uav_eve, l.jam_e_w,
+                                      l.noise_w);
 }
 
 Scenario TrueScenario(const Scenario& s, const Truth& truth, const Eigen::Vector2d& eve_m) {

@@ -13,6 +13,7 @@
 #include "uavsec/error.h"
 #include "uavsec/model/rates.h"
 #include "uavsec/parallel.h"
+#include "uavsec/sample/eve_positions.h"
 #include "uavsec/sample/truth_kernel.h"
 
 namespace uavsec {
@@ -124,6 +125,11 @@ void CheckPrecisionResolvesRates(const Scenario& s, const Design& d,
 
 bool EvaluationOptions::IsValid(std::string* error) const {
   if (!OptionsInRange(kEvaluationKeys, *this, error)) return false;
+  if (eve_audit_positions > eve_positions) {
+    *error = "eve_audit_positions = " + std::to_string(eve_audit_positions) +
+             " must be at most eve_positions = " + std::to_string(eve_positions);
+    return false;
+  }
   if (!IsaSupported(isa)) {
     *error = std::string("instruction set ") + IsaName(isa) +
              " is not supported by this CPU (best: " + IsaName(BestIsa()) + ")";
@@ -563,13 +569,14 @@ void SimulateFlights(const EvaluationInput& in, const std::vector<Sampler>& samp
   SummarizeFlights(ev);
 }
 
-// E's rate in each slot at position draw `w` (at `at`), from draws of its own, in parallel over
-// slots (each slot's sums in chunk order), as many per slot as the slot drew at E's nominal
-// position.
-std::vector<double> EveRatesAt(const EvaluationInput& in, const std::vector<RateMoments>& moments,
-                               const Eigen::Vector2d& at, int w) {
+// E's rate in each slot at position draw `w` (at `at`) by Monte Carlo, from draws of its own, in
+// parallel over slots (each slot's sums in chunk order), as many per slot as the slot drew at E's
+// nominal position.
+std::vector<MeanError> EveRatesAt(const EvaluationInput& in,
+                                  const std::vector<RateMoments>& moments,
+                                  const Eigen::Vector2d& at, int w) {
   const Scenario world = TrueScenario(in.s, in.truth, at);
-  std::vector<double> rate_e(in.num_slots);
+  std::vector<MeanError> rate_e(in.num_slots);
   ParallelFor(in.num_slots, in.options.threads, [&](int i) {
     const TruthSlotSampler p = MakeEveSlotSampler(LinkOf(world, in.d, i), in.truth, w);
     const std::int64_t samples = moments[i].count;
@@ -579,35 +586,60 @@ std::vector<double> EveRatesAt(const EvaluationInput& in, const std::vector<Rate
                                static_cast<std::uint64_t>(std::min(kChunkSamples, samples - first)),
                                in.options.isa));
     }
-    rate_e[i] = FromShiftedSums(p.ref_e, m.sum_e, m.sumsq_e, m.count).mean;
+    rate_e[i] = FromShiftedSums(p.ref_e, m.sum_e, m.sumsq_e, m.count);
   });
   return rate_e;
 }
 
-// Phase 6, E's positions (an uncertain E): the ergodic EE at each position draw, and its
-// distribution over them.
-void EvaluateEvePositions(const EvaluationInput& in, const std::vector<RateMoments>& moments,
-                          const EeScale& scale, Evaluation* ev) {
-  const int positions = in.options.eve_positions;
-  ev->eve_x_m.resize(positions), ev->eve_y_m.resize(positions);
-  ev->eve_ee_bits_per_j.resize(positions);
-  for (int w = 0; w < positions; ++w) {
-    const Eigen::Vector2d at =
-        DrawEvePosition(in.truth, in.s.eve_m, in.options.seed, in.options.stream, w);
-    ev->eve_x_m[w] = at.x(), ev->eve_y_m[w] = at.y();
-    const std::vector<double> rate_e = EveRatesAt(in, moments, at, w);
-    double sum = 0.0;
-    for (int i = 0; i < in.num_slots; ++i) sum += std::max(0.0, ev->rate_u_mc[i] - rate_e[i]);
-    ev->eve_ee_bits_per_j[w] = scale.Of(sum);
+// The Monte Carlo audit of the exact EEs over positions (Evaluation::eve_audit_*): E's rate drawn
+// at each of the first eve_audit_positions positions against its exact value.
+void AuditEvePositions(const EvaluationInput& in, const std::vector<RateMoments>& moments,
+                       const ExactEveEe& exact, const std::vector<Eigen::Vector2d>& positions,
+                       Evaluation* ev) {
+  const double tolerance = DeterministicTolerance(Precision::kDouble);
+  ev->eve_audit_positions = in.options.eve_audit_positions;
+  for (int w = 0; w < in.options.eve_audit_positions; ++w) {
+    const std::vector<MeanError> mc = EveRatesAt(in, moments, positions[w], w);
+    const std::vector<double> rate_e = exact.EveRates(positions[w]);
+    for (int i = 0; i < in.num_slots; ++i) {
+      if (!(in.d.p_s_w[i] > 0.0)) continue;  // E's rate is 0, drawn or not
+      const double rounding = tolerance * std::max(std::abs(rate_e[i]), std::abs(mc[i].mean));
+      const double z = AuditZ(mc[i].mean - rate_e[i], mc[i].stderr_, rate_e[i], rounding);
+      ev->eve_audit_max_abs_z = std::max(ev->eve_audit_max_abs_z, std::abs(z));
+    }
   }
-  const std::vector<double> ee(ev->eve_ee_bits_per_j.data(),
-                               ev->eve_ee_bits_per_j.data() + positions);
+  ev->eve_audit_holds = !ev->audit_applicable || ev->eve_audit_max_abs_z <= kAuditSigmas;
+}
+
+// Phase 6, E's positions (an uncertain E): the exact ergodic EE at each position draw, its
+// distribution over them, the worst position of the disc, and the Monte Carlo audit.
+void EvaluateEvePositions(const EvaluationInput& in, const std::vector<SlotShifts>& shifts,
+                          const std::vector<RateMoments>& moments, const EeScale& scale,
+                          Evaluation* ev) {
+  const int count = in.options.eve_positions;
+  std::vector<Eigen::Vector2d> positions(count);
+  for (int w = 0; w < count; ++w) {
+    positions[w] = DrawEvePosition(in.truth, in.s.eve_m, in.options.seed, in.options.stream, w);
+  }
+  std::vector<double> rate_u;
+  for (const SlotShifts& p : shifts) rate_u.push_back(p.ref_u);
+  const ExactEveEe exact(in.s, in.d, in.truth, std::move(rate_u), scale.bits_per_rate,
+                         scale.energy_j);
+  const std::vector<double> ee = exact.At(positions, in.options.threads);
+  ev->eve_x_m.resize(count), ev->eve_y_m.resize(count);
+  for (int w = 0; w < count; ++w)
+    ev->eve_x_m[w] = positions[w].x(), ev->eve_y_m[w] = positions[w].y();
+  ev->eve_ee_bits_per_j = Eigen::Map<const Eigen::VectorXd>(ee.data(), count);
   ev->eve_ee_mean_bits_per_j = Mean(ee);
-  // The positions share the UAV's rate estimate (and each its Monte Carlo error): the CI counts
-  // that error, as the nominal position's (on its dof), beside the spread over positions.
-  ev->eve_ee_mean_ci95 = PositionsMeanCi95(ee, ev->ee_ergodic_stderr, ErgodicEeDof(ev->samples));
+  // Exact EEs: the CI is the position sample's alone.
+  ev->eve_ee_mean_ci95 = PositionsMeanCi95(ee, 0.0, std::numeric_limits<double>::infinity());
   ev->eve_ee_q05 = OrderStatisticInterval(ee, 0.05);
   ev->eve_ee_q50 = OrderStatisticInterval(ee, 0.50);
+  const WorstEvePosition worst = FindWorstEvePosition(exact, in.s.eve_m, in.truth.eve_radius_m,
+                                                      positions, ee, in.options.threads);
+  ev->eve_ee_worst_bits_per_j = worst.ee_bits_per_j;
+  ev->eve_ee_worst_x_m = worst.at_m.x(), ev->eve_ee_worst_y_m = worst.at_m.y();
+  AuditEvePositions(in, moments, exact, positions, ev);
 }
 
 // The phases, one path over either model's samplers.
@@ -624,7 +656,8 @@ Evaluation EvaluateWith(const EvaluationInput& in, const SlotModels<Sampler>& mo
   EstimateBatchEe(scale, models.shifts, sums.batches, &ev);
   if (!in.truth.IsPaper()) RecordTruthFindings(in.truth, std::move(breaches), scale, &ev);
   SimulateFlights(in, models.samplers, scale, &ev);
-  if (in.truth.eve_radius_m > 0.0) EvaluateEvePositions(in, sums.moments, scale, &ev);
+  if (in.truth.eve_radius_m > 0.0)
+    EvaluateEvePositions(in, models.shifts, sums.moments, scale, &ev);
   return ev;
 }
 
@@ -639,8 +672,10 @@ Evaluation Evaluate(const Scenario& s, const Design& d, const EvaluationOptions&
   CheckInputs(s, d, options, truth);
   const auto t0 = std::chrono::steady_clock::now();
   const EvaluationInput in = MakeInput(s, d, options, truth);
-  Evaluation ev =
-      truth.IsPaper() ? EvaluateWith(in, PaperSamplers(in)) : EvaluateWith(in, TruthSamplers(in));
+  // Where only E's position is uncertain, the model at E's nominal position is the paper's: its
+  // kernel draws there (the same draws as without the radius).
+  Evaluation ev = truth.IsPaperAtNominal() ? EvaluateWith(in, PaperSamplers(in))
+                                           : EvaluateWith(in, TruthSamplers(in));
   ev.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return ev;
 }
