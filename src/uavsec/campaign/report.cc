@@ -76,11 +76,12 @@ std::string Legend(const Comparison& c, bool with_audit) {
   for (const TruthFindings& f : c.findings) {
     if (!f.eve_uncertain) continue;
     out += "under " + text::Printable(f.truth_model) +
-           ": the EEs are the means over E's drawn positions of the EE conditional on each "
-           "position (evaluation/eve_ee_bits_per_j), the diffs and gains paired position by "
+           ": the EEs are the means over E's drawn positions of the exact EE conditional on "
+           "each position (evaluation/eve_ee_bits_per_j), the diffs and gains paired position by "
            "position (every algorithm draws the same positions); the CIs are Student t over the "
            "replications' position means, or, with one replication (diff method 'positions'), "
-           "over the positions plus the Monte Carlo error they share\n";
+           "over the positions (plus, for files whose EEs at the positions were drawn, the Monte "
+           "Carlo error they share)\n";
   }
   if (c.selected && with_audit) {
     out +=
