@@ -100,15 +100,15 @@ void PrintTruthFindings(const Evaluation& ev, Precision precision, bool quiet) {
         ev.ee_bound_excess_e_ci95);
   }
   if (ev.eve_ee_bits_per_j.size() > 0 && !quiet) {
-    std::fprintf(stderr,
-                 "evaluate: over %lld positions of E (exact EEs): mean %.2f +- %.2f, 5%% quantile "
-                 "%.2f [%.2f, %.2f], median %.2f [%.2f, %.2f] bit/J (95%% CIs); worst of the disc "
-                 "%.2f bit/J at (%.2f, %.2f) m; Monte Carlo audit at %d positions: max |z| %.2f\n",
-                 static_cast<long long>(ev.eve_ee_bits_per_j.size()), ev.eve_ee_mean_bits_per_j,
-                 ev.eve_ee_mean_ci95, ev.eve_ee_q05.estimate, ev.eve_ee_q05.low, ev.eve_ee_q05.high,
-                 ev.eve_ee_q50.estimate, ev.eve_ee_q50.low, ev.eve_ee_q50.high,
-                 ev.eve_ee_worst_bits_per_j, ev.eve_ee_worst_x_m, ev.eve_ee_worst_y_m,
-                 ev.eve_audit_positions, ev.eve_audit_max_abs_z);
+    std::fprintf(
+        stderr,
+        "evaluate: over %lld positions of E: EE mean %.2f +- %.2f, 5%% quantile %.2f "
+        "[%.2f, %.2f], median %.2f [%.2f, %.2f] bit/J (exact; 95%% CIs); worst of the disc "
+        "%.2f bit/J at (%.2f, %.2f) m; Monte Carlo audit at %d positions: max |z| %.2f\n",
+        static_cast<long long>(ev.eve_ee_bits_per_j.size()), ev.eve_ee_mean_bits_per_j,
+        ev.eve_ee_mean_ci95, ev.eve_ee_q05.estimate, ev.eve_ee_q05.low, ev.eve_ee_q05.high,
+        ev.eve_ee_q50.estimate, ev.eve_ee_q50.low, ev.eve_ee_q50.high, ev.eve_ee_worst_bits_per_j,
+        ev.eve_ee_worst_x_m, ev.eve_ee_worst_y_m, ev.eve_audit_positions, ev.eve_audit_max_abs_z);
   }
   if (!ev.eve_audit_holds) {
     std::fprintf(stderr,

@@ -57,13 +57,17 @@ def ee_ci95(evaluation):
 
 def positions_mean_ci95(evaluation):
     """Independent recomputation of evaluation/eve_ee_mean_ci95's half-width: the spread of the EE
-    over E's P positions / P plus the Monte Carlo variance they share (ee_ergodic_stderr^2 on the
-    fewest samples of a slot - 1 dof), scipy's Student t at the Welch-Satterthwaite dof."""
+    over E's P positions / P, scipy's Student t on P - 1 dof. In files whose EEs at the positions
+    were drawn (without eve_ee_worst_bits_per_j) plus the Monte Carlo variance they share
+    (ee_ergodic_stderr^2 on the fewest samples of a slot - 1 dof), at the Welch-Satterthwaite dof."""
     import numpy as np
     import scipy.stats
 
     ee = evaluation["eve_ee_bits_per_j"][()]
-    spread, mc = np.var(ee, ddof=1) / len(ee), evaluation.attrs["ee_ergodic_stderr"] ** 2
+    spread = np.var(ee, ddof=1) / len(ee)
+    if "eve_ee_worst_bits_per_j" in evaluation.attrs:
+        return scipy.stats.t.ppf(0.975, len(ee) - 1) * np.sqrt(spread)
+    mc = evaluation.attrs["ee_ergodic_stderr"] ** 2
     mc_dof = evaluation["samples"][()].min() - 1
     dof = (spread + mc) ** 2 / (spread ** 2 / (len(ee) - 1) + mc ** 2 / mc_dof)
     return scipy.stats.t.ppf(0.975, dof) * np.sqrt(spread + mc)

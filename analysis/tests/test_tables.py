@@ -154,7 +154,8 @@ def test_robustness_tables_are_the_jobs_of_each_truth_sweep(truth_sweep, raw):
                 want += " *"
             if "eve_ee_bits_per_j" in ev:
                 bound = jobs(label, algorithm).attrs["ee_bound_bits_per_j"]
-                if np.any(bound - ev["eve_ee_bits_per_j"][()] > 5 * ev.attrs["ee_ergodic_stderr"]):
+                shared = 0.0 if "eve_ee_worst_bits_per_j" in ev.attrs else ev.attrs["ee_ergodic_stderr"]
+                if np.any(bound - ev["eve_ee_bits_per_j"][()] > 5 * shared):
                     want += " †"
             assert ee_line.strip("| ").split(" | ")[1 + col] == want, label
             bound = jobs(label, algorithm).attrs["ee_bound_bits_per_j"]

@@ -320,12 +320,14 @@ def _robustness_algorithms(campaign):
 
 
 def _positions_below_bound(campaign, job_id):
-    """E's drawn positions of a job whose EE falls below the design's bound EE (9) by more than 5
+    """E's drawn positions of a job whose exact EE falls below the design's bound EE (9); in files
+    whose EEs at the positions were drawn (without eve_ee_worst_bits_per_j), by more than 5
     standard errors (as campaign compare's truth findings count them)."""
     g = campaign["file"]["jobs"][f"job-{job_id:06d}"]
     ev = g["evaluation"]
     gap = g.attrs["ee_bound_bits_per_j"] - ev["eve_ee_bits_per_j"][()]
-    return int(np.count_nonzero(gap > 5.0 * ev.attrs["ee_ergodic_stderr"]))
+    shared = 0.0 if "eve_ee_worst_bits_per_j" in ev.attrs else ev.attrs["ee_ergodic_stderr"]
+    return int(np.count_nonzero(gap > 5.0 * shared))
 
 
 def _robustness_table(campaign, cell):

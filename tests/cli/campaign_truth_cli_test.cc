@@ -176,7 +176,7 @@ TEST_F(CampaignTruthCli, CompareUnderAnUncertainEvePairsOverEsPositions) {
   const auto r = RunCli("campaign compare " + Dir("eve.h5"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("under E within 25 m: the EEs are the means over E's drawn positions of "
-                       "the EE conditional on each position (evaluation/eve_ee_bits_per_j)"),
+                       "the exact EE conditional on each position (evaluation/eve_ee_bits_per_j)"),
             std::string::npos)
       << r.out;
   const auto js = RunCli("campaign compare " + Dir("eve.h5") + " --json");

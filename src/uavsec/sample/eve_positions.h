@@ -53,8 +53,8 @@ struct WorstSearchDensity {
   double min_step_rel;
   int max_refine;
 };
-// E's exact rates by closed forms (the paper's E links): 2049 grid positions, then to 1e-6 R.
-inline constexpr WorstSearchDensity kClosedFormSearch{32, 64, 4, 1e-6, 4000};
+// E's exact rates by closed forms (the paper's E links): 513 grid positions, then to 1e-6 R.
+inline constexpr WorstSearchDensity kClosedFormSearch{16, 32, 4, 1e-6, 4000};
 // By quadrature (a fading truth model of E's links, each position about 100x dearer): 129 grid
 // positions, then to 1e-4 R, at most 300 positions per start.
 inline constexpr WorstSearchDensity kQuadratureSearch{8, 16, 2, 1e-4, 300};
