@@ -95,7 +95,9 @@ TEST(Campaign, HashesOfTheShippedCampaignsAreUnchanged) {
       {"exact", "d3f45d6372bdfb7b"},
       {"kappa", "ed3f440ea4444ed1"},
       // Pinned when it was added (branch truthcamp): its truth models enter the canonical text.
-      {"robustness", "e34d20a166cf53e0"}};
+      // Changed once, on purpose (issue 28): its radii add eve_audit_positions, as its EEs over
+      // E's positions became exact (before: e34d20a166cf53e0).
+      {"robustness", "3b7f74b6edf43358"}};
   for (const auto& [name, hash] : shipped) {
     const Campaign c = ReadCampaignFile(testing::SourcePath("data/campaigns/" + name + ".ini"));
     std::string text = c.CanonicalText();

@@ -268,6 +268,9 @@ JobRecord EveJob(int replication, const std::string& algorithm, const std::vecto
   JobRecord j = Job(replication, algorithm, /*ee at E's nominal position=*/5000.0, 0.5, {1, 2});
   j.truth_model = "E within 25 m";
   j.eve_uncertain = true;
+  // As read from a file of an older version, whose EEs at the positions were drawn: they share
+  // the Monte Carlo error at E's nominal position.
+  j.eve_ee_shared_stderr = j.ee_ergodic_stderr;
   j.sweep = {25.0};
   const auto n = static_cast<Eigen::Index>(ee.size());
   j.eve_ee = Eigen::Map<const Eigen::VectorXd>(ee.data(), n);

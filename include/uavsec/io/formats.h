@@ -210,6 +210,9 @@ std::vector<std::string> CheckConformance(const h5::Object& root);
 // uavsec, or one edited by hand, would be misread. The message names the version found and the
 // versions known.
 void RequireKnownFormatVersion(const h5::Object& obj);
+// Whether evaluation group `g`'s EEs over E's positions are exact (it records the worst
+// position, eve_ee_worst_bits_per_j), not drawn as by older versions.
+bool EveEesAreExact(const h5::Object& g);
 
 // The tables as Markdown, one per table (docs/formats.md's tables).
 std::string FormatsMarkdown();

@@ -604,7 +604,7 @@ constexpr auto
                      [](const E& r) -> Value { return r.ev.eve_ee_worst_x_m; }, EveUncertain},
                     {Attr("eve_ee_worst_y_m", "double", "m", "the same, y", kOptional),
                      [](const E& r) -> Value { return r.ev.eve_ee_worst_y_m; }, EveUncertain},
-                    {Attr("eve_audit_positions", "int64", "",
+                    {Attr("eve_audited_positions", "int64", "",
                           "positions (the first drawn) whose exact E rates were checked against "
                           "Monte Carlo",
                           kOptional),
@@ -1369,6 +1369,8 @@ const FormatEntry* Find(std::string_view format, std::string_view path,
   }
   return nullptr;
 }
+
+bool EveEesAreExact(const h5::Object& g) { return h5::HasAttribute(g, "eve_ee_worst_bits_per_j"); }
 
 void RequireKnownFormatVersion(const h5::Object& obj) {
   const std::string known = "; this uavsec reads versions " + std::to_string(kOldestFormatVersion) +

@@ -367,8 +367,7 @@ JobRecord ReadJobRecord(const h5::Object& obj, const std::vector<std::string>& s
       r.eve_x_m = h5::ReadVector(g, "eve_x_m");
       r.eve_y_m = h5::ReadVector(g, "eve_y_m");
       r.eve_ee = h5::ReadVector(g, "eve_ee_bits_per_j");
-      r.eve_ee_shared_stderr =
-          h5::HasAttribute(g, "eve_ee_worst_bits_per_j") ? 0.0 : r.ee_ergodic_stderr;
+      r.eve_ee_shared_stderr = format::EveEesAreExact(g) ? 0.0 : r.ee_ergodic_stderr;
       // Each position's EE is a finite non-negative number, and their mean is the one recorded
       // (an edited or corrupted value would otherwise go into compare's means unnoticed).
       const double mean = h5::ReadDoubleAttribute(g, "eve_ee_mean_bits_per_j");
