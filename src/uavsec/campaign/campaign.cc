@@ -13,6 +13,7 @@
 
 #include "uavsec/error.h"
 #include "uavsec/io/ini.h"
+#include "uavsec/plan/planner.h"
 #include "uavsec/printable.h"
 #include "uavsec/text.h"
 #include "uavsec/version.h"
@@ -349,9 +350,11 @@ void SetBaseScenario(const std::string& path, const CampaignSections& sections, 
 void CheckEveryPoint(const std::string& path, const Campaign& c) {
   const DesignSource first = c.DesignSources().front();
   for (const Job& job : MakeJobs(c)) {
-    if (job.replication != 0 || job.design != first) continue;
+    if (job.replication != 0) continue;
     try {
       const Scenario s = MakeScenario(job.values);
+      if (const Algorithm* a = std::get_if<Algorithm>(&job.design)) RequirePlannable(s, *a);
+      if (job.design != first) continue;
       try {
         MakeTruth(job.truth, s);
       } catch (const InputError& e) {
@@ -548,6 +551,14 @@ std::string Campaign::CanonicalText() const {
     out << "\n";
     for (const TruthValues& t : truth_models) out << "truth_model " << TruthText(t) << "\n";
     out << "eve_positions " << evaluation.eve_positions << "\n";
+    // Only with a radius: its evaluations' EEs over positions are exact since this line (results
+    // of older versions, drawn, do not merge with them).
+    const bool uncertain_eve =
+        std::any_of(truth_models.begin(), truth_models.end(), [](const TruthValues& t) {
+          const auto r = t.find("truth_eve_radius_m");
+          return r != t.end() && r->second > 0.0;
+        });
+    if (uncertain_eve) out << "eve_audit_positions " << evaluation.eve_audit_positions << "\n";
   }
   out << "algorithms";
   for (Algorithm a : algorithms) out << " " << AlgorithmName(a);
