@@ -14,6 +14,7 @@
 #include <random>
 #include <vector>
 
+#include "support/line_design.h"
 #include "uavsec/model/design.h"
 #include "uavsec/model/rates.h"
 #include "uavsec/model/truth.h"
@@ -23,21 +24,7 @@
 namespace uavsec {
 namespace {
 
-// A straight flight from q0 to qF with powers that vary along it, so that slots differ.
-Design Line(const Scenario& s) {
-  Design d{Eigen::MatrixX2d(s.num_slots + 1, 2), Eigen::VectorXd(s.num_slots),
-           Eigen::VectorXd(s.num_slots)};
-  for (int i = 0; i <= s.num_slots; ++i) {
-    const double f = static_cast<double>(i) / s.num_slots;
-    d.q_m.row(i) = ((1 - f) * s.q0_m + f * s.qf_m).transpose();
-  }
-  for (int i = 0; i < s.num_slots; ++i) {
-    const double f = (i + 0.5) / s.num_slots;
-    d.p_s_w[i] = s.source_power_max_w * (0.2 + 0.8 * f);
-    d.p_u_w[i] = s.jam_power_max_w * (1.0 - 0.9 * f);
-  }
-  return d;
-}
+Design Line(const Scenario& s) { return testing::LineDesign(s); }
 
 // E's link passes the trajectory's middle (E at (0, 150) m, the flight along y = 0... x): E is
 // close to the UAV there, far from S elsewhere.
