@@ -44,19 +44,8 @@ TEST(CampaignCliSetup, RunsAndMergesTheReference) {
   RunTheReference(testing::FreshFixtureDir());
 }
 
-class CampaignCli : public ::testing::Test {
+class CampaignCli : public testing::PreparedFilesTest<RunTheReference> {
  protected:
-  static void SetUpTestSuite() {
-    root_ = new fs::path(fs::temp_directory_path() /
-                         ("uavsec_campaign_cli_" + std::to_string(::getpid())));
-    fs::remove_all(*root_);
-    fs::create_directories(*root_);
-    testing::PrepareFromFixture(*root_, RunTheReference);
-  }
-  static void TearDownTestSuite() {
-    fs::remove_all(*root_);
-    delete root_;
-  }
   static std::string Smoke() { return SourcePath("data/campaigns/smoke.ini"); }
   static std::string Dir(const std::string& name) { return (*root_ / name).string(); }
 
@@ -80,9 +69,7 @@ class CampaignCli : public ::testing::Test {
   static pid_t Start(const std::vector<std::string>& args, const char* fault = nullptr) {
     return testing::StartCli(args, "/dev/null", "", fault);
   }
-  static fs::path* root_;
 };
-fs::path* CampaignCli::root_ = nullptr;
 
 TEST_F(CampaignCli, KilledAtInjectedPointsResumesToIdenticalResults) {
   int n = 0;

@@ -89,19 +89,8 @@ TEST(CampaignDesignsCliSetup, RunsTheCampaigns) {
   RunTheCampaigns(testing::FreshFixtureDir());
 }
 
-class CampaignDesignsCli : public ::testing::Test {
+class CampaignDesignsCli : public testing::PreparedFilesTest<RunTheCampaigns> {
  protected:
-  static void SetUpTestSuite() {
-    root_ = new fs::path(fs::temp_directory_path() /
-                         ("uavsec_campaign_designs_" + std::to_string(::getpid())));
-    fs::remove_all(*root_);
-    fs::create_directories(*root_);
-    testing::PrepareFromFixture(*root_, RunTheCampaigns);
-  }
-  static void TearDownTestSuite() {
-    fs::remove_all(*root_);
-    delete root_;
-  }
   static std::string Path(const std::string& name) { return (*root_ / name).string(); }
   static std::string Job(const std::string& dir, int id) {
     char name[32];
@@ -112,9 +101,7 @@ class CampaignDesignsCli : public ::testing::Test {
     const h5::Object a = h5::OpenFile(Path("B.h5"), false), b = h5::OpenFile(merged, false);
     EXPECT_GT(testing::ExpectSameDatasets(a, b), 6 * 20);
   }
-  static fs::path* root_;
 };
-fs::path* CampaignDesignsCli::root_ = nullptr;
 
 // Every attribute of the two evaluation groups but the times, and every dataset, bit for bit.
 void ExpectSameEvaluation(const std::string& x, const std::string& y) {

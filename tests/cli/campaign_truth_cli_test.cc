@@ -62,19 +62,8 @@ TEST(CampaignTruthCliSetup, RunsAndMergesTheCampaigns) {
   RunTheCampaigns(testing::FreshFixtureDir());
 }
 
-class CampaignTruthCli : public ::testing::Test {
+class CampaignTruthCli : public testing::PreparedFilesTest<RunTheCampaigns> {
  protected:
-  static void SetUpTestSuite() {
-    root_ = new fs::path(fs::temp_directory_path() /
-                         ("uavsec_campaign_truth_cli_" + std::to_string(::getpid())));
-    fs::remove_all(*root_);
-    fs::create_directories(*root_);
-    testing::PrepareFromFixture(*root_, RunTheCampaigns);
-  }
-  static void TearDownTestSuite() {
-    fs::remove_all(*root_);
-    delete root_;
-  }
   static std::string Dir(const std::string& name) { return (*root_ / name).string(); }
   static void Write(const std::string& name, const std::string& text) {
     std::ofstream(Dir(name)) << text;
@@ -84,9 +73,7 @@ class CampaignTruthCli : public ::testing::Test {
     std::snprintf(name, sizeof name, "job-%06d.h5", id);
     return h5::OpenFile((fs::path(Dir(dir)) / "jobs" / name).string(), false);
   }
-  static fs::path* root_;
 };
-fs::path* CampaignTruthCli::root_ = nullptr;
 
 // Job order: scenario point, truth model, replication, algorithm. 2 x 4 x 2 x 2 = 32 jobs.
 int TruthJob(int point, int model, int replication, int algorithm) {

@@ -1,9 +1,13 @@
 #ifndef UAVSEC_TESTS_SUPPORT_FILE_FIXTURE_H_
 #define UAVSEC_TESTS_SUPPORT_FILE_FIXTURE_H_
 
+#include <gtest/gtest.h>
+#include <unistd.h>
+
 #include <cstdlib>
 #include <filesystem>
 #include <functional>
+#include <string>
 
 namespace uavsec::testing {
 
@@ -31,6 +35,28 @@ inline std::filesystem::path FreshFixtureDir() {
   std::filesystem::create_directories(dir);
   return dir;
 }
+
+// A suite whose tests share the files `Prepare` makes (under CTest once per run, by the suite's
+// setup test), each test process in a directory of its own, root_, removed at the end.
+template <void (*Prepare)(const std::filesystem::path&)>
+class PreparedFilesTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    const char* suite = ::testing::UnitTest::GetInstance()->current_test_suite()->name();
+    root_ = new std::filesystem::path(
+        std::filesystem::temp_directory_path() /
+        ("uavsec_" + std::string(suite) + "_" + std::to_string(::getpid())));
+    std::filesystem::remove_all(*root_);
+    std::filesystem::create_directories(*root_);
+    PrepareFromFixture(*root_, Prepare);
+  }
+  static void TearDownTestSuite() {
+    std::filesystem::remove_all(*root_);
+    delete root_;
+    root_ = nullptr;
+  }
+  inline static std::filesystem::path* root_ = nullptr;
+};
 
 }  // namespace uavsec::testing
 
