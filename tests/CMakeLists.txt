@@ -245,12 +245,12 @@ if(NOT UAVSEC_ENABLE_SANITIZERS)
   set(UAVSEC_PYTEST /usr/bin/python3 -m pytest -q -p no:cacheprovider)
   set(UAVSEC_PYTEST_ENV "UAVSEC_CLI=$<TARGET_FILE:uavsec_cli>;MPLBACKEND=Agg;PYTHONDONTWRITEBYTECODE=1")
   # Each test's own --basetemp (pytest empties it first): parallel runs never share temporary files.
-  foreach(name figures reader tables package xarray comparison designs seal)
+  foreach(name figures reader tables package xarray comparison designs seal robust)
     add_test(NAME analysis_${name} COMMAND ${UAVSEC_PYTEST} --basetemp=${CMAKE_CURRENT_BINARY_DIR}/pytest_${name}
                                            ${PROJECT_SOURCE_DIR}/analysis/tests/test_${name}.py)
   endforeach()
   set_tests_properties(analysis_figures analysis_reader analysis_tables analysis_package analysis_xarray
-                       analysis_comparison analysis_designs analysis_seal
+                       analysis_comparison analysis_designs analysis_seal analysis_robust
                        PROPERTIES
                        ENVIRONMENT "${UAVSEC_PYTEST_ENV}" TIMEOUT 300)
   # Renders every figure (PNG and PDF) of every conftest.py campaign: near 300 s on a busy 2-core
