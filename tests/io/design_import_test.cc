@@ -444,8 +444,18 @@ TEST(DesignLabel, ALabelNeedsAVisibleCharacter) {
   for (const std::string label : {"\u200B", "\u00A0", "\u2009\u200D", " "}) {
     EXPECT_THROW(CheckDesignLabel(label), InputError) << label;
   }
-  for (const std::string label : {"CVX", "\u00E9", "a\u00A0b"}) {
+  for (const std::string label : {"CVX", "Zeng-CVX (2016)", "r=25m_v2.1"}) {
     EXPECT_NO_THROW(CheckDesignLabel(label)) << label;
+  }
+}
+
+// A label is ASCII without the characters CSV, --summary and --where take as syntax: no label
+// can look like an algorithm's name ("P&T" with a zero-width space, fullwidth or reversed
+// letters) or shift a CSV row's columns.
+TEST(DesignLabel, ALabelCannotLookLikeAnotherOrSplitACsvRow) {
+  for (const std::string label : {"P&T\u200B", "\uFF30&T", "\u202ET&P", "A\u00A0B", "\u00E9",
+                                  "a\"b,c\\", "x;y", "a,b", " lead", "trail "}) {
+    EXPECT_THROW(CheckDesignLabel(label), InputError) << label;
   }
 }
 

@@ -510,37 +510,18 @@ ExternalDesign ReadExternalDesign(const std::string& path, int n_slots,
   return ReadDesignSource(path, n_slots, q0, nullptr);
 }
 
-namespace {
-
-// Whether valid UTF-8 `label` holds a visible character: one that is not a blank, nor a
-// no-break, zero-width or other invisible space or format character.
-bool HasVisibleCharacter(const std::string& label) {
-  for (std::size_t i = 0; i < label.size();) {
-    const auto byte = static_cast<unsigned char>(label[i]);
-    const std::size_t length = byte < 0x80 ? 1 : byte < 0xE0 ? 2 : byte < 0xF0 ? 3 : 4;
-    char32_t c = length == 1 ? byte : byte & (0x7F >> length);
-    for (std::size_t k = 1; k < length && i + k < label.size(); ++k) {
-      c = (c << 6) | (static_cast<unsigned char>(label[i + k]) & 0x3F);
-    }
-    i += length;
-    const bool invisible = c <= 0x20 || c == 0x7F || c == 0xA0 || c == 0xAD || c == 0x1680 ||
-                           c == 0x180E || (c >= 0x2000 && c <= 0x200F) ||
-                           (c >= 0x2028 && c <= 0x202F) || (c >= 0x205F && c <= 0x206F) ||
-                           c == 0x3000 || c == 0xFEFF;
-    if (!invisible) return true;
-  }
-  return false;
-}
-
-}  // namespace
-
 void CheckDesignLabel(const std::string& label, const std::string& shown_as) {
+  // ASCII only: a label must not look like another (U+200B, fullwidth or right-to-left letters
+  // can make "P&T" of another name), and CSV, `--summary` and `--where` take , ; " \ as syntax.
   const std::string rule =
-      "1 to 64 bytes of printable text with a visible character, not an algorithm's name (" +
+      "1 to 64 ASCII letters, digits, inner spaces and punctuation other than , ; \" \\, not an "
+      "algorithm's name (" +
       AlgorithmNameList() + ")";
-  if (label.empty() || label.size() > 64 || text::Printable(label) != label ||
-      !HasVisibleCharacter(label) || label.find_first_of(" \t") == 0 ||
-      label.find_last_of(" \t") == label.size() - 1) {
+  const bool ascii = std::all_of(label.begin(), label.end(), [](char c) {
+    return c >= ' ' && c <= '~' && c != ',' && c != ';' && c != '"' && c != '\\';
+  });
+  // Printable ASCII, not starting or ending with a space: a visible character.
+  if (label.empty() || label.size() > 64 || !ascii || label.front() == ' ' || label.back() == ' ') {
     throw InputError(shown_as + " '" + label + "' cannot name a design: " + rule);
   }
   for (const AlgorithmInfo& a : Algorithms()) {
