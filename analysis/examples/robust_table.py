@@ -1,46 +1,25 @@
 #!/usr/bin/python3
-"""What robust planning costs and buys: one row per design and truth radius of a merged
-data/campaigns/robust.ini file (usage: robust_table.py results/robust.h5), in bit/J: the EE at E's
-nominal position with its 95% CI, the mean and the 5% quantile over E's positions with their 95%
-CIs, and the worst position's EE (a dense search of the disc)."""
+"""What robust planning costs and buys, from a merged data/campaigns/robust.ini file
+(usage: robust_table.py results/robust.h5): for each algorithm, the designs planned for E in discs
+of each radius evaluated with E in each true disc (bit/J: the EE at E's nominal position, the mean
+and 5% quantile over E's positions with their 95% CIs, and E's worst position), then each robust
+design minus the nominal one, paired (uavsec_analysis.robust)."""
+import os
 import sys
 
-import h5py
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 
-
-def rows(path):
-    with h5py.File(path, "r") as f:
-        for name in sorted(f["jobs"]):
-            job = f["jobs"][name]
-            if job.attrs["status"] != b"ok" and job.attrs["status"] != "ok":
-                continue
-            e = job["evaluation"]
-            a = e.attrs
-            text = lambda v: v.decode() if isinstance(v, bytes) else v
-            yield {
-                "t_s": float(job.attrs["t_s"]),
-                "algorithm": text(job.attrs["algorithm"]),
-                "plan_r": float(job.attrs.get("eve_radius_m", 0.0)),
-                "truth_r": float(a.get("truth_eve_radius_m", 0.0)),
-                "nominal": (a["ee_ergodic_bits_per_j"], a["ee_ergodic_ci95_high"] - a["ee_ergodic_bits_per_j"]),
-                "mean": (a.get("eve_ee_mean_bits_per_j"), a.get("eve_ee_mean_ci95_low"), a.get("eve_ee_mean_ci95_high")),
-                "q05": (a.get("eve_ee_q05_bits_per_j"), a.get("eve_ee_q05_ci95_low"), a.get("eve_ee_q05_ci95_high")),
-                "worst": a.get("eve_ee_worst_bits_per_j"),
-            }
-
-
-def cell(triple):
-    value, low, high = triple
-    return "" if value is None else f"{value:.0f} [{low:.0f}, {high:.0f}]"
+from uavsec_analysis import reader, tables  # noqa: E402
 
 
 def main(path):
-    print("| T (s) | algorithm | planned for r (m) | E in a disc of r (m) | EE at nominal E | mean over E (95% CI) | 5% quantile (95% CI) | worst position |")
-    print("| --- | --- | --- | --- | --- | --- | --- | --- |")
-    for r in sorted(rows(path), key=lambda r: (r["t_s"], r["algorithm"], r["truth_r"], r["plan_r"])):
-        worst = "" if r["worst"] is None else f"{r['worst']:.0f}"
-        print(f"| {r['t_s']:.0f} | {r['algorithm']} | {r['plan_r']:.0f} | {r['truth_r']:.0f} | "
-              f"{r['nominal'][0]:.0f} +- {r['nominal'][1]:.0f} | {cell(r['mean'])} | {cell(r['q05'])} | {worst} |")
+    campaign = reader.read_campaign(path)
+    try:
+        for algorithm in tables._robustness_algorithms(campaign):
+            print(f"{algorithm}:\n\n{tables.robust_designs_table(campaign, algorithm)}\n")
+        print(f"Robust minus nominal design, paired:\n\n{tables.robust_pairs_table(campaign)}")
+    finally:
+        campaign["file"].close()
 
 
 if __name__ == "__main__":

@@ -1,6 +1,8 @@
-"""The robust-design table (analysis/examples/robust_table.py) on a small campaign this build runs:
-designs planned for E in discs of 0 and 20 m, evaluated with E in a disc of 20 m. Its rows are the
-files' own numbers, and the exact per-position EEs obey what their order says."""
+"""Robust against nominal designs on a small campaign this build runs: P&T, NP/T and P/BET planned
+for E in discs of 0 and 20 m, evaluated with E known and in a disc of 20 m. Points that differ only
+in the planning radius share their stream; the paired differences of uavsec_analysis.robust agree
+with `campaign compare`'s (an independent implementation) on the pairs compare makes; the tables
+hold the files' numbers."""
 import os
 import subprocess
 import sys
@@ -10,40 +12,129 @@ import numpy as np
 import pytest
 
 from conftest import ANALYSIS, SCENARIO, run_campaign
+from uavsec_analysis import reader, robust, tables
 
 SCRIPT = os.path.join(ANALYSIS, "examples", "robust_table.py")
 
 
 @pytest.fixture(scope="module")
-def robust(tmp_path_factory):
-    ini = (f"[campaign]\nname = robust-small\nscenario = {SCENARIO}\nalgorithms = P&T NP/T\nseed = 5\n"
-           "samples_per_slot = 4096\nflights = 0\n\n[scenario]\nq0_x_m = 50\nq0_y_m = -200\n"
+def campaign_file(tmp_path_factory):
+    ini = (f"[campaign]\nname = robust-small\nscenario = {SCENARIO}\nalgorithms = P&T NP/T P/BET\n"
+           "seed = 5\nsamples_per_slot = 131072\nflights = 0\n\n[scenario]\nq0_x_m = 50\nq0_y_m = -200\n"
            "qf_x_m = 50\nqf_y_m = 200\nt_s = 12\ndt_s = 1\n\n[sweep]\neve_radius_m = 0 20\n"
-           "truth_eve_radius_m = 20\n")
+           "truth_eve_radius_m = 0 20\n")
     return run_campaign(tmp_path_factory, "robust", ini)[0]
 
 
-def test_the_table_holds_each_jobs_numbers(robust):
-    out = subprocess.run([sys.executable, SCRIPT, robust], check=True, capture_output=True, text=True).stdout
-    lines = out.splitlines()[2:]
-    with h5py.File(robust, "r") as f:
-        jobs = [f["jobs"][n] for n in sorted(f["jobs"])]
-        assert len(lines) == len(jobs) == 4
-        for job in jobs:
-            e = job["evaluation"].attrs
-            radius = float(job.attrs.get("eve_radius_m", 0.0))
-            algorithm = job.attrs["algorithm"]
-            algorithm = algorithm.decode() if isinstance(algorithm, bytes) else algorithm
-            row = f"| 12 | {algorithm} | {radius:.0f} | 20 | {e['ee_ergodic_bits_per_j']:.0f} +- "
-            matches = [line for line in lines if line.startswith(row)]
-            assert len(matches) == 1, (row, lines)
-            assert matches[0].endswith(f"| {e['eve_ee_worst_bits_per_j']:.0f} |")
+@pytest.fixture
+def campaign(campaign_file):
+    c = reader.read_campaign(campaign_file)
+    yield c
+    c["file"].close()
 
 
-def test_the_worst_position_is_no_higher_than_any_drawn_one(robust):
-    with h5py.File(robust, "r") as f:
+def _evaluation(campaign, algorithm, plan_r, truth_r):
+    s = campaign["summary"]
+    rows = np.flatnonzero((s["algorithm"] == algorithm) & (s["eve_radius_m"] == plan_r) &
+                          (s["truth_eve_radius_m"] == truth_r))
+    assert len(rows) == 1
+    return campaign["file"]["jobs"][f"job-{int(s['job_id'][rows[0]]):06d}"]["evaluation"]
+
+
+def test_designs_planned_for_other_radii_draw_the_same_fading_and_positions(campaign):
+    """P/BET plans for the nominal E whatever the radius: its two designs are one, and on a shared
+    stream their evaluations are the same bit for bit. Robust and nominal P&T see the same E."""
+    for truth_r in (0.0, 20.0):
+        a, b = _evaluation(campaign, "P/BET", 0.0, truth_r), _evaluation(campaign, "P/BET", 20.0, truth_r)
+        assert a.attrs["stream"] == b.attrs["stream"]
+        for name in a:
+            assert np.array_equal(a[name][()], b[name][()]), name
+    x, y = _evaluation(campaign, "P&T", 20.0, 20.0), _evaluation(campaign, "P&T", 0.0, 20.0)
+    assert np.array_equal(x["eve_x_m"][()], y["eve_x_m"][()])
+    assert np.array_equal(x["eve_y_m"][()], y["eve_y_m"][()])
+    assert not np.array_equal(x["eve_ee_bits_per_j"][()], y["eve_ee_bits_per_j"][()])
+
+
+def test_paired_differences_are_those_of_campaign_compare(campaign):
+    """P&T against NP/T of one point: at E's nominal position compare pairs by batch means, over
+    E's positions by positions plus their shared Monte Carlo error; the module's functions give
+    its numbers."""
+    c = campaign["comparison"]
+    checked = 0
+    for truth_r in (0.0, 20.0):
+        x = robust._job(campaign, _evaluation(campaign, "P&T", 0.0, truth_r).parent.attrs["job_id"])
+        y = robust._job(campaign, _evaluation(campaign, "NP/T", 0.0, truth_r).parent.attrs["job_id"])
+        row = np.flatnonzero((c["reference"] == "P&T") & (c["benchmark"] == "NP/T") &
+                             (c["eve_radius_m"] == 0.0) & (c["truth_eve_radius_m"] == truth_r))
+        assert len(row) == 1
+        diff, half = robust.nominal_difference(x, y) if truth_r == 0 else robust.mean_difference(x, y)
+        assert c["diff_method"][row[0]] == ("batch means" if truth_r == 0 else "positions")
+        assert np.isclose(diff, c["diff_bits_per_j"][row[0]], rtol=1e-12)
+        assert np.isclose(half, c["diff_ci95"][row[0]], rtol=1e-9)
+        checked += 1
+    assert checked == 2
+
+
+def test_the_tail_difference_is_the_quantiles_difference_and_a_shift_has_only_monte_carlo_error(campaign):
+    x = robust._job(campaign, _evaluation(campaign, "P&T", 20.0, 20.0).parent.attrs["job_id"])
+    y = robust._job(campaign, _evaluation(campaign, "P&T", 0.0, 20.0).parent.attrs["job_id"])
+    diff, half = robust.tail_difference(x, y)
+    ax, ay = _evaluation(campaign, "P&T", 20.0, 20.0).attrs, _evaluation(campaign, "P&T", 0.0, 20.0).attrs
+    assert diff == ax["eve_ee_q05_bits_per_j"] - ay["eve_ee_q05_bits_per_j"]
+    assert half > 0
+    shifted = dict(x, eve_ee=x["eve_ee"] - 7.0, batches=x["batches"] - 7.0)
+    d, h = robust.tail_difference(x, shifted)
+    assert np.isclose(d, 7.0, rtol=1e-12)
+    assert h == pytest.approx(0.0, abs=1e-9)  # no spread: the batches shift too
+
+
+def test_unpaired_jobs_are_refused(campaign):
+    x = robust._job(campaign, _evaluation(campaign, "P&T", 20.0, 20.0).parent.attrs["job_id"])
+    other = dict(x, batch_samples=x["batch_samples"][:-1], batches=x["batches"][:-1])
+    with pytest.raises(ValueError, match="not paired"):
+        robust.nominal_difference(x, other)
+    one = dict(x, batch_samples=x["batch_samples"][:1], batches=x["batches"][:1])
+    with pytest.raises(ValueError, match="2 batches"):
+        robust.nominal_difference(one, one)
+
+
+def test_the_pairs_table_holds_the_paired_differences(campaign):
+    lines = tables.robust_pairs_table(campaign).splitlines()
+    assert lines[0].startswith("| T (s) | algorithm | planned for r (m) | at nominal E | 5% quantile, E in 20 m")
+    body = lines[2:]
+    assert [line.split(" | ")[1] for line in body] == ["P&T", "NP/T", "P/BET"]
+    for line in body:
+        algorithm = line.split(" | ")[1]
+        x = robust._job(campaign, _evaluation(campaign, algorithm, 20.0, 20.0).parent.attrs["job_id"])
+        y = robust._job(campaign, _evaluation(campaign, algorithm, 0.0, 20.0).parent.attrs["job_id"])
+        price = "{:+.0f} ± {:.1f}".format(*robust.nominal_difference(x, y))
+        tail = "{:+.0f} ± {:.0f}".format(*robust.tail_difference(x, y))
+        assert line == f"| 12 | {algorithm} | 20 | {price} | {tail} | {x['worst'] - y['worst']:+.0f} |"
+    # P/BET's designs are one design: no price, no gain.
+    assert body[2] == "| 12 | P/BET | 20 | +0 ± 0.0 | +0 ± 0 | +0 |"
+
+
+def test_the_designs_table_holds_each_jobs_numbers(campaign_file):
+    out = subprocess.run([sys.executable, SCRIPT, campaign_file], check=True, capture_output=True, text=True).stdout
+    with h5py.File(campaign_file, "r") as f:
+        for name in f["jobs"]:
+            job = f["jobs"][name]
+            if job.attrs["algorithm"] not in ("P&T", b"P&T") or job["evaluation"].attrs.get("truth_eve_radius_m", 0) == 0:
+                continue
+            a = job["evaluation"].attrs
+            row = (f"| 12 | {float(job.attrs.get('eve_radius_m', 0.0)):.0f} | 20 | "
+                   f"{a['ee_ergodic_bits_per_j']:.0f} ± ")
+            matches = [line for line in out.splitlines() if line.startswith(row)]
+            assert len(matches) == 1, (row, out)
+            assert matches[0].endswith(f"| {a['eve_ee_worst_bits_per_j']:.0f} |")
+
+
+def test_the_worst_position_is_no_higher_than_any_drawn_one(campaign_file):
+    with h5py.File(campaign_file, "r") as f:
         for name in f["jobs"]:
             e = f["jobs"][name]["evaluation"]
+            if "eve_ee_bits_per_j" not in e:
+                continue
             ee = e["eve_ee_bits_per_j"][()]
             a = e.attrs
             assert a["eve_ee_worst_bits_per_j"] <= ee.min()
@@ -52,3 +143,20 @@ def test_the_worst_position_is_no_higher_than_any_drawn_one(robust):
             # The worst position lies in the disc around E's estimate.
             x, y = a["eve_ee_worst_x_m"], a["eve_ee_worst_y_m"]
             assert np.hypot(x - 200.0, y - 0.0) <= 20.0 + 1e-9
+
+
+def test_the_figure_draws_the_paired_differences(campaign, tmp_path):
+    from uavsec_analysis import figures
+
+    data = figures.robust_data(campaign)
+    assert sorted(data) == [(12.0, "NP/T"), (12.0, "P&T"), (12.0, "P/BET")]
+    x = robust._job(campaign, _evaluation(campaign, "P&T", 20.0, 20.0).parent.attrs["job_id"])
+    y = robust._job(campaign, _evaluation(campaign, "P&T", 0.0, 20.0).parent.attrs["job_id"])
+    x0 = robust._job(campaign, _evaluation(campaign, "P&T", 20.0, 0.0).parent.attrs["job_id"])
+    y0 = robust._job(campaign, _evaluation(campaign, "P&T", 0.0, 0.0).parent.attrs["job_id"])
+    radii, diffs, halves = data[(12.0, "P&T")][20.0]
+    assert radii.tolist() == [0.0, 20.0]
+    assert (diffs[0], halves[0]) == robust.nominal_difference(x0, y0)
+    assert (diffs[1], halves[1]) == robust.tail_difference(x, y)
+    assert [os.path.basename(p) for p in figures.plot_robust(campaign, str(tmp_path))] == \
+        ["robust_versus_truth_eve_radius_m.png", "robust_versus_truth_eve_radius_m.pdf"]

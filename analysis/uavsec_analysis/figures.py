@@ -21,7 +21,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from . import reader  # noqa: E402
+from . import reader, robust  # noqa: E402
 
 _MARKERS = "os^vDPX*"
 MAX_PANELS = 6  # more panels per figure than this are unreadable; such a figure is refused
@@ -659,6 +659,51 @@ def plot_truth_ee(campaign, out_dir, key):
     return _save(fig, out_dir, f"ee_versus_{key}")
 
 
+# ---- robust designs: robust minus nominal, paired --------------------------------------------
+
+def robust_data(campaign):
+    """{(t_s, algorithm): {planning radius: (true radii, diffs, 95% half-widths)}} of the robust
+    minus the nominal design (replication 0, uavsec_analysis.robust): at true radius 0 the EE at E's
+    nominal position, at each true radius > 0 the 5% quantile over E's positions."""
+    data = {}
+    for key, x, y in robust.pairs(campaign):
+        if key["replication"] != 0:
+            continue
+        truth_r = key.get("truth_eve_radius_m", 0.0)
+        truth_r = 0.0 if _is_nan(truth_r) else truth_r
+        diff, half = robust.nominal_difference(x, y) if truth_r == 0 else robust.tail_difference(x, y)
+        line = data.setdefault((key["t_s"], key["algorithm"]), {}).setdefault(key["eve_radius_m"], [])
+        line.append((truth_r, diff, half))
+    return {k: {r: tuple(np.array(v) for v in zip(*sorted(line))) for r, line in sorted(lines.items())}
+            for k, lines in sorted(data.items())}
+
+
+def plot_robust(campaign, out_dir):
+    """Robust minus nominal design versus the radius of E's true disc, a panel per T and algorithm,
+    a line per planning radius with its paired 95% CI: at 0 the price at E's nominal position, beyond
+    it the gain (or loss) in the 5% quantile over E's positions."""
+    data = robust_data(campaign)
+    if not data:
+        raise CannotDraw("robust_versus_truth_eve_radius_m: no design planned for eve_radius_m > 0 has a "
+                         "nominal twin (eve_radius_m = 0) to pair with")
+    ts = sorted({t for t, _ in data})
+    algorithms = [a for a in reader.algorithm_names(campaign) if any(a == k[1] for k in data)]
+    fig, axes = plt.subplots(len(ts), len(algorithms), figsize=(4.6 * len(algorithms), 3.6 * len(ts)),
+                             squeeze=False, sharex=True)
+    for i, t in enumerate(ts):
+        for j, a in enumerate(algorithms):
+            ax = axes[i][j]
+            for k, (plan_r, (x, diff, half)) in enumerate(data.get((t, a), {}).items()):
+                ax.errorbar(x, diff, yerr=half, color=f"C{k}", marker=_MARKERS[k % len(_MARKERS)], ms=4,
+                            capsize=2, label=f"planned for {plan_r:g} m")
+            ax.axhline(0.0, color="black", lw=0.8)
+            _label_axes(ax, "E uniform in a disc of radius (m)" if i == len(ts) - 1 else "",
+                        "robust - nominal (bit/J)" if j == 0 else "", f"{a}, T = {t:g} s", fontsize=6.5)
+    _suptitle(fig, campaign, "Robust minus nominal design, paired (at 0: E's nominal position; beyond: "
+                             "5% quantile over E's positions); ")
+    return _save(fig, out_dir, "robust_versus_truth_eve_radius_m")
+
+
 # ---- every figure --------------------------------------------------------------------------
 
 def figure_plan(campaign):
@@ -670,6 +715,8 @@ def figure_plan(campaign):
             ("fig3b_speed", lambda out: plot_speed(campaign, out))]
     if "a_max_mps2" in campaign["sweep_keys"]:
         plan.append(("accel_speed", lambda out: plot_accel(campaign, out)))
+    if "eve_radius_m" in campaign["sweep_keys"]:
+        plan.append(("robust_versus_truth_eve_radius_m", lambda out: plot_robust(campaign, out)))
 
     def refuse(name, why):
         def draw(out):

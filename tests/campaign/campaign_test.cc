@@ -5,6 +5,8 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <set>
 #include <utility>
 #include <vector>
 
@@ -94,6 +96,36 @@ TEST(Campaign, AnEavesdropperRadiusOfZeroKeepsTheHash) {
   radius.replace(radius.find("[scenario]\n"), 11, "[scenario]\neve_radius_m = 25\n");
   EXPECT_EQ(ReadCampaignFile(WriteCampaign("radius0", zero)).Hash(), a.Hash());
   EXPECT_NE(ReadCampaignFile(WriteCampaign("radius25", radius)).Hash(), a.Hash());
+}
+
+// Points that differ only in eve_radius_m (what is planned, not how a design is evaluated) share
+// the stream of the point with its first value, so that robust and nominal designs pair; every
+// other sweep key still gives each point its own stream, and a campaign without a planning-only
+// sweep keeps stream = scenario point.
+TEST(Campaign, PointsThatDifferOnlyInWhatIsPlannedShareTheirStream) {
+  const std::string text = "[campaign]\nname = streams\nscenario = " +
+                           testing::SourcePath("data/scenarios/paper.ini") +
+                           "\nalgorithms = NP/T\n[sweep]\nt_s = 40 60 80\neve_radius_m = 10 0 "
+                           "25\nsigma_rsi2_dbm = -80 -70\n";
+  const std::vector<Job> jobs = MakeJobs(ReadCampaignFile(WriteCampaign("streams", text)));
+  ASSERT_EQ(jobs.size(), 18u);
+  std::map<std::pair<double, double>, std::set<int>> streams;  // (t_s, LIL) -> streams
+  for (const Job& j : jobs) {
+    streams[{j.values.at("t_s"), j.values.at("sigma_rsi2_dbm")}].insert(j.stream);
+    if (j.values.at("eve_radius_m") == 10.0) {
+      EXPECT_EQ(j.stream, j.scenario_point);
+    }
+  }
+  ASSERT_EQ(streams.size(), 6u);
+  std::set<int> distinct;
+  for (const auto& [point, s] : streams) {
+    EXPECT_EQ(s.size(), 1u) << point.first << " s, " << point.second << " dBm";
+    distinct.insert(*s.begin());
+  }
+  EXPECT_EQ(distinct.size(), 6u);
+  for (const Job& j : MakeJobs(ReadCampaignFile(testing::SourcePath("data/campaigns/paper.ini")))) {
+    EXPECT_EQ(j.stream, j.scenario_point);
+  }
 }
 
 // The campaign hash is the identity of a campaign directory (campaign.txt): `campaign run`

@@ -208,5 +208,31 @@ TEST(EveExact, MoreAuditedPositionsThanDrawnAreRefused) {
   EXPECT_NE(error.find("eve_audit_positions = 4"), std::string::npos) << error;
 }
 
+// The audit's decision, fed a wrong exact value (an injected failure): a drawn rate 6 standard
+// errors from its exact value fails it, 4 do not; a slot where the source is silent is not
+// audited; a deterministic slot (no standard error) agrees within the kernel's rounding only.
+TEST(EveAudit, AnExactRateFiveStandardErrorsFromItsDrawFailsTheAudit) {
+  const std::vector<double> exact = {1.0, 0.5, 0.0, 2.0}, p_s_w = {1e-3, 2e-3, 0.0, 1e-3};
+  const double se = 0.01, tolerance = 1e-12;
+  std::vector<MeanError> drawn;
+  for (double r : exact) drawn.push_back({r, se});
+  EXPECT_EQ(EveAuditMaxAbsZ(drawn, exact, p_s_w, tolerance), 0.0);
+  drawn[2].mean = 100.0;  // silent source: not audited
+  EXPECT_EQ(EveAuditMaxAbsZ(drawn, exact, p_s_w, tolerance), 0.0);
+  std::vector<double> wrong = exact;
+  wrong[1] = exact[1] - 6.0 * se;
+  EXPECT_NEAR(EveAuditMaxAbsZ(drawn, wrong, p_s_w, tolerance), 6.0, 1e-6);
+  EXPECT_GT(EveAuditMaxAbsZ(drawn, wrong, p_s_w, tolerance), kAuditSigmas);
+  wrong[1] = exact[1] + 4.0 * se;
+  EXPECT_NEAR(EveAuditMaxAbsZ(drawn, wrong, p_s_w, tolerance), 4.0, 1e-6);
+  EXPECT_LE(EveAuditMaxAbsZ(drawn, wrong, p_s_w, tolerance), kAuditSigmas);
+  drawn[3] = {2.0, 0.0};  // deterministic: within rounding, or a bug
+  wrong = exact;
+  wrong[3] = 2.0 * (1.0 + 0.5 * tolerance);
+  EXPECT_EQ(EveAuditMaxAbsZ(drawn, wrong, p_s_w, tolerance), 0.0);
+  wrong[3] = 2.0 * (1.0 + 1e-9);
+  EXPECT_GT(EveAuditMaxAbsZ(drawn, wrong, p_s_w, tolerance), kAuditSigmas);
+}
+
 }  // namespace
 }  // namespace uavsec

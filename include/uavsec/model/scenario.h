@@ -29,6 +29,9 @@ struct ScenarioKey {
   // format version 2 began: its default is then left out of the files, so that they stay the
   // files of uavsec before it, bit for bit (readers take an absent key at its default).
   bool stored_at_default = true;
+  // Changes what is planned but not how a given design is evaluated: campaign points that differ
+  // only in such keys share their Monte Carlo stream, so that their designs pair (StreamOfPoint).
+  bool plan_only = false;
 };
 
 // Every key of a scenario, in the order they are printed and stored.
@@ -74,7 +77,7 @@ inline constexpr std::array<ScenarioKey, 30> kScenarioKeys{{
     {"eve_radius_m", 0.0, 0.0, 1e5, false,
      "radius of the disc around (eve_x_m, eve_y_m) where E is, one point for the whole flight; "
      "P&T, NJ/T and NP/T maximize the worst case of (9) over it (0: E known, the paper's model)",
-     "m", true, false},
+     "m", true, false, true},
 }};
 
 // Key values exactly as given (file units: dB, dBm, ...), keyed by name.

@@ -500,7 +500,26 @@ int Campaign::NumScenarioPoints() const {
   return points;
 }
 
+int StreamOfPoint(std::span<const std::string> keys, std::span<const int> sizes, int point) {
+  int stream = 0, stride = 1, rest = point;
+  for (size_t k = keys.size(); k-- > 0;) {
+    const auto key = std::find_if(kScenarioKeys.begin(), kScenarioKeys.end(),
+                                  [&](const ScenarioKey& s) { return s.name == keys[k]; });
+    const bool plan_only = key != kScenarioKeys.end() && key->plan_only;
+    if (!plan_only) stream += rest % sizes[k] * stride;
+    rest /= sizes[k];
+    stride *= sizes[k];
+  }
+  return stream;
+}
+
 std::vector<Job> MakeJobs(const Campaign& c) {
+  std::vector<std::string> keys;
+  std::vector<int> sizes;
+  for (const Sweep& s : c.sweeps) {
+    keys.push_back(s.key);
+    sizes.push_back(static_cast<int>(s.values.size()));
+  }
   std::vector<Job> jobs;
   const int points = c.NumScenarioPoints();
   const int models = c.NumTruthModels();
@@ -518,7 +537,8 @@ std::vector<Job> MakeJobs(const Campaign& c) {
       for (int r = 0; r < c.replications; ++r) {
         for (const DesignSource& d : designs) {
           jobs.push_back(Job{static_cast<int>(jobs.size()), point * models + t, r, d, values, sweep,
-                             ReplicationSeed(c.seed, r), point, t, truth});
+                             ReplicationSeed(c.seed, r), point, t, truth,
+                             StreamOfPoint(keys, sizes, point)});
         }
       }
     }

@@ -3,6 +3,7 @@
 
 #include <compare>
 #include <cstdint>
+#include <span>
 #include <string>
 #include <variant>
 #include <vector>
@@ -146,12 +147,21 @@ struct Job {
   int scenario_point = 0;
   int truth_model = 0;
   TruthValues truth;
+  // The Monte Carlo stream: StreamOfPoint of the scenario point.
+  int stream = 0;
 };
 
 // The job list in its documented order: scenario points in lexicographic order of the scenario
 // sweep values (first sweep key slowest, last fastest), then truth models, then replications,
 // then algorithms in file order, then external designs in file order.
 std::vector<Job> MakeJobs(const Campaign& c);
+
+// The common-random-number stream of scenario point `point` of the sweeps `keys` (in file order,
+// the first slowest) of `sizes` values each: the index of the point with every planning-only key
+// (ScenarioKey::plan_only) at its first value. Points that differ only in what is planned, such as
+// designs for an uncertain and for a known E, so draw the same fading and E positions and pair;
+// without such a sweep the stream is the point.
+int StreamOfPoint(std::span<const std::string> keys, std::span<const int> sizes, int point);
 
 // The Monte Carlo seed of replication r, derived from the campaign seed (SplitMix64).
 std::uint64_t ReplicationSeed(std::uint64_t campaign_seed, int replication);

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <map>
 #include <set>
+#include <span>
 
 #include "uavsec/campaign/compare.h"
 #include "uavsec/campaign/report.h"
@@ -185,6 +186,16 @@ void WarnOfMissedPrecisionTargets(const std::vector<JobRecord>& records, MergeRe
                              std::string(format::kSlotsShortOfTarget.name) + ")");
 }
 
+// The stream the campaign gives the jobs of scenario point `point` (StreamOfPoint).
+std::int64_t CampaignStream(const CampaignIdentity& identity, std::int64_t point) {
+  std::vector<int> sizes;
+  for (const std::vector<double>& values : identity.sweep_values) {
+    sizes.push_back(static_cast<int>(values.size()));
+  }
+  return StreamOfPoint(std::span(identity.sweep_keys).first(sizes.size()), sizes,
+                       static_cast<int>(point));
+}
+
 // The evaluation `g` of `job` was made as its campaign evaluates every job: with its
 // replication's seed, on its scenario point's stream, with the campaign's sample count and under
 // the job's own truth model. A file evaluated again by hand would pair unlike with unlike.
@@ -192,7 +203,8 @@ void CheckEvaluatedAsCampaign(const h5::Object& job, const h5::Object& g, const 
                               const CampaignIdentity& identity) {
   const char* point = h5::HasAttribute(job, "scenario_point") ? "scenario_point" : "point";
   const auto replication = static_cast<int>(h5::ReadIntAttribute(job, "replication"));
-  if (h5::ReadIntAttribute(g, "stream") != h5::ReadIntAttribute(job, point) ||
+  if (h5::ReadIntAttribute(g, "stream") !=
+          CampaignStream(identity, h5::ReadIntAttribute(job, point)) ||
       (identity.seed &&
        h5::ReadUint64Attribute(g, "seed") != ReplicationSeed(*identity.seed, replication)) ||
       !SampleCountAsCampaign(h5::ReadIntAttribute(g, "samples_per_slot"), identity)) {

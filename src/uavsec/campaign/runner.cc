@@ -391,8 +391,9 @@ std::string PublishJob(const Campaign& c, const Job& job, const std::string& pat
       EvaluationOptions eo = c.evaluation;
       eo.seed = job.seed;
       // Common random numbers: every algorithm, and every truth model, of a scenario point and
-      // replication draws from the same seed and stream.
-      eo.stream = static_cast<std::uint32_t>(job.scenario_point);
+      // replication draws from the same seed and stream, as do the points that differ only in
+      // planning-only keys (StreamOfPoint).
+      eo.stream = static_cast<std::uint32_t>(job.stream);
       eo.threads = 1;
       const Evaluation ev = Evaluate(s, plan.design, eo, MakeTruth(job.truth, s));
       WriteDesignContents(root, s, name, plan);

@@ -301,6 +301,23 @@ void CheckJobContents(const h5::Object& job, const std::string& where) {
   CheckEvaluationOfJob(h5::OpenGroup(job, "evaluation"), where, design, m);
 }
 
+namespace {
+
+// A sweep key's value at job `obj`: its attribute; a scenario key that the files leave out at its
+// default (ScenarioKey::stored_at_default) is that default in a job whose scenario is written;
+// NaN where the job holds no value (a truth key its model leaves absent, a job that failed before
+// planning).
+double SweepValueOfJob(const h5::Object& obj, const std::string& key) {
+  if (h5::HasAttribute(obj, key)) return h5::ReadDoubleAttribute(obj, key);
+  const auto k = std::find_if(kScenarioKeys.begin(), kScenarioKeys.end(),
+                              [&](const ScenarioKey& s) { return s.name == key; });
+  const bool scenario_written = h5::HasAttribute(obj, std::string(kScenarioKeys.front().name));
+  return k != kScenarioKeys.end() && !k->stored_at_default && scenario_written ? k->default_value
+                                                                                 : std::nan("");
+}
+
+}  // namespace
+
 JobRecord ReadJobRecord(const h5::Object& obj, const std::vector<std::string>& sweep_keys) {
   JobRecord r;
   r.id = static_cast<int>(h5::ReadIntAttribute(obj, "job_id"));
@@ -310,10 +327,7 @@ JobRecord ReadJobRecord(const h5::Object& obj, const std::vector<std::string>& s
   r.status = h5::ReadStringAttribute(obj, "status");
   r.failure_reason = h5::ReadStringAttribute(obj, "failure_reason");
   r.campaign_hash = h5::ReadStringAttribute(obj, "campaign_hash");
-  for (const std::string& key : sweep_keys) {
-    r.sweep.push_back(h5::HasAttribute(obj, key) ? h5::ReadDoubleAttribute(obj, key)
-                                                 : std::nan(""));
-  }
+  for (const std::string& key : sweep_keys) r.sweep.push_back(SweepValueOfJob(obj, key));
   if (h5::HasAttribute(obj, "iterations")) {
     r.iterations = static_cast<int>(h5::ReadIntAttribute(obj, "iterations"));
   }

@@ -616,12 +616,9 @@ void AuditEvePositions(const EvaluationInput& in, const std::vector<RateMoments>
   for (int w = 0; w < in.options.eve_audit_positions; ++w) {
     const std::vector<MeanError> mc = EveRatesAt(in, moments, positions[w], w);
     const std::vector<double> rate_e = exact.EveRates(positions[w]);
-    for (int i = 0; i < in.num_slots; ++i) {
-      if (!(in.d.p_s_w[i] > 0.0)) continue;  // E's rate is 0, drawn or not
-      const double rounding = tolerance * std::max(std::abs(rate_e[i]), std::abs(mc[i].mean));
-      const double z = AuditZ(mc[i].mean - rate_e[i], mc[i].stderr_, rate_e[i], rounding);
-      ev->eve_audit_max_abs_z = std::max(ev->eve_audit_max_abs_z, std::abs(z));
-    }
+    const std::span<const double> p_s_w(in.d.p_s_w.data(), static_cast<size_t>(in.num_slots));
+    ev->eve_audit_max_abs_z =
+        std::max(ev->eve_audit_max_abs_z, EveAuditMaxAbsZ(mc, rate_e, p_s_w, tolerance));
   }
   ev->eve_audit_holds = !ev->audit_applicable || ev->eve_audit_max_abs_z <= kAuditSigmas;
 }

@@ -8,6 +8,7 @@
 
 #include "uavsec/model/rates.h"
 #include "uavsec/parallel.h"
+#include "uavsec/sample/evaluate.h"
 
 namespace uavsec {
 namespace {
@@ -146,6 +147,18 @@ WorstEvePosition FindWorstEvePosition(const ExactEveEe& ee, const Eigen::Vector2
   }
   worst.positions_evaluated = evaluated;
   return worst;
+}
+
+double EveAuditMaxAbsZ(std::span<const MeanError> drawn, std::span<const double> exact,
+                       std::span<const double> p_s_w, double tolerance) {
+  double max_abs_z = 0.0;
+  for (size_t i = 0; i < exact.size(); ++i) {
+    if (!(p_s_w[i] > 0.0)) continue;  // E's rate is 0, drawn or not
+    const double rounding = tolerance * std::max(std::abs(exact[i]), std::abs(drawn[i].mean));
+    const double z = AuditZ(drawn[i].mean - exact[i], drawn[i].stderr_, exact[i], rounding);
+    max_abs_z = std::max(max_abs_z, std::abs(z));
+  }
+  return max_abs_z;
 }
 
 }  // namespace uavsec

@@ -12,6 +12,7 @@
 #include "uavsec/model/design.h"
 #include "uavsec/model/scenario.h"
 #include "uavsec/model/truth.h"
+#include "uavsec/sample/statistics.h"
 
 namespace uavsec {
 
@@ -70,6 +71,13 @@ struct WorstEvePosition {
 WorstEvePosition FindWorstEvePosition(const ExactEveEe& ee, const Eigen::Vector2d& center_m,
                                       double radius_m, std::span<const Eigen::Vector2d> drawn,
                                       std::span<const double> drawn_ee, int threads);
+
+// The audit of the exact EEs over E's positions at one position: the largest |z| (AuditZ) of E's
+// drawn rate in each slot, `drawn`, against its exact value `exact`, over the slots where the
+// source transmits (`p_s_w` > 0; elsewhere both rates are 0), each difference less the kernel's
+// rounding `tolerance` relative to the larger rate. Above kAuditSigmas it is a bug.
+double EveAuditMaxAbsZ(std::span<const MeanError> drawn, std::span<const double> exact,
+                       std::span<const double> p_s_w, double tolerance);
 
 }  // namespace uavsec
 
