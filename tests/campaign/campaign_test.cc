@@ -103,10 +103,10 @@ TEST(Campaign, AnEavesdropperRadiusOfZeroKeepsTheHash) {
 // other sweep key still gives each point its own stream, and a campaign without a planning-only
 // sweep keeps stream = scenario point.
 TEST(Campaign, PointsThatDifferOnlyInWhatIsPlannedShareTheirStream) {
-  const std::string text = "[campaign]\nname = streams\nscenario = " +
-                           testing::SourcePath("data/scenarios/paper.ini") +
-                           "\nalgorithms = NP/T\n[sweep]\nt_s = 40 60 80\neve_radius_m = 10 0 "
-                           "25\nsigma_rsi2_dbm = -80 -70\n";
+  const std::string text =
+      "[campaign]\nname = streams\nscenario = " + testing::SourcePath("data/scenarios/paper.ini") +
+      "\nalgorithms = NP/T\n[sweep]\nt_s = 40 60 80\neve_radius_m = 10 0 "
+      "25\nsigma_rsi2_dbm = -80 -70\n";
   const std::vector<Job> jobs = MakeJobs(ReadCampaignFile(WriteCampaign("streams", text)));
   ASSERT_EQ(jobs.size(), 18u);
   std::map<std::pair<double, double>, std::set<int>> streams;  // (t_s, LIL) -> streams

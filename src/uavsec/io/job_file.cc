@@ -313,7 +313,7 @@ double SweepValueOfJob(const h5::Object& obj, const std::string& key) {
                               [&](const ScenarioKey& s) { return s.name == key; });
   const bool scenario_written = h5::HasAttribute(obj, std::string(kScenarioKeys.front().name));
   return k != kScenarioKeys.end() && !k->stored_at_default && scenario_written ? k->default_value
-                                                                                 : std::nan("");
+                                                                               : std::nan("");
 }
 
 }  // namespace
