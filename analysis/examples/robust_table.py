@@ -18,9 +18,13 @@ def main(path):
         for algorithm in tables._robustness_algorithms(campaign):
             print(f"{algorithm}:\n\n{tables.robust_designs_table(campaign, algorithm)}\n")
         print(f"Robust minus nominal design, paired:\n\n{tables.robust_pairs_table(campaign)}")
+    except ValueError as e:
+        print(f"robust_table: {path}: {e}", file=sys.stderr)
+        return 2
     finally:
         campaign["file"].close()
+    return 0
 
 
 if __name__ == "__main__":
-    main(sys.argv[1])
+    sys.exit(main(sys.argv[1]))

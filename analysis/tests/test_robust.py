@@ -108,10 +108,10 @@ def test_the_pairs_table_holds_the_paired_differences(campaign):
         x = robust._job(campaign, _evaluation(campaign, algorithm, 20.0, 20.0).parent.attrs["job_id"])
         y = robust._job(campaign, _evaluation(campaign, algorithm, 0.0, 20.0).parent.attrs["job_id"])
         price = "{:+.0f} ± {:.1f}".format(*robust.nominal_difference(x, y))
-        tail = "{:+.0f} ± {:.0f}".format(*robust.tail_difference(x, y))
+        tail = "{:+.0f} ± {:.1f}".format(*robust.tail_difference(x, y))
         assert line == f"| 12 | {algorithm} | 20 | {price} | {tail} | {x['worst'] - y['worst']:+.0f} |"
     # P/BET's designs are one design: no price, no gain.
-    assert body[2] == "| 12 | P/BET | 20 | +0 ± 0.0 | +0 ± 0 | +0 |"
+    assert body[2] == "| 12 | P/BET | 20 | +0 ± 0.0 | +0 ± 0.0 | +0 |"
 
 
 def test_the_designs_table_holds_each_jobs_numbers(campaign_file):
@@ -149,14 +149,75 @@ def test_the_figure_draws_the_paired_differences(campaign, tmp_path):
     from uavsec_analysis import figures
 
     data = figures.robust_data(campaign)
-    assert sorted(data) == [(12.0, "NP/T"), (12.0, "P&T"), (12.0, "P/BET")]
+    assert sorted(data) == [((12.0,), "NP/T"), ((12.0,), "P&T"), ((12.0,), "P/BET")]
     x = robust._job(campaign, _evaluation(campaign, "P&T", 20.0, 20.0).parent.attrs["job_id"])
     y = robust._job(campaign, _evaluation(campaign, "P&T", 0.0, 20.0).parent.attrs["job_id"])
     x0 = robust._job(campaign, _evaluation(campaign, "P&T", 20.0, 0.0).parent.attrs["job_id"])
     y0 = robust._job(campaign, _evaluation(campaign, "P&T", 0.0, 0.0).parent.attrs["job_id"])
-    radii, diffs, halves = data[(12.0, "P&T")][20.0]
+    radii, diffs, halves = data[((12.0,), "P&T")][20.0]
     assert radii.tolist() == [0.0, 20.0]
     assert (diffs[0], halves[0]) == robust.nominal_difference(x0, y0)
     assert (diffs[1], halves[1]) == robust.tail_difference(x, y)
     assert [os.path.basename(p) for p in figures.plot_robust(campaign, str(tmp_path))] == \
         ["robust_versus_truth_eve_radius_m.png", "robust_versus_truth_eve_radius_m.pdf"]
+
+
+def _small(tmp_path_factory, name, sweep, extra=""):
+    ini = (f"[campaign]\nname = {name}\nscenario = {SCENARIO}\nalgorithms = P&T\nseed = 5\n"
+           f"samples_per_slot = 131072\nflights = 0\n{extra}\n[scenario]\nq0_x_m = 50\nq0_y_m = -200\n"
+           f"qf_x_m = 50\nqf_y_m = 200\nt_s = 12\ndt_s = 1\n\n[sweep]\n{sweep}")
+    return run_campaign(tmp_path_factory, name, ini)[0]
+
+
+def test_each_other_sweep_value_pairs_within_itself(tmp_path_factory):
+    """A second scenario sweep (LIL) and no truth key: each LIL's robust design pairs with its own
+    nominal twin, in its own row; no row needs E's positions."""
+    path = _small(tmp_path_factory, "robust-lil", "sigma_rsi2_dbm = -80 -70\neve_radius_m = 0 20\n")
+    c = reader.read_campaign(path)
+    try:
+        s = c["summary"]
+        lines = tables.robust_pairs_table(c).splitlines()
+        assert lines[0] == "| T (s) | sigma_rsi2_dbm | algorithm | planned for r (m) | at nominal E |"
+        assert len(lines) == 4
+        def job(lil, radius):
+            (i,) = np.flatnonzero((s["sigma_rsi2_dbm"] == lil) & (s["eve_radius_m"] == radius))
+            return robust._job(c, s["job_id"][i])
+
+        for lil, line in zip((-80.0, -70.0), lines[2:]):
+            price = "{:+.0f} ± {:.1f}".format(*robust.nominal_difference(job(lil, 20.0), job(lil, 0.0)))
+            assert line == f"| 12 | {lil:g} | P&T | 20 | {price} |"
+        assert len(tables.robust_designs_table(c).splitlines()) == 2  # E known: no row
+    finally:
+        c["file"].close()
+
+
+def test_a_truth_model_without_a_radius_is_its_own_group(tmp_path_factory):
+    """A union truth sweep: the model with truth_kappa = 2.5 (E known, radius absent) is paired within
+    itself at E's nominal position, never drawn as the E-in-a-disc model's price."""
+    path = _small(tmp_path_factory, "robust-union", "eve_radius_m = 0 20\ntruth_eve_radius_m = 20\n"
+                  "truth_kappa = 2.5\n", "truth_sweep = union\n")
+    c = reader.read_campaign(path)
+    try:
+        from uavsec_analysis import figures
+
+        data = figures.robust_data(c)
+        assert sorted(data, key=str) == sorted([((12.0, None), "P&T"), ((12.0, 2.5), "P&T")], key=str)
+        assert data[((12.0, None), "P&T")][20.0][0].tolist() == [20.0]
+        assert data[((12.0, 2.5), "P&T")][20.0][0].tolist() == [0.0]
+        assert len(tables.robust_designs_table(c).splitlines()) == 4  # 2 designs under E in 20 m
+    finally:
+        c["file"].close()
+
+
+def test_files_that_cannot_pair_are_refused_by_name():
+    from uavsec_analysis import figures
+
+    def campaign(radii):
+        return {"sweep_keys": ["eve_radius_m"], "summary": {"eve_radius_m": np.array(radii),
+                                                            "status": np.array(["ok"] * len(radii))}}
+    with pytest.raises(ValueError, match="merged by a uavsec whose planning radii did not share streams"):
+        robust.pairs(campaign([np.nan, 20.0]))
+    with pytest.raises(ValueError, match="needs eve_radius_m = 0 and a radius > 0"):
+        robust.pairs(campaign([10.0, 20.0]))
+    with pytest.raises(figures.CannotDraw, match="robust_versus_truth_eve_radius_m: .*did not share streams"):
+        figures.robust_data(campaign([np.nan, 20.0]))

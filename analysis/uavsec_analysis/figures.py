@@ -662,43 +662,53 @@ def plot_truth_ee(campaign, out_dir, key):
 # ---- robust designs: robust minus nominal, paired --------------------------------------------
 
 def robust_data(campaign):
-    """{(t_s, algorithm): {planning radius: (true radii, diffs, 95% half-widths)}} of the robust
-    minus the nominal design (replication 0, uavsec_analysis.robust): at true radius 0 the EE at E's
-    nominal position, at each true radius > 0 the 5% quantile over E's positions."""
+    """{(group, algorithm): {planning radius: (true radii, diffs, 95% half-widths)}} of the robust
+    minus the nominal design (replication 0, uavsec_analysis.robust; group = robust.group_of): at true
+    radius 0 the EE at E's nominal position, at each true radius > 0 the 5% quantile over E's
+    positions. CannotDraw when nothing pairs or the pairs have no CIs."""
+    name = "robust_versus_truth_eve_radius_m"
     data = {}
-    for key, x, y in robust.pairs(campaign):
-        if key["replication"] != 0:
-            continue
-        truth_r = key.get("truth_eve_radius_m", 0.0)
-        truth_r = 0.0 if _is_nan(truth_r) else truth_r
-        diff, half = robust.nominal_difference(x, y) if truth_r == 0 else robust.tail_difference(x, y)
-        line = data.setdefault((key["t_s"], key["algorithm"]), {}).setdefault(key["eve_radius_m"], [])
-        line.append((truth_r, diff, half))
+    try:
+        for key, x, y in robust.pairs(campaign):
+            if key["replication"] != 0:
+                continue
+            truth_r = key["truth_eve_radius_m"]
+            diff, half = robust.nominal_difference(x, y) if truth_r == 0 else robust.tail_difference(x, y)
+            line = data.setdefault((key["group"], key["algorithm"]), {}).setdefault(key["eve_radius_m"], [])
+            line.append((truth_r, diff, half))
+    except ValueError as e:
+        raise CannotDraw(f"{name}: {e}") from e
+    if not data:
+        raise CannotDraw(f"{name}: no ok design planned for eve_radius_m > 0 has an ok nominal twin "
+                         "(eve_radius_m = 0) to pair with")
     return {k: {r: tuple(np.array(v) for v in zip(*sorted(line))) for r, line in sorted(lines.items())}
-            for k, lines in sorted(data.items())}
+            for k, lines in data.items()}
 
 
 def plot_robust(campaign, out_dir):
-    """Robust minus nominal design versus the radius of E's true disc, a panel per T and algorithm,
-    a line per planning radius with its paired 95% CI: at 0 the price at E's nominal position, beyond
-    it the gain (or loss) in the 5% quantile over E's positions."""
+    """Robust minus nominal design versus the radius of E's true disc, a panel per group (T and the
+    other sweep keys) and algorithm, a line per planning radius with its paired 95% CI: at 0 the price
+    at E's nominal position, beyond it the gain (or loss) in the 5% quantile over E's positions."""
     data = robust_data(campaign)
-    if not data:
-        raise CannotDraw("robust_versus_truth_eve_radius_m: no design planned for eve_radius_m > 0 has a "
-                         "nominal twin (eve_radius_m = 0) to pair with")
-    ts = sorted({t for t, _ in data})
+    order = lambda g: tuple(-1e300 if v is None else v for v in g)  # noqa: E731
+    groups = sorted({g for g, _ in data}, key=order)
     algorithms = [a for a in reader.algorithm_names(campaign) if any(a == k[1] for k in data)]
-    fig, axes = plt.subplots(len(ts), len(algorithms), figsize=(4.6 * len(algorithms), 3.6 * len(ts)),
+    plan_radii = sorted({r for lines in data.values() for r in lines})
+    others = robust.other_keys(campaign)
+    fig, axes = plt.subplots(len(groups), len(algorithms), figsize=(4.6 * len(algorithms), 3.6 * len(groups)),
                              squeeze=False, sharex=True)
-    for i, t in enumerate(ts):
+    for i, group in enumerate(groups):
+        title = ", ".join([f"T = {group[0]:g} s"] + [key_text(k, np.nan if v is None else v)
+                                                    for k, v in zip(others, group[1:])])
         for j, a in enumerate(algorithms):
             ax = axes[i][j]
-            for k, (plan_r, (x, diff, half)) in enumerate(data.get((t, a), {}).items()):
+            for plan_r, (x, diff, half) in data.get((group, a), {}).items():
+                k = plan_radii.index(plan_r)  # one colour per planning radius in every panel
                 ax.errorbar(x, diff, yerr=half, color=f"C{k}", marker=_MARKERS[k % len(_MARKERS)], ms=4,
                             capsize=2, label=f"planned for {plan_r:g} m")
             ax.axhline(0.0, color="black", lw=0.8)
-            _label_axes(ax, "E uniform in a disc of radius (m)" if i == len(ts) - 1 else "",
-                        "robust - nominal (bit/J)" if j == 0 else "", f"{a}, T = {t:g} s", fontsize=6.5)
+            _label_axes(ax, "E uniform in a disc of radius (m)" if i == len(groups) - 1 else "",
+                        "robust - nominal (bit/J)" if j == 0 else "", f"{a}, {title}", fontsize=6.5)
     _suptitle(fig, campaign, "Robust minus nominal design, paired (at 0: E's nominal position; beyond: "
                              "5% quantile over E's positions); ")
     return _save(fig, out_dir, "robust_versus_truth_eve_radius_m")

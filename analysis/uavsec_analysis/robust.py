@@ -106,38 +106,72 @@ def tail_difference(x, y, q=TAIL_Q):
     return diff, t95(np.inf) * float(np.sqrt(np.var(boot, ddof=1) + mc))
 
 
-def pairs(campaign):
-    """Each ok job planned for eve_radius_m > 0 with its nominal twin: (key, robust job, nominal job)
-    where key = {sweep key: value} of the robust job plus algorithm and replication. Raises
-    ValueError when a twin was evaluated on another stream or at other E positions (not paired)."""
+def other_keys(campaign):
+    """The sweep keys besides T, the planning and the true radius: each of their combinations (with T)
+    is a group of its own in every robust table and figure."""
+    return [k for k in campaign["sweep_keys"] if k not in ("t_s", "eve_radius_m", "truth_eve_radius_m")]
+
+
+def _canonical(v):
+    """A sweep value as a dictionary key: NaN (a truth key its model leaves absent) is None."""
+    v = float(v)
+    return None if np.isnan(v) else v
+
+
+def group_of(campaign, i):
+    """(t_s, value of each of other_keys) of summary row i: what a robust design and its twin share."""
     s = campaign["summary"]
-    keys = campaign["sweep_keys"]
-    if "eve_radius_m" not in keys:
-        return []
-    others = [k for k in keys if k != "eve_radius_m"]
+    t_s = float(campaign["file"]["jobs"][f"job-{int(s['job_id'][i]):06d}"].attrs["t_s"])
+    return (t_s,) + tuple(_canonical(s[k][i]) for k in other_keys(campaign))
+
+
+def truth_radius(campaign, i):
+    """E's true radius of summary row i: 0 where its truth model leaves E known (absent key or NaN)."""
+    s = campaign["summary"]
+    r = float(s["truth_eve_radius_m"][i]) if "truth_eve_radius_m" in s else 0.0
+    return 0.0 if np.isnan(r) else r
+
+
+def pairs(campaign):
+    """Each ok job planned for eve_radius_m > 0 with its nominal twin (eve_radius_m = 0, the same
+    group_of, true radius, algorithm and replication): [(key, robust job, nominal job)], key =
+    {"group", "t_s", "algorithm", "replication", "eve_radius_m", "truth_eve_radius_m"}. Raises
+    ValueError when the campaign sweeps no eve_radius_m > 0 or no 0, when a radius 0 is recorded as
+    NaN (merged by a uavsec < 0.3 that did not pair planning radii: merge again), or when a twin was
+    evaluated on another stream or at other E positions."""
+    s = campaign["summary"]
+    if "eve_radius_m" not in campaign["sweep_keys"]:
+        raise ValueError("the campaign does not sweep eve_radius_m: there are no robust designs to pair")
+    radii = s["eve_radius_m"].astype(float)
+    if np.isnan(radii).any():
+        raise ValueError("eve_radius_m is NaN in summary/: the file was merged by a uavsec whose planning "
+                         "radii did not share streams; run and merge the campaign again")
+    if not (radii == 0).any() or not (radii > 0).any():
+        raise ValueError("pairing robust with nominal designs needs eve_radius_m = 0 and a radius > 0 in the "
+                         f"sweep (it has {sorted(set(radii.tolist()))})")
     ok = np.flatnonzero(s["status"] == "ok")
-
-    def same(i, j):
-        return all(reader.value(s[k][i]) == reader.value(s[k][j]) or
-                   (np.isnan(s[k][i]) and np.isnan(s[k][j])) for k in others) and \
-            s["algorithm"][i] == s["algorithm"][j] and s["replication"][i] == s["replication"][j]
-
+    index = {}
+    for j in ok:
+        if radii[j] == 0.0:
+            index[(group_of(campaign, j), truth_radius(campaign, j), str(s["algorithm"][j]),
+                   int(s["replication"][j]))] = j
     out = []
     for i in ok:
-        if s["eve_radius_m"][i] == 0.0:
+        if radii[i] == 0.0:
             continue
-        twins = [j for j in ok if s["eve_radius_m"][j] == 0.0 and same(i, j)]
-        if not twins:
+        group, truth_r = group_of(campaign, i), truth_radius(campaign, i)
+        algorithm, replication = str(s["algorithm"][i]), int(s["replication"][i])
+        j = index.get((group, truth_r, algorithm, replication))
+        if j is None:
             continue
-        x, y = _job(campaign, s["job_id"][i]), _job(campaign, s["job_id"][twins[0]])
+        x, y = _job(campaign, s["job_id"][i]), _job(campaign, s["job_id"][j])
         if x["stream"] != y["stream"] or x["seed"] != y["seed"]:
-            raise ValueError(f"jobs {s['job_id'][i]} and {s['job_id'][twins[0]]} were evaluated on different "
+            raise ValueError(f"jobs {s['job_id'][i]} and {s['job_id'][j]} were evaluated on different "
                              "streams or seeds: merged by a uavsec that did not pair planning radii")
         if x["eve_ee"] is not None and not (np.array_equal(x["eve_x"], y["eve_x"]) and
                                             np.array_equal(x["eve_y"], y["eve_y"])):
-            raise ValueError(f"jobs {s['job_id'][i]} and {s['job_id'][twins[0]]} drew E's positions differently")
-        key = {k: float(s[k][i]) for k in keys}
-        key.update(t_s=float(campaign["file"]["jobs"][f"job-{int(s['job_id'][i]):06d}"].attrs["t_s"]),
-                   algorithm=str(s["algorithm"][i]), replication=int(s["replication"][i]))
+            raise ValueError(f"jobs {s['job_id'][i]} and {s['job_id'][j]} drew E's positions differently")
+        key = {"group": group, "t_s": group[0], "algorithm": algorithm, "replication": replication,
+               "eve_radius_m": float(radii[i]), "truth_eve_radius_m": truth_r}
         out.append((key, x, y))
     return out

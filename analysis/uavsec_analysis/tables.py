@@ -383,71 +383,82 @@ def robustness_bound_table(campaign):
 
 # ---- robust designs -------------------------------------------------------------------------
 
-def _robust_radii(campaign):
-    truth = [r for r in _values(campaign, "truth_eve_radius_m") if r > 0]
-    return [r for r in _values(campaign, "eve_radius_m") if r > 0], truth
+def _robust_group_text(campaign, group):
+    """The table cells of a group (robust.group_of): T, then each other sweep key's value."""
+    return [f"{group[0]:g}"] + ["" if v is None else f"{v:g}" for v in group[1:]]
 
 
-def _robust_jobs(campaign, algorithm):
-    """{(t_s, planning radius, true radius): the evaluation group} of the ok jobs of replication 0
-    of `algorithm` (t_s from the job: a campaign need not sweep it)."""
-    s = campaign["summary"]
-    out = {}
-    for i in _select(campaign, algorithm=algorithm):
-        g = campaign["file"]["jobs"][f"job-{int(s['job_id'][i]):06d}"]
-        out[(float(g.attrs["t_s"]), float(s["eve_radius_m"][i]), float(s["truth_eve_radius_m"][i]))] = \
-            g["evaluation"]
-    return out
+def _robust_head(campaign):
+    from . import robust
+
+    return ["T (s)"] + robust.other_keys(campaign)
 
 
 def robust_designs_table(campaign, algorithm="P&T"):
-    """One row per planning radius and E's true disc (radius > 0) of `algorithm` in a robust
-    campaign (data/campaigns/robust.ini), in bit/J: the EE at E's nominal position, the mean and
-    the 5% quantile over E's positions (95% CIs in brackets) and E's worst position (a dense search)."""
-    lines = ["| T (s) | planned for r (m) | E in a disc of r (m) | EE at nominal E | mean over E | "
-             "5% quantile over E | worst position |", "| --- | --- | --- | --- | --- | --- | --- |"]
-    for (t, plan_r, truth_r), e in sorted(_robust_jobs(campaign, algorithm).items()):
-        if truth_r == 0:
+    """One row per group (T and the other sweep keys), planning radius and E's true disc (radius > 0)
+    of `algorithm` in a robust campaign (data/campaigns/robust.ini), replication 0, in bit/J: the EE
+    at E's nominal position, the mean and the 5% quantile over E's positions (95% CIs in brackets)
+    and E's worst position (a dense search)."""
+    from . import robust
+
+    s = campaign["summary"]
+    head = _robust_head(campaign) + ["planned for r (m)", "E in a disc of r (m)", "EE at nominal E",
+                                     "mean over E", "5% quantile over E", "worst position"]
+    rows = []
+    for i in _select(campaign, algorithm=algorithm):
+        e = campaign["file"]["jobs"][f"job-{int(s['job_id'][i]):06d}"]["evaluation"]
+        if "eve_ee_worst_bits_per_j" not in e.attrs:  # E known, or positions drawn by an older uavsec
             continue
-        a = e.attrs
+        group = robust.group_of(campaign, i)
+        rows.append(((tuple(-1e300 if v is None else v for v in group), float(s["eve_radius_m"][i]),
+                      robust.truth_radius(campaign, i)), group, e.attrs))
+    lines = ["| " + " | ".join(head) + " |", "|" + " --- |" * len(head)]
+    for (_, plan_r, truth_r), group, a in sorted(rows, key=lambda r: r[0]):
         half = a["ee_ergodic_ci95_high"] - a["ee_ergodic_bits_per_j"]
 
         def ci(name):
             return f"{a[name + '_bits_per_j']:.0f} [{a[name + '_ci95_low']:.0f}, {a[name + '_ci95_high']:.0f}]"
 
-        lines.append(f"| {t:.0f} | {plan_r:.0f} | {truth_r:.0f} | {a['ee_ergodic_bits_per_j']:.0f} ± "
-                     f"{half:.0f} | {ci('eve_ee_mean')} | {ci('eve_ee_q05')} | {a['eve_ee_worst_bits_per_j']:.0f} |")
+        cells = _robust_group_text(campaign, group) + [
+            f"{plan_r:g}", f"{truth_r:g}", f"{a['ee_ergodic_bits_per_j']:.0f} ± {half:.0f}", ci("eve_ee_mean"),
+            ci("eve_ee_q05"), f"{a['eve_ee_worst_bits_per_j']:.0f}"]
+        lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
 
 def robust_pairs_table(campaign):
-    """Robust minus nominal design (bit/J, paired 95% CIs; uavsec_analysis.robust), one row per
-    algorithm, T and planning radius r > 0: at E's nominal position (the price), the 5% quantile
-    over E's positions and E's worst position for each true disc (the gain in the tail)."""
+    """Robust minus nominal design (bit/J, paired 95% CIs; uavsec_analysis.robust), replication 0,
+    one row per group (T and the other sweep keys), algorithm and planning radius r > 0: at E's
+    nominal position (the price), the 5% quantile over E's positions and E's worst position for each
+    true disc (the gain in the tail). ValueError when nothing pairs (robust.pairs)."""
     from . import robust
 
-    plan_radii, truth_radii = _robust_radii(campaign)
     found = {}
     for key, x, y in robust.pairs(campaign):
         if key["replication"] == 0:
-            found[(key["algorithm"], key["t_s"], key["eve_radius_m"], key.get("truth_eve_radius_m", 0.0))] = (x, y)
-    head = ["T (s)", "algorithm", "planned for r (m)", "at nominal E"]
-    head += [f"5% quantile, E in {r:.0f} m" for r in truth_radii] + [f"worst, E in {r:.0f} m" for r in truth_radii]
+            found[(key["group"], key["algorithm"], key["eve_radius_m"], key["truth_eve_radius_m"])] = (x, y)
+    if not found:
+        raise ValueError("no ok design planned for eve_radius_m > 0 has an ok nominal twin (eve_radius_m = 0)")
+    groups = sorted({k[0] for k in found}, key=lambda g: tuple(-1e300 if v is None else v for v in g))
+    plan_radii = sorted({k[2] for k in found})
+    truth_radii = sorted({k[3] for k in found if k[3] > 0})
+    head = _robust_head(campaign) + ["algorithm", "planned for r (m)", "at nominal E"]
+    head += [f"5% quantile, E in {r:g} m" for r in truth_radii] + [f"worst, E in {r:g} m" for r in truth_radii]
     lines = ["| " + " | ".join(head) + " |", "|" + " --- |" * len(head)]
-    algorithms = [a for a in _robustness_algorithms(campaign)]
-    for t in sorted({key[1] for key in found}):
-        for algorithm in algorithms:
+    for group in groups:
+        for algorithm in _robustness_algorithms(campaign):
             for plan_r in plan_radii:
-                at = {r: found.get((algorithm, t, plan_r, r)) for r in [0.0] + truth_radii}
+                at = {r: found.get((group, algorithm, plan_r, r)) for r in [0.0] + truth_radii}
                 if not any(at.values()):
                     continue
-                first = next(v for v in at.values() if v)
+                first = at[0.0] or next(v for v in at.values() if v)  # E known, if the campaign has it
                 cells = ["{:+.0f} ± {:.1f}".format(*robust.nominal_difference(*first))]
-                cells += ["–" if at[r] is None else "{:+.0f} ± {:.0f}".format(*robust.tail_difference(*at[r]))
+                cells += ["–" if at[r] is None else "{:+.0f} ± {:.1f}".format(*robust.tail_difference(*at[r]))
                           for r in truth_radii]
                 cells += ["–" if at[r] is None else f"{at[r][0]['worst'] - at[r][1]['worst']:+.0f}"
                           for r in truth_radii]
-                lines.append(f"| {t:.0f} | {algorithm} | {plan_r:.0f} | " + " | ".join(cells) + " |")
+                lines.append("| " + " | ".join(_robust_group_text(campaign, group) + [algorithm, f"{plan_r:g}"] +
+                                               cells) + " |")
     return "\n".join(lines)
 
 

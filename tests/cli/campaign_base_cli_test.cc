@@ -11,6 +11,7 @@
 #include <string>
 
 #include "support/run_cli.h"
+#include "uavsec/plan/algorithm.h"
 #include "uavsec/h5/hdf5_interface.h"
 
 namespace uavsec {
@@ -125,6 +126,16 @@ TEST_F(CampaignBaseCli, AnAlgorithmThatCannotPlanAPointIsRefusedBeforeAnyWork) {
   ExpectOneLine(r.err);
   EXPECT_NE(r.err.find("point 1 (eve_radius_m = 25): P&T-exact plans for a known eavesdropper"),
             std::string::npos)
+      << r.err;
+  // The algorithms that can plan it, from the registry's rows.
+  std::string robust;
+  for (const AlgorithmInfo& info : Algorithms()) {
+    if (info.eve_uncertainty == EveUncertaintyHandling::kWorstCase) {
+      robust += (robust.empty() ? "" : ", ") + info.name;
+    }
+  }
+  ASSERT_EQ(robust, "P&T, NJ/T, NP/T");
+  EXPECT_NE(r.err.find("(P&T, NJ/T and NP/T plan for its worst case)"), std::string::npos)
       << r.err;
   EXPECT_FALSE(fs::exists(out));
 }

@@ -66,8 +66,11 @@ const AlgorithmInfo& Info(Algorithm a);
 // The registry's name of `a`; ParseAlgorithm throws InputError naming every algorithm otherwise.
 std::string AlgorithmName(Algorithm a);
 Algorithm ParseAlgorithm(const std::string& name);
-// "P&T, NJ/T, NP/T, P/BET or P&T-exact": every name, for help texts and messages.
+// "P&T, NJ/T, NP/T, P/BET or P&T-exact": every name, for help texts and messages; with
+// `handling`, only the algorithms that treat an uncertain eavesdropper so, joined by `last`
+// before the last ("P&T, NJ/T and NP/T").
 std::string AlgorithmNameList();
+std::string AlgorithmNameList(EveUncertaintyHandling handling, const std::string& last);
 // The algorithms of a campaign that names none (the paper's four).
 std::vector<Algorithm> DefaultCampaignAlgorithms();
 

@@ -210,7 +210,8 @@ void CheckEvaluatedAsCampaign(const h5::Object& job, const h5::Object& g, const 
       !SampleCountAsCampaign(h5::ReadIntAttribute(g, "samples_per_slot"), identity)) {
     throw FileError(where +
                     " was evaluated with another seed, stream or sample count than its "
-                    "campaign's (re-evaluated by hand?)");
+                    "campaign's (re-evaluated by hand, or by a uavsec before planning radii shared "
+                    "streams?)");
   }
   CheckEvaluationSettings(g, where, identity);
   // The truth keys the job gives at its root (none outside campaigns with truth models),

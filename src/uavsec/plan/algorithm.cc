@@ -82,13 +82,30 @@ const AlgorithmInfo& Info(Algorithm a) {
 
 std::string AlgorithmName(Algorithm a) { return Info(a).name; }
 
-std::string AlgorithmNameList() {
-  const std::vector<AlgorithmInfo>& all = Algorithms();
+namespace {
+
+std::string JoinNames(const std::vector<std::string>& names, const std::string& last) {
   std::string out;
-  for (size_t i = 0; i < all.size(); ++i) {
-    out += (i == 0 ? "" : i + 1 == all.size() ? " or " : ", ") + all[i].name;
+  for (size_t i = 0; i < names.size(); ++i) {
+    out += (i == 0 ? "" : i + 1 == names.size() ? last : ", ") + names[i];
   }
   return out;
+}
+
+}  // namespace
+
+std::string AlgorithmNameList() {
+  std::vector<std::string> names;
+  for (const AlgorithmInfo& info : Algorithms()) names.push_back(info.name);
+  return JoinNames(names, " or ");
+}
+
+std::string AlgorithmNameList(EveUncertaintyHandling handling, const std::string& last) {
+  std::vector<std::string> names;
+  for (const AlgorithmInfo& info : Algorithms()) {
+    if (info.eve_uncertainty == handling) names.push_back(info.name);
+  }
+  return JoinNames(names, last);
 }
 
 Algorithm ParseAlgorithm(const std::string& name) {

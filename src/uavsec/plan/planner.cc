@@ -564,7 +564,9 @@ void RequirePlannable(const Scenario& s, Algorithm algorithm) {
     std::ostringstream radius;
     radius << s.eve_radius_m;
     throw InputError(info.name + " plans for a known eavesdropper: scenario key 'eve_radius_m' = " +
-                     radius.str() + " must be 0 (P&T, NJ/T and NP/T plan for its worst case)");
+                     radius.str() + " must be 0 (" +
+                     AlgorithmNameList(EveUncertaintyHandling::kWorstCase, " and ") +
+                     " plan for its worst case)");
   }
 }
 
