@@ -11,8 +11,8 @@
 #include <string>
 
 #include "support/run_cli.h"
-#include "uavsec/plan/algorithm.h"
 #include "uavsec/h5/hdf5_interface.h"
+#include "uavsec/plan/algorithm.h"
 
 namespace uavsec {
 namespace {
@@ -135,8 +135,7 @@ TEST_F(CampaignBaseCli, AnAlgorithmThatCannotPlanAPointIsRefusedBeforeAnyWork) {
     }
   }
   ASSERT_EQ(robust, "P&T, NJ/T, NP/T");
-  EXPECT_NE(r.err.find("(P&T, NJ/T and NP/T plan for its worst case)"), std::string::npos)
-      << r.err;
+  EXPECT_NE(r.err.find("(P&T, NJ/T and NP/T plan for its worst case)"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(out));
 }
 
