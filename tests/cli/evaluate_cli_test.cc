@@ -85,6 +85,16 @@ TEST_F(EvaluateCli, OneAndTwoThreadsGiveBitIdenticalFiles) {
                                    "--eve-positions 3 --flights 500")}) {
     const std::string tag = truth.empty() ? "paper" : "truth";
     const std::string a = Copy(tag + "_a.h5"), b = Copy(tag + "_b.h5");
+    if (!truth.empty()) {
+      // The truth path's cost is E's exact rates by quadrature over the search of the disc,
+      // per slot: a 20 s flight of 600 m (40 slots) instead of the fixture's 60 s.
+      fs::remove(a);
+      ASSERT_EQ(
+          RunCli("plan --algorithm NP/T --t_s 20 --q0_y_m -300 --qf_y_m 300 --quiet --out " + a)
+              .exit_code,
+          0);
+      fs::copy_file(a, b, fs::copy_options::overwrite_existing);
+    }
     // The scalar truth kernel is slower: fewer samples (still two chunks and batches).
     const std::string common = std::string(" --samples-per-slot ") +
                                (truth.empty() ? "50000" : "40000") + " --quiet" + truth;

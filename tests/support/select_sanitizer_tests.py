@@ -22,8 +22,8 @@ import tempfile
 
 SKIP_ABOVE_S = 5.0  # cheaper tests always run under the sanitizers
 # Tests of threads and shards always run under the sanitizers too: line coverage does not see
-# the interleavings they exercise.
-ALWAYS = re.compile(r"Thread|Parallel|Shard|Concurren")
+# the interleavings they exercise. So do fixture setups, which the tests that need them run.
+ALWAYS = re.compile(r"Thread|Parallel|Shard|Concurren|_setup$")
 ROOTS = ("src", "apps", "include")
 # ctest -N and the cost data show a parameterized test's GetParam() after its name; the name
 # (what ctest -R and -E match) is what comes before.
@@ -62,19 +62,28 @@ def covered_lines(build, test_dir, source):
 
 
 def main():
-    build, counts, costs_file, source = sys.argv[1:5]
+    build, counts, costs_file, source = (os.path.abspath(a) for a in sys.argv[1:5])
     tests = {}
     with open(os.path.join(counts, "tests.tsv")) as f:
         for line in f:
             number, name = line.rstrip("\n").split("\t", 1)
             tests[PARAM.sub("", name)] = number
+    # Each test's mean time over its sanitizer runs; a test the sanitizer run skipped has none
+    # (CTest records 0 runs), so its time is the one the current skip list recorded. A test with
+    # neither is one scripts/test runs in the Release build only.
     costs = {}
     with open(costs_file) as f:
         for line in f:
             if line.startswith("---"):
                 break
-            name, _, seconds = line.rsplit(" ", 2)
-            costs[PARAM.sub("", name)] = float(seconds)
+            name, runs, seconds = line.rsplit(" ", 2)
+            if int(runs) > 0:
+                costs[PARAM.sub("", name)] = float(seconds)
+    with open(os.path.join(source, "tests", "sanitizer_skip.txt")) as f:
+        for line in f:
+            if line.strip() and not line.startswith("#"):
+                name, seconds = line.rstrip("\n").split("\t")
+                costs.setdefault(name, float(seconds))
     names = [n for n in tests if n in costs]  # the tests the sanitizer run runs
     # The lines of each test, read once (COUNTS/lines.json keeps them for a re-selection).
     cache = os.path.join(counts, "lines.json")

@@ -33,7 +33,9 @@ double ErgodicRateReference(const Model& signal, double a, const Model& interfer
     const long double my = y_per_s > 0.0L ? std::exp(LogLaplace(interference, y_per_s * s)) : 1.0L;
     return my * one_minus_mx * std::exp(-s) / s;
   };
-  boost::math::quadrature::exp_sinh<long double> integrator;
+  // One integrator per thread for every call: it builds its abscissas and weights once (further
+  // levels when a call needs them), the same values whenever built.
+  thread_local boost::math::quadrature::exp_sinh<long double> integrator;
   const long double nats =
       integrator.integrate(integrand, 0.0L, std::numeric_limits<long double>::infinity(), 1e-16L);
   return static_cast<double>(nats / std::numbers::ln2_v<long double>);
