@@ -1,5 +1,6 @@
-"""Robust against nominal designs on a small campaign this build runs: P&T, NP/T and P/BET planned
-for E in discs of 0 and 20 m, evaluated with E known and in a disc of 20 m. Points that differ only
+"""Robust against nominal designs on the committed fixture data/robust.h5: P&T, NP/T and P/BET
+planned for E in discs of 0 and 20 m, evaluated with E known and in a disc of 20 m, and on small
+campaigns this build runs. Points that differ only
 in the planning radius share their stream; the paired differences of uavsec_analysis.robust agree
 with `campaign compare`'s (an independent implementation) on the pairs compare makes; the tables
 hold the files' numbers."""
@@ -17,13 +18,13 @@ from uavsec_analysis import reader, robust, tables
 SCRIPT = os.path.join(ANALYSIS, "examples", "robust_table.py")
 
 
+# The committed fixture (data/robust.ini, rewritten by data/regenerate.sh).
+ROBUST_FIXTURE = os.path.join(os.path.dirname(os.path.abspath(__file__)), "data", "robust.h5")
+
+
 @pytest.fixture(scope="module")
-def campaign_file(tmp_path_factory):
-    ini = (f"[campaign]\nname = robust-small\nscenario = {SCENARIO}\nalgorithms = P&T NP/T P/BET\n"
-           "seed = 5\nsamples_per_slot = 131072\nflights = 0\n\n[scenario]\nq0_x_m = 50\nq0_y_m = -200\n"
-           "qf_x_m = 50\nqf_y_m = 200\nt_s = 12\ndt_s = 1\n\n[sweep]\neve_radius_m = 0 20\n"
-           "truth_eve_radius_m = 0 20\n")
-    return run_campaign(tmp_path_factory, "robust", ini)[0]
+def campaign_file():
+    return ROBUST_FIXTURE
 
 
 @pytest.fixture

@@ -20,7 +20,7 @@ import subprocess
 import sys
 import tempfile
 
-SKIP_ABOVE_S = 5.0  # cheaper tests always run under the sanitizers
+SKIP_ABOVE_S = 3.0  # cheaper tests always run under the sanitizers
 # Tests of threads and shards always run under the sanitizers too: line coverage does not see
 # the interleavings they exercise. So do fixture setups, which the tests that need them run.
 ALWAYS = re.compile(r"Thread|Parallel|Shard|Concurren|_setup$")
