@@ -9,14 +9,36 @@ import sys
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 
-from uavsec_analysis import reader, tables  # noqa: E402
+from uavsec_analysis import figures, reader, tables  # noqa: E402
+
+
+def notes(campaign):
+    """What the tables leave out: other replications, and failed or missing jobs."""
+    s = campaign["summary"]
+    out = []
+    replications = int(s["replication"].max()) + 1 if len(s["replication"]) else 0
+    if replications > 1:
+        out.append(f"replication 0 of {replications} (the others pair alike: uavsec_analysis.robust.pairs)")
+    lost = figures.lost_jobs_message(campaign)
+    if lost:
+        out.append(lost.replace("every figure shows the others and says so in its title",
+                                "their rows are absent"))
+    return out
 
 
 def main(path):
     campaign = reader.read_campaign(path)
     try:
+        for note in notes(campaign):
+            print(f"Note: {note}.\n")
         for algorithm in tables._robustness_algorithms(campaign):
-            print(f"{algorithm}:\n\n{tables.robust_designs_table(campaign, algorithm)}\n")
+            table = tables.robust_designs_table(campaign, algorithm)
+            if len(table.splitlines()) > 2:
+                print(f"{algorithm}:\n\n{table}\n")
+        if not any(reader.value(v) > 0 for v in campaign["summary"].get("truth_eve_radius_m", [])
+                   if v == v):
+            print("No job evaluates E in a disc (truth_eve_radius_m > 0): the pairs hold the price at "
+                  "E's estimate only.\n")
         print(f"Robust minus nominal design, paired:\n\n{tables.robust_pairs_table(campaign)}")
     except ValueError as e:
         print(f"robust_table: {path}: {e}", file=sys.stderr)
