@@ -35,8 +35,15 @@ class InfoFiles : public ::testing::Test {
     fs::copy_file(Path("design.h5"), Path("evaluated.h5"));
     r = RunCli("evaluate " + Path("evaluated.h5") + " --samples-per-slot 8192 --quiet");
     ASSERT_EQ(r.exit_code, 0) << r.err;
-    r = RunCli("campaign run " + SourcePath("data/campaigns/smoke.ini") + " --out " +
-               Path("smoke") + " --threads 2 --quiet");
+    // The smoke campaign's points and algorithms with one replication and few samples: the tests
+    // read the files' layout, not their numbers (8 jobs).
+    std::ofstream(Path("info.ini"))
+        << "[campaign]\nname = info\nscenario = " << SourcePath("data/scenarios/paper.ini")
+        << "\nalgorithms = P&T NJ/T NP/T P/BET\nseed = 7\nsamples_per_slot = 8192\nflights = 10\n"
+           "[scenario]\nq0_x_m = 50\nq0_y_m = -200\nqf_x_m = 50\nqf_y_m = 200\n[sweep]\n"
+           "t_s = 12 20\n";
+    r = RunCli("campaign run " + Path("info.ini") + " --out " + Path("smoke") +
+               " --threads 2 --quiet");
     ASSERT_EQ(r.exit_code, 0) << r.err;
     r = RunCli("campaign merge " + Path("smoke") + " --out " + Path("merged.h5") + " --quiet");
     ASSERT_EQ(r.exit_code, 0) << r.err;
