@@ -690,8 +690,7 @@ def plot_robust(campaign, out_dir):
     other sweep keys) and algorithm, a line per planning radius with its paired 95% CI: at 0 the price
     at E's nominal position, beyond it the gain (or loss) in the 5% quantile over E's positions."""
     data = robust_data(campaign)
-    order = lambda g: tuple(-1e300 if v is None else v for v in g)  # noqa: E731
-    groups = sorted({g for g, _ in data}, key=order)
+    groups = sorted({g for g, _ in data}, key=robust.group_order)
     algorithms = [a for a in reader.algorithm_names(campaign) if any(a == k[1] for k in data)]
     plan_radii = sorted({r for lines in data.values() for r in lines})
     others = robust.other_keys(campaign)

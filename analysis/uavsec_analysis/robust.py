@@ -118,6 +118,11 @@ def _canonical(v):
     return None if np.isnan(v) else v
 
 
+def group_order(group):
+    """Sort key of a group (group_of): an absent truth key (None) first."""
+    return tuple(-np.inf if v is None else v for v in group)
+
+
 def group_of(campaign, i):
     """(t_s, value of each of other_keys) of summary row i: what a robust design and its twin share."""
     s = campaign["summary"]

@@ -15,7 +15,7 @@ import sys
 
 import numpy as np
 
-from . import reader
+from . import reader, robust
 
 
 
@@ -383,14 +383,12 @@ def robustness_bound_table(campaign):
 
 # ---- robust designs -------------------------------------------------------------------------
 
-def _robust_group_text(campaign, group):
+def _robust_group_text(group):
     """The table cells of a group (robust.group_of): T, then each other sweep key's value."""
     return [f"{group[0]:g}"] + ["" if v is None else f"{v:g}" for v in group[1:]]
 
 
 def _robust_head(campaign):
-    from . import robust
-
     return ["T (s)"] + robust.other_keys(campaign)
 
 
@@ -399,8 +397,6 @@ def robust_designs_table(campaign, algorithm="P&T"):
     of `algorithm` in a robust campaign (data/campaigns/robust.ini), replication 0, in bit/J: the EE
     at E's nominal position, the mean and the 5% quantile over E's positions (95% CIs in brackets)
     and E's worst position (a dense search)."""
-    from . import robust
-
     s = campaign["summary"]
     head = _robust_head(campaign) + ["planned for r (m)", "E in a disc of r (m)", "EE at nominal E",
                                      "mean over E", "5% quantile over E", "worst position"]
@@ -410,8 +406,8 @@ def robust_designs_table(campaign, algorithm="P&T"):
         if "eve_ee_worst_bits_per_j" not in e.attrs:  # E known, or positions drawn by an older uavsec
             continue
         group = robust.group_of(campaign, i)
-        rows.append(((tuple(-1e300 if v is None else v for v in group), float(s["eve_radius_m"][i]),
-                      robust.truth_radius(campaign, i)), group, e.attrs))
+        rows.append(((robust.group_order(group), float(s["eve_radius_m"][i]), robust.truth_radius(campaign, i)),
+                     group, e.attrs))
     lines = ["| " + " | ".join(head) + " |", "|" + " --- |" * len(head)]
     for (_, plan_r, truth_r), group, a in sorted(rows, key=lambda r: r[0]):
         half = a["ee_ergodic_ci95_high"] - a["ee_ergodic_bits_per_j"]
@@ -419,7 +415,7 @@ def robust_designs_table(campaign, algorithm="P&T"):
         def ci(name):
             return f"{a[name + '_bits_per_j']:.0f} [{a[name + '_ci95_low']:.0f}, {a[name + '_ci95_high']:.0f}]"
 
-        cells = _robust_group_text(campaign, group) + [
+        cells = _robust_group_text(group) + [
             f"{plan_r:g}", f"{truth_r:g}", f"{a['ee_ergodic_bits_per_j']:.0f} ± {half:.0f}", ci("eve_ee_mean"),
             ci("eve_ee_q05"), f"{a['eve_ee_worst_bits_per_j']:.0f}"]
         lines.append("| " + " | ".join(cells) + " |")
@@ -431,15 +427,13 @@ def robust_pairs_table(campaign):
     one row per group (T and the other sweep keys), algorithm and planning radius r > 0: at E's
     nominal position (the price), the 5% quantile over E's positions and E's worst position for each
     true disc (the gain in the tail). ValueError when nothing pairs (robust.pairs)."""
-    from . import robust
-
     found = {}
     for key, x, y in robust.pairs(campaign):
         if key["replication"] == 0:
             found[(key["group"], key["algorithm"], key["eve_radius_m"], key["truth_eve_radius_m"])] = (x, y)
     if not found:
         raise ValueError("no ok design planned for eve_radius_m > 0 has an ok nominal twin (eve_radius_m = 0)")
-    groups = sorted({k[0] for k in found}, key=lambda g: tuple(-1e300 if v is None else v for v in g))
+    groups = sorted({k[0] for k in found}, key=robust.group_order)
     plan_radii = sorted({k[2] for k in found})
     truth_radii = sorted({k[3] for k in found if k[3] > 0})
     head = _robust_head(campaign) + ["algorithm", "planned for r (m)", "at nominal E"]
@@ -457,7 +451,7 @@ def robust_pairs_table(campaign):
                           for r in truth_radii]
                 cells += ["–" if at[r] is None else f"{at[r][0]['worst'] - at[r][1]['worst']:+.0f}"
                           for r in truth_radii]
-                lines.append("| " + " | ".join(_robust_group_text(campaign, group) + [algorithm, f"{plan_r:g}"] +
+                lines.append("| " + " | ".join(_robust_group_text(group) + [algorithm, f"{plan_r:g}"] +
                                                cells) + " |")
     return "\n".join(lines)
 

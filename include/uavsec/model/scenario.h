@@ -80,6 +80,14 @@ inline constexpr std::array<ScenarioKey, 30> kScenarioKeys{{
      "m", true, false, true},
 }};
 
+// The row of scenario key `name`, or nullptr.
+constexpr const ScenarioKey* FindScenarioKey(std::string_view name) {
+  for (const ScenarioKey& key : kScenarioKeys) {
+    if (key.name == name) return &key;
+  }
+  return nullptr;
+}
+
 // Key values exactly as given (file units: dB, dBm, ...), keyed by name.
 using ScenarioValues = std::map<std::string, double, std::less<>>;
 

@@ -503,9 +503,8 @@ int Campaign::NumScenarioPoints() const {
 int StreamOfPoint(std::span<const std::string> keys, std::span<const int> sizes, int point) {
   int stream = 0, stride = 1, rest = point;
   for (size_t k = keys.size(); k-- > 0;) {
-    const auto key = std::find_if(kScenarioKeys.begin(), kScenarioKeys.end(),
-                                  [&](const ScenarioKey& s) { return s.name == keys[k]; });
-    const bool plan_only = key != kScenarioKeys.end() && key->plan_only;
+    const ScenarioKey* key = FindScenarioKey(keys[k]);
+    const bool plan_only = key && key->plan_only;
     if (!plan_only) stream += rest % sizes[k] * stride;
     rest /= sizes[k];
     stride *= sizes[k];
@@ -528,6 +527,7 @@ std::vector<Job> MakeJobs(const Campaign& c) {
   for (int point = 0; point < points; ++point) {
     std::vector<double> sweep(c.sweeps.size() + c.truth_keys.size());
     const ScenarioValues values = PointScenario(c, point, &sweep);
+    const int stream = StreamOfPoint(keys, sizes, point);
     for (int t = 0; t < models; ++t) {
       const TruthValues truth = c.HasTruth() ? c.truth_models[t] : TruthValues{};
       for (size_t k = 0; k < c.truth_keys.size(); ++k) {
@@ -537,8 +537,7 @@ std::vector<Job> MakeJobs(const Campaign& c) {
       for (int r = 0; r < c.replications; ++r) {
         for (const DesignSource& d : designs) {
           jobs.push_back(Job{static_cast<int>(jobs.size()), point * models + t, r, d, values, sweep,
-                             ReplicationSeed(c.seed, r), point, t, truth,
-                             StreamOfPoint(keys, sizes, point)});
+                             ReplicationSeed(c.seed, r), point, t, truth, stream});
         }
       }
     }

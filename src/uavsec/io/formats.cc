@@ -1188,15 +1188,12 @@ std::vector<std::string_view> Split(std::string_view path) {
   }
 }
 
-bool IsScenarioKey(std::string_view name) {
-  return std::any_of(kScenarioKeys.begin(), kScenarioKeys.end(),
-                     [&](const ScenarioKey& k) { return k.name == name; });
-}
+bool IsScenarioKey(std::string_view name) { return FindScenarioKey(name) != nullptr; }
 
 // A key extending the paper's model, off at its default: files written before it lack it.
 bool IsExtensionKey(std::string_view name) {
-  return std::any_of(kScenarioKeys.begin(), kScenarioKeys.end(),
-                     [&](const ScenarioKey& k) { return k.name == name && k.off_at_default; });
+  const ScenarioKey* key = FindScenarioKey(name);
+  return key && key->off_at_default;
 }
 
 bool SegmentMatches(std::string_view pattern, std::string_view segment,

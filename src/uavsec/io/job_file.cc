@@ -309,11 +309,9 @@ namespace {
 // planning).
 double SweepValueOfJob(const h5::Object& obj, const std::string& key) {
   if (h5::HasAttribute(obj, key)) return h5::ReadDoubleAttribute(obj, key);
-  const auto k = std::find_if(kScenarioKeys.begin(), kScenarioKeys.end(),
-                              [&](const ScenarioKey& s) { return s.name == key; });
+  const ScenarioKey* k = FindScenarioKey(key);
   const bool scenario_written = h5::HasAttribute(obj, std::string(kScenarioKeys.front().name));
-  return k != kScenarioKeys.end() && !k->stored_at_default && scenario_written ? k->default_value
-                                                                               : std::nan("");
+  return k && !k->stored_at_default && scenario_written ? k->default_value : std::nan("");
 }
 
 }  // namespace

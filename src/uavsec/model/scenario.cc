@@ -167,10 +167,7 @@ Scenario MakeScenario(const ScenarioValues& given) {
   if (s.HasAccelLimit() &&
       (s.qf_m - s.q0_m).norm() > s.MaxSlotStepsM(s.num_slots).sum() * (1.0 + 1e-12)) {
     const double min_s = s.MinDurationS();
-    const double t_max_s =
-        std::find_if(kScenarioKeys.begin(), kScenarioKeys.end(), [](const auto& k) {
-          return k.name == "t_s";
-        })->max_value;
+    const double t_max_s = FindScenarioKey("t_s")->max_value;
     Reject("t_s", s.duration_s,
            "is too short for |qF - q0| = " + FormatNumber((s.qf_m - s.q0_m).norm()) +
                " m from rest to rest with a_max_mps2 = " + FormatNumber(s.max_accel_mps2) +
